@@ -1,0 +1,141 @@
+/**
+ * @class vtkTornadoSource
+ * @brief The TwisterForge tornado, as a time-dependent VTK source.
+ *
+ * Builds a tornado from a scene (SPEC §7) — from the scene file named by SceneFile when it is
+ * set, otherwise from this source's own properties, which carry the scene keys' names and
+ * defaults — and produces it at the requested time.
+ *
+ * Output port 0, "Core": the vortex filament (polyline) with point arrays Velocity, Curvature,
+ * Tangent, Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time.
+ *
+ * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
+ * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
+ * continues from the cached state; an earlier frame restarts the run; any change of the scene
+ * rebuilds it.
+ *
+ * Errors (a bad scene value, an unreadable file, a filament blow-up) are reported with
+ * vtkErrorMacro naming the scene key, and the output is left empty.
+ */
+#ifndef vtkTornadoSource_h
+#define vtkTornadoSource_h
+
+#include "TwisterForgeFiltersModule.h" // for export macro
+#include "vtkPolyDataAlgorithm.h"
+
+#include <memory> // for std::unique_ptr
+#include <string> // for std::string
+#include <vector> // for std::vector
+
+namespace tf {
+class TornadoSimulation;
+struct Scene;
+}
+
+class TWISTERFORGEFILTERS_EXPORT vtkTornadoSource : public vtkPolyDataAlgorithm {
+public:
+  static vtkTornadoSource *New();
+  vtkTypeMacro(vtkTornadoSource, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream &os, vtkIndent indent) override;
+
+  ///@{
+  /// A scene file (JSON, SPEC §7). When set, it defines the whole tornado and the
+  /// properties below are not used. Empty by default.
+  vtkSetStdStringFromCharMacro(SceneFile);
+  vtkGetCharFromStdStringMacro(SceneFile);
+  ///@}
+
+  ///@{
+  /// time.dt, time.frame_interval, time.frames.
+  vtkSetMacro(Dt, double);
+  vtkGetMacro(Dt, double);
+  vtkSetMacro(FrameInterval, double);
+  vtkGetMacro(FrameInterval, double);
+  vtkSetMacro(Frames, int);
+  vtkGetMacro(Frames, int);
+  ///@}
+
+  ///@{
+  /// core.points: the control points of the initial core, base first.
+  void AddCorePoint(double x, double y, double z);
+  void RemoveAllCorePoints();
+  int GetNumberOfCorePoints() const;
+  ///@}
+
+  ///@{
+  /// core.interpolation: 0 = spline, 1 = polyline.
+  vtkSetMacro(Interpolation, int);
+  vtkGetMacro(Interpolation, int);
+  ///@}
+
+  ///@{
+  /// core.segments, core.circulation, core.core_radius_fraction, core.self_advection.
+  vtkSetMacro(Segments, int);
+  vtkGetMacro(Segments, int);
+  vtkSetMacro(Circulation, double);
+  vtkGetMacro(Circulation, double);
+  vtkSetMacro(CoreRadiusFraction, double);
+  vtkGetMacro(CoreRadiusFraction, double);
+  vtkSetMacro(SelfAdvection, bool);
+  vtkGetMacro(SelfAdvection, bool);
+  vtkBooleanMacro(SelfAdvection, bool);
+  ///@}
+
+  ///@{
+  /// core.wind (m/s) and core.top (0 = tethered, 1 = free).
+  vtkSetVector3Macro(Wind, double);
+  vtkGetVector3Macro(Wind, double);
+  vtkSetMacro(Top, int);
+  vtkGetMacro(Top, int);
+  ///@}
+
+  ///@{
+  /// terrain (plane): terrain.point and terrain.normal.
+  vtkSetVector3Macro(TerrainPoint, double);
+  vtkGetVector3Macro(TerrainPoint, double);
+  vtkSetVector3Macro(TerrainNormal, double);
+  vtkGetVector3Macro(TerrainNormal, double);
+  ///@}
+
+  /// The time of frame k for the current scene settings (no run needed).
+  double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
+
+protected:
+  vtkTornadoSource();
+  ~vtkTornadoSource() override;
+
+  int RequestInformation(vtkInformation *, vtkInformationVector **,
+                         vtkInformationVector *) override;
+  int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
+
+  /// The scene in effect: the scene file's, or the properties'. False (and `error`) when it
+  /// cannot be read or fails validation.
+  bool CurrentScene(tf::Scene &scene, std::string &error);
+
+  /// Makes the cached simulation match `scene`, rebuilding it only when the scene changed.
+  bool PrepareSimulation(const tf::Scene &scene, std::string &error);
+
+  std::string SceneFile;
+  double Dt;
+  double FrameInterval;
+  int Frames;
+  std::vector<double> CorePoints;
+  int Interpolation;
+  int Segments;
+  double Circulation;
+  double CoreRadiusFraction;
+  bool SelfAdvection;
+  double Wind[3];
+  int Top;
+  double TerrainPoint[3];
+  double TerrainNormal[3];
+
+private:
+  vtkTornadoSource(const vtkTornadoSource &) = delete;
+  void operator=(const vtkTornadoSource &) = delete;
+
+  std::unique_ptr<tf::TornadoSimulation> Simulation;
+  std::string SimulationScene; // the scene of Simulation, as JSON
+};
+
+#endif

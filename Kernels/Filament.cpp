@@ -1,0 +1,242 @@
+#include "Filament.h"
+
+#include "BiotSavart.h"
+#include "Error.h"
+#include "LocalInduction.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace tf {
+
+namespace {
+
+// Vertex counts from which the velocity loop is spread over threads: below it the cost of
+// waking the team exceeds the work (a 64-segment core costs a few microseconds a stage).
+constexpr long kParallelVertexThreshold = 192;
+
+bool isFinite(const Vec3 &v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// The uniform Catmull–Rom point halfway between p1 and p2.
+Vec3 catmullRomMidpoint(const Vec3 &p0, const Vec3 &p1, const Vec3 &p2, const Vec3 &p3) {
+  return (-p0 + 9.0 * p1 + 9.0 * p2 - p3) / 16.0;
+}
+
+} // namespace
+
+double FilamentParams::delta2() const { return std::exp(-1.5) * coreRadius * coreRadius; }
+
+FilamentDynamics::FilamentDynamics(const FilamentParams &params) : params_(params) {
+  if (params_.hasGround) {
+    const double n = glm::length(params_.ground.normal);
+    if (!(n > 0.0))
+      throw Error("terrain.normal: must be a nonzero vector");
+    params_.ground.normal /= n;
+  }
+  if (!(params_.coreRadius > 0.0))
+    throw Error("core radius a must be > 0");
+}
+
+void FilamentDynamics::anchorEnds(Filament &f, double tolerance) const {
+  f.baseAnchored = f.topAnchored = false;
+  if (f.closed || !params_.hasGround || f.points.size() < 2)
+    return;
+  f.baseAnchored = std::abs(params_.ground.height(f.points.front())) <= tolerance;
+  f.topAnchored = std::abs(params_.ground.height(f.points.back())) <= tolerance;
+}
+
+bool FilamentDynamics::neighbours(const Filament &f, const std::vector<Vec3> &pts,
+                                  std::size_t i, Vec3 &prev, Vec3 &next) const {
+  const std::size_t n = pts.size();
+  if (n < 2)
+    return false;
+  if (f.closed) {
+    prev = pts[(i + n - 1) % n];
+    next = pts[(i + 1) % n];
+    return true;
+  }
+  if (i > 0 && i + 1 < n) {
+    prev = pts[i - 1];
+    next = pts[i + 1];
+    return true;
+  }
+  const GroundPlane &g = params_.ground;
+  if (i == 0 && f.baseAnchored) {
+    prev = g.reflect(pts[1]);
+    next = pts[1];
+    return true;
+  }
+  if (i + 1 == n && f.topAnchored) {
+    prev = pts[n - 2];
+    next = g.reflect(pts[n - 2]);
+    return true;
+  }
+  return false; // a free end: one-sided LIA, zero curvature
+}
+
+void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
+                                std::vector<Vec3> &out) {
+  const std::size_t n = pts.size();
+  out.resize(n);
+  const FilamentParams &p = params_;
+  const std::size_t top = n - 1;
+  const bool tetheredTop = !f.closed && !f.topAnchored && p.top == TopMode::Tethered;
+  auto anchored = [&](std::size_t i) {
+    return !f.closed && ((i == 0 && f.baseAnchored) || (i == top && f.topAnchored));
+  };
+
+  if (!p.selfAdvection) {
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = anchored(i) ? p.ground.tangential(p.wind) : p.wind;
+    return;
+  }
+
+  if (p.hasGround) {
+    image_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      image_[i] = p.ground.reflect(pts[i]);
+  }
+  const double gamma = p.circulation;
+  const double delta2 = p.delta2();
+
+#pragma omp parallel for schedule(static) if (long(n) >= kParallelVertexThreshold)
+  for (long li = 0; li < long(n); ++li) {
+    const std::size_t i = std::size_t(li);
+    if (tetheredTop && i == top) {
+      out[i] = p.wind;
+      continue;
+    }
+    const bool onGround = anchored(i);
+    Vec3 v = p.wind + polylineVelocity(pts[i], pts.data(), n, f.closed, gamma, delta2, i);
+    if (p.hasGround) {
+      // The reversed image polyline: B'→A' with Γ is A'→B' with −Γ. An anchored vertex is
+      // its own image, so its incident image segments belong to LIA, not to Biot–Savart.
+      v += polylineVelocity(pts[i], image_.data(), n, f.closed, -gamma, delta2,
+                            onGround ? i : n);
+    }
+    Vec3 prev, next;
+    if (neighbours(f, pts, i, prev, next))
+      v += localInductionVelocity(prev, pts[i], next, gamma, p.coreRadius);
+    out[i] = onGround ? p.ground.tangential(v) : v;
+  }
+}
+
+void FilamentDynamics::step(Filament &f, double dt, double t) {
+  std::vector<Vec3> &q = f.points;
+  const std::size_t n = q.size();
+  stage_.resize(n);
+
+  velocity(f, q, k1_);
+  for (std::size_t i = 0; i < n; ++i)
+    stage_[i] = q[i] + 0.5 * dt * k1_[i];
+  velocity(f, stage_, k2_);
+  for (std::size_t i = 0; i < n; ++i)
+    stage_[i] = q[i] + 0.5 * dt * k2_[i];
+  velocity(f, stage_, k3_);
+  for (std::size_t i = 0; i < n; ++i)
+    stage_[i] = q[i] + dt * k3_[i];
+  velocity(f, stage_, k4_);
+  for (std::size_t i = 0; i < n; ++i)
+    q[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+
+  if (!f.closed && params_.hasGround) {
+    if (f.baseAnchored)
+      q.front() = params_.ground.project(q.front());
+    if (f.topAnchored)
+      q.back() = params_.ground.project(q.back());
+  }
+
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!isFinite(q[i])) {
+      std::ostringstream msg;
+      msg << "core: the filament blew up at t = " << t + dt << " s (vertex " << i << " of " << n
+          << " is not finite); reduce time.dt or raise core.segments / core.core_radius_fraction";
+      throw Error(msg.str());
+    }
+  }
+  remesh(f);
+}
+
+bool FilamentDynamics::remesh(Filament &f) const {
+  const double target = params_.targetSegmentLength;
+  if (!(target > 0.0) || f.points.size() < 2)
+    return false;
+  const double longest = params_.splitAbove * target;
+  const double shortest = params_.mergeBelow * target;
+  std::vector<Vec3> &q = f.points;
+
+  auto outOfBand = [&]() {
+    const std::size_t segments = f.segmentCount();
+    for (std::size_t j = 0; j < segments; ++j) {
+      const double l = glm::length(q[(j + 1) % q.size()] - q[j]);
+      if (l > longest || l < shortest)
+        return true;
+    }
+    return false;
+  };
+  if (!outOfBand())
+    return false;
+
+  // The end neighbours a Catmull–Rom midpoint needs beyond an open end: the image vertex for
+  // an anchored end, the linear extrapolation otherwise.
+  auto before = [&](const std::vector<Vec3> &pts, std::size_t i) -> Vec3 {
+    if (f.closed)
+      return pts[(i + pts.size() - 1) % pts.size()];
+    if (i > 0)
+      return pts[i - 1];
+    return f.baseAnchored ? params_.ground.reflect(pts[1]) : 2.0 * pts[0] - pts[1];
+  };
+  auto after = [&](const std::vector<Vec3> &pts, std::size_t i) -> Vec3 {
+    const std::size_t n = pts.size();
+    if (f.closed)
+      return pts[(i + 1) % n];
+    if (i + 1 < n)
+      return pts[i + 1];
+    return f.topAnchored ? params_.ground.reflect(pts[n - 2]) : 2.0 * pts[n - 1] - pts[n - 2];
+  };
+
+  // Merge: a segment shorter than the band loses an interior vertex (never an open end).
+  const std::size_t minimum = f.closed ? 3 : 2;
+  for (std::size_t j = 0; q.size() > minimum && j < f.segmentCount();) {
+    const std::size_t k = (j + 1) % q.size();
+    if (glm::length(q[k] - q[j]) >= shortest) {
+      ++j;
+      continue;
+    }
+    const bool kIsEnd = !f.closed && k + 1 == q.size();
+    const bool jIsEnd = !f.closed && j == 0;
+    if (!kIsEnd)
+      q.erase(q.begin() + long(k));
+    else if (!jIsEnd)
+      q.erase(q.begin() + long(j));
+    else
+      break; // a two-point filament shorter than the band: nothing to merge
+  }
+
+  // Split: every segment longer than the band gets Catmull–Rom midpoints until it fits.
+  for (int pass = 0; pass < 8; ++pass) {
+    bool split = false;
+    std::vector<Vec3> next;
+    next.reserve(q.size() * 2);
+    const std::size_t n = q.size();
+    const std::size_t segments = f.closed ? n : n - 1;
+    for (std::size_t j = 0; j < n; ++j) {
+      next.push_back(q[j]);
+      if (j >= segments)
+        continue;
+      const std::size_t k = (j + 1) % n;
+      if (glm::length(q[k] - q[j]) > longest) {
+        next.push_back(catmullRomMidpoint(before(q, j), q[j], q[k], after(q, k)));
+        split = true;
+      }
+    }
+    q.swap(next);
+    if (!split)
+      break;
+  }
+  return true;
+}
+
+} // namespace tf

@@ -1,0 +1,65 @@
+// TwisterForge engine: the funnel profile r = f(z) of one keyframe (SPEC §3 "Profile").
+//
+// A profile is a list of control points (z_m, r_m), z strictly increasing, r > 0, interpolated
+// by a natural C² cubic spline r = f(z) (f'' = 0 at both ends). Two points give a straight line.
+// Outside [zMin, zMax] the profile is extended with a constant radius (the end value, f' = 0).
+//
+// The spline is built once (a tridiagonal solve, O(n)). Evaluation is a binary search for the
+// interval (O(log n)) and a cubic, with no allocation, so radius()/slope() can be called from
+// the particle hot loop.
+//
+// radius() returns what the spline gives: for wild control points a cubic piece can overshoot
+// and dip below zero between two points even though every r_m > 0. The spline does not clamp
+// (SPEC §7: nothing is silently clamped); callers check with minRadius().
+#pragma once
+
+#include "Vec.h"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace tf {
+
+class ProfileSpline {
+public:
+  /// Builds the spline through zr[m] = (z_m, r_m). Throws tf::Error when there are fewer than
+  /// 2 points, a value is not finite, some r_m <= 0 or z is not strictly increasing. The message
+  /// starts with `name` (e.g. "profile" or "keyframes[2].profile") and names the point (0-based).
+  explicit ProfileSpline(const std::vector<Vec2> &zr, const std::string &name = "profile");
+
+  /// Same as the constructor; reads better at call sites.
+  static ProfileSpline fromPoints(const std::vector<Vec2> &zr, const std::string &name = "profile");
+
+  /// f(z); the end value outside [zMin, zMax].
+  double radius(double z) const;
+  /// f'(z), analytic; 0 outside [zMin, zMax] (at z = zMin or zMax it is the spline's slope).
+  double slope(double z) const;
+  /// f''(z), analytic; 0 at both ends (natural spline) and outside [zMin, zMax].
+  double curvature2(double z) const;
+
+  double zMin() const { return points_.front().x; }
+  double zMax() const { return points_.back().x; }
+  /// The control points (z, r) the spline was built from.
+  const std::vector<Vec2> &points() const { return points_; }
+  /// Second derivatives f''(z_m) at the knots (the unknowns of the tridiagonal solve).
+  const std::vector<double> &knotCurvatures() const { return m_; }
+
+  /// Smallest radius() over every knot and `samples` evenly spaced z in [zMin, zMax]
+  /// (samples >= 2), so callers can reject a profile whose spline dips to r <= 0.
+  double minRadius(int samples) const;
+
+private:
+  /// The cubic piece containing z (clamped to the first/last piece) in the symmetric form of
+  /// SPEC §3's natural spline: A = (z_{i+1} - z)/h, B = (z - z_i)/h, h = z_{i+1} - z_i.
+  struct Piece {
+    std::size_t i;
+    double h, A, B;
+  };
+  Piece locate(double z) const;
+
+  std::vector<Vec2> points_;  ///< (z_m, r_m)
+  std::vector<double> m_;     ///< M_m = f''(z_m), M_0 = M_{n-1} = 0
+};
+
+} // namespace tf

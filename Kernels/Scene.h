@@ -1,0 +1,111 @@
+// TwisterForge engine: the scene file (SPEC §7, version 1).
+//
+// A Scene fully describes a run, so that the ParaView source, a pvpython script and the
+// command line give the same tornado. Every member carries the default of SPEC §7; the JSON
+// key it comes from is named beside it. parseScene() checks every key: an unknown key, a
+// wrong type, or a value out of range throws tf::Error naming the key ("core.circulation")
+// and the allowed range. Nothing is silently clamped.
+#pragma once
+
+#include "Vec.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tf {
+
+/// "time": the time axis of a run.
+struct TimeSettings {
+  double dt = 1e-3;             ///< "dt": integration step of the core (s), > 0
+  double frameInterval = 0.04;  ///< "frame_interval": time between output frames (s), a whole multiple of dt
+  int frames = 100;             ///< "frames": number of output frames, frame k is at t = k * frame_interval
+};
+
+/// How the control points of "core.points" are turned into a curve.
+enum class CurveInterpolation { Spline, Polyline };
+
+/// What the top end of the core does (when it is not on the ground).
+enum class TopMode { Tethered, Free };
+
+/// "core": the vortex filament (SPEC §2).
+struct CoreSettings {
+  std::vector<Vec3> points;              ///< "points": control points, base first (>= 2, no two consecutive coincident)
+  CurveInterpolation interpolation = CurveInterpolation::Spline; ///< "interpolation": "spline" | "polyline"
+  bool closed = false;                   ///< "closed": a closed filament (ring); validation cases
+  int segments = 64;                     ///< "segments": segments after arc-length resampling
+  double circulation = 1000.0;           ///< "circulation": Gamma (m^2/s), nonzero, sign = sense of rotation
+  double coreRadiusFraction = 5e-4;      ///< "core_radius_fraction": a / L (L = initial length)
+  bool selfAdvection = true;             ///< "self_advection": false = static core (wind only)
+  Vec3 wind{0.0, 0.0, 0.0};              ///< "wind": constant wind velocity (m/s)
+  TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
+};
+
+enum class SwirlMode { BiotSavart, Local };
+
+/// One profile keyframe: r = f(z) at a time.
+struct ProfileKeyframe {
+  double time = 0.0;            ///< "time" (s), keyframes strictly increasing in time
+  std::vector<Vec2> profile;    ///< "profile": (z, r) pairs, z strictly increasing, r > 0, >= 2 pairs
+};
+
+/// "funnel": the stream-function flow around the core (SPEC §3).
+struct FunnelSettings {
+  double alpha = 50.0;                     ///< "alpha": stream function strength (m^2/s... see theory), > 0
+  SwirlMode swirl = SwirlMode::BiotSavart; ///< "swirl": "biot_savart" | "local"
+  std::vector<ProfileKeyframe> keyframes;  ///< "keyframes": at least one (default: one cone-like profile)
+};
+
+enum class EmitMode { Base, Core };
+enum class DeviceMode { Auto, Cpu, Gpu };
+
+/// "particles": seeding and advection (SPEC §4).
+struct ParticleSettings {
+  int perStep = 10;              ///< "per_step": particles seeded per step, >= 0
+  int max = 150000;              ///< "max": particle cap, >= 0
+  double lifetime = 30.0;        ///< "lifetime" (s), > 0
+  std::uint64_t seed = 1;        ///< "seed": random seed, >= 0
+  EmitMode emit = EmitMode::Base;///< "emit": "base" | "core"
+  double emitRadiusFactor = 1.0; ///< "emit_radius_factor": k in r < k f(z), > 0
+  DeviceMode device = DeviceMode::Auto; ///< "device": "auto" | "cpu" | "gpu"
+};
+
+enum class TerrainType { Plane, Heightfield };
+
+/// "terrain": the ground (SPEC §5). Flat ground z = 0 by default.
+struct TerrainSettings {
+  TerrainType type = TerrainType::Plane;  ///< "type": "plane" | "heightfield"
+  Vec3 point{0.0, 0.0, 0.0};              ///< "point" (plane): a point of the plane
+  Vec3 normal{0.0, 0.0, 1.0};             ///< "normal" (plane): normalized on load, nonzero
+  std::string file;                       ///< "file" (heightfield): path, relative to the scene file's folder
+  std::string array = "elevation";        ///< "array" (heightfield): elevation array name
+};
+
+struct Scene {
+  int version = 1;               ///< "version": must be 1
+  std::string name;              ///< "name": free text, ignored by the engine (kept for round trips)
+  std::string description;       ///< "description": free text, ignored by the engine
+  TimeSettings time;
+  CoreSettings core;
+  FunnelSettings funnel;
+  ParticleSettings particles;
+  TerrainSettings terrain;
+};
+
+/// The scene with every default (core points and funnel keyframes included).
+Scene defaultScene();
+
+/// Parses and validates a scene document. `baseDir` resolves relative file paths.
+/// Throws tf::Error naming the key and its allowed range.
+Scene parseScene(const std::string &jsonText, const std::string &baseDir = "");
+
+/// Reads a scene file (throws tf::Error when it is missing or unreadable, or bad).
+Scene loadSceneFile(const std::string &path);
+
+/// Checks a Scene built in code (the ParaView properties) with the same rules as parseScene.
+void validateScene(const Scene &scene);
+
+/// Writes a scene as a version-1 JSON document that parseScene reads back to an equal Scene.
+std::string sceneToJson(const Scene &scene);
+
+} // namespace tf

@@ -1,0 +1,122 @@
+#include "TornadoSimulation.h"
+
+#include "CurveResampling.h"
+#include "Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace tf {
+
+namespace {
+
+// Largest a / ℓ allowed: the segments must stay several core radii long (SPEC §2, ℓ ≫ a).
+constexpr double kMaxRadiusPerSegment = 0.25;
+
+// An end within this fraction of a segment length of the ground is anchored on it.
+constexpr double kAnchorTolerance = 0.05;
+
+std::vector<Vec3> initialCore(const Scene &scene, double &length) {
+  const CoreSettings &c = scene.core;
+  std::vector<Vec3> pts = resampleCurve(c.points, c.interpolation, c.closed, c.segments);
+  length = polylineLength(pts, c.closed);
+  const double fractionPerSegment = c.coreRadiusFraction * c.segments;
+  if (fractionPerSegment >= kMaxRadiusPerSegment) {
+    std::ostringstream msg;
+    msg << "core.core_radius_fraction × core.segments must be below " << kMaxRadiusPerSegment
+        << " (segments at least 4 core radii long); got " << c.coreRadiusFraction << " × "
+        << c.segments << " = " << fractionPerSegment;
+    throw Error(msg.str());
+  }
+  return pts;
+}
+
+} // namespace
+
+FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double initialLength) {
+  FilamentParams p;
+  p.circulation = scene.core.circulation;
+  p.coreRadius = scene.core.coreRadiusFraction * initialLength;
+  p.selfAdvection = scene.core.selfAdvection;
+  p.wind = scene.core.wind;
+  p.top = scene.core.top;
+  if (scene.terrain.type != TerrainType::Plane)
+    throw Error("terrain.type: \"heightfield\" is not available in this version of "
+                "TwisterForge; use \"plane\"");
+  p.hasGround = true;
+  p.ground.point = scene.terrain.point;
+  p.ground.normal = glm::normalize(scene.terrain.normal);
+  p.targetSegmentLength = initialLength / scene.core.segments;
+  return p;
+}
+
+TornadoSimulation::TornadoSimulation(const Scene &scene)
+    : scene_((validateScene(scene), scene)),
+      initialLength_(0.0),
+      initialPoints_(initialCore(scene_, initialLength_)),
+      dt_(scene_.time.dt),
+      substeps_(std::max(1, int(std::lround(scene_.time.frameInterval / scene_.time.dt)))),
+      dynamics_(filamentParams(scene_, initialLength_)) {
+  const FilamentParams &p = dynamics_.params();
+  const double tolerance = kAnchorTolerance * p.targetSegmentLength;
+  for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
+    const double h = p.ground.height(initialPoints_[i]);
+    if (h < -tolerance) {
+      std::ostringstream msg;
+      msg << "core.points: the core starts below the ground (resampled vertex " << i
+          << " is " << -h << " m under terrain)";
+      throw Error(msg.str());
+    }
+  }
+  reset();
+  dynamics_.anchorEnds(core_, tolerance);
+  if (core_.baseAnchored)
+    core_.points.front() = p.ground.project(core_.points.front());
+  if (core_.topAnchored)
+    core_.points.back() = p.ground.project(core_.points.back());
+  initialPoints_ = core_.points;
+}
+
+int TornadoSimulation::frameAt(double t) const {
+  if (!std::isfinite(t))
+    return 0;
+  const long k = std::lround(t / scene_.time.frameInterval);
+  return int(std::clamp<long>(k, 0, scene_.time.frames - 1));
+}
+
+void TornadoSimulation::reset() {
+  const bool base = core_.baseAnchored;
+  const bool top = core_.topAnchored;
+  core_.points = initialPoints_;
+  core_.closed = scene_.core.closed;
+  core_.baseAnchored = base;
+  core_.topAnchored = top;
+  step_ = 0;
+}
+
+bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
+  frame = std::clamp(frame, 0, frameCount() - 1);
+  const long target = long(frame) * substeps_;
+  if (target < step_)
+    reset();
+  const long first = step_;
+  const long total = target - first;
+  while (step_ < target) {
+    if (progress && !progress(double(step_ - first) / double(total)))
+      return false;
+    dynamics_.step(core_, dt_, time());
+    ++step_;
+  }
+  if (progress)
+    progress(1.0);
+  return true;
+}
+
+std::vector<Vec3> TornadoSimulation::coreVelocity() {
+  std::vector<Vec3> v;
+  dynamics_.velocity(core_, core_.points, v);
+  return v;
+}
+
+} // namespace tf

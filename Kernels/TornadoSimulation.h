@@ -1,0 +1,70 @@
+// TwisterForge engine: one run of a scene, frame by frame.
+//
+// The object the command line and the ParaView source both drive: it builds the core from
+// the scene (arc-length resampling, core radius a = core_radius_fraction × initial length,
+// anchored ends, the ground plane), and advances it by whole RK4 substeps. Frame k is at
+// t = k · frame_interval, reached after k · (frame_interval / dt) substeps. Advancing to a
+// later frame continues from the current state; to an earlier one restarts from t = 0.
+#pragma once
+
+#include "Filament.h"
+#include "FilamentFrames.h"
+#include "Scene.h"
+
+#include <functional>
+#include <vector>
+
+namespace tf {
+
+class TornadoSimulation {
+public:
+  /// Validates the scene (tf::Error on any bad value) and builds the initial state.
+  explicit TornadoSimulation(const Scene &scene);
+
+  const Scene &scene() const { return scene_; }
+  int frameCount() const { return scene_.time.frames; }
+  int substepsPerFrame() const { return substeps_; }
+  double frameTime(int frame) const { return frame * scene_.time.frameInterval; }
+  /// The frame whose time is nearest to t, within [0, frames − 1].
+  int frameAt(double t) const;
+
+  long step() const { return step_; }
+  double time() const { return double(step_) * dt_; }
+  /// The current frame, when the state sits on one (−1 between frames, after an abort).
+  int frame() const { return step_ % substeps_ == 0 ? int(step_ / substeps_) : -1; }
+
+  /// Back to t = 0.
+  void reset();
+
+  /// Called with the fraction done; returning false aborts the advance.
+  using Progress = std::function<bool(double fraction)>;
+
+  /// Advances to `frame` (restarting first if it lies in the past). Returns false when the
+  /// progress callback aborted; the state is then a consistent substep short of the frame,
+  /// and a later call continues from it. Throws tf::Error on a filament blow-up.
+  bool advanceTo(int frame, const Progress &progress = nullptr);
+
+  const Filament &core() const { return core_; }
+  const FilamentDynamics &dynamics() const { return dynamics_; }
+  double coreRadius() const { return dynamics_.params().coreRadius; }
+  double initialLength() const { return initialLength_; }
+
+  /// Velocity of every core vertex at the current time.
+  std::vector<Vec3> coreVelocity();
+  /// Frames, curvature and arc length of the current core.
+  FilamentGeometry coreGeometry() const { return filamentGeometry(core_, dynamics_); }
+
+private:
+  static FilamentParams filamentParams(const Scene &scene, double initialLength);
+
+  Scene scene_;
+  double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
+  std::vector<Vec3> initialPoints_;
+  double dt_ = 0.0;
+  int substeps_ = 1;
+  FilamentDynamics dynamics_;
+  Filament core_;
+  long step_ = 0;
+};
+
+} // namespace tf

@@ -1,0 +1,189 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="sources">
+    <SourceProxy name="Tornado" class="vtkTornadoSource" label="Tornado">
+      <Documentation
+        short_help="A sketched tornado: a self-advecting vortex-filament core."
+        long_help="TwisterForge tornado (Chen, Gain, Chomaz, Cani, MIG 2024).">
+        The Tornado source animates a tornado from a few curves. Its core is a vortex
+        filament (a polyline) that moves by the velocity it induces on itself: the
+        regularized Biot–Savart law of its segments, a local induction term, the image
+        filament below the ground that keeps the flow from entering it, and the wind.
+        The core's base stays on the ground; its top is tethered to the parent storm
+        (moves with the wind) or free. Output port 0 (Core) is the filament with point
+        arrays Velocity, Curvature, Tangent, Normal, Binormal, ArcLength and field data
+        Circulation, CoreRadius, Time. The source is time dependent: frame k is at
+        t = k × Frame Interval; playing forward continues the run, going back restarts it.
+        A Scene File (JSON, version 1), when given, defines the whole tornado and the
+        properties below are not used; the same file runs on the command line with
+        `twisterforge run scene.json --out DIR`.
+      </Documentation>
+
+      <OutputPort name="Core" index="0" />
+
+      <StringVectorProperty name="SceneFile" command="SetSceneFile" number_of_elements="1"
+                            label="Scene File" default_values="">
+        <FileListDomain name="files" />
+        <Hints>
+          <FileChooser extensions="json" file_description="TwisterForge scene" />
+        </Hints>
+        <Documentation>
+          A TwisterForge scene file (JSON, version 1). When set, it defines the whole
+          tornado: every property below is then ignored. Leave empty to build the tornado
+          from the properties.
+        </Documentation>
+      </StringVectorProperty>
+
+      <!-- Core -->
+      <DoubleVectorProperty name="CorePoints" label="Core Points" command="AddCorePoint"
+                            clean_command="RemoveAllCorePoints" repeat_command="1"
+                            number_of_elements_per_command="3" use_index="0"
+                            default_values="0 0 0 60 0 300 200 40 650 260 80 1000">
+        <Documentation>
+          core.points: the control points of the initial core in metres, base first (on the
+          ground for an anchored base), top last. At least two points; no two consecutive
+          points may coincide. The curve through them is resampled by arc length into
+          Segments equal segments.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Interpolation" command="SetInterpolation" number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="spline" />
+          <Entry value="1" text="polyline" />
+        </EnumerationDomain>
+        <Documentation>
+          core.interpolation: how the core points are joined — a smooth spline through them
+          (centripetal Catmull–Rom) or straight lines.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Segments" command="SetSegments" number_of_elements="1"
+                         default_values="64">
+        <IntRangeDomain name="range" min="2" max="100000" />
+        <Documentation>
+          core.segments: number of segments of the core polyline after resampling
+          (2 to 100000; the paper's cores have fewer than 100 vertices). The filament keeps
+          its segment lengths near the initial length / Segments as it moves.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Circulation" command="SetCirculation" number_of_elements="1"
+                            default_values="1000">
+        <DoubleRangeDomain name="range" min="-1e8" max="1e8" />
+        <Documentation>
+          core.circulation Γ in m²/s, nonzero, |Γ| ≤ 1e8. Its sign is the sense of rotation
+          by the right-hand rule around the base-to-top direction (positive: counter-
+          clockwise seen from above). Real tornadoes: about 1e4 to 1e5 m²/s.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CoreRadiusFraction" label="Core Radius Fraction"
+                            command="SetCoreRadiusFraction" number_of_elements="1"
+                            default_values="0.0005">
+        <DoubleRangeDomain name="range" min="0" max="0.05" />
+        <Documentation>
+          core.core_radius_fraction: the vortex core radius a as a fraction of the initial
+          core length, in (0, 0.05]; default 0.0005 (0.05 %). Segments must stay at least
+          four core radii long: Core Radius Fraction × Segments &lt; 0.25.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="SelfAdvection" label="Self Advection" command="SetSelfAdvection"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          core.self_advection: on, the core bends and twists by the velocity it induces on
+          itself; off (static core), it only translates with the wind.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Wind" command="SetWind" number_of_elements="3"
+                            default_values="0 0 0">
+        <DoubleRangeDomain name="range" min="-1000 -1000 -1000" max="1000 1000 1000" />
+        <Documentation>
+          core.wind: a constant wind in m/s (each component within ±1000). The tornado
+          moves with it; a tethered top moves with it only.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Top" command="SetTop" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="tethered" />
+          <Entry value="1" text="free" />
+        </EnumerationDomain>
+        <Documentation>
+          core.top: the top end, in the cloud. Tethered: it moves with the wind only (the
+          parent storm). Free: it moves by the induced velocity too. A top end lying on the
+          ground (a half ring) is anchored there instead.
+        </Documentation>
+      </IntVectorProperty>
+
+      <!-- Time -->
+      <DoubleVectorProperty name="Dt" label="dt" command="SetDt" number_of_elements="1"
+                            default_values="0.001">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          time.dt: the integration step of the core in seconds, in (0, 1]; default 0.001.
+          Frame Interval must be a whole multiple of it.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="FrameInterval" label="Frame Interval" command="SetFrameInterval"
+                            number_of_elements="1" default_values="0.04">
+        <DoubleRangeDomain name="range" min="0" max="3600" />
+        <Documentation>
+          time.frame_interval: seconds between two output frames, in (0, 3600], a whole
+          multiple of dt; default 0.04 (25 frames per simulated second).
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Frames" command="SetFrames" number_of_elements="1"
+                         default_values="100">
+        <IntRangeDomain name="range" min="1" max="1000000" />
+        <Documentation>
+          time.frames: number of output frames (1 to 1000000); frame k is at
+          t = k × Frame Interval.
+        </Documentation>
+      </IntVectorProperty>
+
+      <!-- Terrain -->
+      <DoubleVectorProperty name="TerrainPoint" label="Terrain Point" command="SetTerrainPoint"
+                            number_of_elements="3" default_values="0 0 0">
+        <Documentation>
+          terrain.point: a point of the flat ground plane (metres).
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="TerrainNormal" label="Terrain Normal" command="SetTerrainNormal"
+                            number_of_elements="3" default_values="0 0 1">
+        <Documentation>
+          terrain.normal: the ground plane's normal, pointing into the air; nonzero
+          (normalized on use). Default (0, 0, 1): the plane z = 0.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="TimestepValues" repeatable="1" information_only="1">
+        <TimeStepsInformationHelper />
+        <Documentation>The times of the frames.</Documentation>
+      </DoubleVectorProperty>
+
+      <PropertyGroup label="Scene">
+        <Property name="SceneFile" />
+      </PropertyGroup>
+      <PropertyGroup label="Core">
+        <Property name="CorePoints" />
+        <Property name="Interpolation" />
+        <Property name="Segments" />
+        <Property name="Circulation" />
+        <Property name="CoreRadiusFraction" />
+        <Property name="SelfAdvection" />
+        <Property name="Wind" />
+        <Property name="Top" />
+      </PropertyGroup>
+      <PropertyGroup label="Time">
+        <Property name="Dt" />
+        <Property name="FrameInterval" />
+        <Property name="Frames" />
+      </PropertyGroup>
+      <PropertyGroup label="Terrain">
+        <Property name="TerrainPoint" />
+        <Property name="TerrainNormal" />
+      </PropertyGroup>
+
+      <Hints>
+        <ShowInMenu category="TwisterForge" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

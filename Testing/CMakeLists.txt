@@ -1,0 +1,9 @@
+# Tests. Engine tests (GoogleTest) need no VTK; the command-line, pvpython and render tests
+# need the plug-in build.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(Cxx)
+if(TWISTERFORGE_ENABLE_PARAVIEW)
+  add_subdirectory(Python)
+endif()

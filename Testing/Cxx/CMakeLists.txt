@@ -1,0 +1,2 @@
+twisterforge_add_engine_test(TestFilament TestFilament.cpp)
+twisterforge_add_engine_test(TestScene TestScene.cpp)
