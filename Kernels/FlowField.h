@@ -1,0 +1,56 @@
+// TwisterForge engine: the funnel flow as a flat, device-copyable snapshot (SPEC §3).
+//
+// The particle kernels (host threads or OpenMP target offload) evaluate the velocity of the
+// air around the core from this plain struct of numbers and raw arrays: no virtual calls, no
+// STL, no allocation, so the same function compiles for the host and for a GPU. The host
+// builds a snapshot once per particle step from the core, the funnel settings and the profile
+// keyframes blended at that time (FunnelFlow.h: makeFlowField), keeping the arrays alive in a
+// FlowFieldStorage while the snapshot is in use.
+#pragma once
+
+#include <cstdint>
+
+namespace tf {
+
+enum FlowSwirl : int { kSwirlBiotSavart = 0, kSwirlLocal = 1 };
+
+struct FlowField {
+  // The core: nVertices points, xyz interleaved (3 × nVertices doubles), base first.
+  int nVertices = 0;
+  const double *core = nullptr;
+  // Arc length from the base at each vertex (nVertices doubles).
+  const double *arcLength = nullptr;
+  // Unit tangent of the smooth (C¹) curve through the vertices, at each vertex (3 × n).
+  const double *tangent = nullptr;
+
+  double circulation = 0.0; // Γ (m²/s)
+  double delta2 = 0.0;      // δ² of the core's Biot–Savart kernel
+  double deltaF2 = 0.0;     // δ_f², regularization of the funnel's radius r̃ = √(r² + δ_f²)
+  double alpha = 0.0;       // stream-function strength α (Ψ = α (r − f(z)))
+  int swirl = kSwirlBiotSavart;
+
+  // Ground plane of the image filament (used by the biot_savart swirl).
+  int hasGround = 0;
+  double groundPoint[3] = {0.0, 0.0, 0.0};
+  double groundNormal[3] = {0.0, 0.0, 1.0};
+
+  // The profile f(z) at this time, tabulated on a uniform grid z_k = zMin + k·dz,
+  // k = 0..nProfile−1, with f and f' at each node; evaluated by cubic Hermite interpolation
+  // (so f' is the exact derivative of the interpolated f and r = f(z) + c stays a stream
+  // surface), constant outside [zMin, zMax].
+  int nProfile = 0;
+  double zMin = 0.0;
+  double dz = 1.0;
+  const double *profileRadius = nullptr;
+  const double *profileSlope = nullptr;
+};
+
+/// What flowVelocity() returns for a point x.
+struct FlowSample {
+  double velocity[3]; // m/s
+  double psi;         // stream function Ψ = α (r − f(z))
+  double r;           // distance to the core's local axis
+  double z;           // arc length of the closest point (continued beyond the ends)
+};
+
+} // namespace tf

@@ -1,0 +1,42 @@
+// TwisterForge engine: the funnel surface and the velocity-glyph lattice (SPEC §6).
+//
+// The funnel surface is the profile r = f_t(z) swept around the curved core: a generalized
+// cylinder whose ring at arc length z is the circle of radius f_t(z) in the plane spanned by
+// the core's Bishop normal and binormal there (FilamentFrames.h), so the sweep has no twist.
+// The glyph lattice is a set of sample points around the core — rings at fractions of the
+// funnel radius at several heights — at which the caller evaluates the flow for Glyph.
+#pragma once
+
+#include "Filament.h"
+#include "FilamentFrames.h"
+#include "ProfileKeyframes.h"
+#include "Vec.h"
+
+#include <vector>
+
+namespace tf {
+
+/// A ring-major quad grid: ring k holds points [k·ringPoints, (k+1)·ringPoints), periodic in
+/// the angle; `height` is the arc length z of each point's ring.
+struct SweptSurface {
+  int rings = 0;
+  int ringPoints = 0;
+  std::vector<Vec3> points;
+  std::vector<double> height;
+};
+
+/// Sweeps f_t around the core: one ring per core vertex, subdivided `ringsPerSegment` times
+/// along each segment (the frame interpolated between the vertex frames), `ringPoints`
+/// points per ring (>= 3).
+SweptSurface sweepFunnel(const Filament &core, const FilamentGeometry &geometry,
+                         const ProfileKeyframes &profile, double t, int ringPoints = 48,
+                         int ringsPerSegment = 1);
+
+/// Sample points for velocity glyphs: at `levels` heights evenly spaced along the core, rings
+/// of `angles` points at each radius fraction × f_t(z).
+std::vector<Vec3> glyphLattice(const Filament &core, const FilamentGeometry &geometry,
+                               const ProfileKeyframes &profile, double t, int levels = 16,
+                               const std::vector<double> &radiusFractions = {0.5, 1.0, 1.5},
+                               int angles = 12);
+
+} // namespace tf
