@@ -1,9 +1,15 @@
 # The TwisterForge engine: plain C++17, no VTK. One file per equation of SPEC.md.
 add_library(TwisterForgeKernels
   BiotSavart.cpp
+  CoreCurve.cpp
   CurveResampling.cpp
   Filament.cpp
   FilamentFrames.cpp
+  FunnelFlow.cpp
+  FunnelSurface.cpp
+  ProfileKeyframes.cpp
+  ProfilePresets.cpp
+  ProfileSpline.cpp
   Scene.cpp
   TornadoSimulation.cpp)
 target_include_directories(TwisterForgeKernels PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -13,3 +19,4 @@ target_link_libraries(TwisterForgeKernels
 # The engine is linked into the VTK module (a shared library) and into test programs.
 set_target_properties(TwisterForgeKernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 twisterforge_warnings(TwisterForgeKernels)
+twisterforge_host_only(TwisterForgeKernels PUBLIC)

@@ -1,7 +1,9 @@
 #include "FunnelSurface.h"
 
 #include "BiotSavart.h"
+#include "CoreCurve.h"
 #include "Error.h"
+#include "FunnelFlow.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,73 +12,66 @@ namespace tf {
 
 namespace {
 
-// The core's frame and position at arc length s (linear between vertices, the normal
-// re-orthogonalized against the interpolated tangent).
-struct CoreFrame {
-  Vec3 origin, tangent, normal, binormal;
-};
-
-CoreFrame frameAt(const Filament &core, const FilamentGeometry &g, double s) {
+// The smooth core's frame at arc length s ∈ [0, L].
+CurveFrame frameAtArcLength(const FlowField &flow, const FilamentGeometry &g, double s) {
   const std::vector<double> &arc = g.arcLength;
-  const std::size_t n = core.points.size();
-  const std::size_t j = std::min<std::size_t>(
-    n - 2, std::size_t(std::max<long>(
-             0, long(std::upper_bound(arc.begin(), arc.end(), s) - arc.begin()) - 1)));
+  const std::size_t spans = arc.size() - 1;
+  const auto it = std::upper_bound(arc.begin(), arc.end(), s);
+  const std::size_t j =
+    std::min(spans - 1, std::size_t(std::max<long>(0, long(it - arc.begin()) - 1)));
   const double l = arc[j + 1] - arc[j];
-  const double w = l > 0.0 ? std::clamp((s - arc[j]) / l, 0.0, 1.0) : 0.0;
-  CoreFrame f;
-  f.origin = (1.0 - w) * core.points[j] + w * core.points[j + 1];
-  f.tangent = glm::normalize((1.0 - w) * g.tangent[j] + w * g.tangent[j + 1]);
-  const Vec3 nrm = (1.0 - w) * g.normal[j] + w * g.normal[j + 1];
-  f.normal = glm::normalize(nrm - glm::dot(nrm, f.tangent) * f.tangent);
-  f.binormal = glm::cross(f.tangent, f.normal);
+  const double u = l > 0.0 ? std::clamp((s - arc[j]) / l, 0.0, 1.0) : 0.0;
+  return coreCurveFrame(flow, g, int(j), u);
+}
+
+double radiusAt(const FlowField &flow, double z) {
+  double f = 0.0, slope = 0.0;
+  profileAt(flow, z, f, slope);
   return f;
 }
 
 } // namespace
 
-SweptSurface sweepFunnel(const Filament &core, const FilamentGeometry &geometry,
-                         const ProfileKeyframes &profile, double t, int ringPoints,
-                         int ringsPerSegment) {
-  if (core.points.size() < 2)
+SweptSurface sweepFunnel(const FlowField &flow, const FilamentGeometry &geometry,
+                         int ringPoints, int ringsPerSegment) {
+  if (flow.nVertices < 2 || geometry.arcLength.size() != std::size_t(flow.nVertices))
     throw Error("funnel: the core has fewer than two vertices");
   ringPoints = std::max(3, ringPoints);
   ringsPerSegment = std::max(1, ringsPerSegment);
   SweptSurface s;
   s.ringPoints = ringPoints;
-  s.rings = int(core.points.size() - 1) * ringsPerSegment + 1;
+  s.rings = (flow.nVertices - 1) * ringsPerSegment + 1;
   s.points.reserve(std::size_t(s.rings) * std::size_t(ringPoints));
   s.height.reserve(s.points.capacity());
-  const double length = geometry.arcLength.back();
   for (int k = 0; k < s.rings; ++k) {
-    const double z = length * double(k) / double(s.rings - 1);
-    const CoreFrame f = frameAt(core, geometry, z);
-    const double r = profile.radius(t, z);
+    const int span = std::min(k / ringsPerSegment, flow.nVertices - 2);
+    const double u = double(k - span * ringsPerSegment) / double(ringsPerSegment);
+    const CurveFrame f = coreCurveFrame(flow, geometry, span, u);
+    const double r = radiusAt(flow, f.z);
     for (int a = 0; a < ringPoints; ++a) {
       const double phi = 2.0 * kPi * double(a) / double(ringPoints);
-      s.points.push_back(f.origin + r * (std::cos(phi) * f.normal + std::sin(phi) * f.binormal));
-      s.height.push_back(z);
+      s.points.push_back(f.point + r * (std::cos(phi) * f.normal + std::sin(phi) * f.binormal));
+      s.height.push_back(f.z);
     }
   }
   return s;
 }
 
-std::vector<Vec3> glyphLattice(const Filament &core, const FilamentGeometry &geometry,
-                               const ProfileKeyframes &profile, double t, int levels,
-                               const std::vector<double> &radiusFractions, int angles) {
+std::vector<Vec3> glyphLattice(const FlowField &flow, const FilamentGeometry &geometry,
+                               int levels, const std::vector<double> &radiusFractions,
+                               int angles) {
   std::vector<Vec3> pts;
-  if (core.points.size() < 2 || levels < 1 || angles < 1)
+  if (flow.nVertices < 2 || levels < 1 || angles < 1)
     return pts;
   const double length = geometry.arcLength.back();
   for (int k = 0; k < levels; ++k) {
-    // Levels at the centres of `levels` equal slices of the core.
-    const double z = length * (double(k) + 0.5) / double(levels);
-    const CoreFrame f = frameAt(core, geometry, z);
-    const double r = profile.radius(t, z);
+    // Levels at the centres of `levels` equal slices of the core, rings staggered.
+    const CurveFrame f = frameAtArcLength(flow, geometry, length * (k + 0.5) / levels);
+    const double r = radiusAt(flow, f.z);
     for (double fraction : radiusFractions) {
       for (int a = 0; a < angles; ++a) {
         const double phi = 2.0 * kPi * (double(a) + 0.5 * (k % 2)) / double(angles);
-        pts.push_back(f.origin +
+        pts.push_back(f.point +
                       fraction * r * (std::cos(phi) * f.normal + std::sin(phi) * f.binormal));
       }
     }

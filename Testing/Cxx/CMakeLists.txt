@@ -1,2 +1,4 @@
 twisterforge_add_engine_test(TestFilament TestFilament.cpp)
 twisterforge_add_engine_test(TestScene TestScene.cpp)
+twisterforge_add_engine_test(TestProfile TestProfile.cpp)
+twisterforge_add_engine_test(TestFunnel TestFunnel.cpp)

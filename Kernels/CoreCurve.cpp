@@ -1,0 +1,79 @@
+// TwisterForge engine: host side of the smooth closest point (SPEC §3 "Curved core"); the
+// device-side evaluation and the construction of the curve are documented in CoreCurve.h.
+#include "CoreCurve.h"
+
+#include "Error.h"
+#include "Filament.h"
+#include "FilamentFrames.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace tf {
+
+void CoreCurveStorage::fill(const Filament &f) {
+  if (f.closed)
+    throw Error("funnel: the flow needs an open core with a base and a top (core.closed is true)");
+  const std::size_t n = f.points.size();
+  if (n < 2)
+    throw Error("funnel: the core needs at least 2 vertices (got " + std::to_string(n) + ")");
+  core.resize(3 * n);
+  arcLength.resize(n);
+  tangent.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 &q = f.points[i];
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
+      std::ostringstream os;
+      os << "funnel: core vertex " << i << " of " << n << " is not finite";
+      throw Error(os.str());
+    }
+    core[3 * i] = q.x;
+    core[3 * i + 1] = q.y;
+    core[3 * i + 2] = q.z;
+    arcLength[i] = i == 0 ? 0.0 : arcLength[i - 1] + glm::length(q - f.points[i - 1]);
+  }
+  FlowField ff;
+  attach(ff);
+  for (std::size_t i = 0; i < n; ++i) {
+    double m[3];
+    coreVertexDerivative(ff, int(i), m);
+    const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    for (int k = 0; k < 3; ++k)
+      tangent[3 * i + k] = len > 0.0 ? m[k] / len : (k == 2 ? 1.0 : 0.0);
+  }
+}
+
+void CoreCurveStorage::attach(FlowField &ff) const {
+  ff.nVertices = int(arcLength.size());
+  ff.core = core.data();
+  ff.arcLength = arcLength.data();
+  ff.tangent = tangent.data();
+}
+
+CurveFrame coreCurveFrame(const FlowField &ff, const FilamentGeometry &g, int span, double u) {
+  if (span < 0 || span + 1 >= ff.nVertices || g.tangent.size() != std::size_t(ff.nVertices))
+    throw Error("coreCurveFrame: span " + std::to_string(span) + " is not a segment of the core");
+  double c[3], d1[3];
+  coreSpanEval(ff, span, u, c, d1);
+  CurveFrame out;
+  out.point = Vec3(c[0], c[1], c[2]);
+  Vec3 t(d1[0], d1[1], d1[2]);
+  const double len = glm::length(t);
+  const Mat3 R = interpolateFrame(g, std::size_t(span), u);
+  t = len > 0.0 ? t / len : R[0];
+  // The minimal rotation taking the interpolated tangent R[0] onto t, applied to N.
+  const Vec3 t0 = glm::normalize(R[0]);
+  const Vec3 axis = glm::cross(t0, t);
+  const double s = glm::length(axis);
+  Vec3 nrm = R[1];
+  if (s > 1e-15)
+    nrm = rotateAbout(nrm, axis / s, std::atan2(s, glm::dot(t0, t)));
+  nrm = glm::normalize(nrm - glm::dot(nrm, t) * t);
+  out.tangent = t;
+  out.normal = nrm;
+  out.binormal = glm::cross(t, nrm);
+  out.z = ff.arcLength[span] + u * (ff.arcLength[span + 1] - ff.arcLength[span]);
+  return out;
+}
+
+} // namespace tf

@@ -1,0 +1,343 @@
+// TwisterForge engine: the smooth closest point on the core (SPEC §3 "Curved core").
+//
+// The funnel flow is axisymmetric about the core's LOCAL axis, so a point x needs the closest
+// point q̂ on the core, its arc length z from the base and the unit tangent t there. SPEC §3
+// requires that closest point to be continuous in space, which the polyline's is not (on the
+// concave side of a vertex it jumps between the two segments and e_r turns by the kink angle),
+// and asks for the closest point on the C¹ curve through the vertices. This file computes it.
+//
+// The curve (choices where SPEC is silent are marked *):
+//   * uniform Catmull–Rom through the vertices q_0..q_N, one cubic Hermite span per segment,
+//       C_j(u) = h00(u) q_j + h10(u) m_j + h01(u) q_{j+1} + h11(u) m_{j+1},   u ∈ [0, 1],
+//     with the vertex derivatives m_i = (q_{i+1} − q_{i−1}) / 2 (uniform parameterization per
+//     segment: the core's remeshing keeps its segments within 0.5..1.5 × the target length);
+//   * the open ends use quadratically extrapolated phantom points q_{−1} = 3q_0 − 3q_1 + q_2
+//     (and q_{N+1} likewise), i.e. m_0 = (−3q_0 + 4q_1 − q_2)/2 and m_N = (3q_N − 4q_{N−1} +
+//     q_{N−2})/2, the end derivatives of the parabolas through the last three vertices (the
+//     chord q_1 − q_0 for a 2-vertex core). The linear phantom 2q_0 − q_1 (end tangent = first
+//     chord) was measured to put an inflection into each end span, with twice the core's
+//     curvature at one end of it; the quadratic one keeps the end spans' curvature at the
+//     core's (and the end tangent second-order accurate), so the end lines continue the core
+//     in the direction it actually has there.
+//   The curve is C¹ (position and derivative shared at every vertex) and passes through every
+//   vertex. A straight, evenly spaced core gives exactly the straight line, linear in u.
+//
+// The closest point:
+//   1. the nearest polyline segment j* (brute force over all segments for now: an acceleration
+//      structure is a later issue; the cost is linear in the segment count);
+//   2. the closest point on each candidate span j*−1, j*, j*+1 by a safeguarded Newton
+//      iteration on g(u) = (C(u) − x)·C'(u) = ½ d/du |C(u) − x|², started from the polyline
+//      projection and kept inside a bracket [lo, hi] with g(lo) < 0 < g(hi): a Newton step
+//      that leaves the bracket (or meets g' ≤ 0) is replaced by bisection, so it converges to
+//      a local minimum of the distance in the span (quadratically near it); a span whose
+//      distance grows from u = 0 (g(0) ≥ 0) or falls up to u = 1 (g(1) ≤ 0) has its minimum
+//      at that end, the neighbouring span then holding the interior minimum if any;
+//   3. beyond the ends the curve is continued by its end tangents' straight lines (SPEC §3):
+//      "span −1" is q_0 + s t_0, s ≤ 0, and "span N" is q_N + s t_N, s ≥ 0; they are the
+//      candidates j*−1 = −1 and j*+1 = N, so z < 0 below the base and z > L above the top.
+//      The lines join the curve with its tangent (C¹), so the result stays continuous there;
+//   4. the candidate with the smallest distance wins (the first one on an exact tie: tied
+//      candidates at a shared vertex give the same point).
+//   (*) Only the nearest segment's span and its two neighbours are searched: the curve stays
+//   within O(ℓ²κ) of the polyline, so the true closest point is among them for any core whose
+//   segments are not folded back on each other.
+// The result is continuous wherever the closest point on the continued curve is unique, i.e.
+// everywhere inside the tube of radius min(radius of curvature, half the distance to other
+// parts of the core) — every funnel point of a sane core; no construction can be continuous
+// on the medial axis itself. Measured (TestFunnel, a bent 64-segment 1 km core, lines probed
+// every 4 cm at r = 15..60 m across every vertex): the largest jump between neighbouring
+// samples is 0.16 % of the speed (halving with the spacing, i.e. smooth variation) against
+// 5.5 % with the polyline closest point.
+//
+// Arc length (*): z = arcLength[j] + u · ℓ_j with ℓ_j = arcLength[j+1] − arcLength[j] the
+// polyline's. It is continuous and increasing along the core, exact at the vertices and along
+// a straight evenly spaced core; on a curved core it differs from the curve's own arc length
+// by O(ℓ²κ²) relative (the curve is slightly longer than its chords, and |C'(u)| varies
+// slightly within a span), far below anything visible. The tangent t is the curve's unit
+// derivative C'(u)/|C'(u)| (SPEC §3), continuous across the vertices.
+//
+// Device code: everything inside `omp declare target` below is plain arithmetic on the raw
+// arrays of FlowField (no exceptions, no STL, no allocation, no recursion), so the particle
+// kernels can call it from OpenMP target regions as well as from host threads.
+#pragma once
+
+#include "FlowField.h"
+#include "Vec.h"
+
+#include <cmath>
+#include <vector>
+
+namespace tf {
+
+#pragma omp declare target
+
+/// The closest point of x on the core's smooth curve (continued by the end lines).
+struct CorePoint {
+  double point[3];   ///< q̂
+  double tangent[3]; ///< t, the curve's unit derivative at q̂
+  double z;          ///< arc length of q̂ from the base (< 0 below the base, > L above the top)
+  double u;          ///< span parameter in [0, 1]; on an end line, the signed distance s
+  int span;          ///< 0..N−1: a curve span (segment); −1: the base line; N: the top line
+};
+
+/// The Catmull–Rom derivative m_i = dC/du at vertex i (SPEC §3 curved core): (q_{i+1} −
+/// q_{i−1})/2 inside, the parabola's end derivative at the ends (see the top of this file).
+/// Needs nVertices >= 2.
+inline void coreVertexDerivative(const FlowField &ff, int i, double m[3]) {
+  const int last = ff.nVertices - 1;
+  const double *q = ff.core;
+  if (i > 0 && i < last) {
+    for (int k = 0; k < 3; ++k)
+      m[k] = 0.5 * (q[3 * (i + 1) + k] - q[3 * (i - 1) + k]);
+  } else if (last < 2) {
+    for (int k = 0; k < 3; ++k)
+      m[k] = q[3 + k] - q[k]; // a single segment: its chord
+  } else if (i == 0) {
+    for (int k = 0; k < 3; ++k)
+      m[k] = 0.5 * (-3.0 * q[k] + 4.0 * q[3 + k] - q[6 + k]);
+  } else {
+    for (int k = 0; k < 3; ++k)
+      m[k] = 0.5 * (3.0 * q[3 * last + k] - 4.0 * q[3 * (last - 1) + k] + q[3 * (last - 2) + k]);
+  }
+}
+
+/// The power-basis coefficients of span j: C(u) = c0 + c1 u + c2 u² + c3 u³ (Hermite form of
+/// the top of this file rewritten), for 0 <= j < nVertices − 1.
+inline void coreSpanCoefficients(const FlowField &ff, int j, double c0[3], double c1[3],
+                                 double c2[3], double c3[3]) {
+  double m0[3], m1[3];
+  coreVertexDerivative(ff, j, m0);
+  coreVertexDerivative(ff, j + 1, m1);
+  for (int k = 0; k < 3; ++k) {
+    const double p0 = ff.core[3 * j + k];
+    const double p1 = ff.core[3 * (j + 1) + k];
+    c0[k] = p0;
+    c1[k] = m0[k];
+    c2[k] = 3.0 * (p1 - p0) - 2.0 * m0[k] - m1[k];
+    c3[k] = 2.0 * (p0 - p1) + m0[k] + m1[k];
+  }
+}
+
+/// C(u), C'(u) of span j (0 <= j < nVertices − 1, u ∈ [0, 1]).
+inline void coreSpanEval(const FlowField &ff, int j, double u, double c[3], double d1[3]) {
+  double c0[3], c1[3], c2[3], c3[3];
+  coreSpanCoefficients(ff, j, c0, c1, c2, c3);
+  for (int k = 0; k < 3; ++k) {
+    c[k] = c0[k] + u * (c1[k] + u * (c2[k] + u * c3[k]));
+    d1[k] = c1[k] + u * (2.0 * c2[k] + 3.0 * u * c3[k]);
+  }
+}
+
+/// Squared distance from x to the polyline segment j, and the foot's parameter s ∈ [0, 1].
+inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3], double &s) {
+  const double *a = ff.core + 3 * j;
+  const double *b = a + 3;
+  const double e0 = b[0] - a[0], e1 = b[1] - a[1], e2 = b[2] - a[2];
+  const double r0 = x[0] - a[0], r1 = x[1] - a[1], r2 = x[2] - a[2];
+  const double ee = e0 * e0 + e1 * e1 + e2 * e2;
+  double t = ee > 0.0 ? (r0 * e0 + r1 * e1 + r2 * e2) / ee : 0.0;
+  t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+  s = t;
+  const double d0 = r0 - t * e0, d1 = r1 - t * e1, d2 = r2 - t * e2;
+  return d0 * d0 + d1 * d1 + d2 * d2;
+}
+
+/// The local minimum of |C_j(u) − x|² in span j found from the start u0 (step 2 of the top of
+/// this file). Returns u and the squared distance.
+inline double coreSpanClosest(const FlowField &ff, int j, const double x[3], double u0,
+                              double &dist2) {
+  double c0[3], c1[3], c2[3], c3[3];
+  coreSpanCoefficients(ff, j, c0, c1, c2, c3);
+  // g(u) = (C(u) − x)·C'(u) at the ends: C(0) = q_j, C'(0) = m_j; C(1) = q_{j+1}, C'(1) = m_{j+1}.
+  double g0 = 0.0, g1 = 0.0, p1[3], d1e[3];
+  for (int k = 0; k < 3; ++k) {
+    p1[k] = c0[k] + c1[k] + c2[k] + c3[k];
+    d1e[k] = c1[k] + 2.0 * c2[k] + 3.0 * c3[k];
+    g0 += (c0[k] - x[k]) * c1[k];
+    g1 += (p1[k] - x[k]) * d1e[k];
+  }
+  double u;
+  if (g0 >= 0.0) {
+    u = 0.0; // the distance grows from the start of the span
+  } else if (g1 <= 0.0) {
+    u = 1.0; // the distance falls all the way to the end of the span
+  } else {
+    // g(lo) < 0 < g(hi): a sign change from − to +, i.e. a minimum, lies inside.
+    double lo = 0.0, hi = 1.0;
+    u = (u0 > 0.0 && u0 < 1.0) ? u0 : 0.5;
+    for (int it = 0; it < 40; ++it) {
+      double g = 0.0, gp = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double ck = c0[k] + u * (c1[k] + u * (c2[k] + u * c3[k])) - x[k];
+        const double dk = c1[k] + u * (2.0 * c2[k] + 3.0 * u * c3[k]);
+        const double sk = 2.0 * c2[k] + 6.0 * u * c3[k];
+        g += ck * dk;            // (C − x)·C'
+        gp += dk * dk + ck * sk; // |C'|² + (C − x)·C''
+      }
+      if (g == 0.0)
+        break;
+      if (g < 0.0)
+        lo = u;
+      else
+        hi = u;
+      double next = gp > 0.0 ? u - g / gp : -1.0; // Newton, where the distance is convex
+      if (!(next > lo && next < hi))
+        next = 0.5 * (lo + hi); // the safeguard: bisection of the bracket
+      const double step = next - u;
+      u = next;
+      if (step < 1e-14 && step > -1e-14)
+        break;
+      if (hi - lo < 1e-15)
+        break;
+    }
+  }
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double dk = c0[k] + u * (c1[k] + u * (c2[k] + u * c3[k])) - x[k];
+    d2 += dk * dk;
+  }
+  dist2 = d2;
+  return u;
+}
+
+/// The smooth closest point of (x, y, z) on the core of ff (SPEC §3 curved core, algorithm at
+/// the top of this file). A core of fewer than 2 vertices is taken as the vertical line
+/// through its vertex (or through the origin when it has none).
+inline CorePoint coreClosestPoint(const FlowField &ff, double px, double py, double pz) {
+  CorePoint cp;
+  const double x[3] = {px, py, pz};
+  const int n = ff.nVertices;
+  if (n < 2) {
+    const double o[3] = {n == 1 ? ff.core[0] : 0.0, n == 1 ? ff.core[1] : 0.0,
+                         n == 1 ? ff.core[2] : 0.0};
+    cp.point[0] = o[0];
+    cp.point[1] = o[1];
+    cp.point[2] = pz;
+    cp.tangent[0] = 0.0;
+    cp.tangent[1] = 0.0;
+    cp.tangent[2] = 1.0;
+    cp.z = pz - o[2];
+    cp.u = cp.z;
+    cp.span = n == 1 ? 0 : -1;
+    return cp;
+  }
+  const int segments = n - 1;
+
+  // 1. The nearest polyline segment.
+  int best = 0;
+  double bestD2 = 1e300, bestS = 0.0;
+  for (int j = 0; j < segments; ++j) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, j, x, s);
+    if (d2 < bestD2) {
+      bestD2 = d2;
+      best = j;
+      bestS = s;
+    }
+  }
+
+  // 2./3. The candidates best−1, best, best+1 (−1 and `segments` being the end lines).
+  double winD2 = 1e300, winU = 0.0;
+  int winSpan = best;
+  for (int c = best - 1; c <= best + 1; ++c) {
+    double u, d2;
+    if (c < 0 || c >= segments) {
+      // End line q_e + s t_e: t_e = m_e/|m_e|, s = (x − q_e)·t_e kept on the outer side.
+      const int e = c < 0 ? 0 : n - 1; // vertex 0 or vertex N
+      double m[3];
+      coreVertexDerivative(ff, e, m);
+      const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      const double inv = len > 0.0 ? 1.0 / len : 0.0;
+      const double *q = ff.core + 3 * e;
+      double s = 0.0;
+      for (int k = 0; k < 3; ++k)
+        s += (x[k] - q[k]) * m[k] * inv;
+      s = c < 0 ? (s < 0.0 ? s : 0.0) : (s > 0.0 ? s : 0.0);
+      d2 = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double dk = x[k] - q[k] - s * m[k] * inv;
+        d2 += dk * dk;
+      }
+      u = s;
+    } else {
+      double s = bestS;
+      if (c != best)
+        corePolylineDistance2(ff, c, x, s);
+      u = coreSpanClosest(ff, c, x, s, d2);
+    }
+    if (d2 < winD2) {
+      winD2 = d2;
+      winU = u;
+      winSpan = c;
+    }
+  }
+
+  // 4. The winner's point, unit tangent and arc length.
+  cp.span = winSpan;
+  cp.u = winU;
+  const double length = ff.arcLength[n - 1];
+  if (winSpan < 0 || winSpan >= segments) {
+    const int e = winSpan < 0 ? 0 : n - 1;
+    double m[3];
+    coreVertexDerivative(ff, e, m);
+    const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    for (int k = 0; k < 3; ++k) {
+      cp.tangent[k] = len > 0.0 ? m[k] / len : (k == 2 ? 1.0 : 0.0);
+      cp.point[k] = ff.core[3 * e + k] + winU * cp.tangent[k];
+    }
+    cp.z = (winSpan < 0 ? 0.0 : length) + winU;
+  } else {
+    double d1[3];
+    coreSpanEval(ff, winSpan, winU, cp.point, d1);
+    double len = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]);
+    if (!(len > 0.0)) {
+      // A degenerate span (coincident vertices): fall back to the chord, then to +z.
+      for (int k = 0; k < 3; ++k)
+        d1[k] = ff.core[3 * (winSpan + 1) + k] - ff.core[3 * winSpan + k];
+      len = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]);
+    }
+    for (int k = 0; k < 3; ++k)
+      cp.tangent[k] = len > 0.0 ? d1[k] / len : (k == 2 ? 1.0 : 0.0);
+    const double a0 = ff.arcLength[winSpan];
+    cp.z = a0 + winU * (ff.arcLength[winSpan + 1] - a0);
+  }
+  return cp;
+}
+
+#pragma omp end declare target
+
+// ---- Host side ------------------------------------------------------------------------------
+
+struct Filament;
+struct FilamentGeometry;
+
+/// The core's arrays of a FlowField, owned: vertices (xyz interleaved), arc length along the
+/// polyline from the base, and the unit curve tangent m_i/|m_i| at each vertex (the same
+/// derivative coreClosestPoint uses; the kernel recomputes it from the vertices, the array is
+/// for callers and outputs). fill() reuses the vectors' capacity: no allocation once sized.
+struct CoreCurveStorage {
+  std::vector<double> core, arcLength, tangent;
+
+  /// Copies an OPEN filament's vertices (tf::Error for a closed core, fewer than 2 vertices
+  /// or a non-finite vertex: the funnel flow needs a base and a top).
+  void fill(const Filament &f);
+  /// Points ff's core arrays (nVertices, core, arcLength, tangent) at this storage.
+  void attach(FlowField &ff) const;
+};
+
+/// A point of the smooth core curve and a frame there.
+struct CurveFrame {
+  Vec3 point, tangent, normal, binormal;
+  double z = 0.0; ///< arc length, as coreClosestPoint() measures it
+};
+
+/// The curve point C_j(u) of span j (0 <= j < nVertices − 1, u ∈ [0, 1]) with the frame of
+/// FilamentFrames.h interpolated in log space at w = u (interpolateFrame(g, j, u)), turned by
+/// the minimal rotation that takes its tangent onto the curve's unit derivative (a correction
+/// of O(ℓκ) at most, zero at the vertices when the segments are equal). Sweeping the profile,
+/// x = point + f(z) (cos φ normal + sin φ binormal), therefore gives the surface on which
+/// coreClosestPoint() returns this point back and Ψ = α (r − f(z)) = 0 (SPEC §3), without
+/// twist. `g` must be the geometry of the same core (filamentGeometry()).
+CurveFrame coreCurveFrame(const FlowField &ff, const FilamentGeometry &g, int span, double u);
+
+} // namespace tf

@@ -1,0 +1,235 @@
+// TwisterForge engine: the funnel flow around the (curved) core (SPEC §3 "Funnel flow").
+//
+// For a point x, with the smooth closest point q̂ on the core, its arc length z and the unit
+// tangent t there (CoreCurve.h, SPEC §3 curved core):
+//
+//   r = |x − q̂|,  e_r = (x − q̂)/r ⟂ t,  e_θ = t × e_r   (right-hand rule: Γ > 0 turns
+//                                                       counter-clockwise about t)
+//   Ψ(r, z) = α (r − f(z))                              (SPEC §3: stream function)
+//   r̃ = √(r² + δ_f²)                                    (SPEC §3: regularized radius)
+//   v_r = α f'(z) / r̃,   v_z = α / r̃                    (SPEC §3: −(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
+//   v_θ = Γ / (2π r̃)                                    ("local")
+//   v_θ = sign(Γ) |v_BS(x) + v_image(x)|                ("biot_savart", the default)
+//   v   = v_r e_r + v_θ e_θ + v_z t.
+//
+// Along a trajectory dr/dz = v_r / v_z = f'(z), so the surfaces r = f(z) + c are stream
+// surfaces of a straight core and particles released on the profile stay on it (for any δ_f).
+//
+// f is the profile blended at the snapshot's time, tabulated on FlowField's uniform grid and
+// evaluated by cubic Hermite interpolation of (f, f') at the nodes; f' is the derivative of
+// that interpolant (not an independent interpolation), so the stream surfaces are exact for
+// the interpolated f. Outside [zMin, zMax] f is the end value and f' = 0 (SPEC §3 "Profile":
+// constant extension); the node slopes at zMin / zMax are the blended spline's.
+//
+// v_BS is the regularized Biot–Savart velocity of every core segment (SPEC §2, closed form of
+// BiotSavart.h, the core's δ²) and v_image that of the image filament under the ground plane
+// (SPEC §2: mirrored vertices, reversed segments, same Γ). The image is evaluated by mirroring
+// x instead of the vertices: with the reflection M (q' = M q), the image polyline's velocity is
+//   v_image(x) = M v_BS(M x),
+// because the image is the mirror of the core with reversed orientation (vorticity is a
+// pseudovector: ω_image(x) = −M ω(M x), whose velocity field is M v(M x)); the regularized
+// kernel is invariant under the isometry, so this is exact, not an approximation. Brute force
+// over all segments for now (an acceleration structure is a later issue).
+//
+// Choices where SPEC is silent:
+//   * on the axis itself (r = 0) e_r and e_θ are undefined; the radial and azimuthal terms are
+//     dropped there and v = v_z t (their average over the directions around the axis);
+//   * with δ_f = 0 (the unregularized field, for validation) r̃ is floored at 1e-9 m so that the
+//     axis gives large finite values instead of inf / NaN;
+//   * Ψ, r and z are returned with the velocity (the particles' StreamFunction, r, z outputs).
+#pragma once
+
+#include "CoreCurve.h"
+#include "FlowField.h"
+
+#include <cmath>
+#include <vector>
+
+namespace tf {
+
+#pragma omp declare target
+
+/// The tabulated profile f(z) and f'(z) of ff: cubic Hermite on the uniform table (the
+/// derivative of the same interpolant), constant with f' = 0 outside [zMin, zMax].
+inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
+  const int n = ff.nProfile;
+  if (n < 2) {
+    f = n == 1 ? ff.profileRadius[0] : 0.0;
+    fp = 0.0;
+    return;
+  }
+  const double s = (z - ff.zMin) / ff.dz;
+  if (!(s >= 0.0)) { // below the table; a NaN z lands here too and stays NaN in f'
+    f = ff.profileRadius[0];
+    fp = 0.0 * s;
+    return;
+  }
+  if (s > double(n - 1)) {
+    f = ff.profileRadius[n - 1];
+    fp = 0.0;
+    return;
+  }
+  int k = int(s);
+  if (k > n - 2)
+    k = n - 2;
+  const double w = s - double(k);
+  const double w2 = w * w, w3 = w2 * w;
+  const double r0 = ff.profileRadius[k], r1 = ff.profileRadius[k + 1];
+  const double m0 = ff.profileSlope[k] * ff.dz, m1 = ff.profileSlope[k + 1] * ff.dz;
+  // Hermite basis h00 = 2w³ − 3w² + 1, h10 = w³ − 2w² + w, h01 = −2w³ + 3w², h11 = w³ − w².
+  f = (2.0 * w3 - 3.0 * w2 + 1.0) * r0 + (w3 - 2.0 * w2 + w) * m0 + (-2.0 * w3 + 3.0 * w2) * r1 +
+      (w3 - w2) * m1;
+  fp = ((6.0 * w2 - 6.0 * w) * r0 + (3.0 * w2 - 4.0 * w + 1.0) * m0 + (-6.0 * w2 + 6.0 * w) * r1 +
+        (3.0 * w2 - 2.0 * w) * m1) /
+       ff.dz;
+}
+
+/// Σ over the core's segments of the regularized Biot–Savart velocity (SPEC §2) at the two
+/// points p and pm (x and its mirror image), accumulated into v and vm. A plain loop over the
+/// segments with no branches (selects only), so the compiler can vectorize it.
+inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const double pm[3],
+                               double v[3], double vm[3]) {
+  const int segments = ff.nVertices - 1;
+  const double delta2 = ff.delta2;
+  const double *q = ff.core;
+  double vx = 0.0, vy = 0.0, vz = 0.0, wx = 0.0, wy = 0.0, wz = 0.0;
+#pragma omp simd reduction(+ : vx, vy, vz, wx, wy, wz)
+  for (int j = 0; j < segments; ++j) {
+    const double ax = q[3 * j], ay = q[3 * j + 1], az = q[3 * j + 2];
+    const double bx = q[3 * j + 3], by = q[3 * j + 4], bz = q[3 * j + 5];
+    const double ex = bx - ax, ey = by - ay, ez = bz - az;
+    const double l2 = ex * ex + ey * ey + ez * ez;
+    const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0; // a zero-length segment adds 0
+    const double tx = ex * il, ty = ey * il, tz = ez * il;
+    // Point p: r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²,
+    // v = −Γ/(4π) c/h² [ (r0·t)/√(|r0|²+δ²) − (r1·t)/√(|r1|²+δ²) ]   (SPEC §2)
+    {
+      const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
+      const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
+      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
+      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
+      const double br =
+          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
+          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
+      const double k = h2 > 0.0 ? br / h2 : 0.0; // on the segment's line with δ = 0: c = 0
+      vx += k * cx;
+      vy += k * cy;
+      vz += k * cz;
+    }
+    {
+      const double r0x = pm[0] - ax, r0y = pm[1] - ay, r0z = pm[2] - az;
+      const double r1x = pm[0] - bx, r1y = pm[1] - by, r1z = pm[2] - bz;
+      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
+      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
+      const double br =
+          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
+          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
+      const double k = h2 > 0.0 ? br / h2 : 0.0;
+      wx += k * cx;
+      wy += k * cy;
+      wz += k * cz;
+    }
+  }
+  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  v[0] = scale * vx;
+  v[1] = scale * vy;
+  v[2] = scale * vz;
+  vm[0] = scale * wx;
+  vm[1] = scale * wy;
+  vm[2] = scale * wz;
+}
+
+/// The Biot–Savart velocity of the core at x, plus that of its image filament when ff has a
+/// ground plane (v_image(x) = M v_BS(M x), see the top of this file).
+inline void coreBiotSavartVelocity(const FlowField &ff, const double x[3], double v[3]) {
+  const double *n = ff.groundNormal;
+  const double h = (x[0] - ff.groundPoint[0]) * n[0] + (x[1] - ff.groundPoint[1]) * n[1] +
+                   (x[2] - ff.groundPoint[2]) * n[2];
+  const double xm[3] = {x[0] - 2.0 * h * n[0], x[1] - 2.0 * h * n[1], x[2] - 2.0 * h * n[2]};
+  double vm[3];
+  coreBiotSavartPair(ff, x, xm, v, vm);
+  if (ff.hasGround) {
+    // M w = w − 2 (w·n) n.
+    const double vn = vm[0] * n[0] + vm[1] * n[1] + vm[2] * n[2];
+    for (int k = 0; k < 3; ++k)
+      v[k] += vm[k] - 2.0 * vn * n[k];
+  }
+}
+
+/// The funnel velocity at (x, y, z) (SPEC §3, equations at the top of this file), with Ψ, r
+/// and the arc length z of the closest point.
+inline FlowSample flowVelocity(const FlowField &ff, double px, double py, double pz) {
+  const CorePoint cp = coreClosestPoint(ff, px, py, pz);
+  const double *t = cp.tangent;
+  // x − q̂ without its (round-off) component along t: e_r ⟂ t exactly.
+  double d[3] = {px - cp.point[0], py - cp.point[1], pz - cp.point[2]};
+  const double along = d[0] * t[0] + d[1] * t[1] + d[2] * t[2];
+  for (int k = 0; k < 3; ++k)
+    d[k] -= along * t[k];
+  const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+
+  double f, fp;
+  profileAt(ff, cp.z, f, fp);
+
+  double rt = std::sqrt(r * r + ff.deltaF2);
+  if (!(rt >= 1e-9))
+    rt = 1e-9; // δ_f = 0 on the axis: finite, not inf
+  const double vr = ff.alpha * fp / rt;
+  const double vz = ff.alpha / rt;
+  double vt;
+  if (ff.swirl == kSwirlLocal) {
+    vt = ff.circulation / (2.0 * 3.14159265358979323846 * rt);
+  } else {
+    const double x[3] = {px, py, pz};
+    double vb[3];
+    coreBiotSavartVelocity(ff, x, vb);
+    const double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
+    vt = ff.circulation < 0.0 ? -mag : mag;
+  }
+
+  FlowSample out;
+  out.psi = ff.alpha * (r - f);
+  out.r = r;
+  out.z = cp.z;
+  if (r > 0.0) {
+    const double er[3] = {d[0] / r, d[1] / r, d[2] / r};
+    const double et[3] = {t[1] * er[2] - t[2] * er[1], t[2] * er[0] - t[0] * er[2],
+                          t[0] * er[1] - t[1] * er[0]};
+    for (int k = 0; k < 3; ++k)
+      out.velocity[k] = vr * er[k] + vt * et[k] + vz * t[k];
+  } else {
+    for (int k = 0; k < 3; ++k)
+      out.velocity[k] = vz * t[k];
+  }
+  return out;
+}
+
+#pragma omp end declare target
+
+// ---- Host side ------------------------------------------------------------------------------
+
+struct FilamentParams;
+struct FunnelSettings;
+class ProfileKeyframes;
+
+/// Owns the arrays a FlowField snapshot points into. Keep it alive (and unmodified) while the
+/// snapshot is in use; rebuilding into the same storage reuses its capacity, so a steady core
+/// size and table size allocate nothing per step.
+class FlowFieldStorage {
+public:
+  CoreCurveStorage curve;             ///< core xyz, arc length, curve tangent
+  std::vector<double> profileRadius;  ///< f at the table nodes
+  std::vector<double> profileSlope;   ///< f' at the table nodes
+};
+
+/// The snapshot of the funnel flow at `time` (SPEC §3): the core from `core` (open, >= 2
+/// vertices; CoreCurveStorage::fill), Γ and δ² from `params` (δ_f² = δ² by default: set
+/// ff.deltaF2 afterwards to change it), α and the swirl mode from `funnel`, the ground plane
+/// (normal normalized) from `params`, and the profile f_t of `profile` tabulated on
+/// `tableSize` >= 2 uniform nodes from profile.zMin() to profile.zMax() with f and f' (the
+/// blended spline's analytic slope) at each node. Throws tf::Error on a bad core or table size.
+FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
+                        const FilamentParams &params, const FunnelSettings &funnel,
+                        const ProfileKeyframes &profile, double time, int tableSize = 1024);
+
+} // namespace tf
