@@ -11,6 +11,7 @@
 #include <vtkObjectFactory.h>
 #include <vtkPolyData.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkTable.h>
 
 #include <utility>
 
@@ -32,6 +33,16 @@ const std::pair<const char *, const char *> kPropertyOfKey[] = {
   {"core.self_advection", "SelfAdvection"},
   {"core.wind", "Wind"},
   {"core.top", "Top"},
+  {"funnel.alpha", "Alpha"},
+  {"funnel.swirl", "Swirl"},
+  {"funnel.keyframes", "Keyframes"},
+  {"particles.per_step", "ParticlesPerStep"},
+  {"particles.max", "ParticlesMax"},
+  {"particles.lifetime", "ParticlesLifetime"},
+  {"particles.seed", "ParticlesSeed"},
+  {"particles.emit_radius_factor", "ParticlesEmitRadiusFactor"},
+  {"particles.emit\"", "ParticlesEmit"},
+  {"particles.device", "ParticlesDevice"},
   {"terrain.point", "TerrainPoint"},
   {"terrain.normal", "TerrainNormal"},
 };
@@ -49,7 +60,7 @@ std::string withPropertyNames(const std::string &message) {
 
 vtkTornadoSource::vtkTornadoSource() {
   this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(1);
+  this->SetNumberOfOutputPorts(5);
 
   // The defaults of the scene file (SPEC §7), taken from the engine: one set of defaults.
   const tf::Scene defaults = tf::defaultScene();
@@ -69,6 +80,38 @@ vtkTornadoSource::vtkTornadoSource() {
     this->TerrainNormal[i] = defaults.terrain.normal[i];
   }
   this->Top = defaults.core.top == tf::TopMode::Tethered ? 0 : 1;
+  this->Alpha = defaults.funnel.alpha;
+  this->Swirl = defaults.funnel.swirl == tf::SwirlMode::BiotSavart ? 0 : 1;
+  for (const tf::ProfileKeyframe &k : defaults.funnel.keyframes)
+    for (const tf::Vec2 &zr : k.profile)
+      this->AddKeyframePoint(k.time, zr.x, zr.y);
+  this->ParticlesPerStep = defaults.particles.perStep;
+  this->ParticlesMax = defaults.particles.max;
+  this->ParticlesLifetime = defaults.particles.lifetime;
+  this->ParticlesSeed = static_cast<int>(defaults.particles.seed);
+  this->ParticlesEmit = defaults.particles.emit == tf::EmitMode::Base ? 0 : 1;
+  this->ParticlesEmitRadiusFactor = defaults.particles.emitRadiusFactor;
+  this->ParticlesDevice = static_cast<int>(defaults.particles.device);
+}
+
+int vtkTornadoSource::FillOutputPortInformation(int port, vtkInformation *info) {
+  if (port == 4) {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkTable");
+    return 1;
+  }
+  return this->Superclass::FillOutputPortInformation(port, info);
+}
+
+void vtkTornadoSource::AddKeyframePoint(double time, double z, double r) {
+  this->KeyframePoints.insert(this->KeyframePoints.end(), {time, z, r});
+  this->Modified();
+}
+
+void vtkTornadoSource::RemoveAllKeyframePoints() {
+  if (!this->KeyframePoints.empty()) {
+    this->KeyframePoints.clear();
+    this->Modified();
+  }
 }
 
 vtkTornadoSource::~vtkTornadoSource() = default;
@@ -110,7 +153,38 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
                                  this->TerrainPoint[2]);
   scene.terrain.normal = tf::Vec3(this->TerrainNormal[0], this->TerrainNormal[1],
                                   this->TerrainNormal[2]);
+  scene.funnel.alpha = this->Alpha;
+  scene.funnel.keyframes.clear();
+  for (std::size_t i = 0; i + 2 < this->KeyframePoints.size(); i += 3) {
+    const double t = this->KeyframePoints[i];
+    if (scene.funnel.keyframes.empty() || scene.funnel.keyframes.back().time != t)
+      scene.funnel.keyframes.push_back({t, {}});
+    scene.funnel.keyframes.back().profile.emplace_back(this->KeyframePoints[i + 1],
+                                                       this->KeyframePoints[i + 2]);
+  }
+  scene.particles.perStep = this->ParticlesPerStep;
+  scene.particles.max = this->ParticlesMax;
+  scene.particles.lifetime = this->ParticlesLifetime;
+  scene.particles.emitRadiusFactor = this->ParticlesEmitRadiusFactor;
   try {
+    auto choice = [](int value, int count, const char *key, const char *names) {
+      if (value < 0 || value >= count)
+        throw tf::Error("\"" + std::string(key) + "\" must be one of " + names + ", got " +
+                        std::to_string(value));
+      return value;
+    };
+    scene.funnel.swirl = choice(this->Swirl, 2, "funnel.swirl", "0 (biot_savart), 1 (local)") == 0
+                           ? tf::SwirlMode::BiotSavart
+                           : tf::SwirlMode::Local;
+    scene.particles.emit = choice(this->ParticlesEmit, 2, "particles.emit", "0 (base), 1 (core)") == 0
+                             ? tf::EmitMode::Base
+                             : tf::EmitMode::Core;
+    scene.particles.device = static_cast<tf::DeviceMode>(
+      choice(this->ParticlesDevice, 3, "particles.device", "0 (auto), 1 (cpu), 2 (gpu)"));
+    if (this->ParticlesSeed < 0)
+      throw tf::Error("\"particles.seed\" must be >= 0, got " +
+                      std::to_string(this->ParticlesSeed));
+    scene.particles.seed = static_cast<std::uint64_t>(this->ParticlesSeed);
     if (this->Interpolation != 0 && this->Interpolation != 1)
       throw tf::Error("core.interpolation: must be 0 (spline) or 1 (polyline), got " +
                       std::to_string(this->Interpolation));
@@ -146,23 +220,29 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene, std::string &er
 
 int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector **,
                                          vtkInformationVector *outputVector) {
-  vtkInformation *outInfo = outputVector->GetInformationObject(0);
-  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
-  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  const int ports = this->GetNumberOfOutputPorts();
+  for (int port = 0; port < ports; ++port) {
+    vtkInformation *outInfo = outputVector->GetInformationObject(port);
+    outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  }
 
   tf::Scene scene;
   std::string error;
   if (!this->CurrentScene(scene, error)) {
-    // Reported again by RequestData, which leaves the output empty.
+    // Reported again by RequestData, which leaves the outputs empty.
     return 1;
   }
   std::vector<double> times(static_cast<std::size_t>(scene.time.frames));
   for (std::size_t k = 0; k < times.size(); ++k)
     times[k] = double(k) * scene.time.frameInterval;
-  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(),
-               static_cast<int>(times.size()));
   const double range[2] = {times.front(), times.back()};
-  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+  for (int port = 0; port < ports; ++port) {
+    vtkInformation *outInfo = outputVector->GetInformationObject(port);
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(),
+                 static_cast<int>(times.size()));
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+  }
   return 1;
 }
 
@@ -170,7 +250,15 @@ int vtkTornadoSource::RequestData(vtkInformation *, vtkInformationVector **,
                                   vtkInformationVector *outputVector) {
   vtkInformation *outInfo = outputVector->GetInformationObject(0);
   vtkPolyData *output = vtkPolyData::GetData(outInfo);
+  vtkPolyData *particles = vtkPolyData::GetData(outputVector, 1);
+  vtkPolyData *funnel = vtkPolyData::GetData(outputVector, 2);
+  vtkPolyData *glyphs = vtkPolyData::GetData(outputVector, 3);
+  vtkTable *profile = vtkTable::GetData(outputVector, 4);
   output->Initialize();
+  particles->Initialize();
+  funnel->Initialize();
+  glyphs->Initialize();
+  profile->Initialize();
 
   tf::Scene scene;
   std::string error;
@@ -202,8 +290,19 @@ int vtkTornadoSource::RequestData(vtkInformation *, vtkInformationVector **,
     return 0;
   }
 
-  tfvtk::CoreToPolyData(simulation, output);
-  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), simulation.time());
+  try {
+    tfvtk::CoreToPolyData(simulation, output);
+    tfvtk::ParticlesToPolyData(simulation, particles);
+    tfvtk::FunnelToPolyData(simulation, funnel);
+    tfvtk::GlyphsToPolyData(simulation, glyphs);
+    tfvtk::ProfileToTable(simulation, profile);
+  } catch (const tf::Error &e) {
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+  for (int port = 0; port < this->GetNumberOfOutputPorts(); ++port)
+    outputVector->GetInformationObject(port)->Get(vtkDataObject::DATA_OBJECT())->GetInformation()->Set(
+      vtkDataObject::DATA_TIME_STEP(), simulation.time());
   return 1;
 }
 
@@ -222,6 +321,16 @@ void vtkTornadoSource::PrintSelf(ostream &os, vtkIndent indent) {
   os << indent << "Wind: " << this->Wind[0] << " " << this->Wind[1] << " " << this->Wind[2]
      << "\n";
   os << indent << "Top: " << (this->Top == 0 ? "tethered" : "free") << "\n";
+  os << indent << "Alpha: " << this->Alpha << "\n";
+  os << indent << "Swirl: " << (this->Swirl == 0 ? "biot_savart" : "local") << "\n";
+  os << indent << "KeyframePoints: " << this->KeyframePoints.size() / 3 << "\n";
+  os << indent << "ParticlesPerStep: " << this->ParticlesPerStep << "\n";
+  os << indent << "ParticlesMax: " << this->ParticlesMax << "\n";
+  os << indent << "ParticlesLifetime: " << this->ParticlesLifetime << "\n";
+  os << indent << "ParticlesSeed: " << this->ParticlesSeed << "\n";
+  os << indent << "ParticlesEmit: " << (this->ParticlesEmit == 0 ? "base" : "core") << "\n";
+  os << indent << "ParticlesEmitRadiusFactor: " << this->ParticlesEmitRadiusFactor << "\n";
+  os << indent << "ParticlesDevice: " << this->ParticlesDevice << "\n";
   os << indent << "TerrainPoint: " << this->TerrainPoint[0] << " " << this->TerrainPoint[1]
      << " " << this->TerrainPoint[2] << "\n";
   os << indent << "TerrainNormal: " << this->TerrainNormal[0] << " " << this->TerrainNormal[1]

@@ -6,8 +6,13 @@
  * set, otherwise from this source's own properties, which carry the scene keys' names and
  * defaults — and produces it at the requested time.
  *
- * Output port 0, "Core": the vortex filament (polyline) with point arrays Velocity, Curvature,
- * Tangent, Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time.
+ * Output ports (SPEC §6):
+ *   0 "Core": the vortex filament (polyline) with point arrays Velocity, Curvature, Tangent,
+ *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time;
+ *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z;
+ *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, Height;
+ *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
+ *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile).
  *
  * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
@@ -90,6 +95,40 @@ public:
   ///@}
 
   ///@{
+  /// funnel.alpha and funnel.swirl (0 = biot_savart, 1 = local).
+  vtkSetMacro(Alpha, double);
+  vtkGetMacro(Alpha, double);
+  vtkSetMacro(Swirl, int);
+  vtkGetMacro(Swirl, int);
+  ///@}
+
+  ///@{
+  /// funnel.keyframes as (time, z, r) triples: consecutive triples with the same time form
+  /// one keyframe's profile.
+  void AddKeyframePoint(double time, double z, double r);
+  void RemoveAllKeyframePoints();
+  ///@}
+
+  ///@{
+  /// particles.per_step, .max, .lifetime, .seed, .emit (0 = base, 1 = core),
+  /// .emit_radius_factor, .device (0 = auto, 1 = cpu, 2 = gpu).
+  vtkSetMacro(ParticlesPerStep, int);
+  vtkGetMacro(ParticlesPerStep, int);
+  vtkSetMacro(ParticlesMax, int);
+  vtkGetMacro(ParticlesMax, int);
+  vtkSetMacro(ParticlesLifetime, double);
+  vtkGetMacro(ParticlesLifetime, double);
+  vtkSetMacro(ParticlesSeed, int);
+  vtkGetMacro(ParticlesSeed, int);
+  vtkSetMacro(ParticlesEmit, int);
+  vtkGetMacro(ParticlesEmit, int);
+  vtkSetMacro(ParticlesEmitRadiusFactor, double);
+  vtkGetMacro(ParticlesEmitRadiusFactor, double);
+  vtkSetMacro(ParticlesDevice, int);
+  vtkGetMacro(ParticlesDevice, int);
+  ///@}
+
+  ///@{
   /// terrain (plane): terrain.point and terrain.normal.
   vtkSetVector3Macro(TerrainPoint, double);
   vtkGetVector3Macro(TerrainPoint, double);
@@ -107,6 +146,7 @@ protected:
   int RequestInformation(vtkInformation *, vtkInformationVector **,
                          vtkInformationVector *) override;
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
+  int FillOutputPortInformation(int port, vtkInformation *info) override;
 
   /// The scene in effect: the scene file's, or the properties'. False (and `error`) when it
   /// cannot be read or fails validation.
@@ -127,6 +167,16 @@ protected:
   bool SelfAdvection;
   double Wind[3];
   int Top;
+  double Alpha;
+  int Swirl;
+  std::vector<double> KeyframePoints;
+  int ParticlesPerStep;
+  int ParticlesMax;
+  double ParticlesLifetime;
+  int ParticlesSeed;
+  int ParticlesEmit;
+  double ParticlesEmitRadiusFactor;
+  int ParticlesDevice;
   double TerrainPoint[3];
   double TerrainNormal[3];
 

@@ -1,6 +1,8 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
+#include "FunnelFlow.h"
+#include "FunnelSurface.h"
 #include "Scene.h"
 #include "TornadoSimulation.h"
 
@@ -10,7 +12,12 @@
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkIdTypeArray.h>
 #include <vtkPolyData.h>
+#include <vtkTable.h>
+
+#include <cmath>
+#include <cstdio>
 
 #include <vector>
 
@@ -43,6 +50,58 @@ void addFieldValue(vtkFieldData *fd, const char *name, double value) {
   array->SetNumberOfTuples(1);
   array->SetValue(0, value);
   fd->AddArray(array);
+}
+
+vtkSmartPointer<vtkDoubleArray> newArray(const char *name, int components, vtkIdType n) {
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  array->SetNumberOfComponents(components);
+  array->SetNumberOfTuples(n);
+  return array;
+}
+
+vtkSmartPointer<vtkPoints> pointsFrom(const std::vector<tf::Vec3> &v) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(vtkIdType(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i)
+    points->SetPoint(vtkIdType(i), v[i].x, v[i].y, v[i].z);
+  return points;
+}
+
+vtkSmartPointer<vtkCellArray> vertexCells(vtkIdType n) {
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  verts->AllocateExact(n, n);
+  for (vtkIdType i = 0; i < n; ++i)
+    verts->InsertNextCell(1, &i);
+  return verts;
+}
+
+// Velocity, Speed and StreamFunction of the flow at `pts` (host evaluation).
+void addFlowArrays(const tf::FlowField &flow, const std::vector<tf::Vec3> &pts,
+                   vtkPointData *pd, bool speed, bool streamFunction) {
+  const vtkIdType n = vtkIdType(pts.size());
+  auto velocity = newArray("Velocity", 3, n);
+  auto speedArray = newArray("Speed", 1, n);
+  auto psi = newArray("StreamFunction", 1, n);
+  double *v = velocity->GetPointer(0);
+  double *s = speedArray->GetPointer(0);
+  double *p = psi->GetPointer(0);
+#pragma omp parallel for schedule(static) if (n > 4096)
+  for (vtkIdType i = 0; i < n; ++i) {
+    const tf::Vec3 &x = pts[std::size_t(i)];
+    const tf::FlowSample sample = tf::flowVelocity(flow, x.x, x.y, x.z);
+    for (int c = 0; c < 3; ++c)
+      v[3 * i + c] = sample.velocity[c];
+    s[i] = std::sqrt(v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
+    p[i] = sample.psi;
+  }
+  pd->AddArray(velocity);
+  pd->SetActiveVectors("Velocity");
+  if (speed)
+    pd->AddArray(speedArray);
+  if (streamFunction)
+    pd->AddArray(psi);
 }
 
 } // namespace
@@ -83,6 +142,113 @@ void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   addFieldValue(fd, "Circulation", simulation.scene().core.circulation);
   addFieldValue(fd, "CoreRadius", simulation.coreRadius());
   addFieldValue(fd, "Time", simulation.time());
+}
+
+void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
+  output->Initialize();
+  addFieldValue(output->GetFieldData(), "Time", simulation.time());
+  const tf::ParticleSystem *particles = simulation.particles();
+  if (!particles)
+    return;
+  const vtkIdType n = vtkIdType(particles->count());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  auto velocity = newArray("Velocity", 3, n);
+  auto speed = newArray("Speed", 1, n);
+  auto psi = newArray("StreamFunction", 1, n);
+  auto age = newArray("ParticleAge", 1, n);
+  auto r = newArray("r", 1, n);
+  auto z = newArray("z", 1, n);
+  vtkNew<vtkIdTypeArray> ids;
+  ids->SetName("ParticleId");
+  ids->SetNumberOfTuples(n);
+  std::vector<std::int64_t> id(std::size_t(n) + 1);
+  tf::ParticleOutput out;
+  out.points = static_cast<double *>(points->GetData()->GetVoidPointer(0));
+  out.velocity = velocity->GetPointer(0);
+  out.speed = speed->GetPointer(0);
+  out.streamFunction = psi->GetPointer(0);
+  out.id = id.data();
+  out.age = age->GetPointer(0);
+  out.r = r->GetPointer(0);
+  out.z = z->GetPointer(0);
+  if (n > 0)
+    particles->output(simulation.flow(), out);
+  for (vtkIdType i = 0; i < n; ++i)
+    ids->SetValue(i, vtkIdType(id[std::size_t(i)]));
+
+  output->SetPoints(points);
+  output->SetVerts(vertexCells(n));
+  vtkPointData *pd = output->GetPointData();
+  pd->AddArray(velocity);
+  pd->SetActiveVectors("Velocity");
+  pd->AddArray(speed);
+  pd->AddArray(psi);
+  pd->AddArray(ids);
+  pd->AddArray(age);
+  pd->AddArray(r);
+  pd->AddArray(z);
+  pd->SetActiveScalars("Speed");
+}
+
+void FunnelToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
+  output->Initialize();
+  addFieldValue(output->GetFieldData(), "Time", simulation.time());
+  if (!simulation.hasFunnel())
+    return;
+  const tf::FlowField &flow = simulation.flow();
+  const tf::SweptSurface s = tf::sweepFunnel(flow, simulation.coreGeometry());
+  output->SetPoints(pointsFrom(s.points));
+  vtkNew<vtkCellArray> quads;
+  quads->AllocateExact(vtkIdType(s.rings - 1) * s.ringPoints, 4 * vtkIdType(s.rings - 1) * s.ringPoints);
+  for (int k = 0; k + 1 < s.rings; ++k) {
+    for (int a = 0; a < s.ringPoints; ++a) {
+      const vtkIdType b = (a + 1) % s.ringPoints;
+      const vtkIdType quad[4] = {vtkIdType(k) * s.ringPoints + a, vtkIdType(k) * s.ringPoints + b,
+                                 vtkIdType(k + 1) * s.ringPoints + b,
+                                 vtkIdType(k + 1) * s.ringPoints + a};
+      quads->InsertNextCell(4, quad);
+    }
+  }
+  output->SetPolys(quads);
+  vtkPointData *pd = output->GetPointData();
+  addFlowArrays(flow, s.points, pd, false, true);
+  pd->AddArray(scalarArray("Height", s.height));
+  pd->SetActiveScalars("Height");
+}
+
+void GlyphsToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
+  output->Initialize();
+  addFieldValue(output->GetFieldData(), "Time", simulation.time());
+  if (!simulation.hasFunnel())
+    return;
+  const tf::FlowField &flow = simulation.flow();
+  const std::vector<tf::Vec3> pts = tf::glyphLattice(flow, simulation.coreGeometry());
+  output->SetPoints(pointsFrom(pts));
+  output->SetVerts(vertexCells(vtkIdType(pts.size())));
+  addFlowArrays(flow, pts, output->GetPointData(), true, false);
+  output->GetPointData()->SetActiveScalars("Speed");
+}
+
+void ProfileToTable(tf::TornadoSimulation &simulation, vtkTable *output, int samples) {
+  output->Initialize();
+  const tf::ProfileKeyframes &profile = simulation.profile();
+  const double z0 = profile.zMin(), z1 = profile.zMax();
+  auto column = [&](const std::string &name, const std::vector<tf::Vec2> &zr, int component) {
+    auto array = newArray(name.c_str(), 1, vtkIdType(zr.size()));
+    for (std::size_t i = 0; i < zr.size(); ++i)
+      array->SetValue(vtkIdType(i), zr[i][component]);
+    output->AddColumn(array);
+  };
+  const std::vector<tf::Vec2> current = profile.sampled(simulation.time(), z0, z1, samples);
+  column("z", current, 0);
+  for (std::size_t i = 0; i < profile.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "r keyframe %zu (t = %g s)", i, profile.times()[i]);
+    column(name, profile.sampled(profile.times()[i], z0, z1, samples), 1);
+  }
+  column("r current", current, 1);
 }
 
 bool LoadScene(const std::string &path, tf::Scene &scene, std::string &error) {

@@ -13,6 +13,7 @@
 #include <string>
 
 class vtkPolyData;
+class vtkTable;
 
 namespace tf {
 class TornadoSimulation;
@@ -26,6 +27,25 @@ namespace tfvtk {
 /// CoreRadius, Time.
 TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation,
                                                vtkPolyData *output);
+
+/// The particles: one vertex each, point arrays Velocity, Speed, StreamFunction, ParticleId,
+/// ParticleAge, r, z (SPEC §4); field data Time. Empty for a scene without funnel.
+TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simulation,
+                                                    vtkPolyData *output);
+
+/// The funnel surface r = f(z) swept around the curved core (quads), point arrays
+/// StreamFunction, Velocity, Height; field data Time.
+TWISTERFORGEFILTERS_EXPORT void FunnelToPolyData(tf::TornadoSimulation &simulation,
+                                                 vtkPolyData *output);
+
+/// Velocity glyph samples around the core (vertices), point arrays Velocity, Speed.
+TWISTERFORGEFILTERS_EXPORT void GlyphsToPolyData(tf::TornadoSimulation &simulation,
+                                                 vtkPolyData *output);
+
+/// The profile table: column z (uniform over the keyframes' z range) and one radius column per
+/// keyframe ("r keyframe i (t = …)") plus "r current", for a Line Chart View.
+TWISTERFORGEFILTERS_EXPORT void ProfileToTable(tf::TornadoSimulation &simulation,
+                                               vtkTable *output, int samples = 200);
 
 /// Reads and validates a scene file; on failure returns false and sets `error`.
 TWISTERFORGEFILTERS_EXPORT bool LoadScene(const std::string &path, tf::Scene &scene,

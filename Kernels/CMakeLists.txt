@@ -7,6 +7,8 @@ add_library(TwisterForgeKernels
   FilamentFrames.cpp
   FunnelFlow.cpp
   FunnelSurface.cpp
+  ParticleKernels.cpp
+  Particles.cpp
   ProfileKeyframes.cpp
   ProfilePresets.cpp
   ProfileSpline.cpp
@@ -19,4 +21,6 @@ target_link_libraries(TwisterForgeKernels
 # The engine is linked into the VTK module (a shared library) and into test programs.
 set_target_properties(TwisterForgeKernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 twisterforge_warnings(TwisterForgeKernels)
-twisterforge_host_only(TwisterForgeKernels PUBLIC)
+# The particle kernels offload to a GPU where the compiler can (TWISTERFORGE_OFFLOAD).
+include(TwisterForgeOffload)
+twisterforge_enable_offload(TwisterForgeKernels)

@@ -32,6 +32,13 @@ std::vector<Vec3> initialCore(const Scene &scene, double &length) {
   return pts;
 }
 
+std::vector<ProfileKeyframes::Keyframe> profileKeyframes(const FunnelSettings &funnel) {
+  std::vector<ProfileKeyframes::Keyframe> keys;
+  for (const ProfileKeyframe &k : funnel.keyframes)
+    keys.push_back({k.time, k.profile});
+  return keys;
+}
+
 } // namespace
 
 FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double initialLength) {
@@ -57,7 +64,10 @@ TornadoSimulation::TornadoSimulation(const Scene &scene)
       initialPoints_(initialCore(scene_, initialLength_)),
       dt_(scene_.time.dt),
       substeps_(std::max(1, int(std::lround(scene_.time.frameInterval / scene_.time.dt)))),
-      dynamics_(filamentParams(scene_, initialLength_)) {
+      dynamics_(filamentParams(scene_, initialLength_)),
+      profile_(profileKeyframes(scene_.funnel)) {
+  if (!scene_.core.closed)
+    particles_ = std::make_unique<ParticleSystem>(scene_.particles);
   const FilamentParams &p = dynamics_.params();
   const double tolerance = kAnchorTolerance * p.targetSegmentLength;
   for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
@@ -93,6 +103,20 @@ void TornadoSimulation::reset() {
   core_.baseAnchored = base;
   core_.topAnchored = top;
   step_ = 0;
+  flowStep_ = -1;
+  if (particles_)
+    particles_->reset();
+}
+
+const FlowField &TornadoSimulation::flow() {
+  if (!particles_)
+    throw Error("funnel: a closed core (core.closed = true) has no funnel");
+  if (flowStep_ != step_) {
+    flow_ = makeFlowField(flowStorage_, core_, dynamics_.params(), scene_.funnel, profile_,
+                          time());
+    flowStep_ = step_;
+  }
+  return flow_;
 }
 
 bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
@@ -105,6 +129,11 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
   while (step_ < target) {
     if (progress && !progress(double(step_ - first) / double(total)))
       return false;
+    if (particles_ && (scene_.particles.perStep > 0 || particles_->count() > 0)) {
+      const FlowField &f = flow();
+      particles_->step(f, step_, dt_, dynamics_.params().ground,
+                       defaultParticleDomain(f, dynamics_.params().ground));
+    }
     dynamics_.step(core_, dt_, time());
     ++step_;
   }

@@ -2,16 +2,31 @@
 //
 // The object the command line and the ParaView source both drive: it builds the core from
 // the scene (arc-length resampling, core radius a = core_radius_fraction × initial length,
-// anchored ends, the ground plane), and advances it by whole RK4 substeps. Frame k is at
-// t = k · frame_interval, reached after k · (frame_interval / dt) substeps. Advancing to a
-// later frame continues from the current state; to an earlier one restarts from t = 0.
+// anchored ends, the ground plane), the funnel profile keyframes and the particle system,
+// and advances them by whole substeps. Frame k is at t = k · frame_interval, reached after
+// k · (frame_interval / dt) substeps. Advancing to a later frame continues from the current
+// state; to an earlier one restarts from t = 0.
+//
+// One substep n (t = n·dt) is, in this order:
+//   1. the flow snapshot of the current core and the profile blended at t (FunnelFlow.h);
+//   2. the particle step n through it (Particles.h: removal, seeding, RK2 with dt);
+//   3. the core's RK4 step (Filament.h).
+// The particles thus move through the core frozen at the start of each substep, a first
+// order splitting in time of the core and particle motions whose error is O(dt) per unit
+// time with a constant proportional to the core's speed (the core moves a few cm per substep).
+// A closed core (a ring, for validation) has no funnel: no flow and no particles.
 #pragma once
 
 #include "Filament.h"
 #include "FilamentFrames.h"
+#include "FlowField.h"
+#include "FunnelFlow.h"
+#include "Particles.h"
+#include "ProfileKeyframes.h"
 #include "Scene.h"
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace tf {
@@ -54,6 +69,16 @@ public:
   /// Frames, curvature and arc length of the current core.
   FilamentGeometry coreGeometry() const { return filamentGeometry(core_, dynamics_); }
 
+  /// Whether the scene has a funnel (an open core).
+  bool hasFunnel() const { return particles_ != nullptr; }
+  /// The flow snapshot of the current state (the funnel flow around the current core, the
+  /// profile at the current time). Throws tf::Error for a scene without funnel.
+  const FlowField &flow();
+  const ProfileKeyframes &profile() const { return profile_; }
+  /// The particles (null for a scene without funnel).
+  const ParticleSystem *particles() const { return particles_.get(); }
+  ParticleSystem *particles() { return particles_.get(); }
+
 private:
   static FilamentParams filamentParams(const Scene &scene, double initialLength);
 
@@ -64,6 +89,11 @@ private:
   int substeps_ = 1;
   FilamentDynamics dynamics_;
   Filament core_;
+  ProfileKeyframes profile_;
+  std::unique_ptr<ParticleSystem> particles_;
+  FlowFieldStorage flowStorage_;
+  FlowField flow_;
+  long flowStep_ = -1; // the step flow_ was built at (−1: none)
   long step_ = 0;
 };
 

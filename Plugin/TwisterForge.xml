@@ -11,7 +11,13 @@
         The core's base stays on the ground; its top is tethered to the parent storm
         (moves with the wind) or free. Output port 0 (Core) is the filament with point
         arrays Velocity, Curvature, Tangent, Normal, Binormal, ArcLength and field data
-        Circulation, CoreRadius, Time. The source is time dependent: frame k is at
+        Circulation, CoreRadius, Time. Port 1 (Particles) holds the dust advected through the
+        funnel flow (Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z; use
+        Temporal Particles To Pathlines on it for trails), port 2 (Funnel) the funnel surface,
+        the profile swept around the curved core (StreamFunction, Velocity, Height), port 3
+        (Glyphs) velocity samples around the core for the Glyph filter, port 4 (Profile) a
+        table of the profile keyframes and the current profile for a Line Chart View.
+        The source is time dependent: frame k is at
         t = k × Frame Interval; playing forward continues the run, going back restarts it.
         A Scene File (JSON, version 1), when given, defines the whole tornado and the
         properties below are not used; the same file runs on the command line with
@@ -19,6 +25,10 @@
       </Documentation>
 
       <OutputPort name="Core" index="0" />
+      <OutputPort name="Particles" index="1" />
+      <OutputPort name="Funnel" index="2" />
+      <OutputPort name="Glyphs" index="3" />
+      <OutputPort name="Profile" index="4" />
 
       <StringVectorProperty name="SceneFile" command="SetSceneFile" number_of_elements="1"
                             label="Scene File" default_values="">
@@ -112,6 +122,101 @@
         </Documentation>
       </IntVectorProperty>
 
+      <!-- Funnel -->
+      <DoubleVectorProperty name="Alpha" command="SetAlpha" number_of_elements="1"
+                            default_values="50">
+        <DoubleRangeDomain name="range" min="0" max="1e7" />
+        <Documentation>
+          funnel.alpha: strength α of the stream function Ψ = α (r − f(z)), in (0, 1e7]. It sets
+          the updraft v_z = α / r̃ and the radial inflow v_r = α f'(z) / r̃.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Swirl" command="SetSwirl" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="biot_savart" />
+          <Entry value="1" text="local" />
+        </EnumerationDomain>
+        <Documentation>
+          funnel.swirl: the swirl of the funnel flow. biot_savart: the magnitude of the core's
+          Biot–Savart velocity (with its image below the ground), as the paper specifies for a
+          curved core. local: Γ / (2π r̃), cheaper.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Keyframes" command="AddKeyframePoint"
+                            clean_command="RemoveAllKeyframePoints" repeat_command="1"
+                            number_of_elements_per_command="3" use_index="0"
+                            default_values="0 0 40 0 250 60 0 600 110 0 1000 180">
+        <Documentation>
+          funnel.keyframes as rows (time, z, r): consecutive rows with the same time form the
+          profile r = f(z) of one keyframe (z in metres of arc length along the core from its
+          base, strictly increasing; r &gt; 0). Keyframe times strictly increase. Profiles are
+          natural cubic splines, blended in time by Catmull–Rom.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <!-- Particles -->
+      <IntVectorProperty name="ParticlesPerStep" label="Per Step" command="SetParticlesPerStep"
+                         number_of_elements="1" default_values="10">
+        <IntRangeDomain name="range" min="0" max="10000000" />
+        <Documentation>
+          particles.per_step: particles seeded at every step (dt), 0 to 1e7; 0 = no particles.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ParticlesMax" label="Max" command="SetParticlesMax"
+                         number_of_elements="1" default_values="150000">
+        <IntRangeDomain name="range" min="0" max="100000000" />
+        <Documentation>
+          particles.max: the particle cap, 0 to 1e8; when it is reached the oldest go first.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ParticlesLifetime" label="Lifetime" command="SetParticlesLifetime"
+                            number_of_elements="1" default_values="30">
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
+        <Documentation>
+          particles.lifetime: seconds a particle lives, in (0, 1e6].
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="ParticlesSeed" label="Seed" command="SetParticlesSeed"
+                         number_of_elements="1" default_values="1">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>
+          particles.seed: the random seed (&gt;= 0). Seeding is keyed by (seed, step, index), so
+          a run does not depend on the thread count or the device.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ParticlesEmit" label="Emit" command="SetParticlesEmit"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="base" />
+          <Entry value="1" text="core" />
+        </EnumerationDomain>
+        <Documentation>
+          particles.emit: base seeds in the disk of radius k·f(0) on the ground around the
+          core's foot; core seeds in the tube r &lt; k·f(z) around a random point of the core.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ParticlesEmitRadiusFactor" label="Emit Radius Factor"
+                            command="SetParticlesEmitRadiusFactor" number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          particles.emit_radius_factor: k in r &lt; k·f(z), in (0, 100].
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="ParticlesDevice" label="Device" command="SetParticlesDevice"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="auto" />
+          <Entry value="1" text="cpu" />
+          <Entry value="2" text="gpu" />
+        </EnumerationDomain>
+        <Documentation>
+          particles.device: where the particle kernels run. auto: the GPU when the plug-in was
+          built with OpenMP offload and a device is present, else the CPU threads; cpu; gpu
+          (an error when no device is available). Results are the same on either.
+        </Documentation>
+      </IntVectorProperty>
+
       <!-- Time -->
       <DoubleVectorProperty name="Dt" label="dt" command="SetDt" number_of_elements="1"
                             default_values="0.001">
@@ -170,6 +275,20 @@
         <Property name="SelfAdvection" />
         <Property name="Wind" />
         <Property name="Top" />
+      </PropertyGroup>
+      <PropertyGroup label="Funnel">
+        <Property name="Alpha" />
+        <Property name="Swirl" />
+        <Property name="Keyframes" />
+      </PropertyGroup>
+      <PropertyGroup label="Particles">
+        <Property name="ParticlesPerStep" />
+        <Property name="ParticlesMax" />
+        <Property name="ParticlesLifetime" />
+        <Property name="ParticlesSeed" />
+        <Property name="ParticlesEmit" />
+        <Property name="ParticlesEmitRadiusFactor" />
+        <Property name="ParticlesDevice" />
       </PropertyGroup>
       <PropertyGroup label="Time">
         <Property name="Dt" />

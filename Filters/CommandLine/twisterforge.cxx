@@ -2,7 +2,8 @@
 //
 //   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--quiet]
 //
-// Writes DIR/core_NNNN.vtp per frame and DIR/tornado.pvd, the time series ParaView opens.
+// Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame and
+// DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step).
 // Frames are written into a temporary folder inside DIR and moved into place only when the
 // whole run has succeeded: on any error the program prints the message, exits non-zero and
 // leaves no frames behind.
@@ -40,8 +41,9 @@ constexpr const char *kUsage =
   "usage: twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--quiet]\n"
   "       twisterforge --help | --version\n"
   "\n"
-  "  run        simulate the scene and write DIR/core_NNNN.vtp for every frame and\n"
-  "             DIR/tornado.pvd, a time series that ParaView opens\n"
+  "  run        simulate the scene and write DIR/core_NNNN.vtp, particles_NNNN.vtp and\n"
+  "             funnel_NNNN.vtp for every frame and DIR/tornado.pvd, a time series that\n"
+  "             ParaView opens\n"
   "  --out      output folder (created if needed)\n"
   "  --frames   number of frames to write, overriding time.frames (>= 1)\n"
   "  --threads  OpenMP threads (>= 1; default: all cores)\n"
@@ -159,15 +161,21 @@ void writePolyData(vtkPolyData *data, const fs::path &path) {
     throw tf::Error("cannot write \"" + path.string() + "\"");
 }
 
-void writeCollection(const fs::path &path, const std::vector<std::pair<double, std::string>> &items) {
+struct CollectionItem {
+  double time;
+  int part;
+  std::string file;
+};
+
+void writeCollection(const fs::path &path, const std::vector<CollectionItem> &items) {
   std::ofstream pvd(path);
   pvd << "<?xml version=\"1.0\"?>\n"
       << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       << "  <Collection>\n";
   pvd << std::setprecision(17);
-  for (const auto &item : items)
-    pvd << "    <DataSet timestep=\"" << item.first << "\" group=\"\" part=\"0\" file=\""
-        << item.second << "\"/>\n";
+  for (const CollectionItem &item : items)
+    pvd << "    <DataSet timestep=\"" << item.time << "\" group=\"\" part=\"" << item.part
+        << "\" file=\"" << item.file << "\"/>\n";
   pvd << "  </Collection>\n</VTKFile>\n";
   pvd.close();
   if (!pvd)
@@ -198,22 +206,31 @@ int run(const Options &o) {
 
   const int frames = simulation.frameCount();
   const int digits = std::max(4, int(std::to_string(frames - 1).size()));
-  std::vector<std::pair<double, std::string>> written;
+  std::vector<CollectionItem> written;
   Progress progress(frames, o.quiet);
   try {
-    vtkNew<vtkPolyData> core;
+    vtkNew<vtkPolyData> data;
+    using Converter = void (*)(tf::TornadoSimulation &, vtkPolyData *);
+    const std::pair<const char *, Converter> outputs[] = {
+      {"core", tfvtk::CoreToPolyData},
+      {"particles", tfvtk::ParticlesToPolyData},
+      {"funnel", tfvtk::FunnelToPolyData},
+    };
+    const int parts = simulation.hasFunnel() ? 3 : 1;
     for (int k = 0; k < frames; ++k) {
       simulation.advanceTo(k);
-      tfvtk::CoreToPolyData(simulation, core);
-      const std::string name = frameName("core", k, digits);
-      writePolyData(core, staging / name);
-      written.emplace_back(simulation.time(), name);
+      for (int part = 0; part < parts; ++part) {
+        outputs[part].second(simulation, data);
+        const std::string name = frameName(outputs[part].first, k, digits);
+        writePolyData(data, staging / name);
+        written.push_back({simulation.time(), part, name});
+      }
       progress.frameDone(k + 1);
     }
     writeCollection(staging / "tornado.pvd", written);
     // Everything is on disk: move it into place, the collection last.
-    for (const auto &item : written)
-      fs::rename(staging / item.second, out / item.second);
+    for (const CollectionItem &item : written)
+      fs::rename(staging / item.file, out / item.file);
     fs::rename(staging / "tornado.pvd", out / "tornado.pvd");
     fs::remove_all(staging);
   } catch (...) {

@@ -2,3 +2,39 @@ twisterforge_add_engine_test(TestFilament TestFilament.cpp)
 twisterforge_add_engine_test(TestScene TestScene.cpp)
 twisterforge_add_engine_test(TestProfile TestProfile.cpp)
 twisterforge_add_engine_test(TestFunnel TestFunnel.cpp)
+twisterforge_add_engine_test(TestParticles TestParticles.cpp)
+
+# Same particles, bit for bit, from the project's build (offload compiled in where the
+# compiler can, run here on the host fallback with OMP_TARGET_OFFLOAD=DISABLED) and from a
+# host-only build of the particle sources: SPEC §4, results independent of the device.
+add_executable(TestParticlesOffload TestParticlesOffload.cpp)
+target_link_libraries(TestParticlesOffload PRIVATE TwisterForgeKernels)
+twisterforge_enable_offload(TestParticlesOffload)
+
+add_executable(TestParticlesHostOnly TestParticlesOffload.cpp
+  "${PROJECT_SOURCE_DIR}/Kernels/Particles.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/ParticleKernels.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/CoreCurve.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/FunnelFlow.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/Filament.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/FilamentFrames.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/BiotSavart.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/ProfileKeyframes.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/ProfileSpline.cpp"
+  "${PROJECT_SOURCE_DIR}/Kernels/Scene.cpp")
+target_include_directories(TestParticlesHostOnly PRIVATE "${PROJECT_SOURCE_DIR}/Kernels")
+target_link_libraries(TestParticlesHostOnly PRIVATE glm::glm OpenMP::OpenMP_CXX
+  nlohmann_json::nlohmann_json)
+target_compile_options(TestParticlesHostOnly PRIVATE -ffp-contract=off)
+if(TWISTERFORGE_HAS_FOFFLOAD_DISABLE)
+  target_compile_options(TestParticlesHostOnly PRIVATE -foffload=disable)
+  target_link_options(TestParticlesHostOnly PRIVATE -foffload=disable)
+endif()
+
+add_test(NAME TestParticlesHostVsOffload
+  COMMAND ${CMAKE_COMMAND}
+    -DHOST=$<TARGET_FILE:TestParticlesHostOnly>
+    -DOFFLOAD=$<TARGET_FILE:TestParticlesOffload>
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/CompareParticleBuilds.cmake")
+set_tests_properties(TestParticlesHostVsOffload PROPERTIES LABELS "engine" TIMEOUT 300)

@@ -1,0 +1,208 @@
+// TwisterForge engine: device selection, device mappings and the funnel-flow instance of the
+// particle loops (SPEC §4, §8). See ParticleKernels.h for the design.
+#include "ParticleKernels.h"
+
+#include "Error.h"
+#include "FunnelFlow.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <string>
+
+namespace tf {
+
+bool particleOffloadCompiled() {
+#ifdef TWISTERFORGE_OFFLOAD
+  return true;
+#else
+  return false;
+#endif
+}
+
+int particleOffloadDeviceCount() {
+#if defined(TWISTERFORGE_OFFLOAD) && defined(_OPENMP)
+  return omp_get_num_devices();
+#else
+  return 0;
+#endif
+}
+
+ParticleExecutor selectParticleExecutor(DeviceMode mode) {
+  switch (mode) {
+  case DeviceMode::Cpu:
+    return ParticleExecutor::Host;
+  case DeviceMode::Auto:
+    return particleOffloadCompiled() && particleOffloadDeviceCount() > 0 ? ParticleExecutor::Device
+                                                                         : ParticleExecutor::Host;
+  case DeviceMode::Gpu:
+    break;
+  }
+  if (!particleOffloadCompiled())
+    throw Error("particles.device = \"gpu\": this build has no OpenMP target offload "
+                "(configure with TWISTERFORGE_OFFLOAD=ON); allowed here: \"auto\", \"cpu\"");
+  const int devices = particleOffloadDeviceCount();
+  if (devices <= 0)
+    throw Error("particles.device = \"gpu\": no offload device is available "
+                "(omp_get_num_devices() = " + std::to_string(devices) +
+                ", or OMP_TARGET_OFFLOAD=DISABLED); allowed here: \"auto\", \"cpu\"");
+  return ParticleExecutor::Device;
+}
+
+const char *particleExecutorName(ParticleExecutor executor) {
+  return executor == ParticleExecutor::Device ? "device" : "host";
+}
+
+int particleThreadCount(const ParticleExecution &exec) {
+  if (exec.threads > 0)
+    return exec.threads;
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// DeviceFlowField: the FlowField's arrays on the device, and a snapshot pointing at them.
+
+namespace {
+
+struct FlowArrays {
+  const double *core, *arcLength, *tangent, *radius, *slope;
+  std::size_t nCore, nArc, nTangent, nProfile;
+
+  explicit FlowArrays(const FlowField &f)
+      : core(f.core), arcLength(f.arcLength), tangent(f.tangent), radius(f.profileRadius),
+        slope(f.profileSlope) {
+    const std::size_t nv = f.nVertices > 0 ? std::size_t(f.nVertices) : 0;
+    const std::size_t np = f.nProfile > 0 ? std::size_t(f.nProfile) : 0;
+    nCore = core ? 3 * nv : 0;
+    nArc = arcLength ? nv : 0;
+    nTangent = tangent ? 3 * nv : 0;
+    nProfile = radius ? np : 0;
+    if (!slope)
+      nProfile = 0;
+  }
+};
+
+} // namespace
+
+DeviceFlowField::DeviceFlowField(const FlowField &host, ParticleExecutor executor)
+    : host_(host), device_(host) {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (executor != ParticleExecutor::Device)
+    return;
+  FlowArrays a(host);
+  const double *core = a.core, *arc = a.arcLength, *tangent = a.tangent, *radius = a.radius,
+               *slope = a.slope;
+  const std::size_t nCore = a.nCore, nArc = a.nArc, nTangent = a.nTangent, nProfile = a.nProfile;
+#pragma omp target enter data map(to : core[0 : nCore], arc[0 : nArc], tangent[0 : nTangent],  \
+                                      radius[0 : nProfile], slope[0 : nProfile])
+#pragma omp target data use_device_ptr(core, arc, tangent, radius, slope)
+  {
+    device_.core = core;
+    device_.arcLength = arc;
+    device_.tangent = tangent;
+    device_.profileRadius = radius;
+    device_.profileSlope = slope;
+  }
+  mapped_ = true;
+#else
+  (void)executor;
+#endif
+}
+
+DeviceFlowField::~DeviceFlowField() {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (!mapped_)
+    return;
+  // [[maybe_unused]]: GCC 12 does not count a use in a standalone directive's clauses.
+  FlowArrays a(host_);
+  [[maybe_unused]] const double *core = a.core, *arc = a.arcLength, *tangent = a.tangent,
+                                *radius = a.radius, *slope = a.slope;
+  const std::size_t nCore = a.nCore, nArc = a.nArc, nTangent = a.nTangent, nProfile = a.nProfile;
+#pragma omp target exit data map(release : core[0 : nCore], arc[0 : nArc],                    \
+                                     tangent[0 : nTangent], radius[0 : nProfile],             \
+                                     slope[0 : nProfile])
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// ParticlePositionsOnDevice: resident particle positions.
+
+void ParticlePositionsOnDevice::attach(double *x, double *y, double *z, std::size_t capacity,
+                                       ParticleExecutor executor) {
+  release();
+  x_ = x;
+  y_ = y;
+  z_ = z;
+  capacity_ = capacity;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (executor != ParticleExecutor::Device || capacity == 0)
+    return;
+#pragma omp target enter data map(alloc : x[0 : capacity], y[0 : capacity], z[0 : capacity])
+  mapped_ = true;
+#else
+  (void)executor;
+#endif
+}
+
+void ParticlePositionsOnDevice::release() {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (mapped_) {
+    [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
+    const std::size_t capacity = capacity_;
+#pragma omp target exit data map(delete : x[0 : capacity], y[0 : capacity], z[0 : capacity])
+  }
+#endif
+  mapped_ = false;
+  x_ = y_ = z_ = nullptr;
+  capacity_ = 0;
+}
+
+void ParticlePositionsOnDevice::push(std::size_t begin, std::size_t end) {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (!mapped_ || end <= begin)
+    return;
+  [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
+  const std::size_t length = end - begin;
+#pragma omp target update to(x[begin : length], y[begin : length], z[begin : length])
+#else
+  (void)begin;
+  (void)end;
+#endif
+}
+
+void ParticlePositionsOnDevice::pull(std::size_t begin, std::size_t end) {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (!mapped_ || end <= begin)
+    return;
+  [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
+  const std::size_t length = end - begin;
+#pragma omp target update from(x[begin : length], y[begin : length], z[begin : length])
+#else
+  (void)begin;
+  (void)end;
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// The funnel flow.
+
+namespace {
+
+#pragma omp declare target
+struct FunnelFlowSampler {
+  static FlowSample sample(const FlowField &field, double x, double y, double z) {
+    return flowVelocity(field, x, y, z);
+  }
+};
+#pragma omp end declare target
+
+} // namespace
+
+ParticleFlowKernels funnelFlowKernels() { return makeParticleFlowKernels<FunnelFlowSampler>(); }
+
+} // namespace tf

@@ -1,0 +1,256 @@
+// TwisterForge engine: the particle loops, on host threads or an offload device (SPEC §4, §8).
+//
+// Two loops run over every particle each step, and both are written once here:
+//
+//   advection   x_{n+1} = x_n + dt · v(x_n + dt/2 · v(x_n))   (RK2, explicit midpoint)
+//   evaluation  Velocity, Speed, StreamFunction Ψ, r, z at x   (the per-particle outputs)
+//
+// with v the funnel flow of a FlowField snapshot (FunnelFlow.h: flowVelocity). Each loop body
+// is an inline function inside `omp declare target`; the loop around it is either
+//
+//   ParticleExecutor::Host    `#pragma omp parallel for` over host threads, or
+//   ParticleExecutor::Device  `#pragma omp target teams distribute parallel for`, when the
+//                             build has offload (TWISTERFORGE_OFFLOAD defined, see
+//                             scripts/cmake/TwisterForgeOffload.cmake). In a build without
+//                             offload it is the host loop.
+//
+// Particles are independent and every particle's arithmetic is the same sequence of IEEE
+// operations whichever loop runs it, so results are bitwise identical for any thread count
+// and between a host-only build and an offload build running its host fallback
+// (OMP_TARGET_OFFLOAD=DISABLED, or no device). On a GPU, bitwise agreement with the host also
+// needs (1) no FMA contraction: -ffp-contract=off, which twisterforge_enable_offload adds
+// (GCC 12 carries it into the nvptx code: these kernels' PTX has 126 fma.rn.f64 without it,
+// none with it); (2) device libm functions that round like the host's (sqrt is exact, the
+// others are not guaranteed); (3) the same summation order in the flow's reductions (an
+// `omp simd reduction` may be split across GPU lanes). Not yet checked on a GPU.
+//
+// Mapping strategy (Device):
+//  * The FlowField is a struct of numbers and raw pointers. DeviceFlowField maps its arrays
+//    (`target enter data map(to: ptr[0:n])` for each) and builds a second snapshot whose
+//    pointers are the device addresses (`target data use_device_ptr`); the kernels receive
+//    that snapshot by value (firstprivate). One DeviceFlowField per step: the core moves and
+//    the profile changes every step, so its arrays are sent once per step (a few kB).
+//  * The particle positions are resident: ParticleSystem maps x, y, z to the cap once
+//    (ParticlePositionsOnDevice: `target enter data map(alloc: ...)`) and keeps the two copies
+//    equal over [0, count) after every step with `target update` (Particles.h says when).
+//    The kernels still carry map(tofrom/to: x[0:n]) clauses: on resident arrays they move
+//    nothing (the data is present), on arrays that are not resident they copy, so a kernel
+//    is correct whichever way it is called.
+//  * Outputs are mapped `from` per evaluation call (an output is per frame, not per step).
+//
+// Flow: a type with `static FlowSample sample(const FlowField &, double x, double y, double z)`
+// declared inside `omp declare target`. FunnelFlowSampler (ParticleKernels.cpp) is the real
+// one; tests instantiate the same loops with analytic fields.
+#pragma once
+
+#include "FlowField.h"
+#include "Scene.h"
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace tf {
+
+/// Where the particle loops run.
+enum class ParticleExecutor { Host, Device };
+
+/// Whether this build compiled the particle kernels with OpenMP target offload.
+bool particleOffloadCompiled();
+
+/// The number of offload devices the OpenMP runtime sees (0 in a build without offload, and
+/// under OMP_TARGET_OFFLOAD=DISABLED).
+int particleOffloadDeviceCount();
+
+/// Resolves "particles.device" (SPEC §7): Auto → Device when the build has offload and a
+/// device is present, else Host; Cpu → Host; Gpu → Device, or tf::Error naming
+/// "particles.device" when the build has no offload or no device is present.
+ParticleExecutor selectParticleExecutor(DeviceMode mode);
+
+/// "host" or "device", for messages.
+const char *particleExecutorName(ParticleExecutor executor);
+
+/// How a loop runs: where, and on how many host threads (0: the OpenMP default, i.e.
+/// omp_set_num_threads / OMP_NUM_THREADS; ignored on the device).
+struct ParticleExecution {
+  ParticleExecutor executor = ParticleExecutor::Host;
+  int threads = 0;
+};
+
+/// Per-particle flow outputs; a null pointer is not written.
+struct ParticleFlowOutput {
+  double *velocity = nullptr;       ///< 3 n, xyz interleaved (m/s)
+  double *speed = nullptr;          ///< n, |velocity|
+  double *streamFunction = nullptr; ///< n, Ψ = α (r − f(z))
+  double *r = nullptr;              ///< n, distance to the core's local axis
+  double *z = nullptr;              ///< n, arc length of the closest core point
+};
+
+/// The arrays of a FlowField mapped to the offload device while this object lives, and the
+/// snapshot that points at them. Without offload (or on the host fallback) device() is the
+/// host snapshot. Every array member of FlowField must be mapped here: when FlowField grows
+/// an array, add it to the constructor and the destructor.
+class DeviceFlowField {
+public:
+  DeviceFlowField(const FlowField &host, ParticleExecutor executor);
+  ~DeviceFlowField();
+  DeviceFlowField(const DeviceFlowField &) = delete;
+  DeviceFlowField &operator=(const DeviceFlowField &) = delete;
+
+  /// The snapshot for kernels run with `executor`.
+  const FlowField &device() const { return device_; }
+
+private:
+  FlowField host_;
+  FlowField device_;
+  bool mapped_ = false;
+};
+
+/// Positions x, y, z of capacity `capacity` held on the offload device while this object
+/// lives (map(alloc)); push/pull copy [begin, end) host → device / device → host. All are
+/// no-ops unless the executor is Device in an offload build.
+class ParticlePositionsOnDevice {
+public:
+  ParticlePositionsOnDevice() = default;
+  ~ParticlePositionsOnDevice() { release(); }
+  ParticlePositionsOnDevice(const ParticlePositionsOnDevice &) = delete;
+  ParticlePositionsOnDevice &operator=(const ParticlePositionsOnDevice &) = delete;
+
+  void attach(double *x, double *y, double *z, std::size_t capacity, ParticleExecutor executor);
+  void release();
+  void push(std::size_t begin, std::size_t end);
+  void pull(std::size_t begin, std::size_t end);
+  bool resident() const { return mapped_; }
+
+private:
+  double *x_ = nullptr, *y_ = nullptr, *z_ = nullptr;
+  std::size_t capacity_ = 0;
+  bool mapped_ = false;
+};
+
+#pragma omp declare target
+
+/// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · v(x)).
+template <class Flow>
+inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z) {
+  const double half = 0.5 * dt;
+  const FlowSample a = Flow::sample(field, x, y, z);
+  const FlowSample b = Flow::sample(field, x + half * a.velocity[0], y + half * a.velocity[1],
+                                    z + half * a.velocity[2]);
+  x = x + dt * b.velocity[0];
+  y = y + dt * b.velocity[1];
+  z = z + dt * b.velocity[2];
+}
+
+/// The outputs of particle i at (x, y, z); null arrays are skipped.
+template <class Flow>
+inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, double y,
+                             double z, double *velocity, double *speed, double *psi,
+                             double *rOut, double *zOut) {
+  const FlowSample s = Flow::sample(field, x, y, z);
+  if (velocity) {
+    velocity[3 * i + 0] = s.velocity[0];
+    velocity[3 * i + 1] = s.velocity[1];
+    velocity[3 * i + 2] = s.velocity[2];
+  }
+  if (speed)
+    speed[i] = std::sqrt(s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] +
+                         s.velocity[2] * s.velocity[2]);
+  if (psi)
+    psi[i] = s.psi;
+  if (rOut)
+    rOut[i] = s.r;
+  if (zOut)
+    zOut[i] = s.z;
+}
+
+#pragma omp end declare target
+
+/// The host thread count of a loop run with `exec` (exec.threads, or the OpenMP default).
+int particleThreadCount(const ParticleExecution &exec);
+
+/// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
+/// snapshot for `exec`: DeviceFlowField::device() when exec is Device).
+template <class Flow>
+void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y, double *z,
+                        std::size_t n, const ParticleExecution &exec) {
+  const std::int64_t count = std::int64_t(n);
+  if (count == 0)
+    return;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (exec.executor == ParticleExecutor::Device) {
+    const FlowField f = field;
+#pragma omp target teams distribute parallel for firstprivate(f, dt)                          \
+    map(tofrom : x[0 : n], y[0 : n], z[0 : n])
+    for (std::int64_t i = 0; i < count; ++i)
+      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i]);
+    return;
+  }
+#endif
+  const int threads = particleThreadCount(exec);
+#pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
+  for (std::int64_t i = 0; i < count; ++i)
+    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i]);
+}
+
+/// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
+template <class Flow>
+void evaluateParticleFlow(const FlowField &field, const double *x, const double *y,
+                          const double *z, std::size_t n, const ParticleFlowOutput &out,
+                          const ParticleExecution &exec) {
+  const std::int64_t count = std::int64_t(n);
+  if (count == 0)
+    return;
+  double *velocity = out.velocity;
+  double *speed = out.speed;
+  double *psi = out.streamFunction;
+  double *rOut = out.r;
+  double *zOut = out.z;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (exec.executor == ParticleExecutor::Device) {
+    // A null output is mapped with length 0 and flagged, so the device never dereferences it
+    // (an unmapped zero-length section may keep its host address there).
+    const std::size_t nVelocity = velocity ? 3 * n : 0, nSpeed = speed ? n : 0,
+                      nPsi = psi ? n : 0, nR = rOut ? n : 0, nZ = zOut ? n : 0;
+    const bool wantVelocity = velocity != nullptr, wantSpeed = speed != nullptr,
+               wantPsi = psi != nullptr, wantR = rOut != nullptr, wantZ = zOut != nullptr;
+    const FlowField f = field;
+#pragma omp target teams distribute parallel for firstprivate(f)                              \
+    map(to : x[0 : n], y[0 : n], z[0 : n])                                                   \
+    map(from : velocity[0 : nVelocity], speed[0 : nSpeed], psi[0 : nPsi], rOut[0 : nR],     \
+        zOut[0 : nZ])
+    for (std::int64_t i = 0; i < count; ++i)
+      evaluateParticle<Flow>(f, i, x[i], y[i], z[i], wantVelocity ? velocity : nullptr,
+                             wantSpeed ? speed : nullptr, wantPsi ? psi : nullptr,
+                             wantR ? rOut : nullptr, wantZ ? zOut : nullptr);
+    return;
+  }
+#endif
+  const int threads = particleThreadCount(exec);
+#pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
+  for (std::int64_t i = 0; i < count; ++i)
+    evaluateParticle<Flow>(field, i, x[i], y[i], z[i], velocity, speed, psi, rOut, zOut);
+}
+
+/// The two loops of one velocity function, instantiated in one translation unit (the one
+/// compiled with the offload flags), as plain function pointers.
+struct ParticleFlowKernels {
+  void (*advect)(const FlowField &, double dt, double *x, double *y, double *z, std::size_t n,
+                 const ParticleExecution &) = nullptr;
+  void (*evaluate)(const FlowField &, const double *x, const double *y, const double *z,
+                   std::size_t n, const ParticleFlowOutput &, const ParticleExecution &) = nullptr;
+};
+
+/// The loops of `Flow`, instantiated where this is called.
+template <class Flow> ParticleFlowKernels makeParticleFlowKernels() {
+  ParticleFlowKernels k;
+  k.advect = &advectParticlesRK2<Flow>;
+  k.evaluate = &evaluateParticleFlow<Flow>;
+  return k;
+}
+
+/// The loops of the funnel flow, tf::flowVelocity (FunnelFlow.h), compiled in
+/// ParticleKernels.cpp.
+ParticleFlowKernels funnelFlowKernels();
+
+} // namespace tf

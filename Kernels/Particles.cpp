@@ -1,0 +1,319 @@
+// TwisterForge engine: the particles (SPEC §4). The rules and their order are in Particles.h.
+#include "Particles.h"
+
+#include "CoreCurve.h"
+#include "CounterRandom.h"
+#include "Error.h"
+#include "FunnelFlow.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace tf {
+
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+/// Round-off allowance of the lifetime test, as a fraction of dt (Particles.h, rule 1a).
+constexpr double kAgeTolerance = 1e-3;
+
+bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
+
+/// f(z) of the snapshot's profile table (FunnelFlow.h: cubic Hermite, constant outside).
+double profileRadiusAt(const FlowField &f, double z) {
+  double r, slope;
+  profileAt(f, z, r, slope);
+  return r;
+}
+
+Vec3 vertex(const double *p, int i) { return Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]); }
+
+/// Two unit vectors completing the unit vector n to a right-handed orthonormal basis
+/// (Duff, Burgess, Christensen, Hery, Kensler, Liani, Villemin, "Building an orthonormal
+/// basis, revisited", JCGT 6(1), 2017): branch-free, exact for n = ±z.
+void orthonormalBasis(const Vec3 &n, Vec3 &e1, Vec3 &e2) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double b = n.x * n.y * a;
+  e1 = Vec3(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  e2 = Vec3(b, sign + n.y * n.y * a, -n.y);
+}
+
+Vec3 groundPointOfCore(const FlowField &flow, const GroundPlane &ground) {
+  return ground.project(vertex(flow.core, 0));
+}
+
+} // namespace
+
+ParticleDomain defaultParticleDomain(const FlowField &flow, const GroundPlane &ground) {
+  if (flow.nVertices < 1 || !flow.core)
+    throw Error("particles: the flow snapshot has no core to place the domain around");
+  const Vec3 g0 = groundPointOfCore(flow, ground);
+  double reach = 0.0, height = 0.0, fMax = 0.0;
+  for (int i = 0; i < flow.nVertices; ++i) {
+    const Vec3 d = vertex(flow.core, i) - g0;
+    const double h = glm::dot(d, ground.normal);
+    reach = std::max(reach, glm::length(d - h * ground.normal));
+    height = std::max(height, h);
+  }
+  for (int k = 0; k < flow.nProfile; ++k)
+    fMax = std::max(fMax, flow.profileRadius[k]);
+  ParticleDomain domain;
+  domain.radius = reach + 2.0 * fMax;
+  domain.top = height + fMax;
+  return domain;
+}
+
+ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKernels kernels)
+    : settings_(settings), kernels_(kernels) {
+  if (settings.perStep < 0)
+    throw Error("particles.per_step = " + std::to_string(settings.perStep) +
+                ": must be >= 0");
+  if (settings.max < 0)
+    throw Error("particles.max = " + std::to_string(settings.max) + ": must be >= 0");
+  if (!finitePositive(settings.lifetime))
+    throw Error("particles.lifetime = " + std::to_string(settings.lifetime) +
+                ": must be > 0 (s)");
+  if (!finitePositive(settings.emitRadiusFactor))
+    throw Error("particles.emit_radius_factor = " + std::to_string(settings.emitRadiusFactor) +
+                ": must be > 0");
+  if (!kernels.advect || !kernels.evaluate)
+    throw Error("particles: no advection kernels given");
+  execution_.executor = selectParticleExecutor(settings.device);
+  capacity_ = std::size_t(settings.max);
+  for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
+    v->reserve(capacity_);
+  id_.reserve(capacity_);
+  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor);
+}
+
+ParticleSystem::~ParticleSystem() = default;
+
+void ParticleSystem::setExecution(const ParticleExecution &execution) {
+  execution_ = execution;
+  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor);
+  device_.push(0, count());
+}
+
+void ParticleSystem::reset() {
+  x_.clear();
+  y_.clear();
+  z_.clear();
+  age_.clear();
+  id_.clear();
+  stats_ = ParticleStepStats();
+  lastStep_ = -1;
+}
+
+std::size_t ParticleSystem::stateBytes() const {
+  return x_.capacity() * sizeof(double) + y_.capacity() * sizeof(double) +
+         z_.capacity() * sizeof(double) + age_.capacity() * sizeof(double) +
+         id_.capacity() * sizeof(std::int64_t);
+}
+
+void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
+                          const GroundPlane &ground, const ParticleDomain &domain) {
+  if (step < 0 || step <= lastStep_)
+    throw Error("particles: step index " + std::to_string(step) +
+                " must be >= 0 and larger than the previous one (" +
+                std::to_string(lastStep_) + "); reset() to start again");
+  if (!finitePositive(dt))
+    throw Error("particles: the particle substep dt = " + std::to_string(dt) + " must be > 0");
+  if (!finitePositive(domain.radius) || !finitePositive(domain.top) ||
+      !(domain.groundTolerance >= 0.0))
+    throw Error("particles: the domain needs radius > 0, top > 0 and groundTolerance >= 0");
+  if (!(std::abs(glm::length(ground.normal) - 1.0) <= 1e-9))
+    throw Error("particles: the ground plane's normal must be a unit vector");
+  if (flow.nVertices < 2 || !flow.core || !flow.arcLength)
+    throw Error("particles: the flow snapshot has no core (needs >= 2 vertices)");
+  const std::size_t m =
+      std::min(std::size_t(settings_.perStep), capacity_); // new particles this step
+  if (m > 0 && (flow.nProfile < 1 || !flow.profileRadius || !flow.profileSlope))
+    throw Error("particles: the flow snapshot has no profile to seed in");
+  lastStep_ = step;
+  stats_ = ParticleStepStats();
+
+  // 1. Removal, in one stable pass. Pass a counts the survivors of 1a and 1b, so that 1c
+  // knows how many of the oldest survivors to drop; pass b compacts.
+  const Vec3 g0 = groundPointOfCore(flow, ground);
+  const Vec3 normal = ground.normal;
+  const double ageLimit = settings_.lifetime + kAgeTolerance * dt;
+  const double radius2 = domain.radius * domain.radius;
+  const double below = -domain.groundTolerance;
+  const std::size_t n0 = count();
+  enum Fate { Keep, Expired, Outside, NonFinite };
+  auto fate = [&](std::size_t i) {
+    if (age_[i] + dt > ageLimit)
+      return Expired;
+    const Vec3 d(x_[i] - g0.x, y_[i] - g0.y, z_[i] - g0.z);
+    const double h = glm::dot(d, normal);
+    const Vec3 horizontal = d - h * normal;
+    if (h >= below && h <= domain.top && glm::dot(horizontal, horizontal) <= radius2)
+      return Keep;
+    return std::isfinite(x_[i]) && std::isfinite(y_[i]) && std::isfinite(z_[i]) ? Outside
+                                                                                  : NonFinite;
+  };
+  // Pass a: integer counts only, so the thread count cannot change the result.
+  const std::int64_t count0 = std::int64_t(n0);
+  std::size_t survivors = 0, expired = 0, outside = 0, nonFinite = 0, firstRemoved = n0;
+  const int threads = particleThreadCount(execution_);
+#pragma omp parallel for schedule(static) num_threads(threads) if (count0 > 4096)            \
+    reduction(+ : survivors, expired, outside, nonFinite) reduction(min : firstRemoved)
+  for (std::int64_t i = 0; i < count0; ++i) {
+    switch (fate(std::size_t(i))) {
+    case Keep:
+      ++survivors;
+      continue;
+    case Expired:
+      ++expired;
+      break;
+    case NonFinite:
+      ++nonFinite;
+      break;
+    case Outside:
+      ++outside;
+      break;
+    }
+    firstRemoved = std::min(firstRemoved, std::size_t(i));
+  }
+  stats_.expired = expired;
+  stats_.leftDomain = outside + nonFinite;
+  stats_.nonFinite = nonFinite;
+  const std::size_t drop = survivors + m > capacity_ ? survivors + m - capacity_ : 0;
+  stats_.dropped = drop;
+  // Pass b: stable compaction, from the first particle that goes (nothing moves before it).
+  std::size_t kept = n0;
+  const std::size_t firstMoved = drop > 0 ? 0 : firstRemoved;
+  if (firstMoved < n0) {
+    std::size_t w = firstMoved, skip = drop;
+    for (std::size_t i = w; i < n0; ++i) {
+      if (fate(i) != Keep)
+        continue;
+      if (skip > 0) {
+        --skip;
+        continue;
+      }
+      if (w != i) {
+        x_[w] = x_[i];
+        y_[w] = y_[i];
+        z_[w] = z_[i];
+        age_[w] = age_[i];
+        id_[w] = id_[i];
+      }
+      ++w;
+    }
+    kept = w;
+  }
+
+  // 2. Seeding at the back (no reallocation: n ≤ capacity, reserved up front).
+  const std::size_t n = kept + m;
+  x_.resize(n);
+  y_.resize(n);
+  z_.resize(n);
+  age_.resize(n);
+  id_.resize(n);
+  seed(flow, step, ground, kept, m);
+  stats_.seeded = m;
+
+  // 3. Advection of all, then ageing.
+  device_.push(std::min(firstMoved, kept), n); // what compaction moved, and the new ones
+  {
+    const DeviceFlowField field(flow, execution_.executor);
+    kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
+  }
+  device_.pull(0, n);
+  double *age = age_.data();
+  const std::int64_t total = std::int64_t(n);
+#pragma omp parallel for simd schedule(static) num_threads(threads) if (total > 4096)
+  for (std::int64_t i = 0; i < total; ++i)
+    age[i] += dt;
+}
+
+void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
+                          std::size_t begin, std::size_t m) {
+  const double k = settings_.emitRadiusFactor;
+  const std::uint64_t seed = settings_.seed;
+  const std::uint64_t key = std::uint64_t(step);
+  const std::int64_t firstId = step * std::int64_t(settings_.perStep);
+  if (settings_.emit == EmitMode::Base) {
+    const Vec3 g0 = groundPointOfCore(flow, ground);
+    Vec3 e1, e2;
+    orthonormalBasis(ground.normal, e1, e2);
+    const double radius = k * profileRadiusAt(flow, 0.0);
+    for (std::size_t i = 0; i < m; ++i) {
+      double u[2];
+      counterUniform2(seed, key, std::uint32_t(i), 0, u);
+      const double rho = radius * std::sqrt(u[0]);
+      const double theta = kTwoPi * u[1];
+      const Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+      x_[begin + i] = p.x;
+      y_[begin + i] = p.y;
+      z_[begin + i] = p.z;
+      age_[begin + i] = 0.0;
+      id_[begin + i] = firstId + std::int64_t(i);
+    }
+    return;
+  }
+  // "core": a random arc length, then the disk perpendicular to the core there.
+  const int nv = flow.nVertices;
+  const double *arc = flow.arcLength;
+  const double length = arc[nv - 1];
+  for (std::size_t i = 0; i < m; ++i) {
+    double u01[2], u23[2]; // u₀, u₁ (stream 0) and u₂ (stream 1)
+    counterUniform2(seed, key, std::uint32_t(i), 0, u01);
+    counterUniform2(seed, key, std::uint32_t(i), 1, u23);
+    const double s = length * u01[0];
+    // Segment j with arc[j] <= s < arc[j+1] (the last segment for s = L).
+    const int j = std::clamp(int(std::upper_bound(arc, arc + nv, s) - arc) - 1, 0, nv - 2);
+    // The point and tangent of the core's smooth curve there (CoreCurve.h), at the span
+    // parameter whose arc length coreClosestPoint reports as s: z = arc[j] + u ℓ_j.
+    const double span = arc[j + 1] - arc[j];
+    const double u = span > 0.0 ? std::clamp((s - arc[j]) / span, 0.0, 1.0) : 0.0;
+    double c[3], d1[3];
+    coreSpanEval(flow, j, u, c, d1);
+    Vec3 tangent(d1[0], d1[1], d1[2]);
+    if (!(glm::length(tangent) > 0.0)) // a degenerate span: the chord, then +z
+      tangent = vertex(flow.core, j + 1) - vertex(flow.core, j);
+    const double tl = glm::length(tangent);
+    tangent = tl > 0.0 ? tangent / tl : Vec3(0.0, 0.0, 1.0);
+    Vec3 e1, e2;
+    orthonormalBasis(tangent, e1, e2);
+    const double rho = k * profileRadiusAt(flow, s) * std::sqrt(u01[1]);
+    const double theta = kTwoPi * u23[0];
+    const Vec3 p =
+        Vec3(c[0], c[1], c[2]) + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+    x_[begin + i] = p.x;
+    y_[begin + i] = p.y;
+    z_[begin + i] = p.z;
+    age_[begin + i] = 0.0;
+    id_[begin + i] = firstId + std::int64_t(i);
+  }
+}
+
+void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) const {
+  const std::size_t n = count();
+  if (out.points)
+    for (std::size_t i = 0; i < n; ++i) {
+      out.points[3 * i] = x_[i];
+      out.points[3 * i + 1] = y_[i];
+      out.points[3 * i + 2] = z_[i];
+    }
+  if (out.id)
+    std::copy(id_.begin(), id_.end(), out.id);
+  if (out.age)
+    std::copy(age_.begin(), age_.end(), out.age);
+  ParticleFlowOutput fo;
+  fo.velocity = out.velocity;
+  fo.speed = out.speed;
+  fo.streamFunction = out.streamFunction;
+  fo.r = out.r;
+  fo.z = out.z;
+  if (n == 0 || !(fo.velocity || fo.speed || fo.streamFunction || fo.r || fo.z))
+    return;
+  const DeviceFlowField field(flow, execution_.executor);
+  kernels_.evaluate(field.device(), x_.data(), y_.data(), z_.data(), n, fo, execution_);
+}
+
+} // namespace tf

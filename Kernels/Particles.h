@@ -1,0 +1,169 @@
+// TwisterForge engine: the particles (SPEC §4): seeding, removal, RK2 advection, outputs.
+//
+// State, structure of arrays, in emission order (the oldest at the front):
+//
+//   x, y, z   double    position (m)
+//   age       double    time since emission (s)
+//   id        int64     ParticleId = step · per_step + i, i the index within its step
+//
+// 40 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). All five arrays are
+// reserved to the cap ("particles.max") when the system is built, so stepping never
+// allocates and the data pointers never change.
+//
+// One call of step(flow, n, dt, ground, domain) does, in this order:
+//
+//  1. Remove (a counting pass over host threads, then one stable compaction pass, so emission
+//     order is kept):
+//     a. expired: age + dt > lifetime (+ dt/1000 for round-off), i.e. the particle would pass
+//        its lifetime during this step. A particle therefore lives J = max(1, ⌊lifetime/dt +
+//        10⁻³⌋) steps and never shows an age above the lifetime (+ dt/1000; unless
+//        lifetime < dt);
+//     b. out of the domain: below the ground plane (height < −groundTolerance), higher than
+//        domain.top above it, or farther than domain.radius from the core's ground point
+//        measured parallel to the ground (a cylinder standing on the ground around the base);
+//        a non-finite position counts as out of the domain (and in stats().nonFinite);
+//     c. make room: when survivors + new would exceed the cap, the oldest survivors go first
+//        (the front of the arrays).
+//  2. Seed m = min(per_step, max) particles at the back, with age 0 and
+//     id = n · per_step + i (i = 0..m−1), from the counter-based generator keyed by
+//     (seed, n, i, stream) (CounterRandom.h), so the seeds depend on nothing but those:
+//     "base": uniform in the disk of radius k · f(0) around the core's ground point (the
+//             foot of the base vertex on the ground plane), in the ground plane:
+//             ρ = k f(0) √u₀, θ = 2π u₁;
+//     "core": s = L u₀ (L the core's arc length), the point c(s) and unit tangent t(s) of
+//             the core's smooth curve (CoreCurve.h: the Catmull–Rom span j holding s, at
+//             u = (s − s_j)/ℓ_j, which is where coreClosestPoint measures arc length s), then
+//             uniform in the disk ρ < k f(s) perpendicular to t(s): ρ = k f(s) √u₁,
+//             θ = 2π u₂. Such a seed's flow coordinates (FlowSample r, z) are (ρ, s) wherever
+//             the closest point is unique (ρ below the radius of curvature).
+//     f is the snapshot's tabulated profile (FunnelFlow.h: profileAt), k is
+//     "emit_radius_factor". The disk basis is Duff et al.'s branch-free orthonormal basis.
+//  3. Advect every particle, the new ones included, by one RK2 midpoint step through the
+//     snapshot: x ← x + dt · v(x + dt/2 · v(x)) (ParticleKernels.h), on the host threads or
+//     the offload device; then age += dt for all.
+//
+// So after step n the newest particles have age dt and sit one step downstream of their
+// seed point. Step indices must increase from call to call (ids stay unique); reset()
+// empties the system and allows any index again.
+//
+// On the device the positions are resident for the system's life (ParticlePositionsOnDevice:
+// allocated to the cap once); removal and seeding run on the host, which then pushes what
+// they changed (from the first particle the compaction moved, or only the new ones) and pulls
+// the positions after the advection, so both copies are equal between steps (output() and
+// the next removal pass read the host copy; output()'s kernel reads the device copy).
+#pragma once
+
+#include "FlowField.h"
+#include "GroundPlane.h"
+#include "ParticleKernels.h"
+#include "Scene.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace tf {
+
+/// The region particles must stay in (SPEC §4 "the domain box"): a cylinder standing on the
+/// ground plane around the core's ground point. The caller derives it (for example from
+/// defaultParticleDomain) and may move it with the core every step.
+struct ParticleDomain {
+  double radius = 0.0;           ///< horizontal distance from the core's ground point (m), > 0
+  double top = 0.0;              ///< height above the ground plane (m), > 0
+  double groundTolerance = 1e-6; ///< how far below the plane (m) still counts as on it, >= 0
+};
+
+/// A suggested domain for a snapshot: radius = R + 2 f_max, top = H + f_max, with R the
+/// largest horizontal distance of a core vertex from the core's ground point, H the largest
+/// height of a core vertex above the ground, f_max the largest tabulated profile radius.
+ParticleDomain defaultParticleDomain(const FlowField &flow, const GroundPlane &ground);
+
+/// Per-particle output arrays (SPEC §4, §6), each of length count() (3·count() for vectors);
+/// a null pointer is not written.
+struct ParticleOutput {
+  double *points = nullptr;         ///< positions, xyz interleaved
+  double *velocity = nullptr;       ///< "Velocity", xyz interleaved (m/s)
+  double *speed = nullptr;          ///< "Speed" (m/s)
+  double *streamFunction = nullptr; ///< "StreamFunction" Ψ
+  std::int64_t *id = nullptr;       ///< "ParticleId"
+  double *age = nullptr;            ///< "ParticleAge" (s)
+  double *r = nullptr;              ///< "r", distance to the core's local axis (m)
+  double *z = nullptr;              ///< "z", arc length along the core (m)
+};
+
+/// What the last step did.
+struct ParticleStepStats {
+  std::size_t expired = 0;    ///< removed by the lifetime (1a)
+  std::size_t leftDomain = 0; ///< removed by the domain (1b), non-finite ones included
+  std::size_t nonFinite = 0;  ///< of those, with a non-finite position
+  std::size_t dropped = 0;    ///< removed to make room under the cap (1c)
+  std::size_t seeded = 0;     ///< new particles (2)
+};
+
+class ParticleSystem {
+public:
+  /// Validates the settings (tf::Error naming "particles.<key>"), resolves "particles.device"
+  /// (tf::Error for "gpu" without offload or device) and reserves the state to the cap.
+  /// `kernels` are the advection/evaluation loops: the funnel flow unless a test gives others.
+  explicit ParticleSystem(const ParticleSettings &settings,
+                          ParticleFlowKernels kernels = funnelFlowKernels());
+  ~ParticleSystem();
+  ParticleSystem(const ParticleSystem &) = delete;
+  ParticleSystem &operator=(const ParticleSystem &) = delete;
+
+  const ParticleSettings &settings() const { return settings_; }
+  const ParticleExecution &execution() const { return execution_; }
+  /// Overrides where the loops run (benchmarks, tests). Device in a build without offload
+  /// runs the host loop; in an offload build without a device, the host fallback.
+  void setExecution(const ParticleExecution &execution);
+
+  /// Empties the system; the next step may have any index.
+  void reset();
+
+  /// One step (the rules above). `flow`: the snapshot the particles move through during the
+  /// step (its core gives the base point and, for "core", the seeding tube); `step`: the
+  /// step index n >= 0, larger than the previous call's; `dt` > 0: the particle substep (s);
+  /// `ground`: the ground plane; `domain`: the removal region.
+  void step(const FlowField &flow, std::int64_t step, double dt, const GroundPlane &ground,
+            const ParticleDomain &domain);
+
+  std::size_t count() const { return x_.size(); }
+  /// The cap: the most particles there can be, and the reserved storage.
+  std::size_t capacity() const { return capacity_; }
+  const ParticleStepStats &stats() const { return stats_; }
+  /// The index of the last step, or −1 when none since construction or reset().
+  std::int64_t lastStep() const { return lastStep_; }
+
+  const double *x() const { return x_.data(); }
+  const double *y() const { return y_.data(); }
+  const double *z() const { return z_.data(); }
+  const double *age() const { return age_.data(); }
+  const std::int64_t *id() const { return id_.data(); }
+
+  /// Writes the per-particle outputs; the flow arrays are evaluated in `flow` (normally the
+  /// snapshot at the output time, i.e. after the last step) at the current positions.
+  void output(const FlowField &flow, const ParticleOutput &out) const;
+
+  /// Bytes of state per particle, from the sizes of the element types (40).
+  static constexpr std::size_t stateBytesPerParticle() {
+    return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t);
+  }
+  /// Bytes of state held: the capacities of the state arrays times their element sizes.
+  std::size_t stateBytes() const;
+
+private:
+  void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
+            std::size_t begin, std::size_t m);
+
+  ParticleSettings settings_;
+  ParticleFlowKernels kernels_;
+  ParticleExecution execution_;
+  std::size_t capacity_ = 0;
+  std::vector<double> x_, y_, z_, age_;
+  std::vector<std::int64_t> id_;
+  ParticlePositionsOnDevice device_;
+  ParticleStepStats stats_;
+  std::int64_t lastStep_ = -1;
+};
+
+} // namespace tf

@@ -1,0 +1,18 @@
+# Runs the host-only and the offload build of TestParticlesOffload (the latter with
+# OMP_TARGET_OFFLOAD=DISABLED) and fails unless both succeed and print the same bytes.
+set(ENV{OMP_TARGET_OFFLOAD} "DISABLED")
+execute_process(COMMAND "${HOST}" OUTPUT_FILE "${WORK}/particles_host.txt" RESULT_VARIABLE host_rc)
+execute_process(COMMAND "${OFFLOAD}" OUTPUT_FILE "${WORK}/particles_offload.txt" RESULT_VARIABLE offload_rc)
+if(NOT host_rc EQUAL 0 OR NOT offload_rc EQUAL 0)
+  message(FATAL_ERROR "a particle run failed: host-only exit ${host_rc}, offload exit ${offload_rc}")
+endif()
+file(READ "${WORK}/particles_host.txt" host)
+file(READ "${WORK}/particles_offload.txt" offload)
+if(NOT host STREQUAL offload)
+  message(FATAL_ERROR "host-only and offload builds differ:\n--- host-only\n${host}\n--- offload\n${offload}")
+endif()
+string(LENGTH "${host}" bytes)
+if(bytes LESS 100)
+  message(FATAL_ERROR "suspiciously short particle dump (${bytes} bytes)")
+endif()
+message(STATUS "host-only and offload builds agree bit for bit (${bytes} bytes)")
