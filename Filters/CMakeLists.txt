@@ -1,5 +1,6 @@
 set(classes
-  vtkTornadoSource)
+  vtkTornadoSource
+  vtkTornadoVelocity)
 
 vtk_module_add_module(TwisterForge::Filters
   CLASSES ${classes}

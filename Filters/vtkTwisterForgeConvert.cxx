@@ -7,6 +7,7 @@
 #include "TornadoSimulation.h"
 
 #include <vtkCellArray.h>
+#include <vtkDataSet.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkNew.h>
@@ -14,6 +15,7 @@
 #include <vtkPoints.h>
 #include <vtkIdTypeArray.h>
 #include <vtkPolyData.h>
+#include <vtkStringArray.h>
 #include <vtkTable.h>
 
 #include <cmath>
@@ -77,25 +79,39 @@ vtkSmartPointer<vtkCellArray> vertexCells(vtkIdType n) {
   return verts;
 }
 
-// Velocity, Speed and StreamFunction of the flow at `pts` (host evaluation).
+// The flow at n points xyz (interleaved): velocity (3 per point) and, where not null, speed,
+// stream function, r and z. Host threads.
+void sampleFlow(const tf::FlowField &flow, const double *xyz, vtkIdType n, double *v, double *s,
+                double *p, double *r, double *z) {
+#pragma omp parallel for schedule(static) if (n > 4096)
+  for (vtkIdType i = 0; i < n; ++i) {
+    const double *x = xyz + 3 * i;
+    const tf::FlowSample sample = tf::flowVelocity(flow, x[0], x[1], x[2]);
+    double *vi = v + 3 * i;
+    vi[0] = sample.velocity[0];
+    vi[1] = sample.velocity[1];
+    vi[2] = sample.velocity[2];
+    if (s)
+      s[i] = std::sqrt(vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2]);
+    if (p)
+      p[i] = sample.psi;
+    if (r)
+      r[i] = sample.r;
+    if (z)
+      z[i] = sample.z;
+  }
+}
+
+// Velocity, and Speed or StreamFunction when asked, of the flow at `pts` as point arrays.
 void addFlowArrays(const tf::FlowField &flow, const std::vector<tf::Vec3> &pts,
                    vtkPointData *pd, bool speed, bool streamFunction) {
   const vtkIdType n = vtkIdType(pts.size());
   auto velocity = newArray("Velocity", 3, n);
   auto speedArray = newArray("Speed", 1, n);
   auto psi = newArray("StreamFunction", 1, n);
-  double *v = velocity->GetPointer(0);
-  double *s = speedArray->GetPointer(0);
-  double *p = psi->GetPointer(0);
-#pragma omp parallel for schedule(static) if (n > 4096)
-  for (vtkIdType i = 0; i < n; ++i) {
-    const tf::Vec3 &x = pts[std::size_t(i)];
-    const tf::FlowSample sample = tf::flowVelocity(flow, x.x, x.y, x.z);
-    for (int c = 0; c < 3; ++c)
-      v[3 * i + c] = sample.velocity[c];
-    s[i] = std::sqrt(v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
-    p[i] = sample.psi;
-  }
+  sampleFlow(flow, &pts.data()->x, n, velocity->GetPointer(0),
+             speed ? speedArray->GetPointer(0) : nullptr,
+             streamFunction ? psi->GetPointer(0) : nullptr, nullptr, nullptr);
   pd->AddArray(velocity);
   pd->SetActiveVectors("Velocity");
   if (speed)
@@ -142,6 +158,10 @@ void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   addFieldValue(fd, "Circulation", simulation.scene().core.circulation);
   addFieldValue(fd, "CoreRadius", simulation.coreRadius());
   addFieldValue(fd, "Time", simulation.time());
+  vtkNew<vtkStringArray> sceneJson;
+  sceneJson->SetName("Scene");
+  sceneJson->InsertNextValue(tf::sceneToJson(simulation.scene()));
+  fd->AddArray(sceneJson);
 }
 
 void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
@@ -249,6 +269,28 @@ void ProfileToTable(tf::TornadoSimulation &simulation, vtkTable *output, int sam
     column(name, profile.sampled(profile.times()[i], z0, z1, samples), 1);
   }
   column("r current", current, 1);
+}
+
+void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
+  const vtkIdType n = dataset->GetNumberOfPoints();
+  auto velocity = newArray("Velocity", 3, n);
+  auto speed = newArray("Speed", 1, n);
+  auto psi = newArray("StreamFunction", 1, n);
+  auto r = newArray("r", 1, n);
+  auto z = newArray("z", 1, n);
+  // Fetch the coordinates first: GetPoint is not thread-safe for every dataset type.
+  std::vector<double> xyz(3 * std::size_t(n));
+  for (vtkIdType i = 0; i < n; ++i)
+    dataset->GetPoint(i, &xyz[3 * std::size_t(i)]);
+  sampleFlow(flow, xyz.data(), n, velocity->GetPointer(0), speed->GetPointer(0),
+             psi->GetPointer(0), r->GetPointer(0), z->GetPointer(0));
+  vtkPointData *pd = dataset->GetPointData();
+  for (vtkDoubleArray *array : {velocity.Get(), speed.Get(), psi.Get(), r.Get(), z.Get()}) {
+    pd->RemoveArray(array->GetName());
+    pd->AddArray(array);
+  }
+  pd->SetActiveVectors("Velocity");
+  pd->SetActiveScalars("Speed");
 }
 
 bool LoadScene(const std::string &path, tf::Scene &scene, std::string &error) {

@@ -12,11 +12,13 @@
 
 #include <string>
 
+class vtkDataSet;
 class vtkPolyData;
 class vtkTable;
 
 namespace tf {
 class TornadoSimulation;
+struct FlowField;
 struct Scene;
 }
 
@@ -24,7 +26,7 @@ namespace tfvtk {
 
 /// The core filament at the simulation's current time: a polyline with point arrays
 /// Velocity, Curvature, Tangent, Normal, Binormal, ArcLength and field data Circulation,
-/// CoreRadius, Time.
+/// CoreRadius, Time and Scene (the run's scene as JSON, which TornadoVelocity reads back).
 TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation,
                                                vtkPolyData *output);
 
@@ -46,6 +48,10 @@ TWISTERFORGEFILTERS_EXPORT void GlyphsToPolyData(tf::TornadoSimulation &simulati
 /// keyframe ("r keyframe i (t = …)") plus "r current", for a Line Chart View.
 TWISTERFORGEFILTERS_EXPORT void ProfileToTable(tf::TornadoSimulation &simulation,
                                                vtkTable *output, int samples = 200);
+
+/// Adds point arrays Velocity, Speed, StreamFunction, r, z of `flow` at the points of
+/// `dataset` (its own point data, replacing arrays of those names).
+TWISTERFORGEFILTERS_EXPORT void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset);
 
 /// Reads and validates a scene file; on failure returns false and sets `error`.
 TWISTERFORGEFILTERS_EXPORT bool LoadScene(const std::string &path, tf::Scene &scene,

@@ -41,10 +41,10 @@ std::vector<ProfileKeyframes::Keyframe> profileKeyframes(const FunnelSettings &f
 
 } // namespace
 
-FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double initialLength) {
+FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double coreRadius) {
   FilamentParams p;
   p.circulation = scene.core.circulation;
-  p.coreRadius = scene.core.coreRadiusFraction * initialLength;
+  p.coreRadius = coreRadius;
   p.selfAdvection = scene.core.selfAdvection;
   p.wind = scene.core.wind;
   p.top = scene.core.top;
@@ -54,8 +54,21 @@ FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double init
   p.hasGround = true;
   p.ground.point = scene.terrain.point;
   p.ground.normal = glm::normalize(scene.terrain.normal);
-  p.targetSegmentLength = initialLength / scene.core.segments;
+  p.targetSegmentLength = coreRadius / scene.core.coreRadiusFraction / scene.core.segments;
   return p;
+}
+
+CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &corePoints,
+                                   double coreRadius, double time)
+    : profile_((validateScene(scene), profileKeyframes(scene.funnel))) {
+  if (scene.core.closed)
+    throw Error("funnel: a closed core (core.closed = true) has no funnel");
+  if (!(coreRadius > 0.0) || !std::isfinite(coreRadius))
+    throw Error("core radius must be a positive number, got " + std::to_string(coreRadius));
+  Filament core;
+  core.points = corePoints;
+  flow_ = makeFlowField(storage_, core, TornadoSimulation::filamentParams(scene, coreRadius),
+                        scene.funnel, profile_, time);
 }
 
 TornadoSimulation::TornadoSimulation(const Scene &scene)
@@ -64,7 +77,7 @@ TornadoSimulation::TornadoSimulation(const Scene &scene)
       initialPoints_(initialCore(scene_, initialLength_)),
       dt_(scene_.time.dt),
       substeps_(std::max(1, int(std::lround(scene_.time.frameInterval / scene_.time.dt)))),
-      dynamics_(filamentParams(scene_, initialLength_)),
+      dynamics_(filamentParams(scene_, scene_.core.coreRadiusFraction * initialLength_)),
       profile_(profileKeyframes(scene_.funnel)) {
   if (!scene_.core.closed)
     particles_ = std::make_unique<ParticleSystem>(scene_.particles);

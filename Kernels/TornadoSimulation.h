@@ -31,6 +31,22 @@
 
 namespace tf {
 
+/// The funnel flow around a given core for a scene at a time, without running anything: for
+/// a core read back from the Core output (its points, its CoreRadius field data) — the
+/// TornadoVelocity filter's path when it is connected to a Tornado source.
+class CoreFlowSnapshot {
+public:
+  /// Validates the scene; throws tf::Error for a closed core or bad input.
+  CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &corePoints, double coreRadius,
+                   double time);
+  const FlowField &flow() const { return flow_; }
+
+private:
+  ProfileKeyframes profile_;
+  FlowFieldStorage storage_;
+  FlowField flow_;
+};
+
 class TornadoSimulation {
 public:
   /// Validates the scene (tf::Error on any bad value) and builds the initial state.
@@ -79,9 +95,10 @@ public:
   const ParticleSystem *particles() const { return particles_.get(); }
   ParticleSystem *particles() { return particles_.get(); }
 
-private:
-  static FilamentParams filamentParams(const Scene &scene, double initialLength);
+  /// The core's motion parameters for a scene whose core radius is `coreRadius`.
+  static FilamentParams filamentParams(const Scene &scene, double coreRadius);
 
+private:
   Scene scene_;
   double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
   std::vector<Vec3> initialPoints_;

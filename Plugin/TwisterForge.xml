@@ -305,4 +305,64 @@
       </Hints>
     </SourceProxy>
   </ProxyGroup>
+
+  <ProxyGroup name="filters">
+    <SourceProxy name="TornadoVelocity" class="vtkTornadoVelocity" label="Tornado Velocity">
+      <Documentation
+        short_help="Samples a tornado's funnel flow at the points of any dataset."
+        long_help="Adds the TwisterForge funnel velocity and stream function to a dataset.">
+        Tornado Velocity evaluates the flow around a TwisterForge tornado — the
+        stream-function funnel flow around its curved core, at the pipeline time — at every
+        point of its input, and adds the point arrays Velocity (m/s), Speed, StreamFunction,
+        r (distance to the core's local axis) and z (arc length along the core). Apply it to
+        a grid (e.g. a Wavelet or an Image Data source) and use Stream Tracer, Glyph, Contour
+        or volume rendering on the result. The tornado is the Core output of a Tornado source
+        connected to the second input (Tornado), or a Scene File that the filter runs itself.
+      </Documentation>
+      <InputProperty name="Input" port_index="0" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkDataSet" />
+        </DataTypeDomain>
+        <Documentation>The points at which the flow is sampled.</Documentation>
+      </InputProperty>
+      <InputProperty name="Tornado" port_index="1" command="SetInputConnection"
+                     null_on_empty="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <Hints>
+          <Optional />
+        </Hints>
+        <Documentation>
+          Optional: the Core output (port 0) of a Tornado source. When connected, its scene
+          and core at the current time are used and the Scene File is ignored.
+        </Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SceneFile" command="SetSceneFile" number_of_elements="1"
+                            label="Scene File" default_values="">
+        <FileListDomain name="files" />
+        <Hints>
+          <FileChooser extensions="json" file_description="TwisterForge scene" />
+        </Hints>
+        <Documentation>
+          A TwisterForge scene file, used when no Tornado is connected: the filter runs the
+          scene to the pipeline time itself.
+        </Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" repeatable="1" information_only="1">
+        <TimeStepsInformationHelper />
+      </DoubleVectorProperty>
+      <Hints>
+        <ShowInMenu category="TwisterForge" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
 </ServerManagerConfiguration>
