@@ -38,3 +38,20 @@ add_test(NAME TestParticlesHostVsOffload
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}
     -P "${CMAKE_CURRENT_SOURCE_DIR}/CompareParticleBuilds.cmake")
 set_tests_properties(TestParticlesHostVsOffload PROPERTIES LABELS "engine" TIMEOUT 300)
+
+# The VTK layer (filters) against the engine.
+if(TWISTERFORGE_ENABLE_PARAVIEW)
+  add_executable(TestTornadoFilters TestTornadoFilters.cxx)
+  target_link_libraries(TestTornadoFilters PRIVATE TwisterForge::Filters TwisterForgeKernels
+    VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest GTest::gtest_main)
+  target_compile_definitions(TestTornadoFilters PRIVATE
+    TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(TestTornadoFilters PRIVATE -Wall -Wextra -Wshadow)
+  twisterforge_enable_offload(TestTornadoFilters)
+  if(TWISTERFORGE_OFFLOAD_ENABLED)
+    # The offload registration object that the driver appends after every library needs
+    # libgomp, which --as-needed would otherwise have dropped by then.
+    target_link_options(TestTornadoFilters PRIVATE -Wl,--no-as-needed)
+  endif()
+  gtest_discover_tests(TestTornadoFilters PROPERTIES LABELS "filters" DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,210 @@
+// The VTK layer against the engine: the Tornado source's five outputs carry what the engine
+// computes (same particles, same ids), TornadoVelocity on an image grid equals the engine's
+// flow at those points through both of its paths (Tornado input, scene file), time scrubbing
+// (forward, back, forward) gives bit for bit the frame of a fresh source, and bad input is
+// reported without output.
+#include "vtkTornadoSource.h"
+#include "vtkTornadoVelocity.h"
+
+#include "FunnelFlow.h"
+#include "Scene.h"
+#include "TornadoSimulation.h"
+
+#include <vtkCommand.h>
+#include <vtkDataArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkTable.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace {
+
+std::string defaultScenePath() { return std::string(TWISTERFORGE_SOURCE_DIR) + "/Data/scenes/default.json"; }
+
+// Counts error events of an algorithm (and keeps the last message).
+class ErrorCounter : public vtkCommand {
+public:
+  static ErrorCounter *New() { return new ErrorCounter; }
+  void Execute(vtkObject *, unsigned long, void *data) override {
+    ++count;
+    if (data)
+      last = static_cast<const char *>(data);
+  }
+  int count = 0;
+  std::string last;
+};
+
+vtkSmartPointer<vtkImageData> grid() {
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(9, 9, 9);
+  image->SetOrigin(-120.0, -120.0, 0.0);
+  image->SetSpacing(40.0, 40.0, 130.0);
+  return image;
+}
+
+tf::Scene shortScene() {
+  tf::Scene scene = tf::loadSceneFile(defaultScenePath());
+  scene.time.frames = 12;
+  return scene;
+}
+
+} // namespace
+
+TEST(TornadoSource, OutputsMatchTheEngine) {
+  const tf::Scene scene = shortScene();
+  tf::TornadoSimulation simulation(scene);
+  const int frame = 6;
+  ASSERT_TRUE(simulation.advanceTo(frame));
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  source->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  vtkPolyData *core = vtkPolyData::SafeDownCast(source->GetOutputDataObject(0));
+  ASSERT_EQ(core->GetNumberOfPoints(), vtkIdType(simulation.core().points.size()));
+  for (vtkIdType i = 0; i < core->GetNumberOfPoints(); ++i) {
+    double p[3];
+    core->GetPoint(i, p);
+    const tf::Vec3 &q = simulation.core().points[std::size_t(i)];
+    EXPECT_EQ(p[0], q.x);
+    EXPECT_EQ(p[1], q.y);
+    EXPECT_EQ(p[2], q.z);
+  }
+
+  vtkPolyData *particles = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  ASSERT_NE(simulation.particles(), nullptr);
+  ASSERT_GT(simulation.particles()->count(), 0u);
+  ASSERT_EQ(particles->GetNumberOfPoints(), vtkIdType(simulation.particles()->count()));
+  auto *ids = vtkIdTypeArray::SafeDownCast(particles->GetPointData()->GetArray("ParticleId"));
+  ASSERT_NE(ids, nullptr);
+  for (vtkIdType i = 0; i < particles->GetNumberOfPoints(); ++i) {
+    EXPECT_EQ(ids->GetValue(i), vtkIdType(simulation.particles()->id()[i]));
+    double p[3];
+    particles->GetPoint(i, p);
+    EXPECT_EQ(p[2], simulation.particles()->z()[i]);
+  }
+  for (const char *name : {"Velocity", "Speed", "StreamFunction", "ParticleAge", "r", "z"})
+    EXPECT_NE(particles->GetPointData()->GetArray(name), nullptr) << name;
+
+  vtkPolyData *funnel = vtkPolyData::SafeDownCast(source->GetOutputDataObject(2));
+  ASSERT_GT(funnel->GetNumberOfCells(), 0);
+  // The funnel surface is the Ψ = 0 stream surface (SPEC §6): |Ψ| ≤ 1e-6 α·(1 m).
+  vtkDataArray *psi = funnel->GetPointData()->GetArray("StreamFunction");
+  ASSERT_NE(psi, nullptr);
+  for (vtkIdType i = 0; i < psi->GetNumberOfTuples(); ++i)
+    ASSERT_LT(std::abs(psi->GetTuple1(i)), 1e-6 * scene.funnel.alpha) << "point " << i;
+  EXPECT_NE(funnel->GetPointData()->GetArray("Height"), nullptr);
+
+  vtkPolyData *glyphs = vtkPolyData::SafeDownCast(source->GetOutputDataObject(3));
+  EXPECT_GT(glyphs->GetNumberOfPoints(), 0);
+  EXPECT_NE(glyphs->GetPointData()->GetArray("Speed"), nullptr);
+
+  vtkTable *profile = vtkTable::SafeDownCast(source->GetOutputDataObject(4));
+  ASSERT_NE(profile, nullptr);
+  EXPECT_EQ(profile->GetNumberOfColumns(), 1 + vtkIdType(scene.funnel.keyframes.size()) + 1);
+  // The first keyframe's column interpolates its control points (z = 0 is a sample).
+  EXPECT_NEAR(profile->GetValue(0, 1).ToDouble(), scene.funnel.keyframes[0].profile[0].y, 1e-9);
+}
+
+TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
+  const tf::Scene scene = shortScene();
+  const int frame = 4;
+  tf::TornadoSimulation simulation(scene);
+  ASSERT_TRUE(simulation.advanceTo(frame));
+  const tf::FlowField &flow = simulation.flow();
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  vtkNew<vtkTornadoVelocity> viaTornado;
+  viaTornado->SetInputData(grid());
+  viaTornado->SetTornadoConnection(source->GetOutputPort(0));
+  viaTornado->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  vtkNew<vtkTornadoVelocity> viaScene;
+  viaScene->SetInputData(grid());
+  viaScene->SetSceneFile(defaultScenePath().c_str());
+  viaScene->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  for (vtkTornadoVelocity *filter : {viaTornado.Get(), viaScene.Get()}) {
+    vtkImageData *out = vtkImageData::SafeDownCast(filter->GetOutputDataObject(0));
+    ASSERT_NE(out, nullptr);
+    ASSERT_EQ(out->GetNumberOfPoints(), 9 * 9 * 9);
+    vtkDataArray *velocity = out->GetPointData()->GetArray("Velocity");
+    vtkDataArray *psi = out->GetPointData()->GetArray("StreamFunction");
+    vtkDataArray *r = out->GetPointData()->GetArray("r");
+    ASSERT_TRUE(velocity && psi && r && out->GetPointData()->GetArray("Speed") &&
+                out->GetPointData()->GetArray("z"));
+    for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
+      double x[3];
+      out->GetPoint(i, x);
+      const tf::FlowSample expected = tf::flowVelocity(flow, x[0], x[1], x[2]);
+      double v[3];
+      velocity->GetTuple(i, v);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(v[c], expected.velocity[c]) << "point " << i;
+      ASSERT_EQ(psi->GetTuple1(i), expected.psi);
+      ASSERT_EQ(r->GetTuple1(i), expected.r);
+    }
+  }
+}
+
+TEST(TornadoSource, ScrubbingGivesTheFreshFrameBitForBit) {
+  const double t4 = 4 * 0.04, t2 = 2 * 0.04;
+  vtkNew<vtkTornadoSource> scrubbed;
+  scrubbed->SetSceneFile(defaultScenePath().c_str());
+  scrubbed->UpdateTimeStep(t4);
+  scrubbed->UpdateTimeStep(t2);
+  scrubbed->UpdateTimeStep(t4);
+  vtkNew<vtkTornadoSource> fresh;
+  fresh->SetSceneFile(defaultScenePath().c_str());
+  fresh->UpdateTimeStep(t4);
+  for (int port : {0, 1}) {
+    vtkPolyData *a = vtkPolyData::SafeDownCast(scrubbed->GetOutputDataObject(port));
+    vtkPolyData *b = vtkPolyData::SafeDownCast(fresh->GetOutputDataObject(port));
+    ASSERT_EQ(a->GetNumberOfPoints(), b->GetNumberOfPoints());
+    ASSERT_GT(a->GetNumberOfPoints(), 0);
+    for (vtkIdType i = 0; i < a->GetNumberOfPoints(); ++i) {
+      double p[3], q[3];
+      a->GetPoint(i, p);
+      b->GetPoint(i, q);
+      ASSERT_EQ(p[0], q[0]);
+      ASSERT_EQ(p[1], q[1]);
+      ASSERT_EQ(p[2], q[2]);
+    }
+  }
+}
+
+TEST(TornadoVelocity, WithoutTornadoIsAnErrorAndEmpty) {
+  vtkNew<vtkTornadoVelocity> filter;
+  filter->SetInputData(grid());
+  vtkNew<ErrorCounter> errors;
+  filter->AddObserver(vtkCommand::ErrorEvent, errors);
+  filter->Update();
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("Scene File"), std::string::npos) << errors->last;
+  EXPECT_EQ(vtkImageData::SafeDownCast(filter->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
+
+TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
+  vtkNew<vtkTornadoSource> source;
+  source->SetCirculation(0.0);
+  vtkNew<ErrorCounter> errors;
+  source->AddObserver(vtkCommand::ErrorEvent, errors);
+  source->Update();
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("core.circulation"), std::string::npos) << errors->last;
+  EXPECT_NE(errors->last.find("Circulation"), std::string::npos) << errors->last;
+  for (int port = 0; port < 4; ++port)
+    EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(port))->GetNumberOfPoints(), 0);
+  // Fixed, it works again.
+  source->SetCirculation(1.0e4);
+  source->Update();
+  EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
