@@ -13,6 +13,7 @@
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkTable.h>
 
+#include <algorithm>
 #include <utility>
 
 vtkStandardNewMacro(vtkTornadoSource);
@@ -246,7 +247,7 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
   return 1;
 }
 
-int vtkTornadoSource::RequestData(vtkInformation *, vtkInformationVector **,
+int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector **,
                                   vtkInformationVector *outputVector) {
   vtkInformation *outInfo = outputVector->GetInformationObject(0);
   vtkPolyData *output = vtkPolyData::GetData(outInfo);
@@ -268,9 +269,15 @@ int vtkTornadoSource::RequestData(vtkInformation *, vtkInformationVector **,
   }
 
   tf::TornadoSimulation &simulation = *this->Simulation;
+  // The time asked for on the port whose consumer triggered this update (any port may be
+  // the only one connected: the Particles to a pathline filter, say).
+  int port = 0;
+  if (request && request->Has(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT()))
+    port = std::max(0, request->Get(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT()));
+  vtkInformation *timeInfo = outputVector->GetInformationObject(port);
   double requested = 0.0;
-  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
-    requested = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
+  if (timeInfo && timeInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+    requested = timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
   const int frame = simulation.frameAt(requested);
 
   try {
