@@ -155,28 +155,28 @@
       </DoubleVectorProperty>
 
       <!-- Particles -->
-      <IntVectorProperty name="ParticlesPerStep" label="Per Step" command="SetParticlesPerStep"
+      <IntVectorProperty name="ParticlesPerStep" label="Particles Per Step" command="SetParticlesPerStep"
                          number_of_elements="1" default_values="10">
         <IntRangeDomain name="range" min="0" max="10000000" />
         <Documentation>
           particles.per_step: particles seeded at every step (dt), 0 to 1e7; 0 = no particles.
         </Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="ParticlesMax" label="Max" command="SetParticlesMax"
+      <IntVectorProperty name="ParticlesMax" label="Particles Max" command="SetParticlesMax"
                          number_of_elements="1" default_values="150000">
         <IntRangeDomain name="range" min="0" max="100000000" />
         <Documentation>
           particles.max: the particle cap, 0 to 1e8; when it is reached the oldest go first.
         </Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ParticlesLifetime" label="Lifetime" command="SetParticlesLifetime"
+      <DoubleVectorProperty name="ParticlesLifetime" label="Particles Lifetime" command="SetParticlesLifetime"
                             number_of_elements="1" default_values="30">
         <DoubleRangeDomain name="range" min="0" max="1e6" />
         <Documentation>
           particles.lifetime: seconds a particle lives, in (0, 1e6].
         </Documentation>
       </DoubleVectorProperty>
-      <IntVectorProperty name="ParticlesSeed" label="Seed" command="SetParticlesSeed"
+      <IntVectorProperty name="ParticlesSeed" label="Particles Seed" command="SetParticlesSeed"
                          number_of_elements="1" default_values="1">
         <IntRangeDomain name="range" min="0" />
         <Documentation>
@@ -184,7 +184,7 @@
           a run does not depend on the thread count or the device.
         </Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="ParticlesEmit" label="Emit" command="SetParticlesEmit"
+      <IntVectorProperty name="ParticlesEmit" label="Particles Emit" command="SetParticlesEmit"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
           <Entry value="0" text="base" />
@@ -195,7 +195,7 @@
           core's foot; core seeds in the tube r &lt; k·f(z) around a random point of the core.
         </Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ParticlesEmitRadiusFactor" label="Emit Radius Factor"
+      <DoubleVectorProperty name="ParticlesEmitRadiusFactor" label="Particles Emit Radius Factor"
                             command="SetParticlesEmitRadiusFactor" number_of_elements="1"
                             default_values="1">
         <DoubleRangeDomain name="range" min="0" max="100" />
@@ -203,7 +203,7 @@
           particles.emit_radius_factor: k in r &lt; k·f(z), in (0, 100].
         </Documentation>
       </DoubleVectorProperty>
-      <IntVectorProperty name="ParticlesDevice" label="Device" command="SetParticlesDevice"
+      <IntVectorProperty name="ParticlesDevice" label="Particles Device" command="SetParticlesDevice"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
         <EnumerationDomain name="enum">
           <Entry value="0" text="auto" />
@@ -218,7 +218,7 @@
       </IntVectorProperty>
 
       <!-- Time -->
-      <DoubleVectorProperty name="Dt" label="dt" command="SetDt" number_of_elements="1"
+      <DoubleVectorProperty name="Dt" label="Dt" command="SetDt" number_of_elements="1"
                             default_values="0.001">
         <DoubleRangeDomain name="range" min="0" max="1" />
         <Documentation>

@@ -11,24 +11,19 @@ add_executable(TestParticlesOffload TestParticlesOffload.cpp)
 target_link_libraries(TestParticlesOffload PRIVATE TwisterForgeKernels)
 twisterforge_enable_offload(TestParticlesOffload)
 
-add_executable(TestParticlesHostOnly TestParticlesOffload.cpp
-  "${PROJECT_SOURCE_DIR}/Kernels/Particles.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/ParticleKernels.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/CoreCurve.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/FunnelFlow.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/Filament.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/FilamentFrames.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/BiotSavart.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/ProfileKeyframes.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/ProfileSpline.cpp"
-  "${PROJECT_SOURCE_DIR}/Kernels/Scene.cpp")
-target_include_directories(TestParticlesHostOnly PRIVATE "${PROJECT_SOURCE_DIR}/Kernels")
-target_link_libraries(TestParticlesHostOnly PRIVATE glm::glm OpenMP::OpenMP_CXX
-  nlohmann_json::nlohmann_json)
-target_compile_options(TestParticlesHostOnly PRIVATE -ffp-contract=off)
-if(TWISTERFORGE_HAS_FOFFLOAD_DISABLE)
-  target_compile_options(TestParticlesHostOnly PRIVATE -foffload=disable)
-  target_link_options(TestParticlesHostOnly PRIVATE -foffload=disable)
+if(TARGET TwisterForgeKernelsHostOnly)
+  add_executable(TestParticlesHostOnly TestParticlesOffload.cpp)
+  target_link_libraries(TestParticlesHostOnly PRIVATE TwisterForgeKernelsHostOnly)
+  target_compile_options(TestParticlesHostOnly PRIVATE -ffp-contract=off)
+  if(TWISTERFORGE_HAS_FOFFLOAD_DISABLE)
+    target_compile_options(TestParticlesHostOnly PRIVATE -foffload=disable)
+  endif()
+else()
+  # No offload: the project's engine is the host-only build; compare it with itself run
+  # through the device executor path (its host loops).
+  add_executable(TestParticlesHostOnly TestParticlesOffload.cpp)
+  target_link_libraries(TestParticlesHostOnly PRIVATE TwisterForgeKernels)
+  twisterforge_enable_offload(TestParticlesHostOnly)
 endif()
 
 add_test(NAME TestParticlesHostVsOffload
