@@ -2,6 +2,7 @@
 
 #include "CurveResampling.h"
 #include "Error.h"
+#include "FilamentFilter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,11 @@ constexpr double kMaxRadiusPerSegment = 0.25;
 
 // An end within this fraction of a segment length of the ground is anchored on it.
 constexpr double kAnchorTolerance = 0.05;
+
+// Strength ε of the grid-scale filter applied after every core step (FilamentFilter.h): the
+// zig-zag mode is damped by 2 % a step (e-folding in 50 steps, 0.05 s at dt = 1e-3), a wave
+// of ten segments by 0.02 %, the tornado's large-scale motion not measurably.
+constexpr double kGridScaleDamping = 0.02;
 
 std::vector<Vec3> initialCore(const Scene &scene, double &length) {
   const CoreSettings &c = scene.core;
@@ -148,6 +154,8 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
                        defaultParticleDomain(f, dynamics_.params().ground));
     }
     dynamics_.step(core_, dt_, time());
+    if (scene_.core.selfAdvection)
+      dampGridScaleWaves(core_, kGridScaleDamping, filterScratch_);
     ++step_;
   }
   if (progress)

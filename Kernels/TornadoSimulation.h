@@ -10,7 +10,7 @@
 // One substep n (t = n·dt) is, in this order:
 //   1. the flow snapshot of the current core and the profile blended at t (FunnelFlow.h);
 //   2. the particle step n through it (Particles.h: removal, seeding, RK2 with dt);
-//   3. the core's RK4 step (Filament.h).
+//   3. the core's RK4 step (Filament.h), then the grid-scale filter (FilamentFilter.h).
 // The particles thus move through the core frozen at the start of each substep, a first
 // order splitting in time of the core and particle motions whose error is O(dt) per unit
 // time with a constant proportional to the core's speed (the core moves a few cm per substep).
@@ -111,6 +111,7 @@ private:
   FlowFieldStorage flowStorage_;
   FlowField flow_;
   long flowStep_ = -1; // the step flow_ was built at (−1: none)
+  std::vector<Vec3> filterScratch_;
   long step_ = 0;
 };
 
