@@ -4,6 +4,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   CoreCurve.cpp
   CurveResampling.cpp
   Filament.cpp
+  FilamentFilter.cpp
   FilamentFrames.cpp
   FunnelFlow.cpp
   FunnelSurface.cpp

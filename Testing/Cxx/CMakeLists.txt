@@ -2,6 +2,7 @@ twisterforge_add_engine_test(TestFilament TestFilament.cpp)
 twisterforge_add_engine_test(TestScene TestScene.cpp)
 twisterforge_add_engine_test(TestProfile TestProfile.cpp)
 twisterforge_add_engine_test(TestFunnel TestFunnel.cpp)
+twisterforge_add_engine_test(TestFilamentFilter TestFilamentFilter.cpp)
 twisterforge_add_engine_test(TestParticles TestParticles.cpp)
 
 # Same particles, bit for bit, from the project's build (offload compiled in where the
