@@ -46,7 +46,7 @@
       <!-- Core -->
       <DoubleVectorProperty name="CorePoints" label="Core Points" command="AddCorePoint"
                             clean_command="RemoveAllCorePoints" repeat_command="1"
-                            number_of_elements_per_command="3" use_index="0"
+                            number_of_elements_per_command="3" use_index="0" number_of_elements="12"
                             default_values="0 0 0 60 0 300 200 40 650 260 80 1000">
         <Documentation>
           core.points: the control points of the initial core in metres, base first (on the
@@ -144,7 +144,7 @@
       </IntVectorProperty>
       <DoubleVectorProperty name="Keyframes" command="AddKeyframePoint"
                             clean_command="RemoveAllKeyframePoints" repeat_command="1"
-                            number_of_elements_per_command="3" use_index="0"
+                            number_of_elements_per_command="3" use_index="0" number_of_elements="12"
                             default_values="0 0 40 0 250 60 0 600 110 0 1000 180">
         <Documentation>
           funnel.keyframes as rows (time, z, r): consecutive rows with the same time form the

@@ -15,7 +15,7 @@ PACKAGES=(
   libavfilter-dev libswresample-dev libfreetype-dev libgdal-dev libgl2ps-dev libglew-dev
   libjpeg-dev liblz4-dev liblzma-dev libxml2-dev libnetcdf-dev libgl-dev libpng-dev python3-dev
   libtheora-dev libogg-dev libtiff-dev libx11-dev zlib1g-dev libdouble-conversion-dev
-  python3-mpi4py libxt-dev libqt5opengl5-dev
+  python3-mpi4py libxt-dev libqt5opengl5-dev python3-numpy
   # the engine's libraries
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
   # tests and benchmarks

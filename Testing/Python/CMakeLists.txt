@@ -1,1 +1,66 @@
-# pvpython tests
+# pvpython, command-line and render tests. They drive the built plug-in and the built
+# twisterforge program through Debian's ParaView (/usr/bin/pvpython: its Python is
+# /usr/bin/python3, not whatever python3 comes first on PATH).
+#
+# Every script reads where things are from the environment, so that it also runs by hand:
+#   TWISTERFORGE_PLUGIN      the plug-in library (TwisterForge.so)
+#   TWISTERFORGE_CLI         the twisterforge program
+#   TWISTERFORGE_SOURCE_DIR  the source tree (Data/scenes, Testing/Data/scenes)
+#   TWISTERFORGE_OUTPUT_DIR  a scratch folder of the test's own (screenshots, CLI output)
+
+find_program(TWISTERFORGE_PVPYTHON NAMES pvpython
+  HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
+  DOC "pvpython of the ParaView the plug-in is built against")
+find_program(TWISTERFORGE_XVFB_RUN NAMES xvfb-run DOC "xvfb-run, for the render tests")
+if(NOT TWISTERFORGE_PVPYTHON)
+  message(WARNING "pvpython not found: the pvpython, command-line and render tests are skipped "
+                  "(scripts/setup.sh installs it)")
+  return()
+endif()
+
+set(_tf_scripts "${CMAKE_CURRENT_SOURCE_DIR}")
+
+# twisterforge_add_python_test(NAME SCRIPT LABEL TIMEOUT [XVFB] [ARGS ...])
+function(twisterforge_add_python_test name script label timeout)
+  cmake_parse_arguments(PARSE_ARGV 4 arg "XVFB" "" "ARGS")
+  set(command "${TWISTERFORGE_PVPYTHON}" "${_tf_scripts}/${script}" ${arg_ARGS})
+  if(arg_XVFB)
+    if(NOT TWISTERFORGE_XVFB_RUN)
+      message(WARNING "xvfb-run not found: ${name} is skipped (scripts/setup.sh installs it)")
+      return()
+    endif()
+    set(command "${TWISTERFORGE_XVFB_RUN}" -a ${command})
+  endif()
+  set(output "${CMAKE_CURRENT_BINARY_DIR}/${name}")
+  add_test(NAME ${name} COMMAND ${command} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  set_tests_properties(${name} PROPERTIES
+    LABELS "${label}"
+    TIMEOUT ${timeout}
+    ENVIRONMENT
+      "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_CLI=$<TARGET_FILE:twisterforge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${output}")
+endfunction()
+
+# The Tornado source: time steps, arrays, field data, motion; the properties path.
+twisterforge_add_python_test(Python.TornadoSource TestTornadoSource.py pvpython 300)
+# The Tornado source on bad properties and bad scene files: an error naming the key, an empty
+# Core, and a source that works again once the value is fixed.
+twisterforge_add_python_test(Python.TornadoErrors TestTornadoErrors.py pvpython 300)
+
+# The command line: a run writes exactly the frames and the collection, which ParaView opens
+# as one time series; every bad scene exits 1 naming the key and writes nothing; usage
+# errors exit 2.
+twisterforge_add_python_test(CLI.Run TestTornadoCLI.py cli 300 ARGS run)
+foreach(case unknown_key wrong_type out_of_range one_point coincident truncated missing_file)
+  twisterforge_add_python_test(CLI.BadScene.${case} TestTornadoCLI.py cli 120
+    ARGS bad_scene ${case})
+endforeach()
+foreach(case no_out no_scene frames_zero frames_not_a_number unknown_option unknown_command
+             missing_value)
+  twisterforge_add_python_test(CLI.Usage.${case} TestTornadoCLI.py cli 120 ARGS usage ${case})
+endforeach()
+
+# A screenshot of the rendered core (tube, ground plane) that must not be blank.
+twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB)
+
+# The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
+twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)

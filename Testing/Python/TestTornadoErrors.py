@@ -1,0 +1,114 @@
+"""pvpython test of the Tornado source on bad input (SPEC §7: an error that names the key).
+
+For each bad property value and each bad scene file: updating the source does not crash, the
+Core output is empty (0 points), and the vtkErrorMacro message — captured with an ErrorEvent
+observer on the algorithm (tftest.ErrorCapture) — names the scene key (and, for a property,
+the property). Then the value is fixed on the same proxy and the source works again, with no
+further error.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from paraview.simple import *  # noqa: E402,F401,F403
+
+import tftest  # noqa: E402
+from tftest import check  # noqa: E402
+
+tftest.load_plugin(globals())
+
+
+def expect_error(t, errors, label, *needles):
+    """Updates `t` (at t = 0.2 s, a later frame) and checks the failure."""
+    errors.clear()
+    core = tftest.fetch(t, 0.2)
+    check(core.GetNumberOfPoints() == 0,
+          "%s: the Core has %d points, expected an empty output" % (label, core.GetNumberOfPoints()))
+    text = errors.text()
+    if check(errors.errors, "%s: no error reported" % label):
+        print("%s -> %s" % (label, errors.errors[0].strip().splitlines()[-1]), flush=True)
+    for needle in needles:
+        check(needle in text, "%s: the error does not name %r:\n%s" % (label, needle, text))
+
+
+def expect_working(t, errors, label, points=None):
+    errors.clear()
+    core = tftest.fetch(t, 0.2)
+    n = core.GetNumberOfPoints()
+    check(n >= 2 if points is None else n == points,
+          "%s: after the fix the Core has %d points" % (label, n))
+    check(not errors.errors, "%s: errors after the fix:\n%s" % (label, errors.text()))
+    check(tftest.field_value(core, "Time") is not None, "%s: no field data Time after the fix" % label)
+
+
+def set_property(t, name, value):
+    # By the XML name (the Python attribute has the same name: labels match the names).
+    t.SetPropertyWithName(name, value)
+
+
+def property_cases():
+    t = Tornado()
+    errors = tftest.ErrorCapture(t)
+    expect_working(t, errors, "default properties", t.Segments + 1)
+    default_points = [0, 0, 0, 60, 0, 300, 200, 40, 650, 260, 80, 1000]
+    cases = [
+        # (label, property, bad value, good value, what the message must name)
+        ("Circulation = 0", "Circulation", 0.0, 1000.0, ["core.circulation", "Circulation"]),
+        ("Segments = 1", "Segments", 1, 64, ["core.segments", "Segments"]),
+        ("Dt = -1", "Dt", -1.0, 0.001, ["time.dt", "Dt"]),
+        ("CorePoints with one point", "CorePoints", [0, 0, 0], default_points,
+         ["core.points", "CorePoints"]),
+        ("CorePoints with coincident consecutive points", "CorePoints",
+         [0, 0, 0, 60, 0, 300, 60, 0, 300, 260, 80, 1000], default_points,
+         ["core.points", "CorePoints"]),
+        ("FrameInterval not a multiple of Dt", "FrameInterval", 0.0405, 0.04,
+         ["time.frame_interval", "FrameInterval"]),
+        ("CoreRadiusFraction = 0", "CoreRadiusFraction", 0.0, 0.0005,
+         ["core.core_radius_fraction", "CoreRadiusFraction"]),
+        ("Frames = 0", "Frames", 0, 100, ["time.frames", "Frames"]),
+        ("TerrainNormal = 0", "TerrainNormal", [0, 0, 0], [0, 0, 1],
+         ["terrain.normal", "TerrainNormal"]),
+    ]
+    for label, name, bad, good, needles in cases:
+        set_property(t, name, bad)
+        expect_error(t, errors, label, *needles)
+        set_property(t, name, good)
+        expect_working(t, errors, label + ", fixed")
+    Delete(t)
+
+
+def scene_file_cases():
+    bad = tftest.BAD_SCENES
+    cases = [
+        ("bad_unknown_key.json", ["core.vorticity_boost"]),
+        ("bad_wrong_type.json", ["core.segments", "integer"]),
+        ("bad_out_of_range.json", ["core.core_radius_fraction", "0.05"]),
+        ("bad_one_point.json", ["core.points", "at least 2"]),
+        ("bad_coincident.json", ["core.points[2]", "core.points[1]"]),
+        ("bad_truncated.json", ["bad_truncated.json", "JSON"]),
+        ("no_such_scene.json", ["no_such_scene.json"]),
+    ]
+    t = Tornado(SceneFile=tftest.DEFAULT_SCENE)
+    errors = tftest.ErrorCapture(t)
+    expect_working(t, errors, "default scene")
+    for name, needles in cases:
+        path = os.path.join(bad, name)
+        check(name.startswith("no_such") or os.path.isfile(path), "test data missing: " + path)
+        t.SceneFile = path
+        expect_error(t, errors, name, *needles)
+        check(len(t.TimestepValues) == 0,
+              "%s: the source still announces %d time steps" % (name, len(t.TimestepValues)))
+        t.SceneFile = tftest.DEFAULT_SCENE
+        expect_working(t, errors, name + ", back to the default scene")
+    # A bad scene file on a fresh source: the first update already fails cleanly.
+    u = Tornado(SceneFile=os.path.join(bad, "bad_truncated.json"))
+    errors_u = tftest.ErrorCapture(u)
+    expect_error(u, errors_u, "fresh source on bad_truncated.json", "bad_truncated.json")
+    Delete(u)
+    Delete(t)
+
+
+property_cases()
+scene_file_cases()
+tftest.finish()
