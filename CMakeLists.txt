@@ -18,6 +18,17 @@ option(TWISTERFORGE_ENABLE_PARAVIEW
   "Build the VTK filters, the ParaView plug-in and the twisterforge command line" ON)
 include(CTest)
 
+# Sanitizer build (scripts/sanitize.sh, Documentation/reliability.md): AddressSanitizer (with
+# LeakSanitizer) and UndefinedBehaviorSanitizer on every target; any UB report aborts. The GPU
+# offload is switched off there (the sanitizers do not instrument device code).
+option(TWISTERFORGE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(TWISTERFORGE_SANITIZE)
+  set(_tf_sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${_tf_sanitize})
+  add_link_options(${_tf_sanitize})
+  set(TWISTERFORGE_OFFLOAD OFF CACHE STRING "Offload (off in a sanitizer build)" FORCE)
+endif()
+
 include(GNUInstallDirs)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")

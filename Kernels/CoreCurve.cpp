@@ -32,8 +32,10 @@ void CoreCurveStorage::fill(const Filament &f) {
     core[3 * i + 2] = q.z;
     arcLength[i] = i == 0 ? 0.0 : arcLength[i - 1] + glm::length(q - f.points[i - 1]);
   }
-  FlowField ff;
-  attach(ff);
+  FlowField ff; // the plain arrays only: the coefficients below come from the vertices
+  ff.nVertices = int(n);
+  ff.core = core.data();
+  ff.arcLength = arcLength.data();
   for (std::size_t i = 0; i < n; ++i) {
     double m[3];
     coreVertexDerivative(ff, int(i), m);
@@ -41,6 +43,28 @@ void CoreCurveStorage::fill(const Filament &f) {
     for (int k = 0; k < 3; ++k)
       tangent[3 * i + k] = len > 0.0 ? m[k] / len : (k == 2 ? 1.0 : 0.0);
   }
+
+  // Acceleration (SPEC §8): the same numbers coreClosestPoint would compute per call.
+  const std::size_t spans = n - 1;
+  spanCoefficients.resize(12 * spans);
+  for (std::size_t j = 0; j < spans; ++j) {
+    double *c = spanCoefficients.data() + 12 * j;
+    coreSpanCoefficients(ff, int(j), c, c + 3, c + 6, c + 9);
+  }
+  coreSoA.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      coreSoA[k * n + i] = core[3 * i + k];
+  segmentTangentSoA.resize(3 * spans);
+  for (std::size_t j = 0; j < spans; ++j) {
+    const double e[3] = {core[3 * j + 3] - core[3 * j], core[3 * j + 4] - core[3 * j + 1],
+                         core[3 * j + 5] - core[3 * j + 2]};
+    const double l2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0;
+    for (int k = 0; k < 3; ++k)
+      segmentTangentSoA[k * spans + j] = e[k] * il;
+  }
+  tree.build(core.data(), int(n));
 }
 
 void CoreCurveStorage::attach(FlowField &ff) const {
@@ -48,6 +72,16 @@ void CoreCurveStorage::attach(FlowField &ff) const {
   ff.core = core.data();
   ff.arcLength = arcLength.data();
   ff.tangent = tangent.data();
+  ff.spanCoefficients = spanCoefficients.empty() ? nullptr : spanCoefficients.data();
+  ff.coreSoA = coreSoA.empty() ? nullptr : coreSoA.data();
+  ff.segmentTangentSoA = segmentTangentSoA.empty() ? nullptr : segmentTangentSoA.data();
+  const SegmentTreeView<float> t = tree.view();
+  ff.treeLeaves = t.leaves;
+  ff.treeNodes = t.nodes;
+  ff.treeVertices = t.vertices;
+  ff.treeTangents = t.tangents;
+  for (int k = 0; k < 3; ++k)
+    ff.treeOrigin[k] = t.origin[k];
 }
 
 CurveFrame coreCurveFrame(const FlowField &ff, const FilamentGeometry &g, int span, double u) {

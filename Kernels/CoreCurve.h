@@ -23,13 +23,16 @@
 //   vertex. A straight, evenly spaced core gives exactly the straight line, linear in u.
 //
 // The closest point:
-//   1. the nearest polyline segment j* (brute force over all segments for now: an acceleration
-//      structure is a later issue; the cost is linear in the segment count);
+//   1. the nearest polyline segment j*: by the snapshot's segment tree (SegmentTree.h, a
+//      branch and bound over padded boxes, O(log N) for a point near the core, returning the
+//      same segment as a scan: the lowest index among equal distances), or by the linear scan
+//      over all segments for a snapshot built without the tree;
 //   2. the closest point on each candidate span j*−1, j*, j*+1 by a safeguarded Newton
 //      iteration on g(u) = (C(u) − x)·C'(u) = ½ d/du |C(u) − x|², started from the polyline
 //      projection and kept inside a bracket [lo, hi] with g(lo) < 0 < g(hi): a Newton step
 //      that leaves the bracket (or meets g' ≤ 0) is replaced by bisection, so it converges to
-//      a local minimum of the distance in the span (quadratically near it); a span whose
+//      a local minimum of the distance in the span (quadratically near it: it stops after a
+//      Newton step shorter than 1e-7, which leaves an error of order 1e-14 in u); a span whose
 //      distance grows from u = 0 (g(0) ≥ 0) or falls up to u = 1 (g(1) ≤ 0) has its minimum
 //      at that end, the neighbouring span then holding the interior minimum if any;
 //   3. beyond the ends the curve is continued by its end tangents' straight lines (SPEC §3):
@@ -62,6 +65,7 @@
 #pragma once
 
 #include "FlowField.h"
+#include "SegmentTree.h"
 #include "Vec.h"
 
 #include <cmath>
@@ -105,6 +109,16 @@ inline void coreVertexDerivative(const FlowField &ff, int i, double m[3]) {
 /// the top of this file rewritten), for 0 <= j < nVertices − 1.
 inline void coreSpanCoefficients(const FlowField &ff, int j, double c0[3], double c1[3],
                                  double c2[3], double c3[3]) {
+  if (ff.spanCoefficients) { // precomputed by makeFlowField with the code below: same values
+    const double *c = ff.spanCoefficients + 12 * j;
+    for (int k = 0; k < 3; ++k) {
+      c0[k] = c[k];
+      c1[k] = c[3 + k];
+      c2[k] = c[6 + k];
+      c3[k] = c[9 + k];
+    }
+    return;
+  }
   double m0[3], m1[3];
   coreVertexDerivative(ff, j, m0);
   coreVertexDerivative(ff, j + 1, m1);
@@ -140,6 +154,62 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
   s = t;
   const double d0 = r0 - t * e0, d1 = r1 - t * e1, d2 = r2 - t * e2;
   return d0 * d0 + d1 * d1 + d2 * d2;
+}
+
+/// The nearest polyline segment of x (absolute) by the segment tree of ff (SegmentTree.h): a
+/// depth-first branch and bound that descends to the nearer child at every level (pushing the
+/// farther one with its box distance), evaluates the leaf, then pops the pushed subtrees,
+/// skipping those whose box is farther than the best squared distance so far. The descent
+/// and the updates use selects, not branches: the loop's branches are the descent's depth
+/// and the pruning test, which a traversal would otherwise mispredict at every node.
+/// Returns the same segment as the linear scan (the lowest index among equal distances: boxes
+/// are padded, so a box distance is a strict lower bound, and ties are visited), with its
+/// squared distance and foot parameter.
+inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
+                                  double &bestS) {
+  const float *nodes = ff.treeNodes;
+  const int leaves = ff.treeLeaves;
+  const int segments = ff.nVertices - 1;
+  const double px = x[0] - ff.treeOrigin[0], py = x[1] - ff.treeOrigin[1],
+               pz = x[2] - ff.treeOrigin[2];
+  int best = 0;
+  double bd2 = 1e300, bs = 0.0;
+  int stackNode[kTreeStack];
+  double stackBound[kTreeStack];
+  int top = 0;
+  int k = 1;
+  for (;;) {
+    while (k < leaves) { // descend: the nearer child, the farther one pushed
+      const int c = 2 * k;
+      const float *left = nodes + std::size_t(c) * kNodeStride;
+      const double dl = treeBoxDistance2(left, px, py, pz);
+      const double dr = treeBoxDistance2(left + kNodeStride, px, py, pz); // empty: huge
+      const bool right = dr < dl;
+      stackNode[top] = right ? c : c + 1;
+      stackBound[top] = right ? dl : dr;
+      top += top < kTreeStack - 1 ? 1 : 0; // (never full: the depth is <= log2 P)
+      k = right ? c + 1 : c;
+    }
+    const int j = k - leaves;
+    if (j < segments) {
+      double s;
+      const double d2 = corePolylineDistance2(ff, j, x, s);
+      const bool better = d2 < bd2 || (d2 == bd2 && j < best);
+      bd2 = better ? d2 : bd2;
+      best = better ? j : best;
+      bs = better ? s : bs;
+    }
+    // The next subtree that may hold a nearer segment.
+    while (top > 0 && stackBound[top - 1] > bd2)
+      --top;
+    if (top == 0)
+      break;
+    --top;
+    k = stackNode[top];
+  }
+  bestD2 = bd2;
+  bestS = bs;
+  return best;
 }
 
 /// The local minimum of |C_j(u) − x|² in span j found from the start u0 (step 2 of the top of
@@ -185,6 +255,11 @@ inline double coreSpanClosest(const FlowField &ff, int j, const double x[3], dou
         next = 0.5 * (lo + hi); // the safeguard: bisection of the bracket
       const double step = next - u;
       u = next;
+      // Quadratic convergence: after a Newton step of size e the error is O(e²), so a step
+      // below 1e-7 leaves ~1e-14. (A bisection step is never that short before the bracket
+      // itself is below 1e-7 wide.)
+      if (step < 1e-7 && step > -1e-7 && next != 0.5 * (lo + hi))
+        break;
       if (step < 1e-14 && step > -1e-14)
         break;
       if (hi - lo < 1e-15)
@@ -223,16 +298,20 @@ inline CorePoint coreClosestPoint(const FlowField &ff, double px, double py, dou
   }
   const int segments = n - 1;
 
-  // 1. The nearest polyline segment.
+  // 1. The nearest polyline segment (by the segment tree when the snapshot has one).
   int best = 0;
   double bestD2 = 1e300, bestS = 0.0;
-  for (int j = 0; j < segments; ++j) {
-    double s;
-    const double d2 = corePolylineDistance2(ff, j, x, s);
-    if (d2 < bestD2) {
-      bestD2 = d2;
-      best = j;
-      bestS = s;
+  if (ff.treeNodes && ff.treeLeaves >= segments) {
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS);
+  } else {
+    for (int j = 0; j < segments; ++j) {
+      double s;
+      const double d2 = corePolylineDistance2(ff, j, x, s);
+      if (d2 < bestD2) {
+        bestD2 = d2;
+        best = j;
+        bestS = s;
+      }
     }
   }
 
@@ -317,11 +396,17 @@ struct FilamentGeometry;
 /// for callers and outputs). fill() reuses the vectors' capacity: no allocation once sized.
 struct CoreCurveStorage {
   std::vector<double> core, arcLength, tangent;
+  /// The acceleration arrays of FlowField (SPEC §8), rebuilt by fill() in O(N): the span
+  /// coefficients, the SoA copies of the vertices and segment tangents, the segment tree.
+  std::vector<double> spanCoefficients, coreSoA, segmentTangentSoA;
+  SegmentTree<float> tree;
 
   /// Copies an OPEN filament's vertices (tf::Error for a closed core, fewer than 2 vertices
-  /// or a non-finite vertex: the funnel flow needs a base and a top).
+  /// or a non-finite vertex: the funnel flow needs a base and a top) and builds the
+  /// acceleration arrays.
   void fill(const Filament &f);
-  /// Points ff's core arrays (nVertices, core, arcLength, tangent) at this storage.
+  /// Points ff's core arrays (nVertices, core, arcLength, tangent) and acceleration arrays
+  /// (spanCoefficients, coreSoA, segmentTangentSoA, the tree) at this storage.
   void attach(FlowField &ff) const;
 };
 

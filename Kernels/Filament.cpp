@@ -3,6 +3,7 @@
 #include "BiotSavart.h"
 #include "Error.h"
 #include "LocalInduction.h"
+#include "SegmentTree.h"
 
 #include <cmath>
 #include <sstream>
@@ -14,6 +15,68 @@ namespace {
 // Vertex counts from which the velocity loop is spread over threads: below it the cost of
 // waking the team exceeds the work (a 64-segment core costs a few microseconds a stage).
 constexpr long kParallelVertexThreshold = 192;
+
+// The Biot–Savart sums (SPEC §2, §8). Every vertex sums all segments of the core and of its
+// image: structure-of-arrays copies of both polylines (a ring stored open, its first vertex
+// repeated at the end) feed soaRangeAdd (SegmentTree.h), which computes each vertex distance
+// once for its two segments and runs the per-segment arithmetic in a vectorized loop, with a
+// fixed summation order. Incident segments are left out exactly as polylineVelocity does
+// (weight 0). From kTreeVertexThreshold vertices on, the sums go through segment trees of the
+// two polylines (double precision): near segments exact, far chains by their chords, with a
+// per-vertex error bound of kTreeTolerance · |Γ|/(4π ℓ̄) (ℓ̄ the mean segment length, the
+// velocity scale of one segment at one segment's distance; SegmentTree.h derives the bound),
+// checked against the exact sums by Testing/Cxx/TestAcceleration.cpp.
+constexpr long kTreeVertexThreshold = 384;
+constexpr double kTreeTolerance = 1e-4;
+constexpr int kTreeBucket = 16;
+
+// Scratch of the sums, per calling thread (FilamentDynamics' declared members are the public
+// interface of Filament.h; kept here, their capacity is reused: no allocation once the vertex
+// count is steady).
+struct BiotSavartScratch {
+  std::vector<double> core, coreTangent, image, imageTangent, interleaved;
+  SegmentTree<double> coreTree, imageTree;
+};
+
+BiotSavartScratch &biotSavartScratch() {
+  thread_local BiotSavartScratch scratch;
+  return scratch;
+}
+
+// SoA vertices (n, or n + 1 for a ring) and unit tangents of the polyline q(0..n−1), each
+// vertex mapped by `map`; returns the vertex count stored.
+template <class Map>
+int fillPolyline(const std::vector<Vec3> &pts, bool closed, Map map, std::vector<double> &v,
+                 std::vector<double> &t) {
+  const int n = int(pts.size());
+  const int nv = closed ? n + 1 : n, ns = nv - 1;
+  v.resize(3 * std::size_t(nv));
+  t.resize(3 * std::size_t(ns > 0 ? ns : 0));
+  for (int i = 0; i < nv; ++i) {
+    const Vec3 q = map(pts[std::size_t(i % n)]);
+    v[i] = q.x;
+    v[nv + i] = q.y;
+    v[2 * nv + i] = q.z;
+  }
+  for (int j = 0; j < ns; ++j) {
+    const double e[3] = {v[j + 1] - v[j], v[nv + j + 1] - v[nv + j],
+                         v[2 * nv + j + 1] - v[2 * nv + j]};
+    const double l2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0;
+    for (int k = 0; k < 3; ++k)
+      t[std::size_t(k) * ns + j] = e[k] * il;
+  }
+  return nv;
+}
+
+void buildTree(const std::vector<double> &soa, int nv, std::vector<double> &interleaved,
+               SegmentTree<double> &tree) {
+  interleaved.resize(3 * std::size_t(nv));
+  for (int i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k)
+      interleaved[3 * std::size_t(i) + k] = soa[std::size_t(k) * nv + i];
+  tree.build(interleaved.data(), nv);
+}
 
 bool isFinite(const Vec3 &v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -93,13 +156,42 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
     return;
   }
 
-  if (p.hasGround) {
-    image_.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      image_[i] = p.ground.reflect(pts[i]);
-  }
   const double gamma = p.circulation;
   const double delta2 = p.delta2();
+  if (n < 2) {
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = p.wind;
+    return;
+  }
+
+  // The two polylines as SoA (and, for a long core, their trees).
+  BiotSavartScratch &bs = biotSavartScratch();
+  const int nv = fillPolyline(pts, f.closed, [](const Vec3 &q) { return q; }, bs.core,
+                              bs.coreTangent);
+  const int ns = nv - 1;
+  if (p.hasGround)
+    fillPolyline(pts, f.closed, [&](const Vec3 &q) { return p.ground.reflect(q); }, bs.image,
+                 bs.imageTangent);
+  const bool useTree = long(n) >= kTreeVertexThreshold;
+  double openScale = 0.0;
+  SegmentTreeView<double> coreTree, imageTree;
+  if (useTree) {
+    buildTree(bs.core, nv, bs.interleaved, bs.coreTree);
+    coreTree = bs.coreTree.view();
+    if (p.hasGround) {
+      buildTree(bs.image, nv, bs.interleaved, bs.imageTree);
+      imageTree = bs.imageTree.view();
+    }
+    double length = 0.0;
+    for (int j = 0; j < ns; ++j)
+      length += glm::length(pts[std::size_t((j + 1) % int(n))] - pts[std::size_t(j)]);
+    const double meanSegment = length / double(ns);
+    openScale = (2.0 * meanSegment / kTreeTolerance) * (2.0 * meanSegment / kTreeTolerance);
+  }
+  const double *core = bs.core.data(), *coreT = bs.coreTangent.data();
+  const double *image = p.hasGround ? bs.image.data() : nullptr;
+  const double *imageT = p.hasGround ? bs.imageTangent.data() : nullptr;
+  const double scale = -gamma / (4.0 * kPi);
 
 #pragma omp parallel for schedule(static) if (long(n) >= kParallelVertexThreshold)
   for (long li = 0; li < long(n); ++li) {
@@ -109,12 +201,28 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
       continue;
     }
     const bool onGround = anchored(i);
-    Vec3 v = p.wind + polylineVelocity(pts[i], pts.data(), n, f.closed, gamma, delta2, i);
+    const Vec3 &q = pts[i];
+    const double x[3] = {q.x, q.y, q.z};
+    // The segments incident on vertex i (on a ring also the closing one, ending at vertex n
+    // = vertex 0) belong to LIA.
+    const int skip = int(i), skipEnd = f.closed ? int(i) + int(n) : -1;
+    double s[3] = {0.0, 0.0, 0.0};
+    if (useTree)
+      treeBiotSavart(coreTree, x, delta2, openScale, kTreeBucket, skip, skipEnd, s, nullptr);
+    else
+      soaRangeAdd(core, nv, coreT, ns, 0, ns, x[0], x[1], x[2], delta2, 1.0, skip, skipEnd, s);
+    Vec3 v = p.wind + scale * Vec3(s[0], s[1], s[2]);
     if (p.hasGround) {
       // The reversed image polyline: B'→A' with Γ is A'→B' with −Γ. An anchored vertex is
       // its own image, so its incident image segments belong to LIA, not to Biot–Savart.
-      v += polylineVelocity(pts[i], image_.data(), n, f.closed, -gamma, delta2,
-                            onGround ? i : n);
+      const int iskip = onGround ? skip : -1, iskipEnd = onGround ? skipEnd : -1;
+      double m[3] = {0.0, 0.0, 0.0};
+      if (useTree)
+        treeBiotSavart(imageTree, x, delta2, openScale, kTreeBucket, iskip, iskipEnd, m, nullptr);
+      else
+        soaRangeAdd(image, nv, imageT, ns, 0, ns, x[0], x[1], x[2], delta2, 1.0, iskip, iskipEnd,
+                    m);
+      v -= scale * Vec3(m[0], m[1], m[2]);
     }
     Vec3 prev, next;
     if (neighbours(f, pts, i, prev, next))

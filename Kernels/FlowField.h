@@ -43,6 +43,35 @@ struct FlowField {
   double dz = 1.0;
   const double *profileRadius = nullptr;
   const double *profileSlope = nullptr;
+
+  // ---- Acceleration (SPEC §8). makeFlowField fills these from the core; a snapshot built by
+  // hand may leave them null / 0, and the evaluation then uses the plain loops over all
+  // segments (same results for the closest point, the same sum to round-off for the swirl).
+  //
+  // The power-basis coefficients c0, c1, c2, c3 (xyz each: 12 doubles per span, nVertices − 1
+  // spans) of CoreCurve.h's Catmull–Rom spans, computed once per snapshot.
+  const double *spanCoefficients = nullptr;
+  // The core's vertices as structure of arrays (all x, then all y, then all z: 3 × nVertices)
+  // and the unit tangent of every polyline segment (SoA, 3 × (nVertices − 1); 0 for a
+  // zero-length segment): the vectorized exact Biot–Savart loop of FunnelFlow.h.
+  const double *coreSoA = nullptr;
+  const double *segmentTangentSoA = nullptr;
+  // The segment tree of the core (SegmentTree.h): treeLeaves = P (0: none), float records of
+  // kNodeStride numbers for nodes 1 .. 2P − 1, relative to treeOrigin. Used for the nearest
+  // polyline segment of the closest point (exact: the same segment as the linear scan) and,
+  // when swirlTolerance > 0, for the Biot–Savart swirl (near segments exact, far chains by
+  // their chords).
+  int treeLeaves = 0;
+  double treeOrigin[3] = {0.0, 0.0, 0.0};
+  const float *treeNodes = nullptr;
+  // The same core in float for the tree's exact sums over runs of segments: SoA vertices
+  // relative to treeOrigin (3 × nVertices) and unit segment tangents (3 × (nVertices − 1)).
+  const float *treeVertices = nullptr;
+  const float *treeTangents = nullptr;
+  // η of the "biot_savart" swirl: the tree's error on |v_BS + v_image| is at most
+  // 2 η |Γ| / (2π r̃) (η for the core, η for the image; r̃ the regularized distance to the
+  // core). 0 (makeFlowField's default): the exact sum over all segments.
+  double swirlTolerance = 0.0;
 };
 
 /// What flowVelocity() returns for a point x.

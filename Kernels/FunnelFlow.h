@@ -41,6 +41,7 @@
 
 #include "CoreCurve.h"
 #include "FlowField.h"
+#include "SegmentTree.h"
 
 #include <cmath>
 #include <vector>
@@ -139,21 +140,114 @@ inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const dou
   vm[2] = scale * wz;
 }
 
-/// The Biot–Savart velocity of the core at x, plus that of its image filament when ff has a
-/// ground plane (v_image(x) = M v_BS(M x), see the top of this file).
-inline void coreBiotSavartVelocity(const FlowField &ff, const double x[3], double v[3]) {
+/// The kernel sum Σ_j c_j/h_j² [(r0·t)/s0 − (r1·t)/s1] over all segments at p, WITHOUT the
+/// factor −Γ/(4π), in double from the snapshot's SoA arrays (coreSoA, segmentTangentSoA) by
+/// soaRangeAdd (SegmentTree.h: one root per vertex, a vectorized loop per chunk of segments,
+/// fixed summation order).
+inline void coreBiotSavartSumSoA(const FlowField &ff, const double p[3], double out[3]) {
+  const int nv = ff.nVertices;
+  out[0] = out[1] = out[2] = 0.0;
+  soaRangeAdd(ff.coreSoA, nv, ff.segmentTangentSoA, nv - 1, 0, nv - 1, p[0], p[1], p[2],
+              ff.delta2, 1.0, -1, -1, out);
+}
+
+/// The mirror image M x of x in the ground plane of ff, and the height h of x above it.
+inline void groundMirror(const FlowField &ff, const double x[3], double xm[3]) {
   const double *n = ff.groundNormal;
   const double h = (x[0] - ff.groundPoint[0]) * n[0] + (x[1] - ff.groundPoint[1]) * n[1] +
                    (x[2] - ff.groundPoint[2]) * n[2];
-  const double xm[3] = {x[0] - 2.0 * h * n[0], x[1] - 2.0 * h * n[1], x[2] - 2.0 * h * n[2]};
-  double vm[3];
+  for (int k = 0; k < 3; ++k)
+    xm[k] = x[k] - 2.0 * h * n[k];
+}
+
+/// v + M w (M the reflection in the ground plane: M w = w − 2 (w·n) n), times `scale`.
+inline void addMirrored(const FlowField &ff, const double s[3], const double sm[3], double scale,
+                        double v[3]) {
+  const double *n = ff.groundNormal;
+  const double wn = sm[0] * n[0] + sm[1] * n[1] + sm[2] * n[2];
+  for (int k = 0; k < 3; ++k)
+    v[k] = scale * s[k] + scale * (sm[k] - 2.0 * wn * n[k]);
+}
+
+/// The Biot–Savart velocity of the core at x, plus that of its image filament when ff has a
+/// ground plane (v_image(x) = M v_BS(M x), see the top of this file). Exact: the sum over all
+/// segments (vectorized from the SoA arrays when the snapshot has them).
+inline void coreBiotSavartVelocity(const FlowField &ff, const double x[3], double v[3]) {
+  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  if (ff.coreSoA && ff.segmentTangentSoA && ff.nVertices >= 2) {
+    double s[3];
+    coreBiotSavartSumSoA(ff, x, s);
+    if (!ff.hasGround) {
+      for (int k = 0; k < 3; ++k)
+        v[k] = scale * s[k];
+      return;
+    }
+    double xm[3], sm[3];
+    groundMirror(ff, x, xm);
+    coreBiotSavartSumSoA(ff, xm, sm);
+    addMirrored(ff, s, sm, scale, v);
+    return;
+  }
+  double xm[3], vm[3];
+  groundMirror(ff, x, xm);
   coreBiotSavartPair(ff, x, xm, v, vm);
   if (ff.hasGround) {
     // M w = w − 2 (w·n) n.
+    const double *n = ff.groundNormal;
     const double vn = vm[0] * n[0] + vm[1] * n[1] + vm[2] * n[2];
     for (int k = 0; k < 3; ++k)
       v[k] += vm[k] - 2.0 * vn * n[k];
   }
+}
+
+/// Nodes of at most this many segments are summed exactly at once rather than descended, and
+/// a core of at most kSwirlTreeMinSegments segments is summed exactly (in float) without the
+/// tree: at 64 segments a traversal costs more than the whole sum (Documentation/performance.md).
+constexpr int kSwirlBucket = 8;
+constexpr int kSwirlTreeMinSegments = 96;
+
+/// The tree's view of the snapshot (SegmentTree.h; float records).
+inline SegmentTreeView<float> flowTreeView(const FlowField &ff) {
+  SegmentTreeView<float> t;
+  t.leaves = ff.treeLeaves;
+  t.segments = ff.nVertices - 1;
+  for (int k = 0; k < 3; ++k)
+    t.origin[k] = ff.treeOrigin[k];
+  t.nodes = ff.treeNodes;
+  t.vertices = ff.treeVertices;
+  t.tangents = ff.treeTangents;
+  return t;
+}
+
+/// The Biot–Savart velocity of the core and its image at x by the segment tree with tolerance
+/// η = ff.swirlTolerance > 0 relative to Γ/(2π r̃) (SegmentTree.h): near segments exact, far
+/// chains by their chords, |error| <= η |Γ|/(2π r̃) for the core and as much for the image.
+/// `rt` is x's regularized distance r̃ to the core (flowVelocity passes √(r̃² + b²), b the
+/// distance beyond the core's end along the end line). When `bound` is not null it receives the
+/// error bound of this evaluation (Σ of the per-node bounds used, core and image, in m/s).
+inline void coreBiotSavartVelocityTree(const FlowField &ff, const double x[3], double rt,
+                                       double v[3], double *bound = nullptr) {
+  const SegmentTreeView<float> tree = flowTreeView(ff);
+  // A small core: the whole sum at once for x (one exact float sum, cheaper than any
+  // traversal); its image, usually far, still by the tree.
+  const int bucket = tree.segments <= kSwirlTreeMinSegments ? tree.leaves : kSwirlBucket;
+  const double eta = ff.swirlTolerance;
+  const double openScale = (rt * rt) / (eta * eta);
+  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  double b = 0.0;
+  double s[3];
+  treeBiotSavart(tree, x, ff.delta2, openScale, bucket, -1, -1, s, bound ? &b : nullptr);
+  if (!ff.hasGround) {
+    for (int k = 0; k < 3; ++k)
+      v[k] = scale * s[k];
+  } else {
+    double xm[3], sm[3];
+    groundMirror(ff, x, xm);
+    treeBiotSavart(tree, xm, ff.delta2, openScale, kSwirlBucket, -1, -1, sm, bound ? &b : nullptr);
+    addMirrored(ff, s, sm, scale, v);
+  }
+  if (bound)
+    *bound = std::abs(scale) * b;
 }
 
 /// The funnel velocity at (x, y, z) (SPEC §3, equations at the top of this file), with Ψ, r
@@ -182,7 +276,17 @@ inline FlowSample flowVelocity(const FlowField &ff, double px, double py, double
   } else {
     const double x[3] = {px, py, pz};
     double vb[3];
-    coreBiotSavartVelocity(ff, x, vb);
+    if (ff.swirlTolerance > 0.0 && ff.treeNodes && ff.treeVertices && ff.treeTangents &&
+        ff.treeLeaves >= ff.nVertices - 1) {
+      // The tolerance's length scale: the distance to the core itself, i.e. r̃ inside the
+      // arc-length range and the distance to the end vertex beyond it (beyond the ends the
+      // swirl falls off faster than Γ/(2π r̃) with r̃ measured to the end lines).
+      const double length = ff.arcLength[ff.nVertices - 1];
+      const double beyond = cp.z < 0.0 ? -cp.z : (cp.z > length ? cp.z - length : 0.0);
+      coreBiotSavartVelocityTree(ff, x, std::sqrt(rt * rt + beyond * beyond), vb);
+    } else {
+      coreBiotSavartVelocity(ff, x, vb);
+    }
     const double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
     vt = ff.circulation < 0.0 ? -mag : mag;
   }

@@ -4,6 +4,7 @@
 
 #include "Error.h"
 #include "FunnelFlow.h"
+#include "SegmentTree.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -72,18 +73,31 @@ namespace {
 struct FlowArrays {
   const double *core, *arcLength, *tangent, *radius, *slope;
   std::size_t nCore, nArc, nTangent, nProfile;
+  // The acceleration arrays (FlowField.h, SPEC §8).
+  const double *spans, *coreSoA, *segmentTangent;
+  const float *treeNodes, *treeVertices, *treeTangents;
+  std::size_t nSpans, nCoreSoA, nSegmentTangent, nTree, nTreeVertices, nTreeTangents;
 
   explicit FlowArrays(const FlowField &f)
       : core(f.core), arcLength(f.arcLength), tangent(f.tangent), radius(f.profileRadius),
-        slope(f.profileSlope) {
+        slope(f.profileSlope), spans(f.spanCoefficients), coreSoA(f.coreSoA),
+        segmentTangent(f.segmentTangentSoA), treeNodes(f.treeNodes),
+        treeVertices(f.treeVertices), treeTangents(f.treeTangents) {
     const std::size_t nv = f.nVertices > 0 ? std::size_t(f.nVertices) : 0;
     const std::size_t np = f.nProfile > 0 ? std::size_t(f.nProfile) : 0;
+    const std::size_t ns = nv > 0 ? nv - 1 : 0;
     nCore = core ? 3 * nv : 0;
     nArc = arcLength ? nv : 0;
     nTangent = tangent ? 3 * nv : 0;
     nProfile = radius ? np : 0;
     if (!slope)
       nProfile = 0;
+    nSpans = spans ? 12 * ns : 0;
+    nCoreSoA = coreSoA ? 3 * nv : 0;
+    nSegmentTangent = segmentTangent ? 3 * ns : 0;
+    nTree = treeNodes && f.treeLeaves > 0 ? std::size_t(2 * f.treeLeaves) * kNodeStride : 0;
+    nTreeVertices = treeVertices ? 3 * nv : 0;
+    nTreeTangents = treeTangents ? 3 * ns : 0;
   }
 };
 
@@ -98,15 +112,30 @@ DeviceFlowField::DeviceFlowField(const FlowField &host, ParticleExecutor executo
   const double *core = a.core, *arc = a.arcLength, *tangent = a.tangent, *radius = a.radius,
                *slope = a.slope;
   const std::size_t nCore = a.nCore, nArc = a.nArc, nTangent = a.nTangent, nProfile = a.nProfile;
+  const double *spans = a.spans, *coreSoA = a.coreSoA, *segTangent = a.segmentTangent;
+  const float *tree = a.treeNodes, *treeV = a.treeVertices, *treeT = a.treeTangents;
+  const std::size_t nSpans = a.nSpans, nCoreSoA = a.nCoreSoA, nSegTangent = a.nSegmentTangent,
+                    nTree = a.nTree, nTreeV = a.nTreeVertices, nTreeT = a.nTreeTangents;
 #pragma omp target enter data map(to : core[0 : nCore], arc[0 : nArc], tangent[0 : nTangent],  \
-                                      radius[0 : nProfile], slope[0 : nProfile])
-#pragma omp target data use_device_ptr(core, arc, tangent, radius, slope)
+                                      radius[0 : nProfile], slope[0 : nProfile],               \
+                                      spans[0 : nSpans], coreSoA[0 : nCoreSoA],                \
+                                      segTangent[0 : nSegTangent], tree[0 : nTree],            \
+                                      treeV[0 : nTreeV], treeT[0 : nTreeT])
+#pragma omp target data use_device_ptr(core, arc, tangent, radius, slope, spans, coreSoA,      \
+                                       segTangent, tree, treeV, treeT)
   {
     device_.core = core;
     device_.arcLength = arc;
     device_.tangent = tangent;
     device_.profileRadius = radius;
     device_.profileSlope = slope;
+    // A null host array stays null on the device (the kernels then take the plain loops).
+    device_.spanCoefficients = host.spanCoefficients ? spans : nullptr;
+    device_.coreSoA = host.coreSoA ? coreSoA : nullptr;
+    device_.segmentTangentSoA = host.segmentTangentSoA ? segTangent : nullptr;
+    device_.treeNodes = host.treeNodes ? tree : nullptr;
+    device_.treeVertices = host.treeVertices ? treeV : nullptr;
+    device_.treeTangents = host.treeTangents ? treeT : nullptr;
   }
   mapped_ = true;
 #else
@@ -123,9 +152,17 @@ DeviceFlowField::~DeviceFlowField() {
   [[maybe_unused]] const double *core = a.core, *arc = a.arcLength, *tangent = a.tangent,
                                 *radius = a.radius, *slope = a.slope;
   const std::size_t nCore = a.nCore, nArc = a.nArc, nTangent = a.nTangent, nProfile = a.nProfile;
+  [[maybe_unused]] const double *spans = a.spans, *coreSoA = a.coreSoA,
+                                *segTangent = a.segmentTangent;
+  [[maybe_unused]] const float *tree = a.treeNodes, *treeV = a.treeVertices,
+                               *treeT = a.treeTangents;
+  const std::size_t nSpans = a.nSpans, nCoreSoA = a.nCoreSoA, nSegTangent = a.nSegmentTangent,
+                    nTree = a.nTree, nTreeV = a.nTreeVertices, nTreeT = a.nTreeTangents;
 #pragma omp target exit data map(release : core[0 : nCore], arc[0 : nArc],                    \
                                      tangent[0 : nTangent], radius[0 : nProfile],             \
-                                     slope[0 : nProfile])
+                                     slope[0 : nProfile], spans[0 : nSpans],                  \
+                                     coreSoA[0 : nCoreSoA], segTangent[0 : nSegTangent],      \
+                                     tree[0 : nTree], treeV[0 : nTreeV], treeT[0 : nTreeT])
 #endif
 }
 

@@ -107,6 +107,35 @@ void ParticleSystem::reset() {
   lastStep_ = -1;
 }
 
+ParticleState ParticleSystem::saveState() const {
+  ParticleState s;
+  s.x = x_;
+  s.y = y_;
+  s.z = z_;
+  s.age = age_;
+  s.id = id_;
+  s.lastStep = lastStep_;
+  return s;
+}
+
+void ParticleSystem::restoreState(const ParticleState &state) {
+  const std::size_t n = state.x.size();
+  if (n > capacity_ || state.y.size() != n || state.z.size() != n || state.age.size() != n ||
+      state.id.size() != n)
+    throw Error("particles: a checkpoint of " + std::to_string(n) +
+                " particles does not fit this system (cap " + std::to_string(capacity_) + ")");
+  // assign() within the reserved capacity: the data pointers do not change.
+  x_.assign(state.x.begin(), state.x.end());
+  y_.assign(state.y.begin(), state.y.end());
+  z_.assign(state.z.begin(), state.z.end());
+  age_.assign(state.age.begin(), state.age.end());
+  id_.assign(state.id.begin(), state.id.end());
+  lastStep_ = state.lastStep;
+  stats_ = ParticleStepStats();
+  if (device_.resident() && n > 0)
+    device_.push(0, n);
+}
+
 std::size_t ParticleSystem::stateBytes() const {
   return x_.capacity() * sizeof(double) + y_.capacity() * sizeof(double) +
          z_.capacity() * sizeof(double) + age_.capacity() * sizeof(double) +

@@ -100,6 +100,17 @@ struct ParticleStepStats {
   std::size_t seeded = 0;     ///< new particles (2)
 };
 
+/// A copy of a particle system's state (a checkpoint of the run).
+struct ParticleState {
+  std::vector<double> x, y, z, age;
+  std::vector<std::int64_t> id;
+  std::int64_t lastStep = -1;
+  std::size_t bytes() const {
+    return (x.size() + y.size() + z.size() + age.size()) * sizeof(double) +
+           id.size() * sizeof(std::int64_t);
+  }
+};
+
 class ParticleSystem {
 public:
   /// Validates the settings (tf::Error naming "particles.<key>"), resolves "particles.device"
@@ -119,6 +130,12 @@ public:
 
   /// Empties the system; the next step may have any index.
   void reset();
+
+  /// The state, to restore later (a checkpoint).
+  ParticleState saveState() const;
+  /// Puts back a saved state (of a system with the same settings): the next step must have
+  /// an index larger than state.lastStep. tf::Error when it exceeds the cap.
+  void restoreState(const ParticleState &state);
 
   /// One step (the rules above). `flow`: the snapshot the particles move through during the
   /// step (its core gives the base point and, for "core", the seeding tube); `step`: the

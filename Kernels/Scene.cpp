@@ -11,7 +11,9 @@
 // ParaView properties) and a scene file go through one set of rules.
 #include "Scene.h"
 
+#include "CurveResampling.h"
 #include "Error.h"
+#include "ProfileSpline.h"
 
 #include <nlohmann/json.hpp>
 
@@ -149,6 +151,27 @@ const Range kLifetime{0.0, 1e6, true, false};
 const IntRange kSeed{0, std::int64_t(1) << 53};
 const Range kEmitRadiusFactor{0.0, 100.0, true, false};
 
+/// The largest scene file read (a scene is a few kB; this leaves room for long point lists).
+constexpr std::uintmax_t kMaxSceneFileBytes = 64u << 20;
+/// Most core control points (each costs a 256-sample span of the arc-length table).
+constexpr std::size_t kMaxCorePoints = 100000;
+/// Most core substeps in one output frame (frame_interval / dt): keeps the substep counters in
+/// range and a frame's work bounded.
+constexpr double kMaxSubstepsPerFrame = 1e6;
+/// ParticleId = step · per_step + i must stay exact in a double (ParaView shows ids as doubles).
+constexpr double kMaxParticleId = 9007199254740992.0; // 2^53
+/// The memory cap of the particles (Documentation/reliability.md): particles.max times the bytes
+/// a particle costs — its simulation state (ParticleSystem reserves 40 bytes a particle to the
+/// cap) plus the per-frame output arrays a full cap produces in the VTK layer (position,
+/// Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z and the vertex cell: 128
+/// bytes) — must not exceed 8 GiB. TornadoSimulation also checks it against the machine's
+/// physical memory.
+constexpr double kParticleStateBytes = 40.0;
+constexpr double kParticleOutputBytes = 128.0;
+constexpr double kParticleMemoryCap = kParticleMemoryCapBytes;
+/// A profile spline is sampled this many times per interval between its points to check that
+/// it stays at r > 0 (a natural cubic spline can overshoot below zero between points).
+constexpr int kProfileSamplesPerInterval = 16;
 /// Relative tolerance of "frame_interval is a whole multiple of dt".
 constexpr double kMultipleTolerance = 1e-9;
 /// Consecutive core points closer than this fraction of the bounding-box diagonal coincide.
@@ -239,12 +262,20 @@ void validateTime(const TimeSettings &t) {
          " must be a whole multiple of \"time.dt\" = " + formatNumber(t.dt) + " (the ratio " +
          formatNumber(ratio) + " is not an integer to within " + formatNumber(kMultipleTolerance) +
          " relative)");
+  if (!(ratio <= kMaxSubstepsPerFrame))
+    fail("\"time.frame_interval\" / \"time.dt\" = " + formatNumber(t.frameInterval) + " / " +
+         formatNumber(t.dt) + " = " + formatNumber(ratio) +
+         " substeps per frame is out of range [1, " + formatNumber(kMaxSubstepsPerFrame) +
+         "]: raise time.dt or lower time.frame_interval");
 }
 
 void validateCorePoints(const CoreSettings &c) {
   const std::vector<Vec3> &p = c.points;
   checkMinCount("core.points", p.size(), c.closed ? 3 : 2, "point",
                 c.closed ? " for a closed core" : "");
+  if (p.size() > kMaxCorePoints)
+    fail(quoted("core.points") + " has " + std::to_string(p.size()) +
+         " points, more than the allowed " + std::to_string(kMaxCorePoints));
   Vec3 lo = p[0], hi = p[0];
   for (std::size_t i = 0; i < p.size(); ++i) {
     checkFinite(indexed("core.points", i), p[i]);
@@ -286,6 +317,19 @@ void validateProfile(const std::string &key, const std::vector<Vec2> &profile) {
                       "z");
     checkRange(pair + ".r", profile[j].y, kProfileRadius);
   }
+  // Every r_m > 0 does not keep the natural cubic spline through them above 0: sample it.
+  const ProfileSpline spline(profile, key);
+  for (std::size_t j = 0; j + 1 < profile.size(); ++j)
+    for (int k = 1; k < kProfileSamplesPerInterval; ++k) {
+      const double w = double(k) / kProfileSamplesPerInterval;
+      const double z = profile[j].x + w * (profile[j + 1].x - profile[j].x);
+      const double r = spline.radius(z);
+      if (!(r > 0.0) || !std::isfinite(r))
+        fail(quoted(key) + ": the spline through the points dips to r = " + formatNumber(r) +
+             " at z = " + formatNumber(z) + " between " + quoted(indexed(key, j)) + " and " +
+             quoted(indexed(key, j + 1)) +
+             "; r = f(z) must stay in (0, inf): add points there or smooth the profile");
+    }
 }
 
 void validateFunnel(const FunnelSettings &f) {
@@ -306,6 +350,18 @@ void validateFunnel(const FunnelSettings &f) {
 void validateParticles(const ParticleSettings &p) {
   checkRange("particles.per_step", p.perStep, kPerStep);
   checkRange("particles.max", p.max, kMaxParticles);
+  const double bytesPerParticle = kParticleStateBytes + kParticleOutputBytes;
+  if (particleMemoryBytes(p) > kParticleMemoryCap) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << quoted("particles.max") << " = " << p.max << " needs about "
+        << double(p.max) * bytesPerParticle / (1024.0 * 1024 * 1024) << " GiB ("
+        << bytesPerParticle << " bytes a particle: " << kParticleStateBytes << " of state, "
+        << kParticleOutputBytes << " of output arrays), above the memory cap of 8 GiB: allowed "
+           "range [0, "
+        << std::int64_t(kParticleMemoryCap / bytesPerParticle) << "]";
+    fail(msg.str());
+  }
   checkRange("particles.lifetime", p.lifetime, kLifetime);
   checkRange("particles.seed", p.seed, kSeed);
   enumName("particles.emit", p.emit, kEmitNames);
@@ -374,12 +430,18 @@ Json parseJson(const std::string &text) {
     }
     return true;
   };
+  // Where the parser stopped, e.g. at "core.circulation" for {"core": {"circulation": NaN}}.
+  const auto where = [&]() -> std::string {
+    const std::string path = childPath();
+    return path.empty() ? "" : " at " + quoted(path);
+  };
   try {
     return Json::parse(text, callback);
   } catch (const Json::parse_error &e) {
-    fail(std::string("not valid JSON: ") + e.what() + " (byte " + std::to_string(e.byte) + ")");
+    fail(std::string("not valid JSON: ") + e.what() + " (byte " + std::to_string(e.byte) + ")" +
+         where());
   } catch (const Json::exception &e) {
-    fail(std::string("not valid JSON: ") + e.what());
+    fail(std::string("not valid JSON: ") + e.what() + where());
   }
 }
 
@@ -673,6 +735,42 @@ std::string compactFlatArrays(const std::string &text) {
 
 } // namespace
 
+// RK4 stability of the core (Documentation/reliability.md; kStabilityConstant in Scene.h). The shortest waves a polyline of
+// segment length ℓ carries (wavelength 2ℓ) oscillate at about ω = Γ/(4π) (π/ℓ)² ln(ℓ/a);
+// classical RK4 is stable on the imaginary axis while ω·dt < 2√2 ≈ 2.83. Measured (zig-zag
+// perturbations of 1e-4 ℓ, 600 RK4 steps, bisection on dt): on vertical lines standing on the
+// ground (anchored base, tethered top, 32–128 segments, ℓ/a = 4–1000, Γ = 1e3–2.5e4) the
+// largest stable step is ω·dt = 8.4–9.4; on closed rings 15 or more. The estimate overrates the
+// zig-zag mode's frequency about 3×. Full runs of the default scene agree: smooth at
+// ω·dt = 6, the first roughness at ω·dt ≈ 9.7 (64 and 128 segments). The check allows
+// ω·dt <= 4, about half the measured limit, with ℓ the target segment length L/N (the
+// remeshing keeps segments in [0.5, 1.5] ℓ; a run whose segments all shrank to 0.5 ℓ could
+// still blow up near the limit, which the filament's finiteness check then reports).
+StabilityLimit stabilityLimit(const Scene &scene) {
+  const CoreSettings &c = scene.core;
+  StabilityLimit s;
+  std::vector<Vec3> points;
+  try {
+    points = resampleCurve(c.points, c.interpolation, c.closed, c.segments);
+  } catch (const Error &e) {
+    fail(e.what());
+  }
+  const double length = polylineLength(points, c.closed);
+  s.segmentLength = length / c.segments;
+  s.coreRadius = c.coreRadiusFraction * length;
+  const double kPiValue = 3.14159265358979323846;
+  const double k = kPiValue / s.segmentLength;
+  s.omega = std::abs(c.circulation) / (4.0 * kPiValue) * k * k *
+            std::max(std::log(s.segmentLength / s.coreRadius), 1.0);
+  s.dtMax = c.selfAdvection && s.omega > 0.0 ? kStabilityConstant / s.omega
+                                             : std::numeric_limits<double>::infinity();
+  return s;
+}
+
+double particleMemoryBytes(const ParticleSettings &particles) {
+  return double(std::max(particles.max, 0)) * (kParticleStateBytes + kParticleOutputBytes);
+}
+
 Scene defaultScene() {
   Scene scene;
   scene.core.points = {{0.0, 0.0, 0.0}, {60.0, 0.0, 300.0}, {200.0, 40.0, 650.0},
@@ -689,6 +787,28 @@ void validateScene(const Scene &scene) {
   validateFunnel(scene.funnel);
   validateParticles(scene.particles);
   validateTerrain(scene.terrain);
+  // The core's RK4 stability (after the core and time checks: it resamples the core).
+  const StabilityLimit limit = stabilityLimit(scene);
+  if (!(scene.time.dt <= limit.dtMax)) {
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << quoted("time.dt") << " = " << formatNumber(scene.time.dt)
+        << " is too large for the core's stability: allowed range (0, " << limit.dtMax
+        << "] s. The shortest waves on the core (segment length l = " << limit.segmentLength
+        << " m, core radius a = " << limit.coreRadius << " m, circulation |G| = "
+        << std::abs(scene.core.circulation)
+        << " m^2/s) oscillate at w = |G|/(4 pi) (pi/l)^2 ln(l/a) = " << limit.omega
+        << " rad/s, and RK4 needs w dt <= " << kStabilityConstant
+        << "; lower time.dt (keeping time.frame_interval a multiple of it), lower core.segments "
+           "or core.circulation, or raise core.core_radius_fraction";
+    fail(msg.str());
+  }
+  // The particle ids of the last step of the run: step · per_step + i < 2^53.
+  const double steps = double(scene.time.frames) * std::round(scene.time.frameInterval / scene.time.dt);
+  if (steps * double(scene.particles.perStep) > kMaxParticleId)
+    fail("\"particles.per_step\" = " + std::to_string(scene.particles.perStep) + " over " +
+         formatNumber(steps) + " substeps (time.frames x time.frame_interval / time.dt) gives " +
+         "particle ids above 2^53: per_step x substeps must be in [0, 2^53]");
 }
 
 Scene parseScene(const std::string &jsonText, const std::string &baseDir) {
@@ -703,6 +823,21 @@ Scene parseScene(const std::string &jsonText, const std::string &baseDir) {
 
 Scene loadSceneFile(const std::string &path) {
   const std::string prefix = "scene file " + quoted(path) + ": ";
+  // Only a regular file: a FIFO would block the open, /dev/zero would never end.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (fs::is_directory(status))
+    throw Error(prefix + "cannot be read");
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    throw Error(prefix + "cannot be read (not a regular file)");
+  if (fs::is_regular_file(status)) {
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (!ec && size > kMaxSceneFileBytes)
+      throw Error(prefix + "cannot be read: " + std::to_string(size) +
+                  " bytes, above the limit of " + std::to_string(kMaxSceneFileBytes) +
+                  " bytes for a scene file");
+  }
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   if (in)

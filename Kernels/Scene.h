@@ -105,6 +105,26 @@ Scene loadSceneFile(const std::string &path);
 /// Checks a Scene built in code (the ParaView properties) with the same rules as parseScene.
 void validateScene(const Scene &scene);
 
+/// The memory the particles of a run may take once the cap is reached: particles.max × (40 bytes
+/// of simulation state + 128 bytes of output arrays). validateScene() rejects more than
+/// kParticleMemoryCapBytes; TornadoSimulation also checks it against the physical memory.
+double particleMemoryBytes(const ParticleSettings &particles);
+constexpr double kParticleMemoryCapBytes = 8.0 * 1024 * 1024 * 1024;
+
+/// The core's RK4 stability limit (Documentation/reliability.md): the largest time.dt for which
+/// ω·dt <= kStabilityConstant, ω = |Γ|/(4π) (π/ℓ)² max(ln(ℓ/a), 1) the frequency of the shortest
+/// waves on the core, ℓ = L/N its segment length, a its core radius (L the length of the
+/// resampled core). Infinite for a static core (self_advection false). validateScene() rejects
+/// a larger dt. Throws tf::Error when the core's points cannot be resampled.
+struct StabilityLimit {
+  double segmentLength = 0.0; ///< ℓ (m)
+  double coreRadius = 0.0;    ///< a (m)
+  double omega = 0.0;         ///< ω (rad/s)
+  double dtMax = 0.0;         ///< kStabilityConstant / ω (s)
+};
+StabilityLimit stabilityLimit(const Scene &scene);
+constexpr double kStabilityConstant = 4.0;
+
 /// Writes a scene as a version-1 JSON document that parseScene reads back to an equal Scene.
 std::string sceneToJson(const Scene &scene);
 

@@ -6,7 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <limits>
 #include <sstream>
+
+#include <unistd.h>
 
 namespace tf {
 
@@ -36,6 +40,67 @@ std::vector<Vec3> initialCore(const Scene &scene, double &length) {
     throw Error(msg.str());
   }
   return pts;
+}
+
+/// The memory a run may use: half the physical memory (or of the cgroup's limit, when lower).
+double machineMemoryCap() {
+  double total = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  for (const char *path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    std::ifstream in(path);
+    double limit = 0.0;
+    if (in >> limit && limit > 0.0)
+      total = std::min(total, limit);
+  }
+  return total > 0.0 ? 0.5 * total : kParticleMemoryCapBytes;
+}
+
+void checkParticleMemory(const Scene &scene) {
+  const double need = particleMemoryBytes(scene.particles);
+  const double cap = machineMemoryCap();
+  if (need <= cap)
+    return;
+  const double perParticle = need / double(scene.particles.max);
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "\"particles.max\" = " << scene.particles.max << " needs about " << need / 1073741824.0
+      << " GiB, above half of this machine's memory (" << cap / 1073741824.0
+      << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle) << "]";
+  throw Error(msg.str());
+}
+
+// A core whose remeshing multiplies its vertices is blowing up (a tangle or a kink the step
+// cannot resolve: each split segment splits again, and the O(N²) velocity makes the run crawl
+// and then exhaust memory). Stop it with an error instead.
+constexpr std::size_t kMaxVertexGrowth = 8;     // × the initial vertex count (+ kVertexSlack)
+constexpr std::size_t kVertexSlack = 64;
+constexpr std::size_t kMaxCoreVertices = 100000;
+
+void checkGrowth(const Filament &core, std::size_t initial, double t) {
+  const std::size_t limit = std::min(kMaxCoreVertices, kMaxVertexGrowth * initial + kVertexSlack);
+  if (core.points.size() <= limit)
+    return;
+  std::ostringstream msg;
+  msg << "core: the filament blew up at t = " << t << " s: remeshing grew it from " << initial
+      << " to " << core.points.size() << " vertices (more than " << limit
+      << " allowed), a tangle or kink the time step cannot resolve (for example a core lying "
+         "close to the ground); lower time.dt or core.circulation, or start the core farther "
+         "from the ground";
+  throw Error(msg.str());
+}
+
+/// A core given from outside (the Core output read back by TornadoVelocity): enough finite,
+/// distinct points.
+void checkCorePoints(const std::vector<Vec3> &points) {
+  if (points.size() < 2)
+    throw Error("core points: " + std::to_string(points.size()) + " given, at least 2 needed");
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 &q = points[i];
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+      throw Error("core points: point " + std::to_string(i) + " is not finite");
+    if (i > 0 && glm::length(q - points[i - 1]) <= 0.0)
+      throw Error("core points: point " + std::to_string(i) + " coincides with point " +
+                  std::to_string(i - 1) + " (segments must have a positive length)");
+  }
 }
 
 std::vector<ProfileKeyframes::Keyframe> profileKeyframes(const FunnelSettings &funnel) {
@@ -71,6 +136,9 @@ CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &
     throw Error("funnel: a closed core (core.closed = true) has no funnel");
   if (!(coreRadius > 0.0) || !std::isfinite(coreRadius))
     throw Error("core radius must be a positive number, got " + std::to_string(coreRadius));
+  if (!std::isfinite(time))
+    throw Error("time must be finite, got " + std::to_string(time));
+  checkCorePoints(corePoints);
   Filament core;
   core.points = corePoints;
   flow_ = makeFlowField(storage_, core, TornadoSimulation::filamentParams(scene, coreRadius),
@@ -85,8 +153,10 @@ TornadoSimulation::TornadoSimulation(const Scene &scene)
       substeps_(std::max(1, int(std::lround(scene_.time.frameInterval / scene_.time.dt)))),
       dynamics_(filamentParams(scene_, scene_.core.coreRadiusFraction * initialLength_)),
       profile_(profileKeyframes(scene_.funnel)) {
-  if (!scene_.core.closed)
+  if (!scene_.core.closed) {
+    checkParticleMemory(scene_);
     particles_ = std::make_unique<ParticleSystem>(scene_.particles);
+  }
   const FilamentParams &p = dynamics_.params();
   const double tolerance = kAnchorTolerance * p.targetSegmentLength;
   for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
@@ -138,11 +208,74 @@ const FlowField &TornadoSimulation::flow() {
   return flow_;
 }
 
+void TornadoSimulation::setCheckpointPolicy(int everyFrames, std::size_t budgetBytes) {
+  checkpointEvery_ = std::max(1, everyFrames);
+  checkpointBudget_ = budgetBytes;
+  checkpoints_.clear();
+}
+
+void TornadoSimulation::saveCheckpoint() {
+  if (checkpointBudget_ == 0)
+    return;
+  if (!checkpoints_.empty() && checkpoints_.back().step >= step_)
+    return;
+  Checkpoint c;
+  c.step = step_;
+  c.core = core_;
+  if (particles_)
+    c.particles = particles_->saveState();
+  checkpoints_.push_back(std::move(c));
+  // Over budget: keep the checkpoints on a doubled interval only.
+  while (checkpointBytes() > checkpointBudget_ && !checkpoints_.empty()) {
+    checkpointEvery_ *= 2;
+    const long interval = long(checkpointEvery_) * substeps_;
+    std::vector<Checkpoint> kept;
+    for (Checkpoint &k : checkpoints_)
+      if (k.step % interval == 0)
+        kept.push_back(std::move(k));
+    checkpoints_.swap(kept);
+  }
+}
+
+std::size_t TornadoSimulation::checkpointBytes() const {
+  std::size_t bytes = 0;
+  for (const Checkpoint &k : checkpoints_)
+    bytes += k.bytes();
+  return bytes;
+}
+
+void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
+  const Checkpoint *best = nullptr;
+  for (const Checkpoint &k : checkpoints_)
+    if (k.step <= beforeOrAt)
+      best = &k;
+  if (!best) {
+    reset();
+    return;
+  }
+  core_ = best->core;
+  step_ = best->step;
+  flowStep_ = -1;
+  if (particles_)
+    particles_->restoreState(best->particles);
+}
+
 bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
   frame = std::clamp(frame, 0, frameCount() - 1);
   const long target = long(frame) * substeps_;
+  // Back in time, or forward past a checkpoint: start from the latest checkpoint before the
+  // frame when it is later than the current state.
   if (target < step_)
-    reset();
+    restoreLatestCheckpoint(target);
+  else if (!checkpoints_.empty()) {
+    const Checkpoint *best = nullptr;
+    for (const Checkpoint &k : checkpoints_)
+      if (k.step <= target && k.step > step_)
+        best = &k;
+    if (best)
+      restoreLatestCheckpoint(best->step);
+  }
+  lastStartFrame_ = int(step_ / substeps_);
   const long first = step_;
   const long total = target - first;
   while (step_ < target) {
@@ -157,6 +290,9 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
     if (scene_.core.selfAdvection)
       dampGridScaleWaves(core_, kGridScaleDamping, filterScratch_);
     ++step_;
+    checkGrowth(core_, initialPoints_.size(), time());
+    if (step_ % (long(checkpointEvery_) * substeps_) == 0)
+      saveCheckpoint();
   }
   if (progress)
     progress(1.0);

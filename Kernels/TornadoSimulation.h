@@ -5,7 +5,9 @@
 // anchored ends, the ground plane), the funnel profile keyframes and the particle system,
 // and advances them by whole substeps. Frame k is at t = k · frame_interval, reached after
 // k · (frame_interval / dt) substeps. Advancing to a later frame continues from the current
-// state; to an earlier one restarts from t = 0.
+// state; to an earlier one restarts from the latest checkpoint before it (or t = 0):
+// checkpoints of the whole state are kept every `checkpointEvery` frames, within a memory
+// budget (when it is exceeded, every other checkpoint is dropped and the interval doubles).
 //
 // One substep n (t = n·dt) is, in this order:
 //   1. the flow snapshot of the current core and the profile blended at t (FunnelFlow.h);
@@ -64,8 +66,17 @@ public:
   /// The current frame, when the state sits on one (−1 between frames, after an abort).
   int frame() const { return step_ % substeps_ == 0 ? int(step_ / substeps_) : -1; }
 
-  /// Back to t = 0.
+  /// Back to t = 0 (checkpoints are kept).
   void reset();
+
+  /// Checkpoints every `everyFrames` frames (>= 1) within `budgetBytes` of memory (0: none).
+  /// Defaults: every 10 frames, 256 MiB.
+  void setCheckpointPolicy(int everyFrames, std::size_t budgetBytes);
+  std::size_t checkpointCount() const { return checkpoints_.size(); }
+  /// Memory held by the checkpoints (never above the budget).
+  std::size_t checkpointBytes() const;
+  /// The frame the last advanceTo() started from (0, a checkpoint's, or the current one).
+  int lastStartFrame() const { return lastStartFrame_; }
 
   /// Called with the fraction done; returning false aborts the advance.
   using Progress = std::function<bool(double fraction)>;
@@ -99,6 +110,17 @@ public:
   static FilamentParams filamentParams(const Scene &scene, double coreRadius);
 
 private:
+  struct Checkpoint {
+    long step = 0;
+    Filament core;
+    ParticleState particles;
+    std::size_t bytes() const {
+      return core.points.size() * sizeof(Vec3) + particles.bytes() + sizeof(Checkpoint);
+    }
+  };
+  void saveCheckpoint();
+  void restoreLatestCheckpoint(long beforeOrAt);
+
   Scene scene_;
   double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
   std::vector<Vec3> initialPoints_;
@@ -112,6 +134,10 @@ private:
   FlowField flow_;
   long flowStep_ = -1; // the step flow_ was built at (−1: none)
   std::vector<Vec3> filterScratch_;
+  std::vector<Checkpoint> checkpoints_; // increasing steps
+  int checkpointEvery_ = 10;            // frames
+  std::size_t checkpointBudget_ = std::size_t(256) << 20;
+  int lastStartFrame_ = 0;
   long step_ = 0;
 };
 

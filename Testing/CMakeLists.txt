@@ -4,6 +4,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_subdirectory(Cxx)
+add_subdirectory(Benchmark)
 if(TWISTERFORGE_ENABLE_PARAVIEW)
   add_subdirectory(Python)
 endif()

@@ -56,13 +56,10 @@ tf_build
 #    and this script stops, leaving OUTDIR as it was).
 echo "demo: running $scene"
 mkdir -p "$out"
-"$TF_BUILD/bin/twisterforge" run "$scene" --out "$out" "${frames[@]}"
-# A previous, longer run into the same folder may have left frames that this run's
-# collection does not list: remove them, and the old pictures.
-for f in "$out"/core_*.vtp "$out"/particles_*.vtp "$out"/funnel_*.vtp; do
-  [ -e "$f" ] || continue
-  grep -q "file=\"$(basename "$f")\"" "$out/tornado.pvd" || rm -f "$f"
-done
+# --overwrite: the demo's folder holds the previous demo run; the command line replaces it and,
+# once the new run succeeded, removes the old frames this run did not write. The old pictures
+# go too.
+"$TF_BUILD/bin/twisterforge" run "$scene" --out "$out" --overwrite "${frames[@]}"
 rm -f "$out"/frame_*.png
 
 # 2. The pictures, by pvbatch from the written series (not through the plug-in): they show

@@ -1,6 +1,6 @@
 // twisterforge — run a TwisterForge scene from the command line.
 //
-//   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--quiet]
+//   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D] [--quiet]
 //
 // Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame and
 // DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step).
@@ -20,9 +20,15 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -38,15 +44,22 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char *kUsage =
-  "usage: twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--quiet]\n"
+  "usage: twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]\n"
+  "                        [--overwrite] [--quiet]\n"
+  "       twisterforge bench [options]   (throughput, SPEC §8: twisterforge bench --help)\n"
   "       twisterforge --help | --version\n"
   "\n"
   "  run        simulate the scene and write DIR/core_NNNN.vtp, particles_NNNN.vtp and\n"
   "             funnel_NNNN.vtp for every frame and DIR/tornado.pvd, a time series that\n"
   "             ParaView opens\n"
-  "  --out      output folder (created if needed)\n"
+  "  --out      output folder (created if needed); one that holds another run's output\n"
+  "             (tornado.pvd or *_NNNN.vtp) is refused unless --overwrite is given\n"
+  "  --overwrite  replace the run in DIR: its files that the new run does not write are\n"
+  "             removed, once the new run has succeeded\n"
   "  --frames   number of frames to write, overriding time.frames (>= 1)\n"
   "  --threads  OpenMP threads (>= 1; default: all cores)\n"
+  "  --device   where the particle kernels run: auto, cpu or gpu, overriding\n"
+  "             particles.device\n"
   "  --quiet    no progress output\n";
 
 struct Options {
@@ -54,8 +67,13 @@ struct Options {
   std::string out;
   int frames = 0;  // 0: the scene's
   int threads = 0; // 0: OpenMP's default
+  std::string device; // empty: the scene's particles.device
   bool quiet = false;
+  bool overwrite = false; // replace another run's output in DIR
 };
+
+// More OpenMP threads than this is a typo, not a machine (and would exhaust the process limits).
+constexpr int kMaxThreads = 1024;
 
 // A usage error: printed with the usage text, exit code 2.
 struct UsageError : std::runtime_error {
@@ -92,10 +110,21 @@ Options parseArguments(const std::vector<std::string> &args) {
       o.out = value();
     else if (a == "--frames")
       o.frames = parsePositive(a, value());
-    else if (a == "--threads")
+    else if (a == "--threads") {
       o.threads = parsePositive(a, value());
+      if (o.threads > kMaxThreads)
+        throw UsageError("--threads must be an integer in [1, " + std::to_string(kMaxThreads) +
+                         "], got " + std::to_string(o.threads));
+    }
+    else if (a == "--device") {
+      o.device = value();
+      if (o.device != "auto" && o.device != "cpu" && o.device != "gpu")
+        throw UsageError("--device must be auto, cpu or gpu, got \"" + o.device + "\"");
+    }
     else if (a == "--quiet")
       o.quiet = true;
+    else if (a == "--overwrite")
+      o.overwrite = true;
     else if (!a.empty() && a[0] == '-')
       throw UsageError("unknown option \"" + a + "\"");
     else if (o.scene.empty())
@@ -182,23 +211,118 @@ void writeCollection(const fs::path &path, const std::vector<CollectionItem> &it
     throw tf::Error("cannot write \"" + path.string() + "\"");
 }
 
-int run(const Options &o) {
-  tf::Scene scene = tf::loadSceneFile(o.scene);
-  if (o.frames > 0) {
-    scene.time.frames = o.frames;
-    tf::validateScene(scene);
+// --- the output folder (Documentation/reliability.md, "Atomic output") -----------------------
+
+constexpr const char *kStagingPrefix = ".twisterforge-partial-";
+
+// SIGINT, SIGTERM or SIGHUP received: the run stops at the next substep, removes its staging
+// folder and exits 128 + the signal, leaving DIR as it was.
+volatile std::sig_atomic_t gSignal = 0;
+extern "C" void onSignal(int sig) { gSignal = sig; }
+
+struct Interrupted {
+  int signal;
+};
+
+void installSignalHandlers() {
+  struct sigaction action {};
+  action.sa_handler = onSignal;
+  sigemptyset(&action.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP})
+    sigaction(sig, &action, nullptr);
+}
+
+void throwIfInterrupted() {
+  if (gSignal != 0)
+    throw Interrupted{int(gSignal)};
+}
+
+// A file of a run's output: the collection, or NAME_NNNN.vtp (a lower-case name, 4+ digits).
+bool isRunOutput(const std::string &name) {
+  if (name == "tornado.pvd")
+    return true;
+  const std::size_t underscore = name.rfind('_');
+  if (underscore == std::string::npos || underscore == 0 || name.size() < underscore + 9 ||
+      name.compare(name.size() - 4, 4, ".vtp") != 0)
+    return false;
+  for (std::size_t i = 0; i < underscore; ++i)
+    if (!std::islower(static_cast<unsigned char>(name[i])))
+      return false;
+  for (std::size_t i = underscore + 1; i + 4 < name.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(name[i])))
+      return false;
+  return true;
+}
+
+// Whether process `pid` is a running twisterforge (a staging folder of a live run).
+bool isLiveTwisterforge(long pid) {
+  std::ifstream comm("/proc/" + std::to_string(pid) + "/comm");
+  std::string name;
+  if (comm >> name)
+    return name == "twisterforge";
+  return kill(pid_t(pid), 0) == 0 || errno == EPERM;
+}
+
+// Removes the staging folders that killed runs left in `out`; refuses a folder another live
+// run is writing into. Returns the files of a previous run found there.
+std::vector<std::string> inspectOutputFolder(const fs::path &out, const std::string &flag) {
+  std::vector<std::string> previous;
+  for (const fs::directory_entry &entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    if (name.compare(0, std::strlen(kStagingPrefix), kStagingPrefix) == 0) {
+      char *end = nullptr;
+      const long pid = std::strtol(name.c_str() + std::strlen(kStagingPrefix), &end, 10);
+      if (pid == long(getpid()))
+        continue;
+      if (end && *end == '\0' && pid > 0 && isLiveTwisterforge(pid))
+        throw tf::Error(flag + " \"" + out.string() + "\": another twisterforge (process " +
+                        std::to_string(pid) + ") is writing into this folder; wait for it or "
+                        "choose another folder");
+      std::error_code ec;
+      fs::remove_all(entry.path(), ec); // left behind by a run that was killed
+      continue;
+    }
+    if (isRunOutput(name) && !entry.is_directory())
+      previous.push_back(name);
   }
+  std::sort(previous.begin(), previous.end());
+  return previous;
+}
+
+int run(const Options &o) {
+  installSignalHandlers();
+  tf::Scene scene = tf::loadSceneFile(o.scene);
+  if (o.frames > 0)
+    scene.time.frames = o.frames;
+  if (!o.device.empty())
+    scene.particles.device = o.device == "cpu"   ? tf::DeviceMode::Cpu
+                             : o.device == "gpu" ? tf::DeviceMode::Gpu
+                                                 : tf::DeviceMode::Auto;
+  tf::validateScene(scene);
 #ifdef _OPENMP
   if (o.threads > 0)
     omp_set_num_threads(o.threads);
 #endif
   tf::TornadoSimulation simulation(scene);
+  simulation.setCheckpointPolicy(1, 0); // frames only forward: no checkpoints (memory flat)
 
   const fs::path out(o.out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (!fs::is_directory(out))
     throw tf::Error("--out \"" + o.out + "\" is not a folder and cannot be created");
+  const std::vector<std::string> previous = inspectOutputFolder(out, "--out");
+  if (!previous.empty() && !o.overwrite) {
+    const bool pvd = std::find(previous.begin(), previous.end(), "tornado.pvd") != previous.end();
+    const std::size_t frameFiles = previous.size() - (pvd ? 1 : 0);
+    throw tf::Error("--out \"" + o.out + "\" holds another run's output (" +
+                    (pvd ? std::string("tornado.pvd") : std::string()) +
+                    (pvd && frameFiles ? " and " : "") +
+                    (frameFiles ? std::to_string(frameFiles) + " *_NNNN.vtp file" +
+                                    (frameFiles == 1 ? "" : "s")
+                                : std::string()) +
+                    "); pass --overwrite to replace it, or choose another folder");
+  }
   const fs::path staging = out / (".twisterforge-partial-" + std::to_string(getpid()));
   fs::remove_all(staging, ec);
   if (!fs::create_directory(staging, ec))
@@ -218,8 +342,10 @@ int run(const Options &o) {
     };
     const int parts = simulation.hasFunnel() ? 3 : 1;
     for (int k = 0; k < frames; ++k) {
-      simulation.advanceTo(k);
+      if (!simulation.advanceTo(k, [](double) { return gSignal == 0; }))
+        throwIfInterrupted();
       for (int part = 0; part < parts; ++part) {
+        throwIfInterrupted();
         outputs[part].second(simulation, data);
         const std::string name = frameName(outputs[part].first, k, digits);
         writePolyData(data, staging / name);
@@ -228,11 +354,21 @@ int run(const Options &o) {
       progress.frameDone(k + 1);
     }
     writeCollection(staging / "tornado.pvd", written);
-    // Everything is on disk: move it into place, the collection last.
+    throwIfInterrupted();
+    // Everything is on disk: move it into place, each file by one rename (atomic: a reader
+    // sees the old file or the new one, never a part), the collection last.
     for (const CollectionItem &item : written)
       fs::rename(staging / item.file, out / item.file);
     fs::rename(staging / "tornado.pvd", out / "tornado.pvd");
     fs::remove_all(staging);
+    // --overwrite: the previous run's files this run did not replace go, now that it succeeded.
+    for (const std::string &name : previous) {
+      const bool replaced = name == "tornado.pvd" ||
+                            std::any_of(written.begin(), written.end(),
+                                        [&name](const CollectionItem &item) { return item.file == name; });
+      if (!replaced)
+        fs::remove(out / name, ec);
+    }
   } catch (...) {
     fs::remove_all(staging, ec);
     throw;
@@ -245,8 +381,13 @@ int run(const Options &o) {
 
 } // namespace
 
+// The bench subcommand (Bench.cxx).
+int twisterforgeBench(const std::vector<std::string> &args);
+
 int main(int argc, char *argv[]) {
   std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "bench")
+    return twisterforgeBench(args);
   if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
     std::cout << kUsage;
     return 0;
@@ -260,6 +401,10 @@ int main(int argc, char *argv[]) {
   } catch (const UsageError &e) {
     std::cerr << "twisterforge: " << e.what() << "\n\n" << kUsage;
     return 2;
+  } catch (const Interrupted &e) {
+    std::cerr << "twisterforge: interrupted by signal " << e.signal
+              << "; the output folder was left as it was\n";
+    return 128 + e.signal;
   } catch (const tf::Error &e) {
     std::cerr << "twisterforge: error: " << e.what() << "\n";
     return 1;

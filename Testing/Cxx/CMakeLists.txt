@@ -3,7 +3,14 @@ twisterforge_add_engine_test(TestScene TestScene.cpp)
 twisterforge_add_engine_test(TestProfile TestProfile.cpp)
 twisterforge_add_engine_test(TestFunnel TestFunnel.cpp)
 twisterforge_add_engine_test(TestFilamentFilter TestFilamentFilter.cpp)
+twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles TestParticles.cpp)
+# The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
+twisterforge_add_engine_test(TestAcceleration TestAcceleration.cpp)
+# Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over
+# thousands of frames at the particle cap).
+twisterforge_add_engine_test(TestReliability TestReliability.cpp)
+twisterforge_add_engine_test(TestSoak TestSoak.cpp)
 
 # Same particles, bit for bit, from the project's build (offload compiled in where the
 # compiler can, run here on the host fallback with OMP_TARGET_OFFLOAD=DISABLED) and from a

@@ -50,12 +50,25 @@ twisterforge_add_python_test(Python.TornadoErrors TestTornadoErrors.py pvpython 
 # as one time series; every bad scene exits 1 naming the key and writes nothing; usage
 # errors exit 2.
 twisterforge_add_python_test(CLI.Run TestTornadoCLI.py cli 300 ARGS run)
-foreach(case unknown_key wrong_type out_of_range one_point coincident truncated missing_file)
+# Issue 7 (Documentation/reliability.md): one case per class of bad input — NaN and inf,
+# zero radius, zero circulation, negative dt, non-increasing profile z, keyframes out of
+# order, a particle cap above the memory cap, a dt above the core's stability limit, a
+# filament blow-up during the run, empty inputs, a folder or a FIFO given as the scene.
+foreach(case unknown_key wrong_type out_of_range one_point coincident truncated missing_file
+             nan inf radius circulation dt profile_z keyframe_order huge_particles unstable_dt
+             blowup empty empty_points folder fifo)
   twisterforge_add_python_test(CLI.BadScene.${case} TestTornadoCLI.py cli 120
     ARGS bad_scene ${case})
 endforeach()
+# The output folder: refuse another run's output without --overwrite; --overwrite replaces
+# it only once the new run succeeded; SIGTERM and SIGKILL leave the folder as it was.
+foreach(case refuse overwrite interrupt kill)
+  twisterforge_add_python_test(CLI.Output.${case} TestTornadoCLI.py cli 180 ARGS output ${case})
+endforeach()
+# Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
+twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
 foreach(case no_out no_scene frames_zero frames_not_a_number unknown_option unknown_command
-             missing_value)
+             missing_value threads_too_many)
   twisterforge_add_python_test(CLI.Usage.${case} TestTornadoCLI.py cli 120 ARGS usage ${case})
 endforeach()
 

@@ -11,12 +11,23 @@
                                         exit 1, "twisterforge: error:" naming the key on
                                         stderr, and no frames in the output folder
   TestTornadoCLI.py usage CASE          a usage error: exit 2, the usage text, nothing written
+  TestTornadoCLI.py output CASE         the output folder (Documentation/reliability.md): a run
+                                        is refused where another run's output lies, unless
+                                        --overwrite; --overwrite removes the old run's extra
+                                        files only once the new run succeeded; an interrupted or
+                                        killed run leaves the folder as it was
+  TestTornadoCLI.py soak                500 frames at the particle cap: the program's RSS
+                                        after the warm-up grows by less than SOAK_BOUND_MIB
 """
+import hashlib
+import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import time
 import xml.etree.ElementTree as ElementTree
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -142,9 +153,35 @@ def test_bad_scene(case):
         "coincident": ["core.points[2]", "core.points[1]"],
         "truncated": ["bad_truncated.json", "JSON"],
         "missing_file": ["no_such_scene.json"],
+        # issue 7: one case per class of bad input (Documentation/reliability.md)
+        "nan": ["bad_nan.json", "not valid JSON", "\"core.circulation\""],
+        "inf": ["bad_inf.json", "number overflow", "\"time.dt\""],
+        "radius": ["\"funnel.keyframes[0].profile[1].r\" = 0", "(0, inf)"],
+        "circulation": ["\"core.circulation\" = 0", "[-1e8, 1e8] excluding 0"],
+        "dt": ["\"time.dt\" = -0.001", "(0, 1]"],
+        "profile_z": ["\"funnel.keyframes[0].profile[2].z\" = 400", "strictly increasing"],
+        "keyframe_order": ["\"funnel.keyframes[2].time\" = 2", "strictly increasing"],
+        "huge_particles": ["\"particles.max\" = 100000000", "memory cap of 8 GiB",
+                           "allowed range [0, 51130563]"],
+        "unstable_dt": ["bad_unstable_dt.json", "\"time.dt\" = 0.004", "too large for the core's stability",
+                        "allowed range (0, 0.00128] s", "RK4 needs w dt <= 4"],
+        "blowup": ["core: the filament blew up at t = "],
+        "empty": ["bad_empty.json", "cannot be read"],
+        "empty_points": ["\"core.points\" has 0 points, needs at least 2"],
+        "folder": ["cannot be read"],
+        "fifo": ["not a regular file"],
     }[case]
     if case == "missing_file":
         scene = os.path.join(tftest.BAD_SCENES, "no_such_scene.json")
+    elif case == "folder":
+        scene = fresh_folder("scene_is_a_folder")
+        os.makedirs(scene)
+    elif case == "fifo":
+        # Opening a FIFO for reading blocks until a writer comes: the CLI must not hang on it.
+        scene = fresh_folder("scene_fifo") + ".json"
+        if os.path.exists(scene):
+            os.remove(scene)
+        os.mkfifo(scene)
     else:
         scene = os.path.join(tftest.BAD_SCENES, "bad_%s.json" % case)
         check(os.path.isfile(scene), "test data missing: " + scene)
@@ -175,11 +212,205 @@ def test_usage(case):
         "unknown_option": ["run", scene, "--out", out, "--colour", "red"],
         "unknown_command": ["simulate", scene, "--out", out],
         "missing_value": ["run", scene, "--out"],
+        "threads_too_many": ["run", scene, "--out", out, "--threads", "5000"],
     }[case]
     result = twisterforge(*args)
     check(result.returncode == 2, "%s: exit code %d, expected 2" % (case, result.returncode))
     check("usage: twisterforge run" in result.stderr, "%s: no usage text on stderr" % case)
     check(not listing(out), "%s: a usage error wrote %r" % (case, listing(out)))
+
+
+def snapshot(folder):
+    """{name: sha1 of the content} of every file in folder (hidden ones included)."""
+    result = {}
+    for name in listing(folder):
+        path = os.path.join(folder, name)
+        if os.path.isfile(path):
+            with open(path, "rb") as f:
+                result[name] = hashlib.sha1(f.read()).hexdigest()
+        else:
+            result[name] = "<folder>"
+    return result
+
+
+def frames_of(folder):
+    return sorted(n for n in listing(folder) if re.fullmatch(r"[a-z]+_\d{4}\.vtp", n))
+
+
+def pvd_files(folder):
+    root = ElementTree.parse(os.path.join(folder, "tornado.pvd")).getroot()
+    return sorted(d.get("file") for d in root.iter("DataSet"))
+
+
+def staging_folders(folder):
+    return [n for n in listing(folder) if n.startswith(".twisterforge-partial-")]
+
+
+def fast_scene(frames, name="fast.json", **particles):
+    """The default scene with 1 substep a frame (short runs with many frames)."""
+    scene = tftest.load_scene(tftest.DEFAULT_SCENE)
+    scene["time"] = {"dt": 0.001, "frame_interval": 0.001, "frames": frames}
+    scene["core"]["segments"] = 32
+    scene["funnel"]["swirl"] = "local"
+    scene["particles"].update(particles)
+    path = os.path.join(tftest.OUTPUT_DIR, name)
+    os.makedirs(tftest.OUTPUT_DIR, exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    return path
+
+
+def test_output(case):
+    scene = tftest.DEFAULT_SCENE
+    if case == "refuse":
+        # A second run into a folder holding a run is refused and changes nothing.
+        out = fresh_folder("refuse")
+        check(twisterforge("run", scene, "--out", out, "--frames", "3", "--quiet").returncode == 0,
+              "refuse: the first run failed")
+        with open(os.path.join(out, "notes.txt"), "w") as f:
+            f.write("the user's own file\n")
+        before = snapshot(out)
+        result = twisterforge("run", scene, "--out", out, "--frames", "2", "--quiet")
+        check(result.returncode == 1, "refuse: exit code %d, expected 1" % result.returncode)
+        for needle in ("--out", "holds another run's output", "tornado.pvd", "--overwrite"):
+            check(needle in result.stderr, "refuse: stderr does not name %r" % needle)
+        check(snapshot(out) == before, "refuse: the folder changed")
+        # Frames without a collection (a run of another tool, or a hand copy) count as well.
+        only = fresh_folder("refuse_frames_only")
+        os.makedirs(only)
+        with open(os.path.join(only, "core_0007.vtp"), "w") as f:
+            f.write("not ours")
+        result = twisterforge("run", scene, "--out", only, "--frames", "2", "--quiet")
+        check(result.returncode == 1 and "1 *_NNNN.vtp file" in result.stderr,
+              "refuse: a folder with only core_0007.vtp was not refused:\n" + result.stderr)
+        check(listing(only) == ["core_0007.vtp"], "refuse: %r" % listing(only))
+        # Files that are not a run's output do not stop a run (and are kept).
+        other = fresh_folder("refuse_unrelated")
+        os.makedirs(other)
+        for name in ("notes.txt", "core.vtp", "render_0001.png", "Core_0001.vtp"):
+            with open(os.path.join(other, name), "w") as f:
+                f.write("x")
+        result = twisterforge("run", scene, "--out", other, "--frames", "2", "--quiet")
+        check(result.returncode == 0, "refuse: unrelated files stopped the run:\n" + result.stderr)
+        for name in ("notes.txt", "core.vtp", "render_0001.png", "Core_0001.vtp"):
+            check(name in listing(other), "refuse: %s was removed" % name)
+    elif case == "overwrite":
+        out = fresh_folder("overwrite")
+        check(twisterforge("run", scene, "--out", out, "--frames", "5", "--quiet").returncode == 0,
+              "overwrite: the first run failed")
+        with open(os.path.join(out, "notes.txt"), "w") as f:
+            f.write("kept\n")
+        first = snapshot(out)
+        result = twisterforge("run", scene, "--out", out, "--frames", "3", "--quiet", "--overwrite")
+        check(result.returncode == 0, "overwrite: exit code %d" % result.returncode)
+        frames = frames_of(out)
+        check(all(int(n[-8:-4]) < 3 for n in frames) and len(frames) == 9,
+              "overwrite: frames left %r, expected the 3 frames x 3 outputs of the new run" % frames)
+        check(pvd_files(out) == frames, "overwrite: tornado.pvd does not list exactly the frames")
+        check("notes.txt" in listing(out), "overwrite: removed a file that is not a run's output")
+        check(not staging_folders(out), "overwrite: staging left behind")
+        changed = [n for n in frames if first.get(n) == snapshot(out).get(n)]
+        # (frame 0 is the initial state, the same in both runs; later frames must be rewritten)
+        print("overwrite: files with the same content as before: %r" % changed)
+        # A failing run with --overwrite leaves the previous run as it was.
+        before = snapshot(out)
+        result = twisterforge("run", os.path.join(tftest.BAD_SCENES, "bad_blowup.json"), "--out",
+                              out, "--quiet", "--overwrite")
+        check(result.returncode == 1 and "blew up" in result.stderr,
+              "overwrite: the blow-up scene did not fail:\n" + result.stderr)
+        check(snapshot(out) == before, "overwrite: a failed run changed the previous run")
+    elif case in ("interrupt", "kill"):
+        # SIGTERM during the run: exit 128 + 15, the folder exactly as before, no staging.
+        # SIGKILL: no chance to clean up, but what the folder shows is still the previous run,
+        # complete; the next run removes the dead run's staging folder.
+        out = fresh_folder(case)
+        check(twisterforge("run", scene, "--out", out, "--frames", "2", "--quiet").returncode == 0,
+              "%s: the first run failed" % case)
+        before = snapshot(out)
+        long_scene = fast_scene(20000, name=case + ".json")
+        command = [tftest.CLI, "run", long_scene, "--out", out, "--overwrite", "--quiet"]
+        print("$ " + " ".join(command), flush=True)
+        process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 60
+        staged = []
+        while time.time() < deadline and process.poll() is None:
+            stages = staging_folders(out)
+            if stages:
+                staged = listing(os.path.join(out, stages[0]))
+                if len(staged) >= 30:
+                    break
+            time.sleep(0.02)
+        check(len(staged) >= 30, "%s: the run wrote no frames into its staging folder" % case)
+        process.send_signal(signal.SIGTERM if case == "interrupt" else signal.SIGKILL)
+        _, err = process.communicate(timeout=60)
+        print("exit code %d, stderr: %s" % (process.returncode, err.strip()), flush=True)
+        visible = {n: h for n, h in snapshot(out).items() if not n.startswith(".")}
+        check(visible == before, "%s: the folder's files changed: %r" % (case, sorted(visible)))
+        if case == "interrupt":
+            check(process.returncode == 128 + signal.SIGTERM,
+                  "interrupt: exit code %d, expected %d" % (process.returncode, 128 + signal.SIGTERM))
+            check("interrupted" in err, "interrupt: no message on stderr")
+            check(not staging_folders(out), "interrupt: staging folder left behind")
+        else:
+            check(process.returncode == -signal.SIGKILL, "kill: exit code %d" % process.returncode)
+            check(staging_folders(out), "kill: expected the dead run's staging folder")
+            result = twisterforge("run", scene, "--out", out, "--frames", "2", "--quiet",
+                                  "--overwrite")
+            check(result.returncode == 0, "kill: the next run failed:\n" + result.stderr)
+            check(not staging_folders(out), "kill: the dead run's staging folder is still there")
+    else:
+        print("unknown output case " + case)
+        sys.exit(2)
+
+
+SOAK_BOUND_MIB = 4.0
+
+
+def rss_kib(pid):
+    try:
+        with open("/proc/%d/status" % pid) as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1])
+    except OSError:
+        return None
+    return None
+
+
+def test_soak():
+    """500 frames (1 substep each) at the particle cap, every frame written (1500 files): the
+    RSS of the program is sampled every 20 ms; after the first 30 % of the run it must grow by
+    less than SOAK_BOUND_MIB (the collection's list of frames grows by design, ~100 bytes a
+    file). The engine's soak (Testing/Cxx/TestSoak.cpp) runs 4000 frames."""
+    frames = 500
+    scene = fast_scene(frames, name="soak.json", per_step=20, max=500)
+    out = fresh_folder("soak")
+    command = [tftest.CLI, "run", scene, "--out", out, "--quiet"]
+    print("$ " + " ".join(command), flush=True)
+    start = time.time()
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    samples = []
+    while process.poll() is None:
+        kib = rss_kib(process.pid)
+        if kib:
+            samples.append((time.time() - start, kib))
+        time.sleep(0.02)
+    _, err = process.communicate()
+    seconds = time.time() - start
+    check(process.returncode == 0, "soak: exit code %d: %s" % (process.returncode, err))
+    check(len(frames_of(out)) == 3 * frames, "soak: %d frame files" % len(frames_of(out)))
+    if not check(len(samples) >= 20, "soak: only %d RSS samples" % len(samples)):
+        return
+    warm = samples[int(0.3 * len(samples))][1]
+    peak = max(k for _, k in samples[int(0.3 * len(samples)):])
+    growth = (peak - warm) / 1024.0
+    print("soak: %d frames in %.1f s, %d samples; RSS at 30 %%: %.1f MiB, peak after: %.1f MiB, "
+          "first %.1f MiB; growth after the warm-up %.2f MiB (bound %.1f MiB)"
+          % (frames, seconds, len(samples), warm / 1024.0, peak / 1024.0, samples[0][1] / 1024.0,
+             growth, SOAK_BOUND_MIB), flush=True)
+    for t, k in samples[:: max(1, len(samples) // 10)]:
+        print("  t = %5.2f s  RSS %.1f MiB" % (t, k / 1024.0))
+    check(growth < SOAK_BOUND_MIB, "soak: RSS grew by %.2f MiB after the warm-up" % growth)
 
 
 def main(argv):
@@ -192,6 +423,10 @@ def main(argv):
         test_bad_scene(argv[1])
     elif len(argv) == 2 and argv[0] == "usage":
         test_usage(argv[1])
+    elif len(argv) == 2 and argv[0] == "output":
+        test_output(argv[1])
+    elif argv[:1] == ["soak"]:
+        test_soak()
     else:
         print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE")
         sys.exit(2)

@@ -18,6 +18,9 @@ from tftest import check  # noqa: E402
 
 tftest.load_plugin(globals())
 
+NAN = float("nan")
+INF = float("inf")
+
 
 def expect_error(t, errors, label, *needles):
     """Updates `t` (at t = 0.2 s, a later frame) and checks the failure."""
@@ -52,6 +55,7 @@ def property_cases():
     errors = tftest.ErrorCapture(t)
     expect_working(t, errors, "default properties", t.Segments + 1)
     default_points = [0, 0, 0, 60, 0, 300, 200, 40, 650, 260, 80, 1000]
+    default_keyframes = [0, 0, 40, 0, 250, 60, 0, 600, 110, 0, 1000, 180]
     cases = [
         # (label, property, bad value, good value, what the message must name)
         ("Circulation = 0", "Circulation", 0.0, 1000.0, ["core.circulation", "Circulation"]),
@@ -69,12 +73,55 @@ def property_cases():
         ("Frames = 0", "Frames", 0, 100, ["time.frames", "Frames"]),
         ("TerrainNormal = 0", "TerrainNormal", [0, 0, 0], [0, 0, 1],
          ["terrain.normal", "TerrainNormal"]),
+        # issue 7 (Documentation/reliability.md): NaN and inf anywhere, zero or negative radii,
+        # profile z and keyframe order, the particle memory cap
+        ("Circulation = nan", "Circulation", NAN, 1000.0, ["core.circulation", "Circulation"]),
+        ("Dt = inf", "Dt", INF, 0.001, ["time.dt", "Dt"]),
+        ("Wind with a NaN", "Wind", [NAN, 0, 0], [0, 0, 0], ["core.wind[0]", "Wind"]),
+        ("CorePoints with an inf", "CorePoints",
+         [0, 0, 0, 60, 0, INF, 200, 40, 650, 260, 80, 1000], default_points,
+         ["core.points[1]", "finite", "CorePoints"]),
+        ("TerrainPoint with a NaN", "TerrainPoint", [0, 0, NAN], [0, 0, 0],
+         ["terrain.point", "finite", "TerrainPoint"]),
+        ("Alpha = -inf", "Alpha", -INF, 50.0, ["funnel.alpha", "Alpha"]),
+        ("ParticlesLifetime = nan", "ParticlesLifetime", NAN, 30.0,
+         ["particles.lifetime", "ParticlesLifetime"]),
+        ("CoreRadiusFraction < 0", "CoreRadiusFraction", -0.001, 0.0005,
+         ["core.core_radius_fraction", "(0, 0.05]", "CoreRadiusFraction"]),
+        ("Keyframes with r = 0", "Keyframes", [0, 0, 40, 0, 250, 0, 0, 600, 110, 0, 1000, 180],
+         default_keyframes, ["funnel.keyframes[0].profile[1].r", "(0, inf)", "Keyframes"]),
+        ("Keyframes with a NaN radius", "Keyframes",
+         [0, 0, 40, 0, 250, NAN, 0, 600, 110, 0, 1000, 180], default_keyframes,
+         ["funnel.keyframes[0].profile[1].r", "Keyframes"]),
+        ("Keyframes with z not increasing", "Keyframes",
+         [0, 0, 40, 0, 600, 60, 0, 250, 110, 0, 1000, 180], default_keyframes,
+         ["funnel.keyframes[0].profile[2].z", "strictly increasing", "Keyframes"]),
+        ("Keyframes out of order in time", "Keyframes",
+         [0, 0, 40, 0, 1000, 180, 5, 0, 40, 5, 1000, 180, 2, 0, 40, 2, 1000, 180],
+         default_keyframes, ["funnel.keyframes[2].time", "strictly increasing", "Keyframes"]),
+        ("Keyframes empty", "Keyframes", [], default_keyframes,
+         ["funnel.keyframes", "at least 1", "Keyframes"]),
+        ("CorePoints empty", "CorePoints", [], default_points, ["core.points", "CorePoints"]),
+        ("ParticlesMax above the memory cap", "ParticlesMax", 100000000, 150000,
+         ["particles.max", "memory cap of 8 GiB", "[0, 51130563]", "ParticlesMax"]),
     ]
     for label, name, bad, good, needles in cases:
         set_property(t, name, bad)
         expect_error(t, errors, label, *needles)
         set_property(t, name, good)
         expect_working(t, errors, label + ", fixed")
+    # A dt too large for the core's stability (a strong, finely resolved core): the message
+    # names the parameter, its allowed range and the criterion's numbers.
+    set_property(t, "Circulation", 1e5)
+    set_property(t, "Segments", 128)
+    set_property(t, "Dt", 0.004)
+    expect_error(t, errors, "Dt above the stability limit", "time.dt", "Dt",
+                 "too large for the core's stability", "allowed range (0, ", "RK4 needs w dt <= 4")
+    set_property(t, "Dt", 0.001)
+    expect_working(t, errors, "Dt above the stability limit, fixed")
+    set_property(t, "Circulation", 1000.0)
+    set_property(t, "Segments", 64)
+    expect_working(t, errors, "default properties again", 65)
     Delete(t)
 
 
@@ -88,19 +135,40 @@ def scene_file_cases():
         ("bad_coincident.json", ["core.points[2]", "core.points[1]"]),
         ("bad_truncated.json", ["bad_truncated.json", "JSON"]),
         ("no_such_scene.json", ["no_such_scene.json"]),
+        # issue 7: a case per class of bad input (Testing/Data/scenes/bad_*.json)
+        ("bad_nan.json", ["not valid JSON", "core.circulation"]),
+        ("bad_inf.json", ["number overflow", "time.dt"]),
+        ("bad_radius.json", ["funnel.keyframes[0].profile[1].r", "(0, inf)"]),
+        ("bad_circulation.json", ["core.circulation", "excluding 0"]),
+        ("bad_dt.json", ["time.dt", "(0, 1]"]),
+        ("bad_profile_z.json", ["funnel.keyframes[0].profile[2].z", "strictly increasing"]),
+        ("bad_keyframe_order.json", ["funnel.keyframes[2].time", "strictly increasing"]),
+        ("bad_huge_particles.json", ["particles.max", "memory cap of 8 GiB"]),
+        ("bad_unstable_dt.json", ["bad_unstable_dt.json", "time.dt", "too large for the core's stability",
+                                  "allowed range (0, 0.00128] s"]),
+        ("bad_empty.json", ["bad_empty.json", "cannot be read"]),
+        ("bad_empty_points.json", ["core.points", "at least 2"]),
+        (".", ["cannot be read"]),  # a folder given as the scene file
     ]
     t = Tornado(SceneFile=tftest.DEFAULT_SCENE)
     errors = tftest.ErrorCapture(t)
     expect_working(t, errors, "default scene")
     for name, needles in cases:
         path = os.path.join(bad, name)
-        check(name.startswith("no_such") or os.path.isfile(path), "test data missing: " + path)
+        check(name.startswith("no_such") or name == "." or os.path.isfile(path),
+              "test data missing: " + path)
         t.SceneFile = path
         expect_error(t, errors, name, *needles)
         check(len(t.TimestepValues) == 0,
               "%s: the source still announces %d time steps" % (name, len(t.TimestepValues)))
         t.SceneFile = tftest.DEFAULT_SCENE
         expect_working(t, errors, name + ", back to the default scene")
+    # A valid scene whose filament blows up during the run: the update fails with the error
+    # (the time steps are announced: the scene itself is valid), the next scene works.
+    t.SceneFile = os.path.join(bad, "bad_blowup.json")
+    expect_error(t, errors, "bad_blowup.json", "core: the filament blew up at t = ")
+    t.SceneFile = tftest.DEFAULT_SCENE
+    expect_working(t, errors, "bad_blowup.json, back to the default scene")
     # A bad scene file on a fresh source: the first update already fails cleanly.
     u = Tornado(SceneFile=os.path.join(bad, "bad_truncated.json"))
     errors_u = tftest.ErrorCapture(u)

@@ -1,0 +1,450 @@
+// The accelerations of SPEC §8 against the plain computations they replace:
+//  * the segment tree's nearest segment and the precomputed span coefficients give the SAME
+//    closest point as the linear scan (bit for bit);
+//  * the vectorized exact Biot–Savart sums (funnel swirl, core self-induction) equal the
+//    per-segment sums of BiotSavart.h to round-off;
+//  * the tree's approximate swirl (near segments exact, far chains by their chords) stays
+//    within its stated error bound and within 1e-3 of the exact swirl over many random
+//    points, and is continuous across the blending bands;
+//  * the core's tree (long cores) stays within its bound;
+//  * results do not depend on the thread count, and rebuilding a snapshot allocates nothing.
+// Timings are not tested here (Testing/Benchmark, Documentation/performance.md).
+#include "BiotSavart.h"
+#include "CurveResampling.h"
+#include "Filament.h"
+#include "FunnelFlow.h"
+#include "LocalInduction.h"
+#include "ParticleKernels.h"
+#include "ProfileKeyframes.h"
+#include "SegmentTree.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+using namespace tf;
+
+namespace {
+
+Vec3 toVec(const double *p) { return Vec3(p[0], p[1], p[2]); }
+
+/// The rope tornado of Data/scenes/default.json, resampled into `segments`.
+Filament ropeCore(int segments) {
+  Filament f;
+  const std::vector<Vec3> pts = {
+      {0, 0, 0}, {40, 10, 250}, {150, 60, 520}, {210, 140, 800}, {200, 220, 1000}};
+  f.points = resampleCurve(pts, CurveInterpolation::Spline, false, segments);
+  return f;
+}
+
+/// A core that comes back near itself: a half ring of radius 200 m standing on the ground,
+/// its feet 400 m apart (the far segments of one leg are near the other's funnel).
+Filament archCore(int segments) {
+  Filament f;
+  for (int i = 0; i <= segments; ++i) {
+    const double phi = kPi * i / segments;
+    f.points.emplace_back(200.0 * std::cos(phi), 30.0 * std::sin(2.0 * phi), 200.0 * std::sin(phi));
+  }
+  return f;
+}
+
+Filament straightCore(int segments) {
+  Filament f;
+  for (int i = 0; i <= segments; ++i)
+    f.points.emplace_back(0.0, 0.0, 1000.0 * i / segments);
+  return f;
+}
+
+FilamentParams coreParams(const Filament &f, int segments) {
+  FilamentParams p;
+  p.circulation = 25000.0;
+  const double length = polylineLength(f.points, false);
+  p.coreRadius = std::min(0.0005 * length, 0.1 * length / segments);
+  return p;
+}
+
+ProfileKeyframes ropeProfile() {
+  return ProfileKeyframes(
+      {ProfileKeyframes::Keyframe{0.0, {{0.0, 35.0}, {150.0, 28.0}, {500.0, 40.0}, {1000.0, 90.0}}}});
+}
+
+FunnelSettings funnel(SwirlMode swirl) {
+  FunnelSettings s;
+  s.alpha = 50.0;
+  s.swirl = swirl;
+  return s;
+}
+
+/// Random points around the core: a random arc length (a little beyond the ends too), a
+/// random direction perpendicular to the chord there, r from 0.1 m to 2.5 f with f = 40..90 m.
+std::vector<Vec3> pointsAround(const Filament &f, int count, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> out;
+  const std::size_t n = f.points.size();
+  for (int k = 0; k < count; ++k) {
+    const double s = -0.05 + 1.1 * u(rng);
+    const double at = std::clamp(s, 0.0, 1.0) * double(n - 1);
+    const std::size_t j = std::min(std::size_t(at), n - 2);
+    const Vec3 a = f.points[j], b = f.points[j + 1];
+    const Vec3 t = glm::normalize(b - a);
+    Vec3 e1 = glm::normalize(glm::cross(t, std::abs(t.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(1, 0, 0)));
+    const Vec3 e2 = glm::cross(t, e1);
+    const double phi = 2.0 * kPi * u(rng);
+    const double r = 0.1 + 200.0 * u(rng) * u(rng);
+    Vec3 x = a + (at - double(j)) * (b - a) + (s - std::clamp(s, 0.0, 1.0)) * 1000.0 * t +
+             r * (std::cos(phi) * e1 + std::sin(phi) * e2);
+    if (x.z < 0.0)
+      x.z = -x.z; // the air is above the ground
+    out.push_back(x);
+  }
+  return out;
+}
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+} // namespace
+
+// ---- Closest point: the tree gives exactly what the scan gives --------------------------------
+
+TEST(SegmentTree, NearestSegmentIsTheScansBitForBit) {
+  for (int segments : {1, 2, 3, 7, 64, 100, 1024}) {
+    for (int shape = 0; shape < 3; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments)
+                                    : (shape == 1 ? archCore(segments) : straightCore(segments));
+      FlowFieldStorage storage;
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      ASSERT_GE(ff.treeLeaves, segments);
+      std::vector<Vec3> points = pointsAround(f, 3000, 11u + unsigned(segments));
+      // Far away, on vertices (ties between two segments), on the core itself.
+      points.push_back(Vec3(5000.0, -3000.0, 2000.0));
+      for (std::size_t i = 0; i < f.points.size(); i += 7)
+        points.push_back(f.points[i]);
+      points.push_back(0.5 * (f.points[0] + f.points[1]));
+      for (const Vec3 &x : points) {
+        const double p[3] = {x.x, x.y, x.z};
+        int scan = 0;
+        double scanD2 = 1e300, scanS = 0.0;
+        for (int j = 0; j < segments; ++j) {
+          double s;
+          const double d2 = corePolylineDistance2(ff, j, p, s);
+          if (d2 < scanD2) {
+            scanD2 = d2;
+            scan = j;
+            scanS = s;
+          }
+        }
+        double d2, s;
+        const int tree = coreTreeNearestSegment(ff, p, d2, s);
+        ASSERT_EQ(tree, scan) << segments << " " << shape << " " << x.x << " " << x.y << " " << x.z;
+        ASSERT_TRUE(sameBits(d2, scanD2));
+        ASSERT_TRUE(sameBits(s, scanS));
+      }
+    }
+  }
+}
+
+TEST(SegmentTree, ClosestPointAndFlowAreUnchangedBitForBit) {
+  // The snapshot's accelerations (tree, span coefficients) against the same snapshot without
+  // them: the same closest point and the same local-swirl velocity, to the bit.
+  for (int segments : {5, 64, 300}) {
+    const Filament f = ropeCore(segments);
+    FlowFieldStorage storage;
+    const FlowField fast = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    FlowField plain = fast;
+    plain.spanCoefficients = nullptr;
+    plain.treeNodes = nullptr;
+    plain.treeLeaves = 0;
+    for (const Vec3 &x : pointsAround(f, 2000, 3u)) {
+      const CorePoint a = coreClosestPoint(fast, x.x, x.y, x.z);
+      const CorePoint b = coreClosestPoint(plain, x.x, x.y, x.z);
+      ASSERT_EQ(a.span, b.span);
+      ASSERT_TRUE(sameBits(a.u, b.u) && sameBits(a.z, b.z));
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(sameBits(a.point[k], b.point[k]) && sameBits(a.tangent[k], b.tangent[k]));
+      const FlowSample fa = flowVelocity(fast, x.x, x.y, x.z);
+      const FlowSample fb = flowVelocity(plain, x.x, x.y, x.z);
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(sameBits(fa.velocity[k], fb.velocity[k]));
+    }
+  }
+}
+
+// ---- Exact sums: vectorized = per segment, to round-off ----------------------------------------
+
+TEST(BiotSavartSums, VectorizedExactSwirlEqualsTheSegmentSum) {
+  for (int segments : {1, 31, 32, 33, 64, 257}) {
+    const Filament f = archCore(segments);
+    FilamentParams params = coreParams(f, segments);
+    params.ground.point = Vec3(0.0, 0.0, -2.0);
+    params.ground.normal = glm::normalize(Vec3(0.1, 0.05, 1.0));
+    FlowFieldStorage storage;
+    const FlowField ff =
+        makeFlowField(storage, f, params, funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+    std::vector<Vec3> image;
+    for (const Vec3 &q : f.points)
+      image.push_back(params.ground.reflect(q));
+    double worst = 0.0;
+    for (const Vec3 &x : pointsAround(f, 500, 5u)) {
+      const Vec3 expected =
+          polylineVelocity(x, f.points.data(), f.points.size(), false, params.circulation,
+                           params.delta2(), f.points.size()) +
+          polylineVelocity(x, image.data(), image.size(), false, -params.circulation,
+                           params.delta2(), image.size());
+      const double p[3] = {x.x, x.y, x.z};
+      double v[3];
+      coreBiotSavartVelocity(ff, p, v);
+      worst = std::max(worst, glm::length(toVec(v) - expected) / glm::length(expected));
+    }
+    EXPECT_LT(worst, 1e-12) << segments;
+  }
+}
+
+TEST(BiotSavartSums, FilamentVelocityEqualsTheSegmentSums) {
+  // FilamentDynamics::velocity (SoA sums) against BiotSavart.h's polylineVelocity plus LIA,
+  // for an open core with an anchored base on a tilted ground, a free-space ring and a half
+  // ring with both feet down.
+  struct Case {
+    Filament f;
+    FilamentParams p;
+  };
+  std::vector<Case> cases;
+  {
+    Case c{ropeCore(80), FilamentParams()};
+    c.p.circulation = 2.5e4;
+    c.p.coreRadius = 0.5;
+    c.p.top = TopMode::Free;
+    cases.push_back(c);
+  }
+  {
+    Case c{Filament(), FilamentParams()};
+    for (int i = 0; i < 96; ++i)
+      c.f.points.emplace_back(50.0 * std::cos(2 * kPi * i / 96), 50.0 * std::sin(2 * kPi * i / 96),
+                              80.0);
+    c.f.closed = true;
+    c.p.circulation = -3000.0;
+    c.p.coreRadius = 0.2;
+    cases.push_back(c);
+  }
+  {
+    Case c{archCore(70), FilamentParams()};
+    for (Vec3 &q : c.f.points)
+      q.y = 0.0;
+    c.f.points.front().z = c.f.points.back().z = 0.0;
+    c.p.circulation = 1e4;
+    c.p.coreRadius = 0.4;
+    cases.push_back(c);
+  }
+  for (Case &c : cases) {
+    FilamentDynamics dyn(c.p);
+    dyn.anchorEnds(c.f, 1e-6);
+    std::vector<Vec3> v;
+    dyn.velocity(c.f, c.f.points, v);
+    const FilamentParams &p = dyn.params();
+    const std::size_t n = c.f.points.size();
+    std::vector<Vec3> image;
+    for (const Vec3 &q : c.f.points)
+      image.push_back(p.ground.reflect(q));
+    double worst = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool tethered = !c.f.closed && i + 1 == n && !c.f.topAnchored && p.top == TopMode::Tethered;
+      if (tethered)
+        continue;
+      const bool onGround = !c.f.closed && ((i == 0 && c.f.baseAnchored) || (i + 1 == n && c.f.topAnchored));
+      Vec3 e = p.wind + polylineVelocity(c.f.points[i], c.f.points.data(), n, c.f.closed,
+                                         p.circulation, p.delta2(), i);
+      if (p.hasGround)
+        e += polylineVelocity(c.f.points[i], image.data(), n, c.f.closed, -p.circulation,
+                              p.delta2(), onGround ? i : n);
+      Vec3 prev, next;
+      if (dyn.neighbours(c.f, c.f.points, i, prev, next))
+        e += localInductionVelocity(prev, c.f.points[i], next, p.circulation, p.coreRadius);
+      if (onGround)
+        e = p.ground.tangential(e);
+      worst = std::max(worst, glm::length(v[i] - e));
+      scale = std::max(scale, glm::length(e));
+    }
+    EXPECT_LT(worst, 1e-12 * scale);
+  }
+}
+
+// ---- The tree's swirl: within its bound and within 1e-3 ---------------------------------------
+
+TEST(SegmentTree, SwirlErrorIsWithinTheBoundAndBelow1e3) {
+  // For every point (a few beyond the ends too): |v_tree − v_exact| <= the bound the traversal
+  // reports (Σ of the chords' 2 S_k/d_k³ |Γ|/(4π), at most 2 η |Γ|/(2π ρ), ρ = r̃ or, beyond
+  // an end, the distance to the end vertex) plus float round-off (1e-5 |v|); and, in the
+  // funnel (0 <= z <= L), the swirl v_θ = sign(Γ)|v_BS + v_image| within 1e-3 of the exact one
+  // for η = 5e-4 (the bound is then 1e-3 of Γ/(2π r̃); measured up to 6e-4 of v_θ on the arch,
+  // whose far leg and image cancel part of the swirl; 1.6e-4 on the rope core).
+  for (int segments : {64, 160, 1024}) {
+    for (int shape = 0; shape < 2; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments) : archCore(segments);
+      FlowFieldStorage storage;
+      FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                   funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+      for (double eta : {5e-4, 1e-3, 2e-3}) {
+        ff.swirlTolerance = eta;
+        double worstRel = 0.0, worstBoundUse = 0.0, worstBound = 0.0;
+        for (const Vec3 &x : pointsAround(f, 4000, 17u + unsigned(segments))) {
+          const double p[3] = {x.x, x.y, x.z};
+          const FlowSample fs = flowVelocity(ff, x.x, x.y, x.z);
+          // The tolerance's length scale as flowVelocity takes it: r̃, and beyond an end the
+          // distance to the end vertex.
+          const double length = ff.arcLength[ff.nVertices - 1];
+          const double beyond = fs.z < 0.0 ? -fs.z : (fs.z > length ? fs.z - length : 0.0);
+          const double rt = std::sqrt(fs.r * fs.r + ff.deltaF2 + beyond * beyond);
+          double exact[3], approx[3], bound = 0.0;
+          coreBiotSavartVelocity(ff, p, exact);
+          coreBiotSavartVelocityTree(ff, p, rt, approx, &bound);
+          const double err = glm::length(toVec(approx) - toVec(exact));
+          const double mag = glm::length(toVec(exact));
+          const double limit = 2.0 * eta * std::abs(ff.circulation) / (2.0 * kPi * rt);
+          ASSERT_LE(bound, limit * (1.0 + 1e-6));
+          ASSERT_LE(err, bound + 1e-5 * mag) << segments << " " << shape << " " << eta;
+          if (beyond == 0.0) // the funnel: v_θ relative error
+            worstRel = std::max(worstRel, std::abs(glm::length(toVec(approx)) - mag) / mag);
+          worstBoundUse = std::max(worstBoundUse, err / (bound + 1e-5 * mag));
+          worstBound = std::max(worstBound, bound / mag);
+        }
+        if (eta <= 5e-4) {
+          EXPECT_LT(worstRel, 1e-3) << segments << " " << shape << " " << eta;
+        }
+        std::printf("[ swirl tree ] segments %4d %s eta %.0e: max |dv_theta|/v_theta %.2e, "
+                    "max bound/|v| %.2e, max error/bound %.2f\n",
+                    segments, shape == 0 ? "rope" : "arch", eta, worstRel, worstBound,
+                    worstBoundUse);
+      }
+    }
+  }
+}
+
+TEST(SegmentTree, SwirlIsContinuousAcrossTheBlendBands) {
+  // Lines probed every 2 cm around a 1024-segment core, where chords switch in and out: the
+  // largest step between neighbouring samples, relative to the speed, stays of the order of
+  // the field's own variation (same test with the exact sum for comparison).
+  const int segments = 1024;
+  const Filament f = ropeCore(segments);
+  FlowFieldStorage storage;
+  FlowField ff = makeFlowField(storage, f, coreParams(f, segments), funnel(SwirlMode::BiotSavart),
+                               ropeProfile(), 0.0);
+  ff.swirlTolerance = 2e-3;
+  double worstTree = 0.0, worstExact = 0.0;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int line = 0; line < 6; ++line) {
+    const Vec3 start = f.points[std::size_t(100 + 150 * line)] + Vec3(60.0, 5.0, 0.0);
+    const Vec3 dir = glm::normalize(Vec3(u(rng), u(rng), 0.3 * u(rng)));
+    Vec3 prevTree(0.0), prevExact(0.0);
+    for (int k = 0; k <= 4000; ++k) {
+      const Vec3 x = start + 0.02 * k * dir;
+      const FlowSample fs = flowVelocity(ff, x.x, x.y, x.z);
+      const double rt = std::sqrt(fs.r * fs.r + ff.deltaF2);
+      const double p[3] = {x.x, x.y, x.z};
+      double vt[3], ve[3];
+      coreBiotSavartVelocityTree(ff, p, rt, vt);
+      coreBiotSavartVelocity(ff, p, ve);
+      if (k > 0) {
+        worstTree = std::max(worstTree, glm::length(toVec(vt) - prevTree) / glm::length(toVec(vt)));
+        worstExact = std::max(worstExact, glm::length(toVec(ve) - prevExact) / glm::length(toVec(ve)));
+      }
+      prevTree = toVec(vt);
+      prevExact = toVec(ve);
+    }
+  }
+  std::printf("[ swirl tree ] largest step between 2 cm samples: tree %.2e, exact %.2e (of |v|)\n",
+              worstTree, worstExact);
+  EXPECT_LT(worstTree, 2.0 * worstExact + 2e-5);
+}
+
+// ---- The core's tree (long cores) --------------------------------------------------------------
+
+TEST(SegmentTree, LongCoreVelocityIsWithinTheBound) {
+  // A 1200-vertex core (above FilamentDynamics' tree threshold) against the exact per-segment
+  // sums: the error of every vertex velocity <= 2 η |Γ|/(4π ℓ̄) (core and image trees, η =
+  // 1e-4, ℓ̄ the mean segment length) plus round-off, which is far below the velocity itself.
+  const int segments = 1199;
+  Filament f = ropeCore(segments);
+  FilamentParams p;
+  p.circulation = 2.5e4;
+  p.coreRadius = 0.05;
+  FilamentDynamics dyn(p);
+  dyn.anchorEnds(f, 1e-6);
+  std::vector<Vec3> v;
+  dyn.velocity(f, f.points, v);
+  const std::size_t n = f.points.size();
+  std::vector<Vec3> image;
+  for (const Vec3 &q : f.points)
+    image.push_back(dyn.params().ground.reflect(q));
+  const double meanSegment = polylineLength(f.points, false) / segments;
+  const double limit = 2.0 * 1e-4 * p.circulation / (4.0 * kPi * meanSegment);
+  double worst = 0.0, speed = 0.0;
+  for (std::size_t i = 0; i + 1 < n; ++i) { // (the top is tethered: wind only)
+    const bool onGround = i == 0 && f.baseAnchored;
+    Vec3 e = polylineVelocity(f.points[i], f.points.data(), n, false, p.circulation, p.delta2(), i) +
+             polylineVelocity(f.points[i], image.data(), n, false, -p.circulation, p.delta2(),
+                              onGround ? i : n);
+    Vec3 prev, next;
+    if (dyn.neighbours(f, f.points, i, prev, next))
+      e += localInductionVelocity(prev, f.points[i], next, p.circulation, p.coreRadius);
+    if (onGround)
+      e = dyn.params().ground.tangential(e);
+    worst = std::max(worst, glm::length(v[i] - e));
+    speed = std::max(speed, glm::length(e));
+  }
+  std::printf("[ core tree ] 1200 vertices: max error %.3e m/s, bound %.3e, max speed %.3e\n",
+              worst, limit, speed);
+  EXPECT_LT(worst, limit + 1e-12 * speed);
+}
+
+// ---- Threads, allocation ---------------------------------------------------------------------
+
+TEST(SegmentTree, AdvectionIsTheSameForOneAndTwoThreads) {
+  for (int segments : {64, 400}) {
+    const Filament f = ropeCore(segments);
+    FlowFieldStorage storage;
+    FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                 funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+    ff.swirlTolerance = 1e-3;
+    const std::vector<Vec3> pts = pointsAround(f, 3000, 23u);
+    std::vector<double> x[2], y[2], z[2];
+    for (int t = 0; t < 2; ++t) {
+      for (const Vec3 &q : pts) {
+        x[t].push_back(q.x);
+        y[t].push_back(q.y);
+        z[t].push_back(q.z);
+      }
+      ParticleExecution exec;
+      exec.threads = t + 1;
+      for (int step = 0; step < 3; ++step)
+        funnelFlowKernels().advect(ff, 1e-2, x[t].data(), y[t].data(), z[t].data(), pts.size(), exec);
+    }
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      ASSERT_TRUE(sameBits(x[0][i], x[1][i]) && sameBits(y[0][i], y[1][i]) &&
+                  sameBits(z[0][i], z[1][i]));
+  }
+}
+
+TEST(SegmentTree, RebuildingASnapshotReusesItsStorage) {
+  const Filament f = ropeCore(64);
+  Filament moved = f;
+  for (Vec3 &q : moved.points)
+    q += Vec3(1.0, 2.0, 0.0);
+  FlowFieldStorage storage;
+  const FlowField a = makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::BiotSavart),
+                                    ropeProfile(), 0.0);
+  const FlowField b = makeFlowField(storage, moved, coreParams(f, 64),
+                                    funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+  EXPECT_EQ(a.treeNodes, b.treeNodes);
+  EXPECT_EQ(a.treeVertices, b.treeVertices);
+  EXPECT_EQ(a.spanCoefficients, b.spanCoefficients);
+  EXPECT_EQ(a.coreSoA, b.coreSoA);
+  EXPECT_NE(a.treeOrigin[0], 0.0);
+}
