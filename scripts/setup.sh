@@ -20,6 +20,8 @@ PACKAGES=(
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libbenchmark-dev
+  # the fuzz job (scripts/fuzz.sh): clang with libFuzzer and its sanitizers
+  clang-14 libclang-rt-14-dev
   # rendering without a display, screenshots
   xvfb xauth imagemagick mesa-utils
   # OpenMP target offload (GCC 12, NVPTX)

@@ -260,7 +260,7 @@ TEST(Scene, PlaneNormalIsNormalized) {
 
 TEST(Scene, ClosedCoreNeedsThreePointsAndSegments) {
   const Scene s = parseScene(
-      R"({"core": {"closed": true, "segments": 3, "points": [[0,0,0], [1,0,0], [0,1,0]]}})");
+      R"({"core": {"closed": true, "segments": 3, "self_advection": false, "points": [[0,0,0], [1,0,0], [0,1,0]]}})");
   EXPECT_TRUE(s.core.closed);
   EXPECT_EQ(s.core.segments, 3);
   expectError(R"({"core": {"closed": true, "points": [[0,0,0], [1,0,0]]}})",

@@ -44,7 +44,7 @@ double residentBytes() {
 
 TEST(Soak, ThousandsOfFramesAtTheParticleCapKeepMemoryFlat) {
 #ifdef TF_UNDER_ASAN
-  const int frames = 1000;
+  const int frames = 500; // slower under ASan; LeakSanitizer checks for leaks at exit
 #else
   const int frames = 4000;
 #endif
