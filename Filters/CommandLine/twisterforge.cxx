@@ -1,12 +1,15 @@
 // twisterforge — run a TwisterForge scene from the command line.
 //
-//   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D] [--quiet]
+//   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]
+//                    [--overwrite] [--quiet]
 //
 // Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame and
 // DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step).
 // Frames are written into a temporary folder inside DIR and moved into place only when the
 // whole run has succeeded: on any error the program prints the message, exits non-zero and
-// leaves no frames behind.
+// leaves no frames behind. Each file is moved by one rename (atomic), the collection last; a
+// SIGINT/SIGTERM/SIGHUP stops the run the same way; a folder holding another run's output is
+// refused unless --overwrite (Documentation/reliability.md, "Atomic output").
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
