@@ -260,7 +260,7 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
     if (!isFinite(q[i])) {
       std::ostringstream msg;
       msg << "core: the filament blew up at t = " << t + dt << " s (vertex " << i << " of " << n
-          << " is not finite); reduce time.dt or raise core.segments / core.core_radius_fraction";
+          << " is not finite); reduce time.dt, or lower core.segments or raise core.core_radius_fraction (both lengthen the segments and soften the core)";
       throw Error(msg.str());
     }
   }
