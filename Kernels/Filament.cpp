@@ -193,7 +193,10 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
   const double *imageT = p.hasGround ? bs.imageTangent.data() : nullptr;
   const double scale = -gamma / (4.0 * kPi);
 
-#pragma omp parallel for schedule(static) if (long(n) >= kParallelVertexThreshold)
+  // Dynamic chunks: vertices near the ground (their image is near) cost more than the others;
+  // each vertex's sum is computed by one thread in a fixed order, so the result does not
+  // depend on the schedule.
+#pragma omp parallel for schedule(dynamic, 32) if (long(n) >= kParallelVertexThreshold)
   for (long li = 0; li < long(n); ++li) {
     const std::size_t i = std::size_t(li);
     if (tetheredTop && i == top) {

@@ -69,8 +69,9 @@ struct FlowField {
   const float *treeVertices = nullptr;
   const float *treeTangents = nullptr;
   // η of the "biot_savart" swirl: the tree's error on |v_BS + v_image| is at most
-  // 2 η |Γ| / (2π r̃) (η for the core, η for the image; r̃ the regularized distance to the
-  // core). 0 (makeFlowField's default): the exact sum over all segments.
+  // 2 η |Γ| / (2π ρ) (η for the core, η for the image; ρ the regularized distance r̃ to the
+  // core, or beyond an end the distance to the end vertex). 0 (makeFlowField's default): the
+  // exact sum over all segments. 5e-4 keeps v_θ within 1e-3 (TestAcceleration).
   double swirlTolerance = 0.0;
 };
 

@@ -28,8 +28,22 @@
 //   v_image(x) = M v_BS(M x),
 // because the image is the mirror of the core with reversed orientation (vorticity is a
 // pseudovector: ω_image(x) = −M ω(M x), whose velocity field is M v(M x)); the regularized
-// kernel is invariant under the isometry, so this is exact, not an approximation. Brute force
-// over all segments for now (an acceleration structure is a later issue).
+// kernel is invariant under the isometry, so this is exact, not an approximation.
+//
+// Evaluation (SPEC §8; figures in Documentation/performance.md):
+//   * swirlTolerance = 0 (makeFlowField's default): the exact sum over all segments, from the
+//     snapshot's SoA arrays in double (soaRangeAdd: one root per vertex, vectorized per-segment
+//     arithmetic, fixed summation order), or the plain per-segment loop for a snapshot made by
+//     hand without them;
+//   * swirlTolerance = η > 0: the segment tree (SegmentTree.h) in float: near segments exact,
+//     far chains by their chords, |error of v_BS + v_image| <= 2 η |Γ|/(2π ρ), ρ = r̃ (or,
+//     beyond an end, the distance to the end vertex), continuous in x (blended switching).
+//     Measured (TestAcceleration): v_θ within 6e-4 of the exact swirl for η = 5e-4 over
+//     random points around a rope core and an arch, 64 to 1024 segments. For cores of up to
+//     kSwirlTreeMinSegments segments the core's own sum is taken whole (in float) and only
+//     the image goes through the tree.
+// The closest point's nearest segment always comes from the tree when the snapshot has one
+// (the same segment as a scan, CoreCurve.h).
 //
 // Choices where SPEC is silent:
 //   * on the axis itself (r = 0) e_r and e_θ are undefined; the radial and azimuthal terms are

@@ -1,7 +1,7 @@
 // twisterforge bench — throughput of the particle step and of the core step (SPEC §8).
 //
 //   twisterforge bench [--particles N] [--segments M] [--steps K] [--warmup W]
-//                      [--swirl local|biot_savart] [--tolerance ETA | --exact]
+//                      [--swirl local|biot_savart|scene] [--tolerance ETA | --exact]
 //                      [--device cpu|gpu] [--threads T] [--scene SCENE.json]
 //                      [--seeds FILE --dt DT --out FILE] [--compare-host]
 //
@@ -25,7 +25,11 @@
 //   core step      = one FilamentDynamics::step (RK4 of the self-induced motion, image and
 //                    LIA, ends on the ground, remeshing check) of the M-segment core.
 // Printed: one line of key=value pairs, among them particle_steps_per_s = N / median particle
-// step time, core_step_ms and bytes_per_particle (ParticleSystem's state per particle).
+// step time (wall clock; step_min_ms is the fastest step), cpu_ms_per_step (the median CPU time of a step summed over all
+// threads: what the step costs when the cores are not shared with other programs is about
+// cpu_ms_per_step / threads), core_step_ms (median; core_step_min_ms the fastest) and
+// bytes_per_particle (ParticleSystem's state per
+// particle).
 //
 // --seeds/--dt/--out (the peer comparison, scripts/peer_compare.py): advect the given seeds K
 // steps of DT through the static core's flow and write the final positions ("x y z" lines).
@@ -44,6 +48,8 @@
 #include <omp.h>
 #endif
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -61,7 +67,7 @@ using Clock = std::chrono::steady_clock;
 
 struct BenchOptions {
   long particles = 150000;
-  int segments = 64;
+  int segments = 0; // 0: the scene's core.segments (64 for the built-in scene)
   int steps = 20;
   int warmup = 3;
   tf::SwirlMode swirl = tf::SwirlMode::BiotSavart;
@@ -73,19 +79,24 @@ struct BenchOptions {
   std::string out;
   double dt = 0.0; // 0: the scene's time.dt
   bool compareHost = false;
+  bool baseline = false; // --no-accel: the snapshot without its acceleration arrays
+  std::string trajectory;  // --trajectory FILE: positions every `every` steps
+  int every = 1;
+  bool sceneSwirl = false; // --swirl scene: the scene file's funnel.swirl
 };
 
 constexpr const char *kBenchUsage =
     "usage: twisterforge bench [--particles N] [--segments M] [--steps K] [--warmup W]\n"
-    "                          [--swirl local|biot_savart] [--tolerance ETA | --exact]\n"
+    "                          [--swirl local|biot_savart|scene] [--tolerance ETA | --exact]\n"
     "                          [--device cpu|gpu] [--threads T] [--scene SCENE.json]\n"
     "                          [--seeds FILE --dt DT --out FILE] [--compare-host]\n"
+    "                          [--no-accel] [--trajectory FILE [--every R]]\n"
     "\n"
     "  --particles  particles, all seeded at once (default 150000)\n"
-    "  --segments   core segments (default 64)\n"
+    "  --segments   core segments (default: the scene's, 64)\n"
     "  --steps      timed steps after the warm-up (default 20)\n"
     "  --warmup     untimed steps first (default 3)\n"
-    "  --swirl      funnel swirl mode (default biot_savart)\n"
+    "  --swirl      funnel swirl mode: local, biot_savart (default) or scene (the scene's)\n"
     "  --tolerance  Biot-Savart tree tolerance eta relative to G/(2 pi r) (default 5e-4)\n"
     "  --exact      the exact sum over all segments (eta = 0)\n"
     "  --device     cpu (host threads) or gpu (OpenMP target offload)\n"
@@ -94,7 +105,11 @@ constexpr const char *kBenchUsage =
     "  --seeds      advect these points (\"x y z\" lines) instead of seeding\n"
     "  --dt         particle step (default: the scene's time.dt)\n"
     "  --out        write the final positions (\"x y z\" lines)\n"
-    "  --compare-host  also run on the host executor and print the largest difference\n";
+    "  --compare-host  also run on the host executor and print the largest difference\n"
+    "  --no-accel   the particle step without the snapshot's acceleration arrays (segment\n"
+    "               tree, span coefficients, SoA sums): the plain loops, for comparison\n"
+    "  --trajectory write the positions at the start and after every R-th step\n"
+    "               (\"step i x y z\" lines; with --seeds)\n";
 
 struct BenchUsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -145,7 +160,10 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
       o.steps = int(parseCount(a, value(), 1, 1000000));
     else if (a == "--warmup")
       o.warmup = int(parseCount(a, value(), 0, 1000000));
-    else if (a == "--swirl") {
+    else if (a == "--swirl" && i + 1 < args.size() && args[i + 1] == "scene") {
+      ++i;
+      o.sceneSwirl = true;
+    } else if (a == "--swirl") {
       const std::string &v = value();
       if (v == "local")
         o.swirl = tf::SwirlMode::Local;
@@ -173,6 +191,12 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
       o.dt = parseReal(a, value(), 1e-12);
     else if (a == "--compare-host")
       o.compareHost = true;
+    else if (a == "--no-accel")
+      o.baseline = true;
+    else if (a == "--trajectory")
+      o.trajectory = value();
+    else if (a == "--every")
+      o.every = int(parseCount(a, value(), 1, 1000000));
     else
       throw BenchUsageError("unknown option \"" + a + "\"");
   }
@@ -205,6 +229,15 @@ double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+/// CPU time of the process (all threads), s: on a shared machine the wall time of a step
+/// includes the time other programs held the cores; the CPU time does not.
+double processCpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec) +
+         double(u.ru_stime.tv_sec) + 1e-6 * double(u.ru_stime.tv_usec);
+}
+
 std::vector<double> readSeeds(const std::string &path) {
   std::ifstream in(path);
   if (!in)
@@ -225,19 +258,33 @@ std::vector<double> readSeeds(const std::string &path) {
   return xyz;
 }
 
+/// The snapshot as it was before SPEC §8's accelerations: linear scans, per-call span
+/// coefficients, the per-segment Biot–Savart loop.
+void stripAcceleration(tf::FlowField &flow) {
+  flow.spanCoefficients = nullptr;
+  flow.coreSoA = nullptr;
+  flow.segmentTangentSoA = nullptr;
+  flow.treeLeaves = 0;
+  flow.treeNodes = nullptr;
+  flow.treeVertices = nullptr;
+  flow.treeTangents = nullptr;
+  flow.swirlTolerance = 0.0;
+}
+
 struct Positions {
   std::vector<double> x, y, z, age;
 };
 
 /// The timed particle loop: K steps (after W warm-up ones) of snapshot + advection + ageing.
 struct ParticleBench {
-  std::vector<double> stepSeconds, snapshotSeconds;
+  std::vector<double> stepSeconds, snapshotSeconds, cpuSeconds;
 };
 
 ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &params,
                            const tf::FunnelSettings &funnel, const tf::ProfileKeyframes &profile,
-                           double tolerance, double dt, int warmup, int steps,
-                           const tf::ParticleExecution &exec, Positions &p) {
+                           double tolerance, bool baseline, double dt, int warmup, int steps,
+                           const tf::ParticleExecution &exec, Positions &p,
+                           std::ostream *trajectory = nullptr, int every = 1) {
   const tf::ParticleFlowKernels kernels = tf::funnelFlowKernels();
   tf::FlowFieldStorage storage;
   const std::size_t n = p.x.size();
@@ -245,10 +292,21 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
   resident.attach(p.x.data(), p.y.data(), p.z.data(), n, exec.executor);
   resident.push(0, n);
   ParticleBench out;
+  auto record = [&](int step) {
+    if (!trajectory)
+      return;
+    resident.pull(0, n);
+    for (std::size_t i = 0; i < n; ++i)
+      *trajectory << step << " " << i << " " << p.x[i] << " " << p.y[i] << " " << p.z[i] << "\n";
+  };
+  record(0);
   for (int s = 0; s < warmup + steps; ++s) {
+    const double c0 = processCpuSeconds();
     const Clock::time_point t0 = Clock::now();
     tf::FlowField flow = tf::makeFlowField(storage, core, params, funnel, profile, 0.0);
     flow.swirlTolerance = funnel.swirl == tf::SwirlMode::BiotSavart ? tolerance : 0.0;
+    if (baseline)
+      stripAcceleration(flow);
     const Clock::time_point t1 = Clock::now();
     {
       const tf::DeviceFlowField field(flow, exec.executor);
@@ -261,10 +319,14 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
     for (std::int64_t i = 0; i < count; ++i)
       age[i] += dt;
     const Clock::time_point t2 = Clock::now();
+    const double c1 = processCpuSeconds();
     if (s >= warmup) {
       out.stepSeconds.push_back(seconds(t0, t2));
       out.snapshotSeconds.push_back(seconds(t0, t1));
+      out.cpuSeconds.push_back(c1 - c0);
     }
+    if ((s + 1) % every == 0)
+      record(s + 1);
   }
   resident.pull(0, n);
   return out;
@@ -277,29 +339,31 @@ int runBench(const BenchOptions &o) {
 #endif
   const tf::Scene scene = o.scene.empty() ? benchScene() : tf::loadSceneFile(o.scene);
   const double dt = o.dt > 0.0 ? o.dt : scene.time.dt;
+  const int segments = o.segments > 0 ? o.segments : scene.core.segments;
 
   // The core: resampled into M segments; ℓ >> a kept for any M.
   tf::Filament core;
-  core.points = tf::resampleCurve(scene.core.points, scene.core.interpolation, false, o.segments);
+  core.points = tf::resampleCurve(scene.core.points, scene.core.interpolation, false, segments);
   const double length = tf::polylineLength(core.points, false);
   tf::FilamentParams params;
   params.circulation = scene.core.circulation;
   params.coreRadius =
-      std::min(scene.core.coreRadiusFraction * length, 0.1 * length / double(o.segments));
+      std::min(scene.core.coreRadiusFraction * length, 0.1 * length / double(segments));
   params.selfAdvection = true;
   params.wind = scene.core.wind;
   params.top = scene.core.top;
   params.hasGround = true;
   params.ground.point = scene.terrain.point;
   params.ground.normal = glm::normalize(scene.terrain.normal);
-  params.targetSegmentLength = length / double(o.segments);
+  params.targetSegmentLength = length / double(segments);
   tf::FilamentDynamics dynamics(params);
   dynamics.anchorEnds(core, 0.05 * params.targetSegmentLength);
   if (core.baseAnchored)
     core.points.front() = params.ground.project(core.points.front());
 
   tf::FunnelSettings funnel = scene.funnel;
-  funnel.swirl = o.swirl;
+  if (!o.sceneSwirl)
+    funnel.swirl = o.swirl;
   std::vector<tf::ProfileKeyframes::Keyframe> keys;
   for (const tf::ProfileKeyframe &k : funnel.keyframes)
     keys.push_back({k.time, k.profile});
@@ -343,7 +407,7 @@ int runBench(const BenchOptions &o) {
     tf::ParticleExecution host;
     host.threads = o.threads;
     system.setExecution(host);
-    flow.swirlTolerance = o.swirl == tf::SwirlMode::BiotSavart ? o.tolerance : 0.0;
+    flow.swirlTolerance = funnel.swirl == tf::SwirlMode::BiotSavart ? o.tolerance : 0.0;
     system.step(flow, 0, dt, params.ground, domain);
     const std::size_t n = system.count();
     p.x.assign(system.x(), system.x() + n);
@@ -354,33 +418,50 @@ int runBench(const BenchOptions &o) {
   const std::size_t n = p.x.size();
   Positions start = p;
 
-  const ParticleBench pb = runParticles(core, params, funnel, profile, o.tolerance, dt,
-                                        o.seeds.empty() ? o.warmup : 0, o.steps, exec, p);
+  std::ofstream trajectory;
+  if (!o.trajectory.empty()) {
+    trajectory.open(o.trajectory);
+    trajectory.precision(17);
+    if (!trajectory)
+      throw tf::Error("--trajectory \"" + o.trajectory + "\" cannot be written");
+  }
+  const ParticleBench pb =
+      runParticles(core, params, funnel, profile, o.tolerance, o.baseline, dt,
+                   o.seeds.empty() ? o.warmup : 0, o.steps, exec, p,
+                   o.trajectory.empty() ? nullptr : &trajectory, o.every);
   const double stepMs = 1e3 * median(pb.stepSeconds);
   const double snapshotMs = 1e3 * median(pb.snapshotSeconds);
   const double rate = double(n) / median(pb.stepSeconds);
+  const double cpuMs = 1e3 * median(pb.cpuSeconds);
 
-  // The core step, on a copy of the core (self-advection on).
+  // The core step, on a copy of the core (self-advection on). Its cost does not depend on dt;
+  // for fine cores dt is scaled by 64/M so that a vertex moves by a similar fraction of a
+  // segment whatever M (the default scene's tilted base, mirrored in the ground, induces
+  // ~Γ/(4π ℓ) there: a 1000-segment core would otherwise outrun its segments and be remeshed
+  // into ever more vertices during the timing).
   std::vector<double> coreSeconds;
+  const double coreDt = scene.time.dt * std::min(1.0, 64.0 / double(segments));
   {
     tf::Filament moving = core;
     const int coreSteps = std::max(o.steps, 20);
     for (int s = 0; s < o.warmup + coreSteps; ++s) {
       const Clock::time_point t0 = Clock::now();
-      dynamics.step(moving, dt, s * dt);
+      dynamics.step(moving, coreDt, s * coreDt);
       const Clock::time_point t1 = Clock::now();
       if (s >= o.warmup)
         coreSeconds.push_back(seconds(t0, t1));
     }
   }
   const double coreMs = 1e3 * median(coreSeconds);
+  const double coreMinMs = 1e3 * *std::min_element(coreSeconds.begin(), coreSeconds.end());
+  const double stepMinMs = 1e3 * *std::min_element(pb.stepSeconds.begin(), pb.stepSeconds.end());
 
   double maxDiff = -1.0;
   if (o.compareHost) {
     Positions host = start;
     tf::ParticleExecution hostExec;
     hostExec.threads = o.threads;
-    runParticles(core, params, funnel, profile, o.tolerance, dt,
+    runParticles(core, params, funnel, profile, o.tolerance, o.baseline, dt,
                  o.seeds.empty() ? o.warmup : 0, o.steps, hostExec, host);
     maxDiff = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -402,13 +483,17 @@ int runBench(const BenchOptions &o) {
   const int threads = tf::particleThreadCount(exec);
   std::ostringstream line;
   line.precision(4);
-  line << "bench particles=" << n << " segments=" << o.segments << " swirl="
-       << (o.swirl == tf::SwirlMode::Local ? "local" : "biot_savart")
-       << " tolerance=" << (o.swirl == tf::SwirlMode::Local ? 0.0 : o.tolerance)
+  line << "bench particles=" << n << (o.baseline ? " accel=off" : " accel=on") << " segments=" << segments << " swirl="
+       << (funnel.swirl == tf::SwirlMode::Local ? "local" : "biot_savart")
+       << " tolerance=" << (funnel.swirl == tf::SwirlMode::Local ? 0.0 : o.tolerance)
        << " device=" << tf::particleExecutorName(exec.executor) << " threads=" << threads
        << " steps=" << o.steps << " dt=" << dt << " step_ms=" << stepMs
-       << " snapshot_ms=" << snapshotMs << " particle_steps_per_s=" << rate
+       << " step_min_ms=" << stepMinMs << " snapshot_ms=" << snapshotMs
+       << " particle_steps_per_s=" << rate
+       << " cpu_ms_per_step=" << cpuMs
        << " ns_per_particle_step=" << 1e9 / rate << " core_step_ms=" << coreMs
+       << " core_step_min_ms=" << coreMinMs
+       << " core_dt=" << coreDt
        << " bytes_per_particle=" << tf::ParticleSystem::stateBytesPerParticle();
   if (maxDiff >= 0.0)
     line << " max_diff_vs_host_m=" << maxDiff;

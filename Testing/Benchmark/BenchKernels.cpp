@@ -20,6 +20,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -94,13 +95,17 @@ BENCHMARK(BM_ParticleStep)
     ->UseRealTime();
 
 void BM_CoreStep(benchmark::State &state) {
-  Setup s(int(state.range(0)), SwirlMode::Local, 0.0);
+  const int segments = int(state.range(0));
+  Setup s(segments, SwirlMode::Local, 0.0);
   FilamentDynamics dynamics(s.params);
   Filament core = s.core;
+  // dt scaled by 64/M: the cost does not depend on it, and fine cores then stay healthy (the
+  // tilted base near its image moves at ~Γ/(4π ℓ); see Bench.cxx).
+  const double dt = 1e-3 * std::min(1.0, 64.0 / segments);
   double t = 0.0;
   for (auto _ : state) {
-    dynamics.step(core, 1e-3, t);
-    t += 1e-3;
+    dynamics.step(core, dt, t);
+    t += dt;
   }
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
