@@ -102,6 +102,14 @@ FilamentDynamics::FilamentDynamics(const FilamentParams &params) : params_(param
     throw Error("core radius a must be > 0");
 }
 
+void FilamentDynamics::setGround(const GroundPlane &ground) {
+  const double n = glm::length(ground.normal);
+  if (!(n > 0.0) || !std::isfinite(n))
+    throw Error("terrain: the ground normal must be a finite nonzero vector");
+  params_.ground.point = ground.point;
+  params_.ground.normal = ground.normal / n;
+}
+
 void FilamentDynamics::anchorEnds(Filament &f, double tolerance) const {
   f.baseAnchored = f.topAnchored = false;
   if (f.closed || !params_.hasGround || f.points.size() < 2)

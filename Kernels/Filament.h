@@ -61,6 +61,10 @@ public:
 
   const FilamentParams &params() const { return params_; }
 
+  /// Moves the plane the image is mirrored in (on a terrain: the tangent plane under the base,
+  /// recomputed every step). The normal is normalized; tf::Error when it is zero.
+  void setGround(const GroundPlane &ground);
+
   /// Sets the anchored flags of f's ends: an end within `tolerance` of the ground is anchored.
   void anchorEnds(Filament &f, double tolerance) const;
 

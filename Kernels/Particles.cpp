@@ -5,6 +5,7 @@
 #include "CounterRandom.h"
 #include "Error.h"
 #include "FunnelFlow.h"
+#include "TerrainCollision.h"
 
 #include <algorithm>
 #include <cmath>
@@ -248,16 +249,69 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
 
   // 3. Advection of all, then ageing.
   device_.push(std::min(firstMoved, kept), n); // what compaction moved, and the new ones
+  if (terrain_) {
+    x0_.assign(x_.begin(), x_.end()); // within the reserved cap: no allocation
+    y0_.assign(y_.begin(), y_.end());
+    z0_.assign(z_.begin(), z_.end());
+  }
   {
     const DeviceFlowField field(flow, execution_.executor);
     kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
   }
   device_.pull(0, n);
+  if (terrain_)
+    collideAndCompact(threads);
   double *age = age_.data();
-  const std::int64_t total = std::int64_t(n);
+  const std::int64_t total = std::int64_t(count());
+
 #pragma omp parallel for simd schedule(static) num_threads(threads) if (total > 4096)
   for (std::int64_t i = 0; i < total; ++i)
     age[i] += dt;
+}
+
+void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision mode) {
+  terrain_ = terrain;
+  collision_ = mode;
+  for (std::vector<double> *v : {&x0_, &y0_, &z0_}) {
+    v->clear();
+    if (terrain)
+      v->reserve(capacity_);
+    else
+      v->shrink_to_fit();
+  }
+}
+
+void ParticleSystem::collideAndCompact(int threads) {
+  const std::size_t n = count();
+  const TerrainCollisionCounts c = collideWithTerrain(
+      *terrain_, collision_, x0_.data(), y0_.data(), z0_.data(), x_.data(), y_.data(),
+      z_.data(), n, threads);
+  stats_.hitTerrain = c.removed;
+  stats_.slid = c.slid;
+  if (c.removed == 0 && c.slid == 0)
+    return;
+  // Stable compaction of the removed ones (flagged x0 = NaN), then the device copy.
+  std::size_t w = 0, first = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isnan(x0_[i])) {
+      first = std::min(first, i);
+      continue;
+    }
+    if (w != i) {
+      x_[w] = x_[i];
+      y_[w] = y_[i];
+      z_[w] = z_[i];
+      age_[w] = age_[i];
+      id_[w] = id_[i];
+    }
+    ++w;
+  }
+  x_.resize(w);
+  y_.resize(w);
+  z_.resize(w);
+  age_.resize(w);
+  id_.resize(w);
+  device_.push(c.slid > 0 ? 0 : std::min(first, w), w);
 }
 
 void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
@@ -276,7 +330,10 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
       counterUniform2(seed, key, std::uint32_t(i), 0, u);
       const double rho = radius * std::sqrt(u[0]);
       const double theta = kTwoPi * u[1];
-      const Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+      Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+      double zs = 0.0, ns[3];
+      if (terrain_ && terrainHeightAt(*terrain_, p.x, p.y, zs, ns))
+        p.z = zs; // on the terrain's surface (a seed off the TIN is removed by pass 4)
       x_[begin + i] = p.x;
       y_[begin + i] = p.y;
       z_[begin + i] = p.z;

@@ -41,6 +41,8 @@
 //  3. Advect every particle, the new ones included, by one RK2 midpoint step through the
 //     snapshot: x ← x + dt · v(x + dt/2 · v(x)) (ParticleKernels.h), on the host threads or
 //     the offload device; then age += dt for all.
+//  4. With a heightfield terrain (setTerrain), every step x_before → x_after is checked
+//     against it on the host (TerrainCollision.h) and the removed ones are compacted away.
 //
 // So after step n the newest particles have age dt and sit one step downstream of their
 // seed point. Step indices must increase from call to call (ids stay unique); reset()
@@ -57,6 +59,7 @@
 #include "GroundPlane.h"
 #include "ParticleKernels.h"
 #include "Scene.h"
+#include "TerrainMesh.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -98,6 +101,8 @@ struct ParticleStepStats {
   std::size_t nonFinite = 0;  ///< of those, with a non-finite position
   std::size_t dropped = 0;    ///< removed to make room under the cap (1c)
   std::size_t seeded = 0;     ///< new particles (2)
+  std::size_t hitTerrain = 0; ///< removed by the terrain pass (4, TerrainCollision.h)
+  std::size_t slid = 0;       ///< put back on the terrain ("slide")
 };
 
 /// A copy of a particle system's state (a checkpoint of the run).
@@ -144,6 +149,13 @@ public:
   void step(const FlowField &flow, std::int64_t step, double dt, const GroundPlane &ground,
             const ParticleDomain &domain);
 
+  /// A heightfield terrain (null: none): "base" seeds are put on its surface (vertically
+  /// under/over their point in the disk), and after the advection (3) a pass 4 checks every
+  /// particle's step against it (TerrainCollision.h: removed, or slid onto it with "slide").
+  /// The mesh must outlive the system. Keeps the positions before each step in scratch
+  /// arrays reserved to the cap (24 bytes a particle: 64 bytes in all, SPEC §8).
+  void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
+
   std::size_t count() const { return x_.size(); }
   /// The cap: the most particles there can be, and the reserved storage.
   std::size_t capacity() const { return capacity_; }
@@ -169,6 +181,7 @@ public:
   std::size_t stateBytes() const;
 
 private:
+  void collideAndCompact(int threads);
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
             std::size_t begin, std::size_t m);
 
@@ -179,6 +192,9 @@ private:
   std::vector<double> x_, y_, z_, age_;
   std::vector<std::int64_t> id_;
   ParticlePositionsOnDevice device_;
+  const TerrainMeshView *terrain_ = nullptr;
+  TerrainCollision collision_ = TerrainCollision::Remove;
+  std::vector<double> x0_, y0_, z0_; // positions before the step (terrain pass)
   ParticleStepStats stats_;
   std::int64_t lastStep_ = -1;
 };

@@ -150,6 +150,7 @@ const IntRange kMaxParticles{0, 100000000};
 const Range kLifetime{0.0, 1e6, true, false};
 const IntRange kSeed{0, std::int64_t(1) << 53};
 const Range kEmitRadiusFactor{0.0, 100.0, true, false};
+const Range kSimplifyError{0.0, 1e4, false, false};
 
 /// The largest scene file read (a scene is a few kB; this leaves room for long point lists).
 constexpr std::uintmax_t kMaxSceneFileBytes = 64u << 20;
@@ -194,6 +195,8 @@ const EnumName<DeviceMode> kDeviceNames[] = {
     {DeviceMode::Auto, "auto"}, {DeviceMode::Cpu, "cpu"}, {DeviceMode::Gpu, "gpu"}};
 const EnumName<TerrainType> kTerrainNames[] = {{TerrainType::Plane, "plane"},
                                                {TerrainType::Heightfield, "heightfield"}};
+const EnumName<TerrainCollision> kCollisionNames[] = {{TerrainCollision::Remove, "remove"},
+                                                      {TerrainCollision::Slide, "slide"}};
 
 /// The name of an enum value; a value outside the table (a bad cast in code) is an error.
 template <class E, std::size_t N>
@@ -381,6 +384,8 @@ void validateTerrain(const TerrainSettings &t) {
       fail("\"terrain.file\" is required for a heightfield terrain (a non-empty path)");
     if (t.array.empty())
       fail("\"terrain.array\" must be a non-empty string");
+    checkRange("terrain.simplify_error", t.simplifyError, kSimplifyError);
+    enumName("terrain.collision", t.collision, kCollisionNames);
   }
 }
 
@@ -656,9 +661,12 @@ void readTerrain(const Json &j, const std::string &baseDir, TerrainSettings &t) 
     s.vec3("point", t.point);
     s.vec3("normal", t.normal);
   } else {
-    const Section s(j, "terrain", {"type", "file", "array"}, "for a heightfield terrain");
+    const Section s(j, "terrain", {"type", "file", "array", "simplify_error", "collision"},
+                    "for a heightfield terrain");
     s.string("file", t.file);
     s.string("array", t.array);
+    s.number("simplify_error", t.simplifyError);
+    s.enumeration("collision", t.collision, kCollisionNames);
     t.file = resolvePath(t.file, baseDir);
   }
 }
@@ -878,6 +886,8 @@ std::string sceneToJson(const Scene &scene) {
   } else {
     terrain["file"] = g.file;
     terrain["array"] = g.array;
+    terrain["simplify_error"] = g.simplifyError;
+    terrain["collision"] = enumName("terrain.collision", g.collision, kCollisionNames);
   }
 
   const OrderedJson doc = {

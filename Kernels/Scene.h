@@ -71,6 +71,8 @@ struct ParticleSettings {
 };
 
 enum class TerrainType { Plane, Heightfield };
+/// What a particle whose step crosses a heightfield terrain does (TerrainCollision.h).
+enum class TerrainCollision { Remove, Slide };
 
 /// "terrain": the ground (SPEC §5). Flat ground z = 0 by default.
 struct TerrainSettings {
@@ -79,6 +81,8 @@ struct TerrainSettings {
   Vec3 normal{0.0, 0.0, 1.0};             ///< "normal" (plane): normalized on load, nonzero
   std::string file;                       ///< "file" (heightfield): path, relative to the scene file's folder
   std::string array = "elevation";        ///< "array" (heightfield): elevation array name
+  double simplifyError = 0.0;             ///< "simplify_error" (heightfield): vertical error ε (m) of the simplified TIN, >= 0; 0 keeps every sample
+  TerrainCollision collision = TerrainCollision::Remove; ///< "collision" (heightfield): "remove" | "slide"
 };
 
 struct Scene {

@@ -119,12 +119,16 @@ FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double core
   p.selfAdvection = scene.core.selfAdvection;
   p.wind = scene.core.wind;
   p.top = scene.core.top;
-  if (scene.terrain.type != TerrainType::Plane)
-    throw Error("terrain.type: \"heightfield\" is not available in this version of "
-                "TwisterForge; use \"plane\"");
   p.hasGround = true;
-  p.ground.point = scene.terrain.point;
-  p.ground.normal = glm::normalize(scene.terrain.normal);
+  if (scene.terrain.type == TerrainType::Plane) {
+    p.ground.point = scene.terrain.point;
+    p.ground.normal = glm::normalize(scene.terrain.normal);
+  } else {
+    // A heightfield: the tangent plane under the base, set by the simulation (followTerrain).
+    // Without a simulation (CoreFlowSnapshot), the horizontal plane through the base.
+    p.ground.point = scene.core.points.empty() ? Vec3(0.0) : scene.core.points.front();
+    p.ground.normal = Vec3(0.0, 0.0, 1.0);
+  }
   p.targetSegmentLength = coreRadius / scene.core.coreRadiusFraction / scene.core.segments;
   return p;
 }
@@ -141,40 +145,115 @@ CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &
   checkCorePoints(corePoints);
   Filament core;
   core.points = corePoints;
-  flow_ = makeFlowField(storage_, core, TornadoSimulation::filamentParams(scene, coreRadius),
-                        scene.funnel, profile_, time);
+  FilamentParams params = TornadoSimulation::filamentParams(scene, coreRadius);
+  if (scene.terrain.type == TerrainType::Heightfield)
+    params.ground.point = corePoints.front(); // the level of the given core's base
+  flow_ = makeFlowField(storage_, core, params, scene.funnel, profile_, time);
 }
 
-TornadoSimulation::TornadoSimulation(const Scene &scene)
+std::shared_ptr<const TerrainSurface> TornadoSimulation::loadTerrain(const Scene &scene) {
+  if (scene.terrain.type != TerrainType::Heightfield)
+    return nullptr;
+  const std::string &file = scene.terrain.file;
+  const auto dot = file.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : file.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".csv")
+    throw Error("terrain.file = \"" + file + "\": the engine reads .csv files of x,y,z points; "
+                "a .vti height field or .vtp points are read by the ParaView source and the "
+                "twisterforge command line (or give the terrain to the simulation)");
+  TerrainOptions options;
+  options.simplifyError = scene.terrain.simplifyError;
+  return std::make_shared<const TerrainSurface>(readTerrainCsv(file), options);
+}
+
+TornadoSimulation::TornadoSimulation(const Scene &scene,
+                                     std::shared_ptr<const TerrainSurface> terrain)
     : scene_((validateScene(scene), scene)),
       initialLength_(0.0),
       initialPoints_(initialCore(scene_, initialLength_)),
       dt_(scene_.time.dt),
       substeps_(std::max(1, int(std::lround(scene_.time.frameInterval / scene_.time.dt)))),
+      terrain_(scene_.terrain.type == TerrainType::Heightfield
+                   ? (terrain ? std::move(terrain) : loadTerrain(scene_))
+                   : nullptr),
       dynamics_(filamentParams(scene_, scene_.core.coreRadiusFraction * initialLength_)),
       profile_(profileKeyframes(scene_.funnel)) {
+  if (terrain_)
+    ground_ = terrain_;
+  else
+    ground_ = std::make_shared<const PlaneSurface>(dynamics_.params().ground);
   if (!scene_.core.closed) {
     checkParticleMemory(scene_);
     particles_ = std::make_unique<ParticleSystem>(scene_.particles);
+    if (terrain_)
+      particles_->setTerrain(&terrain_->mesh(), scene_.terrain.collision);
   }
-  const FilamentParams &p = dynamics_.params();
-  const double tolerance = kAnchorTolerance * p.targetSegmentLength;
-  for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
-    const double h = p.ground.height(initialPoints_[i]);
-    if (h < -tolerance) {
+  const double tolerance = kAnchorTolerance * dynamics_.params().targetSegmentLength;
+  if (terrain_) {
+    const Vec3 &b = initialPoints_.front();
+    const double *box = terrain_->bounds();
+    GroundPlane tangent;
+    if (!terrain_->tangentPlane(b.x, b.y, tangent)) {
       std::ostringstream msg;
-      msg << "core.points: the core starts below the ground (resampled vertex " << i
-          << " is " << -h << " m under terrain)";
+      msg << "core.points: the core's base (x = " << b.x << ", y = " << b.y
+          << ") lies outside the terrain (its xy extent is x in [" << box[0] << ", " << box[1]
+          << "], y in [" << box[2] << ", " << box[3] << "])";
+      throw Error(msg.str());
+    }
+    dynamics_.setGround(tangent);
+  }
+  for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
+    // Vertical height above the terrain (a vertex outside its extent is not checked), or the
+    // height along the plane's normal.
+    const double h = terrain_ ? ground_->heightAbove(initialPoints_[i])
+                              : dynamics_.params().ground.height(initialPoints_[i]);
+    if (h < -tolerance && std::isfinite(h)) {
+      std::ostringstream msg;
+      msg << "core.points: the core starts below the " << (terrain_ ? "terrain" : "ground")
+          << " (resampled vertex " << i << " is " << -h << " m under terrain)";
       throw Error(msg.str());
     }
   }
   reset();
+  const FilamentParams &p = dynamics_.params();
   dynamics_.anchorEnds(core_, tolerance);
   if (core_.baseAnchored)
     core_.points.front() = p.ground.project(core_.points.front());
   if (core_.topAnchored)
     core_.points.back() = p.ground.project(core_.points.back());
+  followTerrain();
   initialPoints_ = core_.points;
+}
+
+void TornadoSimulation::followTerrain() {
+  if (!terrain_ || core_.points.empty())
+    return;
+  Vec3 &b = core_.points.front();
+  double z = 0.0;
+  Vec3 n;
+  if (!terrain_->heightAt(b.x, b.y, z, n)) {
+    const double *box = terrain_->bounds();
+    std::ostringstream msg;
+    msg << "terrain: the core's base left the terrain at t = " << time() << " s (x = " << b.x
+        << ", y = " << b.y << "; the terrain covers x in [" << box[0] << ", " << box[1]
+        << "], y in [" << box[2] << ", " << box[3] << "]); use a larger terrain or a shorter run";
+    throw Error(msg.str());
+  }
+  if (core_.baseAnchored)
+    b.z = z;
+  GroundPlane tangent;
+  tangent.point = Vec3(b.x, b.y, z);
+  tangent.normal = n;
+  dynamics_.setGround(tangent);
+  if (core_.topAnchored) { // a foot of a half ring: back onto the surface too
+    Vec3 &t = core_.points.back();
+    double zt = 0.0;
+    Vec3 nt;
+    if (terrain_->heightAt(t.x, t.y, zt, nt))
+      t.z = zt;
+  }
+  flowStep_ = -1;
 }
 
 int TornadoSimulation::frameAt(double t) const {
@@ -195,6 +274,7 @@ void TornadoSimulation::reset() {
   flowStep_ = -1;
   if (particles_)
     particles_->reset();
+  followTerrain();
 }
 
 const FlowField &TornadoSimulation::flow() {
@@ -258,6 +338,7 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
   flowStep_ = -1;
   if (particles_)
     particles_->restoreState(best->particles);
+  followTerrain();
 }
 
 bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
@@ -283,13 +364,20 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
       return false;
     if (particles_ && (scene_.particles.perStep > 0 || particles_->count() > 0)) {
       const FlowField &f = flow();
-      particles_->step(f, step_, dt_, dynamics_.params().ground,
-                       defaultParticleDomain(f, dynamics_.params().ground));
+      ParticleDomain domain = defaultParticleDomain(f, dynamics_.params().ground);
+      if (terrain_) {
+        // The terrain pass removes what goes under the ground, not the tangent plane; the
+        // domain's top makes room for the relief.
+        domain.groundTolerance = std::numeric_limits<double>::infinity();
+        domain.top += terrain_->zMax() - terrain_->zMin();
+      }
+      particles_->step(f, step_, dt_, dynamics_.params().ground, domain);
     }
     dynamics_.step(core_, dt_, time());
     if (scene_.core.selfAdvection)
       dampGridScaleWaves(core_, kGridScaleDamping, filterScratch_);
     ++step_;
+    followTerrain();
     checkGrowth(core_, initialPoints_.size(), time());
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
       saveCheckpoint();

@@ -17,6 +17,13 @@
 // order splitting in time of the core and particle motions whose error is O(dt) per unit
 // time with a constant proportional to the core's speed (the core moves a few cm per substep).
 // A closed core (a ring, for validation) has no funnel: no flow and no particles.
+//
+// Terrain (SPEC §2, §5): the ground is a GroundSurface, a PlaneSurface for "plane" (the
+// image plane is that plane, fixed) or a TerrainSurface for "heightfield". On a heightfield,
+// the image plane is the tangent plane of the surface under the base, recomputed after every
+// core step (and at t = 0 and after a restart), and after each core step the base is put back
+// onto the surface vertically (z = h(x, y)); the particles are seeded on the surface and
+// checked against it every step (Particles.h, TerrainCollision.h).
 #pragma once
 
 #include "Filament.h"
@@ -26,6 +33,7 @@
 #include "Particles.h"
 #include "ProfileKeyframes.h"
 #include "Scene.h"
+#include "Terrain.h"
 
 #include <functional>
 #include <memory>
@@ -51,8 +59,22 @@ private:
 
 class TornadoSimulation {
 public:
-  /// Validates the scene (tf::Error on any bad value) and builds the initial state.
-  explicit TornadoSimulation(const Scene &scene);
+  /// Validates the scene (tf::Error on any bad value) and builds the initial state. For a
+  /// "heightfield" terrain, `terrain` is the triangulated surface (built by the caller, e.g.
+  /// from a .vti read by the VTK layer or the ParaView source's Terrain input); when null,
+  /// the engine reads terrain.file itself, which it can for a .csv of x,y,z points only.
+  /// tf::Error when the core's base lies outside the terrain or a vertex starts below it.
+  explicit TornadoSimulation(const Scene &scene,
+                             std::shared_ptr<const TerrainSurface> terrain = nullptr);
+
+  /// The terrain of a scene, triangulated (null for "plane"): reads terrain.file when it is
+  /// a .csv; tf::Error naming terrain.file for another format (read those with the VTK layer).
+  static std::shared_ptr<const TerrainSurface> loadTerrain(const Scene &scene);
+
+  /// The ground as a surface (the plane, or the terrain).
+  const GroundSurface &ground() const { return *ground_; }
+  /// The heightfield terrain, or null for a plane.
+  const TerrainSurface *terrain() const { return terrain_.get(); }
 
   const Scene &scene() const { return scene_; }
   int frameCount() const { return scene_.time.frames; }
@@ -120,12 +142,16 @@ private:
   };
   void saveCheckpoint();
   void restoreLatestCheckpoint(long beforeOrAt);
+  /// On a heightfield: the base back on the surface, and the image plane to its tangent plane.
+  void followTerrain();
 
   Scene scene_;
   double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
   std::vector<Vec3> initialPoints_;
   double dt_ = 0.0;
   int substeps_ = 1;
+  std::shared_ptr<const TerrainSurface> terrain_;
+  std::shared_ptr<const GroundSurface> ground_;
   FilamentDynamics dynamics_;
   Filament core_;
   ProfileKeyframes profile_;

@@ -5,6 +5,9 @@ twisterforge_add_engine_test(TestFunnel TestFunnel.cpp)
 twisterforge_add_engine_test(TestFilamentFilter TestFilamentFilter.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles TestParticles.cpp)
+# The terrain (SPEC §5): TIN queries against analytic bounds, Embree against the flat view,
+# anchoring and the tangent-plane image, particles never below the surface, bad input.
+twisterforge_add_engine_test(TestTerrain TestTerrain.cpp)
 # The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
 twisterforge_add_engine_test(TestAcceleration TestAcceleration.cpp)
 # Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over
