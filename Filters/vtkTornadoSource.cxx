@@ -4,8 +4,11 @@
 
 #include "Error.h"
 #include "Scene.h"
+#include "Terrain.h"
 #include "TornadoSimulation.h"
 
+#include <vtkAlgorithm.h>
+#include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkObjectFactory.h>
@@ -46,7 +49,16 @@ const std::pair<const char *, const char *> kPropertyOfKey[] = {
   {"particles.device", "ParticlesDevice"},
   {"terrain.point", "TerrainPoint"},
   {"terrain.normal", "TerrainNormal"},
+  {"terrain.type", "TerrainType"},
+  {"terrain.file", "TerrainFile"},
+  {"terrain.array", "TerrainArray"},
+  {"terrain.simplify_error", "TerrainSimplifyError"},
+  {"terrain.collision", "TerrainCollision"},
 };
+
+// The terrain.file of a scene whose terrain comes from the Terrain input (validation wants a
+// non-empty file for a heightfield; it is never read).
+const char *const kTerrainInputFile = "(Terrain input)";
 
 std::string withPropertyNames(const std::string &message) {
   std::string names;
@@ -60,8 +72,8 @@ std::string withPropertyNames(const std::string &message) {
 } // namespace
 
 vtkTornadoSource::vtkTornadoSource() {
-  this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(5);
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(6);
 
   // The defaults of the scene file (SPEC §7), taken from the engine: one set of defaults.
   const tf::Scene defaults = tf::defaultScene();
@@ -93,6 +105,21 @@ vtkTornadoSource::vtkTornadoSource() {
   this->ParticlesEmit = defaults.particles.emit == tf::EmitMode::Base ? 0 : 1;
   this->ParticlesEmitRadiusFactor = defaults.particles.emitRadiusFactor;
   this->ParticlesDevice = static_cast<int>(defaults.particles.device);
+  this->TerrainType = defaults.terrain.type == tf::TerrainType::Plane ? 0 : 1;
+  this->TerrainFile = defaults.terrain.file;
+  this->TerrainArray = defaults.terrain.array;
+  this->TerrainSimplifyError = defaults.terrain.simplifyError;
+  this->TerrainCollision = defaults.terrain.collision == tf::TerrainCollision::Remove ? 0 : 1;
+}
+
+int vtkTornadoSource::FillInputPortInformation(int port, vtkInformation *info) {
+  if (port != 0)
+    return 0;
+  info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  info->Remove(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE());
+  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  return 1;
 }
 
 int vtkTornadoSource::FillOutputPortInformation(int port, vtkInformation *info) {
@@ -134,8 +161,16 @@ int vtkTornadoSource::GetNumberOfCorePoints() const {
 }
 
 bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
-  if (!this->SceneFile.empty())
-    return tfvtk::LoadScene(this->SceneFile, scene, error);
+  const bool terrainInput = this->GetNumberOfInputConnections(0) > 0;
+  if (!this->SceneFile.empty()) {
+    if (!tfvtk::LoadScene(this->SceneFile, scene, error))
+      return false;
+    // A heightfield's surface comes from the Terrain input when one is connected (the scene's
+    // file is then not read); a plane terrain ignores the input.
+    if (terrainInput && scene.terrain.type == tf::TerrainType::Heightfield)
+      scene.terrain.file = kTerrainInputFile;
+    return true;
+  }
 
   scene = tf::defaultScene();
   scene.time.dt = this->Dt;
@@ -195,6 +230,16 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
     scene.core.interpolation =
       this->Interpolation == 0 ? tf::CurveInterpolation::Spline : tf::CurveInterpolation::Polyline;
     scene.core.top = this->Top == 0 ? tf::TopMode::Tethered : tf::TopMode::Free;
+    choice(this->TerrainType, 2, "terrain.type", "0 (plane), 1 (heightfield)");
+    choice(this->TerrainCollision, 2, "terrain.collision", "0 (remove), 1 (slide)");
+    scene.terrain.type =
+      this->TerrainType == 0 ? tf::TerrainType::Plane : tf::TerrainType::Heightfield;
+    scene.terrain.file = terrainInput && this->TerrainType == 1 ? std::string(kTerrainInputFile)
+                                                                : this->TerrainFile;
+    scene.terrain.array = this->TerrainArray;
+    scene.terrain.simplifyError = this->TerrainSimplifyError;
+    scene.terrain.collision = this->TerrainCollision == 0 ? tf::TerrainCollision::Remove
+                                                          : tf::TerrainCollision::Slide;
     tf::validateScene(scene);
   } catch (const tf::Error &e) {
     error = withPropertyNames(e.what());
@@ -203,14 +248,55 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
   return true;
 }
 
-bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene, std::string &error) {
-  const std::string key = tf::sceneToJson(scene);
+std::shared_ptr<const tf::TerrainSurface>
+vtkTornadoSource::CurrentTerrain(tf::Scene &scene, vtkInformationVector **inputVector) {
+  vtkDataObject *input = nullptr;
+  const bool fromInput = scene.terrain.type == tf::TerrainType::Heightfield &&
+                         scene.terrain.file == kTerrainInputFile;
+  if (fromInput && inputVector && inputVector[0] &&
+      inputVector[0]->GetNumberOfInformationObjects() > 0)
+    input = vtkDataObject::GetData(inputVector[0], 0);
+  if (fromInput && !input)
+    throw tf::Error("Terrain input: connected but it holds no data");
+  if (scene.terrain.type != tf::TerrainType::Heightfield) {
+    this->Terrain.reset();
+    this->TerrainKey.clear();
+    return nullptr;
+  }
+  // The elevation array: the one selected on the input (Elevation Array), else terrain.array.
+  std::string array = scene.terrain.array;
+  vtkInformation *selected = this->GetInputArrayInformation(0);
+  if (input && selected && selected->Has(vtkDataObject::FIELD_NAME()) &&
+      selected->Get(vtkDataObject::FIELD_NAME()) &&
+      *selected->Get(vtkDataObject::FIELD_NAME()) != '\0')
+    array = selected->Get(vtkDataObject::FIELD_NAME());
+  scene.terrain.array = array;
+  const std::string key = (input ? "input " + std::to_string(input->GetMTime())
+                                 : "file " + scene.terrain.file) +
+                          " array " + array + " error " +
+                          std::to_string(scene.terrain.simplifyError);
+  if (this->Terrain && key == this->TerrainKey)
+    return this->Terrain;
+  this->Terrain.reset();
+  this->TerrainKey.clear();
+  tf::TerrainOptions options;
+  options.simplifyError = scene.terrain.simplifyError;
+  this->Terrain = input ? tfvtk::TerrainFromDataObject(input, array, options, "Terrain input")
+                        : tfvtk::ReadTerrain(scene);
+  this->TerrainKey = key;
+  return this->Terrain;
+}
+
+bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
+                                         const std::shared_ptr<const tf::TerrainSurface> &terrain,
+                                         std::string &error) {
+  const std::string key = tf::sceneToJson(scene) + "\nterrain " + this->TerrainKey;
   if (this->Simulation && key == this->SimulationScene)
     return true;
   this->Simulation.reset();
   this->SimulationScene.clear();
   try {
-    this->Simulation = std::make_unique<tf::TornadoSimulation>(scene);
+    this->Simulation = std::make_unique<tf::TornadoSimulation>(scene, terrain);
     this->SimulationScene = key;
     return true;
   } catch (const tf::Error &e) {
@@ -247,7 +333,7 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
   return 1;
 }
 
-int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector **,
+int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector **inputVector,
                                   vtkInformationVector *outputVector) {
   vtkInformation *outInfo = outputVector->GetInformationObject(0);
   vtkPolyData *output = vtkPolyData::GetData(outInfo);
@@ -255,6 +341,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   vtkPolyData *funnel = vtkPolyData::GetData(outputVector, 2);
   vtkPolyData *glyphs = vtkPolyData::GetData(outputVector, 3);
   vtkTable *profile = vtkTable::GetData(outputVector, 4);
+  vtkPolyData *terrainOutput = vtkPolyData::GetData(outputVector, 5);
+  terrainOutput->Initialize();
   output->Initialize();
   particles->Initialize();
   funnel->Initialize();
@@ -263,7 +351,18 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
 
   tf::Scene scene;
   std::string error;
-  if (!this->CurrentScene(scene, error) || !this->PrepareSimulation(scene, error)) {
+  if (!this->CurrentScene(scene, error)) {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  std::shared_ptr<const tf::TerrainSurface> terrain;
+  try {
+    terrain = this->CurrentTerrain(scene, inputVector);
+  } catch (const tf::Error &e) {
+    vtkErrorMacro(<< (this->SceneFile.empty() ? withPropertyNames(e.what()) : e.what()));
+    return 0;
+  }
+  if (!this->PrepareSimulation(scene, terrain, error)) {
     vtkErrorMacro(<< error);
     return 0;
   }
@@ -303,6 +402,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     tfvtk::FunnelToPolyData(simulation, funnel);
     tfvtk::GlyphsToPolyData(simulation, glyphs);
     tfvtk::ProfileToTable(simulation, profile);
+    tfvtk::TerrainToPolyData(simulation, terrainOutput);
   } catch (const tf::Error &e) {
     vtkErrorMacro(<< e.what());
     return 0;
@@ -342,4 +442,11 @@ void vtkTornadoSource::PrintSelf(ostream &os, vtkIndent indent) {
      << " " << this->TerrainPoint[2] << "\n";
   os << indent << "TerrainNormal: " << this->TerrainNormal[0] << " " << this->TerrainNormal[1]
      << " " << this->TerrainNormal[2] << "\n";
+  os << indent << "TerrainType: " << (this->TerrainType == 0 ? "plane" : "heightfield") << "\n";
+  os << indent << "TerrainFile: " << (this->TerrainFile.empty() ? "(none)" : this->TerrainFile)
+     << "\n";
+  os << indent << "TerrainArray: " << this->TerrainArray << "\n";
+  os << indent << "TerrainSimplifyError: " << this->TerrainSimplifyError << "\n";
+  os << indent << "TerrainCollision: " << (this->TerrainCollision == 0 ? "remove" : "slide")
+     << "\n";
 }

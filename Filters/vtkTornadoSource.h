@@ -12,7 +12,17 @@
  *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z;
  *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, Height;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
- *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile).
+ *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile);
+ *   5 "Terrain": the ground surface (the TIN of a heightfield, or a square of the plane) with
+ *     point arrays Elevation and Normals (SPEC §5).
+ *
+ * Input port 0 "Terrain" (optional): a 2D vtkImageData with an elevation array (selected with
+ * SetInputArrayToProcess(0, ...) / the Elevation Array property; default terrain.array) or a
+ * vtkPointSet whose points are (x, y, z) samples. When connected and the terrain is a
+ * heightfield (TerrainType 1, or the scene file's terrain.type), it is the terrain's surface
+ * and terrain.file is not read; a plane terrain ignores it (pvpython's simple.Tornado()
+ * connects the active source to this port by default: that changes nothing for a plane).
+ * (Input port 1 and output ports 6, 7 are reserved.)
  *
  * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
@@ -33,6 +43,7 @@
 #include <vector> // for std::vector
 
 namespace tf {
+class TerrainSurface;
 class TornadoSimulation;
 struct Scene;
 }
@@ -136,6 +147,22 @@ public:
   vtkGetVector3Macro(TerrainNormal, double);
   ///@}
 
+  ///@{
+  /// terrain.type (0 = plane, 1 = heightfield), terrain.file, terrain.array (the elevation
+  /// array's name when no input array is selected), terrain.simplify_error (m) and
+  /// terrain.collision (0 = remove, 1 = slide).
+  vtkSetMacro(TerrainType, int);
+  vtkGetMacro(TerrainType, int);
+  vtkSetStdStringFromCharMacro(TerrainFile);
+  vtkGetCharFromStdStringMacro(TerrainFile);
+  vtkSetStdStringFromCharMacro(TerrainArray);
+  vtkGetCharFromStdStringMacro(TerrainArray);
+  vtkSetMacro(TerrainSimplifyError, double);
+  vtkGetMacro(TerrainSimplifyError, double);
+  vtkSetMacro(TerrainCollision, int);
+  vtkGetMacro(TerrainCollision, int);
+  ///@}
+
   /// The time of frame k for the current scene settings (no run needed).
   double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
 
@@ -147,13 +174,21 @@ protected:
                          vtkInformationVector *) override;
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
   int FillOutputPortInformation(int port, vtkInformation *info) override;
+  int FillInputPortInformation(int port, vtkInformation *info) override;
+
+  /// The terrain for `scene`: from the Terrain input when connected (the scene then becomes a
+  /// heightfield), else the scene's file; cached while neither changes. Throws tf::Error.
+  std::shared_ptr<const tf::TerrainSurface> CurrentTerrain(tf::Scene &scene,
+                                                           vtkInformationVector **inputVector);
 
   /// The scene in effect: the scene file's, or the properties'. False (and `error`) when it
   /// cannot be read or fails validation.
   bool CurrentScene(tf::Scene &scene, std::string &error);
 
   /// Makes the cached simulation match `scene`, rebuilding it only when the scene changed.
-  bool PrepareSimulation(const tf::Scene &scene, std::string &error);
+  bool PrepareSimulation(const tf::Scene &scene,
+                         const std::shared_ptr<const tf::TerrainSurface> &terrain,
+                         std::string &error);
 
   std::string SceneFile;
   double Dt;
@@ -179,6 +214,11 @@ protected:
   int ParticlesDevice;
   double TerrainPoint[3];
   double TerrainNormal[3];
+  int TerrainType;
+  std::string TerrainFile;
+  std::string TerrainArray;
+  double TerrainSimplifyError;
+  int TerrainCollision;
 
 private:
   vtkTornadoSource(const vtkTornadoSource &) = delete;
@@ -186,6 +226,8 @@ private:
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
   std::string SimulationScene; // the scene of Simulation, as JSON
+  std::shared_ptr<const tf::TerrainSurface> Terrain; // the terrain of Simulation (or null)
+  std::string TerrainKey; // what Terrain was built from (file or input, array, error)
 };
 
 #endif

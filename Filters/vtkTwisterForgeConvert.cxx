@@ -6,7 +6,15 @@
 #include "Scene.h"
 #include "TornadoSimulation.h"
 
+#include "Terrain.h"
+
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkImageData.h>
+#include <vtkPointSet.h>
+#include <vtkXMLImageDataReader.h>
+#include <vtkXMLPolyDataReader.h>
 #include <vtkDataSet.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
@@ -18,8 +26,11 @@
 #include <vtkStringArray.h>
 #include <vtkTable.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include <vector>
 
@@ -291,6 +302,156 @@ void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
   }
   pd->SetActiveVectors("Velocity");
   pd->SetActiveScalars("Speed");
+}
+
+void TerrainToPolyData(const tf::TornadoSimulation &simulation, vtkPolyData *output) {
+  output->Initialize();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> cells;
+  auto elevation = newArray("Elevation", 1, 0);
+  auto normals = newArray("Normals", 3, 0);
+  if (const tf::TerrainSurface *terrain = simulation.terrain()) {
+    const tf::TerrainMeshView &m = terrain->mesh();
+    points->SetNumberOfPoints(m.nVertices);
+    elevation->SetNumberOfTuples(m.nVertices);
+    normals->SetNumberOfTuples(m.nVertices);
+    for (int v = 0; v < m.nVertices; ++v) {
+      points->SetPoint(v, m.vertices + 3 * v);
+      elevation->SetValue(v, m.vertices[3 * v + 2]);
+      normals->SetTypedTuple(v, m.normals + 3 * v);
+    }
+    for (int t = 0; t < m.nTriangles; ++t) {
+      const vtkIdType ids[3] = {m.triangles[3 * t], m.triangles[3 * t + 1],
+                                m.triangles[3 * t + 2]};
+      cells->InsertNextCell(3, ids);
+    }
+  } else {
+    // A square of the plane, centred under the core's base.
+    const tf::GroundPlane &g = simulation.dynamics().params().ground;
+    const tf::Vec3 centre = g.project(simulation.core().points.front());
+    const tf::Vec3 n = g.normal;
+    const tf::Vec3 helper = std::abs(n.z) < 0.9 ? tf::Vec3(0, 0, 1) : tf::Vec3(1, 0, 0);
+    const tf::Vec3 e1 = glm::normalize(glm::cross(helper, n)), e2 = glm::cross(n, e1);
+    const double half = 2.0 * simulation.initialLength();
+    const double corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    points->SetNumberOfPoints(4);
+    elevation->SetNumberOfTuples(4);
+    normals->SetNumberOfTuples(4);
+    for (int k = 0; k < 4; ++k) {
+      const tf::Vec3 p = centre + half * (corners[k][0] * e1 + corners[k][1] * e2);
+      points->SetPoint(k, p.x, p.y, p.z);
+      elevation->SetValue(k, p.z);
+      normals->SetTypedTuple(k, &n.x);
+    }
+    const vtkIdType a[3] = {0, 1, 2}, b[3] = {0, 2, 3};
+    cells->InsertNextCell(3, a);
+    cells->InsertNextCell(3, b);
+  }
+  output->SetPoints(points);
+  output->SetPolys(cells);
+  output->GetPointData()->AddArray(elevation);
+  output->GetPointData()->SetNormals(normals);
+  output->GetPointData()->SetActiveScalars("Elevation");
+}
+
+std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *data,
+                                                                const std::string &arrayName,
+                                                                const tf::TerrainOptions &options,
+                                                                const std::string &what) {
+  if (!data)
+    throw tf::Error(what + ": no data");
+  if (auto *image = vtkImageData::SafeDownCast(data)) {
+    int dims[3];
+    image->GetDimensions(dims);
+    if (dims[2] > 1)
+      throw tf::Error(what + ": a 3D image (" + std::to_string(dims[0]) + " x " +
+                      std::to_string(dims[1]) + " x " + std::to_string(dims[2]) +
+                      "); a height field is a 2D image in xy (nx x ny x 1)");
+    double origin[3], spacing[3];
+    image->GetOrigin(origin);
+    image->GetSpacing(spacing);
+    vtkDataArray *array = image->GetPointData()->GetArray(arrayName.c_str());
+    int nx = dims[0], ny = dims[1];
+    double o[2] = {origin[0], origin[1]};
+    if (!array) {
+      array = image->GetCellData()->GetArray(arrayName.c_str());
+      if (array) { // cell data: samples at the cell centres
+        nx = std::max(dims[0] - 1, 1);
+        ny = std::max(dims[1] - 1, 1);
+        o[0] += 0.5 * spacing[0];
+        o[1] += 0.5 * spacing[1];
+      }
+    }
+    if (!array) {
+      std::string names;
+      for (vtkFieldData *fd : {static_cast<vtkFieldData *>(image->GetPointData()),
+                               static_cast<vtkFieldData *>(image->GetCellData())})
+        for (int k = 0; k < fd->GetNumberOfArrays(); ++k)
+          if (const char *name = fd->GetArrayName(k))
+            names += std::string(names.empty() ? "" : ", ") + "\"" + name + "\"";
+      throw tf::Error(what + ": the image has no elevation array \"" + arrayName +
+                      "\" (terrain.array, the Elevation Array property); its arrays: " +
+                      (names.empty() ? std::string("none") : names));
+    }
+    if (array->GetNumberOfComponents() != 1)
+      throw tf::Error(what + ": the elevation array \"" + arrayName + "\" has " +
+                      std::to_string(array->GetNumberOfComponents()) +
+                      " components; it must have 1");
+    std::vector<double> heights(std::size_t(array->GetNumberOfTuples()));
+    for (vtkIdType i = 0; i < array->GetNumberOfTuples(); ++i)
+      heights[std::size_t(i)] = array->GetComponent(i, 0);
+    const double step[2] = {spacing[0], spacing[1]};
+    return std::make_shared<const tf::TerrainSurface>(
+      tf::TerrainSamples::fromGrid(o, step, nx, ny, heights, what), options);
+  }
+  if (auto *set = vtkPointSet::SafeDownCast(data)) {
+    const vtkIdType n = set->GetNumberOfPoints();
+    if (n == 0)
+      throw tf::Error(what + ": no points; a terrain needs at least 3 points (x, y, z)");
+    std::vector<tf::Vec3> pts(static_cast<std::size_t>(n));
+    for (vtkIdType i = 0; i < n; ++i)
+      set->GetPoint(i, &pts[std::size_t(i)].x);
+    return std::make_shared<const tf::TerrainSurface>(
+      tf::TerrainSamples::fromPoints(std::move(pts), what), options);
+  }
+  throw tf::Error(what + ": a " + std::string(data->GetClassName()) +
+                  " is not a terrain; give a 2D vtkImageData with an elevation array or a "
+                  "point set (vtkPolyData) of (x, y, z) samples");
+}
+
+std::shared_ptr<const tf::TerrainSurface> ReadTerrain(const tf::Scene &scene) {
+  if (scene.terrain.type != tf::TerrainType::Heightfield)
+    return nullptr;
+  const std::string &file = scene.terrain.file;
+  const std::string what = "terrain.file \"" + file + "\"";
+  const auto dot = file.find_last_of('.');
+  std::string ext = dot == std::string::npos ? "" : file.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".csv")
+    return tf::TornadoSimulation::loadTerrain(scene);
+  if (ext != ".vti" && ext != ".vtp")
+    throw tf::Error(what + ": unknown format \"" + ext +
+                    "\"; a terrain file is a .vti height field, .vtp points or a .csv of x,y,z");
+  if (!std::ifstream(file))
+    throw tf::Error(what + ": cannot open the file");
+  tf::TerrainOptions options;
+  options.simplifyError = scene.terrain.simplifyError;
+  if (ext == ".vti") {
+    vtkNew<vtkXMLImageDataReader> reader;
+    if (!reader->CanReadFile(file.c_str()))
+      throw tf::Error(what + ": not a VTK XML image file");
+    reader->SetFileName(file.c_str());
+    reader->Update();
+    return TerrainFromDataObject(reader->GetOutput(), scene.terrain.array, options, what);
+  }
+  vtkNew<vtkXMLPolyDataReader> reader;
+  if (!reader->CanReadFile(file.c_str()))
+    throw tf::Error(what + ": not a VTK XML polydata file");
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  return TerrainFromDataObject(reader->GetOutput(), scene.terrain.array, options, what);
 }
 
 bool LoadScene(const std::string &path, tf::Scene &scene, std::string &error) {

@@ -10,16 +10,20 @@
 
 #include "TwisterForgeFiltersModule.h" // for export macro
 
+#include <memory>
 #include <string>
 
+class vtkDataObject;
 class vtkDataSet;
 class vtkPolyData;
 class vtkTable;
 
 namespace tf {
+class TerrainSurface;
 class TornadoSimulation;
 struct FlowField;
 struct Scene;
+struct TerrainOptions;
 }
 
 namespace tfvtk {
@@ -52,6 +56,33 @@ TWISTERFORGEFILTERS_EXPORT void ProfileToTable(tf::TornadoSimulation &simulation
 /// Adds point arrays Velocity, Speed, StreamFunction, r, z of `flow` at the points of
 /// `dataset` (its own point data, replacing arrays of those names).
 TWISTERFORGEFILTERS_EXPORT void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset);
+
+/// The terrain surface (Tornado's output port 5, SPEC §5): for a heightfield the TIN
+/// (triangles) with point arrays Elevation (z) and Normals (the smooth vertex normals); for a
+/// plane a square patch of it around the core's base, 4 × the core's initial length wide, with
+/// the same arrays.
+TWISTERFORGEFILTERS_EXPORT void TerrainToPolyData(const tf::TornadoSimulation &simulation,
+                                                  vtkPolyData *output);
+
+/// A terrain from a VTK data object (the Tornado's Terrain input, or a file read below):
+///  * vtkImageData, 2D in xy (dimensions nx × ny × 1, nx, ny >= 2): the point array named
+///    `arrayName` (or, when the image has no such point array, a cell array of that name,
+///    sampled at the cell centres) gives the elevation of each sample; origin and spacing
+///    place them;
+///  * any other vtkPointSet (vtkPolyData of points or of a surface, unstructured grid...):
+///    its points are the samples, (x, y, z) as they are.
+/// `what` names the source in messages ("Terrain input", "terrain.file "dem.vti"").
+/// Throws tf::Error naming the problem (a missing array, NaN elevations, a 1 × N or 3D image,
+/// no points, a wrong data type).
+TWISTERFORGEFILTERS_EXPORT std::shared_ptr<const tf::TerrainSurface>
+TerrainFromDataObject(vtkDataObject *data, const std::string &arrayName,
+                      const tf::TerrainOptions &options, const std::string &what);
+
+/// The terrain of a scene's terrain.file: .vti (vtkXMLImageDataReader), .vtp
+/// (vtkXMLPolyDataReader) or .csv (the engine's reader). Null for a plane terrain. Throws
+/// tf::Error naming terrain.file.
+TWISTERFORGEFILTERS_EXPORT std::shared_ptr<const tf::TerrainSurface>
+ReadTerrain(const tf::Scene &scene);
 
 /// Reads and validates a scene file; on failure returns false and sets `error`.
 TWISTERFORGEFILTERS_EXPORT bool LoadScene(const std::string &path, tf::Scene &scene,

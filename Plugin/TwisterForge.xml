@@ -16,7 +16,12 @@
         Temporal Particles To Pathlines on it for trails), port 2 (Funnel) the funnel surface,
         the profile swept around the curved core (StreamFunction, Velocity, Height), port 3
         (Glyphs) velocity samples around the core for the Glyph filter, port 4 (Profile) a
-        table of the profile keyframes and the current profile for a Line Chart View.
+        table of the profile keyframes and the current profile for a Line Chart View, port 5
+        (Terrain) the ground surface with point arrays Elevation and Normals. An optional
+        Terrain input (a 2D image with an elevation array, e.g. a DEM read with the GDAL
+        Raster Reader, or a point set / surface of (x, y, z) samples) with Terrain Type
+        heightfield makes the ground a triangulated height field: the core's base follows its
+        surface and the particles never go below it.
         The source is time dependent: frame k is at
         t = k × Frame Interval; playing forward continues the run, going back restarts it.
         A Scene File (JSON, version 1), when given, defines the whole tornado and the
@@ -29,6 +34,33 @@
       <OutputPort name="Funnel" index="2" />
       <OutputPort name="Glyphs" index="3" />
       <OutputPort name="Profile" index="4" />
+      <OutputPort name="Terrain" index="5" />
+
+      <InputProperty name="Terrain" port_index="0" command="SetInputConnection"
+                     null_on_empty="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData" />
+          <DataType value="vtkPointSet" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any" number_of_components="1"
+                          optional="1" />
+        <Hints>
+          <Optional />
+        </Hints>
+        <Documentation>
+          Optional terrain (SPEC §5). A 2D vtkImageData (nx × ny × 1, e.g. a DEM from the
+          GDAL Raster Reader) whose Elevation Array gives the height of each sample, or a
+          point set (vtkPolyData points or surface, unstructured grid) whose points are the
+          (x, y, z) samples. With Terrain Type heightfield (or a scene file whose
+          terrain.type is "heightfield") the samples are triangulated (CGAL 2D Delaunay in
+          xy) and used instead of the Terrain File; with Terrain Type plane the input is
+          ignored. Empty: the Terrain File.
+        </Documentation>
+      </InputProperty>
 
       <StringVectorProperty name="SceneFile" command="SetSceneFile" number_of_elements="1"
                             label="Scene File" default_values="">
@@ -244,6 +276,73 @@
       </IntVectorProperty>
 
       <!-- Terrain -->
+      <IntVectorProperty name="TerrainType" label="Terrain Type" command="SetTerrainType"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="plane" />
+          <Entry value="1" text="heightfield" />
+        </EnumerationDomain>
+        <Documentation>
+          terrain.type: plane (the plane through Terrain Point with Terrain Normal; default
+          z = 0) or heightfield (the triangulated surface of the Terrain input when one is
+          connected, else of Terrain File).
+        </Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="TerrainFile" label="Terrain File" command="SetTerrainFile"
+                            number_of_elements="1" default_values="">
+        <FileListDomain name="files" />
+        <Hints>
+          <FileChooser extensions="vti vtp csv" file_description="Height field or points" />
+        </Hints>
+        <Documentation>
+          terrain.file: the height field of a heightfield terrain: a .vti image (2D, with the
+          Terrain Array), a .vtp of (x, y, z) points, or a .csv of x,y,z rows. Not read when
+          the Terrain input is connected.
+        </Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="TerrainArray" label="Terrain Array" command="SetTerrainArray"
+                            number_of_elements="1" default_values="elevation">
+        <Documentation>
+          terrain.array: the name of the elevation array of a .vti Terrain File (default
+          "elevation"); for the Terrain input when no Elevation Array is selected.
+        </Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="ElevationArray" label="Elevation Array"
+                            command="SetInputArrayToProcess" number_of_elements="5"
+                            element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Terrain" function="Input" />
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The elevation array of an image on the Terrain input (point data, or cell data
+          sampled at the cell centres). Not used for a point set, whose z coordinates are
+          the elevations.
+        </Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="TerrainSimplifyError" label="Terrain Simplify Error"
+                            command="SetTerrainSimplifyError" number_of_elements="1"
+                            default_values="0" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="10000" />
+        <Documentation>
+          terrain.simplify_error: the vertical error ε in metres, in [0, 10000], to which the
+          triangulated terrain is simplified (greedy insertion: no sample lies farther than ε
+          above or below the surface). 0 (default) keeps every sample.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="TerrainCollision" label="Terrain Collision"
+                         command="SetTerrainCollision" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="remove" />
+          <Entry value="1" text="slide" />
+        </EnumerationDomain>
+        <Documentation>
+          terrain.collision (heightfield): what a particle whose step crosses the terrain
+          does: remove (default) takes it out; slide lets it go on along the tangent plane at
+          the crossing, on the surface. No particle is ever below the terrain.
+        </Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="TerrainPoint" label="Terrain Point" command="SetTerrainPoint"
                             number_of_elements="3" default_values="0 0 0">
         <Documentation>
@@ -296,8 +395,14 @@
         <Property name="Frames" />
       </PropertyGroup>
       <PropertyGroup label="Terrain">
+        <Property name="TerrainType" />
         <Property name="TerrainPoint" />
         <Property name="TerrainNormal" />
+        <Property name="TerrainFile" />
+        <Property name="TerrainArray" />
+        <Property name="ElevationArray" />
+        <Property name="TerrainSimplifyError" />
+        <Property name="TerrainCollision" />
       </PropertyGroup>
 
       <Hints>

@@ -3,8 +3,9 @@
 //   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]
 //                    [--overwrite] [--quiet]
 //
-// Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame and
-// DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step).
+// Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame,
+// DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step), and
+// DIR/terrain.vtp once (the ground: the heightfield's TIN or a square of the plane).
 // Frames are written into a temporary folder inside DIR and moved into place only when the
 // whole run has succeeded: on any error the program prints the message, exits non-zero and
 // leaves no frames behind. Each file is moved by one rename (atomic), the collection last; a
@@ -53,8 +54,8 @@ constexpr const char *kUsage =
   "       twisterforge --help | --version\n"
   "\n"
   "  run        simulate the scene and write DIR/core_NNNN.vtp, particles_NNNN.vtp and\n"
-  "             funnel_NNNN.vtp for every frame and DIR/tornado.pvd, a time series that\n"
-  "             ParaView opens\n"
+  "             funnel_NNNN.vtp for every frame, DIR/tornado.pvd, a time series that\n"
+  "             ParaView opens, and DIR/terrain.vtp (the ground) once\n"
   "  --out      output folder (created if needed); one that holds another run's output\n"
   "             (tornado.pvd or *_NNNN.vtp) is refused unless --overwrite is given\n"
   "  --overwrite  replace the run in DIR: its files that the new run does not write are\n"
@@ -242,7 +243,7 @@ void throwIfInterrupted() {
 
 // A file of a run's output: the collection, or NAME_NNNN.vtp (a lower-case name, 4+ digits).
 bool isRunOutput(const std::string &name) {
-  if (name == "tornado.pvd")
+  if (name == "tornado.pvd" || name == "terrain.vtp")
     return true;
   const std::size_t underscore = name.rfind('_');
   if (underscore == std::string::npos || underscore == 0 || name.size() < underscore + 9 ||
@@ -306,7 +307,7 @@ int run(const Options &o) {
   if (o.threads > 0)
     omp_set_num_threads(o.threads);
 #endif
-  tf::TornadoSimulation simulation(scene);
+  tf::TornadoSimulation simulation(scene, tfvtk::ReadTerrain(scene));
   simulation.setCheckpointPolicy(1, 0); // frames only forward: no checkpoints (memory flat)
 
   const fs::path out(o.out);
@@ -344,6 +345,8 @@ int run(const Options &o) {
       {"funnel", tfvtk::FunnelToPolyData},
     };
     const int parts = simulation.hasFunnel() ? 3 : 1;
+    tfvtk::TerrainToPolyData(simulation, data);
+    writePolyData(data, staging / "terrain.vtp");
     for (int k = 0; k < frames; ++k) {
       if (!simulation.advanceTo(k, [](double) { return gSignal == 0; }))
         throwIfInterrupted();
@@ -362,11 +365,12 @@ int run(const Options &o) {
     // sees the old file or the new one, never a part), the collection last.
     for (const CollectionItem &item : written)
       fs::rename(staging / item.file, out / item.file);
+    fs::rename(staging / "terrain.vtp", out / "terrain.vtp");
     fs::rename(staging / "tornado.pvd", out / "tornado.pvd");
     fs::remove_all(staging);
     // --overwrite: the previous run's files this run did not replace go, now that it succeeded.
     for (const std::string &name : previous) {
-      const bool replaced = name == "tornado.pvd" ||
+      const bool replaced = name == "tornado.pvd" || name == "terrain.vtp" ||
                             std::any_of(written.begin(), written.end(),
                                         [&name](const CollectionItem &item) { return item.file == name; });
       if (!replaced)

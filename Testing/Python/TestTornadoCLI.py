@@ -79,7 +79,9 @@ def test_run():
         if m:
             frame_files.setdefault(m.group(1), set()).add(int(m.group(2)))
         else:
-            check(name == "tornado.pvd", "run: unexpected file %r in the output folder" % name)
+            check(name in ("tornado.pvd", "terrain.vtp"),
+                  "run: unexpected file %r in the output folder" % name)
+    check("terrain.vtp" in found, "run: no terrain.vtp (the ground, written once)")
     check(frame_files.get("core") == set(range(frames)),
           "run: core frames %r, expected core_0000..%04d.vtp" %
           (sorted(frame_files.get("core", [])), frames - 1))
@@ -93,7 +95,8 @@ def test_run():
     # The collection lists every file, each frame's core as part 0.
     root = ElementTree.parse(os.path.join(out, "tornado.pvd")).getroot()
     listed = [(d.get("timestep"), d.get("part"), d.get("file")) for d in root.iter("DataSet")]
-    check(sorted(f for _, _, f in listed) == sorted(f for f in found if f.endswith(".vtp")),
+    check(sorted(f for _, _, f in listed) ==
+          sorted(f for f in found if f.endswith(".vtp") and f != "terrain.vtp"),
           "run: tornado.pvd does not list exactly the written files")
     cores = [(float(t), f) for t, part, f in listed if f.startswith("core_")]
     check(all(part == "0" for _, part, f in listed if f.startswith("core_")),
