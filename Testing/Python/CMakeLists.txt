@@ -56,7 +56,9 @@ twisterforge_add_python_test(CLI.Run TestTornadoCLI.py cli 300 ARGS run)
 # filament blow-up during the run, empty inputs, a folder or a FIFO given as the scene.
 foreach(case unknown_key wrong_type out_of_range one_point coincident truncated missing_file
              nan inf radius circulation dt profile_z keyframe_order huge_particles unstable_dt
-             blowup empty empty_points folder fifo)
+             blowup empty empty_points folder fifo
+             terrain_nan terrain_1xn terrain_no_points terrain_missing_array terrain_below
+             terrain_missing_file)
   twisterforge_add_python_test(CLI.BadScene.${case} TestTornadoCLI.py cli 120
     ARGS bad_scene ${case})
 endforeach()
@@ -74,6 +76,10 @@ endforeach()
 
 # A screenshot of the rendered core (tube, ground plane) that must not be blank.
 twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB)
+
+# The terrain (issue 4): the rough-terrain scene (base on the surface, no particle below it,
+# the Terrain output), the Terrain input (an image, a point set), bad terrains named.
+twisterforge_add_python_test(Python.TornadoTerrain TestTornadoTerrain.py pvpython 300)
 
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)

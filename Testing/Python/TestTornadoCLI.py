@@ -173,6 +173,15 @@ def test_bad_scene(case):
         "empty_points": ["\"core.points\" has 0 points, needs at least 2"],
         "folder": ["cannot be read"],
         "fifo": ["not a regular file"],
+        # issue 4: bad terrains (Testing/Data/terrains, scripts/make_terrains.py)
+        "terrain_nan": ["terrain.file", "nan_elevation.vti", "elevation at grid sample (2, 2)",
+                        "must be finite"],
+        "terrain_1xn": ["terrain.file", "1 x 5 grid", "at least 2 x 2"],
+        "terrain_no_points": ["terrain.file", "no_points.vtp", "no points"],
+        "terrain_missing_array": ["terrain.file", "no elevation array \"elevation\"",
+                                  "terrain.array", "\"height\""],
+        "terrain_below": ["core.points", "starts below the terrain", "40 m under"],
+        "terrain_missing_file": ["terrain.file", "no_such_dem.vti", "cannot open"],
     }[case]
     if case == "missing_file":
         scene = os.path.join(tftest.BAD_SCENES, "no_such_scene.json")

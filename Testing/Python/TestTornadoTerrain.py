@@ -1,0 +1,208 @@
+"""pvpython test of the Tornado source on terrain (issue 4, SPEC §2, §4, §5).
+
+  1. Data/scenes/rough_terrain.json (a shortened copy): at every checked frame the core's base
+     lies on the Terrain output's surface (within 1e-6 m, probed with a vertical line through
+     a cell locator: a check independent of the engine's own queries), every particle is on or
+     above it, and the Terrain output carries Elevation and unit Normals pointing up.
+  2. The Terrain input: the same height field given as an image (XMLImageDataReader, Terrain
+     Type heightfield) and as a point set (Image Data To Point Set + Warp By Scalar) gives
+     the same TIN and the same core.
+  3. Bad terrains through the input and through scene files: NaN elevations, a 1 x 5 image, a
+     point set without points, a missing elevation array, a core starting below the terrain,
+     a missing file — each an error naming the problem, an empty Core, and the source works
+     again once fixed.
+"""
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from paraview import servermanager  # noqa: E402
+from paraview.simple import *  # noqa: E402,F401,F403
+from vtkmodules.vtkCommonDataModel import vtkCellLocator  # noqa: E402
+from vtkmodules.vtkCommonCore import mutable  # noqa: E402
+
+import tftest  # noqa: E402
+from tftest import check  # noqa: E402
+
+tftest.load_plugin(globals())
+
+ROUGH_SCENE = os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "rough_terrain.json")
+ROUGH_VTI = os.path.join(tftest.SOURCE_DIR, "Data", "terrains", "rough_terrain.vti")
+BAD_TERRAINS = os.path.join(tftest.SOURCE_DIR, "Testing", "Data", "terrains")
+
+
+def short_rough_scene(frames):
+    scene = tftest.load_scene(ROUGH_SCENE)
+    scene["time"]["frames"] = frames
+    scene["terrain"]["file"] = ROUGH_VTI
+    os.makedirs(tftest.OUTPUT_DIR, exist_ok=True)
+    path = os.path.join(tftest.OUTPUT_DIR, "rough_short.json")
+    with open(path, "w") as f:
+        json.dump(scene, f, indent=1)
+    return path
+
+
+class Surface:
+    """Heights of a terrain polydata by vertical lines through a cell locator."""
+
+    def __init__(self, polydata):
+        self.data = polydata
+        self.locator = vtkCellLocator()
+        self.locator.SetDataSet(polydata)
+        self.locator.BuildLocator()
+
+    def height(self, x, y):
+        t, pos, pcoords, sub = mutable(0.0), [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], mutable(0)
+        if not self.locator.IntersectWithLine([x, y, 1e5], [x, y, -1e5], 1e-9, t, pos, pcoords, sub):
+            return None
+        return pos[2]
+
+
+def rough_scene_part():
+    t = Tornado(SceneFile=short_rough_scene(16))
+    errors = tftest.ErrorCapture(t)
+    steps = list(t.TimestepValues)
+    t.UpdatePipeline(steps[0])
+    terrain = servermanager.Fetch(t, idx=5)
+    n = terrain.GetNumberOfPoints()
+    check(n > 1000 and terrain.GetNumberOfCells() > 1000,
+          "Terrain output: %d points, %d cells" % (n, terrain.GetNumberOfCells()))
+    elevation = tftest.array_of(terrain.GetPointData(), "Elevation")
+    normals = tftest.array_of(terrain.GetPointData(), "Normals")
+    if check(elevation is not None and normals is not None, "Terrain output: no Elevation/Normals"):
+        pts = tftest.points_of(terrain)
+        check(abs(elevation - pts[:, 2]).max() == 0.0, "Elevation is not the points' z")
+        lengths = (normals ** 2).sum(axis=1) ** 0.5
+        check(abs(lengths - 1).max() < 1e-12 and normals[:, 2].min() > 0.0,
+              "Normals are not unit vectors pointing up")
+    surface = Surface(terrain)
+    worst_base = worst_particle = 0.0
+    checked = 0
+    for frame in (0, 5, 10, 15):
+        t.UpdatePipeline(steps[frame])
+        core = servermanager.Fetch(t, idx=0)
+        base = core.GetPoint(0)
+        h = surface.height(base[0], base[1])
+        if check(h is not None, "frame %d: the base is off the terrain" % frame):
+            worst_base = max(worst_base, abs(base[2] - h))
+        particles = servermanager.Fetch(t, idx=1)
+        m = particles.GetNumberOfPoints()
+        for i in range(0, m, max(1, m // 400)):
+            p = particles.GetPoint(i)
+            hp = surface.height(p[0], p[1])
+            check(hp is not None, "frame %d: particle %d off the terrain" % (frame, i))
+            if hp is not None:
+                worst_particle = max(worst_particle, hp - p[2])
+                checked += 1
+    print("rough terrain: base within %.3g m of the surface, %d particles checked, the lowest "
+          "%.3g m under it" % (worst_base, checked, max(worst_particle, 0.0)), flush=True)
+    check(worst_base <= 1e-6, "the base is %.3g m off the surface" % worst_base)
+    check(worst_particle <= 1e-6, "a particle is %.3g m below the surface" % worst_particle)
+    check(checked > 50, "only %d particles to check" % checked)
+    check(not errors.errors, "errors on the rough-terrain scene:\n" + errors.text())
+    Delete(t)
+
+
+def input_part():
+    image = XMLImageDataReader(FileName=[ROUGH_VTI])
+    a = Tornado(Terrain=image, TerrainType=1, Frames=4, ParticlesPerStep=2)
+    a.ElevationArray = ["POINTS", "elevation"]
+    errors = tftest.ErrorCapture(a)
+    steps = list(a.TimestepValues)
+    a.UpdatePipeline(steps[3])
+    check(not errors.errors, "image input: errors\n" + errors.text())
+    tin = servermanager.Fetch(a, idx=5)
+    check(tin.GetNumberOfPoints() == 201 * 161,
+          "image input: the TIN has %d points, the image %d" % (tin.GetNumberOfPoints(), 201 * 161))
+    core_a = tftest.points_of(servermanager.Fetch(a, idx=0))
+
+    warped = WarpByScalar(Input=ImageDatatoPointSet(Input=image), Scalars=["POINTS", "elevation"])
+    b = Tornado(Terrain=warped, TerrainType=1, Frames=4, ParticlesPerStep=2)
+    errors_b = tftest.ErrorCapture(b)
+    b.UpdatePipeline(steps[3])
+    check(not errors_b.errors, "point-set input: errors\n" + errors_b.text())
+    core_b = tftest.points_of(servermanager.Fetch(b, idx=0))
+    check(core_a.shape == core_b.shape and abs(core_a - core_b).max() < 1e-6,
+          "the image and the point set of the same samples give different cores")
+    # A plane terrain ignores the input (pvpython connects the active source by default).
+    b.TerrainType = 0
+    b.UpdatePipeline(steps[3])
+    check(servermanager.Fetch(b, idx=5).GetNumberOfPoints() == 4,
+          "Terrain Type plane: the Terrain output is not the plane's square")
+    check(not errors_b.errors, "plane with an input: errors\n" + errors_b.text())
+    Delete(b)
+    Delete(warped)
+    Delete(a)
+    return image
+
+
+def expect_error(t, errors, label, needles):
+    errors.clear()
+    core = tftest.fetch(t, 0.04)
+    check(core.GetNumberOfPoints() == 0, "%s: the Core has %d points" % (label, core.GetNumberOfPoints()))
+    text = errors.text()
+    if check(errors.errors, "%s: no error reported" % label):
+        print("%s -> %s" % (label, errors.errors[0].strip().splitlines()[-1]), flush=True)
+    for needle in needles:
+        check(needle in text, "%s: the error does not name %r:\n%s" % (label, needle, text))
+
+
+def expect_working(t, errors, label):
+    errors.clear()
+    core = tftest.fetch(t, 0.04)
+    check(core.GetNumberOfPoints() >= 2, "%s: after the fix the Core has %d points"
+          % (label, core.GetNumberOfPoints()))
+    check(not errors.errors, "%s: errors after the fix:\n%s" % (label, errors.text()))
+
+
+def bad_input_part(good):
+    t = Tornado(Terrain=good, TerrainType=1, Frames=3, ParticlesPerStep=2)
+    t.ElevationArray = ["POINTS", "elevation"]
+    errors = tftest.ErrorCapture(t)
+    expect_working(t, errors, "good terrain input")
+    cases = [
+        ("NaN elevation", "nan_elevation.vti", None,
+         ["Terrain input", "elevation at grid sample (2, 2)", "nan", "must be finite"]),
+        ("1 x 5 image", "one_by_five.vti", None, ["Terrain input", "1 x 5 grid", "at least 2 x 2"]),
+        ("no points", "no_points.vtp", None, ["Terrain input", "no points"]),
+        ("missing array", "height_array.vti", ["POINTS", "no_such_array"],
+         ["no elevation array \"no_such_array\"", "\"height\""]),
+        ("core below the terrain", "hill.vti", None, ["core.points", "starts below the terrain"]),
+    ]
+    for label, name, array, needles in cases:
+        path = os.path.join(BAD_TERRAINS, name)
+        reader = (XMLPolyDataReader if name.endswith(".vtp") else XMLImageDataReader)(FileName=[path])
+        t.Terrain = reader
+        t.ElevationArray = array or ["POINTS", "elevation"]
+        expect_error(t, errors, "input: " + label, needles)
+        t.Terrain = good
+        t.ElevationArray = ["POINTS", "elevation"]
+        expect_working(t, errors, "input: " + label + ", fixed")
+        Delete(reader)
+    Delete(t)
+
+    s = Tornado(SceneFile=short_rough_scene(3))
+    errors = tftest.ErrorCapture(s)
+    expect_working(s, errors, "rough scene file")
+    files = [
+        ("bad_terrain_nan.json", ["terrain.file", "elevation at grid sample (2, 2)"]),
+        ("bad_terrain_1xn.json", ["terrain.file", "1 x 5 grid"]),
+        ("bad_terrain_no_points.json", ["terrain.file", "no points"]),
+        ("bad_terrain_missing_array.json", ["terrain.file", "no elevation array \"elevation\""]),
+        ("bad_terrain_below.json", ["core.points", "starts below the terrain"]),
+        ("bad_terrain_missing_file.json", ["terrain.file", "no_such_dem.vti", "cannot open"]),
+    ]
+    for name, needles in files:
+        s.SceneFile = os.path.join(tftest.BAD_SCENES, name)
+        expect_error(s, errors, name, needles)
+        s.SceneFile = short_rough_scene(3)
+        expect_working(s, errors, name + ", fixed")
+    Delete(s)
+
+
+rough_scene_part()
+good = input_part()
+bad_input_part(good)
+tftest.finish()
