@@ -350,6 +350,19 @@ TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptio
         binTriangles_[std::size_t(fill[std::size_t(j) * std::size_t(nbx) + std::size_t(i)]++)] = t;
   }
 
+  binZMax_.assign(std::size_t(nbx) * std::size_t(nby), -INFINITY);
+  for (std::size_t k = 0; k + 1 < binStart_.size(); ++k) {
+    if (binStart_[k] == binStart_[k + 1])
+      binZMax_[k] = INFINITY; // no triangle: outside the TIN
+    for (int q = binStart_[k]; q < binStart_[k + 1]; ++q) {
+      const int t = binTriangles_[std::size_t(q)];
+      for (int c = 0; c < 3; ++c) {
+        binZMax_[k] = std::max(binZMax_[k], vertices_[3 * std::size_t(triangles_[3 * t + c]) + 2]);
+        if (neighbours_[3 * std::size_t(t) + std::size_t(c)] < 0)
+          binZMax_[k] = INFINITY; // on the boundary: a point here may be outside
+      }
+    }
+  }
   view_.nVertices = nv;
   view_.nTriangles = nt;
   view_.vertices = vertices_.data();
@@ -358,6 +371,7 @@ TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptio
   view_.gradients = gradients_.data();
   view_.binStart = binStart_.data();
   view_.binTriangles = binTriangles_.data();
+  view_.binZMax = binZMax_.data();
   buildEmbree();
 }
 

@@ -92,7 +92,7 @@ public:
 private:
   void buildEmbree();
 
-  std::vector<double> vertices_, normals_, gradients_;
+  std::vector<double> vertices_, normals_, gradients_, binZMax_;
   std::vector<int> triangles_, neighbours_, binStart_, binTriangles_;
   TerrainMeshView view_;
   std::size_t sampleCount_ = 0;

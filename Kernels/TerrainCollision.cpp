@@ -14,6 +14,8 @@ enum Outcome : int { Kept = 0, Removed = 1, Slid = 2 };
 /// One particle's step a → b against the TIN; b is updated when it slides.
 Outcome collideOne(const TerrainMeshView &m, TerrainCollision mode, const double a[3],
                    double b[3]) {
+  if (terrainSegmentClear(m, a, b))
+    return Kept; // high above the ground there: most of the funnel's particles
   double t = 0.0;
   const int tri = terrainSegmentEntry(m, a, b, t);
   double zb = 0.0, nb[3];

@@ -42,6 +42,10 @@ struct TerrainMeshView {
   int nbx = 0, nby = 0;
   const int *binStart = nullptr;     ///< nbx·nby + 1 offsets
   const int *binTriangles = nullptr; ///< binStart[nbx·nby] triangle indices
+  /// Per bin, the highest vertex z of its triangles: nothing above it can touch the TIN
+  /// there. +inf for a bin without triangles or with a triangle on the TIN's boundary (where
+  /// a point may lie outside the TIN), so that those always take the full test.
+  const double *binZMax = nullptr;
 };
 
 #pragma omp declare target
@@ -157,6 +161,24 @@ inline bool terrainTriangleEntry(const TerrainMeshView &m, int t, const double a
   if (terrainBarycentrics(m, t, x, y, l) < -kTerrainInsideEps)
     return false;
   tHit = s;
+  return true;
+}
+
+/// True when segment a → b lies above every triangle of every bin under its xy bounding box
+/// (binZMax): it cannot meet the TIN, and b is above the surface and inside the TIN. The same
+/// answer as the full tests, at the cost of one or a few loads.
+inline bool terrainSegmentClear(const TerrainMeshView &m, const double a[3], const double b[3]) {
+  const double zlo = a[2] < b[2] ? a[2] : b[2];
+  const double xlo = a[0] < b[0] ? a[0] : b[0], xhi = a[0] < b[0] ? b[0] : a[0];
+  const double ylo = a[1] < b[1] ? a[1] : b[1], yhi = a[1] < b[1] ? b[1] : a[1];
+  const double fx0 = (xlo - m.x0) / m.bx, fx1 = (xhi - m.x0) / m.bx;
+  const double fy0 = (ylo - m.y0) / m.by, fy1 = (yhi - m.y0) / m.by;
+  if (!(fx0 >= 0.0 && fy0 >= 0.0 && fx1 < double(m.nbx) && fy1 < double(m.nby)))
+    return false;
+  for (int j = int(fy0); j <= int(fy1); ++j)
+    for (int i = int(fx0); i <= int(fx1); ++i)
+      if (!(zlo > m.binZMax[j * m.nbx + i]))
+        return false;
   return true;
 }
 

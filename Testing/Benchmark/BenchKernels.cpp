@@ -8,6 +8,14 @@
 //   BM_ClosestPoint/M/tree     the smooth closest point, tree (1) or linear scan (0)
 //   BM_BiotSavart/M/mode       |v_BS + v_image| at a point: 0 exact (SoA), 1 exact (plain
 //                              loop), 2 segment tree η = 1e-3
+//   BM_TerrainHeight/N/path    height + smooth normal of an N × N grid TIN (N = 64 .. 512)
+//                              at a random point: path 0 Embree (vertical ray, then the
+//                              double-precision answer), 1 the binned flat view (TerrainMesh.h)
+//   BM_TerrainSegment/N/path   the first crossing of a particle-sized step (≤ 3 m) with the
+//                              same TIN: 0 Embree, 1 the flat view
+//   BM_TerrainCollision/N      the particle collision pass (TerrainCollision.h) over N =
+//                              1.5e5 funnel particles' 5 cm steps (a fifth within 1 m of
+//                              the ground) on a 256 × 256 TIN, host threads; items = particles
 //
 // Particle counters: items_per_second = particle-steps per second.
 #include "CurveResampling.h"
@@ -17,11 +25,14 @@
 #include "Particles.h"
 #include "ProfileKeyframes.h"
 #include "Scene.h"
+#include "Terrain.h"
+#include "TerrainCollision.h"
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -161,6 +172,127 @@ void BM_BiotSavart(benchmark::State &state) {
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
 BENCHMARK(BM_BiotSavart)->ArgsProduct({{16, 64, 256, 1024, 4096}, {0, 1, 2}});
+
+/// An N × N grid of rolling hills, 2 km wide.
+const TerrainSurface &benchTerrain(int n) {
+  static std::vector<std::pair<int, std::unique_ptr<TerrainSurface>>> cache;
+  for (auto &c : cache)
+    if (c.first == n)
+      return *c.second;
+  const double half = 1000.0, h = 2.0 * half / (n - 1);
+  const double origin[2] = {-half, -half}, spacing[2] = {h, h};
+  std::vector<double> z;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = -half + i * h, y = -half + j * h;
+      z.push_back(25.0 * std::sin(x / 120.0) * std::cos(y / 170.0) + 4.0 * std::sin((x + y) / 37.0));
+    }
+  cache.emplace_back(n, std::make_unique<TerrainSurface>(
+                            TerrainSamples::fromGrid(origin, spacing, n, n, z)));
+  return *cache.back().second;
+}
+
+void BM_TerrainHeight(benchmark::State &state) {
+  const TerrainSurface &t = benchTerrain(int(state.range(0)));
+  const bool flat = state.range(1) == 1;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-990.0, 990.0);
+  std::vector<Vec2> p(4096);
+  for (Vec2 &q : p)
+    q = Vec2(u(rng), u(rng));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Vec2 &q = p[i++ & 4095];
+    double z = 0.0, n[3];
+    Vec3 normal;
+    if (flat)
+      terrainHeightAt(t.mesh(), q.x, q.y, z, n);
+    else
+      t.heightAt(q.x, q.y, z, normal);
+    benchmark::DoNotOptimize(z);
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()));
+}
+BENCHMARK(BM_TerrainHeight)->ArgsProduct({{64, 256, 512}, {0, 1}});
+
+/// Steps of up to 3 m from just above the surface, about half of them crossing it.
+std::vector<Vec3> benchSteps(const TerrainSurface &t, std::size_t n) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-990.0, 990.0), d(-1.5, 1.5), up(0.0, 1.0);
+  std::vector<Vec3> s;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x = u(rng), y = u(rng);
+    double z;
+    Vec3 nn;
+    t.heightAt(x, y, z, nn);
+    const Vec3 a(x, y, z + up(rng));
+    s.push_back(a);
+    s.push_back(a + Vec3(d(rng), d(rng), -2.0 * up(rng)));
+  }
+  return s;
+}
+
+void BM_TerrainSegment(benchmark::State &state) {
+  const TerrainSurface &t = benchTerrain(int(state.range(0)));
+  const bool flat = state.range(1) == 1;
+  const std::vector<Vec3> s = benchSteps(t, 4096);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = 2 * (i++ & 4095);
+    if (flat) {
+      const double a[3] = {s[k].x, s[k].y, s[k].z}, b[3] = {s[k + 1].x, s[k + 1].y, s[k + 1].z};
+      double tHit = 0.0;
+      benchmark::DoNotOptimize(terrainSegmentEntry(t.mesh(), a, b, tHit));
+    } else {
+      GroundHit hit;
+      benchmark::DoNotOptimize(t.intersect(s[k], s[k + 1], hit));
+    }
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()));
+}
+BENCHMARK(BM_TerrainSegment)->ArgsProduct({{64, 256, 512}, {0, 1}});
+
+/// A funnel's particles: within 200 m of the base, a fifth within 1 m of the ground, the rest
+/// up to 800 m high, each moving 5 cm (50 m/s × dt = 1e-3 s) in a random direction.
+std::vector<Vec3> funnelSteps(const TerrainSurface &t, std::size_t n) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> s;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = 200.0 * std::sqrt(u(rng)), th = 6.283185307179586 * u(rng);
+    const double x = r * std::cos(th), y = r * std::sin(th);
+    double z;
+    Vec3 nn;
+    t.heightAt(x, y, z, nn);
+    const double above = k % 5 == 0 ? u(rng) : 800.0 * u(rng);
+    const Vec3 a(x, y, z + above);
+    const Vec3 d = glm::normalize(Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    s.push_back(a);
+    s.push_back(a + 0.05 * d);
+  }
+  return s;
+}
+
+void BM_TerrainCollision(benchmark::State &state) {
+  const TerrainSurface &t = benchTerrain(256);
+  const std::size_t n = std::size_t(state.range(0));
+  const std::vector<Vec3> s = funnelSteps(t, n);
+  std::vector<double> x0(n), y0(n), z0(n), x(n), y(n), z(n);
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (std::size_t k = 0; k < n; ++k) {
+      x0[k] = s[2 * k].x, y0[k] = s[2 * k].y, z0[k] = s[2 * k].z;
+      x[k] = s[2 * k + 1].x, y[k] = s[2 * k + 1].y, z[k] = s[2 * k + 1].z;
+    }
+    state.ResumeTiming();
+    const TerrainCollisionCounts c = collideWithTerrain(
+        t.mesh(), TerrainCollision::Slide, x0.data(), y0.data(), z0.data(), x.data(), y.data(),
+        z.data(), n, 0);
+    benchmark::DoNotOptimize(c);
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+}
+BENCHMARK(BM_TerrainCollision)->Arg(150000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 } // namespace
 
