@@ -12,8 +12,12 @@ for the whole run), the ground with a 100 m grid, the core's shadow on it, the t
 tornado's base so far, the cloud deck the core hangs from (ground and deck fade into the haze
 of the horizon), a title (the scene's name), the time and the colour bar. The camera is fixed
 for the whole run, looks across the wind from just above the ground, and frames everything
-the core sweeps through. The ground is drawn horizontal at the height of terrain.point (the
-scenes of this version have flat ground; a tilted terrain plane is drawn horizontal too).
+the core sweeps through. A plane ground is drawn horizontal at the height of terrain.point (a
+tilted terrain plane is drawn horizontal too). A heightfield terrain (terrain.type
+"heightfield") is drawn from OUT/terrain.vtp, the surface the command line wrote, shaded and
+coloured by elevation, with the far ground (haze) just below its lowest point; the camera then
+looks down a little more steeply, and the grid and the core's shadow are left out (they would
+cut through the hills).
 
 The script reads the .pvd rather than re-running the simulation through the plug-in: the
 frames then show exactly the files the demo leaves behind (the run of record), the
@@ -158,6 +162,16 @@ def main(argv):
             scene = json.load(f)
     title = args.title or scene.get("name") or "TwisterForge tornado"
     ground_z = float(scene.get("terrain", {}).get("point", [0, 0, 0])[2])
+    terrain_file = os.path.join(os.path.dirname(os.path.abspath(args.pvd)), "terrain.vtp")
+    heightfield = (scene.get("terrain", {}).get("type") == "heightfield" and
+                   os.path.isfile(terrain_file))
+    if heightfield:
+        r = vtkXMLPolyDataReader()
+        r.SetFileName(terrain_file)
+        r.Update()
+        tb = r.GetOutput().GetBounds()
+        ground_z = tb[4] - 1.0
+        terrain_range = (tb[4], tb[5])
     wind = scene.get("core", {}).get("wind", [0.0, 0.0, 0.0])
 
     def font(points):
@@ -175,7 +189,7 @@ def main(argv):
     # a little above the ground, framing the core over the whole run.
     wh = math.hypot(wind[0], wind[1])
     across = [-wind[1] / wh, wind[0] / wh] if wh > 1e-9 else [0.0, -1.0]
-    elevation = math.radians(4.0)
+    elevation = math.radians(12.0 if heightfield else 4.0)
     camera_dir = [-across[0] * math.cos(elevation), -across[1] * math.cos(elevation),
                   math.sin(elevation)]
     frame_box = [x0 - radius, x1 + radius, y0 - radius, y1 + radius, ground_z, cloud_z]
@@ -237,6 +251,21 @@ def main(argv):
                                    "%r*kHat" % (camera[0], r0, rate, camera[1], r0, rate, z))
 
     hazy("GroundHaze", horizontal_disk(ground_z), GROUND)
+    if heightfield:
+        # The terrain itself: lit (its relief shows by its shading), coloured by elevation from
+        # dark valley grass to pale, dry hilltops.
+        terrain = XMLPolyDataReader(FileName=[terrain_file])
+        d = Show(terrain, view)
+        ColorBy(d, ("POINTS", "Elevation"))
+        tlut = GetColorTransferFunction("Elevation")
+        tlut.ColorSpace = "RGB"
+        tlut.AutomaticRescaleRangeMode = "Never"
+        lo, hi = terrain_range
+        tlut.RGBPoints = [lo] + [0.22, 0.27, 0.14] + [0.5 * (lo + hi)] + GROUND + \
+                         [hi] + [0.62, 0.58, 0.42]
+        d.Ambient, d.Diffuse, d.Specular = 0.25, 0.85, 0.0
+        d.Interpolation = "Gouraud"
+        d.SetScalarBarVisibility(view, False)
     grid = 100.0
     half = 2.5 * near
     gx0, gy0 = math.floor((cx - half) / grid) * grid, math.floor((cy - half) / grid) * grid
@@ -244,8 +273,9 @@ def main(argv):
     lift = ground_z + 0.005 * height
     lines = Plane(Origin=[gx0, gy0, lift], Point1=[gx0 + cells * grid, gy0, lift],
                   Point2=[gx0, gy0 + cells * grid, lift], XResolution=cells, YResolution=cells)
-    d = hazy("GridHaze", lines, GRID)
-    d.SetRepresentationType("Wireframe")
+    if not heightfield:
+        d = hazy("GridHaze", lines, GRID)
+        d.SetRepresentationType("Wireframe")
     hazy("CloudHaze", horizontal_disk(cloud_z), CLOUD)
 
     # The core, read from the series the command line wrote.
@@ -312,12 +342,13 @@ def main(argv):
                         Function="(coordsX + %r*(coordsZ - %r))*iHat + "
                                  "(coordsY + %r*(coordsZ - %r))*jHat + %r*kHat"
                                  % (sun[0], ground_z, sun[1], ground_z, 2 * lift))
-    d = Show(shadow, view)
-    d.ColorArrayName = ["POINTS", ""]
-    # Opaque, the ground's colour darkened: no translucency, so no depth peeling (several
-    # times faster with Mesa's software renderer).
-    d.AmbientColor = d.DiffuseColor = [0.62 * c for c in GROUND]
-    d.Ambient, d.Diffuse, d.Specular = 1.0, 0.0, 0.0
+    if not heightfield:
+        d = Show(shadow, view)
+        d.ColorArrayName = ["POINTS", ""]
+        # Opaque, the ground's colour darkened: no translucency, so no depth peeling (several
+        # times faster with Mesa's software renderer).
+        d.AmbientColor = d.DiffuseColor = [0.62 * c for c in GROUND]
+        d.Ambient, d.Diffuse, d.Specular = 1.0, 0.0, 0.0
 
     # The track of the base so far.
     track = PolyLineSource(Points=list(bases[0]) * 2)
@@ -336,8 +367,8 @@ def main(argv):
     d.Bold = 1
     d.Shadow = 1
     sub = Text(Text="TwisterForge: the vortex core coloured by its speed, the funnel, the dust "
-                    "swept up through it  ·  brown: the path of the base  ·  ground grid %g m"
-                    % grid)
+                    "swept up through it  ·  brown: the path of the base  ·  " +
+                    ("terrain coloured by elevation" if heightfield else "ground grid %g m" % grid))
     d = Show(sub, view)
     d.WindowLocation = "Lower Left Corner"
     d.FontSize = font(16)
