@@ -1,4 +1,4 @@
-// The VTK layer against the engine: the Tornado source's five outputs carry what the engine
+// The VTK layer against the engine: the Tornado source's outputs carry what the engine
 // computes (same particles, same ids), TornadoVelocity on an image grid equals the engine's
 // flow at those points through both of its paths (Tornado input, scene file), time scrubbing
 // (forward, back, forward) gives bit for bit the frame of a fresh source, and bad input is
@@ -8,10 +8,12 @@
 
 #include "FunnelFlow.h"
 #include "Scene.h"
+#include "Terrain.h"
 #include "TornadoSimulation.h"
 
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -207,4 +209,74 @@ TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
   source->SetCirculation(1.0e4);
   source->Update();
   EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
+
+// The Terrain input (issue 4): a 2D image with an elevation array becomes the TIN on output
+// port 5 (Elevation = z, unit Normals), the core's base sits on it; a missing array and a plane
+// terrain type behave as documented.
+TEST(TornadoSource, TerrainInputImage) {
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(41, 41, 1);
+  image->SetOrigin(-1000.0, -1000.0, 0.0);
+  image->SetSpacing(50.0, 50.0, 1.0);
+  vtkNew<vtkDoubleArray> elevation;
+  elevation->SetName("elevation");
+  elevation->SetNumberOfTuples(41 * 41);
+  for (int j = 0; j < 41; ++j)
+    for (int i = 0; i < 41; ++i) {
+      const double x = -1000.0 + 50.0 * i, y = -1000.0 + 50.0 * j;
+      elevation->SetValue(j * 41 + i, 20.0 * std::sin(x / 300.0) * std::cos(y / 400.0));
+    }
+  image->GetPointData()->AddArray(elevation);
+  vtkNew<vtkTornadoSource> source;
+  source->SetInputData(0, image);
+  source->SetTerrainType(1);
+  source->SetFrames(3);
+  source->SetParticlesPerStep(2);
+  source->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "elevation");
+  vtkNew<ErrorCounter> errors;
+  source->AddObserver(vtkCommand::ErrorEvent, errors);
+  source->UpdateTimeStep(2 * 0.04);
+  ASSERT_EQ(errors->count, 0) << errors->last;
+  vtkPolyData *terrain = vtkPolyData::SafeDownCast(source->GetOutputDataObject(5));
+  ASSERT_EQ(terrain->GetNumberOfPoints(), 41 * 41);
+  EXPECT_EQ(terrain->GetNumberOfPolys(), 2 * 40 * 40);
+  vtkDataArray *z = terrain->GetPointData()->GetArray("Elevation");
+  vtkDataArray *n = terrain->GetPointData()->GetArray("Normals");
+  ASSERT_TRUE(z && n);
+  for (vtkIdType i = 0; i < terrain->GetNumberOfPoints(); i += 97) {
+    EXPECT_EQ(z->GetTuple1(i), terrain->GetPoint(i)[2]);
+    const double *v = n->GetTuple3(i);
+    EXPECT_NEAR(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], 1.0, 1e-12);
+    EXPECT_GT(v[2], 0.0);
+  }
+  vtkPolyData *core = vtkPolyData::SafeDownCast(source->GetOutputDataObject(0));
+  ASSERT_GT(core->GetNumberOfPoints(), 0);
+  // The default core's base (0, 0, 0) is on this terrain (h(0, 0) = 0); after two frames it
+  // has moved and is still on the surface: the TIN of the same samples, built by the engine.
+  std::vector<double> heights(41 * 41);
+  for (int k = 0; k < 41 * 41; ++k)
+    heights[std::size_t(k)] = elevation->GetValue(k);
+  const double origin[2] = {-1000.0, -1000.0}, spacing[2] = {50.0, 50.0};
+  const tf::TerrainSurface tin(tf::TerrainSamples::fromGrid(origin, spacing, 41, 41, heights));
+  const double *base = core->GetPoint(0);
+  double h = 0.0;
+  tf::Vec3 normal;
+  ASSERT_TRUE(tin.heightAt(base[0], base[1], h, normal));
+  EXPECT_NEAR(base[2], h, 1e-9);
+  EXPECT_GT(std::hypot(base[0], base[1]), 0.01); // it did move
+
+  // A missing array: an error naming it and the arrays there are; empty outputs.
+  source->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "nope");
+  source->UpdateTimeStep(0.04);
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("no elevation array \"nope\""), std::string::npos) << errors->last;
+  EXPECT_NE(errors->last.find("\"elevation\""), std::string::npos) << errors->last;
+  EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+  // A plane terrain ignores the input: port 5 is the plane's square.
+  const int before = errors->count;
+  source->SetTerrainType(0);
+  source->UpdateTimeStep(0.04);
+  EXPECT_EQ(errors->count, before) << errors->last;
+  EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(5))->GetNumberOfPoints(), 4);
 }
