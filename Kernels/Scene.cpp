@@ -142,6 +142,8 @@ const IntRange kSegmentsOpen{2, 100000};
 const IntRange kSegmentsClosed{3, 100000, "for a closed core"};
 const Range kCirculation{-1e8, 1e8, false, false, true};
 const Range kCoreRadiusFraction{0.0, 0.05, true, false};
+// Largest a / l allowed: the segments must stay several core radii long (SPEC §2, l >> a).
+constexpr double kMaxRadiusPerSegment = 0.25;
 const Range kWindComponent{-1000.0, 1000.0, false, false};
 const Range kAlpha{0.0, 1e7, true, false};
 const Range kProfileRadius{0.0, kInf, true, true};
@@ -302,6 +304,14 @@ void validateCore(const CoreSettings &c) {
   checkRange("core.segments", c.segments, c.closed ? kSegmentsClosed : kSegmentsOpen);
   checkRange("core.circulation", c.circulation, kCirculation);
   checkRange("core.core_radius_fraction", c.coreRadiusFraction, kCoreRadiusFraction);
+  // The segments must stay several core radii long (SPEC §2, l >> a): a / l < 0.25, with
+  // a = core_radius_fraction x L and l ~ L / segments.
+  const double fractionPerSegment = c.coreRadiusFraction * c.segments;
+  if (!(fractionPerSegment < kMaxRadiusPerSegment))
+    fail("\"core.core_radius_fraction\" x \"core.segments\" must be below " +
+         formatNumber(kMaxRadiusPerSegment) + " (segments at least 4 core radii long); got " +
+         formatNumber(c.coreRadiusFraction) + " x " + std::to_string(c.segments) + " = " +
+         formatNumber(fractionPerSegment) + ": lower core.segments or core.core_radius_fraction");
   for (int k = 0; k < 3; ++k)
     checkRange(indexed("core.wind", k), c.wind[k], kWindComponent);
   enumName("core.top", c.top, kTopNames);

@@ -16,9 +16,6 @@ namespace tf {
 
 namespace {
 
-// Largest a / ℓ allowed: the segments must stay several core radii long (SPEC §2, ℓ ≫ a).
-constexpr double kMaxRadiusPerSegment = 0.25;
-
 // An end within this fraction of a segment length of the ground is anchored on it.
 constexpr double kAnchorTolerance = 0.05;
 
@@ -31,14 +28,6 @@ std::vector<Vec3> initialCore(const Scene &scene, double &length) {
   const CoreSettings &c = scene.core;
   std::vector<Vec3> pts = resampleCurve(c.points, c.interpolation, c.closed, c.segments);
   length = polylineLength(pts, c.closed);
-  const double fractionPerSegment = c.coreRadiusFraction * c.segments;
-  if (fractionPerSegment >= kMaxRadiusPerSegment) {
-    std::ostringstream msg;
-    msg << "core.core_radius_fraction × core.segments must be below " << kMaxRadiusPerSegment
-        << " (segments at least 4 core radii long); got " << c.coreRadiusFraction << " × "
-        << c.segments << " = " << fractionPerSegment;
-    throw Error(msg.str());
-  }
   return pts;
 }
 

@@ -470,6 +470,16 @@ TEST(SceneErrors, CoincidentConsecutivePoints) {
   EXPECT_NO_THROW(parseScene(R"({"core": {"points": [[0,0,0], [0,0,500], [0,0,0]]}})"));
 }
 
+TEST(SceneErrors, CoreRadiusTooLargeForTheSegments) {
+  // a / l = core_radius_fraction x segments must stay below 0.25 (segments >= 4 core radii):
+  // 0.002 x 128 = 0.256 is refused at validation, naming both keys, before any run is built;
+  // 0.0019 x 128 = 0.2432 passes.
+  expectError(R"({"core": {"segments": 128, "core_radius_fraction": 0.002}})",
+              {"core.core_radius_fraction", "core.segments", "below 0.25", "0.256"});
+  EXPECT_NO_THROW(parseScene(R"({"core": {"segments": 128, "core_radius_fraction": 0.0019},
+                                 "time": {"dt": 0.0005}})"));
+}
+
 TEST(SceneErrors, FrameIntervalNotAMultipleOfDt) {
   expectError(R"({"time": {"dt": 0.001, "frame_interval": 0.0405}})",
               {"\"time.frame_interval\" = 0.0405", "whole multiple of \"time.dt\" = 0.001"});
@@ -554,7 +564,7 @@ Scene nonDefaultScene() {
   s.core.interpolation = CurveInterpolation::Polyline;
   s.core.segments = 123;
   s.core.circulation = -31415.926535897932;
-  s.core.coreRadiusFraction = 0.0123;
+  s.core.coreRadiusFraction = 0.00123;
   s.core.selfAdvection = false;
   s.core.wind = {0.1 + 0.2, -999.999, 1e-300};
   s.core.top = TopMode::Free;
