@@ -6,9 +6,10 @@
 //   age       double    time since emission (s)
 //   id        int64     ParticleId = step · per_step + i, i the index within its step
 //
-// 40 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). All five arrays are
-// reserved to the cap ("particles.max") when the system is built, so stepping never
-// allocates and the data pointers never change.
+// 40 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64), plus 24 bytes of
+// positions before the step with a heightfield terrain (setTerrain). All arrays are reserved
+// to the cap ("particles.max") up front, so stepping never allocates and the data pointers
+// never change.
 //
 // One call of step(flow, n, dt, ground, domain) does, in this order:
 //

@@ -104,6 +104,11 @@ def property_cases():
         ("CorePoints empty", "CorePoints", [], default_points, ["core.points", "CorePoints"]),
         ("ParticlesMax above the memory cap", "ParticlesMax", 100000000, 150000,
          ["particles.max", "memory cap of 8 GiB", "[0, 51130563]", "ParticlesMax"]),
+        # issue 4: the terrain properties
+        ("TerrainType heightfield without a file", "TerrainType", 1, 0,
+         ["terrain.file", "required for a heightfield", "TerrainFile"]),
+        ("TerrainCollision = 2", "TerrainCollision", 2, 0, ["terrain.collision", "TerrainCollision"]),
+        ("TerrainType = 5", "TerrainType", 5, 0, ["terrain.type", "TerrainType"]),
     ]
     for label, name, bad, good, needles in cases:
         set_property(t, name, bad)
