@@ -43,6 +43,10 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)
+# The rigid solids (Kernels/Solids.h, issue 9) run on Bullet, Debian's libbullet-dev, in its
+# double-precision build (bullet-float64.pc: -DBT_USE_DOUBLE_PRECISION, the *-float64 libraries).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
 add_subdirectory(Kernels)
 

@@ -3,6 +3,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   BiotSavart.cpp
   CoreCurve.cpp
   CurveResampling.cpp
+  Debris.cpp
   Filament.cpp
   FilamentFilter.cpp
   FilamentFrames.cpp
@@ -15,12 +16,13 @@ set(TWISTERFORGE_KERNEL_SOURCES
   ProfileSpline.cpp
   Scene.cpp
   SegmentTree.cpp
+  Solids.cpp
   TornadoSimulation.cpp)
 add_library(TwisterForgeKernels ${TWISTERFORGE_KERNEL_SOURCES})
 target_include_directories(TwisterForgeKernels PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(TwisterForgeKernels
   PUBLIC glm::glm OpenMP::OpenMP_CXX
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::BULLET)
 # The engine is linked into the VTK module (a shared library) and into test programs.
 set_target_properties(TwisterForgeKernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 twisterforge_warnings(TwisterForgeKernels)
@@ -37,7 +39,7 @@ if(BUILD_TESTING AND TWISTERFORGE_OFFLOAD_ENABLED)
   target_include_directories(TwisterForgeKernelsHostOnly PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(TwisterForgeKernelsHostOnly
     PUBLIC glm::glm OpenMP::OpenMP_CXX
-    PRIVATE nlohmann_json::nlohmann_json)
+    PRIVATE nlohmann_json::nlohmann_json PkgConfig::BULLET)
   target_compile_options(TwisterForgeKernelsHostOnly PRIVATE -ffp-contract=off)
   if(TWISTERFORGE_HAS_FOFFLOAD_DISABLE)
     target_compile_options(TwisterForgeKernelsHostOnly PRIVATE -foffload=disable)

@@ -11,7 +11,9 @@
 #include "GroundPlane.h"
 #include "Vec.h"
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 namespace tf {
 
@@ -33,6 +35,16 @@ public:
   /// The first point where the segment a→b crosses the surface going from the air into the
   /// ground (a above the surface, b below it). False when it does not cross.
   virtual bool intersect(const Vec3 &a, const Vec3 &b, GroundHit &hit) const = 0;
+
+  /// For the rigid solids' static collider (Solids.h): true, with the plane, when the surface
+  /// is a plane; otherwise false.
+  virtual bool asPlane(GroundPlane &) const { return false; }
+
+  /// For the rigid solids' static collider: the surface as a triangle mesh (vertices and
+  /// index triples), when it has one; false otherwise (the default).
+  virtual bool meshTriangles(std::vector<Vec3> &, std::vector<std::array<int, 3>> &) const {
+    return false;
+  }
 
   /// The tangent plane of the surface under (x, y); false outside the xy extent.
   bool tangentPlane(double x, double y, GroundPlane &plane) const {
@@ -72,6 +84,11 @@ public:
     // n · ((x, y, z) − g) = 0 solved for z.
     z = g.z - (n.x * (x - g.x) + n.y * (y - g.y)) / n.z;
     normal = n;
+    return true;
+  }
+
+  bool asPlane(GroundPlane &plane) const override {
+    plane = plane_;
     return true;
   }
 

@@ -150,6 +150,23 @@ const IntRange kMaxParticles{0, 100000000};
 const Range kLifetime{0.0, 1e6, true, false};
 const IntRange kSeed{0, std::int64_t(1) << 53};
 const Range kEmitRadiusFactor{0.0, 100.0, true, false};
+// "debris" and "solids" (issue 9).
+const IntRange kDebrisCount{0, 10000000};
+const Range kDebrisMass{0.0, 1e6, true, false};
+const Range kDebrisSize{0.0, 100.0, true, false};
+const Range kDragCoefficient{0.0, 100.0, false, false};
+const Range kAirDensity{0.0, 100.0, true, false};
+const Range kGravity{0.0, 1000.0, false, false};
+const Range kLiftoffSpeed{0.0, 1e4, false, false};
+const Range kRestitution{0.0, 1.0, false, false};
+const Range kFriction{0.0, 100.0, false, false};
+const Range kEmitRadius{0.0, 1e6, true, false};
+const Range kCoordinate{-1e9, 1e9, false, false};
+const Range kHouseSize{0.0, 1000.0, true, false};
+const Range kPlankThickness{0.0, 100.0, true, false};
+const Range kPlankHeight{0.0, 100.0, true, false};
+const Range kDensity{0.0, 1e5, true, false};
+const Range kJointBreakingForce{0.0, 1e12, true, false};
 
 /// The largest scene file read (a scene is a few kB; this leaves room for long point lists).
 constexpr std::uintmax_t kMaxSceneFileBytes = 64u << 20;
@@ -192,6 +209,8 @@ const EnumName<SwirlMode> kSwirlNames[] = {{SwirlMode::BiotSavart, "biot_savart"
 const EnumName<EmitMode> kEmitNames[] = {{EmitMode::Base, "base"}, {EmitMode::Core, "core"}};
 const EnumName<DeviceMode> kDeviceNames[] = {
     {DeviceMode::Auto, "auto"}, {DeviceMode::Cpu, "cpu"}, {DeviceMode::Gpu, "gpu"}};
+const EnumName<SolidsSource> kSolidsSourceNames[] = {
+    {SolidsSource::None, "none"}, {SolidsSource::House, "house"}, {SolidsSource::File, "file"}};
 const EnumName<TerrainType> kTerrainNames[] = {{TerrainType::Plane, "plane"},
                                                {TerrainType::Heightfield, "heightfield"}};
 
@@ -382,6 +401,61 @@ void validateTerrain(const TerrainSettings &t) {
     if (t.array.empty())
       fail("\"terrain.array\" must be a non-empty string");
   }
+}
+
+void checkVector(const std::string &key, const Vec3 &v, const Range &range) {
+  checkRange(key + "[0]", v.x, range);
+  checkRange(key + "[1]", v.y, range);
+  checkRange(key + "[2]", v.z, range);
+}
+
+void validateDebris(const DebrisSettings &d) {
+  checkRange("debris.count", d.count, kDebrisCount);
+  checkRange("debris.mass", d.mass, kDebrisMass);
+  checkRange("debris.size", d.size, kDebrisSize);
+  checkRange("debris.drag_coefficient", d.dragCoefficient, kDragCoefficient);
+  checkRange("debris.air_density", d.airDensity, kAirDensity);
+  checkRange("debris.gravity", d.gravity, kGravity);
+  checkRange("debris.liftoff_speed", d.liftoffSpeed, kLiftoffSpeed);
+  checkRange("debris.restitution", d.restitution, kRestitution);
+  checkRange("debris.friction", d.friction, kFriction);
+  if (!d.emitAtCore)
+    checkVector("debris.emit_center", d.emitCenter, kCoordinate);
+  checkRange("debris.emit_radius", d.emitRadius, kEmitRadius);
+  checkRange("debris.seed", d.seed, kSeed);
+}
+
+void validateSolids(const SolidsSettings &g) {
+  enumName("solids.source", g.source, kSolidsSourceNames);
+  if (g.source == SolidsSource::File && g.file.empty())
+    fail("\"solids.file\" is required for solids.source \"file\" (a non-empty path to a .vtp)");
+  checkVector("solids.position", g.position, kCoordinate);
+  checkVector("solids.house_size", g.houseSize, kHouseSize);
+  checkRange("solids.plank_thickness", g.plankThickness, kPlankThickness);
+  checkRange("solids.plank_height", g.plankHeight, kPlankHeight);
+  if (g.source == SolidsSource::House) {
+    const double smallest = std::min(g.houseSize.x, g.houseSize.y);
+    if (!(2.0 * g.plankThickness < smallest))
+      fail("\"solids.plank_thickness\" = " + formatNumber(g.plankThickness) +
+           " must be below half the house's width and depth: allowed range (0, " +
+           formatNumber(0.5 * smallest) + ")");
+    if (!(g.plankHeight <= g.houseSize.z))
+      fail("\"solids.plank_height\" = " + formatNumber(g.plankHeight) +
+           " must not exceed the wall height solids.house_size[2]: allowed range (0, " +
+           formatNumber(g.houseSize.z) + "]");
+    const double planks = std::ceil(g.houseSize.z / g.plankHeight);
+    if (planks > 1000.0)
+      fail("\"solids.plank_height\" = " + formatNumber(g.plankHeight) +
+           " gives more than 1000 planks per wall: allowed range [" +
+           formatNumber(g.houseSize.z / 1000.0) + ", " + formatNumber(g.houseSize.z) + "]");
+  }
+  checkRange("solids.density", g.density, kDensity);
+  checkRange("solids.drag_coefficient", g.dragCoefficient, kDragCoefficient);
+  checkRange("solids.air_density", g.airDensity, kAirDensity);
+  checkRange("solids.gravity", g.gravity, kGravity);
+  checkRange("solids.joint_breaking_force", g.jointBreakingForce, kJointBreakingForce);
+  checkRange("solids.friction", g.friction, kFriction);
+  checkRange("solids.restitution", g.restitution, kRestitution);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -663,10 +737,54 @@ void readTerrain(const Json &j, const std::string &baseDir, TerrainSettings &t) 
   }
 }
 
+void readDebris(const Json &j, DebrisSettings &d) {
+  const Section s(j, "debris",
+                  {"count", "mass", "size", "drag_coefficient", "air_density", "gravity",
+                   "liftoff_speed", "restitution", "friction", "emit_center", "emit_radius",
+                   "seed"});
+  s.integer("count", d.count, kDebrisCount);
+  s.number("mass", d.mass);
+  s.number("size", d.size);
+  s.number("drag_coefficient", d.dragCoefficient);
+  s.number("air_density", d.airDensity);
+  s.number("gravity", d.gravity);
+  s.number("liftoff_speed", d.liftoffSpeed);
+  s.number("restitution", d.restitution);
+  s.number("friction", d.friction);
+  if (s.find("emit_center")) {
+    s.vec3("emit_center", d.emitCenter);
+    d.emitAtCore = false;
+  }
+  s.number("emit_radius", d.emitRadius);
+  s.integer("seed", d.seed, kSeed);
+}
+
+void readSolids(const Json &j, const std::string &baseDir, SolidsSettings &g) {
+  const Section s(j, "solids",
+                  {"source", "file", "position", "house_size", "plank_thickness", "plank_height",
+                   "density", "drag_coefficient", "air_density", "gravity",
+                   "joint_breaking_force", "anchor_to_ground", "friction", "restitution"});
+  s.enumeration("source", g.source, kSolidsSourceNames);
+  s.string("file", g.file);
+  g.file = resolvePath(g.file, baseDir);
+  s.vec3("position", g.position);
+  s.vec3("house_size", g.houseSize);
+  s.number("plank_thickness", g.plankThickness);
+  s.number("plank_height", g.plankHeight);
+  s.number("density", g.density);
+  s.number("drag_coefficient", g.dragCoefficient);
+  s.number("air_density", g.airDensity);
+  s.number("gravity", g.gravity);
+  s.number("joint_breaking_force", g.jointBreakingForce);
+  s.boolean("anchor_to_ground", g.anchorToGround);
+  s.number("friction", g.friction);
+  s.number("restitution", g.restitution);
+}
+
 void readScene(const Json &doc, const std::string &baseDir, Scene &scene) {
   const Section s(doc, "",
                   {"version", "name", "description", "time", "core", "funnel", "particles",
-                   "terrain"});
+                   "terrain", "debris", "solids"});
   s.integer("version", scene.version, kVersion);
   s.string("name", scene.name);
   s.string("description", scene.description);
@@ -680,6 +798,10 @@ void readScene(const Json &doc, const std::string &baseDir, Scene &scene) {
     readParticles(*v, scene.particles);
   if (const Json *v = s.find("terrain"))
     readTerrain(*v, baseDir, scene.terrain);
+  if (const Json *v = s.find("debris"))
+    readDebris(*v, scene.debris);
+  if (const Json *v = s.find("solids"))
+    readSolids(*v, baseDir, scene.solids);
 }
 
 /// A unit vector along `n` (finite, nonzero); a vector already of unit length is kept as is.
@@ -787,6 +909,8 @@ void validateScene(const Scene &scene) {
   validateFunnel(scene.funnel);
   validateParticles(scene.particles);
   validateTerrain(scene.terrain);
+  validateDebris(scene.debris);
+  validateSolids(scene.solids);
   // The core's RK4 stability (after the core and time checks: it resamples the core).
   const StabilityLimit limit = stabilityLimit(scene);
   if (!(scene.time.dt <= limit.dtMax)) {
@@ -810,6 +934,9 @@ void validateScene(const Scene &scene) {
          formatNumber(steps) + " substeps (time.frames x time.frame_interval / time.dt) gives " +
          "particle ids above 2^53: per_step x substeps must be in [0, 2^53]");
 }
+
+void validateDebrisSettings(const DebrisSettings &debris) { validateDebris(debris); }
+void validateSolidsSettings(const SolidsSettings &solids) { validateSolids(solids); }
 
 Scene parseScene(const std::string &jsonText, const std::string &baseDir) {
   const Json doc = parseJson(jsonText);
@@ -880,6 +1007,37 @@ std::string sceneToJson(const Scene &scene) {
     terrain["array"] = g.array;
   }
 
+  const DebrisSettings &d = scene.debris;
+  OrderedJson debris = {{"count", d.count},
+                        {"mass", d.mass},
+                        {"size", d.size},
+                        {"drag_coefficient", d.dragCoefficient},
+                        {"air_density", d.airDensity},
+                        {"gravity", d.gravity},
+                        {"liftoff_speed", d.liftoffSpeed},
+                        {"restitution", d.restitution},
+                        {"friction", d.friction}};
+  if (!d.emitAtCore)
+    debris["emit_center"] = toJson(d.emitCenter);
+  debris["emit_radius"] = d.emitRadius;
+  debris["seed"] = d.seed;
+  const SolidsSettings &b = scene.solids;
+  OrderedJson solids = {{"source", enumName("solids.source", b.source, kSolidsSourceNames)}};
+  if (b.source == SolidsSource::File)
+    solids["file"] = b.file;
+  solids["position"] = toJson(b.position);
+  solids["house_size"] = toJson(b.houseSize);
+  solids["plank_thickness"] = b.plankThickness;
+  solids["plank_height"] = b.plankHeight;
+  solids["density"] = b.density;
+  solids["drag_coefficient"] = b.dragCoefficient;
+  solids["air_density"] = b.airDensity;
+  solids["gravity"] = b.gravity;
+  solids["joint_breaking_force"] = b.jointBreakingForce;
+  solids["anchor_to_ground"] = b.anchorToGround;
+  solids["friction"] = b.friction;
+  solids["restitution"] = b.restitution;
+
   const OrderedJson doc = {
       {"version", scene.version},
       {"name", scene.name},
@@ -907,7 +1065,9 @@ std::string sceneToJson(const Scene &scene) {
         {"emit", enumName("particles.emit", p.emit, kEmitNames)},
         {"emit_radius_factor", p.emitRadiusFactor},
         {"device", enumName("particles.device", p.device, kDeviceNames)}}},
-      {"terrain", terrain}};
+      {"terrain", terrain},
+      {"debris", debris},
+      {"solids", solids}};
   try {
     return compactFlatArrays(doc.dump(2)) + "\n";
   } catch (const OrderedJson::exception &e) { // a string member that is not valid UTF-8
