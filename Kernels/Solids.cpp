@@ -37,6 +37,29 @@ MassProperties massProperties(const SolidPiece &piece) {
     lo = glm::min(lo, v);
     hi = glm::max(hi, v);
   }
+  // Closed: every edge is used by exactly two triangles, once in each direction.
+  {
+    std::vector<std::pair<std::int64_t, std::int64_t>> edges;
+    edges.reserve(3 * piece.triangles.size());
+    const std::int64_t nv = std::int64_t(piece.vertices.size());
+    for (const auto &t : piece.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const std::int64_t a = t[k], b = t[(k + 1) % 3];
+        if (a < 0 || a >= nv)
+          throw Error("solids: a piece's triangle refers to vertex " + std::to_string(a) +
+                      ", allowed range [0, " + std::to_string(nv - 1) + "]");
+        edges.emplace_back(a, b);
+      }
+    std::sort(edges.begin(), edges.end());
+    for (const auto &e : edges) {
+      const auto reverse = std::make_pair(e.second, e.first);
+      if (!std::binary_search(edges.begin(), edges.end(), reverse) ||
+          std::upper_bound(edges.begin(), edges.end(), e) - std::lower_bound(edges.begin(), edges.end(), e) != 1)
+        throw Error("solids: a piece's triangles do not form a closed, consistently oriented "
+                    "surface (edge " + std::to_string(e.first) + "-" + std::to_string(e.second) +
+                    " is not shared by exactly two triangles of opposite directions)");
+    }
+  }
   const Vec3 o = 0.5 * (lo + hi);
   const glm::dmat3 canonical = glm::dmat3(2, 1, 1, 1, 2, 1, 1, 1, 2) * (1.0 / 120.0);
   double volume = 0.0;
@@ -362,6 +385,28 @@ std::size_t SolidsSystem::groundJointCount() const {
   return n;
 }
 
+std::size_t SolidsSystem::clusterCount() const {
+  std::vector<int> parent(pieces_.size());
+  for (std::size_t i = 0; i < parent.size(); ++i)
+    parent[i] = int(i);
+  auto find = [&parent](int i) {
+    while (parent[i] != i)
+      i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::size_t clusters = pieces_.size();
+  for (const auto &j : world_->joints) {
+    if (j.broken || j.b < 0)
+      continue;
+    const int a = find(j.a), b = find(j.b);
+    if (a != b) {
+      parent[a] = b;
+      --clusters;
+    }
+  }
+  return clusters;
+}
+
 void SolidsSystem::drag(const WindField &wind, std::size_t piece, Vec3 &force,
                         Vec3 &torque) const {
   const World::Body &b = world_->bodies[piece];
@@ -394,7 +439,7 @@ void SolidsSystem::applyForce(std::size_t piece, const Vec3 &force) {
 void SolidsSystem::step(const WindField &wind) {
   World &w = *world_;
   const long n = long(w.bodies.size());
-#pragma omp parallel for schedule(static) if (n > 8)
+#pragma omp parallel for schedule(static) if (n > 512)
   for (long i = 0; i < n; ++i)
     drag(wind, std::size_t(i), w.force[i], w.torque[i]);
   for (long i = 0; i < n; ++i) {

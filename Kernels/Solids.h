@@ -108,6 +108,10 @@ public:
   /// Joints between two pieces (not to the ground) and to the ground.
   std::size_t groundJointCount() const;
 
+  /// Pieces held together by intact joints between pieces form a cluster (the ground not
+  /// counted): 1 for an intact house, the piece count once every joint is broken.
+  std::size_t clusterCount() const;
+
   /// One step of the fixed dt: the drag of `wind` on every piece, then Bullet's step.
   void step(const WindField &wind);
   /// Adds an external force (N) at piece i's centre of mass for the next step only (tests).

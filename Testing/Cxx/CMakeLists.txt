@@ -7,6 +7,7 @@ twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles TestParticles.cpp)
 # Debris with inertia and rigid solids (issue 9).
 twisterforge_add_engine_test(TestDebris TestDebris.cpp)
+twisterforge_add_engine_test(TestSolids TestSolids.cpp)
 # The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
 twisterforge_add_engine_test(TestAcceleration TestAcceleration.cpp)
 # Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over

@@ -1,0 +1,253 @@
+// Rigid solids on Bullet (Kernels/Solids.h, issue 9): mass properties against closed forms,
+// the per-face pressure drag, breakable joints at their threshold, the house of planks under a
+// weak and a strong vortex, determinism.
+#include "Error.h"
+#include "GroundSurface.h"
+#include "Solids.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+using namespace tf;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+SolidsSettings quiet() {
+  SolidsSettings s;
+  s.source = SolidsSource::House;
+  s.gravity = 0.0;
+  s.anchorToGround = false;
+  return s;
+}
+
+/// A Rankine-like vortex standing at (cx, cy): solid-body rotation inside R, Γ/(2πr) outside,
+/// plus an updraft; the wind of the house tests.
+struct Vortex final : WindField {
+  double gamma, R, cx, cy;
+  Vortex(double g, double r, double x, double y) : gamma(g), R(r), cx(x), cy(y) {}
+  Vec3 velocity(const Vec3 &p) const override {
+    const double dx = p.x - cx, dy = p.y - cy;
+    const double r = std::hypot(dx, dy);
+    const double vt = r < R ? gamma * r / (2 * kPi * R * R) : gamma / (2 * kPi * r);
+    if (r == 0.0)
+      return Vec3(0.0);
+    return Vec3(-vt * dy / r, vt * dx / r, 0.2 * vt);
+  }
+};
+
+} // namespace
+
+// A box a × b × c: V = abc, centroid its centre, I = V (b² + c²)/12 … (unit density); the
+// same box with inward triangles gives the same.
+TEST(Solids, BoxMassPropertiesAreExact) {
+  const Vec3 h(1.5, 0.25, 0.1);
+  SolidPiece box = boxPiece(Vec3(3.0, -2.0, 7.0), h);
+  for (int flip = 0; flip < 2; ++flip) {
+    if (flip)
+      for (auto &t : box.triangles)
+        std::swap(t[1], t[2]);
+    const MassProperties mp = massProperties(box);
+    const double a = 2 * h.x, b = 2 * h.y, c = 2 * h.z, V = a * b * c;
+    EXPECT_NEAR(mp.volume, V, 1e-14);
+    EXPECT_NEAR(glm::length(mp.centroid - Vec3(3.0, -2.0, 7.0)), 0.0, 1e-13);
+    EXPECT_NEAR(mp.inertia[0][0], V * (b * b + c * c) / 12.0, 1e-14);
+    EXPECT_NEAR(mp.inertia[1][1], V * (a * a + c * c) / 12.0, 1e-14);
+    EXPECT_NEAR(mp.inertia[2][2], V * (a * a + b * b) / 12.0, 1e-14);
+    EXPECT_NEAR(mp.inertia[0][1], 0.0, 1e-14);
+    EXPECT_NEAR(mp.inertia[1][2], 0.0, 1e-14);
+  }
+}
+
+// A regular tetrahedron of edge s: V = s³/(6√2), I = V s²/20 about any axis through its centre.
+TEST(Solids, TetrahedronMassPropertiesAreExact) {
+  SolidPiece t;
+  t.vertices = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  t.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  const MassProperties mp = massProperties(t);
+  const double s = std::sqrt(8.0), V = s * s * s / (6 * std::sqrt(2.0));
+  EXPECT_NEAR(mp.volume, V, 1e-13);
+  EXPECT_NEAR(glm::length(mp.centroid), 0.0, 1e-14);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(mp.inertia[k][k], V * s * s / 20.0, 1e-13);
+  SolidPiece open = t;
+  open.triangles.pop_back();
+  open.triangles.pop_back();
+  open.triangles.pop_back();
+  EXPECT_THROW(massProperties(open), Error);
+}
+
+// The pressure law: a box face-on to a uniform wind W feels ½ ρ C W² A on its windward face
+// only, no torque; at rest its mass is density × volume.
+TEST(Solids, FaceOnDragIsHalfRhoCW2A) {
+  std::vector<SolidPiece> pieces{boxPiece(Vec3(0.0, 0.0, 50.0), Vec3(0.5, 1.0, 1.5))};
+  SolidsSettings s = quiet();
+  SolidsSystem solids(s, pieces, PlaneSurface(), 1e-3);
+  EXPECT_NEAR(solids.mass(0), s.density * 1.0 * 2.0 * 3.0, 1e-9);
+  Vec3 F, T;
+  solids.drag(UniformWind(Vec3(20.0, 0.0, 0.0)), 0, F, T);
+  EXPECT_NEAR(F.x, 0.5 * s.airDensity * s.dragCoefficient * 400.0 * (2.0 * 3.0), 1e-9);
+  EXPECT_NEAR(F.y, 0.0, 1e-9);
+  EXPECT_NEAR(F.z, 0.0, 1e-9);
+  EXPECT_NEAR(glm::length(T), 0.0, 1e-9);
+  // Diagonal wind: two windward faces, each with (w·n)² = W²/2.
+  solids.drag(UniformWind(Vec3(20.0, 20.0, 0.0)), 0, F, T);
+  const double q = 0.5 * s.airDensity * s.dragCoefficient * 400.0;
+  EXPECT_NEAR(F.x, q * 6.0, 1e-9);
+  EXPECT_NEAR(F.y, q * 3.0, 1e-9);
+  // One step in the wind: Δv = F dt / m (gravity off).
+  solids.step(UniformWind(Vec3(20.0, 0.0, 0.0)));
+  EXPECT_NEAR(solids.velocity(0).x, q * 6.0 * 1e-3 / solids.mass(0), 1e-12);
+}
+
+// A joint holds below its threshold and breaks above it: a block anchored to the ground
+// pulled straight up, and two blocks pulled apart.
+TEST(Solids, JointHoldsBelowThresholdAndBreaksAbove) {
+  for (double ratio : {0.8, 1.25}) {
+    SolidsSettings s = quiet();
+    s.anchorToGround = true;
+    s.jointBreakingForce = 5000.0;
+    std::vector<SolidPiece> one{boxPiece(Vec3(0.0, 0.0, 0.5), Vec3(0.5))};
+    SolidsSystem solids(s, one, PlaneSurface(), 1e-3);
+    ASSERT_EQ(solids.jointCount(), 1u);
+    ASSERT_EQ(solids.groundJointCount(), 1u);
+    for (int n = 0; n < 200; ++n) {
+      solids.applyForce(0, Vec3(0.0, 0.0, ratio * s.jointBreakingForce));
+      solids.step(UniformWind());
+    }
+    const double rise = solids.centerOfMass(0).z - 0.5;
+    if (ratio < 1.0) {
+      EXPECT_EQ(solids.brokenJointCount(), 0u);
+      EXPECT_FALSE(solids.broken(0));
+      EXPECT_LT(std::abs(rise), 1e-3);
+    } else {
+      EXPECT_EQ(solids.brokenJointCount(), 1u);
+      EXPECT_TRUE(solids.broken(0));
+      EXPECT_GT(rise, 0.1);
+    }
+  }
+  for (double ratio : {0.8, 1.25}) {
+    SolidsSettings s = quiet();
+    s.jointBreakingForce = 3000.0;
+    std::vector<SolidPiece> two{boxPiece(Vec3(-0.5, 0.0, 10.0), Vec3(0.5)),
+                                boxPiece(Vec3(0.5, 0.0, 10.0), Vec3(0.5))};
+    SolidsSystem solids(s, two, PlaneSurface(), 1e-3);
+    ASSERT_EQ(solids.jointCount(), 1u);
+    for (int n = 0; n < 200; ++n) {
+      solids.applyForce(0, Vec3(-ratio * s.jointBreakingForce, 0.0, 0.0));
+      solids.applyForce(1, Vec3(ratio * s.jointBreakingForce, 0.0, 0.0));
+      solids.step(UniformWind());
+    }
+    const double gap = solids.centerOfMass(1).x - solids.centerOfMass(0).x - 1.0;
+    EXPECT_EQ(solids.brokenJointCount(), ratio < 1.0 ? 0u : 1u) << ratio;
+    if (ratio < 1.0)
+      EXPECT_LT(std::abs(gap), 1e-3);
+    else
+      EXPECT_GT(gap, 0.1);
+  }
+}
+
+// The generator: 4 walls of ⌈H/h⌉ rows and ⌈W/h⌉ roof planks; joints between the planks that
+// share a face and to the ground for the lowest row.
+TEST(Solids, HouseOfPlanksIsBuiltAndJointed) {
+  SolidsSettings s;
+  s.source = SolidsSource::House;
+  s.position = Vec3(10.0, 0.0, 0.0);
+  s.houseSize = Vec3(4.0, 3.0, 2.0);
+  s.plankHeight = 0.5;
+  const std::vector<SolidPiece> house = houseOfPlanks(s, PlaneSurface());
+  ASSERT_EQ(house.size(), 4u * 4u + 8u);
+  SolidsSystem solids(s, house, PlaneSurface(), 1e-3);
+  EXPECT_EQ(solids.groundJointCount(), 4u);
+  // Per row: the front and back planks each touch both side planks (4); between rows, each
+  // wall's plank touches the one above (4 × 3); the roof: 7 between neighbours, and each roof
+  // plank rests on the front and back top planks (16), the two end ones on the side walls (2).
+  EXPECT_EQ(solids.jointCount() - solids.groundJointCount(), 4u * 4u + 4u * 3u + 7u + 16u + 2u);
+  double total = 0.0;
+  for (std::size_t i = 0; i < solids.pieceCount(); ++i)
+    total += solids.mass(i);
+  const double t = s.plankThickness;
+  const double volume = 2 * (4.0 * t * 2.0) + 2 * ((3.0 - 2 * t) * t * 2.0) + 4.0 * 3.0 * t;
+  EXPECT_NEAR(total, s.density * volume, 1e-9 * total);
+}
+
+namespace {
+
+struct HouseRun {
+  std::size_t broken = 0, joints = 0, moved = 0, pieces = 0, clusters = 0; // moved: more than 1 m
+  double maxMove = 0.0;
+  std::vector<Vec3> positions;
+};
+
+HouseRun runHouse(double gamma, int steps) {
+  SolidsSettings s;
+  s.source = SolidsSource::House;
+  s.position = Vec3(0.0, 0.0, 0.0);
+  const PlaneSurface ground;
+  SolidsSystem solids(s, houseOfPlanks(s, ground), ground, 1e-3);
+  const Vortex wind(gamma, 15.0, -20.0, 0.0); // the house 20 m from the axis, in the swirl
+  for (int n = 0; n < steps; ++n)
+    solids.step(wind);
+  HouseRun r;
+  r.broken = solids.brokenJointCount();
+  r.joints = solids.jointCount();
+  r.pieces = solids.pieceCount();
+  r.clusters = solids.clusterCount();
+  for (std::size_t i = 0; i < solids.pieceCount(); ++i) {
+    const double move = glm::length(solids.centerOfMass(i) - solids.initialCenterOfMass(i));
+    r.maxMove = std::max(r.maxMove, move);
+    r.moved += move > 1.0;
+    r.positions.push_back(solids.centerOfMass(i));
+  }
+  return r;
+}
+
+} // namespace
+
+// A house stays standing in a weak vortex (10 m/s at the house) and comes apart in a strong
+// one (about 100 m/s): torn off its foundation, carried, and broken up by the vortex's uneven
+// load and its landing, within two seconds.
+TEST(Solids, HouseStandsInWeakWindAndComesApartInStrong) {
+  const double weak = 2 * kPi * 20.0 * 10.0, strong = 2 * kPi * 20.0 * 100.0;
+  const HouseRun calm = runHouse(weak, 2000);
+  EXPECT_EQ(calm.broken, 0u);
+  EXPECT_EQ(calm.clusters, 1u);
+  EXPECT_LT(calm.maxMove, 0.01);
+  const HouseRun storm = runHouse(strong, 2000);
+  std::printf("calm: %zu of %zu joints broken, %zu cluster(s), max move %g m; storm: %zu "
+              "broken, %zu clusters of %zu pieces, %zu moved > 1 m, max move %g m\n",
+              calm.broken, calm.joints, calm.clusters, calm.maxMove, storm.broken, storm.clusters,
+              storm.pieces, storm.moved, storm.maxMove);
+  EXPECT_GE(storm.broken, storm.joints / 10) << storm.broken << " of " << storm.joints;
+  EXPECT_GE(storm.moved, storm.pieces / 10) << storm.moved << " of " << storm.pieces;
+  EXPECT_GE(storm.clusters, storm.pieces / 5) << storm.clusters << " of " << storm.pieces;
+}
+
+// Bit for bit the same run to run.
+TEST(Solids, DeterministicBitForBit) {
+  const double strong = 2 * kPi * 20.0 * 100.0;
+  const HouseRun a = runHouse(strong, 400), b = runHouse(strong, 400);
+  ASSERT_EQ(a.positions.size(), b.positions.size());
+  EXPECT_EQ(std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(a.broken, b.broken);
+}
+
+TEST(Solids, BadSettingsNameTheKey) {
+  SolidsSettings s;
+  s.source = SolidsSource::House;
+  s.jointBreakingForce = -1.0;
+  try {
+    houseOfPlanks(s, PlaneSurface());
+    FAIL();
+  } catch (const Error &e) {
+    EXPECT_NE(std::string(e.what()).find("\"solids.joint_breaking_force\""), std::string::npos) << e.what();
+  }
+  s = SolidsSettings();
+  s.source = SolidsSource::House;
+  s.plankThickness = 5.0;
+  EXPECT_THROW(houseOfPlanks(s, PlaneSurface()), Error);
+}
