@@ -156,7 +156,11 @@ TornadoSimulation::TornadoSimulation(const Scene &scene)
   if (!scene_.core.closed) {
     checkParticleMemory(scene_);
     particles_ = std::make_unique<ParticleSystem>(scene_.particles);
+  } else if (scene_.debris.count > 0 || scene_.solids.source != SolidsSource::None) {
+    throw Error("debris, solids: a closed core (core.closed = true) has no funnel to carry "
+                "them; set debris.count to 0 and solids.source to \"none\"");
   }
+  ground_ = std::make_shared<PlaneSurface>(dynamics_.params().ground);
   const FilamentParams &p = dynamics_.params();
   const double tolerance = kAnchorTolerance * p.targetSegmentLength;
   for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
@@ -175,6 +179,67 @@ TornadoSimulation::TornadoSimulation(const Scene &scene)
   if (core_.topAnchored)
     core_.points.back() = p.ground.project(core_.points.back());
   initialPoints_ = core_.points;
+  resetBodies();
+}
+
+void TornadoSimulation::resetBodies() {
+  debris_.reset();
+  solids_.reset();
+  if (!particles_)
+    return; // a closed core: neither (checked in the constructor)
+  if (scene_.debris.count > 0 || hasDebrisPoints_) {
+    debris_ = std::make_unique<DebrisSystem>(scene_.debris);
+    if (hasDebrisPoints_) {
+      for (const Vec3 &p : debrisPoints_) {
+        double z = 0.0;
+        Vec3 n;
+        const bool over = ground_->heightAt(p.x, p.y, z, n);
+        const bool resting = over && p.z - z <= 1e-3;
+        debris_->add(resting ? Vec3(p.x, p.y, std::max(p.z, z)) : p, Vec3(0.0),
+                     scene_.debris.mass, scene_.debris.size, !resting);
+      }
+    } else {
+      const Vec3 center = scene_.debris.emitAtCore
+                              ? dynamics_.params().ground.project(initialPoints_.front())
+                              : scene_.debris.emitCenter;
+      debris_->emitOnGround(*ground_, center);
+    }
+  }
+  if (scene_.solids.source != SolidsSource::None || hasSolidPieces_) {
+    if (!hasSolidPieces_) {
+      if (scene_.solids.source == SolidsSource::File)
+        throw Error("solids.file: the pieces of \"" + scene_.solids.file +
+                    "\" are read by the VTK layer (the ParaView source or the command line); "
+                    "the engine alone only builds solids.source \"house\"");
+      solidPieces_ = houseOfPlanks(scene_.solids, *ground_);
+    }
+    solids_ = std::make_unique<SolidsSystem>(scene_.solids, solidPieces_, *ground_, dt_);
+  }
+}
+
+void TornadoSimulation::setGroundSurface(std::shared_ptr<const GroundSurface> ground) {
+  if (!ground)
+    throw Error("ground surface: null");
+  ground_ = std::move(ground);
+  checkpoints_.clear();
+  reset();
+}
+
+void TornadoSimulation::setDebrisPoints(std::vector<Vec3> points) {
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!std::isfinite(points[i].x) || !std::isfinite(points[i].y) || !std::isfinite(points[i].z))
+      throw Error("debris points: point " + std::to_string(i) + " is not finite");
+  debrisPoints_ = std::move(points);
+  hasDebrisPoints_ = true;
+  checkpoints_.clear();
+  reset();
+}
+
+void TornadoSimulation::setSolidPieces(std::vector<SolidPiece> pieces) {
+  solidPieces_ = std::move(pieces);
+  hasSolidPieces_ = true;
+  checkpoints_.clear();
+  reset();
 }
 
 int TornadoSimulation::frameAt(double t) const {
@@ -195,6 +260,8 @@ void TornadoSimulation::reset() {
   flowStep_ = -1;
   if (particles_)
     particles_->reset();
+  if (debris_ || solids_)
+    resetBodies();
 }
 
 const FlowField &TornadoSimulation::flow() {
@@ -215,8 +282,8 @@ void TornadoSimulation::setCheckpointPolicy(int everyFrames, std::size_t budgetB
 }
 
 void TornadoSimulation::saveCheckpoint() {
-  if (checkpointBudget_ == 0)
-    return;
+  if (checkpointBudget_ == 0 || solids_)
+    return; // Bullet's state is not saved: a run with solids restarts from t = 0
   if (!checkpoints_.empty() && checkpoints_.back().step >= step_)
     return;
   Checkpoint c;
@@ -224,6 +291,8 @@ void TornadoSimulation::saveCheckpoint() {
   c.core = core_;
   if (particles_)
     c.particles = particles_->saveState();
+  if (debris_)
+    c.debris = debris_->saveState();
   checkpoints_.push_back(std::move(c));
   // Over budget: keep the checkpoints on a doubled interval only.
   while (checkpointBytes() > checkpointBudget_ && !checkpoints_.empty()) {
@@ -258,6 +327,8 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
   flowStep_ = -1;
   if (particles_)
     particles_->restoreState(best->particles);
+  if (debris_)
+    debris_->restoreState(best->debris);
 }
 
 bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
@@ -285,6 +356,13 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
       const FlowField &f = flow();
       particles_->step(f, step_, dt_, dynamics_.params().ground,
                        defaultParticleDomain(f, dynamics_.params().ground));
+    }
+    if (debris_ || solids_) {
+      const FlowFieldWind wind(flow());
+      if (debris_)
+        debris_->step(wind, *ground_, dt_);
+      if (solids_)
+        solids_->step(wind);
     }
     dynamics_.step(core_, dt_, time());
     if (scene_.core.selfAdvection)

@@ -12,13 +12,21 @@
 // One substep n (t = n·dt) is, in this order:
 //   1. the flow snapshot of the current core and the profile blended at t (FunnelFlow.h);
 //   2. the particle step n through it (Particles.h: removal, seeding, RK2 with dt);
-//   3. the core's RK4 step (Filament.h), then the grid-scale filter (FilamentFilter.h).
+//   3. the debris step (Debris.h) and the solids' Bullet step (Solids.h) through the same
+//      snapshot, when the scene has them (one-way coupling: they do not act on the flow);
+//   4. the core's RK4 step (Filament.h), then the grid-scale filter (FilamentFilter.h).
+// The debris and the solids rest on the ground surface (groundSurface(): the plane of
+// "terrain"); the debris is emitted at t = 0 (and at every restart) in its disk on the ground,
+// or at the points given by setDebrisPoints(); the solids are rebuilt from their pieces at
+// t = 0. A run with solids keeps no checkpoints (Bullet's state cannot be saved): going back
+// in time restarts it from t = 0, which gives the same frames bit for bit.
 // The particles thus move through the core frozen at the start of each substep, a first
 // order splitting in time of the core and particle motions whose error is O(dt) per unit
 // time with a constant proportional to the core's speed (the core moves a few cm per substep).
 // A closed core (a ring, for validation) has no funnel: no flow and no particles.
 #pragma once
 
+#include "Debris.h"
 #include "Filament.h"
 #include "FilamentFrames.h"
 #include "FlowField.h"
@@ -26,6 +34,7 @@
 #include "Particles.h"
 #include "ProfileKeyframes.h"
 #include "Scene.h"
+#include "Solids.h"
 
 #include <functional>
 #include <memory>
@@ -106,6 +115,21 @@ public:
   const ParticleSystem *particles() const { return particles_.get(); }
   ParticleSystem *particles() { return particles_.get(); }
 
+  /// The debris (null without "debris.count" > 0 or debris points) and the solids (null for
+  /// solids.source "none").
+  const DebrisSystem *debris() const { return debris_.get(); }
+  const SolidsSystem *solids() const { return solids_.get(); }
+  /// The ground the debris and the solids collide with.
+  const GroundSurface &groundSurface() const { return *ground_; }
+  /// Replaces the ground surface (a terrain) for the debris and the solids; restarts the run.
+  void setGroundSurface(std::shared_ptr<const GroundSurface> ground);
+  /// Debris at these points instead of the emission disk (an input point set): a point within
+  /// 1 mm of the ground rests on it, a point above it starts falling from rest. Restarts.
+  void setDebrisPoints(std::vector<Vec3> points);
+  /// The solid pieces (an input vtkPolyData, or solids.source "file" read by the VTK layer);
+  /// replaces the house of solids.source "house". Restarts the run.
+  void setSolidPieces(std::vector<SolidPiece> pieces);
+
   /// The core's motion parameters for a scene whose core radius is `coreRadius`.
   static FilamentParams filamentParams(const Scene &scene, double coreRadius);
 
@@ -114,10 +138,14 @@ private:
     long step = 0;
     Filament core;
     ParticleState particles;
+    DebrisState debris;
     std::size_t bytes() const {
-      return core.points.size() * sizeof(Vec3) + particles.bytes() + sizeof(Checkpoint);
+      return core.points.size() * sizeof(Vec3) + particles.bytes() + sizeof(Checkpoint) +
+             debris.position.size() * (2 * sizeof(Vec3) + 3 * sizeof(double) + 9);
     }
   };
+  /// Rebuilds the debris and the solids at t = 0.
+  void resetBodies();
   void saveCheckpoint();
   void restoreLatestCheckpoint(long beforeOrAt);
 
@@ -130,6 +158,13 @@ private:
   Filament core_;
   ProfileKeyframes profile_;
   std::unique_ptr<ParticleSystem> particles_;
+  std::shared_ptr<const GroundSurface> ground_;
+  std::unique_ptr<DebrisSystem> debris_;
+  std::vector<Vec3> debrisPoints_;
+  bool hasDebrisPoints_ = false;
+  std::unique_ptr<SolidsSystem> solids_;
+  std::vector<SolidPiece> solidPieces_;
+  bool hasSolidPieces_ = false;
   FlowFieldStorage flowStorage_;
   FlowField flow_;
   long flowStep_ = -1; // the step flow_ was built at (−1: none)

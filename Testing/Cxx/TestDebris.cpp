@@ -345,3 +345,44 @@ TEST(Debris, BadSettingsNameTheKey) {
   DebrisSystem d{DebrisSettings()};
   EXPECT_THROW(d.add(Vec3(0.0), Vec3(0.0), -1.0, 0.1, true), Error);
 }
+
+// ---- Through the tornado (TornadoSimulation) ------------------------------------------------
+
+#include "TornadoSimulation.h"
+
+// A debris cloud at the base of the default tornado: pieces near the core lift off, pieces
+// far out (wind below the lift-off speed) stay; a checkpoint restart replays bit for bit.
+TEST(Debris, CloudAtTheBaseOfTheTornado) {
+  Scene scene = defaultScene();
+  scene.core.circulation = 20000.0;
+  scene.core.selfAdvection = false;
+  scene.particles.perStep = 0;
+  scene.funnel.swirl = SwirlMode::Local;
+  scene.time.frames = 11;
+  scene.debris.count = 300;
+  scene.debris.emitRadius = 150.0;
+  scene.debris.liftoffSpeed = 40.0;
+  TornadoSimulation sim(scene);
+  ASSERT_NE(sim.debris(), nullptr);
+  ASSERT_EQ(sim.debris()->count(), 300u);
+  sim.advanceTo(10);
+  const DebrisSystem &d = *sim.debris();
+  std::size_t flying = 0, still = 0;
+  for (std::size_t i = 0; i < d.count(); ++i) {
+    EXPECT_GE(sim.groundSurface().heightAbove(d.positions()[i]), 0.0);
+    if (d.flying(i))
+      ++flying;
+    else
+      ++still;
+  }
+  EXPECT_GT(flying, 10u);
+  EXPECT_GT(still, 10u);
+  const DebrisState first = d.saveState();
+  sim.advanceTo(3);
+  sim.advanceTo(10);
+  const DebrisState again = sim.debris()->saveState();
+  ASSERT_EQ(first.position.size(), again.position.size());
+  EXPECT_EQ(std::memcmp(first.position.data(), again.position.data(),
+                        first.position.size() * sizeof(Vec3)),
+            0);
+}

@@ -251,3 +251,67 @@ TEST(Solids, BadSettingsNameTheKey) {
   s.plankThickness = 5.0;
   EXPECT_THROW(houseOfPlanks(s, PlaneSurface()), Error);
 }
+
+// ---- Through the tornado (TornadoSimulation: the funnel flow of a scene) -------------------
+
+#include "TornadoSimulation.h"
+
+namespace {
+
+/// A vertical static core with a house of planks 30 m from its foot, Γ given.
+Scene houseScene(double circulation) {
+  Scene scene = defaultScene();
+  scene.core.points = {{0.0, 0.0, 0.0}, {0.0, 0.0, 300.0}, {0.0, 0.0, 600.0}};
+  scene.core.selfAdvection = false;
+  scene.core.circulation = circulation;
+  scene.funnel.swirl = SwirlMode::Local;
+  scene.funnel.keyframes = {ProfileKeyframe{0.0, {{0.0, 20.0}, {600.0, 100.0}}}};
+  scene.particles.perStep = 0;
+  scene.time.frameInterval = 0.1;
+  scene.time.frames = 21;
+  scene.solids.source = SolidsSource::House;
+  scene.solids.position = Vec3(30.0, 0.0, 0.0);
+  return scene;
+}
+
+} // namespace
+
+// The house under a weak tornado (v ≈ Γ/(2π r) ≈ 5 m/s at the house) stays standing; under a
+// strong one (≈ 110 m/s) it comes apart.
+TEST(Solids, HouseInTheTornadoWeakStandsStrongComesApart) {
+  for (double gamma : {1000.0, 20000.0}) {
+    TornadoSimulation sim(houseScene(gamma));
+    ASSERT_NE(sim.solids(), nullptr);
+    sim.advanceTo(20); // 2 s
+    const SolidsSystem &s = *sim.solids();
+    double maxMove = 0.0;
+    for (std::size_t i = 0; i < s.pieceCount(); ++i)
+      maxMove = std::max(maxMove, glm::length(s.centerOfMass(i) - s.initialCenterOfMass(i)));
+    std::printf("circulation %g: %zu of %zu joints broken, %zu clusters of %zu pieces, max move "
+                "%g m\n",
+                gamma, s.brokenJointCount(), s.jointCount(), s.clusterCount(), s.pieceCount(),
+                maxMove);
+    if (gamma < 5000.0) {
+      EXPECT_EQ(s.brokenJointCount(), 0u);
+      EXPECT_EQ(s.clusterCount(), 1u);
+      EXPECT_LT(maxMove, 0.01);
+    } else {
+      EXPECT_GE(s.clusterCount(), s.pieceCount() / 5);
+      EXPECT_GT(maxMove, 5.0);
+    }
+  }
+}
+
+// Same scene, same solids, bit for bit; going back in time replays the same frames.
+TEST(Solids, SimulationRestartIsBitForBit) {
+  TornadoSimulation a(houseScene(20000.0)), b(houseScene(20000.0));
+  a.advanceTo(2);
+  b.advanceTo(3);
+  b.advanceTo(2); // back: restarts from t = 0
+  SolidsOutput oa, ob;
+  a.solids()->output(oa);
+  b.solids()->output(ob);
+  ASSERT_EQ(oa.points.size(), ob.points.size());
+  EXPECT_EQ(std::memcmp(oa.points.data(), ob.points.data(), oa.points.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(oa.cellBroken, ob.cellBroken);
+}
