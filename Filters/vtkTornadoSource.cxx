@@ -6,6 +6,7 @@
 #include "Scene.h"
 #include "TornadoSimulation.h"
 
+#include <vtkDataObject.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkObjectFactory.h>
@@ -46,6 +47,24 @@ const std::pair<const char *, const char *> kPropertyOfKey[] = {
   {"particles.device", "ParticlesDevice"},
   {"terrain.point", "TerrainPoint"},
   {"terrain.normal", "TerrainNormal"},
+  {"debris.count", "DebrisCount"},
+  {"debris.mass", "DebrisMass"},
+  {"debris.size", "DebrisSize"},
+  {"debris.drag_coefficient", "DebrisDragCoefficient"},
+  {"debris.liftoff_speed", "DebrisLiftoffSpeed"},
+  {"debris.restitution", "DebrisRestitution"},
+  {"debris.friction", "DebrisFriction"},
+  {"debris.emit_radius", "DebrisEmitRadius"},
+  {"debris.seed", "DebrisSeed"},
+  {"solids.source", "SolidsSource"},
+  {"solids.position", "SolidsPosition"},
+  {"solids.house_size", "SolidsHouseSize"},
+  {"solids.plank_thickness", "SolidsPlankThickness"},
+  {"solids.plank_height", "SolidsPlankHeight"},
+  {"solids.density", "SolidsDensity"},
+  {"solids.drag_coefficient", "SolidsDragCoefficient"},
+  {"solids.joint_breaking_force", "SolidsJointBreakingForce"},
+  {"solids.anchor_to_ground", "SolidsAnchorToGround"},
 };
 
 std::string withPropertyNames(const std::string &message) {
@@ -60,8 +79,10 @@ std::string withPropertyNames(const std::string &message) {
 } // namespace
 
 vtkTornadoSource::vtkTornadoSource() {
-  this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(5);
+  // Input ports (all optional): 0 Terrain (the terrain issue's), 1 Solids, 2 DebrisSeeds.
+  // Output ports: 0 Core … 4 Profile, 5 Terrain (the terrain issue's), 6 Debris, 7 Solids.
+  this->SetNumberOfInputPorts(3);
+  this->SetNumberOfOutputPorts(8);
 
   // The defaults of the scene file (SPEC §7), taken from the engine: one set of defaults.
   const tf::Scene defaults = tf::defaultScene();
@@ -93,6 +114,35 @@ vtkTornadoSource::vtkTornadoSource() {
   this->ParticlesEmit = defaults.particles.emit == tf::EmitMode::Base ? 0 : 1;
   this->ParticlesEmitRadiusFactor = defaults.particles.emitRadiusFactor;
   this->ParticlesDevice = static_cast<int>(defaults.particles.device);
+  const tf::DebrisSettings &d = defaults.debris;
+  this->DebrisCount = d.count;
+  this->DebrisMass = d.mass;
+  this->DebrisSize = d.size;
+  this->DebrisDragCoefficient = d.dragCoefficient;
+  this->DebrisLiftoffSpeed = d.liftoffSpeed;
+  this->DebrisRestitution = d.restitution;
+  this->DebrisFriction = d.friction;
+  this->DebrisEmitRadius = d.emitRadius;
+  this->DebrisSeed = static_cast<int>(d.seed);
+  const tf::SolidsSettings &g = defaults.solids;
+  this->SolidsSource = static_cast<int>(g.source);
+  for (int i = 0; i < 3; ++i) {
+    this->SolidsPosition[i] = g.position[i];
+    this->SolidsHouseSize[i] = g.houseSize[i];
+  }
+  this->SolidsPlankThickness = g.plankThickness;
+  this->SolidsPlankHeight = g.plankHeight;
+  this->SolidsDensity = g.density;
+  this->SolidsDragCoefficient = g.dragCoefficient;
+  this->SolidsJointBreakingForce = g.jointBreakingForce;
+  this->SolidsAnchorToGround = g.anchorToGround;
+}
+
+int vtkTornadoSource::FillInputPortInformation(int port, vtkInformation *info) {
+  // 0: the terrain issue's (any data object here); 1 Solids, 2 DebrisSeeds: polydata.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), port == 0 ? "vtkDataObject" : "vtkPolyData");
+  info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  return 1;
 }
 
 int vtkTornadoSource::FillOutputPortInformation(int port, vtkInformation *info) {
@@ -167,7 +217,33 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
   scene.particles.max = this->ParticlesMax;
   scene.particles.lifetime = this->ParticlesLifetime;
   scene.particles.emitRadiusFactor = this->ParticlesEmitRadiusFactor;
+  scene.debris.count = this->DebrisCount;
+  scene.debris.mass = this->DebrisMass;
+  scene.debris.size = this->DebrisSize;
+  scene.debris.dragCoefficient = this->DebrisDragCoefficient;
+  scene.debris.liftoffSpeed = this->DebrisLiftoffSpeed;
+  scene.debris.restitution = this->DebrisRestitution;
+  scene.debris.friction = this->DebrisFriction;
+  scene.debris.emitRadius = this->DebrisEmitRadius;
+  scene.solids.position = tf::Vec3(this->SolidsPosition[0], this->SolidsPosition[1],
+                                   this->SolidsPosition[2]);
+  scene.solids.houseSize = tf::Vec3(this->SolidsHouseSize[0], this->SolidsHouseSize[1],
+                                    this->SolidsHouseSize[2]);
+  scene.solids.plankThickness = this->SolidsPlankThickness;
+  scene.solids.plankHeight = this->SolidsPlankHeight;
+  scene.solids.density = this->SolidsDensity;
+  scene.solids.dragCoefficient = this->SolidsDragCoefficient;
+  scene.solids.jointBreakingForce = this->SolidsJointBreakingForce;
+  scene.solids.anchorToGround = this->SolidsAnchorToGround;
   try {
+    if (this->DebrisSeed < 0)
+      throw tf::Error("\"debris.seed\" must be >= 0, got " + std::to_string(this->DebrisSeed));
+    scene.debris.seed = static_cast<std::uint64_t>(this->DebrisSeed);
+    if (this->SolidsSource != 0 && this->SolidsSource != 1)
+      throw tf::Error("\"solids.source\" must be 0 (none) or 1 (house), got " +
+                      std::to_string(this->SolidsSource) +
+                      " (pieces of your own: connect them to the Solids input)");
+    scene.solids.source = this->SolidsSource == 0 ? tf::SolidsSource::None : tf::SolidsSource::House;
     auto choice = [](int value, int count, const char *key, const char *names) {
       if (value < 0 || value >= count)
         throw tf::Error("\"" + std::string(key) + "\" must be one of " + names + ", got " +
@@ -209,6 +285,7 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene, std::string &er
     return true;
   this->Simulation.reset();
   this->SimulationScene.clear();
+  this->SimulationBodies.clear();
   try {
     this->Simulation = std::make_unique<tf::TornadoSimulation>(scene);
     this->SimulationScene = key;
@@ -217,6 +294,47 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene, std::string &er
     error = this->SceneFile.empty() ? withPropertyNames(e.what()) : e.what();
   }
   return false;
+}
+
+bool vtkTornadoSource::PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
+                                     std::string &error) {
+  vtkPolyData *pieces = inputVector ? vtkPolyData::GetData(inputVector[1], 0) : nullptr;
+  vtkPolyData *seeds = inputVector ? vtkPolyData::GetData(inputVector[2], 0) : nullptr;
+  std::string key = std::to_string(pieces ? pieces->GetMTime() : 0) + " " +
+                    std::to_string(seeds ? seeds->GetMTime() : 0);
+  if (!pieces && scene.solids.source == tf::SolidsSource::File)
+    key += " " + scene.solids.file;
+  if (key == this->SimulationBodies)
+    return true;
+  try {
+    if (pieces) {
+      std::vector<tf::SolidPiece> list;
+      if (!tfvtk::PiecesFromPolyData(pieces, list, error))
+        return false;
+      this->Simulation->setSolidPieces(std::move(list));
+    } else if (scene.solids.source == tf::SolidsSource::File) {
+      std::vector<tf::SolidPiece> list;
+      if (!tfvtk::ReadSolidPieces(scene.solids.file, list, error))
+        return false;
+      this->Simulation->setSolidPieces(std::move(list));
+    }
+    if (seeds) {
+      std::vector<tf::Vec3> points(static_cast<std::size_t>(seeds->GetNumberOfPoints()));
+      for (vtkIdType i = 0; i < seeds->GetNumberOfPoints(); ++i) {
+        double x[3];
+        seeds->GetPoint(i, x);
+        points[static_cast<std::size_t>(i)] = tf::Vec3(x[0], x[1], x[2]);
+      }
+      this->Simulation->setDebrisPoints(std::move(points));
+    }
+  } catch (const tf::Error &e) {
+    error = e.what();
+    this->Simulation.reset();
+    this->SimulationScene.clear();
+    return false;
+  }
+  this->SimulationBodies = key;
+  return true;
 }
 
 int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector **,
@@ -247,7 +365,7 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
   return 1;
 }
 
-int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector **,
+int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector **inputVector,
                                   vtkInformationVector *outputVector) {
   vtkInformation *outInfo = outputVector->GetInformationObject(0);
   vtkPolyData *output = vtkPolyData::GetData(outInfo);
@@ -255,6 +373,13 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   vtkPolyData *funnel = vtkPolyData::GetData(outputVector, 2);
   vtkPolyData *glyphs = vtkPolyData::GetData(outputVector, 3);
   vtkTable *profile = vtkTable::GetData(outputVector, 4);
+  vtkPolyData *terrain = vtkPolyData::GetData(outputVector, 5);
+  vtkPolyData *debris = vtkPolyData::GetData(outputVector, 6);
+  vtkPolyData *solids = vtkPolyData::GetData(outputVector, 7);
+  if (terrain)
+    terrain->Initialize();
+  debris->Initialize();
+  solids->Initialize();
   output->Initialize();
   particles->Initialize();
   funnel->Initialize();
@@ -263,7 +388,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
 
   tf::Scene scene;
   std::string error;
-  if (!this->CurrentScene(scene, error) || !this->PrepareSimulation(scene, error)) {
+  if (!this->CurrentScene(scene, error) || !this->PrepareSimulation(scene, error) ||
+      !this->PrepareBodies(scene, inputVector, error)) {
     vtkErrorMacro(<< error);
     return 0;
   }
@@ -303,6 +429,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     tfvtk::FunnelToPolyData(simulation, funnel);
     tfvtk::GlyphsToPolyData(simulation, glyphs);
     tfvtk::ProfileToTable(simulation, profile);
+    tfvtk::DebrisToPolyData(simulation, debris);
+    tfvtk::SolidsToPolyData(simulation, solids);
   } catch (const tf::Error &e) {
     vtkErrorMacro(<< e.what());
     return 0;
@@ -342,4 +470,24 @@ void vtkTornadoSource::PrintSelf(ostream &os, vtkIndent indent) {
      << " " << this->TerrainPoint[2] << "\n";
   os << indent << "TerrainNormal: " << this->TerrainNormal[0] << " " << this->TerrainNormal[1]
      << " " << this->TerrainNormal[2] << "\n";
+  os << indent << "DebrisCount: " << this->DebrisCount << "\n";
+  os << indent << "DebrisMass: " << this->DebrisMass << "\n";
+  os << indent << "DebrisSize: " << this->DebrisSize << "\n";
+  os << indent << "DebrisDragCoefficient: " << this->DebrisDragCoefficient << "\n";
+  os << indent << "DebrisLiftoffSpeed: " << this->DebrisLiftoffSpeed << "\n";
+  os << indent << "DebrisRestitution: " << this->DebrisRestitution << "\n";
+  os << indent << "DebrisFriction: " << this->DebrisFriction << "\n";
+  os << indent << "DebrisEmitRadius: " << this->DebrisEmitRadius << "\n";
+  os << indent << "DebrisSeed: " << this->DebrisSeed << "\n";
+  os << indent << "SolidsSource: " << (this->SolidsSource == 0 ? "none" : "house") << "\n";
+  os << indent << "SolidsPosition: " << this->SolidsPosition[0] << " " << this->SolidsPosition[1]
+     << " " << this->SolidsPosition[2] << "\n";
+  os << indent << "SolidsHouseSize: " << this->SolidsHouseSize[0] << " "
+     << this->SolidsHouseSize[1] << " " << this->SolidsHouseSize[2] << "\n";
+  os << indent << "SolidsPlankThickness: " << this->SolidsPlankThickness << "\n";
+  os << indent << "SolidsPlankHeight: " << this->SolidsPlankHeight << "\n";
+  os << indent << "SolidsDensity: " << this->SolidsDensity << "\n";
+  os << indent << "SolidsDragCoefficient: " << this->SolidsDragCoefficient << "\n";
+  os << indent << "SolidsJointBreakingForce: " << this->SolidsJointBreakingForce << "\n";
+  os << indent << "SolidsAnchorToGround: " << this->SolidsAnchorToGround << "\n";
 }

@@ -12,7 +12,16 @@
  *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z;
  *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, Height;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
- *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile).
+ *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile);
+ *   5 "Terrain": (the terrain issue's port; an empty vtkPolyData in this branch);
+ *   6 "Debris": vertices with Velocity, Speed, Mass, Size, DebrisId, Age (issue 9);
+ *   7 "Solids": the solid pieces' triangles where they are now, with point arrays PieceId,
+ *     Velocity, Broken and cell arrays PieceId, Broken (issue 9).
+ *
+ * Input ports, all optional: 0 "Terrain" (the terrain issue's), 1 "Solids" (a vtkPolyData of
+ * separate pieces: a cell array PieceId, or connected components; they replace the scene's
+ * solids.source), 2 "DebrisSeeds" (a point set: one debris piece at each point, instead of the
+ * emission disk).
  *
  * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
@@ -136,6 +145,52 @@ public:
   vtkGetVector3Macro(TerrainNormal, double);
   ///@}
 
+  ///@{
+  /// debris.count, .mass, .size, .drag_coefficient, .liftoff_speed, .restitution, .friction,
+  /// .emit_radius, .seed (issue 9; the other debris keys take their defaults here).
+  vtkSetMacro(DebrisCount, int);
+  vtkGetMacro(DebrisCount, int);
+  vtkSetMacro(DebrisMass, double);
+  vtkGetMacro(DebrisMass, double);
+  vtkSetMacro(DebrisSize, double);
+  vtkGetMacro(DebrisSize, double);
+  vtkSetMacro(DebrisDragCoefficient, double);
+  vtkGetMacro(DebrisDragCoefficient, double);
+  vtkSetMacro(DebrisLiftoffSpeed, double);
+  vtkGetMacro(DebrisLiftoffSpeed, double);
+  vtkSetMacro(DebrisRestitution, double);
+  vtkGetMacro(DebrisRestitution, double);
+  vtkSetMacro(DebrisFriction, double);
+  vtkGetMacro(DebrisFriction, double);
+  vtkSetMacro(DebrisEmitRadius, double);
+  vtkGetMacro(DebrisEmitRadius, double);
+  vtkSetMacro(DebrisSeed, int);
+  vtkGetMacro(DebrisSeed, int);
+  ///@}
+
+  ///@{
+  /// solids.source (0 = none, 1 = house), .position, .house_size, .plank_thickness,
+  /// .plank_height, .density, .drag_coefficient, .joint_breaking_force, .anchor_to_ground.
+  vtkSetMacro(SolidsSource, int);
+  vtkGetMacro(SolidsSource, int);
+  vtkSetVector3Macro(SolidsPosition, double);
+  vtkGetVector3Macro(SolidsPosition, double);
+  vtkSetVector3Macro(SolidsHouseSize, double);
+  vtkGetVector3Macro(SolidsHouseSize, double);
+  vtkSetMacro(SolidsPlankThickness, double);
+  vtkGetMacro(SolidsPlankThickness, double);
+  vtkSetMacro(SolidsPlankHeight, double);
+  vtkGetMacro(SolidsPlankHeight, double);
+  vtkSetMacro(SolidsDensity, double);
+  vtkGetMacro(SolidsDensity, double);
+  vtkSetMacro(SolidsDragCoefficient, double);
+  vtkGetMacro(SolidsDragCoefficient, double);
+  vtkSetMacro(SolidsJointBreakingForce, double);
+  vtkGetMacro(SolidsJointBreakingForce, double);
+  vtkSetMacro(SolidsAnchorToGround, bool);
+  vtkGetMacro(SolidsAnchorToGround, bool);
+  ///@}
+
   /// The time of frame k for the current scene settings (no run needed).
   double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
 
@@ -147,6 +202,7 @@ protected:
                          vtkInformationVector *) override;
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
   int FillOutputPortInformation(int port, vtkInformation *info) override;
+  int FillInputPortInformation(int port, vtkInformation *info) override;
 
   /// The scene in effect: the scene file's, or the properties'. False (and `error`) when it
   /// cannot be read or fails validation.
@@ -154,6 +210,10 @@ protected:
 
   /// Makes the cached simulation match `scene`, rebuilding it only when the scene changed.
   bool PrepareSimulation(const tf::Scene &scene, std::string &error);
+  /// Hands the optional Solids and DebrisSeeds inputs (and a solids.file) to the simulation
+  /// when they changed (issue 9).
+  bool PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
+                     std::string &error);
 
   std::string SceneFile;
   double Dt;
@@ -179,6 +239,24 @@ protected:
   int ParticlesDevice;
   double TerrainPoint[3];
   double TerrainNormal[3];
+  int DebrisCount;
+  double DebrisMass;
+  double DebrisSize;
+  double DebrisDragCoefficient;
+  double DebrisLiftoffSpeed;
+  double DebrisRestitution;
+  double DebrisFriction;
+  double DebrisEmitRadius;
+  int DebrisSeed;
+  int SolidsSource;
+  double SolidsPosition[3];
+  double SolidsHouseSize[3];
+  double SolidsPlankThickness;
+  double SolidsPlankHeight;
+  double SolidsDensity;
+  double SolidsDragCoefficient;
+  double SolidsJointBreakingForce;
+  bool SolidsAnchorToGround;
 
 private:
   vtkTornadoSource(const vtkTornadoSource &) = delete;
@@ -186,6 +264,7 @@ private:
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
   std::string SimulationScene; // the scene of Simulation, as JSON
+  std::string SimulationBodies; // the inputs handed to Simulation (their MTimes, solids.file)
 };
 
 #endif

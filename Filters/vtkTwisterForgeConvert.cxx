@@ -7,6 +7,7 @@
 #include "TornadoSimulation.h"
 
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkDataSet.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
@@ -17,6 +18,13 @@
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
 #include <vtkTable.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLPolyDataReader.h>
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <numeric>
 
 #include <cmath>
 #include <cstdio>
@@ -210,6 +218,201 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   pd->AddArray(r);
   pd->AddArray(z);
   pd->SetActiveScalars("Speed");
+}
+
+void DebrisToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
+  output->Initialize();
+  addFieldValue(output->GetFieldData(), "Time", simulation.time());
+  const tf::DebrisSystem *debris = simulation.debris();
+  if (!debris)
+    return;
+  const vtkIdType n = vtkIdType(debris->count());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  auto velocity = newArray("Velocity", 3, n);
+  auto speed = newArray("Speed", 1, n);
+  auto mass = newArray("Mass", 1, n);
+  auto size = newArray("Size", 1, n);
+  auto age = newArray("Age", 1, n);
+  vtkNew<vtkIdTypeArray> ids;
+  ids->SetName("DebrisId");
+  ids->SetNumberOfTuples(n);
+  std::vector<std::int64_t> id(std::size_t(n) + 1);
+  tf::DebrisOutput out;
+  out.points = static_cast<double *>(points->GetData()->GetVoidPointer(0));
+  out.velocity = velocity->GetPointer(0);
+  out.speed = speed->GetPointer(0);
+  out.mass = mass->GetPointer(0);
+  out.size = size->GetPointer(0);
+  out.id = id.data();
+  out.age = age->GetPointer(0);
+  debris->output(out);
+  for (vtkIdType i = 0; i < n; ++i)
+    ids->SetValue(i, vtkIdType(id[std::size_t(i)]));
+  output->SetPoints(points);
+  output->SetVerts(vertexCells(n));
+  vtkPointData *pd = output->GetPointData();
+  pd->AddArray(velocity);
+  pd->SetActiveVectors("Velocity");
+  pd->AddArray(speed);
+  pd->AddArray(mass);
+  pd->AddArray(size);
+  pd->AddArray(ids);
+  pd->AddArray(age);
+  pd->SetActiveScalars("Speed");
+}
+
+void SolidsToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
+  output->Initialize();
+  addFieldValue(output->GetFieldData(), "Time", simulation.time());
+  const tf::SolidsSystem *solids = simulation.solids();
+  if (!solids)
+    return;
+  tf::SolidsOutput out;
+  solids->output(out);
+  output->SetPoints(pointsFrom(out.points));
+  vtkNew<vtkCellArray> polys;
+  polys->AllocateExact(vtkIdType(out.triangles.size()), 3 * vtkIdType(out.triangles.size()));
+  for (const auto &t : out.triangles) {
+    const vtkIdType ids[3] = {t[0], t[1], t[2]};
+    polys->InsertNextCell(3, ids);
+  }
+  output->SetPolys(polys);
+  auto idArray = [](const std::vector<std::int64_t> &v) {
+    auto a = vtkSmartPointer<vtkIdTypeArray>::New();
+    a->SetName("PieceId");
+    a->SetNumberOfTuples(vtkIdType(v.size()));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      a->SetValue(vtkIdType(i), vtkIdType(v[i]));
+    return a;
+  };
+  auto brokenArray = [](const std::vector<std::uint8_t> &v) {
+    auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    a->SetName("Broken");
+    a->SetNumberOfTuples(vtkIdType(v.size()));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      a->SetValue(vtkIdType(i), v[i]);
+    return a;
+  };
+  vtkPointData *pd = output->GetPointData();
+  pd->AddArray(idArray(out.pointPieceId));
+  pd->AddArray(vectorArray("Velocity", out.pointVelocity));
+  pd->SetActiveVectors("Velocity");
+  pd->AddArray(brokenArray(out.pointBroken));
+  vtkCellData *cd = output->GetCellData();
+  cd->AddArray(idArray(out.cellPieceId));
+  cd->AddArray(brokenArray(out.cellBroken));
+  cd->SetActiveScalars("Broken");
+}
+
+bool PiecesFromPolyData(vtkPolyData *input, std::vector<tf::SolidPiece> &pieces,
+                        std::string &error) {
+  pieces.clear();
+  if (!input || input->GetNumberOfPolys() == 0) {
+    error = "solids: the input has no polygons (pieces must be closed triangle surfaces)";
+    return false;
+  }
+  // Merge coincident points (exact coordinates), so that a surface written with split
+  // vertices is still closed.
+  std::map<std::array<double, 3>, vtkIdType> merged;
+  std::vector<vtkIdType> pointOf(std::size_t(input->GetNumberOfPoints()));
+  std::vector<tf::Vec3> coords;
+  for (vtkIdType i = 0; i < input->GetNumberOfPoints(); ++i) {
+    double x[3];
+    input->GetPoint(i, x);
+    const auto key = std::array<double, 3>{x[0], x[1], x[2]};
+    const auto it = merged.emplace(key, vtkIdType(coords.size()));
+    if (it.second)
+      coords.emplace_back(x[0], x[1], x[2]);
+    pointOf[std::size_t(i)] = it.first->second;
+  }
+  // The polygons as triangle fans, with their cell's piece id (if any).
+  vtkDataArray *pieceIds = input->GetCellData()->GetArray("PieceId");
+  const vtkIdType firstPoly = input->GetNumberOfVerts() + input->GetNumberOfLines();
+  std::vector<std::array<vtkIdType, 3>> tris;
+  std::vector<long long> triPiece;
+  vtkCellArray *polys = input->GetPolys();
+  vtkIdType npts = 0;
+  const vtkIdType *pts = nullptr;
+  vtkIdType cell = 0;
+  for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++cell) {
+    long long id = -1;
+    if (pieceIds) {
+      const double v = pieceIds->GetComponent(firstPoly + cell, 0);
+      if (!(v >= 0.0) || v != std::floor(v)) {
+        error = "solids: cell array PieceId must hold non-negative integers, got " +
+                std::to_string(v) + " at polygon " + std::to_string(cell);
+        return false;
+      }
+      id = static_cast<long long>(v);
+    }
+    for (vtkIdType k = 1; k + 1 < npts; ++k) {
+      tris.push_back({pointOf[std::size_t(pts[0])], pointOf[std::size_t(pts[k])],
+                      pointOf[std::size_t(pts[k + 1])]});
+      triPiece.push_back(id);
+    }
+  }
+  if (!pieceIds) {
+    // Connected components over shared points (union-find), numbered by first appearance.
+    std::vector<vtkIdType> parent(coords.size());
+    std::iota(parent.begin(), parent.end(), vtkIdType(0));
+    auto find = [&parent](vtkIdType i) {
+      while (parent[std::size_t(i)] != i)
+        i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
+      return i;
+    };
+    for (const auto &t : tris)
+      for (int k = 1; k < 3; ++k) {
+        const vtkIdType a = find(t[0]), b = find(t[k]);
+        if (a != b)
+          parent[std::size_t(std::max(a, b))] = std::min(a, b);
+      }
+    for (std::size_t i = 0; i < tris.size(); ++i)
+      triPiece[i] = static_cast<long long>(find(tris[i][0]));
+  }
+  // Group, in order of first appearance, with each piece's own compact vertex list.
+  std::map<long long, std::size_t> pieceOf;
+  std::vector<std::map<vtkIdType, int>> local;
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const auto it = pieceOf.emplace(triPiece[i], pieces.size());
+    if (it.second) {
+      pieces.emplace_back();
+      local.emplace_back();
+    }
+    tf::SolidPiece &piece = pieces[it.first->second];
+    std::map<vtkIdType, int> &index = local[it.first->second];
+    std::array<int, 3> tri{};
+    for (int k = 0; k < 3; ++k) {
+      const auto v = index.emplace(tris[i][k], int(piece.vertices.size()));
+      if (v.second)
+        piece.vertices.push_back(coords[std::size_t(tris[i][k])]);
+      tri[k] = v.first->second;
+    }
+    piece.triangles.push_back(tri);
+  }
+  return true;
+}
+
+bool ReadSolidPieces(const std::string &path, std::vector<tf::SolidPiece> &pieces,
+                     std::string &error) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    error = "solids.file: \"" + path + "\" cannot be read (not a file)";
+    return false;
+  }
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  if (reader->GetErrorCode() != 0 || !reader->GetOutput()) {
+    error = "solids.file: \"" + path + "\" cannot be read as a VTK PolyData (.vtp) file";
+    return false;
+  }
+  if (!PiecesFromPolyData(reader->GetOutput(), pieces, error)) {
+    error = "solids.file \"" + path + "\": " + error;
+    return false;
+  }
+  return true;
 }
 
 void FunnelToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {

@@ -11,6 +11,7 @@
 #include "TwisterForgeFiltersModule.h" // for export macro
 
 #include <string>
+#include <vector>
 
 class vtkDataSet;
 class vtkPolyData;
@@ -20,6 +21,7 @@ namespace tf {
 class TornadoSimulation;
 struct FlowField;
 struct Scene;
+struct SolidPiece;
 }
 
 namespace tfvtk {
@@ -48,6 +50,31 @@ TWISTERFORGEFILTERS_EXPORT void GlyphsToPolyData(tf::TornadoSimulation &simulati
 /// keyframe ("r keyframe i (t = …)") plus "r current", for a Line Chart View.
 TWISTERFORGEFILTERS_EXPORT void ProfileToTable(tf::TornadoSimulation &simulation,
                                                vtkTable *output, int samples = 200);
+
+/// The debris (issue 9): one vertex per piece, point arrays Velocity, Speed, Mass, Size,
+/// DebrisId, Age; field data Time. Empty for a scene without debris.
+TWISTERFORGEFILTERS_EXPORT void DebrisToPolyData(tf::TornadoSimulation &simulation,
+                                                 vtkPolyData *output);
+
+/// The solids (issue 9): every piece's triangles where the piece is now; point arrays
+/// PieceId, Velocity, Broken and cell arrays PieceId, Broken (1 once a joint of the piece has
+/// broken); field data Time. Empty for a scene without solids.
+TWISTERFORGEFILTERS_EXPORT void SolidsToPolyData(tf::TornadoSimulation &simulation,
+                                                 vtkPolyData *output);
+
+/// The separate pieces of a vtkPolyData (the Solids input, a solids.file): its polygons as
+/// triangles (fans), coincident points merged, grouped by an integer cell array "PieceId"
+/// when there is one and otherwise into connected components (shared points), in order of
+/// first appearance. Returns false and sets `error` when there are no polygons or an id is
+/// negative.
+TWISTERFORGEFILTERS_EXPORT bool PiecesFromPolyData(vtkPolyData *input,
+                                                   std::vector<tf::SolidPiece> &pieces,
+                                                   std::string &error);
+
+/// Reads the pieces of a solids.file (.vtp) with PiecesFromPolyData.
+TWISTERFORGEFILTERS_EXPORT bool ReadSolidPieces(const std::string &path,
+                                                std::vector<tf::SolidPiece> &pieces,
+                                                std::string &error);
 
 /// Adds point arrays Velocity, Speed, StreamFunction, r, z of `flow` at the points of
 /// `dataset` (its own point data, replacing arrays of those names).

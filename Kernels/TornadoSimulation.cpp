@@ -207,10 +207,10 @@ void TornadoSimulation::resetBodies() {
   }
   if (scene_.solids.source != SolidsSource::None || hasSolidPieces_) {
     if (!hasSolidPieces_) {
+      // solids.source "file": the VTK layer (the ParaView source, the command line) reads the
+      // pieces and hands them over with setSolidPieces(); until then there are none.
       if (scene_.solids.source == SolidsSource::File)
-        throw Error("solids.file: the pieces of \"" + scene_.solids.file +
-                    "\" are read by the VTK layer (the ParaView source or the command line); "
-                    "the engine alone only builds solids.source \"house\"");
+        return;
       solidPieces_ = houseOfPlanks(scene_.solids, *ground_);
     }
     solids_ = std::make_unique<SolidsSystem>(scene_.solids, solidPieces_, *ground_, dt_);
@@ -260,7 +260,7 @@ void TornadoSimulation::reset() {
   flowStep_ = -1;
   if (particles_)
     particles_->reset();
-  if (debris_ || solids_)
+  if (debris_ || solids_ || hasDebrisPoints_ || hasSolidPieces_)
     resetBodies();
 }
 

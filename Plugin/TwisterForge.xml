@@ -17,6 +17,11 @@
         the profile swept around the curved core (StreamFunction, Velocity, Height), port 3
         (Glyphs) velocity samples around the core for the Glyph filter, port 4 (Profile) a
         table of the profile keyframes and the current profile for a Line Chart View.
+        Port 6 (Debris) holds the pieces with inertia the tornado picks up from the ground
+        (Velocity, Speed, Mass, Size, DebrisId, Age), port 7 (Solids) the rigid pieces (a
+        house of planks, or the pieces connected to the Solids input) where they are now, with
+        PieceId, Velocity and Broken (1 once a joint of the piece has snapped); both are
+        one-way coupled: the tornado moves them, they do not change the flow.
         The source is time dependent: frame k is at
         t = k × Frame Interval; playing forward continues the run, going back restarts it.
         A Scene File (JSON, version 1), when given, defines the whole tornado and the
@@ -29,6 +34,48 @@
       <OutputPort name="Funnel" index="2" />
       <OutputPort name="Glyphs" index="3" />
       <OutputPort name="Profile" index="4" />
+      <OutputPort name="Terrain" index="5" />
+      <OutputPort name="Debris" index="6" />
+      <OutputPort name="Solids" index="7" />
+
+      <InputProperty name="Solids" port_index="1" command="SetInputConnection"
+                     null_on_empty="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <Hints>
+          <Optional />
+        </Hints>
+        <Documentation>
+          Optional: solid pieces (planks, walls, roofs, a vehicle box), each a closed triangle
+          surface: the cells of one piece share a value of an integer cell array PieceId, or,
+          without it, each connected component is a piece. Each becomes a rigid body (Bullet)
+          of the Solids Density; touching pieces are held by breakable joints. Replaces the
+          Solids Source.
+        </Documentation>
+      </InputProperty>
+      <InputProperty name="DebrisSeeds" label="Debris Seeds" port_index="2"
+                     command="SetInputConnection" null_on_empty="1">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <Hints>
+          <Optional />
+        </Hints>
+        <Documentation>
+          Optional: points where debris pieces start (one at each point, at rest; on the
+          ground when within 1 mm of it), instead of the Debris Count pieces of the emission
+          disk.
+        </Documentation>
+      </InputProperty>
 
       <StringVectorProperty name="SceneFile" command="SetSceneFile" number_of_elements="1"
                             label="Scene File" default_values="">
@@ -263,6 +310,156 @@
         <Documentation>The times of the frames.</Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="DebrisCount" label="Debris Count" command="SetDebrisCount"
+                         number_of_elements="1" default_values="0">
+        <IntRangeDomain name="range" min="0" max="10000000" />
+        <Documentation>
+          debris.count: pieces lying at rest on the ground at t = 0, uniform in the disk of
+          radius Debris Emit Radius under the core's base (0: no debris). A piece lifts off
+          where the wind exceeds the Debris Liftoff Speed and then moves by quadratic drag
+          toward the local wind plus gravity, bouncing and sliding on the ground.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="DebrisMass" label="Debris Mass" command="SetDebrisMass"
+                            number_of_elements="1" default_values="0.5">
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
+        <Documentation>debris.mass: mass of a piece (kg), in (0, 1e6].</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DebrisSize" label="Debris Size" command="SetDebrisSize"
+                            number_of_elements="1" default_values="0.1">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          debris.size: diameter of a piece (m), in (0, 100]; its frontal area is π size²/4.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DebrisDragCoefficient" label="Debris Drag Coefficient"
+                            command="SetDebrisDragCoefficient" number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          debris.drag_coefficient: C_d of the drag force ½ ρ C_d A |w| w (w the wind relative
+          to the piece), in [0, 100]; 0.47 for a sphere, about 1.2 for a plate.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DebrisLiftoffSpeed" label="Debris Liftoff Speed"
+                            command="SetDebrisLiftoffSpeed" number_of_elements="1"
+                            default_values="15">
+        <DoubleRangeDomain name="range" min="0" max="1e4" />
+        <Documentation>
+          debris.liftoff_speed: a resting piece lifts off where the wind speed exceeds this
+          (m/s), in [0, 1e4].
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DebrisRestitution" label="Debris Restitution"
+                            command="SetDebrisRestitution" number_of_elements="1"
+                            default_values="0.3">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>
+          debris.restitution: e, the ratio of the normal speeds after and before a bounce, in
+          [0, 1] (a piece dropped from height h rebounds to e² h).
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DebrisFriction" label="Debris Friction"
+                            command="SetDebrisFriction" number_of_elements="1"
+                            default_values="0.6">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          debris.friction: μ, Coulomb friction with the ground, in [0, 100]: a contact takes at
+          most μ × its normal impulse off the tangential speed.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DebrisEmitRadius" label="Debris Emit Radius"
+                            command="SetDebrisEmitRadius" number_of_elements="1"
+                            default_values="100">
+        <DoubleRangeDomain name="range" min="0" max="1e6" />
+        <Documentation>
+          debris.emit_radius: radius (m) of the disk on the ground the pieces start in, in
+          (0, 1e6].
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="DebrisSeed" label="Debris Seed" command="SetDebrisSeed"
+                         number_of_elements="1" default_values="1">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>debris.seed: the random seed of the emission disk (&gt;= 0).</Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="SolidsSource" label="Solids Source" command="SetSolidsSource"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="none" />
+          <Entry value="1" text="house" />
+        </EnumerationDomain>
+        <Documentation>
+          solids.source: none, or a house of wooden planks (four walls of horizontal planks and
+          a flat roof) at Solids Position. Pieces of your own: connect them to the Solids
+          input.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SolidsPosition" label="Solids Position"
+                            command="SetSolidsPosition" number_of_elements="3"
+                            default_values="60 0 0">
+        <Documentation>solids.position: the centre of the house's floor (on the ground).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SolidsHouseSize" label="Solids House Size"
+                            command="SetSolidsHouseSize" number_of_elements="3"
+                            default_values="6 4 3">
+        <Documentation>
+          solids.house_size: width (x), depth (y) and wall height (z) of the house (m), each
+          in (0, 1000].
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SolidsPlankThickness" label="Solids Plank Thickness"
+                            command="SetSolidsPlankThickness" number_of_elements="1"
+                            default_values="0.05">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>solids.plank_thickness: m, below half the house's width and depth.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SolidsPlankHeight" label="Solids Plank Height"
+                            command="SetSolidsPlankHeight" number_of_elements="1"
+                            default_values="0.25">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          solids.plank_height: height of a wall plank and width of a roof plank (m), at most
+          the wall height.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SolidsDensity" label="Solids Density" command="SetSolidsDensity"
+                            number_of_elements="1" default_values="500">
+        <DoubleRangeDomain name="range" min="0" max="1e5" />
+        <Documentation>
+          solids.density: kg/m³ of the pieces, in (0, 1e5] (wood 400–700); a piece's mass is
+          its volume times this.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SolidsDragCoefficient" label="Solids Drag Coefficient"
+                            command="SetSolidsDragCoefficient" number_of_elements="1"
+                            default_values="1.2">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          solids.drag_coefficient: C of the pressure ½ ρ C (w·n)² on every windward face of a
+          piece (w the wind relative to the face, n its normal), in [0, 100].
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SolidsJointBreakingForce" label="Solids Joint Breaking Force"
+                            command="SetSolidsJointBreakingForce" number_of_elements="1"
+                            default_values="20000">
+        <DoubleRangeDomain name="range" min="0" max="1e12" />
+        <Documentation>
+          solids.joint_breaking_force: a joint between touching pieces (or a piece and the
+          ground) snaps, for good, when in one step the impulse of any of its constraint rows
+          passes this force × time.dt (N), in (0, 1e12].
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="SolidsAnchorToGround" label="Solids Anchor To Ground"
+                         command="SetSolidsAnchorToGround" number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          solids.anchor_to_ground: pieces touching the ground are held to it by breakable
+          joints (a foundation).
+        </Documentation>
+      </IntVectorProperty>
+
       <PropertyGroup label="Scene">
         <Property name="SceneFile" />
       </PropertyGroup>
@@ -298,6 +495,30 @@
       <PropertyGroup label="Terrain">
         <Property name="TerrainPoint" />
         <Property name="TerrainNormal" />
+      </PropertyGroup>
+      <PropertyGroup label="Debris">
+        <Property name="DebrisSeeds" />
+        <Property name="DebrisCount" />
+        <Property name="DebrisMass" />
+        <Property name="DebrisSize" />
+        <Property name="DebrisDragCoefficient" />
+        <Property name="DebrisLiftoffSpeed" />
+        <Property name="DebrisRestitution" />
+        <Property name="DebrisFriction" />
+        <Property name="DebrisEmitRadius" />
+        <Property name="DebrisSeed" />
+      </PropertyGroup>
+      <PropertyGroup label="Solids">
+        <Property name="Solids" />
+        <Property name="SolidsSource" />
+        <Property name="SolidsPosition" />
+        <Property name="SolidsHouseSize" />
+        <Property name="SolidsPlankThickness" />
+        <Property name="SolidsPlankHeight" />
+        <Property name="SolidsDensity" />
+        <Property name="SolidsDragCoefficient" />
+        <Property name="SolidsJointBreakingForce" />
+        <Property name="SolidsAnchorToGround" />
       </PropertyGroup>
 
       <Hints>

@@ -43,6 +43,8 @@ TEXT = [0.97, 0.97, 0.97]
 FUNNEL = [0.78, 0.80, 0.82]        # condensation: a pale grey skin
 DUST_NEW = [0.36, 0.27, 0.18]      # fresh dust: dark earth
 DUST_OLD = [0.80, 0.76, 0.70]      # old dust, high up: pale
+DEBRIS = [0.20, 0.15, 0.10]        # debris: dark wood and earth
+WOOD = [0.72, 0.55, 0.33]          # planks
 HAZE = [0.58, 0.62, 0.66]          # the bright haze at the horizon, under the cloud base
 
 
@@ -301,6 +303,29 @@ def main(argv):
         dust_lut.RGBPoints = [0.0] + DUST_NEW + [6.0] + DUST_OLD
         d.SetScalarBarVisibility(view, False)
         d.Ambient, d.Diffuse, d.Specular = 0.6, 0.4, 0.0
+
+    # Debris (issue 9): the pieces the tornado picked up, as dark points; solids: the planks,
+    # wood-coloured, those of pieces whose joints snapped a shade darker.
+    debris = read_part(args.pvd, "debris")
+    if len(debris) == len(series):
+        pieces = XMLPolyDataReader(FileName=[path for _, path in debris])
+        d = Show(pieces, view)
+        d.SetRepresentationType("Points")
+        d.PointSize = max(2.0, 3.0 * args.resolution[1] / 720.0)
+        d.ColorArrayName = ["POINTS", ""]
+        d.AmbientColor = d.DiffuseColor = DEBRIS
+        d.Ambient, d.Diffuse, d.Specular = 0.5, 0.5, 0.0
+    solids = read_part(args.pvd, "solids")
+    if len(solids) == len(series):
+        planks = XMLPolyDataReader(FileName=[path for _, path in solids])
+        d = Show(planks, view)
+        ColorBy(d, ("CELLS", "Broken"))
+        wood = GetColorTransferFunction("Broken")
+        wood.ColorSpace = "RGB"
+        wood.AutomaticRescaleRangeMode = "Never"
+        wood.RGBPoints = [0.0] + WOOD + [1.0] + [0.7 * c for c in WOOD]
+        d.SetScalarBarVisibility(view, False)
+        d.Specular = 0.1
 
     # Its shadow: the tube projected onto the ground along the sunlight (high up, behind the
     # viewer's left shoulder), a soft dark shape that tells where the core stands.

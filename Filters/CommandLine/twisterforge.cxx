@@ -4,7 +4,8 @@
 //                    [--overwrite] [--quiet]
 //
 // Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame and
-// DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step).
+// DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step); a scene
+// with debris adds DIR/debris_NNNN.vtp (part 3), one with solids DIR/solids_NNNN.vtp (part 4).
 // Frames are written into a temporary folder inside DIR and moved into place only when the
 // whole run has succeeded: on any error the program prints the message, exits non-zero and
 // leaves no frames behind. Each file is moved by one rename (atomic), the collection last; a
@@ -53,8 +54,9 @@ constexpr const char *kUsage =
   "       twisterforge --help | --version\n"
   "\n"
   "  run        simulate the scene and write DIR/core_NNNN.vtp, particles_NNNN.vtp and\n"
-  "             funnel_NNNN.vtp for every frame and DIR/tornado.pvd, a time series that\n"
-  "             ParaView opens\n"
+  "             funnel_NNNN.vtp for every frame (and debris_NNNN.vtp, solids_NNNN.vtp\n"
+  "             when the scene has debris or solids) and DIR/tornado.pvd, a time series\n"
+  "             that ParaView opens\n"
   "  --out      output folder (created if needed); one that holds another run's output\n"
   "             (tornado.pvd or *_NNNN.vtp) is refused unless --overwrite is given\n"
   "  --overwrite  replace the run in DIR: its files that the new run does not write are\n"
@@ -308,6 +310,13 @@ int run(const Options &o) {
 #endif
   tf::TornadoSimulation simulation(scene);
   simulation.setCheckpointPolicy(1, 0); // frames only forward: no checkpoints (memory flat)
+  if (scene.solids.source == tf::SolidsSource::File) {
+    std::vector<tf::SolidPiece> pieces;
+    std::string error;
+    if (!tfvtk::ReadSolidPieces(scene.solids.file, pieces, error))
+      throw tf::Error(error);
+    simulation.setSolidPieces(std::move(pieces));
+  }
 
   const fs::path out(o.out);
   std::error_code ec;
@@ -342,12 +351,16 @@ int run(const Options &o) {
       {"core", tfvtk::CoreToPolyData},
       {"particles", tfvtk::ParticlesToPolyData},
       {"funnel", tfvtk::FunnelToPolyData},
+      {"debris", tfvtk::DebrisToPolyData},
+      {"solids", tfvtk::SolidsToPolyData},
     };
-    const int parts = simulation.hasFunnel() ? 3 : 1;
+    const int parts = simulation.hasFunnel() ? 5 : 1;
     for (int k = 0; k < frames; ++k) {
       if (!simulation.advanceTo(k, [](double) { return gSignal == 0; }))
         throwIfInterrupted();
       for (int part = 0; part < parts; ++part) {
+        if ((part == 3 && !simulation.debris()) || (part == 4 && !simulation.solids()))
+          continue;
         throwIfInterrupted();
         outputs[part].second(simulation, data);
         const std::string name = frameName(outputs[part].first, k, digits);

@@ -75,5 +75,9 @@ endforeach()
 # A screenshot of the rendered core (tube, ground plane) that must not be blank.
 twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB)
 
+# The Debris and Solids outputs, their optional inputs, and the command line's debris_NNNN.vtp
+# and solids_NNNN.vtp (issue 9).
+twisterforge_add_python_test(Python.TornadoDebris TestTornadoDebris.py pvpython 300)
+
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
