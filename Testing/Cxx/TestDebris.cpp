@@ -386,3 +386,51 @@ TEST(Debris, CloudAtTheBaseOfTheTornado) {
                         first.position.size() * sizeof(Vec3)),
             0);
 }
+
+// The "debris" and "solids" scene keys: read, written back, and every bad value an error
+// naming the key and its range.
+TEST(Debris, SceneKeys) {
+  const Scene s = parseScene(R"({"version": 1,
+    "debris": {"count": 50, "mass": 2.0, "size": 0.3, "drag_coefficient": 0.47,
+               "air_density": 1.2, "gravity": 9.8, "liftoff_speed": 30, "restitution": 0.5,
+               "friction": 0.4, "emit_center": [10, 20, 0], "emit_radius": 40, "seed": 7},
+    "solids": {"source": "house", "position": [30, 0, 0], "house_size": [5, 4, 2.5],
+               "plank_thickness": 0.04, "plank_height": 0.2, "density": 450,
+               "drag_coefficient": 1.1, "joint_breaking_force": 8000,
+               "anchor_to_ground": false, "friction": 0.5, "restitution": 0.2}})");
+  EXPECT_EQ(s.debris.count, 50);
+  EXPECT_EQ(s.debris.dragCoefficient, 0.47);
+  EXPECT_FALSE(s.debris.emitAtCore);
+  EXPECT_EQ(s.debris.emitCenter, Vec3(10, 20, 0));
+  EXPECT_EQ(s.debris.seed, 7u);
+  EXPECT_EQ(s.solids.source, SolidsSource::House);
+  EXPECT_EQ(s.solids.houseSize, Vec3(5, 4, 2.5));
+  EXPECT_EQ(s.solids.jointBreakingForce, 8000.0);
+  EXPECT_FALSE(s.solids.anchorToGround);
+  EXPECT_EQ(sceneToJson(parseScene(sceneToJson(s))), sceneToJson(s));
+  EXPECT_TRUE(defaultScene().debris.emitAtCore);
+
+  auto error = [](const std::string &body) {
+    try {
+      parseScene("{\"version\": 1, " + body + "}");
+    } catch (const Error &e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto names = [&](const std::string &body, const std::string &key) {
+    const std::string e = error(body);
+    EXPECT_NE(e.find("\"" + key + "\""), std::string::npos) << body << " -> " << e;
+  };
+  names(R"("debris": {"restitution": 1.5})", "debris.restitution");
+  names(R"("debris": {"mass": 0})", "debris.mass");
+  names(R"("debris": {"count": -1})", "debris.count");
+  names(R"("debris": {"size": "big"})", "debris.size");
+  names(R"("debris": {"colour": 1})", "debris.colour");
+  names(R"("debris": {"emit_center": [1, 2]})", "debris.emit_center");
+  names(R"("solids": {"source": "castle"})", "solids.source");
+  names(R"("solids": {"joint_breaking_force": 0})", "solids.joint_breaking_force");
+  names(R"("solids": {"source": "house", "plank_thickness": 3})", "solids.plank_thickness");
+  names(R"("solids": {"source": "file"})", "solids.file");
+  names(R"("solids": {"house_size": [1, 0, 1]})", "solids.house_size[1]");
+}
