@@ -52,6 +52,8 @@ if(TWISTERFORGE_ENABLE_PARAVIEW)
     VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest GTest::gtest_main)
   target_compile_definitions(TestTornadoFilters PRIVATE
     TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The engine → VTK conversion (a private header of the module; issue 9's pieces).
+  target_include_directories(TestTornadoFilters PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
   target_compile_options(TestTornadoFilters PRIVATE -Wall -Wextra -Wshadow)
   twisterforge_enable_offload(TestTornadoFilters)
   if(TWISTERFORGE_OFFLOAD_ENABLED)

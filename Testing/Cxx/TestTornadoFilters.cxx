@@ -5,11 +5,14 @@
 // reported without output.
 #include "vtkTornadoSource.h"
 #include "vtkTornadoVelocity.h"
+#include "vtkTwisterForgeConvert.h"
 
 #include "FunnelFlow.h"
 #include "Scene.h"
+#include "Solids.h"
 #include "TornadoSimulation.h"
 
+#include <vtkCellData.h>
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
 #include <vtkIdTypeArray.h>
@@ -207,4 +210,47 @@ TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
   source->SetCirculation(1.0e4);
   source->Update();
   EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
+
+// Issue 9: the Debris (6) and Solids (7) ports of the source, and the pieces of a vtkPolyData.
+TEST(TornadoFilters, DebrisAndSolidsPorts) {
+  vtkNew<vtkTornadoSource> source;
+  source->SetParticlesPerStep(0);
+  source->SetSwirl(1);
+  source->SetFrames(3);
+  source->SetDebrisCount(50);
+  source->SetSolidsSource(1);
+  source->SetSolidsPosition(50.0, 0.0, 0.0);
+  ASSERT_EQ(source->GetNumberOfOutputPorts(), 8);
+  source->UpdateTimeStep(source->GetFrameTime(1));
+  vtkPolyData *debris = vtkPolyData::SafeDownCast(source->GetOutputDataObject(6));
+  ASSERT_NE(debris, nullptr);
+  EXPECT_EQ(debris->GetNumberOfPoints(), 50);
+  for (const char *name : {"Velocity", "Speed", "Mass", "Size", "DebrisId", "Age"})
+    EXPECT_NE(debris->GetPointData()->GetArray(name), nullptr) << name;
+  vtkPolyData *solids = vtkPolyData::SafeDownCast(source->GetOutputDataObject(7));
+  ASSERT_NE(solids, nullptr);
+  EXPECT_EQ(solids->GetNumberOfCells(), 72 * 12); // the default house: 72 planks
+  EXPECT_NE(solids->GetCellData()->GetArray("PieceId"), nullptr);
+  EXPECT_NE(solids->GetCellData()->GetArray("Broken"), nullptr);
+  EXPECT_NE(solids->GetPointData()->GetArray("Velocity"), nullptr);
+
+  // Back into pieces: by the PieceId cell array, and (without it) by connected components.
+  std::vector<tf::SolidPiece> pieces;
+  std::string error;
+  ASSERT_TRUE(tfvtk::PiecesFromPolyData(solids, pieces, error)) << error;
+  EXPECT_EQ(pieces.size(), 72u);
+  vtkNew<vtkPolyData> copy;
+  copy->DeepCopy(solids);
+  copy->GetCellData()->RemoveArray("PieceId");
+  ASSERT_TRUE(tfvtk::PiecesFromPolyData(copy, pieces, error)) << error;
+  EXPECT_EQ(pieces.size(), 72u);
+  for (const tf::SolidPiece &p : pieces) {
+    EXPECT_EQ(p.vertices.size(), 8u);
+    EXPECT_EQ(p.triangles.size(), 12u);
+    EXPECT_NO_THROW(tf::massProperties(p));
+  }
+  vtkNew<vtkPolyData> empty;
+  EXPECT_FALSE(tfvtk::PiecesFromPolyData(empty, pieces, error));
+  EXPECT_NE(error.find("solids"), std::string::npos);
 }
