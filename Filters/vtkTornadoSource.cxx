@@ -9,6 +9,7 @@
 
 #include <vtkAlgorithm.h>
 #include <vtkImageData.h>
+#include <vtkDataObject.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkObjectFactory.h>
@@ -54,6 +55,24 @@ const std::pair<const char *, const char *> kPropertyOfKey[] = {
   {"terrain.array", "TerrainArray"},
   {"terrain.simplify_error", "TerrainSimplifyError"},
   {"terrain.collision", "TerrainCollision"},
+  {"debris.count", "DebrisCount"},
+  {"debris.mass", "DebrisMass"},
+  {"debris.size", "DebrisSize"},
+  {"debris.drag_coefficient", "DebrisDragCoefficient"},
+  {"debris.liftoff_speed", "DebrisLiftoffSpeed"},
+  {"debris.restitution", "DebrisRestitution"},
+  {"debris.friction", "DebrisFriction"},
+  {"debris.emit_radius", "DebrisEmitRadius"},
+  {"debris.seed", "DebrisSeed"},
+  {"solids.source", "SolidsSource"},
+  {"solids.position", "SolidsPosition"},
+  {"solids.house_size", "SolidsHouseSize"},
+  {"solids.plank_thickness", "SolidsPlankThickness"},
+  {"solids.plank_height", "SolidsPlankHeight"},
+  {"solids.density", "SolidsDensity"},
+  {"solids.drag_coefficient", "SolidsDragCoefficient"},
+  {"solids.joint_breaking_force", "SolidsJointBreakingForce"},
+  {"solids.anchor_to_ground", "SolidsAnchorToGround"},
 };
 
 // The terrain.file of a scene whose terrain comes from the Terrain input (validation wants a
@@ -72,8 +91,10 @@ std::string withPropertyNames(const std::string &message) {
 } // namespace
 
 vtkTornadoSource::vtkTornadoSource() {
-  this->SetNumberOfInputPorts(1);
-  this->SetNumberOfOutputPorts(6);
+  // Input ports (all optional): 0 Terrain, 1 Solids, 2 DebrisSeeds.
+  // Output ports: 0 Core … 4 Profile, 5 Terrain, 6 Debris, 7 Solids.
+  this->SetNumberOfInputPorts(3);
+  this->SetNumberOfOutputPorts(8);
 
   // The defaults of the scene file (SPEC §7), taken from the engine: one set of defaults.
   const tf::Scene defaults = tf::defaultScene();
@@ -110,15 +131,40 @@ vtkTornadoSource::vtkTornadoSource() {
   this->TerrainArray = defaults.terrain.array;
   this->TerrainSimplifyError = defaults.terrain.simplifyError;
   this->TerrainCollision = defaults.terrain.collision == tf::TerrainCollision::Remove ? 0 : 1;
+  const tf::DebrisSettings &d = defaults.debris;
+  this->DebrisCount = d.count;
+  this->DebrisMass = d.mass;
+  this->DebrisSize = d.size;
+  this->DebrisDragCoefficient = d.dragCoefficient;
+  this->DebrisLiftoffSpeed = d.liftoffSpeed;
+  this->DebrisRestitution = d.restitution;
+  this->DebrisFriction = d.friction;
+  this->DebrisEmitRadius = d.emitRadius;
+  this->DebrisSeed = static_cast<int>(d.seed);
+  const tf::SolidsSettings &g = defaults.solids;
+  this->SolidsSource = static_cast<int>(g.source);
+  for (int i = 0; i < 3; ++i) {
+    this->SolidsPosition[i] = g.position[i];
+    this->SolidsHouseSize[i] = g.houseSize[i];
+  }
+  this->SolidsPlankThickness = g.plankThickness;
+  this->SolidsPlankHeight = g.plankHeight;
+  this->SolidsDensity = g.density;
+  this->SolidsDragCoefficient = g.dragCoefficient;
+  this->SolidsJointBreakingForce = g.jointBreakingForce;
+  this->SolidsAnchorToGround = g.anchorToGround;
 }
 
 int vtkTornadoSource::FillInputPortInformation(int port, vtkInformation *info) {
-  if (port != 0)
-    return 0;
+  // 0 Terrain: a 2D image or a point set; 1 Solids, 2 DebrisSeeds: polydata. All optional.
   info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   info->Remove(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE());
-  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
-  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  if (port == 0) {
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPointSet");
+  } else {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  }
   return 1;
 }
 
@@ -202,7 +248,33 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
   scene.particles.max = this->ParticlesMax;
   scene.particles.lifetime = this->ParticlesLifetime;
   scene.particles.emitRadiusFactor = this->ParticlesEmitRadiusFactor;
+  scene.debris.count = this->DebrisCount;
+  scene.debris.mass = this->DebrisMass;
+  scene.debris.size = this->DebrisSize;
+  scene.debris.dragCoefficient = this->DebrisDragCoefficient;
+  scene.debris.liftoffSpeed = this->DebrisLiftoffSpeed;
+  scene.debris.restitution = this->DebrisRestitution;
+  scene.debris.friction = this->DebrisFriction;
+  scene.debris.emitRadius = this->DebrisEmitRadius;
+  scene.solids.position = tf::Vec3(this->SolidsPosition[0], this->SolidsPosition[1],
+                                   this->SolidsPosition[2]);
+  scene.solids.houseSize = tf::Vec3(this->SolidsHouseSize[0], this->SolidsHouseSize[1],
+                                    this->SolidsHouseSize[2]);
+  scene.solids.plankThickness = this->SolidsPlankThickness;
+  scene.solids.plankHeight = this->SolidsPlankHeight;
+  scene.solids.density = this->SolidsDensity;
+  scene.solids.dragCoefficient = this->SolidsDragCoefficient;
+  scene.solids.jointBreakingForce = this->SolidsJointBreakingForce;
+  scene.solids.anchorToGround = this->SolidsAnchorToGround;
   try {
+    if (this->DebrisSeed < 0)
+      throw tf::Error("\"debris.seed\" must be >= 0, got " + std::to_string(this->DebrisSeed));
+    scene.debris.seed = static_cast<std::uint64_t>(this->DebrisSeed);
+    if (this->SolidsSource != 0 && this->SolidsSource != 1)
+      throw tf::Error("\"solids.source\" must be 0 (none) or 1 (house), got " +
+                      std::to_string(this->SolidsSource) +
+                      " (pieces of your own: connect them to the Solids input)");
+    scene.solids.source = this->SolidsSource == 0 ? tf::SolidsSource::None : tf::SolidsSource::House;
     auto choice = [](int value, int count, const char *key, const char *names) {
       if (value < 0 || value >= count)
         throw tf::Error("\"" + std::string(key) + "\" must be one of " + names + ", got " +
@@ -295,6 +367,7 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
     return true;
   this->Simulation.reset();
   this->SimulationScene.clear();
+  this->SimulationBodies.clear();
   try {
     this->Simulation = std::make_unique<tf::TornadoSimulation>(scene, terrain);
     this->SimulationScene = key;
@@ -303,6 +376,47 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
     error = this->SceneFile.empty() ? withPropertyNames(e.what()) : e.what();
   }
   return false;
+}
+
+bool vtkTornadoSource::PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
+                                     std::string &error) {
+  vtkPolyData *pieces = inputVector ? vtkPolyData::GetData(inputVector[1], 0) : nullptr;
+  vtkPolyData *seeds = inputVector ? vtkPolyData::GetData(inputVector[2], 0) : nullptr;
+  std::string key = std::to_string(pieces ? pieces->GetMTime() : 0) + " " +
+                    std::to_string(seeds ? seeds->GetMTime() : 0);
+  if (!pieces && scene.solids.source == tf::SolidsSource::File)
+    key += " " + scene.solids.file;
+  if (key == this->SimulationBodies)
+    return true;
+  try {
+    if (pieces) {
+      std::vector<tf::SolidPiece> list;
+      if (!tfvtk::PiecesFromPolyData(pieces, list, error))
+        return false;
+      this->Simulation->setSolidPieces(std::move(list));
+    } else if (scene.solids.source == tf::SolidsSource::File) {
+      std::vector<tf::SolidPiece> list;
+      if (!tfvtk::ReadSolidPieces(scene.solids.file, list, error))
+        return false;
+      this->Simulation->setSolidPieces(std::move(list));
+    }
+    if (seeds) {
+      std::vector<tf::Vec3> points(static_cast<std::size_t>(seeds->GetNumberOfPoints()));
+      for (vtkIdType i = 0; i < seeds->GetNumberOfPoints(); ++i) {
+        double x[3];
+        seeds->GetPoint(i, x);
+        points[static_cast<std::size_t>(i)] = tf::Vec3(x[0], x[1], x[2]);
+      }
+      this->Simulation->setDebrisPoints(std::move(points));
+    }
+  } catch (const tf::Error &e) {
+    error = e.what();
+    this->Simulation.reset();
+    this->SimulationScene.clear();
+    return false;
+  }
+  this->SimulationBodies = key;
+  return true;
 }
 
 int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector **,
@@ -342,7 +456,11 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   vtkPolyData *glyphs = vtkPolyData::GetData(outputVector, 3);
   vtkTable *profile = vtkTable::GetData(outputVector, 4);
   vtkPolyData *terrainOutput = vtkPolyData::GetData(outputVector, 5);
+  vtkPolyData *debris = vtkPolyData::GetData(outputVector, 6);
+  vtkPolyData *solids = vtkPolyData::GetData(outputVector, 7);
   terrainOutput->Initialize();
+  debris->Initialize();
+  solids->Initialize();
   output->Initialize();
   particles->Initialize();
   funnel->Initialize();
@@ -362,7 +480,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     vtkErrorMacro(<< (this->SceneFile.empty() ? withPropertyNames(e.what()) : e.what()));
     return 0;
   }
-  if (!this->PrepareSimulation(scene, terrain, error)) {
+  if (!this->PrepareSimulation(scene, terrain, error) ||
+      !this->PrepareBodies(scene, inputVector, error)) {
     vtkErrorMacro(<< error);
     return 0;
   }
@@ -403,6 +522,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     tfvtk::GlyphsToPolyData(simulation, glyphs);
     tfvtk::ProfileToTable(simulation, profile);
     tfvtk::TerrainToPolyData(simulation, terrainOutput);
+    tfvtk::DebrisToPolyData(simulation, debris);
+    tfvtk::SolidsToPolyData(simulation, solids);
   } catch (const tf::Error &e) {
     vtkErrorMacro(<< e.what());
     return 0;
@@ -449,4 +570,24 @@ void vtkTornadoSource::PrintSelf(ostream &os, vtkIndent indent) {
   os << indent << "TerrainSimplifyError: " << this->TerrainSimplifyError << "\n";
   os << indent << "TerrainCollision: " << (this->TerrainCollision == 0 ? "remove" : "slide")
      << "\n";
+  os << indent << "DebrisCount: " << this->DebrisCount << "\n";
+  os << indent << "DebrisMass: " << this->DebrisMass << "\n";
+  os << indent << "DebrisSize: " << this->DebrisSize << "\n";
+  os << indent << "DebrisDragCoefficient: " << this->DebrisDragCoefficient << "\n";
+  os << indent << "DebrisLiftoffSpeed: " << this->DebrisLiftoffSpeed << "\n";
+  os << indent << "DebrisRestitution: " << this->DebrisRestitution << "\n";
+  os << indent << "DebrisFriction: " << this->DebrisFriction << "\n";
+  os << indent << "DebrisEmitRadius: " << this->DebrisEmitRadius << "\n";
+  os << indent << "DebrisSeed: " << this->DebrisSeed << "\n";
+  os << indent << "SolidsSource: " << (this->SolidsSource == 0 ? "none" : "house") << "\n";
+  os << indent << "SolidsPosition: " << this->SolidsPosition[0] << " " << this->SolidsPosition[1]
+     << " " << this->SolidsPosition[2] << "\n";
+  os << indent << "SolidsHouseSize: " << this->SolidsHouseSize[0] << " "
+     << this->SolidsHouseSize[1] << " " << this->SolidsHouseSize[2] << "\n";
+  os << indent << "SolidsPlankThickness: " << this->SolidsPlankThickness << "\n";
+  os << indent << "SolidsPlankHeight: " << this->SolidsPlankHeight << "\n";
+  os << indent << "SolidsDensity: " << this->SolidsDensity << "\n";
+  os << indent << "SolidsDragCoefficient: " << this->SolidsDragCoefficient << "\n";
+  os << indent << "SolidsJointBreakingForce: " << this->SolidsJointBreakingForce << "\n";
+  os << indent << "SolidsAnchorToGround: " << this->SolidsAnchorToGround << "\n";
 }

@@ -14,15 +14,23 @@
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
  *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile);
  *   5 "Terrain": the ground surface (the TIN of a heightfield, or a square of the plane) with
- *     point arrays Elevation and Normals (SPEC §5).
+ *     point arrays Elevation and Normals (SPEC §5);
+ *   6 "Debris": vertices with Velocity, Speed, Mass, Size, DebrisId, Age (issue 9);
+ *   7 "Solids": the solid pieces' triangles where they are now, with point arrays PieceId,
+ *     Velocity, Broken and cell arrays PieceId, Broken (issue 9).
  *
- * Input port 0 "Terrain" (optional): a 2D vtkImageData with an elevation array (selected with
- * SetInputArrayToProcess(0, ...) / the Elevation Array property; default terrain.array) or a
- * vtkPointSet whose points are (x, y, z) samples. When connected and the terrain is a
- * heightfield (TerrainType 1, or the scene file's terrain.type), it is the terrain's surface
- * and terrain.file is not read; a plane terrain ignores it (pvpython's simple.Tornado()
- * connects the active source to this port by default: that changes nothing for a plane).
- * (Input port 1 and output ports 6, 7 are reserved.)
+ * Input ports, all optional:
+ *   0 "Terrain": a 2D vtkImageData with an elevation array (selected with
+ *     SetInputArrayToProcess(0, ...) / the Elevation Array property; default terrain.array) or
+ *     a vtkPointSet whose points are (x, y, z) samples. When connected and the terrain is a
+ *     heightfield (TerrainType 1, or the scene file's terrain.type), it is the terrain's
+ *     surface and terrain.file is not read; a plane terrain ignores it (pvpython's
+ *     simple.Tornado() connects the active source to this port by default: that changes
+ *     nothing for a plane);
+ *   1 "Solids" (a vtkPolyData of separate pieces: a cell array PieceId, or connected
+ *     components; they replace the scene's solids.source);
+ *   2 "DebrisSeeds" (a point set: one debris piece at each point, instead of the emission
+ *     disk).
  *
  * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
@@ -161,6 +169,49 @@ public:
   vtkGetMacro(TerrainSimplifyError, double);
   vtkSetMacro(TerrainCollision, int);
   vtkGetMacro(TerrainCollision, int);
+  /// debris.count, .mass, .size, .drag_coefficient, .liftoff_speed, .restitution, .friction,
+  /// .emit_radius, .seed (issue 9; the other debris keys take their defaults here).
+  vtkSetMacro(DebrisCount, int);
+  vtkGetMacro(DebrisCount, int);
+  vtkSetMacro(DebrisMass, double);
+  vtkGetMacro(DebrisMass, double);
+  vtkSetMacro(DebrisSize, double);
+  vtkGetMacro(DebrisSize, double);
+  vtkSetMacro(DebrisDragCoefficient, double);
+  vtkGetMacro(DebrisDragCoefficient, double);
+  vtkSetMacro(DebrisLiftoffSpeed, double);
+  vtkGetMacro(DebrisLiftoffSpeed, double);
+  vtkSetMacro(DebrisRestitution, double);
+  vtkGetMacro(DebrisRestitution, double);
+  vtkSetMacro(DebrisFriction, double);
+  vtkGetMacro(DebrisFriction, double);
+  vtkSetMacro(DebrisEmitRadius, double);
+  vtkGetMacro(DebrisEmitRadius, double);
+  vtkSetMacro(DebrisSeed, int);
+  vtkGetMacro(DebrisSeed, int);
+  ///@}
+
+  ///@{
+  /// solids.source (0 = none, 1 = house), .position, .house_size, .plank_thickness,
+  /// .plank_height, .density, .drag_coefficient, .joint_breaking_force, .anchor_to_ground.
+  vtkSetMacro(SolidsSource, int);
+  vtkGetMacro(SolidsSource, int);
+  vtkSetVector3Macro(SolidsPosition, double);
+  vtkGetVector3Macro(SolidsPosition, double);
+  vtkSetVector3Macro(SolidsHouseSize, double);
+  vtkGetVector3Macro(SolidsHouseSize, double);
+  vtkSetMacro(SolidsPlankThickness, double);
+  vtkGetMacro(SolidsPlankThickness, double);
+  vtkSetMacro(SolidsPlankHeight, double);
+  vtkGetMacro(SolidsPlankHeight, double);
+  vtkSetMacro(SolidsDensity, double);
+  vtkGetMacro(SolidsDensity, double);
+  vtkSetMacro(SolidsDragCoefficient, double);
+  vtkGetMacro(SolidsDragCoefficient, double);
+  vtkSetMacro(SolidsJointBreakingForce, double);
+  vtkGetMacro(SolidsJointBreakingForce, double);
+  vtkSetMacro(SolidsAnchorToGround, bool);
+  vtkGetMacro(SolidsAnchorToGround, bool);
   ///@}
 
   /// The time of frame k for the current scene settings (no run needed).
@@ -189,6 +240,10 @@ protected:
   bool PrepareSimulation(const tf::Scene &scene,
                          const std::shared_ptr<const tf::TerrainSurface> &terrain,
                          std::string &error);
+  /// Hands the optional Solids and DebrisSeeds inputs (and a solids.file) to the simulation
+  /// when they changed (issue 9).
+  bool PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
+                     std::string &error);
 
   std::string SceneFile;
   double Dt;
@@ -219,6 +274,24 @@ protected:
   std::string TerrainArray;
   double TerrainSimplifyError;
   int TerrainCollision;
+  int DebrisCount;
+  double DebrisMass;
+  double DebrisSize;
+  double DebrisDragCoefficient;
+  double DebrisLiftoffSpeed;
+  double DebrisRestitution;
+  double DebrisFriction;
+  double DebrisEmitRadius;
+  int DebrisSeed;
+  int SolidsSource;
+  double SolidsPosition[3];
+  double SolidsHouseSize[3];
+  double SolidsPlankThickness;
+  double SolidsPlankHeight;
+  double SolidsDensity;
+  double SolidsDragCoefficient;
+  double SolidsJointBreakingForce;
+  bool SolidsAnchorToGround;
 
 private:
   vtkTornadoSource(const vtkTornadoSource &) = delete;
@@ -228,6 +301,7 @@ private:
   std::string SimulationScene; // the scene of Simulation, as JSON
   std::shared_ptr<const tf::TerrainSurface> Terrain; // the terrain of Simulation (or null)
   std::string TerrainKey; // what Terrain was built from (file or input, array, error)
+  std::string SimulationBodies; // the inputs handed to Simulation (their MTimes, solids.file)
 };
 
 #endif

@@ -8,6 +8,9 @@ twisterforge_add_engine_test(TestParticles TestParticles.cpp)
 # The terrain (SPEC §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
 twisterforge_add_engine_test(TestTerrain TestTerrain.cpp)
+# Debris with inertia and rigid solids (issue 9).
+twisterforge_add_engine_test(TestDebris TestDebris.cpp)
+twisterforge_add_engine_test(TestSolids TestSolids.cpp)
 # The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
 twisterforge_add_engine_test(TestAcceleration TestAcceleration.cpp)
 # Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over
@@ -52,6 +55,8 @@ if(TWISTERFORGE_ENABLE_PARAVIEW)
     VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest GTest::gtest_main)
   target_compile_definitions(TestTornadoFilters PRIVATE
     TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The engine → VTK conversion (a private header of the module; issue 9's pieces).
+  target_include_directories(TestTornadoFilters PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
   target_compile_options(TestTornadoFilters PRIVATE -Wall -Wextra -Wshadow)
   twisterforge_enable_offload(TestTornadoFilters)
   if(TWISTERFORGE_OFFLOAD_ENABLED)

@@ -80,6 +80,9 @@ twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB
 # The terrain (issue 4): the rough-terrain scene (base on the surface, no particle below it,
 # the Terrain output), the Terrain input (an image, a point set), bad terrains named.
 twisterforge_add_python_test(Python.TornadoTerrain TestTornadoTerrain.py pvpython 300)
+# The Debris and Solids outputs, their optional inputs, and the command line's debris_NNNN.vtp
+# and solids_NNNN.vtp (issue 9).
+twisterforge_add_python_test(Python.TornadoDebris TestTornadoDebris.py pvpython 300)
 
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
