@@ -282,6 +282,8 @@ TEST(TornadoSource, TerrainInputImage) {
   source->UpdateTimeStep(0.04);
   EXPECT_EQ(errors->count, before) << errors->last;
   EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(5))->GetNumberOfPoints(), 4);
+}
+
 // Issue 9: the Debris (6) and Solids (7) ports of the source, and the pieces of a vtkPolyData.
 TEST(TornadoFilters, DebrisAndSolidsPorts) {
   vtkNew<vtkTornadoSource> source;
