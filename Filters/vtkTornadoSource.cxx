@@ -14,6 +14,10 @@
 #include <vtkTable.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <system_error>
+#include <fstream>
 #include <utility>
 
 vtkStandardNewMacro(vtkTornadoSource);
@@ -313,9 +317,79 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   return 1;
 }
 
+// ---- Save (the scene in effect written back to a scene file) --------------------------------
+
+void vtkTornadoSource::SetSaveSceneFile(const char *path) {
+  // Not Modified(): where the scene is saved does not change the tornado.
+  this->SaveSceneFile = path ? path : "";
+}
+
+std::string vtkTornadoSource::GetSceneAsJson() {
+  tf::Scene scene;
+  std::string error;
+  if (!this->CurrentScene(scene, error)) {
+    vtkErrorMacro(<< "Save: the scene is not valid, nothing written: " << error);
+    return std::string();
+  }
+  try {
+    // A height field's file is written as an absolute path, so that the saved scene finds it
+    // wherever it is saved.
+    if (scene.terrain.type == tf::TerrainType::Heightfield && !scene.terrain.file.empty()) {
+      std::error_code failed;
+      const std::filesystem::path file = std::filesystem::absolute(scene.terrain.file, failed);
+      if (!failed)
+        scene.terrain.file = file.lexically_normal().string();
+    }
+    return tf::sceneToJson(scene);
+  } catch (const tf::Error &e) {
+    vtkErrorMacro(<< "Save: " << e.what());
+  }
+  return std::string();
+}
+
+int vtkTornadoSource::SaveScene() {
+  if (this->SaveSceneFile.empty()) {
+    vtkErrorMacro(<< "Save: no file given: set Save Scene File (SaveSceneFile) first");
+    return 0;
+  }
+  return this->SaveSceneAs(this->SaveSceneFile.c_str());
+}
+
+int vtkTornadoSource::SaveSceneAs(const char *path) {
+  if (!path || !*path) {
+    vtkErrorMacro(<< "Save: no file given (SaveSceneFile is empty)");
+    return 0;
+  }
+  const std::string json = this->GetSceneAsJson();
+  if (json.empty())
+    return 0;
+  // Write a sibling first and rename it over the target, so that a failed write leaves the
+  // previous file as it was.
+  const std::string target(path);
+  const std::string partial = target + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out << json;
+    out.close();
+    if (!out) {
+      std::remove(partial.c_str());
+      vtkErrorMacro(<< "Save: cannot write the scene file \"" << target
+                    << "\" (SaveSceneFile): check the folder exists and is writable");
+      return 0;
+    }
+  }
+  if (std::rename(partial.c_str(), target.c_str()) != 0) {
+    std::remove(partial.c_str());
+    vtkErrorMacro(<< "Save: cannot write the scene file \"" << target << "\" (SaveSceneFile)");
+    return 0;
+  }
+  return 1;
+}
+
 void vtkTornadoSource::PrintSelf(ostream &os, vtkIndent indent) {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "SceneFile: " << (this->SceneFile.empty() ? "(none)" : this->SceneFile) << "\n";
+  os << indent << "SaveSceneFile: " << (this->SaveSceneFile.empty() ? "(none)" : this->SaveSceneFile) << "\n";
   os << indent << "Dt: " << this->Dt << "\n";
   os << indent << "FrameInterval: " << this->FrameInterval << "\n";
   os << indent << "Frames: " << this->Frames << "\n";

@@ -136,6 +136,23 @@ public:
   vtkGetVector3Macro(TerrainNormal, double);
   ///@}
 
+  ///@{
+  /// Save (Documentation/user-guide.md, "Saving a scene"): SaveScene() writes the scene in
+  /// effect — the Scene File's when one is set, otherwise the one the properties describe — as
+  /// a version-1 scene file to SaveSceneFile (the GUI's Save Scene button; from pvpython
+  /// `source.SaveSceneFile = path; source.InvokeCommand("SaveScene")`); SaveSceneAs(path)
+  /// writes it to `path` (C++). The file reads back to the same tornado, bit for bit.
+  /// Both return 1 on success; on failure (an invalid scene, an unwritable file) they report
+  /// the error with vtkErrorMacro, leave any existing file as it was and return 0. Setting
+  /// SaveSceneFile does not modify the source (the tornado is not recomputed).
+  void SetSaveSceneFile(const char *path);
+  const char *GetSaveSceneFile() const { return this->SaveSceneFile.c_str(); }
+  int SaveScene();
+  int SaveSceneAs(const char *path);
+  /// The scene in effect as a scene-file document (JSON); empty after an error.
+  std::string GetSceneAsJson();
+  ///@}
+
   /// The time of frame k for the current scene settings (no run needed).
   double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
 
@@ -185,6 +202,7 @@ private:
   void operator=(const vtkTornadoSource &) = delete;
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
+  std::string SaveSceneFile; // Save: where SaveScene() writes
   std::string SimulationScene; // the scene of Simulation, as JSON
 };
 

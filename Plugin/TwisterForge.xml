@@ -43,6 +43,31 @@
         </Documentation>
       </StringVectorProperty>
 
+      <!-- Save: the scene in effect written back to a scene file -->
+      <StringVectorProperty name="SaveSceneFile" command="SetSaveSceneFile" number_of_elements="1"
+                            label="Save Scene File" default_values="">
+        <FileListDomain name="files" />
+        <Hints>
+          <FileChooser extensions="json" file_description="TwisterForge scene" />
+          <AcceptAnyFile />
+        </Hints>
+        <Documentation>
+          Where Save Scene writes the scene (a JSON scene file, version 1). Choose or type a file
+          name, press Apply, then Save Scene. Changing it does not recompute the tornado.
+        </Documentation>
+      </StringVectorProperty>
+      <Property name="SaveScene" command="SaveScene" label="Save Scene"
+                panel_widget="command_button">
+        <Documentation>
+          Writes the scene in effect — the Scene File's when one is set, otherwise the one the
+          properties below describe, as last applied — to Save Scene File. Loading that file
+          (Scene File) gives the same tornado, bit for bit. From pvpython:
+          source.SaveSceneFile = "my.json"; source.InvokeCommand("SaveScene"). Errors (an
+          invalid scene, an unwritable file) go to the Output Messages and leave an existing
+          file as it was.
+        </Documentation>
+      </Property>
+
       <!-- Core -->
       <DoubleVectorProperty name="CorePoints" label="Core Points" command="AddCorePoint"
                             clean_command="RemoveAllCorePoints" repeat_command="1"
@@ -265,6 +290,8 @@
 
       <PropertyGroup label="Scene">
         <Property name="SceneFile" />
+        <Property name="SaveSceneFile" />
+        <Property name="SaveScene" />
       </PropertyGroup>
       <PropertyGroup label="Core">
         <Property name="CorePoints" />

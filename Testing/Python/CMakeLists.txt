@@ -77,3 +77,12 @@ twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB
 
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
+
+# Issue 5, the ParaView experience. Every Data/scenes/*.json (globbed when the test runs)
+# runs through the plug-in for a few frames.
+twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 300)
+# Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
+# save errors name SaveSceneFile.
+twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)
+# Scrubbing through the proxy (forward, back, forward) equals a fresh source bit for bit.
+twisterforge_add_python_test(Python.TornadoScrubbing TestTornadoScrubbing.py pvpython 300)

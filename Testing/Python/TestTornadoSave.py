@@ -1,0 +1,158 @@
+"""Save: the scene in effect written back to a scene file (issue 5), in pvpython.
+
+1. Load → save → load: Tornado(SceneFile=A), Save Scene to B, Tornado(SceneFile=B) gives the
+   same tornado: at a later frame the Core's points and every point array, and the particles'
+   positions and ids, are equal bit for bit (scenes: the default, and one with several profile
+   keyframes). Saving B again gives the same text (the writer is a fixed point).
+2. Properties → save → load: a Tornado built from properties (changed circulation, wind,
+   segments, two profile keyframes, a free top, the other swirl and emit modes) saved and read
+   back as a Scene File gives the same frame bit for bit, and the saved file carries the
+   properties' values under the scene keys.
+3. Errors: saving with no file, into a folder that does not exist, or with an invalid property
+   (Circulation = 0) reports an error naming SaveSceneFile / the property and leaves an existing
+   file as it was; setting SaveSceneFile does not modify the source (no recomputation).
+"""
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import numpy as np  # noqa: E402
+from paraview.simple import *  # noqa: E402,F401,F403
+
+import tftest  # noqa: E402
+from tftest import check  # noqa: E402
+
+tftest.load_plugin(globals())
+os.makedirs(tftest.OUTPUT_DIR, exist_ok=True)
+FRAME = 3
+
+
+def save(t, path):
+    t.SaveSceneFile = path
+    t.InvokeCommand("SaveScene")
+
+
+def frame_data(t, frame):
+    """The Core (points and point arrays) and the particles (points, ids) at `frame`."""
+    time = t.TimestepValues[frame]
+    t.UpdatePipeline(time)
+    core = servermanager.Fetch(t, idx=0)
+    particles = servermanager.Fetch(t, idx=1)
+    out = {"core points": tftest.points_of(core), "particle points": tftest.points_of(particles)}
+    for name in tftest.CORE_POINT_ARRAYS:
+        out["core " + name] = tftest.array_of(core.GetPointData(), name)
+    out["particle ids"] = tftest.array_of(particles.GetPointData(), "ParticleId")
+    return out
+
+
+def same(a, b, label):
+    check(a.keys() == b.keys(), "%s: different outputs" % label)
+    for key in a:
+        x, y = a[key], b[key]
+        ok = x is not None and y is not None and x.shape == y.shape and np.array_equal(x, y)
+        check(ok, "%s: %s differ%s" % (label, key, "" if x is None or y is None or x.shape != y.shape
+                                        else " (largest difference %g)" % np.abs(x - y).max()))
+    check(len(a["core points"]) > 0, "%s: an empty Core" % label)
+
+
+def round_trip(scene_path):
+    label = os.path.basename(scene_path)
+    a = Tornado(SceneFile=scene_path)
+    errors = tftest.ErrorCapture(a)
+    saved = os.path.join(tftest.OUTPUT_DIR, "saved_" + label)
+    if os.path.exists(saved):
+        os.remove(saved)
+    save(a, saved)
+    check(os.path.isfile(saved), "%s: Save Scene wrote no file" % label)
+    expected = frame_data(a, FRAME)
+    b = Tornado(SceneFile=saved)
+    errors_b = tftest.ErrorCapture(b)
+    same(frame_data(b, FRAME), expected, label + ": load -> save -> load")
+    # The original's keys and values survive (the saved file only adds the defaults).
+    original, written = tftest.load_scene(scene_path), tftest.load_scene(saved)
+    for section, values in original.items():
+        if isinstance(values, dict):
+            for key, value in values.items():
+                check(written[section][key] == value, "%s: %s.%s saved as %r, was %r"
+                      % (label, section, key, written[section][key], value))
+        else:
+            check(written[section] == values, "%s: %s saved as %r" % (label, section, written[section]))
+    again = os.path.join(tftest.OUTPUT_DIR, "saved_again_" + label)
+    save(b, again)
+    check(open(again).read() == open(saved).read(), "%s: saving the saved scene changes it" % label)
+    check(not errors.errors and not errors_b.errors, "%s: errors:\n%s\n%s"
+          % (label, errors.text(), errors_b.text()))
+    Delete(b)
+    Delete(a)
+
+
+def properties_round_trip():
+    t = Tornado()
+    errors = tftest.ErrorCapture(t)
+    t.Circulation = 15000.0
+    t.Wind = [4.0, -2.0, 0.5]
+    t.Segments = 40
+    t.Top = "free"
+    t.Swirl = "local"
+    t.Alpha = 300.0
+    t.ParticlesPerStep = 3
+    t.ParticlesEmit = "core"
+    t.ParticlesSeed = 42
+    t.Frames = 20
+    t.Keyframes = [0, 0, 30, 0, 500, 50, 0, 1000, 120,
+                   0.08, 0, 60, 0.08, 400, 80, 0.08, 1000, 200]
+    saved = os.path.join(tftest.OUTPUT_DIR, "saved_properties.json")
+    save(t, saved)
+    doc = tftest.load_scene(saved)
+    check(doc["core"]["circulation"] == 15000.0 and doc["core"]["wind"] == [4.0, -2.0, 0.5]
+          and doc["core"]["segments"] == 40 and doc["core"]["top"] == "free"
+          and doc["funnel"]["swirl"] == "local" and doc["particles"]["emit"] == "core"
+          and doc["particles"]["seed"] == 42 and doc["time"]["frames"] == 20,
+          "properties: the saved scene does not carry the properties:\n" + json.dumps(doc)[:800])
+    check([k["time"] for k in doc["funnel"]["keyframes"]] == [0, 0.08]
+          and doc["funnel"]["keyframes"][1]["profile"] == [[0, 60], [400, 80], [1000, 200]],
+          "properties: the keyframes are not saved as two keyframes: %r" % doc["funnel"]["keyframes"])
+    expected = frame_data(t, FRAME)
+    u = Tornado(SceneFile=saved)
+    errors_u = tftest.ErrorCapture(u)
+    same(frame_data(u, FRAME), expected, "properties -> save -> load")
+    check(not errors.errors and not errors_u.errors, "properties: errors:\n%s\n%s"
+          % (errors.text(), errors_u.text()))
+
+    # Errors. No file:
+    t.SaveSceneFile = ""
+    errors.clear()
+    t.InvokeCommand("SaveScene")
+    check(any("SaveSceneFile" in e for e in errors.errors),
+          "no file: the error does not name SaveSceneFile: %r" % errors.errors)
+    # A folder that does not exist:
+    errors.clear()
+    save(t, os.path.join(tftest.OUTPUT_DIR, "no_such_folder", "x.json"))
+    check(any("SaveSceneFile" in e and "no_such_folder" in e for e in errors.errors),
+          "missing folder: the error does not name SaveSceneFile and the path: %r" % errors.errors)
+    # An invalid property: nothing written, the existing file is left as it was.
+    before = open(saved).read()
+    t.Circulation = 0.0
+    errors.clear()
+    save(t, saved)
+    check(any("core.circulation" in e and "Circulation" in e for e in errors.errors),
+          "invalid scene: the error does not name core.circulation / Circulation: %r" % errors.errors)
+    check(open(saved).read() == before, "invalid scene: the existing file was changed")
+    t.Circulation = 15000.0
+    t.UpdatePipelineInformation()
+    # Setting the file name does not modify the source.
+    t.UpdatePipeline(t.TimestepValues[FRAME])
+    algorithm = t.GetClientSideObject()
+    mtime = algorithm.GetMTime()
+    t.SaveSceneFile = os.path.join(tftest.OUTPUT_DIR, "elsewhere.json")
+    check(algorithm.GetMTime() == mtime, "setting SaveSceneFile modified the source")
+    Delete(u)
+    Delete(t)
+
+
+round_trip(tftest.DEFAULT_SCENE)
+round_trip(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "expanding_funnel.json"))
+properties_round_trip()
+tftest.finish()
