@@ -3,6 +3,7 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
+#include "ProfilePresets.h"
 #include "Scene.h"
 #include "TornadoSimulation.h"
 
@@ -166,6 +167,28 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
       scene.funnel.keyframes.push_back({t, {}});
     scene.funnel.keyframes.back().profile.emplace_back(this->KeyframePoints[i + 1],
                                                        this->KeyframePoints[i + 2]);
+  }
+  // Profile preset: replaces the Keyframes table by the preset's one keyframe.
+  if (this->ProfilePreset != 0) {
+    const auto &presets = tf::allProfilePresets();
+    if (this->ProfilePreset < 0 || this->ProfilePreset > static_cast<int>(presets.size())) {
+      error = "funnel profile preset: must be 0 (the Keyframes table) to " +
+              std::to_string(presets.size()) + ", got " + std::to_string(this->ProfilePreset) +
+              " [property ProfilePreset]";
+      return false;
+    }
+    const tf::ProfilePreset preset = presets[static_cast<std::size_t>(this->ProfilePreset - 1)];
+    try {
+      scene.funnel.keyframes = {{0.0, tf::presetProfile(preset, this->PresetHeight,
+                                                        this->PresetBaseRadius)}};
+    } catch (const tf::Error &e) {
+      const std::string what = e.what();
+      const char *property =
+        what.find("preset.height") != std::string::npos ? "PresetHeight" : "PresetBaseRadius";
+      error = "funnel profile preset \"" + tf::profilePresetName(preset) + "\": " + what +
+              " [property " + property + "]";
+      return false;
+    }
   }
   scene.particles.perStep = this->ParticlesPerStep;
   scene.particles.max = this->ParticlesMax;

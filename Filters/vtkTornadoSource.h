@@ -153,6 +153,20 @@ public:
   std::string GetSceneAsJson();
   ///@}
 
+  ///@{
+  /// Profile preset (Documentation/user-guide.md, "Funnel profiles"): 0 = the Keyframes table
+  /// (default); 1..7 = the engine's presets cone, v, wedge, cylinder, hourglass, c_shape,
+  /// shtern (Kernels/ProfilePresets.h). A preset replaces the table by one keyframe at t = 0,
+  /// r = f(z) of that shape from z = 0 to PresetHeight (m), r(0) = PresetBaseRadius (m).
+  /// Not used when a Scene File is set. Save Scene writes the preset's points as keyframes.
+  vtkSetMacro(ProfilePreset, int);
+  vtkGetMacro(ProfilePreset, int);
+  vtkSetMacro(PresetHeight, double);
+  vtkGetMacro(PresetHeight, double);
+  vtkSetMacro(PresetBaseRadius, double);
+  vtkGetMacro(PresetBaseRadius, double);
+  ///@}
+
   /// The time of frame k for the current scene settings (no run needed).
   double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
 
@@ -203,6 +217,9 @@ private:
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
   std::string SaveSceneFile; // Save: where SaveScene() writes
+  int ProfilePreset = 0;         // Profile preset: 0 = the Keyframes table
+  double PresetHeight = 1000.0;  // m
+  double PresetBaseRadius = 40.0; // m
   std::string SimulationScene; // the scene of Simulation, as JSON
 };
 

@@ -179,6 +179,55 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <!-- Funnel: a profile preset to start from -->
+      <IntVectorProperty name="ProfilePreset" label="Profile Preset" command="SetProfilePreset"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="keyframes" />
+          <Entry value="1" text="cone" />
+          <Entry value="2" text="v" />
+          <Entry value="3" text="wedge" />
+          <Entry value="4" text="cylinder" />
+          <Entry value="5" text="hourglass" />
+          <Entry value="6" text="c_shape" />
+          <Entry value="7" text="shtern" />
+        </EnumerationDomain>
+        <Documentation>
+          The funnel profile. keyframes (default): the Keyframes table. Any other entry is one of
+          the engine's preset shapes of real tornadoes, used instead of the table as one keyframe
+          at t = 0 from the ground (z = 0) to Preset Height, with radius Preset Base Radius at the
+          ground, r = r0 g(z / height): cone g = 1 + 2s; v g = 1 + 8s; wedge g = 1 + 0.5s²
+          (wide and squat: take r0 ≈ 0.4 × height); cylinder (rope) g = 1; hourglass
+          g = 1 + 0.5s − 0.65 sin(πs); c_shape g = 1 + 0.5s + 0.8 sin(πs); shtern: the zero level
+          set of Shtern's stream function. To edit a preset's points, Save Scene and load the
+          saved keyframes into the table (Documentation/user-guide.md).
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="PresetHeight" label="Preset Height" command="SetPresetHeight"
+                            number_of_elements="1" default_values="1000">
+        <DoubleRangeDomain name="range" min="0" max="100000" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="ProfilePreset" value="0" inverse="1" />
+        </Hints>
+        <Documentation>
+          The height (m of arc length along the core, from the ground) the preset profile spans,
+          finite and &gt; 0; above it the radius stays constant. Default 1000 m.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="PresetBaseRadius" label="Preset Base Radius"
+                            command="SetPresetBaseRadius" number_of_elements="1"
+                            default_values="40">
+        <DoubleRangeDomain name="range" min="0" max="10000" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="ProfilePreset" value="0" inverse="1" />
+        </Hints>
+        <Documentation>
+          The preset profile's radius at the ground (m), finite and &gt; 0. Default 40 m.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <!-- Particles -->
       <IntVectorProperty name="ParticlesPerStep" label="Particles Per Step" command="SetParticlesPerStep"
                          number_of_elements="1" default_values="10">
@@ -293,8 +342,18 @@
         <Property name="SaveSceneFile" />
         <Property name="SaveScene" />
       </PropertyGroup>
+      <!-- Sketching the core: ParaView's interactive spline widget (the Spline Source's) on
+           CorePoints: a table of the points in the panel and draggable handles in the view. -->
+      <PropertyGroup label="Core Points" panel_widget="InteractiveSpline">
+        <Property function="HandlePositions" name="CorePoints" />
+        <Documentation>
+          Sketch the core: drag the spline's handles in the render view, or edit the table
+          (X, Y, Z in metres, base first). Keys: P places the selected point on the surface
+          under the mouse, 1 and 2 the first and the last point. With Auto Apply on, the core
+          is resampled and the tornado recomputed as the handles move; otherwise press Apply.
+        </Documentation>
+      </PropertyGroup>
       <PropertyGroup label="Core">
-        <Property name="CorePoints" />
         <Property name="Interpolation" />
         <Property name="Segments" />
         <Property name="Circulation" />
@@ -307,6 +366,9 @@
         <Property name="Alpha" />
         <Property name="Swirl" />
         <Property name="Keyframes" />
+        <Property name="ProfilePreset" />
+        <Property name="PresetHeight" />
+        <Property name="PresetBaseRadius" />
       </PropertyGroup>
       <PropertyGroup label="Particles">
         <Property name="ParticlesPerStep" />

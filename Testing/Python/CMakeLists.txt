@@ -86,3 +86,6 @@ twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 
 twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)
 # Scrubbing through the proxy (forward, back, forward) equals a fresh source bit for bit.
 twisterforge_add_python_test(Python.TornadoScrubbing TestTornadoScrubbing.py pvpython 300)
+# The funnel profile: presets against their closed forms, the Keyframes table, the Profile
+# table; bad preset values name the property.
+twisterforge_add_python_test(Python.TornadoProfile TestTornadoProfile.py pvpython 300)
