@@ -24,6 +24,8 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev
   # rendering without a display, screenshots
   xvfb xauth imagemagick mesa-utils
+  # driving the GUI for the user guide's screenshots (Documentation/make_screenshots.sh)
+  xdotool
   # OpenMP target offload (GCC 12, NVPTX)
   gcc-12-offload-nvptx
 )

@@ -89,3 +89,16 @@ twisterforge_add_python_test(Python.TornadoScrubbing TestTornadoScrubbing.py pvp
 # The funnel profile: presets against their closed forms, the Keyframes table, the Profile
 # table; bad preset values name the property.
 twisterforge_add_python_test(Python.TornadoProfile TestTornadoProfile.py pvpython 300)
+
+# The pvpython examples (Data/examples/) and the museum loop (Data/museum_loop.py), each run
+# for a few frames.
+set(_tf_examples "${CMAKE_CURRENT_BINARY_DIR}/Examples")
+file(MAKE_DIRECTORY "${_tf_examples}")
+twisterforge_add_python_test(Examples.RunScene ../../Data/examples/run_scene.py examples 300
+  ARGS "${PROJECT_SOURCE_DIR}/Data/scenes/waterspout_static.json" --frames 3)
+twisterforge_add_python_test(Examples.EditAndSave ../../Data/examples/edit_and_save.py examples 300
+  ARGS --out "${_tf_examples}/my_tornado.json" --frames 3)
+twisterforge_add_python_test(Examples.ProfileChart ../../Data/examples/profile_chart.py examples 300
+  XVFB ARGS --time 0.2 --out "${_tf_examples}/profile.png")
+twisterforge_add_python_test(Examples.MuseumLoop ../../Data/museum_loop.py examples 300
+  XVFB ARGS --frames 2 --out "${_tf_examples}/museum")

@@ -1,0 +1,100 @@
+"""TwisterForge museum loop: a ParaView Python state that plays a tornado animation on its own,
+over and over.
+
+    paraview --script=Data/museum_loop.py                 # the kiosk: plays, loops forever
+    (or File > Load State..., pick this file, "Python state file")
+    pvpython Data/museum_loop.py --frames 3 --out DIR     # a check: renders 3 frames to PNGs
+
+Why a Python state and not a .pvsm: a .pvsm stores absolute paths (the plug-in, the scene file)
+and needs the plug-in loaded before it is opened, so it breaks on another machine or checkout;
+this file finds the plug-in and the scene relative to itself (or $TWISTERFORGE_PLUGIN,
+$TWISTERFORGE_MUSEUM_SCENE), loads the plug-in, and builds the same pipeline everywhere.
+
+The pipeline: the Tornado of Data/scenes/life_cycle.json (birth to dissipation); its core as a
+tube, its funnel as a translucent surface, its dust as points, a ground plane; a camera that
+frames the whole life; the animation in "Snap To TimeSteps" mode with Loop on, started at once.
+"""
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, ".."))
+PLUGIN = os.environ.get("TWISTERFORGE_PLUGIN", os.path.join(
+    ROOT, "build", "lib", "paraview-plugins", "TwisterForge", "TwisterForge.so"))
+SCENE = os.environ.get("TWISTERFORGE_MUSEUM_SCENE",
+                       os.path.join(HERE, "scenes", "life_cycle.json"))
+
+# --frames N --out DIR: the batch check (pvpython); nothing: the looping kiosk (GUI).
+frames, out = None, None
+argv = list(sys.argv[1:]) if hasattr(sys, "argv") else []
+if "--frames" in argv:
+    frames = int(argv[argv.index("--frames") + 1])
+if "--out" in argv:
+    out = argv[argv.index("--out") + 1]
+
+from paraview.simple import *  # noqa: E402,F401,F403
+
+LoadPlugin(PLUGIN, remote=False, ns=globals())
+
+tornado = Tornado(registrationName="Tornado", SceneFile=SCENE)
+view = GetActiveViewOrCreate("RenderView")
+view.ViewSize = [1280, 720]
+if hasattr(view, "UseColorPaletteForBackground"):
+    view.UseColorPaletteForBackground = 0
+view.Background = [0.55, 0.6, 0.68]
+view.Background2 = [0.15, 0.17, 0.22]
+try:
+    view.BackgroundColorMode = "Gradient"  # ParaView >= 5.10
+except AttributeError:
+    view.UseGradientBackground = 1
+view.OrientationAxesVisibility = 0
+
+core = Tube(registrationName="Core tube", Input=OutputPort(tornado, 0))
+core.Radius = 4.0
+core.NumberofSides = 16
+core_display = Show(core, view)
+core_display.ColorArrayName = ["POINTS", ""]
+core_display.DiffuseColor = [0.25, 0.22, 0.2]
+
+funnel_display = Show(OutputPort(tornado, 2), view)
+funnel_display.ColorArrayName = ["POINTS", ""]
+funnel_display.DiffuseColor = [0.72, 0.7, 0.66]
+funnel_display.Opacity = 0.35
+
+dust_display = Show(OutputPort(tornado, 1), view)
+dust_display.ColorArrayName = ["POINTS", ""]
+dust_display.SetRepresentationType("Points")
+dust_display.PointSize = 2.0
+dust_display.DiffuseColor = [0.45, 0.36, 0.27]
+dust_display.AmbientColor = [0.45, 0.36, 0.27]
+
+ground = Plane(registrationName="Ground")
+ground.Origin = [-900, -700, 0]
+ground.Point1 = [1300, -700, 0]
+ground.Point2 = [-900, 900, 0]
+ground_display = Show(ground, view)
+ground_display.DiffuseColor = [0.42, 0.5, 0.33]
+
+Render(view)  # the first render resets the camera: set it after
+view.CameraPosition = [1500, -2900, 300]
+view.CameraFocalPoint = [150, 40, 480]
+view.CameraViewUp = [0, 0, 1]
+view.CameraViewAngle = 30
+
+scene = GetAnimationScene()
+scene.UpdateAnimationUsingDataTimeSteps()
+scene.PlayMode = "Snap To TimeSteps"
+scene.Loop = 1
+
+if frames is None:
+    Render(view)
+    scene.Play()  # Loop on: plays until the window is closed
+else:
+    os.makedirs(out or ".", exist_ok=True)
+    times = tornado.TimestepValues
+    for k in range(min(frames, len(times))):
+        scene.AnimationTime = times[k]
+        Render(view)
+        SaveScreenshot(os.path.join(out or ".", "museum_%04d.png" % k), view,
+                       ImageResolution=[1280, 720])
+    print("rendered %d frames of %s" % (min(frames, len(times)), os.path.basename(SCENE)))

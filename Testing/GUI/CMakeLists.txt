@@ -1,0 +1,16 @@
+# GUI smoke test (issue 5): the real ParaView GUI under xvfb loads the plug-in, creates and
+# renders a Tornado and saves a screenshot that must not be blank.
+find_program(TWISTERFORGE_PARAVIEW_GUI NAMES paraview HINTS /usr/bin DOC "the ParaView GUI")
+if(NOT TWISTERFORGE_PVPYTHON OR NOT TWISTERFORGE_PARAVIEW_GUI OR NOT TWISTERFORGE_XVFB_RUN)
+  message(WARNING "paraview, pvpython or xvfb-run not found: GUI.Smoke is skipped "
+                  "(scripts/setup.sh installs them)")
+  return()
+endif()
+add_test(NAME GUI.Smoke
+  COMMAND "${TWISTERFORGE_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiSmoke.py"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties(GUI.Smoke PROPERTIES
+  LABELS "gui"
+  TIMEOUT 500
+  ENVIRONMENT
+    "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.Smoke")
