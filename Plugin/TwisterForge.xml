@@ -18,10 +18,18 @@
         (Glyphs) velocity samples around the core for the Glyph filter, port 4 (Profile) a
         table of the profile keyframes and the current profile for a Line Chart View.
         The source is time dependent: frame k is at
-        t = k × Frame Interval; playing forward continues the run, going back restarts it.
+        t = k × Frame Interval; playing forward continues the run, going back restarts it
+        from the latest checkpoint before that frame (kept every 10 frames, memory bounded),
+        and any frame is the same bit for bit however it was reached; a property change
+        rebuilds the run. Long updates report progress and stop on Abort.
         A Scene File (JSON, version 1), when given, defines the whole tornado and the
         properties below are not used; the same file runs on the command line with
-        `twisterforge run scene.json --out DIR`.
+        `twisterforge run scene.json --out DIR`. Save Scene writes the tornado in effect to
+        a scene file. Sketch the core with the Core Points spline widget (drag its handles
+        in the render view); edit the funnel's Keyframes table (time, z, r) or pick a
+        Profile Preset, and watch the Profile output in a Line Chart View (X Array Name: z).
+        Example scenes for the paper's figures are in Data/scenes/; the user guide is
+        Documentation/user-guide.md.
       </Documentation>
 
       <OutputPort name="Core" index="0" />

@@ -102,3 +102,5 @@ twisterforge_add_python_test(Examples.ProfileChart ../../Data/examples/profile_c
   XVFB ARGS --time 0.2 --out "${_tf_examples}/profile.png")
 twisterforge_add_python_test(Examples.MuseumLoop ../../Data/museum_loop.py examples 300
   XVFB ARGS --frames 2 --out "${_tf_examples}/museum")
+# The plug-in's help (XML Documentation) is complete.
+twisterforge_add_python_test(Python.PluginHelp TestPluginHelp.py pvpython 60)
