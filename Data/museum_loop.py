@@ -17,7 +17,24 @@ frames the whole life; the animation in "Snap To TimeSteps" mode with Loop on, s
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _here():
+    """This file's folder. `paraview --script=` runs it without __file__: then the code
+    object's file name, $TWISTERFORGE_SOURCE_DIR/Data, or ./Data (run from the checkout)."""
+    try:
+        return os.path.dirname(os.path.abspath(__file__))
+    except NameError:
+        pass
+    import inspect
+    name = inspect.currentframe().f_code.co_filename
+    if os.path.isfile(name):
+        return os.path.dirname(os.path.abspath(name))
+    root = os.environ.get("TWISTERFORGE_SOURCE_DIR", os.getcwd())
+    return os.path.join(root, "Data")
+
+
+HERE = _here()
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 PLUGIN = os.environ.get("TWISTERFORGE_PLUGIN", os.path.join(
     ROOT, "build", "lib", "paraview-plugins", "TwisterForge", "TwisterForge.so"))
@@ -80,6 +97,15 @@ view.CameraPosition = [1500, -2900, 300]
 view.CameraFocalPoint = [150, 40, 480]
 view.CameraViewUp = [0, 0, 1]
 view.CameraViewAngle = 30
+
+# Keep the rendered geometry of every frame: the first loop computes the tornado, the later
+# ones replay it without recomputing (the run restarts from t = 0 otherwise at each loop).
+try:
+    settings = GetSettingsProxy("GeneralSettings")
+    settings.CacheGeometryForAnimation = 1
+    settings.AnimationGeometryCacheLimit = 4096000  # kB
+except (AttributeError, TypeError):
+    pass
 
 scene = GetAnimationScene()
 scene.UpdateAnimationUsingDataTimeSteps()

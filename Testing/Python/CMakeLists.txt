@@ -24,16 +24,21 @@ set(_tf_scripts "${CMAKE_CURRENT_SOURCE_DIR}")
 function(twisterforge_add_python_test name script label timeout)
   cmake_parse_arguments(PARSE_ARGV 4 arg "XVFB" "" "ARGS")
   set(command "${TWISTERFORGE_PVPYTHON}" "${_tf_scripts}/${script}" ${arg_ARGS})
+  set(lock "")
   if(arg_XVFB)
     if(NOT TWISTERFORGE_XVFB_RUN)
       message(WARNING "xvfb-run not found: ${name} is skipped (scripts/setup.sh installs it)")
       return()
     endif()
-    set(command "${TWISTERFORGE_XVFB_RUN}" -a ${command})
+    set(command "${_tf_scripts}/xvfb_retry.sh" "${TWISTERFORGE_XVFB_RUN}" ${command})
+    # xvfb-run -a can pick the same display for two servers started at once ("bad X server
+    # connection"): tests under xvfb take turns.
+    set(lock RESOURCE_LOCK xvfb)
   endif()
   set(output "${CMAKE_CURRENT_BINARY_DIR}/${name}")
   add_test(NAME ${name} COMMAND ${command} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
   set_tests_properties(${name} PROPERTIES
+    ${lock}
     LABELS "${label}"
     TIMEOUT ${timeout}
     ENVIRONMENT
