@@ -1,7 +1,7 @@
 """Scrubbing in pvpython (issue 5, SPEC "Time"): the frame reached by going forward, back and
 forward again through the proxy (UpdatePipeline(time), as the time slider does) equals, bit
 for bit, the same frame computed by a fresh source — the Core's points and arrays and the
-particles' positions, ids and ages.
+particles' positions, ids and ages (the default scene with 32 segments and 2 particles a step).
 
 Frames: forward to 14, back to 11 (the run restarts from the checkpoint at frame 10, kept every
 10 frames), back to 4 (from t = 0), forward to 14 again (from the checkpoint at 10). Each of
@@ -43,14 +43,16 @@ def same(a, b, label):
     check(len(a["particle points"]) > 0, "%s: no particles to compare" % label)
 
 
-scrubbed = Tornado(SceneFile=tftest.DEFAULT_SCENE)
+# The default scene with fewer segments and particles: the same code paths, half the cost.
+SCENE = tftest.derived_scene("scrubbing.json", {"core.segments": 32, "particles.per_step": 2})
+scrubbed = Tornado(SceneFile=SCENE)
 errors = tftest.ErrorCapture(scrubbed)
 reached = {}
 for frame in (14, 11, 4, 14):
     print("scrub to frame %d" % frame, flush=True)
     reached.setdefault(frame, []).append(state(scrubbed, frame))
 for frame in (4, 11, 14):
-    fresh = Tornado(SceneFile=tftest.DEFAULT_SCENE)
+    fresh = Tornado(SceneFile=SCENE)
     expected = state(fresh, frame)
     for k, got in enumerate(reached[frame]):
         same(got, expected, "frame %d (visit %d) vs a fresh source" % (frame, k + 1))
