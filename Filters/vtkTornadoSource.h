@@ -16,8 +16,8 @@
  *
  * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
- * continues from the cached state; an earlier frame restarts the run; any change of the scene
- * rebuilds it.
+ * continues from the cached state; an earlier frame restarts from the latest checkpoint before
+ * it (TornadoSimulation); any change of the scene rebuilds the run.
  *
  * Errors (a bad scene value, an unreadable file, a filament blow-up) are reported with
  * vtkErrorMacro naming the scene key, and the output is left empty.

@@ -41,8 +41,10 @@ print("saved", saved)
 again = Tornado(SceneFile=saved)
 
 time = tornado.TimestepValues[args.frames - 1]
-a = servermanager.Fetch(tornado, idx=0) if tornado.UpdatePipeline(time) is None else None
-b = servermanager.Fetch(again, idx=0) if again.UpdatePipeline(time) is None else None
+tornado.UpdatePipeline(time)
+again.UpdatePipeline(time)
+a = servermanager.Fetch(tornado, idx=0)
+b = servermanager.Fetch(again, idx=0)
 same = a.GetNumberOfPoints() == b.GetNumberOfPoints() > 0 and all(
     a.GetPoint(i) == b.GetPoint(i) for i in range(a.GetNumberOfPoints()))
 print("frame %d: the saved scene gives the %s core" % (args.frames - 1,
