@@ -8,7 +8,10 @@
    segments, two profile keyframes, a free top, the other swirl and emit modes) saved and read
    back as a Scene File gives the same frame bit for bit, and the saved file carries the
    properties' values under the scene keys.
-3. Errors: saving with no file, into a folder that does not exist, or with an invalid property
+3. Scene file -> properties (Data/examples/twisterforge_scene.apply_scene, the key <-> property
+   table of Documentation/scene-file.md): a Tornado whose properties are set from a scene gives
+   the frame of the same scene as Scene File, bit for bit, and saves to the same keys.
+4. Errors: saving with no file, into a folder that does not exist, or with an invalid property
    (Circulation = 0) reports an error naming SaveSceneFile / the property and leaves an existing
    file as it was; setting SaveSceneFile does not modify the source (no recomputation).
 """
@@ -152,7 +155,32 @@ def properties_round_trip():
     Delete(t)
 
 
+def scene_into_properties(scene_path):
+    sys.path.insert(0, os.path.join(tftest.SOURCE_DIR, "Data", "examples"))
+    import twisterforge_scene as tfs
+    label = os.path.basename(scene_path) + " into the properties"
+    a = Tornado(SceneFile=scene_path)
+    b = tfs.apply_scene(Tornado(), scene_path)
+    errors = tftest.ErrorCapture(b)
+    check(b.SceneFile in ("", None), "%s: Scene File still set" % label)
+    same(frame_data(b, FRAME), frame_data(a, FRAME), label)
+    saved_a = os.path.join(tftest.OUTPUT_DIR, "from_file_" + os.path.basename(scene_path))
+    saved_b = os.path.join(tftest.OUTPUT_DIR, "from_properties_" + os.path.basename(scene_path))
+    save(a, saved_a)
+    save(b, saved_b)
+    doc_a, doc_b = tftest.load_scene(saved_a), tftest.load_scene(saved_b)
+    for doc in (doc_a, doc_b):
+        doc.pop("name", None)
+        doc.pop("description", None)
+    check(doc_a == doc_b, "%s: saves other keys than the scene file" % label)
+    check(not errors.errors, "%s: errors:\n%s" % (label, errors.text()))
+    Delete(b)
+    Delete(a)
+
+
 round_trip(tftest.DEFAULT_SCENE)
+for name in ("expanding_funnel.json", "waterspout_static.json"):
+    scene_into_properties(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", name))
 round_trip(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "expanding_funnel.json"))
 properties_round_trip()
 tftest.finish()
