@@ -25,8 +25,8 @@
  *
  * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
- * continues from the cached state; an earlier frame restarts the run; any change of the scene
- * rebuilds it.
+ * continues from the cached state; an earlier frame restarts from the latest checkpoint before
+ * it (TornadoSimulation); any change of the scene rebuilds the run.
  *
  * Errors (a bad scene value, an unreadable file, a filament blow-up) are reported with
  * vtkErrorMacro naming the scene key, and the output is left empty.
@@ -191,6 +191,37 @@ public:
   vtkGetMacro(SolidsAnchorToGround, bool);
   ///@}
 
+  ///@{
+  /// Save (Documentation/user-guide.md, "Saving a scene"): SaveScene() writes the scene in
+  /// effect — the Scene File's when one is set, otherwise the one the properties describe — as
+  /// a version-1 scene file to SaveSceneFile (the GUI's Save Scene button; from pvpython
+  /// `source.SaveSceneFile = path; source.InvokeCommand("SaveScene")`); SaveSceneAs(path)
+  /// writes it to `path` (C++). The file reads back to the same tornado, bit for bit.
+  /// Both return 1 on success; on failure (an invalid scene, an unwritable file) they report
+  /// the error with vtkErrorMacro, leave any existing file as it was and return 0. Setting
+  /// SaveSceneFile does not modify the source (the tornado is not recomputed).
+  void SetSaveSceneFile(const char *path);
+  const char *GetSaveSceneFile() const { return this->SaveSceneFile.c_str(); }
+  int SaveScene();
+  int SaveSceneAs(const char *path);
+  /// The scene in effect as a scene-file document (JSON); empty after an error.
+  std::string GetSceneAsJson();
+  ///@}
+
+  ///@{
+  /// Profile preset (Documentation/user-guide.md, "Funnel profiles"): 0 = the Keyframes table
+  /// (default); 1..7 = the engine's presets cone, v, wedge, cylinder, hourglass, c_shape,
+  /// shtern (Kernels/ProfilePresets.h). A preset replaces the table by one keyframe at t = 0,
+  /// r = f(z) of that shape from z = 0 to PresetHeight (m), r(0) = PresetBaseRadius (m).
+  /// Not used when a Scene File is set. Save Scene writes the preset's points as keyframes.
+  vtkSetMacro(ProfilePreset, int);
+  vtkGetMacro(ProfilePreset, int);
+  vtkSetMacro(PresetHeight, double);
+  vtkGetMacro(PresetHeight, double);
+  vtkSetMacro(PresetBaseRadius, double);
+  vtkGetMacro(PresetBaseRadius, double);
+  ///@}
+
   /// The time of frame k for the current scene settings (no run needed).
   double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
 
@@ -263,6 +294,10 @@ private:
   void operator=(const vtkTornadoSource &) = delete;
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
+  std::string SaveSceneFile; // Save: where SaveScene() writes
+  int ProfilePreset = 0;         // Profile preset: 0 = the Keyframes table
+  double PresetHeight = 1000.0;  // m
+  double PresetBaseRadius = 40.0; // m
   std::string SimulationScene; // the scene of Simulation, as JSON
   std::string SimulationBodies; // the inputs handed to Simulation (their MTimes, solids.file)
 };

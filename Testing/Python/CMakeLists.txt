@@ -24,16 +24,21 @@ set(_tf_scripts "${CMAKE_CURRENT_SOURCE_DIR}")
 function(twisterforge_add_python_test name script label timeout)
   cmake_parse_arguments(PARSE_ARGV 4 arg "XVFB" "" "ARGS")
   set(command "${TWISTERFORGE_PVPYTHON}" "${_tf_scripts}/${script}" ${arg_ARGS})
+  set(lock "")
   if(arg_XVFB)
     if(NOT TWISTERFORGE_XVFB_RUN)
       message(WARNING "xvfb-run not found: ${name} is skipped (scripts/setup.sh installs it)")
       return()
     endif()
-    set(command "${TWISTERFORGE_XVFB_RUN}" -a ${command})
+    set(command "${_tf_scripts}/xvfb_retry.sh" "${TWISTERFORGE_XVFB_RUN}" ${command})
+    # xvfb-run -a can pick the same display for two servers started at once ("bad X server
+    # connection"): tests under xvfb take turns.
+    set(lock RESOURCE_LOCK xvfb)
   endif()
   set(output "${CMAKE_CURRENT_BINARY_DIR}/${name}")
   add_test(NAME ${name} COMMAND ${command} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
   set_tests_properties(${name} PROPERTIES
+    ${lock}
     LABELS "${label}"
     TIMEOUT ${timeout}
     ENVIRONMENT
@@ -81,3 +86,30 @@ twisterforge_add_python_test(Python.TornadoDebris TestTornadoDebris.py pvpython 
 
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
+
+# Issue 5, the ParaView experience. Every Data/scenes/*.json (globbed when the test runs)
+# runs through the plug-in for a few frames.
+twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 300)
+# Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
+# save errors name SaveSceneFile.
+twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)
+# Scrubbing through the proxy (forward, back, forward) equals a fresh source bit for bit.
+twisterforge_add_python_test(Python.TornadoScrubbing TestTornadoScrubbing.py pvpython 300)
+# The funnel profile: presets against their closed forms, the Keyframes table, the Profile
+# table; bad preset values name the property.
+twisterforge_add_python_test(Python.TornadoProfile TestTornadoProfile.py pvpython 300)
+
+# The pvpython examples (Data/examples/) and the museum loop (Data/museum_loop.py), each run
+# for a few frames.
+set(_tf_examples "${CMAKE_CURRENT_BINARY_DIR}/Examples")
+file(MAKE_DIRECTORY "${_tf_examples}")
+twisterforge_add_python_test(Examples.RunScene ../../Data/examples/run_scene.py examples 300
+  ARGS "${PROJECT_SOURCE_DIR}/Data/scenes/waterspout_static.json" --frames 3)
+twisterforge_add_python_test(Examples.EditAndSave ../../Data/examples/edit_and_save.py examples 300
+  ARGS --out "${_tf_examples}/my_tornado.json" --frames 3)
+twisterforge_add_python_test(Examples.ProfileChart ../../Data/examples/profile_chart.py examples 300
+  XVFB ARGS --time 0.2 --out "${_tf_examples}/profile.png")
+twisterforge_add_python_test(Examples.MuseumLoop ../../Data/museum_loop.py examples 300
+  XVFB ARGS --frames 2 --out "${_tf_examples}/museum")
+# The plug-in's help (XML Documentation) is complete.
+twisterforge_add_python_test(Python.PluginHelp TestPluginHelp.py pvpython 60)
