@@ -38,7 +38,7 @@ if(BUILD_TESTING AND TWISTERFORGE_OFFLOAD_ENABLED)
   target_link_libraries(TwisterForgeKernelsHostOnly
     PUBLIC glm::glm OpenMP::OpenMP_CXX
     PRIVATE nlohmann_json::nlohmann_json)
-  target_compile_options(TwisterForgeKernelsHostOnly PRIVATE -ffp-contract=off)
+  target_compile_options(TwisterForgeKernelsHostOnly PRIVATE -ffp-contract=off -fno-math-errno)
   if(TWISTERFORGE_HAS_FOFFLOAD_DISABLE)
     target_compile_options(TwisterForgeKernelsHostOnly PRIVATE -foffload=disable)
     target_link_options(TwisterForgeKernelsHostOnly PUBLIC -foffload=disable)

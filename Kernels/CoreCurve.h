@@ -165,8 +165,12 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// Returns the same segment as the linear scan (the lowest index among equal distances: boxes
 /// are padded, so a box distance is a strict lower bound, and ties are visited), with its
 /// squared distance and foot parameter.
+/// `second`, when not null, receives a LOWER BOUND on the squared distance from x to every
+/// other segment (the smallest of the other evaluated leaves' distances and of the pruned
+/// subtrees' box distances; 1e300 for a single segment): the gap certificate of
+/// coreNearestSegmentHinted.
 inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
-                                  double &bestS) {
+                                  double &bestS, double *second = nullptr) {
   const float *nodes = ff.treeNodes;
   const int leaves = ff.treeLeaves;
   const int segments = ff.nVertices - 1;
@@ -174,6 +178,7 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
                pz = x[2] - ff.treeOrigin[2];
   int best = 0;
   double bd2 = 1e300, bs = 0.0;
+  double sec = 1e300; // lower bound on the other segments' squared distances
   int stackNode[kTreeStack];
   double stackBound[kTreeStack];
   int top = 0;
@@ -195,13 +200,17 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
       double s;
       const double d2 = corePolylineDistance2(ff, j, x, s);
       const bool better = d2 < bd2 || (d2 == bd2 && j < best);
+      const double other = better ? bd2 : d2; // the one that is not (or no longer) the best
+      sec = other < sec ? other : sec;
       bd2 = better ? d2 : bd2;
       best = better ? j : best;
       bs = better ? s : bs;
     }
     // The next subtree that may hold a nearer segment.
-    while (top > 0 && stackBound[top - 1] > bd2)
+    while (top > 0 && stackBound[top - 1] > bd2) {
+      sec = stackBound[top - 1] < sec ? stackBound[top - 1] : sec; // pruned: a lower bound
       --top;
+    }
     if (top == 0)
       break;
     --top;
@@ -209,6 +218,92 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   }
   bestD2 = bd2;
   bestS = bs;
+  if (second)
+    *second = sec;
+  return best;
+}
+
+/// The nearest polyline segment of x by the linear scan (the lowest index among equal
+/// distances), with its squared distance and foot parameter; `second` as in
+/// coreTreeNearestSegment (here the exact second smallest squared distance).
+inline int coreScanNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
+                                  double &bestS, double *second = nullptr) {
+  const int segments = ff.nVertices - 1;
+  int best = 0;
+  double bd2 = 1e300, bs = 0.0, sec = 1e300;
+  for (int j = 0; j < segments; ++j) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, j, x, s);
+    if (d2 < bd2) {
+      sec = bd2;
+      bd2 = d2;
+      best = j;
+      bs = s;
+    } else if (d2 < sec) {
+      sec = d2;
+    }
+  }
+  bestD2 = bd2;
+  bestS = bs;
+  if (second)
+    *second = sec;
+  return best;
+}
+
+/// The certificate of a hint for a point x: by the triangle inequality, moving from the
+/// hint's point by δ = |x − point| changes every segment's distance by at most δ, so the
+/// hint's segment is still the unique nearest (hence the one the search would return, ties
+/// being impossible) when 2δ < gap. The margin taken off the gap when it is recorded
+/// (coreHintMargin) covers the round-off of the distances (< 1e-12 m at these coordinates).
+inline double coreHintMargin(const double x[3], double d) {
+  const double ax = x[0] < 0.0 ? -x[0] : x[0], ay = x[1] < 0.0 ? -x[1] : x[1],
+               az = x[2] < 0.0 ? -x[2] : x[2];
+  const double m = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
+  return 1e-9 + 1e-9 * (m + d);
+}
+inline bool coreHintHolds(const CoreHint &h, const double x[3]) {
+  if (h.segment < 0 || !(h.gap > 0.0))
+    return false;
+  const double dx = x[0] - h.point[0], dy = x[1] - h.point[1], dz = x[2] - h.point[2];
+  const double twoDelta2 = 4.0 * (dx * dx + dy * dy + dz * dz);
+  return twoDelta2 < h.gap * h.gap; // (2δ)² < gap², no root
+}
+
+/// The nearest polyline segment of x, as the tree (or, without one, the scan) returns it,
+/// with its squared distance and foot parameter: from the hint `in` when its certificate
+/// holds (one segment distance instead of a search), else by the search. When `out` is not
+/// null it receives the hint that x itself gives (its nearest segment and certified gap), for
+/// a point near x later (e.g. the RK2 midpoint).
+inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], double &bestD2,
+                                    double &bestS, const CoreHint *in, CoreHint *out) {
+  const int segments = ff.nVertices - 1;
+  int best;
+  double second = 1e300;
+  if (in && in->segment < segments && coreHintHolds(*in, x)) {
+    best = in->segment;
+    bestD2 = corePolylineDistance2(ff, best, x, bestS);
+    if (out) { // the old certificate, less the distance moved (still a valid lower bound)
+      const double dx = x[0] - in->point[0], dy = x[1] - in->point[1], dz = x[2] - in->point[2];
+      out->segment = best;
+      out->gap = in->gap - 2.0 * std::sqrt(dx * dx + dy * dy + dz * dz);
+      out->point[0] = x[0];
+      out->point[1] = x[1];
+      out->point[2] = x[2];
+    }
+    return best;
+  }
+  if (ff.treeNodes && ff.treeLeaves >= segments)
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &second : nullptr);
+  else
+    best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &second : nullptr);
+  if (out) {
+    const double d = std::sqrt(bestD2);
+    out->segment = best;
+    out->gap = second < 1e299 ? std::sqrt(second) - d - coreHintMargin(x, d) : 1e300;
+    out->point[0] = x[0];
+    out->point[1] = x[1];
+    out->point[2] = x[2];
+  }
   return best;
 }
 
@@ -278,7 +373,17 @@ inline double coreSpanClosest(const FlowField &ff, int j, const double x[3], dou
 /// The smooth closest point of (x, y, z) on the core of ff (SPEC §3 curved core, algorithm at
 /// the top of this file). A core of fewer than 2 vertices is taken as the vertical line
 /// through its vertex (or through the origin when it has none).
+inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double py, double pz,
+                                        const CoreHint *hintIn, CoreHint *hintOut);
 inline CorePoint coreClosestPoint(const FlowField &ff, double px, double py, double pz) {
+  return coreClosestPointHinted(ff, px, py, pz, nullptr, nullptr);
+}
+
+/// coreClosestPoint with a warm start for its nearest-segment search (CoreHint: the same
+/// result, bit for bit, whenever the hint's certificate holds, the search otherwise); hintOut
+/// (may be null) receives the hint of this point.
+inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double py, double pz,
+                                        const CoreHint *hintIn, CoreHint *hintOut) {
   CorePoint cp;
   const double x[3] = {px, py, pz};
   const int n = ff.nVertices;
@@ -294,26 +399,16 @@ inline CorePoint coreClosestPoint(const FlowField &ff, double px, double py, dou
     cp.z = pz - o[2];
     cp.u = cp.z;
     cp.span = n == 1 ? 0 : -1;
+    if (hintOut)
+      hintOut->segment = -1;
     return cp;
   }
   const int segments = n - 1;
 
-  // 1. The nearest polyline segment (by the segment tree when the snapshot has one).
-  int best = 0;
+  // 1. The nearest polyline segment (by the segment tree when the snapshot has one; from the
+  // hint when its certificate holds).
   double bestD2 = 1e300, bestS = 0.0;
-  if (ff.treeNodes && ff.treeLeaves >= segments) {
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS);
-  } else {
-    for (int j = 0; j < segments; ++j) {
-      double s;
-      const double d2 = corePolylineDistance2(ff, j, x, s);
-      if (d2 < bestD2) {
-        bestD2 = d2;
-        best = j;
-        bestS = s;
-      }
-    }
-  }
+  const int best = coreNearestSegmentHinted(ff, x, bestD2, bestS, hintIn, hintOut);
 
   // 2./3. The candidates best−1, best, best+1 (−1 and `segments` being the end lines).
   double winD2 = 1e300, winU = 0.0;

@@ -75,6 +75,17 @@ struct FlowField {
   double swirlTolerance = 0.0;
 };
 
+/// A warm start for the closest point's nearest-segment search (CoreCurve.h,
+/// coreNearestSegmentHinted; SPEC §8): the nearest polyline segment `segment` of a point
+/// `point` and a lower bound `gap` (m) on how much nearer it is than every other segment
+/// there (distance to the second nearest minus distance to the nearest, less a round-off
+/// margin). segment < 0: no hint. Plain numbers: device code passes it by pointer.
+struct CoreHint {
+  int segment = -1;
+  double gap = 0.0;
+  double point[3] = {0.0, 0.0, 0.0};
+};
+
 /// What flowVelocity() returns for a point x.
 struct FlowSample {
   double velocity[3]; // m/s

@@ -266,8 +266,18 @@ inline void coreBiotSavartVelocityTree(const FlowField &ff, const double x[3], d
 
 /// The funnel velocity at (x, y, z) (SPEC §3, equations at the top of this file), with Ψ, r
 /// and the arc length z of the closest point.
+inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
+                                     const CoreHint *hintIn, CoreHint *hintOut);
 inline FlowSample flowVelocity(const FlowField &ff, double px, double py, double pz) {
-  const CorePoint cp = coreClosestPoint(ff, px, py, pz);
+  return flowVelocityHinted(ff, px, py, pz, nullptr, nullptr);
+}
+
+/// The same with a warm start for the closest point's nearest-segment search (CoreHint,
+/// CoreCurve.h): bit for bit flowVelocity's result; hintOut (may be null) receives the hint of
+/// this point, hintIn (may be null) is the hint of a nearby point (the RK2 step's first stage).
+inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
+                                     const CoreHint *hintIn, CoreHint *hintOut) {
+  const CorePoint cp = coreClosestPointHinted(ff, px, py, pz, hintIn, hintOut);
   const double *t = cp.tangent;
   // x − q̂ without its (round-off) component along t: e_r ⟂ t exactly.
   double d[3] = {px - cp.point[0], py - cp.point[1], pz - cp.point[2]};

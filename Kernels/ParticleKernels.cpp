@@ -235,6 +235,10 @@ struct FunnelFlowSampler {
   static FlowSample sample(const FlowField &field, double x, double y, double z) {
     return flowVelocity(field, x, y, z);
   }
+  static FlowSample sampleHinted(const FlowField &field, double x, double y, double z,
+                                 const CoreHint *in, CoreHint *out) {
+    return flowVelocityHinted(field, x, y, z, in, out);
+  }
 };
 #pragma omp end declare target
 

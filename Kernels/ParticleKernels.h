@@ -130,13 +130,28 @@ private:
 
 #pragma omp declare target
 
+/// A flow's two RK2 stages: Flow::sampleHinted(field, x, y, z, hintIn, hintOut) when the flow
+/// has one (the funnel flow: the midpoint's closest-point search warm-started from the first
+/// stage's, FunnelFlow.h flowVelocityHinted, the same bits), Flow::sample otherwise.
+template <class Flow>
+inline auto rk2Sample(const FlowField &f, double x, double y, double z, const CoreHint *in,
+                      CoreHint *out, int) -> decltype(Flow::sampleHinted(f, x, y, z, in, out)) {
+  return Flow::sampleHinted(f, x, y, z, in, out);
+}
+template <class Flow>
+inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, const CoreHint *,
+                            CoreHint *, long) {
+  return Flow::sample(f, x, y, z);
+}
+
 /// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · v(x)).
 template <class Flow>
 inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z) {
   const double half = 0.5 * dt;
-  const FlowSample a = Flow::sample(field, x, y, z);
-  const FlowSample b = Flow::sample(field, x + half * a.velocity[0], y + half * a.velocity[1],
-                                    z + half * a.velocity[2]);
+  CoreHint hint;
+  const FlowSample a = rk2Sample<Flow>(field, x, y, z, nullptr, &hint, 0);
+  const FlowSample b = rk2Sample<Flow>(field, x + half * a.velocity[0], y + half * a.velocity[1],
+                                       z + half * a.velocity[2], &hint, nullptr, 0);
   x = x + dt * b.velocity[0];
   y = y + dt * b.velocity[1];
   z = z + dt * b.velocity[2];

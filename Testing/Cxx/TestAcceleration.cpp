@@ -177,6 +177,154 @@ TEST(SegmentTree, ClosestPointAndFlowAreUnchangedBitForBit) {
   }
 }
 
+// ---- Warm start: the hinted nearest segment is the search's ------------------------------------
+
+namespace {
+/// The scan of TestAcceleration's first test: nearest segment (lowest index on ties), its
+/// squared distance and foot, and the exact second smallest squared distance.
+int scanNearest(const FlowField &ff, const double p[3], double &d2Out, double &sOut,
+                double &secondOut) {
+  int best = 0;
+  double bd2 = 1e300, bs = 0.0, sec = 1e300;
+  for (int j = 0; j < ff.nVertices - 1; ++j) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, j, p, s);
+    if (d2 < bd2) {
+      sec = bd2;
+      bd2 = d2;
+      best = j;
+      bs = s;
+    } else if (d2 < sec) {
+      sec = d2;
+    }
+  }
+  d2Out = bd2;
+  sOut = bs;
+  secondOut = sec;
+  return best;
+}
+} // namespace
+
+TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
+  // Criterion (CoreCurve.h, coreHintHolds): the hint of x (its nearest segment j and the gap
+  // g <= d_second(x) − d_j(x)) is used at x' only when 2|x' − x| < g; every segment's distance
+  // moves by at most |x' − x|, so j is then the unique nearest at x'. Checked against the
+  // exhaustive scan at x' for random points and displacements from 1 µm to 100 m, and for
+  // adversarial points: on the bisector of two segments at a vertex (gap 0: the hint must
+  // never be taken), on the core itself, where the arch's legs face each other, far away,
+  // and NaN.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  long used = 0, total = 0;
+  for (int segments : {1, 2, 7, 64, 300}) {
+    for (int shape = 0; shape < 3; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments)
+                                    : (shape == 1 ? archCore(segments) : straightCore(segments));
+      FlowFieldStorage storage;
+      FlowField tree = makeFlowField(storage, f, coreParams(f, segments),
+                                     funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      FlowField scan = tree; // the hint from the scan (no tree) as well
+      scan.treeNodes = nullptr;
+      scan.treeLeaves = 0;
+      std::vector<Vec3> points = pointsAround(f, 1500, 31u + unsigned(segments));
+      for (std::size_t i = 0; i < f.points.size(); i += 3) {
+        points.push_back(f.points[i]);
+        if (i > 0 && i + 1 < f.points.size()) { // the bisector plane at vertex i, off the core
+          const Vec3 a = glm::normalize(f.points[i] - f.points[i - 1]);
+          const Vec3 b = glm::normalize(f.points[i + 1] - f.points[i]);
+          Vec3 n = glm::cross(a, b);
+          if (glm::length(n) < 1e-9)
+            n = glm::cross(a, Vec3(1, 0, 0));
+          points.push_back(f.points[i] + 37.0 * glm::normalize(glm::cross(n, a + b)));
+        }
+      }
+      points.push_back(Vec3(0.0, 0.0, 150.0)); // between the arch's legs
+      points.push_back(Vec3(5000.0, -3000.0, 2000.0));
+      for (const FlowField *ff : {&tree, &scan}) {
+        for (const Vec3 &x0 : points) {
+          const double p[3] = {x0.x, x0.y, x0.z};
+          CoreHint hint;
+          double d2, s;
+          const int j = coreNearestSegmentHinted(*ff, p, d2, s, nullptr, &hint);
+          double sd2, ss, sec;
+          ASSERT_EQ(j, scanNearest(*ff, p, sd2, ss, sec));
+          ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
+          // The gap is a lower bound of the true one.
+          if (sec < 1e299) {
+            ASSERT_LE(hint.gap, std::sqrt(sec) - std::sqrt(sd2));
+          }
+          for (int trial = 0; trial < 6; ++trial) {
+            const double scale = std::pow(10.0, -6.0 + 8.0 * (0.5 + 0.5 * u(rng)));
+            const double q[3] = {p[0] + scale * u(rng), p[1] + scale * u(rng),
+                                 p[2] + scale * u(rng)};
+            CoreHint next;
+            double hd2, hs;
+            const int h = coreNearestSegmentHinted(*ff, q, hd2, hs, &hint, &next);
+            const int e = scanNearest(*ff, q, sd2, ss, sec);
+            ASSERT_EQ(h, e) << segments << " " << shape << " " << scale;
+            ASSERT_TRUE(sameBits(hd2, sd2) && sameBits(hs, ss));
+            const bool took = coreHintHolds(hint, q);
+            used += took ? 1 : 0;
+            ++total;
+            // A chained hint (the certificate less the distance moved) is still sound.
+            if (sec < 1e299) {
+              ASSERT_LE(next.gap, std::sqrt(sec) - std::sqrt(sd2));
+            }
+          }
+        }
+      }
+      // NaN: never hinted, no crash.
+      const double nan = std::nan("");
+      const double pn[3] = {nan, 0.0, 0.0};
+      CoreHint hint;
+      hint.segment = 0;
+      hint.gap = 1.0;
+      EXPECT_FALSE(coreHintHolds(hint, pn));
+    }
+  }
+  // The certificate must actually be taken often (else the test shows nothing) and not always.
+  EXPECT_GT(used, total / 4);
+  EXPECT_LT(used, total);
+}
+
+TEST(WarmStart, RK2StepIsTheUnhintedStepBitForBit) {
+  // The particle step warm-starts its midpoint stage from its first stage: the same bits as
+  // two plain flowVelocity calls, in both swirl modes, exact and tree swirl.
+  struct Plain {
+    static FlowSample sample(const FlowField &f, double x, double y, double z) {
+      return flowVelocity(f, x, y, z);
+    }
+  };
+  for (int segments : {7, 64, 400}) {
+    for (int mode = 0; mode < 3; ++mode) {
+      const Filament f = mode == 2 ? archCore(segments) : ropeCore(segments);
+      FlowFieldStorage storage;
+      FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                   funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
+                                   ropeProfile(), 0.0);
+      ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
+      const std::vector<Vec3> pts = pointsAround(f, 2000, 41u);
+      std::vector<double> x, y, z;
+      for (const Vec3 &q : pts) {
+        x.push_back(q.x);
+        y.push_back(q.y);
+        z.push_back(q.z);
+      }
+      std::vector<double> px = x, py = y, pz = z;
+      ParticleExecution exec;
+      exec.threads = 2;
+      for (int step = 0; step < 3; ++step) {
+        funnelFlowKernels().advect(ff, 0.05, x.data(), y.data(), z.data(), pts.size(), exec);
+        for (std::size_t i = 0; i < pts.size(); ++i)
+          rk2MidpointStep<Plain>(ff, 0.05, px[i], py[i], pz[i]);
+      }
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
+            << segments << " " << mode << " " << i;
+    }
+  }
+}
+
 // ---- Exact sums: vectorized = per segment, to round-off ----------------------------------------
 
 TEST(BiotSavartSums, VectorizedExactSwirlEqualsTheSegmentSum) {

@@ -22,7 +22,9 @@
 #     adds to <target>:
 #       - always (GNU, Clang): -ffp-contract=off, so that no FMA is contracted on the host or
 #         the device and the particle results are the same bits on every ISA (a host-only build
-#         and an offload build agree; Testing/Cxx/TestParticlesOffload.cpp checks it);
+#         and an offload build agree; Testing/Cxx/TestParticlesOffload.cpp checks it); and -fno-math-errno: sqrt
+#         need not set errno, so loops with roots vectorize (sqrtps/sqrtpd: the same correctly
+#         rounded roots, no result changes);
 #       - with offload: the compile options (PRIVATE), the TWISTERFORGE_OFFLOAD definition
 #         (PRIVATE) and the link options (PUBLIC: the final link of a program or shared library
 #         that contains <target>'s objects is where mkoffload builds the device image);
@@ -128,7 +130,7 @@ endif()
 
 function(twisterforge_enable_offload target)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    target_compile_options(${target} PRIVATE -ffp-contract=off)
+    target_compile_options(${target} PRIVATE -ffp-contract=off -fno-math-errno)
   endif()
   if(TWISTERFORGE_OFFLOAD_ENABLED)
     target_compile_options(${target} PRIVATE ${TWISTERFORGE_OFFLOAD_COMPILE_OPTIONS})
