@@ -165,12 +165,13 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// Returns the same segment as the linear scan (the lowest index among equal distances: boxes
 /// are padded, so a box distance is a strict lower bound, and ties are visited), with its
 /// squared distance and foot parameter.
-/// `second`, when not null, receives a LOWER BOUND on the squared distance from x to every
-/// other segment (the smallest of the other evaluated leaves' distances and of the pruned
-/// subtrees' box distances; 1e300 for a single segment): the gap certificate of
+/// `far`, when not null, receives a LOWER BOUND on the squared distance from x to every
+/// segment k with |k − best| > 1 (the smallest of those evaluated leaves' distances and of the
+/// pruned subtrees' box distances; 1e300 when there is none): the certificate of
 /// coreNearestSegmentHinted.
+constexpr int kHintLeaves = 16;
 inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
-                                  double &bestS, double *second = nullptr) {
+                                  double &bestS, double *far = nullptr) {
   const float *nodes = ff.treeNodes;
   const int leaves = ff.treeLeaves;
   const int segments = ff.nVertices - 1;
@@ -178,7 +179,12 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
                pz = x[2] - ff.treeOrigin[2];
   int best = 0;
   double bd2 = 1e300, bs = 0.0;
-  double sec = 1e300; // lower bound on the other segments' squared distances
+  // For `far`: the pruned subtrees' smallest box distance, and the evaluated leaves (the
+  // first kHintLeaves of them; later ones go into the lower bound directly: conservative).
+  double pruned = 1e300;
+  int nEval = 0;
+  int evalIndex[kHintLeaves];
+  double evalD2[kHintLeaves];
   int stackNode[kTreeStack];
   double stackBound[kTreeStack];
   int top = 0;
@@ -200,15 +206,22 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
       double s;
       const double d2 = corePolylineDistance2(ff, j, x, s);
       const bool better = d2 < bd2 || (d2 == bd2 && j < best);
-      const double other = better ? bd2 : d2; // the one that is not (or no longer) the best
-      sec = other < sec ? other : sec;
       bd2 = better ? d2 : bd2;
       best = better ? j : best;
       bs = better ? s : bs;
+      if (far) {
+        if (nEval < kHintLeaves) {
+          evalIndex[nEval] = j;
+          evalD2[nEval] = d2;
+          ++nEval;
+        } else {
+          pruned = d2 < pruned ? d2 : pruned;
+        }
+      }
     }
     // The next subtree that may hold a nearer segment.
     while (top > 0 && stackBound[top - 1] > bd2) {
-      sec = stackBound[top - 1] < sec ? stackBound[top - 1] : sec; // pruned: a lower bound
+      pruned = stackBound[top - 1] < pruned ? stackBound[top - 1] : pruned;
       --top;
     }
     if (top == 0)
@@ -218,88 +231,132 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   }
   bestD2 = bd2;
   bestS = bs;
-  if (second)
-    *second = sec;
+  if (far) {
+    double lb = pruned;
+    for (int e = 0; e < nEval; ++e) {
+      const int dk = evalIndex[e] - best;
+      if ((dk > 1 || dk < -1) && evalD2[e] < lb)
+        lb = evalD2[e];
+    }
+    *far = lb;
+  }
   return best;
 }
 
 /// The nearest polyline segment of x by the linear scan (the lowest index among equal
-/// distances), with its squared distance and foot parameter; `second` as in
-/// coreTreeNearestSegment (here the exact second smallest squared distance).
+/// distances), with its squared distance and foot parameter; `far` as in
+/// coreTreeNearestSegment (here exact).
 inline int coreScanNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
-                                  double &bestS, double *second = nullptr) {
+                                  double &bestS, double *far = nullptr) {
   const int segments = ff.nVertices - 1;
   int best = 0;
-  double bd2 = 1e300, bs = 0.0, sec = 1e300;
+  double bd2 = 1e300, bs = 0.0;
   for (int j = 0; j < segments; ++j) {
     double s;
     const double d2 = corePolylineDistance2(ff, j, x, s);
     if (d2 < bd2) {
-      sec = bd2;
       bd2 = d2;
       best = j;
       bs = s;
-    } else if (d2 < sec) {
-      sec = d2;
     }
   }
   bestD2 = bd2;
   bestS = bs;
-  if (second)
-    *second = sec;
+  if (far) {
+    double lb = 1e300;
+    for (int j = 0; j < segments; ++j) {
+      if (j >= best - 1 && j <= best + 1)
+        continue;
+      double s;
+      const double d2 = corePolylineDistance2(ff, j, x, s);
+      lb = d2 < lb ? d2 : lb;
+    }
+    *far = lb;
+  }
   return best;
 }
 
-/// The certificate of a hint for a point x: by the triangle inequality, moving from the
-/// hint's point by δ = |x − point| changes every segment's distance by at most δ, so the
-/// hint's segment is still the unique nearest (hence the one the search would return, ties
-/// being impossible) when 2δ < gap. The margin taken off the gap when it is recorded
-/// (coreHintMargin) covers the round-off of the distances (< 1e-12 m at these coordinates).
+/// The certificate of a hint (FlowField.h CoreHint: window centre j, lower bound D on the
+/// distance from the hint's point p to every segment k with |k − j| > 1) at a point x with
+/// δ = |x − p|: every segment's distance moves by at most δ (triangle inequality), so the
+/// segments outside the window are at least D − δ from x; when the nearest of the window's
+/// (at most 3) segments, computed exactly at x, is nearer than that, it is the unique global
+/// nearest among all but the window, and within the window the exact comparison (lowest
+/// index on ties) is the search's own. The margin taken off D when it is recorded
+/// (coreHintMargin) covers the distances' round-off (< 1e-12 m at these coordinates).
 inline double coreHintMargin(const double x[3], double d) {
   const double ax = x[0] < 0.0 ? -x[0] : x[0], ay = x[1] < 0.0 ? -x[1] : x[1],
                az = x[2] < 0.0 ? -x[2] : x[2];
   const double m = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
   return 1e-9 + 1e-9 * (m + d);
 }
-inline bool coreHintHolds(const CoreHint &h, const double x[3]) {
-  if (h.segment < 0 || !(h.gap > 0.0))
-    return false;
+/// δ = |x − hint point|, or a negative number when the hint is unusable.
+inline double coreHintMoved(const CoreHint &h, const double x[3], int segments) {
+  if (h.segment < 0 || h.segment >= segments || !(h.far > 0.0))
+    return -1.0;
   const double dx = x[0] - h.point[0], dy = x[1] - h.point[1], dz = x[2] - h.point[2];
-  const double twoDelta2 = 4.0 * (dx * dx + dy * dy + dz * dz);
-  return twoDelta2 < h.gap * h.gap; // (2δ)² < gap², no root
+  const double delta = std::sqrt(dx * dx + dy * dy + dz * dz);
+  return delta < h.far ? delta : -1.0; // (NaN: −1)
+}
+
+/// The nearest of the hint's window segments at x (lowest index on ties), its squared
+/// distance and foot; returns whether the certificate holds (then it is the search's result).
+inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double x[3],
+                            int &best, double &bestD2, double &bestS, double &delta) {
+  const int segments = ff.nVertices - 1;
+  delta = coreHintMoved(h, x, segments);
+  if (!(delta >= 0.0))
+    return false;
+  const int lo = h.segment > 0 ? h.segment - 1 : 0;
+  const int hi = h.segment + 1 < segments ? h.segment + 1 : segments - 1;
+  best = lo;
+  bestD2 = corePolylineDistance2(ff, lo, x, bestS);
+  for (int k = lo + 1; k <= hi; ++k) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, k, x, s);
+    if (d2 < bestD2) {
+      bestD2 = d2;
+      best = k;
+      bestS = s;
+    }
+  }
+  const double bound = h.far - delta; // every segment outside the window is at least this far
+  return std::sqrt(bestD2) < bound;
+}
+inline bool coreHintHolds(const FlowField &ff, const CoreHint &h, const double x[3]) {
+  int b;
+  double d2, s, delta;
+  return coreHintNearest(ff, h, x, b, d2, s, delta);
 }
 
 /// The nearest polyline segment of x, as the tree (or, without one, the scan) returns it,
 /// with its squared distance and foot parameter: from the hint `in` when its certificate
-/// holds (one segment distance instead of a search), else by the search. When `out` is not
-/// null it receives the hint that x itself gives (its nearest segment and certified gap), for
-/// a point near x later (e.g. the RK2 midpoint).
+/// holds (at most three segment distances instead of a search), else by the search. When
+/// `out` is not null it receives the hint that x itself gives, for a point near x later
+/// (e.g. the RK2 midpoint).
 inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], double &bestD2,
                                     double &bestS, const CoreHint *in, CoreHint *out) {
   const int segments = ff.nVertices - 1;
-  int best;
-  double second = 1e300;
-  if (in && in->segment < segments && coreHintHolds(*in, x)) {
-    best = in->segment;
-    bestD2 = corePolylineDistance2(ff, best, x, bestS);
-    if (out) { // the old certificate, less the distance moved (still a valid lower bound)
-      const double dx = x[0] - in->point[0], dy = x[1] - in->point[1], dz = x[2] - in->point[2];
-      out->segment = best;
-      out->gap = in->gap - 2.0 * std::sqrt(dx * dx + dy * dy + dz * dz);
+  int best = 0;
+  double delta = 0.0;
+  if (in && coreHintNearest(ff, *in, x, best, bestD2, bestS, delta)) {
+    if (out) { // the same window, its bound less the distance moved (still a lower bound)
+      out->segment = in->segment;
+      out->far = in->far - delta;
       out->point[0] = x[0];
       out->point[1] = x[1];
       out->point[2] = x[2];
     }
     return best;
   }
+  double far = 1e300;
   if (ff.treeNodes && ff.treeLeaves >= segments)
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &second : nullptr);
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
   else
-    best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &second : nullptr);
+    best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
   if (out) {
-    const double d = std::sqrt(bestD2);
     out->segment = best;
-    out->gap = second < 1e299 ? std::sqrt(second) - d - coreHintMargin(x, d) : 1e300;
+    out->far = far < 1e299 ? std::sqrt(far) - coreHintMargin(x, std::sqrt(far)) : 1e300;
     out->point[0] = x[0];
     out->point[1] = x[1];
     out->point[2] = x[2];

@@ -76,13 +76,13 @@ struct FlowField {
 };
 
 /// A warm start for the closest point's nearest-segment search (CoreCurve.h,
-/// coreNearestSegmentHinted; SPEC §8): the nearest polyline segment `segment` of a point
-/// `point` and a lower bound `gap` (m) on how much nearer it is than every other segment
-/// there (distance to the second nearest minus distance to the nearest, less a round-off
-/// margin). segment < 0: no hint. Plain numbers: device code passes it by pointer.
+/// coreNearestSegmentHinted; SPEC §8): at the point `point` the nearest polyline segment was
+/// `segment`, and every segment k with |k − segment| > 1 was at least `far` metres away (a
+/// lower bound, less a round-off margin). segment < 0: no hint. Plain numbers: device code
+/// passes it by pointer.
 struct CoreHint {
   int segment = -1;
-  double gap = 0.0;
+  double far = 0.0;
   double point[3] = {0.0, 0.0, 0.0};
 };
 

@@ -6,6 +6,7 @@
 //                              the segment tree (η = 1e-3), 2 "biot_savart" exact
 //   BM_CoreStep/M              one RK4 step of an M-segment core (16 .. 4096)
 //   BM_ClosestPoint/M/tree     the smooth closest point, tree (1) or linear scan (0)
+//   BM_EvaluationParts/M/part  the parts of one flow evaluation (see there)
 //   BM_BiotSavart/M/mode       |v_BS + v_image| at a point: 0 exact (SoA), 1 exact (plain
 //                              loop), 2 segment tree η = 1e-3
 //
@@ -161,6 +162,69 @@ void BM_BiotSavart(benchmark::State &state) {
   state.SetItemsProcessed(std::int64_t(state.iterations()));
 }
 BENCHMARK(BM_BiotSavart)->ArgsProduct({{16, 64, 256, 1024, 4096}, {0, 1, 2}});
+
+/// Where one flow evaluation's time goes (Documentation/performance.md, "Where the time goes"),
+/// 64 segments, points of the particle bench (uniform in the funnel tube), one at a time:
+///   0 nearest segment by the tree            1 nearest segment from a certified hint (the
+///   2 closest point (nearest + 3 spans)        RK2 midpoint: the point moved by 5 cm)
+///   3 profile f, f' at z                      4 flowVelocity "local"
+///   5 flowVelocity "biot_savart" tree η=5e-4  6 flowVelocity "biot_savart" exact
+///   7 the swirl alone: coreBiotSavartVelocityTree (core + image)
+void BM_EvaluationParts(benchmark::State &state) {
+  const int part = int(state.range(1));
+  Setup s(int(state.range(0)), part >= 5 ? SwirlMode::BiotSavart : SwirlMode::Local,
+          part == 6 ? 0.0 : 5e-4);
+  const FlowField &ff = s.flow;
+  std::vector<double> x, y, z;
+  s.seeds(4096, x, y, z);
+  const std::size_t n = x.size();
+  std::vector<CoreHint> hints(n);
+  std::vector<double> zs(n), rt(n);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p[3] = {x[k], y[k], z[k]};
+    double d2, sp;
+    coreNearestSegmentHinted(ff, p, d2, sp, nullptr, &hints[k]);
+    const FlowSample f = flowVelocity(ff, x[k], y[k], z[k]);
+    zs[k] = f.z;
+    rt[k] = std::sqrt(f.r * f.r + ff.deltaF2);
+  }
+  long taken = 0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % n;
+    const double p[3] = {x[k] + u(rng), y[k] + u(rng), z[k] + u(rng)};
+    double d2, sp, f, fp, v[3];
+    switch (part) {
+    case 0:
+      benchmark::DoNotOptimize(coreTreeNearestSegment(ff, p, d2, sp));
+      break;
+    case 1:
+      taken += coreHintHolds(ff, hints[k], p) ? 1 : 0;
+      benchmark::DoNotOptimize(coreNearestSegmentHinted(ff, p, d2, sp, &hints[k], nullptr));
+      break;
+    case 2:
+      benchmark::DoNotOptimize(coreClosestPoint(ff, p[0], p[1], p[2]));
+      break;
+    case 3:
+      profileAt(ff, zs[k], f, fp);
+      benchmark::DoNotOptimize(f);
+      benchmark::DoNotOptimize(fp);
+      break;
+    case 7:
+      coreBiotSavartVelocityTree(ff, p, rt[k], v);
+      benchmark::DoNotOptimize(v);
+      break;
+    default:
+      benchmark::DoNotOptimize(flowVelocity(ff, p[0], p[1], p[2]));
+    }
+  }
+  if (part == 1)
+    state.counters["hint_taken"] = double(taken) / double(state.iterations());
+  state.SetItemsProcessed(std::int64_t(state.iterations()));
+}
+BENCHMARK(BM_EvaluationParts)->ArgsProduct({{64}, {0, 1, 2, 3, 4, 5, 6, 7}});
 
 } // namespace
 

@@ -180,43 +180,50 @@ TEST(SegmentTree, ClosestPointAndFlowAreUnchangedBitForBit) {
 // ---- Warm start: the hinted nearest segment is the search's ------------------------------------
 
 namespace {
-/// The scan of TestAcceleration's first test: nearest segment (lowest index on ties), its
-/// squared distance and foot, and the exact second smallest squared distance.
-int scanNearest(const FlowField &ff, const double p[3], double &d2Out, double &sOut,
-                double &secondOut) {
+/// The scan of the first test: nearest segment (lowest index on ties), its squared distance
+/// and foot.
+int scanNearest(const FlowField &ff, const double p[3], double &d2Out, double &sOut) {
   int best = 0;
-  double bd2 = 1e300, bs = 0.0, sec = 1e300;
+  double bd2 = 1e300, bs = 0.0;
   for (int j = 0; j < ff.nVertices - 1; ++j) {
     double s;
     const double d2 = corePolylineDistance2(ff, j, p, s);
     if (d2 < bd2) {
-      sec = bd2;
       bd2 = d2;
       best = j;
       bs = s;
-    } else if (d2 < sec) {
-      sec = d2;
     }
   }
   d2Out = bd2;
   sOut = bs;
-  secondOut = sec;
   return best;
+}
+/// The exact distance from p to the nearest segment outside the window [c − 1, c + 1].
+double farDistance(const FlowField &ff, const double p[3], int c) {
+  double lb = 1e300;
+  for (int j = 0; j < ff.nVertices - 1; ++j) {
+    if (j >= c - 1 && j <= c + 1)
+      continue;
+    double s;
+    lb = std::min(lb, std::sqrt(corePolylineDistance2(ff, j, p, s)));
+  }
+  return lb;
 }
 } // namespace
 
 TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
-  // Criterion (CoreCurve.h, coreHintHolds): the hint of x (its nearest segment j and the gap
-  // g <= d_second(x) − d_j(x)) is used at x' only when 2|x' − x| < g; every segment's distance
-  // moves by at most |x' − x|, so j is then the unique nearest at x'. Checked against the
+  // Criterion (CoreCurve.h, coreHintNearest): the hint of x is its nearest segment j and a
+  // lower bound D on the distance to every segment outside the window [j − 1, j + 1]; at x'
+  // with δ = |x' − x| the window's nearest segment b (exact distances at x') is taken only
+  // when d_b(x') < D − δ, since every distance moves by at most δ. Checked against the
   // exhaustive scan at x' for random points and displacements from 1 µm to 100 m, and for
-  // adversarial points: on the bisector of two segments at a vertex (gap 0: the hint must
-  // never be taken), on the core itself, where the arch's legs face each other, far away,
-  // and NaN.
+  // adversarial points: on the bisector of two segments at a vertex (a tie inside the
+  // window), on the core and on vertices, between the arch's legs (the far leg close),
+  // far away, and NaN; chained hints (D less the distance moved) too.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   long used = 0, total = 0;
-  for (int segments : {1, 2, 7, 64, 300}) {
+  for (int segments : {1, 2, 3, 7, 64, 300}) {
     for (int shape = 0; shape < 3; ++shape) {
       const Filament f = shape == 0 ? ropeCore(segments)
                                     : (shape == 1 ? archCore(segments) : straightCore(segments));
@@ -244,15 +251,12 @@ TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
         for (const Vec3 &x0 : points) {
           const double p[3] = {x0.x, x0.y, x0.z};
           CoreHint hint;
-          double d2, s;
+          double d2, s, sd2, ss;
           const int j = coreNearestSegmentHinted(*ff, p, d2, s, nullptr, &hint);
-          double sd2, ss, sec;
-          ASSERT_EQ(j, scanNearest(*ff, p, sd2, ss, sec));
+          ASSERT_EQ(j, scanNearest(*ff, p, sd2, ss));
           ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
-          // The gap is a lower bound of the true one.
-          if (sec < 1e299) {
-            ASSERT_LE(hint.gap, std::sqrt(sec) - std::sqrt(sd2));
-          }
+          ASSERT_EQ(hint.segment, j);
+          ASSERT_LE(hint.far, farDistance(*ff, p, j)); // a lower bound
           for (int trial = 0; trial < 6; ++trial) {
             const double scale = std::pow(10.0, -6.0 + 8.0 * (0.5 + 0.5 * u(rng)));
             const double q[3] = {p[0] + scale * u(rng), p[1] + scale * u(rng),
@@ -260,16 +264,18 @@ TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
             CoreHint next;
             double hd2, hs;
             const int h = coreNearestSegmentHinted(*ff, q, hd2, hs, &hint, &next);
-            const int e = scanNearest(*ff, q, sd2, ss, sec);
+            const int e = scanNearest(*ff, q, sd2, ss);
             ASSERT_EQ(h, e) << segments << " " << shape << " " << scale;
             ASSERT_TRUE(sameBits(hd2, sd2) && sameBits(hs, ss));
-            const bool took = coreHintHolds(hint, q);
-            used += took ? 1 : 0;
+            used += coreHintHolds(*ff, hint, q) ? 1 : 0;
             ++total;
-            // A chained hint (the certificate less the distance moved) is still sound.
-            if (sec < 1e299) {
-              ASSERT_LE(next.gap, std::sqrt(sec) - std::sqrt(sd2));
-            }
+            // The next hint (chained or fresh) is sound at q.
+            ASSERT_LE(next.far, farDistance(*ff, q, next.segment));
+            // … and a second hop from it too.
+            const double q2[3] = {q[0] + 0.01 * u(rng), q[1] + 0.01 * u(rng), q[2]};
+            const int h2 = coreNearestSegmentHinted(*ff, q2, hd2, hs, &next, nullptr);
+            ASSERT_EQ(h2, scanNearest(*ff, q2, sd2, ss));
+            ASSERT_TRUE(sameBits(hd2, sd2) && sameBits(hs, ss));
           }
         }
       }
@@ -278,8 +284,8 @@ TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
       const double pn[3] = {nan, 0.0, 0.0};
       CoreHint hint;
       hint.segment = 0;
-      hint.gap = 1.0;
-      EXPECT_FALSE(coreHintHolds(hint, pn));
+      hint.far = 1.0;
+      EXPECT_FALSE(coreHintHolds(tree, hint, pn));
     }
   }
   // The certificate must actually be taken often (else the test shows nothing) and not always.
