@@ -214,6 +214,12 @@ inline void coreBiotSavartVelocity(const FlowField &ff, const double x[3], doubl
   }
 }
 
+/// η of the simulation's particle step (TornadoSimulation::flow()): the "biot_savart" swirl
+/// by the segment tree, |error of v_BS + v_image| <= 2 η |Γ|/(2π ρ); v_θ measured within
+/// 6e-4 of the exact swirl (TestAcceleration, SegmentTree.SwirlErrorIsWithinTheBoundAndBelow1e3).
+/// makeFlowField itself leaves swirlTolerance 0 (the exact sum: Tornado Velocity, tests).
+constexpr double kSimulationSwirlTolerance = 5e-4;
+
 /// Nodes of at most this many segments are summed exactly at once rather than descended, and
 /// a core of at most kSwirlTreeMinSegments segments is summed exactly (in float) without the
 /// tree: at 64 segments a traversal costs more than the whole sum (Documentation/performance.md).
