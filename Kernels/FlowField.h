@@ -75,6 +75,17 @@ struct FlowField {
   double swirlTolerance = 0.0;
 };
 
+/// A warm start for the closest point's nearest-segment search (CoreCurve.h,
+/// coreNearestSegmentHinted; SPEC §8): at the point `point` the nearest polyline segment was
+/// `segment`, and every segment k with |k − segment| > 1 was at least `far` metres away (a
+/// lower bound, less a round-off margin). segment < 0: no hint. Plain numbers: device code
+/// passes it by pointer.
+struct CoreHint {
+  int segment = -1;
+  double far = 0.0;
+  double point[3] = {0.0, 0.0, 0.0};
+};
+
 /// What flowVelocity() returns for a point x.
 struct FlowSample {
   double velocity[3]; // m/s

@@ -28,10 +28,18 @@
         PieceId, Velocity and Broken (1 once a joint of the piece has snapped); both are
         one-way coupled: the tornado moves them, they do not change the flow.
         The source is time dependent: frame k is at
-        t = k × Frame Interval; playing forward continues the run, going back restarts it.
+        t = k × Frame Interval; playing forward continues the run, going back restarts it
+        from the latest checkpoint before that frame (kept every 10 frames, memory bounded),
+        and any frame is the same bit for bit however it was reached; a property change
+        rebuilds the run. Long updates report progress and stop on Abort.
         A Scene File (JSON, version 1), when given, defines the whole tornado and the
         properties below are not used; the same file runs on the command line with
-        `twisterforge run scene.json --out DIR`.
+        `twisterforge run scene.json --out DIR`. Save Scene writes the tornado in effect to
+        a scene file. Sketch the core with the Core Points spline widget (drag its handles
+        in the render view); edit the funnel's Keyframes table (time, z, r) or pick a
+        Profile Preset, and watch the Profile output in a Line Chart View (X Array Name: z).
+        Example scenes for the paper's figures are in Data/scenes/; the user guide is
+        Documentation/user-guide.md.
       </Documentation>
 
       <OutputPort name="Core" index="0" />
@@ -119,6 +127,31 @@
           from the properties.
         </Documentation>
       </StringVectorProperty>
+
+      <!-- Save: the scene in effect written back to a scene file -->
+      <StringVectorProperty name="SaveSceneFile" command="SetSaveSceneFile" number_of_elements="1"
+                            label="Save Scene File" default_values="">
+        <FileListDomain name="files" />
+        <Hints>
+          <FileChooser extensions="json" file_description="TwisterForge scene" />
+          <AcceptAnyFile />
+        </Hints>
+        <Documentation>
+          Where Save Scene writes the scene (a JSON scene file, version 1). Choose or type a file
+          name, press Apply, then Save Scene. Changing it does not recompute the tornado.
+        </Documentation>
+      </StringVectorProperty>
+      <Property name="SaveScene" command="SaveScene" label="Save Scene"
+                panel_widget="command_button">
+        <Documentation>
+          Writes the scene in effect — the Scene File's when one is set, otherwise the one the
+          properties below describe, as last applied — to Save Scene File. Loading that file
+          (Scene File) gives the same tornado, bit for bit. From pvpython:
+          source.SaveSceneFile = "my.json"; source.InvokeCommand("SaveScene"). Errors (an
+          invalid scene, an unwritable file) go to the Output Messages and leave an existing
+          file as it was.
+        </Documentation>
+      </Property>
 
       <!-- Core -->
       <DoubleVectorProperty name="CorePoints" label="Core Points" command="AddCorePoint"
@@ -228,6 +261,55 @@
           profile r = f(z) of one keyframe (z in metres of arc length along the core from its
           base, strictly increasing; r &gt; 0). Keyframe times strictly increase. Profiles are
           natural cubic splines, blended in time by Catmull–Rom.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <!-- Funnel: a profile preset to start from -->
+      <IntVectorProperty name="ProfilePreset" label="Profile Preset" command="SetProfilePreset"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="keyframes" />
+          <Entry value="1" text="cone" />
+          <Entry value="2" text="v" />
+          <Entry value="3" text="wedge" />
+          <Entry value="4" text="cylinder" />
+          <Entry value="5" text="hourglass" />
+          <Entry value="6" text="c_shape" />
+          <Entry value="7" text="shtern" />
+        </EnumerationDomain>
+        <Documentation>
+          The funnel profile. keyframes (default): the Keyframes table. Any other entry is one of
+          the engine's preset shapes of real tornadoes, used instead of the table as one keyframe
+          at t = 0 from the ground (z = 0) to Preset Height, with radius Preset Base Radius at the
+          ground, r = r0 g(z / height): cone g = 1 + 2s; v g = 1 + 8s; wedge g = 1 + 0.5s²
+          (wide and squat: take r0 ≈ 0.4 × height); cylinder (rope) g = 1; hourglass
+          g = 1 + 0.5s − 0.65 sin(πs); c_shape g = 1 + 0.5s + 0.8 sin(πs); shtern: the zero level
+          set of Shtern's stream function. To edit a preset's points, Save Scene and load the
+          saved keyframes into the table (Documentation/user-guide.md).
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="PresetHeight" label="Preset Height" command="SetPresetHeight"
+                            number_of_elements="1" default_values="1000">
+        <DoubleRangeDomain name="range" min="0" max="100000" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="ProfilePreset" value="0" inverse="1" />
+        </Hints>
+        <Documentation>
+          The height (m of arc length along the core, from the ground) the preset profile spans,
+          finite and &gt; 0; above it the radius stays constant. Default 1000 m.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="PresetBaseRadius" label="Preset Base Radius"
+                            command="SetPresetBaseRadius" number_of_elements="1"
+                            default_values="40">
+        <DoubleRangeDomain name="range" min="0" max="10000" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="ProfilePreset" value="0" inverse="1" />
+        </Hints>
+        <Documentation>
+          The preset profile's radius at the ground (m), finite and &gt; 0. Default 40 m.
         </Documentation>
       </DoubleVectorProperty>
 
@@ -559,9 +641,21 @@
 
       <PropertyGroup label="Scene">
         <Property name="SceneFile" />
+        <Property name="SaveSceneFile" />
+        <Property name="SaveScene" />
+      </PropertyGroup>
+      <!-- Sketching the core: ParaView's interactive spline widget (the Spline Source's) on
+           CorePoints: a table of the points in the panel and draggable handles in the view. -->
+      <PropertyGroup label="Core Points" panel_widget="InteractiveSpline">
+        <Property function="HandlePositions" name="CorePoints" />
+        <Documentation>
+          Sketch the core: drag the spline's handles in the render view, or edit the table
+          (X, Y, Z in metres, base first). Keys: P places the selected point on the surface
+          under the mouse, 1 and 2 the first and the last point. With Auto Apply on, the core
+          is resampled and the tornado recomputed as the handles move; otherwise press Apply.
+        </Documentation>
       </PropertyGroup>
       <PropertyGroup label="Core">
-        <Property name="CorePoints" />
         <Property name="Interpolation" />
         <Property name="Segments" />
         <Property name="Circulation" />
@@ -574,6 +668,9 @@
         <Property name="Alpha" />
         <Property name="Swirl" />
         <Property name="Keyframes" />
+        <Property name="ProfilePreset" />
+        <Property name="PresetHeight" />
+        <Property name="PresetBaseRadius" />
       </PropertyGroup>
       <PropertyGroup label="Particles">
         <Property name="ParticlesPerStep" />
