@@ -6,8 +6,11 @@
 #include "Scene.h"
 #include "TornadoSimulation.h"
 
+#include <vtkCommunicator.h>
+#include <vtkFieldData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
+#include <vtkMultiProcessController.h>
 #include <vtkObjectFactory.h>
 #include <vtkPolyData.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
@@ -47,6 +50,53 @@ const std::pair<const char *, const char *> kPropertyOfKey[] = {
   {"terrain.point", "TerrainPoint"},
   {"terrain.normal", "TerrainNormal"},
 };
+
+// How each output port divides over pieces (MPI ranks; Documentation/parallel.md). A port
+// not listed is FirstPieceOnly: a new port adds its line here only if it is split otherwise.
+enum class PieceSplit {
+  Partitioned,    // every piece has its share (the particles, by ParticleId mod pieces)
+  FirstPieceOnly, // piece 0 has it all; the others only its field data (Scene, Time, ...)
+};
+const PieceSplit kPortSplit[] = {
+  PieceSplit::FirstPieceOnly, // 0 Core (every piece computes it; CorePoints in field data)
+  PieceSplit::Partitioned,    // 1 Particles
+  PieceSplit::FirstPieceOnly, // 2 Funnel
+  PieceSplit::FirstPieceOnly, // 3 Glyphs
+  PieceSplit::FirstPieceOnly, // 4 Profile
+};
+
+PieceSplit pieceSplitOf(int port) {
+  return port >= 0 && port < int(sizeof(kPortSplit) / sizeof(kPortSplit[0])) ? kPortSplit[port]
+                                                                             : PieceSplit::FirstPieceOnly;
+}
+
+/// Empties `data` but for its field data (a piece other than the first of a FirstPieceOnly
+/// port: downstream filters still find the Scene, Time, ... there, and a merge adds nothing).
+void keepFieldDataOnly(vtkDataObject *data) {
+  vtkNew<vtkFieldData> fieldData;
+  fieldData->ShallowCopy(data->GetFieldData());
+  data->Initialize();
+  data->SetFieldData(fieldData);
+}
+
+/// The particle partition of piece `piece` of `pieces`, with the global sum over the MPI
+/// ranks of ParaView's controller (pvbatch, pvserver). False when the pieces are not the
+/// controller's ranks (a streamed request in one process, say): then there is nobody to sum
+/// with, and the caller simulates every particle and keeps its own.
+bool mpiPartition(int piece, int pieces, tf::ParticlePartition &partition) {
+  vtkMultiProcessController *controller = vtkMultiProcessController::GetGlobalController();
+  if (!controller || controller->GetNumberOfProcesses() != pieces ||
+      controller->GetLocalProcessId() != piece)
+    return false;
+  partition.piece = piece;
+  partition.pieces = pieces;
+  partition.sum = [controller](std::int64_t *values, int count) {
+    std::vector<vtkTypeInt64> in(values, values + count), out(std::size_t(count), 0);
+    controller->AllReduce(in.data(), out.data(), count, vtkCommunicator::SUM_OP);
+    std::copy(out.begin(), out.end(), values);
+  };
+  return true;
+}
 
 std::string withPropertyNames(const std::string &message) {
   std::string names;
@@ -203,14 +253,24 @@ bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
   return true;
 }
 
-bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene, std::string &error) {
-  const std::string key = tf::sceneToJson(scene);
+bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene, int piece, int pieces,
+                                         std::string &error) {
+  // The particles of one piece (MPI rank) when the pieces are ranks that can sum; otherwise
+  // all of them (one piece, or a streamed request the output is then cut from).
+  tf::ParticlePartition partition;
+  const bool partitioned = pieces > 1 && mpiPartition(piece, pieces, partition);
+  const std::string key = tf::sceneToJson(scene) + (partitioned ? " piece " + std::to_string(piece) +
+                                                                    "/" + std::to_string(pieces)
+                                                                : std::string());
   if (this->Simulation && key == this->SimulationScene)
     return true;
   this->Simulation.reset();
   this->SimulationScene.clear();
   try {
     this->Simulation = std::make_unique<tf::TornadoSimulation>(scene);
+    if (partitioned)
+      this->Simulation->setParticlePartition(partition);
+    this->ParticlesPartitioned = partitioned;
     this->SimulationScene = key;
     return true;
   } catch (const tf::Error &e) {
@@ -244,6 +304,10 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
                  static_cast<int>(times.size()));
     outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
   }
+  // Any piece can be asked for, on every port (the split per port: kPortSplit).
+  for (int port = 0; port < ports; ++port)
+    outputVector->GetInformationObject(port)->Set(
+      vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   return 1;
 }
 
@@ -261,29 +325,43 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   glyphs->Initialize();
   profile->Initialize();
 
+  // The time and piece asked for on the port whose consumer triggered this update (any port
+  // may be the only one connected: the Particles to a pathline filter, say).
+  int port = 0;
+  if (request && request->Has(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT()))
+    port = std::max(0, request->Get(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT()));
+  vtkInformation *timeInfo = outputVector->GetInformationObject(port);
+  int piece = 0, pieces = 1;
+  if (timeInfo && timeInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())) {
+    pieces = std::max(1, timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()));
+    piece = timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
+  }
+  if (piece < 0 || piece >= pieces) {
+    // An empty piece (asked for more pieces than ... never by ParaView, but allowed).
+    return 1;
+  }
+
   tf::Scene scene;
   std::string error;
-  if (!this->CurrentScene(scene, error) || !this->PrepareSimulation(scene, error)) {
+  if (!this->CurrentScene(scene, error) ||
+      !this->PrepareSimulation(scene, piece, pieces, error)) {
     vtkErrorMacro(<< error);
     return 0;
   }
 
   tf::TornadoSimulation &simulation = *this->Simulation;
-  // The time asked for on the port whose consumer triggered this update (any port may be
-  // the only one connected: the Particles to a pathline filter, say).
-  int port = 0;
-  if (request && request->Has(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT()))
-    port = std::max(0, request->Get(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT()));
-  vtkInformation *timeInfo = outputVector->GetInformationObject(port);
   double requested = 0.0;
   if (timeInfo && timeInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
     requested = timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
   const int frame = simulation.frameAt(requested);
 
   try {
-    const bool finished = simulation.advanceTo(frame, [this](double fraction) {
+    // A partitioned run sums over the ranks while it steps: one rank alone must not abort
+    // (the others would wait for it forever), so it runs to the frame.
+    const bool partitioned = this->ParticlesPartitioned;
+    const bool finished = simulation.advanceTo(frame, [this, partitioned](double fraction) {
       this->UpdateProgress(fraction);
-      return !this->CheckAbort();
+      return partitioned || !this->CheckAbort();
     });
     if (!finished) {
       // Aborted: the state stays a consistent substep short of the frame; the next request
@@ -306,6 +384,14 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   } catch (const tf::Error &e) {
     vtkErrorMacro(<< e.what());
     return 0;
+  }
+  // Pieces (Documentation/parallel.md): a merge of all pieces holds everything once.
+  if (pieces > 1) {
+    if (!this->ParticlesPartitioned)
+      tfvtk::KeepParticlesOfPiece(particles, piece, pieces); // all simulated: keep this share
+    for (int p = 0; p < this->GetNumberOfOutputPorts(); ++p)
+      if (piece != 0 && pieceSplitOf(p) == PieceSplit::FirstPieceOnly)
+        keepFieldDataOnly(outputVector->GetInformationObject(p)->Get(vtkDataObject::DATA_OBJECT()));
   }
   for (int port = 0; port < this->GetNumberOfOutputPorts(); ++port)
     outputVector->GetInformationObject(port)->Get(vtkDataObject::DATA_OBJECT())->GetInformation()->Set(

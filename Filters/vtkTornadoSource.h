@@ -19,6 +19,12 @@
  * continues from the cached state; an earlier frame restarts the run; any change of the scene
  * rebuilds it.
  *
+ * Pieces (ParaView's distributed engine, Documentation/parallel.md): any piece can be asked
+ * for. Every piece computes the same core; the particles are split by ParticleId mod pieces
+ * (each rank advects its own, the cap counted over all ranks by an MPI sum); the Core,
+ * Funnel, Glyphs and Profile geometry is in piece 0 only, the other pieces keep their field
+ * data (Scene, Circulation, CoreRadius, Time, CorePoints), so a merge has no duplicates.
+ *
  * Errors (a bad scene value, an unreadable file, a filament blow-up) are reported with
  * vtkErrorMacro naming the scene key, and the output is left empty.
  */
@@ -152,8 +158,9 @@ protected:
   /// cannot be read or fails validation.
   bool CurrentScene(tf::Scene &scene, std::string &error);
 
-  /// Makes the cached simulation match `scene`, rebuilding it only when the scene changed.
-  bool PrepareSimulation(const tf::Scene &scene, std::string &error);
+  /// Makes the cached simulation match `scene` and the piece `piece` of `pieces` asked for,
+  /// rebuilding it only when one of them changed.
+  bool PrepareSimulation(const tf::Scene &scene, int piece, int pieces, std::string &error);
 
   std::string SceneFile;
   double Dt;
@@ -185,7 +192,8 @@ private:
   void operator=(const vtkTornadoSource &) = delete;
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
-  std::string SimulationScene; // the scene of Simulation, as JSON
+  std::string SimulationScene; // the scene of Simulation, as JSON (and its piece)
+  bool ParticlesPartitioned = false; // Simulation owns one piece's particles (MPI ranks)
 };
 
 #endif

@@ -76,13 +76,24 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
       vtkDataArray *radius = fd->GetArray("CoreRadius");
       vtkDataArray *time = fd->GetArray("Time");
       if (!sceneArray || sceneArray->GetNumberOfValues() < 1 || !radius || !time ||
-          tornado->GetNumberOfPoints() < 2)
+          (tornado->GetNumberOfPoints() < 2 && !fd->GetArray("CorePoints")))
         throw tf::Error("TornadoVelocity: input 1 must be the Core output of a Tornado source "
                         "(field data Scene, CoreRadius, Time and at least two core points)");
       const tf::Scene scene = tf::parseScene(sceneArray->GetValue(0));
-      std::vector<tf::Vec3> core(std::size_t(tornado->GetNumberOfPoints()));
-      for (vtkIdType i = 0; i < tornado->GetNumberOfPoints(); ++i)
-        tornado->GetPoint(i, &core[std::size_t(i)].x);
+      // The core's points: its field data CorePoints, which every piece of a distributed
+      // Core carries (only piece 0 has the polyline), else the polyline's points.
+      std::vector<tf::Vec3> core;
+      if (vtkDataArray *cp = fd->GetArray("CorePoints")) {
+        if (cp->GetNumberOfComponents() == 3)
+          for (vtkIdType i = 0; i < cp->GetNumberOfTuples(); ++i) {
+            core.emplace_back();
+            cp->GetTuple(i, &core.back().x);
+          }
+      } else {
+        core.resize(std::size_t(tornado->GetNumberOfPoints()));
+        for (vtkIdType i = 0; i < tornado->GetNumberOfPoints(); ++i)
+          tornado->GetPoint(i, &core[std::size_t(i)].x);
+      }
       const tf::CoreFlowSnapshot snapshot(scene, core, radius->GetTuple1(0), time->GetTuple1(0));
       output->ShallowCopy(input);
       tfvtk::AddFlowArrays(snapshot.flow(), output);
@@ -96,6 +107,9 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
     std::string error;
     if (!tfvtk::LoadScene(this->SceneFile, scene, error))
       throw tf::Error(error);
+    // Only the core is needed (the particles do not act on it): no particles to simulate, on
+    // every rank of a distributed run alike.
+    scene.particles.perStep = 0;
     const std::string key = tf::sceneToJson(scene);
     if (!this->Simulation || key != this->SimulationScene) {
       this->Simulation.reset();

@@ -162,6 +162,33 @@ void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   sceneJson->SetName("Scene");
   sceneJson->InsertNextValue(tf::sceneToJson(simulation.scene()));
   fd->AddArray(sceneJson);
+  // The core's points again, as field data: what a piece other than the first keeps of the
+  // Core (Documentation/parallel.md), so that TornadoVelocity works on every piece.
+  fd->AddArray(vectorArray("CorePoints", q));
+}
+
+void KeepParticlesOfPiece(vtkPolyData *particles, int piece, int pieces) {
+  auto *ids = vtkIdTypeArray::SafeDownCast(particles->GetPointData()->GetArray("ParticleId"));
+  if (!ids || pieces <= 1)
+    return;
+  const vtkIdType n = particles->GetNumberOfPoints();
+  vtkNew<vtkPolyData> kept;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkPointData *from = particles->GetPointData();
+  vtkPointData *to = kept->GetPointData();
+  to->CopyAllocate(from, n);
+  vtkIdType k = 0;
+  for (vtkIdType i = 0; i < n; ++i) {
+    if (ids->GetValue(i) % pieces != piece)
+      continue;
+    points->InsertNextPoint(particles->GetPoint(i));
+    to->CopyData(from, i, k++);
+  }
+  kept->SetPoints(points);
+  kept->SetVerts(vertexCells(k));
+  kept->GetFieldData()->ShallowCopy(particles->GetFieldData());
+  particles->ShallowCopy(kept);
 }
 
 void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {

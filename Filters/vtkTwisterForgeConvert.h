@@ -26,7 +26,8 @@ namespace tfvtk {
 
 /// The core filament at the simulation's current time: a polyline with point arrays
 /// Velocity, Curvature, Tangent, Normal, Binormal, ArcLength and field data Circulation,
-/// CoreRadius, Time and Scene (the run's scene as JSON, which TornadoVelocity reads back).
+/// CoreRadius, Time, Scene (the run's scene as JSON, which TornadoVelocity reads back) and
+/// CorePoints (the polyline's points, 3 components: what pieces other than the first keep).
 TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation,
                                                vtkPolyData *output);
 
@@ -34,6 +35,11 @@ TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation
 /// ParticleAge, r, z (SPEC §4); field data Time. Empty for a scene without funnel.
 TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simulation,
                                                     vtkPolyData *output);
+
+/// Keeps of a Particles output the particles of piece `piece` of `pieces` (ParticleId mod
+/// pieces == piece): for a piece request that is not split over MPI ranks.
+TWISTERFORGEFILTERS_EXPORT void KeepParticlesOfPiece(vtkPolyData *particles, int piece,
+                                                     int pieces);
 
 /// The funnel surface r = f(z) swept around the curved core (quads), point arrays
 /// StreamFunction, Velocity, Height; field data Time.

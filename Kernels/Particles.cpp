@@ -18,6 +18,21 @@ namespace {
 constexpr double kTwoPi = 6.28318530717958647692;
 /// Round-off allowance of the lifetime test, as a fraction of dt (Particles.h, rule 1a).
 constexpr double kAgeTolerance = 1e-3;
+/// Thresholds tried per round of the cap's id search in a partitioned run (one global sum of
+/// this many counts a round: log base kSearchWays + 1 of the id range rounds).
+constexpr int kSearchWays = 16;
+
+/// The offset, within the ids [firstId, firstId + m) of one step, of the first id that piece
+/// `piece` of `pieces` owns (ParticleId mod pieces == piece).
+std::size_t firstOwnedOffset(std::int64_t firstId, int piece, int pieces) {
+  return std::size_t(((std::int64_t(piece) - firstId % pieces) % pieces + pieces) % pieces);
+}
+
+/// How many of the ids [firstId, firstId + m) that piece owns.
+std::size_t ownedCount(std::int64_t firstId, std::size_t m, int piece, int pieces) {
+  const std::size_t i0 = firstOwnedOffset(firstId, piece, pieces);
+  return i0 < m ? (m - 1 - i0) / std::size_t(pieces) + 1 : 0;
+}
 
 bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
 
@@ -91,6 +106,71 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
 
 ParticleSystem::~ParticleSystem() = default;
 
+void ParticleSystem::setPartition(const ParticlePartition &partition) {
+  if (partition.pieces < 1 || partition.piece < 0 || partition.piece >= partition.pieces)
+    throw Error("particles: piece " + std::to_string(partition.piece) + " of " +
+                std::to_string(partition.pieces) + ": the piece must be in [0, pieces)");
+  if (partition.pieces > 1 && !partition.sum)
+    throw Error("particles: a run split over " + std::to_string(partition.pieces) +
+                " pieces needs a global sum (the particle cap counts all pieces)");
+  partition_ = partition;
+  if (partition.pieces > 1)
+    oldestIds_.reserve(capacity_);
+  reset();
+}
+
+template <class Keep>
+std::size_t ParticleSystem::dropForCap(std::size_t survivors, std::size_t m, const Keep &keep) {
+  if (partition_.pieces == 1)
+    return survivors + m > capacity_ ? survivors + m - capacity_ : 0;
+  // The cap over all pieces. Below it (the bound says so) no piece needs to ask the others.
+  const std::int64_t cap = std::int64_t(capacity_), mAll = std::int64_t(m);
+  if (mAll == 0)
+    return 0; // nothing seeded: the global count cannot grow past the cap
+  if (globalBound_ + mAll <= cap) {
+    globalBound_ += mAll;
+    return 0;
+  }
+  std::int64_t all = std::int64_t(survivors);
+  partition_.sum(&all, 1);
+  const std::int64_t drop = all + mAll > cap ? all + mAll - cap : 0;
+  globalBound_ = all + mAll - drop;
+  if (drop == 0)
+    return 0;
+  // The `drop` smallest ids of the union: the smallest T with #{survivor ids < T} = drop
+  // (ids are distinct, so that count grows by at most one per unit of T). Only this piece's
+  // `drop` oldest survivors can be among them; they are in id order.
+  oldestIds_.clear();
+  for (std::size_t i = 0, n = count(); i < n && std::int64_t(oldestIds_.size()) < drop; ++i)
+    if (keep(i))
+      oldestIds_.push_back(id_[i]);
+  auto below = [&](std::int64_t t) {
+    return std::int64_t(std::lower_bound(oldestIds_.begin(), oldestIds_.end(), t) -
+                        oldestIds_.begin());
+  };
+  // Invariant: #{ids < lo} < drop <= #{ids < hi}; every id is below the next step's first.
+  std::int64_t lo = 0, hi = (lastStep_ + 1) * std::int64_t(settings_.perStep);
+  std::int64_t thresholds[kSearchWays], counts[kSearchWays];
+  while (hi - lo > 1) {
+    for (int k = 0; k < kSearchWays; ++k) {
+      thresholds[k] = lo + std::max<std::int64_t>(1, (hi - lo) * (k + 1) / (kSearchWays + 1));
+      thresholds[k] = std::min(thresholds[k], hi - 1);
+      counts[k] = below(thresholds[k]);
+    }
+    partition_.sum(counts, kSearchWays);
+    std::int64_t newLo = lo, newHi = hi;
+    for (int k = 0; k < kSearchWays; ++k) {
+      if (counts[k] < drop)
+        newLo = std::max(newLo, thresholds[k]);
+      else
+        newHi = std::min(newHi, thresholds[k]);
+    }
+    lo = newLo;
+    hi = newHi;
+  }
+  return std::size_t(below(hi));
+}
+
 void ParticleSystem::setExecution(const ParticleExecution &execution) {
   execution_ = execution;
   device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor);
@@ -105,6 +185,7 @@ void ParticleSystem::reset() {
   id_.clear();
   stats_ = ParticleStepStats();
   lastStep_ = -1;
+  globalBound_ = 0;
 }
 
 ParticleState ParticleSystem::saveState() const {
@@ -132,6 +213,7 @@ void ParticleSystem::restoreState(const ParticleState &state) {
   id_.assign(state.id.begin(), state.id.end());
   lastStep_ = state.lastStep;
   stats_ = ParticleStepStats();
+  globalBound_ = std::int64_t(capacity_); // unknown: the next step asks the other pieces
   if (device_.resident() && n > 0)
     device_.push(0, n);
 }
@@ -158,10 +240,9 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   if (flow.nVertices < 2 || !flow.core || !flow.arcLength)
     throw Error("particles: the flow snapshot has no core (needs >= 2 vertices)");
   const std::size_t m =
-      std::min(std::size_t(settings_.perStep), capacity_); // new particles this step
+      std::min(std::size_t(settings_.perStep), capacity_); // new particles this step (all pieces)
   if (m > 0 && (flow.nProfile < 1 || !flow.profileRadius || !flow.profileSlope))
     throw Error("particles: the flow snapshot has no profile to seed in");
-  lastStep_ = step;
   stats_ = ParticleStepStats();
 
   // 1. Removal, in one stable pass. Pass a counts the survivors of 1a and 1b, so that 1c
@@ -210,7 +291,9 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   stats_.expired = expired;
   stats_.leftDomain = outside + nonFinite;
   stats_.nonFinite = nonFinite;
-  const std::size_t drop = survivors + m > capacity_ ? survivors + m - capacity_ : 0;
+  const std::size_t drop =
+      dropForCap(survivors, m, [&](std::size_t i) { return fate(i) == Keep; });
+  lastStep_ = step;
   stats_.dropped = drop;
   // Pass b: stable compaction, from the first particle that goes (nothing moves before it).
   std::size_t kept = n0;
@@ -236,15 +319,18 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
     kept = w;
   }
 
-  // 2. Seeding at the back (no reallocation: n ≤ capacity, reserved up front).
-  const std::size_t n = kept + m;
+  // 2. Seeding at the back (no reallocation: n ≤ capacity, reserved up front), of the new
+  // particles this piece owns.
+  const std::size_t mOwned = ownedCount(step * std::int64_t(settings_.perStep), m,
+                                        partition_.piece, partition_.pieces);
+  const std::size_t n = kept + mOwned;
   x_.resize(n);
   y_.resize(n);
   z_.resize(n);
   age_.resize(n);
   id_.resize(n);
   seed(flow, step, ground, kept, m);
-  stats_.seeded = m;
+  stats_.seeded = mOwned;
 
   // 3. Advection of all, then ageing.
   device_.push(std::min(firstMoved, kept), n); // what compaction moved, and the new ones
@@ -266,22 +352,26 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
   const std::uint64_t seed = settings_.seed;
   const std::uint64_t key = std::uint64_t(step);
   const std::int64_t firstId = step * std::int64_t(settings_.perStep);
+  // The global indices i of this step's new particles that this piece owns, i0, i0 + P, ...
+  // (all of them, in order, for one piece); w is where particle i goes.
+  const std::size_t i0 = firstOwnedOffset(firstId, partition_.piece, partition_.pieces);
+  const std::size_t stride = std::size_t(partition_.pieces);
   if (settings_.emit == EmitMode::Base) {
     const Vec3 g0 = groundPointOfCore(flow, ground);
     Vec3 e1, e2;
     orthonormalBasis(ground.normal, e1, e2);
     const double radius = k * profileRadiusAt(flow, 0.0);
-    for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t i = i0, w = begin; i < m; i += stride, ++w) {
       double u[2];
       counterUniform2(seed, key, std::uint32_t(i), 0, u);
       const double rho = radius * std::sqrt(u[0]);
       const double theta = kTwoPi * u[1];
       const Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
-      x_[begin + i] = p.x;
-      y_[begin + i] = p.y;
-      z_[begin + i] = p.z;
-      age_[begin + i] = 0.0;
-      id_[begin + i] = firstId + std::int64_t(i);
+      x_[w] = p.x;
+      y_[w] = p.y;
+      z_[w] = p.z;
+      age_[w] = 0.0;
+      id_[w] = firstId + std::int64_t(i);
     }
     return;
   }
@@ -289,7 +379,7 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
   const int nv = flow.nVertices;
   const double *arc = flow.arcLength;
   const double length = arc[nv - 1];
-  for (std::size_t i = 0; i < m; ++i) {
+  for (std::size_t i = i0, w = begin; i < m; i += stride, ++w) {
     double u01[2], u23[2]; // u₀, u₁ (stream 0) and u₂ (stream 1)
     counterUniform2(seed, key, std::uint32_t(i), 0, u01);
     counterUniform2(seed, key, std::uint32_t(i), 1, u23);
@@ -313,11 +403,11 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     const double theta = kTwoPi * u23[0];
     const Vec3 p =
         Vec3(c[0], c[1], c[2]) + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
-    x_[begin + i] = p.x;
-    y_[begin + i] = p.y;
-    z_[begin + i] = p.z;
-    age_[begin + i] = 0.0;
-    id_[begin + i] = firstId + std::int64_t(i);
+    x_[w] = p.x;
+    y_[w] = p.y;
+    z_[w] = p.z;
+    age_[w] = 0.0;
+    id_[w] = firstId + std::int64_t(i);
   }
 }
 

@@ -46,6 +46,20 @@
 // seed point. Step indices must increase from call to call (ids stay unique); reset()
 // empties the system and allows any index again.
 //
+// Partitioned over pieces (MPI ranks, Documentation/parallel.md; setPartition): a system that is
+// piece p of P owns the particles whose ParticleId mod P == p, and only those: it seeds,
+// advects and removes them, and nothing else. Every rule above stays global: seeding draws
+// particle i of step n from (seed, n, i) whichever piece owns it, and the cap (1c) counts the
+// particles of all pieces, through the partition's `sum` (a global sum, the filter's MPI
+// AllReduce; the engine knows nothing of MPI): when the pieces' survivors plus the new ones
+// exceed the cap, the D oldest survivors of the union go, i.e. the D smallest ParticleIds,
+// found by a k-ary search on the id with one `sum` of kSearchWays counts per round (the
+// particles are in id order on every piece). So the union of the pieces is, particle for
+// particle, the serial system. The sum is called only while the cap can bind (an upper bound
+// of the global count, exact after each reduction, says when it cannot): never in a run that
+// stays below the cap. Every piece must make the same calls (the same steps) in the same order.
+// Each piece reserves the whole cap (its share can reach it when particles leave unevenly).
+//
 // On the device the positions are resident for the system's life (ParticlePositionsOnDevice:
 // allocated to the cap once); removal and seeding run on the host, which then pushes what
 // they changed (from the first particle the compaction moved, or only the new ones) and pulls
@@ -60,6 +74,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace tf {
@@ -111,6 +126,15 @@ struct ParticleState {
   }
 };
 
+/// Which particles a system owns when the run is split over pieces (MPI ranks).
+struct ParticlePartition {
+  int piece = 0;  ///< this system's piece, in [0, pieces)
+  int pieces = 1; ///< how many pieces share the run, >= 1
+  /// Sums `count` values element-wise over all pieces, in place (a global AllReduce): needed
+  /// when pieces > 1 and the cap can bind; every piece calls it at the same points.
+  std::function<void(std::int64_t *values, int count)> sum;
+};
+
 class ParticleSystem {
 public:
   /// Validates the settings (tf::Error naming "particles.<key>"), resolves "particles.device"
@@ -127,6 +151,14 @@ public:
   /// Overrides where the loops run (benchmarks, tests). Device in a build without offload
   /// runs the host loop; in an offload build without a device, the host fallback.
   void setExecution(const ParticleExecution &execution);
+
+  /// Owns only the particles of one piece from now on (the rules above); the default is the
+  /// whole run (one piece). tf::Error for piece outside [0, pieces), or pieces > 1 without
+  /// `sum`. Call before the first step (it resets the system).
+  void setPartition(const ParticlePartition &partition);
+  const ParticlePartition &partition() const { return partition_; }
+  /// Whether this system owns particle `id` (ParticleId mod pieces == piece).
+  bool owns(std::int64_t id) const { return id % partition_.pieces == partition_.piece; }
 
   /// Empties the system; the next step may have any index.
   void reset();
@@ -171,6 +203,10 @@ public:
 private:
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
             std::size_t begin, std::size_t m);
+  /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of
+  /// the whole run (rule 1c, over all pieces); `keep(i)` says whether particle i survives.
+  template <class Keep>
+  std::size_t dropForCap(std::size_t survivors, std::size_t m, const Keep &keep);
 
   ParticleSettings settings_;
   ParticleFlowKernels kernels_;
@@ -181,6 +217,9 @@ private:
   ParticlePositionsOnDevice device_;
   ParticleStepStats stats_;
   std::int64_t lastStep_ = -1;
+  ParticlePartition partition_;
+  std::int64_t globalBound_ = 0;       // >= the particles of all pieces (partitioned runs)
+  std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to the cap
 };
 
 } // namespace tf

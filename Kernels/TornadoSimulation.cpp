@@ -197,6 +197,13 @@ void TornadoSimulation::reset() {
     particles_->reset();
 }
 
+void TornadoSimulation::setParticlePartition(const ParticlePartition &partition) {
+  if (particles_)
+    particles_->setPartition(partition);
+  checkpoints_.clear();
+  reset();
+}
+
 const FlowField &TornadoSimulation::flow() {
   if (!particles_)
     throw Error("funnel: a closed core (core.closed = true) has no funnel");

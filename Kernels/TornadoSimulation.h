@@ -69,6 +69,11 @@ public:
   /// Back to t = 0 (checkpoints are kept).
   void reset();
 
+  /// Splits the particles over pieces (MPI ranks): this run then owns only the particles of
+  /// one piece (ParticleSystem::setPartition; Documentation/parallel.md). Back to t = 0, the
+  /// checkpoints dropped. No effect on a scene without funnel.
+  void setParticlePartition(const ParticlePartition &partition);
+
   /// Checkpoints every `everyFrames` frames (>= 1) within `budgetBytes` of memory (0: none).
   /// Defaults: every 10 frames, 256 MiB.
   void setCheckpointPolicy(int everyFrames, std::size_t budgetBytes);

@@ -77,3 +77,20 @@ twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB
 
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
+
+# Issue 8 (Documentation/parallel.md): the Tornado on ParaView's distributed engine, 2 ranks of
+# mpirun … pvbatch against a serial run; registered only where mpirun and pvbatch are found.
+find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI tests")
+find_program(TWISTERFORGE_PVBATCH NAMES pvbatch HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
+  DOC "pvbatch of the ParaView the plug-in is built against, for the MPI tests")
+if(TWISTERFORGE_MPIEXEC AND TWISTERFORGE_PVBATCH)
+  foreach(case series cap velocity)
+    twisterforge_add_python_test(MPI.Parallel.${case} TestTornadoParallel.py mpi 120 ARGS ${case})
+    set_property(TEST MPI.Parallel.${case} APPEND PROPERTY ENVIRONMENT
+      "MPIEXEC=${TWISTERFORGE_MPIEXEC};PVBATCH=${TWISTERFORGE_PVBATCH};PVPYTHON=${TWISTERFORGE_PVPYTHON}")
+    # Two ranks of their own: not beside other tests on a 2-core machine.
+    set_property(TEST MPI.Parallel.${case} PROPERTY PROCESSORS 2)
+  endforeach()
+else()
+  message(STATUS "mpirun or pvbatch not found: the MPI tests (label mpi) are skipped")
+endif()
