@@ -18,10 +18,14 @@
 #endif
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <condition_variable>
+#include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace tf;
@@ -995,4 +999,206 @@ TEST(Funnel, DefaultKernelsThreadAndExecutorIndependent) {
     EXPECT_TRUE(a == run(two)) << "swirl " << swirl;
     EXPECT_TRUE(a == run(device)) << "swirl " << swirl;
   }
+}
+
+// =======================================================================================
+// Partitioned over pieces (MPI ranks; Particles.h, Documentation/parallel.md). The pieces run
+// in threads here, the global sum a barrier across them: the stand-in for MPI's AllReduce.
+namespace {
+
+/// Element-wise sum of `pieces` threads' values, returned to all; counts its calls.
+class ThreadSum {
+public:
+  explicit ThreadSum(int pieces) : pieces_(pieces) {}
+  void operator()(std::int64_t *values, int count) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const long generation = generation_;
+    if (arrived_ == 0)
+      sum_.assign(std::size_t(count), 0);
+    for (int i = 0; i < count; ++i)
+      sum_[std::size_t(i)] += values[i];
+    if (++arrived_ == pieces_) {
+      result_ = sum_;
+      arrived_ = 0;
+      ++generation_;
+      ++calls_;
+      done_.notify_all();
+    } else {
+      done_.wait(lock, [&] { return generation_ != generation; });
+    }
+    std::copy(result_.begin(), result_.end(), values);
+  }
+  long calls() const { return calls_; }
+
+private:
+  int pieces_;
+  std::mutex mutex_;
+  std::condition_variable done_;
+  std::vector<std::int64_t> sum_, result_;
+  int arrived_ = 0;
+  long generation_ = 0, calls_ = 0;
+};
+
+struct PieceRun {
+  std::vector<ParticleState> states; // after every step
+  std::vector<ParticleStepStats> stats;
+};
+
+/// Runs `steps` steps of the analytic flow `Flow` (parameters from `flow`) on `pieces` pieces,
+/// one thread each.
+template <class Flow>
+std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const ParticleSettings &s,
+                                const ParticleDomain &domain, int steps, double dt,
+                                long *sums = nullptr) {
+  ThreadSum sum(pieces);
+  std::vector<PieceRun> runs{std::size_t(pieces)};
+  auto work = [&](int piece) {
+    ParticleSystem ps(s, makeParticleFlowKernels<Flow>());
+    ParticleExecution exec;
+    exec.threads = 1;
+    ps.setExecution(exec);
+    ParticlePartition partition;
+    partition.piece = piece;
+    partition.pieces = pieces;
+    if (pieces > 1)
+      partition.sum = [&sum](std::int64_t *v, int n) { sum(v, n); };
+    ps.setPartition(partition);
+    for (int n = 0; n < steps; ++n) {
+      ps.step(flow.field, n, dt, GroundPlane(), domain);
+      runs[std::size_t(piece)].states.push_back(ps.saveState());
+      runs[std::size_t(piece)].stats.push_back(ps.stats());
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int p = 0; p < pieces; ++p)
+    threads.emplace_back(work, p);
+  for (std::thread &t : threads)
+    t.join();
+  if (sums)
+    *sums = sum.calls();
+  return runs;
+}
+
+/// The union of the pieces' states after step k, in id order.
+ParticleState unionAt(const std::vector<PieceRun> &runs, std::size_t k) {
+  std::vector<std::pair<std::int64_t, std::array<double, 4>>> all;
+  for (const PieceRun &r : runs) {
+    const ParticleState &s = r.states[k];
+    for (std::size_t i = 0; i < s.id.size(); ++i)
+      all.push_back({s.id[i], {s.x[i], s.y[i], s.z[i], s.age[i]}});
+  }
+  std::sort(all.begin(), all.end(),
+            [](const auto &a, const auto &b) { return a.first < b.first; });
+  ParticleState u;
+  for (const auto &p : all) {
+    u.id.push_back(p.first);
+    u.x.push_back(p.second[0]);
+    u.y.push_back(p.second[1]);
+    u.z.push_back(p.second[2]);
+    u.age.push_back(p.second[3]);
+  }
+  return u;
+}
+
+bool sameState(const ParticleState &a, const ParticleState &b) {
+  auto same = [](const auto &u, const auto &v) {
+    return u.size() == v.size() &&
+           (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(u[0])) == 0);
+  };
+  return same(a.id, b.id) && same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z) &&
+         same(a.age, b.age);
+}
+
+} // namespace
+
+TEST(ParticlePartition, UnionIsTheSerialSystemBitwise) {
+  // Removals of every kind — the domain (a 20 m/s wind carries particles out of a 20 m
+  // radius), the cap (301 a step, lifetime 30 steps, cap 4999: binds from step 17 on), the
+  // lifetime (0.15 s, 3 steps, in the second case) — with "base" and "core" seeding: after
+  // every step the union of 2 and of 3 pieces equals the serial system, particle for particle
+  // and bit for bit; every piece holds only its own ids; the pieces' counts of seeded and
+  // dropped particles add up to the serial ones.
+  TestFlow flow = verticalFlow();
+  flow.field.circulation = 20.0; // UniformFlow: v = (20, 3, 0.5) m/s
+  flow.field.alpha = 3.0;
+  flow.field.delta2 = 0.5;
+  ParticleDomain domain;
+  domain.radius = 20.0;
+  domain.top = 50.0;
+  for (EmitMode emit : {EmitMode::Base, EmitMode::Core}) {
+    const ParticleSettings s = settings(301, 4999, emit == EmitMode::Base ? 1.5 : 0.15, emit);
+    const std::vector<PieceRun> serial =
+        runPieces<UniformFlow>(1, flow, s, domain, 40, 0.05);
+    std::size_t dropped = 0, left = 0;
+    for (const ParticleStepStats &st : serial[0].stats) {
+      dropped += st.dropped;
+      left += st.leftDomain;
+    }
+    if (emit == EmitMode::Base) {
+      ASSERT_GT(dropped, 0u); // the cap binds
+      ASSERT_GT(left, 0u);    // particles leave the domain
+    }
+    for (int pieces : {2, 3}) {
+      const std::vector<PieceRun> runs =
+          runPieces<UniformFlow>(pieces, flow, s, domain, 40, 0.05);
+      for (std::size_t k = 0; k < serial[0].states.size(); ++k) {
+        ASSERT_TRUE(sameState(unionAt(runs, k), serial[0].states[k]))
+            << pieces << " pieces, step " << k;
+        std::size_t seeded = 0, drop = 0;
+        for (int p = 0; p < pieces; ++p) {
+          for (std::int64_t id : runs[std::size_t(p)].states[k].id)
+            ASSERT_EQ(id % pieces, p);
+          seeded += runs[std::size_t(p)].stats[k].seeded;
+          drop += runs[std::size_t(p)].stats[k].dropped;
+        }
+        EXPECT_EQ(seeded, serial[0].stats[k].seeded);
+        EXPECT_EQ(drop, serial[0].stats[k].dropped);
+      }
+    }
+  }
+}
+
+TEST(ParticlePartition, BalancedWithinOne) {
+  // No particle leaves the domain: the live ids are consecutive (the oldest go first, by
+  // lifetime or by the cap), so each of P pieces holds total/P rounded up or down.
+  for (int pieces : {2, 3, 4}) {
+    const ParticleSettings s = settings(7, 333, 0.3);
+    const std::vector<PieceRun> runs =
+        runPieces<StillFlow>(pieces, verticalFlow(), s, hugeDomain(), 60, 0.01);
+    for (std::size_t k = 0; k < 60; ++k) {
+      std::size_t total = 0;
+      for (const PieceRun &r : runs)
+        total += r.states[k].id.size();
+      for (const PieceRun &r : runs) {
+        const double share = double(total) / pieces;
+        EXPECT_LE(std::abs(double(r.states[k].id.size()) - share), 1.0)
+            << pieces << " pieces, step " << k;
+      }
+    }
+  }
+}
+
+TEST(ParticlePartition, NoSumBelowTheCap) {
+  // A run that never reaches the cap needs no communication; one at the cap, a sum a step
+  // (plus a few rounds of the id search when particles must go).
+  long sums = -1;
+  runPieces<StillFlow>(2, verticalFlow(), settings(5, 1000, 1.0), hugeDomain(), 50, 0.01, &sums);
+  EXPECT_EQ(sums, 0);
+  runPieces<StillFlow>(2, verticalFlow(), settings(5, 100, 1.0), hugeDomain(), 50, 0.01, &sums);
+  EXPECT_GE(sums, 50 - 20); // the cap binds from step 20 on: at least one sum a step
+}
+
+TEST(ParticlePartition, SettingsValidated) {
+  ParticleSystem ps(settings(5, 100, 1.0), makeParticleFlowKernels<StillFlow>());
+  ParticlePartition p;
+  p.pieces = 2;
+  EXPECT_THROW(ps.setPartition(p), Error); // no sum
+  p.sum = [](std::int64_t *, int) {};
+  p.piece = 2;
+  EXPECT_THROW(ps.setPartition(p), Error); // piece outside [0, pieces)
+  p.piece = -1;
+  EXPECT_THROW(ps.setPartition(p), Error);
+  p.piece = 1;
+  p.pieces = 0;
+  EXPECT_THROW(ps.setPartition(p), Error);
 }

@@ -78,6 +78,9 @@ twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB
 # The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
 
+# Issue 8: pieces asked for in one process (a streamed request): the union is the whole run.
+twisterforge_add_python_test(Python.TornadoPieces TestTornadoParallel.py pvpython 120 ARGS streamed)
+
 # Issue 8 (Documentation/parallel.md): the Tornado on ParaView's distributed engine, 2 ranks of
 # mpirun … pvbatch against a serial run; registered only where mpirun and pvbatch are found.
 find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI tests")

@@ -22,6 +22,10 @@
                                   Tornado Velocity on the distributed Particles (each rank
                                   samples its own points with the core its Core piece carries)
                                   gives back the particles' own Velocity.
+  TestTornadoParallel.py streamed pieces 0..2 of 3 asked for in one pvpython process (no MPI
+                                  ranks to sum with): their union is the whole run's particles;
+                                  Core, Funnel, Glyphs, Profile in piece 0 only, the Core's field
+                                  data (Scene, CorePoints) in every piece.
 
 Environment (Testing/Python/CMakeLists.txt): MPIEXEC, PVBATCH, and tftest's.
 """
@@ -245,6 +249,59 @@ def velocity():
           "data; Tornado Velocity on the distributed particles reproduces their Velocity")
 
 
+def streamed():
+    """Pieces asked for in one process (no ranks to sum with: the source simulates every
+    particle and keeps its share): the union of pieces 0..2 of 3 is the whole run."""
+    from paraview.simple import OutputPort
+    tftest.load_plugin(globals())
+    scene = tftest.derived_scene("streamed.json", {"time.frames": 4, "particles.per_step": 5,
+                                                   "particles.max": 401})
+    tornado = Tornado(SceneFile=scene)  # noqa: F821 (from the plug-in)
+    tornado.UpdatePipelineInformation()
+    t = tornado.TimestepValues[-1]
+    algorithm = tornado.GetClientSideObject()
+
+    def piece(number, count):
+        algorithm.UpdateTimeStep(t, number, count, 0)
+        out = []
+        for port in range(5):
+            data = algorithm.GetOutputDataObject(port).NewInstance()
+            data.DeepCopy(algorithm.GetOutputDataObject(port))
+            out.append(data)
+        return out
+
+    whole = piece(0, 1)
+    ref_ids = ids_of(whole[1])
+    check(len(ref_ids) == 401, "the whole run holds the cap's 401 particles (got %d)" % len(ref_ids))
+    ids, points = [], []
+    for number in range(3):
+        part = piece(number, 3)
+        mine = ids_of(part[1])
+        check(numpy.all(mine % 3 == number), "piece %d of 3 holds its own particles" % number)
+        ids.append(mine)
+        points.append(tftest.points_of(part[1]))
+        core = part[0]
+        check(core.GetFieldData().GetAbstractArray("Scene") is not None and
+              core.GetFieldData().GetArray("CorePoints") is not None,
+              "piece %d's Core carries Scene and CorePoints" % number)
+        for port in (0, 2, 3):
+            expected = whole[port].GetNumberOfPoints() if number == 0 else 0
+            check(part[port].GetNumberOfPoints() == expected,
+                  "piece %d, port %d: %d points (expected %d)"
+                  % (number, port, part[port].GetNumberOfPoints(), expected))
+        rows = part[4].GetNumberOfRows()
+        check(rows == (whole[4].GetNumberOfRows() if number == 0 else 0),
+              "piece %d's Profile has %d rows" % (number, rows))
+    ids = numpy.concatenate(ids)
+    order, ref_order = numpy.argsort(ids), numpy.argsort(ref_ids)
+    check(numpy.array_equal(ids[order], ref_ids[ref_order]),
+          "the union of the 3 pieces has the whole run's ParticleIds, once each")
+    if len(ids) == len(ref_ids):
+        check(numpy.array_equal(numpy.concatenate(points)[order],
+                                tftest.points_of(whole[1])[ref_order]),
+              "and its positions, bitwise")
+
+
 if __name__ == "__main__":
-    {"series": series, "cap": cap, "velocity": velocity}[sys.argv[1]]()
+    {"series": series, "cap": cap, "velocity": velocity, "streamed": streamed}[sys.argv[1]]()
     tftest.finish()
