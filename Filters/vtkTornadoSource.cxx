@@ -286,6 +286,8 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
     vtkInformation *outInfo = outputVector->GetInformationObject(port);
     outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
     outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+    // Any piece can be asked for, on every port (how each port splits: kPortSplit).
+    outInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   }
 
   tf::Scene scene;
@@ -304,10 +306,6 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
                  static_cast<int>(times.size()));
     outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
   }
-  // Any piece can be asked for, on every port (the split per port: kPortSplit).
-  for (int port = 0; port < ports; ++port)
-    outputVector->GetInformationObject(port)->Set(
-      vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   return 1;
 }
 
@@ -336,10 +334,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     pieces = std::max(1, timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()));
     piece = timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
   }
-  if (piece < 0 || piece >= pieces) {
-    // An empty piece (asked for more pieces than ... never by ParaView, but allowed).
-    return 1;
-  }
+  if (piece < 0 || piece >= pieces)
+    return 1; // no such piece: the outputs stay empty
 
   tf::Scene scene;
   std::string error;

@@ -1,7 +1,7 @@
 """Runs a TwisterForge scene on ParaView's distributed engine and writes the parallel series.
 
     mpirun -np N pvbatch scripts/pvbatch_run.py --scene SCENE.json --out DIR
-        [--plugin TwisterForge.so] [--frames K] [--ports core,particles,funnel]
+        [--plugin TwisterForge.so] [--frames K] [--ports core,particles,funnel] [--no-write]
 
 (add --allow-run-as-root --oversubscribe to mpirun where needed; plain pvpython runs it on one
 process). Every rank computes the same core and advects its share of the particles
@@ -12,7 +12,8 @@ series ParaView opens as one dataset (part i = the i-th port listed), then print
     pvbatch_run: ranks N frames K particles P wall W s (S s/frame)
 
 W is the wall time of the whole run (simulation and writing; the plug-in's loading excluded)
-and P the particles at the last frame, merged over the ranks.
+and P the particles at the last frame, merged over the ranks. --no-write updates the Tornado
+frame by frame and writes nothing (a benchmark of the simulation itself).
 """
 import argparse
 import os
@@ -50,6 +51,8 @@ def main(argv):
                         help="frames to write (default: all of the scene's)")
     parser.add_argument("--ports", default="core,particles,funnel",
                         help="outputs to write, comma-separated, of " + ",".join(PORTS))
+    parser.add_argument("--no-write", action="store_true",
+                        help="simulate every frame, write nothing (benchmarks)")
     args = parser.parse_args(argv)
     ports = [p for p in args.ports.split(",") if p]
     for p in ports:
@@ -76,6 +79,9 @@ def main(argv):
         writers[name] = servermanager.writers.XMLPPolyDataWriter(
             Input=OutputPort(tornado, PORTS[name]), DataMode="Binary")
     for k, t in enumerate(times):
+        if args.no_write:
+            tornado.UpdatePipeline(t)
+            continue
         for part, name in enumerate(ports):
             fname = "%s_%04d.pvtp" % (name, k)
             writer = writers[name]
@@ -83,7 +89,8 @@ def main(argv):
             writer.UpdatePipeline(t)
             entries.append((t, part, fname))
     wall = time.perf_counter() - start
-    write_collection(os.path.join(args.out, "tornado.pvd"), entries)
+    if not args.no_write:
+        write_collection(os.path.join(args.out, "tornado.pvd"), entries)
 
     count = -1
     if "particles" in ports:  # the last frame's, merged over the ranks

@@ -18,8 +18,8 @@ PACKAGES=(
   python3-mpi4py libxt-dev libqt5opengl5-dev python3-numpy
   # the engine's libraries
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
-  # tests and benchmarks
-  libgtest-dev libbenchmark-dev
+  # tests and benchmarks (openmpi-bin: mpirun, for the MPI tests of issue 8)
+  libgtest-dev libbenchmark-dev openmpi-bin
   # the fuzz job (scripts/fuzz.sh): clang with libFuzzer and its sanitizers
   clang-14 libclang-rt-14-dev
   # rendering without a display, screenshots
