@@ -8,7 +8,8 @@
  *
  * Output ports (SPEC §6):
  *   0 "Core": the vortex filament (polyline) with point arrays Velocity, Curvature, Tangent,
- *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time;
+ *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time, Scene (JSON)
+ *     and CorePoints (the polyline again: what pieces other than the first keep);
  *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z;
  *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, Height;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
