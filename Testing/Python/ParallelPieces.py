@@ -7,6 +7,7 @@ written files cannot show: the writer leaves empty pieces out). Argument: a scen
      rank 0's piece has the polyline.
   2. Tornado Velocity on the distributed Particles (each rank samples its own points, with the
      core its own Core piece carries) gives back the particles' own Velocity.
+  The merged Profile table has its rows once (rank 0's).
 
 Prints "pieces: ok" when everything holds, "FAIL: ..." lines otherwise."""
 import os
@@ -101,6 +102,12 @@ else:
         check(len(polyline_points) and polyline_points[0] == expected,
               "rank %d's Core polyline has %d points (expected %d)"
               % (rank, polyline_points[0] if len(polyline_points) else -1, expected))
+
+# The Profile table from rank 0 only: the merge has its 200 samples once (theory.md, §4).
+tornado.UpdatePipeline(t)
+profile = servermanager.Fetch(tornado, None, None, 4)
+check(profile.GetNumberOfRows() == 200,
+      "the merged Profile has its 200 rows once (got %d)" % profile.GetNumberOfRows())
 
 # 2. Tornado Velocity on the distributed particles.
 own = Calculator(Input=OutputPort(tornado, 1), ResultArrayName="OwnVelocity",
