@@ -29,6 +29,12 @@ def default_plugin():
         here, "..", "build", "lib", "paraview-plugins", "TwisterForge", "TwisterForge.so"))
 
 
+def fail(message):
+    """An error: exit 1 (mpirun then stops the other ranks), no collection written."""
+    print("pvbatch_run: error: " + message, file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
 def write_collection(path, entries):
     """entries: (time, part, file) in order."""
     with open(path + ".tmp", "w") as f:
@@ -58,6 +64,8 @@ def main(argv):
     for p in ports:
         if p not in PORTS:
             parser.error("--ports: unknown output %r (one of %s)" % (p, ", ".join(PORTS)))
+    if not os.path.isfile(args.scene):
+        parser.error("--scene: no such file: " + args.scene)
 
     from paraview import servermanager
     from paraview.simple import LoadPlugin, OutputPort
@@ -67,7 +75,10 @@ def main(argv):
 
     tornado = Tornado(SceneFile=os.path.abspath(args.scene))  # noqa: F821 (from the plug-in)
     tornado.UpdatePipelineInformation()
-    times = list(tornado.TimestepValues) or [0.0]
+    times = list(tornado.TimestepValues)
+    if not times:
+        tornado.UpdatePipeline()  # reports the scene's error (vtkErrorMacro, naming the key)
+        fail("the scene could not be used (the Tornado's error is above)")
     if args.frames > 0:
         times = times[:args.frames]
     os.makedirs(args.out, exist_ok=True)
@@ -77,10 +88,13 @@ def main(argv):
     writers = {}
     for name in ports:
         writers[name] = servermanager.writers.XMLPPolyDataWriter(
-            Input=OutputPort(tornado, PORTS[name]), DataMode="Binary")
+            Input=OutputPort(tornado, PORTS[name]), DataMode="Binary",
+            GhostLevel=0)  # no ghost points (the same request as UpdatePipeline's)
     for k, t in enumerate(times):
+        tornado.UpdatePipeline(t)  # all outputs at once; the writers below reuse them
+        if tornado.GetDataInformation(0).GetNumberOfPoints() == 0:
+            fail("frame %d (t = %g s) failed (the Tornado's error is above)" % (k, t))
         if args.no_write:
-            tornado.UpdatePipeline(t)
             continue
         for part, name in enumerate(ports):
             fname = "%s_%04d.pvtp" % (name, k)
@@ -102,6 +116,6 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    # pvbatch must return from the script, not sys.exit() out of it (rank 0 would leave the
-    # other ranks waiting): usage errors exit by argparse (status 2) before anything starts.
+    # A successful run returns from the script (pvbatch then ends every rank cleanly); an
+    # error exits non-zero (status 2 for usage, 1 otherwise) and mpirun stops the other ranks.
     main(sys.argv[1:])

@@ -22,6 +22,8 @@
                                   Tornado Velocity on the distributed Particles (each rank
                                   samples its own points with the core its Core piece carries)
                                   gives back the particles' own Velocity.
+  TestTornadoParallel.py bad_scene a scene out of range on 2 ranks: pvbatch_run exits 1, the
+                                  message names the key, no tornado.pvd is written.
   TestTornadoParallel.py streamed pieces 0..2 of 3 asked for in one pvpython process (no MPI
                                   ranks to sum with): their union is the whole run's particles;
                                   Core, Funnel, Glyphs, Profile in piece 0 only, the Core's field
@@ -52,7 +54,7 @@ PORTS = "core,particles,funnel,glyphs"
 MPI = [MPIEXEC, "--allow-run-as-root", "--oversubscribe", "-np", str(RANKS)]
 
 
-def run(command):
+def run(command, expect=0):
     print("$ " + " ".join(command), flush=True)
     # pvpython is an MPI singleton: its OMPI_/PMIX_ variables would make the child mpirun
     # (and the child pvpython) think they run inside it.
@@ -63,8 +65,9 @@ def run(command):
     print(result.stdout.rstrip())
     if result.returncode != 0 or "ERROR" in result.stderr:
         print(result.stderr.rstrip())
-    check(result.returncode == 0, "%s exits 0 (got %d)" % (command[0], result.returncode))
-    check("ERROR" not in result.stderr, "no VTK error on stderr")
+    check(result.returncode == expect, "%s exits %d (got %d)" % (command[0], expect, result.returncode))
+    if expect == 0:
+        check("ERROR" not in result.stderr, "no VTK error on stderr")
     return result
 
 
@@ -249,6 +252,17 @@ def velocity():
           "data; Tornado Velocity on the distributed particles reproduces their Velocity")
 
 
+def bad_scene():
+    """A scene out of range on 2 ranks: exit 1, the error names the key, nothing is written."""
+    scene = tftest.derived_scene("bad.json", {"core.circulation": -1e9})
+    out = os.path.join(tftest.OUTPUT_DIR, "bad-parallel")
+    shutil.rmtree(out, ignore_errors=True)
+    result = run(MPI + [PVBATCH, RUNNER, "--scene", scene, "--out", out], expect=1)
+    check("core.circulation" in result.stderr, "the error names core.circulation")
+    check("pvbatch_run: error:" in result.stderr, "pvbatch_run reports the failure")
+    check(not os.path.exists(os.path.join(out, "tornado.pvd")), "no tornado.pvd is written")
+
+
 def streamed():
     """Pieces asked for in one process (no ranks to sum with: the source simulates every
     particle and keeps its share): the union of pieces 0..2 of 3 is the whole run."""
@@ -303,5 +317,6 @@ def streamed():
 
 
 if __name__ == "__main__":
-    {"series": series, "cap": cap, "velocity": velocity, "streamed": streamed}[sys.argv[1]]()
+    {"series": series, "cap": cap, "velocity": velocity, "streamed": streamed,
+     "bad_scene": bad_scene}[sys.argv[1]]()
     tftest.finish()
