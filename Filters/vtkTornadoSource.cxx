@@ -91,9 +91,16 @@ bool mpiPartition(int piece, int pieces, tf::ParticlePartition &partition) {
   partition.piece = piece;
   partition.pieces = pieces;
   partition.sum = [controller](std::int64_t *values, int count) {
-    std::vector<vtkTypeInt64> in(values, values + count), out(std::size_t(count), 0);
-    controller->AllReduce(in.data(), out.data(), count, vtkCommunicator::SUM_OP);
-    std::copy(out.begin(), out.end(), values);
+    // Through a buffer on the stack (no allocation a step): vtkTypeInt64 (long long) and
+    // std::int64_t (long) are distinct types here.
+    constexpr int kChunk = 64;
+    vtkTypeInt64 in[kChunk], out[kChunk];
+    for (int begin = 0; begin < count; begin += kChunk) {
+      const int n = std::min(kChunk, count - begin);
+      std::copy(values + begin, values + begin + n, in);
+      controller->AllReduce(in, out, vtkIdType(n), vtkCommunicator::SUM_OP);
+      std::copy(out, out + n, values + begin);
+    }
   };
   return true;
 }
