@@ -18,12 +18,16 @@ PACKAGES=(
   python3-mpi4py libxt-dev libqt5opengl5-dev python3-numpy
   # the engine's libraries
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
+  # the rigid solids (issue 9): Bullet, its double-precision build (bullet-float64)
+  libbullet-dev
   # tests and benchmarks (openmpi-bin: mpirun, for the MPI tests of issue 8)
   libgtest-dev libbenchmark-dev openmpi-bin
   # the fuzz job (scripts/fuzz.sh): clang with libFuzzer and its sanitizers
   clang-14 libclang-rt-14-dev
   # rendering without a display, screenshots
   xvfb xauth imagemagick mesa-utils
+  # driving the GUI for the user guide's screenshots (Documentation/make_screenshots.sh)
+  xdotool
   # OpenMP target offload (GCC 12, NVPTX)
   gcc-12-offload-nvptx
 )
