@@ -165,8 +165,13 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// Returns the same segment as the linear scan (the lowest index among equal distances: boxes
 /// are padded, so a box distance is a strict lower bound, and ties are visited), with its
 /// squared distance and foot parameter.
+/// `far`, when not null, receives a LOWER BOUND on the squared distance from x to every
+/// segment k with |k − best| > 1 (the smallest of those evaluated leaves' distances and of the
+/// pruned subtrees' box distances; 1e300 when there is none): the certificate of
+/// coreNearestSegmentHinted.
+constexpr int kHintLeaves = 16;
 inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
-                                  double &bestS) {
+                                  double &bestS, double *far = nullptr) {
   const float *nodes = ff.treeNodes;
   const int leaves = ff.treeLeaves;
   const int segments = ff.nVertices - 1;
@@ -174,6 +179,12 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
                pz = x[2] - ff.treeOrigin[2];
   int best = 0;
   double bd2 = 1e300, bs = 0.0;
+  // For `far`: the pruned subtrees' smallest box distance, and the evaluated leaves (the
+  // first kHintLeaves of them; later ones go into the lower bound directly: conservative).
+  double pruned = 1e300;
+  int nEval = 0;
+  int evalIndex[kHintLeaves];
+  double evalD2[kHintLeaves];
   int stackNode[kTreeStack];
   double stackBound[kTreeStack];
   int top = 0;
@@ -198,10 +209,21 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
       bd2 = better ? d2 : bd2;
       best = better ? j : best;
       bs = better ? s : bs;
+      if (far) {
+        if (nEval < kHintLeaves) {
+          evalIndex[nEval] = j;
+          evalD2[nEval] = d2;
+          ++nEval;
+        } else {
+          pruned = d2 < pruned ? d2 : pruned;
+        }
+      }
     }
     // The next subtree that may hold a nearer segment.
-    while (top > 0 && stackBound[top - 1] > bd2)
+    while (top > 0 && stackBound[top - 1] > bd2) {
+      pruned = stackBound[top - 1] < pruned ? stackBound[top - 1] : pruned;
       --top;
+    }
     if (top == 0)
       break;
     --top;
@@ -209,6 +231,136 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   }
   bestD2 = bd2;
   bestS = bs;
+  if (far) {
+    double lb = pruned;
+    for (int e = 0; e < nEval; ++e) {
+      const int dk = evalIndex[e] - best;
+      if ((dk > 1 || dk < -1) && evalD2[e] < lb)
+        lb = evalD2[e];
+    }
+    *far = lb;
+  }
+  return best;
+}
+
+/// The nearest polyline segment of x by the linear scan (the lowest index among equal
+/// distances), with its squared distance and foot parameter; `far` as in
+/// coreTreeNearestSegment (here exact).
+inline int coreScanNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
+                                  double &bestS, double *far = nullptr) {
+  const int segments = ff.nVertices - 1;
+  int best = 0;
+  double bd2 = 1e300, bs = 0.0;
+  for (int j = 0; j < segments; ++j) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, j, x, s);
+    if (d2 < bd2) {
+      bd2 = d2;
+      best = j;
+      bs = s;
+    }
+  }
+  bestD2 = bd2;
+  bestS = bs;
+  if (far) {
+    double lb = 1e300;
+    for (int j = 0; j < segments; ++j) {
+      if (j >= best - 1 && j <= best + 1)
+        continue;
+      double s;
+      const double d2 = corePolylineDistance2(ff, j, x, s);
+      lb = d2 < lb ? d2 : lb;
+    }
+    *far = lb;
+  }
+  return best;
+}
+
+/// The certificate of a hint (FlowField.h CoreHint: window centre j, lower bound D on the
+/// distance from the hint's point p to every segment k with |k − j| > 1) at a point x with
+/// δ = |x − p|: every segment's distance moves by at most δ (triangle inequality), so the
+/// segments outside the window are at least D − δ from x; when the nearest of the window's
+/// (at most 3) segments, computed exactly at x, is nearer than that, it is the unique global
+/// nearest among all but the window, and within the window the exact comparison (lowest
+/// index on ties) is the search's own. The margin taken off D when it is recorded
+/// (coreHintMargin) covers the distances' round-off (< 1e-12 m at these coordinates).
+inline double coreHintMargin(const double x[3], double d) {
+  const double ax = x[0] < 0.0 ? -x[0] : x[0], ay = x[1] < 0.0 ? -x[1] : x[1],
+               az = x[2] < 0.0 ? -x[2] : x[2];
+  const double m = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
+  return 1e-9 + 1e-9 * (m + d);
+}
+/// δ = |x − hint point|, or a negative number when the hint is unusable.
+inline double coreHintMoved(const CoreHint &h, const double x[3], int segments) {
+  if (h.segment < 0 || h.segment >= segments || !(h.far > 0.0))
+    return -1.0;
+  const double dx = x[0] - h.point[0], dy = x[1] - h.point[1], dz = x[2] - h.point[2];
+  const double delta = std::sqrt(dx * dx + dy * dy + dz * dz);
+  return delta < h.far ? delta : -1.0; // (NaN: −1)
+}
+
+/// The nearest of the hint's window segments at x (lowest index on ties), its squared
+/// distance and foot; returns whether the certificate holds (then it is the search's result).
+inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double x[3],
+                            int &best, double &bestD2, double &bestS, double &delta) {
+  const int segments = ff.nVertices - 1;
+  delta = coreHintMoved(h, x, segments);
+  if (!(delta >= 0.0))
+    return false;
+  const int lo = h.segment > 0 ? h.segment - 1 : 0;
+  const int hi = h.segment + 1 < segments ? h.segment + 1 : segments - 1;
+  best = lo;
+  bestD2 = corePolylineDistance2(ff, lo, x, bestS);
+  for (int k = lo + 1; k <= hi; ++k) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, k, x, s);
+    if (d2 < bestD2) {
+      bestD2 = d2;
+      best = k;
+      bestS = s;
+    }
+  }
+  const double bound = h.far - delta; // every segment outside the window is at least this far
+  return std::sqrt(bestD2) < bound;
+}
+inline bool coreHintHolds(const FlowField &ff, const CoreHint &h, const double x[3]) {
+  int b;
+  double d2, s, delta;
+  return coreHintNearest(ff, h, x, b, d2, s, delta);
+}
+
+/// The nearest polyline segment of x, as the tree (or, without one, the scan) returns it,
+/// with its squared distance and foot parameter: from the hint `in` when its certificate
+/// holds (at most three segment distances instead of a search), else by the search. When
+/// `out` is not null it receives the hint that x itself gives, for a point near x later
+/// (e.g. the RK2 midpoint).
+inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], double &bestD2,
+                                    double &bestS, const CoreHint *in, CoreHint *out) {
+  const int segments = ff.nVertices - 1;
+  int best = 0;
+  double delta = 0.0;
+  if (in && coreHintNearest(ff, *in, x, best, bestD2, bestS, delta)) {
+    if (out) { // the same window, its bound less the distance moved (still a lower bound)
+      out->segment = in->segment;
+      out->far = in->far - delta;
+      out->point[0] = x[0];
+      out->point[1] = x[1];
+      out->point[2] = x[2];
+    }
+    return best;
+  }
+  double far = 1e300;
+  if (ff.treeNodes && ff.treeLeaves >= segments)
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
+  else
+    best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
+  if (out) {
+    out->segment = best;
+    out->far = far < 1e299 ? std::sqrt(far) - coreHintMargin(x, std::sqrt(far)) : 1e300;
+    out->point[0] = x[0];
+    out->point[1] = x[1];
+    out->point[2] = x[2];
+  }
   return best;
 }
 
@@ -278,7 +430,17 @@ inline double coreSpanClosest(const FlowField &ff, int j, const double x[3], dou
 /// The smooth closest point of (x, y, z) on the core of ff (SPEC §3 curved core, algorithm at
 /// the top of this file). A core of fewer than 2 vertices is taken as the vertical line
 /// through its vertex (or through the origin when it has none).
+inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double py, double pz,
+                                        const CoreHint *hintIn, CoreHint *hintOut);
 inline CorePoint coreClosestPoint(const FlowField &ff, double px, double py, double pz) {
+  return coreClosestPointHinted(ff, px, py, pz, nullptr, nullptr);
+}
+
+/// coreClosestPoint with a warm start for its nearest-segment search (CoreHint: the same
+/// result, bit for bit, whenever the hint's certificate holds, the search otherwise); hintOut
+/// (may be null) receives the hint of this point.
+inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double py, double pz,
+                                        const CoreHint *hintIn, CoreHint *hintOut) {
   CorePoint cp;
   const double x[3] = {px, py, pz};
   const int n = ff.nVertices;
@@ -294,26 +456,16 @@ inline CorePoint coreClosestPoint(const FlowField &ff, double px, double py, dou
     cp.z = pz - o[2];
     cp.u = cp.z;
     cp.span = n == 1 ? 0 : -1;
+    if (hintOut)
+      hintOut->segment = -1;
     return cp;
   }
   const int segments = n - 1;
 
-  // 1. The nearest polyline segment (by the segment tree when the snapshot has one).
-  int best = 0;
+  // 1. The nearest polyline segment (by the segment tree when the snapshot has one; from the
+  // hint when its certificate holds).
   double bestD2 = 1e300, bestS = 0.0;
-  if (ff.treeNodes && ff.treeLeaves >= segments) {
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS);
-  } else {
-    for (int j = 0; j < segments; ++j) {
-      double s;
-      const double d2 = corePolylineDistance2(ff, j, x, s);
-      if (d2 < bestD2) {
-        bestD2 = d2;
-        best = j;
-        bestS = s;
-      }
-    }
-  }
+  const int best = coreNearestSegmentHinted(ff, x, bestD2, bestS, hintIn, hintOut);
 
   // 2./3. The candidates best−1, best, best+1 (−1 and `segments` being the end lines).
   double winD2 = 1e300, winU = 0.0;
