@@ -8,7 +8,8 @@
  *
  * Output ports (SPEC §6):
  *   0 "Core": the vortex filament (polyline) with point arrays Velocity, Curvature, Tangent,
- *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time;
+ *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time, Scene (JSON)
+ *     and CorePoints (the polyline again: what pieces other than the first keep);
  *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z;
  *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, Height;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
@@ -36,6 +37,12 @@
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
  * continues from the cached state; an earlier frame restarts from the latest checkpoint before
  * it (TornadoSimulation); any change of the scene rebuilds the run.
+ *
+ * Pieces (ParaView's distributed engine, Documentation/parallel.md): any piece can be asked
+ * for. Every piece computes the same core; the particles are split by ParticleId mod pieces
+ * (each rank advects its own, the cap counted over all ranks by an MPI sum); the Core,
+ * Funnel, Glyphs and Profile geometry is in piece 0 only, the other pieces keep their field
+ * data (Scene, Circulation, CoreRadius, Time, CorePoints), so a merge has no duplicates.
  *
  * Errors (a bad scene value, an unreadable file, a filament blow-up) are reported with
  * vtkErrorMacro naming the scene key, and the output is left empty.
@@ -267,10 +274,11 @@ protected:
   /// cannot be read or fails validation.
   bool CurrentScene(tf::Scene &scene, std::string &error);
 
-  /// Makes the cached simulation match `scene`, rebuilding it only when the scene changed.
+  /// Makes the cached simulation match `scene`, its terrain and the piece `piece` of `pieces`
+  /// asked for, rebuilding it only when one of them changed.
   bool PrepareSimulation(const tf::Scene &scene,
-                         const std::shared_ptr<const tf::TerrainSurface> &terrain,
-                         std::string &error);
+                         const std::shared_ptr<const tf::TerrainSurface> &terrain, int piece,
+                         int pieces, std::string &error);
   /// Hands the optional Solids and DebrisSeeds inputs (and a solids.file) to the simulation
   /// when they changed (issue 9).
   bool PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
@@ -333,7 +341,8 @@ private:
   int ProfilePreset = 0;         // Profile preset: 0 = the Keyframes table
   double PresetHeight = 1000.0;  // m
   double PresetBaseRadius = 40.0; // m
-  std::string SimulationScene; // the scene of Simulation, as JSON
+  std::string SimulationScene; // the scene of Simulation, as JSON (its terrain and piece)
+  bool ParticlesPartitioned = false; // Simulation owns one piece's particles (MPI ranks)
   std::shared_ptr<const tf::TerrainSurface> Terrain; // the terrain of Simulation (or null)
   std::string TerrainKey; // what Terrain was built from (file or input, array, error)
   std::string SimulationBodies; // the inputs handed to Simulation (their MTimes, solids.file)

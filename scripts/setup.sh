@@ -20,8 +20,8 @@ PACKAGES=(
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
   # the rigid solids (issue 9): Bullet, its double-precision build (bullet-float64)
   libbullet-dev
-  # tests and benchmarks
-  libgtest-dev libbenchmark-dev
+  # tests and benchmarks (openmpi-bin: mpirun, for the MPI tests of issue 8)
+  libgtest-dev libbenchmark-dev openmpi-bin
   # the fuzz job (scripts/fuzz.sh): clang with libFuzzer and its sanitizers
   clang-14 libclang-rt-14-dev
   # rendering without a display, screenshots

@@ -118,3 +118,23 @@ twisterforge_add_python_test(Examples.MuseumLoop ../../Data/museum_loop.py examp
   XVFB ARGS --frames 2 --out "${_tf_examples}/museum")
 # The plug-in's help (XML Documentation) is complete.
 twisterforge_add_python_test(Python.PluginHelp TestPluginHelp.py pvpython 60)
+
+# Issue 8: pieces asked for in one process (a streamed request): the union is the whole run.
+twisterforge_add_python_test(Python.TornadoPieces TestTornadoParallel.py pvpython 120 ARGS streamed)
+
+# Issue 8 (Documentation/parallel.md): the Tornado on ParaView's distributed engine, 2 ranks of
+# mpirun … pvbatch against a serial run; registered only where mpirun and pvbatch are found.
+find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI tests")
+find_program(TWISTERFORGE_PVBATCH NAMES pvbatch HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
+  DOC "pvbatch of the ParaView the plug-in is built against, for the MPI tests")
+if(TWISTERFORGE_MPIEXEC AND TWISTERFORGE_PVBATCH)
+  foreach(case series cap velocity bad_scene)
+    twisterforge_add_python_test(MPI.Parallel.${case} TestTornadoParallel.py mpi 120 ARGS ${case})
+    set_property(TEST MPI.Parallel.${case} APPEND PROPERTY ENVIRONMENT
+      "MPIEXEC=${TWISTERFORGE_MPIEXEC};PVBATCH=${TWISTERFORGE_PVBATCH};PVPYTHON=${TWISTERFORGE_PVPYTHON}")
+    # Two ranks of their own: not beside other tests on a 2-core machine.
+    set_property(TEST MPI.Parallel.${case} PROPERTY PROCESSORS 2)
+  endforeach()
+else()
+  message(STATUS "mpirun or pvbatch not found: the MPI tests (label mpi) are skipped")
+endif()
