@@ -169,9 +169,16 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// segment k with |k − best| > 1 (the smallest of those evaluated leaves' distances and of the
 /// pruned subtrees' box distances; 1e300 when there is none): the certificate of
 /// coreNearestSegmentHinted.
+/// `guess` (ignored unless in [0, segments)): a segment to start from (a persistent
+/// per-particle hint, Particles.h): its leaf is evaluated first, then the siblings of its
+/// path to the root are pushed (the leaf's sibling on top) and popped as usual, so a good
+/// guess prunes the tree at once instead of descending it. The result does not depend on the
+/// guess (any segment nearer than, or as near as, the best so far lies in a subtree whose box
+/// distance is below it, so it is visited, and the tie rule picks the lowest index): it is
+/// the scan's, bit for bit; only `far` (another valid lower bound) and the cost change.
 constexpr int kHintLeaves = 16;
 inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
-                                  double &bestS, double *far = nullptr) {
+                                  double &bestS, double *far = nullptr, int guess = -1) {
   const float *nodes = ff.treeNodes;
   const int leaves = ff.treeLeaves;
   const int segments = ff.nVertices - 1;
@@ -189,8 +196,23 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   double stackBound[kTreeStack];
   int top = 0;
   int k = 1;
+  bool descend = true;
+  if (guess >= 0 && guess < segments) {
+    int depth = 0;
+    while ((1 << depth) < leaves)
+      ++depth;
+    const int leaf = leaves + guess;
+    for (int d = 1; d <= depth && top < kTreeStack - 1; ++d) { // root's children first
+      const int sibling = (leaf >> (depth - d)) ^ 1;
+      stackNode[top] = sibling;
+      stackBound[top] = treeBoxDistance2(nodes + std::size_t(sibling) * kNodeStride, px, py, pz);
+      ++top;
+    }
+    k = leaf;
+    descend = false; // evaluate the guessed leaf, then pop
+  }
   for (;;) {
-    while (k < leaves) { // descend: the nearer child, the farther one pushed
+    while (descend && k < leaves) { // descend: the nearer child, the farther one pushed
       const int c = 2 * k;
       const float *left = nodes + std::size_t(c) * kNodeStride;
       const double dl = treeBoxDistance2(left, px, py, pz);
@@ -219,6 +241,7 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
         }
       }
     }
+    descend = true;
     // The next subtree that may hold a nearer segment.
     while (top > 0 && stackBound[top - 1] > bd2) {
       pruned = stackBound[top - 1] < pruned ? stackBound[top - 1] : pruned;
@@ -350,8 +373,11 @@ inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], doub
     return best;
   }
   double far = 1e300;
+  // A hint whose certificate fails (or one without: far = 0, a persistent per-particle
+  // segment index) still seeds the tree search with its segment (the same result).
   if (ff.treeNodes && ff.treeLeaves >= segments)
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr,
+                                  in ? in->segment : -1);
   else
     best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
   if (out) {

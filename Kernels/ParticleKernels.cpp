@@ -170,16 +170,19 @@ DeviceFlowField::~DeviceFlowField() {
 // ParticlePositionsOnDevice: resident particle positions.
 
 void ParticlePositionsOnDevice::attach(double *x, double *y, double *z, std::size_t capacity,
-                                       ParticleExecutor executor) {
+                                       ParticleExecutor executor, std::int32_t *segment) {
   release();
   x_ = x;
   y_ = y;
   z_ = z;
+  segment_ = segment;
   capacity_ = capacity;
 #ifdef TWISTERFORGE_OFFLOAD
   if (executor != ParticleExecutor::Device || capacity == 0)
     return;
-#pragma omp target enter data map(alloc : x[0 : capacity], y[0 : capacity], z[0 : capacity])
+  const std::size_t nSegment = segment ? capacity : 0;
+#pragma omp target enter data map(alloc : x[0 : capacity], y[0 : capacity], z[0 : capacity],   \
+                                      segment[0 : nSegment])
   mapped_ = true;
 #else
   (void)executor;
@@ -190,12 +193,15 @@ void ParticlePositionsOnDevice::release() {
 #ifdef TWISTERFORGE_OFFLOAD
   if (mapped_) {
     [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
-    const std::size_t capacity = capacity_;
-#pragma omp target exit data map(delete : x[0 : capacity], y[0 : capacity], z[0 : capacity])
+    [[maybe_unused]] std::int32_t *segment = segment_;
+    const std::size_t capacity = capacity_, nSegment = segment_ ? capacity_ : 0;
+#pragma omp target exit data map(delete : x[0 : capacity], y[0 : capacity], z[0 : capacity],   \
+                                     segment[0 : nSegment])
   }
 #endif
   mapped_ = false;
   x_ = y_ = z_ = nullptr;
+  segment_ = nullptr;
   capacity_ = 0;
 }
 
@@ -204,8 +210,11 @@ void ParticlePositionsOnDevice::push(std::size_t begin, std::size_t end) {
   if (!mapped_ || end <= begin)
     return;
   [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
-  const std::size_t length = end - begin;
-#pragma omp target update to(x[begin : length], y[begin : length], z[begin : length])
+  [[maybe_unused]] std::int32_t *segment = segment_;
+  const std::size_t length = end - begin, nSegment = segment_ ? length : 0;
+  const std::size_t segmentBegin = segment_ ? begin : 0;
+#pragma omp target update to(x[begin : length], y[begin : length], z[begin : length],        \
+                              segment[segmentBegin : nSegment])
 #else
   (void)begin;
   (void)end;
@@ -217,8 +226,11 @@ void ParticlePositionsOnDevice::pull(std::size_t begin, std::size_t end) {
   if (!mapped_ || end <= begin)
     return;
   [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
-  const std::size_t length = end - begin;
-#pragma omp target update from(x[begin : length], y[begin : length], z[begin : length])
+  [[maybe_unused]] std::int32_t *segment = segment_;
+  const std::size_t length = end - begin, nSegment = segment_ ? length : 0;
+  const std::size_t segmentBegin = segment_ ? begin : 0;
+#pragma omp target update from(x[begin : length], y[begin : length], z[begin : length],        \
+                              segment[segmentBegin : nSegment])
 #else
   (void)begin;
   (void)end;

@@ -116,7 +116,9 @@ public:
   ParticlePositionsOnDevice(const ParticlePositionsOnDevice &) = delete;
   ParticlePositionsOnDevice &operator=(const ParticlePositionsOnDevice &) = delete;
 
-  void attach(double *x, double *y, double *z, std::size_t capacity, ParticleExecutor executor);
+  /// `segment` (may be null): the persistent hints, resident and copied with the positions.
+  void attach(double *x, double *y, double *z, std::size_t capacity, ParticleExecutor executor,
+              std::int32_t *segment = nullptr);
   void release();
   void push(std::size_t begin, std::size_t end);
   void pull(std::size_t begin, std::size_t end);
@@ -124,6 +126,7 @@ public:
 
 private:
   double *x_ = nullptr, *y_ = nullptr, *z_ = nullptr;
+  std::int32_t *segment_ = nullptr;
   std::size_t capacity_ = 0;
   bool mapped_ = false;
 };
@@ -145,16 +148,25 @@ inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, co
 }
 
 /// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · v(x)).
+/// `segment` (may be null): the particle's persistent hint, the nearest core segment of its
+/// last midpoint (−1: none), which seeds the first stage's search and is replaced by this
+/// step's midpoint segment. A guess only: the result is the same bits with or without it.
 template <class Flow>
-inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z) {
+inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z,
+                            std::int32_t *segment = nullptr) {
   const double half = 0.5 * dt;
-  CoreHint hint;
-  const FlowSample a = rk2Sample<Flow>(field, x, y, z, nullptr, &hint, 0);
+  CoreHint guess; // a segment without a certificate (far = 0): seeds the search only
+  guess.segment = segment ? *segment : -1;
+  CoreHint hint, mid;
+  const FlowSample a = rk2Sample<Flow>(field, x, y, z, segment ? &guess : nullptr, &hint, 0);
   const FlowSample b = rk2Sample<Flow>(field, x + half * a.velocity[0], y + half * a.velocity[1],
-                                       z + half * a.velocity[2], &hint, nullptr, 0);
+                                       z + half * a.velocity[2], &hint,
+                                       segment ? &mid : nullptr, 0);
   x = x + dt * b.velocity[0];
   y = y + dt * b.velocity[1];
   z = z + dt * b.velocity[2];
+  if (segment)
+    *segment = mid.segment;
 }
 
 /// The outputs of particle i at (x, y, z); null arrays are skipped.
@@ -186,26 +198,37 @@ int particleThreadCount(const ParticleExecution &exec);
 
 /// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
 /// snapshot for `exec`: DeviceFlowField::device() when exec is Device).
+/// `segment` (may be null): the particles' persistent hints (rk2MidpointStep), n of them.
 template <class Flow>
-void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y, double *z,
-                        std::size_t n, const ParticleExecution &exec) {
+void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, double *y,
+                              double *z, std::int32_t *segment, std::size_t n,
+                              const ParticleExecution &exec) {
   const std::int64_t count = std::int64_t(n);
   if (count == 0)
     return;
 #ifdef TWISTERFORGE_OFFLOAD
   if (exec.executor == ParticleExecutor::Device) {
     const FlowField f = field;
+    // A null hint array is mapped with length 0 and flagged (as evaluateParticleFlow's
+    // outputs), so the device never dereferences it.
+    const std::size_t nSegment = segment ? n : 0;
+    const bool hinted = segment != nullptr;
 #pragma omp target teams distribute parallel for firstprivate(f, dt)                          \
-    map(tofrom : x[0 : n], y[0 : n], z[0 : n])
+    map(tofrom : x[0 : n], y[0 : n], z[0 : n], segment[0 : nSegment])
     for (std::int64_t i = 0; i < count; ++i)
-      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i]);
+      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i], hinted ? segment + i : nullptr);
     return;
   }
 #endif
   const int threads = particleThreadCount(exec);
 #pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
   for (std::int64_t i = 0; i < count; ++i)
-    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i]);
+    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i], segment ? segment + i : nullptr);
+}
+template <class Flow>
+void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y, double *z,
+                        std::size_t n, const ParticleExecution &exec) {
+  advectParticlesRK2Hinted<Flow>(field, dt, x, y, z, nullptr, n, exec);
 }
 
 /// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
@@ -252,6 +275,9 @@ void evaluateParticleFlow(const FlowField &field, const double *x, const double 
 struct ParticleFlowKernels {
   void (*advect)(const FlowField &, double dt, double *x, double *y, double *z, std::size_t n,
                  const ParticleExecution &) = nullptr;
+  /// advect with the particles' persistent hints (may be null: then advect).
+  void (*advectHinted)(const FlowField &, double dt, double *x, double *y, double *z,
+                       std::int32_t *segment, std::size_t n, const ParticleExecution &) = nullptr;
   void (*evaluate)(const FlowField &, const double *x, const double *y, const double *z,
                    std::size_t n, const ParticleFlowOutput &, const ParticleExecution &) = nullptr;
 };
@@ -260,6 +286,7 @@ struct ParticleFlowKernels {
 template <class Flow> ParticleFlowKernels makeParticleFlowKernels() {
   ParticleFlowKernels k;
   k.advect = &advectParticlesRK2<Flow>;
+  k.advectHinted = &advectParticlesRK2Hinted<Flow>;
   k.evaluate = &evaluateParticleFlow<Flow>;
   return k;
 }

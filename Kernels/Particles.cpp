@@ -102,7 +102,9 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
     v->reserve(capacity_);
   id_.reserve(capacity_);
-  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor);
+  segment_.reserve(capacity_);
+  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
+                 segment_.data());
 }
 
 ParticleSystem::~ParticleSystem() = default;
@@ -184,6 +186,7 @@ void ParticleSystem::reset() {
   z_.clear();
   age_.clear();
   id_.clear();
+  segment_.clear();
   stats_ = ParticleStepStats();
   lastStep_ = -1;
   globalBound_ = 0;
@@ -212,6 +215,8 @@ void ParticleSystem::restoreState(const ParticleState &state) {
   z_.assign(state.z.begin(), state.z.end());
   age_.assign(state.age.begin(), state.age.end());
   id_.assign(state.id.begin(), state.id.end());
+  if (!terrain_) // the hints are guesses, not state: a restored run starts without them
+    segment_.assign(n, -1);
   lastStep_ = state.lastStep;
   stats_ = ParticleStepStats();
   globalBound_ = std::int64_t(capacity_); // unknown: the next step asks the other pieces
@@ -222,7 +227,7 @@ void ParticleSystem::restoreState(const ParticleState &state) {
 std::size_t ParticleSystem::stateBytes() const {
   return x_.capacity() * sizeof(double) + y_.capacity() * sizeof(double) +
          z_.capacity() * sizeof(double) + age_.capacity() * sizeof(double) +
-         id_.capacity() * sizeof(std::int64_t);
+         id_.capacity() * sizeof(std::int64_t) + segment_.capacity() * sizeof(std::int32_t);
 }
 
 void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
@@ -270,6 +275,7 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   const std::int64_t count0 = std::int64_t(n0);
   std::size_t survivors = 0, expired = 0, outside = 0, nonFinite = 0, firstRemoved = n0;
   const int threads = particleThreadCount(execution_);
+  const bool hinted = terrain_ == nullptr; // the persistent hints (setTerrain)
 #pragma omp parallel for schedule(static) num_threads(threads) if (count0 > 4096)            \
     reduction(+ : survivors, expired, outside, nonFinite) reduction(min : firstRemoved)
   for (std::int64_t i = 0; i < count0; ++i) {
@@ -314,6 +320,8 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
         z_[w] = z_[i];
         age_[w] = age_[i];
         id_[w] = id_[i];
+        if (hinted)
+          segment_[w] = segment_[i];
       }
       ++w;
     }
@@ -330,6 +338,10 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   z_.resize(n);
   age_.resize(n);
   id_.resize(n);
+  if (hinted) {
+    segment_.resize(n);
+    std::fill(segment_.begin() + std::ptrdiff_t(kept), segment_.end(), -1); // new: no hint
+  }
   seed(flow, step, ground, kept, m);
   stats_.seeded = mOwned;
 
@@ -342,7 +354,11 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   }
   {
     const DeviceFlowField field(flow, execution_.executor);
-    kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
+    if (hinted && kernels_.advectHinted)
+      kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(),
+                            segment_.data(), n, execution_);
+    else
+      kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
   }
   device_.pull(0, n);
   if (terrain_)
@@ -364,6 +380,21 @@ void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision
       v->reserve(capacity_);
     else
       v->shrink_to_fit();
+  }
+  // The persistent hints give way to the terrain's 24 bytes (64 bytes a particle in all):
+  // without them the search starts cold, with the same results.
+  const bool wasHinted = segment_.capacity() > 0;
+  if (terrain) {
+    segment_.clear();
+    segment_.shrink_to_fit();
+  } else if (!wasHinted) {
+    segment_.reserve(capacity_);
+    segment_.assign(count(), -1);
+  }
+  if (wasHinted != (segment_.capacity() > 0) && device_.resident()) {
+    device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
+                   segment_.capacity() > 0 ? segment_.data() : nullptr);
+    device_.push(0, count());
   }
 }
 

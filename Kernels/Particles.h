@@ -5,9 +5,15 @@
 //   x, y, z   double    position (m)
 //   age       double    time since emission (s)
 //   id        int64     ParticleId = step · per_step + i, i the index within its step
+//   segment   int32     the persistent hint: the nearest core segment of the particle's last
+//                       RK2 midpoint (−1: none yet), which seeds the next step's first
+//                       closest-point search (ParticleKernels.h rk2MidpointStep). A guess
+//                       only: the results are bit for bit those without it. Moved with the
+//                       particle by every compaction, −1 for a new or restored particle.
 //
-// 40 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64), plus 24 bytes of
-// positions before the step with a heightfield terrain (setTerrain). All arrays are reserved
+// 44 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). With a heightfield
+// terrain (setTerrain) the hints are dropped and 24 bytes of positions before the step are
+// kept instead: 64 bytes. All arrays are reserved
 // to the cap ("particles.max") up front, so stepping never allocates and the data pointers
 // never change.
 //
@@ -206,9 +212,10 @@ public:
   /// snapshot at the output time, i.e. after the last step) at the current positions.
   void output(const FlowField &flow, const ParticleOutput &out) const;
 
-  /// Bytes of state per particle, from the sizes of the element types (40).
+  /// Bytes of state per particle, from the sizes of the element types (44: the persistent
+  /// hint included; with a terrain 40 + the 24 bytes of positions before the step).
   static constexpr std::size_t stateBytesPerParticle() {
-    return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t);
+    return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t) + sizeof(std::int32_t);
   }
   /// Bytes of state held: the capacities of the state arrays times their element sizes.
   std::size_t stateBytes() const;
@@ -228,6 +235,7 @@ private:
   std::size_t capacity_ = 0;
   std::vector<double> x_, y_, z_, age_;
   std::vector<std::int64_t> id_;
+  std::vector<std::int32_t> segment_; // persistent hints; empty with a terrain
   ParticlePositionsOnDevice device_;
   const TerrainMeshView *terrain_ = nullptr;
   TerrainCollision collision_ = TerrainCollision::Remove;

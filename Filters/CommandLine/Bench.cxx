@@ -80,6 +80,7 @@ struct BenchOptions {
   double dt = 0.0; // 0: the scene's time.dt
   bool compareHost = false;
   bool baseline = false; // --no-accel: the snapshot without its acceleration arrays
+  bool hints = true;     // --no-hints: no persistent per-particle hints
   std::string trajectory;  // --trajectory FILE: positions every `every` steps
   int every = 1;
   bool sceneSwirl = false; // --swirl scene: the scene file's funnel.swirl
@@ -90,7 +91,7 @@ constexpr const char *kBenchUsage =
     "                          [--swirl local|biot_savart|scene] [--tolerance ETA | --exact]\n"
     "                          [--device cpu|gpu] [--threads T] [--scene SCENE.json]\n"
     "                          [--seeds FILE --dt DT --out FILE] [--compare-host]\n"
-    "                          [--no-accel] [--trajectory FILE [--every R]]\n"
+    "                          [--no-accel] [--no-hints] [--trajectory FILE [--every R]]\n"
     "\n"
     "  --particles  particles, all seeded at once (default 150000)\n"
     "  --segments   core segments (default: the scene's, 64)\n"
@@ -108,6 +109,8 @@ constexpr const char *kBenchUsage =
     "  --compare-host  also run on the host executor and print the largest difference\n"
     "  --no-accel   the particle step without the snapshot's acceleration arrays (segment\n"
     "               tree, span coefficients, SoA sums): the plain loops, for comparison\n"
+    "  --no-hints   no persistent per-particle hints (each step's first closest-point\n"
+    "               search starts cold, as before them): the same results, for comparison\n"
     "  --trajectory write the positions at the start and after every R-th step\n"
     "               (\"step i x y z\" lines; with --seeds)\n";
 
@@ -193,6 +196,8 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
       o.compareHost = true;
     else if (a == "--no-accel")
       o.baseline = true;
+    else if (a == "--no-hints")
+      o.hints = false;
     else if (a == "--trajectory")
       o.trajectory = value();
     else if (a == "--every")
@@ -282,14 +287,17 @@ struct ParticleBench {
 
 ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &params,
                            const tf::FunnelSettings &funnel, const tf::ProfileKeyframes &profile,
-                           double tolerance, bool baseline, double dt, int warmup, int steps,
-                           const tf::ParticleExecution &exec, Positions &p,
+                           double tolerance, bool baseline, bool hints, double dt, int warmup,
+                           int steps, const tf::ParticleExecution &exec, Positions &p,
                            std::ostream *trajectory = nullptr, int every = 1) {
   const tf::ParticleFlowKernels kernels = tf::funnelFlowKernels();
   tf::FlowFieldStorage storage;
   const std::size_t n = p.x.size();
+  // The persistent hints (Particles.h), as the particle system keeps them: none at first.
+  std::vector<std::int32_t> segment(hints ? n : 0, -1);
   tf::ParticlePositionsOnDevice resident;
-  resident.attach(p.x.data(), p.y.data(), p.z.data(), n, exec.executor);
+  resident.attach(p.x.data(), p.y.data(), p.z.data(), n, exec.executor,
+                  hints ? segment.data() : nullptr);
   resident.push(0, n);
   ParticleBench out;
   auto record = [&](int step) {
@@ -310,7 +318,8 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
     const Clock::time_point t1 = Clock::now();
     {
       const tf::DeviceFlowField field(flow, exec.executor);
-      kernels.advect(field.device(), dt, p.x.data(), p.y.data(), p.z.data(), n, exec);
+      kernels.advectHinted(field.device(), dt, p.x.data(), p.y.data(), p.z.data(),
+                           hints ? segment.data() : nullptr, n, exec);
     }
     double *age = p.age.data();
     const std::int64_t count = std::int64_t(n);
@@ -426,7 +435,7 @@ int runBench(const BenchOptions &o) {
       throw tf::Error("--trajectory \"" + o.trajectory + "\" cannot be written");
   }
   const ParticleBench pb =
-      runParticles(core, params, funnel, profile, o.tolerance, o.baseline, dt,
+      runParticles(core, params, funnel, profile, o.tolerance, o.baseline, o.hints, dt,
                    o.seeds.empty() ? o.warmup : 0, o.steps, exec, p,
                    o.trajectory.empty() ? nullptr : &trajectory, o.every);
   const double stepMs = 1e3 * median(pb.stepSeconds);
@@ -461,7 +470,7 @@ int runBench(const BenchOptions &o) {
     Positions host = start;
     tf::ParticleExecution hostExec;
     hostExec.threads = o.threads;
-    runParticles(core, params, funnel, profile, o.tolerance, o.baseline, dt,
+    runParticles(core, params, funnel, profile, o.tolerance, o.baseline, o.hints, dt,
                  o.seeds.empty() ? o.warmup : 0, o.steps, hostExec, host);
     maxDiff = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -494,7 +503,8 @@ int runBench(const BenchOptions &o) {
        << " ns_per_particle_step=" << 1e9 / rate << " core_step_ms=" << coreMs
        << " core_step_min_ms=" << coreMinMs
        << " core_dt=" << coreDt
-       << " bytes_per_particle=" << tf::ParticleSystem::stateBytesPerParticle();
+       << " bytes_per_particle=" << tf::ParticleSystem::stateBytesPerParticle()
+       << " hints=" << (o.hints ? "on" : "off");
   if (maxDiff >= 0.0)
     line << " max_diff_vs_host_m=" << maxDiff;
   std::cout << line.str() << std::endl;

@@ -15,6 +15,7 @@
 #include "FunnelFlow.h"
 #include "LocalInduction.h"
 #include "ParticleKernels.h"
+#include "Particles.h"
 #include "ProfileKeyframes.h"
 #include "SegmentTree.h"
 
@@ -328,6 +329,112 @@ TEST(WarmStart, RK2StepIsTheUnhintedStepBitForBit) {
         ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
             << segments << " " << mode << " " << i;
     }
+  }
+}
+
+TEST(WarmStart, AnyGuessGivesTheScansSegmentBitForBit) {
+  // A persistent hint is a segment index without a certificate (Particles.h): the tree search
+  // starts from its leaf and the siblings of its path. Whatever the guess (right, a
+  // neighbour, far off, out of range), the result must be the scan's (lowest index on ties),
+  // the same bits, and `far` still a lower bound.
+  std::mt19937_64 rng(11);
+  for (int segments : {1, 2, 5, 64, 300}) {
+    for (int shape = 0; shape < 2; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments) : archCore(segments);
+      FlowFieldStorage storage;
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      ASSERT_TRUE(ff.treeNodes != nullptr);
+      std::vector<Vec3> points = pointsAround(f, 800, 7u + unsigned(segments));
+      points.insert(points.end(), f.points.begin(), f.points.end()); // ties at the vertices
+      std::uniform_int_distribution<int> any(0, segments - 1);
+      for (const Vec3 &q : points) {
+        const double p[3] = {q.x, q.y, q.z};
+        double sd2, ss;
+        const int e = scanNearest(ff, p, sd2, ss);
+        for (int guess : {-7, -1, 0, e, e - 1, e + 1, segments - 1, segments, 1 << 20, any(rng)}) {
+          double d2, s, far = 0.0;
+          const int j = coreTreeNearestSegment(ff, p, d2, s, &far, guess);
+          ASSERT_EQ(j, e) << segments << " " << shape << " guess " << guess;
+          ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
+          ASSERT_LE(far, farDistance(ff, p, j) * farDistance(ff, p, j) * (1.0 + 1e-12) + 1e-300);
+          // Through the hinted entry point (a CoreHint without certificate): the same.
+          CoreHint in, out;
+          in.segment = guess;
+          const int h = coreNearestSegmentHinted(ff, p, d2, s, &in, &out);
+          ASSERT_EQ(h, e);
+          ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
+          ASSERT_EQ(out.segment, e);
+          ASSERT_LE(out.far, farDistance(ff, p, e));
+        }
+      }
+      const double nan = std::nan("");
+      const double pn[3] = {nan, 0.0, 0.0};
+      double d2a, sa, d2b, sb;
+      EXPECT_EQ(coreTreeNearestSegment(ff, pn, d2a, sa, nullptr, segments / 2),
+                coreTreeNearestSegment(ff, pn, d2b, sb, nullptr, -1));
+      EXPECT_TRUE(sameBits(d2a, d2b) && sameBits(sa, sb));
+    }
+  }
+}
+
+TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
+  // A whole run of the particle system (seeding in the core tube, removal by lifetime and
+  // domain, the cap dropping the oldest, a checkpoint restored mid-run) through a core that
+  // moves and bends every step, with the persistent per-particle hints (the default) and
+  // without them (kernels with no hinted loop): positions, ages and ids the same bits at
+  // every step, on 1 and 2 threads.
+  ParticleFlowKernels cold = funnelFlowKernels();
+  cold.advectHinted = nullptr;
+  ParticleSettings st;
+  st.perStep = 400;
+  st.max = 6000;
+  st.lifetime = 0.6;
+  st.seed = 3;
+  st.emit = EmitMode::Core;
+  st.emitRadiusFactor = 1.2;
+  st.device = DeviceMode::Cpu;
+  ParticleDomain domain;
+  domain.radius = 260.0;
+  domain.top = 950.0;
+  for (int segments : {64, 300}) {
+    const Filament f0 = ropeCore(segments);
+    ParticleSystem hinted(st), plain(st, cold), threads1(st);
+    ParticleExecution one;
+    one.threads = 1;
+    threads1.setExecution(one);
+    FlowFieldStorage storage;
+    std::size_t most = 0;
+    for (int n = 0; n < 40; ++n) {
+      Filament f = f0;
+      for (std::size_t i = 0; i < f.points.size(); ++i) { // moves and bends
+        const double h = f.points[i].z / 1000.0;
+        f.points[i] += Vec3(6.0 * n * h, 20.0 * std::sin(0.3 * n + 3.0 * h), 0.0);
+      }
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      if (n == 20) { // a checkpoint: the hints restart from none
+        const ParticleState saved = hinted.saveState();
+        hinted.reset();
+        hinted.restoreState(saved);
+      }
+      for (ParticleSystem *ps : {&hinted, &plain, &threads1})
+        ps->step(ff, n, 0.02, GroundPlane(), domain);
+      ASSERT_EQ(hinted.count(), plain.count());
+      ASSERT_EQ(threads1.count(), plain.count());
+      most = std::max(most, hinted.count());
+      for (std::size_t i = 0; i < plain.count(); ++i) {
+        for (const ParticleSystem *ps : {&hinted, &threads1}) {
+          ASSERT_EQ(ps->id()[i], plain.id()[i]) << segments << " step " << n << " " << i;
+          ASSERT_TRUE(sameBits(ps->x()[i], plain.x()[i]) && sameBits(ps->y()[i], plain.y()[i]) &&
+                      sameBits(ps->z()[i], plain.z()[i]) &&
+                      sameBits(ps->age()[i], plain.age()[i]))
+              << segments << " step " << n << " " << i;
+        }
+      }
+    }
+    EXPECT_EQ(most, std::size_t(st.max)); // the cap was reached (the oldest dropped)
+    EXPECT_GT(hinted.stats().expired + hinted.stats().leftDomain + hinted.stats().dropped, 0u);
   }
 }
 

@@ -806,7 +806,7 @@ TEST(Particles, NoReallocationWhileStepping) {
 }
 
 TEST(Particles, MemoryPerParticle) {
-  EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 40u);
+  EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 44u);
   EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // SPEC §8
   ParticleSystem ps(settings(10, 150000, 30.0), makeParticleFlowKernels<StillFlow>());
   EXPECT_EQ(ps.capacity(), 150000u);
