@@ -284,8 +284,9 @@
           ground, r = r0 g(z / height): cone g = 1 + 2s; v g = 1 + 8s; wedge g = 1 + 0.5s²
           (wide and squat: take r0 ≈ 0.4 × height); cylinder (rope) g = 1; hourglass
           g = 1 + 0.5s − 0.65 sin(πs); c_shape g = 1 + 0.5s + 0.8 sin(πs); shtern: the zero level
-          set of Shtern's stream function. To edit a preset's points, Save Scene and load the
-          saved keyframes into the table (Documentation/user-guide.md).
+          set of Shtern's stream function. To edit a preset's points: pick it, then run the
+          macro Macros &gt; Apply Profile Preset (Plugin/Macros, Documentation/user-guide.md):
+          it fills the Keyframes table with them and sets Profile Preset back to keyframes.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="PresetHeight" label="Preset Height" command="SetPresetHeight"
