@@ -428,6 +428,17 @@ RTCRayHit makeRay(const double org[3], const double dir[3], float tfar) {
 
 } // namespace
 
+bool TerrainSurface::meshTriangles(std::vector<Vec3> &vertices,
+                                   std::vector<std::array<int, 3>> &triangles) const {
+  vertices.resize(vertices_.size() / 3);
+  for (std::size_t v = 0; v < vertices.size(); ++v)
+    vertices[v] = Vec3(vertices_[3 * v], vertices_[3 * v + 1], vertices_[3 * v + 2]);
+  triangles.resize(triangles_.size() / 3);
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    triangles[t] = {triangles_[3 * t], triangles_[3 * t + 1], triangles_[3 * t + 2]};
+  return !triangles.empty();
+}
+
 int TerrainSurface::locate(double x, double y, double lambda[3]) const {
   if (!(x >= bounds_[0] && x <= bounds_[1] && y >= bounds_[2] && y <= bounds_[3]))
     return -1;

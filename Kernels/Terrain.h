@@ -72,6 +72,9 @@ public:
 
   bool heightAt(double x, double y, double &z, Vec3 &normal) const override;
   bool intersect(const Vec3 &a, const Vec3 &b, GroundHit &hit) const override;
+  /// The TIN's vertices and triangles (the solids' static collider, Solids.cpp).
+  bool meshTriangles(std::vector<Vec3> &vertices,
+                     std::vector<std::array<int, 3>> &triangles) const override;
 
   /// The flat view (TerrainMesh.h), valid while this object lives.
   const TerrainMeshView &mesh() const { return view_; }

@@ -4,6 +4,7 @@
 #include "Error.h"
 #include "GroundSurface.h"
 #include "Solids.h"
+#include "Terrain.h"
 
 #include <gtest/gtest.h>
 
@@ -314,4 +315,52 @@ TEST(Solids, SimulationRestartIsBitForBit) {
   ASSERT_EQ(oa.points.size(), ob.points.size());
   EXPECT_EQ(std::memcmp(oa.points.data(), ob.points.data(), oa.points.size() * sizeof(Vec3)), 0);
   EXPECT_EQ(oa.cellBroken, ob.cellBroken);
+}
+
+// A heightfield terrain is the solids' static collider (its TIN through meshTriangles): a box
+// dropped on a TIN of the plane z = x tan 10° (μ = 0.6 > tan 10°: it comes to rest) ends on
+// that plane, as on the same plane given as a PlaneSurface, and never sinks through it.
+TEST(Solids, BoxRestsOnAHeightfieldTerrainAsOnItsPlane) {
+  const double slope = std::tan(10.0 * kPi / 180.0);
+  const double origin[2] = {-20.0, -20.0}, spacing[2] = {2.0, 2.0};
+  const int n = 21;
+  std::vector<double> heights(std::size_t(n * n));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      heights[std::size_t(j * n + i)] = slope * (origin[0] + i * spacing[0]);
+  const TerrainSurface tin(TerrainSamples::fromGrid(origin, spacing, n, n, heights));
+  GroundPlane tilted;
+  tilted.normal = glm::normalize(Vec3(-slope, 0.0, 1.0));
+  const PlaneSurface plane(tilted);
+
+  SolidsSettings s;
+  s.source = SolidsSource::House; // the settings' validation; the pieces are given here
+  s.anchorToGround = false;
+  const Vec3 start(1.0, 0.5, slope * 1.0 + 1.0);
+  double lowest[2] = {0.0, 0.0};
+  Vec3 rest[2];
+  for (int k = 0; k < 2; ++k) {
+    const GroundSurface &ground = k == 0 ? static_cast<const GroundSurface &>(tin) : plane;
+    std::vector<SolidPiece> one{boxPiece(start, Vec3(0.5, 0.5, 0.25))};
+    SolidsSystem solids(s, one, ground, 1e-3);
+    double minClearance = INFINITY;
+    for (int step = 0; step < 3000; ++step) {
+      solids.step(UniformWind());
+      SolidsOutput out;
+      solids.output(out);
+      for (const Vec3 &p : out.points)
+        minClearance = std::min(minClearance, p.z - slope * p.x);
+    }
+    lowest[k] = minClearance;
+    rest[k] = solids.centerOfMass(0);
+    EXPECT_LT(glm::length(solids.velocity(0)), 1e-2) << "ground " << k << ": not at rest";
+  }
+  // On either ground: never more than 1 cm through the plane z = x tan 10°, and at rest lying
+  // flat on it (the centre a half-height, 0.25 m, from it, within 1 cm). Where it stops along
+  // the slope depends on the contact's bounce, which differs between Bullet's plane and mesh
+  // colliders, so that is not compared.
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(lowest[k], -0.01) << "ground " << k;
+    EXPECT_NEAR(glm::dot(rest[k], tilted.normal), 0.25, 0.01) << "ground " << k;
+  }
 }
