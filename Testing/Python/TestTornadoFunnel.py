@@ -1,4 +1,4 @@
-"""The Tornado's five outputs in pvpython (SPEC §6), Tornado Velocity on an image grid, and
+"""The Tornado's eight outputs in pvpython (SPEC §6), Tornado Velocity on an image grid, and
 ParaView's Temporal Particles To Pathlines on the particle output.
 
 The values themselves are checked against the engine in Testing/Cxx/TestTornadoFilters.cxx;
@@ -18,7 +18,11 @@ scene = tftest.load_scene(tftest.DEFAULT_SCENE)
 dt = scene["time"]["frame_interval"]
 t = Tornado(SceneFile=tftest.DEFAULT_SCENE)
 
-# 1. Five outputs, with their arrays (SPEC §4, §6).
+# 1. Eight outputs (SPEC §6, Filters/vtkTornadoSource.h, Plugin/TwisterForge.xml): their count,
+# names and data types, then the arrays of the particle, funnel and glyph outputs (SPEC §4).
+ports = [("Core", "vtkPolyData"), ("Particles", "vtkPolyData"), ("Funnel", "vtkPolyData"),
+         ("Glyphs", "vtkPolyData"), ("Profile", "vtkTable"), ("Terrain", "vtkPolyData"),
+         ("Debris", "vtkPolyData"), ("Solids", "vtkPolyData")]
 expected = {
     1: ("vtkPolyData", {"Velocity": 3, "Speed": 1, "StreamFunction": 1, "ParticleId": 1,
                         "ParticleAge": 1, "r": 1, "z": 1}),
@@ -27,7 +31,15 @@ expected = {
 }
 time = 5 * dt
 t.UpdatePipeline(time)
-check(len(t.OutputPorts) == 5 if hasattr(t, "OutputPorts") else True, "five output ports")
+count = t.SMProxy.GetNumberOfOutputPorts()
+check(count == len(ports), "%d output ports, got %d" % (len(ports), count))
+for port, (name, cls) in enumerate(ports[:count]):
+    got = t.SMProxy.GetOutputPortName(port)
+    check(got == name, "port %d is named %s, got %s" % (port, name, got))
+    info = t.GetDataInformation(port).GetDataClassName()
+    check(info == cls, "port %d (%s) holds a %s, got %s" % (port, name, cls, info))
+    fetched = servermanager.Fetch(t, idx=port).GetClassName()
+    check(fetched == cls, "port %d (%s) fetches a %s, got %s" % (port, name, cls, fetched))
 for port, (cls, arrays) in expected.items():
     data = servermanager.Fetch(t, idx=port)
     check(data.GetClassName() == cls, "port %d is a %s, got %s" % (port, cls, data.GetClassName()))
