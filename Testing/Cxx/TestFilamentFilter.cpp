@@ -34,8 +34,9 @@ TEST(FilamentFilter, DampsEachWaveByItsClosedFormFactor) {
       EXPECT_NEAR(f.points[std::size_t(i)].y, factor * std::cos(2.0 * kPi * i / period), 1e-12)
         << "period " << period << " vertex " << i;
       // x is linear in i (its fourth difference vanishes) except across the closing segment.
-      if (i >= 2 && i <= 61)
+      if (i >= 2 && i <= 61) {
         EXPECT_NEAR(f.points[std::size_t(i)].x, double(i), 1e-12);
+      }
     }
   }
 }
