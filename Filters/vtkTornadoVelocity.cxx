@@ -96,7 +96,8 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
       }
       const tf::CoreFlowSnapshot snapshot(scene, core, radius->GetTuple1(0), time->GetTuple1(0));
       output->ShallowCopy(input);
-      tfvtk::AddFlowArrays(snapshot.flow(), output);
+      this->WarnNonFinitePoints(tfvtk::AddFlowArrays(snapshot.flow(), output),
+                                output->GetNumberOfPoints());
       return 1;
     }
 
@@ -128,7 +129,8 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
     if (!finished)
       return 1;
     output->ShallowCopy(input);
-    tfvtk::AddFlowArrays(this->Simulation->flow(), output);
+    this->WarnNonFinitePoints(tfvtk::AddFlowArrays(this->Simulation->flow(), output),
+                              output->GetNumberOfPoints());
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), this->Simulation->time());
   } catch (const tf::Error &e) {
     this->Simulation.reset();
@@ -138,6 +140,13 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
     return 0;
   }
   return 1;
+}
+
+void vtkTornadoVelocity::WarnNonFinitePoints(vtkIdType nonFinite, vtkIdType total) {
+  if (nonFinite > 0)
+    vtkWarningMacro(<< "TornadoVelocity: " << nonFinite << " of " << total
+                    << " input points have a NaN or infinite coordinate; their Velocity, Speed, "
+                       "StreamFunction, r and z are NaN");
 }
 
 void vtkTornadoVelocity::PrintSelf(ostream &os, vtkIndent indent) {

@@ -14,6 +14,11 @@
  *
  * Errors (no tornado given, a bad scene, a closed core without funnel) are reported with
  * vtkErrorMacro and the output is left empty.
+ *
+ * Input points with a NaN or infinite coordinate are not an error: they are kept, their
+ * Velocity, Speed, StreamFunction, r and z are NaN (ParaView shows them in the colour map's
+ * NaN colour and leaves them out of data ranges), and one vtkWarningMacro names how many of
+ * the input's points they are.
  */
 #ifndef vtkTornadoVelocity_h
 #define vtkTornadoVelocity_h
@@ -55,6 +60,9 @@ protected:
   std::string SceneFile;
 
 private:
+  /// The warning for `nonFinite` (> 0) input points with a NaN or infinite coordinate.
+  void WarnNonFinitePoints(vtkIdType nonFinite, vtkIdType total);
+
   vtkTornadoVelocity(const vtkTornadoVelocity &) = delete;
   void operator=(const vtkTornadoVelocity &) = delete;
 

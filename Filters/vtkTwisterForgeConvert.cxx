@@ -38,6 +38,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 #include <vector>
 
@@ -511,19 +512,35 @@ void ProfileToTable(tf::TornadoSimulation &simulation, vtkTable *output, int sam
   column("r current", current, 1);
 }
 
-void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
+vtkIdType AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
   const vtkIdType n = dataset->GetNumberOfPoints();
   auto velocity = newArray("Velocity", 3, n);
   auto speed = newArray("Speed", 1, n);
   auto psi = newArray("StreamFunction", 1, n);
   auto r = newArray("r", 1, n);
   auto z = newArray("z", 1, n);
-  // Fetch the coordinates first: GetPoint is not thread-safe for every dataset type.
+  // Fetch the coordinates first: GetPoint is not thread-safe for every dataset type. A point
+  // with a NaN or infinite coordinate is sampled at the origin (the engine is never given a
+  // non-finite position) and its values are then set to NaN.
   std::vector<double> xyz(3 * std::size_t(n));
-  for (vtkIdType i = 0; i < n; ++i)
-    dataset->GetPoint(i, &xyz[3 * std::size_t(i)]);
+  std::vector<vtkIdType> nonFinite;
+  for (vtkIdType i = 0; i < n; ++i) {
+    double *x = &xyz[3 * std::size_t(i)];
+    dataset->GetPoint(i, x);
+    if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2])) {
+      nonFinite.push_back(i);
+      x[0] = x[1] = x[2] = 0.0;
+    }
+  }
   sampleFlow(flow, xyz.data(), n, velocity->GetPointer(0), speed->GetPointer(0),
              psi->GetPointer(0), r->GetPointer(0), z->GetPointer(0));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (vtkIdType i : nonFinite) {
+    const double v[3] = {nan, nan, nan};
+    velocity->SetTypedTuple(i, v);
+    for (vtkDoubleArray *array : {speed.Get(), psi.Get(), r.Get(), z.Get()})
+      array->SetValue(i, nan);
+  }
   vtkPointData *pd = dataset->GetPointData();
   for (vtkDoubleArray *array : {velocity.Get(), speed.Get(), psi.Get(), r.Get(), z.Get()}) {
     pd->RemoveArray(array->GetName());
@@ -531,6 +548,7 @@ void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
   }
   pd->SetActiveVectors("Velocity");
   pd->SetActiveScalars("Speed");
+  return vtkIdType(nonFinite.size());
 }
 
 void TerrainToPolyData(const tf::TornadoSimulation &simulation, vtkPolyData *output) {

@@ -9,6 +9,7 @@
 #define vtkTwisterForgeConvert_h
 
 #include "TwisterForgeFiltersModule.h" // for export macro
+#include "vtkType.h"                  // for vtkIdType
 
 #include <memory>
 #include <string>
@@ -87,8 +88,10 @@ TWISTERFORGEFILTERS_EXPORT bool ReadSolidPieces(const std::string &path,
                                                 std::string &error);
 
 /// Adds point arrays Velocity, Speed, StreamFunction, r, z of `flow` at the points of
-/// `dataset` (its own point data, replacing arrays of those names).
-TWISTERFORGEFILTERS_EXPORT void AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset);
+/// `dataset` (its own point data, replacing arrays of those names). A point with a NaN or
+/// infinite coordinate gets NaN in all five arrays; returns the number of such points.
+TWISTERFORGEFILTERS_EXPORT vtkIdType AddFlowArrays(const tf::FlowField &flow,
+                                                   vtkDataSet *dataset);
 
 /// The terrain surface (Tornado's output port 5, SPEC §5): for a heightfield the TIN
 /// (triangles) with point arrays Elevation (z) and Normals (the smooth vertex normals); for a

@@ -21,12 +21,14 @@
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkTable.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace {
@@ -156,6 +158,67 @@ TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
         ASSERT_EQ(v[c], expected.velocity[c]) << "point " << i;
       ASSERT_EQ(psi->GetTuple1(i), expected.psi);
       ASSERT_EQ(r->GetTuple1(i), expected.r);
+    }
+  }
+}
+
+TEST(TornadoVelocity, NonFinitePointsGetNaNAndOneWarning) {
+  // Points 1 (NaN x), 3 (+inf z) and 4 (-inf y) are not finite; 0 and 2 are ordinary points.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double coords[5][3] = {
+    {30.0, -20.0, 100.0}, {nan, 0.0, 50.0}, {-60.0, 10.0, 400.0}, {0.0, 0.0, inf}, {5.0, -inf, 1.0}};
+  const bool finite[5] = {true, false, true, false, false};
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  for (const auto &x : coords)
+    points->InsertNextPoint(x);
+  vtkNew<vtkPolyData> probe;
+  probe->SetPoints(points);
+
+  const tf::Scene scene = shortScene();
+  const int frame = 4;
+  tf::TornadoSimulation simulation(scene);
+  ASSERT_TRUE(simulation.advanceTo(frame));
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  vtkNew<vtkTornadoVelocity> viaTornado;
+  viaTornado->SetTornadoConnection(source->GetOutputPort(0));
+  vtkNew<vtkTornadoVelocity> viaScene;
+  viaScene->SetSceneFile(defaultScenePath().c_str());
+  for (vtkTornadoVelocity *filter : {viaTornado.Get(), viaScene.Get()}) {
+    filter->SetInputData(probe);
+    vtkNew<ErrorCounter> warnings, errors;
+    filter->AddObserver(vtkCommand::WarningEvent, warnings);
+    filter->AddObserver(vtkCommand::ErrorEvent, errors);
+    filter->UpdateTimeStep(frame * scene.time.frameInterval);
+    EXPECT_EQ(errors->count, 0) << errors->last;
+    EXPECT_EQ(warnings->count, 1);
+    EXPECT_NE(warnings->last.find("3 of 5 input points"), std::string::npos) << warnings->last;
+    vtkPolyData *out = vtkPolyData::SafeDownCast(filter->GetOutputDataObject(0));
+    ASSERT_NE(out, nullptr);
+    ASSERT_EQ(out->GetNumberOfPoints(), 5);
+    vtkPointData *pd = out->GetPointData();
+    for (const char *name : {"Velocity", "Speed", "StreamFunction", "r", "z"}) {
+      vtkDataArray *a = pd->GetArray(name);
+      ASSERT_NE(a, nullptr) << name;
+      for (vtkIdType i = 0; i < 5; ++i)
+        for (int c = 0; c < a->GetNumberOfComponents(); ++c) {
+          const double value = a->GetComponent(i, c);
+          if (finite[i])
+            EXPECT_TRUE(std::isfinite(value)) << name << " point " << i;
+          else
+            EXPECT_TRUE(std::isnan(value)) << name << " point " << i << " is " << value;
+        }
+    }
+    // The finite points are sampled as always: the engine's flow there.
+    for (vtkIdType i : {0, 2}) {
+      const tf::FlowSample expected =
+        tf::flowVelocity(simulation.flow(), coords[i][0], coords[i][1], coords[i][2]);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(pd->GetArray("Velocity")->GetComponent(i, c), expected.velocity[c]);
+      EXPECT_EQ(pd->GetArray("StreamFunction")->GetTuple1(i), expected.psi);
     }
   }
 }
