@@ -35,6 +35,7 @@
 // steps of DT through the static core's flow and write the final positions ("x y z" lines).
 // --compare-host: also advect on the host executor from the same start and print the largest
 // position difference (the GPU check of scripts/gpu-check.sh).
+#include "CommandLineFlags.h"
 #include "CurveResampling.h"
 #include "Error.h"
 #include "Filament.h"
@@ -111,55 +112,23 @@ constexpr const char *kBenchUsage =
     "  --trajectory write the positions at the start and after every R-th step\n"
     "               (\"step i x y z\" lines; with --seeds)\n";
 
-struct BenchUsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-long parseCount(const std::string &flag, const std::string &value, long lo, long hi) {
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(value, &used);
-  } catch (const std::exception &) {
-    used = 0;
-  }
-  if (used != value.size() || v < lo || v > hi)
-    throw BenchUsageError(flag + " must be an integer in [" + std::to_string(lo) + ", " +
-                          std::to_string(hi) + "], got \"" + value + "\"");
-  return v;
-}
-
-double parseReal(const std::string &flag, const std::string &value, double lo) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(value, &used);
-  } catch (const std::exception &) {
-    used = 0;
-  }
-  if (used != value.size() || !std::isfinite(v) || v < lo)
-    throw BenchUsageError(flag + " must be a number >= " + std::to_string(lo) + ", got \"" +
-                          value + "\"");
-  return v;
-}
+using tfcli::UsageError;
+using tfcli::parseInteger;
+using tfcli::parseReal;
 
 BenchOptions parseBench(const std::vector<std::string> &args) {
   BenchOptions o;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string &a = args[i];
-    auto value = [&]() -> const std::string & {
-      if (i + 1 >= args.size())
-        throw BenchUsageError(a + " needs a value");
-      return args[++i];
-    };
+    auto value = [&]() -> const std::string & { return tfcli::flagValue(args, i); };
     if (a == "--particles")
-      o.particles = parseCount(a, value(), 1, 200000000);
+      o.particles = parseInteger(a, value(), 1, 200000000);
     else if (a == "--segments")
-      o.segments = int(parseCount(a, value(), 1, 1 << 20));
+      o.segments = int(parseInteger(a, value(), 1, 1 << 20));
     else if (a == "--steps")
-      o.steps = int(parseCount(a, value(), 1, 1000000));
+      o.steps = int(parseInteger(a, value(), 1, 1000000));
     else if (a == "--warmup")
-      o.warmup = int(parseCount(a, value(), 0, 1000000));
+      o.warmup = int(parseInteger(a, value(), 0, 1000000));
     else if (a == "--swirl" && i + 1 < args.size() && args[i + 1] == "scene") {
       ++i;
       o.sceneSwirl = true;
@@ -170,7 +139,7 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
       else if (v == "biot_savart")
         o.swirl = tf::SwirlMode::BiotSavart;
       else
-        throw BenchUsageError("--swirl must be local or biot_savart, got \"" + v + "\"");
+        throw UsageError("--swirl must be local or biot_savart, got \"" + v + "\"");
     } else if (a == "--tolerance")
       o.tolerance = parseReal(a, value(), 0.0);
     else if (a == "--exact")
@@ -178,9 +147,9 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
     else if (a == "--device") {
       o.device = value();
       if (o.device != "cpu" && o.device != "gpu")
-        throw BenchUsageError("--device must be cpu or gpu, got \"" + o.device + "\"");
+        throw UsageError("--device must be cpu or gpu, got \"" + o.device + "\"");
     } else if (a == "--threads")
-      o.threads = int(parseCount(a, value(), 1, 4096));
+      o.threads = int(parseInteger(a, value(), 1, 4096));
     else if (a == "--scene")
       o.scene = value();
     else if (a == "--seeds")
@@ -196,9 +165,9 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
     else if (a == "--trajectory")
       o.trajectory = value();
     else if (a == "--every")
-      o.every = int(parseCount(a, value(), 1, 1000000));
+      o.every = int(parseInteger(a, value(), 1, 1000000));
     else
-      throw BenchUsageError("unknown option \"" + a + "\"");
+      throw UsageError("unknown option \"" + a + "\"");
   }
   return o;
 }
@@ -512,7 +481,7 @@ int twisterforgeBench(const std::vector<std::string> &args) {
     }
   try {
     return runBench(parseBench(args));
-  } catch (const BenchUsageError &e) {
+  } catch (const UsageError &e) {
     std::cerr << "twisterforge bench: " << e.what() << "\n\n" << kBenchUsage;
     return 2;
   } catch (const std::exception &e) {

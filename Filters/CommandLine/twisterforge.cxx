@@ -14,6 +14,8 @@
 // refused unless --overwrite (Documentation/reliability.md, "Atomic output").
 #include "vtkTwisterForgeConvert.h"
 
+#include "CommandLineFlags.h"
+
 #include "Error.h"
 #include "Scene.h"
 #include "TornadoSimulation.h"
@@ -82,21 +84,10 @@ struct Options {
 constexpr int kMaxThreads = 1024;
 
 // A usage error: printed with the usage text, exit code 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using tfcli::UsageError;
 
 int parsePositive(const std::string &flag, const std::string &value) {
-  std::size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(value, &used);
-  } catch (const std::exception &) {
-    used = 0;
-  }
-  if (used != value.size() || v < 1 || v > 1000000)
-    throw UsageError(flag + " must be an integer in [1, 1000000], got \"" + value + "\"");
-  return int(v);
+  return int(tfcli::parseInteger(flag, value, 1, 1000000));
 }
 
 Options parseArguments(const std::vector<std::string> &args) {
@@ -107,11 +98,7 @@ Options parseArguments(const std::vector<std::string> &args) {
   Options o;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string &a = args[i];
-    auto value = [&]() -> const std::string & {
-      if (i + 1 >= args.size())
-        throw UsageError(a + " needs a value");
-      return args[++i];
-    };
+    auto value = [&]() -> const std::string & { return tfcli::flagValue(args, i); };
     if (a == "--out")
       o.out = value();
     else if (a == "--frames")

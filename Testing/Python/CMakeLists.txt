@@ -75,7 +75,9 @@ endforeach()
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
 twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
 foreach(case no_out no_scene frames_zero frames_not_a_number unknown_option unknown_command
-             missing_value threads_too_many)
+             missing_value threads_too_many
+             bench_particles_zero bench_dt_negative bench_tolerance_nan bench_missing_value
+             bench_unknown_option bench_swirl)
   twisterforge_add_python_test(CLI.Usage.${case} TestTornadoCLI.py cli 120 ARGS usage ${case})
 endforeach()
 
@@ -89,7 +91,7 @@ twisterforge_add_python_test(Python.TornadoTerrain TestTornadoTerrain.py pvpytho
 # and solids_NNNN.vtp (issue 9).
 twisterforge_add_python_test(Python.TornadoDebris TestTornadoDebris.py pvpython 300)
 
-# The five outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
+# The eight outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
 
 # Issue 5, the ParaView experience. Every Data/scenes/*.json (globbed when the test runs)

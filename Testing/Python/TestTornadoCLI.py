@@ -214,21 +214,45 @@ def test_bad_scene(case):
 
 
 def test_usage(case):
+    """A usage error of `run` or `bench`: exit 2, the exact message (CommandLineFlags.h and
+    each subcommand's own checks), the subcommand's usage text, nothing written."""
     scene = tftest.DEFAULT_SCENE
     out = fresh_folder("usage_" + case)
-    args = {
-        "no_out": ["run", scene],
-        "no_scene": ["run", "--out", out],
-        "frames_zero": ["run", scene, "--out", out, "--frames", "0"],
-        "frames_not_a_number": ["run", scene, "--out", out, "--frames", "five"],
-        "unknown_option": ["run", scene, "--out", out, "--colour", "red"],
-        "unknown_command": ["simulate", scene, "--out", out],
-        "missing_value": ["run", scene, "--out"],
-        "threads_too_many": ["run", scene, "--out", out, "--threads", "5000"],
+    args, message = {
+        "no_out": (["run", scene], "twisterforge: missing --out DIR"),
+        "no_scene": (["run", "--out", out], "twisterforge: missing SCENE.json"),
+        "frames_zero": (["run", scene, "--out", out, "--frames", "0"],
+                        'twisterforge: --frames must be an integer in [1, 1000000], got "0"'),
+        "frames_not_a_number": (["run", scene, "--out", out, "--frames", "five"],
+                                'twisterforge: --frames must be an integer in [1, 1000000], '
+                                'got "five"'),
+        "unknown_option": (["run", scene, "--out", out, "--colour", "red"],
+                           'twisterforge: unknown option "--colour"'),
+        "unknown_command": (["simulate", scene, "--out", out],
+                            'twisterforge: unknown command "simulate"'),
+        "missing_value": (["run", scene, "--out"], "twisterforge: --out needs a value"),
+        "threads_too_many": (["run", scene, "--out", out, "--threads", "5000"],
+                             "twisterforge: --threads must be an integer in [1, 1024], got 5000"),
+        "bench_particles_zero": (["bench", "--particles", "0"],
+                                 'twisterforge bench: --particles must be an integer in '
+                                 '[1, 200000000], got "0"'),
+        "bench_dt_negative": (["bench", "--dt", "-1"],
+                              'twisterforge bench: --dt must be a number >= 0.000000, got "-1"'),
+        "bench_tolerance_nan": (["bench", "--tolerance", "nan"],
+                                'twisterforge bench: --tolerance must be a number >= 0.000000, '
+                                'got "nan"'),
+        "bench_missing_value": (["bench", "--steps"], "twisterforge bench: --steps needs a value"),
+        "bench_unknown_option": (["bench", "--colour"],
+                                 'twisterforge bench: unknown option "--colour"'),
+        "bench_swirl": (["bench", "--swirl", "fast"],
+                        'twisterforge bench: --swirl must be local or biot_savart, got "fast"'),
     }[case]
     result = twisterforge(*args)
     check(result.returncode == 2, "%s: exit code %d, expected 2" % (case, result.returncode))
-    check("usage: twisterforge run" in result.stderr, "%s: no usage text on stderr" % case)
+    lines = result.stderr.splitlines()
+    check(lines[:2] == [message, ""], "%s: stderr begins %r, expected %r" % (case, lines[:2], message))
+    usage = "usage: twisterforge bench" if args[0] == "bench" else "usage: twisterforge run"
+    check(usage in result.stderr, "%s: no usage text on stderr" % case)
     check(not listing(out), "%s: a usage error wrote %r" % (case, listing(out)))
 
 
