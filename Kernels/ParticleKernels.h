@@ -21,8 +21,15 @@
 // needs (1) no FMA contraction: -ffp-contract=off, which twisterforge_enable_offload adds
 // (GCC 12 carries it into the nvptx code: these kernels' PTX has 126 fma.rn.f64 without it,
 // none with it); (2) device libm functions that round like the host's (sqrt is exact, the
-// others are not guaranteed); (3) the same summation order in the flow's reductions (an
-// `omp simd reduction` may be split across GPU lanes). Not yet checked on a GPU.
+// others are not guaranteed); (3) the same summation order in the Biot–Savart sums. That
+// order is fixed by the code for the snapshots makeFlowField builds: the exact sum runs
+// soaRangeAdd over the SoA arrays (four fixed lanes, segment j in lane j mod 4, added pairwise
+// at the end) and the tree sum (swirlTolerance > 0) walks its nodes in a fixed order
+// (SegmentTree.h), neither depending on the vector width, the thread count or the device.
+// Only a snapshot without the SoA arrays (made by hand, or bench --no-accel) takes the plain
+// per-segment loop of coreBiotSavartPair (FunnelFlow.h), an `omp simd reduction` whose order
+// is the compiler's (it may be split differently across GPU lanes than host vector lanes).
+// Not yet checked on a GPU (Documentation/performance.md: scripts/gpu-check.sh not run on one).
 //
 // Mapping strategy (Device):
 //  * The FlowField is a struct of numbers and raw pointers. DeviceFlowField maps its arrays
