@@ -11,39 +11,18 @@ Run by pvpython (for vtkPNGReader and numpy).
 """
 import json
 import os
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Python"))
 import tftest  # noqa: E402
 from tftest import check  # noqa: E402
+from guirun import run_gui  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
 out = tftest.OUTPUT_DIR
 os.makedirs(out, exist_ok=True)
 shot = os.path.join(out, "gui_smoke.png")
 log = os.path.join(out, "gui.log")
-env = dict(os.environ, TWISTERFORGE_PLUGIN=tftest.PLUGIN, TWISTERFORGE_OUTPUT_DIR=out,
-           TWISTERFORGE_GUI_LOG=log)
-command = ["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "paraview", "--dr",
-           "--script=" + os.path.join(HERE, "gui_smoke_script.py")]
-
-rc = None
-for attempt in range(3):
-    for f in (shot, log):
-        if os.path.exists(f):
-            os.remove(f)
-    try:
-        rc = subprocess.run(command, env=env, timeout=150, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT).returncode
-        output = ""
-    except subprocess.TimeoutExpired as e:
-        rc, output = "timeout", (e.output or b"").decode(errors="replace")[-3000:]
-    steps = open(log).read() if os.path.exists(log) else ""
-    print("attempt %d: paraview exit %s\n%s" % (attempt + 1, rc, steps), flush=True)
-    if rc == 0 or "plug-in loaded" in steps:
-        break  # the GUI ran: its outcome is the test's
-    print(output, flush=True)
+rc, steps = run_gui("gui_smoke_script.py", log, fresh=(shot,))
 
 check(rc == 0, "the ParaView GUI did not finish the script (exit %s)" % rc)
 if check(os.path.isfile(shot), "no screenshot written: " + shot):
