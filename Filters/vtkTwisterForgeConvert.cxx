@@ -81,6 +81,25 @@ vtkSmartPointer<vtkDoubleArray> newArray(const char *name, int components, vtkId
   return array;
 }
 
+/// n double-precision points, to be filled through their raw pointer.
+vtkSmartPointer<vtkPoints> newPoints(vtkIdType n) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  return points;
+}
+
+/// The first n ids of `id` as a vtkIdTypeArray named `name`.
+vtkSmartPointer<vtkIdTypeArray> idArray(const char *name, const std::vector<std::int64_t> &id,
+                                        vtkIdType n) {
+  auto ids = vtkSmartPointer<vtkIdTypeArray>::New();
+  ids->SetName(name);
+  ids->SetNumberOfTuples(n);
+  for (vtkIdType i = 0; i < n; ++i)
+    ids->SetValue(i, vtkIdType(id[std::size_t(i)]));
+  return ids;
+}
+
 vtkSmartPointer<vtkPoints> pointsFrom(const std::vector<tf::Vec3> &v) {
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -147,12 +166,7 @@ void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   const std::vector<tf::Vec3> &q = core.points;
   const vtkIdType n = vtkIdType(q.size());
 
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(n);
-  for (vtkIdType i = 0; i < n; ++i)
-    points->SetPoint(i, q[std::size_t(i)].x, q[std::size_t(i)].y, q[std::size_t(i)].z);
-  output->SetPoints(points);
+  output->SetPoints(pointsFrom(q));
 
   vtkNew<vtkCellArray> lines;
   lines->InsertNextCell(core.closed ? n + 1 : n);
@@ -217,18 +231,13 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   if (!particles)
     return;
   const vtkIdType n = vtkIdType(particles->count());
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(n);
+  auto points = newPoints(n);
   auto velocity = newArray("Velocity", 3, n);
   auto speed = newArray("Speed", 1, n);
   auto psi = newArray("StreamFunction", 1, n);
   auto age = newArray("ParticleAge", 1, n);
   auto r = newArray("r", 1, n);
   auto z = newArray("z", 1, n);
-  vtkNew<vtkIdTypeArray> ids;
-  ids->SetName("ParticleId");
-  ids->SetNumberOfTuples(n);
   std::vector<std::int64_t> id(std::size_t(n) + 1);
   tf::ParticleOutput out;
   out.points = static_cast<double *>(points->GetData()->GetVoidPointer(0));
@@ -241,8 +250,7 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   out.z = z->GetPointer(0);
   if (n > 0)
     particles->output(simulation.flow(), out);
-  for (vtkIdType i = 0; i < n; ++i)
-    ids->SetValue(i, vtkIdType(id[std::size_t(i)]));
+  auto ids = idArray("ParticleId", id, n);
 
   output->SetPoints(points);
   output->SetVerts(vertexCells(n));
@@ -265,17 +273,12 @@ void DebrisToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   if (!debris)
     return;
   const vtkIdType n = vtkIdType(debris->count());
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(n);
+  auto points = newPoints(n);
   auto velocity = newArray("Velocity", 3, n);
   auto speed = newArray("Speed", 1, n);
   auto mass = newArray("Mass", 1, n);
   auto size = newArray("Size", 1, n);
   auto age = newArray("Age", 1, n);
-  vtkNew<vtkIdTypeArray> ids;
-  ids->SetName("DebrisId");
-  ids->SetNumberOfTuples(n);
   std::vector<std::int64_t> id(std::size_t(n) + 1);
   tf::DebrisOutput out;
   out.points = static_cast<double *>(points->GetData()->GetVoidPointer(0));
@@ -286,8 +289,7 @@ void DebrisToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   out.id = id.data();
   out.age = age->GetPointer(0);
   debris->output(out);
-  for (vtkIdType i = 0; i < n; ++i)
-    ids->SetValue(i, vtkIdType(id[std::size_t(i)]));
+  auto ids = idArray("DebrisId", id, n);
   output->SetPoints(points);
   output->SetVerts(vertexCells(n));
   vtkPointData *pd = output->GetPointData();
