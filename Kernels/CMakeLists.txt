@@ -25,8 +25,18 @@ target_include_directories(TwisterForgeKernels PUBLIC "${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(TwisterForgeKernels
   PUBLIC glm::glm OpenMP::OpenMP_CXX
   PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL embree PkgConfig::BULLET)
+# CGAL's target adds -frounding-math (its interval arithmetic needs it) to every source of a
+# target that links it. Only Terrain.cpp includes CGAL; everywhere else the flag would only
+# forbid the vectorized roots and constant folding of the particle kernels (under the default
+# rounding mode the results are the same bits either way).
+set(_tf_no_cgal_sources ${TWISTERFORGE_KERNEL_SOURCES})
+list(REMOVE_ITEM _tf_no_cgal_sources Terrain.cpp)
+set_source_files_properties(${_tf_no_cgal_sources} PROPERTIES COMPILE_OPTIONS -fno-rounding-math)
 # The engine is linked into the VTK module (a shared library) and into test programs.
-set_target_properties(TwisterForgeKernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Inline functions hidden: inside that shared library the kernels' calls to the flow's inline
+# functions (not all inlined: they are large) are then direct, not through the PLT.
+set_target_properties(TwisterForgeKernels PROPERTIES POSITION_INDEPENDENT_CODE ON
+  VISIBILITY_INLINES_HIDDEN ON)
 twisterforge_warnings(TwisterForgeKernels)
 # The particle kernels offload to a GPU where the compiler can (TWISTERFORGE_OFFLOAD).
 include(TwisterForgeOffload)

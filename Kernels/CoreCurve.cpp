@@ -6,6 +6,7 @@
 #include "Filament.h"
 #include "FilamentFrames.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -51,6 +52,21 @@ void CoreCurveStorage::fill(const Filament &f) {
     double *c = spanCoefficients.data() + 12 * j;
     coreSpanCoefficients(ff, int(j), c, c + 3, c + 6, c + 9);
   }
+  // The span-to-chord distance: C_j(u) − (q_j + u (q_{j+1} − q_j)) = c1 u + c2 u² + c3 u³ −
+  // (c1 + c2 + c3) u = u (u − 1) (c2 + c3 + c3 u), at most 1/4 · max(|c2 + c3|, |c2 + 2 c3|)
+  // (u(1 − u) <= 1/4, and a linear function of u is largest in norm at an end). Rounded up
+  // by a relative 1e-12 for the arithmetic here; coreSpanCannotWin adds the distances' own.
+  curveDeviation = 0.0;
+  for (std::size_t j = 0; j < spans; ++j) {
+    const double *c = spanCoefficients.data() + 12 * j;
+    double a2 = 0.0, b2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double a = c[6 + k] + c[9 + k], b = c[6 + k] + 2.0 * c[9 + k];
+      a2 += a * a;
+      b2 += b * b;
+    }
+    curveDeviation = std::max(curveDeviation, 0.25 * std::sqrt(std::max(a2, b2)) * (1.0 + 1e-12));
+  }
   coreSoA.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k)
@@ -75,6 +91,7 @@ void CoreCurveStorage::attach(FlowField &ff) const {
   ff.spanCoefficients = spanCoefficients.empty() ? nullptr : spanCoefficients.data();
   ff.coreSoA = coreSoA.empty() ? nullptr : coreSoA.data();
   ff.segmentTangentSoA = segmentTangentSoA.empty() ? nullptr : segmentTangentSoA.data();
+  ff.curveDeviation = spanCoefficients.empty() ? -1.0 : curveDeviation;
   const SegmentTreeView<float> t = tree.view();
   ff.treeLeaves = t.leaves;
   ff.treeNodes = t.nodes;

@@ -40,7 +40,10 @@
 //      candidates j*−1 = −1 and j*+1 = N, so z < 0 below the base and z > L above the top.
 //      The lines join the curve with its tangent (C¹), so the result stays continuous there;
 //   4. the candidate with the smallest distance wins (the first one on an exact tie: tied
-//      candidates at a shared vertex give the same point).
+//      candidates at a shared vertex give the same point). A neighbouring span is not
+//      searched when its chord is farther from x than the nearest span's closest point plus
+//      the largest span-to-chord distance (FlowField::curveDeviation; coreSpanCannotWin): it
+//      cannot win, so the result is the same as searching it (SPEC §8).
 //   (*) Only the nearest segment's span and its two neighbours are searched: the curve stays
 //   within O(ℓ²κ) of the polyline, so the true closest point is among them for any core whose
 //   segments are not folded back on each other.
@@ -266,6 +269,57 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   return best;
 }
 
+/// The smallest squared distance from x to the segments k with |k − best| > 1 (1e300 when
+/// there is none), by a branch and bound over the segment tree (nearer child first, subtrees
+/// whose box is no nearer than the smallest so far skipped): the exact value the scan would
+/// give, for the certificate of a hint (coreNearestSegmentHinted). The search's own `far` is
+/// only a lower bound (its pruned boxes), which makes certificates expire sooner.
+inline double coreTreeFarDistance2(const FlowField &ff, const double x[3], int best) {
+  const float *nodes = ff.treeNodes;
+  const int leaves = ff.treeLeaves;
+  const int segments = ff.nVertices - 1;
+  const double px = x[0] - ff.treeOrigin[0], py = x[1] - ff.treeOrigin[1],
+               pz = x[2] - ff.treeOrigin[2];
+  double lb = 1e300;
+  int stackNode[kTreeStack];
+  double stackBound[kTreeStack];
+  int top = 0;
+  stackNode[top] = 1;
+  stackBound[top] = 0.0;
+  ++top;
+  while (top > 0) {
+    --top;
+    const int k = stackNode[top];
+    if (!(stackBound[top] < lb))
+      continue;
+    if (k >= leaves) {
+      const int j = k - leaves;
+      if (j < segments && (j < best - 1 || j > best + 1)) {
+        double s;
+        const double d2 = corePolylineDistance2(ff, j, x, s);
+        lb = d2 < lb ? d2 : lb;
+      }
+      continue;
+    }
+    const int c = 2 * k;
+    const float *left = nodes + std::size_t(c) * kNodeStride;
+    const double dl = treeBoxDistance2(left, px, py, pz);
+    const double dr = treeBoxDistance2(left + kNodeStride, px, py, pz); // empty: huge
+    const bool rightFirst = dr < dl;
+    // The farther child below the nearer one (popped second); at most two pushes per pop, so
+    // the stack holds at most log2 P + 1 entries.
+    if (top < kTreeStack - 1) {
+      stackNode[top] = rightFirst ? c : c + 1;
+      stackBound[top] = rightFirst ? dl : dr;
+      ++top;
+      stackNode[top] = rightFirst ? c + 1 : c;
+      stackBound[top] = rightFirst ? dr : dl;
+      ++top;
+    }
+  }
+  return lb;
+}
+
 /// The nearest polyline segment of x by the linear scan (the lowest index among equal
 /// distances), with its squared distance and foot parameter; `far` as in
 /// coreTreeNearestSegment (here exact).
@@ -324,25 +378,48 @@ inline double coreHintMoved(const CoreHint &h, const double x[3], int segments) 
 
 /// The nearest of the hint's window segments at x (lowest index on ties), its squared
 /// distance and foot; returns whether the certificate holds (then it is the search's result).
+/// The window's segment distances as coreHintNearest computed them (segments lo..hi), for the
+/// closest point's candidate spans (the same numbers, not computed twice).
+struct CoreWindow {
+  int lo = 0, hi = -1; // empty
+  double d2[3], s[3];
+  /// Segment k's squared distance and foot from the window, if it holds k.
+  bool find(int k, double &d2Out, double &sOut) const {
+    if (k < lo || k > hi)
+      return false;
+    d2Out = d2[k - lo];
+    sOut = s[k - lo];
+    return true;
+  }
+};
 inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double x[3],
-                            int &best, double &bestD2, double &bestS, double &delta) {
+                            int &best, double &bestD2, double &bestS, double &delta,
+                            CoreWindow *window = nullptr) {
   const int segments = ff.nVertices - 1;
   delta = coreHintMoved(h, x, segments);
   if (!(delta >= 0.0))
     return false;
   const int lo = h.segment > 0 ? h.segment - 1 : 0;
   const int hi = h.segment + 1 < segments ? h.segment + 1 : segments - 1;
+  CoreWindow w;
+  w.lo = lo;
+  w.hi = hi;
   best = lo;
-  bestD2 = corePolylineDistance2(ff, lo, x, bestS);
+  bestD2 = w.d2[0] = corePolylineDistance2(ff, lo, x, bestS);
+  w.s[0] = bestS;
   for (int k = lo + 1; k <= hi; ++k) {
     double s;
     const double d2 = corePolylineDistance2(ff, k, x, s);
+    w.d2[k - lo] = d2;
+    w.s[k - lo] = s;
     if (d2 < bestD2) {
       bestD2 = d2;
       best = k;
       bestS = s;
     }
   }
+  if (window)
+    *window = w;
   const double bound = h.far - delta; // every segment outside the window is at least this far
   return std::sqrt(bestD2) < bound;
 }
@@ -358,11 +435,12 @@ inline bool coreHintHolds(const FlowField &ff, const CoreHint &h, const double x
 /// `out` is not null it receives the hint that x itself gives, for a point near x later
 /// (e.g. the RK2 midpoint).
 inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], double &bestD2,
-                                    double &bestS, const CoreHint *in, CoreHint *out) {
+                                    double &bestS, const CoreHint *in, CoreHint *out,
+                                    CoreWindow *window = nullptr) {
   const int segments = ff.nVertices - 1;
   int best = 0;
   double delta = 0.0;
-  if (in && coreHintNearest(ff, *in, x, best, bestD2, bestS, delta)) {
+  if (in && coreHintNearest(ff, *in, x, best, bestD2, bestS, delta, window)) {
     if (out) { // the same window, its bound less the distance moved (still a lower bound)
       out->segment = in->segment;
       out->far = in->far - delta;
@@ -375,10 +453,11 @@ inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], doub
   double far = 1e300;
   // A hint whose certificate fails (or one without: far = 0, a persistent per-particle
   // segment index) still seeds the tree search with its segment (the same result).
-  if (ff.treeNodes && ff.treeLeaves >= segments)
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr,
-                                  in ? in->segment : -1);
-  else
+  if (ff.treeNodes && ff.treeLeaves >= segments) {
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, nullptr, in ? in->segment : -1);
+    if (out)
+      far = coreTreeFarDistance2(ff, x, best);
+  } else
     best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
   if (out) {
     out->segment = best;
@@ -453,6 +532,22 @@ inline double coreSpanClosest(const FlowField &ff, int j, const double x[3], dou
   return u;
 }
 
+/// Whether a span whose chord (polyline segment) is sqrt(chord2) from x certainly has no point
+/// as near x as `bestDistance` (the nearest span's closest point): every point of a span lies
+/// within ff.curveDeviation of its chord (CoreCurveStorage::fill), so the span is at least
+/// sqrt(chord2) − curveDeviation from x. The margin (coreHintMargin) covers the round-off of
+/// the distances, so a span skipped here would have lost to the nearest span in the
+/// comparison of step 4 as well, ties included. A negative curveDeviation (a snapshot made by
+/// hand): unknown, no span is skipped.
+inline bool coreSpanCannotWin(const FlowField &ff, const double x[3], double chord2,
+                              double bestDistance) {
+  if (!(ff.curveDeviation >= 0.0))
+    return false;
+  const double reach = bestDistance + ff.curveDeviation;
+  const double threshold = reach + coreHintMargin(x, reach);
+  return chord2 > threshold * threshold;
+}
+
 /// The smooth closest point of (x, y, z) on the core of ff (SPEC §3 curved core, algorithm at
 /// the top of this file). A core of fewer than 2 vertices is taken as the vertical line
 /// through its vertex (or through the origin when it has none).
@@ -491,12 +586,19 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
   // 1. The nearest polyline segment (by the segment tree when the snapshot has one; from the
   // hint when its certificate holds).
   double bestD2 = 1e300, bestS = 0.0;
-  const int best = coreNearestSegmentHinted(ff, x, bestD2, bestS, hintIn, hintOut);
+  CoreWindow window; // the segment distances a certified hint computed (else empty)
+  const int best = coreNearestSegmentHinted(ff, x, bestD2, bestS, hintIn, hintOut, &window);
 
-  // 2./3. The candidates best−1, best, best+1 (−1 and `segments` being the end lines).
-  double winD2 = 1e300, winU = 0.0;
-  int winSpan = best;
-  for (int c = best - 1; c <= best + 1; ++c) {
+  // 2./3. The candidates best−1, best, best+1 (−1 and `segments` being the end lines), the
+  // nearest span's first. A neighbouring span is skipped when its chord is farther than the
+  // nearest span's closest point by more than the curve's deviation from its chords
+  // (coreSpanCannotWin): it could not win, so the result is the same bits as searching it.
+  double candD2[3], candU[3];
+  bool searched[3] = {true, true, true};
+  candU[1] = coreSpanClosest(ff, best, x, bestS, candD2[1]);
+  const double bestDistance = std::sqrt(candD2[1]);
+  for (int i = 0; i < 3; i += 2) {
+    const int c = best - 1 + i;
     double u, d2;
     if (c < 0 || c >= segments) {
       // End line q_e + s t_e: t_e = m_e/|m_e|, s = (x − q_e)·t_e kept on the outer side.
@@ -517,15 +619,26 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
       }
       u = s;
     } else {
-      double s = bestS;
-      if (c != best)
-        corePolylineDistance2(ff, c, x, s);
+      double s, chord2;
+      if (!window.find(c, chord2, s))
+        chord2 = corePolylineDistance2(ff, c, x, s);
+      if (coreSpanCannotWin(ff, x, chord2, bestDistance)) {
+        searched[i] = false;
+        continue;
+      }
       u = coreSpanClosest(ff, c, x, s, d2);
     }
-    if (d2 < winD2) {
-      winD2 = d2;
-      winU = u;
-      winSpan = c;
+    candD2[i] = d2;
+    candU[i] = u;
+  }
+  // The first of the smallest, in the order best−1, best, best+1.
+  double winD2 = 1e300, winU = 0.0;
+  int winSpan = best;
+  for (int i = 0; i < 3; ++i) {
+    if (searched[i] && candD2[i] < winD2) {
+      winD2 = candD2[i];
+      winU = candU[i];
+      winSpan = best - 1 + i;
     }
   }
 
@@ -578,6 +691,8 @@ struct CoreCurveStorage {
   /// coefficients, the SoA copies of the vertices and segment tangents, the segment tree.
   std::vector<double> spanCoefficients, coreSoA, segmentTangentSoA;
   SegmentTree<float> tree;
+  /// FlowField::curveDeviation of these spans (−1 before fill()).
+  double curveDeviation = -1.0;
 
   /// Copies an OPEN filament's vertices (tf::Error for a closed core, fewer than 2 vertices
   /// or a non-finite vertex: the funnel flow needs a base and a top) and builds the

@@ -51,6 +51,12 @@ struct FlowField {
   // The power-basis coefficients c0, c1, c2, c3 (xyz each: 12 doubles per span, nVertices − 1
   // spans) of CoreCurve.h's Catmull–Rom spans, computed once per snapshot.
   const double *spanCoefficients = nullptr;
+  // An upper bound on the distance between each curve span and its chord, over all spans:
+  // max_j max_u |C_j(u) − q_j − u (q_{j+1} − q_j)| (CoreCurve.h: C_j − chord = u(u−1)(c2 + c3 +
+  // c3 u), so 0.25 max(|c2 + c3|, |c2 + 2 c3|) per span). The closest point skips a
+  // neighbouring span whose chord is farther than that from the nearest span's closest point
+  // (CoreCurve.h coreSpanCannotWin: the same result). Negative: unknown, no span is skipped.
+  double curveDeviation = -1.0;
   // The core's vertices as structure of arrays (all x, then all y, then all z: 3 × nVertices)
   // and the unit tangent of every polyline segment (SoA, 3 × (nVertices − 1); 0 for a
   // zero-length segment): the vectorized exact Biot–Savart loop of FunnelFlow.h.
@@ -84,6 +90,17 @@ struct CoreHint {
   int segment = -1;
   double far = 0.0;
   double point[3] = {0.0, 0.0, 0.0};
+};
+
+/// A particle's persistent hint (Particles.h, ParticleKernels.h rk2MidpointStep): the nearest
+/// core segment of its last RK2 midpoint (−1: none) and `far`, a lower bound on the distance
+/// from its position after that step to every segment k with |k − segment| > 1 of that step's
+/// core (0: no certificate). The next step lowers `far` by how far the core's vertices moved
+/// since (CoreMotion) and, when the certificate still holds, takes the nearest segment from
+/// the three of the window: the same segment as the search, found without it.
+struct ParticleHint {
+  std::int32_t segment = -1;
+  float far = 0.0f;
 };
 
 /// What flowVelocity() returns for a point x.

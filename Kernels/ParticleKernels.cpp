@@ -10,6 +10,8 @@
 #include <omp.h>
 #endif
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace tf {
@@ -170,19 +172,19 @@ DeviceFlowField::~DeviceFlowField() {
 // ParticlePositionsOnDevice: resident particle positions.
 
 void ParticlePositionsOnDevice::attach(double *x, double *y, double *z, std::size_t capacity,
-                                       ParticleExecutor executor, std::int32_t *segment) {
+                                       ParticleExecutor executor, ParticleHint *hints) {
   release();
   x_ = x;
   y_ = y;
   z_ = z;
-  segment_ = segment;
+  hints_ = hints;
   capacity_ = capacity;
 #ifdef TWISTERFORGE_OFFLOAD
   if (executor != ParticleExecutor::Device || capacity == 0)
     return;
-  const std::size_t nSegment = segment ? capacity : 0;
+  const std::size_t nHints = hints ? capacity : 0;
 #pragma omp target enter data map(alloc : x[0 : capacity], y[0 : capacity], z[0 : capacity],   \
-                                      segment[0 : nSegment])
+                                      hints[0 : nHints])
   mapped_ = true;
 #else
   (void)executor;
@@ -193,15 +195,15 @@ void ParticlePositionsOnDevice::release() {
 #ifdef TWISTERFORGE_OFFLOAD
   if (mapped_) {
     [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
-    [[maybe_unused]] std::int32_t *segment = segment_;
-    const std::size_t capacity = capacity_, nSegment = segment_ ? capacity_ : 0;
+    [[maybe_unused]] ParticleHint *hints = hints_;
+    const std::size_t capacity = capacity_, nHints = hints_ ? capacity_ : 0;
 #pragma omp target exit data map(delete : x[0 : capacity], y[0 : capacity], z[0 : capacity],   \
-                                     segment[0 : nSegment])
+                                     hints[0 : nHints])
   }
 #endif
   mapped_ = false;
   x_ = y_ = z_ = nullptr;
-  segment_ = nullptr;
+  hints_ = nullptr;
   capacity_ = 0;
 }
 
@@ -210,11 +212,11 @@ void ParticlePositionsOnDevice::push(std::size_t begin, std::size_t end) {
   if (!mapped_ || end <= begin)
     return;
   [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
-  [[maybe_unused]] std::int32_t *segment = segment_;
-  const std::size_t length = end - begin, nSegment = segment_ ? length : 0;
-  const std::size_t segmentBegin = segment_ ? begin : 0;
+  [[maybe_unused]] ParticleHint *hints = hints_;
+  const std::size_t length = end - begin, nHints = hints_ ? length : 0;
+  const std::size_t hintsBegin = hints_ ? begin : 0;
 #pragma omp target update to(x[begin : length], y[begin : length], z[begin : length],        \
-                              segment[segmentBegin : nSegment])
+                              hints[hintsBegin : nHints])
 #else
   (void)begin;
   (void)end;
@@ -226,15 +228,37 @@ void ParticlePositionsOnDevice::pull(std::size_t begin, std::size_t end) {
   if (!mapped_ || end <= begin)
     return;
   [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
-  [[maybe_unused]] std::int32_t *segment = segment_;
-  const std::size_t length = end - begin, nSegment = segment_ ? length : 0;
-  const std::size_t segmentBegin = segment_ ? begin : 0;
+  [[maybe_unused]] ParticleHint *hints = hints_;
+  const std::size_t length = end - begin, nHints = hints_ ? length : 0;
+  const std::size_t hintsBegin = hints_ ? begin : 0;
 #pragma omp target update from(x[begin : length], y[begin : length], z[begin : length],        \
-                              segment[segmentBegin : nSegment])
+                              hints[hintsBegin : nHints])
 #else
   (void)begin;
   (void)end;
 #endif
+}
+
+double CoreMotion::update(const FlowField &field) {
+  const std::size_t n = field.nVertices > 0 ? 3 * std::size_t(field.nVertices) : 0;
+  double motion = -1.0;
+  if (n > 0 && previous_.size() == n) {
+    double most = 0.0, extent = 0.0;
+    for (std::size_t i = 0; i < n; i += 3) {
+      const double dx = field.core[i] - previous_[i], dy = field.core[i + 1] - previous_[i + 1],
+                   dz = field.core[i + 2] - previous_[i + 2];
+      most = std::max(most, dx * dx + dy * dy + dz * dz);
+      for (int k = 0; k < 3; ++k)
+        extent = std::max(extent, std::abs(field.core[i + k]));
+    }
+    // The root's and the coordinates' round-off, far below any motion that matters; a
+    // non-finite vertex leaves the motion unknown.
+    motion = std::sqrt(most) + 1e-9 * (1.0 + extent);
+    if (!std::isfinite(motion))
+      motion = -1.0;
+  }
+  previous_.assign(field.core, field.core + n);
+  return motion;
 }
 
 // ---------------------------------------------------------------------------------------

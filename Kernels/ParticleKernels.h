@@ -56,6 +56,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace tf {
 
@@ -123,9 +124,9 @@ public:
   ParticlePositionsOnDevice(const ParticlePositionsOnDevice &) = delete;
   ParticlePositionsOnDevice &operator=(const ParticlePositionsOnDevice &) = delete;
 
-  /// `segment` (may be null): the persistent hints, resident and copied with the positions.
+  /// `hints` (may be null): the persistent hints, resident and copied with the positions.
   void attach(double *x, double *y, double *z, std::size_t capacity, ParticleExecutor executor,
-              std::int32_t *segment = nullptr);
+              ParticleHint *hints = nullptr);
   void release();
   void push(std::size_t begin, std::size_t end);
   void pull(std::size_t begin, std::size_t end);
@@ -133,9 +134,26 @@ public:
 
 private:
   double *x_ = nullptr, *y_ = nullptr, *z_ = nullptr;
-  std::int32_t *segment_ = nullptr;
+  ParticleHint *hints_ = nullptr;
   std::size_t capacity_ = 0;
   bool mapped_ = false;
+};
+
+/// The bound on the core's motion between particle steps that the persistent hints'
+/// certificates need (rk2MidpointStep): every segment's distance to a point changes by at most
+/// the largest displacement of its two vertices, so a bound recorded at one step holds at the
+/// next less max_i |q_i(new) − q_i(old)|. Keeps a copy of the last snapshot's vertices (its
+/// capacity reused: no allocation once the vertex count is steady).
+class CoreMotion {
+public:
+  /// The largest vertex displacement from the previous call's core to `field`'s, plus a
+  /// round-off margin; −1 (unknown) on the first call, after reset() or when the vertex
+  /// count changed. Then remembers `field`'s core.
+  double update(const FlowField &field);
+  void reset() { previous_.clear(); }
+
+private:
+  std::vector<double> previous_;
 };
 
 #pragma omp declare target
@@ -155,25 +173,46 @@ inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, co
 }
 
 /// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · v(x)).
-/// `segment` (may be null): the particle's persistent hint, the nearest core segment of its
-/// last midpoint (−1: none), which seeds the first stage's search and is replaced by this
-/// step's midpoint segment. A guess only: the result is the same bits with or without it.
+/// `hint` (may be null): the particle's persistent hint (FlowField.h ParticleHint). Its
+/// certificate, lowered by `coreMotion` (the largest vertex displacement of the core since
+/// the step that recorded it; < 0: unknown, the certificate is not used), gives the first
+/// stage's nearest segment from the three of its window when it holds; otherwise its segment
+/// seeds the search. It is replaced by this step's midpoint segment and a lower bound for
+/// the new position (the midpoint's, less the distance from the midpoint to the new
+/// position, rounded down to float). A guess with a proof: the result is the same bits with
+/// or without it.
 template <class Flow>
 inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z,
-                            std::int32_t *segment = nullptr) {
+                            ParticleHint *hint = nullptr, double coreMotion = -1.0) {
   const double half = 0.5 * dt;
-  CoreHint guess; // a segment without a certificate (far = 0): seeds the search only
-  guess.segment = segment ? *segment : -1;
-  CoreHint hint, mid;
-  const FlowSample a = rk2Sample<Flow>(field, x, y, z, segment ? &guess : nullptr, &hint, 0);
-  const FlowSample b = rk2Sample<Flow>(field, x + half * a.velocity[0], y + half * a.velocity[1],
-                                       z + half * a.velocity[2], &hint,
-                                       segment ? &mid : nullptr, 0);
+  CoreHint guess; // far = 0: no certificate, the segment seeds the search only
+  if (hint) {
+    guess.segment = hint->segment;
+    const double far = double(hint->far) - coreMotion;
+    if (coreMotion >= 0.0 && far > 0.0) {
+      guess.far = far;
+      guess.point[0] = x;
+      guess.point[1] = y;
+      guess.point[2] = z;
+    }
+  }
+  CoreHint first, mid;
+  const FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
+  const double mx = x + half * a.velocity[0], my = y + half * a.velocity[1],
+               mz = z + half * a.velocity[2];
+  const FlowSample b = rk2Sample<Flow>(field, mx, my, mz, &first, hint ? &mid : nullptr, 0);
   x = x + dt * b.velocity[0];
   y = y + dt * b.velocity[1];
   z = z + dt * b.velocity[2];
-  if (segment)
-    *segment = mid.segment;
+  if (hint) {
+    hint->segment = mid.segment;
+    // The midpoint's bound (at mid.point) less the distance moved from there (triangle
+    // inequality), as a float no larger than it (float's relative rounding is 6e-8).
+    const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
+    double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+    far = far < 1e30 ? far : 1e30;
+    hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
+  }
 }
 
 /// The outputs of particle i at (x, y, z); null arrays are skipped.
@@ -205,10 +244,11 @@ int particleThreadCount(const ParticleExecution &exec);
 
 /// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
 /// snapshot for `exec`: DeviceFlowField::device() when exec is Device).
-/// `segment` (may be null): the particles' persistent hints (rk2MidpointStep), n of them.
+/// `hints` (may be null): the particles' persistent hints (rk2MidpointStep), n of them, and
+/// `coreMotion` the core's displacement since they were recorded (CoreMotion; < 0: unknown).
 template <class Flow>
 void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, double *y,
-                              double *z, std::int32_t *segment, std::size_t n,
+                              double *z, ParticleHint *hints, double coreMotion, std::size_t n,
                               const ParticleExecution &exec) {
   const std::int64_t count = std::int64_t(n);
   if (count == 0)
@@ -218,24 +258,24 @@ void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, doub
     const FlowField f = field;
     // A null hint array is mapped with length 0 and flagged (as evaluateParticleFlow's
     // outputs), so the device never dereferences it.
-    const std::size_t nSegment = segment ? n : 0;
-    const bool hinted = segment != nullptr;
-#pragma omp target teams distribute parallel for firstprivate(f, dt)                          \
-    map(tofrom : x[0 : n], y[0 : n], z[0 : n], segment[0 : nSegment])
+    const std::size_t nHints = hints ? n : 0;
+    const bool hinted = hints != nullptr;
+#pragma omp target teams distribute parallel for firstprivate(f, dt, coreMotion)              \
+    map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])
     for (std::int64_t i = 0; i < count; ++i)
-      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i], hinted ? segment + i : nullptr);
+      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i], hinted ? hints + i : nullptr, coreMotion);
     return;
   }
 #endif
   const int threads = particleThreadCount(exec);
 #pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
   for (std::int64_t i = 0; i < count; ++i)
-    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i], segment ? segment + i : nullptr);
+    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i], hints ? hints + i : nullptr, coreMotion);
 }
 template <class Flow>
 void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y, double *z,
                         std::size_t n, const ParticleExecution &exec) {
-  advectParticlesRK2Hinted<Flow>(field, dt, x, y, z, nullptr, n, exec);
+  advectParticlesRK2Hinted<Flow>(field, dt, x, y, z, nullptr, -1.0, n, exec);
 }
 
 /// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
@@ -282,9 +322,11 @@ void evaluateParticleFlow(const FlowField &field, const double *x, const double 
 struct ParticleFlowKernels {
   void (*advect)(const FlowField &, double dt, double *x, double *y, double *z, std::size_t n,
                  const ParticleExecution &) = nullptr;
-  /// advect with the particles' persistent hints (may be null: then advect).
+  /// advect with the particles' persistent hints and the core's motion since they were
+  /// recorded (may be null: then advect).
   void (*advectHinted)(const FlowField &, double dt, double *x, double *y, double *z,
-                       std::int32_t *segment, std::size_t n, const ParticleExecution &) = nullptr;
+                       ParticleHint *hints, double coreMotion, std::size_t n,
+                       const ParticleExecution &) = nullptr;
   void (*evaluate)(const FlowField &, const double *x, const double *y, const double *z,
                    std::size_t n, const ParticleFlowOutput &, const ParticleExecution &) = nullptr;
 };

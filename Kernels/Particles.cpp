@@ -102,9 +102,9 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
     v->reserve(capacity_);
   id_.reserve(capacity_);
-  segment_.reserve(capacity_);
+  hints_.reserve(capacity_);
   device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
-                 segment_.data());
+                 hints_.data());
 }
 
 ParticleSystem::~ParticleSystem() = default;
@@ -186,7 +186,8 @@ void ParticleSystem::reset() {
   z_.clear();
   age_.clear();
   id_.clear();
-  segment_.clear();
+  hints_.clear();
+  motion_.reset();
   stats_ = ParticleStepStats();
   lastStep_ = -1;
   globalBound_ = 0;
@@ -215,8 +216,9 @@ void ParticleSystem::restoreState(const ParticleState &state) {
   z_.assign(state.z.begin(), state.z.end());
   age_.assign(state.age.begin(), state.age.end());
   id_.assign(state.id.begin(), state.id.end());
-  if (!terrain_) // the hints are guesses, not state: a restored run starts without them
-    segment_.assign(n, -1);
+  if (!terrain_) // the hints are not state: a restored run starts without them
+    hints_.assign(n, ParticleHint());
+  motion_.reset();
   lastStep_ = state.lastStep;
   stats_ = ParticleStepStats();
   globalBound_ = std::int64_t(capacity_); // unknown: the next step asks the other pieces
@@ -227,7 +229,7 @@ void ParticleSystem::restoreState(const ParticleState &state) {
 std::size_t ParticleSystem::stateBytes() const {
   return x_.capacity() * sizeof(double) + y_.capacity() * sizeof(double) +
          z_.capacity() * sizeof(double) + age_.capacity() * sizeof(double) +
-         id_.capacity() * sizeof(std::int64_t) + segment_.capacity() * sizeof(std::int32_t);
+         id_.capacity() * sizeof(std::int64_t) + hints_.capacity() * sizeof(ParticleHint);
 }
 
 void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
@@ -321,7 +323,7 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
         age_[w] = age_[i];
         id_[w] = id_[i];
         if (hinted)
-          segment_[w] = segment_[i];
+          hints_[w] = hints_[i];
       }
       ++w;
     }
@@ -339,8 +341,8 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   age_.resize(n);
   id_.resize(n);
   if (hinted) {
-    segment_.resize(n);
-    std::fill(segment_.begin() + std::ptrdiff_t(kept), segment_.end(), -1); // new: no hint
+    hints_.resize(n);
+    std::fill(hints_.begin() + std::ptrdiff_t(kept), hints_.end(), ParticleHint()); // new: none
   }
   seed(flow, step, ground, kept, m);
   stats_.seeded = mOwned;
@@ -354,9 +356,12 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   }
   {
     const DeviceFlowField field(flow, execution_.executor);
+    // The core's motion since the hints were recorded (every step, so that it is always
+    // measured from the last step's core).
+    const double motion = hinted ? motion_.update(flow) : -1.0;
     if (hinted && kernels_.advectHinted)
-      kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(),
-                            segment_.data(), n, execution_);
+      kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(), hints_.data(),
+                            motion, n, execution_);
     else
       kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
   }
@@ -383,17 +388,18 @@ void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision
   }
   // The persistent hints give way to the terrain's 24 bytes (64 bytes a particle in all):
   // without them the search starts cold, with the same results.
-  const bool wasHinted = segment_.capacity() > 0;
+  const bool wasHinted = hints_.capacity() > 0;
+  motion_.reset();
   if (terrain) {
-    segment_.clear();
-    segment_.shrink_to_fit();
+    hints_.clear();
+    hints_.shrink_to_fit();
   } else if (!wasHinted) {
-    segment_.reserve(capacity_);
-    segment_.assign(count(), -1);
+    hints_.reserve(capacity_);
+    hints_.assign(count(), ParticleHint());
   }
-  if (wasHinted != (segment_.capacity() > 0) && device_.resident()) {
+  if (wasHinted != (hints_.capacity() > 0) && device_.resident()) {
     device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
-                   segment_.capacity() > 0 ? segment_.data() : nullptr);
+                   hints_.capacity() > 0 ? hints_.data() : nullptr);
     device_.push(0, count());
   }
 }

@@ -5,13 +5,17 @@
 //   x, y, z   double    position (m)
 //   age       double    time since emission (s)
 //   id        int64     ParticleId = step · per_step + i, i the index within its step
-//   segment   int32     the persistent hint: the nearest core segment of the particle's last
-//                       RK2 midpoint (−1: none yet), which seeds the next step's first
-//                       closest-point search (ParticleKernels.h rk2MidpointStep). A guess
-//                       only: the results are bit for bit those without it. Moved with the
-//                       particle by every compaction, −1 for a new or restored particle.
+//   hint      int32 + float  the persistent hint (FlowField.h ParticleHint): the nearest core
+//                       segment of the particle's last RK2 midpoint (−1: none yet) and a
+//                       lower bound on its distance to the segments outside that segment's
+//                       window. The next step's first closest-point search takes its result
+//                       from the window when the bound, less the core's motion since
+//                       (CoreMotion), proves it, and is seeded with the segment otherwise
+//                       (ParticleKernels.h rk2MidpointStep): the results are bit for bit those
+//                       without it. Moved with the particle by every compaction; none for a
+//                       new or restored particle.
 //
-// 44 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). With a heightfield
+// 48 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). With a heightfield
 // terrain (setTerrain) the hints are dropped and 24 bytes of positions before the step are
 // kept instead: 64 bytes. All arrays are reserved
 // to the cap ("particles.max") up front, so stepping never allocates and the data pointers
@@ -212,10 +216,10 @@ public:
   /// snapshot at the output time, i.e. after the last step) at the current positions.
   void output(const FlowField &flow, const ParticleOutput &out) const;
 
-  /// Bytes of state per particle, from the sizes of the element types (44: the persistent
+  /// Bytes of state per particle, from the sizes of the element types (48: the persistent
   /// hint included; with a terrain 40 + the 24 bytes of positions before the step).
   static constexpr std::size_t stateBytesPerParticle() {
-    return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t) + sizeof(std::int32_t);
+    return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t) + sizeof(ParticleHint);
   }
   /// Bytes of state held: the capacities of the state arrays times their element sizes.
   std::size_t stateBytes() const;
@@ -235,7 +239,8 @@ private:
   std::size_t capacity_ = 0;
   std::vector<double> x_, y_, z_, age_;
   std::vector<std::int64_t> id_;
-  std::vector<std::int32_t> segment_; // persistent hints; empty with a terrain
+  std::vector<ParticleHint> hints_; // persistent hints; empty with a terrain
+  CoreMotion motion_;               // the core's motion since the hints were recorded
   ParticlePositionsOnDevice device_;
   const TerrainMeshView *terrain_ = nullptr;
   TerrainCollision collision_ = TerrainCollision::Remove;

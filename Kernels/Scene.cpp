@@ -181,12 +181,12 @@ constexpr double kMaxSubstepsPerFrame = 1e6;
 /// ParticleId = step · per_step + i must stay exact in a double (ParaView shows ids as doubles).
 constexpr double kMaxParticleId = 9007199254740992.0; // 2^53
 /// The memory cap of the particles (Documentation/reliability.md): particles.max times the bytes
-/// a particle costs — its simulation state (ParticleSystem reserves 44 bytes a particle to the
+/// a particle costs — its simulation state (ParticleSystem reserves 48 bytes a particle to the
 /// cap) plus the per-frame output arrays a full cap produces in the VTK layer (position,
 /// Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z and the vertex cell: 128
 /// bytes) — must not exceed 8 GiB. TornadoSimulation also checks it against the machine's
 /// physical memory.
-constexpr double kParticleStateBytes = 44.0; // ParticleSystem::stateBytesPerParticle()
+constexpr double kParticleStateBytes = 48.0; // ParticleSystem::stateBytesPerParticle()
 constexpr double kParticleOutputBytes = 128.0;
 constexpr double kParticleMemoryCap = kParticleMemoryCapBytes;
 /// A profile spline is sampled this many times per interval between its points to check that

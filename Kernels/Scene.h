@@ -150,7 +150,7 @@ Scene loadSceneFile(const std::string &path);
 /// Checks a Scene built in code (the ParaView properties) with the same rules as parseScene.
 void validateScene(const Scene &scene);
 
-/// The memory the particles of a run may take once the cap is reached: particles.max × (44 bytes
+/// The memory the particles of a run may take once the cap is reached: particles.max × (48 bytes
 /// of simulation state + 128 bytes of output arrays). validateScene() rejects more than
 /// kParticleMemoryCapBytes; TornadoSimulation also checks it against the physical memory.
 double particleMemoryBytes(const ParticleSettings &particles);

@@ -140,6 +140,32 @@ inline void treeChordAdd(const Real *node, Real px, Real py, Real pz, Real delta
 /// stored as an open polyline with its first vertex repeated at the end); negative values leave
 /// none out.
 constexpr int kRangeChunk = 32;
+/// The terms k_j c_j of one chunk of soaRangeAdd (below), into kx, ky, kz; with LeavesOut,
+/// segments incident on vertex `skip` and the one ending at `skipEnd` get weight 0.
+template <class Real, bool LeavesOut>
+inline void soaChunkTerms(const Real *x, const Real *y, const Real *z, const Real *tx,
+                          const Real *ty, const Real *tz, const Real *sv, int m, int base,
+                          Real px, Real py, Real pz, Real delta2, Real w, int skip, int skipEnd,
+                          Real tiny, Real *kx, Real *ky, Real *kz) {
+  for (int j = 0; j < m; ++j) {
+    const Real r0x = px - x[j], r0y = py - y[j], r0z = pz - z[j];
+    const Real r1x = px - x[j + 1], r1y = py - y[j + 1], r1z = pz - z[j + 1];
+    const Real cx = r0y * tz[j] - r0z * ty[j], cy = r0z * tx[j] - r0x * tz[j],
+               cz = r0x * ty[j] - r0y * tx[j];
+    const Real h2 = cx * cx + cy * cy + cz * cz + delta2;
+    const Real a0 = r0x * tx[j] + r0y * ty[j] + r0z * tz[j];
+    const Real a1 = r1x * tx[j] + r1y * ty[j] + r1z * tz[j];
+    Real wj = w;
+    if (LeavesOut) {
+      const int g = base + j;
+      wj = (g == skip || g + 1 == skip || g + 1 == skipEnd) ? Real(0) : w;
+    }
+    const Real k = wj * (a0 * sv[j + 1] - a1 * sv[j]) / (sv[j] * sv[j + 1] * h2 + tiny);
+    kx[j] = k * cx;
+    ky[j] = k * cy;
+    kz[j] = k * cz;
+  }
+}
 template <class Real>
 inline void soaRangeAdd(const Real *X, int nv, const Real *TX, int ns, int lo, int hi, Real px,
                         Real py, Real pz, Real delta2, Real w, int skip, int skipEnd,
@@ -158,21 +184,16 @@ inline void soaRangeAdd(const Real *X, int nv, const Real *TX, int ns, int lo, i
       sv[k] = std::sqrt(dx * dx + dy * dy + dz * dz + delta2);
     }
     Real kx[kRangeChunk + 4], ky[kRangeChunk + 4], kz[kRangeChunk + 4];
-    for (int j = 0; j < m; ++j) {
-      const Real r0x = px - x[j], r0y = py - y[j], r0z = pz - z[j];
-      const Real r1x = px - x[j + 1], r1y = py - y[j + 1], r1z = pz - z[j + 1];
-      const Real cx = r0y * tz[j] - r0z * ty[j], cy = r0z * tx[j] - r0x * tz[j],
-                 cz = r0x * ty[j] - r0y * tx[j];
-      const Real h2 = cx * cx + cy * cy + cz * cz + delta2;
-      const Real a0 = r0x * tx[j] + r0y * ty[j] + r0z * tz[j];
-      const Real a1 = r1x * tx[j] + r1y * ty[j] + r1z * tz[j];
-      const int g = base + j;
-      const Real wj = (g == skip || g + 1 == skip || g + 1 == skipEnd) ? Real(0) : w;
-      const Real k = wj * (a0 * sv[j + 1] - a1 * sv[j]) / (sv[j] * sv[j + 1] * h2 + tiny);
-      kx[j] = k * cx;
-      ky[j] = k * cy;
-      kz[j] = k * cz;
-    }
+    // The per-segment weight test only in a chunk that holds a left-out segment (the same
+    // weights: w everywhere else); the funnel's swirl has none.
+    const bool leavesOut = (skip >= base && skip <= base + m) ||
+                           (skipEnd > base && skipEnd <= base + m);
+    if (leavesOut)
+      soaChunkTerms<Real, true>(x, y, z, tx, ty, tz, sv, m, base, px, py, pz, delta2, w, skip,
+                                skipEnd, tiny, kx, ky, kz);
+    else
+      soaChunkTerms<Real, false>(x, y, z, tx, ty, tz, sv, m, base, px, py, pz, delta2, w, skip,
+                                 skipEnd, tiny, kx, ky, kz);
     const int m4 = (m + 3) & ~3;
     for (int j = m; j < m4; ++j)
       kx[j] = ky[j] = kz[j] = Real(0);

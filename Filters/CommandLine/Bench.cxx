@@ -236,6 +236,7 @@ std::vector<double> readSeeds(const std::string &path) {
 /// coefficients, the per-segment Biot–Savart loop.
 void stripAcceleration(tf::FlowField &flow) {
   flow.spanCoefficients = nullptr;
+  flow.curveDeviation = -1.0;
   flow.coreSoA = nullptr;
   flow.segmentTangentSoA = nullptr;
   flow.treeLeaves = 0;
@@ -263,10 +264,11 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
   tf::FlowFieldStorage storage;
   const std::size_t n = p.x.size();
   // The persistent hints (Particles.h), as the particle system keeps them: none at first.
-  std::vector<std::int32_t> segment(hints ? n : 0, -1);
+  std::vector<tf::ParticleHint> hint(hints ? n : 0);
+  tf::CoreMotion motion;
   tf::ParticlePositionsOnDevice resident;
   resident.attach(p.x.data(), p.y.data(), p.z.data(), n, exec.executor,
-                  hints ? segment.data() : nullptr);
+                  hints ? hint.data() : nullptr);
   resident.push(0, n);
   ParticleBench out;
   auto record = [&](int step) {
@@ -288,7 +290,8 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
     {
       const tf::DeviceFlowField field(flow, exec.executor);
       kernels.advectHinted(field.device(), dt, p.x.data(), p.y.data(), p.z.data(),
-                           hints ? segment.data() : nullptr, n, exec);
+                           hints ? hint.data() : nullptr, hints ? motion.update(flow) : -1.0, n,
+                           exec);
     }
     double *age = p.age.data();
     const std::int64_t count = std::int64_t(n);

@@ -163,6 +163,7 @@ TEST(SegmentTree, ClosestPointAndFlowAreUnchangedBitForBit) {
     plain.spanCoefficients = nullptr;
     plain.treeNodes = nullptr;
     plain.treeLeaves = 0;
+    plain.curveDeviation = -1.0; // every candidate span searched
     for (const Vec3 &x : pointsAround(f, 2000, 3u)) {
       const CorePoint a = coreClosestPoint(fast, x.x, x.y, x.z);
       const CorePoint b = coreClosestPoint(plain, x.x, x.y, x.z);
@@ -177,6 +178,119 @@ TEST(SegmentTree, ClosestPointAndFlowAreUnchangedBitForBit) {
     }
   }
 }
+
+// ---- Skipped spans: the curve's deviation from its chords -------------------------------------
+
+TEST(SpanSkip, CurveDeviationBoundsEverySpansDistanceFromItsChord) {
+  // FlowField::curveDeviation against the span-to-chord distance sampled at 1001 points of
+  // every span; the bound must hold, and be useful: u(u − 1)(a + b u) is bounded by u(1 − u)
+  // <= 1/4 times |a + b u| at its larger end, so for smooth cores (a ≈ a + b) the sampled
+  // maximum is close to it (measured: 0.89 of it for 16 rope segments, 0.97 for 64).
+  for (const Filament &f : {ropeCore(64), ropeCore(16), archCore(24), archCore(160)}) {
+    const int segments = int(f.points.size()) - 1;
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                       funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    ASSERT_GT(ff.curveDeviation, 0.0);
+    double worst = 0.0;
+    for (int j = 0; j < segments; ++j)
+      for (int i = 0; i <= 1000; ++i) {
+        const double u = i / 1000.0;
+        double c[3], d1[3];
+        coreSpanEval(ff, j, u, c, d1);
+        double e2 = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          const double chord = ff.core[3 * j + k] + u * (ff.core[3 * j + 3 + k] - ff.core[3 * j + k]);
+          e2 += (c[k] - chord) * (c[k] - chord);
+        }
+        worst = std::max(worst, std::sqrt(e2));
+      }
+    EXPECT_LE(worst, ff.curveDeviation) << segments;
+    EXPECT_GE(worst, 0.8 * ff.curveDeviation) << segments;
+  }
+}
+
+TEST(SpanSkip, ClosestPointIsTheFullSearchsBitForBitAndSkipsMostNeighbours) {
+  // The closest point with the skip (curveDeviation known) against the same snapshot searching
+  // all three candidate spans (curveDeviation = −1), over points around a gently curved rope
+  // and a strongly curved arch, near the axis and far from it, including the concave side of
+  // vertices; and the skip must actually happen for most neighbouring spans of the rope.
+  long skipped = 0, neighbours = 0;
+  for (const Filament &f : {ropeCore(64), archCore(24), archCore(160), straightCore(10)}) {
+    const int segments = int(f.points.size()) - 1;
+    FlowFieldStorage storage;
+    const FlowField fast = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    FlowField full = fast;
+    full.curveDeviation = -1.0;
+    for (const Vec3 &x : pointsAround(f, 4000, 11u)) {
+      const CorePoint a = coreClosestPoint(fast, x.x, x.y, x.z);
+      const CorePoint b = coreClosestPoint(full, x.x, x.y, x.z);
+      ASSERT_EQ(a.span, b.span) << x.x << " " << x.y << " " << x.z;
+      ASSERT_TRUE(sameBits(a.u, b.u) && sameBits(a.z, b.z));
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(sameBits(a.point[k], b.point[k]) && sameBits(a.tangent[k], b.tangent[k]));
+      if (segments != 64)
+        continue;
+      // Count the skips of the rope's neighbouring spans the way the kernel decides them.
+      const double p[3] = {x.x, x.y, x.z};
+      double d2, s;
+      const int best = coreTreeNearestSegment(fast, p, d2, s);
+      double bestD2;
+      coreSpanClosest(fast, best, p, s, bestD2);
+      for (int c = best - 1; c <= best + 1; c += 2) {
+        if (c < 0 || c >= segments)
+          continue;
+        ++neighbours;
+        double sc;
+        const double chord2 = corePolylineDistance2(fast, c, p, sc);
+        skipped += coreSpanCannotWin(fast, p, chord2, std::sqrt(bestD2)) ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(skipped, neighbours / 2) << skipped << " of " << neighbours;
+}
+
+TEST(SpanSkip, AShortcutAcrossAVertexIsStillFound) {
+  // A point on the concave side of a sharp bend, where the nearest CHORD is one span but the
+  // nearest CURVE point lies on its neighbour: the skip must not hide that neighbour. A core
+  // folded at 90 degrees at its middle vertex, probed along the bisector.
+  Filament f;
+  for (int i = 0; i <= 6; ++i)
+    f.points.emplace_back(i <= 3 ? 0.0 : 100.0 * (i - 3), 0.0, i <= 3 ? 100.0 * i : 300.0);
+  FlowFieldStorage storage;
+  const FlowField fast = makeFlowField(storage, f, coreParams(f, 6), funnel(SwirlMode::Local),
+                                       ropeProfile(), 0.0);
+  FlowField full = fast;
+  full.curveDeviation = -1.0;
+  int differentSpan = 0;
+  for (int i = 1; i <= 400; ++i) {
+    const double a = 0.05 * i; // metres inside the corner, along the bisector (1, 0, −1)
+    const double x = a / std::sqrt(2.0) + 0.01 * (i % 7), z = 300.0 - a / std::sqrt(2.0);
+    const CorePoint p = coreClosestPoint(fast, x, 0.3 * (i % 3), z);
+    const CorePoint q = coreClosestPoint(full, x, 0.3 * (i % 3), z);
+    ASSERT_EQ(p.span, q.span) << a;
+    ASSERT_TRUE(sameBits(p.u, q.u)) << a;
+    double d2, s;
+    const double pt[3] = {x, 0.3 * (i % 3), z};
+    differentSpan += coreTreeNearestSegment(fast, pt, d2, s) != q.span ? 1 : 0;
+  }
+  // The probe does reach points whose curve point is on the neighbour of the nearest chord.
+  EXPECT_GT(differentSpan, 0);
+}
+
+namespace {
+/// The funnel flow with its warm start, as the particle kernels call it.
+struct FunnelFlowForTests {
+  static FlowSample sample(const FlowField &f, double x, double y, double z) {
+    return flowVelocity(f, x, y, z);
+  }
+  static FlowSample sampleHinted(const FlowField &f, double x, double y, double z,
+                                 const CoreHint *in, CoreHint *out) {
+    return flowVelocityHinted(f, x, y, z, in, out);
+  }
+};
+} // namespace
 
 // ---- Warm start: the hinted nearest segment is the search's ------------------------------------
 
@@ -328,6 +442,97 @@ TEST(WarmStart, RK2StepIsTheUnhintedStepBitForBit) {
       for (std::size_t i = 0; i < pts.size(); ++i)
         ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
             << segments << " " << mode << " " << i;
+    }
+  }
+}
+
+TEST(WarmStart, CoreMotionBoundsTheVertexDisplacement) {
+  // CoreMotion::update: unknown (−1) at first and when the vertex count changes; otherwise at
+  // least the largest vertex displacement, and only a round-off margin above it.
+  const Filament f = ropeCore(64);
+  const ProfileKeyframes profile = ropeProfile();
+  FlowFieldStorage storage;
+  CoreMotion motion;
+  EXPECT_EQ(motion.update(makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::Local),
+                                        profile, 0.0)),
+            -1.0);
+  Filament g = f;
+  for (std::size_t i = 0; i < g.points.size(); ++i)
+    g.points[i] += Vec3(0.01 * double(i % 5), -0.02 * std::sin(double(i)), i == 17 ? 0.7 : 0.0);
+  double truth = 0.0;
+  for (std::size_t i = 0; i < g.points.size(); ++i)
+    truth = std::max(truth, glm::length(g.points[i] - f.points[i]));
+  const double m =
+      motion.update(makeFlowField(storage, g, coreParams(g, 64), funnel(SwirlMode::Local), profile, 0.0));
+  EXPECT_GE(m, truth);
+  EXPECT_LE(m, truth + 1e-5);
+  const Filament h = ropeCore(65);
+  EXPECT_EQ(motion.update(makeFlowField(storage, h, coreParams(h, 65), funnel(SwirlMode::Local),
+                                        profile, 0.0)),
+            -1.0);
+  motion.reset();
+  EXPECT_EQ(motion.update(makeFlowField(storage, h, coreParams(h, 65), funnel(SwirlMode::Local),
+                                        profile, 0.0)),
+            -1.0);
+}
+
+TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
+  // The persistent hints' certificates over steps in which the core moves (by up to 5 cm a
+  // step, as a tornado's core does at dt = 1 ms): the first stage's nearest segment comes from
+  // the hint's window for most particles, and the positions are the unhinted step's bits.
+  struct Plain {
+    static FlowSample sample(const FlowField &f, double x, double y, double z) {
+      return flowVelocity(f, x, y, z);
+    }
+  };
+  for (int segments : {64, 400}) {
+    const Filament f0 = ropeCore(segments);
+    const std::vector<Vec3> pts = pointsAround(f0, 3000, 5u);
+    std::vector<double> x, y, z;
+    for (const Vec3 &q : pts) {
+      x.push_back(q.x);
+      y.push_back(q.y);
+      z.push_back(q.z);
+    }
+    std::vector<double> px = x, py = y, pz = z;
+    std::vector<ParticleHint> hints(pts.size());
+    FlowFieldStorage storage;
+    CoreMotion motion;
+    long certified = 0, tried = 0;
+    for (int step = 0; step < 6; ++step) {
+      Filament f = f0;
+      for (std::size_t i = 0; i < f.points.size(); ++i) {
+        const double h = f.points[i].z / 1000.0;
+        f.points[i] += Vec3(0.05 * step * h, 0.03 * std::sin(0.3 * step + 3.0 * h), 0.0);
+      }
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      const double m = motion.update(ff);
+      EXPECT_EQ(m < 0.0, step == 0);
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (step > 0) { // would the first stage take its segment from the window?
+          CoreHint in;
+          in.segment = hints[i].segment;
+          in.far = double(hints[i].far) - m;
+          in.point[0] = x[i];
+          in.point[1] = y[i];
+          in.point[2] = z[i];
+          const double p[3] = {x[i], y[i], z[i]};
+          ++tried;
+          certified += in.far > 0.0 && coreHintHolds(ff, in, p) ? 1 : 0;
+        }
+        rk2MidpointStep<FunnelFlowForTests>(ff, 0.02, x[i], y[i], z[i], &hints[i], m);
+        rk2MidpointStep<Plain>(ff, 0.02, px[i], py[i], pz[i]);
+        ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
+            << segments << " step " << step << " " << i;
+      }
+    }
+    // With 64 segments (17 m) the window's neighbours are metres farther than the nearest
+    // segment for r up to 200 m, and most certificates hold (measured: 81 %); with 400
+    // (2.6 m) that slack is centimetres at these radii and most expire (measured 2 %: the
+    // search runs, seeded, with the same result).
+    if (segments == 64) {
+      EXPECT_GT(certified, tried * 3 / 4) << certified << " of " << tried;
     }
   }
 }

@@ -806,7 +806,9 @@ TEST(Particles, NoReallocationWhileStepping) {
 }
 
 TEST(Particles, MemoryPerParticle) {
-  EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 44u);
+  // x, y, z, age (4 doubles), id (int64), the persistent hint (int32 segment + float bound).
+  static_assert(sizeof(ParticleHint) == 8, "the hint is 8 bytes");
+  EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 48u);
   EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // SPEC §8
   ParticleSystem ps(settings(10, 150000, 30.0), makeParticleFlowKernels<StillFlow>());
   EXPECT_EQ(ps.capacity(), 150000u);

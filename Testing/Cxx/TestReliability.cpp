@@ -194,7 +194,7 @@ TEST(BadInput, ProfileSplineDippingBelowZero) {
 
 TEST(BadInput, HugeParticleCountIsCheckedAgainstTheMemoryCap) {
   Scene s = defaultScene();
-  const int limit = int(kParticleMemoryCapBytes / 172.0);
+  const int limit = int(kParticleMemoryCapBytes / 176.0);
   s.particles.max = 100000000;
   expectMessage(validateError(s), {"\"particles.max\" = 100000000", "GiB",
                                    "memory cap of 8 GiB",

@@ -165,7 +165,7 @@ def test_bad_scene(case):
         "profile_z": ["\"funnel.keyframes[0].profile[2].z\" = 400", "strictly increasing"],
         "keyframe_order": ["\"funnel.keyframes[2].time\" = 2", "strictly increasing"],
         "huge_particles": ["\"particles.max\" = 100000000", "memory cap of 8 GiB",
-                           "allowed range [0, 49941480]"],
+                           "allowed range [0, 48806446]"],
         "unstable_dt": ["bad_unstable_dt.json", "\"time.dt\" = 0.004", "too large for the core's stability",
                         "allowed range (0, 0.00128] s", "RK4 needs w dt <= 4"],
         "blowup": ["core: the filament blew up at t = "],

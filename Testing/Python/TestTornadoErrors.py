@@ -103,7 +103,7 @@ def property_cases():
          ["funnel.keyframes", "at least 1", "Keyframes"]),
         ("CorePoints empty", "CorePoints", [], default_points, ["core.points", "CorePoints"]),
         ("ParticlesMax above the memory cap", "ParticlesMax", 100000000, 150000,
-         ["particles.max", "memory cap of 8 GiB", "[0, 49941480]", "ParticlesMax"]),
+         ["particles.max", "memory cap of 8 GiB", "[0, 48806446]", "ParticlesMax"]),
         # issue 4: the terrain properties
         ("TerrainType heightfield without a file", "TerrainType", 1, 0,
          ["terrain.file", "required for a heightfield", "TerrainFile"]),
