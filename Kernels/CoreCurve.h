@@ -539,13 +539,18 @@ inline double coreSpanClosest(const FlowField &ff, int j, const double x[3], dou
 /// the distances, so a span skipped here would have lost to the nearest span in the
 /// comparison of step 4 as well, ties included. A negative curveDeviation (a snapshot made by
 /// hand): unknown, no span is skipped.
-inline bool coreSpanCannotWin(const FlowField &ff, const double x[3], double chord2,
-                              double bestDistance) {
+/// coreSpanCannotWin(ff, x, chord2, bestDistance) is chord2 > coreSpanSkipThreshold2(ff, x,
+/// bestDistance) (+inf when curveDeviation is unknown).
+inline double coreSpanSkipThreshold2(const FlowField &ff, const double x[3], double bestDistance) {
   if (!(ff.curveDeviation >= 0.0))
-    return false;
+    return __builtin_huge_val(); // +inf: nothing is skipped
   const double reach = bestDistance + ff.curveDeviation;
   const double threshold = reach + coreHintMargin(x, reach);
-  return chord2 > threshold * threshold;
+  return threshold * threshold;
+}
+inline bool coreSpanCannotWin(const FlowField &ff, const double x[3], double chord2,
+                              double bestDistance) {
+  return chord2 > coreSpanSkipThreshold2(ff, x, bestDistance);
 }
 
 /// The smooth closest point of (x, y, z) on the core of ff (SPEC §3 curved core, algorithm at
@@ -596,7 +601,7 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
   double candD2[3], candU[3];
   bool searched[3] = {true, true, true};
   candU[1] = coreSpanClosest(ff, best, x, bestS, candD2[1]);
-  const double bestDistance = std::sqrt(candD2[1]);
+  const double skip2 = coreSpanSkipThreshold2(ff, x, std::sqrt(candD2[1]));
   for (int i = 0; i < 3; i += 2) {
     const int c = best - 1 + i;
     double u, d2;
@@ -622,7 +627,7 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
       double s, chord2;
       if (!window.find(c, chord2, s))
         chord2 = corePolylineDistance2(ff, c, x, s);
-      if (coreSpanCannotWin(ff, x, chord2, bestDistance)) {
+      if (chord2 > skip2) { // coreSpanCannotWin
         searched[i] = false;
         continue;
       }

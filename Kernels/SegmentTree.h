@@ -197,12 +197,15 @@ inline void soaRangeAdd(const Real *X, int nv, const Real *TX, int ns, int lo, i
     const int m4 = (m + 3) & ~3;
     for (int j = m; j < m4; ++j)
       kx[j] = ky[j] = kz[j] = Real(0);
-    for (int j = 0; j < m4; j += 4)
+    for (int j = 0; j < m4; j += 4) {
+      // Lane l adds only to ax[l] (no reduction across lanes: the order stays this code's).
+#pragma omp simd
       for (int l = 0; l < 4; ++l) {
         ax[l] += kx[j + l];
         ay[l] += ky[j + l];
         az[l] += kz[j + l];
       }
+    }
   }
   acc[0] += (ax[0] + ax[1]) + (ax[2] + ax[3]);
   acc[1] += (ay[0] + ay[1]) + (ay[2] + ay[3]);
