@@ -454,8 +454,10 @@ inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], doub
   // A hint whose certificate fails (or one without: far = 0, a persistent per-particle
   // segment index) still seeds the tree search with its segment (the same result).
   if (ff.treeNodes && ff.treeLeaves >= segments) {
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS, nullptr, in ? in->segment : -1);
-    if (out)
+    const bool exact = out && out->exactFar;
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out && !exact ? &far : nullptr,
+                                  in ? in->segment : -1);
+    if (exact)
       far = coreTreeFarDistance2(ff, x, best);
   } else
     best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);

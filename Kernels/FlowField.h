@@ -90,6 +90,11 @@ struct CoreHint {
   int segment = -1;
   double far = 0.0;
   double point[3] = {0.0, 0.0, 0.0};
+  /// Set by the caller on the hint to be filled: when the search runs, `far` is then the exact
+  /// distance to the segments outside the window (CoreCurve.h coreTreeFarDistance2, a second
+  /// traversal) instead of the search's own lower bound: worth it for a hint that persists
+  /// over steps (ParticleHint), not for one used a few centimetres away (the RK2 midpoint).
+  int exactFar = 0;
 };
 
 /// A particle's persistent hint (Particles.h, ParticleKernels.h rk2MidpointStep): the nearest

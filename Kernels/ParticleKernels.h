@@ -197,6 +197,7 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
     }
   }
   CoreHint first, mid;
+  first.exactFar = hint ? 1 : 0; // it becomes the persistent bound (through the midpoint)
   const FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
   const double mx = x + half * a.velocity[0], my = y + half * a.velocity[1],
                mz = z + half * a.velocity[2];

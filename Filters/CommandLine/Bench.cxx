@@ -82,6 +82,7 @@ struct BenchOptions {
   bool compareHost = false;
   bool baseline = false; // --no-accel: the snapshot without its acceleration arrays
   bool hints = true;     // --no-hints: no persistent per-particle hints
+  bool movingCore = false; // --moving-core: the core steps (RK4, untimed) between particle steps
   std::string trajectory;  // --trajectory FILE: positions every `every` steps
   int every = 1;
   bool sceneSwirl = false; // --swirl scene: the scene file's funnel.swirl
@@ -92,7 +93,8 @@ constexpr const char *kBenchUsage =
     "                          [--swirl local|biot_savart|scene] [--tolerance ETA | --exact]\n"
     "                          [--device cpu|gpu] [--threads T] [--scene SCENE.json]\n"
     "                          [--seeds FILE --dt DT --out FILE] [--compare-host]\n"
-    "                          [--no-accel] [--no-hints] [--trajectory FILE [--every R]]\n"
+    "                          [--no-accel] [--no-hints] [--moving-core]\n"
+    "                          [--trajectory FILE [--every R]]\n"
     "\n"
     "  --particles  particles, all seeded at once (default 150000)\n"
     "  --segments   core segments (default: the scene's, 64)\n"
@@ -112,6 +114,9 @@ constexpr const char *kBenchUsage =
     "               tree, span coefficients, SoA sums): the plain loops, for comparison\n"
     "  --no-hints   no persistent per-particle hints (each step's first closest-point\n"
     "               search starts cold, as before them): the same results, for comparison\n"
+    "  --moving-core  the core moves by its own dynamics between particle steps (its step\n"
+    "               untimed), as in a simulation: the hints' certificates then allow for\n"
+    "               its motion; default: a static core\n"
     "  --trajectory write the positions at the start and after every R-th step\n"
     "               (\"step i x y z\" lines; with --seeds)\n";
 
@@ -167,6 +172,8 @@ BenchOptions parseBench(const std::vector<std::string> &args) {
       o.baseline = true;
     else if (a == "--no-hints")
       o.hints = false;
+    else if (a == "--moving-core")
+      o.movingCore = true;
     else if (a == "--trajectory")
       o.trajectory = value();
     else if (a == "--every")
@@ -259,7 +266,8 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
                            const tf::FunnelSettings &funnel, const tf::ProfileKeyframes &profile,
                            double tolerance, bool baseline, bool hints, double dt, int warmup,
                            int steps, const tf::ParticleExecution &exec, Positions &p,
-                           std::ostream *trajectory = nullptr, int every = 1) {
+                           std::ostream *trajectory = nullptr, int every = 1,
+                           tf::FilamentDynamics *dynamics = nullptr) {
   const tf::ParticleFlowKernels kernels = tf::funnelFlowKernels();
   tf::FlowFieldStorage storage;
   const std::size_t n = p.x.size();
@@ -279,10 +287,13 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
       *trajectory << step << " " << i << " " << p.x[i] << " " << p.y[i] << " " << p.z[i] << "\n";
   };
   record(0);
+  tf::Filament moving = core;
   for (int s = 0; s < warmup + steps; ++s) {
+    if (dynamics && s > 0) // untimed: the core step has its own figure
+      dynamics->step(moving, dt, (s - 1) * dt);
     const double c0 = processCpuSeconds();
     const Clock::time_point t0 = Clock::now();
-    tf::FlowField flow = tf::makeFlowField(storage, core, params, funnel, profile, 0.0);
+    tf::FlowField flow = tf::makeFlowField(storage, moving, params, funnel, profile, 0.0);
     flow.swirlTolerance = funnel.swirl == tf::SwirlMode::BiotSavart ? tolerance : 0.0;
     if (baseline)
       stripAcceleration(flow);
@@ -409,7 +420,8 @@ int runBench(const BenchOptions &o) {
   const ParticleBench pb =
       runParticles(core, params, funnel, profile, o.tolerance, o.baseline, o.hints, dt,
                    o.seeds.empty() ? o.warmup : 0, o.steps, exec, p,
-                   o.trajectory.empty() ? nullptr : &trajectory, o.every);
+                   o.trajectory.empty() ? nullptr : &trajectory, o.every,
+                   o.movingCore ? &dynamics : nullptr);
   const double stepMs = 1e3 * median(pb.stepSeconds);
   const double snapshotMs = 1e3 * median(pb.snapshotSeconds);
   const double rate = double(n) / median(pb.stepSeconds);
@@ -443,7 +455,8 @@ int runBench(const BenchOptions &o) {
     tf::ParticleExecution hostExec;
     hostExec.threads = o.threads;
     runParticles(core, params, funnel, profile, o.tolerance, o.baseline, o.hints, dt,
-                 o.seeds.empty() ? o.warmup : 0, o.steps, hostExec, host);
+                 o.seeds.empty() ? o.warmup : 0, o.steps, hostExec, host, nullptr, 1,
+                 o.movingCore ? &dynamics : nullptr);
     maxDiff = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double d = std::max({std::abs(host.x[i] - p.x[i]), std::abs(host.y[i] - p.y[i]),
@@ -476,7 +489,8 @@ int runBench(const BenchOptions &o) {
        << " core_step_min_ms=" << coreMinMs
        << " core_dt=" << coreDt
        << " bytes_per_particle=" << tf::ParticleSystem::stateBytesPerParticle()
-       << " hints=" << (o.hints ? "on" : "off");
+       << " hints=" << (o.hints ? "on" : "off")
+       << " core=" << (o.movingCore ? "moving" : "static");
   if (maxDiff >= 0.0)
     line << " max_diff_vs_host_m=" << maxDiff;
   std::cout << line.str() << std::endl;
