@@ -6,6 +6,8 @@
 #
 #   1. particle step, 1.5e5 particles, 64 segments, "local" and "biot_savart", with the
 #      accelerations and without them (--no-accel: the plain loops), T threads (default 2);
+#      "local" also with the core moving between steps (--moving-core) and without the
+#      persistent hints (--no-hints);
 #   2. the core step for 64 and 1000 segments (printed by the same lines: core_step_ms);
 #   3. with --gbench, the Google Benchmark suite (Testing/Benchmark/BenchKernels.cpp).
 # Documentation/performance.md explains the fields and records the figures.
@@ -45,6 +47,8 @@ echo "# load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 log="$(mktemp)"
 configs=(
   "--swirl local"
+  "--swirl local --moving-core"
+  "--swirl local --no-hints"
   "--swirl local --no-accel"
   "--swirl biot_savart"
   "--swirl biot_savart --no-accel"
@@ -65,15 +69,18 @@ import sys, statistics, collections
 rows = collections.OrderedDict()
 for line in open(sys.argv[1]):
     kv = dict(f.split("=", 1) for f in line.split()[1:] if "=" in f)
-    key = (kv["swirl"], kv["accel"], kv["segments"], kv["particles"])
+    key = (kv["swirl"], kv["accel"], kv["segments"], kv["particles"], kv.get("hints", "on"),
+           kv.get("core", "static"))
     rows.setdefault(key, []).append(kv)
 print("# medians over repeats (step_min, core_min: the fastest step seen)")
-print("%-12s %-5s %5s %7s %9s %9s %12s %14s %9s %9s" % ("swirl", "accel", "M", "N", "step_ms",
-      "step_min", "cpu_ms/step", "steps/s(wall)", "core_ms", "core_min"))
-for (swirl, accel, m, n), kvs in rows.items():
+print("%-12s %-5s %-5s %-7s %5s %7s %9s %9s %12s %14s %9s %9s" % ("swirl", "accel", "hints",
+      "core", "M", "N", "step_ms", "step_min", "cpu_ms/step", "steps/s(wall)", "core_ms",
+      "core_min"))
+for (swirl, accel, m, n, hints, core), kvs in rows.items():
     med = lambda k: statistics.median(float(x[k]) for x in kvs)
     low = lambda k: min(float(x[k]) for x in kvs)
-    print("%-12s %-5s %5s %7s %9.1f %9.1f %12.1f %14.3g %9.3f %9.3f" % (swirl, accel, m, n,
+    print("%-12s %-5s %-5s %-7s %5s %7s %9.1f %9.1f %12.1f %14.3g %9.3f %9.3f" % (swirl, accel,
+          hints, core, m, n,
           med("step_ms"), low("step_min_ms"), med("cpu_ms_per_step"), med("particle_steps_per_s"),
           med("core_step_ms"), low("core_step_min_ms")))
 EOF
