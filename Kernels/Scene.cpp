@@ -187,6 +187,8 @@ constexpr double kMaxParticleId = 9007199254740992.0; // 2^53
 /// bytes) — must not exceed 8 GiB. TornadoSimulation also checks it against the machine's
 /// physical memory.
 constexpr double kParticleStateBytes = 48.0; // ParticleSystem::stateBytesPerParticle()
+/// With a heightfield terrain: 40 bytes without the hint, plus 24 of positions before the step.
+constexpr double kParticleStateBytesHeightfield = 64.0;
 constexpr double kParticleOutputBytes = 128.0;
 constexpr double kParticleMemoryCap = kParticleMemoryCapBytes;
 /// A profile spline is sampled this many times per interval between its points to check that
@@ -379,16 +381,19 @@ void validateFunnel(const FunnelSettings &f) {
   }
 }
 
-void validateParticles(const ParticleSettings &p) {
+void validateParticles(const ParticleSettings &p, TerrainType terrain) {
   checkRange("particles.per_step", p.perStep, kPerStep);
   checkRange("particles.max", p.max, kMaxParticles);
-  const double bytesPerParticle = kParticleStateBytes + kParticleOutputBytes;
-  if (particleMemoryBytes(p) > kParticleMemoryCap) {
+  const double stateBytes = terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
+                                                                : kParticleStateBytes;
+  const double bytesPerParticle = stateBytes + kParticleOutputBytes;
+  if (particleMemoryBytes(p, terrain) > kParticleMemoryCap) {
     std::ostringstream msg;
     msg.precision(3);
     msg << quoted("particles.max") << " = " << p.max << " needs about "
         << double(p.max) * bytesPerParticle / (1024.0 * 1024 * 1024) << " GiB ("
-        << bytesPerParticle << " bytes a particle: " << kParticleStateBytes << " of state, "
+        << bytesPerParticle << " bytes a particle: " << stateBytes << " of state"
+        << (terrain == TerrainType::Heightfield ? " with a heightfield terrain" : "") << ", "
         << kParticleOutputBytes << " of output arrays), above the memory cap of 8 GiB: allowed "
            "range [0, "
         << std::int64_t(kParticleMemoryCap / bytesPerParticle) << "]";
@@ -907,8 +912,10 @@ StabilityLimit stabilityLimit(const Scene &scene) {
   return s;
 }
 
-double particleMemoryBytes(const ParticleSettings &particles) {
-  return double(std::max(particles.max, 0)) * (kParticleStateBytes + kParticleOutputBytes);
+double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrain) {
+  const double state = terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
+                                                           : kParticleStateBytes;
+  return double(std::max(particles.max, 0)) * (state + kParticleOutputBytes);
 }
 
 Scene defaultScene() {
@@ -925,7 +932,7 @@ void validateScene(const Scene &scene) {
   validateTime(scene.time);
   validateCore(scene.core);
   validateFunnel(scene.funnel);
-  validateParticles(scene.particles);
+  validateParticles(scene.particles, scene.terrain.type);
   validateTerrain(scene.terrain);
   validateDebris(scene.debris);
   validateSolids(scene.solids);

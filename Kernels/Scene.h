@@ -151,9 +151,12 @@ Scene loadSceneFile(const std::string &path);
 void validateScene(const Scene &scene);
 
 /// The memory the particles of a run may take once the cap is reached: particles.max × (48 bytes
-/// of simulation state + 128 bytes of output arrays). validateScene() rejects more than
-/// kParticleMemoryCapBytes; TornadoSimulation also checks it against the physical memory.
-double particleMemoryBytes(const ParticleSettings &particles);
+/// of simulation state + 128 bytes of output arrays); with a heightfield terrain the state is 64
+/// bytes (the persistent hints give way to the positions before the step, Particles.h).
+/// validateScene() rejects more than kParticleMemoryCapBytes; TornadoSimulation also checks it
+/// against the physical memory.
+double particleMemoryBytes(const ParticleSettings &particles,
+                           TerrainType terrain = TerrainType::Plane);
 constexpr double kParticleMemoryCapBytes = 8.0 * 1024 * 1024 * 1024;
 
 /// The core's RK4 stability limit (Documentation/reliability.md): the largest time.dt for which

@@ -44,7 +44,7 @@ double machineMemoryCap() {
 }
 
 void checkParticleMemory(const Scene &scene) {
-  const double need = particleMemoryBytes(scene.particles);
+  const double need = particleMemoryBytes(scene.particles, scene.terrain.type);
   const double cap = machineMemoryCap();
   if (need <= cap)
     return;

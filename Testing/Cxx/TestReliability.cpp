@@ -204,6 +204,16 @@ TEST(BadInput, HugeParticleCountIsCheckedAgainstTheMemoryCap) {
   s.particles.max = limit;
   EXPECT_EQ(validateError(s), "(no error)");
   EXPECT_LE(particleMemoryBytes(s.particles), kParticleMemoryCapBytes);
+  // With a heightfield terrain a particle keeps 64 bytes of state (no hint, the positions
+  // before the step): 192 bytes a particle, a lower cap, named in the message.
+  s.terrain.type = TerrainType::Heightfield;
+  const int heightfieldLimit = int(kParticleMemoryCapBytes / 192.0);
+  EXPECT_LT(heightfieldLimit, limit);
+  EXPECT_DOUBLE_EQ(particleMemoryBytes(s.particles, TerrainType::Heightfield),
+                   192.0 * double(s.particles.max));
+  s.particles.max = heightfieldLimit + 1;
+  expectMessage(validateError(s), {"\"particles.max\"", "64 of state with a heightfield terrain",
+                                   "allowed range [0, " + std::to_string(heightfieldLimit) + "]"});
 }
 
 TEST(BadInput, SubstepCountsAndParticleIdsStayInRange) {
