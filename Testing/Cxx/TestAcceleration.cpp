@@ -280,16 +280,19 @@ TEST(SpanSkip, AShortcutAcrossAVertexIsStillFound) {
 }
 
 namespace {
-/// The funnel flow with its warm start, as the particle kernels call it.
-struct FunnelFlowForTests {
-  static FlowSample sample(const FlowField &f, double x, double y, double z) {
-    return flowVelocity(f, x, y, z);
-  }
-  static FlowSample sampleHinted(const FlowField &f, double x, double y, double z,
-                                 const CoreHint *in, CoreHint *out) {
-    return flowVelocityHinted(f, x, y, z, in, out);
-  }
+/// The x, y and z of points, as the particle arrays hold them.
+struct Coordinates {
+  std::vector<double> x, y, z;
 };
+Coordinates coordinatesOf(const std::vector<Vec3> &points) {
+  Coordinates c;
+  for (const Vec3 &q : points) {
+    c.x.push_back(q.x);
+    c.y.push_back(q.y);
+    c.z.push_back(q.z);
+  }
+  return c;
+}
 } // namespace
 
 // ---- Warm start: the hinted nearest segment is the search's ------------------------------------
@@ -425,12 +428,8 @@ TEST(WarmStart, RK2StepIsTheUnhintedStepBitForBit) {
                                    ropeProfile(), 0.0);
       ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
       const std::vector<Vec3> pts = pointsAround(f, 2000, 41u);
-      std::vector<double> x, y, z;
-      for (const Vec3 &q : pts) {
-        x.push_back(q.x);
-        y.push_back(q.y);
-        z.push_back(q.z);
-      }
+      Coordinates c = coordinatesOf(pts);
+      std::vector<double> &x = c.x, &y = c.y, &z = c.z;
       std::vector<double> px = x, py = y, pz = z;
       ParticleExecution exec;
       exec.threads = 2;
@@ -488,16 +487,14 @@ TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
   for (int segments : {64, 400}) {
     const Filament f0 = ropeCore(segments);
     const std::vector<Vec3> pts = pointsAround(f0, 3000, 5u);
-    std::vector<double> x, y, z;
-    for (const Vec3 &q : pts) {
-      x.push_back(q.x);
-      y.push_back(q.y);
-      z.push_back(q.z);
-    }
+    Coordinates c = coordinatesOf(pts);
+    std::vector<double> &x = c.x, &y = c.y, &z = c.z;
     std::vector<double> px = x, py = y, pz = z;
     std::vector<ParticleHint> hints(pts.size());
     FlowFieldStorage storage;
     CoreMotion motion;
+    ParticleExecution exec;
+    exec.threads = 2;
     long certified = 0, tried = 0;
     for (int step = 0; step < 6; ++step) {
       Filament f = f0;
@@ -521,11 +518,14 @@ TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
           ++tried;
           certified += in.far > 0.0 && coreHintHolds(ff, in, p) ? 1 : 0;
         }
-        rk2MidpointStep<FunnelFlowForTests>(ff, 0.02, x[i], y[i], z[i], &hints[i], m);
         rk2MidpointStep<Plain>(ff, 0.02, px[i], py[i], pz[i]);
+      }
+      // The particle kernels' own hinted loop (2 threads).
+      funnelFlowKernels().advectHinted(ff, 0.02, x.data(), y.data(), z.data(), hints.data(), m,
+                                       pts.size(), exec);
+      for (std::size_t i = 0; i < pts.size(); ++i)
         ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
             << segments << " step " << step << " " << i;
-      }
     }
     // With 64 segments (17 m) the window's neighbours are metres farther than the nearest
     // segment for r up to 200 m, and most certificates hold (measured: 81 %); with 400
