@@ -251,32 +251,49 @@ TEST(SpanSkip, ClosestPointIsTheFullSearchsBitForBitAndSkipsMostNeighbours) {
   EXPECT_GT(skipped, neighbours / 2) << skipped << " of " << neighbours;
 }
 
-TEST(SpanSkip, AShortcutAcrossAVertexIsStillFound) {
-  // A point on the concave side of a sharp bend, where the nearest CHORD is one span but the
-  // nearest CURVE point lies on its neighbour: the skip must not hide that neighbour. A core
-  // folded at 90 degrees at its middle vertex, probed along the bisector.
-  Filament f;
+TEST(SpanSkip, AChordsDistanceLessTheDeviationNeverExceedsItsSpans) {
+  // What the skip relies on, at points where the curve bulges towards x (the concave side of
+  // a 90-degree fold and of an arch): for every span j, its chord's distance less
+  // curveDeviation is at most the span's own distance (sampled at 2001 points, then the best
+  // sample refined by the span search), and a span that coreSpanCannotWin skips for a
+  // distance D has no point nearer than D. Fails with curveDeviation = 0 (checked).
+  Filament fold;
   for (int i = 0; i <= 6; ++i)
-    f.points.emplace_back(i <= 3 ? 0.0 : 100.0 * (i - 3), 0.0, i <= 3 ? 100.0 * i : 300.0);
-  FlowFieldStorage storage;
-  const FlowField fast = makeFlowField(storage, f, coreParams(f, 6), funnel(SwirlMode::Local),
-                                       ropeProfile(), 0.0);
-  FlowField full = fast;
-  full.curveDeviation = -1.0;
-  int differentSpan = 0;
-  for (int i = 1; i <= 400; ++i) {
-    const double a = 0.05 * i; // metres inside the corner, along the bisector (1, 0, −1)
-    const double x = a / std::sqrt(2.0) + 0.01 * (i % 7), z = 300.0 - a / std::sqrt(2.0);
-    const CorePoint p = coreClosestPoint(fast, x, 0.3 * (i % 3), z);
-    const CorePoint q = coreClosestPoint(full, x, 0.3 * (i % 3), z);
-    ASSERT_EQ(p.span, q.span) << a;
-    ASSERT_TRUE(sameBits(p.u, q.u)) << a;
-    double d2, s;
-    const double pt[3] = {x, 0.3 * (i % 3), z};
-    differentSpan += coreTreeNearestSegment(fast, pt, d2, s) != q.span ? 1 : 0;
+    fold.points.emplace_back(i <= 3 ? 0.0 : 100.0 * (i - 3), 0.0, i <= 3 ? 100.0 * i : 300.0);
+  long bulging = 0;
+  for (const Filament &f : {fold, archCore(12)}) {
+    const int segments = int(f.points.size()) - 1;
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                       funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    for (const Vec3 &x : pointsAround(f, 600, 17u)) {
+      const double p[3] = {x.x, x.y, x.z};
+      for (int j = 0; j < segments; ++j) {
+        double s;
+        const double chord2 = corePolylineDistance2(ff, j, p, s);
+        double best2 = 1e300, bestU = 0.0;
+        for (int i = 0; i <= 2000; ++i) {
+          double c[3], d1[3];
+          coreSpanEval(ff, j, i / 2000.0, c, d1);
+          const double d2 = (c[0] - p[0]) * (c[0] - p[0]) + (c[1] - p[1]) * (c[1] - p[1]) +
+                            (c[2] - p[2]) * (c[2] - p[2]);
+          if (d2 < best2) {
+            best2 = d2;
+            bestU = i / 2000.0;
+          }
+        }
+        double refined2;
+        coreSpanClosest(ff, j, p, bestU, refined2);
+        const double spanDistance = std::sqrt(std::min(best2, refined2));
+        bulging += spanDistance < std::sqrt(chord2) ? 1 : 0;
+        ASSERT_LE(std::sqrt(chord2) - ff.curveDeviation, spanDistance + 1e-9)
+            << "span " << j << " at " << x.x << " " << x.y << " " << x.z;
+        // A distance just below the span's: the span must not be skipped for it.
+        EXPECT_FALSE(coreSpanCannotWin(ff, p, chord2, spanDistance * (1.0 - 1e-6)));
+      }
+    }
   }
-  // The probe does reach points whose curve point is on the neighbour of the nearest chord.
-  EXPECT_GT(differentSpan, 0);
+  EXPECT_GT(bulging, 100); // the curve does come nearer than its chords at many points
 }
 
 namespace {
