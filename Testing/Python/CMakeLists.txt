@@ -72,6 +72,9 @@ endforeach()
 foreach(case refuse overwrite interrupt kill)
   twisterforge_add_python_test(CLI.Output.${case} TestTornadoCLI.py cli 180 ARGS output ${case})
 endforeach()
+# `twisterforge bench`: its line, and the same final positions with and without the persistent
+# hints, on a static and on a moving core (performance.md; no timing is checked).
+twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
 twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
 foreach(case no_out no_scene frames_zero frames_not_a_number unknown_option unknown_command

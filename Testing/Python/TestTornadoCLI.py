@@ -18,6 +18,10 @@
                                         killed run leaves the folder as it was
   TestTornadoCLI.py soak                500 frames at the particle cap: the program's RSS
                                         after the warm-up grows by less than SOAK_BOUND_MIB
+  TestTornadoCLI.py bench               `twisterforge bench` runs and prints its one line;
+                                        with and without the persistent hints, on a static
+                                        and on a moving core, the final positions are the
+                                        same bits (--out), and the moving core moves them
 """
 import hashlib
 import json
@@ -449,6 +453,42 @@ def test_soak():
     check(growth < SOAK_BOUND_MIB, "soak: RSS grew by %.2f MiB after the warm-up" % growth)
 
 
+def bench_line(*args):
+    result = twisterforge("bench", "--particles", "3000", "--steps", "6", "--warmup", "2",
+                          "--threads", "2", *args)
+    check(result.returncode == 0, "bench %s: exit %d" % (" ".join(args), result.returncode))
+    fields = dict(f.split("=", 1) for f in result.stdout.split() if "=" in f)
+    check(float(fields.get("particle_steps_per_s", "0")) > 0.0,
+          "bench %s: no particle_steps_per_s in %r" % (" ".join(args), result.stdout))
+    return fields
+
+
+def test_bench():
+    folder = fresh_folder("bench")
+    os.makedirs(folder)
+    outputs = {}
+    for swirl in ("local", "biot_savart"):
+        for core in ("static", "moving"):
+            for hints in ("on", "off"):
+                path = os.path.join(folder, "%s_%s_%s.txt" % (swirl, core, hints))
+                args = ["--swirl", swirl, "--out", path]
+                args += ["--moving-core"] if core == "moving" else []
+                args += ["--no-hints"] if hints == "off" else []
+                fields = bench_line(*args)
+                check(fields.get("core") == core and fields.get("hints") == hints,
+                      "bench: core=%s hints=%s reported as %r" % (core, hints, fields))
+                check(fields.get("bytes_per_particle") == "48",
+                      "bench: bytes_per_particle %r, expected 48" % fields.get("bytes_per_particle"))
+                with open(path, "rb") as f:
+                    outputs[(swirl, core, hints)] = f.read()
+            # The hints are a proof, not an approximation: the same bits without them.
+            check(outputs[(swirl, core, "on")] == outputs[(swirl, core, "off")],
+                  "bench %s, %s core: the hinted positions differ from the unhinted ones"
+                  % (swirl, core))
+        check(outputs[(swirl, "static", "on")] != outputs[(swirl, "moving", "on")],
+              "bench %s: --moving-core did not change the positions" % swirl)
+
+
 def main(argv):
     if not os.path.isfile(tftest.CLI):
         print("FAIL: twisterforge not found: " + tftest.CLI)
@@ -463,8 +503,10 @@ def main(argv):
         test_output(argv[1])
     elif argv[:1] == ["soak"]:
         test_soak()
+    elif argv[:1] == ["bench"]:
+        test_bench()
     else:
-        print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE")
+        print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE | output CASE | soak | bench")
         sys.exit(2)
     tftest.finish()
 
