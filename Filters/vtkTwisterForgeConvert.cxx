@@ -40,6 +40,7 @@
 #include <fstream>
 #include <limits>
 
+#include <initializer_list>
 #include <vector>
 
 namespace tfvtk {
@@ -224,6 +225,21 @@ void KeepParticlesOfPiece(vtkPolyData *particles, int piece, int pieces) {
   particles->ShallowCopy(kept);
 }
 
+namespace {
+/// n points, one vertex cell each, and their point arrays in this order, with Velocity the
+/// active vectors and Speed the active scalars (the Particles and Debris outputs).
+void setPointCloud(vtkPolyData *output, vtkPoints *points, vtkIdType n,
+                   std::initializer_list<vtkDataArray *> arrays) {
+  output->SetPoints(points);
+  output->SetVerts(vertexCells(n));
+  vtkPointData *pd = output->GetPointData();
+  for (vtkDataArray *a : arrays)
+    pd->AddArray(a);
+  pd->SetActiveVectors("Velocity");
+  pd->SetActiveScalars("Speed");
+}
+} // namespace
+
 void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   output->Initialize();
   addFieldValue(output->GetFieldData(), "Time", simulation.time());
@@ -251,19 +267,7 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   if (n > 0)
     particles->output(simulation.flow(), out);
   auto ids = idArray("ParticleId", id, n);
-
-  output->SetPoints(points);
-  output->SetVerts(vertexCells(n));
-  vtkPointData *pd = output->GetPointData();
-  pd->AddArray(velocity);
-  pd->SetActiveVectors("Velocity");
-  pd->AddArray(speed);
-  pd->AddArray(psi);
-  pd->AddArray(ids);
-  pd->AddArray(age);
-  pd->AddArray(r);
-  pd->AddArray(z);
-  pd->SetActiveScalars("Speed");
+  setPointCloud(output, points, n, {velocity, speed, psi, ids, age, r, z});
 }
 
 void DebrisToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
@@ -290,17 +294,7 @@ void DebrisToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   out.age = age->GetPointer(0);
   debris->output(out);
   auto ids = idArray("DebrisId", id, n);
-  output->SetPoints(points);
-  output->SetVerts(vertexCells(n));
-  vtkPointData *pd = output->GetPointData();
-  pd->AddArray(velocity);
-  pd->SetActiveVectors("Velocity");
-  pd->AddArray(speed);
-  pd->AddArray(mass);
-  pd->AddArray(size);
-  pd->AddArray(ids);
-  pd->AddArray(age);
-  pd->SetActiveScalars("Speed");
+  setPointCloud(output, points, n, {velocity, speed, mass, size, ids, age});
 }
 
 void SolidsToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {

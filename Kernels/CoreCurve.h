@@ -401,7 +401,8 @@ inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double
     return false;
   const int lo = h.segment > 0 ? h.segment - 1 : 0;
   const int hi = h.segment + 1 < segments ? h.segment + 1 : segments - 1;
-  CoreWindow w;
+  CoreWindow local;
+  CoreWindow &w = window ? *window : local; // filled in place
   w.lo = lo;
   w.hi = hi;
   best = lo;
@@ -418,8 +419,6 @@ inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double
       bestS = s;
     }
   }
-  if (window)
-    *window = w;
   const double bound = h.far - delta; // every segment outside the window is at least this far
   return std::sqrt(bestD2) < bound;
 }

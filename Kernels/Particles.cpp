@@ -316,15 +316,8 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
         --skip;
         continue;
       }
-      if (w != i) {
-        x_[w] = x_[i];
-        y_[w] = y_[i];
-        z_[w] = z_[i];
-        age_[w] = age_[i];
-        id_[w] = id_[i];
-        if (hinted)
-          hints_[w] = hints_[i];
-      }
+      if (w != i)
+        moveParticle(w, i);
       ++w;
     }
     kept = w;
@@ -335,15 +328,7 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   const std::size_t mOwned = ownedCount(step * std::int64_t(settings_.perStep), m,
                                         partition_.piece, partition_.pieces);
   const std::size_t n = kept + mOwned;
-  x_.resize(n);
-  y_.resize(n);
-  z_.resize(n);
-  age_.resize(n);
-  id_.resize(n);
-  if (hinted) {
-    hints_.resize(n);
-    std::fill(hints_.begin() + std::ptrdiff_t(kept), hints_.end(), ParticleHint()); // new: none
-  }
+  resizeState(kept, n);
   seed(flow, step, ground, kept, m);
   stats_.seeded = mOwned;
 
@@ -404,6 +389,29 @@ void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision
   }
 }
 
+void ParticleSystem::moveParticle(std::size_t to, std::size_t from) {
+  x_[to] = x_[from];
+  y_[to] = y_[from];
+  z_[to] = z_[from];
+  age_[to] = age_[from];
+  id_[to] = id_[from];
+  if (!terrain_)
+    hints_[to] = hints_[from];
+}
+
+void ParticleSystem::resizeState(std::size_t kept, std::size_t n) {
+  for (std::vector<double> *v : {&x_, &y_, &z_, &age_}) {
+    v->resize(kept);
+    v->resize(n);
+  }
+  id_.resize(kept);
+  id_.resize(n);
+  if (!terrain_) { // the new particles have no hint yet
+    hints_.resize(kept);
+    hints_.resize(n);
+  }
+}
+
 void ParticleSystem::collideAndCompact(int threads) {
   const std::size_t n = count();
   const TerrainCollisionCounts c = collideWithTerrain(
@@ -420,20 +428,11 @@ void ParticleSystem::collideAndCompact(int threads) {
       first = std::min(first, i);
       continue;
     }
-    if (w != i) {
-      x_[w] = x_[i];
-      y_[w] = y_[i];
-      z_[w] = z_[i];
-      age_[w] = age_[i];
-      id_[w] = id_[i];
-    }
+    if (w != i)
+      moveParticle(w, i);
     ++w;
   }
-  x_.resize(w);
-  y_.resize(w);
-  z_.resize(w);
-  age_.resize(w);
-  id_.resize(w);
+  resizeState(w, w);
   device_.push(c.slid > 0 ? 0 : std::min(first, w), w);
 }
 

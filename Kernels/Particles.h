@@ -226,6 +226,11 @@ public:
 
 private:
   void collideAndCompact(int threads);
+  /// Particle `from`'s state into slot `to` (the compactions; its hint too while hints are kept).
+  void moveParticle(std::size_t to, std::size_t from);
+  /// The state arrays cut to their first `kept` particles, then grown to n (within the cap:
+  /// no reallocation); the new slots hold no hint.
+  void resizeState(std::size_t kept, std::size_t n);
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
             std::size_t begin, std::size_t m);
   /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of

@@ -113,6 +113,27 @@ bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // ---- Closest point: the tree gives exactly what the scan gives --------------------------------
 
+namespace {
+/// The reference: the linear scan's nearest segment (lowest index on ties), its squared distance
+/// and foot.
+int scanNearest(const FlowField &ff, const double p[3], double &d2Out, double &sOut) {
+  int best = 0;
+  double bd2 = 1e300, bs = 0.0;
+  for (int j = 0; j < ff.nVertices - 1; ++j) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, j, p, s);
+    if (d2 < bd2) {
+      bd2 = d2;
+      best = j;
+      bs = s;
+    }
+  }
+  d2Out = bd2;
+  sOut = bs;
+  return best;
+}
+} // namespace
+
 TEST(SegmentTree, NearestSegmentIsTheScansBitForBit) {
   for (int segments : {1, 2, 3, 7, 64, 100, 1024}) {
     for (int shape = 0; shape < 3; ++shape) {
@@ -130,17 +151,8 @@ TEST(SegmentTree, NearestSegmentIsTheScansBitForBit) {
       points.push_back(0.5 * (f.points[0] + f.points[1]));
       for (const Vec3 &x : points) {
         const double p[3] = {x.x, x.y, x.z};
-        int scan = 0;
-        double scanD2 = 1e300, scanS = 0.0;
-        for (int j = 0; j < segments; ++j) {
-          double s;
-          const double d2 = corePolylineDistance2(ff, j, p, s);
-          if (d2 < scanD2) {
-            scanD2 = d2;
-            scan = j;
-            scanS = s;
-          }
-        }
+        double scanD2, scanS;
+        const int scan = scanNearest(ff, p, scanD2, scanS);
         double d2, s;
         const int tree = coreTreeNearestSegment(ff, p, d2, s);
         ASSERT_EQ(tree, scan) << segments << " " << shape << " " << x.x << " " << x.y << " " << x.z;
@@ -315,24 +327,6 @@ Coordinates coordinatesOf(const std::vector<Vec3> &points) {
 // ---- Warm start: the hinted nearest segment is the search's ------------------------------------
 
 namespace {
-/// The scan of the first test: nearest segment (lowest index on ties), its squared distance
-/// and foot.
-int scanNearest(const FlowField &ff, const double p[3], double &d2Out, double &sOut) {
-  int best = 0;
-  double bd2 = 1e300, bs = 0.0;
-  for (int j = 0; j < ff.nVertices - 1; ++j) {
-    double s;
-    const double d2 = corePolylineDistance2(ff, j, p, s);
-    if (d2 < bd2) {
-      bd2 = d2;
-      best = j;
-      bs = s;
-    }
-  }
-  d2Out = bd2;
-  sOut = bs;
-  return best;
-}
 /// The exact distance from p to the nearest segment outside the window [c − 1, c + 1].
 double farDistance(const FlowField &ff, const double p[3], int c) {
   double lb = 1e300;
