@@ -592,7 +592,7 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
   // 1. The nearest polyline segment (by the segment tree when the snapshot has one; from the
   // hint when its certificate holds).
   double bestD2 = 1e300, bestS = 0.0;
-  CoreWindow window; // the segment distances a certified hint computed (else empty)
+  CoreWindow window; // the distances the hint's window check computed (empty without one)
   const int best = coreNearestSegmentHinted(ff, x, bestD2, bestS, hintIn, hintOut, &window);
 
   // 2./3. The candidates best−1, best, best+1 (−1 and `segments` being the end lines), the
