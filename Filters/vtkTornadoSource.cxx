@@ -3,9 +3,9 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
-#include "ProfilePresets.h"
-#include "Scene.h"
-#include "Terrain.h"
+#include "Funnel/ProfilePresets.h"
+#include "Scene/Scene.h"
+#include "Terrain/Terrain.h"
 #include "TornadoSimulation.h"
 
 #include <vtkAlgorithm.h>

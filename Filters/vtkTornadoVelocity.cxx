@@ -3,7 +3,7 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
-#include "Scene.h"
+#include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
 #include <vtkDataArray.h>

@@ -1,12 +1,12 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
-#include "FunnelFlow.h"
-#include "FunnelSurface.h"
-#include "Scene.h"
+#include "Funnel/FunnelFlow.h"
+#include "Funnel/FunnelSurface.h"
+#include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
-#include "Terrain.h"
+#include "Terrain/Terrain.h"
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>

@@ -1,24 +1,27 @@
-# The TwisterForge engine: plain C++17, no VTK. One file per equation of SPEC.md.
+# The TwisterForge engine: plain C++17, no VTK, one library in folders by concept
+# (Documentation/developing.md): Core/ the vortex filament, Funnel/ the profiles and the flow
+# around the core, Particles/, Terrain/, Bodies/ (debris and solids), Scene/ the scene file;
+# the simulation at the top. One file per equation of Documentation/theory.md.
 set(TWISTERFORGE_KERNEL_SOURCES
-  BiotSavart.cpp
-  CoreCurve.cpp
-  CurveResampling.cpp
-  Debris.cpp
-  Filament.cpp
-  FilamentFilter.cpp
-  FilamentFrames.cpp
-  FunnelFlow.cpp
-  FunnelSurface.cpp
-  ParticleKernels.cpp
-  Particles.cpp
-  ProfileKeyframes.cpp
-  ProfilePresets.cpp
-  ProfileSpline.cpp
-  Scene.cpp
-  SegmentTree.cpp
-  Solids.cpp
-  Terrain.cpp
-  TerrainCollision.cpp
+  Core/BiotSavart.cpp
+  Core/CurveResampling.cpp
+  Core/Filament.cpp
+  Core/FilamentFilter.cpp
+  Core/FilamentFrames.cpp
+  Funnel/CoreCurve.cpp
+  Funnel/FunnelFlow.cpp
+  Funnel/FunnelSurface.cpp
+  Funnel/ProfileKeyframes.cpp
+  Funnel/ProfilePresets.cpp
+  Funnel/ProfileSpline.cpp
+  Funnel/SegmentTree.cpp
+  Particles/ParticleKernels.cpp
+  Particles/Particles.cpp
+  Terrain/Terrain.cpp
+  Terrain/TerrainCollision.cpp
+  Bodies/Debris.cpp
+  Bodies/Solids.cpp
+  Scene/Scene.cpp
   TornadoSimulation.cpp)
 add_library(TwisterForgeKernels ${TWISTERFORGE_KERNEL_SOURCES})
 target_include_directories(TwisterForgeKernels PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -30,7 +33,7 @@ target_link_libraries(TwisterForgeKernels
 # forbid the vectorized roots and constant folding of the particle kernels (under the default
 # rounding mode the results are the same bits either way).
 set(_tf_no_cgal_sources ${TWISTERFORGE_KERNEL_SOURCES})
-list(REMOVE_ITEM _tf_no_cgal_sources Terrain.cpp)
+list(REMOVE_ITEM _tf_no_cgal_sources Terrain/Terrain.cpp)
 set_source_files_properties(${_tf_no_cgal_sources} PROPERTIES COMPILE_OPTIONS -fno-rounding-math)
 # The engine is linked into the VTK module (a shared library) and into test programs.
 # Inline functions hidden: inside that shared library the kernels' calls to the flow's inline

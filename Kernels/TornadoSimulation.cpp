@@ -1,8 +1,8 @@
 #include "TornadoSimulation.h"
 
-#include "CurveResampling.h"
+#include "Core/CurveResampling.h"
 #include "Error.h"
-#include "FilamentFilter.h"
+#include "Core/FilamentFilter.h"
 
 #include <algorithm>
 #include <cmath>

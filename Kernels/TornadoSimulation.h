@@ -33,16 +33,16 @@
 // checked against it every step (Particles.h, TerrainCollision.h).
 #pragma once
 
-#include "Debris.h"
-#include "Filament.h"
-#include "FilamentFrames.h"
-#include "FlowField.h"
-#include "FunnelFlow.h"
-#include "Particles.h"
-#include "ProfileKeyframes.h"
-#include "Scene.h"
-#include "Solids.h"
-#include "Terrain.h"
+#include "Bodies/Debris.h"
+#include "Core/Filament.h"
+#include "Core/FilamentFrames.h"
+#include "Funnel/FlowField.h"
+#include "Funnel/FunnelFlow.h"
+#include "Particles/Particles.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Scene/Scene.h"
+#include "Bodies/Solids.h"
+#include "Terrain/Terrain.h"
 
 #include <functional>
 #include <memory>

@@ -18,6 +18,8 @@ PACKAGES=(
   python3-mpi4py libxt-dev libqt5opengl5-dev python3-numpy
   # the engine's libraries
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
+  # the command line's flag parser
+  libcli11-dev
   # the rigid solids (issue 9): Bullet, its double-precision build (bullet-float64)
   libbullet-dev
   # tests and benchmarks (openmpi-bin: mpirun, for the MPI tests of issue 8)

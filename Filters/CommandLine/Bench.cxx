@@ -36,14 +36,14 @@
 // --compare-host: also advect on the host executor from the same start and print the largest
 // position difference (the GPU check of scripts/gpu-check.sh).
 #include "CommandLineFlags.h"
-#include "CurveResampling.h"
+#include "Core/CurveResampling.h"
 #include "Error.h"
-#include "Filament.h"
-#include "FunnelFlow.h"
-#include "ParticleKernels.h"
-#include "Particles.h"
-#include "ProfileKeyframes.h"
-#include "Scene.h"
+#include "Core/Filament.h"
+#include "Funnel/FunnelFlow.h"
+#include "Particles/ParticleKernels.h"
+#include "Particles/Particles.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Scene/Scene.h"
 
 #ifdef _OPENMP
 #include <omp.h>

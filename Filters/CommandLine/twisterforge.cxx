@@ -17,7 +17,7 @@
 #include "CommandLineFlags.h"
 
 #include "Error.h"
-#include "Scene.h"
+#include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
 #include <vtkNew.h>

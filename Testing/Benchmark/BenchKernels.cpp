@@ -19,15 +19,15 @@
 //                              the ground) on a 256 × 256 TIN, host threads; items = particles
 //
 // Particle counters: items_per_second = particle-steps per second.
-#include "CurveResampling.h"
-#include "Filament.h"
-#include "FunnelFlow.h"
-#include "ParticleKernels.h"
-#include "Particles.h"
-#include "ProfileKeyframes.h"
-#include "Scene.h"
-#include "Terrain.h"
-#include "TerrainCollision.h"
+#include "Core/CurveResampling.h"
+#include "Core/Filament.h"
+#include "Funnel/FunnelFlow.h"
+#include "Particles/ParticleKernels.h"
+#include "Particles/Particles.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Scene/Scene.h"
+#include "Terrain/Terrain.h"
+#include "Terrain/TerrainCollision.h"
 
 #include <benchmark/benchmark.h>
 

@@ -1,18 +1,20 @@
-twisterforge_add_engine_test(TestFilament TestFilament.cpp)
-twisterforge_add_engine_test(TestScene TestScene.cpp)
-twisterforge_add_engine_test(TestProfile TestProfile.cpp)
-twisterforge_add_engine_test(TestFunnel TestFunnel.cpp)
-twisterforge_add_engine_test(TestFilamentFilter TestFilamentFilter.cpp)
+# Engine tests in the engine's folders (Kernels/Core, Funnel, Particles, Terrain, Bodies, Scene;
+# the simulation's own at the top), the VTK layer's in Filters/.
+twisterforge_add_engine_test(TestFilament Core/TestFilament.cpp)
+twisterforge_add_engine_test(TestScene Scene/TestScene.cpp)
+twisterforge_add_engine_test(TestProfile Funnel/TestProfile.cpp)
+twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
+twisterforge_add_engine_test(TestFilamentFilter Core/TestFilamentFilter.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
-twisterforge_add_engine_test(TestParticles TestParticles.cpp)
+twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
 # The terrain (SPEC §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
-twisterforge_add_engine_test(TestTerrain TestTerrain.cpp)
+twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)
 # Debris with inertia and rigid solids (issue 9).
-twisterforge_add_engine_test(TestDebris TestDebris.cpp)
-twisterforge_add_engine_test(TestSolids TestSolids.cpp)
+twisterforge_add_engine_test(TestDebris Bodies/TestDebris.cpp)
+twisterforge_add_engine_test(TestSolids Bodies/TestSolids.cpp)
 # The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
-twisterforge_add_engine_test(TestAcceleration TestAcceleration.cpp)
+twisterforge_add_engine_test(TestAcceleration Funnel/TestAcceleration.cpp)
 # Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over
 # thousands of frames at the particle cap).
 twisterforge_add_engine_test(TestReliability TestReliability.cpp)
@@ -21,12 +23,12 @@ twisterforge_add_engine_test(TestSoak TestSoak.cpp)
 # Same particles, bit for bit, from the project's build (offload compiled in where the
 # compiler can, run here on the host fallback with OMP_TARGET_OFFLOAD=DISABLED) and from a
 # host-only build of the particle sources: SPEC §4, results independent of the device.
-add_executable(TestParticlesOffload TestParticlesOffload.cpp)
+add_executable(TestParticlesOffload Particles/TestParticlesOffload.cpp)
 target_link_libraries(TestParticlesOffload PRIVATE TwisterForgeKernels)
 twisterforge_enable_offload(TestParticlesOffload)
 
 if(TARGET TwisterForgeKernelsHostOnly)
-  add_executable(TestParticlesHostOnly TestParticlesOffload.cpp)
+  add_executable(TestParticlesHostOnly Particles/TestParticlesOffload.cpp)
   target_link_libraries(TestParticlesHostOnly PRIVATE TwisterForgeKernelsHostOnly)
   target_compile_options(TestParticlesHostOnly PRIVATE -ffp-contract=off)
   if(TWISTERFORGE_HAS_FOFFLOAD_DISABLE)
@@ -35,7 +37,7 @@ if(TARGET TwisterForgeKernelsHostOnly)
 else()
   # No offload: the project's engine is the host-only build; compare it with itself run
   # through the device executor path (its host loops).
-  add_executable(TestParticlesHostOnly TestParticlesOffload.cpp)
+  add_executable(TestParticlesHostOnly Particles/TestParticlesOffload.cpp)
   target_link_libraries(TestParticlesHostOnly PRIVATE TwisterForgeKernels)
   twisterforge_enable_offload(TestParticlesHostOnly)
 endif()
@@ -45,12 +47,12 @@ add_test(NAME TestParticlesHostVsOffload
     -DHOST=$<TARGET_FILE:TestParticlesHostOnly>
     -DOFFLOAD=$<TARGET_FILE:TestParticlesOffload>
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}
-    -P "${CMAKE_CURRENT_SOURCE_DIR}/CompareParticleBuilds.cmake")
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/Particles/CompareParticleBuilds.cmake")
 set_tests_properties(TestParticlesHostVsOffload PROPERTIES LABELS "engine" TIMEOUT 300)
 
 # The VTK layer (filters) against the engine.
 if(TWISTERFORGE_ENABLE_PARAVIEW)
-  add_executable(TestTornadoFilters TestTornadoFilters.cxx)
+  add_executable(TestTornadoFilters Filters/TestTornadoFilters.cxx)
   target_link_libraries(TestTornadoFilters PRIVATE TwisterForge::Filters TwisterForgeKernels
     VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest GTest::gtest_main)
   target_compile_definitions(TestTornadoFilters PRIVATE

@@ -3,8 +3,8 @@
 // produces NaN. The command-line and pvpython sides of the same classes are in
 // Testing/Python/TestTornadoCLI.py and TestTornadoErrors.py.
 #include "Error.h"
-#include "Filament.h"
-#include "Scene.h"
+#include "Core/Filament.h"
+#include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>

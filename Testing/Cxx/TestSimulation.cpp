@@ -1,7 +1,7 @@
 // The run driver: checkpoints make going back in time restart from the latest checkpoint
 // before the frame (not from t = 0), and the frame reached that way equals, bit for bit, the
 // frame of a fresh run; the memory budget bounds the checkpoints.
-#include "Scene.h"
+#include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>

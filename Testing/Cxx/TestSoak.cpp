@@ -8,8 +8,8 @@
 // In the sanitizer build the run is shorter and the RSS is not asserted (ASan's quarantine
 // holds freed memory on purpose); LeakSanitizer checks the same code for leaks instead.
 #include "Error.h"
-#include "Particles.h"
-#include "Scene.h"
+#include "Particles/Particles.h"
+#include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>

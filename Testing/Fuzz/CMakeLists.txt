@@ -11,10 +11,10 @@ find_package(nlohmann_json 3 REQUIRED)
 
 set(kernels "${CMAKE_CURRENT_SOURCE_DIR}/../../Kernels")
 add_executable(FuzzScene FuzzScene.cpp
-  "${kernels}/Scene.cpp"
-  "${kernels}/CurveResampling.cpp"
-  "${kernels}/ProfileSpline.cpp"
-  "${kernels}/ProfileKeyframes.cpp")
+  "${kernels}/Scene/Scene.cpp"
+  "${kernels}/Core/CurveResampling.cpp"
+  "${kernels}/Funnel/ProfileSpline.cpp"
+  "${kernels}/Funnel/ProfileKeyframes.cpp")
 target_include_directories(FuzzScene PRIVATE "${kernels}")
 target_link_libraries(FuzzScene PRIVATE glm::glm nlohmann_json::nlohmann_json)
 set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

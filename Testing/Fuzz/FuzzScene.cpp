@@ -13,11 +13,11 @@
 //   byte 2: the number of core points P (mod 32); then P x 3 doubles (little endian), then
 //   the rest as (z, r) pairs of a profile.
 // Any other input is a scene document (Testing/Fuzz/corpus/*.json).
-#include "CurveResampling.h"
+#include "Core/CurveResampling.h"
 #include "Error.h"
-#include "ProfileKeyframes.h"
-#include "ProfileSpline.h"
-#include "Scene.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Funnel/ProfileSpline.h"
+#include "Scene/Scene.h"
 
 #include <cmath>
 #include <cstdint>

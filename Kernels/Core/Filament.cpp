@@ -1,0 +1,361 @@
+#include "Core/Filament.h"
+
+#include "Core/BiotSavart.h"
+#include "Error.h"
+#include "Core/LocalInduction.h"
+#include "Funnel/SegmentTree.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace tf {
+
+namespace {
+
+// Vertex counts from which the velocity loop is spread over threads: below it the cost of
+// waking the team exceeds the work (a 64-segment core costs a few microseconds a stage).
+constexpr long kParallelVertexThreshold = 192;
+
+// The Biot–Savart sums (SPEC §2, §8). Every vertex sums all segments of the core and of its
+// image: structure-of-arrays copies of both polylines (a ring stored open, its first vertex
+// repeated at the end) feed soaRangeAdd (SegmentTree.h), which computes each vertex distance
+// once for its two segments and runs the per-segment arithmetic in a vectorized loop, with a
+// fixed summation order. Incident segments are left out exactly as polylineVelocity does
+// (weight 0). From kTreeVertexThreshold vertices on, the sums go through segment trees of the
+// two polylines (double precision): near segments exact, far chains by their chords, with a
+// per-vertex error bound of kTreeTolerance · |Γ|/(4π ℓ̄) (ℓ̄ the mean segment length, the
+// velocity scale of one segment at one segment's distance; SegmentTree.h derives the bound),
+// checked against the exact sums by Testing/Cxx/TestAcceleration.cpp.
+constexpr long kTreeVertexThreshold = 384;
+constexpr double kTreeTolerance = 1e-4;
+constexpr int kTreeBucket = 16;
+
+// Scratch of the sums, per calling thread (FilamentDynamics' declared members are the public
+// interface of Filament.h; kept here, their capacity is reused: no allocation once the vertex
+// count is steady).
+struct BiotSavartScratch {
+  std::vector<double> core, coreTangent, image, imageTangent, interleaved;
+  SegmentTree<double> coreTree, imageTree;
+};
+
+BiotSavartScratch &biotSavartScratch() {
+  thread_local BiotSavartScratch scratch;
+  return scratch;
+}
+
+// SoA vertices (n, or n + 1 for a ring) and unit tangents of the polyline q(0..n−1), each
+// vertex mapped by `map`; returns the vertex count stored.
+template <class Map>
+int fillPolyline(const std::vector<Vec3> &pts, bool closed, Map map, std::vector<double> &v,
+                 std::vector<double> &t) {
+  const int n = int(pts.size());
+  const int nv = closed ? n + 1 : n, ns = nv - 1;
+  v.resize(3 * std::size_t(nv));
+  t.resize(3 * std::size_t(ns > 0 ? ns : 0));
+  for (int i = 0; i < nv; ++i) {
+    const Vec3 q = map(pts[std::size_t(i % n)]);
+    v[i] = q.x;
+    v[nv + i] = q.y;
+    v[2 * nv + i] = q.z;
+  }
+  for (int j = 0; j < ns; ++j) {
+    const double e[3] = {v[j + 1] - v[j], v[nv + j + 1] - v[nv + j],
+                         v[2 * nv + j + 1] - v[2 * nv + j]};
+    const double l2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0;
+    for (int k = 0; k < 3; ++k)
+      t[std::size_t(k) * ns + j] = e[k] * il;
+  }
+  return nv;
+}
+
+void buildTree(const std::vector<double> &soa, int nv, std::vector<double> &interleaved,
+               SegmentTree<double> &tree) {
+  interleaved.resize(3 * std::size_t(nv));
+  for (int i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k)
+      interleaved[3 * std::size_t(i) + k] = soa[std::size_t(k) * nv + i];
+  tree.build(interleaved.data(), nv);
+}
+
+bool isFinite(const Vec3 &v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// The uniform Catmull–Rom point halfway between p1 and p2.
+Vec3 catmullRomMidpoint(const Vec3 &p0, const Vec3 &p1, const Vec3 &p2, const Vec3 &p3) {
+  return (-p0 + 9.0 * p1 + 9.0 * p2 - p3) / 16.0;
+}
+
+} // namespace
+
+double FilamentParams::delta2() const { return std::exp(-1.5) * coreRadius * coreRadius; }
+
+FilamentDynamics::FilamentDynamics(const FilamentParams &params) : params_(params) {
+  if (params_.hasGround) {
+    const double n = glm::length(params_.ground.normal);
+    if (!(n > 0.0))
+      throw Error("terrain.normal: must be a nonzero vector");
+    params_.ground.normal /= n;
+  }
+  if (!(params_.coreRadius > 0.0))
+    throw Error("core radius a must be > 0");
+}
+
+void FilamentDynamics::setGround(const GroundPlane &ground) {
+  const double n = glm::length(ground.normal);
+  if (!(n > 0.0) || !std::isfinite(n))
+    throw Error("terrain: the ground normal must be a finite nonzero vector");
+  params_.ground.point = ground.point;
+  params_.ground.normal = ground.normal / n;
+}
+
+void FilamentDynamics::anchorEnds(Filament &f, double tolerance) const {
+  f.baseAnchored = f.topAnchored = false;
+  if (f.closed || !params_.hasGround || f.points.size() < 2)
+    return;
+  f.baseAnchored = std::abs(params_.ground.height(f.points.front())) <= tolerance;
+  f.topAnchored = std::abs(params_.ground.height(f.points.back())) <= tolerance;
+}
+
+bool FilamentDynamics::neighbours(const Filament &f, const std::vector<Vec3> &pts,
+                                  std::size_t i, Vec3 &prev, Vec3 &next) const {
+  const std::size_t n = pts.size();
+  if (n < 2)
+    return false;
+  if (f.closed) {
+    prev = pts[(i + n - 1) % n];
+    next = pts[(i + 1) % n];
+    return true;
+  }
+  if (i > 0 && i + 1 < n) {
+    prev = pts[i - 1];
+    next = pts[i + 1];
+    return true;
+  }
+  const GroundPlane &g = params_.ground;
+  if (i == 0 && f.baseAnchored) {
+    prev = g.reflect(pts[1]);
+    next = pts[1];
+    return true;
+  }
+  if (i + 1 == n && f.topAnchored) {
+    prev = pts[n - 2];
+    next = g.reflect(pts[n - 2]);
+    return true;
+  }
+  return false; // a free end: one-sided LIA, zero curvature
+}
+
+void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
+                                std::vector<Vec3> &out) {
+  const std::size_t n = pts.size();
+  out.resize(n);
+  const FilamentParams &p = params_;
+  const std::size_t top = n - 1;
+  const bool tetheredTop = !f.closed && !f.topAnchored && p.top == TopMode::Tethered;
+  auto anchored = [&](std::size_t i) {
+    return !f.closed && ((i == 0 && f.baseAnchored) || (i == top && f.topAnchored));
+  };
+
+  if (!p.selfAdvection) {
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = anchored(i) ? p.ground.tangential(p.wind) : p.wind;
+    return;
+  }
+
+  const double gamma = p.circulation;
+  const double delta2 = p.delta2();
+  if (n < 2) {
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = p.wind;
+    return;
+  }
+
+  // The two polylines as SoA (and, for a long core, their trees).
+  BiotSavartScratch &bs = biotSavartScratch();
+  const int nv = fillPolyline(pts, f.closed, [](const Vec3 &q) { return q; }, bs.core,
+                              bs.coreTangent);
+  const int ns = nv - 1;
+  if (p.hasGround)
+    fillPolyline(pts, f.closed, [&](const Vec3 &q) { return p.ground.reflect(q); }, bs.image,
+                 bs.imageTangent);
+  const bool useTree = long(n) >= kTreeVertexThreshold;
+  double openScale = 0.0;
+  SegmentTreeView<double> coreTree, imageTree;
+  if (useTree) {
+    buildTree(bs.core, nv, bs.interleaved, bs.coreTree);
+    coreTree = bs.coreTree.view();
+    if (p.hasGround) {
+      buildTree(bs.image, nv, bs.interleaved, bs.imageTree);
+      imageTree = bs.imageTree.view();
+    }
+    double length = 0.0;
+    for (int j = 0; j < ns; ++j)
+      length += glm::length(pts[std::size_t((j + 1) % int(n))] - pts[std::size_t(j)]);
+    const double meanSegment = length / double(ns);
+    openScale = (2.0 * meanSegment / kTreeTolerance) * (2.0 * meanSegment / kTreeTolerance);
+  }
+  const double *core = bs.core.data(), *coreT = bs.coreTangent.data();
+  const double *image = p.hasGround ? bs.image.data() : nullptr;
+  const double *imageT = p.hasGround ? bs.imageTangent.data() : nullptr;
+  const double scale = -gamma / (4.0 * kPi);
+
+  // Dynamic chunks: vertices near the ground (their image is near) cost more than the others;
+  // each vertex's sum is computed by one thread in a fixed order, so the result does not
+  // depend on the schedule.
+#pragma omp parallel for schedule(dynamic, 32) if (long(n) >= kParallelVertexThreshold)
+  for (long li = 0; li < long(n); ++li) {
+    const std::size_t i = std::size_t(li);
+    if (tetheredTop && i == top) {
+      out[i] = p.wind;
+      continue;
+    }
+    const bool onGround = anchored(i);
+    const Vec3 &q = pts[i];
+    const double x[3] = {q.x, q.y, q.z};
+    // The segments incident on vertex i (on a ring also the closing one, ending at vertex n
+    // = vertex 0) belong to LIA.
+    const int skip = int(i), skipEnd = f.closed ? int(i) + int(n) : -1;
+    double s[3] = {0.0, 0.0, 0.0};
+    if (useTree)
+      treeBiotSavart(coreTree, x, delta2, openScale, kTreeBucket, skip, skipEnd, s, nullptr);
+    else
+      soaRangeAdd(core, nv, coreT, ns, 0, ns, x[0], x[1], x[2], delta2, 1.0, skip, skipEnd, s);
+    Vec3 v = p.wind + scale * Vec3(s[0], s[1], s[2]);
+    if (p.hasGround) {
+      // The reversed image polyline: B'→A' with Γ is A'→B' with −Γ. An anchored vertex is
+      // its own image, so its incident image segments belong to LIA, not to Biot–Savart.
+      const int iskip = onGround ? skip : -1, iskipEnd = onGround ? skipEnd : -1;
+      double m[3] = {0.0, 0.0, 0.0};
+      if (useTree)
+        treeBiotSavart(imageTree, x, delta2, openScale, kTreeBucket, iskip, iskipEnd, m, nullptr);
+      else
+        soaRangeAdd(image, nv, imageT, ns, 0, ns, x[0], x[1], x[2], delta2, 1.0, iskip, iskipEnd,
+                    m);
+      v -= scale * Vec3(m[0], m[1], m[2]);
+    }
+    Vec3 prev, next;
+    if (neighbours(f, pts, i, prev, next))
+      v += localInductionVelocity(prev, pts[i], next, gamma, p.coreRadius);
+    out[i] = onGround ? p.ground.tangential(v) : v;
+  }
+}
+
+void FilamentDynamics::step(Filament &f, double dt, double t) {
+  std::vector<Vec3> &q = f.points;
+  const std::size_t n = q.size();
+  stage_.resize(n);
+
+  velocity(f, q, k1_);
+  for (std::size_t i = 0; i < n; ++i)
+    stage_[i] = q[i] + 0.5 * dt * k1_[i];
+  velocity(f, stage_, k2_);
+  for (std::size_t i = 0; i < n; ++i)
+    stage_[i] = q[i] + 0.5 * dt * k2_[i];
+  velocity(f, stage_, k3_);
+  for (std::size_t i = 0; i < n; ++i)
+    stage_[i] = q[i] + dt * k3_[i];
+  velocity(f, stage_, k4_);
+  for (std::size_t i = 0; i < n; ++i)
+    q[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+
+  if (!f.closed && params_.hasGround) {
+    if (f.baseAnchored)
+      q.front() = params_.ground.project(q.front());
+    if (f.topAnchored)
+      q.back() = params_.ground.project(q.back());
+  }
+
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!isFinite(q[i])) {
+      std::ostringstream msg;
+      msg << "core: the filament blew up at t = " << t + dt << " s (vertex " << i << " of " << n
+          << " is not finite); reduce time.dt, or lower core.segments or raise core.core_radius_fraction (both lengthen the segments and soften the core)";
+      throw Error(msg.str());
+    }
+  }
+  remesh(f);
+}
+
+bool FilamentDynamics::remesh(Filament &f) const {
+  const double target = params_.targetSegmentLength;
+  if (!(target > 0.0) || f.points.size() < 2)
+    return false;
+  const double longest = params_.splitAbove * target;
+  const double shortest = params_.mergeBelow * target;
+  std::vector<Vec3> &q = f.points;
+
+  auto outOfBand = [&]() {
+    const std::size_t segments = f.segmentCount();
+    for (std::size_t j = 0; j < segments; ++j) {
+      const double l = glm::length(q[(j + 1) % q.size()] - q[j]);
+      if (l > longest || l < shortest)
+        return true;
+    }
+    return false;
+  };
+  if (!outOfBand())
+    return false;
+
+  // The end neighbours a Catmull–Rom midpoint needs beyond an open end: the image vertex for
+  // an anchored end, the linear extrapolation otherwise.
+  auto before = [&](const std::vector<Vec3> &pts, std::size_t i) -> Vec3 {
+    if (f.closed)
+      return pts[(i + pts.size() - 1) % pts.size()];
+    if (i > 0)
+      return pts[i - 1];
+    return f.baseAnchored ? params_.ground.reflect(pts[1]) : 2.0 * pts[0] - pts[1];
+  };
+  auto after = [&](const std::vector<Vec3> &pts, std::size_t i) -> Vec3 {
+    const std::size_t n = pts.size();
+    if (f.closed)
+      return pts[(i + 1) % n];
+    if (i + 1 < n)
+      return pts[i + 1];
+    return f.topAnchored ? params_.ground.reflect(pts[n - 2]) : 2.0 * pts[n - 1] - pts[n - 2];
+  };
+
+  // Merge: a segment shorter than the band loses an interior vertex (never an open end).
+  const std::size_t minimum = f.closed ? 3 : 2;
+  for (std::size_t j = 0; q.size() > minimum && j < f.segmentCount();) {
+    const std::size_t k = (j + 1) % q.size();
+    if (glm::length(q[k] - q[j]) >= shortest) {
+      ++j;
+      continue;
+    }
+    const bool kIsEnd = !f.closed && k + 1 == q.size();
+    const bool jIsEnd = !f.closed && j == 0;
+    if (!kIsEnd)
+      q.erase(q.begin() + long(k));
+    else if (!jIsEnd)
+      q.erase(q.begin() + long(j));
+    else
+      break; // a two-point filament shorter than the band: nothing to merge
+  }
+
+  // Split: every segment longer than the band gets Catmull–Rom midpoints until it fits.
+  for (int pass = 0; pass < 8; ++pass) {
+    bool split = false;
+    std::vector<Vec3> next;
+    next.reserve(q.size() * 2);
+    const std::size_t n = q.size();
+    const std::size_t segments = f.closed ? n : n - 1;
+    for (std::size_t j = 0; j < n; ++j) {
+      next.push_back(q[j]);
+      if (j >= segments)
+        continue;
+      const std::size_t k = (j + 1) % n;
+      if (glm::length(q[k] - q[j]) > longest) {
+        next.push_back(catmullRomMidpoint(before(q, j), q[j], q[k], after(q, k)));
+        split = true;
+      }
+    }
+    q.swap(next);
+    if (!split)
+      break;
+  }
+  return true;
+}
+
+} // namespace tf

@@ -1,0 +1,94 @@
+// TwisterForge engine: the vortex-filament core and its self-induced motion (SPEC §2).
+//
+// The core is a polyline q_0..q_N (q_0 the base, q_N the top), open or closed (a ring, for
+// validation). Each vertex moves with
+//
+//   v = v_LIA + v_BS + v_image + v_wind
+//
+// v_BS sums the Biot–Savart velocity of every segment not incident on the vertex
+// (BiotSavart.h); v_LIA replaces the two incident ones (LocalInduction.h); v_image is the
+// Biot–Savart velocity of the mirrored, reversed polyline under the ground (GroundPlane.h).
+// An end lying on the ground is anchored: its LIA takes the image segment as its missing
+// neighbour, its normal velocity is removed and it is put back on the ground after each step.
+// A top end off the ground is tethered (wind only) or free (one-sided LIA, i.e. none).
+// Time integration is classical RK4; after each step the polyline is kept healthy by
+// splitting long segments at Catmull–Rom midpoints and merging short ones.
+#pragma once
+
+#include "Core/GroundPlane.h"
+#include "Scene/Scene.h"
+#include "Vec.h"
+
+#include <vector>
+
+namespace tf {
+
+/// The state of a filament: its vertices and how its ends are held.
+struct Filament {
+  std::vector<Vec3> points;
+  bool closed = false;
+  bool baseAnchored = false;  ///< q_0 on the ground
+  bool topAnchored = false;   ///< q_N on the ground (a half ring has both feet down)
+
+  std::size_t vertexCount() const { return points.size(); }
+  std::size_t segmentCount() const {
+    return points.size() < 2 ? 0 : (closed ? points.size() : points.size() - 1);
+  }
+};
+
+/// Everything that sets a filament's motion.
+struct FilamentParams {
+  double circulation = 1000.0;     ///< Γ (m²/s)
+  double coreRadius = 0.5;         ///< a (m)
+  bool selfAdvection = true;       ///< false: static core, the wind only
+  Vec3 wind{0.0, 0.0, 0.0};        ///< constant wind (m/s)
+  TopMode top = TopMode::Tethered; ///< the top end when it is off the ground
+  bool hasGround = true;           ///< false: free space (validation cases)
+  GroundPlane ground;              ///< the plane the image filament is mirrored in
+  double targetSegmentLength = 0;  ///< the healthy segment length (0: no remeshing)
+  double splitAbove = 1.5;         ///< split segments longer than this × target
+  double mergeBelow = 0.5;         ///< merge segments shorter than this × target
+
+  /// δ² = e^{−3/2} a², the Rosenhead–Moore regularization (the paper's μ²).
+  double delta2() const;
+};
+
+/// Computes velocities and advances a filament. Holds scratch space so that stepping does
+/// not allocate once the vertex count is steady.
+class FilamentDynamics {
+public:
+  explicit FilamentDynamics(const FilamentParams &params);
+
+  const FilamentParams &params() const { return params_; }
+
+  /// Moves the plane the image is mirrored in (on a terrain: the tangent plane under the base,
+  /// recomputed every step). The normal is normalized; tf::Error when it is zero.
+  void setGround(const GroundPlane &ground);
+
+  /// Sets the anchored flags of f's ends: an end within `tolerance` of the ground is anchored.
+  void anchorEnds(Filament &f, double tolerance) const;
+
+  /// v at every vertex of `pts`, a polyline with f's topology and end conditions.
+  void velocity(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out);
+
+  /// The neighbours of vertex i used by LIA and the curvature: the image segment stands in
+  /// for the missing neighbour of an anchored end. Returns false for a free end (no curvature).
+  bool neighbours(const Filament &f, const std::vector<Vec3> &pts, std::size_t i, Vec3 &prev,
+                  Vec3 &next) const;
+
+  /// One classical RK4 step of length dt, then the ends put back on the ground, the
+  /// finiteness check (throws tf::Error on a blow-up, naming the vertex and the time `t`)
+  /// and remeshing.
+  void step(Filament &f, double dt, double t = 0.0);
+
+  /// Splits segments longer than splitAbove × target and merges those shorter than
+  /// mergeBelow × target. Returns true when the polyline changed.
+  bool remesh(Filament &f) const;
+
+private:
+  FilamentParams params_;
+  std::vector<Vec3> image_;
+  std::vector<Vec3> k1_, k2_, k3_, k4_, stage_;
+};
+
+} // namespace tf

@@ -1,0 +1,60 @@
+// TwisterForge engine: host side of the funnel flow (SPEC §3); the equations are in
+// FunnelFlow.h, next to the device-compilable evaluation.
+#include "Funnel/FunnelFlow.h"
+
+#include "Error.h"
+#include "Core/Filament.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Scene/Scene.h"
+
+#include <cmath>
+#include <string>
+
+namespace tf {
+
+FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
+                        const FilamentParams &params, const FunnelSettings &funnel,
+                        const ProfileKeyframes &profile, double time, int tableSize) {
+  if (tableSize < 2)
+    throw Error("funnel: the profile table needs at least 2 nodes (got " +
+                std::to_string(tableSize) + ")");
+  FlowField ff;
+  storage.curve.fill(core);
+  storage.curve.attach(ff);
+
+  ff.circulation = params.circulation;
+  ff.delta2 = params.delta2();
+  ff.deltaF2 = ff.delta2; // SPEC §3: δ_f defaults to the core's δ
+  ff.alpha = funnel.alpha;
+  ff.swirl = funnel.swirl == SwirlMode::Local ? kSwirlLocal : kSwirlBiotSavart;
+
+  ff.hasGround = params.hasGround ? 1 : 0;
+  const Vec3 n = params.ground.normal;
+  const double len = glm::length(n);
+  if (params.hasGround && !(len > 0.0))
+    throw Error("terrain.normal: must be a nonzero vector");
+  const Vec3 unit = len > 0.0 ? n / len : Vec3(0.0, 0.0, 1.0);
+  for (int k = 0; k < 3; ++k) {
+    ff.groundPoint[k] = params.ground.point[k];
+    ff.groundNormal[k] = unit[k];
+  }
+
+  // The table: nodes z_k = zMin + k dz, exactly the values profileAt() interpolates between.
+  const double zMin = profile.zMin(), zMax = profile.zMax();
+  const std::size_t nodes = std::size_t(tableSize);
+  storage.profileRadius.resize(nodes);
+  storage.profileSlope.resize(nodes);
+  ff.nProfile = tableSize;
+  ff.zMin = zMin;
+  ff.dz = (zMax - zMin) / double(tableSize - 1);
+  for (std::size_t k = 0; k < nodes; ++k) {
+    const double z = zMin + double(k) * ff.dz;
+    storage.profileRadius[k] = profile.radius(time, z);
+    storage.profileSlope[k] = profile.slope(time, z);
+  }
+  ff.profileRadius = storage.profileRadius.data();
+  ff.profileSlope = storage.profileSlope.data();
+  return ff;
+}
+
+} // namespace tf

@@ -1,0 +1,369 @@
+// TwisterForge engine: the funnel flow around the (curved) core (SPEC §3 "Funnel flow").
+//
+// For a point x, with the smooth closest point q̂ on the core, its arc length z and the unit
+// tangent t there (CoreCurve.h, SPEC §3 curved core):
+//
+//   r = |x − q̂|,  e_r = (x − q̂)/r ⟂ t,  e_θ = t × e_r   (right-hand rule: Γ > 0 turns
+//                                                       counter-clockwise about t)
+//   Ψ(r, z) = α (r − f(z))                              (SPEC §3: stream function)
+//   r̃ = √(r² + δ_f²)                                    (SPEC §3: regularized radius)
+//   v_r = α f'(z) / r̃,   v_z = α / r̃                    (SPEC §3: −(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
+//   v_θ = Γ / (2π r̃)                                    ("local")
+//   v_θ = sign(Γ) |v_BS(x) + v_image(x)|                ("biot_savart", the default)
+//   v   = v_r e_r + v_θ e_θ + v_z t.
+//
+// Along a trajectory dr/dz = v_r / v_z = f'(z), so the surfaces r = f(z) + c are stream
+// surfaces of a straight core and particles released on the profile stay on it (for any δ_f).
+//
+// f is the profile blended at the snapshot's time, tabulated on FlowField's uniform grid and
+// evaluated by cubic Hermite interpolation of (f, f') at the nodes; f' is the derivative of
+// that interpolant (not an independent interpolation), so the stream surfaces are exact for
+// the interpolated f. Outside [zMin, zMax] f is the end value and f' = 0 (SPEC §3 "Profile":
+// constant extension); the node slopes at zMin / zMax are the blended spline's.
+//
+// v_BS is the regularized Biot–Savart velocity of every core segment (SPEC §2, closed form of
+// BiotSavart.h, the core's δ²) and v_image that of the image filament under the ground plane
+// (SPEC §2: mirrored vertices, reversed segments, same Γ). The image is evaluated by mirroring
+// x instead of the vertices: with the reflection M (q' = M q), the image polyline's velocity is
+//   v_image(x) = M v_BS(M x),
+// because the image is the mirror of the core with reversed orientation (vorticity is a
+// pseudovector: ω_image(x) = −M ω(M x), whose velocity field is M v(M x)); the regularized
+// kernel is invariant under the isometry, so this is exact, not an approximation.
+//
+// Evaluation (SPEC §8; figures in Documentation/performance.md):
+//   * swirlTolerance = 0 (makeFlowField's default): the exact sum over all segments, from the
+//     snapshot's SoA arrays in double (soaRangeAdd: one root per vertex, vectorized per-segment
+//     arithmetic, fixed summation order), or the plain per-segment loop for a snapshot made by
+//     hand without them;
+//   * swirlTolerance = η > 0: the segment tree (SegmentTree.h) in float: near segments exact,
+//     far chains by their chords, |error of v_BS + v_image| <= 2 η |Γ|/(2π ρ), ρ = r̃ (or,
+//     beyond an end, the distance to the end vertex), continuous in x (blended switching).
+//     Measured (TestAcceleration): v_θ within 6e-4 of the exact swirl for η = 5e-4 over
+//     random points around a rope core and an arch, 64 to 1024 segments. For cores of up to
+//     kSwirlTreeMinSegments segments the core's own sum is taken whole (in float) and only
+//     the image goes through the tree.
+// The closest point's nearest segment always comes from the tree when the snapshot has one
+// (the same segment as a scan, CoreCurve.h).
+//
+// Choices where SPEC is silent:
+//   * on the axis itself (r = 0) e_r and e_θ are undefined; the radial and azimuthal terms are
+//     dropped there and v = v_z t (their average over the directions around the axis);
+//   * with δ_f = 0 (the unregularized field, for validation) r̃ is floored at 1e-9 m so that the
+//     axis gives large finite values instead of inf / NaN;
+//   * Ψ, r and z are returned with the velocity (the particles' StreamFunction, r, z outputs).
+#pragma once
+
+#include "Funnel/CoreCurve.h"
+#include "Funnel/FlowField.h"
+#include "Funnel/SegmentTree.h"
+
+#include <cmath>
+#include <vector>
+
+namespace tf {
+
+#pragma omp declare target
+
+/// The tabulated profile f(z) and f'(z) of ff: cubic Hermite on the uniform table (the
+/// derivative of the same interpolant), constant with f' = 0 outside [zMin, zMax].
+inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
+  const int n = ff.nProfile;
+  if (n < 2) {
+    f = n == 1 ? ff.profileRadius[0] : 0.0;
+    fp = 0.0;
+    return;
+  }
+  const double s = (z - ff.zMin) / ff.dz;
+  if (!(s >= 0.0)) { // below the table; a NaN z lands here too and stays NaN in f'
+    f = ff.profileRadius[0];
+    fp = 0.0 * s;
+    return;
+  }
+  if (s > double(n - 1)) {
+    f = ff.profileRadius[n - 1];
+    fp = 0.0;
+    return;
+  }
+  int k = int(s);
+  if (k > n - 2)
+    k = n - 2;
+  const double w = s - double(k);
+  const double w2 = w * w, w3 = w2 * w;
+  const double r0 = ff.profileRadius[k], r1 = ff.profileRadius[k + 1];
+  const double m0 = ff.profileSlope[k] * ff.dz, m1 = ff.profileSlope[k + 1] * ff.dz;
+  // Hermite basis h00 = 2w³ − 3w² + 1, h10 = w³ − 2w² + w, h01 = −2w³ + 3w², h11 = w³ − w².
+  f = (2.0 * w3 - 3.0 * w2 + 1.0) * r0 + (w3 - 2.0 * w2 + w) * m0 + (-2.0 * w3 + 3.0 * w2) * r1 +
+      (w3 - w2) * m1;
+  fp = ((6.0 * w2 - 6.0 * w) * r0 + (3.0 * w2 - 4.0 * w + 1.0) * m0 + (-6.0 * w2 + 6.0 * w) * r1 +
+        (3.0 * w2 - 2.0 * w) * m1) /
+       ff.dz;
+}
+
+/// Σ over the core's segments of the regularized Biot–Savart velocity (SPEC §2) at the two
+/// points p and pm (x and its mirror image), accumulated into v and vm. A plain loop over the
+/// segments with no branches (selects only), so the compiler can vectorize it.
+inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const double pm[3],
+                               double v[3], double vm[3]) {
+  const int segments = ff.nVertices - 1;
+  const double delta2 = ff.delta2;
+  const double *q = ff.core;
+  double vx = 0.0, vy = 0.0, vz = 0.0, wx = 0.0, wy = 0.0, wz = 0.0;
+#pragma omp simd reduction(+ : vx, vy, vz, wx, wy, wz)
+  for (int j = 0; j < segments; ++j) {
+    const double ax = q[3 * j], ay = q[3 * j + 1], az = q[3 * j + 2];
+    const double bx = q[3 * j + 3], by = q[3 * j + 4], bz = q[3 * j + 5];
+    const double ex = bx - ax, ey = by - ay, ez = bz - az;
+    const double l2 = ex * ex + ey * ey + ez * ez;
+    const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0; // a zero-length segment adds 0
+    const double tx = ex * il, ty = ey * il, tz = ez * il;
+    // Point p: r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²,
+    // v = −Γ/(4π) c/h² [ (r0·t)/√(|r0|²+δ²) − (r1·t)/√(|r1|²+δ²) ]   (SPEC §2)
+    {
+      const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
+      const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
+      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
+      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
+      const double br =
+          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
+          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
+      const double k = h2 > 0.0 ? br / h2 : 0.0; // on the segment's line with δ = 0: c = 0
+      vx += k * cx;
+      vy += k * cy;
+      vz += k * cz;
+    }
+    {
+      const double r0x = pm[0] - ax, r0y = pm[1] - ay, r0z = pm[2] - az;
+      const double r1x = pm[0] - bx, r1y = pm[1] - by, r1z = pm[2] - bz;
+      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
+      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
+      const double br =
+          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
+          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
+      const double k = h2 > 0.0 ? br / h2 : 0.0;
+      wx += k * cx;
+      wy += k * cy;
+      wz += k * cz;
+    }
+  }
+  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  v[0] = scale * vx;
+  v[1] = scale * vy;
+  v[2] = scale * vz;
+  vm[0] = scale * wx;
+  vm[1] = scale * wy;
+  vm[2] = scale * wz;
+}
+
+/// The kernel sum Σ_j c_j/h_j² [(r0·t)/s0 − (r1·t)/s1] over all segments at p, WITHOUT the
+/// factor −Γ/(4π), in double from the snapshot's SoA arrays (coreSoA, segmentTangentSoA) by
+/// soaRangeAdd (SegmentTree.h: one root per vertex, a vectorized loop per chunk of segments,
+/// fixed summation order).
+inline void coreBiotSavartSumSoA(const FlowField &ff, const double p[3], double out[3]) {
+  const int nv = ff.nVertices;
+  out[0] = out[1] = out[2] = 0.0;
+  soaRangeAdd(ff.coreSoA, nv, ff.segmentTangentSoA, nv - 1, 0, nv - 1, p[0], p[1], p[2],
+              ff.delta2, 1.0, -1, -1, out);
+}
+
+/// The mirror image M x of x in the ground plane of ff, and the height h of x above it.
+inline void groundMirror(const FlowField &ff, const double x[3], double xm[3]) {
+  const double *n = ff.groundNormal;
+  const double h = (x[0] - ff.groundPoint[0]) * n[0] + (x[1] - ff.groundPoint[1]) * n[1] +
+                   (x[2] - ff.groundPoint[2]) * n[2];
+  for (int k = 0; k < 3; ++k)
+    xm[k] = x[k] - 2.0 * h * n[k];
+}
+
+/// v + M w (M the reflection in the ground plane: M w = w − 2 (w·n) n), times `scale`.
+inline void addMirrored(const FlowField &ff, const double s[3], const double sm[3], double scale,
+                        double v[3]) {
+  const double *n = ff.groundNormal;
+  const double wn = sm[0] * n[0] + sm[1] * n[1] + sm[2] * n[2];
+  for (int k = 0; k < 3; ++k)
+    v[k] = scale * s[k] + scale * (sm[k] - 2.0 * wn * n[k]);
+}
+
+/// The Biot–Savart velocity of the core at x, plus that of its image filament when ff has a
+/// ground plane (v_image(x) = M v_BS(M x), see the top of this file). Exact: the sum over all
+/// segments (vectorized from the SoA arrays when the snapshot has them).
+inline void coreBiotSavartVelocity(const FlowField &ff, const double x[3], double v[3]) {
+  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  if (ff.coreSoA && ff.segmentTangentSoA && ff.nVertices >= 2) {
+    double s[3];
+    coreBiotSavartSumSoA(ff, x, s);
+    if (!ff.hasGround) {
+      for (int k = 0; k < 3; ++k)
+        v[k] = scale * s[k];
+      return;
+    }
+    double xm[3], sm[3];
+    groundMirror(ff, x, xm);
+    coreBiotSavartSumSoA(ff, xm, sm);
+    addMirrored(ff, s, sm, scale, v);
+    return;
+  }
+  double xm[3], vm[3];
+  groundMirror(ff, x, xm);
+  coreBiotSavartPair(ff, x, xm, v, vm);
+  if (ff.hasGround) {
+    // M w = w − 2 (w·n) n.
+    const double *n = ff.groundNormal;
+    const double vn = vm[0] * n[0] + vm[1] * n[1] + vm[2] * n[2];
+    for (int k = 0; k < 3; ++k)
+      v[k] += vm[k] - 2.0 * vn * n[k];
+  }
+}
+
+/// η of the simulation's particle step (TornadoSimulation::flow()): the "biot_savart" swirl
+/// by the segment tree, |error of v_BS + v_image| <= 2 η |Γ|/(2π ρ); v_θ measured within
+/// 6e-4 of the exact swirl (TestAcceleration, SegmentTree.SwirlErrorIsWithinTheBoundAndBelow1e3).
+/// makeFlowField itself leaves swirlTolerance 0 (the exact sum: Tornado Velocity, tests).
+constexpr double kSimulationSwirlTolerance = 5e-4;
+
+/// Nodes of at most this many segments are summed exactly at once rather than descended, and
+/// a core of at most kSwirlTreeMinSegments segments is summed exactly (in float) without the
+/// tree: at 64 segments a traversal costs more than the whole sum (Documentation/performance.md).
+constexpr int kSwirlBucket = 8;
+constexpr int kSwirlTreeMinSegments = 96;
+
+/// The tree's view of the snapshot (SegmentTree.h; float records).
+inline SegmentTreeView<float> flowTreeView(const FlowField &ff) {
+  SegmentTreeView<float> t;
+  t.leaves = ff.treeLeaves;
+  t.segments = ff.nVertices - 1;
+  for (int k = 0; k < 3; ++k)
+    t.origin[k] = ff.treeOrigin[k];
+  t.nodes = ff.treeNodes;
+  t.vertices = ff.treeVertices;
+  t.tangents = ff.treeTangents;
+  return t;
+}
+
+/// The Biot–Savart velocity of the core and its image at x by the segment tree with tolerance
+/// η = ff.swirlTolerance > 0 relative to Γ/(2π r̃) (SegmentTree.h): near segments exact, far
+/// chains by their chords, |error| <= η |Γ|/(2π r̃) for the core and as much for the image.
+/// `rt` is x's regularized distance r̃ to the core (flowVelocity passes √(r̃² + b²), b the
+/// distance beyond the core's end along the end line). When `bound` is not null it receives the
+/// error bound of this evaluation (Σ of the per-node bounds used, core and image, in m/s).
+inline void coreBiotSavartVelocityTree(const FlowField &ff, const double x[3], double rt,
+                                       double v[3], double *bound = nullptr) {
+  const SegmentTreeView<float> tree = flowTreeView(ff);
+  // A small core: the whole sum at once for x (one exact float sum, cheaper than any
+  // traversal); its image, usually far, still by the tree.
+  const int bucket = tree.segments <= kSwirlTreeMinSegments ? tree.leaves : kSwirlBucket;
+  const double eta = ff.swirlTolerance;
+  const double openScale = (rt * rt) / (eta * eta);
+  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  double b = 0.0;
+  double s[3];
+  treeBiotSavart(tree, x, ff.delta2, openScale, bucket, -1, -1, s, bound ? &b : nullptr);
+  if (!ff.hasGround) {
+    for (int k = 0; k < 3; ++k)
+      v[k] = scale * s[k];
+  } else {
+    double xm[3], sm[3];
+    groundMirror(ff, x, xm);
+    treeBiotSavart(tree, xm, ff.delta2, openScale, kSwirlBucket, -1, -1, sm, bound ? &b : nullptr);
+    addMirrored(ff, s, sm, scale, v);
+  }
+  if (bound)
+    *bound = std::abs(scale) * b;
+}
+
+/// The funnel velocity at (x, y, z) (SPEC §3, equations at the top of this file), with Ψ, r
+/// and the arc length z of the closest point.
+inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
+                                     const CoreHint *hintIn, CoreHint *hintOut);
+inline FlowSample flowVelocity(const FlowField &ff, double px, double py, double pz) {
+  return flowVelocityHinted(ff, px, py, pz, nullptr, nullptr);
+}
+
+/// The same with a warm start for the closest point's nearest-segment search (CoreHint,
+/// CoreCurve.h): bit for bit flowVelocity's result; hintOut (may be null) receives the hint of
+/// this point, hintIn (may be null) is the hint of a nearby point (the RK2 step's first stage).
+inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
+                                     const CoreHint *hintIn, CoreHint *hintOut) {
+  const CorePoint cp = coreClosestPointHinted(ff, px, py, pz, hintIn, hintOut);
+  const double *t = cp.tangent;
+  // x − q̂ without its (round-off) component along t: e_r ⟂ t exactly.
+  double d[3] = {px - cp.point[0], py - cp.point[1], pz - cp.point[2]};
+  const double along = d[0] * t[0] + d[1] * t[1] + d[2] * t[2];
+  for (int k = 0; k < 3; ++k)
+    d[k] -= along * t[k];
+  const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+
+  double f, fp;
+  profileAt(ff, cp.z, f, fp);
+
+  double rt = std::sqrt(r * r + ff.deltaF2);
+  if (!(rt >= 1e-9))
+    rt = 1e-9; // δ_f = 0 on the axis: finite, not inf
+  const double vr = ff.alpha * fp / rt;
+  const double vz = ff.alpha / rt;
+  double vt;
+  if (ff.swirl == kSwirlLocal) {
+    vt = ff.circulation / (2.0 * 3.14159265358979323846 * rt);
+  } else {
+    const double x[3] = {px, py, pz};
+    double vb[3];
+    if (ff.swirlTolerance > 0.0 && ff.treeNodes && ff.treeVertices && ff.treeTangents &&
+        ff.treeLeaves >= ff.nVertices - 1) {
+      // The tolerance's length scale: the distance to the core itself, i.e. r̃ inside the
+      // arc-length range and the distance to the end vertex beyond it (beyond the ends the
+      // swirl falls off faster than Γ/(2π r̃) with r̃ measured to the end lines).
+      const double length = ff.arcLength[ff.nVertices - 1];
+      const double beyond = cp.z < 0.0 ? -cp.z : (cp.z > length ? cp.z - length : 0.0);
+      coreBiotSavartVelocityTree(ff, x, std::sqrt(rt * rt + beyond * beyond), vb);
+    } else {
+      coreBiotSavartVelocity(ff, x, vb);
+    }
+    const double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
+    vt = ff.circulation < 0.0 ? -mag : mag;
+  }
+
+  FlowSample out;
+  out.psi = ff.alpha * (r - f);
+  out.r = r;
+  out.z = cp.z;
+  if (r > 0.0) {
+    const double er[3] = {d[0] / r, d[1] / r, d[2] / r};
+    const double et[3] = {t[1] * er[2] - t[2] * er[1], t[2] * er[0] - t[0] * er[2],
+                          t[0] * er[1] - t[1] * er[0]};
+    for (int k = 0; k < 3; ++k)
+      out.velocity[k] = vr * er[k] + vt * et[k] + vz * t[k];
+  } else {
+    for (int k = 0; k < 3; ++k)
+      out.velocity[k] = vz * t[k];
+  }
+  return out;
+}
+
+#pragma omp end declare target
+
+// ---- Host side ------------------------------------------------------------------------------
+
+struct FilamentParams;
+struct FunnelSettings;
+class ProfileKeyframes;
+
+/// Owns the arrays a FlowField snapshot points into. Keep it alive (and unmodified) while the
+/// snapshot is in use; rebuilding into the same storage reuses its capacity, so a steady core
+/// size and table size allocate nothing per step.
+class FlowFieldStorage {
+public:
+  CoreCurveStorage curve;             ///< core xyz, arc length, curve tangent
+  std::vector<double> profileRadius;  ///< f at the table nodes
+  std::vector<double> profileSlope;   ///< f' at the table nodes
+};
+
+/// The snapshot of the funnel flow at `time` (SPEC §3): the core from `core` (open, >= 2
+/// vertices; CoreCurveStorage::fill), Γ and δ² from `params` (δ_f² = δ² by default: set
+/// ff.deltaF2 afterwards to change it), α and the swirl mode from `funnel`, the ground plane
+/// (normal normalized) from `params`, and the profile f_t of `profile` tabulated on
+/// `tableSize` >= 2 uniform nodes from profile.zMin() to profile.zMax() with f and f' (the
+/// blended spline's analytic slope) at each node. Throws tf::Error on a bad core or table size.
+FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
+                        const FilamentParams &params, const FunnelSettings &funnel,
+                        const ProfileKeyframes &profile, double time, int tableSize = 1024);
+
+} // namespace tf

@@ -1,0 +1,285 @@
+// TwisterForge engine: device selection, device mappings and the funnel-flow instance of the
+// particle loops (SPEC §4, §8). See ParticleKernels.h for the design.
+#include "Particles/ParticleKernels.h"
+
+#include "Error.h"
+#include "Funnel/FunnelFlow.h"
+#include "Funnel/SegmentTree.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace tf {
+
+bool particleOffloadCompiled() {
+#ifdef TWISTERFORGE_OFFLOAD
+  return true;
+#else
+  return false;
+#endif
+}
+
+int particleOffloadDeviceCount() {
+#if defined(TWISTERFORGE_OFFLOAD) && defined(_OPENMP)
+  return omp_get_num_devices();
+#else
+  return 0;
+#endif
+}
+
+ParticleExecutor selectParticleExecutor(DeviceMode mode) {
+  switch (mode) {
+  case DeviceMode::Cpu:
+    return ParticleExecutor::Host;
+  case DeviceMode::Auto:
+    return particleOffloadCompiled() && particleOffloadDeviceCount() > 0 ? ParticleExecutor::Device
+                                                                         : ParticleExecutor::Host;
+  case DeviceMode::Gpu:
+    break;
+  }
+  if (!particleOffloadCompiled())
+    throw Error("particles.device = \"gpu\": this build has no OpenMP target offload "
+                "(configure with TWISTERFORGE_OFFLOAD=ON); allowed here: \"auto\", \"cpu\"");
+  const int devices = particleOffloadDeviceCount();
+  if (devices <= 0)
+    throw Error("particles.device = \"gpu\": no offload device is available "
+                "(omp_get_num_devices() = " + std::to_string(devices) +
+                ", or OMP_TARGET_OFFLOAD=DISABLED); allowed here: \"auto\", \"cpu\"");
+  return ParticleExecutor::Device;
+}
+
+const char *particleExecutorName(ParticleExecutor executor) {
+  return executor == ParticleExecutor::Device ? "device" : "host";
+}
+
+int particleThreadCount(const ParticleExecution &exec) {
+  if (exec.threads > 0)
+    return exec.threads;
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// DeviceFlowField: the FlowField's arrays on the device, and a snapshot pointing at them.
+
+namespace {
+
+struct FlowArrays {
+  const double *core, *arcLength, *tangent, *radius, *slope;
+  std::size_t nCore, nArc, nTangent, nProfile;
+  // The acceleration arrays (FlowField.h, SPEC §8).
+  const double *spans, *coreSoA, *segmentTangent;
+  const float *treeNodes, *treeVertices, *treeTangents;
+  std::size_t nSpans, nCoreSoA, nSegmentTangent, nTree, nTreeVertices, nTreeTangents;
+
+  explicit FlowArrays(const FlowField &f)
+      : core(f.core), arcLength(f.arcLength), tangent(f.tangent), radius(f.profileRadius),
+        slope(f.profileSlope), spans(f.spanCoefficients), coreSoA(f.coreSoA),
+        segmentTangent(f.segmentTangentSoA), treeNodes(f.treeNodes),
+        treeVertices(f.treeVertices), treeTangents(f.treeTangents) {
+    const std::size_t nv = f.nVertices > 0 ? std::size_t(f.nVertices) : 0;
+    const std::size_t np = f.nProfile > 0 ? std::size_t(f.nProfile) : 0;
+    const std::size_t ns = nv > 0 ? nv - 1 : 0;
+    nCore = core ? 3 * nv : 0;
+    nArc = arcLength ? nv : 0;
+    nTangent = tangent ? 3 * nv : 0;
+    nProfile = radius ? np : 0;
+    if (!slope)
+      nProfile = 0;
+    nSpans = spans ? 12 * ns : 0;
+    nCoreSoA = coreSoA ? 3 * nv : 0;
+    nSegmentTangent = segmentTangent ? 3 * ns : 0;
+    nTree = treeNodes && f.treeLeaves > 0 ? std::size_t(2 * f.treeLeaves) * kNodeStride : 0;
+    nTreeVertices = treeVertices ? 3 * nv : 0;
+    nTreeTangents = treeTangents ? 3 * ns : 0;
+  }
+};
+
+} // namespace
+
+DeviceFlowField::DeviceFlowField(const FlowField &host, ParticleExecutor executor)
+    : host_(host), device_(host) {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (executor != ParticleExecutor::Device)
+    return;
+  FlowArrays a(host);
+  const double *core = a.core, *arc = a.arcLength, *tangent = a.tangent, *radius = a.radius,
+               *slope = a.slope;
+  const std::size_t nCore = a.nCore, nArc = a.nArc, nTangent = a.nTangent, nProfile = a.nProfile;
+  const double *spans = a.spans, *coreSoA = a.coreSoA, *segTangent = a.segmentTangent;
+  const float *tree = a.treeNodes, *treeV = a.treeVertices, *treeT = a.treeTangents;
+  const std::size_t nSpans = a.nSpans, nCoreSoA = a.nCoreSoA, nSegTangent = a.nSegmentTangent,
+                    nTree = a.nTree, nTreeV = a.nTreeVertices, nTreeT = a.nTreeTangents;
+#pragma omp target enter data map(to : core[0 : nCore], arc[0 : nArc], tangent[0 : nTangent],  \
+                                      radius[0 : nProfile], slope[0 : nProfile],               \
+                                      spans[0 : nSpans], coreSoA[0 : nCoreSoA],                \
+                                      segTangent[0 : nSegTangent], tree[0 : nTree],            \
+                                      treeV[0 : nTreeV], treeT[0 : nTreeT])
+#pragma omp target data use_device_ptr(core, arc, tangent, radius, slope, spans, coreSoA,      \
+                                       segTangent, tree, treeV, treeT)
+  {
+    device_.core = core;
+    device_.arcLength = arc;
+    device_.tangent = tangent;
+    device_.profileRadius = radius;
+    device_.profileSlope = slope;
+    // A null host array stays null on the device (the kernels then take the plain loops).
+    device_.spanCoefficients = host.spanCoefficients ? spans : nullptr;
+    device_.coreSoA = host.coreSoA ? coreSoA : nullptr;
+    device_.segmentTangentSoA = host.segmentTangentSoA ? segTangent : nullptr;
+    device_.treeNodes = host.treeNodes ? tree : nullptr;
+    device_.treeVertices = host.treeVertices ? treeV : nullptr;
+    device_.treeTangents = host.treeTangents ? treeT : nullptr;
+  }
+  mapped_ = true;
+#else
+  (void)executor;
+#endif
+}
+
+DeviceFlowField::~DeviceFlowField() {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (!mapped_)
+    return;
+  // [[maybe_unused]]: GCC 12 does not count a use in a standalone directive's clauses.
+  FlowArrays a(host_);
+  [[maybe_unused]] const double *core = a.core, *arc = a.arcLength, *tangent = a.tangent,
+                                *radius = a.radius, *slope = a.slope;
+  const std::size_t nCore = a.nCore, nArc = a.nArc, nTangent = a.nTangent, nProfile = a.nProfile;
+  [[maybe_unused]] const double *spans = a.spans, *coreSoA = a.coreSoA,
+                                *segTangent = a.segmentTangent;
+  [[maybe_unused]] const float *tree = a.treeNodes, *treeV = a.treeVertices,
+                               *treeT = a.treeTangents;
+  const std::size_t nSpans = a.nSpans, nCoreSoA = a.nCoreSoA, nSegTangent = a.nSegmentTangent,
+                    nTree = a.nTree, nTreeV = a.nTreeVertices, nTreeT = a.nTreeTangents;
+#pragma omp target exit data map(release : core[0 : nCore], arc[0 : nArc],                    \
+                                     tangent[0 : nTangent], radius[0 : nProfile],             \
+                                     slope[0 : nProfile], spans[0 : nSpans],                  \
+                                     coreSoA[0 : nCoreSoA], segTangent[0 : nSegTangent],      \
+                                     tree[0 : nTree], treeV[0 : nTreeV], treeT[0 : nTreeT])
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+// ParticlePositionsOnDevice: resident particle positions.
+
+void ParticlePositionsOnDevice::attach(double *x, double *y, double *z, std::size_t capacity,
+                                       ParticleExecutor executor, ParticleHint *hints) {
+  release();
+  x_ = x;
+  y_ = y;
+  z_ = z;
+  hints_ = hints;
+  capacity_ = capacity;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (executor != ParticleExecutor::Device || capacity == 0)
+    return;
+  const std::size_t nHints = hints ? capacity : 0;
+#pragma omp target enter data map(alloc : x[0 : capacity], y[0 : capacity], z[0 : capacity],   \
+                                      hints[0 : nHints])
+  mapped_ = true;
+#else
+  (void)executor;
+#endif
+}
+
+void ParticlePositionsOnDevice::release() {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (mapped_) {
+    [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
+    [[maybe_unused]] ParticleHint *hints = hints_;
+    const std::size_t capacity = capacity_, nHints = hints_ ? capacity_ : 0;
+#pragma omp target exit data map(delete : x[0 : capacity], y[0 : capacity], z[0 : capacity],   \
+                                     hints[0 : nHints])
+  }
+#endif
+  mapped_ = false;
+  x_ = y_ = z_ = nullptr;
+  hints_ = nullptr;
+  capacity_ = 0;
+}
+
+void ParticlePositionsOnDevice::push(std::size_t begin, std::size_t end) {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (!mapped_ || end <= begin)
+    return;
+  [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
+  [[maybe_unused]] ParticleHint *hints = hints_;
+  const std::size_t length = end - begin, nHints = hints_ ? length : 0;
+  const std::size_t hintsBegin = hints_ ? begin : 0;
+#pragma omp target update to(x[begin : length], y[begin : length], z[begin : length],        \
+                              hints[hintsBegin : nHints])
+#else
+  (void)begin;
+  (void)end;
+#endif
+}
+
+void ParticlePositionsOnDevice::pull(std::size_t begin, std::size_t end) {
+#ifdef TWISTERFORGE_OFFLOAD
+  if (!mapped_ || end <= begin)
+    return;
+  [[maybe_unused]] double *x = x_, *y = y_, *z = z_;
+  [[maybe_unused]] ParticleHint *hints = hints_;
+  const std::size_t length = end - begin, nHints = hints_ ? length : 0;
+  const std::size_t hintsBegin = hints_ ? begin : 0;
+#pragma omp target update from(x[begin : length], y[begin : length], z[begin : length],        \
+                              hints[hintsBegin : nHints])
+#else
+  (void)begin;
+  (void)end;
+#endif
+}
+
+double CoreMotion::update(const FlowField &field) {
+  const std::size_t n = field.nVertices > 0 ? 3 * std::size_t(field.nVertices) : 0;
+  double motion = -1.0;
+  if (n > 0 && previous_.size() == n) {
+    double most = 0.0, extent = 0.0;
+    for (std::size_t i = 0; i < n; i += 3) {
+      const double dx = field.core[i] - previous_[i], dy = field.core[i + 1] - previous_[i + 1],
+                   dz = field.core[i + 2] - previous_[i + 2];
+      most = std::max(most, dx * dx + dy * dy + dz * dz);
+      for (int k = 0; k < 3; ++k)
+        extent = std::max(extent, std::abs(field.core[i + k]));
+    }
+    // The root's and the coordinates' round-off, far below any motion that matters; a
+    // non-finite vertex leaves the motion unknown.
+    motion = std::sqrt(most) + 1e-9 * (1.0 + extent);
+    if (!std::isfinite(motion))
+      motion = -1.0;
+  }
+  previous_.assign(field.core, field.core + n);
+  return motion;
+}
+
+// ---------------------------------------------------------------------------------------
+// The funnel flow.
+
+namespace {
+
+#pragma omp declare target
+struct FunnelFlowSampler {
+  static FlowSample sample(const FlowField &field, double x, double y, double z) {
+    return flowVelocity(field, x, y, z);
+  }
+  static FlowSample sampleHinted(const FlowField &field, double x, double y, double z,
+                                 const CoreHint *in, CoreHint *out) {
+    return flowVelocityHinted(field, x, y, z, in, out);
+  }
+};
+#pragma omp end declare target
+
+} // namespace
+
+ParticleFlowKernels funnelFlowKernels() { return makeParticleFlowKernels<FunnelFlowSampler>(); }
+
+} // namespace tf

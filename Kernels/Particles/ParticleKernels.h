@@ -1,0 +1,348 @@
+// TwisterForge engine: the particle loops, on host threads or an offload device (SPEC §4, §8).
+//
+// Two loops run over every particle each step, and both are written once here:
+//
+//   advection   x_{n+1} = x_n + dt · v(x_n + dt/2 · v(x_n))   (RK2, explicit midpoint)
+//   evaluation  Velocity, Speed, StreamFunction Ψ, r, z at x   (the per-particle outputs)
+//
+// with v the funnel flow of a FlowField snapshot (FunnelFlow.h: flowVelocity). Each loop body
+// is an inline function inside `omp declare target`; the loop around it is either
+//
+//   ParticleExecutor::Host    `#pragma omp parallel for` over host threads, or
+//   ParticleExecutor::Device  `#pragma omp target teams distribute parallel for`, when the
+//                             build has offload (TWISTERFORGE_OFFLOAD defined, see
+//                             scripts/cmake/TwisterForgeOffload.cmake). In a build without
+//                             offload it is the host loop.
+//
+// Particles are independent and every particle's arithmetic is the same sequence of IEEE
+// operations whichever loop runs it, so results are bitwise identical for any thread count
+// and between a host-only build and an offload build running its host fallback
+// (OMP_TARGET_OFFLOAD=DISABLED, or no device). On a GPU, bitwise agreement with the host also
+// needs (1) no FMA contraction: -ffp-contract=off, which twisterforge_enable_offload adds
+// (GCC 12 carries it into the nvptx code: these kernels' PTX has 126 fma.rn.f64 without it,
+// none with it); (2) device libm functions that round like the host's (sqrt is exact, the
+// others are not guaranteed); (3) the same summation order in the Biot–Savart sums. That
+// order is fixed by the code for the snapshots makeFlowField builds: the exact sum runs
+// soaRangeAdd over the SoA arrays (four fixed lanes, segment j in lane j mod 4, added pairwise
+// at the end) and the tree sum (swirlTolerance > 0) walks its nodes in a fixed order
+// (SegmentTree.h), neither depending on the vector width, the thread count or the device.
+// Only a snapshot without the SoA arrays (made by hand, or bench --no-accel) takes the plain
+// per-segment loop of coreBiotSavartPair (FunnelFlow.h), an `omp simd reduction` whose order
+// is the compiler's (it may be split differently across GPU lanes than host vector lanes).
+// Not yet checked on a GPU (Documentation/performance.md: scripts/gpu-check.sh not run on one).
+//
+// Mapping strategy (Device):
+//  * The FlowField is a struct of numbers and raw pointers. DeviceFlowField maps its arrays
+//    (`target enter data map(to: ptr[0:n])` for each) and builds a second snapshot whose
+//    pointers are the device addresses (`target data use_device_ptr`); the kernels receive
+//    that snapshot by value (firstprivate). One DeviceFlowField per step: the core moves and
+//    the profile changes every step, so its arrays are sent once per step (a few kB).
+//  * The particle positions are resident: ParticleSystem maps x, y, z to the cap once
+//    (ParticlePositionsOnDevice: `target enter data map(alloc: ...)`) and keeps the two copies
+//    equal over [0, count) after every step with `target update` (Particles.h says when).
+//    The kernels still carry map(tofrom/to: x[0:n]) clauses: on resident arrays they move
+//    nothing (the data is present), on arrays that are not resident they copy, so a kernel
+//    is correct whichever way it is called.
+//  * Outputs are mapped `from` per evaluation call (an output is per frame, not per step).
+//
+// Flow: a type with `static FlowSample sample(const FlowField &, double x, double y, double z)`
+// declared inside `omp declare target`. FunnelFlowSampler (ParticleKernels.cpp) is the real
+// one; tests instantiate the same loops with analytic fields.
+#pragma once
+
+#include "Funnel/FlowField.h"
+#include "Scene/Scene.h"
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace tf {
+
+/// Where the particle loops run.
+enum class ParticleExecutor { Host, Device };
+
+/// Whether this build compiled the particle kernels with OpenMP target offload.
+bool particleOffloadCompiled();
+
+/// The number of offload devices the OpenMP runtime sees (0 in a build without offload, and
+/// under OMP_TARGET_OFFLOAD=DISABLED).
+int particleOffloadDeviceCount();
+
+/// Resolves "particles.device" (SPEC §7): Auto → Device when the build has offload and a
+/// device is present, else Host; Cpu → Host; Gpu → Device, or tf::Error naming
+/// "particles.device" when the build has no offload or no device is present.
+ParticleExecutor selectParticleExecutor(DeviceMode mode);
+
+/// "host" or "device", for messages.
+const char *particleExecutorName(ParticleExecutor executor);
+
+/// How a loop runs: where, and on how many host threads (0: the OpenMP default, i.e.
+/// omp_set_num_threads / OMP_NUM_THREADS; ignored on the device).
+struct ParticleExecution {
+  ParticleExecutor executor = ParticleExecutor::Host;
+  int threads = 0;
+};
+
+/// Per-particle flow outputs; a null pointer is not written.
+struct ParticleFlowOutput {
+  double *velocity = nullptr;       ///< 3 n, xyz interleaved (m/s)
+  double *speed = nullptr;          ///< n, |velocity|
+  double *streamFunction = nullptr; ///< n, Ψ = α (r − f(z))
+  double *r = nullptr;              ///< n, distance to the core's local axis
+  double *z = nullptr;              ///< n, arc length of the closest core point
+};
+
+/// The arrays of a FlowField mapped to the offload device while this object lives, and the
+/// snapshot that points at them. Without offload (or on the host fallback) device() is the
+/// host snapshot. Every array member of FlowField must be mapped here: when FlowField grows
+/// an array, add it to the constructor and the destructor.
+class DeviceFlowField {
+public:
+  DeviceFlowField(const FlowField &host, ParticleExecutor executor);
+  ~DeviceFlowField();
+  DeviceFlowField(const DeviceFlowField &) = delete;
+  DeviceFlowField &operator=(const DeviceFlowField &) = delete;
+
+  /// The snapshot for kernels run with `executor`.
+  const FlowField &device() const { return device_; }
+
+private:
+  FlowField host_;
+  FlowField device_;
+  bool mapped_ = false;
+};
+
+/// Positions x, y, z of capacity `capacity` held on the offload device while this object
+/// lives (map(alloc)); push/pull copy [begin, end) host → device / device → host. All are
+/// no-ops unless the executor is Device in an offload build.
+class ParticlePositionsOnDevice {
+public:
+  ParticlePositionsOnDevice() = default;
+  ~ParticlePositionsOnDevice() { release(); }
+  ParticlePositionsOnDevice(const ParticlePositionsOnDevice &) = delete;
+  ParticlePositionsOnDevice &operator=(const ParticlePositionsOnDevice &) = delete;
+
+  /// `hints` (may be null): the persistent hints, resident and copied with the positions.
+  void attach(double *x, double *y, double *z, std::size_t capacity, ParticleExecutor executor,
+              ParticleHint *hints = nullptr);
+  void release();
+  void push(std::size_t begin, std::size_t end);
+  void pull(std::size_t begin, std::size_t end);
+  bool resident() const { return mapped_; }
+
+private:
+  double *x_ = nullptr, *y_ = nullptr, *z_ = nullptr;
+  ParticleHint *hints_ = nullptr;
+  std::size_t capacity_ = 0;
+  bool mapped_ = false;
+};
+
+/// The bound on the core's motion between particle steps that the persistent hints'
+/// certificates need (rk2MidpointStep): every segment's distance to a point changes by at most
+/// the largest displacement of its two vertices, so a bound recorded at one step holds at the
+/// next less max_i |q_i(new) − q_i(old)|. Keeps a copy of the last snapshot's vertices (its
+/// capacity reused: no allocation once the vertex count is steady).
+class CoreMotion {
+public:
+  /// The largest vertex displacement from the previous call's core to `field`'s, plus a
+  /// round-off margin; −1 (unknown) on the first call, after reset() or when the vertex
+  /// count changed. Then remembers `field`'s core.
+  double update(const FlowField &field);
+  void reset() { previous_.clear(); }
+
+private:
+  std::vector<double> previous_;
+};
+
+#pragma omp declare target
+
+/// A flow's two RK2 stages: Flow::sampleHinted(field, x, y, z, hintIn, hintOut) when the flow
+/// has one (the funnel flow: the midpoint's closest-point search warm-started from the first
+/// stage's, FunnelFlow.h flowVelocityHinted, the same bits), Flow::sample otherwise.
+template <class Flow>
+inline auto rk2Sample(const FlowField &f, double x, double y, double z, const CoreHint *in,
+                      CoreHint *out, int) -> decltype(Flow::sampleHinted(f, x, y, z, in, out)) {
+  return Flow::sampleHinted(f, x, y, z, in, out);
+}
+template <class Flow>
+inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, const CoreHint *,
+                            CoreHint *, long) {
+  return Flow::sample(f, x, y, z);
+}
+
+/// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · v(x)).
+/// `hint` (may be null): the particle's persistent hint (FlowField.h ParticleHint). Its
+/// certificate, lowered by `coreMotion` (the largest vertex displacement of the core since
+/// the step that recorded it; < 0: unknown, the certificate is not used), gives the first
+/// stage's nearest segment from the three of its window when it holds; otherwise its segment
+/// seeds the search. It is replaced by this step's midpoint segment and a lower bound for
+/// the new position (the midpoint's, less the distance from the midpoint to the new
+/// position, rounded down to float). A guess with a proof: the result is the same bits with
+/// or without it.
+template <class Flow>
+inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z,
+                            ParticleHint *hint = nullptr, double coreMotion = -1.0) {
+  const double half = 0.5 * dt;
+  CoreHint guess; // far = 0: no certificate, the segment seeds the search only
+  if (hint) {
+    guess.segment = hint->segment;
+    const double far = double(hint->far) - coreMotion;
+    if (coreMotion >= 0.0 && far > 0.0) {
+      guess.far = far;
+      guess.point[0] = x;
+      guess.point[1] = y;
+      guess.point[2] = z;
+    }
+  }
+  CoreHint first, mid;
+  first.exactFar = hint ? 1 : 0; // it becomes the persistent bound (through the midpoint)
+  const FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
+  const double mx = x + half * a.velocity[0], my = y + half * a.velocity[1],
+               mz = z + half * a.velocity[2];
+  const FlowSample b = rk2Sample<Flow>(field, mx, my, mz, &first, hint ? &mid : nullptr, 0);
+  x = x + dt * b.velocity[0];
+  y = y + dt * b.velocity[1];
+  z = z + dt * b.velocity[2];
+  if (hint) {
+    hint->segment = mid.segment;
+    // The midpoint's bound (at mid.point) less the distance moved from there (triangle
+    // inequality), as a float no larger than it (float's relative rounding is 6e-8).
+    const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
+    double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+    far = far < 1e30 ? far : 1e30;
+    hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
+  }
+}
+
+/// The outputs of particle i at (x, y, z); null arrays are skipped.
+template <class Flow>
+inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, double y,
+                             double z, double *velocity, double *speed, double *psi,
+                             double *rOut, double *zOut) {
+  const FlowSample s = Flow::sample(field, x, y, z);
+  if (velocity) {
+    velocity[3 * i + 0] = s.velocity[0];
+    velocity[3 * i + 1] = s.velocity[1];
+    velocity[3 * i + 2] = s.velocity[2];
+  }
+  if (speed)
+    speed[i] = std::sqrt(s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] +
+                         s.velocity[2] * s.velocity[2]);
+  if (psi)
+    psi[i] = s.psi;
+  if (rOut)
+    rOut[i] = s.r;
+  if (zOut)
+    zOut[i] = s.z;
+}
+
+#pragma omp end declare target
+
+/// The host thread count of a loop run with `exec` (exec.threads, or the OpenMP default).
+int particleThreadCount(const ParticleExecution &exec);
+
+/// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
+/// snapshot for `exec`: DeviceFlowField::device() when exec is Device).
+/// `hints` (may be null): the particles' persistent hints (rk2MidpointStep), n of them, and
+/// `coreMotion` the core's displacement since they were recorded (CoreMotion; < 0: unknown).
+template <class Flow>
+void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, double *y,
+                              double *z, ParticleHint *hints, double coreMotion, std::size_t n,
+                              const ParticleExecution &exec) {
+  const std::int64_t count = std::int64_t(n);
+  if (count == 0)
+    return;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (exec.executor == ParticleExecutor::Device) {
+    const FlowField f = field;
+    // A null hint array is mapped with length 0 and flagged (as evaluateParticleFlow's
+    // outputs), so the device never dereferences it.
+    const std::size_t nHints = hints ? n : 0;
+    const bool hinted = hints != nullptr;
+#pragma omp target teams distribute parallel for firstprivate(f, dt, coreMotion)              \
+    map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])
+    for (std::int64_t i = 0; i < count; ++i)
+      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i], hinted ? hints + i : nullptr, coreMotion);
+    return;
+  }
+#endif
+  const int threads = particleThreadCount(exec);
+#pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
+  for (std::int64_t i = 0; i < count; ++i)
+    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i], hints ? hints + i : nullptr, coreMotion);
+}
+template <class Flow>
+void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y, double *z,
+                        std::size_t n, const ParticleExecution &exec) {
+  advectParticlesRK2Hinted<Flow>(field, dt, x, y, z, nullptr, -1.0, n, exec);
+}
+
+/// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
+template <class Flow>
+void evaluateParticleFlow(const FlowField &field, const double *x, const double *y,
+                          const double *z, std::size_t n, const ParticleFlowOutput &out,
+                          const ParticleExecution &exec) {
+  const std::int64_t count = std::int64_t(n);
+  if (count == 0)
+    return;
+  double *velocity = out.velocity;
+  double *speed = out.speed;
+  double *psi = out.streamFunction;
+  double *rOut = out.r;
+  double *zOut = out.z;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (exec.executor == ParticleExecutor::Device) {
+    // A null output is mapped with length 0 and flagged, so the device never dereferences it
+    // (an unmapped zero-length section may keep its host address there).
+    const std::size_t nVelocity = velocity ? 3 * n : 0, nSpeed = speed ? n : 0,
+                      nPsi = psi ? n : 0, nR = rOut ? n : 0, nZ = zOut ? n : 0;
+    const bool wantVelocity = velocity != nullptr, wantSpeed = speed != nullptr,
+               wantPsi = psi != nullptr, wantR = rOut != nullptr, wantZ = zOut != nullptr;
+    const FlowField f = field;
+#pragma omp target teams distribute parallel for firstprivate(f)                              \
+    map(to : x[0 : n], y[0 : n], z[0 : n])                                                   \
+    map(from : velocity[0 : nVelocity], speed[0 : nSpeed], psi[0 : nPsi], rOut[0 : nR],     \
+        zOut[0 : nZ])
+    for (std::int64_t i = 0; i < count; ++i)
+      evaluateParticle<Flow>(f, i, x[i], y[i], z[i], wantVelocity ? velocity : nullptr,
+                             wantSpeed ? speed : nullptr, wantPsi ? psi : nullptr,
+                             wantR ? rOut : nullptr, wantZ ? zOut : nullptr);
+    return;
+  }
+#endif
+  const int threads = particleThreadCount(exec);
+#pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
+  for (std::int64_t i = 0; i < count; ++i)
+    evaluateParticle<Flow>(field, i, x[i], y[i], z[i], velocity, speed, psi, rOut, zOut);
+}
+
+/// The two loops of one velocity function, instantiated in one translation unit (the one
+/// compiled with the offload flags), as plain function pointers.
+struct ParticleFlowKernels {
+  void (*advect)(const FlowField &, double dt, double *x, double *y, double *z, std::size_t n,
+                 const ParticleExecution &) = nullptr;
+  /// advect with the particles' persistent hints and the core's motion since they were
+  /// recorded (may be null: then advect).
+  void (*advectHinted)(const FlowField &, double dt, double *x, double *y, double *z,
+                       ParticleHint *hints, double coreMotion, std::size_t n,
+                       const ParticleExecution &) = nullptr;
+  void (*evaluate)(const FlowField &, const double *x, const double *y, const double *z,
+                   std::size_t n, const ParticleFlowOutput &, const ParticleExecution &) = nullptr;
+};
+
+/// The loops of `Flow`, instantiated where this is called.
+template <class Flow> ParticleFlowKernels makeParticleFlowKernels() {
+  ParticleFlowKernels k;
+  k.advect = &advectParticlesRK2<Flow>;
+  k.advectHinted = &advectParticlesRK2Hinted<Flow>;
+  k.evaluate = &evaluateParticleFlow<Flow>;
+  return k;
+}
+
+/// The loops of the funnel flow, tf::flowVelocity (FunnelFlow.h), compiled in
+/// ParticleKernels.cpp.
+ParticleFlowKernels funnelFlowKernels();
+
+} // namespace tf

@@ -1,0 +1,531 @@
+// TwisterForge engine: the particles (SPEC §4). The rules and their order are in Particles.h.
+#include "Particles/Particles.h"
+
+#include "Funnel/CoreCurve.h"
+#include "CounterRandom.h"
+#include "Error.h"
+#include "Funnel/FunnelFlow.h"
+#include "Terrain/TerrainCollision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace tf {
+
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+/// Round-off allowance of the lifetime test, as a fraction of dt (Particles.h, rule 1a).
+constexpr double kAgeTolerance = 1e-3;
+/// Thresholds tried per round of the cap's id search in a partitioned run (one global sum of
+/// this many counts a round: log base kSearchWays + 1 of the id range rounds).
+constexpr int kSearchWays = 16;
+
+/// The offset, within the ids [firstId, firstId + m) of one step, of the first id that piece
+/// `piece` of `pieces` owns (ParticleId mod pieces == piece).
+std::size_t firstOwnedOffset(std::int64_t firstId, int piece, int pieces) {
+  return std::size_t(((std::int64_t(piece) - firstId % pieces) % pieces + pieces) % pieces);
+}
+
+/// How many of the ids [firstId, firstId + m) that piece owns.
+std::size_t ownedCount(std::int64_t firstId, std::size_t m, int piece, int pieces) {
+  const std::size_t i0 = firstOwnedOffset(firstId, piece, pieces);
+  return i0 < m ? (m - 1 - i0) / std::size_t(pieces) + 1 : 0;
+}
+
+bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
+
+/// f(z) of the snapshot's profile table (FunnelFlow.h: cubic Hermite, constant outside).
+double profileRadiusAt(const FlowField &f, double z) {
+  double r, slope;
+  profileAt(f, z, r, slope);
+  return r;
+}
+
+Vec3 vertex(const double *p, int i) { return Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]); }
+
+/// Two unit vectors completing the unit vector n to a right-handed orthonormal basis
+/// (Duff, Burgess, Christensen, Hery, Kensler, Liani, Villemin, "Building an orthonormal
+/// basis, revisited", JCGT 6(1), 2017): branch-free, exact for n = ±z.
+void orthonormalBasis(const Vec3 &n, Vec3 &e1, Vec3 &e2) {
+  const double sign = std::copysign(1.0, n.z);
+  const double a = -1.0 / (sign + n.z);
+  const double b = n.x * n.y * a;
+  e1 = Vec3(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  e2 = Vec3(b, sign + n.y * n.y * a, -n.y);
+}
+
+Vec3 groundPointOfCore(const FlowField &flow, const GroundPlane &ground) {
+  return ground.project(vertex(flow.core, 0));
+}
+
+} // namespace
+
+ParticleDomain defaultParticleDomain(const FlowField &flow, const GroundPlane &ground) {
+  if (flow.nVertices < 1 || !flow.core)
+    throw Error("particles: the flow snapshot has no core to place the domain around");
+  const Vec3 g0 = groundPointOfCore(flow, ground);
+  double reach = 0.0, height = 0.0, fMax = 0.0;
+  for (int i = 0; i < flow.nVertices; ++i) {
+    const Vec3 d = vertex(flow.core, i) - g0;
+    const double h = glm::dot(d, ground.normal);
+    reach = std::max(reach, glm::length(d - h * ground.normal));
+    height = std::max(height, h);
+  }
+  for (int k = 0; k < flow.nProfile; ++k)
+    fMax = std::max(fMax, flow.profileRadius[k]);
+  ParticleDomain domain;
+  domain.radius = reach + 2.0 * fMax;
+  domain.top = height + fMax;
+  return domain;
+}
+
+ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKernels kernels)
+    : settings_(settings), kernels_(kernels) {
+  if (settings.perStep < 0)
+    throw Error("particles.per_step = " + std::to_string(settings.perStep) +
+                ": must be >= 0");
+  if (settings.max < 0)
+    throw Error("particles.max = " + std::to_string(settings.max) + ": must be >= 0");
+  if (!finitePositive(settings.lifetime))
+    throw Error("particles.lifetime = " + std::to_string(settings.lifetime) +
+                ": must be > 0 (s)");
+  if (!finitePositive(settings.emitRadiusFactor))
+    throw Error("particles.emit_radius_factor = " + std::to_string(settings.emitRadiusFactor) +
+                ": must be > 0");
+  if (!kernels.advect || !kernels.evaluate)
+    throw Error("particles: no advection kernels given");
+  execution_.executor = selectParticleExecutor(settings.device);
+  capacity_ = std::size_t(settings.max);
+  for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
+    v->reserve(capacity_);
+  id_.reserve(capacity_);
+  hints_.reserve(capacity_);
+  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
+                 hints_.data());
+}
+
+ParticleSystem::~ParticleSystem() = default;
+
+void ParticleSystem::setPartition(const ParticlePartition &partition) {
+  if (partition.pieces < 1 || partition.piece < 0 || partition.piece >= partition.pieces)
+    throw Error("particles: piece " + std::to_string(partition.piece) + " of " +
+                std::to_string(partition.pieces) + ": the piece must be in [0, pieces)");
+  if (partition.pieces > 1 && !partition.sum)
+    throw Error("particles: a run split over " + std::to_string(partition.pieces) +
+                " pieces needs a global sum (the particle cap counts all pieces)");
+  partition_ = partition;
+  if (partition.pieces > 1)
+    oldestIds_.reserve(capacity_);
+  reset();
+}
+
+template <class Keep>
+std::size_t ParticleSystem::dropForCap(std::size_t survivors, std::size_t m, const Keep &keep) {
+  if (partition_.pieces == 1)
+    return survivors + m > capacity_ ? survivors + m - capacity_ : 0;
+  // The cap over all pieces. Below it (the bound says so) no piece needs to ask the others.
+  const std::int64_t cap = std::int64_t(capacity_), mAll = std::int64_t(m);
+  if (mAll == 0)
+    return 0; // nothing seeded: the global count cannot grow past the cap
+  if (globalBound_ + mAll <= cap) {
+    globalBound_ += mAll;
+    return 0;
+  }
+  std::int64_t all = std::int64_t(survivors);
+  partition_.sum(&all, 1);
+  const std::int64_t drop = all + mAll > cap ? all + mAll - cap : 0;
+  globalBound_ = all + mAll - drop;
+  if (drop == 0)
+    return 0;
+  // The `drop` smallest ids of the union: the smallest T with #{survivor ids < T} = drop
+  // (ids are distinct, so that count grows by at most one per unit of T). Only this piece's
+  // `drop` oldest survivors can be among them; they are in id order.
+  oldestIds_.clear();
+  for (std::size_t i = 0, n = count(); i < n && std::int64_t(oldestIds_.size()) < drop; ++i)
+    if (keep(i))
+      oldestIds_.push_back(id_[i]);
+  auto below = [&](std::int64_t t) {
+    return std::int64_t(std::lower_bound(oldestIds_.begin(), oldestIds_.end(), t) -
+                        oldestIds_.begin());
+  };
+  // Invariant: #{ids < lo} < drop <= #{ids < hi}; every id is below the next step's first.
+  std::int64_t lo = 0, hi = (lastStep_ + 1) * std::int64_t(settings_.perStep);
+  std::int64_t thresholds[kSearchWays], counts[kSearchWays];
+  while (hi - lo > 1) {
+    for (int k = 0; k < kSearchWays; ++k) {
+      thresholds[k] = lo + std::max<std::int64_t>(1, (hi - lo) * (k + 1) / (kSearchWays + 1));
+      thresholds[k] = std::min(thresholds[k], hi - 1);
+      counts[k] = below(thresholds[k]);
+    }
+    partition_.sum(counts, kSearchWays);
+    std::int64_t newLo = lo, newHi = hi;
+    for (int k = 0; k < kSearchWays; ++k) {
+      if (counts[k] < drop)
+        newLo = std::max(newLo, thresholds[k]);
+      else
+        newHi = std::min(newHi, thresholds[k]);
+    }
+    lo = newLo;
+    hi = newHi;
+  }
+  return std::size_t(below(hi));
+}
+
+void ParticleSystem::setExecution(const ParticleExecution &execution) {
+  execution_ = execution;
+  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor);
+  device_.push(0, count());
+}
+
+void ParticleSystem::reset() {
+  x_.clear();
+  y_.clear();
+  z_.clear();
+  age_.clear();
+  id_.clear();
+  hints_.clear();
+  motion_.reset();
+  stats_ = ParticleStepStats();
+  lastStep_ = -1;
+  globalBound_ = 0;
+}
+
+ParticleState ParticleSystem::saveState() const {
+  ParticleState s;
+  s.x = x_;
+  s.y = y_;
+  s.z = z_;
+  s.age = age_;
+  s.id = id_;
+  s.lastStep = lastStep_;
+  return s;
+}
+
+void ParticleSystem::restoreState(const ParticleState &state) {
+  const std::size_t n = state.x.size();
+  if (n > capacity_ || state.y.size() != n || state.z.size() != n || state.age.size() != n ||
+      state.id.size() != n)
+    throw Error("particles: a checkpoint of " + std::to_string(n) +
+                " particles does not fit this system (cap " + std::to_string(capacity_) + ")");
+  // assign() within the reserved capacity: the data pointers do not change.
+  x_.assign(state.x.begin(), state.x.end());
+  y_.assign(state.y.begin(), state.y.end());
+  z_.assign(state.z.begin(), state.z.end());
+  age_.assign(state.age.begin(), state.age.end());
+  id_.assign(state.id.begin(), state.id.end());
+  if (!terrain_) // the hints are not state: a restored run starts without them
+    hints_.assign(n, ParticleHint());
+  motion_.reset();
+  lastStep_ = state.lastStep;
+  stats_ = ParticleStepStats();
+  globalBound_ = std::int64_t(capacity_); // unknown: the next step asks the other pieces
+  if (device_.resident() && n > 0)
+    device_.push(0, n);
+}
+
+std::size_t ParticleSystem::stateBytes() const {
+  return x_.capacity() * sizeof(double) + y_.capacity() * sizeof(double) +
+         z_.capacity() * sizeof(double) + age_.capacity() * sizeof(double) +
+         id_.capacity() * sizeof(std::int64_t) + hints_.capacity() * sizeof(ParticleHint);
+}
+
+void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
+                          const GroundPlane &ground, const ParticleDomain &domain) {
+  if (step < 0 || step <= lastStep_)
+    throw Error("particles: step index " + std::to_string(step) +
+                " must be >= 0 and larger than the previous one (" +
+                std::to_string(lastStep_) + "); reset() to start again");
+  if (!finitePositive(dt))
+    throw Error("particles: the particle substep dt = " + std::to_string(dt) + " must be > 0");
+  if (!finitePositive(domain.radius) || !finitePositive(domain.top) ||
+      !(domain.groundTolerance >= 0.0))
+    throw Error("particles: the domain needs radius > 0, top > 0 and groundTolerance >= 0");
+  if (!(std::abs(glm::length(ground.normal) - 1.0) <= 1e-9))
+    throw Error("particles: the ground plane's normal must be a unit vector");
+  if (flow.nVertices < 2 || !flow.core || !flow.arcLength)
+    throw Error("particles: the flow snapshot has no core (needs >= 2 vertices)");
+  const std::size_t m =
+      std::min(std::size_t(settings_.perStep), capacity_); // new particles this step (all pieces)
+  if (m > 0 && (flow.nProfile < 1 || !flow.profileRadius || !flow.profileSlope))
+    throw Error("particles: the flow snapshot has no profile to seed in");
+  stats_ = ParticleStepStats();
+
+  // 1. Removal, in one stable pass. Pass a counts the survivors of 1a and 1b, so that 1c
+  // knows how many of the oldest survivors to drop; pass b compacts.
+  const Vec3 g0 = groundPointOfCore(flow, ground);
+  const Vec3 normal = ground.normal;
+  const double ageLimit = settings_.lifetime + kAgeTolerance * dt;
+  const double radius2 = domain.radius * domain.radius;
+  const double below = -domain.groundTolerance;
+  const std::size_t n0 = count();
+  enum Fate { Keep, Expired, Outside, NonFinite };
+  auto fate = [&](std::size_t i) {
+    if (age_[i] + dt > ageLimit)
+      return Expired;
+    const Vec3 d(x_[i] - g0.x, y_[i] - g0.y, z_[i] - g0.z);
+    const double h = glm::dot(d, normal);
+    const Vec3 horizontal = d - h * normal;
+    if (h >= below && h <= domain.top && glm::dot(horizontal, horizontal) <= radius2)
+      return Keep;
+    return std::isfinite(x_[i]) && std::isfinite(y_[i]) && std::isfinite(z_[i]) ? Outside
+                                                                                  : NonFinite;
+  };
+  // Pass a: integer counts only, so the thread count cannot change the result.
+  const std::int64_t count0 = std::int64_t(n0);
+  std::size_t survivors = 0, expired = 0, outside = 0, nonFinite = 0, firstRemoved = n0;
+  const int threads = particleThreadCount(execution_);
+  const bool hinted = terrain_ == nullptr; // the persistent hints (setTerrain)
+#pragma omp parallel for schedule(static) num_threads(threads) if (count0 > 4096)            \
+    reduction(+ : survivors, expired, outside, nonFinite) reduction(min : firstRemoved)
+  for (std::int64_t i = 0; i < count0; ++i) {
+    switch (fate(std::size_t(i))) {
+    case Keep:
+      ++survivors;
+      continue;
+    case Expired:
+      ++expired;
+      break;
+    case NonFinite:
+      ++nonFinite;
+      break;
+    case Outside:
+      ++outside;
+      break;
+    }
+    firstRemoved = std::min(firstRemoved, std::size_t(i));
+  }
+  stats_.expired = expired;
+  stats_.leftDomain = outside + nonFinite;
+  stats_.nonFinite = nonFinite;
+  const std::size_t drop =
+      dropForCap(survivors, m, [&](std::size_t i) { return fate(i) == Keep; });
+  lastStep_ = step;
+  stats_.dropped = drop;
+  // Pass b: stable compaction, from the first particle that goes (nothing moves before it).
+  std::size_t kept = n0;
+  const std::size_t firstMoved = drop > 0 ? 0 : firstRemoved;
+  if (firstMoved < n0) {
+    std::size_t w = firstMoved, skip = drop;
+    for (std::size_t i = w; i < n0; ++i) {
+      if (fate(i) != Keep)
+        continue;
+      if (skip > 0) {
+        --skip;
+        continue;
+      }
+      if (w != i)
+        moveParticle(w, i);
+      ++w;
+    }
+    kept = w;
+  }
+
+  // 2. Seeding at the back (no reallocation: n ≤ capacity, reserved up front), of the new
+  // particles this piece owns.
+  const std::size_t mOwned = ownedCount(step * std::int64_t(settings_.perStep), m,
+                                        partition_.piece, partition_.pieces);
+  const std::size_t n = kept + mOwned;
+  resizeState(kept, n);
+  seed(flow, step, ground, kept, m);
+  stats_.seeded = mOwned;
+
+  // 3. Advection of all, then ageing.
+  device_.push(std::min(firstMoved, kept), n); // what compaction moved, and the new ones
+  if (terrain_) {
+    x0_.assign(x_.begin(), x_.end()); // within the reserved cap: no allocation
+    y0_.assign(y_.begin(), y_.end());
+    z0_.assign(z_.begin(), z_.end());
+  }
+  {
+    const DeviceFlowField field(flow, execution_.executor);
+    // The core's motion since the hints were recorded (every step, so that it is always
+    // measured from the last step's core).
+    const double motion = hinted ? motion_.update(flow) : -1.0;
+    if (hinted && kernels_.advectHinted)
+      kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(), hints_.data(),
+                            motion, n, execution_);
+    else
+      kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
+  }
+  device_.pull(0, n);
+  if (terrain_)
+    collideAndCompact(threads);
+  double *age = age_.data();
+  const std::int64_t total = std::int64_t(count());
+
+#pragma omp parallel for simd schedule(static) num_threads(threads) if (total > 4096)
+  for (std::int64_t i = 0; i < total; ++i)
+    age[i] += dt;
+}
+
+void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision mode) {
+  terrain_ = terrain;
+  collision_ = mode;
+  for (std::vector<double> *v : {&x0_, &y0_, &z0_}) {
+    v->clear();
+    if (terrain)
+      v->reserve(capacity_);
+    else
+      v->shrink_to_fit();
+  }
+  // The persistent hints give way to the terrain's 24 bytes (64 bytes a particle in all):
+  // without them the search starts cold, with the same results.
+  const bool wasHinted = hints_.capacity() > 0;
+  motion_.reset();
+  if (terrain) {
+    hints_.clear();
+    hints_.shrink_to_fit();
+  } else if (!wasHinted) {
+    hints_.reserve(capacity_);
+    hints_.assign(count(), ParticleHint());
+  }
+  if (wasHinted != (hints_.capacity() > 0) && device_.resident()) {
+    device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
+                   hints_.capacity() > 0 ? hints_.data() : nullptr);
+    device_.push(0, count());
+  }
+}
+
+void ParticleSystem::moveParticle(std::size_t to, std::size_t from) {
+  x_[to] = x_[from];
+  y_[to] = y_[from];
+  z_[to] = z_[from];
+  age_[to] = age_[from];
+  id_[to] = id_[from];
+  if (!terrain_)
+    hints_[to] = hints_[from];
+}
+
+void ParticleSystem::resizeState(std::size_t kept, std::size_t n) {
+  for (std::vector<double> *v : {&x_, &y_, &z_, &age_}) {
+    v->resize(kept);
+    v->resize(n);
+  }
+  id_.resize(kept);
+  id_.resize(n);
+  if (!terrain_) { // the new particles have no hint yet
+    hints_.resize(kept);
+    hints_.resize(n);
+  }
+}
+
+void ParticleSystem::collideAndCompact(int threads) {
+  const std::size_t n = count();
+  const TerrainCollisionCounts c = collideWithTerrain(
+      *terrain_, collision_, x0_.data(), y0_.data(), z0_.data(), x_.data(), y_.data(),
+      z_.data(), n, threads);
+  stats_.hitTerrain = c.removed;
+  stats_.slid = c.slid;
+  if (c.removed == 0 && c.slid == 0)
+    return;
+  // Stable compaction of the removed ones (flagged x0 = NaN), then the device copy.
+  std::size_t w = 0, first = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isnan(x0_[i])) {
+      first = std::min(first, i);
+      continue;
+    }
+    if (w != i)
+      moveParticle(w, i);
+    ++w;
+  }
+  resizeState(w, w);
+  device_.push(c.slid > 0 ? 0 : std::min(first, w), w);
+}
+
+void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
+                          std::size_t begin, std::size_t m) {
+  const double k = settings_.emitRadiusFactor;
+  const std::uint64_t seed = settings_.seed;
+  const std::uint64_t key = std::uint64_t(step);
+  const std::int64_t firstId = step * std::int64_t(settings_.perStep);
+  // The global indices i of this step's new particles that this piece owns, i0, i0 + P, ...
+  // (all of them, in order, for one piece); w is where particle i goes.
+  const std::size_t i0 = firstOwnedOffset(firstId, partition_.piece, partition_.pieces);
+  const std::size_t stride = std::size_t(partition_.pieces);
+  if (settings_.emit == EmitMode::Base) {
+    const Vec3 g0 = groundPointOfCore(flow, ground);
+    Vec3 e1, e2;
+    orthonormalBasis(ground.normal, e1, e2);
+    const double radius = k * profileRadiusAt(flow, 0.0);
+    for (std::size_t i = i0, w = begin; i < m; i += stride, ++w) {
+      double u[2];
+      counterUniform2(seed, key, std::uint32_t(i), 0, u);
+      const double rho = radius * std::sqrt(u[0]);
+      const double theta = kTwoPi * u[1];
+      Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+      double zs = 0.0, ns[3];
+      if (terrain_ && terrainHeightAt(*terrain_, p.x, p.y, zs, ns))
+        p.z = zs; // on the terrain's surface (a seed off the TIN is removed by pass 4)
+      x_[w] = p.x;
+      y_[w] = p.y;
+      z_[w] = p.z;
+      age_[w] = 0.0;
+      id_[w] = firstId + std::int64_t(i);
+    }
+    return;
+  }
+  // "core": a random arc length, then the disk perpendicular to the core there.
+  const int nv = flow.nVertices;
+  const double *arc = flow.arcLength;
+  const double length = arc[nv - 1];
+  for (std::size_t i = i0, w = begin; i < m; i += stride, ++w) {
+    double u01[2], u23[2]; // u₀, u₁ (stream 0) and u₂ (stream 1)
+    counterUniform2(seed, key, std::uint32_t(i), 0, u01);
+    counterUniform2(seed, key, std::uint32_t(i), 1, u23);
+    const double s = length * u01[0];
+    // Segment j with arc[j] <= s < arc[j+1] (the last segment for s = L).
+    const int j = std::clamp(int(std::upper_bound(arc, arc + nv, s) - arc) - 1, 0, nv - 2);
+    // The point and tangent of the core's smooth curve there (CoreCurve.h), at the span
+    // parameter whose arc length coreClosestPoint reports as s: z = arc[j] + u ℓ_j.
+    const double span = arc[j + 1] - arc[j];
+    const double u = span > 0.0 ? std::clamp((s - arc[j]) / span, 0.0, 1.0) : 0.0;
+    double c[3], d1[3];
+    coreSpanEval(flow, j, u, c, d1);
+    Vec3 tangent(d1[0], d1[1], d1[2]);
+    if (!(glm::length(tangent) > 0.0)) // a degenerate span: the chord, then +z
+      tangent = vertex(flow.core, j + 1) - vertex(flow.core, j);
+    const double tl = glm::length(tangent);
+    tangent = tl > 0.0 ? tangent / tl : Vec3(0.0, 0.0, 1.0);
+    Vec3 e1, e2;
+    orthonormalBasis(tangent, e1, e2);
+    const double rho = k * profileRadiusAt(flow, s) * std::sqrt(u01[1]);
+    const double theta = kTwoPi * u23[0];
+    const Vec3 p =
+        Vec3(c[0], c[1], c[2]) + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+    x_[w] = p.x;
+    y_[w] = p.y;
+    z_[w] = p.z;
+    age_[w] = 0.0;
+    id_[w] = firstId + std::int64_t(i);
+  }
+}
+
+void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) const {
+  const std::size_t n = count();
+  if (out.points)
+    for (std::size_t i = 0; i < n; ++i) {
+      out.points[3 * i] = x_[i];
+      out.points[3 * i + 1] = y_[i];
+      out.points[3 * i + 2] = z_[i];
+    }
+  if (out.id)
+    std::copy(id_.begin(), id_.end(), out.id);
+  if (out.age)
+    std::copy(age_.begin(), age_.end(), out.age);
+  ParticleFlowOutput fo;
+  fo.velocity = out.velocity;
+  fo.speed = out.speed;
+  fo.streamFunction = out.streamFunction;
+  fo.r = out.r;
+  fo.z = out.z;
+  if (n == 0 || !(fo.velocity || fo.speed || fo.streamFunction || fo.r || fo.z))
+    return;
+  const DeviceFlowField field(flow, execution_.executor);
+  kernels_.evaluate(field.device(), x_.data(), y_.data(), z_.data(), n, fo, execution_);
+}
+
+} // namespace tf

@@ -1,0 +1,260 @@
+// TwisterForge engine: the particles (SPEC §4): seeding, removal, RK2 advection, outputs.
+//
+// State, structure of arrays, in emission order (the oldest at the front):
+//
+//   x, y, z   double    position (m)
+//   age       double    time since emission (s)
+//   id        int64     ParticleId = step · per_step + i, i the index within its step
+//   hint      int32 + float  the persistent hint (FlowField.h ParticleHint): the nearest core
+//                       segment of the particle's last RK2 midpoint (−1: none yet) and a
+//                       lower bound on its distance to the segments outside that segment's
+//                       window. The next step's first closest-point search takes its result
+//                       from the window when the bound, less the core's motion since
+//                       (CoreMotion), proves it, and is seeded with the segment otherwise
+//                       (ParticleKernels.h rk2MidpointStep): the results are bit for bit those
+//                       without it. Moved with the particle by every compaction; none for a
+//                       new or restored particle.
+//
+// 48 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). With a heightfield
+// terrain (setTerrain) the hints are dropped and 24 bytes of positions before the step are
+// kept instead: 64 bytes. All arrays are reserved
+// to the cap ("particles.max") up front, so stepping never allocates and the data pointers
+// never change.
+//
+// One call of step(flow, n, dt, ground, domain) does, in this order:
+//
+//  1. Remove (a counting pass over host threads, then one stable compaction pass, so emission
+//     order is kept):
+//     a. expired: age + dt > lifetime (+ dt/1000 for round-off), i.e. the particle would pass
+//        its lifetime during this step. A particle therefore lives J = max(1, ⌊lifetime/dt +
+//        10⁻³⌋) steps and never shows an age above the lifetime (+ dt/1000; unless
+//        lifetime < dt);
+//     b. out of the domain: below the ground plane (height < −groundTolerance), higher than
+//        domain.top above it, or farther than domain.radius from the core's ground point
+//        measured parallel to the ground (a cylinder standing on the ground around the base);
+//        a non-finite position counts as out of the domain (and in stats().nonFinite);
+//     c. make room: when survivors + new would exceed the cap, the oldest survivors go first
+//        (the front of the arrays).
+//  2. Seed m = min(per_step, max) particles at the back, with age 0 and
+//     id = n · per_step + i (i = 0..m−1), from the counter-based generator keyed by
+//     (seed, n, i, stream) (CounterRandom.h), so the seeds depend on nothing but those:
+//     "base": uniform in the disk of radius k · f(0) around the core's ground point (the
+//             foot of the base vertex on the ground plane), in the ground plane:
+//             ρ = k f(0) √u₀, θ = 2π u₁;
+//     "core": s = L u₀ (L the core's arc length), the point c(s) and unit tangent t(s) of
+//             the core's smooth curve (CoreCurve.h: the Catmull–Rom span j holding s, at
+//             u = (s − s_j)/ℓ_j, which is where coreClosestPoint measures arc length s), then
+//             uniform in the disk ρ < k f(s) perpendicular to t(s): ρ = k f(s) √u₁,
+//             θ = 2π u₂. Such a seed's flow coordinates (FlowSample r, z) are (ρ, s) wherever
+//             the closest point is unique (ρ below the radius of curvature).
+//     f is the snapshot's tabulated profile (FunnelFlow.h: profileAt), k is
+//     "emit_radius_factor". The disk basis is Duff et al.'s branch-free orthonormal basis.
+//  3. Advect every particle, the new ones included, by one RK2 midpoint step through the
+//     snapshot: x ← x + dt · v(x + dt/2 · v(x)) (ParticleKernels.h), on the host threads or
+//     the offload device; then age += dt for all.
+//  4. With a heightfield terrain (setTerrain), every step x_before → x_after is checked
+//     against it on the host (TerrainCollision.h) and the removed ones are compacted away.
+//
+// So after step n the newest particles have age dt and sit one step downstream of their
+// seed point. Step indices must increase from call to call (ids stay unique); reset()
+// empties the system and allows any index again.
+//
+// Partitioned over pieces (MPI ranks, Documentation/parallel.md; setPartition): a system that is
+// piece p of P owns the particles whose ParticleId mod P == p, and only those: it seeds,
+// advects and removes them, and nothing else. Every rule above stays global: seeding draws
+// particle i of step n from (seed, n, i) whichever piece owns it, and the cap (1c) counts the
+// particles of all pieces, through the partition's `sum` (a global sum, the filter's MPI
+// AllReduce; the engine knows nothing of MPI): when the pieces' survivors plus the new ones
+// exceed the cap, the D oldest survivors of the union go, i.e. the D smallest ParticleIds,
+// found by a k-ary search on the id with one `sum` of kSearchWays counts per round (the
+// particles are in id order on every piece). So the union of the pieces is, particle for
+// particle, the serial system. The sum is called only while the cap can bind (an upper bound
+// of the global count, exact after each reduction, says when it cannot): never in a run that
+// stays below the cap. Every piece must make the same calls (the same steps) in the same order.
+// Each piece reserves the whole cap (its share can reach it when particles leave unevenly).
+//
+// On the device the positions are resident for the system's life (ParticlePositionsOnDevice:
+// allocated to the cap once); removal and seeding run on the host, which then pushes what
+// they changed (from the first particle the compaction moved, or only the new ones) and pulls
+// the positions after the advection, so both copies are equal between steps (output() and
+// the next removal pass read the host copy; output()'s kernel reads the device copy).
+#pragma once
+
+#include "Funnel/FlowField.h"
+#include "Core/GroundPlane.h"
+#include "Particles/ParticleKernels.h"
+#include "Scene/Scene.h"
+#include "Terrain/TerrainMesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace tf {
+
+/// The region particles must stay in (SPEC §4 "the domain box"): a cylinder standing on the
+/// ground plane around the core's ground point. The caller derives it (for example from
+/// defaultParticleDomain) and may move it with the core every step.
+struct ParticleDomain {
+  double radius = 0.0;           ///< horizontal distance from the core's ground point (m), > 0
+  double top = 0.0;              ///< height above the ground plane (m), > 0
+  double groundTolerance = 1e-6; ///< how far below the plane (m) still counts as on it, >= 0
+};
+
+/// A suggested domain for a snapshot: radius = R + 2 f_max, top = H + f_max, with R the
+/// largest horizontal distance of a core vertex from the core's ground point, H the largest
+/// height of a core vertex above the ground, f_max the largest tabulated profile radius.
+ParticleDomain defaultParticleDomain(const FlowField &flow, const GroundPlane &ground);
+
+/// Per-particle output arrays (SPEC §4, §6), each of length count() (3·count() for vectors);
+/// a null pointer is not written.
+struct ParticleOutput {
+  double *points = nullptr;         ///< positions, xyz interleaved
+  double *velocity = nullptr;       ///< "Velocity", xyz interleaved (m/s)
+  double *speed = nullptr;          ///< "Speed" (m/s)
+  double *streamFunction = nullptr; ///< "StreamFunction" Ψ
+  std::int64_t *id = nullptr;       ///< "ParticleId"
+  double *age = nullptr;            ///< "ParticleAge" (s)
+  double *r = nullptr;              ///< "r", distance to the core's local axis (m)
+  double *z = nullptr;              ///< "z", arc length along the core (m)
+};
+
+/// What the last step did.
+struct ParticleStepStats {
+  std::size_t expired = 0;    ///< removed by the lifetime (1a)
+  std::size_t leftDomain = 0; ///< removed by the domain (1b), non-finite ones included
+  std::size_t nonFinite = 0;  ///< of those, with a non-finite position
+  std::size_t dropped = 0;    ///< removed to make room under the cap (1c)
+  std::size_t seeded = 0;     ///< new particles (2)
+  std::size_t hitTerrain = 0; ///< removed by the terrain pass (4, TerrainCollision.h)
+  std::size_t slid = 0;       ///< put back on the terrain ("slide")
+};
+
+/// A copy of a particle system's state (a checkpoint of the run).
+struct ParticleState {
+  std::vector<double> x, y, z, age;
+  std::vector<std::int64_t> id;
+  std::int64_t lastStep = -1;
+  std::size_t bytes() const {
+    return (x.size() + y.size() + z.size() + age.size()) * sizeof(double) +
+           id.size() * sizeof(std::int64_t);
+  }
+};
+
+/// Which particles a system owns when the run is split over pieces (MPI ranks).
+struct ParticlePartition {
+  int piece = 0;  ///< this system's piece, in [0, pieces)
+  int pieces = 1; ///< how many pieces share the run, >= 1
+  /// Sums `count` values element-wise over all pieces, in place (a global AllReduce): needed
+  /// when pieces > 1 and the cap can bind; every piece calls it at the same points.
+  std::function<void(std::int64_t *values, int count)> sum;
+};
+
+class ParticleSystem {
+public:
+  /// Validates the settings (tf::Error naming "particles.<key>"), resolves "particles.device"
+  /// (tf::Error for "gpu" without offload or device) and reserves the state to the cap.
+  /// `kernels` are the advection/evaluation loops: the funnel flow unless a test gives others.
+  explicit ParticleSystem(const ParticleSettings &settings,
+                          ParticleFlowKernels kernels = funnelFlowKernels());
+  ~ParticleSystem();
+  ParticleSystem(const ParticleSystem &) = delete;
+  ParticleSystem &operator=(const ParticleSystem &) = delete;
+
+  const ParticleSettings &settings() const { return settings_; }
+  const ParticleExecution &execution() const { return execution_; }
+  /// Overrides where the loops run (benchmarks, tests). Device in a build without offload
+  /// runs the host loop; in an offload build without a device, the host fallback.
+  void setExecution(const ParticleExecution &execution);
+
+  /// Owns only the particles of one piece from now on (the rules above); the default is the
+  /// whole run (one piece). tf::Error for piece outside [0, pieces), or pieces > 1 without
+  /// `sum`. Call before the first step (it resets the system).
+  void setPartition(const ParticlePartition &partition);
+  const ParticlePartition &partition() const { return partition_; }
+  /// Whether this system owns particle `id` (ParticleId mod pieces == piece).
+  bool owns(std::int64_t id) const { return id % partition_.pieces == partition_.piece; }
+
+  /// Empties the system; the next step may have any index.
+  void reset();
+
+  /// The state, to restore later (a checkpoint).
+  ParticleState saveState() const;
+  /// Puts back a saved state (of a system with the same settings): the next step must have
+  /// an index larger than state.lastStep. tf::Error when it exceeds the cap.
+  void restoreState(const ParticleState &state);
+
+  /// One step (the rules above). `flow`: the snapshot the particles move through during the
+  /// step (its core gives the base point and, for "core", the seeding tube); `step`: the
+  /// step index n >= 0, larger than the previous call's; `dt` > 0: the particle substep (s);
+  /// `ground`: the ground plane; `domain`: the removal region.
+  void step(const FlowField &flow, std::int64_t step, double dt, const GroundPlane &ground,
+            const ParticleDomain &domain);
+
+  /// A heightfield terrain (null: none): "base" seeds are put on its surface (vertically
+  /// under/over their point in the disk), and after the advection (3) a pass 4 checks every
+  /// particle's step against it (TerrainCollision.h: removed, or slid onto it with "slide").
+  /// The mesh must outlive the system. Keeps the positions before each step in scratch
+  /// arrays reserved to the cap (24 bytes a particle: 64 bytes in all, SPEC §8).
+  void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
+
+  std::size_t count() const { return x_.size(); }
+  /// The cap: the most particles there can be, and the reserved storage.
+  std::size_t capacity() const { return capacity_; }
+  const ParticleStepStats &stats() const { return stats_; }
+  /// The index of the last step, or −1 when none since construction or reset().
+  std::int64_t lastStep() const { return lastStep_; }
+
+  const double *x() const { return x_.data(); }
+  const double *y() const { return y_.data(); }
+  const double *z() const { return z_.data(); }
+  const double *age() const { return age_.data(); }
+  const std::int64_t *id() const { return id_.data(); }
+
+  /// Writes the per-particle outputs; the flow arrays are evaluated in `flow` (normally the
+  /// snapshot at the output time, i.e. after the last step) at the current positions.
+  void output(const FlowField &flow, const ParticleOutput &out) const;
+
+  /// Bytes of state per particle, from the sizes of the element types (48: the persistent
+  /// hint included; with a terrain 40 + the 24 bytes of positions before the step).
+  static constexpr std::size_t stateBytesPerParticle() {
+    return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t) + sizeof(ParticleHint);
+  }
+  /// Bytes of state held: the capacities of the state arrays times their element sizes.
+  std::size_t stateBytes() const;
+
+private:
+  void collideAndCompact(int threads);
+  /// Particle `from`'s state into slot `to` (the compactions; its hint too while hints are kept).
+  void moveParticle(std::size_t to, std::size_t from);
+  /// The state arrays cut to their first `kept` particles, then grown to n (within the cap:
+  /// no reallocation); the new slots hold no hint.
+  void resizeState(std::size_t kept, std::size_t n);
+  void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
+            std::size_t begin, std::size_t m);
+  /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of
+  /// the whole run (rule 1c, over all pieces); `keep(i)` says whether particle i survives.
+  template <class Keep>
+  std::size_t dropForCap(std::size_t survivors, std::size_t m, const Keep &keep);
+
+  ParticleSettings settings_;
+  ParticleFlowKernels kernels_;
+  ParticleExecution execution_;
+  std::size_t capacity_ = 0;
+  std::vector<double> x_, y_, z_, age_;
+  std::vector<std::int64_t> id_;
+  std::vector<ParticleHint> hints_; // persistent hints; empty with a terrain
+  CoreMotion motion_;               // the core's motion since the hints were recorded
+  ParticlePositionsOnDevice device_;
+  const TerrainMeshView *terrain_ = nullptr;
+  TerrainCollision collision_ = TerrainCollision::Remove;
+  std::vector<double> x0_, y0_, z0_; // positions before the step (terrain pass)
+  ParticleStepStats stats_;
+  std::int64_t lastStep_ = -1;
+  ParticlePartition partition_;
+  std::int64_t globalBound_ = 0;       // >= the particles of all pieces (partitioned runs)
+  std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to the cap
+};
+
+} // namespace tf

@@ -1,0 +1,449 @@
+// Physics of the vortex-filament core (SPEC §2) against known answers: numerical quadrature
+// of the regularized Biot–Savart integral, the infinite line vortex, Kelvin's thin-ring speed,
+// the image-filament equivalence of a half ring and a full ring, RK4's order, and the
+// invariants of a static core and a straight core.
+#include "Core/BiotSavart.h"
+#include "Core/CurveResampling.h"
+#include "Error.h"
+#include "Core/Filament.h"
+#include "Core/FilamentFrames.h"
+#include "Core/LocalInduction.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+using namespace tf;
+
+namespace {
+
+// −Γ/(4π) ∫_A^B (p − q) × t / (|p − q|² + δ²)^{3/2} ds by composite 8-point Gauss–Legendre.
+Vec3 segmentVelocityByQuadrature(const Vec3 &p, const Vec3 &a, const Vec3 &b, double gamma,
+                                 double delta2, int panels) {
+  static const double x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                              -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                              0.7966664774136267,  0.9602898564975363};
+  static const double w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                              0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                              0.2223810344533745, 0.1012285362903763};
+  const double length = glm::length(b - a);
+  const Vec3 t = (b - a) / length;
+  const double h = length / panels;
+  Vec3 sum(0.0);
+  for (int k = 0; k < panels; ++k) {
+    const double mid = (k + 0.5) * h;
+    for (int g = 0; g < 8; ++g) {
+      const Vec3 q = a + (mid + 0.5 * h * x[g]) * t;
+      const Vec3 r = p - q;
+      const double d = glm::dot(r, r) + delta2;
+      sum += (0.5 * h * w[g]) * glm::cross(r, t) / (d * std::sqrt(d));
+    }
+  }
+  return -gamma / (4.0 * kPi) * sum;
+}
+
+std::vector<Vec3> ring(double radius, int n, double z0 = 0.0) {
+  std::vector<Vec3> pts;
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2.0 * kPi * i / n;
+    pts.emplace_back(radius * std::cos(phi), radius * std::sin(phi), z0);
+  }
+  return pts;
+}
+
+double kelvinSpeed(double gamma, double radius, double a) {
+  return gamma / (4.0 * kPi * radius) * (std::log(8.0 * radius / a) - 0.25);
+}
+
+FilamentParams freeSpace(double gamma, double a) {
+  FilamentParams p;
+  p.circulation = gamma;
+  p.coreRadius = a;
+  p.hasGround = false;
+  return p;
+}
+
+double maxDistance(const std::vector<Vec3> &a, const std::vector<Vec3> &b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    m = std::max(m, glm::length(a[i] - b[i]));
+  return m;
+}
+
+} // namespace
+
+TEST(BiotSavart, ClosedFormMatchesQuadrature) {
+  const Vec3 a(0.1, -0.2, 0.0), b(0.4, 0.5, 2.0);
+  const double gamma = 3.7, delta2 = std::exp(-1.5) * 0.05 * 0.05;
+  const Vec3 probes[] = {Vec3(1.0, 0.0, 1.0),  Vec3(0.3, 0.2, 1.1),   Vec3(-2.0, 3.0, -1.0),
+                         Vec3(0.5, 0.6, 3.5),  Vec3(0.26, 0.16, 1.0), Vec3(10.0, -4.0, 7.0)};
+  for (const Vec3 &p : probes) {
+    const Vec3 exact = segmentVelocity(p, a, b, gamma, delta2);
+    const Vec3 quad = segmentVelocityByQuadrature(p, a, b, gamma, delta2, 4000);
+    ASSERT_GT(glm::length(quad), 0.0);
+    EXPECT_LT(glm::length(exact - quad) / glm::length(quad), 1e-6)
+        << "probe " << p.x << " " << p.y << " " << p.z;
+  }
+}
+
+TEST(BiotSavart, LongStraightFilamentGivesLineVortex) {
+  // A filament along z from −1e5 to 1e5 in 200 segments; probe at r ≫ a on the x axis.
+  const double gamma = 2.0e4, a = 0.5, delta2 = std::exp(-1.5) * a * a;
+  std::vector<Vec3> pts;
+  for (int i = 0; i <= 200; ++i)
+    pts.emplace_back(0.0, 0.0, -1.0e5 + 1.0e3 * i);
+  for (double r : {10.0, 50.0, 200.0}) {
+    const Vec3 v = polylineVelocity(Vec3(r, 0.0, 0.0), pts.data(), pts.size(), false, gamma,
+                                    delta2, pts.size());
+    const double expected = gamma / (2.0 * kPi * r);
+    // Right-hand rule about +z: at +x the swirl points to +y. The regularization changes
+    // 1/r into r/(r² + δ²), a relative deficit of δ²/r² (5.6e-4 at r = 20 a); the finite
+    // half length Z = 1e5 adds r²/(2Z²) (the ends are seen under cos θ = Z/√(Z² + r²)).
+    const double halfLength = 1.0e5;
+    const double tolerance =
+        (delta2 / (r * r) + r * r / (2.0 * halfLength * halfLength) + 1e-9) * expected;
+    EXPECT_NEAR(v.y, expected, tolerance) << "r = " << r;
+    EXPECT_LT(v.y, expected) << "the regularized kernel is weaker than 1/r";
+    EXPECT_NEAR(v.x, 0.0, 1e-9 * expected);
+    EXPECT_NEAR(v.z, 0.0, 1e-9 * expected);
+  }
+}
+
+TEST(BiotSavart, IncidentSegmentsContributeNothing) {
+  const Vec3 a(0, 0, 0), b(1, 2, 3);
+  EXPECT_EQ(glm::length(segmentVelocity(a, a, b, 1.0, 1e-4)), 0.0);
+  EXPECT_LT(glm::length(segmentVelocity(b, a, b, 1.0, 1e-4)), 1e-14);
+}
+
+TEST(LocalInduction, CurvatureBinormalOfACircle) {
+  // Three points on a circle of radius R, dφ apart: κb points along the binormal (+z for a
+  // counter-clockwise arc) with length 2 sin(dφ)/(ℓ₋ + ℓ₊) = cos(dφ/2)/R, i.e. 1/R to
+  // second order in dφ (the formula uses ℓ₋ + ℓ₊ for the chord q_{i+1} − q_{i−1}).
+  const double radius = 3.0;
+  for (double dphi : {0.2, 0.1, 0.05}) {
+    const Vec3 prev(radius * std::cos(-dphi), radius * std::sin(-dphi), 0.0);
+    const Vec3 cur(radius, 0.0, 0.0);
+    const Vec3 next(radius * std::cos(dphi), radius * std::sin(dphi), 0.0);
+    const Vec3 kb = curvatureBinormal(prev, cur, next);
+    EXPECT_NEAR(kb.z, std::cos(0.5 * dphi) / radius, 1e-12);
+    EXPECT_NEAR(glm::length(Vec3(kb.x, kb.y, 0.0)), 0.0, 1e-12);
+    EXPECT_NEAR(kb.z, 1.0 / radius, dphi * dphi / 8.0 / radius * 1.01);
+  }
+}
+
+class KelvinRing : public ::testing::TestWithParam<int> {};
+
+TEST_P(KelvinRing, MovesAtThinRingSpeed) {
+  const int n = GetParam();
+  const double gamma = 1.0, radius = 1.0, a = 1e-3;
+  Filament f;
+  f.points = ring(radius, n);
+  f.closed = true;
+  FilamentDynamics dynamics(freeSpace(gamma, a));
+  std::vector<Vec3> v;
+  dynamics.velocity(f, f.points, v);
+  const double expected = kelvinSpeed(gamma, radius, a);
+  for (const Vec3 &vi : v) {
+    // Counter-clockwise about +z with Γ > 0: the ring moves along +z.
+    EXPECT_NEAR(vi.z, expected, 0.01 * expected); // SPEC §2: about 1 %
+    EXPECT_NEAR(glm::length(Vec3(vi.x, vi.y, 0.0)), 0.0, 1e-9 * expected);
+  }
+  // And it keeps doing so when advanced (dt well inside RK4's stability limit for the
+  // shortest waves the segments carry: ω ≈ Γ/(4π) (π/ℓ)² ln(ℓ/a), ω dt ≲ 1).
+  const double dt = 1e-3;
+  const int steps = 200;
+  for (int s = 0; s < steps; ++s)
+    dynamics.step(f, dt);
+  double meanZ = 0.0, spread = 0.0;
+  for (const Vec3 &q : f.points)
+    meanZ += q.z / n;
+  for (const Vec3 &q : f.points)
+    spread = std::max(spread, std::abs(glm::length(Vec3(q.x, q.y, 0.0)) - radius));
+  EXPECT_NEAR(meanZ, expected * steps * dt, 0.02 * expected * steps * dt);
+  EXPECT_LT(spread, 1e-6) << "the ring keeps its radius";
+}
+
+INSTANTIATE_TEST_SUITE_P(Segments, KelvinRing, ::testing::Values(64, 128));
+
+TEST(KelvinRing, ReversedCirculationReversesMotion) {
+  Filament f;
+  f.points = ring(1.0, 64);
+  f.closed = true;
+  FilamentDynamics dynamics(freeSpace(-1.0, 1e-3));
+  std::vector<Vec3> v;
+  dynamics.velocity(f, f.points, v);
+  EXPECT_LT(v[0].z, 0.0);
+}
+
+TEST(ImageFilament, HalfRingMovesLikeTheFullRing) {
+  // A vertical half ring standing on z = 0 in the xz plane, feet at x = ±R.
+  const double gamma = 1.0, radius = 1.0, a = 1e-3;
+  const int half = 64;
+  Filament f;
+  for (int i = 0; i <= half; ++i) {
+    const double phi = kPi * i / half; // from (R,0,0) over the top to (−R,0,0)
+    f.points.emplace_back(radius * std::cos(phi), 0.0, radius * std::sin(phi));
+  }
+  FilamentParams p;
+  p.circulation = gamma;
+  p.coreRadius = a;
+  p.top = TopMode::Free;
+  FilamentDynamics dynamics(p);
+  dynamics.anchorEnds(f, 1e-9);
+  ASSERT_TRUE(f.baseAnchored);
+  ASSERT_TRUE(f.topAnchored);
+
+  std::vector<Vec3> v;
+  dynamics.velocity(f, f.points, v);
+  // The full ring, tangent from +x over +z: its binormal is t × n = −y.
+  const double expected = kelvinSpeed(gamma, radius, a);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    EXPECT_NEAR(v[i].y, -expected, 0.02 * expected) << "vertex " << i;
+    EXPECT_NEAR(v[i].z, 0.0, 1e-3 * expected) << "vertex " << i;
+  }
+
+  const double dt = 1e-3;
+  const int steps = 300;
+  for (int s = 0; s < steps; ++s)
+    dynamics.step(f, dt);
+  EXPECT_EQ(f.points.front().z, 0.0);
+  EXPECT_EQ(f.points.back().z, 0.0);
+  for (const Vec3 &q : f.points)
+    EXPECT_NEAR(q.y, -expected * steps * dt, 0.02 * expected * steps * dt);
+}
+
+TEST(ImageFilament, HalfEllipseFlexesLikeTheFullEllipse) {
+  // The full ellipse in free space and its upper half over the ground must agree vertex
+  // for vertex: the image filament is exactly the missing lower half (paper Fig. 5).
+  const double gamma = 1.0, a = 2e-3, ax = 1.0, az = 0.6;
+  const int half = 48;
+  Filament full, top;
+  full.closed = true;
+  for (int i = 0; i < 2 * half; ++i) {
+    const double phi = kPi * i / half;
+    full.points.emplace_back(ax * std::cos(phi), 0.0, az * std::sin(phi));
+  }
+  for (int i = 0; i <= half; ++i)
+    top.points.push_back(full.points[std::size_t(i % (2 * half))]);
+  top.points.back() = Vec3(-ax, 0.0, 0.0);
+  top.points.front() = Vec3(ax, 0.0, 0.0);
+
+  FilamentDynamics fullDynamics(freeSpace(gamma, a));
+  FilamentParams p;
+  p.circulation = gamma;
+  p.coreRadius = a;
+  p.top = TopMode::Free;
+  FilamentDynamics topDynamics(p);
+  topDynamics.anchorEnds(top, 1e-12);
+  ASSERT_TRUE(top.baseAnchored && top.topAnchored);
+
+  const std::vector<Vec3> start = top.points;
+  const double dt = 2e-3;
+  for (int s = 0; s < 100; ++s) {
+    fullDynamics.step(full, dt);
+    topDynamics.step(top, dt);
+  }
+  double deviation = 0.0;
+  for (int i = 0; i <= half; ++i)
+    deviation = std::max(deviation, glm::length(top.points[std::size_t(i)] -
+                                                full.points[std::size_t(i % (2 * half))]));
+  const double moved = maxDistance(top.points, start);
+  ASSERT_GT(moved, 0.05);
+  EXPECT_LT(deviation, 1e-6 * moved);
+
+  // It flexes: the shape changes, not only its position.
+  const double widthNow = top.points.front().x - top.points.back().x;
+  const double heightNow = top.points[half / 2].z;
+  EXPECT_GT(std::abs(heightNow / widthNow - az / (2 * ax)), 1e-3);
+}
+
+TEST(Integration, RK4ConvergesAtFourthOrder) {
+  // A flexing ellipse ring in free space, integrated to T with dt, dt/2 and a reference.
+  const double gamma = 1.0, a = 5e-3, T = 0.4;
+  Filament start;
+  start.closed = true;
+  const int n = 48;
+  for (int i = 0; i < n; ++i) {
+    const double phi = 2.0 * kPi * i / n;
+    start.points.emplace_back(std::cos(phi), 0.7 * std::sin(phi), 0.1 * std::sin(2 * phi));
+  }
+  auto run = [&](int steps) {
+    Filament f = start;
+    FilamentDynamics d(freeSpace(gamma, a));
+    for (int s = 0; s < steps; ++s)
+      d.step(f, T / steps);
+    return f.points;
+  };
+  const std::vector<Vec3> reference = run(640);
+  const double e1 = maxDistance(run(20), reference);
+  const double e2 = maxDistance(run(40), reference);
+  ASSERT_GT(e2, 0.0);
+  const double ratio = e1 / e2;
+  EXPECT_GT(ratio, 13.0);
+  EXPECT_LT(ratio, 19.0);
+}
+
+TEST(StaticCore, TranslatesExactlyWithTheWind) {
+  Filament f;
+  f.points = resampleCurve({Vec3(0, 0, 0), Vec3(50, 10, 300), Vec3(120, -20, 700)},
+                           CurveInterpolation::Spline, false, 32);
+  FilamentParams p;
+  p.circulation = 3e4;
+  p.coreRadius = 0.5;
+  p.selfAdvection = false;
+  p.wind = Vec3(12.0, -3.0, 0.0);
+  FilamentDynamics dynamics(p);
+  dynamics.anchorEnds(f, 1e-9);
+  const std::vector<Vec3> start = f.points;
+  const double dt = 1e-3;
+  const int steps = 400;
+  for (int s = 0; s < steps; ++s)
+    dynamics.step(f, dt);
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    const Vec3 expected = start[i] + double(steps) * dt * p.wind;
+    EXPECT_LT(glm::length(f.points[i] - expected), 1e-9) << "vertex " << i;
+  }
+}
+
+TEST(StraightCore, StaysStraight) {
+  for (TopMode top : {TopMode::Tethered, TopMode::Free}) {
+    Filament f;
+    for (int i = 0; i <= 32; ++i)
+      f.points.emplace_back(5.0, -2.0, 1000.0 * i / 32);
+    FilamentParams p;
+    p.circulation = 5e4;
+    p.coreRadius = 0.5;
+    p.top = top;
+    p.wind = Vec3(10.0, 0.0, 0.0);
+    FilamentDynamics dynamics(p);
+    dynamics.anchorEnds(f, 1e-9);
+    ASSERT_TRUE(f.baseAnchored);
+    for (int s = 0; s < 200; ++s)
+      dynamics.step(f, 1e-3);
+    for (const Vec3 &q : f.points) {
+      EXPECT_NEAR(q.x, 5.0 + 10.0 * 0.2, 1e-9);
+      EXPECT_NEAR(q.y, -2.0, 1e-9);
+    }
+    EXPECT_EQ(f.points.front().z, 0.0);
+  }
+}
+
+TEST(Filament, AnchoredBaseHasNoNormalVelocityOnATiltedPlane) {
+  FilamentParams p;
+  p.circulation = 2e4;
+  p.coreRadius = 0.5;
+  p.ground.normal = glm::normalize(Vec3(0.2, 0.0, 1.0));
+  FilamentDynamics dynamics(p);
+  Filament f;
+  f.points = resampleCurve({Vec3(0, 0, 0), Vec3(80, 40, 400), Vec3(100, 150, 800)},
+                           CurveInterpolation::Spline, false, 48);
+  dynamics.anchorEnds(f, 1e-9);
+  ASSERT_TRUE(f.baseAnchored);
+  std::vector<Vec3> v;
+  dynamics.velocity(f, f.points, v);
+  EXPECT_NEAR(glm::dot(v[0], dynamics.params().ground.normal), 0.0, 1e-9);
+  EXPECT_GT(glm::length(v[0]), 0.0);
+}
+
+TEST(Filament, BlowUpIsReportedNotHidden) {
+  Filament f;
+  f.points = ring(1.0, 32);
+  f.closed = true;
+  f.points[5].x = std::numeric_limits<double>::quiet_NaN();
+  FilamentDynamics dynamics(freeSpace(1.0, 1e-3));
+  try {
+    dynamics.step(f, 1e-3, 0.5);
+    FAIL() << "a non-finite vertex must stop the run";
+  } catch (const Error &e) {
+    EXPECT_NE(std::string(e.what()).find("blew up"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("time.dt"), std::string::npos);
+  }
+}
+
+TEST(Filament, RemeshKeepsSegmentsInTheBand) {
+  FilamentParams p;
+  p.circulation = 1.0;
+  p.coreRadius = 1e-3;
+  p.hasGround = false;
+  p.targetSegmentLength = 1.0;
+  FilamentDynamics dynamics(p);
+  Filament f;
+  // Uneven spacing along a gentle arc: lengths 0.2 … 3.1.
+  double x = 0.0;
+  for (double l : {1.0, 0.2, 1.0, 3.1, 1.0, 0.3, 0.3, 1.2}) {
+    f.points.emplace_back(x, 0.01 * x * x, 0.0);
+    x += l;
+  }
+  f.points.emplace_back(x, 0.01 * x * x, 0.0);
+  const Vec3 first = f.points.front(), last = f.points.back();
+  EXPECT_TRUE(dynamics.remesh(f));
+  for (std::size_t j = 0; j + 1 < f.points.size(); ++j) {
+    const double l = glm::length(f.points[j + 1] - f.points[j]);
+    EXPECT_GE(l, 0.5 - 1e-12);
+    EXPECT_LE(l, 1.5 + 1e-12);
+  }
+  EXPECT_EQ(f.points.front(), first);
+  EXPECT_EQ(f.points.back(), last);
+  EXPECT_FALSE(dynamics.remesh(f));
+}
+
+TEST(CurveResampling, EqualArcLengthAndEndsKept) {
+  const std::vector<Vec3> cp = {Vec3(0, 0, 0), Vec3(10, 0, 40), Vec3(60, 30, 100),
+                                Vec3(70, 80, 200)};
+  const std::vector<Vec3> pts = resampleCurve(cp, CurveInterpolation::Spline, false, 64);
+  ASSERT_EQ(pts.size(), 65u);
+  EXPECT_EQ(pts.front(), cp.front());
+  EXPECT_EQ(pts.back(), cp.back());
+  const double mean = polylineLength(pts, false) / 64;
+  for (std::size_t j = 0; j + 1 < pts.size(); ++j)
+    EXPECT_NEAR(glm::length(pts[j + 1] - pts[j]), mean, 1e-3 * mean);
+}
+
+TEST(CurveResampling, PolylineOfALineIsExact) {
+  const std::vector<Vec3> pts =
+      resampleCurve({Vec3(0, 0, 0), Vec3(0, 0, 3), Vec3(0, 0, 10)}, CurveInterpolation::Polyline,
+                    false, 10);
+  ASSERT_EQ(pts.size(), 11u);
+  for (int i = 0; i <= 10; ++i)
+    EXPECT_NEAR(pts[std::size_t(i)].z, double(i), 1e-12);
+}
+
+TEST(CurveResampling, ClosedSplineThroughCircleIsACircle) {
+  const std::vector<Vec3> pts =
+      resampleCurve(ring(2.0, 12), CurveInterpolation::Spline, true, 96);
+  ASSERT_EQ(pts.size(), 96u);
+  for (const Vec3 &q : pts)
+    EXPECT_NEAR(glm::length(q), 2.0, 5e-3);
+}
+
+TEST(CurveResampling, RejectsDegenerateCurves) {
+  EXPECT_THROW(resampleCurve({Vec3(1, 2, 3)}, CurveInterpolation::Spline, false, 8), Error);
+  EXPECT_THROW(resampleCurve({Vec3(1, 2, 3), Vec3(1, 2, 3)}, CurveInterpolation::Spline, false, 8),
+               Error);
+}
+
+TEST(FilamentFrames, OrthonormalAndUntwistedForAPlanarCurve) {
+  Filament f;
+  f.points = resampleCurve({Vec3(0, 0, 0), Vec3(30, 0, 200), Vec3(150, 0, 400), Vec3(170, 0, 600)},
+                           CurveInterpolation::Spline, false, 40);
+  FilamentParams p;
+  p.coreRadius = 0.5;
+  FilamentDynamics dynamics(p);
+  dynamics.anchorEnds(f, 1e-9);
+  const FilamentGeometry g = filamentGeometry(f, dynamics);
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    EXPECT_NEAR(glm::length(g.tangent[i]), 1.0, 1e-12);
+    EXPECT_NEAR(glm::length(g.normal[i]), 1.0, 1e-12);
+    EXPECT_NEAR(glm::dot(g.tangent[i], g.normal[i]), 0.0, 1e-12);
+    EXPECT_NEAR(glm::dot(g.binormal[i], glm::cross(g.tangent[i], g.normal[i])), 1.0, 1e-12);
+    // Parallel transport of a curve in the xz plane: the frame vector that starts normal to
+    // the plane (±y) stays exactly so at every vertex, i.e. the frame does not twist.
+    const Vec3 &offPlane = std::abs(g.normal[0].y) > 0.5 ? g.normal[i] : g.binormal[i];
+    EXPECT_NEAR(std::abs(offPlane.y), 1.0, 1e-12) << "vertex " << i;
+  }
+  EXPECT_DOUBLE_EQ(g.arcLength.front(), 0.0);
+  EXPECT_NEAR(g.arcLength.back(), polylineLength(f.points, false), 1e-9);
+  EXPECT_GT(g.curvature[20], 0.0);
+}

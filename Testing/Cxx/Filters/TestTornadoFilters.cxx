@@ -1,0 +1,391 @@
+// The VTK layer against the engine: the Tornado source's outputs carry what the engine
+// computes (same particles, same ids), TornadoVelocity on an image grid equals the engine's
+// flow at those points through both of its paths (Tornado input, scene file), time scrubbing
+// (forward, back, forward) gives bit for bit the frame of a fresh source, and bad input is
+// reported without output.
+#include "vtkTornadoSource.h"
+#include "vtkTornadoVelocity.h"
+#include "vtkTwisterForgeConvert.h"
+
+#include "Funnel/FunnelFlow.h"
+#include "Scene/Scene.h"
+#include "Terrain/Terrain.h"
+#include "Bodies/Solids.h"
+#include "TornadoSimulation.h"
+
+#include <vtkCellData.h>
+#include <vtkCommand.h>
+#include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkTable.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace {
+
+std::string defaultScenePath() { return std::string(TWISTERFORGE_SOURCE_DIR) + "/Data/scenes/default.json"; }
+
+// Counts error events of an algorithm (and keeps the last message).
+class ErrorCounter : public vtkCommand {
+public:
+  static ErrorCounter *New() { return new ErrorCounter; }
+  void Execute(vtkObject *, unsigned long, void *data) override {
+    ++count;
+    if (data)
+      last = static_cast<const char *>(data);
+  }
+  int count = 0;
+  std::string last;
+};
+
+vtkSmartPointer<vtkImageData> grid() {
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(9, 9, 9);
+  image->SetOrigin(-120.0, -120.0, 0.0);
+  image->SetSpacing(40.0, 40.0, 130.0);
+  return image;
+}
+
+tf::Scene shortScene() {
+  tf::Scene scene = tf::loadSceneFile(defaultScenePath());
+  scene.time.frames = 12;
+  return scene;
+}
+
+} // namespace
+
+TEST(TornadoSource, OutputsMatchTheEngine) {
+  const tf::Scene scene = shortScene();
+  tf::TornadoSimulation simulation(scene);
+  const int frame = 6;
+  ASSERT_TRUE(simulation.advanceTo(frame));
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  source->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  vtkPolyData *core = vtkPolyData::SafeDownCast(source->GetOutputDataObject(0));
+  ASSERT_EQ(core->GetNumberOfPoints(), vtkIdType(simulation.core().points.size()));
+  for (vtkIdType i = 0; i < core->GetNumberOfPoints(); ++i) {
+    double p[3];
+    core->GetPoint(i, p);
+    const tf::Vec3 &q = simulation.core().points[std::size_t(i)];
+    EXPECT_EQ(p[0], q.x);
+    EXPECT_EQ(p[1], q.y);
+    EXPECT_EQ(p[2], q.z);
+  }
+
+  vtkPolyData *particles = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  ASSERT_NE(simulation.particles(), nullptr);
+  ASSERT_GT(simulation.particles()->count(), 0u);
+  ASSERT_EQ(particles->GetNumberOfPoints(), vtkIdType(simulation.particles()->count()));
+  auto *ids = vtkIdTypeArray::SafeDownCast(particles->GetPointData()->GetArray("ParticleId"));
+  ASSERT_NE(ids, nullptr);
+  for (vtkIdType i = 0; i < particles->GetNumberOfPoints(); ++i) {
+    EXPECT_EQ(ids->GetValue(i), vtkIdType(simulation.particles()->id()[i]));
+    double p[3];
+    particles->GetPoint(i, p);
+    EXPECT_EQ(p[2], simulation.particles()->z()[i]);
+  }
+  for (const char *name : {"Velocity", "Speed", "StreamFunction", "ParticleAge", "r", "z"})
+    EXPECT_NE(particles->GetPointData()->GetArray(name), nullptr) << name;
+
+  vtkPolyData *funnel = vtkPolyData::SafeDownCast(source->GetOutputDataObject(2));
+  ASSERT_GT(funnel->GetNumberOfCells(), 0);
+  // The funnel surface is the Ψ = 0 stream surface (SPEC §6): |Ψ| ≤ 1e-6 α·(1 m).
+  vtkDataArray *psi = funnel->GetPointData()->GetArray("StreamFunction");
+  ASSERT_NE(psi, nullptr);
+  for (vtkIdType i = 0; i < psi->GetNumberOfTuples(); ++i)
+    ASSERT_LT(std::abs(psi->GetTuple1(i)), 1e-6 * scene.funnel.alpha) << "point " << i;
+  EXPECT_NE(funnel->GetPointData()->GetArray("Height"), nullptr);
+
+  vtkPolyData *glyphs = vtkPolyData::SafeDownCast(source->GetOutputDataObject(3));
+  EXPECT_GT(glyphs->GetNumberOfPoints(), 0);
+  EXPECT_NE(glyphs->GetPointData()->GetArray("Speed"), nullptr);
+
+  vtkTable *profile = vtkTable::SafeDownCast(source->GetOutputDataObject(4));
+  ASSERT_NE(profile, nullptr);
+  EXPECT_EQ(profile->GetNumberOfColumns(), 1 + vtkIdType(scene.funnel.keyframes.size()) + 1);
+  // The first keyframe's column interpolates its control points (z = 0 is a sample).
+  EXPECT_NEAR(profile->GetValue(0, 1).ToDouble(), scene.funnel.keyframes[0].profile[0].y, 1e-9);
+}
+
+TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
+  const tf::Scene scene = shortScene();
+  const int frame = 4;
+  tf::TornadoSimulation simulation(scene);
+  ASSERT_TRUE(simulation.advanceTo(frame));
+  const tf::FlowField &flow = simulation.flow();
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  vtkNew<vtkTornadoVelocity> viaTornado;
+  viaTornado->SetInputData(grid());
+  viaTornado->SetTornadoConnection(source->GetOutputPort(0));
+  viaTornado->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  vtkNew<vtkTornadoVelocity> viaScene;
+  viaScene->SetInputData(grid());
+  viaScene->SetSceneFile(defaultScenePath().c_str());
+  viaScene->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  for (vtkTornadoVelocity *filter : {viaTornado.Get(), viaScene.Get()}) {
+    vtkImageData *out = vtkImageData::SafeDownCast(filter->GetOutputDataObject(0));
+    ASSERT_NE(out, nullptr);
+    ASSERT_EQ(out->GetNumberOfPoints(), 9 * 9 * 9);
+    vtkDataArray *velocity = out->GetPointData()->GetArray("Velocity");
+    vtkDataArray *psi = out->GetPointData()->GetArray("StreamFunction");
+    vtkDataArray *r = out->GetPointData()->GetArray("r");
+    ASSERT_TRUE(velocity && psi && r && out->GetPointData()->GetArray("Speed") &&
+                out->GetPointData()->GetArray("z"));
+    for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
+      double x[3];
+      out->GetPoint(i, x);
+      const tf::FlowSample expected = tf::flowVelocity(flow, x[0], x[1], x[2]);
+      double v[3];
+      velocity->GetTuple(i, v);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(v[c], expected.velocity[c]) << "point " << i;
+      ASSERT_EQ(psi->GetTuple1(i), expected.psi);
+      ASSERT_EQ(r->GetTuple1(i), expected.r);
+    }
+  }
+}
+
+TEST(TornadoVelocity, NonFinitePointsGetNaNAndOneWarning) {
+  // Points 1 (NaN x), 3 (+inf z) and 4 (-inf y) are not finite; 0 and 2 are ordinary points.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double coords[5][3] = {
+    {30.0, -20.0, 100.0}, {nan, 0.0, 50.0}, {-60.0, 10.0, 400.0}, {0.0, 0.0, inf}, {5.0, -inf, 1.0}};
+  const bool finite[5] = {true, false, true, false, false};
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  for (const auto &x : coords)
+    points->InsertNextPoint(x);
+  vtkNew<vtkPolyData> probe;
+  probe->SetPoints(points);
+
+  const tf::Scene scene = shortScene();
+  const int frame = 4;
+  tf::TornadoSimulation simulation(scene);
+  ASSERT_TRUE(simulation.advanceTo(frame));
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  vtkNew<vtkTornadoVelocity> viaTornado;
+  viaTornado->SetTornadoConnection(source->GetOutputPort(0));
+  vtkNew<vtkTornadoVelocity> viaScene;
+  viaScene->SetSceneFile(defaultScenePath().c_str());
+  for (vtkTornadoVelocity *filter : {viaTornado.Get(), viaScene.Get()}) {
+    filter->SetInputData(probe);
+    vtkNew<ErrorCounter> warnings, errors;
+    filter->AddObserver(vtkCommand::WarningEvent, warnings);
+    filter->AddObserver(vtkCommand::ErrorEvent, errors);
+    filter->UpdateTimeStep(frame * scene.time.frameInterval);
+    EXPECT_EQ(errors->count, 0) << errors->last;
+    EXPECT_EQ(warnings->count, 1);
+    EXPECT_NE(warnings->last.find("3 of 5 input points"), std::string::npos) << warnings->last;
+    vtkPolyData *out = vtkPolyData::SafeDownCast(filter->GetOutputDataObject(0));
+    ASSERT_NE(out, nullptr);
+    ASSERT_EQ(out->GetNumberOfPoints(), 5);
+    vtkPointData *pd = out->GetPointData();
+    for (const char *name : {"Velocity", "Speed", "StreamFunction", "r", "z"}) {
+      vtkDataArray *a = pd->GetArray(name);
+      ASSERT_NE(a, nullptr) << name;
+      for (vtkIdType i = 0; i < 5; ++i)
+        for (int c = 0; c < a->GetNumberOfComponents(); ++c) {
+          const double value = a->GetComponent(i, c);
+          if (finite[i])
+            EXPECT_TRUE(std::isfinite(value)) << name << " point " << i;
+          else
+            EXPECT_TRUE(std::isnan(value)) << name << " point " << i << " is " << value;
+        }
+    }
+    // The finite points are sampled as always: the engine's flow there.
+    for (vtkIdType i : {0, 2}) {
+      const tf::FlowSample expected =
+        tf::flowVelocity(simulation.flow(), coords[i][0], coords[i][1], coords[i][2]);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(pd->GetArray("Velocity")->GetComponent(i, c), expected.velocity[c]);
+      EXPECT_EQ(pd->GetArray("StreamFunction")->GetTuple1(i), expected.psi);
+    }
+  }
+}
+
+TEST(TornadoSource, ScrubbingGivesTheFreshFrameBitForBit) {
+  const double t4 = 4 * 0.04, t2 = 2 * 0.04;
+  vtkNew<vtkTornadoSource> scrubbed;
+  scrubbed->SetSceneFile(defaultScenePath().c_str());
+  scrubbed->UpdateTimeStep(t4);
+  scrubbed->UpdateTimeStep(t2);
+  scrubbed->UpdateTimeStep(t4);
+  vtkNew<vtkTornadoSource> fresh;
+  fresh->SetSceneFile(defaultScenePath().c_str());
+  fresh->UpdateTimeStep(t4);
+  for (int port : {0, 1}) {
+    vtkPolyData *a = vtkPolyData::SafeDownCast(scrubbed->GetOutputDataObject(port));
+    vtkPolyData *b = vtkPolyData::SafeDownCast(fresh->GetOutputDataObject(port));
+    ASSERT_EQ(a->GetNumberOfPoints(), b->GetNumberOfPoints());
+    ASSERT_GT(a->GetNumberOfPoints(), 0);
+    for (vtkIdType i = 0; i < a->GetNumberOfPoints(); ++i) {
+      double p[3], q[3];
+      a->GetPoint(i, p);
+      b->GetPoint(i, q);
+      ASSERT_EQ(p[0], q[0]);
+      ASSERT_EQ(p[1], q[1]);
+      ASSERT_EQ(p[2], q[2]);
+    }
+  }
+}
+
+TEST(TornadoVelocity, WithoutTornadoIsAnErrorAndEmpty) {
+  vtkNew<vtkTornadoVelocity> filter;
+  filter->SetInputData(grid());
+  vtkNew<ErrorCounter> errors;
+  filter->AddObserver(vtkCommand::ErrorEvent, errors);
+  filter->Update();
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("Scene File"), std::string::npos) << errors->last;
+  EXPECT_EQ(vtkImageData::SafeDownCast(filter->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
+
+TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
+  vtkNew<vtkTornadoSource> source;
+  source->SetCirculation(0.0);
+  vtkNew<ErrorCounter> errors;
+  source->AddObserver(vtkCommand::ErrorEvent, errors);
+  source->Update();
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("core.circulation"), std::string::npos) << errors->last;
+  EXPECT_NE(errors->last.find("Circulation"), std::string::npos) << errors->last;
+  for (int port = 0; port < 4; ++port)
+    EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(port))->GetNumberOfPoints(), 0);
+  // Fixed, it works again.
+  source->SetCirculation(1.0e4);
+  source->Update();
+  EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
+
+// The Terrain input (issue 4): a 2D image with an elevation array becomes the TIN on output
+// port 5 (Elevation = z, unit Normals), the core's base sits on it; a missing array and a plane
+// terrain type behave as documented.
+TEST(TornadoSource, TerrainInputImage) {
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(41, 41, 1);
+  image->SetOrigin(-1000.0, -1000.0, 0.0);
+  image->SetSpacing(50.0, 50.0, 1.0);
+  vtkNew<vtkDoubleArray> elevation;
+  elevation->SetName("elevation");
+  elevation->SetNumberOfTuples(41 * 41);
+  for (int j = 0; j < 41; ++j)
+    for (int i = 0; i < 41; ++i) {
+      const double x = -1000.0 + 50.0 * i, y = -1000.0 + 50.0 * j;
+      elevation->SetValue(j * 41 + i, 20.0 * std::sin(x / 300.0) * std::cos(y / 400.0));
+    }
+  image->GetPointData()->AddArray(elevation);
+  vtkNew<vtkTornadoSource> source;
+  source->SetInputData(0, image);
+  source->SetTerrainType(1);
+  source->SetFrames(3);
+  source->SetParticlesPerStep(2);
+  source->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "elevation");
+  vtkNew<ErrorCounter> errors;
+  source->AddObserver(vtkCommand::ErrorEvent, errors);
+  source->UpdateTimeStep(2 * 0.04);
+  ASSERT_EQ(errors->count, 0) << errors->last;
+  vtkPolyData *terrain = vtkPolyData::SafeDownCast(source->GetOutputDataObject(5));
+  ASSERT_EQ(terrain->GetNumberOfPoints(), 41 * 41);
+  EXPECT_EQ(terrain->GetNumberOfPolys(), 2 * 40 * 40);
+  vtkDataArray *z = terrain->GetPointData()->GetArray("Elevation");
+  vtkDataArray *n = terrain->GetPointData()->GetArray("Normals");
+  ASSERT_TRUE(z && n);
+  for (vtkIdType i = 0; i < terrain->GetNumberOfPoints(); i += 97) {
+    EXPECT_EQ(z->GetTuple1(i), terrain->GetPoint(i)[2]);
+    const double *v = n->GetTuple3(i);
+    EXPECT_NEAR(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], 1.0, 1e-12);
+    EXPECT_GT(v[2], 0.0);
+  }
+  vtkPolyData *core = vtkPolyData::SafeDownCast(source->GetOutputDataObject(0));
+  ASSERT_GT(core->GetNumberOfPoints(), 0);
+  // The default core's base (0, 0, 0) is on this terrain (h(0, 0) = 0); after two frames it
+  // has moved and is still on the surface: the TIN of the same samples, built by the engine.
+  std::vector<double> heights(41 * 41);
+  for (int k = 0; k < 41 * 41; ++k)
+    heights[std::size_t(k)] = elevation->GetValue(k);
+  const double origin[2] = {-1000.0, -1000.0}, spacing[2] = {50.0, 50.0};
+  const tf::TerrainSurface tin(tf::TerrainSamples::fromGrid(origin, spacing, 41, 41, heights));
+  const double *base = core->GetPoint(0);
+  double h = 0.0;
+  tf::Vec3 normal;
+  ASSERT_TRUE(tin.heightAt(base[0], base[1], h, normal));
+  EXPECT_NEAR(base[2], h, 1e-9);
+  EXPECT_GT(std::hypot(base[0], base[1]), 0.01); // it did move
+
+  // A missing array: an error naming it and the arrays there are; empty outputs.
+  source->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "nope");
+  source->UpdateTimeStep(0.04);
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("no elevation array \"nope\""), std::string::npos) << errors->last;
+  EXPECT_NE(errors->last.find("\"elevation\""), std::string::npos) << errors->last;
+  EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+  // A plane terrain ignores the input: port 5 is the plane's square.
+  const int before = errors->count;
+  source->SetTerrainType(0);
+  source->UpdateTimeStep(0.04);
+  EXPECT_EQ(errors->count, before) << errors->last;
+  EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(5))->GetNumberOfPoints(), 4);
+}
+
+// Issue 9: the Debris (6) and Solids (7) ports of the source, and the pieces of a vtkPolyData.
+TEST(TornadoFilters, DebrisAndSolidsPorts) {
+  vtkNew<vtkTornadoSource> source;
+  source->SetParticlesPerStep(0);
+  source->SetSwirl(1);
+  source->SetFrames(3);
+  source->SetDebrisCount(50);
+  source->SetSolidsSource(1);
+  source->SetSolidsPosition(50.0, 0.0, 0.0);
+  ASSERT_EQ(source->GetNumberOfOutputPorts(), 8);
+  source->UpdateTimeStep(source->GetFrameTime(1));
+  vtkPolyData *debris = vtkPolyData::SafeDownCast(source->GetOutputDataObject(6));
+  ASSERT_NE(debris, nullptr);
+  EXPECT_EQ(debris->GetNumberOfPoints(), 50);
+  for (const char *name : {"Velocity", "Speed", "Mass", "Size", "DebrisId", "Age"})
+    EXPECT_NE(debris->GetPointData()->GetArray(name), nullptr) << name;
+  vtkPolyData *solids = vtkPolyData::SafeDownCast(source->GetOutputDataObject(7));
+  ASSERT_NE(solids, nullptr);
+  EXPECT_EQ(solids->GetNumberOfCells(), 72 * 12); // the default house: 72 planks
+  EXPECT_NE(solids->GetCellData()->GetArray("PieceId"), nullptr);
+  EXPECT_NE(solids->GetCellData()->GetArray("Broken"), nullptr);
+  EXPECT_NE(solids->GetPointData()->GetArray("Velocity"), nullptr);
+
+  // Back into pieces: by the PieceId cell array, and (without it) by connected components.
+  std::vector<tf::SolidPiece> pieces;
+  std::string error;
+  ASSERT_TRUE(tfvtk::PiecesFromPolyData(solids, pieces, error)) << error;
+  EXPECT_EQ(pieces.size(), 72u);
+  vtkNew<vtkPolyData> copy;
+  copy->DeepCopy(solids);
+  copy->GetCellData()->RemoveArray("PieceId");
+  ASSERT_TRUE(tfvtk::PiecesFromPolyData(copy, pieces, error)) << error;
+  EXPECT_EQ(pieces.size(), 72u);
+  for (const tf::SolidPiece &p : pieces) {
+    EXPECT_EQ(p.vertices.size(), 8u);
+    EXPECT_EQ(p.triangles.size(), 12u);
+    EXPECT_NO_THROW(tf::massProperties(p));
+  }
+  vtkNew<vtkPolyData> empty;
+  EXPECT_FALSE(tfvtk::PiecesFromPolyData(empty, pieces, error));
+  EXPECT_NE(error.find("solids"), std::string::npos);
+}

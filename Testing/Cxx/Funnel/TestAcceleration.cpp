@@ -1,0 +1,927 @@
+// The accelerations of SPEC §8 against the plain computations they replace:
+//  * the segment tree's nearest segment and the precomputed span coefficients give the SAME
+//    closest point as the linear scan (bit for bit);
+//  * the vectorized exact Biot–Savart sums (funnel swirl, core self-induction) equal the
+//    per-segment sums of BiotSavart.h to round-off;
+//  * the tree's approximate swirl (near segments exact, far chains by their chords) stays
+//    within its stated error bound and within 1e-3 of the exact swirl over many random
+//    points, and is continuous across the blending bands;
+//  * the core's tree (long cores) stays within its bound;
+//  * results do not depend on the thread count, and rebuilding a snapshot allocates nothing.
+// Timings are not tested here (Testing/Benchmark, Documentation/performance.md).
+#include "Core/BiotSavart.h"
+#include "Core/CurveResampling.h"
+#include "Core/Filament.h"
+#include "Funnel/FunnelFlow.h"
+#include "Core/LocalInduction.h"
+#include "Particles/ParticleKernels.h"
+#include "Particles/Particles.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Funnel/SegmentTree.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+using namespace tf;
+
+namespace {
+
+Vec3 toVec(const double *p) { return Vec3(p[0], p[1], p[2]); }
+
+/// The rope tornado of Data/scenes/default.json, resampled into `segments`.
+Filament ropeCore(int segments) {
+  Filament f;
+  const std::vector<Vec3> pts = {
+      {0, 0, 0}, {40, 10, 250}, {150, 60, 520}, {210, 140, 800}, {200, 220, 1000}};
+  f.points = resampleCurve(pts, CurveInterpolation::Spline, false, segments);
+  return f;
+}
+
+/// A core that comes back near itself: a half ring of radius 200 m standing on the ground,
+/// its feet 400 m apart (the far segments of one leg are near the other's funnel).
+Filament archCore(int segments) {
+  Filament f;
+  for (int i = 0; i <= segments; ++i) {
+    const double phi = kPi * i / segments;
+    f.points.emplace_back(200.0 * std::cos(phi), 30.0 * std::sin(2.0 * phi), 200.0 * std::sin(phi));
+  }
+  return f;
+}
+
+Filament straightCore(int segments) {
+  Filament f;
+  for (int i = 0; i <= segments; ++i)
+    f.points.emplace_back(0.0, 0.0, 1000.0 * i / segments);
+  return f;
+}
+
+FilamentParams coreParams(const Filament &f, int segments) {
+  FilamentParams p;
+  p.circulation = 25000.0;
+  const double length = polylineLength(f.points, false);
+  p.coreRadius = std::min(0.0005 * length, 0.1 * length / segments);
+  return p;
+}
+
+ProfileKeyframes ropeProfile() {
+  return ProfileKeyframes(
+      {ProfileKeyframes::Keyframe{0.0, {{0.0, 35.0}, {150.0, 28.0}, {500.0, 40.0}, {1000.0, 90.0}}}});
+}
+
+FunnelSettings funnel(SwirlMode swirl) {
+  FunnelSettings s;
+  s.alpha = 50.0;
+  s.swirl = swirl;
+  return s;
+}
+
+/// Random points around the core: a random arc length (a little beyond the ends too), a
+/// random direction perpendicular to the chord there, r from 0.1 m to 2.5 f with f = 40..90 m.
+std::vector<Vec3> pointsAround(const Filament &f, int count, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> out;
+  const std::size_t n = f.points.size();
+  for (int k = 0; k < count; ++k) {
+    const double s = -0.05 + 1.1 * u(rng);
+    const double at = std::clamp(s, 0.0, 1.0) * double(n - 1);
+    const std::size_t j = std::min(std::size_t(at), n - 2);
+    const Vec3 a = f.points[j], b = f.points[j + 1];
+    const Vec3 t = glm::normalize(b - a);
+    Vec3 e1 = glm::normalize(glm::cross(t, std::abs(t.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(1, 0, 0)));
+    const Vec3 e2 = glm::cross(t, e1);
+    const double phi = 2.0 * kPi * u(rng);
+    const double r = 0.1 + 200.0 * u(rng) * u(rng);
+    Vec3 x = a + (at - double(j)) * (b - a) + (s - std::clamp(s, 0.0, 1.0)) * 1000.0 * t +
+             r * (std::cos(phi) * e1 + std::sin(phi) * e2);
+    if (x.z < 0.0)
+      x.z = -x.z; // the air is above the ground
+    out.push_back(x);
+  }
+  return out;
+}
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+} // namespace
+
+// ---- Closest point: the tree gives exactly what the scan gives --------------------------------
+
+namespace {
+/// The reference: the linear scan's nearest segment (lowest index on ties), its squared distance
+/// and foot.
+int scanNearest(const FlowField &ff, const double p[3], double &d2Out, double &sOut) {
+  int best = 0;
+  double bd2 = 1e300, bs = 0.0;
+  for (int j = 0; j < ff.nVertices - 1; ++j) {
+    double s;
+    const double d2 = corePolylineDistance2(ff, j, p, s);
+    if (d2 < bd2) {
+      bd2 = d2;
+      best = j;
+      bs = s;
+    }
+  }
+  d2Out = bd2;
+  sOut = bs;
+  return best;
+}
+} // namespace
+
+TEST(SegmentTree, NearestSegmentIsTheScansBitForBit) {
+  for (int segments : {1, 2, 3, 7, 64, 100, 1024}) {
+    for (int shape = 0; shape < 3; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments)
+                                    : (shape == 1 ? archCore(segments) : straightCore(segments));
+      FlowFieldStorage storage;
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      ASSERT_GE(ff.treeLeaves, segments);
+      std::vector<Vec3> points = pointsAround(f, 3000, 11u + unsigned(segments));
+      // Far away, on vertices (ties between two segments), on the core itself.
+      points.push_back(Vec3(5000.0, -3000.0, 2000.0));
+      for (std::size_t i = 0; i < f.points.size(); i += 7)
+        points.push_back(f.points[i]);
+      points.push_back(0.5 * (f.points[0] + f.points[1]));
+      for (const Vec3 &x : points) {
+        const double p[3] = {x.x, x.y, x.z};
+        double scanD2, scanS;
+        const int scan = scanNearest(ff, p, scanD2, scanS);
+        double d2, s;
+        const int tree = coreTreeNearestSegment(ff, p, d2, s);
+        ASSERT_EQ(tree, scan) << segments << " " << shape << " " << x.x << " " << x.y << " " << x.z;
+        ASSERT_TRUE(sameBits(d2, scanD2));
+        ASSERT_TRUE(sameBits(s, scanS));
+      }
+    }
+  }
+}
+
+TEST(SegmentTree, ClosestPointAndFlowAreUnchangedBitForBit) {
+  // The snapshot's accelerations (tree, span coefficients) against the same snapshot without
+  // them: the same closest point and the same local-swirl velocity, to the bit.
+  for (int segments : {5, 64, 300}) {
+    const Filament f = ropeCore(segments);
+    FlowFieldStorage storage;
+    const FlowField fast = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    FlowField plain = fast;
+    plain.spanCoefficients = nullptr;
+    plain.treeNodes = nullptr;
+    plain.treeLeaves = 0;
+    plain.curveDeviation = -1.0; // every candidate span searched
+    for (const Vec3 &x : pointsAround(f, 2000, 3u)) {
+      const CorePoint a = coreClosestPoint(fast, x.x, x.y, x.z);
+      const CorePoint b = coreClosestPoint(plain, x.x, x.y, x.z);
+      ASSERT_EQ(a.span, b.span);
+      ASSERT_TRUE(sameBits(a.u, b.u) && sameBits(a.z, b.z));
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(sameBits(a.point[k], b.point[k]) && sameBits(a.tangent[k], b.tangent[k]));
+      const FlowSample fa = flowVelocity(fast, x.x, x.y, x.z);
+      const FlowSample fb = flowVelocity(plain, x.x, x.y, x.z);
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(sameBits(fa.velocity[k], fb.velocity[k]));
+    }
+  }
+}
+
+// ---- Skipped spans: the curve's deviation from its chords -------------------------------------
+
+TEST(SpanSkip, CurveDeviationBoundsEverySpansDistanceFromItsChord) {
+  // FlowField::curveDeviation against the span-to-chord distance sampled at 1001 points of
+  // every span; the bound must hold, and be useful: u(u − 1)(a + b u) is bounded by u(1 − u)
+  // <= 1/4 times |a + b u| at its larger end, so for smooth cores (a ≈ a + b) the sampled
+  // maximum is close to it (measured: 0.89 of it for 16 rope segments, 0.97 for 64).
+  for (const Filament &f : {ropeCore(64), ropeCore(16), archCore(24), archCore(160)}) {
+    const int segments = int(f.points.size()) - 1;
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                       funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    ASSERT_GT(ff.curveDeviation, 0.0);
+    double worst = 0.0;
+    for (int j = 0; j < segments; ++j)
+      for (int i = 0; i <= 1000; ++i) {
+        const double u = i / 1000.0;
+        double c[3], d1[3];
+        coreSpanEval(ff, j, u, c, d1);
+        double e2 = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          const double chord = ff.core[3 * j + k] + u * (ff.core[3 * j + 3 + k] - ff.core[3 * j + k]);
+          e2 += (c[k] - chord) * (c[k] - chord);
+        }
+        worst = std::max(worst, std::sqrt(e2));
+      }
+    EXPECT_LE(worst, ff.curveDeviation) << segments;
+    EXPECT_GE(worst, 0.8 * ff.curveDeviation) << segments;
+  }
+}
+
+TEST(SpanSkip, ClosestPointIsTheFullSearchsBitForBitAndSkipsMostNeighbours) {
+  // The closest point with the skip (curveDeviation known) against the same snapshot searching
+  // all three candidate spans (curveDeviation = −1), over points around a gently curved rope
+  // and a strongly curved arch, near the axis and far from it, including the concave side of
+  // vertices; and the skip must actually happen for most neighbouring spans of the rope.
+  long skipped = 0, neighbours = 0;
+  for (const Filament &f : {ropeCore(64), archCore(24), archCore(160), straightCore(10)}) {
+    const int segments = int(f.points.size()) - 1;
+    FlowFieldStorage storage;
+    const FlowField fast = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    FlowField full = fast;
+    full.curveDeviation = -1.0;
+    for (const Vec3 &x : pointsAround(f, 4000, 11u)) {
+      const CorePoint a = coreClosestPoint(fast, x.x, x.y, x.z);
+      const CorePoint b = coreClosestPoint(full, x.x, x.y, x.z);
+      ASSERT_EQ(a.span, b.span) << x.x << " " << x.y << " " << x.z;
+      ASSERT_TRUE(sameBits(a.u, b.u) && sameBits(a.z, b.z));
+      for (int k = 0; k < 3; ++k)
+        ASSERT_TRUE(sameBits(a.point[k], b.point[k]) && sameBits(a.tangent[k], b.tangent[k]));
+      if (segments != 64)
+        continue;
+      // Count the skips of the rope's neighbouring spans the way the kernel decides them.
+      const double p[3] = {x.x, x.y, x.z};
+      double d2, s;
+      const int best = coreTreeNearestSegment(fast, p, d2, s);
+      double bestD2;
+      coreSpanClosest(fast, best, p, s, bestD2);
+      for (int c = best - 1; c <= best + 1; c += 2) {
+        if (c < 0 || c >= segments)
+          continue;
+        ++neighbours;
+        double sc;
+        const double chord2 = corePolylineDistance2(fast, c, p, sc);
+        skipped += coreSpanCannotWin(fast, p, chord2, std::sqrt(bestD2)) ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(skipped, neighbours / 2) << skipped << " of " << neighbours;
+}
+
+TEST(SpanSkip, AChordsDistanceLessTheDeviationNeverExceedsItsSpans) {
+  // What the skip relies on, at points where the curve bulges towards x (the concave side of
+  // a 90-degree fold and of an arch): for every span j, its chord's distance less
+  // curveDeviation is at most the span's own distance (sampled at 2001 points, then the best
+  // sample refined by the span search), and a span that coreSpanCannotWin skips for a
+  // distance D has no point nearer than D. Fails with curveDeviation = 0 (checked).
+  Filament fold;
+  for (int i = 0; i <= 6; ++i)
+    fold.points.emplace_back(i <= 3 ? 0.0 : 100.0 * (i - 3), 0.0, i <= 3 ? 100.0 * i : 300.0);
+  long bulging = 0;
+  for (const Filament &f : {fold, archCore(12)}) {
+    const int segments = int(f.points.size()) - 1;
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                       funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    for (const Vec3 &x : pointsAround(f, 600, 17u)) {
+      const double p[3] = {x.x, x.y, x.z};
+      for (int j = 0; j < segments; ++j) {
+        double s;
+        const double chord2 = corePolylineDistance2(ff, j, p, s);
+        double best2 = 1e300, bestU = 0.0;
+        for (int i = 0; i <= 2000; ++i) {
+          double c[3], d1[3];
+          coreSpanEval(ff, j, i / 2000.0, c, d1);
+          const double d2 = (c[0] - p[0]) * (c[0] - p[0]) + (c[1] - p[1]) * (c[1] - p[1]) +
+                            (c[2] - p[2]) * (c[2] - p[2]);
+          if (d2 < best2) {
+            best2 = d2;
+            bestU = i / 2000.0;
+          }
+        }
+        double refined2;
+        coreSpanClosest(ff, j, p, bestU, refined2);
+        const double spanDistance = std::sqrt(std::min(best2, refined2));
+        bulging += spanDistance < std::sqrt(chord2) ? 1 : 0;
+        ASSERT_LE(std::sqrt(chord2) - ff.curveDeviation, spanDistance + 1e-9)
+            << "span " << j << " at " << x.x << " " << x.y << " " << x.z;
+        // A distance just below the span's: the span must not be skipped for it.
+        EXPECT_FALSE(coreSpanCannotWin(ff, p, chord2, spanDistance * (1.0 - 1e-6)));
+      }
+    }
+  }
+  EXPECT_GT(bulging, 100); // the curve does come nearer than its chords at many points
+}
+
+namespace {
+/// The x, y and z of points, as the particle arrays hold them.
+struct Coordinates {
+  std::vector<double> x, y, z;
+};
+Coordinates coordinatesOf(const std::vector<Vec3> &points) {
+  Coordinates c;
+  for (const Vec3 &q : points) {
+    c.x.push_back(q.x);
+    c.y.push_back(q.y);
+    c.z.push_back(q.z);
+  }
+  return c;
+}
+} // namespace
+
+// ---- Warm start: the hinted nearest segment is the search's ------------------------------------
+
+namespace {
+/// The exact distance from p to the nearest segment outside the window [c − 1, c + 1].
+double farDistance(const FlowField &ff, const double p[3], int c) {
+  double lb = 1e300;
+  for (int j = 0; j < ff.nVertices - 1; ++j) {
+    if (j >= c - 1 && j <= c + 1)
+      continue;
+    double s;
+    lb = std::min(lb, std::sqrt(corePolylineDistance2(ff, j, p, s)));
+  }
+  return lb;
+}
+} // namespace
+
+TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
+  // Criterion (CoreCurve.h, coreHintNearest): the hint of x is its nearest segment j and a
+  // lower bound D on the distance to every segment outside the window [j − 1, j + 1]; at x'
+  // with δ = |x' − x| the window's nearest segment b (exact distances at x') is taken only
+  // when d_b(x') < D − δ, since every distance moves by at most δ. Checked against the
+  // exhaustive scan at x' for random points and displacements from 1 µm to 100 m, and for
+  // adversarial points: on the bisector of two segments at a vertex (a tie inside the
+  // window), on the core and on vertices, between the arch's legs (the far leg close),
+  // far away, and NaN; chained hints (D less the distance moved) too.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  long used = 0, total = 0;
+  for (int segments : {1, 2, 3, 7, 64, 300}) {
+    for (int shape = 0; shape < 3; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments)
+                                    : (shape == 1 ? archCore(segments) : straightCore(segments));
+      FlowFieldStorage storage;
+      FlowField tree = makeFlowField(storage, f, coreParams(f, segments),
+                                     funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      FlowField scan = tree; // the hint from the scan (no tree) as well
+      scan.treeNodes = nullptr;
+      scan.treeLeaves = 0;
+      std::vector<Vec3> points = pointsAround(f, 1500, 31u + unsigned(segments));
+      for (std::size_t i = 0; i < f.points.size(); i += 3) {
+        points.push_back(f.points[i]);
+        if (i > 0 && i + 1 < f.points.size()) { // the bisector plane at vertex i, off the core
+          const Vec3 a = glm::normalize(f.points[i] - f.points[i - 1]);
+          const Vec3 b = glm::normalize(f.points[i + 1] - f.points[i]);
+          Vec3 n = glm::cross(a, b);
+          if (glm::length(n) < 1e-9)
+            n = glm::cross(a, Vec3(1, 0, 0));
+          points.push_back(f.points[i] + 37.0 * glm::normalize(glm::cross(n, a + b)));
+        }
+      }
+      points.push_back(Vec3(0.0, 0.0, 150.0)); // between the arch's legs
+      points.push_back(Vec3(5000.0, -3000.0, 2000.0));
+      for (const FlowField *ff : {&tree, &scan}) {
+        for (const Vec3 &x0 : points) {
+          const double p[3] = {x0.x, x0.y, x0.z};
+          CoreHint hint;
+          double d2, s, sd2, ss;
+          const int j = coreNearestSegmentHinted(*ff, p, d2, s, nullptr, &hint);
+          ASSERT_EQ(j, scanNearest(*ff, p, sd2, ss));
+          ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
+          ASSERT_EQ(hint.segment, j);
+          ASSERT_LE(hint.far, farDistance(*ff, p, j)); // a lower bound
+          for (int trial = 0; trial < 6; ++trial) {
+            const double scale = std::pow(10.0, -6.0 + 8.0 * (0.5 + 0.5 * u(rng)));
+            const double q[3] = {p[0] + scale * u(rng), p[1] + scale * u(rng),
+                                 p[2] + scale * u(rng)};
+            CoreHint next;
+            double hd2, hs;
+            const int h = coreNearestSegmentHinted(*ff, q, hd2, hs, &hint, &next);
+            const int e = scanNearest(*ff, q, sd2, ss);
+            ASSERT_EQ(h, e) << segments << " " << shape << " " << scale;
+            ASSERT_TRUE(sameBits(hd2, sd2) && sameBits(hs, ss));
+            used += coreHintHolds(*ff, hint, q) ? 1 : 0;
+            ++total;
+            // The next hint (chained or fresh) is sound at q.
+            ASSERT_LE(next.far, farDistance(*ff, q, next.segment));
+            // … and a second hop from it too.
+            const double q2[3] = {q[0] + 0.01 * u(rng), q[1] + 0.01 * u(rng), q[2]};
+            const int h2 = coreNearestSegmentHinted(*ff, q2, hd2, hs, &next, nullptr);
+            ASSERT_EQ(h2, scanNearest(*ff, q2, sd2, ss));
+            ASSERT_TRUE(sameBits(hd2, sd2) && sameBits(hs, ss));
+          }
+        }
+      }
+      // NaN: never hinted, no crash.
+      const double nan = std::nan("");
+      const double pn[3] = {nan, 0.0, 0.0};
+      CoreHint hint;
+      hint.segment = 0;
+      hint.far = 1.0;
+      EXPECT_FALSE(coreHintHolds(tree, hint, pn));
+    }
+  }
+  // The certificate must actually be taken often (else the test shows nothing) and not always.
+  EXPECT_GT(used, total / 4);
+  EXPECT_LT(used, total);
+}
+
+TEST(WarmStart, RK2StepIsTheUnhintedStepBitForBit) {
+  // The particle step warm-starts its midpoint stage from its first stage: the same bits as
+  // two plain flowVelocity calls, in both swirl modes, exact and tree swirl.
+  struct Plain {
+    static FlowSample sample(const FlowField &f, double x, double y, double z) {
+      return flowVelocity(f, x, y, z);
+    }
+  };
+  for (int segments : {7, 64, 400}) {
+    for (int mode = 0; mode < 3; ++mode) {
+      const Filament f = mode == 2 ? archCore(segments) : ropeCore(segments);
+      FlowFieldStorage storage;
+      FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                   funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
+                                   ropeProfile(), 0.0);
+      ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
+      const std::vector<Vec3> pts = pointsAround(f, 2000, 41u);
+      Coordinates c = coordinatesOf(pts);
+      std::vector<double> &x = c.x, &y = c.y, &z = c.z;
+      std::vector<double> px = x, py = y, pz = z;
+      ParticleExecution exec;
+      exec.threads = 2;
+      for (int step = 0; step < 3; ++step) {
+        funnelFlowKernels().advect(ff, 0.05, x.data(), y.data(), z.data(), pts.size(), exec);
+        for (std::size_t i = 0; i < pts.size(); ++i)
+          rk2MidpointStep<Plain>(ff, 0.05, px[i], py[i], pz[i]);
+      }
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
+            << segments << " " << mode << " " << i;
+    }
+  }
+}
+
+TEST(WarmStart, CoreMotionBoundsTheVertexDisplacement) {
+  // CoreMotion::update: unknown (−1) at first and when the vertex count changes; otherwise at
+  // least the largest vertex displacement, and only a round-off margin above it.
+  const Filament f = ropeCore(64);
+  const ProfileKeyframes profile = ropeProfile();
+  FlowFieldStorage storage;
+  CoreMotion motion;
+  EXPECT_EQ(motion.update(makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::Local),
+                                        profile, 0.0)),
+            -1.0);
+  Filament g = f;
+  for (std::size_t i = 0; i < g.points.size(); ++i)
+    g.points[i] += Vec3(0.01 * double(i % 5), -0.02 * std::sin(double(i)), i == 17 ? 0.7 : 0.0);
+  double truth = 0.0;
+  for (std::size_t i = 0; i < g.points.size(); ++i)
+    truth = std::max(truth, glm::length(g.points[i] - f.points[i]));
+  const double m =
+      motion.update(makeFlowField(storage, g, coreParams(g, 64), funnel(SwirlMode::Local), profile, 0.0));
+  EXPECT_GE(m, truth);
+  EXPECT_LE(m, truth + 1e-5);
+  const Filament h = ropeCore(65);
+  EXPECT_EQ(motion.update(makeFlowField(storage, h, coreParams(h, 65), funnel(SwirlMode::Local),
+                                        profile, 0.0)),
+            -1.0);
+  motion.reset();
+  EXPECT_EQ(motion.update(makeFlowField(storage, h, coreParams(h, 65), funnel(SwirlMode::Local),
+                                        profile, 0.0)),
+            -1.0);
+}
+
+TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
+  // The persistent hints' certificates over steps in which the core moves (by up to 5 cm a
+  // step, as a tornado's core does at dt = 1 ms): the first stage's nearest segment comes from
+  // the hint's window for most particles, and the positions are the unhinted step's bits.
+  struct Plain {
+    static FlowSample sample(const FlowField &f, double x, double y, double z) {
+      return flowVelocity(f, x, y, z);
+    }
+  };
+  for (int segments : {64, 400}) {
+    const Filament f0 = ropeCore(segments);
+    const std::vector<Vec3> pts = pointsAround(f0, 3000, 5u);
+    Coordinates c = coordinatesOf(pts);
+    std::vector<double> &x = c.x, &y = c.y, &z = c.z;
+    std::vector<double> px = x, py = y, pz = z;
+    std::vector<ParticleHint> hints(pts.size());
+    FlowFieldStorage storage;
+    CoreMotion motion;
+    ParticleExecution exec;
+    exec.threads = 2;
+    long certified = 0, tried = 0;
+    for (int step = 0; step < 6; ++step) {
+      Filament f = f0;
+      for (std::size_t i = 0; i < f.points.size(); ++i) {
+        const double h = f.points[i].z / 1000.0;
+        f.points[i] += Vec3(0.05 * step * h, 0.03 * std::sin(0.3 * step + 3.0 * h), 0.0);
+      }
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      const double m = motion.update(ff);
+      EXPECT_EQ(m < 0.0, step == 0);
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (step > 0) { // would the first stage take its segment from the window?
+          CoreHint in;
+          in.segment = hints[i].segment;
+          in.far = double(hints[i].far) - m;
+          in.point[0] = x[i];
+          in.point[1] = y[i];
+          in.point[2] = z[i];
+          const double p[3] = {x[i], y[i], z[i]};
+          ++tried;
+          certified += in.far > 0.0 && coreHintHolds(ff, in, p) ? 1 : 0;
+        }
+        rk2MidpointStep<Plain>(ff, 0.02, px[i], py[i], pz[i]);
+      }
+      // The particle kernels' own hinted loop (2 threads).
+      funnelFlowKernels().advectHinted(ff, 0.02, x.data(), y.data(), z.data(), hints.data(), m,
+                                       pts.size(), exec);
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
+            << segments << " step " << step << " " << i;
+    }
+    // With 64 segments (17 m) the window's neighbours are metres farther than the nearest
+    // segment for r up to 200 m, and most certificates hold (measured: 81 %); with 400
+    // (2.6 m) that slack is centimetres at these radii and most expire (measured 2 %: the
+    // search runs, seeded, with the same result).
+    if (segments == 64) {
+      EXPECT_GT(certified, tried * 3 / 4) << certified << " of " << tried;
+    }
+  }
+}
+
+TEST(WarmStart, AnyGuessGivesTheScansSegmentBitForBit) {
+  // A persistent hint is a segment index without a certificate (Particles.h): the tree search
+  // starts from its leaf and the siblings of its path. Whatever the guess (right, a
+  // neighbour, far off, out of range), the result must be the scan's (lowest index on ties),
+  // the same bits, and `far` still a lower bound.
+  std::mt19937_64 rng(11);
+  for (int segments : {1, 2, 5, 64, 300}) {
+    for (int shape = 0; shape < 2; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments) : archCore(segments);
+      FlowFieldStorage storage;
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      ASSERT_TRUE(ff.treeNodes != nullptr);
+      std::vector<Vec3> points = pointsAround(f, 800, 7u + unsigned(segments));
+      points.insert(points.end(), f.points.begin(), f.points.end()); // ties at the vertices
+      std::uniform_int_distribution<int> any(0, segments - 1);
+      for (const Vec3 &q : points) {
+        const double p[3] = {q.x, q.y, q.z};
+        double sd2, ss;
+        const int e = scanNearest(ff, p, sd2, ss);
+        for (int guess : {-7, -1, 0, e, e - 1, e + 1, segments - 1, segments, 1 << 20, any(rng)}) {
+          double d2, s, far = 0.0;
+          const int j = coreTreeNearestSegment(ff, p, d2, s, &far, guess);
+          ASSERT_EQ(j, e) << segments << " " << shape << " guess " << guess;
+          ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
+          ASSERT_LE(far, farDistance(ff, p, j) * farDistance(ff, p, j) * (1.0 + 1e-12) + 1e-300);
+          // Through the hinted entry point (a CoreHint without certificate): the same.
+          CoreHint in, out;
+          in.segment = guess;
+          const int h = coreNearestSegmentHinted(ff, p, d2, s, &in, &out);
+          ASSERT_EQ(h, e);
+          ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
+          ASSERT_EQ(out.segment, e);
+          ASSERT_LE(out.far, farDistance(ff, p, e));
+        }
+      }
+      const double nan = std::nan("");
+      const double pn[3] = {nan, 0.0, 0.0};
+      double d2a, sa, d2b, sb;
+      EXPECT_EQ(coreTreeNearestSegment(ff, pn, d2a, sa, nullptr, segments / 2),
+                coreTreeNearestSegment(ff, pn, d2b, sb, nullptr, -1));
+      EXPECT_TRUE(sameBits(d2a, d2b) && sameBits(sa, sb));
+    }
+  }
+}
+
+TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
+  // A whole run of the particle system (seeding in the core tube, removal by lifetime and
+  // domain, the cap dropping the oldest, a checkpoint restored mid-run) through a core that
+  // moves and bends every step, with the persistent per-particle hints (the default) and
+  // without them (kernels with no hinted loop): positions, ages and ids the same bits at
+  // every step, on 1 and 2 threads.
+  ParticleFlowKernels cold = funnelFlowKernels();
+  cold.advectHinted = nullptr;
+  ParticleSettings st;
+  st.perStep = 400;
+  st.max = 6000;
+  st.lifetime = 0.6;
+  st.seed = 3;
+  st.emit = EmitMode::Core;
+  st.emitRadiusFactor = 1.2;
+  st.device = DeviceMode::Cpu;
+  ParticleDomain domain;
+  domain.radius = 260.0;
+  domain.top = 950.0;
+  for (int segments : {64, 300}) {
+    const Filament f0 = ropeCore(segments);
+    ParticleSystem hinted(st), plain(st, cold), threads1(st);
+    ParticleExecution one;
+    one.threads = 1;
+    threads1.setExecution(one);
+    FlowFieldStorage storage;
+    std::size_t most = 0;
+    for (int n = 0; n < 40; ++n) {
+      Filament f = f0;
+      for (std::size_t i = 0; i < f.points.size(); ++i) { // moves and bends
+        const double h = f.points[i].z / 1000.0;
+        f.points[i] += Vec3(6.0 * n * h, 20.0 * std::sin(0.3 * n + 3.0 * h), 0.0);
+      }
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      if (n == 20) { // a checkpoint: the hints restart from none
+        const ParticleState saved = hinted.saveState();
+        hinted.reset();
+        hinted.restoreState(saved);
+      }
+      for (ParticleSystem *ps : {&hinted, &plain, &threads1})
+        ps->step(ff, n, 0.02, GroundPlane(), domain);
+      ASSERT_EQ(hinted.count(), plain.count());
+      ASSERT_EQ(threads1.count(), plain.count());
+      most = std::max(most, hinted.count());
+      for (std::size_t i = 0; i < plain.count(); ++i) {
+        for (const ParticleSystem *ps : {&hinted, &threads1}) {
+          ASSERT_EQ(ps->id()[i], plain.id()[i]) << segments << " step " << n << " " << i;
+          ASSERT_TRUE(sameBits(ps->x()[i], plain.x()[i]) && sameBits(ps->y()[i], plain.y()[i]) &&
+                      sameBits(ps->z()[i], plain.z()[i]) &&
+                      sameBits(ps->age()[i], plain.age()[i]))
+              << segments << " step " << n << " " << i;
+        }
+      }
+    }
+    EXPECT_EQ(most, std::size_t(st.max)); // the cap was reached (the oldest dropped)
+    EXPECT_GT(hinted.stats().expired + hinted.stats().leftDomain + hinted.stats().dropped, 0u);
+  }
+}
+
+// ---- Exact sums: vectorized = per segment, to round-off ----------------------------------------
+
+TEST(BiotSavartSums, VectorizedExactSwirlEqualsTheSegmentSum) {
+  for (int segments : {1, 31, 32, 33, 64, 257}) {
+    const Filament f = archCore(segments);
+    FilamentParams params = coreParams(f, segments);
+    params.ground.point = Vec3(0.0, 0.0, -2.0);
+    params.ground.normal = glm::normalize(Vec3(0.1, 0.05, 1.0));
+    FlowFieldStorage storage;
+    const FlowField ff =
+        makeFlowField(storage, f, params, funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+    std::vector<Vec3> image;
+    for (const Vec3 &q : f.points)
+      image.push_back(params.ground.reflect(q));
+    double worst = 0.0;
+    for (const Vec3 &x : pointsAround(f, 500, 5u)) {
+      const Vec3 expected =
+          polylineVelocity(x, f.points.data(), f.points.size(), false, params.circulation,
+                           params.delta2(), f.points.size()) +
+          polylineVelocity(x, image.data(), image.size(), false, -params.circulation,
+                           params.delta2(), image.size());
+      const double p[3] = {x.x, x.y, x.z};
+      double v[3];
+      coreBiotSavartVelocity(ff, p, v);
+      worst = std::max(worst, glm::length(toVec(v) - expected) / glm::length(expected));
+    }
+    EXPECT_LT(worst, 1e-12) << segments;
+  }
+}
+
+TEST(BiotSavartSums, FilamentVelocityEqualsTheSegmentSums) {
+  // FilamentDynamics::velocity (SoA sums) against BiotSavart.h's polylineVelocity plus LIA,
+  // for an open core with an anchored base on a tilted ground, a free-space ring and a half
+  // ring with both feet down.
+  struct Case {
+    Filament f;
+    FilamentParams p;
+  };
+  std::vector<Case> cases;
+  {
+    Case c{ropeCore(80), FilamentParams()};
+    c.p.circulation = 2.5e4;
+    c.p.coreRadius = 0.5;
+    c.p.top = TopMode::Free;
+    cases.push_back(c);
+  }
+  {
+    Case c{Filament(), FilamentParams()};
+    for (int i = 0; i < 96; ++i)
+      c.f.points.emplace_back(50.0 * std::cos(2 * kPi * i / 96), 50.0 * std::sin(2 * kPi * i / 96),
+                              80.0);
+    c.f.closed = true;
+    c.p.circulation = -3000.0;
+    c.p.coreRadius = 0.2;
+    cases.push_back(c);
+  }
+  {
+    Case c{archCore(70), FilamentParams()};
+    for (Vec3 &q : c.f.points)
+      q.y = 0.0;
+    c.f.points.front().z = c.f.points.back().z = 0.0;
+    c.p.circulation = 1e4;
+    c.p.coreRadius = 0.4;
+    cases.push_back(c);
+  }
+  for (Case &c : cases) {
+    FilamentDynamics dyn(c.p);
+    dyn.anchorEnds(c.f, 1e-6);
+    std::vector<Vec3> v;
+    dyn.velocity(c.f, c.f.points, v);
+    const FilamentParams &p = dyn.params();
+    const std::size_t n = c.f.points.size();
+    std::vector<Vec3> image;
+    for (const Vec3 &q : c.f.points)
+      image.push_back(p.ground.reflect(q));
+    double worst = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool tethered = !c.f.closed && i + 1 == n && !c.f.topAnchored && p.top == TopMode::Tethered;
+      if (tethered)
+        continue;
+      const bool onGround = !c.f.closed && ((i == 0 && c.f.baseAnchored) || (i + 1 == n && c.f.topAnchored));
+      Vec3 e = p.wind + polylineVelocity(c.f.points[i], c.f.points.data(), n, c.f.closed,
+                                         p.circulation, p.delta2(), i);
+      if (p.hasGround)
+        e += polylineVelocity(c.f.points[i], image.data(), n, c.f.closed, -p.circulation,
+                              p.delta2(), onGround ? i : n);
+      Vec3 prev, next;
+      if (dyn.neighbours(c.f, c.f.points, i, prev, next))
+        e += localInductionVelocity(prev, c.f.points[i], next, p.circulation, p.coreRadius);
+      if (onGround)
+        e = p.ground.tangential(e);
+      worst = std::max(worst, glm::length(v[i] - e));
+      scale = std::max(scale, glm::length(e));
+    }
+    EXPECT_LT(worst, 1e-12 * scale);
+  }
+}
+
+// ---- The tree's swirl: within its bound and within 1e-3 ---------------------------------------
+
+TEST(SegmentTree, SwirlErrorIsWithinTheBoundAndBelow1e3) {
+  // For every point (a few beyond the ends too): |v_tree − v_exact| <= the bound the traversal
+  // reports (Σ of the chords' 2 S_k/d_k³ |Γ|/(4π), at most 2 η |Γ|/(2π ρ), ρ = r̃ or, beyond
+  // an end, the distance to the end vertex) plus float round-off (1e-5 |v|); and, in the
+  // funnel (0 <= z <= L), the swirl v_θ = sign(Γ)|v_BS + v_image| within 1e-3 of the exact one
+  // for η = 5e-4 (the bound is then 1e-3 of Γ/(2π r̃); measured up to 6e-4 of v_θ on the arch,
+  // whose far leg and image cancel part of the swirl; 1.6e-4 on the rope core).
+  for (int segments : {64, 160, 1024}) {
+    for (int shape = 0; shape < 2; ++shape) {
+      const Filament f = shape == 0 ? ropeCore(segments) : archCore(segments);
+      FlowFieldStorage storage;
+      FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                   funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+      for (double eta : {5e-4, 1e-3, 2e-3}) {
+        ff.swirlTolerance = eta;
+        double worstRel = 0.0, worstBoundUse = 0.0, worstBound = 0.0;
+        for (const Vec3 &x : pointsAround(f, 4000, 17u + unsigned(segments))) {
+          const double p[3] = {x.x, x.y, x.z};
+          const FlowSample fs = flowVelocity(ff, x.x, x.y, x.z);
+          // The tolerance's length scale as flowVelocity takes it: r̃, and beyond an end the
+          // distance to the end vertex.
+          const double length = ff.arcLength[ff.nVertices - 1];
+          const double beyond = fs.z < 0.0 ? -fs.z : (fs.z > length ? fs.z - length : 0.0);
+          const double rt = std::sqrt(fs.r * fs.r + ff.deltaF2 + beyond * beyond);
+          double exact[3], approx[3], bound = 0.0;
+          coreBiotSavartVelocity(ff, p, exact);
+          coreBiotSavartVelocityTree(ff, p, rt, approx, &bound);
+          const double err = glm::length(toVec(approx) - toVec(exact));
+          const double mag = glm::length(toVec(exact));
+          const double limit = 2.0 * eta * std::abs(ff.circulation) / (2.0 * kPi * rt);
+          ASSERT_LE(bound, limit * (1.0 + 1e-6));
+          ASSERT_LE(err, bound + 1e-5 * mag) << segments << " " << shape << " " << eta;
+          if (beyond == 0.0) // the funnel: v_θ relative error
+            worstRel = std::max(worstRel, std::abs(glm::length(toVec(approx)) - mag) / mag);
+          worstBoundUse = std::max(worstBoundUse, err / (bound + 1e-5 * mag));
+          worstBound = std::max(worstBound, bound / mag);
+        }
+        if (eta <= 5e-4) {
+          EXPECT_LT(worstRel, 1e-3) << segments << " " << shape << " " << eta;
+        }
+        std::printf("[ swirl tree ] segments %4d %s eta %.0e: max |dv_theta|/v_theta %.2e, "
+                    "max bound/|v| %.2e, max error/bound %.2f\n",
+                    segments, shape == 0 ? "rope" : "arch", eta, worstRel, worstBound,
+                    worstBoundUse);
+      }
+    }
+  }
+}
+
+TEST(SegmentTree, SwirlIsContinuousAcrossTheBlendBands) {
+  // Lines probed every 2 cm around a 1024-segment core, where chords switch in and out: the
+  // largest step between neighbouring samples, relative to the speed, stays of the order of
+  // the field's own variation (same test with the exact sum for comparison).
+  const int segments = 1024;
+  const Filament f = ropeCore(segments);
+  FlowFieldStorage storage;
+  FlowField ff = makeFlowField(storage, f, coreParams(f, segments), funnel(SwirlMode::BiotSavart),
+                               ropeProfile(), 0.0);
+  ff.swirlTolerance = 2e-3;
+  double worstTree = 0.0, worstExact = 0.0;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int line = 0; line < 6; ++line) {
+    const Vec3 start = f.points[std::size_t(100 + 150 * line)] + Vec3(60.0, 5.0, 0.0);
+    const Vec3 dir = glm::normalize(Vec3(u(rng), u(rng), 0.3 * u(rng)));
+    Vec3 prevTree(0.0), prevExact(0.0);
+    for (int k = 0; k <= 4000; ++k) {
+      const Vec3 x = start + 0.02 * k * dir;
+      const FlowSample fs = flowVelocity(ff, x.x, x.y, x.z);
+      const double rt = std::sqrt(fs.r * fs.r + ff.deltaF2);
+      const double p[3] = {x.x, x.y, x.z};
+      double vt[3], ve[3];
+      coreBiotSavartVelocityTree(ff, p, rt, vt);
+      coreBiotSavartVelocity(ff, p, ve);
+      if (k > 0) {
+        worstTree = std::max(worstTree, glm::length(toVec(vt) - prevTree) / glm::length(toVec(vt)));
+        worstExact = std::max(worstExact, glm::length(toVec(ve) - prevExact) / glm::length(toVec(ve)));
+      }
+      prevTree = toVec(vt);
+      prevExact = toVec(ve);
+    }
+  }
+  std::printf("[ swirl tree ] largest step between 2 cm samples: tree %.2e, exact %.2e (of |v|)\n",
+              worstTree, worstExact);
+  EXPECT_LT(worstTree, 2.0 * worstExact + 2e-5);
+}
+
+// ---- The core's tree (long cores) --------------------------------------------------------------
+
+TEST(SegmentTree, LongCoreVelocityIsWithinTheBound) {
+  // A 1200-vertex core (above FilamentDynamics' tree threshold) against the exact per-segment
+  // sums: the error of every vertex velocity <= 2 η |Γ|/(4π ℓ̄) (core and image trees, η =
+  // 1e-4, ℓ̄ the mean segment length) plus round-off, which is far below the velocity itself.
+  const int segments = 1199;
+  Filament f = ropeCore(segments);
+  FilamentParams p;
+  p.circulation = 2.5e4;
+  p.coreRadius = 0.05;
+  FilamentDynamics dyn(p);
+  dyn.anchorEnds(f, 1e-6);
+  std::vector<Vec3> v;
+  dyn.velocity(f, f.points, v);
+  const std::size_t n = f.points.size();
+  std::vector<Vec3> image;
+  for (const Vec3 &q : f.points)
+    image.push_back(dyn.params().ground.reflect(q));
+  const double meanSegment = polylineLength(f.points, false) / segments;
+  const double limit = 2.0 * 1e-4 * p.circulation / (4.0 * kPi * meanSegment);
+  double worst = 0.0, speed = 0.0;
+  for (std::size_t i = 0; i + 1 < n; ++i) { // (the top is tethered: wind only)
+    const bool onGround = i == 0 && f.baseAnchored;
+    Vec3 e = polylineVelocity(f.points[i], f.points.data(), n, false, p.circulation, p.delta2(), i) +
+             polylineVelocity(f.points[i], image.data(), n, false, -p.circulation, p.delta2(),
+                              onGround ? i : n);
+    Vec3 prev, next;
+    if (dyn.neighbours(f, f.points, i, prev, next))
+      e += localInductionVelocity(prev, f.points[i], next, p.circulation, p.coreRadius);
+    if (onGround)
+      e = dyn.params().ground.tangential(e);
+    worst = std::max(worst, glm::length(v[i] - e));
+    speed = std::max(speed, glm::length(e));
+  }
+  std::printf("[ core tree ] 1200 vertices: max error %.3e m/s, bound %.3e, max speed %.3e\n",
+              worst, limit, speed);
+  EXPECT_LT(worst, limit + 1e-12 * speed);
+}
+
+// ---- Threads, allocation ---------------------------------------------------------------------
+
+TEST(SegmentTree, AdvectionIsTheSameForOneAndTwoThreads) {
+  for (int segments : {64, 400}) {
+    const Filament f = ropeCore(segments);
+    FlowFieldStorage storage;
+    FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                 funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+    ff.swirlTolerance = 1e-3;
+    const std::vector<Vec3> pts = pointsAround(f, 3000, 23u);
+    std::vector<double> x[2], y[2], z[2];
+    for (int t = 0; t < 2; ++t) {
+      for (const Vec3 &q : pts) {
+        x[t].push_back(q.x);
+        y[t].push_back(q.y);
+        z[t].push_back(q.z);
+      }
+      ParticleExecution exec;
+      exec.threads = t + 1;
+      for (int step = 0; step < 3; ++step)
+        funnelFlowKernels().advect(ff, 1e-2, x[t].data(), y[t].data(), z[t].data(), pts.size(), exec);
+    }
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      ASSERT_TRUE(sameBits(x[0][i], x[1][i]) && sameBits(y[0][i], y[1][i]) &&
+                  sameBits(z[0][i], z[1][i]));
+  }
+}
+
+TEST(SegmentTree, RebuildingASnapshotReusesItsStorage) {
+  const Filament f = ropeCore(64);
+  Filament moved = f;
+  for (Vec3 &q : moved.points)
+    q += Vec3(1.0, 2.0, 0.0);
+  FlowFieldStorage storage;
+  const FlowField a = makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::BiotSavart),
+                                    ropeProfile(), 0.0);
+  const FlowField b = makeFlowField(storage, moved, coreParams(f, 64),
+                                    funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+  EXPECT_EQ(a.treeNodes, b.treeNodes);
+  EXPECT_EQ(a.treeVertices, b.treeVertices);
+  EXPECT_EQ(a.spanCoefficients, b.spanCoefficients);
+  EXPECT_EQ(a.coreSoA, b.coreSoA);
+  EXPECT_NE(a.treeOrigin[0], 0.0);
+}

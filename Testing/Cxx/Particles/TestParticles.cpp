@@ -1,0 +1,1206 @@
+// Tests of the particles (SPEC §4, §8): the counter-based generator, the step rules
+// (counts, cap, ids, domain, seeding), RK2 order, thread/executor independence, memory.
+//
+// Most tests run the particle loops on small analytic flows (below), instantiated here with
+// makeParticleFlowKernels<>, so that every expected value has a closed form; the "Funnel"
+// tests run the real flow (funnelFlowKernels(), FunnelFlow.h) through the same system.
+#include "CounterRandom.h"
+#include "Error.h"
+#include "Funnel/FlowField.h"
+#include "Funnel/FunnelFlow.h"
+#include "Particles/ParticleKernels.h"
+#include "Particles/Particles.h"
+
+#include <gtest/gtest.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <condition_variable>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+using namespace tf;
+
+namespace {
+
+constexpr double kPiTest = 3.14159265358979323846;
+
+// ---------------------------------------------------------------------------------------
+// Analytic flows. They read their parameters from FlowField members (documented per flow),
+// take the core's first vertex c as their centre and report r, z about the vertical line
+// through it.
+
+#pragma omp declare target
+inline FlowSample axialSample(const FlowField &f, double x, double y, double z, double vx,
+                              double vy, double vz) {
+  const double dx = x - f.core[0], dy = y - f.core[1];
+  FlowSample s;
+  s.velocity[0] = vx;
+  s.velocity[1] = vy;
+  s.velocity[2] = vz;
+  s.r = std::sqrt(dx * dx + dy * dy);
+  s.z = z - f.core[2];
+  s.psi = f.alpha * s.r;
+  return s;
+}
+
+/// v = 0.
+struct StillFlow {
+  static FlowSample sample(const FlowField &f, double x, double y, double z) {
+    return axialSample(f, x, y, z, 0.0, 0.0, 0.0);
+  }
+};
+
+/// Solid-body rotation about the vertical line through c: v = Ω ẑ × (x − c),
+/// Ω = f.circulation (rad/s).
+struct SolidBodyFlow {
+  static FlowSample sample(const FlowField &f, double x, double y, double z) {
+    const double omega = f.circulation;
+    return axialSample(f, x, y, z, -omega * (y - f.core[1]), omega * (x - f.core[0]), 0.0);
+  }
+};
+
+/// A uniform wind v = (f.circulation, f.alpha, f.delta2).
+struct UniformFlow {
+  static FlowSample sample(const FlowField &f, double x, double y, double z) {
+    return axialSample(f, x, y, z, f.circulation, f.alpha, f.delta2);
+  }
+};
+
+/// A Rankine-like swirl with updraft and inflow (a stand-in funnel): with r̃² = r² + δ_f²,
+/// v_θ = Γ r / (2π r̃²), v_z = α / r̃, v_r = −0.1 α r / r̃².
+struct SwirlUpdraftFlow {
+  static FlowSample sample(const FlowField &f, double x, double y, double z) {
+    const double dx = x - f.core[0], dy = y - f.core[1];
+    const double rt2 = dx * dx + dy * dy + f.deltaF2;
+    const double vt = f.circulation / (2.0 * 3.14159265358979323846 * rt2);
+    const double vr = -0.1 * f.alpha / rt2;
+    return axialSample(f, x, y, z, vr * dx - vt * dy, vr * dy + vt * dx, f.alpha / std::sqrt(rt2));
+  }
+};
+#pragma omp end declare target
+
+// ---------------------------------------------------------------------------------------
+// A FlowField with its arrays: a straight core from `base` along `direction` (nv vertices)
+// and a linear profile f(s) = f0 + slope·s tabulated on [0, profileLength].
+
+struct TestFlow {
+  std::vector<double> core, arc, tangent, radius, slopes;
+  FlowField field;
+
+  TestFlow(const Vec3 &base, const Vec3 &direction, double length, int nv, double f0,
+           double slope, double profileLength = 0.0) {
+    const Vec3 d = glm::normalize(direction);
+    for (int i = 0; i < nv; ++i) {
+      const double s = length * double(i) / double(nv - 1);
+      const Vec3 p = base + s * d;
+      core.insert(core.end(), {p.x, p.y, p.z});
+      tangent.insert(tangent.end(), {d.x, d.y, d.z});
+      arc.push_back(s);
+    }
+    const int np = 65;
+    const double zMax = profileLength > 0.0 ? profileLength : length;
+    for (int k = 0; k < np; ++k) {
+      radius.push_back(f0 + slope * zMax * double(k) / double(np - 1));
+      slopes.push_back(slope);
+    }
+    field.nProfile = np;
+    field.zMin = 0.0;
+    field.dz = zMax / double(np - 1);
+    field.swirl = kSwirlLocal;
+    field.hasGround = 1;
+    point();
+  }
+  TestFlow(const TestFlow &other)
+      : core(other.core), arc(other.arc), tangent(other.tangent), radius(other.radius),
+        slopes(other.slopes), field(other.field) {
+    point();
+  }
+  TestFlow &operator=(const TestFlow &) = delete;
+
+  void point() {
+    field.nVertices = int(arc.size());
+    field.core = core.data();
+    field.arcLength = arc.data();
+    field.tangent = tangent.data();
+    field.profileRadius = radius.data();
+    field.profileSlope = slopes.data();
+  }
+};
+
+/// A vertical core of 100 m at the origin, f = 10 m everywhere.
+TestFlow verticalFlow(double circulation = 0.0, double alpha = 0.0) {
+  TestFlow f(Vec3(0.0), Vec3(0.0, 0.0, 1.0), 100.0, 11, 10.0, 0.0);
+  f.field.circulation = circulation;
+  f.field.alpha = alpha;
+  f.field.deltaF2 = 1.0;
+  return f;
+}
+
+ParticleSettings settings(int perStep, int max, double lifetime, EmitMode emit = EmitMode::Base) {
+  ParticleSettings s;
+  s.perStep = perStep;
+  s.max = max;
+  s.lifetime = lifetime;
+  s.seed = 7;
+  s.emit = emit;
+  s.emitRadiusFactor = 1.0;
+  s.device = DeviceMode::Cpu;
+  return s;
+}
+
+ParticleDomain hugeDomain() {
+  ParticleDomain d;
+  d.radius = 1e9;
+  d.top = 1e9;
+  return d;
+}
+
+std::size_t closedFormCount(std::size_t k, std::size_t perStep, std::size_t cap, std::size_t J) {
+  return std::min(cap, perStep * std::min(k, J));
+}
+
+/// The whole state and outputs of a system, for bitwise comparisons.
+struct Dump {
+  std::vector<double> x, y, z, age, velocity, speed, psi, r, zz;
+  std::vector<std::int64_t> id;
+  bool operator==(const Dump &o) const {
+    auto same = [](const auto &a, const auto &b) {
+      return a.size() == b.size() &&
+             (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+    };
+    return same(x, o.x) && same(y, o.y) && same(z, o.z) && same(age, o.age) &&
+           same(id, o.id) && same(velocity, o.velocity) && same(speed, o.speed) &&
+           same(psi, o.psi) && same(r, o.r) && same(zz, o.zz);
+  }
+};
+
+Dump dump(const ParticleSystem &ps, const FlowField &flow) {
+  Dump d;
+  const std::size_t n = ps.count();
+  d.x.assign(ps.x(), ps.x() + n);
+  d.y.assign(ps.y(), ps.y() + n);
+  d.z.assign(ps.z(), ps.z() + n);
+  d.age.assign(ps.age(), ps.age() + n);
+  d.id.assign(ps.id(), ps.id() + n);
+  d.velocity.resize(3 * n);
+  d.speed.resize(n);
+  d.psi.resize(n);
+  d.r.resize(n);
+  d.zz.resize(n);
+  ParticleOutput out;
+  out.velocity = d.velocity.data();
+  out.speed = d.speed.data();
+  out.streamFunction = d.psi.data();
+  out.r = d.r.data();
+  out.z = d.zz.data();
+  ps.output(flow, out);
+  return d;
+}
+
+/// Steps a system with the swirl-updraft flow through removals of every kind.
+Dump runSwirl(const ParticleExecution &exec) {
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  ParticleSystem ps(settings(300, 5000, 0.5), makeParticleFlowKernels<SwirlUpdraftFlow>());
+  ps.setExecution(exec);
+  ParticleDomain domain;
+  domain.radius = 30.0;
+  domain.top = 25.0;
+  for (int n = 0; n < 40; ++n)
+    ps.step(flow.field, n, 0.02, GroundPlane(), domain);
+  return dump(ps, flow.field);
+}
+
+} // namespace
+
+// =======================================================================================
+// The counter-based generator
+
+TEST(CounterRandom, KnownAnswers) {
+  // Random123 kat_vectors, philox4x32_10: counter, key → output.
+  struct Kat {
+    std::uint32_t ctr[4], key[2], out[4];
+  };
+  const Kat kats[] = {
+      {{0u, 0u, 0u, 0u}, {0u, 0u}, {0x6627e8d5u, 0xe169c58du, 0xbc57ac4cu, 0x9b00dbd8u}},
+      {{0xffffffffu, 0xffffffffu, 0xffffffffu, 0xffffffffu},
+       {0xffffffffu, 0xffffffffu},
+       {0x408f276du, 0x41c83b0eu, 0xa20bc7c6u, 0x6d5451fdu}},
+      {{0x243f6a88u, 0x85a308d3u, 0x13198a2eu, 0x03707344u},
+       {0xa4093822u, 0x299f31d0u},
+       {0xd16cfe09u, 0x94fdccebu, 0x5001e420u, 0x24126ea1u}},
+  };
+  for (const Kat &k : kats) {
+    const Philox4x32Block out =
+        philox4x32_10(Philox4x32Block{{k.ctr[0], k.ctr[1], k.ctr[2], k.ctr[3]}}, k.key[0],
+                      k.key[1]);
+    for (int w = 0; w < 4; ++w)
+      EXPECT_EQ(out.v[w], k.out[w]) << "word " << w;
+  }
+}
+
+TEST(CounterRandom, KeyLayoutAndRange) {
+  // (seed, step, index, stream) → counter (index, stream, step_lo, step_hi), key (seed_lo, seed_hi).
+  const std::uint64_t seed = 0x0123456789abcdefull, step = 0xfedcba9876543210ull;
+  const Philox4x32Block a = counterRandomBlock(seed, step, 17u, 3u);
+  const Philox4x32Block b = philox4x32_10(
+      Philox4x32Block{{17u, 3u, 0x76543210u, 0xfedcba98u}}, 0x89abcdefu, 0x01234567u);
+  for (int w = 0; w < 4; ++w)
+    EXPECT_EQ(a.v[w], b.v[w]);
+  double u[2];
+  counterUniform2(seed, step, 17u, 3u, u);
+  EXPECT_EQ(u[0], uniformFromBits(a.v[0], a.v[1]));
+  EXPECT_EQ(u[1], uniformFromBits(a.v[2], a.v[3]));
+  EXPECT_EQ(uniformFromBits(0u, 0u), 0.0);
+  EXPECT_LT(uniformFromBits(0xffffffffu, 0xffffffffu), 1.0);
+  EXPECT_EQ(uniformFromBits(0xffffffffu, 0xffffffffu), 1.0 - std::ldexp(1.0, -53));
+}
+
+TEST(CounterRandom, ChiSquareUniform) {
+  // 2^20 draws over 100 bins; χ² has 99 degrees of freedom (mean 99, σ = √198 ≈ 14.1):
+  // accept below 99 + 6σ = 183.4 (a false alarm has probability < 1e-7). The draws vary the
+  // index, the step and the stream, so each part of the key is exercised.
+  const int bins = 100;
+  const int draws = 1 << 20;
+  struct Case {
+    const char *name;
+    int which;
+  };
+  for (const Case c : {Case{"index", 0}, Case{"step", 1}, Case{"stream", 2}}) {
+    std::vector<double> count(bins, 0.0);
+    for (int i = 0; i < draws / 2; ++i) {
+      double u[2];
+      const std::uint32_t k = std::uint32_t(i);
+      counterUniform2(42u, c.which == 1 ? k : 5u, c.which == 0 ? k : 9u, c.which == 2 ? k : 0u, u);
+      for (double v : u) {
+        ASSERT_GE(v, 0.0);
+        ASSERT_LT(v, 1.0);
+        count[std::size_t(v * bins)] += 1.0;
+      }
+    }
+    const double expected = double(draws) / bins;
+    double chi2 = 0.0;
+    for (double n : count)
+      chi2 += (n - expected) * (n - expected) / expected;
+    EXPECT_LT(chi2, 99.0 + 6.0 * std::sqrt(198.0)) << c.name;
+    EXPECT_GT(chi2, 99.0 - 6.0 * std::sqrt(198.0)) << c.name << " (too regular)";
+  }
+}
+
+TEST(CounterRandom, NeighbouringKeysUncorrelated) {
+  // Pearson correlation of u(key) with u(key + 1) for neighbours in each key component, and
+  // of the two uniforms of one block: |ρ| < 5/√N (N = 2^18, so |ρ| < 0.0098).
+  const int n = 1 << 18;
+  auto correlation = [&](auto first, auto second) {
+    double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+    for (int i = 0; i < n; ++i) {
+      const double a = first(std::uint32_t(i)), b = second(std::uint32_t(i));
+      sa += a;
+      sb += b;
+      saa += a * a;
+      sbb += b * b;
+      sab += a * b;
+    }
+    const double ma = sa / n, mb = sb / n;
+    return (sab / n - ma * mb) / std::sqrt((saa / n - ma * ma) * (sbb / n - mb * mb));
+  };
+  auto u0 = [](std::uint64_t seed, std::uint64_t step, std::uint32_t index, std::uint32_t stream) {
+    double u[2];
+    counterUniform2(seed, step, index, stream, u);
+    return u[0];
+  };
+  const double limit = 5.0 / std::sqrt(double(n));
+  EXPECT_LT(std::abs(correlation([&](std::uint32_t i) { return u0(1, 3, i, 0); },
+                                 [&](std::uint32_t i) { return u0(1, 3, i + 1, 0); })),
+            limit)
+      << "index";
+  EXPECT_LT(std::abs(correlation([&](std::uint32_t i) { return u0(1, i, 3, 0); },
+                                 [&](std::uint32_t i) { return u0(1, i + 1u, 3, 0); })),
+            limit)
+      << "step";
+  EXPECT_LT(std::abs(correlation([&](std::uint32_t i) { return u0(1, 3, i, 0); },
+                                 [&](std::uint32_t i) { return u0(1, 3, i, 1); })),
+            limit)
+      << "stream";
+  EXPECT_LT(std::abs(correlation([&](std::uint32_t i) { return u0(i, 3, 5, 0); },
+                                 [&](std::uint32_t i) { return u0(i + 1u, 3, 5, 0); })),
+            limit)
+      << "seed";
+  EXPECT_LT(std::abs(correlation(
+                [&](std::uint32_t i) {
+                  double u[2];
+                  counterUniform2(1, 3, i, 0, u);
+                  return u[0];
+                },
+                [&](std::uint32_t i) {
+                  double u[2];
+                  counterUniform2(1, 3, i, 0, u);
+                  return u[1];
+                })),
+            limit)
+      << "the two uniforms of a block";
+}
+
+TEST(CounterRandom, BitwiseReproducible) {
+  // The same key gives the same bits, whatever thread draws it and in whatever order; and a
+  // pinned value guards the key layout against accidental change.
+  const int n = 10000;
+  std::vector<double> forward(2 * n), threaded(2 * n);
+  for (int i = 0; i < n; ++i)
+    counterUniform2(99u, 12345u, std::uint32_t(i), 1u, &forward[2 * std::size_t(i)]);
+#pragma omp parallel for schedule(dynamic, 7) num_threads(2)
+  for (int i = n - 1; i >= 0; --i)
+    counterUniform2(99u, 12345u, std::uint32_t(i), 1u, &threaded[2 * std::size_t(i)]);
+  EXPECT_EQ(0, std::memcmp(forward.data(), threaded.data(), forward.size() * sizeof(double)));
+  const Philox4x32Block b = counterRandomBlock(0u, 0u, 0u, 0u);
+  EXPECT_EQ(b.v[0], 0x6627e8d5u); // the all-zero key is Random123's first vector
+}
+
+// =======================================================================================
+// Counts: per_step, lifetime and cap
+
+TEST(Particles, CountsFollowPerStepAndLifetime) {
+  // dt = 0.25, lifetime = 2: J = 8 steps of life, count_k = 7 · min(k, 8); ages are
+  // multiples of dt up to the lifetime.
+  TestFlow flow = verticalFlow();
+  ParticleSystem ps(settings(7, 100000, 2.0), makeParticleFlowKernels<StillFlow>());
+  for (std::size_t k = 1; k <= 20; ++k) {
+    ps.step(flow.field, std::int64_t(k - 1), 0.25, GroundPlane(), hugeDomain());
+    ASSERT_EQ(ps.count(), closedFormCount(k, 7, 100000, 8)) << "after step " << k;
+    EXPECT_EQ(ps.stats().seeded, 7u);
+    EXPECT_EQ(ps.stats().expired, k > 8 ? 7u : 0u);
+    EXPECT_EQ(ps.age()[ps.count() - 1], 0.25);
+    EXPECT_EQ(ps.age()[0], 0.25 * double(std::min<std::size_t>(k, 8)));
+    for (std::size_t i = 0; i < ps.count(); ++i)
+      ASSERT_LE(ps.age()[i], 2.0);
+  }
+}
+
+TEST(Particles, LifetimeInStepsDespiteRoundOff) {
+  // dt = 0.1, lifetime = 0.3: 0.1 + 0.1 + 0.1 > 0.3 in binary, yet a particle lives
+  // J = 3 steps; dt = 1e-3, lifetime = 1: J = 1000 after a thousand inexact additions;
+  // lifetime 0.35 with dt 0.1: J = 3 (the lifetime ends inside the fourth step).
+  struct Case {
+    double dt, lifetime;
+    std::size_t J;
+  };
+  for (const Case c : {Case{0.1, 0.3, 3}, Case{1e-3, 1.0, 1000}, Case{0.1, 0.35, 3},
+                       Case{0.1, 0.05, 1}}) {
+    TestFlow flow = verticalFlow();
+    ParticleSystem ps(settings(2, 100000, c.lifetime), makeParticleFlowKernels<StillFlow>());
+    const std::size_t steps = c.J + 5;
+    for (std::size_t k = 1; k <= steps; ++k) {
+      ps.step(flow.field, std::int64_t(k), c.dt, GroundPlane(), hugeDomain());
+      ASSERT_EQ(ps.count(), closedFormCount(k, 2, 100000, c.J))
+          << "dt " << c.dt << " lifetime " << c.lifetime << " step " << k;
+    }
+  }
+}
+
+TEST(Particles, CapRemovesTheOldest) {
+  // per_step 10, cap 35, long lifetime: count = min(35, 10 k); after step k the ids are the
+  // 35 newest, consecutive, in emission order (oldest first).
+  TestFlow flow = verticalFlow();
+  ParticleSystem ps(settings(10, 35, 1e6), makeParticleFlowKernels<StillFlow>());
+  for (std::size_t k = 1; k <= 12; ++k) {
+    ps.step(flow.field, std::int64_t(k - 1), 0.5, GroundPlane(), hugeDomain());
+    ASSERT_EQ(ps.count(), closedFormCount(k, 10, 35, 1000000));
+    const std::int64_t newest = std::int64_t(10 * k) - 1;
+    const std::int64_t oldest = newest - std::int64_t(ps.count()) + 1;
+    for (std::size_t i = 0; i < ps.count(); ++i)
+      ASSERT_EQ(ps.id()[i], oldest + std::int64_t(i)) << "step " << k;
+    EXPECT_EQ(ps.stats().dropped, k * 10 > 35 ? std::min<std::size_t>(10, 10 * k - 35) : 0u);
+    for (std::size_t i = 1; i < ps.count(); ++i)
+      ASSERT_GE(ps.age()[i - 1], ps.age()[i]);
+  }
+}
+
+TEST(Particles, CapAndLifetimeTogether) {
+  // per_step 10, lifetime 8 steps, cap 55 → min(55, 10 min(k, 8)); per_step > cap seeds
+  // only the cap, the first indices of the step.
+  TestFlow flow = verticalFlow();
+  ParticleSystem ps(settings(10, 55, 8.0), makeParticleFlowKernels<StillFlow>());
+  for (std::size_t k = 1; k <= 30; ++k) {
+    ps.step(flow.field, std::int64_t(k), 1.0, GroundPlane(), hugeDomain());
+    ASSERT_EQ(ps.count(), closedFormCount(k, 10, 55, 8)) << "step " << k;
+  }
+  ParticleSystem small(settings(10, 4, 8.0), makeParticleFlowKernels<StillFlow>());
+  small.step(flow.field, 3, 1.0, GroundPlane(), hugeDomain());
+  small.step(flow.field, 4, 1.0, GroundPlane(), hugeDomain());
+  ASSERT_EQ(small.count(), 4u);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(small.id()[i], 40 + i);
+  ParticleSystem none(settings(0, 10, 8.0), makeParticleFlowKernels<StillFlow>());
+  none.step(flow.field, 0, 1.0, GroundPlane(), hugeDomain());
+  EXPECT_EQ(none.count(), 0u);
+}
+
+// =======================================================================================
+// Ids
+
+TEST(Particles, IdsUniqueAndStable) {
+  // In a swirl with removals of every kind, ids are unique, new ids are step · per_step + i,
+  // and a particle keeps its id: its state after step n+1 is one RK2 step of its state after
+  // step n (bitwise, the kernel applied by hand) and its age grew by dt.
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  const ParticleFlowKernels kernels = makeParticleFlowKernels<SwirlUpdraftFlow>();
+  ParticleSystem ps(settings(50, 400, 0.3), kernels);
+  ParticleDomain domain; // seeds reach r = 10: some start outside; the updraft lifts above 1 m
+  domain.radius = 9.5;
+  domain.top = 1.0;
+  const double dt = 0.02;
+  std::set<std::int64_t> everSeen;
+  std::vector<double> px, py, pz, page;
+  std::vector<std::int64_t> pid;
+  std::size_t removedByDomain = 0;
+  for (std::int64_t n = 0; n < 60; ++n) {
+    ps.step(flow.field, n, dt, GroundPlane(), domain);
+    removedByDomain += ps.stats().leftDomain;
+    const std::size_t c = ps.count();
+    std::set<std::int64_t> ids(ps.id(), ps.id() + c);
+    ASSERT_EQ(ids.size(), c) << "duplicate id at step " << n;
+    for (std::size_t i = c - 50; i < c; ++i)
+      ASSERT_EQ(ps.id()[i], n * 50 + std::int64_t(i - (c - 50)));
+    // Survivors of the previous step: advance them by hand and compare.
+    std::vector<double> ax = px, ay = py, az = pz;
+    kernels.advect(flow.field, dt, ax.data(), ay.data(), az.data(), ax.size(),
+                   ParticleExecution());
+    std::size_t j = 0, matched = 0;
+    for (std::size_t i = 0; i < c; ++i) {
+      while (j < pid.size() && pid[j] < ps.id()[i])
+        ++j;
+      if (j < pid.size() && pid[j] == ps.id()[i]) {
+        ASSERT_EQ(ps.x()[i], ax[j]);
+        ASSERT_EQ(ps.y()[i], ay[j]);
+        ASSERT_EQ(ps.z()[i], az[j]);
+        ASSERT_EQ(ps.age()[i], page[j] + dt);
+        ++matched;
+      } else {
+        ASSERT_TRUE(everSeen.count(ps.id()[i]) == 0) << "an id came back";
+      }
+    }
+    if (n > 0) {
+      EXPECT_GT(matched, 0u);
+    }
+    everSeen.insert(ids.begin(), ids.end());
+    px.assign(ps.x(), ps.x() + c);
+    py.assign(ps.y(), ps.y() + c);
+    pz.assign(ps.z(), ps.z() + c);
+    page.assign(ps.age(), ps.age() + c);
+    pid.assign(ps.id(), ps.id() + c);
+  }
+  EXPECT_GT(removedByDomain, 0u); // the test did exercise removal by the domain
+}
+
+TEST(Particles, StepIndexMustIncrease) {
+  TestFlow flow = verticalFlow();
+  ParticleSystem ps(settings(3, 100, 10.0), makeParticleFlowKernels<StillFlow>());
+  ps.step(flow.field, 5, 0.1, GroundPlane(), hugeDomain());
+  EXPECT_THROW(ps.step(flow.field, 5, 0.1, GroundPlane(), hugeDomain()), Error);
+  EXPECT_THROW(ps.step(flow.field, 4, 0.1, GroundPlane(), hugeDomain()), Error);
+  ps.reset();
+  EXPECT_EQ(ps.count(), 0u);
+  ps.step(flow.field, 0, 0.1, GroundPlane(), hugeDomain());
+  EXPECT_EQ(ps.id()[0], 0);
+}
+
+// =======================================================================================
+// Removal by the domain
+
+namespace {
+
+/// Steps a system in a uniform wind and checks that each step removes exactly the particles
+/// of the previous state that were outside the domain (a closed form per particle).
+void checkDomainRemoval(const Vec3 &wind, const ParticleDomain &domain, const char *what) {
+  TestFlow flow = verticalFlow();
+  flow.field.circulation = wind.x;
+  flow.field.alpha = wind.y;
+  flow.field.delta2 = wind.z;
+  ParticleSystem ps(settings(20, 100000, 1e6), makeParticleFlowKernels<UniformFlow>());
+  std::vector<double> px, py, pz;
+  std::vector<std::int64_t> pid;
+  std::size_t total = 0;
+  for (std::int64_t n = 0; n < 40; ++n) {
+    ps.step(flow.field, n, 0.5, GroundPlane(), domain);
+    std::vector<std::int64_t> expectedIds;
+    for (std::size_t i = 0; i < pid.size(); ++i) {
+      const double h = pz[i], d2 = px[i] * px[i] + py[i] * py[i];
+      if (h >= -domain.groundTolerance && h <= domain.top &&
+          d2 <= domain.radius * domain.radius)
+        expectedIds.push_back(pid[i]);
+    }
+    ASSERT_EQ(ps.stats().leftDomain, pid.size() - expectedIds.size()) << what << " step " << n;
+    total += ps.stats().leftDomain;
+    ASSERT_EQ(ps.count(), expectedIds.size() + 20);
+    for (std::size_t i = 0; i < expectedIds.size(); ++i)
+      ASSERT_EQ(ps.id()[i], expectedIds[i]);
+    px.assign(ps.x(), ps.x() + ps.count());
+    py.assign(ps.y(), ps.y() + ps.count());
+    pz.assign(ps.z(), ps.z() + ps.count());
+    pid.assign(ps.id(), ps.id() + ps.count());
+  }
+  EXPECT_GT(total, 0u) << what;
+}
+
+} // namespace
+
+TEST(Particles, RemovalByDomain) {
+  ParticleDomain domain;
+  domain.radius = 40.0;
+  domain.top = 30.0;
+  checkDomainRemoval(Vec3(3.0, 1.0, 0.0), domain, "radius");
+  checkDomainRemoval(Vec3(0.0, 0.0, 2.0), domain, "top");
+  checkDomainRemoval(Vec3(0.0, 0.0, -1.0), domain, "ground");
+  // Within the ground tolerance is on the ground: a wind of −1e-6 m/s for 0.5 s sinks a
+  // particle 5e-7 m, kept with a tolerance of 1e-6 m, removed with 1e-7 m.
+  domain.groundTolerance = 1e-6;
+  checkDomainRemoval(Vec3(1.5, 0.0, -1e-6), domain, "tolerance kept");
+  domain.groundTolerance = 1e-7;
+  checkDomainRemoval(Vec3(0.0, 0.0, -1e-6), domain, "tolerance removed");
+}
+
+TEST(Particles, NonFiniteRemoved) {
+  TestFlow flow = verticalFlow();
+  flow.field.circulation = std::nan("");
+  ParticleSystem ps(settings(5, 100, 100.0), makeParticleFlowKernels<UniformFlow>());
+  ps.step(flow.field, 0, 0.1, GroundPlane(), hugeDomain());
+  ps.step(flow.field, 1, 0.1, GroundPlane(), hugeDomain());
+  EXPECT_EQ(ps.stats().nonFinite, 5u);
+  EXPECT_EQ(ps.stats().leftDomain, 5u);
+  EXPECT_EQ(ps.count(), 5u);
+}
+
+// =======================================================================================
+// Seeding
+
+TEST(Particles, BaseSeedsInTheDiskOnTheGround) {
+  // A tilted ground and a base off it: seeds lie on the plane, inside the disk of radius
+  // k f(0) around the base's foot, uniformly by area (half inside radius R/√2) and angle.
+  GroundPlane ground;
+  ground.point = Vec3(0.0, 0.0, 1.0);
+  ground.normal = glm::normalize(Vec3(0.2, -0.1, 1.0));
+  TestFlow flow(Vec3(3.0, 4.0, 7.0), Vec3(0.1, 0.0, 1.0), 200.0, 21, 12.0, 0.05);
+  ParticleSettings s = settings(20000, 20000, 10.0);
+  s.emitRadiusFactor = 1.5;
+  ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+  ps.step(flow.field, 0, 0.1, ground, hugeDomain());
+  ASSERT_EQ(ps.count(), 20000u);
+  const Vec3 foot = ground.project(Vec3(3.0, 4.0, 7.0));
+  const double R = 1.5 * 12.0;
+  std::size_t inner = 0, quadrant[4] = {0, 0, 0, 0};
+  Vec3 e1 = glm::normalize(glm::cross(ground.normal, Vec3(0.0, 1.0, 0.0)));
+  Vec3 e2 = glm::cross(ground.normal, e1);
+  for (std::size_t i = 0; i < ps.count(); ++i) {
+    const Vec3 p(ps.x()[i], ps.y()[i], ps.z()[i]);
+    ASSERT_LE(std::abs(ground.height(p)), 1e-12) << "seed " << i << " off the ground";
+    const double d = glm::length(p - foot);
+    ASSERT_LT(d, R);
+    inner += d * d < 0.5 * R * R;
+    const Vec3 q = p - foot;
+    quadrant[(glm::dot(q, e1) >= 0 ? 0 : 1) + (glm::dot(q, e2) >= 0 ? 0 : 2)]++;
+  }
+  // Binomial(20000, 1/2): σ = 70.7; accept within 5σ. Quadrants: p = 1/4, σ = 61.2.
+  EXPECT_NEAR(double(inner), 10000.0, 5 * 70.7);
+  for (std::size_t q : quadrant)
+    EXPECT_NEAR(double(q), 5000.0, 5 * 61.2);
+}
+
+TEST(Particles, CoreSeedsInTheTube) {
+  // A tilted straight core, f(s) = 10 + 0.1 s: every seed is at arc length s ∈ [0, L] and at
+  // distance ρ < k f(s) from the axis; s is uniform in [0, L] (mean L/2) and (ρ / k f(s))²
+  // uniform in [0, 1) (mean 1/2), each within 5σ.
+  const Vec3 base(5.0, -3.0, 0.0), dir = glm::normalize(Vec3(1.0, 0.5, 3.0));
+  const double L = 300.0;
+  TestFlow flow(base, dir, L, 31, 10.0, 0.1);
+  ParticleSettings s = settings(20000, 20000, 10.0, EmitMode::Core);
+  s.emitRadiusFactor = 0.8;
+  ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+  ps.step(flow.field, 3, 0.1, GroundPlane(), hugeDomain());
+  ASSERT_EQ(ps.count(), 20000u);
+  // The angle about the axis is independent of s: each of the 8 cells (s below or above
+  // L/2) × (quadrant of the angle) holds n/8 seeds (σ = √(n · 1/8 · 7/8)).
+  const Vec3 e1 = glm::normalize(glm::cross(dir, Vec3(1.0, 0.0, 0.0)));
+  const Vec3 e2 = glm::cross(dir, e1);
+  std::size_t cells[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  double sumS = 0.0, sumFrac = 0.0;
+  for (std::size_t i = 0; i < ps.count(); ++i) {
+    const Vec3 p(ps.x()[i], ps.y()[i], ps.z()[i]);
+    const double sp = glm::dot(p - base, dir);
+    const Vec3 radial = p - base - sp * dir;
+    const double rho = glm::length(radial);
+    cells[(sp < L / 2 ? 0 : 4) + (glm::dot(radial, e1) >= 0 ? 0 : 1) +
+          (glm::dot(radial, e2) >= 0 ? 0 : 2)]++;
+    ASSERT_GE(sp, -1e-9);
+    ASSERT_LE(sp, L + 1e-9);
+    const double fr = 0.8 * (10.0 + 0.1 * sp);
+    ASSERT_LT(rho, fr * (1.0 + 1e-12));
+    sumS += sp;
+    sumFrac += (rho / fr) * (rho / fr);
+  }
+  const double n = double(ps.count());
+  EXPECT_NEAR(sumS / n, L / 2, 5.0 * L / std::sqrt(12.0 * n));
+  EXPECT_NEAR(sumFrac / n, 0.5, 5.0 / std::sqrt(12.0 * n));
+  for (std::size_t c : cells)
+    EXPECT_NEAR(double(c), n / 8, 5.0 * std::sqrt(n * 7.0 / 64.0));
+}
+
+TEST(Particles, CoreSeedsAroundABentCore) {
+  // A bent core: measured by the funnel flow's own coordinates (FunnelFlow.h: the closest
+  // point on the smooth core curve), every seed has r = ρ < k f(z) with z ∈ [0, L], the
+  // arc lengths are uniform (mean L/2), and seeds depend only on (seed, step, index): the
+  // same step in a fresh system gives the same seeds.
+  TestFlow flow(Vec3(0.0), Vec3(0.0, 0.0, 1.0), 100.0, 5, 6.0, 0.02);
+  const double bent[5][3] = {{0, 0, 0}, {10, 0, 25}, {30, 5, 50}, {35, 20, 75}, {30, 40, 100}};
+  double s = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    for (int c = 0; c < 3; ++c)
+      flow.core[3 * std::size_t(i) + std::size_t(c)] = bent[i][c];
+    if (i > 0) {
+      const Vec3 a(bent[i - 1][0], bent[i - 1][1], bent[i - 1][2]);
+      const Vec3 b(bent[i][0], bent[i][1], bent[i][2]);
+      s += glm::length(b - a);
+    }
+    flow.arc[std::size_t(i)] = s;
+  }
+  const double L = s;
+  ParticleSettings ps3 = settings(3000, 3000, 10.0, EmitMode::Core);
+  ps3.emitRadiusFactor = 0.9;
+  ParticleSystem ps(ps3, makeParticleFlowKernels<StillFlow>());
+  ps.step(flow.field, 11, 0.1, GroundPlane(), hugeDomain());
+  ASSERT_EQ(ps.count(), 3000u);
+  double sumZ = 0.0;
+  for (std::size_t i = 0; i < ps.count(); ++i) {
+    const FlowSample f = flowVelocity(flow.field, ps.x()[i], ps.y()[i], ps.z()[i]);
+    ASSERT_GE(f.z, -1e-9);
+    ASSERT_LE(f.z, L + 1e-9);
+    ASSERT_LT(f.r, 0.9 * (6.0 + 0.02 * f.z) + 1e-9) << "seed " << i;
+    sumZ += f.z;
+  }
+  EXPECT_NEAR(sumZ / 3000.0, L / 2, 5.0 * L / std::sqrt(12.0 * 3000.0));
+  ParticleSystem again(ps3, makeParticleFlowKernels<StillFlow>());
+  again.step(flow.field, 11, 0.1, GroundPlane(), hugeDomain());
+  EXPECT_EQ(0, std::memcmp(ps.x(), again.x(), ps.count() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(ps.y(), again.y(), ps.count() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(ps.z(), again.z(), ps.count() * sizeof(double)));
+}
+
+// =======================================================================================
+// RK2
+
+namespace {
+
+/// Rotates p about the vertical line through the origin by angle a.
+Vec3 rotateZ(const Vec3 &p, double a) {
+  return Vec3(std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z);
+}
+
+} // namespace
+
+TEST(Particles, RK2IsSecondOrderOnSolidBodyRotation) {
+  // Ω = 0.7 rad/s; through the kernel on 8 points, and through the system on particle 0
+  // (whose seed is read from a still system), over t = 3 s: the error ratio when dt halves
+  // is 4 (within 5 %).
+  TestFlow flow = verticalFlow(0.7);
+  const ParticleFlowKernels kernels = makeParticleFlowKernels<SolidBodyFlow>();
+  const double T = 3.0;
+  auto kernelError = [&](int steps) {
+    const double dt = T / steps;
+    std::vector<double> x, y, z;
+    for (int i = 0; i < 8; ++i) {
+      x.push_back(5.0 + i);
+      y.push_back(-2.0 + 0.5 * i);
+      z.push_back(0.25 * i);
+    }
+    const std::vector<double> x0 = x, y0 = y, z0 = z;
+    for (int k = 0; k < steps; ++k)
+      kernels.advect(flow.field, dt, x.data(), y.data(), z.data(), x.size(), ParticleExecution());
+    double err = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      err = std::max(err, glm::length(Vec3(x[i], y[i], z[i]) -
+                                      rotateZ(Vec3(x0[i], y0[i], z0[i]), 0.7 * T)));
+    return err;
+  };
+  const double e1 = kernelError(60), e2 = kernelError(120), e3 = kernelError(240);
+  EXPECT_NEAR(e1 / e2, 4.0, 0.2);
+  EXPECT_NEAR(e2 / e3, 4.0, 0.2);
+
+  ParticleSystem still(settings(1, 10, 1e6), makeParticleFlowKernels<StillFlow>());
+  still.step(flow.field, 0, 1.0, GroundPlane(), hugeDomain());
+  const Vec3 seed(still.x()[0], still.y()[0], still.z()[0]);
+  ASSERT_GT(glm::length(seed), 1.0);
+  auto systemError = [&](int steps) {
+    ParticleSystem ps(settings(1, 100000, 1e6), kernels);
+    for (int n = 0; n < steps; ++n)
+      ps.step(flow.field, n, T / steps, GroundPlane(), hugeDomain());
+    EXPECT_EQ(ps.id()[0], 0);
+    return glm::length(Vec3(ps.x()[0], ps.y()[0], ps.z()[0]) - rotateZ(seed, 0.7 * T));
+  };
+  const double s1 = systemError(60), s2 = systemError(120);
+  EXPECT_NEAR(s1 / s2, 4.0, 0.2);
+}
+
+// =======================================================================================
+// Threads, executors, storage
+
+TEST(Particles, BitwiseIdenticalForOneAndTwoThreads) {
+  // The whole state and every output, after 40 steps with removals and the cap: 1 thread vs
+  // 2, set through omp_set_num_threads and through ParticleExecution::threads.
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Dump one = runSwirl(ParticleExecution());
+  omp_set_num_threads(2);
+  const Dump two = runSwirl(ParticleExecution());
+  omp_set_num_threads(saved);
+#else
+  const Dump one = runSwirl(ParticleExecution());
+  const Dump two = one;
+#endif
+  ParticleExecution exec;
+  exec.threads = 2;
+  const Dump twoExplicit = runSwirl(exec);
+  ASSERT_GT(one.x.size(), 1000u);
+  EXPECT_TRUE(one == two);
+  EXPECT_TRUE(one == twoExplicit);
+}
+
+TEST(Particles, DeviceExecutorMatchesHost) {
+  // ParticleExecutor::Device runs the target loops (their host fallback without a device;
+  // the host loops in a build without offload); results equal the host loops bitwise.
+  ParticleExecution device;
+  device.executor = ParticleExecutor::Device;
+  EXPECT_TRUE(runSwirl(ParticleExecution()) == runSwirl(device));
+}
+
+TEST(Particles, NoReallocationWhileStepping) {
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  ParticleSystem ps(settings(97, 1000, 0.4), makeParticleFlowKernels<SwirlUpdraftFlow>());
+  const std::size_t capacity = ps.capacity(), bytes = ps.stateBytes();
+  const double *x = ps.x(), *y = ps.y(), *z = ps.z(), *age = ps.age();
+  const std::int64_t *id = ps.id();
+  ParticleDomain domain;
+  domain.radius = 30.0;
+  domain.top = 25.0;
+  std::size_t most = 0;
+  for (int n = 0; n < 100; ++n) {
+    ps.step(flow.field, n, 0.01, GroundPlane(), domain);
+    most = std::max(most, ps.count());
+    ASSERT_EQ(ps.x(), x);
+    ASSERT_EQ(ps.y(), y);
+    ASSERT_EQ(ps.z(), z);
+    ASSERT_EQ(ps.age(), age);
+    ASSERT_EQ(ps.id(), id);
+    ASSERT_EQ(ps.capacity(), capacity);
+    ASSERT_EQ(ps.stateBytes(), bytes);
+  }
+  EXPECT_EQ(most, 1000u); // the cap was reached
+}
+
+TEST(Particles, MemoryPerParticle) {
+  // x, y, z, age (4 doubles), id (int64), the persistent hint (int32 segment + float bound).
+  static_assert(sizeof(ParticleHint) == 8, "the hint is 8 bytes");
+  EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 48u);
+  EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // SPEC §8
+  ParticleSystem ps(settings(10, 150000, 30.0), makeParticleFlowKernels<StillFlow>());
+  EXPECT_EQ(ps.capacity(), 150000u);
+  EXPECT_LE(ps.stateBytes(), 64u * ps.capacity());
+  EXPECT_EQ(ps.stateBytes(), ParticleSystem::stateBytesPerParticle() * ps.capacity());
+}
+
+TEST(Particles, OutputsAreTheFlowAtThePositions) {
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  ParticleSystem ps(settings(20, 200, 5.0), makeParticleFlowKernels<SwirlUpdraftFlow>());
+  for (int n = 0; n < 5; ++n)
+    ps.step(flow.field, n, 0.01, GroundPlane(), hugeDomain());
+  const std::size_t c = ps.count();
+  std::vector<double> points(3 * c), velocity(3 * c), speed(c), age(c);
+  std::vector<std::int64_t> id(c);
+  ParticleOutput out;
+  out.points = points.data();
+  out.velocity = velocity.data();
+  out.speed = speed.data();
+  out.id = id.data();
+  out.age = age.data();
+  ps.output(flow.field, out); // psi, r, z not requested: skipped
+  for (std::size_t i = 0; i < c; ++i) {
+    const FlowSample s = SwirlUpdraftFlow::sample(flow.field, ps.x()[i], ps.y()[i], ps.z()[i]);
+    ASSERT_EQ(points[3 * i], ps.x()[i]);
+    ASSERT_EQ(points[3 * i + 2], ps.z()[i]);
+    ASSERT_EQ(velocity[3 * i + 1], s.velocity[1]);
+    ASSERT_DOUBLE_EQ(speed[i], glm::length(Vec3(s.velocity[0], s.velocity[1], s.velocity[2])));
+    ASSERT_EQ(id[i], ps.id()[i]);
+    ASSERT_EQ(age[i], ps.age()[i]);
+  }
+  const Dump d = dump(ps, flow.field);
+  for (std::size_t i = 0; i < c; ++i) {
+    const FlowSample s = SwirlUpdraftFlow::sample(flow.field, ps.x()[i], ps.y()[i], ps.z()[i]);
+    ASSERT_EQ(d.psi[i], s.psi);
+    ASSERT_EQ(d.r[i], s.r);
+    ASSERT_EQ(d.zz[i], s.z);
+  }
+}
+
+// =======================================================================================
+// Settings and device selection
+
+TEST(Particles, SettingsValidated) {
+  auto message = [](ParticleSettings s) {
+    try {
+      ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+    } catch (const Error &e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ParticleSettings s = settings(1, 1, 1.0);
+  s.perStep = -1;
+  EXPECT_NE(message(s).find("particles.per_step"), std::string::npos);
+  s = settings(1, 1, 1.0);
+  s.max = -1;
+  EXPECT_NE(message(s).find("particles.max"), std::string::npos);
+  s = settings(1, 1, 0.0);
+  EXPECT_NE(message(s).find("particles.lifetime"), std::string::npos);
+  s = settings(1, 1, 1.0);
+  s.emitRadiusFactor = 0.0;
+  EXPECT_NE(message(s).find("particles.emit_radius_factor"), std::string::npos);
+  EXPECT_EQ(message(settings(1, 1, 1.0)), "");
+}
+
+TEST(Particles, DeviceSelection) {
+  EXPECT_EQ(selectParticleExecutor(DeviceMode::Cpu), ParticleExecutor::Host);
+  const bool device = particleOffloadCompiled() && particleOffloadDeviceCount() > 0;
+  EXPECT_EQ(selectParticleExecutor(DeviceMode::Auto),
+            device ? ParticleExecutor::Device : ParticleExecutor::Host);
+  if (device) {
+    EXPECT_EQ(selectParticleExecutor(DeviceMode::Gpu), ParticleExecutor::Device);
+  } else {
+    try {
+      selectParticleExecutor(DeviceMode::Gpu);
+      ADD_FAILURE() << "gpu without a device must throw";
+    } catch (const Error &e) {
+      EXPECT_NE(std::string(e.what()).find("particles.device"), std::string::npos);
+    }
+    ParticleSettings s = settings(1, 1, 1.0);
+    s.device = DeviceMode::Gpu;
+    EXPECT_THROW(ParticleSystem(s, makeParticleFlowKernels<StillFlow>()), Error);
+  }
+}
+
+// =======================================================================================
+// The real funnel flow (FunnelFlow.h) through the system
+
+namespace {
+
+/// A vertical core of 400 m at (10, −20, 0), "local" swirl, cone profile f = 20 + 0.1 z.
+TestFlow funnelFlow(double circulation, double alpha) {
+  TestFlow f(Vec3(10.0, -20.0, 0.0), Vec3(0.0, 0.0, 1.0), 400.0, 33, 20.0, 0.1);
+  f.field.circulation = circulation;
+  f.field.alpha = alpha;
+  f.field.delta2 = 0.01;
+  f.field.deltaF2 = 0.01;
+  f.field.swirl = kSwirlLocal;
+  return f;
+}
+
+} // namespace
+
+TEST(Funnel, SwirlOrbitIsSecondOrder) {
+  // α = 0: the local swirl alone moves a particle on a circle about the core at
+  // ω = |v| / r (read from the flow at the seed). RK2 through the real flow: the error
+  // ratio when dt halves is 4 (within 5 %).
+  TestFlow flow = funnelFlow(5000.0, 0.0);
+  ParticleSystem still(settings(1, 10, 1e6), makeParticleFlowKernels<StillFlow>());
+  still.step(flow.field, 0, 1.0, GroundPlane(), hugeDomain());
+  const Vec3 centre(10.0, -20.0, 0.0);
+  const Vec3 seed = Vec3(still.x()[0], still.y()[0], still.z()[0]) - centre;
+  const FlowSample s0 = flowVelocity(flow.field, still.x()[0], still.y()[0], still.z()[0]);
+  const double r0 = std::hypot(seed.x, seed.y);
+  ASSERT_GT(r0, 1.0);
+  const double sense = seed.x * s0.velocity[1] - seed.y * s0.velocity[0] > 0 ? 1.0 : -1.0;
+  const double omega =
+      sense * std::hypot(s0.velocity[0], s0.velocity[1]) / r0; // about +z
+  const double T = 2.0 * kPiTest / std::abs(omega) * 0.75; // three quarters of a turn
+  auto error = [&](int steps) {
+    ParticleSystem ps(settings(1, 100000, 1e6), funnelFlowKernels());
+    for (int n = 0; n < steps; ++n)
+      ps.step(flow.field, n, T / steps, GroundPlane(), hugeDomain());
+    const Vec3 p = Vec3(ps.x()[0], ps.y()[0], ps.z()[0]) - centre;
+    return glm::length(p - rotateZ(seed, omega * T));
+  };
+  const double e1 = error(200), e2 = error(400), e3 = error(800);
+  EXPECT_NEAR(e1 / e2, 4.0, 0.2);
+  EXPECT_NEAR(e2 / e3, 4.0, 0.2);
+}
+
+TEST(Funnel, ParticlesStayOnTheirStreamSurface) {
+  // With updraft, the funnel surfaces r = f(z) + c are stream surfaces (SPEC §3): Ψ is
+  // constant along a trajectory up to the RK2 error, which falls by ≥ 3× when dt halves.
+  // Only particles seeded at r >= 8 m are compared: nearer the axis the swirl turns them by
+  // more than a radian per step, outside RK2's asymptotic range.
+  auto drift = [](int stepsPerSecond) {
+    TestFlow flow = funnelFlow(2000.0, 200.0);
+    ParticleSystem ps(settings(20, 100000, 1e6), funnelFlowKernels());
+    const double dt = 1.0 / stepsPerSecond;
+    ps.step(flow.field, 0, dt, GroundPlane(), hugeDomain());
+    std::vector<double> psi0(ps.count()), r0(ps.count());
+    ParticleOutput out;
+    out.streamFunction = psi0.data();
+    out.r = r0.data();
+    ps.output(flow.field, out);
+    const std::size_t c = ps.count();
+    for (int n = 1; n < 2 * stepsPerSecond; ++n)
+      ps.step(flow.field, n, dt, GroundPlane(), hugeDomain());
+    std::vector<double> psi(ps.count());
+    out.streamFunction = psi.data();
+    out.r = nullptr;
+    ps.output(flow.field, out);
+    double worst = 0.0;
+    std::size_t compared = 0;
+    for (std::size_t i = 0; i < c; ++i) // the first c particles are those of step 0
+      if (r0[i] >= 8.0) {
+        worst = std::max(worst, std::abs(psi[i] - psi0[i]));
+        ++compared;
+      }
+    EXPECT_GE(compared, 5u);
+    return worst;
+  };
+  const double d1 = drift(50), d2 = drift(100);
+  EXPECT_GT(d1, 0.0);
+  EXPECT_GT(d1 / d2, 3.0);
+}
+
+TEST(Funnel, DefaultKernelsThreadAndExecutorIndependent) {
+  // Both swirl modes, through the default kernels: 1 thread, 2 threads and the device
+  // executor give the same bits.
+  for (const int swirl : {int(kSwirlLocal), int(kSwirlBiotSavart)}) {
+    auto run = [swirl](const ParticleExecution &exec) {
+      TestFlow flow = funnelFlow(5000.0, 200.0);
+      flow.field.swirl = swirl;
+      ParticleSystem ps(settings(200, 3000, 0.4), funnelFlowKernels());
+      ps.setExecution(exec);
+      const ParticleDomain domain = defaultParticleDomain(flow.field, GroundPlane());
+      for (int n = 0; n < 30; ++n)
+        ps.step(flow.field, n, 0.02, GroundPlane(), domain);
+      return dump(ps, flow.field);
+    };
+    ParticleExecution one, two, device;
+    one.threads = 1;
+    two.threads = 2;
+    device.executor = ParticleExecutor::Device;
+    const Dump a = run(one);
+    ASSERT_GT(a.x.size(), 1000u);
+    EXPECT_TRUE(a == run(two)) << "swirl " << swirl;
+    EXPECT_TRUE(a == run(device)) << "swirl " << swirl;
+  }
+}
+
+// =======================================================================================
+// Partitioned over pieces (MPI ranks; Particles.h, Documentation/parallel.md). The pieces run
+// in threads here, the global sum a barrier across them: the stand-in for MPI's AllReduce.
+namespace {
+
+/// Element-wise sum of `pieces` threads' values, returned to all; counts its calls.
+class ThreadSum {
+public:
+  explicit ThreadSum(int pieces) : pieces_(pieces) {}
+  void operator()(std::int64_t *values, int count) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const long generation = generation_;
+    if (arrived_ == 0)
+      sum_.assign(std::size_t(count), 0);
+    for (int i = 0; i < count; ++i)
+      sum_[std::size_t(i)] += values[i];
+    if (++arrived_ == pieces_) {
+      result_ = sum_;
+      arrived_ = 0;
+      ++generation_;
+      ++calls_;
+      done_.notify_all();
+    } else {
+      done_.wait(lock, [&] { return generation_ != generation; });
+    }
+    std::copy(result_.begin(), result_.end(), values);
+  }
+  long calls() const { return calls_; }
+
+private:
+  int pieces_;
+  std::mutex mutex_;
+  std::condition_variable done_;
+  std::vector<std::int64_t> sum_, result_;
+  int arrived_ = 0;
+  long generation_ = 0, calls_ = 0;
+};
+
+struct PieceRun {
+  std::vector<ParticleState> states; // after every step
+  std::vector<ParticleStepStats> stats;
+};
+
+/// Runs `steps` steps of the analytic flow `Flow` (parameters from `flow`) on `pieces` pieces,
+/// one thread each.
+template <class Flow>
+std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const ParticleSettings &s,
+                                const ParticleDomain &domain, int steps, double dt,
+                                long *sums = nullptr) {
+  ThreadSum sum(pieces);
+  std::vector<PieceRun> runs{std::size_t(pieces)};
+  auto work = [&](int piece) {
+    ParticleSystem ps(s, makeParticleFlowKernels<Flow>());
+    ParticleExecution exec;
+    exec.threads = 1;
+    ps.setExecution(exec);
+    ParticlePartition partition;
+    partition.piece = piece;
+    partition.pieces = pieces;
+    if (pieces > 1)
+      partition.sum = [&sum](std::int64_t *v, int n) { sum(v, n); };
+    ps.setPartition(partition);
+    for (int n = 0; n < steps; ++n) {
+      ps.step(flow.field, n, dt, GroundPlane(), domain);
+      runs[std::size_t(piece)].states.push_back(ps.saveState());
+      runs[std::size_t(piece)].stats.push_back(ps.stats());
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int p = 0; p < pieces; ++p)
+    threads.emplace_back(work, p);
+  for (std::thread &t : threads)
+    t.join();
+  if (sums)
+    *sums = sum.calls();
+  return runs;
+}
+
+/// The union of the pieces' states after step k, in id order.
+ParticleState unionAt(const std::vector<PieceRun> &runs, std::size_t k) {
+  std::vector<std::pair<std::int64_t, std::array<double, 4>>> all;
+  for (const PieceRun &r : runs) {
+    const ParticleState &s = r.states[k];
+    for (std::size_t i = 0; i < s.id.size(); ++i)
+      all.push_back({s.id[i], {s.x[i], s.y[i], s.z[i], s.age[i]}});
+  }
+  std::sort(all.begin(), all.end(),
+            [](const auto &a, const auto &b) { return a.first < b.first; });
+  ParticleState u;
+  for (const auto &p : all) {
+    u.id.push_back(p.first);
+    u.x.push_back(p.second[0]);
+    u.y.push_back(p.second[1]);
+    u.z.push_back(p.second[2]);
+    u.age.push_back(p.second[3]);
+  }
+  return u;
+}
+
+bool sameState(const ParticleState &a, const ParticleState &b) {
+  auto same = [](const auto &u, const auto &v) {
+    return u.size() == v.size() &&
+           (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(u[0])) == 0);
+  };
+  return same(a.id, b.id) && same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z) &&
+         same(a.age, b.age);
+}
+
+} // namespace
+
+TEST(ParticlePartition, UnionIsTheSerialSystemBitwise) {
+  // Removals of every kind — the domain (a 20 m/s wind carries particles out of a 20 m
+  // radius), the cap (301 a step, lifetime 30 steps, cap 4999: binds from step 17 on), the
+  // lifetime (0.15 s, 3 steps, in the second case) — with "base" and "core" seeding: after
+  // every step the union of 2 and of 3 pieces equals the serial system, particle for particle
+  // and bit for bit; every piece holds only its own ids; the pieces' counts of seeded and
+  // dropped particles add up to the serial ones.
+  TestFlow flow = verticalFlow();
+  flow.field.circulation = 20.0; // UniformFlow: v = (20, 3, 0.5) m/s
+  flow.field.alpha = 3.0;
+  flow.field.delta2 = 0.5;
+  ParticleDomain domain;
+  domain.radius = 20.0;
+  domain.top = 50.0;
+  for (EmitMode emit : {EmitMode::Base, EmitMode::Core}) {
+    const ParticleSettings s = settings(301, 4999, emit == EmitMode::Base ? 1.5 : 0.15, emit);
+    const std::vector<PieceRun> serial =
+        runPieces<UniformFlow>(1, flow, s, domain, 40, 0.05);
+    std::size_t dropped = 0, left = 0;
+    for (const ParticleStepStats &st : serial[0].stats) {
+      dropped += st.dropped;
+      left += st.leftDomain;
+    }
+    if (emit == EmitMode::Base) {
+      ASSERT_GT(dropped, 0u); // the cap binds
+      ASSERT_GT(left, 0u);    // particles leave the domain
+    }
+    for (int pieces : {2, 3}) {
+      const std::vector<PieceRun> runs =
+          runPieces<UniformFlow>(pieces, flow, s, domain, 40, 0.05);
+      for (std::size_t k = 0; k < serial[0].states.size(); ++k) {
+        ASSERT_TRUE(sameState(unionAt(runs, k), serial[0].states[k]))
+            << pieces << " pieces, step " << k;
+        std::size_t seeded = 0, drop = 0;
+        for (int p = 0; p < pieces; ++p) {
+          for (std::int64_t id : runs[std::size_t(p)].states[k].id)
+            ASSERT_EQ(id % pieces, p);
+          seeded += runs[std::size_t(p)].stats[k].seeded;
+          drop += runs[std::size_t(p)].stats[k].dropped;
+        }
+        EXPECT_EQ(seeded, serial[0].stats[k].seeded);
+        EXPECT_EQ(drop, serial[0].stats[k].dropped);
+      }
+    }
+  }
+}
+
+TEST(ParticlePartition, BalancedWithinOne) {
+  // No particle leaves the domain: the live ids are consecutive (the oldest go first, by
+  // lifetime or by the cap), so each of P pieces holds total/P rounded up or down.
+  for (int pieces : {2, 3, 4}) {
+    const ParticleSettings s = settings(7, 333, 0.3);
+    const std::vector<PieceRun> runs =
+        runPieces<StillFlow>(pieces, verticalFlow(), s, hugeDomain(), 60, 0.01);
+    for (std::size_t k = 0; k < 60; ++k) {
+      std::size_t total = 0;
+      for (const PieceRun &r : runs)
+        total += r.states[k].id.size();
+      for (const PieceRun &r : runs) {
+        const double share = double(total) / pieces;
+        EXPECT_LE(std::abs(double(r.states[k].id.size()) - share), 1.0)
+            << pieces << " pieces, step " << k;
+      }
+    }
+  }
+}
+
+TEST(ParticlePartition, NoSumBelowTheCap) {
+  // A run that never reaches the cap needs no communication; one at the cap, a sum a step
+  // (plus a few rounds of the id search when particles must go).
+  long sums = -1;
+  runPieces<StillFlow>(2, verticalFlow(), settings(5, 1000, 1.0), hugeDomain(), 50, 0.01, &sums);
+  EXPECT_EQ(sums, 0);
+  runPieces<StillFlow>(2, verticalFlow(), settings(5, 100, 1.0), hugeDomain(), 50, 0.01, &sums);
+  EXPECT_GE(sums, 50 - 20); // the cap binds from step 20 on: at least one sum a step
+}
+
+TEST(ParticlePartition, SettingsValidated) {
+  ParticleSystem ps(settings(5, 100, 1.0), makeParticleFlowKernels<StillFlow>());
+  ParticlePartition p;
+  p.pieces = 2;
+  EXPECT_THROW(ps.setPartition(p), Error); // no sum
+  p.sum = [](std::int64_t *, int) {};
+  p.piece = 2;
+  EXPECT_THROW(ps.setPartition(p), Error); // piece outside [0, pieces)
+  p.piece = -1;
+  EXPECT_THROW(ps.setPartition(p), Error);
+  p.piece = 1;
+  p.pieces = 0;
+  EXPECT_THROW(ps.setPartition(p), Error);
+}
