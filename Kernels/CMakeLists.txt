@@ -22,6 +22,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Bodies/Debris.cpp
   Bodies/Solids.cpp
   Scene/Scene.cpp
+  Scene/SceneKeys.cpp
   TornadoSimulation.cpp)
 add_library(TwisterForgeKernels ${TWISTERFORGE_KERNEL_SOURCES})
 target_include_directories(TwisterForgeKernels PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

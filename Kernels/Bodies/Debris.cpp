@@ -110,9 +110,8 @@ void checkPiece(double mass, double size) {
 
 } // namespace
 
-DebrisSystem::DebrisSystem(const DebrisSettings &settings) : settings_(settings) {
-  validateDebrisSettings(settings_);
-}
+// The settings are those validateScene() accepts (Scene/SceneKeys.h): not checked again here.
+DebrisSystem::DebrisSystem(const DebrisSettings &settings) : settings_(settings) {}
 
 void DebrisSystem::clear() {
   position_.clear();

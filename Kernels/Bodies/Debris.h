@@ -45,7 +45,7 @@
 
 #include "Funnel/FlowField.h"
 #include "Terrain/GroundSurface.h"
-#include "Scene/Scene.h"
+#include "Bodies/BodiesSettings.h"
 #include "Vec.h"
 
 #include <cstddef>

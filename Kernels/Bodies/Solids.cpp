@@ -108,7 +108,7 @@ SolidPiece boxPiece(const Vec3 &c, const Vec3 &h) {
 }
 
 std::vector<SolidPiece> houseOfPlanks(const SolidsSettings &s, const GroundSurface &ground) {
-  validateSolidsSettings(s);
+  // The settings are those validateScene() accepts (the plank rules included): not checked again.
   double z0 = 0.0;
   Vec3 n;
   if (!ground.heightAt(s.position.x, s.position.y, z0, n))
@@ -209,7 +209,6 @@ btTransform pivotFrame(const btRigidBody &body, const Vec3 &pivot) {
 SolidsSystem::SolidsSystem(const SolidsSettings &settings, std::vector<SolidPiece> pieces,
                            const GroundSurface &ground, double dt)
     : settings_(settings), pieces_(std::move(pieces)), dt_(dt), world_(std::make_unique<World>()) {
-  validateSolidsSettings(settings_);
   if (!(dt > 0.0) || !std::isfinite(dt))
     throw Error("solids: the step dt must be in (0, inf) s, got " + std::to_string(dt));
   World &w = *world_;

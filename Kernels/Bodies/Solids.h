@@ -44,7 +44,7 @@
 
 #include "Bodies/Debris.h"
 #include "Terrain/GroundSurface.h"
-#include "Scene/Scene.h"
+#include "Bodies/BodiesSettings.h"
 #include "Vec.h"
 
 #include <array>

@@ -7,7 +7,7 @@
 // first and last chords.
 #pragma once
 
-#include "Scene/Scene.h"
+#include "Core/CoreSettings.h"
 #include "Vec.h"
 
 #include <vector>

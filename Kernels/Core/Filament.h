@@ -16,7 +16,7 @@
 #pragma once
 
 #include "Core/GroundPlane.h"
-#include "Scene/Scene.h"
+#include "Core/CoreSettings.h"
 #include "Vec.h"
 
 #include <vector>

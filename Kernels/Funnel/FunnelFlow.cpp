@@ -5,7 +5,7 @@
 #include "Error.h"
 #include "Core/Filament.h"
 #include "Funnel/ProfileKeyframes.h"
-#include "Scene/Scene.h"
+#include "Funnel/FunnelSettings.h"
 
 #include <cmath>
 #include <string>

@@ -55,6 +55,7 @@
 
 #include "Funnel/CoreCurve.h"
 #include "Funnel/FlowField.h"
+#include "Funnel/FunnelSettings.h"
 #include "Funnel/SegmentTree.h"
 
 #include <cmath>
@@ -343,7 +344,7 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
 // ---- Host side ------------------------------------------------------------------------------
 
 struct FilamentParams;
-struct FunnelSettings;
+
 class ProfileKeyframes;
 
 /// Owns the arrays a FlowField snapshot points into. Keep it alive (and unmodified) while the

@@ -51,7 +51,7 @@
 #pragma once
 
 #include "Funnel/FlowField.h"
-#include "Scene/Scene.h"
+#include "Particles/ParticleSettings.h"
 
 #include <cmath>
 #include <cstddef>

@@ -84,17 +84,7 @@ ParticleDomain defaultParticleDomain(const FlowField &flow, const GroundPlane &g
 
 ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKernels kernels)
     : settings_(settings), kernels_(kernels) {
-  if (settings.perStep < 0)
-    throw Error("particles.per_step = " + std::to_string(settings.perStep) +
-                ": must be >= 0");
-  if (settings.max < 0)
-    throw Error("particles.max = " + std::to_string(settings.max) + ": must be >= 0");
-  if (!finitePositive(settings.lifetime))
-    throw Error("particles.lifetime = " + std::to_string(settings.lifetime) +
-                ": must be > 0 (s)");
-  if (!finitePositive(settings.emitRadiusFactor))
-    throw Error("particles.emit_radius_factor = " + std::to_string(settings.emitRadiusFactor) +
-                ": must be > 0");
+  // The settings are those validateScene() accepts (Scene/SceneKeys.h): not checked again.
   if (!kernels.advect || !kernels.evaluate)
     throw Error("particles: no advection kernels given");
   execution_.executor = selectParticleExecutor(settings.device);

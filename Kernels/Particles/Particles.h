@@ -83,7 +83,8 @@
 #include "Funnel/FlowField.h"
 #include "Core/GroundPlane.h"
 #include "Particles/ParticleKernels.h"
-#include "Scene/Scene.h"
+#include "Particles/ParticleSettings.h"
+#include "Terrain/TerrainSettings.h"
 #include "Terrain/TerrainMesh.h"
 
 #include <cstddef>

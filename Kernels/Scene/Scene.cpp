@@ -1,15 +1,19 @@
-// TwisterForge engine: the scene file (SPEC §7, version 1).
+// TwisterForge engine: the scene file (Documentation/scene-file.md, version 1).
 //
-// Organization:
-//   1. messages and number formatting,
-//   2. the rules: ranges and enum tables, shared by the reader and the validator,
-//   3. validateScene(): every range rule, applied to a Scene struct,
-//   4. the reader: JSON -> Scene, checking only keys and types (a Section checks the keys
-//      of one object, the to*() converters check types), then validateScene() on the result,
-//   5. the writer: Scene -> JSON.
+// Every key is described once, in the table of SceneKeys.cpp (type, range or choices,
+// where it applies); this file applies that table:
+//   1. messages,
+//   2. the limits no single key carries (file size, counts, the memory cap),
+//   3. validateScene(): every key's range or choice from the table, then the rules that tie
+//      keys together (frame interval a multiple of dt, the core's stability, the planks),
+//   4. the reader: JSON -> Scene, checking keys and types by the table (a Section checks the
+//      keys of one object), then validateScene() on the result,
+//   5. the writer: Scene -> JSON, key by key in the table's order.
 // parseScene() = read (keys, types) + validateScene() (ranges), so a scene built in code (the
 // ParaView properties) and a scene file go through one set of rules.
 #include "Scene/Scene.h"
+
+#include "Scene/SceneKeys.h"
 
 #include "Core/CurveResampling.h"
 #include "Error.h"
@@ -40,7 +44,10 @@ using Json = nlohmann::json;
 // 1. Messages
 // ---------------------------------------------------------------------------------------------
 
-[[noreturn]] void fail(const std::string &message) { throw Error("scene: " + message); }
+[[noreturn]] void fail(const std::string &message, const std::string &key = "",
+                       const std::string &value = "") {
+  throw Error(message, key, value);
+}
 
 /// "core.circulation" with its quotes, as every message writes a key.
 std::string quoted(const std::string &key) { return "\"" + key + "\""; }
@@ -51,38 +58,6 @@ std::string indexed(const std::string &key, std::size_t i) {
 
 std::string member(const std::string &path, const std::string &name) {
   return path.empty() ? name : path + "." + name;
-}
-
-/// Shortest text that reads back to the same double ("0.001", "3600", "1e8", "44.99999999999999"),
-/// independent of the C locale.
-std::string formatNumber(double v) {
-  if (std::isnan(v))
-    return "nan";
-  if (std::isinf(v))
-    return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  char *end = buf;
-  for (int precision = 6; precision <= 17; ++precision) {
-    end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision).ptr;
-    double back = 0.0;
-    std::from_chars(buf, end, back);
-    if (back == v)
-      break;
-  }
-  // Tidy the exponent: "1e+08" -> "1e8", "1e-05" -> "1e-5".
-  std::string text(buf, end);
-  const std::size_t e = text.find('e');
-  if (e != std::string::npos) {
-    std::string mantissa = text.substr(0, e), exponent = text.substr(e + 1);
-    std::string sign;
-    if (exponent[0] == '+' || exponent[0] == '-') {
-      sign = exponent[0] == '-' ? "-" : "";
-      exponent.erase(0, 1);
-    }
-    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
-    text = mantissa + "e" + sign + exponent;
-  }
-  return text;
 }
 
 std::string formatVector(const Vec3 &v) {
@@ -99,82 +74,21 @@ std::string describe(const Json &j) {
 }
 
 [[noreturn]] void typeError(const std::string &key, const std::string &expected, const Json &j) {
-  fail(quoted(key) + " must be " + expected + ", got " + describe(j));
+  fail(quoted(key) + " must be " + expected + ", got " + describe(j), key);
 }
 
 // ---------------------------------------------------------------------------------------------
-// 2. The rules
+// 2. Limits no single key carries
 // ---------------------------------------------------------------------------------------------
-
-/// An interval of reals, open or closed at each end, optionally without 0.
-struct Range {
-  double lo, hi;
-  bool loOpen, hiOpen;
-  bool nonzero = false;
-
-  bool contains(double v) const {
-    return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi) && !(nonzero && v == 0.0);
-  }
-  std::string text() const {
-    return std::string(loOpen ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) +
-           (hiOpen ? ")" : "]") + (nonzero ? " excluding 0" : "");
-  }
-};
-
-/// A closed interval of integers.
-struct IntRange {
-  std::int64_t lo, hi;
-  const char *note = nullptr; ///< why this range applies, e.g. "for a closed core"
-
-  std::string text() const {
-    return "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]" +
-           (note ? std::string(" (") + note + ")" : std::string());
-  }
-};
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-const IntRange kVersion{1, 1, "the only version"};
-const Range kDt{0.0, 1.0, true, false};
-const Range kFrameInterval{0.0, 3600.0, true, false};
-const IntRange kFrames{1, 1000000};
-const IntRange kSegmentsOpen{2, 100000};
-const IntRange kSegmentsClosed{3, 100000, "for a closed core"};
-const Range kCirculation{-1e8, 1e8, false, false, true};
-const Range kCoreRadiusFraction{0.0, 0.05, true, false};
-// Largest a / l allowed: the segments must stay several core radii long (SPEC §2, l >> a).
-constexpr double kMaxRadiusPerSegment = 0.25;
-const Range kWindComponent{-1000.0, 1000.0, false, false};
-const Range kAlpha{0.0, 1e7, true, false};
-const Range kProfileRadius{0.0, kInf, true, true};
-const IntRange kPerStep{0, 10000000};
-const IntRange kMaxParticles{0, 100000000};
-const Range kLifetime{0.0, 1e6, true, false};
-const IntRange kSeed{0, std::int64_t(1) << 53};
-const Range kEmitRadiusFactor{0.0, 100.0, true, false};
-const Range kSimplifyError{0.0, 1e4, false, false};
-// "debris" and "solids" (issue 9).
-const IntRange kDebrisCount{0, 10000000};
-const Range kDebrisMass{0.0, 1e6, true, false};
-const Range kDebrisSize{0.0, 100.0, true, false};
-const Range kDragCoefficient{0.0, 100.0, false, false};
-const Range kAirDensity{0.0, 100.0, true, false};
-const Range kGravity{0.0, 1000.0, false, false};
-const Range kLiftoffSpeed{0.0, 1e4, false, false};
-const Range kRestitution{0.0, 1.0, false, false};
-const Range kFriction{0.0, 100.0, false, false};
-const Range kEmitRadius{0.0, 1e6, true, false};
-const Range kCoordinate{-1e9, 1e9, false, false};
-const Range kHouseSize{0.0, 1000.0, true, false};
-const Range kPlankThickness{0.0, 100.0, true, false};
-const Range kPlankHeight{0.0, 100.0, true, false};
-const Range kDensity{0.0, 1e5, true, false};
-const Range kJointBreakingForce{0.0, 1e12, true, false};
 
 /// The largest scene file read (a scene is a few kB; this leaves room for long point lists).
 constexpr std::uintmax_t kMaxSceneFileBytes = 64u << 20;
 /// Most core control points (each costs a 256-sample span of the arc-length table).
 constexpr std::size_t kMaxCorePoints = 100000;
+/// Fewest segments of a closed core (core.segments' own range is for an open one).
+constexpr int kMinSegmentsClosed = 3;
+/// Largest a / l allowed: the segments must stay several core radii long (l >> a).
+constexpr double kMaxRadiusPerSegment = 0.25;
 /// Most core substeps in one output frame (frame_interval / dt): keeps the substep counters in
 /// range and a frame's work bounded.
 constexpr double kMaxSubstepsPerFrame = 1e6;
@@ -183,9 +97,9 @@ constexpr double kMaxParticleId = 9007199254740992.0; // 2^53
 /// The memory cap of the particles (Documentation/reliability.md): particles.max times the bytes
 /// a particle costs — its simulation state (ParticleSystem reserves 48 bytes a particle to the
 /// cap) plus the per-frame output arrays a full cap produces in the VTK layer (position,
-/// Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z and the vertex cell: 128
-/// bytes) — must not exceed 8 GiB. TornadoSimulation also checks it against the machine's
-/// physical memory.
+/// Velocity, Speed, StreamFunction, ParticleId, Age, RadialDistance, ArcLength and the vertex
+/// cell: 128 bytes) — must not exceed 8 GiB. TornadoSimulation also checks it against the
+/// machine's physical memory.
 constexpr double kParticleStateBytes = 48.0; // ParticleSystem::stateBytesPerParticle()
 /// With a heightfield terrain: 40 bytes without the hint, plus 24 of positions before the step.
 constexpr double kParticleStateBytesHeightfield = 64.0;
@@ -201,72 +115,54 @@ constexpr double kCoincidentFraction = 1e-9;
 /// A plane normal within this of unit length is stored as is (keeps round trips exact).
 constexpr double kUnitTolerance = 4 * std::numeric_limits<double>::epsilon();
 
-template <class E> struct EnumName {
-  E value;
-  const char *name;
-};
+const SceneKey &keyOf(const char *path) {
+  const SceneKey *k = findSceneKey(path);
+  if (!k)
+    throw Error(std::string("internal: no descriptor for the scene key \"") + path + "\"");
+  return *k;
+}
 
-const EnumName<CurveInterpolation> kInterpolationNames[] = {
-    {CurveInterpolation::Spline, "spline"}, {CurveInterpolation::Polyline, "polyline"}};
-const EnumName<TopMode> kTopNames[] = {{TopMode::Tethered, "tethered"}, {TopMode::Free, "free"}};
-const EnumName<SwirlMode> kSwirlNames[] = {{SwirlMode::BiotSavart, "biot_savart"},
-                                           {SwirlMode::Local, "local"}};
-const EnumName<EmitMode> kEmitNames[] = {{EmitMode::Base, "base"}, {EmitMode::Core, "core"}};
-const EnumName<DeviceMode> kDeviceNames[] = {
-    {DeviceMode::Auto, "auto"}, {DeviceMode::Cpu, "cpu"}, {DeviceMode::Gpu, "gpu"}};
-const EnumName<SolidsSource> kSolidsSourceNames[] = {
-    {SolidsSource::None, "none"}, {SolidsSource::House, "house"}, {SolidsSource::File, "file"}};
-const EnumName<TerrainType> kTerrainNames[] = {{TerrainType::Plane, "plane"},
-                                               {TerrainType::Heightfield, "heightfield"}};
-const EnumName<TerrainCollision> kCollisionNames[] = {{TerrainCollision::Remove, "remove"},
-                                                      {TerrainCollision::Slide, "slide"}};
-
-/// The name of an enum value; a value outside the table (a bad cast in code) is an error.
-template <class E, std::size_t N>
-const char *enumName(const std::string &key, E value, const EnumName<E> (&table)[N]) {
-  for (const auto &entry : table)
-    if (entry.value == value)
-      return entry.name;
-  fail(quoted(key) + " has an invalid value " +
-       std::to_string(static_cast<long long>(static_cast<std::underlying_type_t<E>>(value))));
+/// The choice names of a key, quoted and joined: "\"a\", \"b\"".
+std::string choiceList(const SceneKey &k) {
+  std::string list;
+  for (const char *c : k.choices)
+    list += std::string(list.empty() ? "" : ", ") + quoted(c);
+  return list;
 }
 
 // ---------------------------------------------------------------------------------------------
-// 3. Validation (ranges)
+// 3. Validation
 // ---------------------------------------------------------------------------------------------
 
-void checkRange(const std::string &key, double v, const Range &range) {
+void checkRange(const std::string &key, double v, const KeyRange &range) {
   if (!range.contains(v))
-    fail(quoted(key) + " = " + formatNumber(v) + " is out of range " + range.text());
+    fail(quoted(key) + " = " + formatNumber(v) + " is out of range " + range.text(), key,
+         formatNumber(v));
 }
 
-template <class T> void checkRange(const std::string &key, T v, const IntRange &range) {
-  static_assert(std::is_integral_v<T>);
-  bool inside;
-  if constexpr (std::is_signed_v<T>)
-    inside = v >= range.lo && v <= range.hi;
-  else
-    inside = (range.lo <= 0 || v >= static_cast<std::uint64_t>(range.lo)) && range.hi >= 0 &&
-             v <= static_cast<std::uint64_t>(range.hi);
-  if (!inside)
-    fail(quoted(key) + " = " + std::to_string(v) + " is out of range " + range.text());
+void checkIntegerRange(const std::string &key, std::int64_t v, const KeyRange &range) {
+  // Exactly: the bounds are whole numbers (2^53 for the seeds), v need not be below 2^53.
+  if (v < static_cast<std::int64_t>(range.lo) || v > static_cast<std::int64_t>(range.hi))
+    fail(quoted(key) + " = " + std::to_string(v) + " is out of range " + range.text(), key,
+         std::to_string(v));
 }
 
 void checkFinite(const std::string &key, double v) {
   if (!std::isfinite(v))
-    fail(quoted(key) + " = " + formatNumber(v) + " must be finite");
+    fail(quoted(key) + " = " + formatNumber(v) + " must be finite", key, formatNumber(v));
 }
 
 void checkFinite(const std::string &key, const Vec3 &v) {
   if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-    fail(quoted(key) + " = " + formatVector(v) + " must be finite");
+    fail(quoted(key) + " = " + formatVector(v) + " must be finite", key, formatVector(v));
 }
 
 void checkMinCount(const std::string &key, std::size_t count, std::size_t minimum,
                    const std::string &noun, const std::string &note = "") {
   if (count < minimum)
     fail(quoted(key) + " has " + std::to_string(count) + " " + noun + (count == 1 ? "" : "s") +
-         ", needs at least " + std::to_string(minimum) + note);
+             ", needs at least " + std::to_string(minimum) + note,
+         key);
 }
 
 /// `v` (at `key`) must be greater than `previous` (at `previousKey`).
@@ -274,25 +170,36 @@ void checkIncreasing(const std::string &key, double v, const std::string &previo
                      double previous, const char *what) {
   if (!(v > previous))
     fail(quoted(key) + " = " + formatNumber(v) + " must be greater than " + quoted(previousKey) +
-         " = " + formatNumber(previous) + " (" + what + " strictly increasing)");
+             " = " + formatNumber(previous) + " (" + what + " strictly increasing)",
+         key, formatNumber(v));
 }
 
-void validateTime(const TimeSettings &t) {
-  checkRange("time.dt", t.dt, kDt);
-  checkRange("time.frame_interval", t.frameInterval, kFrameInterval);
-  checkRange("time.frames", t.frames, kFrames);
-  const double ratio = t.frameInterval / t.dt;
-  const double whole = std::round(ratio);
-  if (whole < 1.0 || std::abs(ratio - whole) > kMultipleTolerance * ratio)
-    fail("\"time.frame_interval\" = " + formatNumber(t.frameInterval) +
-         " must be a whole multiple of \"time.dt\" = " + formatNumber(t.dt) + " (the ratio " +
-         formatNumber(ratio) + " is not an integer to within " + formatNumber(kMultipleTolerance) +
-         " relative)");
-  if (!(ratio <= kMaxSubstepsPerFrame))
-    fail("\"time.frame_interval\" / \"time.dt\" = " + formatNumber(t.frameInterval) + " / " +
-         formatNumber(t.dt) + " = " + formatNumber(ratio) +
-         " substeps per frame is out of range [1, " + formatNumber(kMaxSubstepsPerFrame) +
-         "]: raise time.dt or lower time.frame_interval");
+/// One key's range or choice, from its descriptor (Points and Keyframes: below).
+void validateKey(const SceneKey &k, const Scene &scene) {
+  if (!k.get)
+    return;
+  const KeyValue v = k.get(scene);
+  switch (k.type) {
+  case KeyType::Number: checkRange(k.path, v.number, k.range); break;
+  case KeyType::Integer: checkIntegerRange(k.path, v.integer, k.range); break;
+  case KeyType::Choice:
+    if (v.integer < 0 || v.integer >= std::int64_t(k.choices.size()))
+      fail(quoted(k.path) + " has an invalid value " + std::to_string(v.integer) +
+               ": it must be one of " + choiceList(k),
+           k.path, std::to_string(v.integer));
+    break;
+  case KeyType::Vector3:
+    if (!std::isfinite(k.range.lo) && !std::isfinite(k.range.hi))
+      checkFinite(k.path, v.vector);
+    else
+      for (int c = 0; c < 3; ++c)
+        checkRange(indexed(k.path, std::size_t(c)), v.vector[c], k.range);
+    break;
+  case KeyType::Boolean:
+  case KeyType::String:
+  case KeyType::Points:
+  case KeyType::Keyframes: break;
+  }
 }
 
 void validateCorePoints(const CoreSettings &c) {
@@ -301,7 +208,8 @@ void validateCorePoints(const CoreSettings &c) {
                 c.closed ? " for a closed core" : "");
   if (p.size() > kMaxCorePoints)
     fail(quoted("core.points") + " has " + std::to_string(p.size()) +
-         " points, more than the allowed " + std::to_string(kMaxCorePoints));
+             " points, more than the allowed " + std::to_string(kMaxCorePoints),
+         "core.points");
   Vec3 lo = p[0], hi = p[0];
   for (std::size_t i = 0; i < p.size(); ++i) {
     checkFinite(indexed("core.points", i), p[i]);
@@ -316,32 +224,15 @@ void validateCorePoints(const CoreSettings &c) {
     const double distance = glm::length(p[i] - p[prev]);
     if (p[i] == p[prev] || distance <= tolerance)
       fail(quoted(indexed("core.points", i)) + " coincides with " +
-           quoted(indexed("core.points", prev)) + " (distance " + formatNumber(distance) +
-           " <= " + formatNumber(kCoincidentFraction) + " x the bounding-box diagonal" +
-           (i == 0 ? ", closing segment of a closed core)" : ")"));
+               quoted(indexed("core.points", prev)) + " (distance " + formatNumber(distance) +
+               " <= " + formatNumber(kCoincidentFraction) + " x the bounding-box diagonal" +
+               (i == 0 ? ", closing segment of a closed core)" : ")"),
+           indexed("core.points", i), formatVector(p[i]));
   }
 }
 
-void validateCore(const CoreSettings &c) {
-  validateCorePoints(c);
-  enumName("core.interpolation", c.interpolation, kInterpolationNames);
-  checkRange("core.segments", c.segments, c.closed ? kSegmentsClosed : kSegmentsOpen);
-  checkRange("core.circulation", c.circulation, kCirculation);
-  checkRange("core.core_radius_fraction", c.coreRadiusFraction, kCoreRadiusFraction);
-  // The segments must stay several core radii long (SPEC §2, l >> a): a / l < 0.25, with
-  // a = core_radius_fraction x L and l ~ L / segments.
-  const double fractionPerSegment = c.coreRadiusFraction * c.segments;
-  if (!(fractionPerSegment < kMaxRadiusPerSegment))
-    fail("\"core.core_radius_fraction\" x \"core.segments\" must be below " +
-         formatNumber(kMaxRadiusPerSegment) + " (segments at least 4 core radii long); got " +
-         formatNumber(c.coreRadiusFraction) + " x " + std::to_string(c.segments) + " = " +
-         formatNumber(fractionPerSegment) + ": lower core.segments or core.core_radius_fraction");
-  for (int k = 0; k < 3; ++k)
-    checkRange(indexed("core.wind", k), c.wind[k], kWindComponent);
-  enumName("core.top", c.top, kTopNames);
-}
-
 void validateProfile(const std::string &key, const std::vector<Vec2> &profile) {
+  const KeyRange &radius = keyOf("funnel.keyframes").range;
   checkMinCount(key, profile.size(), 2, "pair");
   for (std::size_t j = 0; j < profile.size(); ++j) {
     const std::string pair = indexed(key, j);
@@ -349,7 +240,7 @@ void validateProfile(const std::string &key, const std::vector<Vec2> &profile) {
     if (j > 0)
       checkIncreasing(pair + ".z", profile[j].x, indexed(key, j - 1) + ".z", profile[j - 1].x,
                       "z");
-    checkRange(pair + ".r", profile[j].y, kProfileRadius);
+    checkRange(pair + ".r", profile[j].y, radius);
   }
   // Every r_m > 0 does not keep the natural cubic spline through them above 0: sample it.
   const ProfileSpline spline(profile, key);
@@ -360,15 +251,14 @@ void validateProfile(const std::string &key, const std::vector<Vec2> &profile) {
       const double r = spline.radius(z);
       if (!(r > 0.0) || !std::isfinite(r))
         fail(quoted(key) + ": the spline through the points dips to r = " + formatNumber(r) +
-             " at z = " + formatNumber(z) + " between " + quoted(indexed(key, j)) + " and " +
-             quoted(indexed(key, j + 1)) +
-             "; r = f(z) must stay in (0, inf): add points there or smooth the profile");
+                 " at z = " + formatNumber(z) + " between " + quoted(indexed(key, j)) + " and " +
+                 quoted(indexed(key, j + 1)) +
+                 "; r = f(z) must stay in (0, inf): add points there or smooth the profile",
+             key, formatNumber(r));
     }
 }
 
-void validateFunnel(const FunnelSettings &f) {
-  checkRange("funnel.alpha", f.alpha, kAlpha);
-  enumName("funnel.swirl", f.swirl, kSwirlNames);
+void validateKeyframes(const FunnelSettings &f) {
   checkMinCount("funnel.keyframes", f.keyframes.size(), 1, "keyframe");
   for (std::size_t i = 0; i < f.keyframes.size(); ++i) {
     const std::string key = indexed("funnel.keyframes", i);
@@ -381,9 +271,44 @@ void validateFunnel(const FunnelSettings &f) {
   }
 }
 
-void validateParticles(const ParticleSettings &p, TerrainType terrain) {
-  checkRange("particles.per_step", p.perStep, kPerStep);
-  checkRange("particles.max", p.max, kMaxParticles);
+// The rules that tie the keys of a section together, checked after the section's own keys.
+
+void validateTimeRules(const TimeSettings &t) {
+  const double ratio = t.frameInterval / t.dt;
+  const double whole = std::round(ratio);
+  if (whole < 1.0 || std::abs(ratio - whole) > kMultipleTolerance * ratio)
+    fail("\"time.frame_interval\" = " + formatNumber(t.frameInterval) +
+             " must be a whole multiple of \"time.dt\" = " + formatNumber(t.dt) + " (the ratio " +
+             formatNumber(ratio) + " is not an integer to within " +
+             formatNumber(kMultipleTolerance) + " relative)",
+         "time.frame_interval", formatNumber(t.frameInterval));
+  if (!(ratio <= kMaxSubstepsPerFrame))
+    fail("\"time.frame_interval\" / \"time.dt\" = " + formatNumber(t.frameInterval) + " / " +
+             formatNumber(t.dt) + " = " + formatNumber(ratio) +
+             " substeps per frame is out of range [1, " + formatNumber(kMaxSubstepsPerFrame) +
+             "]: raise time.dt or lower time.frame_interval",
+         "time.frame_interval", formatNumber(t.frameInterval));
+}
+
+void validateCoreRules(const CoreSettings &c) {
+  if (c.closed && c.segments < kMinSegmentsClosed)
+    fail("\"core.segments\" = " + std::to_string(c.segments) + " is out of range [" +
+             std::to_string(kMinSegmentsClosed) + ", " +
+             formatNumber(keyOf("core.segments").range.hi) + "] for a closed core",
+         "core.segments", std::to_string(c.segments));
+  // The segments must stay several core radii long (l >> a): a / l < 0.25, with
+  // a = core_radius_fraction x L and l ~ L / segments.
+  const double fractionPerSegment = c.coreRadiusFraction * c.segments;
+  if (!(fractionPerSegment < kMaxRadiusPerSegment))
+    fail("\"core.core_radius_fraction\" x \"core.segments\" must be below " +
+             formatNumber(kMaxRadiusPerSegment) + " (segments at least 4 core radii long); got " +
+             formatNumber(c.coreRadiusFraction) + " x " + std::to_string(c.segments) + " = " +
+             formatNumber(fractionPerSegment) +
+             ": lower core.segments or core.core_radius_fraction",
+         "core.core_radius_fraction", formatNumber(c.coreRadiusFraction));
+}
+
+void validateParticleRules(const ParticleSettings &p, TerrainType terrain) {
   const double stateBytes = terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
                                                                 : kParticleStateBytes;
   const double bytesPerParticle = stateBytes + kParticleOutputBytes;
@@ -397,85 +322,72 @@ void validateParticles(const ParticleSettings &p, TerrainType terrain) {
         << kParticleOutputBytes << " of output arrays), above the memory cap of 8 GiB: allowed "
            "range [0, "
         << std::int64_t(kParticleMemoryCap / bytesPerParticle) << "]";
-    fail(msg.str());
+    fail(msg.str(), "particles.max", std::to_string(p.max));
   }
-  checkRange("particles.lifetime", p.lifetime, kLifetime);
-  checkRange("particles.seed", p.seed, kSeed);
-  enumName("particles.emit", p.emit, kEmitNames);
-  checkRange("particles.emit_radius_factor", p.emitRadiusFactor, kEmitRadiusFactor);
-  enumName("particles.device", p.device, kDeviceNames);
 }
 
-void validateTerrain(const TerrainSettings &t) {
-  enumName("terrain.type", t.type, kTerrainNames);
+void validateTerrainRules(const TerrainSettings &t) {
   if (t.type == TerrainType::Plane) {
-    checkFinite("terrain.point", t.point);
-    checkFinite("terrain.normal", t.normal);
     if (t.normal == Vec3(0.0))
-      fail("\"terrain.normal\" = " + formatVector(t.normal) + " must be nonzero");
+      fail("\"terrain.normal\" = " + formatVector(t.normal) + " must be nonzero",
+           "terrain.normal", formatVector(t.normal));
   } else {
-    if (t.file.empty())
-      fail("\"terrain.file\" is required for a heightfield terrain (a non-empty path)");
+    if (t.source == TerrainSource::File && t.file.empty())
+      fail("\"terrain.file\" is required for a heightfield terrain (a non-empty path), or "
+           "connect a Terrain input",
+           "terrain.file");
     if (t.array.empty())
-      fail("\"terrain.array\" must be a non-empty string");
-    checkRange("terrain.simplify_error", t.simplifyError, kSimplifyError);
-    enumName("terrain.collision", t.collision, kCollisionNames);
+      fail("\"terrain.array\" must be a non-empty string", "terrain.array", "\"\"");
   }
 }
 
-void checkVector(const std::string &key, const Vec3 &v, const Range &range) {
-  checkRange(key + "[0]", v.x, range);
-  checkRange(key + "[1]", v.y, range);
-  checkRange(key + "[2]", v.z, range);
-}
-
-void validateDebris(const DebrisSettings &d) {
-  checkRange("debris.count", d.count, kDebrisCount);
-  checkRange("debris.mass", d.mass, kDebrisMass);
-  checkRange("debris.size", d.size, kDebrisSize);
-  checkRange("debris.drag_coefficient", d.dragCoefficient, kDragCoefficient);
-  checkRange("debris.air_density", d.airDensity, kAirDensity);
-  checkRange("debris.gravity", d.gravity, kGravity);
-  checkRange("debris.liftoff_speed", d.liftoffSpeed, kLiftoffSpeed);
-  checkRange("debris.restitution", d.restitution, kRestitution);
-  checkRange("debris.friction", d.friction, kFriction);
-  if (!d.emitAtCore)
-    checkVector("debris.emit_center", d.emitCenter, kCoordinate);
-  checkRange("debris.emit_radius", d.emitRadius, kEmitRadius);
-  checkRange("debris.seed", d.seed, kSeed);
-}
-
-void validateSolids(const SolidsSettings &g) {
-  enumName("solids.source", g.source, kSolidsSourceNames);
+void validateSolidsRules(const SolidsSettings &g) {
   if (g.source == SolidsSource::File && g.file.empty())
-    fail("\"solids.file\" is required for solids.source \"file\" (a non-empty path to a .vtp)");
-  checkVector("solids.position", g.position, kCoordinate);
-  checkVector("solids.house_size", g.houseSize, kHouseSize);
-  checkRange("solids.plank_thickness", g.plankThickness, kPlankThickness);
-  checkRange("solids.plank_height", g.plankHeight, kPlankHeight);
+    fail("\"solids.file\" is required for solids.source \"file\" (a non-empty path to a .vtp)",
+         "solids.file");
   if (g.source == SolidsSource::House) {
     const double smallest = std::min(g.houseSize.x, g.houseSize.y);
     if (!(2.0 * g.plankThickness < smallest))
       fail("\"solids.plank_thickness\" = " + formatNumber(g.plankThickness) +
-           " must be below half the house's width and depth: allowed range (0, " +
-           formatNumber(0.5 * smallest) + ")");
+               " must be below half the house's width and depth: allowed range (0, " +
+               formatNumber(0.5 * smallest) + ")",
+           "solids.plank_thickness", formatNumber(g.plankThickness));
     if (!(g.plankHeight <= g.houseSize.z))
       fail("\"solids.plank_height\" = " + formatNumber(g.plankHeight) +
-           " must not exceed the wall height solids.house_size[2]: allowed range (0, " +
-           formatNumber(g.houseSize.z) + "]");
+               " must not exceed the wall height solids.house_size[2]: allowed range (0, " +
+               formatNumber(g.houseSize.z) + "]",
+           "solids.plank_height", formatNumber(g.plankHeight));
     const double planks = std::ceil(g.houseSize.z / g.plankHeight);
     if (planks > 1000.0)
       fail("\"solids.plank_height\" = " + formatNumber(g.plankHeight) +
-           " gives more than 1000 planks per wall: allowed range [" +
-           formatNumber(g.houseSize.z / 1000.0) + ", " + formatNumber(g.houseSize.z) + "]");
+               " gives more than 1000 planks per wall: allowed range [" +
+               formatNumber(g.houseSize.z / 1000.0) + ", " + formatNumber(g.houseSize.z) + "]",
+           "solids.plank_height", formatNumber(g.plankHeight));
   }
-  checkRange("solids.density", g.density, kDensity);
-  checkRange("solids.drag_coefficient", g.dragCoefficient, kDragCoefficient);
-  checkRange("solids.air_density", g.airDensity, kAirDensity);
-  checkRange("solids.gravity", g.gravity, kGravity);
-  checkRange("solids.joint_breaking_force", g.jointBreakingForce, kJointBreakingForce);
-  checkRange("solids.friction", g.friction, kFriction);
-  checkRange("solids.restitution", g.restitution, kRestitution);
+}
+
+/// The keys of `section` that apply to `scene`, in order, then the section's rules.
+void validateSection(const std::string &section, const Scene &scene) {
+  for (const SceneKey &k : sceneKeys()) {
+    if (k.section() != section || !k.appliesTo(scene))
+      continue;
+    if (k.type == KeyType::Points)
+      validateCorePoints(scene.core);
+    else if (k.type == KeyType::Keyframes)
+      validateKeyframes(scene.funnel);
+    else
+      validateKey(k, scene);
+  }
+  if (section == "time")
+    validateTimeRules(scene.time);
+  else if (section == "core")
+    validateCoreRules(scene.core);
+  else if (section == "particles")
+    validateParticleRules(scene.particles, scene.terrain.type);
+  else if (section == "terrain")
+    validateTerrainRules(scene.terrain);
+  else if (section == "solids")
+    validateSolidsRules(scene.solids);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -556,18 +468,23 @@ double toNumber(const Json &j, const std::string &key) {
 }
 
 /// A JSON integer (64.5 and 64.0 are not), range-checked here already because it is narrowed
-/// to T (the same range validateScene() checks).
-template <class T> T toInteger(const Json &j, const std::string &key, const IntRange &range) {
+/// (the same range validateScene() checks), exactly: the range's bounds are whole numbers.
+std::int64_t toInteger(const Json &j, const std::string &key, const KeyRange &range) {
   if (!j.is_number_integer())
     typeError(key, "an integer", j);
+  const auto lo = static_cast<std::int64_t>(range.lo), hi = static_cast<std::int64_t>(range.hi);
   if (j.is_number_unsigned()) {
     const auto v = j.get<std::uint64_t>();
-    checkRange(key, v, range);
-    return static_cast<T>(v);
+    if (hi < 0 || v > static_cast<std::uint64_t>(hi) || (lo > 0 && v < std::uint64_t(lo)))
+      fail(quoted(key) + " = " + std::to_string(v) + " is out of range " + range.text(), key,
+           std::to_string(v));
+    return static_cast<std::int64_t>(v);
   }
   const auto v = j.get<std::int64_t>();
-  checkRange(key, v, range);
-  return static_cast<T>(v);
+  if (v < lo || v > hi)
+    fail(quoted(key) + " = " + std::to_string(v) + " is out of range " + range.text(), key,
+         std::to_string(v));
+  return v;
 }
 
 bool toBool(const Json &j, const std::string &key) {
@@ -592,16 +509,14 @@ glm::vec<N, double> toVector(const Json &j, const std::string &key, const char *
   return v;
 }
 
-template <class E, std::size_t N>
-E toEnum(const Json &j, const std::string &key, const EnumName<E> (&table)[N]) {
+/// The index of a choice's name; any other name is an error listing the choices.
+std::int64_t toChoice(const Json &j, const SceneKey &k, const std::string &key) {
   const std::string name = toString(j, key);
-  std::string allowed;
-  for (const auto &entry : table) {
-    if (name == entry.name)
-      return entry.value;
-    allowed += std::string(allowed.empty() ? "" : ", ") + quoted(entry.name);
-  }
-  fail(quoted(key) + " = " + quoted(name) + " is not one of " + allowed);
+  for (std::size_t i = 0; i < k.choices.size(); ++i)
+    if (name == k.choices[i])
+      return std::int64_t(i);
+  fail(quoted(key) + " = " + quoted(name) + " must be one of " + choiceList(k), key,
+       quoted(name));
 }
 
 /// Calls f(item, "key[i]") for every item of a JSON array.
@@ -613,124 +528,49 @@ void forEachItem(const Json &j, const std::string &key, const char *expected, F 
     f(j[i], indexed(key, i));
 }
 
-/// One JSON object of the scene: checks that it is an object with only allowed keys, then reads
-/// its members; a missing member leaves the target at its default.
-class Section {
-public:
-  Section(const Json &j, std::string path, std::vector<std::string> allowed,
-          const std::string &context = "")
-      : j_(j), path_(std::move(path)) {
-    requireObject(j_, path_);
-    for (const auto &item : j_.items()) {
-      if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end())
-        continue;
-      std::string list;
-      for (const auto &name : allowed)
-        list += (list.empty() ? "" : ", ") + name;
-      fail("unknown key " + quoted(key(item.key())) + (context.empty() ? "" : " " + context) +
-           " (allowed: " + list + ")");
-    }
+/// Rejects a member of the object `j` (at `path`) that is not in `allowed`.
+void checkKeys(const Json &j, const std::string &path, const std::vector<std::string> &allowed,
+               const std::string &context = "") {
+  requireObject(j, path);
+  for (const auto &item : j.items()) {
+    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end())
+      continue;
+    std::string list;
+    for (const auto &name : allowed)
+      list += (list.empty() ? "" : ", ") + name;
+    fail("unknown key " + quoted(member(path, item.key())) +
+             (context.empty() ? "" : " " + context) + " (allowed: " + list + ")",
+         member(path, item.key()));
   }
-
-  const Json *find(const std::string &name) const {
-    const auto it = j_.find(name);
-    return it == j_.end() ? nullptr : &*it;
-  }
-  std::string key(const std::string &name) const { return member(path_, name); }
-
-  void number(const char *name, double &out) const { read(name, out, toNumber); }
-  void boolean(const char *name, bool &out) const { read(name, out, toBool); }
-  void string(const char *name, std::string &out) const { read(name, out, toString); }
-  void vec3(const char *name, Vec3 &out) const {
-    read(name, out, [](const Json &j, const std::string &k) {
-      return toVector<3>(j, k, "an array of 3 numbers");
-    });
-  }
-  template <class T> void integer(const char *name, T &out, const IntRange &range) const {
-    read(name, out,
-         [&range](const Json &j, const std::string &k) { return toInteger<T>(j, k, range); });
-  }
-  template <class E, std::size_t N>
-  void enumeration(const char *name, E &out, const EnumName<E> (&table)[N]) const {
-    read(name, out, [&table](const Json &j, const std::string &k) { return toEnum(j, k, table); });
-  }
-
-private:
-  template <class T, class Convert>
-  void read(const char *name, T &out, Convert &&convert) const {
-    if (const Json *v = find(name))
-      out = convert(*v, key(name));
-  }
-
-  const Json &j_;
-  std::string path_;
-};
-
-void readTime(const Json &j, TimeSettings &t) {
-  const Section s(j, "time", {"dt", "frame_interval", "frames"});
-  s.number("dt", t.dt);
-  s.number("frame_interval", t.frameInterval);
-  s.integer("frames", t.frames, kFrames);
 }
 
-void readCore(const Json &j, CoreSettings &c) {
-  const Section s(j, "core",
-                  {"points", "interpolation", "closed", "segments", "circulation",
-                   "core_radius_fraction", "self_advection", "wind", "top"});
-  if (const Json *points = s.find("points")) {
-    c.points.clear();
-    forEachItem(*points, s.key("points"), "an array of [x, y, z] points",
-                [&c](const Json &item, const std::string &key) {
-                  c.points.push_back(toVector<3>(item, key, "an [x, y, z] array of 3 numbers"));
-                });
-  }
-  s.enumeration("interpolation", c.interpolation, kInterpolationNames);
-  s.boolean("closed", c.closed);
-  s.integer("segments", c.segments, kSegmentsOpen);
-  s.number("circulation", c.circulation);
-  s.number("core_radius_fraction", c.coreRadiusFraction);
-  s.boolean("self_advection", c.selfAdvection);
-  s.vec3("wind", c.wind);
-  s.enumeration("top", c.top, kTopNames);
+const Json *findMember(const Json &j, const std::string &name) {
+  const auto it = j.find(name);
+  return it == j.end() ? nullptr : &*it;
+}
+
+std::vector<Vec3> readPoints(const Json &j, const std::string &key) {
+  std::vector<Vec3> points;
+  forEachItem(j, key, "an array of [x, y, z] points",
+              [&points](const Json &item, const std::string &itemKey) {
+                points.push_back(toVector<3>(item, itemKey, "an [x, y, z] array of 3 numbers"));
+              });
+  return points;
 }
 
 ProfileKeyframe readKeyframe(const Json &j, const std::string &path) {
-  const Section s(j, path, {"time", "profile"});
+  checkKeys(j, path, {"time", "profile"});
   ProfileKeyframe keyframe;
-  s.number("time", keyframe.time);
-  const Json *profile = s.find("profile");
+  if (const Json *time = findMember(j, "time"))
+    keyframe.time = toNumber(*time, member(path, "time"));
+  const Json *profile = findMember(j, "profile");
   if (!profile)
-    fail(quoted(s.key("profile")) + " is required");
-  forEachItem(*profile, s.key("profile"), "an array of [z, r] pairs",
+    fail(quoted(member(path, "profile")) + " is required", member(path, "profile"));
+  forEachItem(*profile, member(path, "profile"), "an array of [z, r] pairs",
               [&keyframe](const Json &item, const std::string &key) {
                 keyframe.profile.push_back(toVector<2>(item, key, "a [z, r] pair of numbers"));
               });
   return keyframe;
-}
-
-void readFunnel(const Json &j, FunnelSettings &f) {
-  const Section s(j, "funnel", {"alpha", "swirl", "keyframes"});
-  s.number("alpha", f.alpha);
-  s.enumeration("swirl", f.swirl, kSwirlNames);
-  if (const Json *keyframes = s.find("keyframes")) {
-    f.keyframes.clear();
-    forEachItem(*keyframes, s.key("keyframes"), "an array of keyframe objects",
-                [&f](const Json &item, const std::string &key) {
-                  f.keyframes.push_back(readKeyframe(item, key));
-                });
-  }
-}
-
-void readParticles(const Json &j, ParticleSettings &p) {
-  const Section s(j, "particles",
-                  {"per_step", "max", "lifetime", "seed", "emit", "emit_radius_factor", "device"});
-  s.integer("per_step", p.perStep, kPerStep);
-  s.integer("max", p.max, kMaxParticles);
-  s.number("lifetime", p.lifetime);
-  s.integer("seed", p.seed, kSeed);
-  s.enumeration("emit", p.emit, kEmitNames);
-  s.number("emit_radius_factor", p.emitRadiusFactor);
-  s.enumeration("device", p.device, kDeviceNames);
 }
 
 std::string resolvePath(const std::string &file, const std::string &baseDir) {
@@ -740,91 +580,79 @@ std::string resolvePath(const std::string &file, const std::string &baseDir) {
   return (fs::path(baseDir) / file).string();
 }
 
-void readTerrain(const Json &j, const std::string &baseDir, TerrainSettings &t) {
-  // The type decides which other keys exist, so it is read first.
-  requireObject(j, "terrain");
-  if (const auto type = j.find("type"); type != j.end())
-    t.type = toEnum(*type, "terrain.type", kTerrainNames);
-  if (t.type == TerrainType::Plane) {
-    const Section s(j, "terrain", {"type", "point", "normal"}, "for a plane terrain");
-    s.vec3("point", t.point);
-    s.vec3("normal", t.normal);
-  } else {
-    const Section s(j, "terrain", {"type", "file", "array", "simplify_error", "collision"},
-                    "for a heightfield terrain");
-    s.string("file", t.file);
-    s.string("array", t.array);
-    s.number("simplify_error", t.simplifyError);
-    s.enumeration("collision", t.collision, kCollisionNames);
-    t.file = resolvePath(t.file, baseDir);
+/// Reads the member `k` of the section object `j` into `scene` (it is present).
+void readKey(const SceneKey &k, const Json &j, const std::string &baseDir, Scene &scene) {
+  const std::string key = k.path;
+  if (k.type == KeyType::Points) {
+    scene.core.points = readPoints(j, key);
+    return;
   }
+  if (k.type == KeyType::Keyframes) {
+    scene.funnel.keyframes.clear();
+    forEachItem(j, key, "an array of keyframe objects",
+                [&scene](const Json &item, const std::string &itemKey) {
+                  scene.funnel.keyframes.push_back(readKeyframe(item, itemKey));
+                });
+    return;
+  }
+  KeyValue v = k.get(scene);
+  switch (k.type) {
+  case KeyType::Number: v.number = toNumber(j, key); break;
+  case KeyType::Integer: v.integer = toInteger(j, key, k.range); break;
+  case KeyType::Boolean: v.integer = toBool(j, key) ? 1 : 0; break;
+  case KeyType::String:
+    v.text = toString(j, key);
+    if (k.unit[0] == '\0' && (key == "terrain.file" || key == "solids.file"))
+      v.text = resolvePath(v.text, baseDir); // a path: relative to the scene file's folder
+    break;
+  case KeyType::Choice: v.integer = toChoice(j, k, key); break;
+  case KeyType::Vector3: v.vector = toVector<3>(j, key, "an array of 3 numbers"); break;
+  case KeyType::Points:
+  case KeyType::Keyframes: break;
+  }
+  v.present = true;
+  k.set(scene, v);
 }
 
-void readDebris(const Json &j, DebrisSettings &d) {
-  const Section s(j, "debris",
-                  {"count", "mass", "size", "drag_coefficient", "air_density", "gravity",
-                   "liftoff_speed", "restitution", "friction", "emit_center", "emit_radius",
-                   "seed"});
-  s.integer("count", d.count, kDebrisCount);
-  s.number("mass", d.mass);
-  s.number("size", d.size);
-  s.number("drag_coefficient", d.dragCoefficient);
-  s.number("air_density", d.airDensity);
-  s.number("gravity", d.gravity);
-  s.number("liftoff_speed", d.liftoffSpeed);
-  s.number("restitution", d.restitution);
-  s.number("friction", d.friction);
-  if (s.find("emit_center")) {
-    s.vec3("emit_center", d.emitCenter);
-    d.emitAtCore = false;
+/// Reads one section object (or the document itself for section ""): first the keys whose
+/// presence does not depend on others (terrain.type, solids.source among them), then the
+/// allowed-key check with what those decided, then the rest.
+void readSection(const std::string &section, const Json &j, const std::string &baseDir,
+                 Scene &scene) {
+  requireObject(j, section);
+  std::vector<const SceneKey *> keys;
+  for (const SceneKey &k : sceneKeys())
+    if (k.section() == section)
+      keys.push_back(&k);
+  // Only the terrain's keys depend on another key for being allowed at all (its type).
+  if (section == "terrain") {
+    if (const Json *type = findMember(j, "type"))
+      readKey(keyOf("terrain.type"), *type, baseDir, scene);
   }
-  s.number("emit_radius", d.emitRadius);
-  s.integer("seed", d.seed, kSeed);
-}
-
-void readSolids(const Json &j, const std::string &baseDir, SolidsSettings &g) {
-  const Section s(j, "solids",
-                  {"source", "file", "position", "house_size", "plank_thickness", "plank_height",
-                   "density", "drag_coefficient", "air_density", "gravity",
-                   "joint_breaking_force", "anchor_to_ground", "friction", "restitution"});
-  s.enumeration("source", g.source, kSolidsSourceNames);
-  s.string("file", g.file);
-  g.file = resolvePath(g.file, baseDir);
-  s.vec3("position", g.position);
-  s.vec3("house_size", g.houseSize);
-  s.number("plank_thickness", g.plankThickness);
-  s.number("plank_height", g.plankHeight);
-  s.number("density", g.density);
-  s.number("drag_coefficient", g.dragCoefficient);
-  s.number("air_density", g.airDensity);
-  s.number("gravity", g.gravity);
-  s.number("joint_breaking_force", g.jointBreakingForce);
-  s.boolean("anchor_to_ground", g.anchorToGround);
-  s.number("friction", g.friction);
-  s.number("restitution", g.restitution);
+  std::vector<std::string> allowed;
+  for (const SceneKey *k : keys) {
+    const bool conditional = k->applies == KeyApplies::PlaneTerrain ||
+                             k->applies == KeyApplies::HeightfieldTerrain;
+    if (!conditional || k->appliesTo(scene))
+      allowed.push_back(k->name());
+  }
+  if (section.empty())
+    allowed.insert(allowed.end(), sceneSections().begin(), sceneSections().end());
+  const std::string context =
+      section != "terrain" ? ""
+      : scene.terrain.type == TerrainType::Plane ? "for a plane terrain"
+                                                   : "for a heightfield terrain";
+  checkKeys(j, section, allowed, context);
+  for (const SceneKey *k : keys)
+    if (const Json *v = findMember(j, k->name()))
+      readKey(*k, *v, baseDir, scene);
 }
 
 void readScene(const Json &doc, const std::string &baseDir, Scene &scene) {
-  const Section s(doc, "",
-                  {"version", "name", "description", "time", "core", "funnel", "particles",
-                   "terrain", "debris", "solids"});
-  s.integer("version", scene.version, kVersion);
-  s.string("name", scene.name);
-  s.string("description", scene.description);
-  if (const Json *v = s.find("time"))
-    readTime(*v, scene.time);
-  if (const Json *v = s.find("core"))
-    readCore(*v, scene.core);
-  if (const Json *v = s.find("funnel"))
-    readFunnel(*v, scene.funnel);
-  if (const Json *v = s.find("particles"))
-    readParticles(*v, scene.particles);
-  if (const Json *v = s.find("terrain"))
-    readTerrain(*v, baseDir, scene.terrain);
-  if (const Json *v = s.find("debris"))
-    readDebris(*v, scene.debris);
-  if (const Json *v = s.find("solids"))
-    readSolids(*v, baseDir, scene.solids);
+  readSection("", doc, baseDir, scene);
+  for (const std::string &section : sceneSections())
+    if (const Json *v = findMember(doc, section))
+      readSection(section, *v, baseDir, scene);
 }
 
 /// A unit vector along `n` (finite, nonzero); a vector already of unit length is kept as is.
@@ -878,6 +706,45 @@ std::string compactFlatArrays(const std::string &text) {
   return out;
 }
 
+/// One key's value as JSON (the key applies to the scene).
+OrderedJson keyToJson(const SceneKey &k, const Scene &scene) {
+  if (k.type == KeyType::Points) {
+    OrderedJson points = OrderedJson::array();
+    for (const Vec3 &q : scene.core.points)
+      points.push_back(toJson(q));
+    return points;
+  }
+  if (k.type == KeyType::Keyframes) {
+    OrderedJson keyframes = OrderedJson::array();
+    for (const ProfileKeyframe &f : scene.funnel.keyframes) {
+      OrderedJson profile = OrderedJson::array();
+      for (const Vec2 &zr : f.profile)
+        profile.push_back(OrderedJson::array({zr.x, zr.y}));
+      keyframes.push_back({{"time", f.time}, {"profile", profile}});
+    }
+    return keyframes;
+  }
+  const KeyValue v = k.get(scene);
+  switch (k.type) {
+  case KeyType::Number: return v.number;
+  case KeyType::Integer:
+    return v.integer >= 0 ? OrderedJson(static_cast<std::uint64_t>(v.integer))
+                          : OrderedJson(v.integer);
+  case KeyType::Boolean: return v.integer != 0;
+  case KeyType::String: return v.text;
+  case KeyType::Choice:
+    if (v.integer < 0 || v.integer >= std::int64_t(k.choices.size()))
+      fail(quoted(k.path) + " has an invalid value " + std::to_string(v.integer) +
+               ": it must be one of " + choiceList(k),
+           k.path, std::to_string(v.integer));
+    return k.choices[std::size_t(v.integer)];
+  case KeyType::Vector3: return toJson(v.vector);
+  case KeyType::Points:
+  case KeyType::Keyframes: break;
+  }
+  return nullptr;
+}
+
 } // namespace
 
 // RK4 stability of the core (Documentation/reliability.md; kStabilityConstant in Scene.h). The shortest waves a polyline of
@@ -898,7 +765,7 @@ StabilityLimit stabilityLimit(const Scene &scene) {
   try {
     points = resampleCurve(c.points, c.interpolation, c.closed, c.segments);
   } catch (const Error &e) {
-    fail(e.what());
+    fail(e.what(), e.key().empty() ? "core.points" : e.key(), e.value());
   }
   const double length = polylineLength(points, c.closed);
   s.segmentLength = length / c.segments;
@@ -918,6 +785,8 @@ double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrai
   return double(std::max(particles.max, 0)) * (state + kParticleOutputBytes);
 }
 
+// The defaults of every key are the members' initializers (the settings structs), but for the
+// two lists, whose defaults are here: Data/scenes/default.json is this scene.
 Scene defaultScene() {
   Scene scene;
   scene.core.points = {{0.0, 0.0, 0.0}, {60.0, 0.0, 300.0}, {200.0, 40.0, 650.0},
@@ -928,14 +797,11 @@ Scene defaultScene() {
 }
 
 void validateScene(const Scene &scene) {
-  checkRange("version", scene.version, kVersion);
-  validateTime(scene.time);
-  validateCore(scene.core);
-  validateFunnel(scene.funnel);
-  validateParticles(scene.particles, scene.terrain.type);
-  validateTerrain(scene.terrain);
-  validateDebris(scene.debris);
-  validateSolids(scene.solids);
+  for (const SceneKey &k : sceneKeys())
+    if (k.section().empty())
+      validateKey(k, scene);
+  for (const std::string &section : sceneSections())
+    validateSection(section, scene);
   // The core's RK4 stability (after the core and time checks: it resamples the core).
   const StabilityLimit limit = stabilityLimit(scene);
   if (!(scene.time.dt <= limit.dtMax)) {
@@ -950,18 +816,17 @@ void validateScene(const Scene &scene) {
         << " rad/s, and RK4 needs w dt <= " << kStabilityConstant
         << "; lower time.dt (keeping time.frame_interval a multiple of it), lower core.segments "
            "or core.circulation, or raise core.core_radius_fraction";
-    fail(msg.str());
+    fail(msg.str(), "time.dt", formatNumber(scene.time.dt));
   }
   // The particle ids of the last step of the run: step · per_step + i < 2^53.
   const double steps = double(scene.time.frames) * std::round(scene.time.frameInterval / scene.time.dt);
   if (steps * double(scene.particles.perStep) > kMaxParticleId)
     fail("\"particles.per_step\" = " + std::to_string(scene.particles.perStep) + " over " +
          formatNumber(steps) + " substeps (time.frames x time.frame_interval / time.dt) gives " +
-         "particle ids above 2^53: per_step x substeps must be in [0, 2^53]");
+             "particle ids above 2^53: per_step x substeps must be in [0, 2^53]",
+         "particles.per_step", std::to_string(scene.particles.perStep));
 }
 
-void validateDebrisSettings(const DebrisSettings &debris) { validateDebris(debris); }
-void validateSolidsSettings(const SolidsSettings &solids) { validateSolids(solids); }
 
 Scene parseScene(const std::string &jsonText, const std::string &baseDir) {
   const Json doc = parseJson(jsonText);
@@ -999,102 +864,22 @@ Scene loadSceneFile(const std::string &path) {
   try {
     return parseScene(text.str(), std::filesystem::path(path).parent_path().string());
   } catch (const Error &e) {
-    const std::string message = e.what();
-    const std::string own = "scene: ";
-    throw Error(prefix + (message.compare(0, own.size(), own) == 0 ? message.substr(own.size())
-                                                                    : message));
+    throw e.withPrefix(prefix);
   }
 }
 
 std::string sceneToJson(const Scene &scene) {
-  const TimeSettings &t = scene.time;
-  const CoreSettings &c = scene.core;
-  const FunnelSettings &f = scene.funnel;
-  const ParticleSettings &p = scene.particles;
-  const TerrainSettings &g = scene.terrain;
-
-  OrderedJson points = OrderedJson::array();
-  for (const Vec3 &q : c.points)
-    points.push_back(toJson(q));
-  OrderedJson keyframes = OrderedJson::array();
-  for (const ProfileKeyframe &k : f.keyframes) {
-    OrderedJson profile = OrderedJson::array();
-    for (const Vec2 &zr : k.profile)
-      profile.push_back(OrderedJson::array({zr.x, zr.y}));
-    keyframes.push_back({{"time", k.time}, {"profile", profile}});
+  OrderedJson doc = OrderedJson::object();
+  for (const SceneKey &k : sceneKeys())
+    if (k.section().empty())
+      doc[k.name()] = keyToJson(k, scene);
+  for (const std::string &section : sceneSections()) {
+    OrderedJson object = OrderedJson::object();
+    for (const SceneKey &k : sceneKeys())
+      if (k.section() == section && k.appliesTo(scene))
+        object[k.name()] = keyToJson(k, scene);
+    doc[section] = object;
   }
-  OrderedJson terrain = {{"type", enumName("terrain.type", g.type, kTerrainNames)}};
-  if (g.type == TerrainType::Plane) {
-    terrain["point"] = toJson(g.point);
-    terrain["normal"] = toJson(g.normal);
-  } else {
-    terrain["file"] = g.file;
-    terrain["array"] = g.array;
-    terrain["simplify_error"] = g.simplifyError;
-    terrain["collision"] = enumName("terrain.collision", g.collision, kCollisionNames);
-  }
-
-  const DebrisSettings &d = scene.debris;
-  OrderedJson debris = {{"count", d.count},
-                        {"mass", d.mass},
-                        {"size", d.size},
-                        {"drag_coefficient", d.dragCoefficient},
-                        {"air_density", d.airDensity},
-                        {"gravity", d.gravity},
-                        {"liftoff_speed", d.liftoffSpeed},
-                        {"restitution", d.restitution},
-                        {"friction", d.friction}};
-  if (!d.emitAtCore)
-    debris["emit_center"] = toJson(d.emitCenter);
-  debris["emit_radius"] = d.emitRadius;
-  debris["seed"] = d.seed;
-  const SolidsSettings &b = scene.solids;
-  OrderedJson solids = {{"source", enumName("solids.source", b.source, kSolidsSourceNames)}};
-  if (b.source == SolidsSource::File)
-    solids["file"] = b.file;
-  solids["position"] = toJson(b.position);
-  solids["house_size"] = toJson(b.houseSize);
-  solids["plank_thickness"] = b.plankThickness;
-  solids["plank_height"] = b.plankHeight;
-  solids["density"] = b.density;
-  solids["drag_coefficient"] = b.dragCoefficient;
-  solids["air_density"] = b.airDensity;
-  solids["gravity"] = b.gravity;
-  solids["joint_breaking_force"] = b.jointBreakingForce;
-  solids["anchor_to_ground"] = b.anchorToGround;
-  solids["friction"] = b.friction;
-  solids["restitution"] = b.restitution;
-
-  const OrderedJson doc = {
-      {"version", scene.version},
-      {"name", scene.name},
-      {"description", scene.description},
-      {"time", {{"dt", t.dt}, {"frame_interval", t.frameInterval}, {"frames", t.frames}}},
-      {"core",
-       {{"points", points},
-        {"interpolation", enumName("core.interpolation", c.interpolation, kInterpolationNames)},
-        {"closed", c.closed},
-        {"segments", c.segments},
-        {"circulation", c.circulation},
-        {"core_radius_fraction", c.coreRadiusFraction},
-        {"self_advection", c.selfAdvection},
-        {"wind", toJson(c.wind)},
-        {"top", enumName("core.top", c.top, kTopNames)}}},
-      {"funnel",
-       {{"alpha", f.alpha},
-        {"swirl", enumName("funnel.swirl", f.swirl, kSwirlNames)},
-        {"keyframes", keyframes}}},
-      {"particles",
-       {{"per_step", p.perStep},
-        {"max", p.max},
-        {"lifetime", p.lifetime},
-        {"seed", p.seed},
-        {"emit", enumName("particles.emit", p.emit, kEmitNames)},
-        {"emit_radius_factor", p.emitRadiusFactor},
-        {"device", enumName("particles.device", p.device, kDeviceNames)}}},
-      {"terrain", terrain},
-      {"debris", debris},
-      {"solids", solids}};
   try {
     return compactFlatArrays(doc.dump(2)) + "\n";
   } catch (const OrderedJson::exception &e) { // a string member that is not valid UTF-8

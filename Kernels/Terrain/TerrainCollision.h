@@ -20,7 +20,7 @@
 // its own a and b only, so the result does not depend on the thread count.
 #pragma once
 
-#include "Scene/Scene.h"
+#include "Terrain/TerrainSettings.h"
 #include "Terrain/TerrainMesh.h"
 
 #include <cstddef>

@@ -145,7 +145,7 @@ TEST(BadInput, ZeroOrNegativeRadiiCirculationAndDt) {
       {[](Scene &s) { s.particles.emitRadiusFactor = 0.0; },
        {"\"particles.emit_radius_factor\" = 0", "(0, 100]"}},
       {[](Scene &s) { s.core.circulation = 0.0; },
-       {"\"core.circulation\" = 0", "[-1e8, 1e8] excluding 0"}},
+       {"\"core.circulation\" = 0", "[-1e8, 1e8], not 0"}},
       {[](Scene &s) { s.time.dt = 0.0; }, {"\"time.dt\" = 0", "(0, 1]"}},
       {[](Scene &s) { s.time.dt = -1e-3; }, {"\"time.dt\" = -0.001", "(0, 1]"}},
       {[](Scene &s) { s.time.frameInterval = 0.0; }, {"\"time.frame_interval\" = 0", "(0, 3600]"}},

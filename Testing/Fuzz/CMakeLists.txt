@@ -12,6 +12,7 @@ find_package(nlohmann_json 3 REQUIRED)
 set(kernels "${CMAKE_CURRENT_SOURCE_DIR}/../../Kernels")
 add_executable(FuzzScene FuzzScene.cpp
   "${kernels}/Scene/Scene.cpp"
+  "${kernels}/Scene/SceneKeys.cpp"
   "${kernels}/Core/CurveResampling.cpp"
   "${kernels}/Funnel/ProfileSpline.cpp"
   "${kernels}/Funnel/ProfileKeyframes.cpp")

@@ -164,7 +164,7 @@ def test_bad_scene(case):
         "nan": ["bad_nan.json", "not valid JSON", "\"core.circulation\""],
         "inf": ["bad_inf.json", "number overflow", "\"time.dt\""],
         "radius": ["\"funnel.keyframes[0].profile[1].r\" = 0", "(0, inf)"],
-        "circulation": ["\"core.circulation\" = 0", "[-1e8, 1e8] excluding 0"],
+        "circulation": ["\"core.circulation\" = 0", "[-1e8, 1e8], not 0"],
         "dt": ["\"time.dt\" = -0.001", "(0, 1]"],
         "profile_z": ["\"funnel.keyframes[0].profile[2].z\" = 400", "strictly increasing"],
         "keyframe_order": ["\"funnel.keyframes[2].time\" = 2", "strictly increasing"],

@@ -144,7 +144,7 @@ def scene_file_cases():
         ("bad_nan.json", ["not valid JSON", "core.circulation"]),
         ("bad_inf.json", ["number overflow", "time.dt"]),
         ("bad_radius.json", ["funnel.keyframes[0].profile[1].r", "(0, inf)"]),
-        ("bad_circulation.json", ["core.circulation", "excluding 0"]),
+        ("bad_circulation.json", ["core.circulation", ", not 0"]),
         ("bad_dt.json", ["time.dt", "(0, 1]"]),
         ("bad_profile_z.json", ["funnel.keyframes[0].profile[2].z", "strictly increasing"]),
         ("bad_keyframe_order.json", ["funnel.keyframes[2].time", "strictly increasing"]),

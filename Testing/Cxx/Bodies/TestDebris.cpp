@@ -330,18 +330,24 @@ TEST(Debris, DeterministicBitForBit) {
   EXPECT_EQ(a.flying, c.flying);
 }
 
+// The debris settings are checked once, by the scene's rules (Scene/SceneKeys.h).
 TEST(Debris, BadSettingsNameTheKey) {
+  const auto validate = [](const DebrisSettings &d) {
+    Scene scene = defaultScene();
+    scene.debris = d;
+    validateScene(scene);
+  };
   DebrisSettings s;
   s.mass = 0.0;
   try {
-    DebrisSystem d(s);
+    validate(s);
     FAIL();
   } catch (const Error &e) {
     EXPECT_NE(std::string(e.what()).find("\"debris.mass\""), std::string::npos) << e.what();
   }
   s = DebrisSettings();
   s.restitution = 1.5;
-  EXPECT_THROW(DebrisSystem{s}, Error);
+  EXPECT_THROW(validate(s), Error);
   DebrisSystem d{DebrisSettings()};
   EXPECT_THROW(d.add(Vec3(0.0), Vec3(0.0), -1.0, 0.1, true), Error);
 }

@@ -4,6 +4,7 @@
 #include "Error.h"
 #include "Terrain/GroundSurface.h"
 #include "Bodies/Solids.h"
+#include "Scene/Scene.h"
 #include "Terrain/Terrain.h"
 
 #include <gtest/gtest.h>
@@ -237,12 +238,18 @@ TEST(Solids, DeterministicBitForBit) {
   EXPECT_EQ(a.broken, b.broken);
 }
 
+// The solids' settings are checked once, by the scene's rules (Scene/SceneKeys.h).
 TEST(Solids, BadSettingsNameTheKey) {
+  const auto validate = [](const SolidsSettings &g) {
+    Scene scene = defaultScene();
+    scene.solids = g;
+    validateScene(scene);
+  };
   SolidsSettings s;
   s.source = SolidsSource::House;
   s.jointBreakingForce = -1.0;
   try {
-    houseOfPlanks(s, PlaneSurface());
+    validate(s);
     FAIL();
   } catch (const Error &e) {
     EXPECT_NE(std::string(e.what()).find("\"solids.joint_breaking_force\""), std::string::npos) << e.what();
@@ -250,7 +257,7 @@ TEST(Solids, BadSettingsNameTheKey) {
   s = SolidsSettings();
   s.source = SolidsSource::House;
   s.plankThickness = 5.0;
-  EXPECT_THROW(houseOfPlanks(s, PlaneSurface()), Error);
+  EXPECT_THROW(validate(s), Error);
 }
 
 // ---- Through the tornado (TornadoSimulation: the funnel flow of a scene) -------------------

@@ -10,6 +10,7 @@
 #include "Funnel/FunnelFlow.h"
 #include "Particles/ParticleKernels.h"
 #include "Particles/Particles.h"
+#include "Scene/Scene.h"
 
 #include <gtest/gtest.h>
 
@@ -852,9 +853,14 @@ TEST(Particles, OutputsAreTheFlowAtThePositions) {
 // =======================================================================================
 // Settings and device selection
 
-TEST(Particles, SettingsValidated) {
+// The particles' settings are checked once, by the scene's rules (Scene/SceneKeys.h); the
+// ParticleSystem takes what they accept.
+TEST(Particles, SettingsValidatedByTheSceneRules) {
   auto message = [](ParticleSettings s) {
     try {
+      Scene scene = defaultScene();
+      scene.particles = s;
+      validateScene(scene);
       ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
     } catch (const Error &e) {
       return std::string(e.what());

@@ -382,7 +382,7 @@ const RangeCase kRangeCases[] = {
     {"SegmentsNegative", R"({"core": {"segments": -5}})",
      {"\"core.segments\" = -5", "[2, 100000]"}},
     {"CirculationZero", R"({"core": {"circulation": 0}})",
-     {"\"core.circulation\" = 0", "[-1e8, 1e8] excluding 0"}},
+     {"\"core.circulation\" = 0", "[-1e8, 1e8], not 0"}},
     {"CirculationHuge", R"({"core": {"circulation": -2e8}})",
      {"\"core.circulation\" = -2e8", "[-1e8, 1e8]"}},
     {"RadiusFractionNegative", R"({"core": {"core_radius_fraction": -0.001}})",
@@ -492,7 +492,7 @@ TEST(SceneErrors, FrameIntervalNotAMultipleOfDt) {
 
 TEST(SceneErrors, TruncatedJson) {
   const std::string message = parseError(R"({"time": {"dt": 0.001)");
-  EXPECT_NE(message.find("scene: not valid JSON"), std::string::npos) << message;
+  EXPECT_NE(message.find("not valid JSON"), std::string::npos) << message;
   EXPECT_NE(message.find("byte"), std::string::npos) << message;
   expectError("", {"not valid JSON"});
   expectError(R"({"time": {"dt": 0.001,}})", {"not valid JSON"});
@@ -632,7 +632,7 @@ TEST(SceneValidate, RejectsABadSceneBuiltInCodeWithTheParseMessage) {
 
   Scene t = defaultScene();
   t.time.dt = -1.0;
-  EXPECT_EQ(errorOf([&] { validateScene(t); }), "scene: \"time.dt\" = -1 is out of range (0, 1]");
+  EXPECT_EQ(errorOf([&] { validateScene(t); }), "\"time.dt\" = -1 is out of range (0, 1]");
 
   Scene u = defaultScene();
   u.funnel.keyframes[0].profile[2].x = 100.0; // z: 0, 250, 100, 1000
@@ -653,12 +653,12 @@ TEST(SceneValidate, ChecksWhatJsonCannotHold) {
 
   Scene u = defaultScene();
   u.core.top = static_cast<TopMode>(7);
-  EXPECT_EQ(errorOf([&] { validateScene(u); }), "scene: \"core.top\" has an invalid value 7");
-  EXPECT_EQ(errorOf([&] { (void)sceneToJson(u); }), "scene: \"core.top\" has an invalid value 7");
+  EXPECT_EQ(errorOf([&] { validateScene(u); }), "\"core.top\" has an invalid value 7: it must be one of \"tethered\", \"free\"");
+  EXPECT_EQ(errorOf([&] { (void)sceneToJson(u); }), "\"core.top\" has an invalid value 7: it must be one of \"tethered\", \"free\"");
 
   Scene w = defaultScene();
   w.name = "\xff\xfe";
-  EXPECT_NE(errorOf([&] { (void)sceneToJson(w); }).find("scene: cannot be written as JSON"),
+  EXPECT_NE(errorOf([&] { (void)sceneToJson(w); }).find("cannot be written as JSON"),
             std::string::npos);
 
   Scene v = defaultScene();

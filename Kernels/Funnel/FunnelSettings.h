@@ -1,0 +1,28 @@
+// TwisterForge engine: the settings of the funnel flow (the scene's "funnel" section).
+//
+// A section of the scene file (Scene/SceneKeys.h holds its keys' descriptors: key path,
+// default, range, unit, help, ParaView property). Each member's default is its initializer;
+// the JSON key it comes from is named beside it.
+#pragma once
+
+#include "Vec.h"
+
+#include <vector>
+
+namespace tf {
+
+enum class SwirlMode { BiotSavart, Local };
+
+/// One profile keyframe: r = f(z) at a time.
+struct ProfileKeyframe {
+  double time = 0.0;            ///< "time" (s), keyframes strictly increasing in time
+  std::vector<Vec2> profile;    ///< "profile": (z, r) pairs, z strictly increasing, r > 0, >= 2 pairs
+};
+
+/// "funnel": the stream-function flow around the core (SPEC §3).
+struct FunnelSettings {
+  double alpha = 50.0;                     ///< "alpha": stream function strength (m^2/s... see theory), > 0
+  SwirlMode swirl = SwirlMode::BiotSavart; ///< "swirl": "biot_savart" | "local"
+  std::vector<ProfileKeyframe> keyframes;  ///< "keyframes": at least one (default: one cone-like profile)
+};
+} // namespace tf

@@ -1,0 +1,25 @@
+// TwisterForge engine: the settings of the particles (the scene's "particles" section).
+//
+// A section of the scene file (Scene/SceneKeys.h holds its keys' descriptors: key path,
+// default, range, unit, help, ParaView property). Each member's default is its initializer;
+// the JSON key it comes from is named beside it.
+#pragma once
+
+#include <cstdint>
+
+namespace tf {
+
+enum class EmitMode { Base, Core };
+enum class DeviceMode { Auto, Cpu, Gpu };
+
+/// "particles": seeding and advection (SPEC §4).
+struct ParticleSettings {
+  int perStep = 10;              ///< "per_step": particles seeded per step, >= 0
+  int max = 150000;              ///< "max": particle cap, >= 0
+  double lifetime = 30.0;        ///< "lifetime" (s), > 0
+  std::uint64_t seed = 1;        ///< "seed": random seed, >= 0
+  EmitMode emit = EmitMode::Base;///< "emit": "base" | "core"
+  double emitRadiusFactor = 1.0; ///< "emit_radius_factor": k in r < k f(z), > 0
+  DeviceMode device = DeviceMode::Auto; ///< "device": "auto" | "cpu" | "gpu"
+};
+} // namespace tf

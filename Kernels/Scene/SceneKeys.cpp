@@ -1,0 +1,360 @@
+// TwisterForge engine: the table of scene keys (SceneKeys.h). One line per key: adding a key
+// to the scene file means adding its member to the section's settings struct (with its
+// default), one entry here, and the physics that uses it (Documentation/developing.md).
+#include "Scene/SceneKeys.h"
+
+#include <nlohmann/json.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+namespace tf {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Ranges: [lo, hi] closed, (lo, hi] open below, ...
+constexpr KeyRange closed(double lo, double hi) { return {lo, hi, false, false, false, false}; }
+constexpr KeyRange integers(double lo, double hi) { return {lo, hi, false, false, false, true}; }
+constexpr KeyRange positive() { return {0.0, kInf, true, true, false, false}; }
+constexpr KeyRange openClosed(double lo, double hi) { return {lo, hi, true, false, false, false}; }
+constexpr KeyRange finite() { return {-kInf, kInf, true, true, false, false}; }
+constexpr KeyRange none() { return {}; }
+const KeyRange kCoordinate = closed(-1e9, 1e9);
+
+// Accessors of a member of tf::Scene, by type.
+#define TF_NUMBER(m)                                                                           \
+  [](const Scene &s) { KeyValue v; v.number = s.m; return v; },                                \
+      [](Scene &s, const KeyValue &v) { s.m = v.number; }
+#define TF_INTEGER(m)                                                                          \
+  [](const Scene &s) { KeyValue v; v.integer = static_cast<std::int64_t>(s.m); return v; },    \
+      [](Scene &s, const KeyValue &v) { s.m = static_cast<std::decay_t<decltype(s.m)>>(v.integer); }
+#define TF_BOOLEAN(m)                                                                          \
+  [](const Scene &s) { KeyValue v; v.integer = s.m ? 1 : 0; return v; },                       \
+      [](Scene &s, const KeyValue &v) { s.m = v.integer != 0; }
+#define TF_CHOICE(m) TF_INTEGER(m)
+#define TF_STRING(m)                                                                           \
+  [](const Scene &s) { KeyValue v; v.text = s.m; return v; },                                  \
+      [](Scene &s, const KeyValue &v) { s.m = v.text; }
+#define TF_VECTOR(m)                                                                           \
+  [](const Scene &s) { KeyValue v; v.vector = s.m; return v; },                                \
+      [](Scene &s, const KeyValue &v) { s.m = v.vector; }
+
+using K = KeyType;
+using A = KeyApplies;
+
+// clang-format off
+const std::vector<SceneKey> kKeys = {
+  // path, type, property, label, unit, help, range, choices, applies, advanced, accessors
+  {"version", K::Integer, nullptr, "Version", "", "The scene-file format: 1.",
+   integers(1, 1), {}, A::Always, false, TF_INTEGER(version)},
+  {"name", K::String, "SceneName", "Scene Name", "", "A title for the scene; ignored by the simulation.",
+   none(), {}, A::Always, true, TF_STRING(name)},
+  {"description", K::String, "SceneDescription", "Scene Description", "", "What the scene shows; ignored by the simulation.",
+   none(), {}, A::Always, true, TF_STRING(description)},
+
+  {"time.dt", K::Number, "TimeDt", "Time Step", "s", "The core's integration step; the frame interval must be a whole multiple of it.",
+   openClosed(0, 1), {}, A::Always, false, TF_NUMBER(time.dt)},
+  {"time.frame_interval", K::Number, "TimeFrameInterval", "Frame Interval", "s", "Time between output frames: frame k is at t = k × frame interval.",
+   openClosed(0, 3600), {}, A::Always, false, TF_NUMBER(time.frameInterval)},
+  {"time.frames", K::Integer, "TimeFrames", "Frames", "", "Number of output frames.",
+   integers(1, 1000000), {}, A::Always, false, TF_INTEGER(time.frames)},
+
+  {"core.points", K::Points, "CorePoints", "Core Points", "m", "Control points of the initial core, base first (at least 2, no two consecutive ones coincident).",
+   finite(), {}, A::Always, false, nullptr, nullptr},
+  {"core.interpolation", K::Choice, "CoreInterpolation", "Core Interpolation", "", "How the control points become a curve: a spline through them or the polyline.",
+   none(), {"spline", "polyline"}, A::Always, true, TF_CHOICE(core.interpolation)},
+  {"core.closed", K::Boolean, "CoreClosed", "Closed Core", "", "A closed filament (a vortex ring) instead of a core from the ground to the cloud.",
+   none(), {}, A::Always, true, TF_BOOLEAN(core.closed)},
+  {"core.segments", K::Integer, "CoreSegments", "Core Segments", "", "Segments of the core after arc-length resampling (at least 3 for a closed core).",
+   integers(2, 100000), {}, A::Always, false, TF_INTEGER(core.segments)},
+  {"core.circulation", K::Number, "CoreCirculation", "Circulation", "m²/s", "Circulation Γ of the core; its sign is the sense of rotation (right-hand rule about the base-to-top tangent).",
+   {-1e8, 1e8, false, false, true, false}, {}, A::Always, false, TF_NUMBER(core.circulation)},
+  {"core.core_radius_fraction", K::Number, "CoreRadiusFraction", "Core Radius Fraction", "", "The filament's core radius a as a fraction of its initial length.",
+   openClosed(0, 0.05), {}, A::Always, true, TF_NUMBER(core.coreRadiusFraction)},
+  {"core.self_advection", K::Boolean, "CoreSelfAdvection", "Self Advection", "", "The core moves by the velocity it induces on itself; off: a static core that only drifts with the wind.",
+   none(), {}, A::Always, false, TF_BOOLEAN(core.selfAdvection)},
+  {"core.wind", K::Vector3, "CoreWind", "Wind", "m/s", "The ambient wind that carries the core.",
+   closed(-1000, 1000), {}, A::Always, false, TF_VECTOR(core.wind)},
+  {"core.top", K::Choice, "CoreTop", "Core Top", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
+   none(), {"tethered", "free"}, A::Always, true, TF_CHOICE(core.top)},
+
+  {"funnel.alpha", K::Number, "FunnelAlpha", "Alpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the updraft along the core.",
+   openClosed(0, 1e7), {}, A::Always, false, TF_NUMBER(funnel.alpha)},
+  {"funnel.swirl", K::Choice, "FunnelSwirl", "Swirl", "", "The swirl speed: the core's Biot–Savart velocity (bent cores) or the local law Γ/(2π r) (cheaper).",
+   none(), {"biot_savart", "local"}, A::Always, false, TF_CHOICE(funnel.swirl)},
+  {"funnel.keyframes", K::Keyframes, "FunnelKeyframes", "Funnel Keyframes", "m", "Profile keyframes r = f(z) as (time, z, r) rows: rows of one time form one profile (z increasing, r > 0).",
+   positive(), {}, A::Always, false, nullptr, nullptr},
+
+  {"particles.per_step", K::Integer, "ParticlesPerStep", "Particles Per Step", "", "Particles seeded per core step (0: no particles).",
+   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.perStep)},
+  {"particles.max", K::Integer, "ParticlesMax", "Particles Max", "", "The particle cap: when it is reached the oldest go first.",
+   integers(0, 100000000), {}, A::Always, false, TF_INTEGER(particles.max)},
+  {"particles.lifetime", K::Number, "ParticlesLifetime", "Particles Lifetime", "s", "A particle is removed when its age passes this.",
+   openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(particles.lifetime)},
+  {"particles.seed", K::Integer, "ParticlesSeed", "Particles Seed", "", "Seed of the particles' counter-based random numbers.",
+   integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(particles.seed)},
+  {"particles.emit", K::Choice, "ParticlesEmit", "Particles Emit", "", "Where particles are seeded: in a disk at the base, or in the tube around the core.",
+   none(), {"base", "core"}, A::Always, false, TF_CHOICE(particles.emit)},
+  {"particles.emit_radius_factor", K::Number, "ParticlesEmitRadiusFactor", "Particles Emit Radius Factor", "", "Seeding radius k: particles start at r < k f(z).",
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(particles.emitRadiusFactor)},
+  {"particles.device", K::Choice, "ParticlesDevice", "Particles Device", "", "Where the particle kernels run: a GPU when there is one (auto), the CPU, or the GPU.",
+   none(), {"auto", "cpu", "gpu"}, A::Always, true, TF_CHOICE(particles.device)},
+
+  {"terrain.type", K::Choice, "TerrainType", "Terrain Type", "", "The ground: a plane, or a height field (a file or the Terrain input) triangulated with CGAL.",
+   none(), {"plane", "heightfield"}, A::Always, false, TF_CHOICE(terrain.type)},
+  {"terrain.point", K::Vector3, "TerrainPoint", "Terrain Point", "m", "A point of the plane.",
+   finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.point)},
+  {"terrain.normal", K::Vector3, "TerrainNormal", "Terrain Normal", "", "The plane's normal, pointing into the air (normalized on load; nonzero).",
+   finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.normal)},
+  {"terrain.file", K::String, "TerrainFile", "Terrain File", "", "The height field: a .vti image, a .vtp point set or a .csv of x, y, z (relative to the scene file's folder).",
+   none(), {}, A::HeightfieldTerrain, false, TF_STRING(terrain.file)},
+  {"terrain.array", K::String, "TerrainArray", "Terrain Array", "", "The elevation array of the height field's image (the file's or the Terrain input's).",
+   none(), {}, A::HeightfieldTerrain, true, TF_STRING(terrain.array)},
+  {"terrain.simplify_error", K::Number, "TerrainSimplifyError", "Terrain Simplify Error", "m", "Vertical error allowed when simplifying the triangulated height field (0 keeps every sample).",
+   closed(0, 1e4), {}, A::HeightfieldTerrain, true, TF_NUMBER(terrain.simplifyError)},
+  {"terrain.collision", K::Choice, "TerrainCollision", "Terrain Collision", "", "A particle whose step crosses the height field is removed, or slides along it.",
+   none(), {"remove", "slide"}, A::HeightfieldTerrain, true, TF_CHOICE(terrain.collision)},
+
+  {"debris.count", K::Integer, "DebrisCount", "Debris Count", "", "Pieces lying on the ground at t = 0 (0: no debris).",
+   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(debris.count)},
+  {"debris.mass", K::Number, "DebrisMass", "Debris Mass", "kg", "Mass of a piece.",
+   openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(debris.mass)},
+  {"debris.size", K::Number, "DebrisSize", "Debris Size", "m", "Diameter of a piece (frontal area π size²/4).",
+   openClosed(0, 100), {}, A::Always, false, TF_NUMBER(debris.size)},
+  {"debris.drag_coefficient", K::Number, "DebrisDragCoefficient", "Debris Drag Coefficient", "", "C_d of the quadratic drag law.",
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.dragCoefficient)},
+  {"debris.air_density", K::Number, "DebrisAirDensity", "Debris Air Density", "kg/m³", "Density of the air in the drag law.",
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(debris.airDensity)},
+  {"debris.gravity", K::Number, "DebrisGravity", "Debris Gravity", "m/s²", "Gravity g, pointing down (−z).",
+   closed(0, 1000), {}, A::Always, true, TF_NUMBER(debris.gravity)},
+  {"debris.liftoff_speed", K::Number, "DebrisLiftoffSpeed", "Debris Liftoff Speed", "m/s", "Wind speed above which a resting piece lifts off.",
+   closed(0, 1e4), {}, A::Always, false, TF_NUMBER(debris.liftoffSpeed)},
+  {"debris.restitution", K::Number, "DebrisRestitution", "Debris Restitution", "", "Ratio of the normal rebound speed to the impact speed.",
+   closed(0, 1), {}, A::Always, true, TF_NUMBER(debris.restitution)},
+  {"debris.friction", K::Number, "DebrisFriction", "Debris Friction", "", "Coulomb friction coefficient on the ground.",
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.friction)},
+  {"debris.emit_center", K::Vector3, "DebrisEmitCenter", "Debris Emit Center", "m", "Centre of the emission disk on the ground; not given: under the core's base.",
+   kCoordinate, {}, A::Present, true,
+   [](const Scene &s) { KeyValue v; v.vector = s.debris.emitCenter; v.present = !s.debris.emitAtCore; return v; },
+   [](Scene &s, const KeyValue &v) { s.debris.emitCenter = v.vector; s.debris.emitAtCore = !v.present; }},
+  {"debris.emit_radius", K::Number, "DebrisEmitRadius", "Debris Emit Radius", "m", "Radius of the emission disk on the ground.",
+   openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(debris.emitRadius)},
+  {"debris.seed", K::Integer, "DebrisSeed", "Debris Seed", "", "Seed of the emission's random numbers.",
+   integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(debris.seed)},
+
+  {"solids.source", K::Choice, "SolidsSource", "Solids Source", "", "Rigid pieces: none, a house of planks, or the pieces of a .vtp file.",
+   none(), {"none", "house", "file"}, A::Always, false, TF_CHOICE(solids.source)},
+  {"solids.file", K::String, "SolidsFile", "Solids File", "", "A .vtp of separate pieces (cell array PieceId, or connected components), relative to the scene file's folder.",
+   none(), {}, A::SolidsFile, false, TF_STRING(solids.file)},
+  {"solids.position", K::Vector3, "SolidsPosition", "Solids Position", "m", "Centre of the house's floor (its foot on the ground).",
+   kCoordinate, {}, A::Always, false, TF_VECTOR(solids.position)},
+  {"solids.house_size", K::Vector3, "SolidsHouseSize", "Solids House Size", "m", "Width (x), depth (y) and wall height (z) of the house.",
+   openClosed(0, 1000), {}, A::Always, false, TF_VECTOR(solids.houseSize)},
+  {"solids.plank_thickness", K::Number, "SolidsPlankThickness", "Solids Plank Thickness", "m", "Thickness of the house's planks (below half its width and depth).",
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankThickness)},
+  {"solids.plank_height", K::Number, "SolidsPlankHeight", "Solids Plank Height", "m", "Height of a wall plank (at most the wall height).",
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankHeight)},
+  {"solids.density", K::Number, "SolidsDensity", "Solids Density", "kg/m³", "Density of the pieces (wood: 400–700).",
+   openClosed(0, 1e5), {}, A::Always, false, TF_NUMBER(solids.density)},
+  {"solids.drag_coefficient", K::Number, "SolidsDragCoefficient", "Solids Drag Coefficient", "", "C of the per-face pressure law.",
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.dragCoefficient)},
+  {"solids.air_density", K::Number, "SolidsAirDensity", "Solids Air Density", "kg/m³", "Density of the air in the pressure law.",
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.airDensity)},
+  {"solids.gravity", K::Number, "SolidsGravity", "Solids Gravity", "m/s²", "Gravity g, pointing down (−z).",
+   closed(0, 1000), {}, A::Always, true, TF_NUMBER(solids.gravity)},
+  {"solids.joint_breaking_force", K::Number, "SolidsJointBreakingForce", "Solids Joint Breaking Force", "N", "A joint between two pieces breaks above this load.",
+   openClosed(0, 1e12), {}, A::Always, false, TF_NUMBER(solids.jointBreakingForce)},
+  {"solids.anchor_to_ground", K::Boolean, "SolidsAnchorToGround", "Solids Anchor To Ground", "", "Pieces touching the ground are jointed to it.",
+   none(), {}, A::Always, true, TF_BOOLEAN(solids.anchorToGround)},
+  {"solids.friction", K::Number, "SolidsFriction", "Solids Friction", "", "Bullet's friction coefficient of the pieces.",
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.friction)},
+  {"solids.restitution", K::Number, "SolidsRestitution", "Solids Restitution", "", "Bullet's restitution of the pieces.",
+   closed(0, 1), {}, A::Always, true, TF_NUMBER(solids.restitution)},
+};
+// clang-format on
+
+} // namespace
+
+std::string formatNumber(double v) {
+  if (std::isnan(v))
+    return "nan";
+  if (std::isinf(v))
+    return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  char *end = buf;
+  for (int precision = 6; precision <= 17; ++precision) {
+    end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision).ptr;
+    double back = 0.0;
+    std::from_chars(buf, end, back);
+    if (back == v)
+      break;
+  }
+  // Tidy the exponent: "1e+08" -> "1e8", "1e-05" -> "1e-5".
+  std::string text(buf, end);
+  const std::size_t e = text.find('e');
+  if (e != std::string::npos) {
+    std::string mantissa = text.substr(0, e), exponent = text.substr(e + 1);
+    std::string sign;
+    if (exponent[0] == '+' || exponent[0] == '-') {
+      sign = exponent[0] == '-' ? "-" : "";
+      exponent.erase(0, 1);
+    }
+    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+    text = mantissa + "e" + sign + exponent;
+  }
+  return text;
+}
+
+std::string KeyRange::text() const {
+  const auto bound = [this](double b) {
+    return integer && std::isfinite(b) ? std::to_string(static_cast<long long>(b))
+                                       : formatNumber(b);
+  };
+  return std::string(loOpen ? "(" : "[") + bound(lo) + ", " + bound(hi) +
+         (hiOpen ? ")" : "]") + (nonzero ? ", not 0" : "");
+}
+
+std::string SceneKey::section() const {
+  const std::string p(path);
+  const std::size_t dot = p.find('.');
+  return dot == std::string::npos ? std::string() : p.substr(0, dot);
+}
+
+std::string SceneKey::name() const {
+  const std::string p(path);
+  const std::size_t dot = p.find('.');
+  return dot == std::string::npos ? p : p.substr(dot + 1);
+}
+
+KeyValue SceneKey::defaultValue() const {
+  static const Scene defaults = defaultScene();
+  return get ? get(defaults) : KeyValue{};
+}
+
+bool SceneKey::appliesTo(const Scene &scene) const {
+  switch (applies) {
+  case KeyApplies::Always: return true;
+  case KeyApplies::PlaneTerrain: return scene.terrain.type == TerrainType::Plane;
+  case KeyApplies::HeightfieldTerrain: return scene.terrain.type == TerrainType::Heightfield;
+  case KeyApplies::SolidsFile: return scene.solids.source == SolidsSource::File;
+  case KeyApplies::Present: return get && get(scene).present;
+  }
+  return true;
+}
+
+std::string SceneKey::format(const KeyValue &v) const {
+  switch (type) {
+  case KeyType::Number: return formatNumber(v.number);
+  case KeyType::Integer: return std::to_string(v.integer);
+  case KeyType::Boolean: return v.integer ? "true" : "false";
+  case KeyType::String: return "\"" + v.text + "\"";
+  case KeyType::Choice:
+    return v.integer >= 0 && v.integer < std::int64_t(choices.size())
+               ? "\"" + std::string(choices[std::size_t(v.integer)]) + "\""
+               : std::to_string(v.integer);
+  case KeyType::Vector3:
+    return "(" + formatNumber(v.vector.x) + ", " + formatNumber(v.vector.y) + ", " +
+           formatNumber(v.vector.z) + ")";
+  case KeyType::Points:
+  case KeyType::Keyframes: return "";
+  }
+  return "";
+}
+
+const std::vector<SceneKey> &sceneKeys() { return kKeys; }
+
+const SceneKey *findSceneKey(const std::string &path) {
+  for (const SceneKey &k : kKeys)
+    if (path == k.path)
+      return &k;
+  return nullptr;
+}
+
+const SceneKey *sceneKeyOfError(const std::string &errorKey) {
+  // The longest key that is the error key or a prefix of it followed by '[' or '.'.
+  const SceneKey *best = nullptr;
+  std::size_t bestLength = 0;
+  for (const SceneKey &k : kKeys) {
+    const std::size_t n = std::char_traits<char>::length(k.path);
+    if (errorKey.compare(0, n, k.path) != 0)
+      continue;
+    if (errorKey.size() > n && errorKey[n] != '[' && errorKey[n] != '.')
+      continue;
+    if (n > bestLength) {
+      best = &k;
+      bestLength = n;
+    }
+  }
+  return best;
+}
+
+const std::vector<std::string> &sceneSections() {
+  static const std::vector<std::string> sections = {"time",    "core",    "funnel", "particles",
+                                                    "terrain", "debris",  "solids"};
+  return sections;
+}
+
+std::string sceneKeysJson() {
+  using Json = nlohmann::ordered_json;
+  Json keys = Json::array();
+  const char *typeNames[] = {"number", "integer", "boolean", "string",
+                             "choice", "vector3", "points",  "keyframes"};
+  const char *appliesNames[] = {"always", "plane_terrain", "heightfield_terrain", "solids_file",
+                                "present"};
+  const Scene defaults = defaultScene();
+  for (const SceneKey &k : kKeys) {
+    Json j;
+    j["key"] = k.path;
+    j["type"] = typeNames[static_cast<int>(k.type)];
+    j["property"] = k.property ? Json(k.property) : Json(nullptr);
+    j["label"] = k.label;
+    j["unit"] = k.unit;
+    j["help"] = k.help;
+    j["applies"] = appliesNames[static_cast<int>(k.applies)];
+    j["advanced"] = k.advanced;
+    if (k.type == KeyType::Number || k.type == KeyType::Integer || k.type == KeyType::Vector3 ||
+        k.type == KeyType::Points || k.type == KeyType::Keyframes) {
+      const auto bound = [](double b) { return std::isfinite(b) ? Json(b) : Json(nullptr); };
+      j["range"] = {{"lo", bound(k.range.lo)},        {"hi", bound(k.range.hi)},
+                    {"lo_open", k.range.loOpen},     {"hi_open", k.range.hiOpen},
+                    {"nonzero", k.range.nonzero},    {"text", k.range.text()}};
+    }
+    if (!k.choices.empty())
+      j["choices"] = k.choices;
+    const KeyValue v = k.defaultValue();
+    switch (k.type) {
+    case KeyType::Number: j["default"] = v.number; break;
+    case KeyType::Integer:
+    case KeyType::Boolean:
+    case KeyType::Choice: j["default"] = v.integer; break;
+    case KeyType::String: j["default"] = v.text; break;
+    case KeyType::Vector3: j["default"] = {v.vector.x, v.vector.y, v.vector.z}; break;
+    case KeyType::Points: {
+      Json points = Json::array();
+      for (const Vec3 &p : defaults.core.points)
+        points.push_back({p.x, p.y, p.z});
+      j["default"] = points;
+      break;
+    }
+    case KeyType::Keyframes: {
+      Json rows = Json::array(); // (time, z, r) rows, as the property holds them
+      for (const ProfileKeyframe &f : defaults.funnel.keyframes)
+        for (const Vec2 &zr : f.profile)
+          rows.push_back({f.time, zr.x, zr.y});
+      j["default"] = rows;
+      break;
+    }
+    }
+    if (k.applies == KeyApplies::Present)
+      j["default_present"] = v.present;
+    j["default_text"] = k.format(v);
+    keys.push_back(j);
+  }
+  return Json({{"sections", sceneSections()}, {"keys", keys}}).dump(1) + "\n";
+}
+
+} // namespace tf
