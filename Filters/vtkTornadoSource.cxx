@@ -5,6 +5,7 @@
 #include "Error.h"
 #include "Funnel/ProfilePresets.h"
 #include "Scene/Scene.h"
+#include "Scene/SceneKeys.h"
 #include "Terrain/Terrain.h"
 #include "TornadoSimulation.h"
 
@@ -31,61 +32,6 @@
 vtkStandardNewMacro(vtkTornadoSource);
 
 namespace {
-
-// Scene key → property name, so that an engine message about "core.circulation" also
-// names the property the user edits in ParaView.
-const std::pair<const char *, const char *> kPropertyOfKey[] = {
-  {"time.dt", "Dt"},
-  {"time.frame_interval", "FrameInterval"},
-  {"time.frames", "Frames"},
-  {"core.points", "CorePoints"},
-  {"core.interpolation", "Interpolation"},
-  {"core.segments", "Segments"},
-  {"core.circulation", "Circulation"},
-  {"core.core_radius_fraction", "CoreRadiusFraction"},
-  {"core.self_advection", "SelfAdvection"},
-  {"core.wind", "Wind"},
-  {"core.top", "Top"},
-  {"funnel.alpha", "Alpha"},
-  {"funnel.swirl", "Swirl"},
-  {"funnel.keyframes", "Keyframes"},
-  {"particles.per_step", "ParticlesPerStep"},
-  {"particles.max", "ParticlesMax"},
-  {"particles.lifetime", "ParticlesLifetime"},
-  {"particles.seed", "ParticlesSeed"},
-  {"particles.emit_radius_factor", "ParticlesEmitRadiusFactor"},
-  {"particles.emit\"", "ParticlesEmit"},
-  {"particles.device", "ParticlesDevice"},
-  {"terrain.point", "TerrainPoint"},
-  {"terrain.normal", "TerrainNormal"},
-  {"terrain.type", "TerrainType"},
-  {"terrain.file", "TerrainFile"},
-  {"terrain.array", "TerrainArray"},
-  {"terrain.simplify_error", "TerrainSimplifyError"},
-  {"terrain.collision", "TerrainCollision"},
-  {"debris.count", "DebrisCount"},
-  {"debris.mass", "DebrisMass"},
-  {"debris.size", "DebrisSize"},
-  {"debris.drag_coefficient", "DebrisDragCoefficient"},
-  {"debris.liftoff_speed", "DebrisLiftoffSpeed"},
-  {"debris.restitution", "DebrisRestitution"},
-  {"debris.friction", "DebrisFriction"},
-  {"debris.emit_radius", "DebrisEmitRadius"},
-  {"debris.seed", "DebrisSeed"},
-  {"solids.source", "SolidsSource"},
-  {"solids.position", "SolidsPosition"},
-  {"solids.house_size", "SolidsHouseSize"},
-  {"solids.plank_thickness", "SolidsPlankThickness"},
-  {"solids.plank_height", "SolidsPlankHeight"},
-  {"solids.density", "SolidsDensity"},
-  {"solids.drag_coefficient", "SolidsDragCoefficient"},
-  {"solids.joint_breaking_force", "SolidsJointBreakingForce"},
-  {"solids.anchor_to_ground", "SolidsAnchorToGround"},
-};
-
-// The terrain.file of a scene whose terrain comes from the Terrain input (validation wants a
-// non-empty file for a heightfield; it is never read).
-const char *const kTerrainInputFile = "(Terrain input)";
 
 // How each output port divides over pieces (MPI ranks; Documentation/parallel.md). A port
 // not listed is FirstPieceOnly: a new port adds its line here only if it is split otherwise.
@@ -144,13 +90,32 @@ bool mpiPartition(int piece, int pieces, tf::ParticlePartition &partition) {
   return true;
 }
 
-std::string withPropertyNames(const std::string &message) {
-  std::string names;
-  for (const auto &entry : kPropertyOfKey) {
-    if (message.find(entry.first) != std::string::npos)
-      names += (names.empty() ? "" : ", ") + std::string(entry.second);
+/// An engine error as the ParaView user reads it: the message, and the property of the key it
+/// is about (from the error's key field and the key table).
+std::string withProperty(const tf::Error &e) {
+  const tf::SceneKey *key = tf::sceneKeyOfError(e.key());
+  if (!key || !key->property)
+    return e.what();
+  return std::string(e.what()) + " (property " + key->property + ")";
+}
+
+/// The descriptor of `path` for a setter expecting one of `types`; nullptr (and an error) if
+/// there is none.
+const tf::SceneKey *keyForSetter(vtkObject *self, const char *path,
+                                 std::initializer_list<tf::KeyType> types, const char *setter) {
+  const tf::SceneKey *key = path ? tf::findSceneKey(path) : nullptr;
+  if (!key || !key->set) {
+    vtkErrorWithObjectMacro(self, << setter << ": \"" << (path ? path : "(null)")
+                                  << "\" is not a scene key that can be set this way "
+                                     "(Documentation/scene-file.md lists the keys)");
+    return nullptr;
   }
-  return names.empty() ? message : message + " [property " + names + "]";
+  for (tf::KeyType t : types)
+    if (key->type == t)
+      return key;
+  vtkErrorWithObjectMacro(self, << setter << ": the scene key \"" << path
+                                << "\" is not of this setter's type");
+  return nullptr;
 }
 
 } // namespace
@@ -161,63 +126,8 @@ vtkTornadoSource::vtkTornadoSource() {
   this->SetNumberOfInputPorts(3);
   this->SetNumberOfOutputPorts(8);
 
-  // The defaults of the scene file (SPEC §7), taken from the engine: one set of defaults.
-  const tf::Scene defaults = tf::defaultScene();
-  this->Dt = defaults.time.dt;
-  this->FrameInterval = defaults.time.frameInterval;
-  this->Frames = defaults.time.frames;
-  for (const tf::Vec3 &p : defaults.core.points)
-    this->AddCorePoint(p.x, p.y, p.z);
-  this->Interpolation = defaults.core.interpolation == tf::CurveInterpolation::Spline ? 0 : 1;
-  this->Segments = defaults.core.segments;
-  this->Circulation = defaults.core.circulation;
-  this->CoreRadiusFraction = defaults.core.coreRadiusFraction;
-  this->SelfAdvection = defaults.core.selfAdvection;
-  for (int i = 0; i < 3; ++i) {
-    this->Wind[i] = defaults.core.wind[i];
-    this->TerrainPoint[i] = defaults.terrain.point[i];
-    this->TerrainNormal[i] = defaults.terrain.normal[i];
-  }
-  this->Top = defaults.core.top == tf::TopMode::Tethered ? 0 : 1;
-  this->Alpha = defaults.funnel.alpha;
-  this->Swirl = defaults.funnel.swirl == tf::SwirlMode::BiotSavart ? 0 : 1;
-  for (const tf::ProfileKeyframe &k : defaults.funnel.keyframes)
-    for (const tf::Vec2 &zr : k.profile)
-      this->AddKeyframePoint(k.time, zr.x, zr.y);
-  this->ParticlesPerStep = defaults.particles.perStep;
-  this->ParticlesMax = defaults.particles.max;
-  this->ParticlesLifetime = defaults.particles.lifetime;
-  this->ParticlesSeed = static_cast<int>(defaults.particles.seed);
-  this->ParticlesEmit = defaults.particles.emit == tf::EmitMode::Base ? 0 : 1;
-  this->ParticlesEmitRadiusFactor = defaults.particles.emitRadiusFactor;
-  this->ParticlesDevice = static_cast<int>(defaults.particles.device);
-  this->TerrainType = defaults.terrain.type == tf::TerrainType::Plane ? 0 : 1;
-  this->TerrainFile = defaults.terrain.file;
-  this->TerrainArray = defaults.terrain.array;
-  this->TerrainSimplifyError = defaults.terrain.simplifyError;
-  this->TerrainCollision = defaults.terrain.collision == tf::TerrainCollision::Remove ? 0 : 1;
-  const tf::DebrisSettings &d = defaults.debris;
-  this->DebrisCount = d.count;
-  this->DebrisMass = d.mass;
-  this->DebrisSize = d.size;
-  this->DebrisDragCoefficient = d.dragCoefficient;
-  this->DebrisLiftoffSpeed = d.liftoffSpeed;
-  this->DebrisRestitution = d.restitution;
-  this->DebrisFriction = d.friction;
-  this->DebrisEmitRadius = d.emitRadius;
-  this->DebrisSeed = static_cast<int>(d.seed);
-  const tf::SolidsSettings &g = defaults.solids;
-  this->SolidsSource = static_cast<int>(g.source);
-  for (int i = 0; i < 3; ++i) {
-    this->SolidsPosition[i] = g.position[i];
-    this->SolidsHouseSize[i] = g.houseSize[i];
-  }
-  this->SolidsPlankThickness = g.plankThickness;
-  this->SolidsPlankHeight = g.plankHeight;
-  this->SolidsDensity = g.density;
-  this->SolidsDragCoefficient = g.dragCoefficient;
-  this->SolidsJointBreakingForce = g.jointBreakingForce;
-  this->SolidsAnchorToGround = g.anchorToGround;
+  // The defaults of the scene file, from the engine's key table: one set of defaults.
+  this->Properties = std::make_unique<tf::Scene>(tf::defaultScene());
 }
 
 int vtkTornadoSource::FillInputPortInformation(int port, vtkInformation *info) {
@@ -242,166 +152,160 @@ int vtkTornadoSource::FillOutputPortInformation(int port, vtkInformation *info) 
 }
 
 void vtkTornadoSource::AddKeyframePoint(double time, double z, double r) {
-  this->KeyframePoints.insert(this->KeyframePoints.end(), {time, z, r});
+  // Consecutive rows with the same time form one keyframe's profile.
+  std::vector<tf::ProfileKeyframe> &keyframes = this->Properties->funnel.keyframes;
+  if (keyframes.empty() || !(keyframes.back().time == time))
+    keyframes.push_back({time, {}});
+  keyframes.back().profile.emplace_back(z, r);
   this->Modified();
 }
 
 void vtkTornadoSource::RemoveAllKeyframePoints() {
-  if (!this->KeyframePoints.empty()) {
-    this->KeyframePoints.clear();
+  if (!this->Properties->funnel.keyframes.empty()) {
+    this->Properties->funnel.keyframes.clear();
     this->Modified();
   }
+}
+
+void vtkTornadoSource::SetSceneNumber(const char *path, double value) {
+  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::Number}, "SetSceneNumber");
+  if (!key)
+    return;
+  tf::KeyValue v = key->get(*this->Properties);
+  if (v.number == value && std::signbit(v.number) == std::signbit(value))
+    return;
+  v.number = value;
+  key->set(*this->Properties, v);
+  this->Modified();
+}
+
+void vtkTornadoSource::SetSceneInteger(const char *path, int value) {
+  const tf::SceneKey *key = keyForSetter(
+    this, path, {tf::KeyType::Integer, tf::KeyType::Boolean, tf::KeyType::Choice},
+    "SetSceneInteger");
+  if (!key)
+    return;
+  tf::KeyValue v = key->get(*this->Properties);
+  if (v.integer == value)
+    return;
+  v.integer = value;
+  key->set(*this->Properties, v);
+  this->Modified();
+}
+
+void vtkTornadoSource::SetSceneVector(const char *path, double x, double y, double z) {
+  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::Vector3}, "SetSceneVector");
+  if (!key)
+    return;
+  tf::KeyValue v = key->get(*this->Properties);
+  const tf::Vec3 value(x, y, z);
+  if (v.vector == value)
+    return;
+  v.vector = value;
+  key->set(*this->Properties, v);
+  this->Modified();
+}
+
+void vtkTornadoSource::SetSceneString(const char *path, const char *value) {
+  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::String}, "SetSceneString");
+  if (!key)
+    return;
+  tf::KeyValue v = key->get(*this->Properties);
+  const std::string text = value ? value : "";
+  if (v.text == text)
+    return;
+  v.text = text;
+  key->set(*this->Properties, v);
+  this->Modified();
+}
+
+void vtkTornadoSource::SetSceneKeyGiven(const char *path, int given) {
+  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::Vector3}, "SetSceneKeyGiven");
+  if (!key)
+    return;
+  if (key->applies != tf::KeyApplies::Present) {
+    vtkErrorMacro(<< "SetSceneKeyGiven: the scene key \"" << path << "\" is always given");
+    return;
+  }
+  tf::KeyValue v = key->get(*this->Properties);
+  if (v.present == (given != 0))
+    return;
+  v.present = given != 0;
+  key->set(*this->Properties, v);
+  this->Modified();
+}
+
+double vtkTornadoSource::GetSceneNumber(const char *path) const {
+  const tf::SceneKey *key = path ? tf::findSceneKey(path) : nullptr;
+  return key && key->get && key->type == tf::KeyType::Number ? key->get(*this->Properties).number
+                                                             : 0.0;
+}
+
+int vtkTornadoSource::GetSceneInteger(const char *path) const {
+  const tf::SceneKey *key = path ? tf::findSceneKey(path) : nullptr;
+  return key && key->get ? static_cast<int>(key->get(*this->Properties).integer) : 0;
 }
 
 vtkTornadoSource::~vtkTornadoSource() = default;
 
 void vtkTornadoSource::AddCorePoint(double x, double y, double z) {
-  this->CorePoints.insert(this->CorePoints.end(), {x, y, z});
+  this->Properties->core.points.emplace_back(x, y, z);
   this->Modified();
 }
 
 void vtkTornadoSource::RemoveAllCorePoints() {
-  if (!this->CorePoints.empty()) {
-    this->CorePoints.clear();
+  if (!this->Properties->core.points.empty()) {
+    this->Properties->core.points.clear();
     this->Modified();
   }
 }
 
 int vtkTornadoSource::GetNumberOfCorePoints() const {
-  return static_cast<int>(this->CorePoints.size() / 3);
+  return static_cast<int>(this->Properties->core.points.size());
 }
 
 bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
+  // A heightfield's surface comes from the Terrain input when one is connected (its file is
+  // then not read); a plane terrain ignores the input.
   const bool terrainInput = this->GetNumberOfInputConnections(0) > 0;
   if (!this->SceneFile.empty()) {
     if (!tfvtk::LoadScene(this->SceneFile, scene, error))
       return false;
-    // A heightfield's surface comes from the Terrain input when one is connected (the scene's
-    // file is then not read); a plane terrain ignores the input.
     if (terrainInput && scene.terrain.type == tf::TerrainType::Heightfield)
-      scene.terrain.file = kTerrainInputFile;
+      scene.terrain.source = tf::TerrainSource::Input;
     return true;
   }
 
-  scene = tf::defaultScene();
-  scene.time.dt = this->Dt;
-  scene.time.frameInterval = this->FrameInterval;
-  scene.time.frames = this->Frames;
-  scene.core.points.clear();
-  for (std::size_t i = 0; i + 2 < this->CorePoints.size(); i += 3)
-    scene.core.points.emplace_back(this->CorePoints[i], this->CorePoints[i + 1],
-                                   this->CorePoints[i + 2]);
-  scene.core.segments = this->Segments;
-  scene.core.circulation = this->Circulation;
-  scene.core.coreRadiusFraction = this->CoreRadiusFraction;
-  scene.core.selfAdvection = this->SelfAdvection;
-  scene.core.wind = tf::Vec3(this->Wind[0], this->Wind[1], this->Wind[2]);
-  scene.terrain.point = tf::Vec3(this->TerrainPoint[0], this->TerrainPoint[1],
-                                 this->TerrainPoint[2]);
-  scene.terrain.normal = tf::Vec3(this->TerrainNormal[0], this->TerrainNormal[1],
-                                  this->TerrainNormal[2]);
-  scene.funnel.alpha = this->Alpha;
-  scene.funnel.keyframes.clear();
-  for (std::size_t i = 0; i + 2 < this->KeyframePoints.size(); i += 3) {
-    const double t = this->KeyframePoints[i];
-    if (scene.funnel.keyframes.empty() || scene.funnel.keyframes.back().time != t)
-      scene.funnel.keyframes.push_back({t, {}});
-    scene.funnel.keyframes.back().profile.emplace_back(this->KeyframePoints[i + 1],
-                                                       this->KeyframePoints[i + 2]);
-  }
+  scene = *this->Properties;
+  if (terrainInput && scene.terrain.type == tf::TerrainType::Heightfield)
+    scene.terrain.source = tf::TerrainSource::Input;
   // Profile preset: replaces the Keyframes table by the preset's one keyframe.
-  if (this->ProfilePreset != 0) {
+  if (this->FunnelProfilePreset != 0) {
     const auto &presets = tf::allProfilePresets();
-    if (this->ProfilePreset < 0 || this->ProfilePreset > static_cast<int>(presets.size())) {
+    if (this->FunnelProfilePreset < 0 ||
+        this->FunnelProfilePreset > static_cast<int>(presets.size())) {
       error = "funnel profile preset: must be 0 (the Keyframes table) to " +
-              std::to_string(presets.size()) + ", got " + std::to_string(this->ProfilePreset) +
-              " [property ProfilePreset]";
+              std::to_string(presets.size()) + ", got " +
+              std::to_string(this->FunnelProfilePreset) + " (property FunnelProfilePreset)";
       return false;
     }
-    const tf::ProfilePreset preset = presets[static_cast<std::size_t>(this->ProfilePreset - 1)];
+    const tf::ProfilePreset preset =
+      presets[static_cast<std::size_t>(this->FunnelProfilePreset - 1)];
     try {
-      scene.funnel.keyframes = {{0.0, tf::presetProfile(preset, this->PresetHeight,
-                                                        this->PresetBaseRadius)}};
+      scene.funnel.keyframes = {{0.0, tf::presetProfile(preset, this->FunnelPresetHeight,
+                                                        this->FunnelPresetBaseRadius)}};
     } catch (const tf::Error &e) {
-      const std::string what = e.what();
       const char *property =
-        what.find("preset.height") != std::string::npos ? "PresetHeight" : "PresetBaseRadius";
-      error = "funnel profile preset \"" + tf::profilePresetName(preset) + "\": " + what +
-              " [property " + property + "]";
+        e.key() == "preset.height" ? "FunnelPresetHeight" : "FunnelPresetBaseRadius";
+      error = "funnel profile preset \"" + tf::profilePresetName(preset) + "\": " + e.what() +
+              " (property " + property + ")";
       return false;
     }
   }
-  scene.particles.perStep = this->ParticlesPerStep;
-  scene.particles.max = this->ParticlesMax;
-  scene.particles.lifetime = this->ParticlesLifetime;
-  scene.particles.emitRadiusFactor = this->ParticlesEmitRadiusFactor;
-  scene.debris.count = this->DebrisCount;
-  scene.debris.mass = this->DebrisMass;
-  scene.debris.size = this->DebrisSize;
-  scene.debris.dragCoefficient = this->DebrisDragCoefficient;
-  scene.debris.liftoffSpeed = this->DebrisLiftoffSpeed;
-  scene.debris.restitution = this->DebrisRestitution;
-  scene.debris.friction = this->DebrisFriction;
-  scene.debris.emitRadius = this->DebrisEmitRadius;
-  scene.solids.position = tf::Vec3(this->SolidsPosition[0], this->SolidsPosition[1],
-                                   this->SolidsPosition[2]);
-  scene.solids.houseSize = tf::Vec3(this->SolidsHouseSize[0], this->SolidsHouseSize[1],
-                                    this->SolidsHouseSize[2]);
-  scene.solids.plankThickness = this->SolidsPlankThickness;
-  scene.solids.plankHeight = this->SolidsPlankHeight;
-  scene.solids.density = this->SolidsDensity;
-  scene.solids.dragCoefficient = this->SolidsDragCoefficient;
-  scene.solids.jointBreakingForce = this->SolidsJointBreakingForce;
-  scene.solids.anchorToGround = this->SolidsAnchorToGround;
   try {
-    if (this->DebrisSeed < 0)
-      throw tf::Error("\"debris.seed\" must be >= 0, got " + std::to_string(this->DebrisSeed));
-    scene.debris.seed = static_cast<std::uint64_t>(this->DebrisSeed);
-    if (this->SolidsSource != 0 && this->SolidsSource != 1)
-      throw tf::Error("\"solids.source\" must be 0 (none) or 1 (house), got " +
-                      std::to_string(this->SolidsSource) +
-                      " (pieces of your own: connect them to the Solids input)");
-    scene.solids.source = this->SolidsSource == 0 ? tf::SolidsSource::None : tf::SolidsSource::House;
-    auto choice = [](int value, int count, const char *key, const char *names) {
-      if (value < 0 || value >= count)
-        throw tf::Error("\"" + std::string(key) + "\" must be one of " + names + ", got " +
-                        std::to_string(value));
-      return value;
-    };
-    scene.funnel.swirl = choice(this->Swirl, 2, "funnel.swirl", "0 (biot_savart), 1 (local)") == 0
-                           ? tf::SwirlMode::BiotSavart
-                           : tf::SwirlMode::Local;
-    scene.particles.emit = choice(this->ParticlesEmit, 2, "particles.emit", "0 (base), 1 (core)") == 0
-                             ? tf::EmitMode::Base
-                             : tf::EmitMode::Core;
-    scene.particles.device = static_cast<tf::DeviceMode>(
-      choice(this->ParticlesDevice, 3, "particles.device", "0 (auto), 1 (cpu), 2 (gpu)"));
-    if (this->ParticlesSeed < 0)
-      throw tf::Error("\"particles.seed\" must be >= 0, got " +
-                      std::to_string(this->ParticlesSeed));
-    scene.particles.seed = static_cast<std::uint64_t>(this->ParticlesSeed);
-    if (this->Interpolation != 0 && this->Interpolation != 1)
-      throw tf::Error("core.interpolation: must be 0 (spline) or 1 (polyline), got " +
-                      std::to_string(this->Interpolation));
-    if (this->Top != 0 && this->Top != 1)
-      throw tf::Error("core.top: must be 0 (tethered) or 1 (free), got " +
-                      std::to_string(this->Top));
-    scene.core.interpolation =
-      this->Interpolation == 0 ? tf::CurveInterpolation::Spline : tf::CurveInterpolation::Polyline;
-    scene.core.top = this->Top == 0 ? tf::TopMode::Tethered : tf::TopMode::Free;
-    choice(this->TerrainType, 2, "terrain.type", "0 (plane), 1 (heightfield)");
-    choice(this->TerrainCollision, 2, "terrain.collision", "0 (remove), 1 (slide)");
-    scene.terrain.type =
-      this->TerrainType == 0 ? tf::TerrainType::Plane : tf::TerrainType::Heightfield;
-    scene.terrain.file = terrainInput && this->TerrainType == 1 ? std::string(kTerrainInputFile)
-                                                                : this->TerrainFile;
-    scene.terrain.array = this->TerrainArray;
-    scene.terrain.simplifyError = this->TerrainSimplifyError;
-    scene.terrain.collision = this->TerrainCollision == 0 ? tf::TerrainCollision::Remove
-                                                          : tf::TerrainCollision::Slide;
     tf::validateScene(scene);
   } catch (const tf::Error &e) {
-    error = withPropertyNames(e.what());
+    error = withProperty(e);
     return false;
   }
   return true;
@@ -411,7 +315,7 @@ std::shared_ptr<const tf::TerrainSurface>
 vtkTornadoSource::CurrentTerrain(tf::Scene &scene, vtkInformationVector **inputVector) {
   vtkDataObject *input = nullptr;
   const bool fromInput = scene.terrain.type == tf::TerrainType::Heightfield &&
-                         scene.terrain.file == kTerrainInputFile;
+                         scene.terrain.source == tf::TerrainSource::Input;
   if (fromInput && inputVector && inputVector[0] &&
       inputVector[0]->GetNumberOfInformationObjects() > 0)
     input = vtkDataObject::GetData(inputVector[0], 0);
@@ -422,14 +326,8 @@ vtkTornadoSource::CurrentTerrain(tf::Scene &scene, vtkInformationVector **inputV
     this->TerrainKey.clear();
     return nullptr;
   }
-  // The elevation array: the one selected on the input (Elevation Array), else terrain.array.
-  std::string array = scene.terrain.array;
-  vtkInformation *selected = this->GetInputArrayInformation(0);
-  if (input && selected && selected->Has(vtkDataObject::FIELD_NAME()) &&
-      selected->Get(vtkDataObject::FIELD_NAME()) &&
-      *selected->Get(vtkDataObject::FIELD_NAME()) != '\0')
-    array = selected->Get(vtkDataObject::FIELD_NAME());
-  scene.terrain.array = array;
+  // The elevation array (terrain.array) names the array of the input's image or the file's.
+  const std::string array = scene.terrain.array;
   const std::string key = (input ? "input " + std::to_string(input->GetMTime())
                                  : "file " + scene.terrain.file) +
                           " array " + array + " error " +
@@ -470,7 +368,7 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
     this->SimulationScene = key;
     return true;
   } catch (const tf::Error &e) {
-    error = this->SceneFile.empty() ? withPropertyNames(e.what()) : e.what();
+    error = this->SceneFile.empty() ? withProperty(e) : std::string(e.what());
   }
   return false;
 }
@@ -590,7 +488,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   try {
     terrain = this->CurrentTerrain(scene, inputVector);
   } catch (const tf::Error &e) {
-    vtkErrorMacro(<< (this->SceneFile.empty() ? withPropertyNames(e.what()) : e.what()));
+    vtkErrorMacro(<< (this->SceneFile.empty() ? withProperty(e) : std::string(e.what())));
     return 0;
   }
   if (!this->PrepareSimulation(scene, terrain, piece, pieces, error) ||
@@ -725,57 +623,20 @@ void vtkTornadoSource::PrintSelf(ostream &os, vtkIndent indent) {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "SceneFile: " << (this->SceneFile.empty() ? "(none)" : this->SceneFile) << "\n";
   os << indent << "SaveSceneFile: " << (this->SaveSceneFile.empty() ? "(none)" : this->SaveSceneFile) << "\n";
-  os << indent << "Dt: " << this->Dt << "\n";
-  os << indent << "FrameInterval: " << this->FrameInterval << "\n";
-  os << indent << "Frames: " << this->Frames << "\n";
-  os << indent << "CorePoints: " << this->GetNumberOfCorePoints() << "\n";
-  os << indent << "Interpolation: " << (this->Interpolation == 0 ? "spline" : "polyline") << "\n";
-  os << indent << "Segments: " << this->Segments << "\n";
-  os << indent << "Circulation: " << this->Circulation << "\n";
-  os << indent << "CoreRadiusFraction: " << this->CoreRadiusFraction << "\n";
-  os << indent << "SelfAdvection: " << this->SelfAdvection << "\n";
-  os << indent << "Wind: " << this->Wind[0] << " " << this->Wind[1] << " " << this->Wind[2]
-     << "\n";
-  os << indent << "Top: " << (this->Top == 0 ? "tethered" : "free") << "\n";
-  os << indent << "Alpha: " << this->Alpha << "\n";
-  os << indent << "Swirl: " << (this->Swirl == 0 ? "biot_savart" : "local") << "\n";
-  os << indent << "KeyframePoints: " << this->KeyframePoints.size() / 3 << "\n";
-  os << indent << "ParticlesPerStep: " << this->ParticlesPerStep << "\n";
-  os << indent << "ParticlesMax: " << this->ParticlesMax << "\n";
-  os << indent << "ParticlesLifetime: " << this->ParticlesLifetime << "\n";
-  os << indent << "ParticlesSeed: " << this->ParticlesSeed << "\n";
-  os << indent << "ParticlesEmit: " << (this->ParticlesEmit == 0 ? "base" : "core") << "\n";
-  os << indent << "ParticlesEmitRadiusFactor: " << this->ParticlesEmitRadiusFactor << "\n";
-  os << indent << "ParticlesDevice: " << this->ParticlesDevice << "\n";
-  os << indent << "TerrainPoint: " << this->TerrainPoint[0] << " " << this->TerrainPoint[1]
-     << " " << this->TerrainPoint[2] << "\n";
-  os << indent << "TerrainNormal: " << this->TerrainNormal[0] << " " << this->TerrainNormal[1]
-     << " " << this->TerrainNormal[2] << "\n";
-  os << indent << "TerrainType: " << (this->TerrainType == 0 ? "plane" : "heightfield") << "\n";
-  os << indent << "TerrainFile: " << (this->TerrainFile.empty() ? "(none)" : this->TerrainFile)
-     << "\n";
-  os << indent << "TerrainArray: " << this->TerrainArray << "\n";
-  os << indent << "TerrainSimplifyError: " << this->TerrainSimplifyError << "\n";
-  os << indent << "TerrainCollision: " << (this->TerrainCollision == 0 ? "remove" : "slide")
-     << "\n";
-  os << indent << "DebrisCount: " << this->DebrisCount << "\n";
-  os << indent << "DebrisMass: " << this->DebrisMass << "\n";
-  os << indent << "DebrisSize: " << this->DebrisSize << "\n";
-  os << indent << "DebrisDragCoefficient: " << this->DebrisDragCoefficient << "\n";
-  os << indent << "DebrisLiftoffSpeed: " << this->DebrisLiftoffSpeed << "\n";
-  os << indent << "DebrisRestitution: " << this->DebrisRestitution << "\n";
-  os << indent << "DebrisFriction: " << this->DebrisFriction << "\n";
-  os << indent << "DebrisEmitRadius: " << this->DebrisEmitRadius << "\n";
-  os << indent << "DebrisSeed: " << this->DebrisSeed << "\n";
-  os << indent << "SolidsSource: " << (this->SolidsSource == 0 ? "none" : "house") << "\n";
-  os << indent << "SolidsPosition: " << this->SolidsPosition[0] << " " << this->SolidsPosition[1]
-     << " " << this->SolidsPosition[2] << "\n";
-  os << indent << "SolidsHouseSize: " << this->SolidsHouseSize[0] << " "
-     << this->SolidsHouseSize[1] << " " << this->SolidsHouseSize[2] << "\n";
-  os << indent << "SolidsPlankThickness: " << this->SolidsPlankThickness << "\n";
-  os << indent << "SolidsPlankHeight: " << this->SolidsPlankHeight << "\n";
-  os << indent << "SolidsDensity: " << this->SolidsDensity << "\n";
-  os << indent << "SolidsDragCoefficient: " << this->SolidsDragCoefficient << "\n";
-  os << indent << "SolidsJointBreakingForce: " << this->SolidsJointBreakingForce << "\n";
-  os << indent << "SolidsAnchorToGround: " << this->SolidsAnchorToGround << "\n";
+  // Every scene key with its property and value, from the key table.
+  for (const tf::SceneKey &key : tf::sceneKeys()) {
+    if (!key.property)
+      continue;
+    os << indent << key.property << " (" << key.path << "): ";
+    if (key.type == tf::KeyType::Points)
+      os << this->Properties->core.points.size() << " points";
+    else if (key.type == tf::KeyType::Keyframes)
+      os << this->Properties->funnel.keyframes.size() << " keyframes";
+    else
+      os << key.format(key.get(*this->Properties));
+    os << "\n";
+  }
+  os << indent << "FunnelProfilePreset: " << this->FunnelProfilePreset << "\n";
+  os << indent << "FunnelPresetHeight: " << this->FunnelPresetHeight << "\n";
+  os << indent << "FunnelPresetBaseRadius: " << this->FunnelPresetBaseRadius << "\n";
 }

@@ -2,11 +2,11 @@
  * @class vtkTornadoSource
  * @brief The TwisterForge tornado, as a time-dependent VTK source.
  *
- * Builds a tornado from a scene (SPEC §7) — from the scene file named by SceneFile when it is
- * set, otherwise from this source's own properties, which carry the scene keys' names and
+ * Builds a tornado from a scene (Documentation/scene-file.md) — from the scene file named by SceneFile when it
+ * is set, otherwise from this source's own properties, which carry the scene keys' names and
  * defaults — and produces it at the requested time.
  *
- * Output ports (SPEC §6):
+ * Output ports (Documentation/theory.md, outputs):
  *   0 "Core": the vortex filament (polyline) with point arrays Velocity, Curvature, Tangent,
  *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time, Scene (JSON)
  *     and CorePoints (the polyline again: what pieces other than the first keep);
@@ -15,10 +15,10 @@
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
  *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile);
  *   5 "Terrain": the ground surface (the TIN of a heightfield, or a square of the plane) with
- *     point arrays Elevation and Normals (SPEC §5);
- *   6 "Debris": vertices with Velocity, Speed, Mass, Size, DebrisId, Age (issue 9);
+ *     point arrays Elevation and Normals;
+ *   6 "Debris": vertices with Velocity, Speed, Mass, Size, DebrisId, Age;
  *   7 "Solids": the solid pieces' triangles where they are now, with point arrays PieceId,
- *     Velocity, Broken and cell arrays PieceId, Broken (issue 9).
+ *     Velocity, Broken and cell arrays PieceId, Broken.
  *
  * Input ports, all optional:
  *   0 "Terrain": a 2D vtkImageData with an elevation array (selected with
@@ -33,7 +33,7 @@
  *   2 "DebrisSeeds" (a point set: one debris piece at each point, instead of the emission
  *     disk).
  *
- * Time: frame k is at t = k · FrameInterval for k in [0, Frames); TIME_STEPS and TIME_RANGE
+ * Time: frame k is at t = k · time.frame_interval for k in [0, time.frames); TIME_STEPS and TIME_RANGE
  * are announced, UPDATE_TIME_STEP is honoured (the nearest frame). Asking for a later frame
  * continues from the cached state; an earlier frame restarts from the latest checkpoint before
  * it (TornadoSimulation); any change of the scene rebuilds the run.
@@ -70,20 +70,27 @@ public:
   void PrintSelf(ostream &os, vtkIndent indent) override;
 
   ///@{
-  /// A scene file (JSON, SPEC §7). When set, it defines the whole tornado and the
+  /// A scene file (JSON, Documentation/scene-file.md). When set, it defines the whole tornado and the
   /// properties below are not used. Empty by default.
   vtkSetStdStringFromCharMacro(SceneFile);
   vtkGetCharFromStdStringMacro(SceneFile);
   ///@}
 
   ///@{
-  /// time.dt, time.frame_interval, time.frames.
-  vtkSetMacro(Dt, double);
-  vtkGetMacro(Dt, double);
-  vtkSetMacro(FrameInterval, double);
-  vtkGetMacro(FrameInterval, double);
-  vtkSetMacro(Frames, int);
-  vtkGetMacro(Frames, int);
+  /// The scene keys (Kernels/Scene/SceneKeys.h: every key with its property, range and
+  /// default) are set through their path, e.g. SetSceneNumber("core.circulation", 2e4): the
+  /// plug-in's XML, generated from that table, gives each property the key as the command's
+  /// first argument. Integer sets Integer, Boolean (0/1) and Choice keys (the choice's index).
+  /// SetSceneKeyGiven sets whether a key that may be left out (debris.emit_center) is given.
+  /// A value is not checked here: the scene is validated as a whole on update, and an error
+  /// names the key and its property. An unknown key, or one of another type, is an error.
+  void SetSceneNumber(const char *key, double value);
+  void SetSceneInteger(const char *key, int value);
+  void SetSceneVector(const char *key, double x, double y, double z);
+  void SetSceneString(const char *key, const char *value);
+  void SetSceneKeyGiven(const char *key, int given);
+  double GetSceneNumber(const char *key) const;
+  int GetSceneInteger(const char *key) const;
   ///@}
 
   ///@{
@@ -94,131 +101,10 @@ public:
   ///@}
 
   ///@{
-  /// core.interpolation: 0 = spline, 1 = polyline.
-  vtkSetMacro(Interpolation, int);
-  vtkGetMacro(Interpolation, int);
-  ///@}
-
-  ///@{
-  /// core.segments, core.circulation, core.core_radius_fraction, core.self_advection.
-  vtkSetMacro(Segments, int);
-  vtkGetMacro(Segments, int);
-  vtkSetMacro(Circulation, double);
-  vtkGetMacro(Circulation, double);
-  vtkSetMacro(CoreRadiusFraction, double);
-  vtkGetMacro(CoreRadiusFraction, double);
-  vtkSetMacro(SelfAdvection, bool);
-  vtkGetMacro(SelfAdvection, bool);
-  vtkBooleanMacro(SelfAdvection, bool);
-  ///@}
-
-  ///@{
-  /// core.wind (m/s) and core.top (0 = tethered, 1 = free).
-  vtkSetVector3Macro(Wind, double);
-  vtkGetVector3Macro(Wind, double);
-  vtkSetMacro(Top, int);
-  vtkGetMacro(Top, int);
-  ///@}
-
-  ///@{
-  /// funnel.alpha and funnel.swirl (0 = biot_savart, 1 = local).
-  vtkSetMacro(Alpha, double);
-  vtkGetMacro(Alpha, double);
-  vtkSetMacro(Swirl, int);
-  vtkGetMacro(Swirl, int);
-  ///@}
-
-  ///@{
   /// funnel.keyframes as (time, z, r) triples: consecutive triples with the same time form
   /// one keyframe's profile.
   void AddKeyframePoint(double time, double z, double r);
   void RemoveAllKeyframePoints();
-  ///@}
-
-  ///@{
-  /// particles.per_step, .max, .lifetime, .seed, .emit (0 = base, 1 = core),
-  /// .emit_radius_factor, .device (0 = auto, 1 = cpu, 2 = gpu).
-  vtkSetMacro(ParticlesPerStep, int);
-  vtkGetMacro(ParticlesPerStep, int);
-  vtkSetMacro(ParticlesMax, int);
-  vtkGetMacro(ParticlesMax, int);
-  vtkSetMacro(ParticlesLifetime, double);
-  vtkGetMacro(ParticlesLifetime, double);
-  vtkSetMacro(ParticlesSeed, int);
-  vtkGetMacro(ParticlesSeed, int);
-  vtkSetMacro(ParticlesEmit, int);
-  vtkGetMacro(ParticlesEmit, int);
-  vtkSetMacro(ParticlesEmitRadiusFactor, double);
-  vtkGetMacro(ParticlesEmitRadiusFactor, double);
-  vtkSetMacro(ParticlesDevice, int);
-  vtkGetMacro(ParticlesDevice, int);
-  ///@}
-
-  ///@{
-  /// terrain (plane): terrain.point and terrain.normal.
-  vtkSetVector3Macro(TerrainPoint, double);
-  vtkGetVector3Macro(TerrainPoint, double);
-  vtkSetVector3Macro(TerrainNormal, double);
-  vtkGetVector3Macro(TerrainNormal, double);
-  ///@}
-
-  ///@{
-  /// terrain.type (0 = plane, 1 = heightfield), terrain.file, terrain.array (the elevation
-  /// array's name when no input array is selected), terrain.simplify_error (m) and
-  /// terrain.collision (0 = remove, 1 = slide).
-  vtkSetMacro(TerrainType, int);
-  vtkGetMacro(TerrainType, int);
-  vtkSetStdStringFromCharMacro(TerrainFile);
-  vtkGetCharFromStdStringMacro(TerrainFile);
-  vtkSetStdStringFromCharMacro(TerrainArray);
-  vtkGetCharFromStdStringMacro(TerrainArray);
-  vtkSetMacro(TerrainSimplifyError, double);
-  vtkGetMacro(TerrainSimplifyError, double);
-  vtkSetMacro(TerrainCollision, int);
-  vtkGetMacro(TerrainCollision, int);
-  /// debris.count, .mass, .size, .drag_coefficient, .liftoff_speed, .restitution, .friction,
-  /// .emit_radius, .seed (issue 9; the other debris keys take their defaults here).
-  vtkSetMacro(DebrisCount, int);
-  vtkGetMacro(DebrisCount, int);
-  vtkSetMacro(DebrisMass, double);
-  vtkGetMacro(DebrisMass, double);
-  vtkSetMacro(DebrisSize, double);
-  vtkGetMacro(DebrisSize, double);
-  vtkSetMacro(DebrisDragCoefficient, double);
-  vtkGetMacro(DebrisDragCoefficient, double);
-  vtkSetMacro(DebrisLiftoffSpeed, double);
-  vtkGetMacro(DebrisLiftoffSpeed, double);
-  vtkSetMacro(DebrisRestitution, double);
-  vtkGetMacro(DebrisRestitution, double);
-  vtkSetMacro(DebrisFriction, double);
-  vtkGetMacro(DebrisFriction, double);
-  vtkSetMacro(DebrisEmitRadius, double);
-  vtkGetMacro(DebrisEmitRadius, double);
-  vtkSetMacro(DebrisSeed, int);
-  vtkGetMacro(DebrisSeed, int);
-  ///@}
-
-  ///@{
-  /// solids.source (0 = none, 1 = house), .position, .house_size, .plank_thickness,
-  /// .plank_height, .density, .drag_coefficient, .joint_breaking_force, .anchor_to_ground.
-  vtkSetMacro(SolidsSource, int);
-  vtkGetMacro(SolidsSource, int);
-  vtkSetVector3Macro(SolidsPosition, double);
-  vtkGetVector3Macro(SolidsPosition, double);
-  vtkSetVector3Macro(SolidsHouseSize, double);
-  vtkGetVector3Macro(SolidsHouseSize, double);
-  vtkSetMacro(SolidsPlankThickness, double);
-  vtkGetMacro(SolidsPlankThickness, double);
-  vtkSetMacro(SolidsPlankHeight, double);
-  vtkGetMacro(SolidsPlankHeight, double);
-  vtkSetMacro(SolidsDensity, double);
-  vtkGetMacro(SolidsDensity, double);
-  vtkSetMacro(SolidsDragCoefficient, double);
-  vtkGetMacro(SolidsDragCoefficient, double);
-  vtkSetMacro(SolidsJointBreakingForce, double);
-  vtkGetMacro(SolidsJointBreakingForce, double);
-  vtkSetMacro(SolidsAnchorToGround, bool);
-  vtkGetMacro(SolidsAnchorToGround, bool);
   ///@}
 
   ///@{
@@ -241,19 +127,16 @@ public:
   ///@{
   /// Profile preset (Documentation/user-guide.md, "Funnel profiles"): 0 = the Keyframes table
   /// (default); 1..7 = the engine's presets cone, v, wedge, cylinder, hourglass, c_shape,
-  /// shtern (Kernels/ProfilePresets.h). A preset replaces the table by one keyframe at t = 0,
+  /// shtern (Kernels/Funnel/ProfilePresets.h). A preset replaces the table by one keyframe at t = 0,
   /// r = f(z) of that shape from z = 0 to PresetHeight (m), r(0) = PresetBaseRadius (m).
   /// Not used when a Scene File is set. Save Scene writes the preset's points as keyframes.
-  vtkSetMacro(ProfilePreset, int);
-  vtkGetMacro(ProfilePreset, int);
-  vtkSetMacro(PresetHeight, double);
-  vtkGetMacro(PresetHeight, double);
-  vtkSetMacro(PresetBaseRadius, double);
-  vtkGetMacro(PresetBaseRadius, double);
+  vtkSetMacro(FunnelProfilePreset, int);
+  vtkGetMacro(FunnelProfilePreset, int);
+  vtkSetMacro(FunnelPresetHeight, double);
+  vtkGetMacro(FunnelPresetHeight, double);
+  vtkSetMacro(FunnelPresetBaseRadius, double);
+  vtkGetMacro(FunnelPresetBaseRadius, double);
   ///@}
-
-  /// The time of frame k for the current scene settings (no run needed).
-  double GetFrameTime(int frame) const { return frame * this->FrameInterval; }
 
 protected:
   vtkTornadoSource();
@@ -280,57 +163,13 @@ protected:
                          const std::shared_ptr<const tf::TerrainSurface> &terrain, int piece,
                          int pieces, std::string &error);
   /// Hands the optional Solids and DebrisSeeds inputs (and a solids.file) to the simulation
-  /// when they changed (issue 9).
+  /// when they changed.
   bool PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
                      std::string &error);
 
   std::string SceneFile;
-  double Dt;
-  double FrameInterval;
-  int Frames;
-  std::vector<double> CorePoints;
-  int Interpolation;
-  int Segments;
-  double Circulation;
-  double CoreRadiusFraction;
-  bool SelfAdvection;
-  double Wind[3];
-  int Top;
-  double Alpha;
-  int Swirl;
-  std::vector<double> KeyframePoints;
-  int ParticlesPerStep;
-  int ParticlesMax;
-  double ParticlesLifetime;
-  int ParticlesSeed;
-  int ParticlesEmit;
-  double ParticlesEmitRadiusFactor;
-  int ParticlesDevice;
-  double TerrainPoint[3];
-  double TerrainNormal[3];
-  int TerrainType;
-  std::string TerrainFile;
-  std::string TerrainArray;
-  double TerrainSimplifyError;
-  int TerrainCollision;
-  int DebrisCount;
-  double DebrisMass;
-  double DebrisSize;
-  double DebrisDragCoefficient;
-  double DebrisLiftoffSpeed;
-  double DebrisRestitution;
-  double DebrisFriction;
-  double DebrisEmitRadius;
-  int DebrisSeed;
-  int SolidsSource;
-  double SolidsPosition[3];
-  double SolidsHouseSize[3];
-  double SolidsPlankThickness;
-  double SolidsPlankHeight;
-  double SolidsDensity;
-  double SolidsDragCoefficient;
-  double SolidsJointBreakingForce;
-  bool SolidsAnchorToGround;
+  /// The scene the properties describe (core points and keyframes included).
+  std::unique_ptr<tf::Scene> Properties;
 
 private:
   vtkTornadoSource(const vtkTornadoSource &) = delete;
@@ -338,9 +177,9 @@ private:
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
   std::string SaveSceneFile; // Save: where SaveScene() writes
-  int ProfilePreset = 0;         // Profile preset: 0 = the Keyframes table
-  double PresetHeight = 1000.0;  // m
-  double PresetBaseRadius = 40.0; // m
+  int FunnelProfilePreset = 0;         // Profile preset: 0 = the Keyframes table
+  double FunnelPresetHeight = 1000.0;  // m
+  double FunnelPresetBaseRadius = 40.0; // m
   std::string SimulationScene; // the scene of Simulation, as JSON (its terrain and piece)
   bool ParticlesPartitioned = false; // Simulation owns one piece's particles (MPI ranks)
   std::shared_ptr<const tf::TerrainSurface> Terrain; // the terrain of Simulation (or null)

@@ -62,3 +62,10 @@ if(BUILD_TESTING AND TWISTERFORGE_OFFLOAD_ENABLED)
     target_link_options(TwisterForgeKernelsHostOnly PUBLIC -foffload=disable)
   endif()
 endif()
+
+# twisterforge-keys: the key table for the other layers (Tools/SceneKeysTool.cpp). The plug-in's
+# XML is generated with it at build time (Plugin/CMakeLists.txt).
+add_executable(twisterforge-keys Tools/SceneKeysTool.cpp)
+target_link_libraries(twisterforge-keys PRIVATE TwisterForgeKernels)
+twisterforge_warnings(twisterforge-keys)
+twisterforge_enable_offload(twisterforge-keys)

@@ -30,11 +30,11 @@ tornado = Tornado()
 tfs.apply_scene(tornado, os.path.join(twisterforge_paths.SCENES, "curved_dynamic.json"))
 # 2. ... with another core: the points of the interactive spline, base first ...
 tornado.CorePoints = [0, 0, 0, 20, 0, 200, 150, 50, 450, 220, 150, 700, 200, 250, 1000]
-tornado.Circulation = 25000.0
+tornado.CoreCirculation = 25000.0
 # 3. ... and an hour-glass funnel, its keyframe then edited row by row (time, z, r).
 rows = tfs.preset_to_keyframes(tornado, "hourglass", 1000.0, 120.0)
 rows[0] = (0.0, 0.0, 160.0)  # a wider foot
-tornado.Keyframes = [c for row in rows for c in row]
+tornado.FunnelKeyframes = [c for row in rows for c in row]
 # 4. Save, and read the file back.
 saved = tfs.save_scene(tornado, args.out)
 print("saved", saved)

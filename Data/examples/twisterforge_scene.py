@@ -4,7 +4,7 @@
     import twisterforge_scene as tfs
     t = Tornado()
     tfs.apply_scene(t, "Data/scenes/hourglass.json")   # the scene's keys -> the properties
-    t.Circulation = 30000.0                            # ... edit them in the panel or here
+    t.CoreCirculation = 30000.0                            # ... edit them in the panel or here
     tfs.save_scene(t, "my_tornado.json")               # the properties -> a scene file
     tfs.preset_to_keyframes(t, "wedge", 900.0, 350.0)  # start the Keyframes table from a preset
 
@@ -17,20 +17,20 @@ import os
 
 # Scene key -> Tornado property (Documentation/scene-file.md, "In ParaView and pvpython").
 KEY_TO_PROPERTY = {
-    ("time", "dt"): "Dt",
-    ("time", "frame_interval"): "FrameInterval",
-    ("time", "frames"): "Frames",
+    ("time", "dt"): "TimeStep",
+    ("time", "frame_interval"): "TimeFrameInterval",
+    ("time", "frames"): "TimeFrames",
     ("core", "points"): "CorePoints",
-    ("core", "interpolation"): "Interpolation",
-    ("core", "segments"): "Segments",
-    ("core", "circulation"): "Circulation",
+    ("core", "interpolation"): "CoreInterpolation",
+    ("core", "segments"): "CoreSegments",
+    ("core", "circulation"): "CoreCirculation",
     ("core", "core_radius_fraction"): "CoreRadiusFraction",
-    ("core", "self_advection"): "SelfAdvection",
-    ("core", "wind"): "Wind",
-    ("core", "top"): "Top",
-    ("funnel", "alpha"): "Alpha",
-    ("funnel", "swirl"): "Swirl",
-    ("funnel", "keyframes"): "Keyframes",
+    ("core", "self_advection"): "CoreSelfAdvection",
+    ("core", "wind"): "CoreWind",
+    ("core", "top"): "CoreTop",
+    ("funnel", "alpha"): "FunnelAlpha",
+    ("funnel", "swirl"): "FunnelSwirl",
+    ("funnel", "keyframes"): "FunnelKeyframes",
     ("particles", "per_step"): "ParticlesPerStep",
     ("particles", "max"): "ParticlesMax",
     ("particles", "lifetime"): "ParticlesLifetime",
@@ -81,8 +81,8 @@ def apply_scene(proxy, scene):
                 raise ValueError("scene: unknown key \"%s.%s\"" % (section, member))
             settings[KEY_TO_PROPERTY[(section, member)]] = _flatten((section, member), value)
     proxy.SceneFile = ""
-    if proxy.GetProperty("ProfilePreset") is not None:
-        proxy.ProfilePreset = "keyframes"
+    if proxy.GetProperty("FunnelProfilePreset") is not None:
+        proxy.FunnelProfilePreset = "keyframes"
     for name in set(KEY_TO_PROPERTY.values()):
         prop = proxy.GetProperty(name)
         if name in settings:
@@ -105,14 +105,14 @@ def preset_to_keyframes(proxy, preset, height, base_radius, scratch=None):
     keyframe at t = 0, and selects the table (Profile Preset = keyframes) so that its rows can
     be edited. Returns the rows [(time, z, r), ...]."""
     import tempfile
-    proxy.ProfilePreset = preset
-    proxy.PresetHeight = height
-    proxy.PresetBaseRadius = base_radius
+    proxy.FunnelProfilePreset = preset
+    proxy.FunnelPresetHeight = height
+    proxy.FunnelPresetBaseRadius = base_radius
     folder = scratch or tempfile.mkdtemp(prefix="twisterforge-")
     path = save_scene(proxy, os.path.join(folder, "preset.json"))
     with open(path) as f:
         keyframes = json.load(f)["funnel"]["keyframes"]
     rows = _flatten(("funnel", "keyframes"), keyframes)
-    proxy.ProfilePreset = "keyframes"
-    proxy.Keyframes = rows
+    proxy.FunnelProfilePreset = "keyframes"
+    proxy.FunnelKeyframes = rows
     return [tuple(rows[i:i + 3]) for i in range(0, len(rows), 3)]

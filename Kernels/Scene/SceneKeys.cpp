@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -48,131 +49,131 @@ using A = KeyApplies;
 
 // clang-format off
 const std::vector<SceneKey> kKeys = {
-  // path, type, property, label, unit, help, range, choices, applies, advanced, accessors
-  {"version", K::Integer, nullptr, "Version", "", "The scene-file format: 1.",
+  // path, type, property, unit, help, range, choices, applies, advanced, accessors
+  {"version", K::Integer, nullptr, "", "The scene-file format: 1.",
    integers(1, 1), {}, A::Always, false, TF_INTEGER(version)},
-  {"name", K::String, "SceneName", "Scene Name", "", "A title for the scene; ignored by the simulation.",
+  {"name", K::String, "SceneName", "", "A title for the scene; ignored by the simulation.",
    none(), {}, A::Always, true, TF_STRING(name)},
-  {"description", K::String, "SceneDescription", "Scene Description", "", "What the scene shows; ignored by the simulation.",
+  {"description", K::String, "SceneDescription", "", "What the scene shows; ignored by the simulation.",
    none(), {}, A::Always, true, TF_STRING(description)},
 
-  {"time.dt", K::Number, "TimeDt", "Time Step", "s", "The core's integration step; the frame interval must be a whole multiple of it.",
+  {"time.dt", K::Number, "TimeStep", "s", "The core's integration step; the frame interval must be a whole multiple of it.",
    openClosed(0, 1), {}, A::Always, false, TF_NUMBER(time.dt)},
-  {"time.frame_interval", K::Number, "TimeFrameInterval", "Frame Interval", "s", "Time between output frames: frame k is at t = k × frame interval.",
+  {"time.frame_interval", K::Number, "TimeFrameInterval", "s", "Time between output frames: frame k is at t = k × frame interval.",
    openClosed(0, 3600), {}, A::Always, false, TF_NUMBER(time.frameInterval)},
-  {"time.frames", K::Integer, "TimeFrames", "Frames", "", "Number of output frames.",
+  {"time.frames", K::Integer, "TimeFrames", "", "Number of output frames.",
    integers(1, 1000000), {}, A::Always, false, TF_INTEGER(time.frames)},
 
-  {"core.points", K::Points, "CorePoints", "Core Points", "m", "Control points of the initial core, base first (at least 2, no two consecutive ones coincident).",
+  {"core.points", K::Points, "CorePoints", "m", "Control points of the initial core, base first (at least 2, no two consecutive ones coincident).",
    finite(), {}, A::Always, false, nullptr, nullptr},
-  {"core.interpolation", K::Choice, "CoreInterpolation", "Core Interpolation", "", "How the control points become a curve: a spline through them or the polyline.",
+  {"core.interpolation", K::Choice, "CoreInterpolation", "", "How the control points become a curve: a spline through them or the polyline.",
    none(), {"spline", "polyline"}, A::Always, true, TF_CHOICE(core.interpolation)},
-  {"core.closed", K::Boolean, "CoreClosed", "Closed Core", "", "A closed filament (a vortex ring) instead of a core from the ground to the cloud.",
+  {"core.closed", K::Boolean, "CoreClosed", "", "A closed filament (a vortex ring) instead of a core from the ground to the cloud.",
    none(), {}, A::Always, true, TF_BOOLEAN(core.closed)},
-  {"core.segments", K::Integer, "CoreSegments", "Core Segments", "", "Segments of the core after arc-length resampling (at least 3 for a closed core).",
+  {"core.segments", K::Integer, "CoreSegments", "", "Segments of the core after arc-length resampling (at least 3 for a closed core).",
    integers(2, 100000), {}, A::Always, false, TF_INTEGER(core.segments)},
-  {"core.circulation", K::Number, "CoreCirculation", "Circulation", "m²/s", "Circulation Γ of the core; its sign is the sense of rotation (right-hand rule about the base-to-top tangent).",
+  {"core.circulation", K::Number, "CoreCirculation", "m²/s", "Circulation Γ of the core; its sign is the sense of rotation (right-hand rule about the base-to-top tangent).",
    {-1e8, 1e8, false, false, true, false}, {}, A::Always, false, TF_NUMBER(core.circulation)},
-  {"core.core_radius_fraction", K::Number, "CoreRadiusFraction", "Core Radius Fraction", "", "The filament's core radius a as a fraction of its initial length.",
+  {"core.core_radius_fraction", K::Number, "CoreRadiusFraction", "", "The filament's core radius a as a fraction of its initial length.",
    openClosed(0, 0.05), {}, A::Always, true, TF_NUMBER(core.coreRadiusFraction)},
-  {"core.self_advection", K::Boolean, "CoreSelfAdvection", "Self Advection", "", "The core moves by the velocity it induces on itself; off: a static core that only drifts with the wind.",
+  {"core.self_advection", K::Boolean, "CoreSelfAdvection", "", "The core moves by the velocity it induces on itself; off: a static core that only drifts with the wind.",
    none(), {}, A::Always, false, TF_BOOLEAN(core.selfAdvection)},
-  {"core.wind", K::Vector3, "CoreWind", "Wind", "m/s", "The ambient wind that carries the core.",
+  {"core.wind", K::Vector3, "CoreWind", "m/s", "The ambient wind that carries the core.",
    closed(-1000, 1000), {}, A::Always, false, TF_VECTOR(core.wind)},
-  {"core.top", K::Choice, "CoreTop", "Core Top", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
+  {"core.top", K::Choice, "CoreTop", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
    none(), {"tethered", "free"}, A::Always, true, TF_CHOICE(core.top)},
 
-  {"funnel.alpha", K::Number, "FunnelAlpha", "Alpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the updraft along the core.",
+  {"funnel.alpha", K::Number, "FunnelAlpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the updraft along the core.",
    openClosed(0, 1e7), {}, A::Always, false, TF_NUMBER(funnel.alpha)},
-  {"funnel.swirl", K::Choice, "FunnelSwirl", "Swirl", "", "The swirl speed: the core's Biot–Savart velocity (bent cores) or the local law Γ/(2π r) (cheaper).",
+  {"funnel.swirl", K::Choice, "FunnelSwirl", "", "The swirl speed: the core's Biot–Savart velocity (bent cores) or the local law Γ/(2π r) (cheaper).",
    none(), {"biot_savart", "local"}, A::Always, false, TF_CHOICE(funnel.swirl)},
-  {"funnel.keyframes", K::Keyframes, "FunnelKeyframes", "Funnel Keyframes", "m", "Profile keyframes r = f(z) as (time, z, r) rows: rows of one time form one profile (z increasing, r > 0).",
+  {"funnel.keyframes", K::Keyframes, "FunnelKeyframes", "m", "Profile keyframes r = f(z) as (time, z, r) rows: rows of one time form one profile (z increasing, r > 0).",
    positive(), {}, A::Always, false, nullptr, nullptr},
 
-  {"particles.per_step", K::Integer, "ParticlesPerStep", "Particles Per Step", "", "Particles seeded per core step (0: no particles).",
+  {"particles.per_step", K::Integer, "ParticlesPerStep", "", "Particles seeded per core step (0: no particles).",
    integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.perStep)},
-  {"particles.max", K::Integer, "ParticlesMax", "Particles Max", "", "The particle cap: when it is reached the oldest go first.",
+  {"particles.max", K::Integer, "ParticlesMax", "", "The particle cap: when it is reached the oldest go first.",
    integers(0, 100000000), {}, A::Always, false, TF_INTEGER(particles.max)},
-  {"particles.lifetime", K::Number, "ParticlesLifetime", "Particles Lifetime", "s", "A particle is removed when its age passes this.",
+  {"particles.lifetime", K::Number, "ParticlesLifetime", "s", "A particle is removed when its age passes this.",
    openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(particles.lifetime)},
-  {"particles.seed", K::Integer, "ParticlesSeed", "Particles Seed", "", "Seed of the particles' counter-based random numbers.",
+  {"particles.seed", K::Integer, "ParticlesSeed", "", "Seed of the particles' counter-based random numbers.",
    integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(particles.seed)},
-  {"particles.emit", K::Choice, "ParticlesEmit", "Particles Emit", "", "Where particles are seeded: in a disk at the base, or in the tube around the core.",
+  {"particles.emit", K::Choice, "ParticlesEmit", "", "Where particles are seeded: in a disk at the base, or in the tube around the core.",
    none(), {"base", "core"}, A::Always, false, TF_CHOICE(particles.emit)},
-  {"particles.emit_radius_factor", K::Number, "ParticlesEmitRadiusFactor", "Particles Emit Radius Factor", "", "Seeding radius k: particles start at r < k f(z).",
+  {"particles.emit_radius_factor", K::Number, "ParticlesEmitRadiusFactor", "", "Seeding radius k: particles start at r < k f(z).",
    openClosed(0, 100), {}, A::Always, true, TF_NUMBER(particles.emitRadiusFactor)},
-  {"particles.device", K::Choice, "ParticlesDevice", "Particles Device", "", "Where the particle kernels run: a GPU when there is one (auto), the CPU, or the GPU.",
+  {"particles.device", K::Choice, "ParticlesDevice", "", "Where the particle kernels run: a GPU when there is one (auto), the CPU, or the GPU.",
    none(), {"auto", "cpu", "gpu"}, A::Always, true, TF_CHOICE(particles.device)},
 
-  {"terrain.type", K::Choice, "TerrainType", "Terrain Type", "", "The ground: a plane, or a height field (a file or the Terrain input) triangulated with CGAL.",
+  {"terrain.type", K::Choice, "TerrainType", "", "The ground: a plane, or a height field (a file or the Terrain input) triangulated with CGAL.",
    none(), {"plane", "heightfield"}, A::Always, false, TF_CHOICE(terrain.type)},
-  {"terrain.point", K::Vector3, "TerrainPoint", "Terrain Point", "m", "A point of the plane.",
+  {"terrain.point", K::Vector3, "TerrainPoint", "m", "A point of the plane.",
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.point)},
-  {"terrain.normal", K::Vector3, "TerrainNormal", "Terrain Normal", "", "The plane's normal, pointing into the air (normalized on load; nonzero).",
+  {"terrain.normal", K::Vector3, "TerrainNormal", "", "The plane's normal, pointing into the air (normalized on load; nonzero).",
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.normal)},
-  {"terrain.file", K::String, "TerrainFile", "Terrain File", "", "The height field: a .vti image, a .vtp point set or a .csv of x, y, z (relative to the scene file's folder).",
+  {"terrain.file", K::String, "TerrainFile", "", "The height field: a .vti image, a .vtp point set or a .csv of x, y, z (relative to the scene file's folder).",
    none(), {}, A::HeightfieldTerrain, false, TF_STRING(terrain.file)},
-  {"terrain.array", K::String, "TerrainArray", "Terrain Array", "", "The elevation array of the height field's image (the file's or the Terrain input's).",
+  {"terrain.array", K::String, "TerrainArray", "", "The elevation array of the height field's image (the file's or the Terrain input's).",
    none(), {}, A::HeightfieldTerrain, true, TF_STRING(terrain.array)},
-  {"terrain.simplify_error", K::Number, "TerrainSimplifyError", "Terrain Simplify Error", "m", "Vertical error allowed when simplifying the triangulated height field (0 keeps every sample).",
+  {"terrain.simplify_error", K::Number, "TerrainSimplifyError", "m", "Vertical error allowed when simplifying the triangulated height field (0 keeps every sample).",
    closed(0, 1e4), {}, A::HeightfieldTerrain, true, TF_NUMBER(terrain.simplifyError)},
-  {"terrain.collision", K::Choice, "TerrainCollision", "Terrain Collision", "", "A particle whose step crosses the height field is removed, or slides along it.",
+  {"terrain.collision", K::Choice, "TerrainCollision", "", "A particle whose step crosses the height field is removed, or slides along it.",
    none(), {"remove", "slide"}, A::HeightfieldTerrain, true, TF_CHOICE(terrain.collision)},
 
-  {"debris.count", K::Integer, "DebrisCount", "Debris Count", "", "Pieces lying on the ground at t = 0 (0: no debris).",
+  {"debris.count", K::Integer, "DebrisCount", "", "Pieces lying on the ground at t = 0 (0: no debris).",
    integers(0, 10000000), {}, A::Always, false, TF_INTEGER(debris.count)},
-  {"debris.mass", K::Number, "DebrisMass", "Debris Mass", "kg", "Mass of a piece.",
+  {"debris.mass", K::Number, "DebrisMass", "kg", "Mass of a piece.",
    openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(debris.mass)},
-  {"debris.size", K::Number, "DebrisSize", "Debris Size", "m", "Diameter of a piece (frontal area π size²/4).",
+  {"debris.size", K::Number, "DebrisSize", "m", "Diameter of a piece (frontal area π size²/4).",
    openClosed(0, 100), {}, A::Always, false, TF_NUMBER(debris.size)},
-  {"debris.drag_coefficient", K::Number, "DebrisDragCoefficient", "Debris Drag Coefficient", "", "C_d of the quadratic drag law.",
+  {"debris.drag_coefficient", K::Number, "DebrisDragCoefficient", "", "C_d of the quadratic drag law.",
    closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.dragCoefficient)},
-  {"debris.air_density", K::Number, "DebrisAirDensity", "Debris Air Density", "kg/m³", "Density of the air in the drag law.",
+  {"debris.air_density", K::Number, "DebrisAirDensity", "kg/m³", "Density of the air in the drag law.",
    openClosed(0, 100), {}, A::Always, true, TF_NUMBER(debris.airDensity)},
-  {"debris.gravity", K::Number, "DebrisGravity", "Debris Gravity", "m/s²", "Gravity g, pointing down (−z).",
+  {"debris.gravity", K::Number, "DebrisGravity", "m/s²", "Gravity g, pointing down (−z).",
    closed(0, 1000), {}, A::Always, true, TF_NUMBER(debris.gravity)},
-  {"debris.liftoff_speed", K::Number, "DebrisLiftoffSpeed", "Debris Liftoff Speed", "m/s", "Wind speed above which a resting piece lifts off.",
+  {"debris.liftoff_speed", K::Number, "DebrisLiftoffSpeed", "m/s", "Wind speed above which a resting piece lifts off.",
    closed(0, 1e4), {}, A::Always, false, TF_NUMBER(debris.liftoffSpeed)},
-  {"debris.restitution", K::Number, "DebrisRestitution", "Debris Restitution", "", "Ratio of the normal rebound speed to the impact speed.",
+  {"debris.restitution", K::Number, "DebrisRestitution", "", "Ratio of the normal rebound speed to the impact speed.",
    closed(0, 1), {}, A::Always, true, TF_NUMBER(debris.restitution)},
-  {"debris.friction", K::Number, "DebrisFriction", "Debris Friction", "", "Coulomb friction coefficient on the ground.",
+  {"debris.friction", K::Number, "DebrisFriction", "", "Coulomb friction coefficient on the ground.",
    closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.friction)},
-  {"debris.emit_center", K::Vector3, "DebrisEmitCenter", "Debris Emit Center", "m", "Centre of the emission disk on the ground; not given: under the core's base.",
+  {"debris.emit_center", K::Vector3, "DebrisEmitCenter", "m", "Centre of the emission disk on the ground; not given: under the core's base.",
    kCoordinate, {}, A::Present, true,
    [](const Scene &s) { KeyValue v; v.vector = s.debris.emitCenter; v.present = !s.debris.emitAtCore; return v; },
    [](Scene &s, const KeyValue &v) { s.debris.emitCenter = v.vector; s.debris.emitAtCore = !v.present; }},
-  {"debris.emit_radius", K::Number, "DebrisEmitRadius", "Debris Emit Radius", "m", "Radius of the emission disk on the ground.",
+  {"debris.emit_radius", K::Number, "DebrisEmitRadius", "m", "Radius of the emission disk on the ground.",
    openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(debris.emitRadius)},
-  {"debris.seed", K::Integer, "DebrisSeed", "Debris Seed", "", "Seed of the emission's random numbers.",
+  {"debris.seed", K::Integer, "DebrisSeed", "", "Seed of the emission's random numbers.",
    integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(debris.seed)},
 
-  {"solids.source", K::Choice, "SolidsSource", "Solids Source", "", "Rigid pieces: none, a house of planks, or the pieces of a .vtp file.",
+  {"solids.source", K::Choice, "SolidsSource", "", "Rigid pieces: none, a house of planks, or the pieces of a .vtp file.",
    none(), {"none", "house", "file"}, A::Always, false, TF_CHOICE(solids.source)},
-  {"solids.file", K::String, "SolidsFile", "Solids File", "", "A .vtp of separate pieces (cell array PieceId, or connected components), relative to the scene file's folder.",
+  {"solids.file", K::String, "SolidsFile", "", "A .vtp of separate pieces (cell array PieceId, or connected components), relative to the scene file's folder.",
    none(), {}, A::SolidsFile, false, TF_STRING(solids.file)},
-  {"solids.position", K::Vector3, "SolidsPosition", "Solids Position", "m", "Centre of the house's floor (its foot on the ground).",
+  {"solids.position", K::Vector3, "SolidsPosition", "m", "Centre of the house's floor (its foot on the ground).",
    kCoordinate, {}, A::Always, false, TF_VECTOR(solids.position)},
-  {"solids.house_size", K::Vector3, "SolidsHouseSize", "Solids House Size", "m", "Width (x), depth (y) and wall height (z) of the house.",
+  {"solids.house_size", K::Vector3, "SolidsHouseSize", "m", "Width (x), depth (y) and wall height (z) of the house.",
    openClosed(0, 1000), {}, A::Always, false, TF_VECTOR(solids.houseSize)},
-  {"solids.plank_thickness", K::Number, "SolidsPlankThickness", "Solids Plank Thickness", "m", "Thickness of the house's planks (below half its width and depth).",
+  {"solids.plank_thickness", K::Number, "SolidsPlankThickness", "m", "Thickness of the house's planks (below half its width and depth).",
    openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankThickness)},
-  {"solids.plank_height", K::Number, "SolidsPlankHeight", "Solids Plank Height", "m", "Height of a wall plank (at most the wall height).",
+  {"solids.plank_height", K::Number, "SolidsPlankHeight", "m", "Height of a wall plank (at most the wall height).",
    openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankHeight)},
-  {"solids.density", K::Number, "SolidsDensity", "Solids Density", "kg/m³", "Density of the pieces (wood: 400–700).",
+  {"solids.density", K::Number, "SolidsDensity", "kg/m³", "Density of the pieces (wood: 400–700).",
    openClosed(0, 1e5), {}, A::Always, false, TF_NUMBER(solids.density)},
-  {"solids.drag_coefficient", K::Number, "SolidsDragCoefficient", "Solids Drag Coefficient", "", "C of the per-face pressure law.",
+  {"solids.drag_coefficient", K::Number, "SolidsDragCoefficient", "", "C of the per-face pressure law.",
    closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.dragCoefficient)},
-  {"solids.air_density", K::Number, "SolidsAirDensity", "Solids Air Density", "kg/m³", "Density of the air in the pressure law.",
+  {"solids.air_density", K::Number, "SolidsAirDensity", "kg/m³", "Density of the air in the pressure law.",
    openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.airDensity)},
-  {"solids.gravity", K::Number, "SolidsGravity", "Solids Gravity", "m/s²", "Gravity g, pointing down (−z).",
+  {"solids.gravity", K::Number, "SolidsGravity", "m/s²", "Gravity g, pointing down (−z).",
    closed(0, 1000), {}, A::Always, true, TF_NUMBER(solids.gravity)},
-  {"solids.joint_breaking_force", K::Number, "SolidsJointBreakingForce", "Solids Joint Breaking Force", "N", "A joint between two pieces breaks above this load.",
+  {"solids.joint_breaking_force", K::Number, "SolidsJointBreakingForce", "N", "A joint between two pieces breaks above this load.",
    openClosed(0, 1e12), {}, A::Always, false, TF_NUMBER(solids.jointBreakingForce)},
-  {"solids.anchor_to_ground", K::Boolean, "SolidsAnchorToGround", "Solids Anchor To Ground", "", "Pieces touching the ground are jointed to it.",
+  {"solids.anchor_to_ground", K::Boolean, "SolidsAnchorToGround", "", "Pieces touching the ground are jointed to it.",
    none(), {}, A::Always, true, TF_BOOLEAN(solids.anchorToGround)},
-  {"solids.friction", K::Number, "SolidsFriction", "Solids Friction", "", "Bullet's friction coefficient of the pieces.",
+  {"solids.friction", K::Number, "SolidsFriction", "", "Bullet's friction coefficient of the pieces.",
    closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.friction)},
-  {"solids.restitution", K::Number, "SolidsRestitution", "Solids Restitution", "", "Bullet's restitution of the pieces.",
+  {"solids.restitution", K::Number, "SolidsRestitution", "", "Bullet's restitution of the pieces.",
    closed(0, 1), {}, A::Always, true, TF_NUMBER(solids.restitution)},
 };
 // clang-format on
@@ -222,6 +223,16 @@ std::string SceneKey::section() const {
   const std::string p(path);
   const std::size_t dot = p.find('.');
   return dot == std::string::npos ? std::string() : p.substr(0, dot);
+}
+
+std::string SceneKey::label() const {
+  std::string words;
+  for (const char *c = property ? property : path; *c; ++c) {
+    if (std::isupper(static_cast<unsigned char>(*c)) && !words.empty())
+      words += ' ';
+    words += *c;
+  }
+  return words;
 }
 
 std::string SceneKey::name() const {
@@ -311,7 +322,7 @@ std::string sceneKeysJson() {
     j["key"] = k.path;
     j["type"] = typeNames[static_cast<int>(k.type)];
     j["property"] = k.property ? Json(k.property) : Json(nullptr);
-    j["label"] = k.label;
+    j["label"] = k.label();
     j["unit"] = k.unit;
     j["help"] = k.help;
     j["applies"] = appliesNames[static_cast<int>(k.applies)];

@@ -70,8 +70,9 @@ struct KeyValue {
 struct SceneKey {
   const char *path;     ///< "core.circulation"
   KeyType type;
-  const char *property; ///< ParaView property, "CoreCirculation" (nullptr: none, see note)
-  const char *label;    ///< its label in the Properties panel, "Circulation"
+  /// ParaView property, "CoreCirculation" (nullptr: none, version). Its label in the panel
+  /// is the same words spaced, "Core Circulation": pvpython names a property by its label.
+  const char *property;
   const char *unit;     ///< SI unit, "m²/s" ("" for none)
   const char *help;     ///< one line
   KeyRange range;       ///< Number, Integer, Vector3 (each component)
@@ -83,6 +84,8 @@ struct SceneKey {
 
   /// "core" of "core.circulation"; "" for a top-level key.
   std::string section() const;
+  /// The property's label: "Core Circulation" for "CoreCirculation".
+  std::string label() const;
   /// "circulation" of "core.circulation".
   std::string name() const;
   /// The default: the value of a default-constructed tf::Scene.

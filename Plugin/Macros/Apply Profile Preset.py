@@ -33,15 +33,15 @@ def _picked(proxy, name):
 
 
 def apply_profile_preset(proxy):
-    preset = int(_picked(proxy, "ProfilePreset"))
+    preset = int(_picked(proxy, "FunnelProfilePreset"))
     if preset == 0:
         raise RuntimeError("Apply Profile Preset: pick a Profile Preset other than keyframes "
                            "first (cone, v, wedge, cylinder, hourglass, c_shape, shtern)")
-    height = float(_picked(proxy, "PresetHeight"))
-    radius = float(_picked(proxy, "PresetBaseRadius"))
-    proxy.GetProperty("ProfilePreset").SMProperty.SetElement(0, preset)
-    proxy.GetProperty("PresetHeight").SMProperty.SetElement(0, height)
-    proxy.GetProperty("PresetBaseRadius").SMProperty.SetElement(0, radius)
+    height = float(_picked(proxy, "FunnelPresetHeight"))
+    radius = float(_picked(proxy, "FunnelPresetBaseRadius"))
+    proxy.GetProperty("FunnelProfilePreset").SMProperty.SetElement(0, preset)
+    proxy.GetProperty("FunnelPresetHeight").SMProperty.SetElement(0, height)
+    proxy.GetProperty("FunnelPresetBaseRadius").SMProperty.SetElement(0, radius)
     previous = proxy.SaveSceneFile
     folder = tempfile.mkdtemp(prefix="twisterforge-preset-")
     path = os.path.join(folder, "preset.json")
@@ -57,8 +57,8 @@ def apply_profile_preset(proxy):
             os.remove(path)
         os.rmdir(folder)
     rows = [float(c) for k in keyframes for z, r in k["profile"] for c in (k["time"], z, r)]
-    proxy.GetProperty("ProfilePreset").SMProperty.SetElement(0, 0)
-    proxy.Keyframes = rows
+    proxy.GetProperty("FunnelProfilePreset").SMProperty.SetElement(0, 0)
+    proxy.FunnelKeyframes = rows
     proxy.UpdateVTKObjects()
     return rows
 

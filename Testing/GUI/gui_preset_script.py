@@ -29,24 +29,24 @@ try:
     Show(OutputPort(tornado, 2), GetActiveViewOrCreate("RenderView"))
     Render()
     # The Properties panel keeps picked values unchecked until Apply.
-    tornado.GetProperty("ProfilePreset").SMProperty.SetUncheckedElement(0, 1)  # cone
-    tornado.GetProperty("PresetHeight").SMProperty.SetUncheckedElement(0, 800.0)
-    tornado.GetProperty("PresetBaseRadius").SMProperty.SetUncheckedElement(0, 50.0)
+    tornado.GetProperty("FunnelProfilePreset").SMProperty.SetUncheckedElement(0, 1)  # cone
+    tornado.GetProperty("FunnelPresetHeight").SMProperty.SetUncheckedElement(0, 800.0)
+    tornado.GetProperty("FunnelPresetBaseRadius").SMProperty.SetUncheckedElement(0, 50.0)
     macros = [os.path.join(d, "Apply Profile Preset.py")
               for d in os.environ["PV_MACRO_PATH"].split(os.pathsep)]
     macro = [m for m in macros if os.path.isfile(m)][0]
     exec(compile(open(macro).read(), macro, "exec"), {"__name__": "__main__"})
     note("macro run: " + macro)
-    rows = list(tornado.Keyframes)
+    rows = list(tornado.FunnelKeyframes)
     note("Keyframes: %s" % rows)
     expected = [c for k in range(9) for c in (0.0, 100.0 * k, 50.0 * (1.0 + 2.0 * k / 8.0))]
     bad = len(rows) != len(expected) or any(abs(a - b) > 1e-9 * max(1.0, abs(b))
                                             for a, b in zip(rows, expected))
     note("expected: %s" % expected)
-    preset = tornado.ProfilePreset
+    preset = tornado.FunnelProfilePreset
     note("Profile Preset after the macro: %s" % preset)
     # The table is in effect and editable: widen the top row, the funnel still updates.
-    tornado.Keyframes = rows[:-1] + [rows[-1] * 1.5]
+    tornado.FunnelKeyframes = rows[:-1] + [rows[-1] * 1.5]
     UpdatePipeline(proxy=tornado)
     funnel = OutputPort(tornado, 2).GetDataInformation().GetNumberOfPoints()
     note("funnel points after editing a row: %d" % funnel)

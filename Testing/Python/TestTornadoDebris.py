@@ -30,13 +30,13 @@ tftest.load_plugin(globals())
 # 1. Properties.
 t = Tornado()
 t.ParticlesPerStep = 0
-t.Swirl = 1
-t.Frames = 5
+t.FunnelSwirl = 1
+t.TimeFrames = 5
 t.DebrisCount = 200
 t.DebrisEmitRadius = 80.0
 t.SolidsSource = 1
 t.SolidsPosition = [50.0, 0.0, 0.0]
-dt = t.FrameInterval
+dt = t.TimeFrameInterval
 time = 2 * dt
 t.UpdatePipeline(time)
 debris = servermanager.Fetch(t, idx=6)
@@ -75,8 +75,8 @@ boxes = AppendGeometry(Input=[a, b])
 seeds = Line(Point1=[60.0, 0.0, 50.0], Point2=[60.0, 10.0, 50.0], Resolution=9)
 t2 = Tornado(Solids=boxes, DebrisSeeds=seeds)
 t2.ParticlesPerStep = 0
-t2.Swirl = 1
-t2.Frames = 5
+t2.FunnelSwirl = 1
+t2.TimeFrames = 5
 t2.UpdatePipeline(2 * dt)
 solids = dsa.WrapDataObject(servermanager.Fetch(t2, idx=7))
 if check(solids.GetNumberOfCells() == 24, "two boxes: 24 triangles, got %d" % solids.GetNumberOfCells()):

@@ -53,54 +53,54 @@ def set_property(t, name, value):
 def property_cases():
     t = Tornado()
     errors = tftest.ErrorCapture(t)
-    expect_working(t, errors, "default properties", t.Segments + 1)
+    expect_working(t, errors, "default properties", t.CoreSegments + 1)
     default_points = [0, 0, 0, 60, 0, 300, 200, 40, 650, 260, 80, 1000]
     default_keyframes = [0, 0, 40, 0, 250, 60, 0, 600, 110, 0, 1000, 180]
     cases = [
         # (label, property, bad value, good value, what the message must name)
-        ("Circulation = 0", "Circulation", 0.0, 1000.0, ["core.circulation", "Circulation"]),
-        ("Segments = 1", "Segments", 1, 64, ["core.segments", "Segments"]),
-        ("Dt = -1", "Dt", -1.0, 0.001, ["time.dt", "Dt"]),
+        ("CoreCirculation = 0", "CoreCirculation", 0.0, 1000.0, ["core.circulation", "CoreCirculation"]),
+        ("CoreSegments = 1", "CoreSegments", 1, 64, ["core.segments", "CoreSegments"]),
+        ("TimeStep = -1", "TimeStep", -1.0, 0.001, ["time.dt", "TimeStep"]),
         ("CorePoints with one point", "CorePoints", [0, 0, 0], default_points,
          ["core.points", "CorePoints"]),
         ("CorePoints with coincident consecutive points", "CorePoints",
          [0, 0, 0, 60, 0, 300, 60, 0, 300, 260, 80, 1000], default_points,
          ["core.points", "CorePoints"]),
-        ("FrameInterval not a multiple of Dt", "FrameInterval", 0.0405, 0.04,
-         ["time.frame_interval", "FrameInterval"]),
+        ("FrameInterval not a multiple of Dt", "TimeFrameInterval", 0.0405, 0.04,
+         ["time.frame_interval", "TimeFrameInterval"]),
         ("CoreRadiusFraction = 0", "CoreRadiusFraction", 0.0, 0.0005,
          ["core.core_radius_fraction", "CoreRadiusFraction"]),
-        ("Frames = 0", "Frames", 0, 100, ["time.frames", "Frames"]),
+        ("TimeFrames = 0", "TimeFrames", 0, 100, ["time.frames", "TimeFrames"]),
         ("TerrainNormal = 0", "TerrainNormal", [0, 0, 0], [0, 0, 1],
          ["terrain.normal", "TerrainNormal"]),
         # issue 7 (Documentation/reliability.md): NaN and inf anywhere, zero or negative radii,
         # profile z and keyframe order, the particle memory cap
-        ("Circulation = nan", "Circulation", NAN, 1000.0, ["core.circulation", "Circulation"]),
-        ("Dt = inf", "Dt", INF, 0.001, ["time.dt", "Dt"]),
-        ("Wind with a NaN", "Wind", [NAN, 0, 0], [0, 0, 0], ["core.wind[0]", "Wind"]),
+        ("CoreCirculation = nan", "CoreCirculation", NAN, 1000.0, ["core.circulation", "CoreCirculation"]),
+        ("TimeStep = inf", "TimeStep", INF, 0.001, ["time.dt", "TimeStep"]),
+        ("Wind with a NaN", "CoreWind", [NAN, 0, 0], [0, 0, 0], ["core.wind[0]", "CoreWind"]),
         ("CorePoints with an inf", "CorePoints",
          [0, 0, 0, 60, 0, INF, 200, 40, 650, 260, 80, 1000], default_points,
          ["core.points[1]", "finite", "CorePoints"]),
         ("TerrainPoint with a NaN", "TerrainPoint", [0, 0, NAN], [0, 0, 0],
          ["terrain.point", "finite", "TerrainPoint"]),
-        ("Alpha = -inf", "Alpha", -INF, 50.0, ["funnel.alpha", "Alpha"]),
+        ("FunnelAlpha = -inf", "FunnelAlpha", -INF, 50.0, ["funnel.alpha", "FunnelAlpha"]),
         ("ParticlesLifetime = nan", "ParticlesLifetime", NAN, 30.0,
          ["particles.lifetime", "ParticlesLifetime"]),
         ("CoreRadiusFraction < 0", "CoreRadiusFraction", -0.001, 0.0005,
          ["core.core_radius_fraction", "(0, 0.05]", "CoreRadiusFraction"]),
-        ("Keyframes with r = 0", "Keyframes", [0, 0, 40, 0, 250, 0, 0, 600, 110, 0, 1000, 180],
-         default_keyframes, ["funnel.keyframes[0].profile[1].r", "(0, inf)", "Keyframes"]),
-        ("Keyframes with a NaN radius", "Keyframes",
+        ("Keyframes with r = 0", "FunnelKeyframes", [0, 0, 40, 0, 250, 0, 0, 600, 110, 0, 1000, 180],
+         default_keyframes, ["funnel.keyframes[0].profile[1].r", "(0, inf)", "FunnelKeyframes"]),
+        ("Keyframes with a NaN radius", "FunnelKeyframes",
          [0, 0, 40, 0, 250, NAN, 0, 600, 110, 0, 1000, 180], default_keyframes,
-         ["funnel.keyframes[0].profile[1].r", "Keyframes"]),
-        ("Keyframes with z not increasing", "Keyframes",
+         ["funnel.keyframes[0].profile[1].r", "FunnelKeyframes"]),
+        ("Keyframes with z not increasing", "FunnelKeyframes",
          [0, 0, 40, 0, 600, 60, 0, 250, 110, 0, 1000, 180], default_keyframes,
-         ["funnel.keyframes[0].profile[2].z", "strictly increasing", "Keyframes"]),
-        ("Keyframes out of order in time", "Keyframes",
+         ["funnel.keyframes[0].profile[2].z", "strictly increasing", "FunnelKeyframes"]),
+        ("Keyframes out of order in time", "FunnelKeyframes",
          [0, 0, 40, 0, 1000, 180, 5, 0, 40, 5, 1000, 180, 2, 0, 40, 2, 1000, 180],
-         default_keyframes, ["funnel.keyframes[2].time", "strictly increasing", "Keyframes"]),
-        ("Keyframes empty", "Keyframes", [], default_keyframes,
-         ["funnel.keyframes", "at least 1", "Keyframes"]),
+         default_keyframes, ["funnel.keyframes[2].time", "strictly increasing", "FunnelKeyframes"]),
+        ("Keyframes empty", "FunnelKeyframes", [], default_keyframes,
+         ["funnel.keyframes", "at least 1", "FunnelKeyframes"]),
         ("CorePoints empty", "CorePoints", [], default_points, ["core.points", "CorePoints"]),
         ("ParticlesMax above the memory cap", "ParticlesMax", 100000000, 150000,
          ["particles.max", "memory cap of 8 GiB", "[0, 48806446]", "ParticlesMax"]),
@@ -117,15 +117,15 @@ def property_cases():
         expect_working(t, errors, label + ", fixed")
     # A dt too large for the core's stability (a strong, finely resolved core): the message
     # names the parameter, its allowed range and the criterion's numbers.
-    set_property(t, "Circulation", 1e5)
-    set_property(t, "Segments", 128)
-    set_property(t, "Dt", 0.004)
-    expect_error(t, errors, "Dt above the stability limit", "time.dt", "Dt",
+    set_property(t, "CoreCirculation", 1e5)
+    set_property(t, "CoreSegments", 128)
+    set_property(t, "TimeStep", 0.004)
+    expect_error(t, errors, "Dt above the stability limit", "time.dt", "TimeStep",
                  "too large for the core's stability", "allowed range (0, ", "RK4 needs w dt <= 4")
-    set_property(t, "Dt", 0.001)
+    set_property(t, "TimeStep", 0.001)
     expect_working(t, errors, "Dt above the stability limit, fixed")
-    set_property(t, "Circulation", 1000.0)
-    set_property(t, "Segments", 64)
+    set_property(t, "CoreCirculation", 1000.0)
+    set_property(t, "CoreSegments", 64)
     expect_working(t, errors, "default properties again", 65)
     Delete(t)
 

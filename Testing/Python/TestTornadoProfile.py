@@ -37,12 +37,12 @@ def profile_table(t, time=0.0):
 t = Tornado()
 errors = tftest.ErrorCapture(t)
 t.ParticlesPerStep = 0
-t.Frames = 60
+t.TimeFrames = 60
 
 # Presets, against their closed forms.
-t.ProfilePreset = "cone"
-t.PresetHeight = 800.0
-t.PresetBaseRadius = 30.0
+t.FunnelProfilePreset = "cone"
+t.FunnelPresetHeight = 800.0
+t.FunnelPresetBaseRadius = 30.0
 cols = profile_table(t)
 z, r = cols.get("z"), cols.get("r current")
 check(z is not None and r is not None, "Profile table lacks z / r current: %r" % list(cols))
@@ -53,13 +53,13 @@ if z is not None and r is not None:
     check(len([c for c in cols if c.startswith("r keyframe")]) == 1,
           "a preset is one keyframe: columns %r" % list(cols))
 
-t.ProfilePreset = "cylinder"
+t.FunnelProfilePreset = "cylinder"
 cols = profile_table(t)
 check(np.allclose(cols["r current"], 30.0, rtol=1e-12), "cylinder preset: r is not r0 everywhere")
 
-t.ProfilePreset = "hourglass"
-t.PresetHeight = 1000.0
-t.PresetBaseRadius = 100.0
+t.FunnelProfilePreset = "hourglass"
+t.FunnelPresetHeight = 1000.0
+t.FunnelPresetBaseRadius = 100.0
 cols = profile_table(t)
 z, r = cols["z"], cols["r current"]
 waist = float(r.min())
@@ -70,7 +70,7 @@ check(abs(z_waist / 1000.0 - 0.4213) < 0.03,
       "hourglass preset: waist at z = %.4g m, expected 0.4213 h" % z_waist)
 
 for name in ("v", "wedge", "c_shape", "shtern"):
-    t.ProfilePreset = name
+    t.FunnelProfilePreset = name
     cols = profile_table(t)
     check(np.all(np.isfinite(cols["r current"])) and cols["r current"].min() > 0,
           "%s preset: a bad profile" % name)
@@ -79,8 +79,8 @@ for name in ("v", "wedge", "c_shape", "shtern"):
 check(not errors.errors, "presets: errors:\n" + errors.text())
 
 # The Keyframes table: two keyframes, blended in time.
-t.ProfilePreset = "keyframes"
-t.Keyframes = [0, 0, 20, 0, 1000, 60,
+t.FunnelProfilePreset = "keyframes"
+t.FunnelKeyframes = [0, 0, 20, 0, 1000, 60,
                2.0, 0, 100, 2.0, 1000, 300]
 cols = profile_table(t, 1.0)
 keyframe_columns = sorted(c for c in cols if c.startswith("r keyframe"))
@@ -93,12 +93,12 @@ if len(keyframe_columns) == 2:
 check(not errors.errors, "keyframes: errors:\n" + errors.text())
 
 # Bad preset values: an error naming the property, an empty output; fixed, it works again.
-for prop, bad, good, needles in (("PresetHeight", 0.0, 1000.0, ["PresetHeight", "preset.height"]),
-                                 ("PresetBaseRadius", -5.0, 40.0,
-                                  ["PresetBaseRadius", "preset.base_radius"]),
-                                 ("PresetHeight", float("nan"), 1000.0, ["PresetHeight"]),
-                                 ("ProfilePreset", 9, 1, ["ProfilePreset"])):
-    t.ProfilePreset = 1
+for prop, bad, good, needles in (("FunnelPresetHeight", 0.0, 1000.0, ["FunnelPresetHeight", "preset.height"]),
+                                 ("FunnelPresetBaseRadius", -5.0, 40.0,
+                                  ["FunnelPresetBaseRadius", "preset.base_radius"]),
+                                 ("FunnelPresetHeight", float("nan"), 1000.0, ["FunnelPresetHeight"]),
+                                 ("FunnelProfilePreset", 9, 1, ["FunnelProfilePreset"])):
+    t.FunnelProfilePreset = 1
     t.SetPropertyWithName(prop, bad)
     errors.clear()
     core = tftest.fetch(t, 0.2)

@@ -12,7 +12,7 @@
    table of Documentation/scene-file.md): a Tornado whose properties are set from a scene gives
    the frame of the same scene as Scene File, bit for bit, and saves to the same keys.
 4. Errors: saving with no file, into a folder that does not exist, or with an invalid property
-   (Circulation = 0) reports an error naming SaveSceneFile / the property and leaves an existing
+   (CoreCirculation = 0) reports an error naming SaveSceneFile / the property and leaves an existing
    file as it was; setting SaveSceneFile does not modify the source (no recomputation).
 """
 import json
@@ -94,17 +94,17 @@ def round_trip(scene_path):
 def properties_round_trip():
     t = Tornado()
     errors = tftest.ErrorCapture(t)
-    t.Circulation = 15000.0
-    t.Wind = [4.0, -2.0, 0.5]
-    t.Segments = 40
-    t.Top = "free"
-    t.Swirl = "local"
-    t.Alpha = 300.0
+    t.CoreCirculation = 15000.0
+    t.CoreWind = [4.0, -2.0, 0.5]
+    t.CoreSegments = 40
+    t.CoreTop = "free"
+    t.FunnelSwirl = "local"
+    t.FunnelAlpha = 300.0
     t.ParticlesPerStep = 3
     t.ParticlesEmit = "core"
     t.ParticlesSeed = 42
-    t.Frames = 20
-    t.Keyframes = [0, 0, 30, 0, 500, 50, 0, 1000, 120,
+    t.TimeFrames = 20
+    t.FunnelKeyframes = [0, 0, 30, 0, 500, 50, 0, 1000, 120,
                    0.08, 0, 60, 0.08, 400, 80, 0.08, 1000, 200]
     saved = os.path.join(tftest.OUTPUT_DIR, "saved_properties.json")
     save(t, saved)
@@ -137,13 +137,13 @@ def properties_round_trip():
           "missing folder: the error does not name SaveSceneFile and the path: %r" % errors.errors)
     # An invalid property: nothing written, the existing file is left as it was.
     before = open(saved).read()
-    t.Circulation = 0.0
+    t.CoreCirculation = 0.0
     errors.clear()
     save(t, saved)
-    check(any("core.circulation" in e and "Circulation" in e for e in errors.errors),
+    check(any("core.circulation" in e and "CoreCirculation" in e for e in errors.errors),
           "invalid scene: the error does not name core.circulation / Circulation: %r" % errors.errors)
     check(open(saved).read() == before, "invalid scene: the existing file was changed")
-    t.Circulation = 15000.0
+    t.CoreCirculation = 15000.0
     t.UpdatePipelineInformation()
     # Setting the file name does not modify the source.
     t.UpdatePipeline(t.TimestepValues[FRAME])

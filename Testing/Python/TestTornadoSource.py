@@ -12,7 +12,7 @@ from the cache gives the same core as a fresh run straight to that time, and goi
 t = 0 restarts.
 
 Part 2, the properties (no scene file, ParticlesPerStep = 0): the defaults give Segments + 1
-points and TimestepValues from Frames × FrameInterval; a static core (SelfAdvection = 0) with a wind
+points and TimestepValues from Frames × FrameInterval; a static core (CoreSelfAdvection = 0) with a wind
 translates every vertex by wind × t; the velocity is linear in Circulation and shifts by the
 wind; Segments and Interpolation take effect.
 """
@@ -65,7 +65,7 @@ def check_core(core, label, time, circulation, core_radius):
     g = tftest.field_value(core, "Circulation")
     if g is not None:
         check(close(g, circulation, 1e-9 * abs(circulation)),
-              "%s: Circulation = %r, scene says %r" % (label, g, circulation))
+              "%s: CoreCirculation = %r, scene says %r" % (label, g, circulation))
     a = tftest.field_value(core, "CoreRadius")
     if a is not None:
         check(close(a, core_radius, 1e-9 * core_radius),
@@ -215,47 +215,47 @@ def properties_part():
         t.SetPropertyWithName("ParticlesPerStep", 0)
     check(t.SceneFile in ("", None), "SceneFile defaults to %r" % t.SceneFile)
     steps = list(t.TimestepValues)
-    frames = t.Frames
-    check(len(steps) == frames and close(steps[-1], (frames - 1) * t.FrameInterval, 1e-12),
+    frames = t.TimeFrames
+    check(len(steps) == frames and close(steps[-1], (frames - 1) * t.TimeFrameInterval, 1e-12),
           "properties: TimestepValues do not follow Frames x FrameInterval")
     core = tftest.fetch(t, 0.0)
-    segments = t.Segments
+    segments = t.CoreSegments
     check(core.GetNumberOfPoints() == segments + 1,
           "properties: %d points, expected Segments + 1 = %d"
           % (core.GetNumberOfPoints(), segments + 1))
     p0 = tftest.points_of(core)
     length0 = tftest.polyline_length(p0)
-    check_core(core, "properties, t = 0", 0.0, t.Circulation, t.CoreRadiusFraction * length0)
+    check_core(core, "properties, t = 0", 0.0, t.CoreCirculation, t.CoreRadiusFraction * length0)
     v1 = tftest.array_of(core.GetPointData(), "Velocity")
 
     # Velocity is linear in the circulation (wind 0): doubling Γ doubles it, its sign flips it.
-    t.Circulation = 2 * t.Circulation
+    t.CoreCirculation = 2 * t.CoreCirculation
     core = tftest.fetch(t, 0.0)
     check(close(tftest.field_value(core, "Circulation"), 2000.0, 1e-9),
           "properties: Circulation field data does not follow the property")
     v2 = tftest.array_of(core.GetPointData(), "Velocity")
     check(np.allclose(v2, 2 * v1, rtol=1e-9, atol=1e-9 * np.abs(v1).max()),
           "properties: doubling Circulation does not double the velocity")
-    t.Circulation = -1000.0
+    t.CoreCirculation = -1000.0
     v3 = tftest.array_of(tftest.fetch(t, 0.0).GetPointData(), "Velocity")
     check(np.allclose(v3, -v1, rtol=1e-9, atol=1e-9 * np.abs(v1).max()),
           "properties: flipping the sign of Circulation does not flip the velocity")
-    t.Circulation = 1000.0
+    t.CoreCirculation = 1000.0
 
     # The wind adds to every vertex's velocity.
     wind = np.array([6.0, -4.0, 0.0])
-    t.Wind = wind.tolist()
+    t.CoreWind = wind.tolist()
     v4 = tftest.array_of(tftest.fetch(t, 0.0).GetPointData(), "Velocity")
     check(np.allclose(v4 - v1, wind, atol=1e-9 * np.abs(v1).max()),
           "properties: Wind does not add the wind to the velocity")
 
     # Static core: every vertex translates by wind × t, exactly (RK4 of a constant).
-    t.SelfAdvection = 0
+    t.CoreSelfAdvection = 0
     time = steps[50]
     core = tftest.fetch(t, time)
     p = tftest.points_of(core)
     check(p.shape == p0.shape and np.allclose(p, p0 + wind * time, rtol=0, atol=1e-9 * length0),
-          "properties: SelfAdvection = 0 does not translate the core by wind x t (largest "
+          "properties: CoreSelfAdvection = 0 does not translate the core by wind x t (largest "
           "deviation %s m)" % (np.abs(p - (p0 + wind * time)).max() if p.shape == p0.shape else "?"))
     v = tftest.array_of(core.GetPointData(), "Velocity")
     check(v is not None and np.allclose(v, wind, rtol=0, atol=1e-12),
@@ -264,24 +264,24 @@ def properties_part():
                t.CoreRadiusFraction * length0)
 
     # Self-advection back on: the same core no longer just translates.
-    t.SelfAdvection = 1
+    t.CoreSelfAdvection = 1
     p = tftest.points_of(tftest.fetch(t, time))
     check(p.shape != p0.shape or np.abs(p - (p0 + wind * time)).max() > 1e-3,
-          "properties: SelfAdvection = 1 gives the static core")
+          "properties: CoreSelfAdvection = 1 gives the static core")
 
     # Segments and Interpolation.
-    t.Wind = [0.0, 0.0, 0.0]
-    t.Segments = 32
+    t.CoreWind = [0.0, 0.0, 0.0]
+    t.CoreSegments = 32
     core = tftest.fetch(t, 0.0)
     check(core.GetNumberOfPoints() == 33,
-          "properties: Segments = 32 gives %d points" % core.GetNumberOfPoints())
-    t.Interpolation = "polyline"
+          "properties: CoreSegments = 32 gives %d points" % core.GetNumberOfPoints())
+    t.CoreInterpolation = "polyline"
     t.CorePoints = [0, 0, 0, 0, 0, 400, 300, 0, 400]
     core = tftest.fetch(t, 0.0)
     p = tftest.points_of(core)
     on_polyline = [(abs(q[0]) < 1e-9 and q[2] <= 400 + 1e-9) or abs(q[2] - 400) < 1e-9 for q in p]
     check(len(p) == 33 and all(on_polyline),
-          "properties: Interpolation = polyline does not resample the control polyline")
+          "properties: CoreInterpolation = polyline does not resample the control polyline")
     check(not errors.errors, "errors on good properties:\n" + errors.text())
     Delete(t)
 

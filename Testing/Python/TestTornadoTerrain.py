@@ -107,8 +107,8 @@ def rough_scene_part():
 
 def input_part():
     image = XMLImageDataReader(FileName=[ROUGH_VTI])
-    a = Tornado(Terrain=image, TerrainType=1, Frames=4, ParticlesPerStep=2)
-    a.ElevationArray = ["POINTS", "elevation"]
+    a = Tornado(Terrain=image, TerrainType=1, TimeFrames=4, ParticlesPerStep=2)
+    a.TerrainArray = "elevation"
     errors = tftest.ErrorCapture(a)
     steps = list(a.TimestepValues)
     a.UpdatePipeline(steps[3])
@@ -119,7 +119,7 @@ def input_part():
     core_a = tftest.points_of(servermanager.Fetch(a, idx=0))
 
     warped = WarpByScalar(Input=ImageDatatoPointSet(Input=image), Scalars=["POINTS", "elevation"])
-    b = Tornado(Terrain=warped, TerrainType=1, Frames=4, ParticlesPerStep=2)
+    b = Tornado(Terrain=warped, TerrainType=1, TimeFrames=4, ParticlesPerStep=2)
     errors_b = tftest.ErrorCapture(b)
     b.UpdatePipeline(steps[3])
     check(not errors_b.errors, "point-set input: errors\n" + errors_b.text())
@@ -158,8 +158,8 @@ def expect_working(t, errors, label):
 
 
 def bad_input_part(good):
-    t = Tornado(Terrain=good, TerrainType=1, Frames=3, ParticlesPerStep=2)
-    t.ElevationArray = ["POINTS", "elevation"]
+    t = Tornado(Terrain=good, TerrainType=1, TimeFrames=3, ParticlesPerStep=2)
+    t.TerrainArray = "elevation"
     errors = tftest.ErrorCapture(t)
     expect_working(t, errors, "good terrain input")
     cases = [
@@ -175,10 +175,10 @@ def bad_input_part(good):
         path = os.path.join(BAD_TERRAINS, name)
         reader = (XMLPolyDataReader if name.endswith(".vtp") else XMLImageDataReader)(FileName=[path])
         t.Terrain = reader
-        t.ElevationArray = array or ["POINTS", "elevation"]
+        t.TerrainArray = (array[1] if array else "elevation")
         expect_error(t, errors, "input: " + label, needles)
         t.Terrain = good
-        t.ElevationArray = ["POINTS", "elevation"]
+        t.TerrainArray = "elevation"
         expect_working(t, errors, "input: " + label + ", fixed")
         Delete(reader)
     Delete(t)

@@ -262,17 +262,17 @@ TEST(TornadoVelocity, WithoutTornadoIsAnErrorAndEmpty) {
 
 TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
   vtkNew<vtkTornadoSource> source;
-  source->SetCirculation(0.0);
+  source->SetSceneNumber("core.circulation", 0.0);
   vtkNew<ErrorCounter> errors;
   source->AddObserver(vtkCommand::ErrorEvent, errors);
   source->Update();
   EXPECT_GE(errors->count, 1);
   EXPECT_NE(errors->last.find("core.circulation"), std::string::npos) << errors->last;
-  EXPECT_NE(errors->last.find("Circulation"), std::string::npos) << errors->last;
+  EXPECT_NE(errors->last.find("(property CoreCirculation)"), std::string::npos) << errors->last;
   for (int port = 0; port < 4; ++port)
     EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(port))->GetNumberOfPoints(), 0);
   // Fixed, it works again.
-  source->SetCirculation(1.0e4);
+  source->SetSceneNumber("core.circulation", 1.0e4);
   source->Update();
   EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
 }
@@ -296,9 +296,9 @@ TEST(TornadoSource, TerrainInputImage) {
   image->GetPointData()->AddArray(elevation);
   vtkNew<vtkTornadoSource> source;
   source->SetInputData(0, image);
-  source->SetTerrainType(1);
-  source->SetFrames(3);
-  source->SetParticlesPerStep(2);
+  source->SetSceneInteger("terrain.type", 1);
+  source->SetSceneInteger("time.frames", 3);
+  source->SetSceneInteger("particles.per_step", 2);
   source->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "elevation");
   vtkNew<ErrorCounter> errors;
   source->AddObserver(vtkCommand::ErrorEvent, errors);
@@ -341,7 +341,7 @@ TEST(TornadoSource, TerrainInputImage) {
   EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
   // A plane terrain ignores the input: port 5 is the plane's square.
   const int before = errors->count;
-  source->SetTerrainType(0);
+  source->SetSceneInteger("terrain.type", 0);
   source->UpdateTimeStep(0.04);
   EXPECT_EQ(errors->count, before) << errors->last;
   EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(5))->GetNumberOfPoints(), 4);
@@ -350,14 +350,14 @@ TEST(TornadoSource, TerrainInputImage) {
 // Issue 9: the Debris (6) and Solids (7) ports of the source, and the pieces of a vtkPolyData.
 TEST(TornadoFilters, DebrisAndSolidsPorts) {
   vtkNew<vtkTornadoSource> source;
-  source->SetParticlesPerStep(0);
-  source->SetSwirl(1);
-  source->SetFrames(3);
-  source->SetDebrisCount(50);
-  source->SetSolidsSource(1);
-  source->SetSolidsPosition(50.0, 0.0, 0.0);
+  source->SetSceneInteger("particles.per_step", 0);
+  source->SetSceneInteger("funnel.swirl", 1);
+  source->SetSceneInteger("time.frames", 3);
+  source->SetSceneInteger("debris.count", 50);
+  source->SetSceneInteger("solids.source", 1);
+  source->SetSceneVector("solids.position", 50.0, 0.0, 0.0);
   ASSERT_EQ(source->GetNumberOfOutputPorts(), 8);
-  source->UpdateTimeStep(source->GetFrameTime(1));
+  source->UpdateTimeStep(1 * source->GetSceneNumber("time.frame_interval"));
   vtkPolyData *debris = vtkPolyData::SafeDownCast(source->GetOutputDataObject(6));
   ASSERT_NE(debris, nullptr);
   EXPECT_EQ(debris->GetNumberOfPoints(), 50);
