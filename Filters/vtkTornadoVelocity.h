@@ -2,7 +2,7 @@
  * @class vtkTornadoVelocity
  * @brief Samples the TwisterForge funnel flow at the points of any dataset.
  *
- * Adds point arrays Velocity, Speed, StreamFunction, r and z — the flow of SPEC §3 around the
+ * Adds point arrays Velocity, Speed, StreamFunction, r and z — the flow of theory.md §3 around the
  * tornado's curved core at the pipeline time — to a copy of the input, so that ParaView's
  * Stream Tracer, Particle Tracer, Glyph, Contour and volume rendering work on a sampled grid.
  *

@@ -1,6 +1,6 @@
-// TwisterForge engine: counter-based random numbers for particle seeding (SPEC §4).
+// TwisterForge engine: counter-based random numbers for particle seeding (theory.md §4).
 //
-// SPEC §4 asks that a run's particles do not depend on the thread count, the device or the
+// theory.md §4 asks that a run's particles do not depend on the thread count, the device or the
 // number of MPI ranks. A stateful generator (one stream consumed in order) cannot give that:
 // whoever draws first changes everyone else's numbers. A counter-based generator can: the
 // random bits of a draw are a pure function of its key,

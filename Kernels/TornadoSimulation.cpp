@@ -345,7 +345,7 @@ const FlowField &TornadoSimulation::flow() {
   if (flowStep_ != step_) {
     flow_ = makeFlowField(flowStorage_, core_, dynamics_.params(), scene_.funnel, profile_,
                           time());
-    // The particles' "biot_savart" swirl by the segment tree (SPEC §8; error bound and its
+    // The particles' "biot_savart" swirl by the segment tree (theory.md §8.2; error bound and its
     // test: FunnelFlow.h, TestAcceleration).
     flow_.swirlTolerance = kSimulationSwirlTolerance;
     flowStep_ = step_;

@@ -25,7 +25,7 @@
 // time with a constant proportional to the core's speed (the core moves a few cm per substep).
 // A closed core (a ring, for validation) has no funnel: no flow and no particles.
 //
-// Terrain (SPEC §2, §5): the ground is a GroundSurface, a PlaneSurface for "plane" (the
+// Terrain (theory.md §2, §5): the ground is a GroundSurface, a PlaneSurface for "plane" (the
 // image plane is that plane, fixed) or a TerrainSurface for "heightfield". On a heightfield,
 // the image plane is the tangent plane of the surface under the base, recomputed after every
 // core step (and at t = 0 and after a restart), and after each core step the base is put back

@@ -1,4 +1,4 @@
-// TwisterForge engine: debris, pieces with inertia carried by the tornado (issue 9).
+// TwisterForge engine: debris, pieces with inertia carried by the tornado (theory.md §9.1).
 //
 // One-way coupling: the funnel flow u(x) (FunnelFlow.h) moves the pieces, the pieces do not
 // change the flow. A piece has a mass m, a size s (the diameter of its frontal area

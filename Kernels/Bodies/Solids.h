@@ -1,4 +1,4 @@
-// TwisterForge engine: rigid solids torn apart by the tornado (issue 9), on Bullet.
+// TwisterForge engine: rigid solids torn apart by the tornado (theory.md §9.2), on Bullet.
 //
 // One-way coupling: the tornado's flow pushes the pieces, the pieces do not change the flow.
 // Bullet (the Debian package libbullet-dev, its double-precision build) is the rigid-body

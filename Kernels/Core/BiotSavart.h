@@ -1,4 +1,4 @@
-// TwisterForge engine: the regularized Biot–Savart law of a straight vortex segment (SPEC §2).
+// TwisterForge engine: the regularized Biot–Savart law of a straight vortex segment (theory.md §2).
 //
 // Rosenhead–Moore kernel, integrated exactly along a straight segment A→B (length ℓ, unit
 // tangent t). For a point p, with r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²:

@@ -1,4 +1,4 @@
-// TwisterForge engine: from the user's control points to the core polyline (SPEC §2).
+// TwisterForge engine: from the user's control points to the core polyline (theory.md §2).
 //
 // The control points are interpolated either by a centripetal Catmull–Rom spline (C¹, passes
 // through every point, no cusps or self-intersections within a span) or taken as a polyline,

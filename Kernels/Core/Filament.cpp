@@ -16,7 +16,7 @@ namespace {
 // waking the team exceeds the work (a 64-segment core costs a few microseconds a stage).
 constexpr long kParallelVertexThreshold = 192;
 
-// The Biot–Savart sums (SPEC §2, §8). Every vertex sums all segments of the core and of its
+// The Biot–Savart sums (theory.md §2, §8). Every vertex sums all segments of the core and of its
 // image: structure-of-arrays copies of both polylines (a ring stored open, its first vertex
 // repeated at the end) feed soaRangeAdd (SegmentTree.h), which computes each vertex distance
 // once for its two segments and runs the per-segment arithmetic in a vectorized loop, with a

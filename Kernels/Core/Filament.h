@@ -1,4 +1,4 @@
-// TwisterForge engine: the vortex-filament core and its self-induced motion (SPEC §2).
+// TwisterForge engine: the vortex-filament core and its self-induced motion (theory.md §2).
 //
 // The core is a polyline q_0..q_N (q_0 the base, q_N the top), open or closed (a ring, for
 // validation). Each vertex moves with

@@ -1,5 +1,4 @@
-// TwisterForge engine: damping of grid-scale waves on the core (a choice; SPEC §2 "keeping
-// the filament healthy").
+// TwisterForge engine: damping of grid-scale waves on the core (a choice; theory.md §2.6).
 //
 // The discrete filament (Biot–Savart without the incident segments, plus LIA) carries
 // neutrally stable waves down to the segment length. Any local disturbance — the tethered top

@@ -145,7 +145,7 @@ FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dyn
   for (std::size_t j = 0; j < segments; ++j)
     g.segmentFrame[j] = frameMatrix(segT[j], segN[j], glm::cross(segT[j], segN[j]));
 
-  // Vertex frames: the geodesic mean of the incident segments' frames (SPEC §3), which for
+  // Vertex frames: the geodesic mean of the incident segments' frames (theory.md §3.6), which for
   // these Bishop frames is the half-way minimal rotation (tested against it).
   for (std::size_t i = 0; i < n; ++i) {
     const bool hasBefore = f.closed || i > 0;

@@ -1,11 +1,12 @@
-// TwisterForge engine: the core's frames and per-vertex geometry (SPEC §3 "Curved core", §6).
+// TwisterForge engine: the core's frames and per-vertex geometry (theory.md §3.4, §6).
 //
 // Bishop (parallel-transport) frames: segment j has the frame (T_j, N_j, B_j) with T_j its unit
 // direction; N_{j+1} is N_j carried by the minimal rotation that takes T_j to T_{j+1}, so the
 // frame never twists about the tangent. The first normal is the world axis least aligned with
 // T_0, made perpendicular to it (x for a vertical core).
 //
-// A frame is also a rotation matrix R = [T N B] (columns; det R = +1 since B = T × N). SPEC §3:
+// A frame is also a rotation matrix R = [T N B] (columns; det R = +1 since B = T × N).
+// theory.md §3.6:
 //   * the frame of a vertex is the geodesic mean of its two segment frames,
 //       R_i = R_a · exp(½ · log(R_aᵀ R_b))           (R_a, R_b the frames before / after q_i),
 //     which for Bishop frames is exactly "R_a rotated half way, about T_a × T_b, towards R_b"
@@ -13,8 +14,8 @@
 //     the angle about the same axis); an open end takes its only segment's frame;
 //   * inside segment j (vertex j to vertex j+1) the frame is interpolated in the log space of
 //     rotations,  R(w) = R_j · exp(w · log(R_jᵀ R_{j+1})),  w ∈ [0, 1],
-//     with R_j, R_{j+1} the VERTEX frames at the segment's ends (choice: SPEC writes R_i,
-//     R_{i+1}; using the vertex frames makes the swept frame continuous across vertices).
+//     with R_j, R_{j+1} the VERTEX frames at the segment's ends (choice: the vertex
+//     frames rather than the segment frames make the swept frame continuous across vertices).
 // log is the principal logarithm (angle in [0, π]); exp is Rodrigues' formula. Both are
 // written to stay accurate near angle 0 (series) and near π (axis from the symmetric part).
 #pragma once

@@ -1,4 +1,4 @@
-// TwisterForge engine: the ground plane and the image filament it implies (SPEC §2).
+// TwisterForge engine: the ground plane and the image filament it implies (theory.md §2).
 //
 // No flow through the ground: every vertex is mirrored, q' = q − 2((q − g)·n) n, and every
 // image segment gets the REVERSED orientation (the image of A→B is B'→A'), same Γ. On flat

@@ -1,4 +1,4 @@
-// TwisterForge engine: the local induction approximation (LIA) at a filament vertex (SPEC §2).
+// TwisterForge engine: the local induction approximation (LIA) at a filament vertex (theory.md §2).
 //
 // With e₋ = q_i − q_{i−1}, e₊ = q_{i+1} − q_i and ℓ∓ their lengths, the discrete curvature
 // binormal (the circumscribed-circle curvature κ times the binormal b) is

@@ -1,4 +1,4 @@
-// TwisterForge engine: host side of the smooth closest point (SPEC §3 "Curved core"); the
+// TwisterForge engine: host side of the smooth closest point (theory.md §3.4); the
 // device-side evaluation and the construction of the curve are documented in CoreCurve.h.
 #include "Funnel/CoreCurve.h"
 
@@ -45,7 +45,7 @@ void CoreCurveStorage::fill(const Filament &f) {
       tangent[3 * i + k] = len > 0.0 ? m[k] / len : (k == 2 ? 1.0 : 0.0);
   }
 
-  // Acceleration (SPEC §8): the same numbers coreClosestPoint would compute per call.
+  // Acceleration (theory.md §8.2): the same numbers coreClosestPoint would compute per call.
   const std::size_t spans = n - 1;
   spanCoefficients.resize(12 * spans);
   for (std::size_t j = 0; j < spans; ++j) {

@@ -1,12 +1,12 @@
-// TwisterForge engine: the smooth closest point on the core (SPEC §3 "Curved core").
+// TwisterForge engine: the smooth closest point on the core (theory.md §3.4).
 //
 // The funnel flow is axisymmetric about the core's LOCAL axis, so a point x needs the closest
-// point q̂ on the core, its arc length z from the base and the unit tangent t there. SPEC §3
+// point q̂ on the core, its arc length z from the base and the unit tangent t there. theory.md §3.4
 // requires that closest point to be continuous in space, which the polyline's is not (on the
 // concave side of a vertex it jumps between the two segments and e_r turns by the kink angle),
 // and asks for the closest point on the C¹ curve through the vertices. This file computes it.
 //
-// The curve (choices where SPEC is silent are marked *):
+// The curve (choices where the paper is silent are marked *):
 //   * uniform Catmull–Rom through the vertices q_0..q_N, one cubic Hermite span per segment,
 //       C_j(u) = h00(u) q_j + h10(u) m_j + h01(u) q_{j+1} + h11(u) m_{j+1},   u ∈ [0, 1],
 //     with the vertex derivatives m_i = (q_{i+1} − q_{i−1}) / 2 (uniform parameterization per
@@ -35,7 +35,7 @@
 //      Newton step shorter than 1e-7, which leaves an error of order 1e-14 in u); a span whose
 //      distance grows from u = 0 (g(0) ≥ 0) or falls up to u = 1 (g(1) ≤ 0) has its minimum
 //      at that end, the neighbouring span then holding the interior minimum if any;
-//   3. beyond the ends the curve is continued by its end tangents' straight lines (SPEC §3):
+//   3. beyond the ends the curve is continued by its end tangents' straight lines (theory.md §3.4):
 //      "span −1" is q_0 + s t_0, s ≤ 0, and "span N" is q_N + s t_N, s ≥ 0; they are the
 //      candidates j*−1 = −1 and j*+1 = N, so z < 0 below the base and z > L above the top.
 //      The lines join the curve with its tangent (C¹), so the result stays continuous there;
@@ -43,7 +43,7 @@
 //      candidates at a shared vertex give the same point). A neighbouring span is not
 //      searched when its chord is farther from x than the nearest span's closest point plus
 //      the largest span-to-chord distance (FlowField::curveDeviation; coreSpanCannotWin): it
-//      cannot win, so the result is the same as searching it (SPEC §8).
+//      cannot win, so the result is the same as searching it (theory.md §8.2).
 //   (*) Only the nearest segment's span and its two neighbours are searched: the curve stays
 //   within O(ℓ²κ) of the polyline, so the true closest point is among them for any core whose
 //   segments are not folded back on each other.
@@ -60,7 +60,7 @@
 // a straight evenly spaced core; on a curved core it differs from the curve's own arc length
 // by O(ℓ²κ²) relative (the curve is slightly longer than its chords, and |C'(u)| varies
 // slightly within a span), far below anything visible. The tangent t is the curve's unit
-// derivative C'(u)/|C'(u)| (SPEC §3), continuous across the vertices.
+// derivative C'(u)/|C'(u)| (theory.md §3.4), continuous across the vertices.
 //
 // Device code: everything inside `omp declare target` below is plain arithmetic on the raw
 // arrays of FlowField (no exceptions, no STL, no allocation, no recursion), so the particle
@@ -87,7 +87,7 @@ struct CorePoint {
   int span;          ///< 0..N−1: a curve span (segment); −1: the base line; N: the top line
 };
 
-/// The Catmull–Rom derivative m_i = dC/du at vertex i (SPEC §3 curved core): (q_{i+1} −
+/// The Catmull–Rom derivative m_i = dC/du at vertex i (theory.md §3.4): (q_{i+1} −
 /// q_{i−1})/2 inside, the parabola's end derivative at the ends (see the top of this file).
 /// Needs nVertices >= 2.
 inline void coreVertexDerivative(const FlowField &ff, int i, double m[3]) {
@@ -554,7 +554,7 @@ inline bool coreSpanCannotWin(const FlowField &ff, const double x[3], double cho
   return chord2 > coreSpanSkipThreshold2(ff, x, bestDistance);
 }
 
-/// The smooth closest point of (x, y, z) on the core of ff (SPEC §3 curved core, algorithm at
+/// The smooth closest point of (x, y, z) on the core of ff (theory.md §3.4, algorithm at
 /// the top of this file). A core of fewer than 2 vertices is taken as the vertical line
 /// through its vertex (or through the origin when it has none).
 inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double py, double pz,
@@ -693,7 +693,7 @@ struct FilamentGeometry;
 /// for callers and outputs). fill() reuses the vectors' capacity: no allocation once sized.
 struct CoreCurveStorage {
   std::vector<double> core, arcLength, tangent;
-  /// The acceleration arrays of FlowField (SPEC §8), rebuilt by fill() in O(N): the span
+  /// The acceleration arrays of FlowField (theory.md §8.2), rebuilt by fill() in O(N): the span
   /// coefficients, the SoA copies of the vertices and segment tangents, the segment tree.
   std::vector<double> spanCoefficients, coreSoA, segmentTangentSoA;
   SegmentTree<float> tree;
@@ -720,7 +720,7 @@ struct CurveFrame {
 /// the minimal rotation that takes its tangent onto the curve's unit derivative (a correction
 /// of O(ℓκ) at most, zero at the vertices when the segments are equal). Sweeping the profile,
 /// x = point + f(z) (cos φ normal + sin φ binormal), therefore gives the surface on which
-/// coreClosestPoint() returns this point back and Ψ = α (r − f(z)) = 0 (SPEC §3), without
+/// coreClosestPoint() returns this point back and Ψ = α (r − f(z)) = 0 (theory.md §3.3), without
 /// twist. `g` must be the geometry of the same core (filamentGeometry()).
 CurveFrame coreCurveFrame(const FlowField &ff, const FilamentGeometry &g, int span, double u);
 

@@ -1,4 +1,4 @@
-// TwisterForge engine: the funnel flow as a flat, device-copyable snapshot (SPEC §3).
+// TwisterForge engine: the funnel flow as a flat, device-copyable snapshot (theory.md §3).
 //
 // The particle kernels (host threads or OpenMP target offload) evaluate the velocity of the
 // air around the core from this plain struct of numbers and raw arrays: no virtual calls, no
@@ -44,8 +44,8 @@ struct FlowField {
   const double *profileRadius = nullptr;
   const double *profileSlope = nullptr;
 
-  // ---- Acceleration (SPEC §8). makeFlowField fills these from the core; a snapshot built by
-  // hand may leave them null / 0, and the evaluation then uses the plain loops over all
+  // ---- Acceleration (theory.md §8.2). makeFlowField fills these from the core; a snapshot built
+  // by hand may leave them null / 0, and the evaluation then uses the plain loops over all
   // segments (same results for the closest point, the same sum to round-off for the swirl).
   //
   // The power-basis coefficients c0, c1, c2, c3 (xyz each: 12 doubles per span, nVertices − 1
@@ -82,7 +82,7 @@ struct FlowField {
 };
 
 /// A warm start for the closest point's nearest-segment search (CoreCurve.h,
-/// coreNearestSegmentHinted; SPEC §8): at the point `point` the nearest polyline segment was
+/// coreNearestSegmentHinted; theory.md §8.2): at the point `point` the nearest polyline segment was
 /// `segment`, and every segment k with |k − segment| > 1 was at least `far` metres away (a
 /// lower bound, less a round-off margin). segment < 0: no hint. Plain numbers: device code
 /// passes it by pointer.

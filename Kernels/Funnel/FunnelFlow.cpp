@@ -1,4 +1,4 @@
-// TwisterForge engine: host side of the funnel flow (SPEC §3); the equations are in
+// TwisterForge engine: host side of the funnel flow (theory.md §3); the equations are in
 // FunnelFlow.h, next to the device-compilable evaluation.
 #include "Funnel/FunnelFlow.h"
 
@@ -24,7 +24,7 @@ FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
 
   ff.circulation = params.circulation;
   ff.delta2 = params.delta2();
-  ff.deltaF2 = ff.delta2; // SPEC §3: δ_f defaults to the core's δ
+  ff.deltaF2 = ff.delta2; // theory.md §3.3: δ_f defaults to the core's δ
   ff.alpha = funnel.alpha;
   ff.swirl = funnel.swirl == SwirlMode::Local ? kSwirlLocal : kSwirlBiotSavart;
 

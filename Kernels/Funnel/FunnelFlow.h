@@ -1,13 +1,13 @@
-// TwisterForge engine: the funnel flow around the (curved) core (SPEC §3 "Funnel flow").
+// TwisterForge engine: the funnel flow around the (curved) core (theory.md §3.3).
 //
 // For a point x, with the smooth closest point q̂ on the core, its arc length z and the unit
-// tangent t there (CoreCurve.h, SPEC §3 curved core):
+// tangent t there (CoreCurve.h, theory.md §3.4), the flow of theory.md §3.3:
 //
 //   r = |x − q̂|,  e_r = (x − q̂)/r ⟂ t,  e_θ = t × e_r   (right-hand rule: Γ > 0 turns
 //                                                       counter-clockwise about t)
-//   Ψ(r, z) = α (r − f(z))                              (SPEC §3: stream function)
-//   r̃ = √(r² + δ_f²)                                    (SPEC §3: regularized radius)
-//   v_r = α f'(z) / r̃,   v_z = α / r̃                    (SPEC §3: −(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
+//   Ψ(r, z) = α (r − f(z))                              (stream function)
+//   r̃ = √(r² + δ_f²)                                    (regularized radius)
+//   v_r = α f'(z) / r̃,   v_z = α / r̃                    (−(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
 //   v_θ = Γ / (2π r̃)                                    ("local")
 //   v_θ = sign(Γ) |v_BS(x) + v_image(x)|                ("biot_savart", the default)
 //   v   = v_r e_r + v_θ e_θ + v_z t.
@@ -18,19 +18,20 @@
 // f is the profile blended at the snapshot's time, tabulated on FlowField's uniform grid and
 // evaluated by cubic Hermite interpolation of (f, f') at the nodes; f' is the derivative of
 // that interpolant (not an independent interpolation), so the stream surfaces are exact for
-// the interpolated f. Outside [zMin, zMax] f is the end value and f' = 0 (SPEC §3 "Profile":
+// the interpolated f. Outside [zMin, zMax] f is the end value and f' = 0 (theory.md §3.1:
 // constant extension); the node slopes at zMin / zMax are the blended spline's.
 //
-// v_BS is the regularized Biot–Savart velocity of every core segment (SPEC §2, closed form of
-// BiotSavart.h, the core's δ²) and v_image that of the image filament under the ground plane
-// (SPEC §2: mirrored vertices, reversed segments, same Γ). The image is evaluated by mirroring
-// x instead of the vertices: with the reflection M (q' = M q), the image polyline's velocity is
+// v_BS is the regularized Biot–Savart velocity of every core segment (theory.md §2.3, closed form
+// of BiotSavart.h, the core's δ²) and v_image that of the image filament under the ground plane
+// (theory.md §2.3: mirrored vertices, reversed segments, same Γ). The image is evaluated by
+// mirroring x instead of the vertices: with the reflection M (q' = M q), the image
+// polyline's velocity is
 //   v_image(x) = M v_BS(M x),
 // because the image is the mirror of the core with reversed orientation (vorticity is a
 // pseudovector: ω_image(x) = −M ω(M x), whose velocity field is M v(M x)); the regularized
 // kernel is invariant under the isometry, so this is exact, not an approximation.
 //
-// Evaluation (SPEC §8; figures in Documentation/performance.md):
+// Evaluation (theory.md §8.2; figures in Documentation/performance.md):
 //   * swirlTolerance = 0 (makeFlowField's default): the exact sum over all segments, from the
 //     snapshot's SoA arrays in double (soaRangeAdd: one root per vertex, vectorized per-segment
 //     arithmetic, fixed summation order), or the plain per-segment loop for a snapshot made by
@@ -45,7 +46,7 @@
 // The closest point's nearest segment always comes from the tree when the snapshot has one
 // (the same segment as a scan, CoreCurve.h).
 //
-// Choices where SPEC is silent:
+// Choices where the paper is silent:
 //   * on the axis itself (r = 0) e_r and e_θ are undefined; the radial and azimuthal terms are
 //     dropped there and v = v_z t (their average over the directions around the axis);
 //   * with δ_f = 0 (the unregularized field, for validation) r̃ is floored at 1e-9 m so that the
@@ -99,7 +100,7 @@ inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
        ff.dz;
 }
 
-/// Σ over the core's segments of the regularized Biot–Savart velocity (SPEC §2) at the two
+/// Σ over the core's segments of the regularized Biot–Savart velocity (theory.md §2.3) at the two
 /// points p and pm (x and its mirror image), accumulated into v and vm. A plain loop over the
 /// segments with no branches (selects only), so the compiler can vectorize it.
 inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const double pm[3],
@@ -117,7 +118,7 @@ inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const dou
     const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0; // a zero-length segment adds 0
     const double tx = ex * il, ty = ey * il, tz = ez * il;
     // Point p: r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²,
-    // v = −Γ/(4π) c/h² [ (r0·t)/√(|r0|²+δ²) − (r1·t)/√(|r1|²+δ²) ]   (SPEC §2)
+    // v = −Γ/(4π) c/h² [ (r0·t)/√(|r0|²+δ²) − (r1·t)/√(|r1|²+δ²) ]   (theory.md §2.3)
     {
       const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
       const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
@@ -270,7 +271,7 @@ inline void coreBiotSavartVelocityTree(const FlowField &ff, const double x[3], d
     *bound = std::abs(scale) * b;
 }
 
-/// The funnel velocity at (x, y, z) (SPEC §3, equations at the top of this file), with Ψ, r
+/// The funnel velocity at (x, y, z) (theory.md §3.3, equations at the top of this file), with Ψ, r
 /// and the arc length z of the closest point.
 inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
                                      const CoreHint *hintIn, CoreHint *hintOut);
@@ -356,7 +357,7 @@ public:
   std::vector<double> profileSlope;   ///< f' at the table nodes
 };
 
-/// The snapshot of the funnel flow at `time` (SPEC §3): the core from `core` (open, >= 2
+/// The snapshot of the funnel flow at `time` (theory.md §3): the core from `core` (open, >= 2
 /// vertices; CoreCurveStorage::fill), Γ and δ² from `params` (δ_f² = δ² by default: set
 /// ff.deltaF2 afterwards to change it), α and the swirl mode from `funnel`, the ground plane
 /// (normal normalized) from `params`, and the profile f_t of `profile` tabulated on

@@ -1,4 +1,4 @@
-// TwisterForge engine: the funnel surface and the velocity-glyph lattice (SPEC §6).
+// TwisterForge engine: the funnel surface and the velocity-glyph lattice (theory.md §6).
 //
 // The funnel surface is the profile r = f_t(z) swept around the curved core: a generalized
 // cylinder whose ring at arc length z is the circle of radius f_t(z) around the smooth core

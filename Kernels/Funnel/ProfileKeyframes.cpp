@@ -1,4 +1,4 @@
-// TwisterForge engine: Catmull–Rom blend of profile keyframes (SPEC §3 "Keyframes in time").
+// TwisterForge engine: Catmull–Rom blend of profile keyframes (theory.md §3.2).
 #include "Funnel/ProfileKeyframes.h"
 
 #include "Error.h"
@@ -11,7 +11,7 @@
 namespace tf {
 
 std::array<double, 4> catmullRomWeights(double w) {
-  // Coefficients of P0..P3 in the uniform Catmull–Rom polynomial (SPEC §3, paper §5.3 Eq. 12).
+  // Coefficients of P0..P3 in the uniform Catmull–Rom polynomial (theory.md §3.2; paper Eq. 12).
   const double w2 = w * w, w3 = w2 * w;
   return {0.5 * (-w + 2.0 * w2 - w3),
           0.5 * (2.0 - 5.0 * w2 + 3.0 * w3),
@@ -44,7 +44,7 @@ ProfileKeyframes::ProfileKeyframes(const std::vector<Keyframe> &keyframes) {
 
 double ProfileKeyframes::blend(double t, double z, double (ProfileSpline::*eval)(double) const) const {
   const std::size_t n = times_.size();
-  if (!(t > times_.front())) // also a single keyframe: hold the first (SPEC §3)
+  if (!(t > times_.front())) // also a single keyframe: hold the first (theory.md §3.2)
     return (splines_.front().*eval)(z);
   if (t >= times_.back()) // hold the last
     return (splines_.back().*eval)(z);

@@ -1,7 +1,8 @@
-// TwisterForge engine: funnel profiles keyframed over time (SPEC §3 "Keyframes in time").
+// TwisterForge engine: funnel profiles keyframed over time (theory.md §3.2).
 //
 // Profiles f_{t_i} at times t_i (strictly increasing) are blended with uniform Catmull–Rom
-// (SPEC §3, paper §5.3 Eq. 12). For t_i <= t < t_{i+1}, with w = (t - t_i) / (t_{i+1} - t_i),
+// (theory.md §3.2; paper §5.3 Eq. 12). For t_i <= t < t_{i+1}, with
+// w = (t - t_i) / (t_{i+1} - t_i),
 //     f_t(z) = c0(w) f_{t_{i-1}}(z) + c1(w) f_{t_i}(z) + c2(w) f_{t_{i+1}}(z) + c3(w) f_{t_{i+2}}(z),
 // where a missing f_{t_{i-1}} is f_{t_i} and a missing f_{t_{i+2}} is f_{t_{i+1}}. Before the
 // first keyframe and after the last, that keyframe is held. The FUNCTIONS are blended (each
@@ -21,7 +22,7 @@
 
 namespace tf {
 
-/// Uniform Catmull–Rom weights (c0, c1, c2, c3) at w in [0, 1] (SPEC §3, paper §5.3 Eq. 12):
+/// Uniform Catmull–Rom weights (c0, c1, c2, c3) at w in [0, 1] (theory.md §3.2; paper §5.3 Eq. 12):
 ///     p(w) = ½[2P1 + (−P0 + P2) w + (2P0 − 5P1 + 4P2 − P3) w² + (−P0 + 3P1 − 3P2 + P3) w³]
 ///          = c0 P0 + c1 P1 + c2 P2 + c3 P3.
 /// They sum to 1 for every w, and (c0, c1, c2, c3) = (0, 1, 0, 0) at w = 0, (0, 0, 1, 0) at w = 1.

@@ -1,4 +1,4 @@
-// TwisterForge engine: preset funnel profiles (SPEC §3 "Profile").
+// TwisterForge engine: preset funnel profiles (theory.md §3.1).
 #include "Funnel/ProfilePresets.h"
 
 #include "Error.h"
@@ -127,7 +127,7 @@ std::vector<Vec2> presetProfileShtern(double Wc, double Wp, double Wr, double Re
   zr.reserve(static_cast<std::size_t>(samples));
   for (int k = 0; k < samples; ++k) {
     const double r = rMin + (rMax - rMin) * k / (samples - 1);
-    // Zero level set of Shtern's stream function (SPEC §3, paper §5.1 Eq. 7).
+    // Zero level set of Shtern's stream function (theory.md §3.1; paper §5.1 Eq. 7).
     const double z = (Wc * r * r / 2.0 + Wp * std::pow(r, 4.0) / 4.0 +
                       Wr * std::pow(r, Re + 2.0) / (Re + 2.0)) / Re;
     if (!std::isfinite(z))

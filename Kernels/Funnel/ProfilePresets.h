@@ -1,4 +1,4 @@
-// TwisterForge engine: preset funnel profiles for the shapes of real tornadoes (SPEC §3 "Profile").
+// TwisterForge engine: preset funnel profiles for the shapes of real tornadoes (theory.md §3.1).
 //
 // Every preset returns control points (z, r) for ProfileSpline, with z running from 0 (the
 // ground) to `height` (the cloud base) and r = baseRadius at z = 0. A shape is a fixed function
@@ -50,7 +50,7 @@ struct ShternDefaults {
   static constexpr int samples = 12;
 };
 
-/// Raw samples of the zero level set of Shtern's stream function (SPEC §3, paper §5.1 Eq. 7):
+/// Samples of the zero level set of Shtern's stream function (theory.md §3.1; paper §5.1 Eq. 7):
 ///     z(r) = (W_c r²/2 + W_p r⁴/4 + W_r r^{Re+2}/(Re+2)) / Re,
 /// at `samples` values of r evenly spaced in [rMin, rMax], returned as (z(r), r), unscaled.
 /// Requires finite coefficients, Re > 0, 0 < rMin < rMax, samples >= 2, and z strictly

@@ -1,4 +1,4 @@
-// TwisterForge engine: natural cubic spline profile r = f(z) (SPEC §3 "Profile").
+// TwisterForge engine: natural cubic spline profile r = f(z) (theory.md §3.1).
 #include "Funnel/ProfileSpline.h"
 
 #include "Error.h"
@@ -47,7 +47,7 @@ ProfileSpline::ProfileSpline(const std::vector<Vec2> &zr, const std::string &nam
   if (n < 3)
     return; // two points: a straight line, M_0 = M_1 = 0
 
-  // Natural cubic spline (SPEC §3 "Profile"): with h_i = z_{i+1} - z_i and the chord slopes
+  // Natural cubic spline (theory.md §3.1): with h_i = z_{i+1} - z_i and the chord slopes
   // s_i = (r_{i+1} - r_i) / h_i, continuity of f' at every interior knot gives, for i = 1..n-2,
   //     h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (s_i - s_{i-1}),
   // and the natural end conditions are M_0 = M_{n-1} = 0. The system is strictly diagonally
@@ -80,7 +80,7 @@ ProfileSpline::Piece ProfileSpline::locate(double z) const {
   return {i, h, (points_[i + 1].x - z) / h, (z - points_[i].x) / h};
 }
 
-// On piece i, with A = (z_{i+1} - z)/h and B = (z - z_i)/h (SPEC §3 natural spline):
+// On piece i, with A = (z_{i+1} - z)/h and B = (z - z_i)/h (theory.md §3.1, natural spline):
 //   f   = A r_i + B r_{i+1} + [(A³ - A) M_i + (B³ - B) M_{i+1}] h² / 6
 //   f'  = (r_{i+1} - r_i)/h - (3A² - 1) h M_i / 6 + (3B² - 1) h M_{i+1} / 6
 //   f'' = A M_i + B M_{i+1}
@@ -97,7 +97,7 @@ double ProfileSpline::radius(double z) const {
 
 double ProfileSpline::slope(double z) const {
   if (z < zMin() || z > zMax())
-    return 0.0; // constant extension outside the profile (SPEC §3)
+    return 0.0; // constant extension outside the profile (theory.md §3.1)
   const Piece p = locate(z);
   const double A = p.A, B = p.B;
   return (points_[p.i + 1].y - points_[p.i].y) / p.h -

@@ -1,4 +1,4 @@
-// TwisterForge engine: the funnel profile r = f(z) of one keyframe (SPEC §3 "Profile").
+// TwisterForge engine: the funnel profile r = f(z) of one keyframe (theory.md §3.1).
 //
 // A profile is a list of control points (z_m, r_m), z strictly increasing, r > 0, interpolated
 // by a natural C² cubic spline r = f(z) (f'' = 0 at both ends). Two points give a straight line.
@@ -10,7 +10,7 @@
 //
 // radius() returns what the spline gives: for wild control points a cubic piece can overshoot
 // and dip below zero between two points even though every r_m > 0. The spline does not clamp
-// (SPEC §7: nothing is silently clamped); callers check with minRadius().
+// (theory.md §7.1: nothing is silently clamped); callers check with minRadius().
 #pragma once
 
 #include "Vec.h"
@@ -51,7 +51,7 @@ public:
 
 private:
   /// The cubic piece containing z (clamped to the first/last piece) in the symmetric form of
-  /// SPEC §3's natural spline: A = (z_{i+1} - z)/h, B = (z - z_i)/h, h = z_{i+1} - z_i.
+  /// The natural spline of theory.md §3.1: A = (z_{i+1} - z)/h, B = (z - z_i)/h, h = z_{i+1} - z_i.
   struct Piece {
     std::size_t i;
     double h, A, B;

@@ -1,5 +1,5 @@
 // TwisterForge engine: a segment tree over the core's polyline, for the nearest segment of the
-// smooth closest point (SPEC §3) and the Biot–Savart far field (SPEC §2, §8).
+// smooth closest point (theory.md §3.4) and the Biot–Savart far field (theory.md §2.3, §8.2).
 //
 // Layout. The N segments of an open polyline q_0..q_N are the leaves of a complete binary tree
 // stored level by level ("heap order", no pointers, no recursion): P = the smallest power of two
@@ -102,7 +102,7 @@ inline Real treeBoxDistance2R(const Real *node, Real px, Real py, Real pz) {
 }
 
 /// The regularized Biot–Savart sum of the straight segment (A, t, ℓ) of record `node` at p
-/// (relative to the origin), times w, into v (without the factor −Γ/(4π)): SPEC §2's closed
+/// (relative to the origin), times w, into v (without the factor −Γ/(4π)): theory.md §2.3's closed
 /// form with r1 = r0 − ℓ t, c = r0 × t (= r1 × t), bracket (r0·t)/s0 − (r1·t)/s1 over h².
 template <class Real>
 inline void treeChordAdd(const Real *node, Real px, Real py, Real pz, Real delta2, Real w,
@@ -131,7 +131,7 @@ inline void treeChordAdd(const Real *node, Real px, Real py, Real pz, Real delta
 /// chunk's vertices (each shared by its two segments: one root per segment instead of two),
 /// then, in a branch-free loop the compiler vectorizes,
 ///   k_j = (a0 s_{j+1} − a1 s_j) / (s_j s_{j+1} h² + tiny),  a0 = r0·t, a1 = r1·t, c = r0 × t
-/// (SPEC §2's closed form; "+ tiny" only avoids 0/0 with δ = 0 at a vertex, where c = 0);
+/// (theory.md §2.3's closed form; "+ tiny" only avoids 0/0 with δ = 0 at a vertex, where c = 0);
 /// the terms are summed in four fixed lanes (segment j into lane j mod 4, lanes added pairwise
 /// at the end), so the order of the additions is set by this code, not by the vector width,
 /// the thread count or the device. Segments incident on vertex `skip` (j == skip or

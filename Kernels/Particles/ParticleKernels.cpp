@@ -1,5 +1,5 @@
 // TwisterForge engine: device selection, device mappings and the funnel-flow instance of the
-// particle loops (SPEC §4, §8). See ParticleKernels.h for the design.
+// particle loops (theory.md §4, §8). See ParticleKernels.h for the design.
 #include "Particles/ParticleKernels.h"
 
 #include "Error.h"
@@ -75,7 +75,7 @@ namespace {
 struct FlowArrays {
   const double *core, *arcLength, *tangent, *radius, *slope;
   std::size_t nCore, nArc, nTangent, nProfile;
-  // The acceleration arrays (FlowField.h, SPEC §8).
+  // The acceleration arrays (FlowField.h, theory.md §8.2).
   const double *spans, *coreSoA, *segmentTangent;
   const float *treeNodes, *treeVertices, *treeTangents;
   std::size_t nSpans, nCoreSoA, nSegmentTangent, nTree, nTreeVertices, nTreeTangents;

@@ -1,4 +1,4 @@
-// TwisterForge engine: the particle loops, on host threads or an offload device (SPEC §4, §8).
+// TwisterForge engine: the particle loops, on host threads or an offload device (theory.md §4, §8).
 //
 // Two loops run over every particle each step, and both are written once here:
 //
@@ -70,7 +70,7 @@ bool particleOffloadCompiled();
 /// under OMP_TARGET_OFFLOAD=DISABLED).
 int particleOffloadDeviceCount();
 
-/// Resolves "particles.device" (SPEC §7): Auto → Device when the build has offload and a
+/// Resolves "particles.device" (theory.md §4.3): Auto → Device when the build has offload and a
 /// device is present, else Host; Cpu → Host; Gpu → Device, or tf::Error naming
 /// "particles.device" when the build has no offload or no device is present.
 ParticleExecutor selectParticleExecutor(DeviceMode mode);

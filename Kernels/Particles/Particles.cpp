@@ -1,4 +1,4 @@
-// TwisterForge engine: the particles (SPEC §4). The rules and their order are in Particles.h.
+// TwisterForge engine: the particles (theory.md §4). The rules and their order are in Particles.h.
 #include "Particles/Particles.h"
 
 #include "Funnel/CoreCurve.h"

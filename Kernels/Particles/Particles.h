@@ -1,4 +1,4 @@
-// TwisterForge engine: the particles (SPEC §4): seeding, removal, RK2 advection, outputs.
+// TwisterForge engine: the particles (theory.md §4): seeding, removal, RK2 advection, outputs.
 //
 // State, structure of arrays, in emission order (the oldest at the front):
 //
@@ -15,7 +15,7 @@
 //                       without it. Moved with the particle by every compaction; none for a
 //                       new or restored particle.
 //
-// 48 bytes per particle (stateBytesPerParticle(); SPEC §8 allows 64). With a heightfield
+// 48 bytes per particle (stateBytesPerParticle(); theory.md §8.1 allows 64). With a heightfield
 // terrain (setTerrain) the hints are dropped and 24 bytes of positions before the step are
 // kept instead: 64 bytes. All arrays are reserved
 // to the cap ("particles.max") up front, so stepping never allocates and the data pointers
@@ -93,7 +93,7 @@
 
 namespace tf {
 
-/// The region particles must stay in (SPEC §4 "the domain box"): a cylinder standing on the
+/// The region particles must stay in (theory.md §4.2, the domain): a cylinder standing on the
 /// ground plane around the core's ground point. The caller derives it (for example from
 /// defaultParticleDomain) and may move it with the core every step.
 struct ParticleDomain {
@@ -107,7 +107,7 @@ struct ParticleDomain {
 /// height of a core vertex above the ground, f_max the largest tabulated profile radius.
 ParticleDomain defaultParticleDomain(const FlowField &flow, const GroundPlane &ground);
 
-/// Per-particle output arrays (SPEC §4, §6), each of length count() (3·count() for vectors);
+/// Per-particle output arrays (theory.md §4, §6), each of length count() (3·count() for vectors);
 /// a null pointer is not written.
 struct ParticleOutput {
   double *points = nullptr;         ///< positions, xyz interleaved
@@ -196,7 +196,7 @@ public:
   /// under/over their point in the disk), and after the advection (3) a pass 4 checks every
   /// particle's step against it (TerrainCollision.h: removed, or slid onto it with "slide").
   /// The mesh must outlive the system. Keeps the positions before each step in scratch
-  /// arrays reserved to the cap (24 bytes a particle: 64 bytes in all, SPEC §8).
+  /// arrays reserved to the cap (24 bytes a particle: 64 bytes in all, theory.md §8.1).
   void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
 
   std::size_t count() const { return x_.size(); }

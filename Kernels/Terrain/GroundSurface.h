@@ -1,4 +1,4 @@
-// TwisterForge engine: the ground as a surface that can be queried (SPEC §5).
+// TwisterForge engine: the ground as a surface that can be queried (theory.md §5).
 //
 // One interface for every user of the ground on the host: the core's anchoring (the tangent
 // plane under the base, GroundPlane.h), particle and debris collisions (a segment against the

@@ -1,4 +1,4 @@
-// TwisterForge engine: the "heightfield" terrain (SPEC §5). What it computes is in Terrain.h.
+// TwisterForge engine: the "heightfield" terrain (theory.md §5). What it computes is in Terrain.h.
 #include "Terrain/Terrain.h"
 
 #include "Error.h"

@@ -1,4 +1,4 @@
-// TwisterForge engine: the "heightfield" terrain, a triangulated irregular network (SPEC §5).
+// TwisterForge engine: the "heightfield" terrain, a triangulated irregular network (theory.md §5).
 //
 // Samples — a regular grid of heights, or scattered (x, y, z) points — become a TIN by CGAL's
 // 2D Delaunay triangulation with xy projection traits (the triangulation of the points'

@@ -1,4 +1,4 @@
-// TwisterForge engine: particles against a terrain TIN (SPEC §4, §5).
+// TwisterForge engine: particles against a terrain TIN (theory.md §4, §5).
 //
 // After the particle kernel's RK2 step each particle has moved from a (its position before
 // the step) to b. The pass below looks at every such step on the flat TIN (TerrainMesh.h,

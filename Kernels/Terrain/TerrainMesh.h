@@ -1,4 +1,4 @@
-// TwisterForge engine: the flat, device-usable form of a terrain TIN (SPEC §5).
+// TwisterForge engine: the flat, device-usable form of a terrain TIN (theory.md §5).
 //
 // Embree runs on the host only. The particle collision pass (TerrainCollision.h) and any
 // offloaded kernel query the same triangulation through this plain view instead: raw arrays
