@@ -1,4 +1,4 @@
-// Google Benchmark suite of the TwisterForge kernels (SPEC §8). Built, not run by ctest; see
+// Google Benchmark suite of the TwisterForge kernels (theory.md §8). Built, not run by ctest; see
 // scripts/bench.sh and Documentation/performance.md.
 //
 //   BM_ParticleStep/N/mode     RK2 advection of N particles (1e3 .. 1e6) around the rope

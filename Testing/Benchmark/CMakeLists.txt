@@ -1,4 +1,4 @@
-# Benchmarks (SPEC §8). Built, never run by ctest: timings do not belong in unit tests.
+# Benchmarks (theory.md §8). Built, never run by ctest: timings do not belong in unit tests.
 #   twisterforge-bench   the `twisterforge bench` subcommand without VTK (Bench.cxx), for
 #                        builds without ParaView (scripts/gpu-check.sh)
 #   TwisterForgeBenchmarks  Google Benchmark suite of the kernels (scripts/bench.sh)

@@ -7,13 +7,14 @@ twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
 twisterforge_add_engine_test(TestFilamentFilter Core/TestFilamentFilter.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
-# The terrain (SPEC §5): TIN queries against analytic bounds, Embree against the flat view,
+# The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
 twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)
-# Debris with inertia and rigid solids (issue 9).
+# Debris with inertia and rigid solids (theory.md §9).
 twisterforge_add_engine_test(TestDebris Bodies/TestDebris.cpp)
 twisterforge_add_engine_test(TestSolids Bodies/TestSolids.cpp)
-# The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
+# The accelerations of theory.md §8.2 (segment tree, vectorized sums) against the plain
+# computations.
 twisterforge_add_engine_test(TestAcceleration Funnel/TestAcceleration.cpp)
 # Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over
 # thousands of frames at the particle cap).
@@ -22,7 +23,7 @@ twisterforge_add_engine_test(TestSoak TestSoak.cpp)
 
 # Same particles, bit for bit, from the project's build (offload compiled in where the
 # compiler can, run here on the host fallback with OMP_TARGET_OFFLOAD=DISABLED) and from a
-# host-only build of the particle sources: SPEC §4, results independent of the device.
+# host-only build of the particle sources: theory.md §4, results independent of the device.
 add_executable(TestParticlesOffload Particles/TestParticlesOffload.cpp)
 target_link_libraries(TestParticlesOffload PRIVATE TwisterForgeKernels)
 twisterforge_enable_offload(TestParticlesOffload)
@@ -57,7 +58,7 @@ if(TWISTERFORGE_ENABLE_PARAVIEW)
     VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest GTest::gtest_main)
   target_compile_definitions(TestTornadoFilters PRIVATE
     TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  # The engine → VTK conversion (a private header of the module; issue 9's pieces).
+  # The engine → VTK conversion (a private header of the module; the debris and solids).
   target_include_directories(TestTornadoFilters PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
   target_compile_options(TestTornadoFilters PRIVATE -Wall -Wextra -Wshadow)
   twisterforge_enable_offload(TestTornadoFilters)

@@ -1,4 +1,4 @@
-// Bad input of every class (issue 7, Documentation/reliability.md): each one is rejected with a
+// Bad input of every class (Documentation/reliability.md): each one is rejected with a
 // tf::Error that names the parameter and its allowed range, and nothing crashes, hangs or
 // produces NaN. The command-line and pvpython sides of the same classes are in
 // Testing/Python/TestTornadoCLI.py and TestTornadoErrors.py.
@@ -156,7 +156,7 @@ TEST(BadInput, ZeroOrNegativeRadiiCirculationAndDt) {
     c.set(s);
     expectMessage(validateError(s), c.parts);
   }
-  // A negative circulation is a sense of rotation (SPEC §2), not an error.
+  // A negative circulation is a sense of rotation (theory.md §2), not an error.
   Scene s = defaultScene();
   s.core.circulation = -1000.0;
   EXPECT_EQ(validateError(s), "(no error)");

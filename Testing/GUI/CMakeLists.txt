@@ -1,4 +1,4 @@
-# GUI smoke test (issue 5): the real ParaView GUI under xvfb loads the plug-in, creates and
+# GUI smoke test: the real ParaView GUI under xvfb loads the plug-in, creates and
 # renders a Tornado and saves a screenshot that must not be blank.
 find_program(TWISTERFORGE_PARAVIEW_GUI NAMES paraview HINTS /usr/bin DOC "the ParaView GUI")
 if(NOT TWISTERFORGE_PVPYTHON OR NOT TWISTERFORGE_PARAVIEW_GUI OR NOT TWISTERFORGE_XVFB_RUN)
@@ -16,7 +16,7 @@ set_tests_properties(GUI.Smoke PROPERTIES
   ENVIRONMENT
     "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.Smoke")
 
-# The preset menu (issue 5): picking a Profile Preset and running the macro
+# The preset menu: picking a Profile Preset and running the macro
 # "Apply Profile Preset" (Plugin/Macros, found through PV_MACRO_PATH) fills the Keyframes table.
 add_test(NAME GUI.ProfilePresetMacro
   COMMAND "${TWISTERFORGE_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiPreset.py"

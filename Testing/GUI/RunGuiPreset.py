@@ -1,4 +1,4 @@
-"""GUI test of the preset menu (issue 5): in the ParaView GUI under xvfb, picking a Profile
+"""GUI test of the preset menu: in the ParaView GUI under xvfb, picking a Profile
 Preset and running the macro "Apply Profile Preset" (Plugin/Macros, found through
 PV_MACRO_PATH as the Macros menu finds it) fills the Keyframes table with the preset's rows;
 gui_preset_script.py checks them against the closed form of the cone.

@@ -1,4 +1,4 @@
-"""GUI smoke test (issue 5): the ParaView GUI under xvfb, with the plug-in loaded, creates a
+"""GUI smoke test: the ParaView GUI under xvfb, with the plug-in loaded, creates a
 Tornado, renders it and saves a screenshot, driven by gui_smoke_script.py; the screenshot must
 exist and not be blank (its pixel values vary: standard deviation above 2 grey levels in some
 channel, and more than 50 distinct colours), and Save Scene must have written a scene file that

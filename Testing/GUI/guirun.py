@@ -1,4 +1,4 @@
-"""Runs the ParaView GUI under xvfb on a driving script (the GUI tests of issue 5).
+"""Runs the ParaView GUI under xvfb on a driving script (the GUI tests).
 
 run_gui(script, log, env) starts `xvfb-run -a paraview --dr --script=SCRIPT` with the plug-in
 and output folder in its environment (plus `env`), the GUI bounded to 150 s: a GUI that does

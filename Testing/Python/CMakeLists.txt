@@ -55,7 +55,7 @@ twisterforge_add_python_test(Python.TornadoErrors TestTornadoErrors.py pvpython 
 # as one time series; every bad scene exits 1 naming the key and writes nothing; usage
 # errors exit 2.
 twisterforge_add_python_test(CLI.Run TestTornadoCLI.py cli 300 ARGS run)
-# Issue 7 (Documentation/reliability.md): one case per class of bad input — NaN and inf,
+# Bad input (Documentation/reliability.md): one case per class of bad input — NaN and inf,
 # zero radius, zero circulation, negative dt, non-increasing profile z, keyframes out of
 # order, a particle cap above the memory cap, a dt above the core's stability limit, a
 # filament blow-up during the run, empty inputs, a folder or a FIFO given as the scene.
@@ -87,17 +87,17 @@ endforeach()
 # A screenshot of the rendered core (tube, ground plane) that must not be blank.
 twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB)
 
-# The terrain (issue 4): the rough-terrain scene (base on the surface, no particle below it,
+# The terrain: the rough-terrain scene (base on the surface, no particle below it,
 # the Terrain output), the Terrain input (an image, a point set), bad terrains named.
 twisterforge_add_python_test(Python.TornadoTerrain TestTornadoTerrain.py pvpython 300)
 # The Debris and Solids outputs, their optional inputs, and the command line's debris_NNNN.vtp
-# and solids_NNNN.vtp (issue 9).
+# and solids_NNNN.vtp.
 twisterforge_add_python_test(Python.TornadoDebris TestTornadoDebris.py pvpython 300)
 
 # The eight outputs, Tornado Velocity on an image grid, Temporal Particles To Pathlines.
 twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 300)
 
-# Issue 5, the ParaView experience. Every Data/scenes/*.json (globbed when the test runs)
+# The ParaView experience. Every Data/scenes/*.json (globbed when the test runs)
 # runs through the plug-in for a few frames.
 twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 300)
 # Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
@@ -124,11 +124,11 @@ twisterforge_add_python_test(Examples.MuseumLoop ../../Data/museum_loop.py examp
 # The plug-in's help (XML Documentation) is complete.
 twisterforge_add_python_test(Python.PluginHelp TestPluginHelp.py pvpython 60)
 
-# Issue 8: pieces asked for in one process (a streamed request): the union is the whole run.
+# Pieces asked for in one process (a streamed request): the union is the whole run.
 twisterforge_add_python_test(Python.TornadoPieces TestTornadoParallel.py pvpython 120 ARGS streamed)
 
-# Issue 8 (Documentation/parallel.md): the Tornado on ParaView's distributed engine, 2 ranks of
-# mpirun … pvbatch against a serial run; registered only where mpirun and pvbatch are found.
+# The distributed engine (Documentation/parallel.md): the Tornado on 2 ranks of mpirun …
+# pvbatch against a serial run; registered only where mpirun and pvbatch are found.
 find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI tests")
 find_program(TWISTERFORGE_PVBATCH NAMES pvbatch HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
   DOC "pvbatch of the ParaView the plug-in is built against, for the MPI tests")

@@ -103,7 +103,7 @@ else:
               "rank %d's Core polyline has %d points (expected %d)"
               % (rank, polyline_points[0] if len(polyline_points) else -1, expected))
 
-# The Profile table from rank 0 only: the merge has its 200 samples once (theory.md, §4).
+# The Profile table from rank 0 only: the merge has its 200 samples once (theory.md §6).
 tornado.UpdatePipeline(t)
 profile = servermanager.Fetch(tornado, None, None, 4)
 check(profile.GetNumberOfRows() == 200,

@@ -1,4 +1,4 @@
-"""The plug-in's help is complete (issue 5): in Plugin/TwisterForge.xml every proxy has a
+"""The plug-in's help is complete: in Plugin/TwisterForge.xml every proxy has a
 Documentation with short_help, long_help and a body, and every property (information-only
 ones aside) has a non-empty Documentation; every property of the Tornado is in a property
 group, and a property whose help names a scene key ("core.circulation: ...") names one the

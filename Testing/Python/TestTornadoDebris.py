@@ -1,4 +1,4 @@
-"""pvpython test of the debris and solids outputs (issue 9).
+"""pvpython test of the debris and solids outputs (theory.md §9).
 
 1. Properties: DebrisCount pieces on port 6 "Debris" with Velocity, Speed, Mass, Size,
    DebrisId, Age, never below the ground; SolidsSource = house on port 7 "Solids" with point

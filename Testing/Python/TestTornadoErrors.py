@@ -1,4 +1,4 @@
-"""pvpython test of the Tornado source on bad input (SPEC §7: an error that names the key).
+"""pvpython test of the Tornado source on bad input (theory.md §7.1: an error that names the key).
 
 For each bad property value and each bad scene file: updating the source does not crash, the
 Core output is empty (0 points), and the vtkErrorMacro message — captured with an ErrorEvent
@@ -73,8 +73,8 @@ def property_cases():
         ("Frames = 0", "Frames", 0, 100, ["time.frames", "Frames"]),
         ("TerrainNormal = 0", "TerrainNormal", [0, 0, 0], [0, 0, 1],
          ["terrain.normal", "TerrainNormal"]),
-        # issue 7 (Documentation/reliability.md): NaN and inf anywhere, zero or negative radii,
-        # profile z and keyframe order, the particle memory cap
+        # Every class of bad input (Documentation/reliability.md): NaN and inf anywhere, zero or
+        # negative radii, profile z and keyframe order, the particle memory cap
         ("Circulation = nan", "Circulation", NAN, 1000.0, ["core.circulation", "Circulation"]),
         ("Dt = inf", "Dt", INF, 0.001, ["time.dt", "Dt"]),
         ("Wind with a NaN", "Wind", [NAN, 0, 0], [0, 0, 0], ["core.wind[0]", "Wind"]),
@@ -104,7 +104,7 @@ def property_cases():
         ("CorePoints empty", "CorePoints", [], default_points, ["core.points", "CorePoints"]),
         ("ParticlesMax above the memory cap", "ParticlesMax", 100000000, 150000,
          ["particles.max", "memory cap of 8 GiB", "[0, 48806446]", "ParticlesMax"]),
-        # issue 4: the terrain properties
+        # The terrain properties
         ("TerrainType heightfield without a file", "TerrainType", 1, 0,
          ["terrain.file", "required for a heightfield", "TerrainFile"]),
         ("TerrainCollision = 2", "TerrainCollision", 2, 0, ["terrain.collision", "TerrainCollision"]),
@@ -140,7 +140,7 @@ def scene_file_cases():
         ("bad_coincident.json", ["core.points[2]", "core.points[1]"]),
         ("bad_truncated.json", ["bad_truncated.json", "JSON"]),
         ("no_such_scene.json", ["no_such_scene.json"]),
-        # issue 7: a case per class of bad input (Testing/Data/scenes/bad_*.json)
+        # A case per class of bad input (Testing/Data/scenes/bad_*.json)
         ("bad_nan.json", ["not valid JSON", "core.circulation"]),
         ("bad_inf.json", ["number overflow", "time.dt"]),
         ("bad_radius.json", ["funnel.keyframes[0].profile[1].r", "(0, inf)"]),

@@ -1,4 +1,4 @@
-"""The Tornado's eight outputs in pvpython (SPEC §6), Tornado Velocity on an image grid, and
+"""The Tornado's eight outputs in pvpython (theory.md §6), Tornado Velocity on an image grid, and
 ParaView's Temporal Particles To Pathlines on the particle output.
 
 The values themselves are checked against the engine in Testing/Cxx/TestTornadoFilters.cxx;
@@ -18,8 +18,9 @@ scene = tftest.load_scene(tftest.DEFAULT_SCENE)
 dt = scene["time"]["frame_interval"]
 t = Tornado(SceneFile=tftest.DEFAULT_SCENE)
 
-# 1. Eight outputs (SPEC §6, Filters/vtkTornadoSource.h, Plugin/TwisterForge.xml): their count,
-# names and data types, then the arrays of the particle, funnel and glyph outputs (SPEC §4).
+# 1. Eight outputs (theory.md §6, Filters/vtkTornadoSource.h, Plugin/TwisterForge.xml): their
+# count, names and data types, then the arrays of the particle, funnel and glyph outputs
+# (theory.md §4).
 ports = [("Core", "vtkPolyData"), ("Particles", "vtkPolyData"), ("Funnel", "vtkPolyData"),
          ("Glyphs", "vtkPolyData"), ("Profile", "vtkTable"), ("Terrain", "vtkPolyData"),
          ("Debris", "vtkPolyData"), ("Solids", "vtkPolyData")]

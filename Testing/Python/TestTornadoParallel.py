@@ -1,4 +1,4 @@
-"""The Tornado source on ParaView's distributed engine (issue 8, Documentation/parallel.md).
+"""The Tornado source on ParaView's distributed engine (Documentation/parallel.md).
 
   TestTornadoParallel.py series   a small scene (600 particles, 6 frames) through
                                   scripts/pvbatch_run.py, on 2 ranks

@@ -1,4 +1,4 @@
-"""The funnel profile in pvpython (issue 5): the Keyframes table, the preset menu and the
+"""The funnel profile in pvpython: the Keyframes table, the preset menu and the
 Profile output (a vtkTable for a Line Chart View).
 
 Known answers: the natural spline through the collinear points of the "cone" preset is the

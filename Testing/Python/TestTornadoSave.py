@@ -1,4 +1,4 @@
-"""Save: the scene in effect written back to a scene file (issue 5), in pvpython.
+"""Save: the scene in effect written back to a scene file, in pvpython.
 
 1. Load → save → load: Tornado(SceneFile=A), Save Scene to B, Tornado(SceneFile=B) gives the
    same tornado: at a later frame the Core's points and every point array, and the particles'

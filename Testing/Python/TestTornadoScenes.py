@@ -1,4 +1,4 @@
-"""Every example scene in Data/scenes/ runs through the plug-in in pvpython (issue 5).
+"""Every example scene in Data/scenes/ runs through the plug-in in pvpython.
 
 The scenes are globbed when the test runs, so a scene added later (the terrain's, say) is
 covered without touching the test; a scene may name a data file next to it (a height field).

@@ -1,4 +1,4 @@
-"""Scrubbing in pvpython (issue 5, SPEC "Time"): the frame reached by going forward, back and
+"""Scrubbing in pvpython (theory.md §7.2 "Time"): the frame reached by going forward, back and
 forward again through the proxy (UpdatePipeline(time), as the time slider does) equals, bit
 for bit, the same frame computed by a fresh source — the Core's points and arrays and the
 particles' positions, ids and ages (the default scene with 32 segments and 2 particles a step).

@@ -1,11 +1,11 @@
-"""pvpython test of the Tornado source (SPEC §2, §6, §7).
+"""pvpython test of the Tornado source (theory.md §2, §6, §7).
 
 Part 1, the scene file: Tornado(SceneFile=Data/scenes/default.json) announces frames ×
 frame_interval as its time steps; stepping forward through several of them (up to 1 s; the
 late frames, to the last one, with a copy of the scene without particles, which is first
 checked to give the same core), the Core has
 segments + 1 points at t = 0 and stays within the remesh band later, carries every array of
-SPEC §6 with the right components and finite values, and field data Time (the requested
+theory.md §6 with the right components and finite values, and field data Time (the requested
 time), Circulation (the scene's) and CoreRadius (core_radius_fraction × initial length); the
 core moves (the base stays on z = 0, the tethered top moves with the wind only); stepping on
 from the cache gives the same core as a fresh run straight to that time, and going back to
@@ -35,7 +35,7 @@ BAND = (0.5, 1.5)
 
 
 def check_core(core, label, time, circulation, core_radius):
-    """Checks SPEC §6 on one Core output; returns its points."""
+    """Checks theory.md §6 on one Core output; returns its points."""
     n = core.GetNumberOfPoints()
     check(n >= 2, "%s: %d points" % (label, n))
     check(core.GetNumberOfLines() == 1,

@@ -1,4 +1,4 @@
-"""pvpython test of the Tornado source on terrain (issue 4, SPEC §2, §4, §5).
+"""pvpython test of the Tornado source on terrain (theory.md §5).
 
   1. Data/scenes/rough_terrain.json (a shortened copy): at every checked frame the core's base
      lies on the Terrain output's surface (within 1e-6 m, probed with a vertical line through

@@ -26,7 +26,7 @@ OUTPUT_DIR = os.environ.get("TWISTERFORGE_OUTPUT_DIR",
 DEFAULT_SCENE = os.path.join(SOURCE_DIR, "Data", "scenes", "default.json")
 BAD_SCENES = os.path.join(SOURCE_DIR, "Testing", "Data", "scenes")
 
-# SPEC §6: the Core's point arrays and their number of components.
+# theory.md §6: the Core's point arrays and their number of components.
 CORE_POINT_ARRAYS = {"Velocity": 3, "Curvature": 1, "Tangent": 3, "Normal": 3, "Binormal": 3,
                      "ArcLength": 1}
 CORE_FIELD_ARRAYS = ("Circulation", "CoreRadius", "Time")

@@ -1,5 +1,5 @@
-// Debris with inertia (Kernels/Debris.h, issue 9) against closed forms: quadratic drag
-// (terminal velocity, the transients), exact free fall, the ground (never below it,
+// Debris with inertia (Kernels/Bodies/Debris.h, theory.md §9.1) against closed forms: quadratic
+// drag (terminal velocity, the transients), exact free fall, the ground (never below it,
 // restitution, Coulomb friction, flat and sloped), lift-off, determinism.
 #include "Bodies/Debris.h"
 #include "Error.h"

@@ -1,6 +1,6 @@
-// Rigid solids on Bullet (Kernels/Solids.h, issue 9): mass properties against closed forms,
-// the per-face pressure drag, breakable joints at their threshold, the house of planks under a
-// weak and a strong vortex, determinism.
+// Rigid solids on Bullet (Kernels/Bodies/Solids.h, theory.md §9.2): mass properties against closed
+// forms, the per-face pressure drag, breakable joints at their threshold, the house of planks under
+// a weak and a strong vortex, determinism.
 #include "Error.h"
 #include "Terrain/GroundSurface.h"
 #include "Bodies/Solids.h"

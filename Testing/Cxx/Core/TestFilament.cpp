@@ -1,4 +1,4 @@
-// Physics of the vortex-filament core (SPEC §2) against known answers: numerical quadrature
+// Physics of the vortex-filament core (theory.md §2) against known answers: numerical quadrature
 // of the regularized Biot–Savart integral, the infinite line vortex, Kelvin's thin-ring speed,
 // the image-filament equivalence of a half ring and a full ring, RK4's order, and the
 // invariants of a static core and a straight core.
@@ -147,7 +147,7 @@ TEST_P(KelvinRing, MovesAtThinRingSpeed) {
   const double expected = kelvinSpeed(gamma, radius, a);
   for (const Vec3 &vi : v) {
     // Counter-clockwise about +z with Γ > 0: the ring moves along +z.
-    EXPECT_NEAR(vi.z, expected, 0.01 * expected); // SPEC §2: about 1 %
+    EXPECT_NEAR(vi.z, expected, 0.01 * expected); // theory.md §2: about 1 %
     EXPECT_NEAR(glm::length(Vec3(vi.x, vi.y, 0.0)), 0.0, 1e-9 * expected);
   }
   // And it keeps doing so when advanced (dt well inside RK4's stability limit for the

@@ -102,7 +102,7 @@ TEST(TornadoSource, OutputsMatchTheEngine) {
 
   vtkPolyData *funnel = vtkPolyData::SafeDownCast(source->GetOutputDataObject(2));
   ASSERT_GT(funnel->GetNumberOfCells(), 0);
-  // The funnel surface is the Ψ = 0 stream surface (SPEC §6): |Ψ| ≤ 1e-6 α·(1 m).
+  // The funnel surface is the Ψ = 0 stream surface (theory.md §6): |Ψ| ≤ 1e-6 α·(1 m).
   vtkDataArray *psi = funnel->GetPointData()->GetArray("StreamFunction");
   ASSERT_NE(psi, nullptr);
   for (vtkIdType i = 0; i < psi->GetNumberOfTuples(); ++i)
@@ -277,7 +277,7 @@ TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
   EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
 }
 
-// The Terrain input (issue 4): a 2D image with an elevation array becomes the TIN on output
+// The Terrain input: a 2D image with an elevation array becomes the TIN on output
 // port 5 (Elevation = z, unit Normals), the core's base sits on it; a missing array and a plane
 // terrain type behave as documented.
 TEST(TornadoSource, TerrainInputImage) {
@@ -347,7 +347,7 @@ TEST(TornadoSource, TerrainInputImage) {
   EXPECT_EQ(vtkPolyData::SafeDownCast(source->GetOutputDataObject(5))->GetNumberOfPoints(), 4);
 }
 
-// Issue 9: the Debris (6) and Solids (7) ports of the source, and the pieces of a vtkPolyData.
+// The debris and solids: the Debris (6) and Solids (7) ports of the source, and the pieces of a vtkPolyData.
 TEST(TornadoFilters, DebrisAndSolidsPorts) {
   vtkNew<vtkTornadoSource> source;
   source->SetParticlesPerStep(0);

@@ -1,4 +1,4 @@
-// The accelerations of SPEC §8 against the plain computations they replace:
+// The accelerations of theory.md §8.2 against the plain computations they replace:
 //  * the segment tree's nearest segment and the precomputed span coefficients give the SAME
 //    closest point as the linear scan (bit for bit);
 //  * the vectorized exact Biot–Savart sums (funnel swirl, core self-induction) equal the

@@ -1,7 +1,7 @@
-// The funnel flow (SPEC §3) against known answers: rotation log/exp and the core's frames
+// The funnel flow (theory.md §3) against known answers: rotation log/exp and the core's frames
 // (curved core), the smooth closest point on the core (CoreCurve.h), and the funnel velocity
-// (FunnelFlow.h) — SPEC §3's formulas on a straight core in both swirl modes, the line vortex
-// with its image, the divergence, particles staying on the profile surface, Ψ = 0 on the
+// (FunnelFlow.h) — theory.md §3.3's formulas on a straight core in both swirl modes, the line
+// vortex with its image, the divergence, particles staying on the profile surface, Ψ = 0 on the
 // swept surface of a curved core, continuity across the places where the closest segment
 // changes (against a polyline closest point implemented here only), the ends, and the profile
 // table. Every expected value is a closed form or an independent brute-force computation.
@@ -80,7 +80,7 @@ Filament bentCore() {
 FilamentParams coreParams(double gamma = 2.0e4) {
   FilamentParams p;
   p.circulation = gamma;
-  p.coreRadius = 5e-4 * kLength; // SPEC §2 default fraction: a = 0.5 m, δ² = e^{-3/2} a²
+  p.coreRadius = 5e-4 * kLength; // theory.md §2.2: default fraction: a = 0.5 m, δ² = e^{-3/2} a²
   return p;
 }
 
@@ -101,7 +101,7 @@ ProfileKeyframes presetProfileKeyframes(ProfilePreset preset, double height, dou
   return ProfileKeyframes({{0.0, presetProfile(preset, height, baseRadius)}});
 }
 
-// The velocity of SPEC §3 assembled from a given local axis (q̂, t, z): the same equations as
+// The velocity of theory.md §3 assembled from a given local axis (q̂, t, z): the same equations as
 // flowVelocity(), so that the polyline closest point below can be compared on equal terms.
 Vec3 assembleVelocity(const FlowField &ff, const Vec3 &x, const Vec3 &q, const Vec3 &t, double z) {
   Vec3 d = x - q;
@@ -209,7 +209,7 @@ struct Jumps {
 
 } // namespace
 
-// ---- Frames (SPEC §3 curved core) -----------------------------------------------------------
+// ---- Frames (theory.md §3.4) ------------------------------------------------------------------
 
 TEST(Rotation, LogExpRoundTripNearZeroAndPi) {
   std::mt19937_64 rng(7);
@@ -459,7 +459,7 @@ TEST(CoreCurve, BeyondTheEndsTheEndTangentLinesContinue) {
   }
 }
 
-// ---- Straight core: SPEC §3's formulas ------------------------------------------------------
+// ---- Straight core: theory.md §3.3's formulas ----------------------------------------------
 
 TEST(FunnelFlow, StraightCoreLocalSwirlMatchesTheFormulas) {
   for (double gamma : {2.0e4, -7.0e3}) {
@@ -479,7 +479,7 @@ TEST(FunnelFlow, StraightCoreLocalSwirlMatchesTheFormulas) {
           const Vec3 v = toVec(fs.velocity);
           const bool inside = z >= 0.0 && z <= kLength;
           const double f = 30.0 + 0.17 * std::clamp(z, 0.0, kLength);
-          const double fp = inside ? 0.17 : 0.0; // constant extension outside (SPEC §3)
+          const double fp = inside ? 0.17 : 0.0; // constant extension outside (theory.md §3)
           const double rt = std::sqrt(r * r + delta2);
           const double scale = glm::length(v);
           EXPECT_NEAR(glm::dot(v, er), 60.0 * fp / rt, 1e-12 * scale) << r << " " << z;
@@ -530,7 +530,7 @@ TEST(FunnelFlow, StraightCoreBiotSavartSwirlIsTheLineVortexWithItsImage) {
           EXPECT_NEAR(glm::dot(v, er), 50.0 * 0.17 / rt, 1e-12 * glm::length(v));
           EXPECT_NEAR(v.z, 50.0 / rt, 1e-12 * glm::length(v));
         }
-    // Without the image, the swirl at the ground is about half the line vortex (SPEC §3).
+    // Without the image, the swirl at the ground is about half the line vortex (theory.md §3).
     FilamentParams freeParams = params;
     freeParams.hasGround = false;
     FlowFieldStorage freeStorage;
@@ -701,7 +701,7 @@ TEST(FunnelFlow, StreamFunctionVanishesOnTheSweptSurface) {
 }
 
 TEST(FunnelFlow, VelocityIsContinuousWhereTheClosestSegmentChanges) {
-  // SPEC §3: the bent 64-segment core, sample lines parallel to every interior vertex's
+  // theory.md §3: the bent 64-segment core, sample lines parallel to every interior vertex's
   // tangent at r = 15, 30, 60 m in 8 directions around it, 1.2 segment lengths long (so each
   // crosses the bisector plane where the closest segment changes), probed every 4 cm. The
   // largest relative jump between neighbouring samples must stay at the level of the field's
@@ -776,7 +776,7 @@ TEST(FunnelFlow, ContinuousAcrossAndBeyondTheEnds) {
   // Lines through the base and the top along the end tangent at r = 15..60 m, 80 m long: z < 0
   // below the base and z > L above the top (z = the signed distance along the end line), and
   // no jump larger than the smooth variation (≤ 1 %, halved by halving the spacing). The
-  // profile is taller than the core so that its own end (f' → 0, SPEC §3's constant
+  // profile is taller than the core so that its own end (f' → 0, theory.md §3.1's constant
   // extension, a kink of f by design) is not inside the probe.
   const Filament f = bentCore();
   FilamentDynamics dynamics(coreParams());

@@ -1,6 +1,6 @@
-// Tests of the funnel profile layer (SPEC §3 "Profile" and "Keyframes in time"):
+// Tests of the funnel profile layer (theory.md §3.1, §3.2):
 // ProfileSpline, ProfilePresets, ProfileKeyframes. Expected values are closed forms worked out
-// by hand (or the defining formulas of SPEC §3), never the code's own output.
+// by hand (or the defining formulas of theory.md §3), never the code's own output.
 #include "Error.h"
 #include "Funnel/ProfileKeyframes.h"
 #include "Funnel/ProfilePresets.h"
@@ -52,7 +52,8 @@ std::vector<Vec2> linePoints(double r0, double k, double z0, double z1, int n) {
 }
 
 /// Hermite-form value of the two-keyframe blend: with P0 = P1 = f0, P2 = P3 = f1 the
-/// Catmull–Rom polynomial of SPEC §3 Eq. 12 collapses to f0 + (f1 - f0) (w + 3w² - 2w³) / 2.
+/// Catmull–Rom polynomial of theory.md §3.2 (paper Eq. 12) collapses to
+/// f0 + (f1 - f0) (w + 3w² - 2w³) / 2.
 double twoKeyBlend(double f0, double f1, double w) {
   return f0 + (f1 - f0) * (w + 3.0 * w * w - 2.0 * w * w * w) / 2.0;
 }
@@ -260,7 +261,7 @@ TEST(ProfilePresets, ShternSamplesSatisfyTheFormula) {
   ASSERT_EQ(zr.size(), static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     const double r = rMin + (rMax - rMin) * k / (n - 1);
-    // SPEC §3: z = (W_c r²/2 + W_p r⁴/4 + W_r r^{Re+2}/(Re+2)) / Re.
+    // theory.md §3: z = (W_c r²/2 + W_p r⁴/4 + W_r r^{Re+2}/(Re+2)) / Re.
     const double z = (Wc * r * r / 2 + Wp * r * r * r * r / 4 + Wr * std::pow(r, 7.5) / 7.5) / Re;
     EXPECT_NEAR(zr[k].y, r, 1e-15);
     EXPECT_NEAR(zr[k].x, z, 1e-15 * std::max(1.0, std::fabs(z)));
@@ -311,7 +312,7 @@ TEST(ProfileKeyframes, CatmullRomWeights) {
   for (double w : {0.0, 0.1, 0.37, 0.5, 0.9, 1.0}) {
     const auto c = tf::catmullRomWeights(w);
     EXPECT_NEAR(c[0] + c[1] + c[2] + c[3], 1.0, 1e-15) << "w = " << w;
-    // Against the polynomial of SPEC §3 Eq. 12 with arbitrary P0..P3.
+    // Against the polynomial of theory.md §3.2 (paper Eq. 12) with arbitrary P0..P3.
     const double P0 = 3.0, P1 = -1.0, P2 = 7.0, P3 = 2.0;
     const double p = 0.5 * (2 * P1 + (-P0 + P2) * w + (2 * P0 - 5 * P1 + 4 * P2 - P3) * w * w +
                             (-P0 + 3 * P1 - 3 * P2 + P3) * w * w * w);
@@ -401,7 +402,7 @@ TEST(ProfileKeyframes, InteriorAndEndIntervalWeights) {
 
 TEST(ProfileKeyframes, DifferentPointCountsAndRanges) {
   // f0: 2 points, r = 10 + 0.1 z on [0, 100]; f1: 5 points, r = 20 + 0.05 z on [0, 200].
-  // Beyond z = 100, f0 holds its end radius 20 (SPEC §3 constant extension).
+  // Beyond z = 100, f0 holds its end radius 20 (theory.md §3.1: constant extension).
   const ProfileKeyframes kf({{0.0, linePoints(10.0, 0.1, 0.0, 100.0, 2)},
                              {1.0, linePoints(20.0, 0.05, 0.0, 200.0, 5)}});
   EXPECT_EQ(kf.zMin(), 0.0);

@@ -1,4 +1,4 @@
-// Tests of the particles (SPEC §4, §8): the counter-based generator, the step rules
+// Tests of the particles (theory.md §4, §8): the counter-based generator, the step rules
 // (counts, cap, ids, domain, seeding), RK2 order, thread/executor independence, memory.
 //
 // Most tests run the particle loops on small analytic flows (below), instantiated here with
@@ -809,7 +809,7 @@ TEST(Particles, MemoryPerParticle) {
   // x, y, z, age (4 doubles), id (int64), the persistent hint (int32 segment + float bound).
   static_assert(sizeof(ParticleHint) == 8, "the hint is 8 bytes");
   EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 48u);
-  EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // SPEC §8
+  EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // theory.md §8.1
   ParticleSystem ps(settings(10, 150000, 30.0), makeParticleFlowKernels<StillFlow>());
   EXPECT_EQ(ps.capacity(), 150000u);
   EXPECT_LE(ps.stateBytes(), 64u * ps.capacity());
@@ -942,7 +942,7 @@ TEST(Funnel, SwirlOrbitIsSecondOrder) {
 }
 
 TEST(Funnel, ParticlesStayOnTheirStreamSurface) {
-  // With updraft, the funnel surfaces r = f(z) + c are stream surfaces (SPEC §3): Ψ is
+  // With updraft, the funnel surfaces r = f(z) + c are stream surfaces (theory.md §3): Ψ is
   // constant along a trajectory up to the RK2 error, which falls by ≥ 3× when dt halves.
   // Only particles seeded at r >= 8 m are compared: nearer the axis the swirl turns them by
   // more than a radian per step, outside RK2's asymptotic range.

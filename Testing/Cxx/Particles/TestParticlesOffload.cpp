@@ -1,4 +1,4 @@
-// A dump of the particle state after N steps, for bitwise comparison across builds (SPEC §4:
+// A dump of the particle state after N steps, for bitwise comparison across builds (theory.md §4:
 // results do not depend on the thread count or the device).
 //
 // Build it twice, host-only and with offload (TWISTERFORGE_OFFLOAD, see

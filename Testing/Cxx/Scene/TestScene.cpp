@@ -1,4 +1,4 @@
-// Tests of the scene file (SPEC §7): defaults, a full document, every class of error (each
+// Tests of the scene file (theory.md §7): defaults, a full document, every class of error (each
 // message must name the key and, for a range, the range), files, and the JSON round trip.
 #include "Error.h"
 #include "Scene/Scene.h"

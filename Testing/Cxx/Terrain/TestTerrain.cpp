@@ -1,4 +1,4 @@
-// The terrain (SPEC §2, §4, §5): the TIN's height and normal queries against an analytic
+// The terrain (theory.md §2, §4, §5): the TIN's height and normal queries against an analytic
 // surface within the triangulation's own error bound (computed here, not assumed), the flat
 // view against Embree, simplification to a stated vertical error, the core on a flat height
 // field against the plane terrain, the image in a tilted plane, the base and the particles over
