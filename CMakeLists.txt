@@ -1,7 +1,8 @@
 # TwisterForge: sketch a tornado with a few curves, animate it in ParaView.
 #
-# Three layers (../shared/STYLE.md): Kernels/ is the VTK-free engine, Filters/ the VTK
-# module that validates, converts and calls it, Plugin/ the ParaView plug-in (XML + CMake).
+# Three layers, each using only the one below it: Kernels/ is the VTK-free engine, Filters/
+# the VTK module that validates, converts and calls it, Plugin/ the ParaView plug-in (XML +
+# CMake).
 # The command-line program twisterforge sits on the VTK module and is built into bin/.
 cmake_minimum_required(VERSION 3.16)
 project(TwisterForge VERSION 0.1.0 LANGUAGES C CXX)
@@ -37,13 +38,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/scripts/cmake")
 include(TwisterForgeHelpers)
 
-# The engine's dependencies (the terrain issue uses Embree and CGAL; found now).
+# The engine's dependencies (the terrain uses Embree and CGAL; found now).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)
-# The rigid solids (Kernels/Solids.h, issue 9) run on Bullet, Debian's libbullet-dev, in its
+# The rigid solids (Kernels/Bodies/Solids.h) run on Bullet, Debian's libbullet-dev, in its
 # double-precision build (bullet-float64.pc: -DBT_USE_DOUBLE_PRECISION, the *-float64 libraries).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Takes the user guide's screenshots from the real ParaView GUI under xvfb (issue 5):
+# Takes the user guide's screenshots from the real ParaView GUI under xvfb:
 #   Documentation/images/gui_overview.png   the whole window: pipeline, Properties, views
 #   Documentation/images/gui_core_points.png the Properties panel: Scene and the core's spline
 #   Documentation/images/gui_funnel.png      the Properties panel: Funnel (keyframes, preset)

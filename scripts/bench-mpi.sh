@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Wall time of a scene on 1, 2, ... MPI ranks of pvbatch (issue 8, Documentation/parallel.md).
+# Wall time of a scene on 1, 2, ... MPI ranks of pvbatch (Documentation/parallel.md).
 #
 #   scripts/bench-mpi.sh [--ranks "1 2"] [--frames F] [--per-step P] [--repeat R]
 #

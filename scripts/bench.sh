@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The benchmark lines of issue 6 / SPEC §8, side by side in one run (the machine may be shared:
-# every configuration is run REPEAT times, interleaved, and the medians are printed at the end).
+# The benchmark lines of theory.md §8 (the targets of §8.1), side by side in one run (the machine
+# may be shared: every configuration is run REPEAT times, interleaved, and the medians are printed
+# at the end).
 #
 #   scripts/bench.sh [--repeat R] [--threads T] [--steps K] [--gbench] [--no-build]
 #

@@ -334,7 +334,7 @@ def main(argv):
         d.SetScalarBarVisibility(view, False)
         d.Ambient, d.Diffuse, d.Specular = 0.6, 0.4, 0.0
 
-    # Debris (issue 9): the pieces the tornado picked up, as dark points; solids: the planks,
+    # Debris: the pieces the tornado picked up, as dark points; solids: the planks,
     # wood-coloured, those of pieces whose joints snapped a shade darker.
     debris = read_part(args.pvd, "debris")
     if len(debris) == len(series):

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The GPU path of SPEC §8 (>= 1e9 particle-steps/s on an H100 through OpenMP target offload):
+# The GPU path of theory.md §8.1 (>= 1e9 particle-steps/s on an H100 through OpenMP target offload):
 #
 #   scripts/gpu-check.sh [--build DIR] [--particles N] [--steps K] [--tolerance METRES]
 #
@@ -89,5 +89,5 @@ for swirl in local biot_savart; do
   OMP_TARGET_OFFLOAD=MANDATORY "$bench" --device gpu --particles "$particles" --steps "$steps" \
     --warmup 2 --swirl "$swirl"
 done
-echo "gpu-check: target (SPEC §8): particle_steps_per_s >= 1e9"
+echo "gpu-check: target (theory.md §8.1): particle_steps_per_s >= 1e9"
 exit $status

@@ -5,9 +5,9 @@
                                      [--swirl local|biot_savart] [--threads T]
                                      [--refine R] [--scene SCENE.json] [--json OUT]
 
-SPEC §8: "Against ParaView's own tracers (Particle Tracer; Stream Tracer for a steady field)
-advecting the same field sampled on a grid, both using all cores: >= 30x the particle-steps
-per second, with a smaller trajectory error."
+The target (theory.md §8.1): against ParaView's own tracers (Particle Tracer; Stream Tracer for
+a steady field) advecting the same field sampled on a grid, both using all cores, at least 30
+times the particle-steps per second, with a smaller trajectory error.
 
 1. The scene (default Data/scenes/default.json) with a static core (self_advection false, no
    wind): a steady flow. Its velocity is sampled on a G^3 image (default 64^3) covering the

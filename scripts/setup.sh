@@ -20,9 +20,9 @@ PACKAGES=(
   libembree-dev libcgal-dev libglm-dev nlohmann-json3-dev
   # the command line's flag parser
   libcli11-dev
-  # the rigid solids (issue 9): Bullet, its double-precision build (bullet-float64)
+  # the rigid solids: Bullet, its double-precision build (bullet-float64)
   libbullet-dev
-  # tests and benchmarks (openmpi-bin: mpirun, for the MPI tests of issue 8)
+  # tests and benchmarks (openmpi-bin: mpirun, for the MPI tests of the distributed engine)
   libgtest-dev libbenchmark-dev openmpi-bin
   # the fuzz job (scripts/fuzz.sh): clang with libFuzzer and its sanitizers
   clang-14 libclang-rt-14-dev

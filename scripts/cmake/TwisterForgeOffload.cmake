@@ -1,5 +1,5 @@
-# TwisterForge: OpenMP target offload of the particle kernels (SPEC §8: >= 1e9 particle-steps/s
-# on an H100; Kernels/ParticleKernels.h).
+# TwisterForge: OpenMP target offload of the particle kernels (theory.md §8.1: >= 1e9
+# particle-steps/s on an H100; Kernels/Particles/ParticleKernels.h).
 #
 #   TWISTERFORGE_OFFLOAD         AUTO (default) | ON | OFF
 #     AUTO  offload when a small C++ program with an `omp target` region that calls libm
