@@ -17,8 +17,6 @@ Vec3 FlowFieldWind::velocity(const Vec3 &x) const {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 /// What one piece needs to know about the physics, the same for every piece.
 struct DebrisPhysics {
   double rhoCdOver8; // ρ C_d π / 8: k = rhoCdOver8 · s² / m  (A = π s²/4, k = ρ C_d A / (2m))

@@ -17,8 +17,6 @@
 
 namespace tf {
 
-constexpr double kPi = 3.14159265358979323846;
-
 /// Velocity induced at p by the straight segment A→B of circulation gamma, regularization δ².
 inline Vec3 segmentVelocity(const Vec3 &p, const Vec3 &a, const Vec3 &b, double gamma,
                             double delta2) {

@@ -146,7 +146,7 @@ inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const dou
       wz += k * cz;
     }
   }
-  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  const double scale = -ff.circulation / (4.0 * kPi);
   v[0] = scale * vx;
   v[1] = scale * vy;
   v[2] = scale * vz;
@@ -188,7 +188,7 @@ inline void addMirrored(const FlowField &ff, const double s[3], const double sm[
 /// ground plane (v_image(x) = M v_BS(M x), see the top of this file). Exact: the sum over all
 /// segments (vectorized from the SoA arrays when the snapshot has them).
 inline void coreBiotSavartVelocity(const FlowField &ff, const double x[3], double v[3]) {
-  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  const double scale = -ff.circulation / (4.0 * kPi);
   if (ff.coreSoA && ff.segmentTangentSoA && ff.nVertices >= 2) {
     double s[3];
     coreBiotSavartSumSoA(ff, x, s);
@@ -254,7 +254,7 @@ inline void coreBiotSavartVelocityTree(const FlowField &ff, const double x[3], d
   const int bucket = tree.segments <= kSwirlTreeMinSegments ? tree.leaves : kSwirlBucket;
   const double eta = ff.swirlTolerance;
   const double openScale = (rt * rt) / (eta * eta);
-  const double scale = -ff.circulation / (4.0 * 3.14159265358979323846);
+  const double scale = -ff.circulation / (4.0 * kPi);
   double b = 0.0;
   double s[3];
   treeBiotSavart(tree, x, ff.delta2, openScale, bucket, -1, -1, s, bound ? &b : nullptr);
@@ -303,7 +303,7 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
   const double vz = ff.alpha / rt;
   double vt;
   if (ff.swirl == kSwirlLocal) {
-    vt = ff.circulation / (2.0 * 3.14159265358979323846 * rt);
+    vt = ff.circulation / (2.0 * kPi * rt);
   } else {
     const double x[3] = {px, py, pz};
     double vb[3];

@@ -11,8 +11,6 @@ namespace tf {
 
 namespace {
 
-const double kPi = std::acos(-1.0);
-
 struct PresetEntry {
   ProfilePreset preset;
   const char *name;

@@ -16,7 +16,6 @@ namespace tf {
 
 namespace {
 
-constexpr double kTwoPi = 6.28318530717958647692;
 /// Round-off allowance of the lifetime test, as a fraction of dt (Particles.h, rule 1a).
 constexpr double kAgeTolerance = 1e-3;
 /// Thresholds tried per round of the cap's id search in a partitioned run (one global sum of
@@ -455,7 +454,7 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
       double u[2];
       counterUniform2(seed, key, std::uint32_t(i), 0, u);
       const double rho = radius * std::sqrt(u[0]);
-      const double theta = kTwoPi * u[1];
+      const double theta = 2.0 * kPi * u[1];
       Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
       double zs = 0.0, ns[3];
       if (terrain_ && terrainHeightAt(*terrain_, p.x, p.y, zs, ns))
@@ -493,7 +492,7 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     Vec3 e1, e2;
     orthonormalBasis(tangent, e1, e2);
     const double rho = k * profileRadiusAt(flow, s) * std::sqrt(u01[1]);
-    const double theta = kTwoPi * u23[0];
+    const double theta = 2.0 * kPi * u23[0];
     const Vec3 p =
         Vec3(c[0], c[1], c[2]) + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
     x_[w] = p.x;

@@ -260,7 +260,7 @@ std::vector<Vec3> funnelSteps(const TerrainSurface &t, std::size_t n) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Vec3> s;
   for (std::size_t k = 0; k < n; ++k) {
-    const double r = 200.0 * std::sqrt(u(rng)), th = 6.283185307179586 * u(rng);
+    const double r = 200.0 * std::sqrt(u(rng)), th = 2.0 * kPi * u(rng);
     const double x = r * std::cos(th), y = r * std::sin(th);
     double z;
     Vec3 nn;

@@ -17,8 +17,6 @@ using namespace tf;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 /// The ground far below: free flight.
 PlaneSurface farGround() {
   GroundPlane p;

@@ -16,8 +16,6 @@ using namespace tf;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 SolidsSettings quiet() {
   SolidsSettings s;
   s.source = SolidsSource::House;

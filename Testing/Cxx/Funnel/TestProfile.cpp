@@ -19,10 +19,9 @@ using tf::ProfileKeyframes;
 using tf::ProfilePreset;
 using tf::ProfileSpline;
 using tf::Vec2;
+using tf::kPi;
 
 namespace {
-
-const double kPi = std::acos(-1.0);
 
 /// Runs f, expects a tf::Error whose message contains `needle`.
 void expectError(const std::function<void()> &f, const std::string &needle) {

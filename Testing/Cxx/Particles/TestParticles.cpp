@@ -32,8 +32,6 @@ using namespace tf;
 
 namespace {
 
-constexpr double kPiTest = 3.14159265358979323846;
-
 // ---------------------------------------------------------------------------------------
 // Analytic flows. They read their parameters from FlowField members (documented per flow),
 // take the core's first vertex c as their centre and report r, z about the vertical line
@@ -82,7 +80,7 @@ struct SwirlUpdraftFlow {
   static FlowSample sample(const FlowField &f, double x, double y, double z) {
     const double dx = x - f.core[0], dy = y - f.core[1];
     const double rt2 = dx * dx + dy * dy + f.deltaF2;
-    const double vt = f.circulation / (2.0 * 3.14159265358979323846 * rt2);
+    const double vt = f.circulation / (2.0 * kPi * rt2);
     const double vr = -0.1 * f.alpha / rt2;
     return axialSample(f, x, y, z, vr * dx - vt * dy, vr * dy + vt * dx, f.alpha / std::sqrt(rt2));
   }
@@ -928,7 +926,7 @@ TEST(Funnel, SwirlOrbitIsSecondOrder) {
   const double sense = seed.x * s0.velocity[1] - seed.y * s0.velocity[0] > 0 ? 1.0 : -1.0;
   const double omega =
       sense * std::hypot(s0.velocity[0], s0.velocity[1]) / r0; // about +z
-  const double T = 2.0 * kPiTest / std::abs(omega) * 0.75; // three quarters of a turn
+  const double T = 2.0 * kPi / std::abs(omega) * 0.75; // three quarters of a turn
   auto error = [&](int steps) {
     ParticleSystem ps(settings(1, 100000, 1e6), funnelFlowKernels());
     for (int n = 0; n < steps; ++n)

@@ -20,8 +20,6 @@ using namespace tf;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // z = A sin(kx) cos(ky). Its Hessian [[p, q], [q, p]] (p = −A k² sin kx cos ky,
 // q = −A k² cos kx sin ky) has eigenvalues p ± q, so its spectral norm is at most M = A k².
 struct Sine {
