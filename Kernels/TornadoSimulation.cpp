@@ -254,14 +254,6 @@ void TornadoSimulation::resetBodies() {
   }
 }
 
-void TornadoSimulation::setGroundSurface(std::shared_ptr<const GroundSurface> ground) {
-  if (!ground)
-    throw Error("ground surface: null");
-  ground_ = std::move(ground);
-  checkpoints_.clear();
-  reset();
-}
-
 void TornadoSimulation::setDebrisPoints(std::vector<Vec3> points) {
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!std::isfinite(points[i].x) || !std::isfinite(points[i].y) || !std::isfinite(points[i].z))

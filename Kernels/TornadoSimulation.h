@@ -80,22 +80,16 @@ public:
   /// a .csv; tf::Error naming terrain.file for another format (read those with the VTK layer).
   static std::shared_ptr<const TerrainSurface> loadTerrain(const Scene &scene);
 
-  /// The ground as a surface (the plane, or the terrain).
-  const GroundSurface &ground() const { return *ground_; }
   /// The heightfield terrain, or null for a plane.
   const TerrainSurface *terrain() const { return terrain_.get(); }
 
   const Scene &scene() const { return scene_; }
   int frameCount() const { return scene_.time.frames; }
-  int substepsPerFrame() const { return substeps_; }
-  double frameTime(int frame) const { return frame * scene_.time.frameInterval; }
   /// The frame whose time is nearest to t, within [0, frames − 1].
   int frameAt(double t) const;
 
   long step() const { return step_; }
   double time() const { return double(step_) * dt_; }
-  /// The current frame, when the state sits on one (−1 between frames, after an abort).
-  int frame() const { return step_ % substeps_ == 0 ? int(step_ / substeps_) : -1; }
 
   /// Back to t = 0 (checkpoints are kept).
   void reset();
@@ -146,10 +140,9 @@ public:
   /// solids.source "none").
   const DebrisSystem *debris() const { return debris_.get(); }
   const SolidsSystem *solids() const { return solids_.get(); }
-  /// The ground the debris and the solids collide with.
+  /// The ground as a surface (the plane, or the terrain); the debris and the solids collide
+  /// with it.
   const GroundSurface &groundSurface() const { return *ground_; }
-  /// Replaces the ground surface (a terrain) for the debris and the solids; restarts the run.
-  void setGroundSurface(std::shared_ptr<const GroundSurface> ground);
   /// Debris at these points instead of the emission disk (an input point set): a point within
   /// 1 mm of the ground rests on it, a point above it starts falling from rest. Restarts.
   void setDebrisPoints(std::vector<Vec3> points);
