@@ -254,14 +254,6 @@ void TornadoSimulation::resetBodies() {
   }
 }
 
-void TornadoSimulation::setGroundSurface(std::shared_ptr<const GroundSurface> ground) {
-  if (!ground)
-    throw Error("ground surface: null");
-  ground_ = std::move(ground);
-  checkpoints_.clear();
-  reset();
-}
-
 void TornadoSimulation::setDebrisPoints(std::vector<Vec3> points) {
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!std::isfinite(points[i].x) || !std::isfinite(points[i].y) || !std::isfinite(points[i].z))
@@ -345,7 +337,7 @@ const FlowField &TornadoSimulation::flow() {
   if (flowStep_ != step_) {
     flow_ = makeFlowField(flowStorage_, core_, dynamics_.params(), scene_.funnel, profile_,
                           time());
-    // The particles' "biot_savart" swirl by the segment tree (SPEC §8; error bound and its
+    // The particles' "biot_savart" swirl by the segment tree (theory.md §8.2; error bound and its
     // test: FunnelFlow.h, TestAcceleration).
     flow_.swirlTolerance = kSimulationSwirlTolerance;
     flowStep_ = step_;

@@ -1,4 +1,4 @@
-// TwisterForge engine: the regularized Biot–Savart law of a straight vortex segment (SPEC §2).
+// TwisterForge engine: the regularized Biot–Savart law of a straight vortex segment (theory.md §2).
 //
 // Rosenhead–Moore kernel, integrated exactly along a straight segment A→B (length ℓ, unit
 // tangent t). For a point p, with r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²:
@@ -16,8 +16,6 @@
 #include <cstddef>
 
 namespace tf {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// Velocity induced at p by the straight segment A→B of circulation gamma, regularization δ².
 inline Vec3 segmentVelocity(const Vec3 &p, const Vec3 &a, const Vec3 &b, double gamma,

@@ -1,4 +1,4 @@
-// Tests of the particles (SPEC §4, §8): the counter-based generator, the step rules
+// Tests of the particles (theory.md §4, §8): the counter-based generator, the step rules
 // (counts, cap, ids, domain, seeding), RK2 order, thread/executor independence, memory.
 //
 // Most tests run the particle loops on small analytic flows (below), instantiated here with
@@ -32,8 +32,6 @@
 using namespace tf;
 
 namespace {
-
-constexpr double kPiTest = 3.14159265358979323846;
 
 // ---------------------------------------------------------------------------------------
 // Analytic flows. They read their parameters from FlowField members (documented per flow),
@@ -83,7 +81,7 @@ struct SwirlUpdraftFlow {
   static FlowSample sample(const FlowField &f, double x, double y, double z) {
     const double dx = x - f.core[0], dy = y - f.core[1];
     const double rt2 = dx * dx + dy * dy + f.deltaF2;
-    const double vt = f.circulation / (2.0 * 3.14159265358979323846 * rt2);
+    const double vt = f.circulation / (2.0 * kPi * rt2);
     const double vr = -0.1 * f.alpha / rt2;
     return axialSample(f, x, y, z, vr * dx - vt * dy, vr * dy + vt * dx, f.alpha / std::sqrt(rt2));
   }
@@ -810,7 +808,7 @@ TEST(Particles, MemoryPerParticle) {
   // x, y, z, age (4 doubles), id (int64), the persistent hint (int32 segment + float bound).
   static_assert(sizeof(ParticleHint) == 8, "the hint is 8 bytes");
   EXPECT_EQ(ParticleSystem::stateBytesPerParticle(), 48u);
-  EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // SPEC §8
+  EXPECT_LE(ParticleSystem::stateBytesPerParticle(), 64u); // theory.md §8.1
   ParticleSystem ps(settings(10, 150000, 30.0), makeParticleFlowKernels<StillFlow>());
   EXPECT_EQ(ps.capacity(), 150000u);
   EXPECT_LE(ps.stateBytes(), 64u * ps.capacity());
@@ -934,7 +932,7 @@ TEST(Funnel, SwirlOrbitIsSecondOrder) {
   const double sense = seed.x * s0.velocity[1] - seed.y * s0.velocity[0] > 0 ? 1.0 : -1.0;
   const double omega =
       sense * std::hypot(s0.velocity[0], s0.velocity[1]) / r0; // about +z
-  const double T = 2.0 * kPiTest / std::abs(omega) * 0.75; // three quarters of a turn
+  const double T = 2.0 * kPi / std::abs(omega) * 0.75; // three quarters of a turn
   auto error = [&](int steps) {
     ParticleSystem ps(settings(1, 100000, 1e6), funnelFlowKernels());
     for (int n = 0; n < steps; ++n)
@@ -948,7 +946,7 @@ TEST(Funnel, SwirlOrbitIsSecondOrder) {
 }
 
 TEST(Funnel, ParticlesStayOnTheirStreamSurface) {
-  // With updraft, the funnel surfaces r = f(z) + c are stream surfaces (SPEC §3): Ψ is
+  // With updraft, the funnel surfaces r = f(z) + c are stream surfaces (theory.md §3): Ψ is
   // constant along a trajectory up to the RK2 error, which falls by ≥ 3× when dt halves.
   // Only particles seeded at r >= 8 m are compared: nearer the axis the swirl turns them by
   // more than a radian per step, outside RK2's asymptotic range.

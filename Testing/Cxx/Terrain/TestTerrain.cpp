@@ -1,4 +1,4 @@
-// The terrain (SPEC §2, §4, §5): the TIN's height and normal queries against an analytic
+// The terrain (theory.md §2, §4, §5): the TIN's height and normal queries against an analytic
 // surface within the triangulation's own error bound (computed here, not assumed), the flat
 // view against Embree, simplification to a stated vertical error, the core on a flat height
 // field against the plane terrain, the image in a tilted plane, the base and the particles over
@@ -19,8 +19,6 @@
 using namespace tf;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // z = A sin(kx) cos(ky). Its Hessian [[p, q], [q, p]] (p = −A k² sin kx cos ky,
 // q = −A k² cos kx sin ky) has eigenvalues p ± q, so its spectral norm is at most M = A k².
