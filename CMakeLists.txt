@@ -47,6 +47,9 @@ find_package(CGAL REQUIRED)
 # double-precision build (bullet-float64.pc: -DBT_USE_DOUBLE_PRECISION, the *-float64 libraries).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+# The command-line flags of twisterforge and twisterforge-bench (Kernels/Tools/Flags.h): CLI11,
+# header-only (Debian's libcli11-dev).
+find_package(CLI11 CONFIG REQUIRED)
 
 add_subdirectory(Kernels)
 

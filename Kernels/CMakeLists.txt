@@ -61,3 +61,6 @@ if(BUILD_TESTING AND TWISTERFORGE_OFFLOAD_ENABLED)
     target_link_options(TwisterForgeKernelsHostOnly PUBLIC -foffload=disable)
   endif()
 endif()
+
+# The engine's tools: the bench and the command-line flags (TwisterForgeTools).
+add_subdirectory(Tools)

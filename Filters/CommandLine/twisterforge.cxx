@@ -2,11 +2,18 @@
 //
 //   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]
 //                    [--overwrite] [--quiet]
+//   twisterforge bench [options]   (the engine tool Kernels/Tools/Bench.h)
 //
-// Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame and
-// DIR/tornado.pvd, the time series ParaView opens (parts 0, 1, 2 of each time step); a scene
-// with debris adds DIR/debris_NNNN.vtp (part 3), one with solids DIR/solids_NNNN.vtp (part 4);
-// and DIR/terrain.vtp once (the ground: the heightfield's TIN or a square of the plane).
+// The flags are parsed by CLI11 (Kernels/Tools/Flags.h): every valued flag as `--flag VALUE`
+// or `--flag=VALUE`; `--help` after the program or a subcommand prints its usage and exits 0;
+// a usage error (an unknown flag, a bad value: the flag and its allowed range) exits 2.
+//
+// Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame, a scene
+// with debris DIR/debris_NNNN.vtp, one with solids DIR/solids_NNNN.vtp, and DIR/terrain.vtp
+// once (the ground: the heightfield's TIN or a square of the plane); and DIR/tornado.pvd, the
+// time series ParaView opens. Its parts are the Tornado source's output ports, by number and
+// name (kPorts): 0 Core, 1 Particles, 2 Funnel, 5 Terrain (the one terrain.vtp at every time
+// step), 6 Debris, 7 Solids; ports 3 Glyphs and 4 Profile (a table) are not written.
 // Frames are written into a temporary folder inside DIR and moved into place only when the
 // whole run has succeeded: on any error the program prints the message, exits non-zero and
 // leaves no frames behind. Each file is moved by one rename (atomic), the collection last; a
@@ -14,10 +21,10 @@
 // refused unless --overwrite (Documentation/reliability.md, "Atomic output").
 #include "vtkTwisterForgeConvert.h"
 
-#include "CommandLineFlags.h"
-
 #include "Error.h"
 #include "Scene/Scene.h"
+#include "Tools/Bench.h"
+#include "Tools/Flags.h"
 #include "TornadoSimulation.h"
 
 #include <vtkNew.h>
@@ -50,25 +57,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char *kUsage =
-  "usage: twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]\n"
-  "                        [--overwrite] [--quiet]\n"
-  "       twisterforge bench [options]   (throughput, SPEC §8: twisterforge bench --help)\n"
-  "       twisterforge --help | --version\n"
-  "\n"
-  "  run        simulate the scene and write DIR/core_NNNN.vtp, particles_NNNN.vtp and\n"
-  "             funnel_NNNN.vtp for every frame (and debris_NNNN.vtp, solids_NNNN.vtp\n"
-  "             when the scene has debris or solids), DIR/tornado.pvd, a time series\n"
-  "             that ParaView opens, and DIR/terrain.vtp (the ground) once\n"
-  "  --out      output folder (created if needed); one that holds another run's output\n"
-  "             (tornado.pvd or *_NNNN.vtp) is refused unless --overwrite is given\n"
-  "  --overwrite  replace the run in DIR: its files that the new run does not write are\n"
-  "             removed, once the new run has succeeded\n"
-  "  --frames   number of frames to write, overriding time.frames (>= 1)\n"
-  "  --threads  OpenMP threads (>= 1; default: all cores)\n"
-  "  --device   where the particle kernels run: auto, cpu or gpu, overriding\n"
-  "             particles.device\n"
-  "  --quiet    no progress output\n";
+constexpr const char *kRunSynopsis =
+  "twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]\n"
+  "                        [--overwrite] [--quiet]\n";
 
 struct Options {
   std::string scene;
@@ -83,53 +74,35 @@ struct Options {
 // More OpenMP threads than this is a typo, not a machine (and would exhaust the process limits).
 constexpr int kMaxThreads = 1024;
 
-// A usage error: printed with the usage text, exit code 2.
-using tfcli::UsageError;
-
-int parsePositive(const std::string &flag, const std::string &value) {
-  return int(tfcli::parseInteger(flag, value, 1, 1000000));
-}
-
-Options parseArguments(const std::vector<std::string> &args) {
-  if (args.empty())
-    throw UsageError("missing command");
-  if (args[0] != "run")
-    throw UsageError("unknown command \"" + args[0] + "\"");
-  Options o;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string &a = args[i];
-    auto value = [&]() -> const std::string & { return tfcli::flagValue(args, i); };
-    if (a == "--out")
-      o.out = value();
-    else if (a == "--frames")
-      o.frames = parsePositive(a, value());
-    else if (a == "--threads") {
-      o.threads = parsePositive(a, value());
-      if (o.threads > kMaxThreads)
-        throw UsageError("--threads must be an integer in [1, " + std::to_string(kMaxThreads) +
-                         "], got " + std::to_string(o.threads));
-    }
-    else if (a == "--device") {
-      o.device = value();
-      if (o.device != "auto" && o.device != "cpu" && o.device != "gpu")
-        throw UsageError("--device must be auto, cpu or gpu, got \"" + o.device + "\"");
-    }
-    else if (a == "--quiet")
-      o.quiet = true;
-    else if (a == "--overwrite")
-      o.overwrite = true;
-    else if (!a.empty() && a[0] == '-')
-      throw UsageError("unknown option \"" + a + "\"");
-    else if (o.scene.empty())
-      o.scene = a;
-    else
-      throw UsageError("more than one scene file given (\"" + o.scene + "\", \"" + a + "\")");
-  }
-  if (o.scene.empty())
-    throw UsageError("missing SCENE.json");
-  if (o.out.empty())
-    throw UsageError("missing --out DIR");
-  return o;
+void addRunFlags(CLI::App &app, Options &o) {
+  using namespace tf::tools;
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); // the last wins
+  tf::tools::setUsage(
+      app, kRunSynopsis,
+      "Simulate the scene and write DIR/core_NNNN.vtp, particles_NNNN.vtp and funnel_NNNN.vtp "
+      "for every frame (and debris_NNNN.vtp, solids_NNNN.vtp when the scene has debris or "
+      "solids), DIR/terrain.vtp (the ground) once, and DIR/tornado.pvd, a time series that "
+      "ParaView opens, its parts numbered and named as the Tornado source's output ports "
+      "(0 Core, 1 Particles, 2 Funnel, 5 Terrain, 6 Debris, 7 Solids). On any error nothing "
+      "is written (Documentation/reliability.md).");
+  app.add_option("SCENE.json", o.scene, "the scene file (Documentation/scene-file.md)")
+      ->required()
+      ->type_name("");
+  app.add_option("--out", o.out,
+                 "output folder (created if needed); one that holds another run's output "
+                 "(tornado.pvd or *_NNNN.vtp) is refused unless --overwrite is given")
+      ->required()
+      ->type_name("DIR");
+  app.add_flag("--overwrite", o.overwrite,
+               "replace the run in DIR: its files that the new run does not write are removed, "
+               "once the new run has succeeded");
+  addInteger(app, "--frames", o.frames, 1, 1000000,
+             "number of frames to write, overriding time.frames");
+  addInteger(app, "--threads", o.threads, 1, kMaxThreads, "OpenMP threads (default: all cores)");
+  addChoice(app, "--device", o.device, {"auto", "cpu", "gpu"},
+            "where the particle kernels run, overriding particles.device")
+      ->type_name("D");
+  app.add_flag("--quiet", o.quiet, "no progress output");
 }
 
 // Progress on stderr: rewritten in place on a terminal, a line per tenth otherwise.
@@ -183,9 +156,15 @@ void writePolyData(vtkPolyData *data, const fs::path &path) {
     throw tf::Error("cannot write \"" + path.string() + "\"");
 }
 
+// The Tornado source's output ports (Plugin/TwisterForge.xml): the .pvd's parts carry their
+// numbers and names (ParaView's PVD reader names its blocks by the `name` attribute).
+constexpr int kCorePort = 0, kParticlesPort = 1, kFunnelPort = 2, kTerrainPort = 5,
+              kDebrisPort = 6, kSolidsPort = 7;
+
 struct CollectionItem {
   double time;
-  int part;
+  int part;        // the source's output port
+  std::string name; // the port's name
   std::string file;
 };
 
@@ -197,7 +176,7 @@ void writeCollection(const fs::path &path, const std::vector<CollectionItem> &it
   pvd << std::setprecision(17);
   for (const CollectionItem &item : items)
     pvd << "    <DataSet timestep=\"" << item.time << "\" group=\"\" part=\"" << item.part
-        << "\" file=\"" << item.file << "\"/>\n";
+        << "\" name=\"" << item.name << "\" file=\"" << item.file << "\"/>\n";
   pvd << "  </Collection>\n</VTKFile>\n";
   pvd.close();
   if (!pvd)
@@ -330,49 +309,63 @@ int run(const Options &o) {
 
   const int frames = simulation.frameCount();
   const int digits = std::max(4, int(std::to_string(frames - 1).size()));
-  std::vector<CollectionItem> written;
+  std::vector<CollectionItem> collection; // the .pvd's entries
+  std::vector<std::string> written;        // the frame files, each once
   Progress progress(frames, o.quiet);
   try {
     vtkNew<vtkPolyData> data;
     using Converter = void (*)(tf::TornadoSimulation &, vtkPolyData *);
-    const std::pair<const char *, Converter> outputs[] = {
-      {"core", tfvtk::CoreToPolyData},
-      {"particles", tfvtk::ParticlesToPolyData},
-      {"funnel", tfvtk::FunnelToPolyData},
-      {"debris", tfvtk::DebrisToPolyData},
-      {"solids", tfvtk::SolidsToPolyData},
+    struct Output {
+      const char *prefix; // the frame files' prefix
+      int port;
+      const char *name;
+      Converter convert;
+      bool enabled;
     };
-    const int parts = simulation.hasFunnel() ? 5 : 1;
+    const bool funnel = simulation.hasFunnel();
+    const Output outputs[] = {
+      {"core", kCorePort, "Core", tfvtk::CoreToPolyData, true},
+      {"particles", kParticlesPort, "Particles", tfvtk::ParticlesToPolyData, funnel},
+      {"funnel", kFunnelPort, "Funnel", tfvtk::FunnelToPolyData, funnel},
+      {"debris", kDebrisPort, "Debris", tfvtk::DebrisToPolyData,
+       funnel && simulation.debris() != nullptr},
+      {"solids", kSolidsPort, "Solids", tfvtk::SolidsToPolyData,
+       funnel && simulation.solids() != nullptr},
+    };
     tfvtk::TerrainToPolyData(simulation, data);
     writePolyData(data, staging / "terrain.vtp");
     for (int k = 0; k < frames; ++k) {
       if (!simulation.advanceTo(k, [](double) { return gSignal == 0; }))
         throwIfInterrupted();
-      for (int part = 0; part < parts; ++part) {
-        if ((part == 3 && !simulation.debris()) || (part == 4 && !simulation.solids()))
+      for (const Output &output : outputs) {
+        if (!output.enabled)
           continue;
         throwIfInterrupted();
-        outputs[part].second(simulation, data);
-        const std::string name = frameName(outputs[part].first, k, digits);
+        output.convert(simulation, data);
+        const std::string name = frameName(output.prefix, k, digits);
         writePolyData(data, staging / name);
-        written.push_back({simulation.time(), part, name});
+        written.push_back(name);
+        collection.push_back({simulation.time(), output.port, output.name, name});
+        if (output.port == kFunnelPort) // the ports in order: the ground, static, after the funnel
+          collection.push_back({simulation.time(), kTerrainPort, "Terrain", "terrain.vtp"});
       }
+      if (!funnel)
+        collection.push_back({simulation.time(), kTerrainPort, "Terrain", "terrain.vtp"});
       progress.frameDone(k + 1);
     }
-    writeCollection(staging / "tornado.pvd", written);
+    writeCollection(staging / "tornado.pvd", collection);
     throwIfInterrupted();
     // Everything is on disk: move it into place, each file by one rename (atomic: a reader
     // sees the old file or the new one, never a part), the collection last.
-    for (const CollectionItem &item : written)
-      fs::rename(staging / item.file, out / item.file);
+    for (const std::string &file : written)
+      fs::rename(staging / file, out / file);
     fs::rename(staging / "terrain.vtp", out / "terrain.vtp");
     fs::rename(staging / "tornado.pvd", out / "tornado.pvd");
     fs::remove_all(staging);
     // --overwrite: the previous run's files this run did not replace go, now that it succeeded.
     for (const std::string &name : previous) {
       const bool replaced = name == "tornado.pvd" || name == "terrain.vtp" ||
-                            std::any_of(written.begin(), written.end(),
-                                        [&name](const CollectionItem &item) { return item.file == name; });
+                            std::find(written.begin(), written.end(), name) != written.end();
       if (!replaced)
         fs::remove(out / name, ec);
     }
@@ -388,35 +381,47 @@ int run(const Options &o) {
 
 } // namespace
 
-// The bench subcommand (Bench.cxx).
-int twisterforgeBench(const std::vector<std::string> &args);
-
 int main(int argc, char *argv[]) {
-  std::vector<std::string> args(argv + 1, argv + argc);
-  if (!args.empty() && args[0] == "bench")
-    return twisterforgeBench(args);
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    std::cout << kUsage;
-    return 0;
+  CLI::App app("", "twisterforge");
+  tf::tools::setUsage(app,
+                      "twisterforge run SCENE.json --out DIR [options]\n"
+                      "       twisterforge bench [options]\n"
+                      "       twisterforge --help | --version | run --help | bench --help",
+                      "Run a TwisterForge scene from the command line (run), or measure the "
+                      "engine's throughput (bench).");
+  app.set_version_flag("--version", "twisterforge " TWISTERFORGE_VERSION);
+  app.require_subcommand(1);
+  Options options;
+  CLI::App *runCommand = app.add_subcommand("run", "simulate a scene and write its frames and a .pvd");
+  addRunFlags(*runCommand, options);
+  tf::tools::BenchOptions benchOptions;
+  CLI::App *bench = app.add_subcommand("bench", "");
+  tf::tools::addBenchFlags(*bench, benchOptions, "twisterforge bench");
+
+  // A first word that is neither a subcommand nor a flag of the program itself: name it (CLI11
+  // would only say that a subcommand is required).
+  if (argc > 1) {
+    const std::string first = argv[1];
+    if (first != "run" && first != "bench" && first != "-h" && first != "--help" &&
+        first != "--version") {
+      std::cerr << "twisterforge: unknown " << (first[0] == '-' ? "option" : "command") << " \""
+                << first << "\" (the commands: run, bench)\n\n"
+                << app.help();
+      return 2;
+    }
   }
-  if (!args.empty() && args[0] == "--version") {
-    std::cout << "twisterforge " << TWISTERFORGE_VERSION << "\n";
-    return 0;
-  }
+  const int status = tf::tools::parseCommandLine(app, argc, argv);
+  if (status >= 0)
+    return status;
+  const char *const program = bench->parsed() ? "twisterforge bench" : "twisterforge";
   try {
-    return run(parseArguments(args));
-  } catch (const UsageError &e) {
-    std::cerr << "twisterforge: " << e.what() << "\n\n" << kUsage;
-    return 2;
+    return bench->parsed() ? tf::tools::runBench(benchOptions) : run(options);
   } catch (const Interrupted &e) {
-    std::cerr << "twisterforge: interrupted by signal " << e.signal
+    std::cerr << program << ": interrupted by signal " << e.signal
               << "; the output folder was left as it was\n";
     return 128 + e.signal;
-  } catch (const tf::Error &e) {
-    std::cerr << "twisterforge: error: " << e.what() << "\n";
-    return 1;
   } catch (const std::exception &e) {
-    std::cerr << "twisterforge: error: " << e.what() << "\n";
+    std::cerr << program << ": error: " << e.what() << "\n";
     return 1;
   }
 }

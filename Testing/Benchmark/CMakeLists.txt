@@ -1,9 +1,10 @@
-# Benchmarks (SPEC §8). Built, never run by ctest: timings do not belong in unit tests.
-#   twisterforge-bench   the `twisterforge bench` subcommand without VTK (Bench.cxx), for
-#                        builds without ParaView (scripts/gpu-check.sh)
+# Benchmarks (Documentation/performance.md). Built, never run by ctest: timings do not belong
+# in unit tests.
+#   twisterforge-bench   the `twisterforge bench` subcommand without VTK (the engine tool
+#                        Kernels/Tools/Bench.h), for builds without ParaView (scripts/gpu-check.sh)
 #   TwisterForgeBenchmarks  Google Benchmark suite of the kernels (scripts/bench.sh)
-add_executable(twisterforge-bench BenchMain.cpp "${PROJECT_SOURCE_DIR}/Filters/CommandLine/Bench.cxx")
-target_link_libraries(twisterforge-bench PRIVATE TwisterForgeKernels)
+add_executable(twisterforge-bench BenchMain.cpp)
+target_link_libraries(twisterforge-bench PRIVATE TwisterForgeTools)
 twisterforge_warnings(twisterforge-bench)
 twisterforge_enable_offload(twisterforge-bench)
 

@@ -1,20 +1,15 @@
-// twisterforge bench — throughput of the particle step and of the core step (SPEC §8).
+// The bench (Bench.h): throughput of the particle step and of the core step
+// (Documentation/performance.md), `twisterforge bench` and twisterforge-bench.
 //
-//   twisterforge bench [--particles N] [--segments M] [--steps K] [--warmup W]
-//                      [--swirl local|biot_savart|scene] [--tolerance ETA | --exact]
-//                      [--device cpu|gpu] [--threads T] [--scene SCENE.json]
-//                      [--seeds FILE --dt DT --out FILE] [--compare-host]
-//
-// Plain C++ on the engine (no VTK), so that the same file also builds the standalone
-// twisterforge-bench of Testing/Benchmark (a build without ParaView, e.g. on a GPU machine).
-//
-// Set-up. The core is the scene's (default: the rope tornado of Data/scenes/default.json)
-// resampled into M segments, its core radius a = core_radius_fraction × L capped at ℓ/10 (so
-// that thousands of segments still have ℓ >> a); the funnel is the scene's at t = 0, the swirl
-// mode and the Biot–Savart tolerance η (FlowField::swirlTolerance; 0 = exact) from the flags.
-// N particles are seeded at once, uniformly in the funnel tube r < f(z) around a uniformly
-// random arc length (ParticleSystem's "core" emission, one step of N: no seeding ramp); or
-// read from --seeds (one "x y z" or "x,y,z" per line).
+// Set-up. The scene is tf::defaultScene() (Kernels/Scene/Scene.h: the defaults every scene
+// file starts from), or --scene FILE; the bench only adds its synthetic load to it. The core
+// is the scene's resampled into M segments (--segments; default the scene's core.segments),
+// its core radius a = core_radius_fraction x L capped at l/10 (so that thousands of segments
+// still have l >> a); the funnel is the scene's at t = 0, the swirl mode and the Biot-Savart
+// tolerance eta (FlowField::swirlTolerance; 0 = exact) from the flags. N particles
+// (--particles, not the scene's particle settings) are seeded at once, uniformly in the funnel
+// tube r < f(z) around a uniformly random arc length (ParticleSystem's "core" emission, one
+// step of N: no seeding ramp); or read from --seeds (one "x y z" or "x,y,z" per line).
 //
 // Measured, each K times after W warm-up steps, with the median reported:
 //   particle step  = the flow snapshot (makeFlowField: profile table, span coefficients,
@@ -25,17 +20,19 @@
 //   core step      = one FilamentDynamics::step (RK4 of the self-induced motion, image and
 //                    LIA, ends on the ground, remeshing check) of the M-segment core.
 // Printed: one line of key=value pairs, among them particle_steps_per_s = N / median particle
-// step time (wall clock; step_min_ms is the fastest step), cpu_ms_per_step (the median CPU time of a step summed over all
-// threads: what the step costs when the cores are not shared with other programs is about
-// cpu_ms_per_step / threads), core_step_ms (median; core_step_min_ms the fastest) and
-// bytes_per_particle (ParticleSystem's state per
-// particle).
+// step time (wall clock; step_min_ms is the fastest step), cpu_ms_per_step (the median CPU
+// time of a step summed over all threads: what the step costs when the cores are not shared
+// with other programs is about cpu_ms_per_step / threads), core_step_ms (median;
+// core_step_min_ms the fastest) and bytes_per_particle (ParticleSystem's state per particle).
 //
 // --seeds/--dt/--out (the peer comparison, scripts/peer_compare.py): advect the given seeds K
 // steps of DT through the static core's flow and write the final positions ("x y z" lines).
 // --compare-host: also advect on the host executor from the same start and print the largest
 // position difference (the GPU check of scripts/gpu-check.sh).
-#include "CommandLineFlags.h"
+#include "Tools/Bench.h"
+
+#include "Tools/Flags.h"
+
 #include "Core/CurveResampling.h"
 #include "Error.h"
 #include "Core/Filament.h"
@@ -62,141 +59,12 @@
 #include <string>
 #include <vector>
 
+namespace tf {
+namespace tools {
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-struct BenchOptions {
-  long particles = 150000;
-  int segments = 0; // 0: the scene's core.segments (64 for the built-in scene)
-  int steps = 20;
-  int warmup = 3;
-  tf::SwirlMode swirl = tf::SwirlMode::BiotSavart;
-  double tolerance = 5e-4;
-  std::string device = "cpu";
-  int threads = 0;
-  std::string scene;
-  std::string seeds;
-  std::string out;
-  double dt = 0.0; // 0: the scene's time.dt
-  bool compareHost = false;
-  bool baseline = false; // --no-accel: the snapshot without its acceleration arrays
-  bool hints = true;     // --no-hints: no persistent per-particle hints
-  bool movingCore = false; // --moving-core: the core steps (RK4, untimed) between particle steps
-  std::string trajectory;  // --trajectory FILE: positions every `every` steps
-  int every = 1;
-  bool sceneSwirl = false; // --swirl scene: the scene file's funnel.swirl
-};
-
-constexpr const char *kBenchUsage =
-    "usage: twisterforge bench [--particles N] [--segments M] [--steps K] [--warmup W]\n"
-    "                          [--swirl local|biot_savart|scene] [--tolerance ETA | --exact]\n"
-    "                          [--device cpu|gpu] [--threads T] [--scene SCENE.json]\n"
-    "                          [--seeds FILE --dt DT --out FILE] [--compare-host]\n"
-    "                          [--no-accel] [--no-hints] [--moving-core]\n"
-    "                          [--trajectory FILE [--every R]]\n"
-    "\n"
-    "  --particles  particles, all seeded at once (default 150000)\n"
-    "  --segments   core segments (default: the scene's, 64)\n"
-    "  --steps      timed steps after the warm-up (default 20)\n"
-    "  --warmup     untimed steps first (default 3)\n"
-    "  --swirl      funnel swirl mode: local, biot_savart (default) or scene (the scene's)\n"
-    "  --tolerance  Biot-Savart tree tolerance eta relative to G/(2 pi r) (default 5e-4)\n"
-    "  --exact      the exact sum over all segments (eta = 0)\n"
-    "  --device     cpu (host threads) or gpu (OpenMP target offload)\n"
-    "  --threads    host threads (default: OpenMP's)\n"
-    "  --scene      take the core, circulation, funnel and ground from a scene file\n"
-    "  --seeds      advect these points (\"x y z\" lines) instead of seeding\n"
-    "  --dt         particle step (default: the scene's time.dt)\n"
-    "  --out        write the final positions (\"x y z\" lines)\n"
-    "  --compare-host  also run on the host executor and print the largest difference\n"
-    "  --no-accel   the particle step without the snapshot's acceleration arrays (segment\n"
-    "               tree, span coefficients, SoA sums): the plain loops, for comparison\n"
-    "  --no-hints   no persistent per-particle hints (each step's first closest-point\n"
-    "               search starts cold, as before them): the same results, for comparison\n"
-    "  --moving-core  the core moves by its own dynamics between particle steps (its step\n"
-    "               untimed), as in a simulation: the hints' certificates then allow for\n"
-    "               its motion; default: a static core\n"
-    "  --trajectory write the positions at the start and after every R-th step\n"
-    "               (\"step i x y z\" lines; with --seeds)\n";
-
-using tfcli::UsageError;
-using tfcli::parseInteger;
-using tfcli::parseReal;
-
-BenchOptions parseBench(const std::vector<std::string> &args) {
-  BenchOptions o;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string &a = args[i];
-    auto value = [&]() -> const std::string & { return tfcli::flagValue(args, i); };
-    if (a == "--particles")
-      o.particles = parseInteger(a, value(), 1, 200000000);
-    else if (a == "--segments")
-      o.segments = int(parseInteger(a, value(), 1, 1 << 20));
-    else if (a == "--steps")
-      o.steps = int(parseInteger(a, value(), 1, 1000000));
-    else if (a == "--warmup")
-      o.warmup = int(parseInteger(a, value(), 0, 1000000));
-    else if (a == "--swirl" && i + 1 < args.size() && args[i + 1] == "scene") {
-      ++i;
-      o.sceneSwirl = true;
-    } else if (a == "--swirl") {
-      const std::string &v = value();
-      if (v == "local")
-        o.swirl = tf::SwirlMode::Local;
-      else if (v == "biot_savart")
-        o.swirl = tf::SwirlMode::BiotSavart;
-      else
-        throw UsageError("--swirl must be local or biot_savart, got \"" + v + "\"");
-    } else if (a == "--tolerance")
-      o.tolerance = parseReal(a, value(), 0.0);
-    else if (a == "--exact")
-      o.tolerance = 0.0;
-    else if (a == "--device") {
-      o.device = value();
-      if (o.device != "cpu" && o.device != "gpu")
-        throw UsageError("--device must be cpu or gpu, got \"" + o.device + "\"");
-    } else if (a == "--threads")
-      o.threads = int(parseInteger(a, value(), 1, 4096));
-    else if (a == "--scene")
-      o.scene = value();
-    else if (a == "--seeds")
-      o.seeds = value();
-    else if (a == "--out")
-      o.out = value();
-    else if (a == "--dt")
-      o.dt = parseReal(a, value(), 1e-12);
-    else if (a == "--compare-host")
-      o.compareHost = true;
-    else if (a == "--no-accel")
-      o.baseline = true;
-    else if (a == "--no-hints")
-      o.hints = false;
-    else if (a == "--moving-core")
-      o.movingCore = true;
-    else if (a == "--trajectory")
-      o.trajectory = value();
-    else if (a == "--every")
-      o.every = int(parseInteger(a, value(), 1, 1000000));
-    else
-      throw UsageError("unknown option \"" + a + "\"");
-  }
-  return o;
-}
-
-/// The rope tornado of Data/scenes/default.json.
-tf::Scene benchScene() {
-  tf::Scene s = tf::defaultScene();
-  s.time.dt = 0.001;
-  s.core.points = {{0, 0, 0}, {40, 10, 250}, {150, 60, 520}, {210, 140, 800}, {200, 220, 1000}};
-  s.core.circulation = 25000.0;
-  s.core.coreRadiusFraction = 0.0005;
-  s.core.wind = tf::Vec3(8.0, 3.0, 0.0);
-  s.funnel.alpha = 50.0;
-  s.funnel.keyframes = {
-      tf::ProfileKeyframe{0.0, {{0.0, 35.0}, {150.0, 28.0}, {500.0, 40.0}, {1000.0, 90.0}}}};
-  return s;
-}
 
 double median(std::vector<double> v) {
   if (v.empty())
@@ -239,8 +107,8 @@ std::vector<double> readSeeds(const std::string &path) {
   return xyz;
 }
 
-/// The snapshot as it was before SPEC §8's accelerations: linear scans, per-call span
-/// coefficients, the per-segment Biot–Savart loop.
+/// The snapshot without its accelerations (Documentation/performance.md): linear scans,
+/// per-call span coefficients, the per-segment Biot–Savart loop.
 void stripAcceleration(tf::FlowField &flow) {
   flow.spanCoefficients = nullptr;
   flow.curveDeviation = -1.0;
@@ -324,12 +192,14 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
   return out;
 }
 
+} // namespace
+
 int runBench(const BenchOptions &o) {
 #ifdef _OPENMP
   if (o.threads > 0)
     omp_set_num_threads(o.threads);
 #endif
-  const tf::Scene scene = o.scene.empty() ? benchScene() : tf::loadSceneFile(o.scene);
+  const tf::Scene scene = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
   const double dt = o.dt > 0.0 ? o.dt : scene.time.dt;
   const int segments = o.segments > 0 ? o.segments : scene.core.segments;
 
@@ -497,22 +367,92 @@ int runBench(const BenchOptions &o) {
   return 0;
 }
 
+
+namespace {
+
+std::string benchSynopsis(const std::string &program) {
+  const std::string pad(program.size() + 8, ' ');
+  return program + " [--particles N] [--segments M] [--steps K] [--warmup W]\n" + pad +
+         "[--swirl local|biot_savart|scene] [--tolerance ETA | --exact]\n" + pad +
+         "[--device cpu|gpu] [--threads T] [--scene SCENE.json]\n" + pad +
+         "[--seeds FILE --dt DT --out FILE] [--compare-host]\n" + pad +
+         "[--no-accel] [--no-hints] [--moving-core]\n" + pad + "[--trajectory FILE [--every R]]\n";
+}
+
 } // namespace
 
-/// The `bench` subcommand: args[0] == "bench". Returns the exit status.
-int twisterforgeBench(const std::vector<std::string> &args) {
-  for (const std::string &a : args)
-    if (a == "--help" || a == "-h") {
-      std::cout << kBenchUsage;
-      return 0;
-    }
-  try {
-    return runBench(parseBench(args));
-  } catch (const UsageError &e) {
-    std::cerr << "twisterforge bench: " << e.what() << "\n\n" << kBenchUsage;
-    return 2;
-  } catch (const std::exception &e) {
-    std::cerr << "twisterforge bench: error: " << e.what() << "\n";
-    return 1;
-  }
+void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); // the last wins
+  app.description("throughput of the particle step and of the core step");
+  setUsage(app, benchSynopsis(program),
+           "Throughput of the particle step and of the core step (Documentation/performance.md): "
+           "one line of key=value pairs on stdout.\n\n"
+           "The scene: the engine's default scene, tf::defaultScene() (Kernels/Scene/Scene.h: "
+           "the scene whose values every key of a scene file defaults to, "
+           "Documentation/scene-file.md), or the file of --scene. The bench adds only its "
+           "synthetic load: the core resampled into --segments, --particles seeded at once in "
+           "the funnel tube (instead of the scene's particle settings), the swirl mode and "
+           "tolerance, and --dt.");
+  addInteger(app, "--particles", o.particles, 1, 200000000,
+             "particles, all seeded at once (default 150000)");
+  addInteger(app, "--segments", o.segments, 1, 1 << 20,
+             "core segments (default: the scene's core.segments)")
+      ->type_name("M");
+  addInteger(app, "--steps", o.steps, 1, 1000000, "timed steps after the warm-up (default 20)")
+      ->type_name("K");
+  addInteger(app, "--warmup", o.warmup, 0, 1000000, "untimed steps first (default 3)")
+      ->type_name("W");
+  app.add_option_function<std::string>(
+         "--swirl",
+         [&o](const std::string &v) {
+           const std::string mode = parseChoice("--swirl", v, {"local", "biot_savart", "scene"});
+           o.sceneSwirl = mode == "scene";
+           if (mode == "local")
+             o.swirl = tf::SwirlMode::Local;
+           else if (mode == "biot_savart")
+             o.swirl = tf::SwirlMode::BiotSavart;
+         },
+         "funnel swirl mode: local, biot_savart (default) or scene (the scene's funnel.swirl)")
+      ->type_name("local|biot_savart|scene");
+  CLI::Option *tolerance =
+      addReal(app, "--tolerance", o.tolerance, 0.0, false,
+              "Biot-Savart tree tolerance eta relative to G/(2 pi r) (default 5e-4)")
+          ->type_name("ETA");
+  app.add_flag_callback("--exact", [&o]() { o.tolerance = 0.0; },
+                        "the exact sum over all segments (eta = 0)")
+      ->excludes(tolerance);
+  addChoice(app, "--device", o.device, {"cpu", "gpu"},
+            "cpu (host threads, default) or gpu (OpenMP target offload)");
+  addInteger(app, "--threads", o.threads, 1, 4096, "host threads (default: OpenMP's)")
+      ->type_name("T");
+  app.add_option("--scene", o.scene,
+                 "take the core, circulation, funnel and ground from this scene file instead "
+                 "of tf::defaultScene()")
+      ->type_name("SCENE.json");
+  app.add_option("--seeds", o.seeds, "advect these points (\"x y z\" lines) instead of seeding")
+      ->type_name("FILE");
+  addReal(app, "--dt", o.dt, 0.0, true, "particle step, s (default: the scene's time.dt)")
+      ->type_name("DT");
+  app.add_option("--out", o.out, "write the final positions (\"x y z\" lines)")->type_name("FILE");
+  app.add_flag("--compare-host", o.compareHost,
+               "also run on the host executor and print the largest difference");
+  app.add_flag("--no-accel", o.baseline,
+               "the particle step without the snapshot's acceleration arrays (segment tree, "
+               "span coefficients, SoA sums): the plain loops, for comparison");
+  app.add_flag_callback("--no-hints", [&o]() { o.hints = false; },
+                        "no persistent per-particle hints (each step's first closest-point "
+                        "search starts cold): the same results, for comparison");
+  app.add_flag("--moving-core", o.movingCore,
+               "the core moves by its own dynamics between particle steps (its step untimed), "
+               "as in a simulation: the hints' certificates then allow for its motion; "
+               "default: a static core");
+  app.add_option("--trajectory", o.trajectory,
+                 "write the positions at the start and after every R-th step (\"step i x y z\" "
+                 "lines; with --seeds)")
+      ->type_name("FILE");
+  addInteger(app, "--every", o.every, 1, 1000000, "the R of --trajectory (default 1)")
+      ->type_name("R");
 }
+
+} // namespace tools
+} // namespace tf
