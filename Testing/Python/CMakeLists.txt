@@ -77,12 +77,20 @@ endforeach()
 twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
 twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
-foreach(case no_out no_scene frames_zero frames_not_a_number unknown_option unknown_command
-             missing_value threads_too_many
-             bench_particles_zero bench_dt_negative bench_tolerance_nan bench_missing_value
-             bench_unknown_option bench_swirl)
+# Usage errors (CLI11, Kernels/Tools/Flags.h): exit 2, the bad flag named, a bad value with the
+# flag and its allowed range, the (sub)command's usage; --help of each exits 0 with its usage;
+# --flag VALUE and --flag=VALUE write the same run.
+foreach(case no_out no_scene two_scenes frames_zero frames_negative frames_not_a_number
+             threads_not_a_number threads_too_many device unknown_option unknown_command
+             unknown_program_option no_command missing_value
+             bench_particles_zero bench_dt_negative bench_tolerance_nan bench_exact_and_tolerance
+             bench_missing_value bench_unknown_option bench_swirl)
   twisterforge_add_python_test(CLI.Usage.${case} TestTornadoCLI.py cli 120 ARGS usage ${case})
 endforeach()
+foreach(case program program_short run run_after_flags bench bench_short)
+  twisterforge_add_python_test(CLI.Help.${case} TestTornadoCLI.py cli 60 ARGS help ${case})
+endforeach()
+twisterforge_add_python_test(CLI.FlagForms TestTornadoCLI.py cli 180 ARGS flag_forms)
 
 # A screenshot of the rendered core (tube, ground plane) that must not be blank.
 twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB)

@@ -4,13 +4,21 @@
                                         core_0000..0004.vtp + tornado.pvd (and the frames of
                                         the other outputs, particles_/funnel_NNNN.vtp, when
                                         the build writes them), no staging folder, nothing on
-                                        stdout/stderr; the .pvd lists exactly those files and
-                                        opens as one time series of 5 steps whose Core field
-                                        data Time matches
+                                        stdout/stderr; the .pvd lists exactly those files (and
+                                        terrain.vtp at every step), each as the part numbered
+                                        and named as the Tornado source's output port, and
+                                        opens as one time series of 5 steps whose blocks carry
+                                        those names and whose Core field data Time matches
+  TestTornadoCLI.py help CASE           --help of the program, of run and of bench (and -h):
+                                        exit 0, the usage and every flag on stdout
+  TestTornadoCLI.py flag_forms          --out DIR --frames N ... and --out=DIR --frames=N ...
+                                        write the same files, byte for byte
   TestTornadoCLI.py bad_scene CASE      Testing/Data/scenes/bad_CASE.json (or a missing file):
                                         exit 1, "twisterforge: error:" naming the key on
                                         stderr, and no frames in the output folder
-  TestTornadoCLI.py usage CASE          a usage error: exit 2, the usage text, nothing written
+  TestTornadoCLI.py usage CASE          a usage error: exit 2, the message naming the flag
+                                        (and its allowed range for a bad value), the usage text
+                                        of the (sub)command, nothing written
   TestTornadoCLI.py output CASE         the output folder (Documentation/reliability.md): a run
                                         is refused where another run's output lies, unless
                                         --overwrite; --overwrite removes the old run's extra
@@ -38,6 +46,12 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import tftest  # noqa: E402
 from tftest import check, close  # noqa: E402
+
+
+# The Tornado source's output ports (Plugin/TwisterForge.xml) of the files the command line
+# writes: tornado.pvd's part and name of each.
+PORTS = {"core": (0, "Core"), "particles": (1, "Particles"), "funnel": (2, "Funnel"),
+         "terrain": (5, "Terrain"), "debris": (6, "Debris"), "solids": (7, "Solids")}
 
 
 def fresh_folder(name):
@@ -96,15 +110,24 @@ def test_run():
     print("run: wrote %s + tornado.pvd" % ", ".join(
         "%d %s_NNNN.vtp" % (len(n), o) for o, n in sorted(frame_files.items())), flush=True)
 
-    # The collection lists every file, each frame's core as part 0.
+    # The collection lists every file (terrain.vtp at every time step), each as the part
+    # numbered and named as the Tornado source's output port.
     root = ElementTree.parse(os.path.join(out, "tornado.pvd")).getroot()
-    listed = [(d.get("timestep"), d.get("part"), d.get("file")) for d in root.iter("DataSet")]
-    check(sorted(f for _, _, f in listed) ==
-          sorted(f for f in found if f.endswith(".vtp") and f != "terrain.vtp"),
+    listed = [(d.get("timestep"), d.get("part"), d.get("name"), d.get("file"))
+              for d in root.iter("DataSet")]
+    check(sorted(set(f for _, _, _, f in listed)) ==
+          sorted(f for f in found if f.endswith(".vtp")),
           "run: tornado.pvd does not list exactly the written files")
-    cores = [(float(t), f) for t, part, f in listed if f.startswith("core_")]
-    check(all(part == "0" for _, part, f in listed if f.startswith("core_")),
-          "run: the core is not part 0 of the collection")
+    for _, part, name, f in listed:
+        prefix = f.split("_")[0] if f != "terrain.vtp" else "terrain"
+        expected = PORTS.get(prefix)
+        check(expected is not None and (part, name) == (str(expected[0]), expected[1]),
+              "run: %s is listed as part %r named %r, expected the source's port %r"
+              % (f, part, name, expected))
+    timesteps = sorted(set(t for t, _, _, _ in listed))
+    check(all(sum(1 for t2, _, _, f in listed if t2 == t and f == "terrain.vtp") == 1
+              for t in timesteps), "run: terrain.vtp is not listed once at every time step")
+    cores = [(float(t), f) for t, _, _, f in listed if f.startswith("core_")]
 
     scene = tftest.load_scene(tftest.DEFAULT_SCENE)
     interval = scene["time"]["frame_interval"]
@@ -125,6 +148,20 @@ def test_run():
     check([f for _, f in cores] == ["core_%04d.vtp" % k for k in range(frames)] and
           all(close(t, k * interval, 1e-12) for k, (t, _) in enumerate(cores)),
           "tornado.pvd: core_NNNN.vtp are not listed at t = NNNN x frame_interval")
+    # ParaView's PVD reader names the blocks by the `name` attribute, in the parts' order.
+    reader.UpdatePipeline(steps[0])
+    data = servermanager.Fetch(reader)
+    blocks = []
+    if check(data is not None and data.IsA("vtkMultiBlockDataSet"),
+             "tornado.pvd: not a multiblock in ParaView: %r" % data):
+        for i in range(data.GetNumberOfBlocks()):
+            meta = data.GetMetaData(i) if data.HasMetaData(i) else None
+            blocks.append(meta.Get(data.NAME()) if meta is not None and meta.Has(data.NAME())
+                          else None)
+    expected = [name for prefix, (_, name) in sorted(PORTS.items(), key=lambda kv: kv[1][0])
+                if prefix in frame_files or prefix == "terrain"]
+    check(blocks == expected, "tornado.pvd: ParaView's blocks are %r, expected %r"
+          % (blocks, expected))
     previous = None
     for k, time in enumerate(steps):
         reader.UpdatePipeline(time)
@@ -218,46 +255,128 @@ def test_bad_scene(case):
 
 
 def test_usage(case):
-    """A usage error of `run` or `bench`: exit 2, the exact message (CommandLineFlags.h and
-    each subcommand's own checks), the subcommand's usage text, nothing written."""
+    """A usage error of `run` or `bench`: exit 2, the message (a bad flag named; a bad value
+    with the flag, its allowed range and the value), an empty line, the (sub)command's usage
+    text, nothing on stdout and nothing written."""
     scene = tftest.DEFAULT_SCENE
     out = fresh_folder("usage_" + case)
+    run = "twisterforge run: "
+    bench = "twisterforge bench: "
     args, message = {
-        "no_out": (["run", scene], "twisterforge: missing --out DIR"),
-        "no_scene": (["run", "--out", out], "twisterforge: missing SCENE.json"),
+        "no_out": (["run", scene], run + "--out is required"),
+        "no_scene": (["run", "--out", out], run + "SCENE.json is required"),
+        "two_scenes": (["run", scene, scene + ".copy", "--out", out],
+                       run + "The following argument was not expected: " + scene + ".copy"),
         "frames_zero": (["run", scene, "--out", out, "--frames", "0"],
-                        'twisterforge: --frames must be an integer in [1, 1000000], got "0"'),
+                        run + '--frames must be an integer in [1, 1000000], got "0"'),
+        "frames_negative": (["run", scene, "--out=" + out, "--frames=-3"],
+                            run + '--frames must be an integer in [1, 1000000], got "-3"'),
         "frames_not_a_number": (["run", scene, "--out", out, "--frames", "five"],
-                                'twisterforge: --frames must be an integer in [1, 1000000], '
-                                'got "five"'),
-        "unknown_option": (["run", scene, "--out", out, "--colour", "red"],
-                           'twisterforge: unknown option "--colour"'),
-        "unknown_command": (["simulate", scene, "--out", out],
-                            'twisterforge: unknown command "simulate"'),
-        "missing_value": (["run", scene, "--out"], "twisterforge: --out needs a value"),
+                                run + '--frames must be an integer in [1, 1000000], got "five"'),
+        "threads_not_a_number": (["run", scene, "--out", out, "--threads=abc"],
+                                 run + '--threads must be an integer in [1, 1024], got "abc"'),
         "threads_too_many": (["run", scene, "--out", out, "--threads", "5000"],
-                             "twisterforge: --threads must be an integer in [1, 1024], got 5000"),
+                             run + '--threads must be an integer in [1, 1024], got "5000"'),
+        "device": (["run", scene, "--out", out, "--device=tpu"],
+                   run + '--device must be auto, cpu or gpu, got "tpu"'),
+        "unknown_option": (["run", scene, "--out", out, "--colour=red"],
+                           run + "The following argument was not expected: --colour=red"),
+        "unknown_command": (["simulate", scene, "--out", out],
+                            'twisterforge: unknown command "simulate" (the commands: run, bench)'),
+        "unknown_program_option": (["--colour", "run"],
+                                   'twisterforge: unknown option "--colour" (the commands: run, '
+                                   'bench)'),
+        "no_command": ([], "twisterforge: A subcommand is required"),
+        "missing_value": (["run", scene, "--out"], run + "--out: 1 required DIR missing"),
         "bench_particles_zero": (["bench", "--particles", "0"],
-                                 'twisterforge bench: --particles must be an integer in '
-                                 '[1, 200000000], got "0"'),
-        "bench_dt_negative": (["bench", "--dt", "-1"],
-                              'twisterforge bench: --dt must be a number >= 0.000000, got "-1"'),
+                                 bench + '--particles must be an integer in [1, 200000000], '
+                                 'got "0"'),
+        "bench_dt_negative": (["bench", "--dt=-1"],
+                              bench + '--dt must be a finite number > 0, got "-1"'),
         "bench_tolerance_nan": (["bench", "--tolerance", "nan"],
-                                'twisterforge bench: --tolerance must be a number >= 0.000000, '
-                                'got "nan"'),
-        "bench_missing_value": (["bench", "--steps"], "twisterforge bench: --steps needs a value"),
+                                bench + '--tolerance must be a finite number >= 0, got "nan"'),
+        "bench_exact_and_tolerance": (["bench", "--exact", "--tolerance", "1e-3"],
+                                      bench + "--tolerance excludes --exact"),
+        "bench_missing_value": (["bench", "--steps"], bench + "--steps: 1 required K missing"),
         "bench_unknown_option": (["bench", "--colour"],
-                                 'twisterforge bench: unknown option "--colour"'),
+                                 bench + "The following argument was not expected: --colour"),
         "bench_swirl": (["bench", "--swirl", "fast"],
-                        'twisterforge bench: --swirl must be local or biot_savart, got "fast"'),
+                        bench + '--swirl must be local, biot_savart or scene, got "fast"'),
     }[case]
     result = twisterforge(*args)
     check(result.returncode == 2, "%s: exit code %d, expected 2" % (case, result.returncode))
     lines = result.stderr.splitlines()
     check(lines[:2] == [message, ""], "%s: stderr begins %r, expected %r" % (case, lines[:2], message))
-    usage = "usage: twisterforge bench" if args[0] == "bench" else "usage: twisterforge run"
-    check(usage in result.stderr, "%s: no usage text on stderr" % case)
+    usage = {"run": "usage: twisterforge run SCENE.json --out DIR",
+             "bench": "usage: twisterforge bench [--particles N]"}.get(
+                 args[0] if args else "", "usage: twisterforge run SCENE.json --out DIR [options]")
+    check(len(lines) > 2 and lines[2].startswith(usage),
+          "%s: the usage text %r does not follow the message: %r" % (case, usage, lines[2:3]))
+    check(result.stdout == "", "%s: printed on stdout: %r" % (case, result.stdout))
     check(not listing(out), "%s: a usage error wrote %r" % (case, listing(out)))
+
+
+# Every flag of each (sub)command, as its --help must list it.
+RUN_FLAGS = ["--out", "--frames", "--threads", "--device", "--overwrite", "--quiet", "--help"]
+BENCH_FLAGS = ["--particles", "--segments", "--steps", "--warmup", "--swirl", "--tolerance",
+               "--exact", "--device", "--threads", "--scene", "--seeds", "--dt", "--out",
+               "--compare-host", "--no-accel", "--no-hints", "--moving-core", "--trajectory",
+               "--every", "--help"]
+
+
+def test_help(case):
+    """--help (or -h) of the program or a subcommand: exit 0, its usage and every flag on
+    stdout, nothing on stderr, and nothing run (a run's --help writes no folder)."""
+    out = fresh_folder("help_" + case)
+    args, usage, flags = {
+        "program": (["--help"], "usage: twisterforge run SCENE.json --out DIR [options]",
+                    ["run", "bench", "--version", "--help"]),
+        "program_short": (["-h"], "usage: twisterforge run SCENE.json --out DIR [options]",
+                          ["run", "bench"]),
+        "run": (["run", "--help"], "usage: twisterforge run SCENE.json --out DIR", RUN_FLAGS),
+        "run_after_flags": (["run", tftest.DEFAULT_SCENE, "--out", out, "--help"],
+                            "usage: twisterforge run SCENE.json --out DIR", RUN_FLAGS),
+        "bench": (["bench", "--help"], "usage: twisterforge bench [--particles N]", BENCH_FLAGS),
+        "bench_short": (["bench", "-h"], "usage: twisterforge bench [--particles N]", BENCH_FLAGS),
+    }[case]
+    result = twisterforge(*args)
+    check(result.returncode == 0, "%s: exit code %d, expected 0" % (case, result.returncode))
+    check(result.stderr == "", "%s: printed on stderr: %r" % (case, result.stderr))
+    check(result.stdout.startswith(usage), "%s: stdout does not begin with %r: %r"
+          % (case, usage, result.stdout[:80]))
+    listed = set(re.findall(r"(?m)^\s+(-h,)?(--[a-z-]+|run|bench)\b", result.stdout))
+    listed = set(name for _, name in listed)
+    missing = [f for f in flags if f not in listed]
+    check(not missing, "%s: --help does not list %r" % (case, missing))
+    if case.startswith("bench"):
+        check("tf::defaultScene()" in result.stdout,
+              "%s: the help does not say that the default scene is tf::defaultScene()" % case)
+    check(not os.path.exists(out), "%s: --help wrote %r" % (case, listing(out)))
+
+
+def test_flag_forms():
+    """`--flag VALUE` and `--flag=VALUE` are the same flag: the same files, byte for byte."""
+    scene = tftest.DEFAULT_SCENE
+    spaced = fresh_folder("flag_forms_spaced")
+    joined = fresh_folder("flag_forms_joined")
+    a = twisterforge("run", scene, "--out", spaced, "--frames", "3", "--threads", "2",
+                     "--device", "cpu", "--quiet")
+    b = twisterforge("run", scene, "--out=" + joined, "--frames=3", "--threads=2",
+                     "--device=cpu", "--quiet")
+    check(a.returncode == 0 and b.returncode == 0,
+          "flag_forms: exit codes %d, %d" % (a.returncode, b.returncode))
+    first, second = snapshot(spaced), snapshot(joined)
+    check(len(first) > 0 and "tornado.pvd" in first and "core_0002.vtp" in first and
+          "core_0003.vtp" not in first,
+          "flag_forms: --out DIR --frames 3 wrote %r" % sorted(first))
+    check(first == second, "flag_forms: --out DIR and --out=DIR wrote different files: %r vs %r"
+          % (sorted(first), sorted(second)))
+    # A flag given twice: the last one counts (as before CLI11).
+    twice = fresh_folder("flag_forms_twice")
+    c = twisterforge("run", scene, "--out", twice, "--frames", "9", "--frames=3", "--threads",
+                     "2", "--device", "cpu", "--quiet")
+    check(c.returncode == 0 and snapshot(twice) == first,
+          "flag_forms: --frames 9 --frames=3 did not write the run of --frames 3")
 
 
 def snapshot(folder):
@@ -278,8 +397,9 @@ def frames_of(folder):
 
 
 def pvd_files(folder):
+    """The files tornado.pvd lists, each once (terrain.vtp is listed at every time step)."""
     root = ElementTree.parse(os.path.join(folder, "tornado.pvd")).getroot()
-    return sorted(d.get("file") for d in root.iter("DataSet"))
+    return sorted(set(d.get("file") for d in root.iter("DataSet")))
 
 
 def staging_folders(folder):
@@ -346,7 +466,8 @@ def test_output(case):
         frames = frames_of(out)
         check(all(int(n[-8:-4]) < 3 for n in frames) and len(frames) == 9,
               "overwrite: frames left %r, expected the 3 frames x 3 outputs of the new run" % frames)
-        check(pvd_files(out) == frames, "overwrite: tornado.pvd does not list exactly the frames")
+        check(pvd_files(out) == sorted(frames + ["terrain.vtp"]),
+              "overwrite: tornado.pvd does not list exactly the frames and terrain.vtp")
         check("notes.txt" in listing(out), "overwrite: removed a file that is not a run's output")
         check(not staging_folders(out), "overwrite: staging left behind")
         changed = [n for n in frames if first.get(n) == snapshot(out).get(n)]
@@ -499,6 +620,10 @@ def main(argv):
         test_bad_scene(argv[1])
     elif len(argv) == 2 and argv[0] == "usage":
         test_usage(argv[1])
+    elif len(argv) == 2 and argv[0] == "help":
+        test_help(argv[1])
+    elif argv[:1] == ["flag_forms"]:
+        test_flag_forms()
     elif len(argv) == 2 and argv[0] == "output":
         test_output(argv[1])
     elif argv[:1] == ["soak"]:
@@ -506,7 +631,8 @@ def main(argv):
     elif argv[:1] == ["bench"]:
         test_bench()
     else:
-        print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE | output CASE | soak | bench")
+        print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE | help CASE | flag_forms | "
+              "output CASE | soak | bench")
         sys.exit(2)
     tftest.finish()
 

@@ -7,7 +7,7 @@
    replacing the house); the points of a Line on DebrisSeeds become one debris piece each,
    falling from rest.
 3. The command line: a house scene writes solids_NNNN.vtp, the debris scene debris_NNNN.vtp,
-   listed in tornado.pvd as parts 4 and 3.
+   listed in tornado.pvd as parts 7 "Solids" and 6 "Debris" (the source's output ports).
 """
 import os
 import shutil
@@ -89,7 +89,7 @@ if check(seeded.GetNumberOfPoints() == 10, "ten seeds, ten pieces, got %d" % see
 
 # 3. The command line.
 out = os.path.join(tftest.OUTPUT_DIR, "cli")
-for scene, part, prefix in (("house_wedge.json", "4", "solids"), ("debris_cloud.json", "3", "debris")):
+for scene, part, prefix in (("house_wedge.json", "7", "solids"), ("debris_cloud.json", "6", "debris")):
     shutil.rmtree(out, ignore_errors=True)
     path = os.path.join(tftest.SOURCE_DIR, "Data", "scenes", scene)
     r = subprocess.run([tftest.CLI, "run", path, "--out", out, "--frames", "2", "--quiet"],
@@ -100,8 +100,9 @@ for scene, part, prefix in (("house_wedge.json", "4", "solids"), ("debris_cloud.
               "%s: %s_%04d.vtp written" % (scene, prefix, k))
     if r.returncode == 0:
         sets = list(ElementTree.parse(os.path.join(out, "tornado.pvd")).getroot().iter("DataSet"))
-        check(sum(1 for d in sets if d.get("part") == part and
+        check(sum(1 for d in sets if d.get("part") == part and d.get("name") == prefix.title() and
                   os.path.basename(d.get("file")).startswith(prefix + "_")) == 2,
-              "%s: tornado.pvd lists the %s files as part %s" % (scene, prefix, part))
+              "%s: tornado.pvd lists the %s files as part %s named %s"
+              % (scene, prefix, part, prefix.title()))
 
 tftest.finish()
