@@ -63,9 +63,6 @@ if(BUILD_TESTING AND TWISTERFORGE_OFFLOAD_ENABLED)
   endif()
 endif()
 
-# twisterforge-keys: the key table for the other layers (Tools/SceneKeysTool.cpp). The plug-in's
-# XML is generated with it at build time (Plugin/CMakeLists.txt).
-add_executable(twisterforge-keys Tools/SceneKeysTool.cpp)
-target_link_libraries(twisterforge-keys PRIVATE TwisterForgeKernels)
-twisterforge_warnings(twisterforge-keys)
-twisterforge_enable_offload(twisterforge-keys)
+# The engine's tools: the bench, the command-line flags (TwisterForgeTools) and
+# twisterforge-keys, the key table for the other layers.
+add_subdirectory(Tools)
