@@ -17,9 +17,11 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Funnel/SegmentTree.cpp
   Particles/ParticleKernels.cpp
   Particles/Particles.cpp
+  Terrain/PlanePatch.cpp
   Terrain/Terrain.cpp
   Terrain/TerrainCollision.cpp
   Bodies/Debris.cpp
+  Bodies/SolidPieces.cpp
   Bodies/Solids.cpp
   Scene/Scene.cpp
   TornadoSimulation.cpp)

@@ -10,9 +10,13 @@ twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
 # The terrain (SPEC §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
 twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)
+# The square patch that shows a plane terrain.
+twisterforge_add_engine_test(TestPlanePatch Terrain/TestPlanePatch.cpp)
 # Debris with inertia and rigid solids (issue 9).
 twisterforge_add_engine_test(TestDebris Bodies/TestDebris.cpp)
 twisterforge_add_engine_test(TestSolids Bodies/TestSolids.cpp)
+# A triangle surface split into pieces: welding, connected components, piece ids.
+twisterforge_add_engine_test(TestSolidPieces Bodies/TestSolidPieces.cpp)
 # The accelerations of SPEC §8 (segment tree, vectorized sums) against the plain computations.
 twisterforge_add_engine_test(TestAcceleration Funnel/TestAcceleration.cpp)
 # Bad input of every class (Documentation/reliability.md) and the soak test (memory flat over
