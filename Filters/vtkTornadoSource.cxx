@@ -274,8 +274,12 @@ int vtkTornadoSource::GetNumberOfCorePoints() const {
 bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
   const bool terrainInput = this->GetNumberOfInputConnections(0) > 0;
   if (!this->SceneFile.empty()) {
-    if (!tfvtk::LoadScene(this->SceneFile, scene, error))
+    try {
+      scene = tfvtk::LoadScene(this->SceneFile);
+    } catch (const tf::Error &e) {
+      error = e.what();
       return false;
+    }
     // A heightfield's surface comes from the Terrain input when one is connected (the scene's
     // file is then not read); a plane terrain ignores the input.
     if (terrainInput && scene.terrain.type == tf::TerrainType::Heightfield)
@@ -487,15 +491,9 @@ bool vtkTornadoSource::PrepareBodies(const tf::Scene &scene, vtkInformationVecto
     return true;
   try {
     if (pieces) {
-      std::vector<tf::SolidPiece> list;
-      if (!tfvtk::PiecesFromPolyData(pieces, list, error))
-        return false;
-      this->Simulation->setSolidPieces(std::move(list));
+      this->Simulation->setSolidPieces(tfvtk::PiecesFromPolyData(pieces));
     } else if (scene.solids.source == tf::SolidsSource::File) {
-      std::vector<tf::SolidPiece> list;
-      if (!tfvtk::ReadSolidPieces(scene.solids.file, list, error))
-        return false;
-      this->Simulation->setSolidPieces(std::move(list));
+      this->Simulation->setSolidPieces(tfvtk::ReadSolidPieces(scene.solids.file));
     }
     if (seeds) {
       std::vector<tf::Vec3> points(static_cast<std::size_t>(seeds->GetNumberOfPoints()));

@@ -45,9 +45,11 @@ int vtkTornadoVelocity::RequestInformation(vtkInformation *request,
   if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()))
     return 1;
   tf::Scene scene;
-  std::string error;
-  if (!tfvtk::LoadScene(this->SceneFile, scene, error))
+  try {
+    scene = tfvtk::LoadScene(this->SceneFile);
+  } catch (const tf::Error &) {
     return 1; // reported by RequestData
+  }
   std::vector<double> times(std::size_t(scene.time.frames));
   for (std::size_t k = 0; k < times.size(); ++k)
     times[k] = double(k) * scene.time.frameInterval;
@@ -104,10 +106,7 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
     if (this->SceneFile.empty())
       throw tf::Error("TornadoVelocity: give a Scene File or connect a Tornado source's Core "
                       "output to the second input");
-    tf::Scene scene;
-    std::string error;
-    if (!tfvtk::LoadScene(this->SceneFile, scene, error))
-      throw tf::Error(error);
+    tf::Scene scene = tfvtk::LoadScene(this->SceneFile);
     // Only the core is needed (the particles do not act on it): no particles to simulate, on
     // every rank of a distributed run alike.
     scene.particles.perStep = 0;

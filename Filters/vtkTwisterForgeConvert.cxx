@@ -1,11 +1,13 @@
 #include "vtkTwisterForgeConvert.h"
 
+#include "Bodies/SolidPieces.h"
 #include "Error.h"
 #include "Funnel/FunnelFlow.h"
 #include "Funnel/FunnelSurface.h"
 #include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
+#include "Terrain/PlanePatch.h"
 #include "Terrain/Terrain.h"
 
 #include <vtkCellArray.h>
@@ -30,8 +32,6 @@
 
 #include <array>
 #include <filesystem>
-#include <map>
-#include <numeric>
 
 #include <algorithm>
 #include <cctype>
@@ -340,113 +340,52 @@ void SolidsToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   cd->SetActiveScalars("Broken");
 }
 
-bool PiecesFromPolyData(vtkPolyData *input, std::vector<tf::SolidPiece> &pieces,
-                        std::string &error) {
-  pieces.clear();
-  if (!input || input->GetNumberOfPolys() == 0) {
-    error = "solids: the input has no polygons (pieces must be closed triangle surfaces)";
-    return false;
-  }
-  // Merge coincident points (exact coordinates), so that a surface written with split
-  // vertices is still closed.
-  std::map<std::array<double, 3>, vtkIdType> merged;
-  std::vector<vtkIdType> pointOf(std::size_t(input->GetNumberOfPoints()));
-  std::vector<tf::Vec3> coords;
-  for (vtkIdType i = 0; i < input->GetNumberOfPoints(); ++i) {
-    double x[3];
-    input->GetPoint(i, x);
-    const auto key = std::array<double, 3>{x[0], x[1], x[2]};
-    const auto it = merged.emplace(key, vtkIdType(coords.size()));
-    if (it.second)
-      coords.emplace_back(x[0], x[1], x[2]);
-    pointOf[std::size_t(i)] = it.first->second;
-  }
+std::vector<tf::SolidPiece> PiecesFromPolyData(vtkPolyData *input) {
+  if (!input || input->GetNumberOfPolys() == 0)
+    throw tf::Error("solids: the input has no polygons (pieces must be closed triangle surfaces)");
+  std::vector<tf::Vec3> points(std::size_t(input->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < input->GetNumberOfPoints(); ++i)
+    input->GetPoint(i, &points[std::size_t(i)].x);
   // The polygons as triangle fans, with their cell's piece id (if any).
   vtkDataArray *pieceIds = input->GetCellData()->GetArray("PieceId");
   const vtkIdType firstPoly = input->GetNumberOfVerts() + input->GetNumberOfLines();
-  std::vector<std::array<vtkIdType, 3>> tris;
-  std::vector<long long> triPiece;
+  std::vector<std::array<std::int64_t, 3>> triangles;
+  std::vector<std::int64_t> triangleIds;
   vtkCellArray *polys = input->GetPolys();
   vtkIdType npts = 0;
   const vtkIdType *pts = nullptr;
   vtkIdType cell = 0;
   for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++cell) {
-    long long id = -1;
+    std::int64_t id = -1;
     if (pieceIds) {
       const double v = pieceIds->GetComponent(firstPoly + cell, 0);
-      if (!(v >= 0.0) || v != std::floor(v)) {
-        error = "solids: cell array PieceId must hold non-negative integers, got " +
-                std::to_string(v) + " at polygon " + std::to_string(cell);
-        return false;
-      }
-      id = static_cast<long long>(v);
+      if (!(v >= 0.0) || v != std::floor(v))
+        throw tf::Error("solids: cell array PieceId must hold non-negative integers, got " +
+                        std::to_string(v) + " at polygon " + std::to_string(cell));
+      id = static_cast<std::int64_t>(v);
     }
     for (vtkIdType k = 1; k + 1 < npts; ++k) {
-      tris.push_back({pointOf[std::size_t(pts[0])], pointOf[std::size_t(pts[k])],
-                      pointOf[std::size_t(pts[k + 1])]});
-      triPiece.push_back(id);
+      triangles.push_back({std::int64_t(pts[0]), std::int64_t(pts[k]), std::int64_t(pts[k + 1])});
+      triangleIds.push_back(id);
     }
   }
-  if (!pieceIds) {
-    // Connected components over shared points (union-find), numbered by first appearance.
-    std::vector<vtkIdType> parent(coords.size());
-    std::iota(parent.begin(), parent.end(), vtkIdType(0));
-    auto find = [&parent](vtkIdType i) {
-      while (parent[std::size_t(i)] != i)
-        i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
-      return i;
-    };
-    for (const auto &t : tris)
-      for (int k = 1; k < 3; ++k) {
-        const vtkIdType a = find(t[0]), b = find(t[k]);
-        if (a != b)
-          parent[std::size_t(std::max(a, b))] = std::min(a, b);
-      }
-    for (std::size_t i = 0; i < tris.size(); ++i)
-      triPiece[i] = static_cast<long long>(find(tris[i][0]));
-  }
-  // Group, in order of first appearance, with each piece's own compact vertex list.
-  std::map<long long, std::size_t> pieceOf;
-  std::vector<std::map<vtkIdType, int>> local;
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    const auto it = pieceOf.emplace(triPiece[i], pieces.size());
-    if (it.second) {
-      pieces.emplace_back();
-      local.emplace_back();
-    }
-    tf::SolidPiece &piece = pieces[it.first->second];
-    std::map<vtkIdType, int> &index = local[it.first->second];
-    std::array<int, 3> tri{};
-    for (int k = 0; k < 3; ++k) {
-      const auto v = index.emplace(tris[i][k], int(piece.vertices.size()));
-      if (v.second)
-        piece.vertices.push_back(coords[std::size_t(tris[i][k])]);
-      tri[k] = v.first->second;
-    }
-    piece.triangles.push_back(tri);
-  }
-  return true;
+  return tf::splitSolidPieces(points, triangles, pieceIds ? &triangleIds : nullptr);
 }
 
-bool ReadSolidPieces(const std::string &path, std::vector<tf::SolidPiece> &pieces,
-                     std::string &error) {
+std::vector<tf::SolidPiece> ReadSolidPieces(const std::string &path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    error = "solids.file: \"" + path + "\" cannot be read (not a file)";
-    return false;
-  }
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw tf::Error("solids.file: \"" + path + "\" cannot be read (not a file)");
   vtkNew<vtkXMLPolyDataReader> reader;
   reader->SetFileName(path.c_str());
   reader->Update();
-  if (reader->GetErrorCode() != 0 || !reader->GetOutput()) {
-    error = "solids.file: \"" + path + "\" cannot be read as a VTK PolyData (.vtp) file";
-    return false;
+  if (reader->GetErrorCode() != 0 || !reader->GetOutput())
+    throw tf::Error("solids.file: \"" + path + "\" cannot be read as a VTK PolyData (.vtp) file");
+  try {
+    return PiecesFromPolyData(reader->GetOutput());
+  } catch (const tf::Error &e) {
+    throw tf::Error("solids.file \"" + path + "\": " + e.what());
   }
-  if (!PiecesFromPolyData(reader->GetOutput(), pieces, error)) {
-    error = "solids.file \"" + path + "\": " + error;
-    return false;
-  }
-  return true;
 }
 
 void FunnelToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
@@ -570,26 +509,23 @@ void TerrainToPolyData(const tf::TornadoSimulation &simulation, vtkPolyData *out
       cells->InsertNextCell(3, ids);
     }
   } else {
-    // A square of the plane, centred under the core's base.
-    const tf::GroundPlane &g = simulation.dynamics().params().ground;
-    const tf::Vec3 centre = g.project(simulation.core().points.front());
-    const tf::Vec3 n = g.normal;
-    const tf::Vec3 helper = std::abs(n.z) < 0.9 ? tf::Vec3(0, 0, 1) : tf::Vec3(1, 0, 0);
-    const tf::Vec3 e1 = glm::normalize(glm::cross(helper, n)), e2 = glm::cross(n, e1);
-    const double half = 2.0 * simulation.initialLength();
-    const double corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    // A square of the plane, centred under the core's base, 4 × the core's initial length wide.
+    const tf::PlanePatch patch = tf::planePatch(simulation.dynamics().params().ground,
+                                                simulation.core().points.front(),
+                                                2.0 * simulation.initialLength());
     points->SetNumberOfPoints(4);
     elevation->SetNumberOfTuples(4);
     normals->SetNumberOfTuples(4);
     for (int k = 0; k < 4; ++k) {
-      const tf::Vec3 p = centre + half * (corners[k][0] * e1 + corners[k][1] * e2);
+      const tf::Vec3 &p = patch.corners[std::size_t(k)];
       points->SetPoint(k, p.x, p.y, p.z);
       elevation->SetValue(k, p.z);
-      normals->SetTypedTuple(k, &n.x);
+      normals->SetTypedTuple(k, &patch.normal.x);
     }
-    const vtkIdType a[3] = {0, 1, 2}, b[3] = {0, 2, 3};
-    cells->InsertNextCell(3, a);
-    cells->InsertNextCell(3, b);
+    for (const auto &t : patch.triangles) {
+      const vtkIdType ids[3] = {t[0], t[1], t[2]};
+      cells->InsertNextCell(3, ids);
+    }
   }
   output->SetPoints(points);
   output->SetPolys(cells);
@@ -697,16 +633,14 @@ std::shared_ptr<const tf::TerrainSurface> ReadTerrain(const tf::Scene &scene) {
   return TerrainFromDataObject(reader->GetOutput(), scene.terrain.array, options, what);
 }
 
-bool LoadScene(const std::string &path, tf::Scene &scene, std::string &error) {
+tf::Scene LoadScene(const std::string &path) {
   try {
-    scene = tf::loadSceneFile(path);
-    return true;
-  } catch (const tf::Error &e) {
-    error = e.what();
+    return tf::loadSceneFile(path);
+  } catch (const tf::Error &) {
+    throw;
   } catch (const std::exception &e) {
-    error = std::string("scene file \"") + path + "\": " + e.what();
+    throw tf::Error(std::string("scene file \"") + path + "\": " + e.what());
   }
-  return false;
 }
 
 } // namespace tfvtk

@@ -3,7 +3,8 @@
  * @brief Engine state → vtkPolyData, shared by the Tornado source and the command line.
  *
  * The one place where engine outputs become VTK data, so that the ParaView source, pvpython
- * and the twisterforge program write the same arrays (SPEC §6).
+ * and the twisterforge program write the same arrays (Documentation/theory.md, "Outputs").
+ * Every function reports a failure by throwing tf::Error (Kernels/Error.h).
  */
 #ifndef vtkTwisterForgeConvert_h
 #define vtkTwisterForgeConvert_h
@@ -74,18 +75,15 @@ TWISTERFORGEFILTERS_EXPORT void SolidsToPolyData(tf::TornadoSimulation &simulati
                                                  vtkPolyData *output);
 
 /// The separate pieces of a vtkPolyData (the Solids input, a solids.file): its polygons as
-/// triangles (fans), coincident points merged, grouped by an integer cell array "PieceId"
-/// when there is one and otherwise into connected components (shared points), in order of
-/// first appearance. Returns false and sets `error` when there are no polygons or an id is
-/// negative.
-TWISTERFORGEFILTERS_EXPORT bool PiecesFromPolyData(vtkPolyData *input,
-                                                   std::vector<tf::SolidPiece> &pieces,
-                                                   std::string &error);
+/// triangles (fans) with, when it has an integer cell array "PieceId", their polygon's id;
+/// tf::splitSolidPieces (Bodies/SolidPieces.h) welds coincident points and groups them by id,
+/// or into connected components without ids. Throws tf::Error when there are no polygons or
+/// an id is negative or not an integer.
+TWISTERFORGEFILTERS_EXPORT std::vector<tf::SolidPiece> PiecesFromPolyData(vtkPolyData *input);
 
-/// Reads the pieces of a solids.file (.vtp) with PiecesFromPolyData.
-TWISTERFORGEFILTERS_EXPORT bool ReadSolidPieces(const std::string &path,
-                                                std::vector<tf::SolidPiece> &pieces,
-                                                std::string &error);
+/// Reads the pieces of a solids.file (.vtp) with PiecesFromPolyData. Throws tf::Error naming
+/// solids.file.
+TWISTERFORGEFILTERS_EXPORT std::vector<tf::SolidPiece> ReadSolidPieces(const std::string &path);
 
 /// Adds point arrays Velocity, Speed, StreamFunction, r, z of `flow` at the points of
 /// `dataset` (its own point data, replacing arrays of those names). A point with a NaN or
@@ -93,10 +91,10 @@ TWISTERFORGEFILTERS_EXPORT bool ReadSolidPieces(const std::string &path,
 TWISTERFORGEFILTERS_EXPORT vtkIdType AddFlowArrays(const tf::FlowField &flow,
                                                    vtkDataSet *dataset);
 
-/// The terrain surface (Tornado's output port 5, SPEC §5): for a heightfield the TIN
-/// (triangles) with point arrays Elevation (z) and Normals (the smooth vertex normals); for a
-/// plane a square patch of it around the core's base, 4 × the core's initial length wide, with
-/// the same arrays.
+/// The terrain surface (Tornado's output port 5, Documentation/theory.md): for a heightfield
+/// the TIN (triangles) with point arrays Elevation (z) and Normals (the smooth vertex
+/// normals); for a plane the square patch tf::planePatch (Terrain/PlanePatch.h) around the
+/// core's base, 4 × the core's initial length wide, with the same arrays.
 TWISTERFORGEFILTERS_EXPORT void TerrainToPolyData(const tf::TornadoSimulation &simulation,
                                                   vtkPolyData *output);
 
@@ -120,9 +118,9 @@ TerrainFromDataObject(vtkDataObject *data, const std::string &arrayName,
 TWISTERFORGEFILTERS_EXPORT std::shared_ptr<const tf::TerrainSurface>
 ReadTerrain(const tf::Scene &scene);
 
-/// Reads and validates a scene file; on failure returns false and sets `error`.
-TWISTERFORGEFILTERS_EXPORT bool LoadScene(const std::string &path, tf::Scene &scene,
-                                          std::string &error);
+/// Reads and validates a scene file. Throws tf::Error (any other failure of the reader
+/// becomes one naming the file).
+TWISTERFORGEFILTERS_EXPORT tf::Scene LoadScene(const std::string &path);
 
 } // namespace tfvtk
 

@@ -298,13 +298,8 @@ int run(const Options &o) {
 #endif
   tf::TornadoSimulation simulation(scene, tfvtk::ReadTerrain(scene));
   simulation.setCheckpointPolicy(1, 0); // frames only forward: no checkpoints (memory flat)
-  if (scene.solids.source == tf::SolidsSource::File) {
-    std::vector<tf::SolidPiece> pieces;
-    std::string error;
-    if (!tfvtk::ReadSolidPieces(scene.solids.file, pieces, error))
-      throw tf::Error(error);
-    simulation.setSolidPieces(std::move(pieces));
-  }
+  if (scene.solids.source == tf::SolidsSource::File)
+    simulation.setSolidPieces(tfvtk::ReadSolidPieces(scene.solids.file));
 
   const fs::path out(o.out);
   std::error_code ec;

@@ -7,6 +7,7 @@
 #include "vtkTornadoVelocity.h"
 #include "vtkTwisterForgeConvert.h"
 
+#include "Error.h"
 #include "Funnel/FunnelFlow.h"
 #include "Scene/Scene.h"
 #include "Terrain/Terrain.h"
@@ -372,13 +373,12 @@ TEST(TornadoFilters, DebrisAndSolidsPorts) {
 
   // Back into pieces: by the PieceId cell array, and (without it) by connected components.
   std::vector<tf::SolidPiece> pieces;
-  std::string error;
-  ASSERT_TRUE(tfvtk::PiecesFromPolyData(solids, pieces, error)) << error;
+  ASSERT_NO_THROW(pieces = tfvtk::PiecesFromPolyData(solids));
   EXPECT_EQ(pieces.size(), 72u);
   vtkNew<vtkPolyData> copy;
   copy->DeepCopy(solids);
   copy->GetCellData()->RemoveArray("PieceId");
-  ASSERT_TRUE(tfvtk::PiecesFromPolyData(copy, pieces, error)) << error;
+  ASSERT_NO_THROW(pieces = tfvtk::PiecesFromPolyData(copy));
   EXPECT_EQ(pieces.size(), 72u);
   for (const tf::SolidPiece &p : pieces) {
     EXPECT_EQ(p.vertices.size(), 8u);
@@ -386,6 +386,10 @@ TEST(TornadoFilters, DebrisAndSolidsPorts) {
     EXPECT_NO_THROW(tf::massProperties(p));
   }
   vtkNew<vtkPolyData> empty;
-  EXPECT_FALSE(tfvtk::PiecesFromPolyData(empty, pieces, error));
-  EXPECT_NE(error.find("solids"), std::string::npos);
+  try {
+    tfvtk::PiecesFromPolyData(empty);
+    ADD_FAILURE() << "no error for a polydata without polygons";
+  } catch (const tf::Error &e) {
+    EXPECT_NE(std::string(e.what()).find("solids"), std::string::npos) << e.what();
+  }
 }
