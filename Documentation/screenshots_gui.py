@@ -20,7 +20,7 @@ tube_display = Show(tube, view)
 tube_display.ColorArrayName = ["POINTS", ""]
 tube_display.DiffuseColor = [0.2, 0.2, 0.25]
 funnel = Show(OutputPort(tornado, 2), view)
-ColorBy(funnel, ("POINTS", "Height"))
+ColorBy(funnel, ("POINTS", "ArcLength"))
 funnel.Opacity = 0.45
 dust = Show(OutputPort(tornado, 1), view)
 dust.ColorArrayName = ["POINTS", ""]
@@ -37,8 +37,8 @@ chart.LeftAxisTitle = "r (m)"
 chart.BottomAxisTitle = "z (m)"
 profile = Show(OutputPort(tornado, 4), chart, "XYChartRepresentation")
 profile.UseIndexForXAxis = 0
-profile.XArrayName = "z"
-profile.SeriesVisibility = ["r keyframe 0 (t = 0 s)", "r current"]
+profile.XArrayName = "ArcLength"
+profile.SeriesVisibility = ["Radius keyframe 0 (t = 0 s)", "Radius"]
 
 scene = GetAnimationScene()
 scene.UpdateAnimationUsingDataTimeSteps()

@@ -10,10 +10,12 @@
  *   0 "Core": the vortex filament (polyline) with point arrays Velocity, Curvature, Tangent,
  *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time, Scene (JSON)
  *     and CorePoints (the polyline again: what pieces other than the first keep);
- *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z;
- *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, Height;
+ *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, Age,
+ *     RadialDistance, ArcLength;
+ *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, ArcLength;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
- *   4 "Profile": a vtkTable (z and the radius of every keyframe and of the current profile);
+ *   4 "Profile": a vtkTable (ArcLength, the radius of every keyframe, Radius keyframe i, and
+ *     Radius, the current profile's);
  *   5 "Terrain": the ground surface (the TIN of a heightfield, or a square of the plane) with
  *     point arrays Elevation and Normals (SPEC §5);
  *   6 "Debris": vertices with Velocity, Speed, Mass, Size, DebrisId, Age (issue 9);

@@ -2,9 +2,11 @@
  * @class vtkTornadoVelocity
  * @brief Samples the TwisterForge funnel flow at the points of any dataset.
  *
- * Adds point arrays Velocity, Speed, StreamFunction, r and z — the flow of SPEC §3 around the
- * tornado's curved core at the pipeline time — to a copy of the input, so that ParaView's
- * Stream Tracer, Particle Tracer, Glyph, Contour and volume rendering work on a sampled grid.
+ * Adds point arrays Velocity, Speed, StreamFunction, RadialDistance (r, the distance from the
+ * core's axis) and ArcLength (z, along the core from its base) — the flow of
+ * Documentation/theory.md around the tornado's curved core at the pipeline time — to a copy
+ * of the input, so that ParaView's Stream Tracer, Particle Tracer, Glyph, Contour and volume
+ * rendering work on a sampled grid.
  *
  * The tornado comes from one of:
  * - input port 1 ("Tornado", optional): the Core output of a Tornado source, which carries its
@@ -16,7 +18,7 @@
  * vtkErrorMacro and the output is left empty.
  *
  * Input points with a NaN or infinite coordinate are not an error: they are kept, their
- * Velocity, Speed, StreamFunction, r and z are NaN (ParaView shows them in the colour map's
+ * Velocity, Speed, StreamFunction, RadialDistance and ArcLength are NaN (ParaView shows them in the colour map's
  * NaN colour and leaves them out of data ranges), and one vtkWarningMacro names how many of
  * the input's points they are.
  */

@@ -119,7 +119,7 @@ vtkSmartPointer<vtkCellArray> vertexCells(vtkIdType n) {
 }
 
 // The flow at n points xyz (interleaved): velocity (3 per point) and, where not null, speed,
-// stream function, r and z. Host threads.
+// stream function, RadialDistance r and ArcLength z. Host threads.
 void sampleFlow(const tf::FlowField &flow, const double *xyz, vtkIdType n, double *v, double *s,
                 double *p, double *r, double *z) {
 #pragma omp parallel for schedule(static) if (n > 4096)
@@ -251,9 +251,9 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   auto velocity = newArray("Velocity", 3, n);
   auto speed = newArray("Speed", 1, n);
   auto psi = newArray("StreamFunction", 1, n);
-  auto age = newArray("ParticleAge", 1, n);
-  auto r = newArray("r", 1, n);
-  auto z = newArray("z", 1, n);
+  auto age = newArray("Age", 1, n);
+  auto r = newArray("RadialDistance", 1, n);
+  auto z = newArray("ArcLength", 1, n);
   std::vector<std::int64_t> id(std::size_t(n) + 1);
   tf::ParticleOutput out;
   out.points = static_cast<double *>(points->GetData()->GetVoidPointer(0));
@@ -410,8 +410,8 @@ void FunnelToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   output->SetPolys(quads);
   vtkPointData *pd = output->GetPointData();
   addFlowArrays(flow, s.points, pd, false, true);
-  pd->AddArray(scalarArray("Height", s.height));
-  pd->SetActiveScalars("Height");
+  pd->AddArray(scalarArray("ArcLength", s.height));
+  pd->SetActiveScalars("ArcLength");
 }
 
 void GlyphsToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
@@ -438,13 +438,13 @@ void ProfileToTable(tf::TornadoSimulation &simulation, vtkTable *output, int sam
     output->AddColumn(array);
   };
   const std::vector<tf::Vec2> current = profile.sampled(simulation.time(), z0, z1, samples);
-  column("z", current, 0);
+  column("ArcLength", current, 0);
   for (std::size_t i = 0; i < profile.size(); ++i) {
     char name[64];
-    std::snprintf(name, sizeof(name), "r keyframe %zu (t = %g s)", i, profile.times()[i]);
+    std::snprintf(name, sizeof(name), "Radius keyframe %zu (t = %g s)", i, profile.times()[i]);
     column(name, profile.sampled(profile.times()[i], z0, z1, samples), 1);
   }
-  column("r current", current, 1);
+  column("Radius", current, 1);
 }
 
 vtkIdType AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
@@ -452,8 +452,8 @@ vtkIdType AddFlowArrays(const tf::FlowField &flow, vtkDataSet *dataset) {
   auto velocity = newArray("Velocity", 3, n);
   auto speed = newArray("Speed", 1, n);
   auto psi = newArray("StreamFunction", 1, n);
-  auto r = newArray("r", 1, n);
-  auto z = newArray("z", 1, n);
+  auto r = newArray("RadialDistance", 1, n);
+  auto z = newArray("ArcLength", 1, n);
   // Fetch the coordinates first: GetPoint is not thread-safe for every dataset type. A point
   // with a NaN or infinite coordinate is sampled at the origin (the engine is never given a
   // non-finite position) and its values are then set to NaN.

@@ -40,7 +40,8 @@ TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation
                                                vtkPolyData *output);
 
 /// The particles: one vertex each, point arrays Velocity, Speed, StreamFunction, ParticleId,
-/// ParticleAge, r, z (SPEC §4); field data Time. Empty for a scene without funnel.
+/// Age, RadialDistance, ArcLength (Documentation/theory.md, "Outputs"); field data Time.
+/// Empty for a scene without funnel.
 TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simulation,
                                                     vtkPolyData *output);
 
@@ -50,7 +51,7 @@ TWISTERFORGEFILTERS_EXPORT void KeepParticlesOfPiece(vtkPolyData *particles, int
                                                      int pieces);
 
 /// The funnel surface r = f(z) swept around the curved core (quads), point arrays
-/// StreamFunction, Velocity, Height; field data Time.
+/// StreamFunction, Velocity, ArcLength (along the core, of the point's ring); field data Time.
 TWISTERFORGEFILTERS_EXPORT void FunnelToPolyData(tf::TornadoSimulation &simulation,
                                                  vtkPolyData *output);
 
@@ -58,8 +59,9 @@ TWISTERFORGEFILTERS_EXPORT void FunnelToPolyData(tf::TornadoSimulation &simulati
 TWISTERFORGEFILTERS_EXPORT void GlyphsToPolyData(tf::TornadoSimulation &simulation,
                                                  vtkPolyData *output);
 
-/// The profile table: column z (uniform over the keyframes' z range) and one radius column per
-/// keyframe ("r keyframe i (t = …)") plus "r current", for a Line Chart View.
+/// The profile table: column ArcLength (z, uniform over the keyframes' z range) and one radius
+/// column per keyframe ("Radius keyframe i (t = … s)") plus "Radius" (the profile now), for a
+/// Line Chart View.
 TWISTERFORGEFILTERS_EXPORT void ProfileToTable(tf::TornadoSimulation &simulation,
                                                vtkTable *output, int samples = 200);
 
@@ -85,9 +87,10 @@ TWISTERFORGEFILTERS_EXPORT std::vector<tf::SolidPiece> PiecesFromPolyData(vtkPol
 /// solids.file.
 TWISTERFORGEFILTERS_EXPORT std::vector<tf::SolidPiece> ReadSolidPieces(const std::string &path);
 
-/// Adds point arrays Velocity, Speed, StreamFunction, r, z of `flow` at the points of
-/// `dataset` (its own point data, replacing arrays of those names). A point with a NaN or
-/// infinite coordinate gets NaN in all five arrays; returns the number of such points.
+/// Adds point arrays Velocity, Speed, StreamFunction, RadialDistance (r, from the core's
+/// axis) and ArcLength (z, along the core) of `flow` at the points of `dataset` (its own point
+/// data, replacing arrays of those names). A point with a NaN or infinite coordinate gets NaN
+/// in all five arrays; returns the number of such points.
 TWISTERFORGEFILTERS_EXPORT vtkIdType AddFlowArrays(const tf::FlowField &flow,
                                                    vtkDataSet *dataset);
 

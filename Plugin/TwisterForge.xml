@@ -12,11 +12,11 @@
         (moves with the wind) or free. Output port 0 (Core) is the filament with point
         arrays Velocity, Curvature, Tangent, Normal, Binormal, ArcLength and field data
         Circulation, CoreRadius, Time. Port 1 (Particles) holds the dust advected through the
-        funnel flow (Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z; use
+        funnel flow (Velocity, Speed, StreamFunction, ParticleId, Age, RadialDistance, ArcLength; use
         Temporal Particles To Pathlines on it for trails), port 2 (Funnel) the funnel surface,
-        the profile swept around the curved core (StreamFunction, Velocity, Height), port 3
+        the profile swept around the curved core (StreamFunction, Velocity, ArcLength), port 3
         (Glyphs) velocity samples around the core for the Glyph filter, port 4 (Profile) a
-        table of the profile keyframes and the current profile for a Line Chart View, port 5
+        table of the profile keyframes and the current profile (columns ArcLength, Radius keyframe i (t = … s), Radius) for a Line Chart View, port 5
         (Terrain) the ground surface with point arrays Elevation and Normals. An optional
         Terrain input (a 2D image with an elevation array, e.g. a DEM read with the GDAL
         Raster Reader, or a point set / surface of (x, y, z) samples) with Terrain Type
@@ -737,7 +737,7 @@
         Tornado Velocity evaluates the flow around a TwisterForge tornado — the
         stream-function funnel flow around its curved core, at the pipeline time — at every
         point of its input, and adds the point arrays Velocity (m/s), Speed, StreamFunction,
-        r (distance to the core's local axis) and z (arc length along the core). Apply it to
+        RadialDistance (distance to the core's local axis) and ArcLength (arc length along the core). Apply it to
         a grid (e.g. a Wavelet or an Image Data source) and use Stream Tracer, Glyph, Contour
         or volume rendering on the result. The tornado is the Core output of a Tornado source
         connected to the second input (Tornado), or a Scene File that the filter runs itself.

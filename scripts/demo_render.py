@@ -325,8 +325,8 @@ def main(argv):
         d = Show(dust, view)
         d.SetRepresentationType("Points")
         d.PointSize = max(1.0, 2.0 * args.resolution[1] / 720.0)
-        ColorBy(d, ("POINTS", "ParticleAge"))
-        dust_lut = GetColorTransferFunction("ParticleAge")
+        ColorBy(d, ("POINTS", "Age"))
+        dust_lut = GetColorTransferFunction("Age")
         dust_lut.ColorSpace = "RGB"
         dust_lut.AutomaticRescaleRangeMode = "Never"
         # Fresh dust is dark earth, older dust high in the funnel pales into the cloud.

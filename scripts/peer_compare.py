@@ -135,8 +135,8 @@ def sample_grid(plugin, scene_file, lo, hi, n):
 def make_seeds(scene, sampled, count, rng):
     """Seeds in the funnel tube: random grid-cell positions kept where r in [5, f(z)]."""
     data = dsa.WrapDataObject(sampled)
-    r = np.asarray(data.PointData["r"])
-    z = np.asarray(data.PointData["z"])
+    r = np.asarray(data.PointData["RadialDistance"])
+    z = np.asarray(data.PointData["ArcLength"])
     pts = np.array([sampled.GetPoint(i) for i in range(sampled.GetNumberOfPoints())])
     f = np.array([profile_radius(scene, zz) for zz in z])
     length = max(k for (k, _) in scene["funnel"]["keyframes"][0]["profile"])

@@ -4,8 +4,8 @@ and the current blend) in a Line Chart View and saves a picture of it.
     pvpython Data/examples/profile_chart.py [SCENE.json] [--time T] [--out profile.png]
 
 In the GUI: select the Tornado's Profile output in the Pipeline Browser, split the view, choose
-Line Chart View, and click the eye of Profile; in its display properties set X Array Name to z
-and tick the r columns (Series Parameters). The chart follows the time slider.
+Line Chart View, and click the eye of Profile; in its display properties set X Array Name to
+ArcLength and tick the Radius columns (Series Parameters). The chart follows the time slider.
 """
 import argparse
 import os
@@ -30,7 +30,7 @@ tornado = Tornado(SceneFile=args.scene, ParticlesPerStep=0)
 tornado.UpdatePipeline(args.time)
 table = servermanager.Fetch(tornado, idx=4)
 columns = [table.GetColumnName(i) for i in range(table.GetNumberOfColumns())]
-series = [c for c in columns if c.startswith("r ")]
+series = [c for c in columns if c.startswith("Radius")]
 
 chart = CreateView("XYChartView")
 chart.ViewSize = [900, 600]
@@ -40,14 +40,14 @@ chart.LeftAxisTitle = "r (m)"
 chart.BottomAxisTitle = "z (m along the core)"
 display = Show(OutputPort(tornado, 4), chart, "XYChartRepresentation")
 display.UseIndexForXAxis = 0
-display.XArrayName = "z"
+display.XArrayName = "ArcLength"
 display.SeriesVisibility = series
 # The current profile thick and black, the keyframes thin.
 thickness = []
 for name in series:
-    thickness += [name, "4" if name == "r current" else "2"]
+    thickness += [name, "4" if name == "Radius" else "2"]
 display.SeriesLineThickness = thickness
-display.SeriesColor = ["r current", "0", "0", "0"]
+display.SeriesColor = ["Radius", "0", "0", "0"]
 Render(chart)
 SaveScreenshot(args.out, chart, ImageResolution=[900, 600])
 print("columns:", ", ".join(columns))

@@ -115,9 +115,9 @@ struct ParticleOutput {
   double *speed = nullptr;          ///< "Speed" (m/s)
   double *streamFunction = nullptr; ///< "StreamFunction" Ψ
   std::int64_t *id = nullptr;       ///< "ParticleId"
-  double *age = nullptr;            ///< "ParticleAge" (s)
-  double *r = nullptr;              ///< "r", distance to the core's local axis (m)
-  double *z = nullptr;              ///< "z", arc length along the core (m)
+  double *age = nullptr;            ///< "Age" (s)
+  double *r = nullptr;              ///< "RadialDistance", distance to the core's local axis (m)
+  double *z = nullptr;              ///< "ArcLength", arc length along the core (m)
 };
 
 /// What the last step did.

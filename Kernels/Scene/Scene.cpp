@@ -183,7 +183,7 @@ constexpr double kMaxParticleId = 9007199254740992.0; // 2^53
 /// The memory cap of the particles (Documentation/reliability.md): particles.max times the bytes
 /// a particle costs — its simulation state (ParticleSystem reserves 48 bytes a particle to the
 /// cap) plus the per-frame output arrays a full cap produces in the VTK layer (position,
-/// Velocity, Speed, StreamFunction, ParticleId, ParticleAge, r, z and the vertex cell: 128
+/// Velocity, Speed, StreamFunction, ParticleId, Age, RadialDistance, ArcLength and the vertex cell: 128
 /// bytes) — must not exceed 8 GiB. TornadoSimulation also checks it against the machine's
 /// physical memory.
 constexpr double kParticleStateBytes = 48.0; // ParticleSystem::stateBytesPerParticle()

@@ -25,8 +25,8 @@ ports = [("Core", "vtkPolyData"), ("Particles", "vtkPolyData"), ("Funnel", "vtkP
          ("Debris", "vtkPolyData"), ("Solids", "vtkPolyData")]
 expected = {
     1: ("vtkPolyData", {"Velocity": 3, "Speed": 1, "StreamFunction": 1, "ParticleId": 1,
-                        "ParticleAge": 1, "r": 1, "z": 1}),
-    2: ("vtkPolyData", {"StreamFunction": 1, "Velocity": 3, "Height": 1}),
+                        "Age": 1, "RadialDistance": 1, "ArcLength": 1}),
+    2: ("vtkPolyData", {"StreamFunction": 1, "Velocity": 3, "ArcLength": 1}),
     3: ("vtkPolyData", {"Velocity": 3, "Speed": 1}),
 }
 time = 5 * dt
@@ -55,7 +55,7 @@ for port, (cls, arrays) in expected.items():
 particles = dsa.WrapDataObject(servermanager.Fetch(t, idx=1))
 ids = np.asarray(particles.PointData["ParticleId"])
 check(len(np.unique(ids)) == len(ids), "particle ids are unique")
-ages = np.asarray(particles.PointData["ParticleAge"])
+ages = np.asarray(particles.PointData["Age"])
 check(np.all(ages > 0) and np.all(ages <= time + 1e-9), "particle ages in (0, t]")
 speed = np.asarray(particles.PointData["Speed"])
 velocity = np.asarray(particles.PointData["Velocity"])
@@ -67,8 +67,9 @@ check(np.max(np.abs(psi)) < 1e-6 * scene["funnel"]["alpha"], "the funnel is the 
 table = servermanager.Fetch(t, idx=4)
 check(table.GetClassName() == "vtkTable", "port 4 is a vtkTable")
 names = [table.GetColumnName(i) for i in range(table.GetNumberOfColumns())]
-check(names[0] == "z" and names[-1] == "r current" and len(names) == 2 + len(scene["funnel"]["keyframes"]),
-      "profile columns z, one per keyframe, r current: %s" % names)
+check(names[0] == "ArcLength" and names[-1] == "Radius" and
+      len(names) == 2 + len(scene["funnel"]["keyframes"]),
+      "profile columns ArcLength, one per keyframe, Radius: %s" % names)
 check(table.GetNumberOfRows() >= 2, "profile table has rows")
 
 # 2. Tornado Velocity on a vtkImageData grid, through the Tornado input and the scene file.
@@ -82,7 +83,7 @@ via_scene.UpdatePipeline(time)
 a = dsa.WrapDataObject(servermanager.Fetch(via_tornado))
 b = dsa.WrapDataObject(servermanager.Fetch(via_scene))
 check(a.VTKObject.GetClassName() == "vtkImageData", "Tornado Velocity keeps the input type")
-for name in ("Velocity", "Speed", "StreamFunction", "r", "z"):
+for name in ("Velocity", "Speed", "StreamFunction", "RadialDistance", "ArcLength"):
     check(name in a.PointData.keys(), "Tornado Velocity adds %s" % name)
 if "Velocity" in a.PointData.keys() and "Velocity" in b.PointData.keys():
     check(np.array_equal(np.asarray(a.PointData["Velocity"]), np.asarray(b.PointData["Velocity"])),

@@ -5,7 +5,8 @@ Known answers: the natural spline through the collinear points of the "cone" pre
 line itself, so the current profile is r = r0 (1 + 2 z / h) exactly (to round-off) on [0, h];
 "cylinder" is r = r0; the "hourglass" preset's waist is the minimum of
 g(s) = 1 + 0.5 s - 0.65 sin(pi s), g = 0.5804 at s = 0.4213 (to the spline's accuracy, 1 %).
-The table has a z column, one r column per keyframe and "r current"; two keyframes in the
+The table has an ArcLength column, one radius column per keyframe ("Radius keyframe i
+(t = ... s)") and "Radius" (the current profile); two keyframes in the
 Keyframes table give two keyframe columns, and halfway between them (t = 1 s of 0 and 2 s)
 the current profile lies between the two. Bad preset values are rejected with messages that
 name the property (ProfilePreset, PresetHeight, PresetBaseRadius).
@@ -44,24 +45,24 @@ t.ProfilePreset = "cone"
 t.PresetHeight = 800.0
 t.PresetBaseRadius = 30.0
 cols = profile_table(t)
-z, r = cols.get("z"), cols.get("r current")
-check(z is not None and r is not None, "Profile table lacks z / r current: %r" % list(cols))
+z, r = cols.get("ArcLength"), cols.get("Radius")
+check(z is not None and r is not None, "Profile table lacks ArcLength / Radius: %r" % list(cols))
 if z is not None and r is not None:
     inside = z <= 800.0
     check(np.allclose(r[inside], 30.0 * (1 + 2 * z[inside] / 800.0), rtol=1e-12, atol=1e-9),
           "cone preset: r(z) is not r0 (1 + 2 z / h)")
-    check(len([c for c in cols if c.startswith("r keyframe")]) == 1,
+    check(len([c for c in cols if c.startswith("Radius keyframe")]) == 1,
           "a preset is one keyframe: columns %r" % list(cols))
 
 t.ProfilePreset = "cylinder"
 cols = profile_table(t)
-check(np.allclose(cols["r current"], 30.0, rtol=1e-12), "cylinder preset: r is not r0 everywhere")
+check(np.allclose(cols["Radius"], 30.0, rtol=1e-12), "cylinder preset: r is not r0 everywhere")
 
 t.ProfilePreset = "hourglass"
 t.PresetHeight = 1000.0
 t.PresetBaseRadius = 100.0
 cols = profile_table(t)
-z, r = cols["z"], cols["r current"]
+z, r = cols["ArcLength"], cols["Radius"]
 waist = float(r.min())
 z_waist = float(z[np.argmin(r)])
 check(abs(waist / 100.0 - 0.5804) < 0.01 * 0.5804,
@@ -72,10 +73,10 @@ check(abs(z_waist / 1000.0 - 0.4213) < 0.03,
 for name in ("v", "wedge", "c_shape", "shtern"):
     t.ProfilePreset = name
     cols = profile_table(t)
-    check(np.all(np.isfinite(cols["r current"])) and cols["r current"].min() > 0,
+    check(np.all(np.isfinite(cols["Radius"])) and cols["Radius"].min() > 0,
           "%s preset: a bad profile" % name)
-    check(abs(cols["r current"][0] - 100.0) < 1e-9,
-          "%s preset: r(0) = %r, expected Preset Base Radius" % (name, cols["r current"][0]))
+    check(abs(cols["Radius"][0] - 100.0) < 1e-9,
+          "%s preset: r(0) = %r, expected Preset Base Radius" % (name, cols["Radius"][0]))
 check(not errors.errors, "presets: errors:\n" + errors.text())
 
 # The Keyframes table: two keyframes, blended in time.
@@ -83,11 +84,11 @@ t.ProfilePreset = "keyframes"
 t.Keyframes = [0, 0, 20, 0, 1000, 60,
                2.0, 0, 100, 2.0, 1000, 300]
 cols = profile_table(t, 1.0)
-keyframe_columns = sorted(c for c in cols if c.startswith("r keyframe"))
+keyframe_columns = sorted(c for c in cols if c.startswith("Radius keyframe"))
 check(len(keyframe_columns) == 2, "two keyframes: columns %r" % list(cols))
 if len(keyframe_columns) == 2:
-    a, b, c = cols[keyframe_columns[0]], cols[keyframe_columns[1]], cols["r current"]
-    check(np.allclose(a, 20 + 40 * cols["z"] / 1000.0, rtol=1e-12),
+    a, b, c = cols[keyframe_columns[0]], cols[keyframe_columns[1]], cols["Radius"]
+    check(np.allclose(a, 20 + 40 * cols["ArcLength"] / 1000.0, rtol=1e-12),
           "keyframe 0 is not the straight line through its two points")
     check(np.all(c > a) and np.all(c < b), "at t = 1 s the profile is not between the keyframes")
 check(not errors.errors, "keyframes: errors:\n" + errors.text())

@@ -29,7 +29,7 @@ def state(t, frame):
     out = {"core points": tftest.points_of(core), "particle points": tftest.points_of(particles)}
     for name in tftest.CORE_POINT_ARRAYS:
         out["core " + name] = tftest.array_of(core.GetPointData(), name)
-    for name in ("ParticleId", "ParticleAge", "Velocity"):
+    for name in ("ParticleId", "Age", "Velocity"):
         out["particle " + name] = tftest.array_of(particles.GetPointData(), name)
     out["time"] = np.array([tftest.field_value(core, "Time")])
     return out

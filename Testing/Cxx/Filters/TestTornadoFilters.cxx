@@ -98,7 +98,7 @@ TEST(TornadoSource, OutputsMatchTheEngine) {
     particles->GetPoint(i, p);
     EXPECT_EQ(p[2], simulation.particles()->z()[i]);
   }
-  for (const char *name : {"Velocity", "Speed", "StreamFunction", "ParticleAge", "r", "z"})
+  for (const char *name : {"Velocity", "Speed", "StreamFunction", "Age", "RadialDistance", "ArcLength"})
     EXPECT_NE(particles->GetPointData()->GetArray(name), nullptr) << name;
 
   vtkPolyData *funnel = vtkPolyData::SafeDownCast(source->GetOutputDataObject(2));
@@ -108,7 +108,7 @@ TEST(TornadoSource, OutputsMatchTheEngine) {
   ASSERT_NE(psi, nullptr);
   for (vtkIdType i = 0; i < psi->GetNumberOfTuples(); ++i)
     ASSERT_LT(std::abs(psi->GetTuple1(i)), 1e-6 * scene.funnel.alpha) << "point " << i;
-  EXPECT_NE(funnel->GetPointData()->GetArray("Height"), nullptr);
+  EXPECT_NE(funnel->GetPointData()->GetArray("ArcLength"), nullptr);
 
   vtkPolyData *glyphs = vtkPolyData::SafeDownCast(source->GetOutputDataObject(3));
   EXPECT_GT(glyphs->GetNumberOfPoints(), 0);
@@ -146,9 +146,9 @@ TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
     ASSERT_EQ(out->GetNumberOfPoints(), 9 * 9 * 9);
     vtkDataArray *velocity = out->GetPointData()->GetArray("Velocity");
     vtkDataArray *psi = out->GetPointData()->GetArray("StreamFunction");
-    vtkDataArray *r = out->GetPointData()->GetArray("r");
+    vtkDataArray *r = out->GetPointData()->GetArray("RadialDistance");
     ASSERT_TRUE(velocity && psi && r && out->GetPointData()->GetArray("Speed") &&
-                out->GetPointData()->GetArray("z"));
+                out->GetPointData()->GetArray("ArcLength"));
     for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
       double x[3];
       out->GetPoint(i, x);
@@ -201,7 +201,7 @@ TEST(TornadoVelocity, NonFinitePointsGetNaNAndOneWarning) {
     ASSERT_NE(out, nullptr);
     ASSERT_EQ(out->GetNumberOfPoints(), 5);
     vtkPointData *pd = out->GetPointData();
-    for (const char *name : {"Velocity", "Speed", "StreamFunction", "r", "z"}) {
+    for (const char *name : {"Velocity", "Speed", "StreamFunction", "RadialDistance", "ArcLength"}) {
       vtkDataArray *a = pd->GetArray(name);
       ASSERT_NE(a, nullptr) << name;
       for (vtkIdType i = 0; i < 5; ++i)
