@@ -7,6 +7,7 @@
 #include "vtkTornadoVelocity.h"
 #include "vtkTwisterForgeConvert.h"
 
+#include "Error.h"
 #include "Funnel/FunnelFlow.h"
 #include "Scene/Scene.h"
 #include "Terrain/Terrain.h"
@@ -97,7 +98,7 @@ TEST(TornadoSource, OutputsMatchTheEngine) {
     particles->GetPoint(i, p);
     EXPECT_EQ(p[2], simulation.particles()->z()[i]);
   }
-  for (const char *name : {"Velocity", "Speed", "StreamFunction", "ParticleAge", "r", "z"})
+  for (const char *name : {"Velocity", "Speed", "StreamFunction", "Age", "RadialDistance", "ArcLength"})
     EXPECT_NE(particles->GetPointData()->GetArray(name), nullptr) << name;
 
   vtkPolyData *funnel = vtkPolyData::SafeDownCast(source->GetOutputDataObject(2));
@@ -107,7 +108,7 @@ TEST(TornadoSource, OutputsMatchTheEngine) {
   ASSERT_NE(psi, nullptr);
   for (vtkIdType i = 0; i < psi->GetNumberOfTuples(); ++i)
     ASSERT_LT(std::abs(psi->GetTuple1(i)), 1e-6 * scene.funnel.alpha) << "point " << i;
-  EXPECT_NE(funnel->GetPointData()->GetArray("Height"), nullptr);
+  EXPECT_NE(funnel->GetPointData()->GetArray("ArcLength"), nullptr);
 
   vtkPolyData *glyphs = vtkPolyData::SafeDownCast(source->GetOutputDataObject(3));
   EXPECT_GT(glyphs->GetNumberOfPoints(), 0);
@@ -145,9 +146,9 @@ TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
     ASSERT_EQ(out->GetNumberOfPoints(), 9 * 9 * 9);
     vtkDataArray *velocity = out->GetPointData()->GetArray("Velocity");
     vtkDataArray *psi = out->GetPointData()->GetArray("StreamFunction");
-    vtkDataArray *r = out->GetPointData()->GetArray("r");
+    vtkDataArray *r = out->GetPointData()->GetArray("RadialDistance");
     ASSERT_TRUE(velocity && psi && r && out->GetPointData()->GetArray("Speed") &&
-                out->GetPointData()->GetArray("z"));
+                out->GetPointData()->GetArray("ArcLength"));
     for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
       double x[3];
       out->GetPoint(i, x);
@@ -200,7 +201,7 @@ TEST(TornadoVelocity, NonFinitePointsGetNaNAndOneWarning) {
     ASSERT_NE(out, nullptr);
     ASSERT_EQ(out->GetNumberOfPoints(), 5);
     vtkPointData *pd = out->GetPointData();
-    for (const char *name : {"Velocity", "Speed", "StreamFunction", "r", "z"}) {
+    for (const char *name : {"Velocity", "Speed", "StreamFunction", "RadialDistance", "ArcLength"}) {
       vtkDataArray *a = pd->GetArray(name);
       ASSERT_NE(a, nullptr) << name;
       for (vtkIdType i = 0; i < 5; ++i)
@@ -372,13 +373,12 @@ TEST(TornadoFilters, DebrisAndSolidsPorts) {
 
   // Back into pieces: by the PieceId cell array, and (without it) by connected components.
   std::vector<tf::SolidPiece> pieces;
-  std::string error;
-  ASSERT_TRUE(tfvtk::PiecesFromPolyData(solids, pieces, error)) << error;
+  ASSERT_NO_THROW(pieces = tfvtk::PiecesFromPolyData(solids));
   EXPECT_EQ(pieces.size(), 72u);
   vtkNew<vtkPolyData> copy;
   copy->DeepCopy(solids);
   copy->GetCellData()->RemoveArray("PieceId");
-  ASSERT_TRUE(tfvtk::PiecesFromPolyData(copy, pieces, error)) << error;
+  ASSERT_NO_THROW(pieces = tfvtk::PiecesFromPolyData(copy));
   EXPECT_EQ(pieces.size(), 72u);
   for (const tf::SolidPiece &p : pieces) {
     EXPECT_EQ(p.vertices.size(), 8u);
@@ -386,6 +386,10 @@ TEST(TornadoFilters, DebrisAndSolidsPorts) {
     EXPECT_NO_THROW(tf::massProperties(p));
   }
   vtkNew<vtkPolyData> empty;
-  EXPECT_FALSE(tfvtk::PiecesFromPolyData(empty, pieces, error));
-  EXPECT_NE(error.find("solids"), std::string::npos);
+  try {
+    tfvtk::PiecesFromPolyData(empty);
+    ADD_FAILURE() << "no error for a polydata without polygons";
+  } catch (const tf::Error &e) {
+    EXPECT_NE(std::string(e.what()).find("solids"), std::string::npos) << e.what();
+  }
 }
