@@ -65,12 +65,12 @@ TWISTERFORGEFILTERS_EXPORT void GlyphsToPolyData(tf::TornadoSimulation &simulati
 TWISTERFORGEFILTERS_EXPORT void ProfileToTable(tf::TornadoSimulation &simulation,
                                                vtkTable *output, int samples = 200);
 
-/// The debris (issue 9): one vertex per piece, point arrays Velocity, Speed, Mass, Size,
+/// The debris: one vertex per piece, point arrays Velocity, Speed, Mass, Size,
 /// DebrisId, Age; field data Time. Empty for a scene without debris.
 TWISTERFORGEFILTERS_EXPORT void DebrisToPolyData(tf::TornadoSimulation &simulation,
                                                  vtkPolyData *output);
 
-/// The solids (issue 9): every piece's triangles where the piece is now; point arrays
+/// The solids: every piece's triangles where the piece is now; point arrays
 /// PieceId, Velocity, Broken and cell arrays PieceId, Broken (1 once a joint of the piece has
 /// broken); field data Time. Empty for a scene without solids.
 TWISTERFORGEFILTERS_EXPORT void SolidsToPolyData(tf::TornadoSimulation &simulation,

@@ -17,16 +17,16 @@ enum class CurveInterpolation { Spline, Polyline };
 /// What the top end of the core does (when it is not on the ground).
 enum class TopMode { Tethered, Free };
 
-/// "core": the vortex filament (SPEC §2).
+/// "core": the vortex filament (theory.md §2).
 struct CoreSettings {
   std::vector<Vec3> points;              ///< "points": control points, base first (>= 2, no two consecutive coincident)
   CurveInterpolation interpolation = CurveInterpolation::Spline; ///< "interpolation": "spline" | "polyline"
   bool closed = false;                   ///< "closed": a closed filament (ring); validation cases
   int segments = 64;                     ///< "segments": segments after arc-length resampling
-  double circulation = 1000.0;           ///< "circulation": Gamma (m^2/s), nonzero, sign = sense of rotation
+  double circulation = 20000.0;          ///< "circulation": Gamma (m^2/s), nonzero, sign = sense of rotation
   double coreRadiusFraction = 5e-4;      ///< "core_radius_fraction": a / L (L = initial length)
   bool selfAdvection = true;             ///< "self_advection": false = static core (wind only)
-  Vec3 wind{0.0, 0.0, 0.0};              ///< "wind": constant wind velocity (m/s)
+  Vec3 wind{8.0, 3.0, 0.0};              ///< "wind": constant wind velocity (m/s)
   TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
 };
 } // namespace tf

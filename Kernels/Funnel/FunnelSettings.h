@@ -19,10 +19,10 @@ struct ProfileKeyframe {
   std::vector<Vec2> profile;    ///< "profile": (z, r) pairs, z strictly increasing, r > 0, >= 2 pairs
 };
 
-/// "funnel": the stream-function flow around the core (SPEC §3).
+/// "funnel": the stream-function flow around the core (theory.md §3).
 struct FunnelSettings {
-  double alpha = 50.0;                     ///< "alpha": stream function strength (m^2/s... see theory), > 0
-  SwirlMode swirl = SwirlMode::BiotSavart; ///< "swirl": "biot_savart" | "local"
+  double alpha = 600.0;                    ///< "alpha": stream function strength (m^2/s... see theory), > 0
+  SwirlMode swirl = SwirlMode::Local;      ///< "swirl": "biot_savart" | "local"
   std::vector<ProfileKeyframe> keyframes;  ///< "keyframes": at least one (default: one cone-like profile)
 };
 } // namespace tf

@@ -28,7 +28,7 @@ void requirePositive(double value, const char *name) {
   if (!std::isfinite(value) || !(value > 0.0)) {
     std::ostringstream os;
     os << name << ": must be finite and > 0 (got " << value << ")";
-    throw Error(os.str());
+    throw Error(os.str(), name, std::to_string(value));
   }
 }
 

@@ -12,11 +12,11 @@ namespace tf {
 enum class EmitMode { Base, Core };
 enum class DeviceMode { Auto, Cpu, Gpu };
 
-/// "particles": seeding and advection (SPEC §4).
+/// "particles": seeding and advection (theory.md §4).
 struct ParticleSettings {
-  int perStep = 10;              ///< "per_step": particles seeded per step, >= 0
+  int perStep = 4;               ///< "per_step": particles seeded per step, >= 0
   int max = 150000;              ///< "max": particle cap, >= 0
-  double lifetime = 30.0;        ///< "lifetime" (s), > 0
+  double lifetime = 6.0;         ///< "lifetime" (s), > 0
   std::uint64_t seed = 1;        ///< "seed": random seed, >= 0
   EmitMode emit = EmitMode::Base;///< "emit": "base" | "core"
   double emitRadiusFactor = 1.0; ///< "emit_radius_factor": k in r < k f(z), > 0

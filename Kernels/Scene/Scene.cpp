@@ -369,7 +369,9 @@ void validateSolidsRules(const SolidsSettings &g) {
 /// The keys of `section` that apply to `scene`, in order, then the section's rules.
 void validateSection(const std::string &section, const Scene &scene) {
   for (const SceneKey &k : sceneKeys()) {
-    if (k.section() != section || !k.appliesTo(scene))
+    // A choice outside its list is never valid, whether the key applies or not.
+    const bool invalidChoice = k.type == KeyType::Choice && k.section() == section;
+    if (k.section() != section || (!k.appliesTo(scene) && !invalidChoice))
       continue;
     if (k.type == KeyType::Points)
       validateCorePoints(scene.core);
@@ -789,10 +791,10 @@ double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrai
 // two lists, whose defaults are here: Data/scenes/default.json is this scene.
 Scene defaultScene() {
   Scene scene;
-  scene.core.points = {{0.0, 0.0, 0.0}, {60.0, 0.0, 300.0}, {200.0, 40.0, 650.0},
-                       {260.0, 80.0, 1000.0}};
+  scene.core.points = {{0.0, 0.0, 0.0},      {0.0, 0.0, 120.0},     {40.0, 10.0, 250.0},
+                       {150.0, 60.0, 520.0}, {210.0, 140.0, 800.0}, {200.0, 220.0, 1000.0}};
   scene.funnel.keyframes = {
-      ProfileKeyframe{0.0, {{0.0, 40.0}, {250.0, 60.0}, {600.0, 110.0}, {1000.0, 180.0}}}};
+      ProfileKeyframe{0.0, {{0.0, 35.0}, {150.0, 28.0}, {500.0, 40.0}, {1000.0, 90.0}}}};
   return scene;
 }
 

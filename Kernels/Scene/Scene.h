@@ -1,8 +1,9 @@
-// TwisterForge engine: the scene file (SPEC §7, version 1).
+// TwisterForge engine: the scene file (Documentation/scene-file.md, version 1).
 //
 // A Scene fully describes a run, so that the ParaView source, a pvpython script and the
-// command line give the same tornado. Every member carries the default of SPEC §7; the JSON
-// key it comes from is named beside it. parseScene() checks every key: an unknown key, a
+// command line give the same tornado. Its sections' settings live with their physics
+// (Core/CoreSettings.h, Funnel/, Particles/, Terrain/, Bodies/); every key is described once in
+// Scene/SceneKeys.h, which drives the reader, the validator and the writer. parseScene() checks every key: an unknown key, a
 // wrong type, or a value out of range throws tf::Error naming the key ("core.circulation")
 // and the allowed range. Nothing is silently clamped.
 #pragma once
@@ -24,7 +25,7 @@ namespace tf {
 struct TimeSettings {
   double dt = 1e-3;             ///< "dt": integration step of the core (s), > 0
   double frameInterval = 0.04;  ///< "frame_interval": time between output frames (s), a whole multiple of dt
-  int frames = 100;             ///< "frames": number of output frames, frame k is at t = k * frame_interval
+  int frames = 150;             ///< "frames": number of output frames, frame k is at t = k * frame_interval
 };
 
 struct Scene {

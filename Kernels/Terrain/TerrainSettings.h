@@ -18,7 +18,7 @@ enum class TerrainSource { File, Input };
 /// What a particle whose step crosses a heightfield terrain does (TerrainCollision.h).
 enum class TerrainCollision { Remove, Slide };
 
-/// "terrain": the ground (SPEC §5). Flat ground z = 0 by default.
+/// "terrain": the ground (theory.md §5). Flat ground z = 0 by default.
 struct TerrainSettings {
   TerrainType type = TerrainType::Plane;  ///< "type": "plane" | "heightfield"
   Vec3 point{0.0, 0.0, 0.0};              ///< "point" (plane): a point of the plane

@@ -245,11 +245,6 @@ int writeXml(const std::string &templatePath, const std::string &outPath) {
 }
 
 std::string markdownValue(const SceneKey &k) {
-  if (isList(k)) {
-    std::size_t count = 0;
-    return "see below (" + std::to_string(k.type == KeyType::Points ? 0 : 0) + ")" +
-           listDefault(k, count).substr(0, 0);
-  }
   const tf::KeyValue v = k.defaultValue();
   if (k.applies == tf::KeyApplies::Present && !v.present)
     return "not given";

@@ -42,7 +42,7 @@ function(twisterforge_add_python_test name script label timeout)
     LABELS "${label}"
     TIMEOUT ${timeout}
     ENVIRONMENT
-      "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_CLI=$<TARGET_FILE:twisterforge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${output}")
+      "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_CLI=$<TARGET_FILE:twisterforge>;TWISTERFORGE_KEYS=$<TARGET_FILE:twisterforge-keys>;TWISTERFORGE_XML=${PROJECT_BINARY_DIR}/Plugin/TwisterForge.xml;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${output}")
 endfunction()
 
 # The Tornado source: time steps, arrays, field data, motion; the properties path.
@@ -151,3 +151,7 @@ if(TWISTERFORGE_MPIEXEC AND TWISTERFORGE_PVBATCH)
 else()
   message(STATUS "mpirun or pvbatch not found: the MPI tests (label mpi) are skipped")
 endif()
+
+# The Tornado's properties, the generated XML and Documentation/scene-file.md against the
+# engine's table of scene keys (twisterforge-keys json); the menu's Tornado is default.json.
+twisterforge_add_python_test(Python.SceneKeys TestSceneKeys.py pvpython 120)

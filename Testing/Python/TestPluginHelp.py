@@ -1,4 +1,4 @@
-"""The plug-in's help is complete: in Plugin/TwisterForge.xml every proxy has a
+"""The plug-in's help is complete: in the plug-in's XML every proxy has a
 Documentation with short_help, long_help and a body, and every property (information-only
 ones aside) has a non-empty Documentation; every property of the Tornado is in a property
 group, and a property whose help names a scene key ("core.circulation: ...") names one the
@@ -12,7 +12,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tftest  # noqa: E402
 from tftest import check  # noqa: E402
 
-root = ET.parse(os.path.join(tftest.SOURCE_DIR, "Plugin", "TwisterForge.xml")).getroot()
+# The plug-in's XML as built (generated from Plugin/TwisterForge.xml.in and the key table).
+XML = os.environ.get("TWISTERFORGE_XML",
+                     os.path.join(tftest.BUILD_DIR, "Plugin", "TwisterForge.xml"))
+root = ET.parse(XML).getroot()
 reference = open(os.path.join(tftest.SOURCE_DIR, "Documentation", "scene-file.md")).read()
 PROPERTY_TAGS = ("IntVectorProperty", "DoubleVectorProperty", "StringVectorProperty",
                  "InputProperty", "Property")

@@ -334,7 +334,7 @@ TEST(TornadoSource, TerrainInputImage) {
   EXPECT_GT(std::hypot(base[0], base[1]), 0.01); // it did move
 
   // A missing array: an error naming it and the arrays there are; empty outputs.
-  source->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "nope");
+  source->SetSceneString("terrain.array", "nope");
   source->UpdateTimeStep(0.04);
   EXPECT_GE(errors->count, 1);
   EXPECT_NE(errors->last.find("no elevation array \"nope\""), std::string::npos) << errors->last;
