@@ -210,6 +210,12 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
   reset();
   const FilamentParams &p = dynamics_.params();
   dynamics_.anchorEnds(core_, tolerance);
+  // core.base (theory.md §2.3, "Ends"): "ground" puts the base onto the ground below it (a
+  // terrain's surface: followTerrain) whatever its starting height, and keeps it there;
+  // "aloft" leaves it free, even on the ground. The top end stays anchored by the tolerance
+  // (a half ring with both feet on the ground).
+  if (!core_.closed && dynamics_.params().hasGround)
+    core_.baseAnchored = scene_.core.base == CoreBase::Ground;
   if (core_.baseAnchored)
     core_.points.front() = p.ground.project(core_.points.front());
   if (core_.topAnchored)

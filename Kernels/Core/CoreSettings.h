@@ -14,6 +14,10 @@ namespace tf {
 /// How the control points of "core.points" are turned into a curve.
 enum class CurveInterpolation { Spline, Polyline };
 
+/// Where the core's base (its first point) is: on the ground (anchored there, whatever the
+/// height the sketch gave it), or aloft (a funnel cloud that has not touched down: free).
+enum class CoreBase { Ground, Aloft };
+
 /// What the top end of the core does (when it is not on the ground).
 enum class TopMode { Tethered, Free };
 
@@ -27,6 +31,7 @@ struct CoreSettings {
   double coreRadiusFraction = 5e-4;      ///< "core_radius_fraction": a / L (L = initial length)
   bool selfAdvection = true;             ///< "self_advection": false = static core (wind only)
   Vec3 wind{8.0, 3.0, 0.0};              ///< "wind": constant wind velocity (m/s)
+  CoreBase base = CoreBase::Ground;      ///< "base": "ground" | "aloft"
   TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
 };
 } // namespace tf

@@ -80,6 +80,8 @@ const std::vector<SceneKey> kKeys = {
    none(), {}, A::Always, false, TF_BOOLEAN(core.selfAdvection)},
   {"core.wind", K::Vector3, "CoreWind", "m/s", "The ambient wind that carries the core.",
    closed(-1000, 1000), {}, A::Always, false, TF_VECTOR(core.wind)},
+  {"core.base", K::Choice, "CoreBase", "", "Where the core's base is: on the ground (put onto the ground or terrain below it and kept there) or aloft (a funnel cloud that has not touched down).",
+   none(), {"ground", "aloft"}, A::Always, false, TF_CHOICE(core.base)},
   {"core.top", K::Choice, "CoreTop", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
    none(), {"tethered", "free"}, A::Always, true, TF_CHOICE(core.top)},
 

@@ -2,6 +2,7 @@
 # the simulation's own at the top), the VTK layer's in Filters/.
 twisterforge_add_engine_test(TestFilament Core/TestFilament.cpp)
 twisterforge_add_engine_test(TestScene Scene/TestScene.cpp)
+target_compile_definitions(TestScene PRIVATE TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 twisterforge_add_engine_test(TestProfile Funnel/TestProfile.cpp)
 twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
 twisterforge_add_engine_test(TestFilamentFilter Core/TestFilamentFilter.cpp)

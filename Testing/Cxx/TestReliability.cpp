@@ -168,7 +168,7 @@ TEST(BadInput, NonIncreasingProfileZ) {
   Scene s = defaultScene();
   s.funnel.keyframes[0].profile[2].x = s.funnel.keyframes[0].profile[1].x; // equal z
   expectMessage(validateError(s),
-                {"\"funnel.keyframes[0].profile[2].z\" = 250", "\"funnel.keyframes[0].profile[1].z\"",
+                {"\"funnel.keyframes[0].profile[2].z\" = 150", "\"funnel.keyframes[0].profile[1].z\"",
                  "strictly increasing"});
 }
 

@@ -1,10 +1,14 @@
 // The run driver: checkpoints make going back in time restart from the latest checkpoint
 // before the frame (not from t = 0), and the frame reached that way equals, bit for bit, the
 // frame of a fresh run; the memory budget bounds the checkpoints.
+#include "Error.h"
 #include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
 
 using namespace tf;
 
@@ -86,4 +90,48 @@ TEST(Simulation, NoBudgetNoCheckpoints) {
   EXPECT_EQ(s.checkpointCount(), 0u);
   ASSERT_TRUE(s.advanceTo(10));
   EXPECT_EQ(s.lastStartFrame(), 0);
+}
+
+// core.base (theory.md §2.3, "Ends"): "ground" puts a base sketched 60 m above the plane onto
+// it and keeps it there, frame after frame; "aloft" leaves it where the sketch put it, free;
+// a base below the ground is an error either way.
+TEST(Simulation, BaseOnTheGroundWhateverItsStartingHeight) {
+  Scene s = smallScene();
+  for (Vec3 &p : s.core.points)
+    p.z += 60.0;
+  {
+    TornadoSimulation sim(s);
+    ASSERT_TRUE(sim.core().baseAnchored);
+    EXPECT_EQ(sim.core().points.front().z, 0.0);
+    for (int frame = 1; frame < 10; ++frame) {
+      ASSERT_TRUE(sim.advanceTo(frame));
+      EXPECT_LE(std::abs(sim.core().points.front().z), 1e-9) << "frame " << frame;
+    }
+  }
+  s.core.base = CoreBase::Aloft;
+  {
+    TornadoSimulation sim(s);
+    EXPECT_FALSE(sim.core().baseAnchored);
+    EXPECT_EQ(sim.core().points.front().z, 60.0);
+    ASSERT_TRUE(sim.advanceTo(9));
+    EXPECT_GT(sim.core().points.front().z, 30.0); // free, nowhere near the ground
+  }
+  // Aloft is free even on the ground: the sketch's base at z = 0 is not anchored.
+  Scene onGround = smallScene();
+  onGround.core.base = CoreBase::Aloft;
+  EXPECT_FALSE(TornadoSimulation(onGround).core().baseAnchored);
+  EXPECT_TRUE(TornadoSimulation(smallScene()).core().baseAnchored);
+  // Below the ground: refused, whatever core.base says.
+  for (CoreBase base : {CoreBase::Ground, CoreBase::Aloft}) {
+    Scene below = smallScene();
+    below.core.base = base;
+    for (Vec3 &p : below.core.points)
+      p.z -= 30.0;
+    try {
+      TornadoSimulation sim(below);
+      ADD_FAILURE() << "a core below the ground must be refused";
+    } catch (const Error &e) {
+      EXPECT_NE(std::string(e.what()).find("below the ground"), std::string::npos) << e.what();
+    }
+  }
 }

@@ -44,6 +44,6 @@ if check(os.path.isfile(shot), "no screenshot written: " + shot):
     check(colours > 50, "the screenshot has only %d colours" % colours)
 saved = os.path.join(out, "gui_saved.json")
 if check(os.path.isfile(saved), "Save Scene in the GUI wrote no file"):
-    check(json.load(open(saved))["core"]["circulation"] == 1000.0,
+    check(json.load(open(saved))["core"]["circulation"] == 20000.0,  # default.json's
           "the scene saved in the GUI lacks the Tornado's circulation")
 tftest.finish()

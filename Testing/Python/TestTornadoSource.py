@@ -213,6 +213,9 @@ def properties_part():
     errors = tftest.ErrorCapture(t)
     if t.GetProperty("ParticlesPerStep") is not None:
         t.SetPropertyWithName("ParticlesPerStep", 0)
+    # Still air and Γ = 1000 m²/s, so that the velocity below is linear in Γ alone.
+    t.CoreCirculation = 1000.0
+    t.CoreWind = [0.0, 0.0, 0.0]
     check(t.SceneFile in ("", None), "SceneFile defaults to %r" % t.SceneFile)
     steps = list(t.TimestepValues)
     frames = t.TimeFrames

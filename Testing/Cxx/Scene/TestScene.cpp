@@ -135,44 +135,16 @@ private:
 
 // --- defaults and full documents -----------------------------------------------------------
 
-TEST(Scene, DefaultSceneHasTheDefaultsOfSpec7) {
-  const Scene s = defaultScene();
-  EXPECT_EQ(s.version, 1);
-  EXPECT_EQ(s.time.dt, 1e-3);
-  EXPECT_EQ(s.time.frameInterval, 0.04);
-  EXPECT_EQ(s.time.frames, 100);
-  const std::vector<Vec3> points = {{0, 0, 0}, {60, 0, 300}, {200, 40, 650}, {260, 80, 1000}};
-  ASSERT_EQ(s.core.points.size(), points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    expectVecEq(s.core.points[i], points[i], "core.points");
-  EXPECT_EQ(s.core.interpolation, CurveInterpolation::Spline);
-  EXPECT_FALSE(s.core.closed);
-  EXPECT_EQ(s.core.segments, 64);
-  EXPECT_EQ(s.core.circulation, 1000.0);
-  EXPECT_EQ(s.core.coreRadiusFraction, 5e-4);
-  EXPECT_TRUE(s.core.selfAdvection);
-  expectVecEq(s.core.wind, Vec3(0.0), "core.wind");
-  EXPECT_EQ(s.core.top, TopMode::Tethered);
-  EXPECT_EQ(s.funnel.alpha, 50.0);
-  EXPECT_EQ(s.funnel.swirl, SwirlMode::BiotSavart);
-  ASSERT_EQ(s.funnel.keyframes.size(), 1u);
-  EXPECT_EQ(s.funnel.keyframes[0].time, 0.0);
-  const std::vector<Vec2> profile = {{0, 40}, {250, 60}, {600, 110}, {1000, 180}};
-  ASSERT_EQ(s.funnel.keyframes[0].profile.size(), profile.size());
-  for (std::size_t j = 0; j < profile.size(); ++j)
-    EXPECT_TRUE(s.funnel.keyframes[0].profile[j] == profile[j]) << "pair " << j;
-  EXPECT_EQ(s.particles.perStep, 10);
-  EXPECT_EQ(s.particles.max, 150000);
-  EXPECT_EQ(s.particles.lifetime, 30.0);
-  EXPECT_EQ(s.particles.seed, 1u);
-  EXPECT_EQ(s.particles.emit, EmitMode::Base);
-  EXPECT_EQ(s.particles.emitRadiusFactor, 1.0);
-  EXPECT_EQ(s.particles.device, DeviceMode::Auto);
-  EXPECT_EQ(s.terrain.type, TerrainType::Plane);
-  expectVecEq(s.terrain.point, Vec3(0.0), "terrain.point");
-  expectVecEq(s.terrain.normal, Vec3(0, 0, 1), "terrain.normal");
-  EXPECT_EQ(s.terrain.array, "elevation");
-  EXPECT_NO_THROW(validateScene(s));
+// The defaults of every key are the tornado of Data/scenes/default.json (the menu's Tornado,
+// the bench's scene): a scene that gives no key is that file, value for value.
+TEST(Scene, DefaultSceneIsDataDefaultJson) {
+  Scene file = loadSceneFile(std::string(TWISTERFORGE_SOURCE_DIR) + "/Data/scenes/default.json");
+  file.name.clear();
+  file.description.clear();
+  expectSceneEq(file, defaultScene());
+  EXPECT_EQ(sceneToJson(file), sceneToJson(defaultScene()));
+  EXPECT_EQ(parseScene("{}").core.circulation, 20000.0);
+  EXPECT_EQ(parseScene("{}").funnel.swirl, SwirlMode::Local);
 }
 
 TEST(Scene, EmptyDocumentGivesTheDefaults) {
@@ -487,7 +459,8 @@ TEST(SceneErrors, FrameIntervalNotAMultipleOfDt) {
               {"\"time.frame_interval\"", "whole multiple"});
   // Round-off in the ratio is fine (0.045 / 0.001 = 44.99999999999999).
   EXPECT_NO_THROW(parseScene(R"({"time": {"dt": 0.001, "frame_interval": 0.045}})"));
-  EXPECT_NO_THROW(parseScene(R"({"time": {"dt": 0.1, "frame_interval": 0.3}})"));
+  EXPECT_NO_THROW(parseScene(R"({"time": {"dt": 0.1, "frame_interval": 0.3},
+                                 "core": {"self_advection": false}})"));
 }
 
 TEST(SceneErrors, TruncatedJson) {
@@ -611,15 +584,15 @@ TEST(SceneRoundTrip, WritesEveryKeyWithTwoSpaceIndent) {
        {"\"version\"", "\"name\"", "\"description\"", "\"dt\"", "\"frame_interval\"",
         "\"frames\"", "\"points\"", "\"interpolation\": \"spline\"", "\"closed\"", "\"segments\"",
         "\"circulation\"", "\"core_radius_fraction\"", "\"self_advection\"", "\"wind\"",
-        "\"top\": \"tethered\"", "\"alpha\"", "\"swirl\": \"biot_savart\"", "\"keyframes\"",
+        "\"top\": \"tethered\"", "\"alpha\"", "\"swirl\": \"local\"", "\"keyframes\"",
         "\"profile\"", "\"per_step\"", "\"max\"", "\"lifetime\"", "\"seed\"",
         "\"emit\": \"base\"", "\"emit_radius_factor\"", "\"device\": \"auto\"",
         "\"type\": \"plane\"", "\"point\"", "\"normal\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << " missing in\n" << json;
   EXPECT_EQ(json.rfind("{\n  \"version\": 1,", 0), 0u) << json;
   // Points and vectors on one line each.
-  EXPECT_NE(json.find("[60.0, 0.0, 300.0]"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"wind\": [0.0, 0.0, 0.0]"), std::string::npos) << json;
+  EXPECT_NE(json.find("[40.0, 10.0, 250.0]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"wind\": [8.0, 3.0, 0.0]"), std::string::npos) << json;
   expectSceneEq(parseScene(json), defaultScene());
 }
 
@@ -635,10 +608,10 @@ TEST(SceneValidate, RejectsABadSceneBuiltInCodeWithTheParseMessage) {
   EXPECT_EQ(errorOf([&] { validateScene(t); }), "\"time.dt\" = -1 is out of range (0, 1]");
 
   Scene u = defaultScene();
-  u.funnel.keyframes[0].profile[2].x = 100.0; // z: 0, 250, 100, 1000
+  u.funnel.keyframes[0].profile[2].x = 100.0; // z: 0, 150, 100, 1000
   EXPECT_EQ(errorOf([&] { validateScene(u); }),
             parseError(R"({"funnel": {"keyframes": [{"time": 0,
-                           "profile": [[0, 40], [250, 60], [100, 110], [1000, 180]]}]}})"));
+                           "profile": [[0, 35], [150, 28], [100, 40], [1000, 90]]}]}})"));
 }
 
 TEST(SceneValidate, ChecksWhatJsonCannotHold) {

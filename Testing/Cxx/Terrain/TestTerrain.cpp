@@ -392,6 +392,34 @@ TEST(TerrainCore, RoughTerrainBaseOnSurfaceNoParticleBelow) {
   }
 }
 
+// core.base "ground" on a height field: a base sketched 40 m above the rough terrain is put
+// onto the surface below it and follows it (a real DEM is never hit to a metre by hand).
+TEST(TerrainCore, BaseSketchedAboveTheTerrainIsPutOnIt) {
+  auto terrain = roughTerrain();
+  Scene s = heightfieldScene(smallScene());
+  s.particles.perStep = 0;
+  s.time.frames = 12;
+  double z0;
+  Vec3 n0;
+  ASSERT_TRUE(terrain->heightAt(0.0, 0.0, z0, n0));
+  for (Vec3 &p : s.core.points)
+    p.z += z0 + 40.0;
+  TornadoSimulation sim(s, terrain);
+  ASSERT_TRUE(sim.core().baseAnchored);
+  for (int frame = 0; frame < 12; ++frame) {
+    ASSERT_TRUE(sim.advanceTo(frame));
+    const Vec3 b = sim.core().points.front();
+    double z;
+    Vec3 n;
+    ASSERT_TRUE(terrain->heightAt(b.x, b.y, z, n));
+    ASSERT_LE(std::abs(b.z - z), 1e-9) << "frame " << frame;
+  }
+  s.core.base = CoreBase::Aloft;
+  TornadoSimulation aloft(s, terrain);
+  EXPECT_FALSE(aloft.core().baseAnchored);
+  EXPECT_GT(aloft.core().points.front().z, z0 + 39.0);
+}
+
 TEST(TerrainErrors, BadTerrainInputIsNamed) {
   auto expectError = [](auto &&f, const std::string &needle) {
     try {
