@@ -54,8 +54,11 @@ std::vector<Vec3> resampleCurve(const std::vector<Vec3> &controlPoints,
   if (cp.size() < minimum)
     throw Error("core.points: at least " + std::to_string(minimum) + " points are needed, got " +
                 std::to_string(cp.size()));
+  // A precondition of the resampling itself (a polyline needs a segment, a closed one three);
+  // the key core.segments has its own, stricter range in the scene's rules.
   if (segments < (closed ? 3 : 1))
-    throw Error("core.segments: must be at least " + std::string(closed ? "3" : "1"));
+    throw Error("resampleCurve: a " + std::string(closed ? "closed curve needs at least 3" : "curve needs at least 1") +
+                " segments, got " + std::to_string(segments));
 
   const std::size_t m = cp.size();
   for (std::size_t i = 0; i < m; ++i) {

@@ -772,9 +772,8 @@ StabilityLimit stabilityLimit(const Scene &scene) {
   const double length = polylineLength(points, c.closed);
   s.segmentLength = length / c.segments;
   s.coreRadius = c.coreRadiusFraction * length;
-  const double kPiValue = 3.14159265358979323846;
-  const double k = kPiValue / s.segmentLength;
-  s.omega = std::abs(c.circulation) / (4.0 * kPiValue) * k * k *
+  const double k = kPi / s.segmentLength;
+  s.omega = std::abs(c.circulation) / (4.0 * kPi) * k * k *
             std::max(std::log(s.segmentLength / s.coreRadius), 1.0);
   s.dtMax = c.selfAdvection && s.omega > 0.0 ? kStabilityConstant / s.omega
                                              : std::numeric_limits<double>::infinity();

@@ -197,7 +197,7 @@ def test_bad_scene(case):
         "coincident": ["core.points[2]", "core.points[1]"],
         "truncated": ["bad_truncated.json", "JSON"],
         "missing_file": ["no_such_scene.json"],
-        # issue 7: one case per class of bad input (Documentation/reliability.md)
+        # One case per class of bad input (Documentation/reliability.md)
         "nan": ["bad_nan.json", "not valid JSON", "\"core.circulation\""],
         "inf": ["bad_inf.json", "number overflow", "\"time.dt\""],
         "radius": ["\"funnel.keyframes[0].profile[1].r\" = 0", "(0, inf)"],
@@ -214,7 +214,7 @@ def test_bad_scene(case):
         "empty_points": ["\"core.points\" has 0 points, needs at least 2"],
         "folder": ["cannot be read"],
         "fifo": ["not a regular file"],
-        # issue 4: bad terrains (Testing/Data/terrains, scripts/make_terrains.py)
+        # Bad terrains (Testing/Data/terrains, scripts/make_terrains.py)
         "terrain_nan": ["terrain.file", "nan_elevation.vti", "elevation at grid sample (2, 2)",
                         "must be finite"],
         "terrain_1xn": ["terrain.file", "1 x 5 grid", "at least 2 x 2"],
