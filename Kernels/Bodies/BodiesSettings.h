@@ -12,7 +12,7 @@
 
 namespace tf {
 
-/// "debris": pieces with inertia carried by the tornado (Kernels/Debris.h). One-way coupled:
+/// "debris": pieces with inertia carried by the tornado (Kernels/Bodies/Debris.h). One-way coupled:
 /// the flow moves the debris, the debris does not change the flow.
 struct DebrisSettings {
   int count = 0;                ///< "count": pieces lying on the ground at t = 0, >= 0 (0: no debris)
@@ -33,7 +33,7 @@ struct DebrisSettings {
 /// Where the solid pieces come from.
 enum class SolidsSource { None, House, File };
 
-/// "solids": rigid pieces (planks, walls, roofs) held by breakable joints (Kernels/Solids.h).
+/// "solids": rigid pieces (planks, walls, roofs) held by breakable joints (Kernels/Bodies/Solids.h).
 struct SolidsSettings {
   SolidsSource source = SolidsSource::None; ///< "source": "none" | "house" | "file"
   std::string file;                   ///< "file" (source "file"): a .vtp of separate pieces, relative to the scene file

@@ -30,7 +30,7 @@ from tftest import check, close  # noqa: E402
 
 tftest.load_plugin(globals())
 
-# Segment lengths stay within [mergeBelow, splitAbove] × target (Kernels/Filament.h).
+# Segment lengths stay within [mergeBelow, splitAbove] × target (Kernels/Core/Filament.h).
 BAND = (0.5, 1.5)
 
 
