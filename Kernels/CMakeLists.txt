@@ -23,6 +23,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Bodies/Debris.cpp
   Bodies/SolidPieces.cpp
   Bodies/Solids.cpp
+  Bodies/WindField.cpp
   Scene/Scene.cpp
   Scene/SceneKeys.cpp
   TornadoSimulation.cpp)

@@ -43,7 +43,7 @@
 // state, so the result is bit for bit the same run to run and for any thread count.
 #pragma once
 
-#include "Funnel/FlowField.h"
+#include "Bodies/WindField.h"
 #include "Terrain/GroundSurface.h"
 #include "Bodies/BodiesSettings.h"
 #include "Vec.h"
@@ -53,34 +53,6 @@
 #include <vector>
 
 namespace tf {
-
-/// The air's velocity, as the debris and the solids see it. Implementations must be safe to
-/// call from several threads at once (pure functions of the point).
-class WindField {
-public:
-  virtual ~WindField() = default;
-  virtual Vec3 velocity(const Vec3 &x) const = 0;
-};
-
-/// The tornado: the funnel flow of a snapshot (FunnelFlow.h: flowVelocity).
-class FlowFieldWind final : public WindField {
-public:
-  explicit FlowFieldWind(const FlowField &flow) : flow_(flow) {}
-  Vec3 velocity(const Vec3 &x) const override;
-
-private:
-  const FlowField &flow_;
-};
-
-/// A uniform wind (still air for zero): the closed-form tests.
-class UniformWind final : public WindField {
-public:
-  explicit UniformWind(const Vec3 &u = Vec3(0.0)) : u_(u) {}
-  Vec3 velocity(const Vec3 &) const override { return u_; }
-
-private:
-  Vec3 u_;
-};
 
 /// A copy of the debris state (a checkpoint).
 struct DebrisState {

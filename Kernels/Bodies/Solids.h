@@ -42,7 +42,7 @@
 // (GroundSurface::triangles).
 #pragma once
 
-#include "Bodies/Debris.h"
+#include "Bodies/WindField.h"
 #include "Terrain/GroundSurface.h"
 #include "Bodies/BodiesSettings.h"
 #include "Vec.h"
