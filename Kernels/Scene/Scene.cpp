@@ -17,6 +17,7 @@
 
 #include "Core/CurveResampling.h"
 #include "Error.h"
+#include "Format.h"
 #include "Funnel/ProfileSpline.h"
 
 #include <nlohmann/json.hpp>
@@ -58,10 +59,6 @@ std::string indexed(const std::string &key, std::size_t i) {
 
 std::string member(const std::string &path, const std::string &name) {
   return path.empty() ? name : path + "." + name;
-}
-
-std::string formatVector(const Vec3 &v) {
-  return "(" + formatNumber(v.x) + ", " + formatNumber(v.y) + ", " + formatNumber(v.z) + ")";
 }
 
 /// How a JSON value is named in a type error: "string", "array of 2", "number 64.5".

@@ -182,36 +182,6 @@ const std::vector<SceneKey> kKeys = {
 
 } // namespace
 
-std::string formatNumber(double v) {
-  if (std::isnan(v))
-    return "nan";
-  if (std::isinf(v))
-    return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  char *end = buf;
-  for (int precision = 6; precision <= 17; ++precision) {
-    end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision).ptr;
-    double back = 0.0;
-    std::from_chars(buf, end, back);
-    if (back == v)
-      break;
-  }
-  // Tidy the exponent: "1e+08" -> "1e8", "1e-05" -> "1e-5".
-  std::string text(buf, end);
-  const std::size_t e = text.find('e');
-  if (e != std::string::npos) {
-    std::string mantissa = text.substr(0, e), exponent = text.substr(e + 1);
-    std::string sign;
-    if (exponent[0] == '+' || exponent[0] == '-') {
-      sign = exponent[0] == '-' ? "-" : "";
-      exponent.erase(0, 1);
-    }
-    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
-    text = mantissa + "e" + sign + exponent;
-  }
-  return text;
-}
-
 std::string KeyRange::text() const {
   const auto bound = [this](double b) {
     return integer && std::isfinite(b) ? std::to_string(static_cast<long long>(b))

@@ -15,6 +15,7 @@
 // stability, the house's planks) stay in Scene.cpp's validateScene().
 #pragma once
 
+#include "Format.h"
 #include "Scene/Scene.h"
 
 #include <cstdint>
@@ -106,10 +107,6 @@ const SceneKey *sceneKeyOfError(const std::string &errorKey);
 
 /// The sections of the scene file, in order ("time", "core", ...).
 const std::vector<std::string> &sceneSections();
-
-/// The shortest text that reads back to the same double ("0.001", "1e8"); one formatter for
-/// every message and document.
-std::string formatNumber(double v);
 
 /// The key table as JSON (the consistency test and the XML generator read it).
 std::string sceneKeysJson();

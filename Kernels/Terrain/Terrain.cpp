@@ -2,6 +2,7 @@
 #include "Terrain/Terrain.h"
 
 #include "Error.h"
+#include "Format.h"
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -29,13 +30,6 @@ using FaceBase = CGAL::Triangulation_face_base_with_info_2<int, Traits>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Traits, Tds>;
 using Point = Kernel::Point_3;
-
-std::string formatNumber(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
 
 /// The height of the plane through face f's three vertices at (x, y).
 double faceHeight(const Delaunay::Face_handle &f, double x, double y) {
