@@ -2,6 +2,7 @@
 
 #include "Bodies/SolidPieces.h"
 #include "Error.h"
+#include "Format.h"
 #include "Funnel/FunnelFlow.h"
 #include "Funnel/FunnelSurface.h"
 #include "Scene/Scene.h"
@@ -361,7 +362,7 @@ std::vector<tf::SolidPiece> PiecesFromPolyData(vtkPolyData *input) {
       const double v = pieceIds->GetComponent(firstPoly + cell, 0);
       if (!(v >= 0.0) || v != std::floor(v))
         throw tf::Error("solids: cell array PieceId must hold non-negative integers, got " +
-                        std::to_string(v) + " at polygon " + std::to_string(cell));
+                        tf::formatNumber(v) + " at polygon " + std::to_string(cell));
       id = static_cast<std::int64_t>(v);
     }
     for (vtkIdType k = 1; k + 1 < npts; ++k) {
@@ -375,16 +376,18 @@ std::vector<tf::SolidPiece> PiecesFromPolyData(vtkPolyData *input) {
 std::vector<tf::SolidPiece> ReadSolidPieces(const std::string &path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    throw tf::Error("solids.file: \"" + path + "\" cannot be read (not a file)");
+    throw tf::Error("solids.file: \"" + path + "\" cannot be read (not a file)", "solids.file",
+                    "\"" + path + "\"");
   vtkNew<vtkXMLPolyDataReader> reader;
   reader->SetFileName(path.c_str());
   reader->Update();
   if (reader->GetErrorCode() != 0 || !reader->GetOutput())
-    throw tf::Error("solids.file: \"" + path + "\" cannot be read as a VTK PolyData (.vtp) file");
+    throw tf::Error("solids.file: \"" + path + "\" cannot be read as a VTK PolyData (.vtp) file",
+                    "solids.file", "\"" + path + "\"");
   try {
     return PiecesFromPolyData(reader->GetOutput());
   } catch (const tf::Error &e) {
-    throw tf::Error("solids.file \"" + path + "\": " + e.what());
+    throw tf::Error("solids.file \"" + path + "\": " + e.what(), "solids.file", "\"" + path + "\"");
   }
 }
 
@@ -570,8 +573,9 @@ std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *d
           if (const char *name = fd->GetArrayName(k))
             names += std::string(names.empty() ? "" : ", ") + "\"" + name + "\"";
       throw tf::Error(what + ": the image has no elevation array \"" + arrayName +
-                      "\" (terrain.array, the Elevation Array property); its arrays: " +
-                      (names.empty() ? std::string("none") : names));
+                          "\" (terrain.array, the Elevation Array property); its arrays: " +
+                          (names.empty() ? std::string("none") : names),
+                      "terrain.array", "\"" + arrayName + "\"");
     }
     if (array->GetNumberOfComponents() != 1)
       throw tf::Error(what + ": the elevation array \"" + arrayName + "\" has " +
@@ -599,7 +603,9 @@ std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *d
                   "point set (vtkPolyData) of (x, y, z) samples");
 }
 
-std::shared_ptr<const tf::TerrainSurface> ReadTerrain(const tf::Scene &scene) {
+namespace {
+
+std::shared_ptr<const tf::TerrainSurface> ReadTerrainFile(const tf::Scene &scene) {
   if (scene.terrain.type != tf::TerrainType::Heightfield)
     return nullptr;
   const std::string &file = scene.terrain.file;
@@ -631,6 +637,20 @@ std::shared_ptr<const tf::TerrainSurface> ReadTerrain(const tf::Scene &scene) {
   reader->SetFileName(file.c_str());
   reader->Update();
   return TerrainFromDataObject(reader->GetOutput(), scene.terrain.array, options, what);
+}
+
+} // namespace
+
+std::shared_ptr<const tf::TerrainSurface> ReadTerrain(const tf::Scene &scene) {
+  try {
+    return ReadTerrainFile(scene);
+  } catch (const tf::Error &e) {
+    // Every failure to read the terrain is about terrain.file unless it names its own key
+    // (terrain.array, terrain.simplify_error).
+    if (!e.key().empty())
+      throw;
+    throw tf::Error(e.what(), "terrain.file", "\"" + scene.terrain.file + "\"");
+  }
 }
 
 tf::Scene LoadScene(const std::string &path) {

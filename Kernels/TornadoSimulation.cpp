@@ -2,6 +2,7 @@
 
 #include "Core/CurveResampling.h"
 #include "Error.h"
+#include "Format.h"
 #include "Core/FilamentFilter.h"
 
 #include <algorithm>
@@ -54,7 +55,7 @@ void checkParticleMemory(const Scene &scene) {
   msg << "\"particles.max\" = " << scene.particles.max << " needs about " << need / 1073741824.0
       << " GiB, above half of this machine's memory (" << cap / 1073741824.0
       << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle) << "]";
-  throw Error(msg.str());
+  throw Error(msg.str(), "particles.max", std::to_string(scene.particles.max));
 }
 
 // A core whose remeshing multiplies its vertices is blowing up (a tangle or a kink the step
@@ -69,7 +70,7 @@ void checkGrowth(const Filament &core, std::size_t initial, double t) {
   if (core.points.size() <= limit)
     return;
   std::ostringstream msg;
-  msg << "core: the filament blew up at t = " << t << " s: remeshing grew it from " << initial
+  msg << "core: the filament blew up at t = " << formatNumber(t) << " s: remeshing grew it from " << initial
       << " to " << core.points.size() << " vertices (more than " << limit
       << " allowed), a tangle or kink the time step cannot resolve (for example a core lying "
          "close to the ground); lower time.dt or core.circulation, or start the core farther "
@@ -126,11 +127,11 @@ CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &
                                    double coreRadius, double time)
     : profile_((validateScene(scene), profileKeyframes(scene.funnel))) {
   if (scene.core.closed)
-    throw Error("funnel: a closed core (core.closed = true) has no funnel");
+    throw Error("funnel: a closed core (core.closed = true) has no funnel", "core.closed", "true");
   if (!(coreRadius > 0.0) || !std::isfinite(coreRadius))
-    throw Error("core radius must be a positive number, got " + std::to_string(coreRadius));
+    throw Error("core radius must be a positive number, got " + formatNumber(coreRadius));
   if (!std::isfinite(time))
-    throw Error("time must be finite, got " + std::to_string(time));
+    throw Error("time must be finite, got " + formatNumber(time));
   checkCorePoints(corePoints);
   Filament core;
   core.points = corePoints;
@@ -148,12 +149,21 @@ std::shared_ptr<const TerrainSurface> TornadoSimulation::loadTerrain(const Scene
   std::string ext = dot == std::string::npos ? "" : file.substr(dot);
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext != ".csv")
-    throw Error("terrain.file = \"" + file + "\": the engine reads .csv files of x,y,z points; "
+    throw Error("\"terrain.file\" = \"" + file + "\": the engine reads .csv files of x,y,z points; "
                 "a .vti height field or .vtp points are read by the ParaView source and the "
-                "twisterforge command line (or give the terrain to the simulation)");
+                "twisterforge command line (or give the terrain to the simulation)",
+                "terrain.file", "\"" + file + "\"");
   TerrainOptions options;
   options.simplifyError = scene.terrain.simplifyError;
-  return std::make_shared<const TerrainSurface>(readTerrainCsv(file), options);
+  try {
+    return std::make_shared<const TerrainSurface>(readTerrainCsv(file), options);
+  } catch (const Error &e) {
+    // A file that cannot be read or holds no terrain: an error about terrain.file (unless it
+    // names its own key, terrain.simplify_error).
+    if (!e.key().empty())
+      throw;
+    throw Error(e.what(), "terrain.file", "\"" + file + "\"");
+  }
 }
 
 TornadoSimulation::TornadoSimulation(const Scene &scene,
@@ -188,10 +198,11 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     GroundPlane tangent;
     if (!terrain_->tangentPlane(b.x, b.y, tangent)) {
       std::ostringstream msg;
-      msg << "core.points: the core's base (x = " << b.x << ", y = " << b.y
-          << ") lies outside the terrain (its xy extent is x in [" << box[0] << ", " << box[1]
-          << "], y in [" << box[2] << ", " << box[3] << "])";
-      throw Error(msg.str());
+      msg << "core.points: the core's base (x = " << formatNumber(b.x) << ", y = "
+          << formatNumber(b.y) << ") lies outside the terrain (its xy extent is x in ["
+          << formatNumber(box[0]) << ", " << formatNumber(box[1]) << "], y in ["
+          << formatNumber(box[2]) << ", " << formatNumber(box[3]) << "])";
+      throw Error(msg.str(), "core.points", "");
     }
     dynamics_.setGround(tangent);
   }
@@ -203,8 +214,8 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     if (h < -tolerance && std::isfinite(h)) {
       std::ostringstream msg;
       msg << "core.points: the core starts below the " << (terrain_ ? "terrain" : "ground")
-          << " (resampled vertex " << i << " is " << -h << " m under terrain)";
-      throw Error(msg.str());
+          << " (resampled vertex " << i << " is " << formatNumber(-h) << " m under terrain)";
+      throw Error(msg.str(), "core.points", "");
     }
   }
   reset();
@@ -286,9 +297,11 @@ void TornadoSimulation::followTerrain() {
   if (!terrain_->heightAt(b.x, b.y, z, n)) {
     const double *box = terrain_->bounds();
     std::ostringstream msg;
-    msg << "terrain: the core's base left the terrain at t = " << time() << " s (x = " << b.x
-        << ", y = " << b.y << "; the terrain covers x in [" << box[0] << ", " << box[1]
-        << "], y in [" << box[2] << ", " << box[3] << "]); use a larger terrain or a shorter run";
+    msg << "terrain: the core's base left the terrain at t = " << formatNumber(time())
+        << " s (x = " << formatNumber(b.x) << ", y = " << formatNumber(b.y)
+        << "; the terrain covers x in [" << formatNumber(box[0]) << ", " << formatNumber(box[1])
+        << "], y in [" << formatNumber(box[2]) << ", " << formatNumber(box[3])
+        << "]); use a larger terrain or a shorter run";
     throw Error(msg.str());
   }
   if (core_.baseAnchored)
@@ -339,7 +352,7 @@ void TornadoSimulation::setParticlePartition(const ParticlePartition &partition)
 
 const FlowField &TornadoSimulation::flow() {
   if (!particles_)
-    throw Error("funnel: a closed core (core.closed = true) has no funnel");
+    throw Error("funnel: a closed core (core.closed = true) has no funnel", "core.closed", "true");
   if (flowStep_ != step_) {
     flow_ = makeFlowField(flowStorage_, core_, dynamics_.params(), scene_.funnel, profile_,
                           time());

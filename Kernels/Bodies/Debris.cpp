@@ -2,6 +2,7 @@
 
 #include "CounterRandom.h"
 #include "Error.h"
+#include "Format.h"
 #include "Funnel/FunnelFlow.h"
 
 #include <algorithm>
@@ -101,9 +102,9 @@ bool substep(const WindField &wind, const GroundSurface &ground, const DebrisPhy
 
 void checkPiece(double mass, double size) {
   if (!(mass > 0.0) || !std::isfinite(mass))
-    throw Error("debris: a piece's mass must be in (0, inf) kg, got " + std::to_string(mass));
+    throw Error("debris: a piece's mass must be in (0, inf) kg, got " + formatNumber(mass));
   if (!(size > 0.0) || !std::isfinite(size))
-    throw Error("debris: a piece's size must be in (0, inf) m, got " + std::to_string(size));
+    throw Error("debris: a piece's size must be in (0, inf) m, got " + formatNumber(size));
 }
 
 } // namespace
@@ -134,10 +135,10 @@ void DebrisSystem::emitOnGround(const GroundSurface &ground, const Vec3 &center)
     Vec3 normal;
     if (!ground.heightAt(p.x, p.y, p.z, normal)) {
       std::ostringstream msg;
-      msg << "debris: emission point (" << p.x << ", " << p.y
+      msg << "debris: emission point (" << formatNumber(p.x) << ", " << formatNumber(p.y)
           << ") lies outside the ground; move \"debris.emit_center\" or lower "
              "\"debris.emit_radius\"";
-      throw Error(msg.str());
+      throw Error(msg.str(), "debris.emit_center", "");
     }
     add(p, Vec3(0.0), settings_.mass, settings_.size, false);
   }
@@ -163,7 +164,7 @@ double DebrisSystem::dragFactor(std::size_t i) const {
 
 void DebrisSystem::step(const WindField &wind, const GroundSurface &ground, double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt))
-    throw Error("debris: the step dt must be in (0, inf) s, got " + std::to_string(dt));
+    throw Error("debris: the step dt must be in (0, inf) s, got " + formatNumber(dt));
   DebrisPhysics ph;
   ph.rhoCdOver8 = settings_.airDensity * settings_.dragCoefficient * kPi / 8.0;
   ph.gravity = Vec3(0.0, 0.0, -settings_.gravity);

@@ -1,6 +1,7 @@
 #include "Bodies/Solids.h"
 
 #include "Error.h"
+#include "Format.h"
 
 #include <btBulletDynamicsCommon.h>
 
@@ -112,7 +113,9 @@ std::vector<SolidPiece> houseOfPlanks(const SolidsSettings &s, const GroundSurfa
   double z0 = 0.0;
   Vec3 n;
   if (!ground.heightAt(s.position.x, s.position.y, z0, n))
-    throw Error("solids: \"solids.position\" lies outside the ground");
+    throw Error("solids: \"solids.position\" = " + formatVector(s.position) +
+                    " lies outside the ground",
+                "solids.position", formatVector(s.position));
   const double W = s.houseSize.x, D = s.houseSize.y, H = s.houseSize.z;
   const double t = s.plankThickness;
   const int rows = std::max(1, int(std::ceil(H / s.plankHeight - 1e-9)));
@@ -210,7 +213,7 @@ SolidsSystem::SolidsSystem(const SolidsSettings &settings, std::vector<SolidPiec
                            const GroundSurface &ground, double dt)
     : settings_(settings), pieces_(std::move(pieces)), dt_(dt), world_(std::make_unique<World>()) {
   if (!(dt > 0.0) || !std::isfinite(dt))
-    throw Error("solids: the step dt must be in (0, inf) s, got " + std::to_string(dt));
+    throw Error("solids: the step dt must be in (0, inf) s, got " + formatNumber(dt));
   World &w = *world_;
   w.world.setGravity(btVector3(0.0, 0.0, -settings_.gravity));
   w.world.getSolverInfo().m_numIterations = 20;

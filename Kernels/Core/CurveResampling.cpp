@@ -1,6 +1,7 @@
 #include "Core/CurveResampling.h"
 
 #include "Error.h"
+#include "Format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -53,7 +54,8 @@ std::vector<Vec3> resampleCurve(const std::vector<Vec3> &controlPoints,
   const std::size_t minimum = closed ? 3 : 2;
   if (cp.size() < minimum)
     throw Error("core.points: at least " + std::to_string(minimum) + " points are needed, got " +
-                std::to_string(cp.size()));
+                    std::to_string(cp.size()),
+                "core.points", "");
   // A precondition of the resampling itself (a polyline needs a segment, a closed one three);
   // the key core.segments has its own, stricter range in the scene's rules.
   if (segments < (closed ? 3 : 1))
@@ -65,7 +67,8 @@ std::vector<Vec3> resampleCurve(const std::vector<Vec3> &controlPoints,
     const std::size_t k = (i + 1) % m;
     if ((k > 0 || closed) && glm::length(cp[k] - cp[i]) == 0.0)
       throw Error("core.points[" + std::to_string(k) + "] coincides with core.points[" +
-                  std::to_string(i) + "]");
+                      std::to_string(i) + "]",
+                  "core.points[" + std::to_string(k) + "]", formatVector(cp[k]));
   }
   const std::size_t spans = closed ? m : m - 1;
   auto controlPoint = [&](long i) -> Vec3 {
@@ -99,7 +102,7 @@ std::vector<Vec3> resampleCurve(const std::vector<Vec3> &controlPoints,
   }
   const double total = cumulative.back();
   if (!(total > 0.0) || !std::isfinite(total))
-    throw Error("core.points: the curve has zero or non-finite length");
+    throw Error("core.points: the curve has zero or non-finite length", "core.points", "");
 
   // Invert the table; refine the parameter by the local linear map, then evaluate exactly.
   const std::size_t count = closed ? std::size_t(segments) : std::size_t(segments) + 1;

@@ -2,6 +2,7 @@
 
 #include "Core/BiotSavart.h"
 #include "Error.h"
+#include "Format.h"
 #include "Core/LocalInduction.h"
 #include "Funnel/SegmentTree.h"
 
@@ -95,7 +96,9 @@ FilamentDynamics::FilamentDynamics(const FilamentParams &params) : params_(param
   if (params_.hasGround) {
     const double n = glm::length(params_.ground.normal);
     if (!(n > 0.0))
-      throw Error("terrain.normal: must be a nonzero vector");
+      throw Error("\"terrain.normal\" = " + formatVector(params_.ground.normal) +
+                      " must be a nonzero vector",
+                  "terrain.normal", formatVector(params_.ground.normal));
     params_.ground.normal /= n;
   }
   if (!(params_.coreRadius > 0.0))
@@ -270,7 +273,7 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
   for (std::size_t i = 0; i < n; ++i) {
     if (!isFinite(q[i])) {
       std::ostringstream msg;
-      msg << "core: the filament blew up at t = " << t + dt << " s (vertex " << i << " of " << n
+      msg << "core: the filament blew up at t = " << formatNumber(t + dt) << " s (vertex " << i << " of " << n
           << " is not finite); reduce time.dt, or lower core.segments or raise core.core_radius_fraction (both lengthen the segments and soften the core)";
       throw Error(msg.str());
     }

@@ -3,6 +3,7 @@
 #include "Funnel/FunnelFlow.h"
 
 #include "Error.h"
+#include "Format.h"
 #include "Core/Filament.h"
 #include "Funnel/ProfileKeyframes.h"
 #include "Funnel/FunnelSettings.h"
@@ -32,7 +33,8 @@ FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
   const Vec3 n = params.ground.normal;
   const double len = glm::length(n);
   if (params.hasGround && !(len > 0.0))
-    throw Error("terrain.normal: must be a nonzero vector");
+    throw Error("\"terrain.normal\" = " + formatVector(n) + " must be a nonzero vector",
+                "terrain.normal", formatVector(n));
   const Vec3 unit = len > 0.0 ? n / len : Vec3(0.0, 0.0, 1.0);
   for (int k = 0; k < 3; ++k) {
     ff.groundPoint[k] = params.ground.point[k];

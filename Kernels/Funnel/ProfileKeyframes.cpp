@@ -2,6 +2,7 @@
 #include "Funnel/ProfileKeyframes.h"
 
 #include "Error.h"
+#include "Format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,12 +30,12 @@ ProfileKeyframes::ProfileKeyframes(const std::vector<Keyframe> &keyframes) {
     const double t = keyframes[i].time;
     std::ostringstream os;
     if (!std::isfinite(t)) {
-      os << key << ".time: must be finite (got " << t << ")";
+      os << key << ".time: must be finite (got " << formatNumber(t) << ")";
       throw Error(os.str());
     }
     if (i > 0 && !(t > times_.back())) {
-      os << key << ".time: must be > keyframes[" << i - 1 << "].time = " << times_.back()
-         << " (times strictly increasing; got " << t << ")";
+      os << key << ".time: must be > keyframes[" << i - 1 << "].time = " << formatNumber(times_.back())
+         << " (times strictly increasing; got " << formatNumber(t) << ")";
       throw Error(os.str());
     }
     times_.push_back(t);
@@ -75,7 +76,8 @@ std::vector<Vec2> ProfileKeyframes::sampled(double t, double zMin, double zMax, 
     throw Error("profile samples: n must be >= 2 (got " + std::to_string(n) + ")");
   if (!std::isfinite(zMin) || !std::isfinite(zMax) || !(zMax > zMin)) {
     std::ostringstream os;
-    os << "profile samples: need finite zMin < zMax (got zMin = " << zMin << ", zMax = " << zMax << ")";
+    os << "profile samples: need finite zMin < zMax (got zMin = " << formatNumber(zMin)
+       << ", zMax = " << formatNumber(zMax) << ")";
     throw Error(os.str());
   }
   std::vector<Vec2> out;

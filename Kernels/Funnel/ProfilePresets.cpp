@@ -2,6 +2,7 @@
 #include "Funnel/ProfilePresets.h"
 
 #include "Error.h"
+#include "Format.h"
 
 #include <cmath>
 #include <sstream>
@@ -27,8 +28,8 @@ const PresetEntry kPresets[] = {
 void requirePositive(double value, const char *name) {
   if (!std::isfinite(value) || !(value > 0.0)) {
     std::ostringstream os;
-    os << name << ": must be finite and > 0 (got " << value << ")";
-    throw Error(os.str(), name, std::to_string(value));
+    os << name << ": must be finite and > 0 (got " << formatNumber(value) << ")";
+    throw Error(os.str(), name, formatNumber(value));
   }
 }
 
@@ -108,14 +109,15 @@ std::vector<Vec2> presetProfileShtern(double Wc, double Wp, double Wr, double Re
   for (const auto &c : coefficients)
     if (!std::isfinite(c.first)) {
       std::ostringstream os;
-      os << c.second << ": must be finite (got " << c.first << ")";
+      os << c.second << ": must be finite (got " << formatNumber(c.first) << ")";
       throw Error(os.str());
     }
   requirePositive(Re, "shtern.Re");
   requirePositive(rMin, "shtern.rMin");
   if (!std::isfinite(rMax) || !(rMax > rMin)) {
     std::ostringstream os;
-    os << "shtern.rMax: must be finite and > shtern.rMin = " << rMin << " (got " << rMax << ")";
+    os << "shtern.rMax: must be finite and > shtern.rMin = " << formatNumber(rMin) << " (got "
+       << formatNumber(rMax) << ")";
     throw Error(os.str());
   }
   if (samples < 2)
@@ -129,11 +131,12 @@ std::vector<Vec2> presetProfileShtern(double Wc, double Wp, double Wr, double Re
     const double z = (Wc * r * r / 2.0 + Wp * std::pow(r, 4.0) / 4.0 +
                       Wr * std::pow(r, Re + 2.0) / (Re + 2.0)) / Re;
     if (!std::isfinite(z))
-      throw Error("shtern: z(r) overflows at r = " + std::to_string(r) + "; lower rMax or Re");
+      throw Error("shtern: z(r) overflows at r = " + formatNumber(r) + "; lower rMax or Re");
     if (!zr.empty() && !(z > zr.back().x)) {
       std::ostringstream os;
-      os << "shtern: z(r) must be strictly increasing over [rMin, rMax] = [" << rMin << ", " << rMax
-         << "] (sample " << k << ": r = " << r << ", z = " << z << " <= previous " << zr.back().x
+      os << "shtern: z(r) must be strictly increasing over [rMin, rMax] = [" << formatNumber(rMin)
+         << ", " << formatNumber(rMax) << "] (sample " << k << ": r = " << formatNumber(r)
+         << ", z = " << formatNumber(z) << " <= previous " << formatNumber(zr.back().x)
          << "); lower rMax or change the coefficients";
       throw Error(os.str());
     }

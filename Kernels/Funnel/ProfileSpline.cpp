@@ -2,6 +2,7 @@
 #include "Funnel/ProfileSpline.h"
 
 #include "Error.h"
+#include "Format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,16 +23,17 @@ void validatePoints(const std::vector<Vec2> &zr, const std::string &name) {
     const double z = zr[m].x, r = zr[m].y;
     std::ostringstream os;
     if (!std::isfinite(z) || !std::isfinite(r)) {
-      os << "z and r must be finite (point " << m << ": z = " << z << ", r = " << r << ")";
+      os << "z and r must be finite (point " << m << ": z = " << formatNumber(z)
+         << ", r = " << formatNumber(r) << ")";
       fail(os.str());
     }
     if (!(r > 0.0)) {
-      os << "r must be > 0 (point " << m << ": r = " << r << ")";
+      os << "r must be > 0 (point " << m << ": r = " << formatNumber(r) << ")";
       fail(os.str());
     }
     if (m > 0 && !(z > zr[m - 1].x)) {
-      os << "z must be strictly increasing (point " << m << ": z = " << z
-         << " <= previous " << zr[m - 1].x << ")";
+      os << "z must be strictly increasing (point " << m << ": z = " << formatNumber(z)
+         << " <= previous " << formatNumber(zr[m - 1].x) << ")";
       fail(os.str());
     }
   }

@@ -43,13 +43,15 @@ ParticleExecutor selectParticleExecutor(DeviceMode mode) {
     break;
   }
   if (!particleOffloadCompiled())
-    throw Error("particles.device = \"gpu\": this build has no OpenMP target offload "
-                "(configure with TWISTERFORGE_OFFLOAD=ON); allowed here: \"auto\", \"cpu\"");
+    throw Error("\"particles.device\" = \"gpu\": this build has no OpenMP target offload "
+                "(configure with TWISTERFORGE_OFFLOAD=ON); allowed here: \"auto\", \"cpu\"",
+                "particles.device", "\"gpu\"");
   const int devices = particleOffloadDeviceCount();
   if (devices <= 0)
-    throw Error("particles.device = \"gpu\": no offload device is available "
+    throw Error("\"particles.device\" = \"gpu\": no offload device is available "
                 "(omp_get_num_devices() = " + std::to_string(devices) +
-                ", or OMP_TARGET_OFFLOAD=DISABLED); allowed here: \"auto\", \"cpu\"");
+                    ", or OMP_TARGET_OFFLOAD=DISABLED); allowed here: \"auto\", \"cpu\"",
+                "particles.device", "\"gpu\"");
   return ParticleExecutor::Device;
 }
 

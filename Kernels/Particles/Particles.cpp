@@ -4,6 +4,7 @@
 #include "Funnel/CoreCurve.h"
 #include "CounterRandom.h"
 #include "Error.h"
+#include "Format.h"
 #include "Funnel/FunnelFlow.h"
 #include "Terrain/TerrainCollision.h"
 
@@ -228,7 +229,7 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
                 " must be >= 0 and larger than the previous one (" +
                 std::to_string(lastStep_) + "); reset() to start again");
   if (!finitePositive(dt))
-    throw Error("particles: the particle substep dt = " + std::to_string(dt) + " must be > 0");
+    throw Error("particles: the particle substep dt = " + formatNumber(dt) + " must be > 0");
   if (!finitePositive(domain.radius) || !finitePositive(domain.top) ||
       !(domain.groundTolerance >= 0.0))
     throw Error("particles: the domain needs radius > 0, top > 0 and groundTolerance >= 0");

@@ -211,8 +211,9 @@ struct TerrainSurface::EmbreeScene {
 
 TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptions &options) {
   if (!(options.simplifyError >= 0.0) || !std::isfinite(options.simplifyError))
-    throw Error("terrain.simplify_error = " + formatNumber(options.simplifyError) +
-                ": must be a finite number >= 0 (m)");
+    throw Error("\"terrain.simplify_error\" = " + formatNumber(options.simplifyError) +
+                    " must be a finite number >= 0 (m)",
+                "terrain.simplify_error", formatNumber(options.simplifyError));
   if (samples.points.size() < 3)
     throw Error("terrain: " + std::to_string(samples.points.size()) +
                 " samples; at least 3 points (not all on one line in xy) are needed");
