@@ -3,7 +3,10 @@
 // produces NaN. The command-line and pvpython sides of the same classes are in
 // Testing/Python/TestTornadoCLI.py and TestTornadoErrors.py.
 #include "Error.h"
+#include "Format.h"
+#include "Core/CurveResampling.h"
 #include "Core/Filament.h"
+#include "Funnel/ProfilePresets.h"
 #include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
@@ -392,6 +395,75 @@ TEST(BadInput, CoreReadBackFromAPipelineIsChecked) {
   expectMessage(errorOf([&] { CoreFlowSnapshot(s, {{0, 0, 0}, {0, 0, 9}}, kNaN, 0.0); }),
                 {"core radius"});
   expectMessage(errorOf([&] { CoreFlowSnapshot(s, {{0, 0, 0}, {0, 0, 9}}, a, kInf); }), {"time"});
+}
+
+// --- one number format and the key of the value -------------------------------------------------
+
+/// The error `f` throws ("(no error)" as its message when it throws none).
+Error caught(const std::function<void()> &f) {
+  try {
+    f();
+  } catch (const Error &e) {
+    return e;
+  }
+  return Error("(no error)");
+}
+
+TEST(Messages, OneNumberFormatter) {
+  EXPECT_EQ(formatNumber(0.1), "0.1");
+  EXPECT_EQ(formatNumber(0.001), "0.001");
+  EXPECT_EQ(formatNumber(1e8), "1e8");
+  EXPECT_EQ(formatNumber(-2.5e-7), "-2.5e-7");
+  EXPECT_EQ(formatNumber(0.0), "0");
+  EXPECT_EQ(formatNumber(kNaN), "nan");
+  EXPECT_EQ(formatNumber(-kInf), "-inf");
+  EXPECT_EQ(std::stod(formatNumber(1.0 / 3.0)), 1.0 / 3.0); // reads back to the same double
+  EXPECT_EQ(formatVector(Vec3(0.5, -1.0, 1e-3)), "(0.5, -1, 0.001)");
+}
+
+TEST(Messages, EngineErrorsWriteNumbersShortestAndNameTheirKey) {
+  const Scene s = defaultScene();
+  // Numbers as formatNumber writes them, never std::to_string's six decimals.
+  const std::string radius =
+      errorOf([&] { CoreFlowSnapshot(s, {{0, 0, 0}, {0, 0, 9}}, -0.1, 0.0); });
+  expectMessage(radius, {"core radius", "got -0.1"});
+  EXPECT_EQ(radius.find("0.100000"), std::string::npos) << radius;
+  expectMessage(errorOf([&] { CoreFlowSnapshot(s, {{0, 0, 0}, {0, 0, 9}}, 0.5, kInf); }),
+                {"time must be finite, got inf"});
+  const Error preset = caught([] { (void)presetProfile(ProfilePreset::Cone, 0.25, -1.0); });
+  expectMessage(preset.what(), {"preset.base_radius: must be finite and > 0 (got -1)"});
+  EXPECT_EQ(preset.key(), "preset.base_radius");
+  EXPECT_EQ(preset.value(), "-1");
+
+  // An error about a scene key carries the key and the value.
+  Scene closed = s;
+  closed.core.closed = true;
+  const Error funnel = caught([&] { CoreFlowSnapshot(closed, {{0, 0, 0}, {0, 0, 9}}, 0.5, 0.0); });
+  expectMessage(funnel.what(), {"core.closed = true", "has no funnel"});
+  EXPECT_EQ(funnel.key(), "core.closed");
+  EXPECT_EQ(funnel.value(), "true");
+
+  Scene vti = s;
+  vti.terrain.type = TerrainType::Heightfield;
+  vti.terrain.file = "dem.vti";
+  const Error file = caught([&] { (void)TornadoSimulation::loadTerrain(vti); });
+  expectMessage(file.what(), {"\"terrain.file\" = \"dem.vti\"", "reads .csv files"});
+  EXPECT_EQ(file.key(), "terrain.file");
+  EXPECT_EQ(file.value(), "\"dem.vti\"");
+
+  Scene csv = vti;
+  csv.terrain.file = "no-such-terrain.csv";
+  const Error missing = caught([&] { (void)TornadoSimulation::loadTerrain(csv); });
+  expectMessage(missing.what(), {"cannot open", "no-such-terrain.csv"});
+  EXPECT_EQ(missing.key(), "terrain.file");
+  EXPECT_EQ(missing.value(), "\"no-such-terrain.csv\"");
+
+  const Error coincident = caught([] {
+    (void)resampleCurve({{0, 0, 0}, {0, 0, 0}, {0, 0, 5}}, CurveInterpolation::Polyline, false, 4);
+  });
+  expectMessage(coincident.what(), {"core.points[1] coincides with core.points[0]"});
+  EXPECT_EQ(coincident.key(), "core.points[1]");
+  EXPECT_EQ(coincident.value(), "(0, 0, 0)");
 }
 
 // --- missing, unreadable or truncated files ----------------------------------------------------
