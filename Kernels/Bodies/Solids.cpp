@@ -183,7 +183,8 @@ struct SolidsSystem::World {
       if (j.constraint && !j.broken)
         world.removeConstraint(j.constraint.get());
     for (Body &b : bodies)
-      world.removeRigidBody(b.body.get());
+      if (b.body) // a constructor that threw part-way leaves the later bodies unmade
+        world.removeRigidBody(b.body.get());
     if (groundBody)
       world.removeRigidBody(groundBody.get());
   }

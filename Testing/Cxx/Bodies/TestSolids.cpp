@@ -81,6 +81,22 @@ TEST(Solids, TetrahedronMassPropertiesAreExact) {
   EXPECT_THROW(massProperties(open), Error);
 }
 
+// A bad piece after good ones (an open surface has no volume) is an error naming the piece,
+// not a crash: the bodies not made yet are not taken out of Bullet's world.
+TEST(Solids, BadPieceAfterAGoodOneIsAnError) {
+  SolidPiece open;
+  open.vertices = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  open.triangles = {{0, 1, 2}};
+  std::vector<SolidPiece> pieces{boxPiece(Vec3(0.0, 0.0, 50.0), Vec3(0.5, 1.0, 1.5)), open,
+                                 boxPiece(Vec3(5.0, 0.0, 50.0), Vec3(0.5, 1.0, 1.5))};
+  try {
+    SolidsSystem solids(quiet(), pieces, PlaneSurface(), 1e-3);
+    ADD_FAILURE() << "an open piece must be refused";
+  } catch (const Error &e) {
+    EXPECT_NE(std::string(e.what()).find("(piece 1)"), std::string::npos) << e.what();
+  }
+}
+
 // The pressure law: a box face-on to a uniform wind W feels ½ ρ C W² A on its windward face
 // only, no torque; at rest its mass is density × volume.
 TEST(Solids, FaceOnDragIsHalfRhoCW2A) {
