@@ -10,45 +10,39 @@
 
 apply_scene() clears Scene File and sets every property from a scene file (a missing key takes
 the property's default, as in the file format), so the tornado is then edited in the
-Properties panel. The scene key <-> property names are those of Documentation/scene-file.md.
+Properties panel. The scene key <-> property names are read from the Tornado's own properties
+(key_properties), which the plug-in generates from the engine's key table; the table is in
+Documentation/scene-file.md.
 """
 import json
 import os
-
-# Scene key -> Tornado property (Documentation/scene-file.md, "In ParaView and pvpython").
-KEY_TO_PROPERTY = {
-    ("time", "dt"): "TimeStep",
-    ("time", "frame_interval"): "TimeFrameInterval",
-    ("time", "frames"): "TimeFrames",
-    ("core", "points"): "CorePoints",
-    ("core", "interpolation"): "CoreInterpolation",
-    ("core", "segments"): "CoreSegments",
-    ("core", "circulation"): "CoreCirculation",
-    ("core", "core_radius_fraction"): "CoreRadiusFraction",
-    ("core", "self_advection"): "CoreSelfAdvection",
-    ("core", "wind"): "CoreWind",
-    ("core", "top"): "CoreTop",
-    ("funnel", "alpha"): "FunnelAlpha",
-    ("funnel", "swirl"): "FunnelSwirl",
-    ("funnel", "keyframes"): "FunnelKeyframes",
-    ("particles", "per_step"): "ParticlesPerStep",
-    ("particles", "max"): "ParticlesMax",
-    ("particles", "lifetime"): "ParticlesLifetime",
-    ("particles", "seed"): "ParticlesSeed",
-    ("particles", "emit"): "ParticlesEmit",
-    ("particles", "emit_radius_factor"): "ParticlesEmitRadiusFactor",
-    ("particles", "device"): "ParticlesDevice",
-    ("terrain", "point"): "TerrainPoint",
-    ("terrain", "normal"): "TerrainNormal",
-}
-FREE_TEXT = ("version", "name", "description")
+import re
 
 
-def _flatten(key, value):
-    if key == ("core", "points"):
+def key_properties(proxy):
+    """Scene key -> property name of the Tornado `proxy`, read from the proxy itself: the help
+    of every scene key's property says "Scene key: core.circulation." (the plug-in's XML is
+    generated from the engine's key table, Kernels/Scene/SceneKeys.cpp), so this mapping is
+    never a copy to keep in step. A key that may be left out (debris.emit_center) also has a
+    "...Given" check box, see apply_scene."""
+    mapping = {}
+    for name in proxy.ListProperties():
+        prop = proxy.GetProperty(name)
+        doc = prop.SMProperty.GetDocumentation() if prop is not None else None
+        text = " ".join(doc.GetDescription().split()) if doc else ""
+        found = re.search(r"Scene key: ([a-z_.]+)\.", text)
+        if found:
+            mapping[found.group(1)] = name
+    return mapping
+
+
+def _value(key, value, folder):
+    if key == "core.points":
         return [float(c) for p in value for c in p]
-    if key == ("funnel", "keyframes"):
-        return [float(c) for k in value for z, r in k["profile"] for c in (k["time"], z, r)]
+    if key == "funnel.keyframes":
+        return [float(c) for k in value for z, r in k["profile"] for c in (k.get("time", 0.0), z, r)]
+    if key in ("terrain.file", "solids.file") and value and not os.path.isabs(value):
+        return os.path.normpath(os.path.join(folder, value))  # relative to the scene file
     if isinstance(value, bool):
         return int(value)
     return value
@@ -56,39 +50,39 @@ def _flatten(key, value):
 
 def apply_scene(proxy, scene):
     """Sets the Tornado `proxy`'s properties from `scene` (a path or a parsed scene dict) and
-    clears its Scene File. Keys without a property raise ValueError naming the key (the
+    clears its Scene File; a key the scene leaves out takes its property's default, as in the
+    file format. A key that the Tornado has no property for raises ValueError naming it (the
     source itself validates the values, with messages naming key and property)."""
+    folder = os.getcwd()
     if not isinstance(scene, dict):
+        folder = os.path.dirname(os.path.abspath(scene))
         with open(scene) as f:
             scene = json.load(f)
+    mapping = key_properties(proxy)
     settings = {}
     for section, values in scene.items():
-        if section in FREE_TEXT:
+        if section == "version":
             continue
-        if not isinstance(values, dict):
+        members = values.items() if isinstance(values, dict) else [(None, values)]
+        if not isinstance(values, dict) and section not in mapping:
             raise ValueError("scene: \"%s\" must be an object" % section)
-        for member, value in values.items():
-            if section == "terrain" and member == "type":
-                if value != "plane":
-                    raise ValueError("scene: terrain.type = %r has no properties here; "
-                                     "use Scene File for it" % value)
-                continue
-            if section == "core" and member == "closed":
-                if value:
-                    raise ValueError("scene: core.closed = true (a ring) has no property")
-                continue
-            if (section, member) not in KEY_TO_PROPERTY:
-                raise ValueError("scene: unknown key \"%s.%s\"" % (section, member))
-            settings[KEY_TO_PROPERTY[(section, member)]] = _flatten((section, member), value)
+        for member, value in members:
+            key = section if member is None else section + "." + member
+            if key not in mapping:
+                raise ValueError("scene: unknown key \"%s\" (no property of the Tornado)" % key)
+            settings[mapping[key]] = _value(key, value, folder)
+            if proxy.GetProperty(mapping[key] + "Given") is not None:
+                settings[mapping[key] + "Given"] = 1
     proxy.SceneFile = ""
     if proxy.GetProperty("FunnelProfilePreset") is not None:
         proxy.FunnelProfilePreset = "keyframes"
-    for name in set(KEY_TO_PROPERTY.values()):
-        prop = proxy.GetProperty(name)
+    names = set(mapping.values())
+    names |= {n + "Given" for n in mapping.values() if proxy.GetProperty(n + "Given") is not None}
+    for name in sorted(names):
         if name in settings:
             proxy.SetPropertyWithName(name, settings[name])
-        elif prop is not None:
-            prop.SMProperty.ResetToDefault()
+        else:
+            proxy.GetProperty(name).SMProperty.ResetToDefault()
     return proxy
 
 
@@ -112,7 +106,7 @@ def preset_to_keyframes(proxy, preset, height, base_radius, scratch=None):
     path = save_scene(proxy, os.path.join(folder, "preset.json"))
     with open(path) as f:
         keyframes = json.load(f)["funnel"]["keyframes"]
-    rows = _flatten(("funnel", "keyframes"), keyframes)
+    rows = _value("funnel.keyframes", keyframes, "")
     proxy.FunnelProfilePreset = "keyframes"
     proxy.FunnelKeyframes = rows
     return [tuple(rows[i:i + 3]) for i in range(0, len(rows), 3)]

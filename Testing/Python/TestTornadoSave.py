@@ -16,6 +16,7 @@
    file as it was; setting SaveSceneFile does not modify the source (no recomputation).
 """
 import json
+import glob
 import os
 import sys
 
@@ -160,6 +161,9 @@ def scene_into_properties(scene_path):
     import twisterforge_scene as tfs
     label = os.path.basename(scene_path) + " into the properties"
     a = Tornado(SceneFile=scene_path)
+    # pvpython's Tornado() connects the active source to its Terrain input: none here, so that
+    # a heightfield scene reads its terrain.file, as the scene file's Tornado does.
+    SetActiveSource(None)
     b = tfs.apply_scene(Tornado(), scene_path)
     errors = tftest.ErrorCapture(b)
     check(b.SceneFile in ("", None), "%s: Scene File still set" % label)
@@ -179,8 +183,10 @@ def scene_into_properties(scene_path):
 
 
 round_trip(tftest.DEFAULT_SCENE)
-for name in ("expanding_funnel.json", "waterspout_static.json"):
-    scene_into_properties(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", name))
+# Every shipped scene goes into the properties (the key -> property mapping read from the
+# Tornado's generated properties) and gives the same frame and the same saved scene.
+for path in sorted(glob.glob(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "*.json"))):
+    scene_into_properties(path)
 round_trip(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "expanding_funnel.json"))
 properties_round_trip()
 tftest.finish()
