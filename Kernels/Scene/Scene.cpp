@@ -237,6 +237,13 @@ void validateProfile(const std::string &key, const std::vector<Vec2> &profile) {
     if (j > 0)
       checkIncreasing(pair + ".z", profile[j].x, indexed(key, j - 1) + ".z", profile[j - 1].x,
                       "z");
+    // Two finite z can be farther apart than a double holds (-1e308 to 1e308): the spline
+    // through them overflows between them.
+    if (j > 0 && !std::isfinite(profile[j].x - profile[j - 1].x))
+      fail(quoted(pair + ".z") + " = " + formatNumber(profile[j].x) + " is too far from " +
+               quoted(indexed(key, j - 1) + ".z") + " = " + formatNumber(profile[j - 1].x) +
+               ": their difference must be finite",
+           pair + ".z", formatNumber(profile[j].x));
     checkRange(pair + ".r", profile[j].y, radius);
   }
   // Every r_m > 0 does not keep the natural cubic spline through them above 0: sample it.

@@ -452,6 +452,13 @@ TEST(SceneErrors, CoreRadiusTooLargeForTheSegments) {
                                  "time": {"dt": 0.0005}})"));
 }
 
+// Found by the fuzzer: z = -1e308 and 1e308 are finite and increasing, but the spline through
+// them overflows in between; the difference of two z must be finite.
+TEST(SceneErrors, ProfileSpanBeyondADouble) {
+  expectError(R"({"funnel": {"keyframes": [{"time": 0, "profile": [[-1e308, 1e308], [1e308, 1e-308]]}]}})",
+              {"\"funnel.keyframes[0].profile[1].z\" = 1e308", "difference must be finite"});
+}
+
 TEST(SceneErrors, FrameIntervalNotAMultipleOfDt) {
   expectError(R"({"time": {"dt": 0.001, "frame_interval": 0.0405}})",
               {"\"time.frame_interval\" = 0.0405", "whole multiple of \"time.dt\" = 0.001"});
