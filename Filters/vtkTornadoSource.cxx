@@ -168,69 +168,68 @@ void vtkTornadoSource::RemoveAllKeyframePoints() {
 }
 
 void vtkTornadoSource::SetSceneNumber(const char *path, double value) {
-  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::Number}, "SetSceneNumber");
-  if (!key)
-    return;
-  tf::KeyValue v = key->get(*this->Properties);
-  if (v.number == value && std::signbit(v.number) == std::signbit(value))
-    return;
-  v.number = value;
-  key->set(*this->Properties, v);
-  this->Modified();
+  this->UpdateSceneKey(path, {tf::KeyType::Number}, "SetSceneNumber", [value](tf::KeyValue &v) {
+    // -0 and 0 compare equal but are different values of a key.
+    if (v.number == value && std::signbit(v.number) == std::signbit(value))
+      return false;
+    v.number = value;
+    return true;
+  });
 }
 
 void vtkTornadoSource::SetSceneInteger(const char *path, int value) {
-  const tf::SceneKey *key = keyForSetter(
-    this, path, {tf::KeyType::Integer, tf::KeyType::Boolean, tf::KeyType::Choice},
-    "SetSceneInteger");
-  if (!key)
-    return;
-  tf::KeyValue v = key->get(*this->Properties);
-  if (v.integer == value)
-    return;
-  v.integer = value;
-  key->set(*this->Properties, v);
-  this->Modified();
+  this->UpdateSceneKey(path, {tf::KeyType::Integer, tf::KeyType::Boolean, tf::KeyType::Choice},
+                       "SetSceneInteger", [value](tf::KeyValue &v) {
+                         if (v.integer == value)
+                           return false;
+                         v.integer = value;
+                         return true;
+                       });
 }
 
 void vtkTornadoSource::SetSceneVector(const char *path, double x, double y, double z) {
-  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::Vector3}, "SetSceneVector");
-  if (!key)
-    return;
-  tf::KeyValue v = key->get(*this->Properties);
   const tf::Vec3 value(x, y, z);
-  if (v.vector == value)
-    return;
-  v.vector = value;
-  key->set(*this->Properties, v);
-  this->Modified();
+  this->UpdateSceneKey(path, {tf::KeyType::Vector3}, "SetSceneVector", [&value](tf::KeyValue &v) {
+    if (v.vector == value)
+      return false;
+    v.vector = value;
+    return true;
+  });
 }
 
 void vtkTornadoSource::SetSceneString(const char *path, const char *value) {
-  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::String}, "SetSceneString");
-  if (!key)
-    return;
-  tf::KeyValue v = key->get(*this->Properties);
   const std::string text = value ? value : "";
-  if (v.text == text)
-    return;
-  v.text = text;
-  key->set(*this->Properties, v);
-  this->Modified();
+  this->UpdateSceneKey(path, {tf::KeyType::String}, "SetSceneString", [&text](tf::KeyValue &v) {
+    if (v.text == text)
+      return false;
+    v.text = text;
+    return true;
+  });
 }
 
 void vtkTornadoSource::SetSceneKeyGiven(const char *path, int given) {
-  const tf::SceneKey *key = keyForSetter(this, path, {tf::KeyType::Vector3}, "SetSceneKeyGiven");
-  if (!key)
-    return;
-  if (key->applies != tf::KeyApplies::Present) {
+  const tf::SceneKey *key = path ? tf::findSceneKey(path) : nullptr;
+  if (key && key->applies != tf::KeyApplies::Present) {
     vtkErrorMacro(<< "SetSceneKeyGiven: the scene key \"" << path << "\" is always given");
     return;
   }
-  tf::KeyValue v = key->get(*this->Properties);
-  if (v.present == (given != 0))
+  this->UpdateSceneKey(path, {tf::KeyType::Vector3}, "SetSceneKeyGiven", [given](tf::KeyValue &v) {
+    if (v.present == (given != 0))
+      return false;
+    v.present = given != 0;
+    return true;
+  });
+}
+
+void vtkTornadoSource::UpdateSceneKey(const char *path, std::initializer_list<tf::KeyType> types,
+                                      const char *setter,
+                                      const std::function<bool(tf::KeyValue &)> &change) {
+  const tf::SceneKey *key = keyForSetter(this, path, types, setter);
+  if (!key)
     return;
-  v.present = given != 0;
+  tf::KeyValue v = key->get(*this->Properties);
+  if (!change(v))
+    return;
   key->set(*this->Properties, v);
   this->Modified();
 }

@@ -55,11 +55,15 @@
 #include "TwisterForgeFiltersModule.h" // for export macro
 #include "vtkPolyDataAlgorithm.h"
 
+#include <functional>       // for std::function
+#include <initializer_list> // for std::initializer_list
 #include <memory> // for std::unique_ptr
 #include <string> // for std::string
 #include <vector> // for std::vector
 
 namespace tf {
+enum class KeyType;
+struct KeyValue;
 class TerrainSurface;
 class TornadoSimulation;
 struct Scene;
@@ -149,6 +153,11 @@ protected:
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
   int FillOutputPortInformation(int port, vtkInformation *info) override;
   int FillInputPortInformation(int port, vtkInformation *info) override;
+
+  /// The generic setters' one path: the key's descriptor (an error for an unknown key or one
+  /// of another type), its value changed by `change` (false: unchanged), set, Modified().
+  void UpdateSceneKey(const char *path, std::initializer_list<tf::KeyType> types,
+                      const char *setter, const std::function<bool(tf::KeyValue &)> &change);
 
   /// The terrain for `scene`: from the Terrain input when connected (the scene then becomes a
   /// heightfield), else the scene's file; cached while neither changes. Throws tf::Error.

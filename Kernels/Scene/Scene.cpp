@@ -608,8 +608,8 @@ void readKey(const SceneKey &k, const Json &j, const std::string &baseDir, Scene
   case KeyType::Boolean: v.integer = toBool(j, key) ? 1 : 0; break;
   case KeyType::String:
     v.text = toString(j, key);
-    if (k.unit[0] == '\0' && (key == "terrain.file" || key == "solids.file"))
-      v.text = resolvePath(v.text, baseDir); // a path: relative to the scene file's folder
+    if (k.isPath())
+      v.text = resolvePath(v.text, baseDir); // relative to the scene file's folder
     break;
   case KeyType::Choice: v.integer = toChoice(j, k, key); break;
   case KeyType::Vector3: v.vector = toVector<3>(j, key, "an array of 3 numbers"); break;

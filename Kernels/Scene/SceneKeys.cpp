@@ -218,6 +218,11 @@ KeyValue SceneKey::defaultValue() const {
   return get ? get(defaults) : KeyValue{};
 }
 
+bool SceneKey::isPath() const {
+  const std::string p(path);
+  return type == KeyType::String && (p == "terrain.file" || p == "solids.file");
+}
+
 bool SceneKey::appliesTo(const Scene &scene) const {
   switch (applies) {
   case KeyApplies::Always: return true;

@@ -91,6 +91,9 @@ struct SceneKey {
   std::string name() const;
   /// The default: the value of a default-constructed tf::Scene.
   KeyValue defaultValue() const;
+  /// Whether the key is a file path (read relative to the scene file's folder; a file chooser
+  /// in ParaView).
+  bool isPath() const;
   /// Whether the key belongs to `scene` (KeyApplies).
   bool appliesTo(const Scene &scene) const;
   /// The value as the messages and the documentation write it: 0.001, "local", (8, 3, 0).

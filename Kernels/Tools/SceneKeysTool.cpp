@@ -142,7 +142,7 @@ std::string property(const SceneKey &k) {
     x << "        </EnumerationDomain>\n" << doc << "      </IntVectorProperty>\n";
     break;
   case KeyType::String: {
-    const bool file = std::string(k.path) == "terrain.file" || std::string(k.path) == "solids.file";
+    const bool file = k.isPath();
     x << "      <StringVectorProperty" << head << " command=\"SetSceneString\" initial_string=\""
       << k.path << "\" number_of_elements=\"1\" default_values=\"" << escape(v.text) << "\""
       << advanced << ">\n";
