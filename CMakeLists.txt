@@ -68,6 +68,9 @@ if(TWISTERFORGE_ENABLE_PARAVIEW)
     LIBRARY_SUBDIRECTORY "paraview-plugins"
     PLUGINS ${twisterforge_plugins}
     TARGET TwisterForge_plugins
+    # lib/paraview-plugins/TwisterForge.plugins.xml: the plug-in marked for auto-loading;
+    # scripts/paraview.sh hands it to ParaView (PV_PLUGIN_CONFIG_FILE).
+    PLUGINS_FILE_NAME "TwisterForge.plugins.xml"
     AUTOLOAD ${twisterforge_plugins})
   add_subdirectory(Filters/CommandLine)
 endif()

@@ -9,11 +9,42 @@ add_custom_command(
   VERBATIM)
 add_custom_target(TwisterForgeXml DEPENDS "${_tf_xml}")
 
+# The GUI parts (Plugin/Behaviors/, Qt 5 against ParaView's pq libraries): an auto-start
+# that styles the Tornado's outputs on its first Apply, and the TwisterForge toolbar with
+# Apply Profile Preset. The same library loads in pvpython and pvbatch, which ignore them.
+set(_tf_ui_interfaces)
+set(_tf_ui_sources
+  Behaviors/pqTwisterForgeStarter.cxx
+  Behaviors/pqTwisterForgeStarter.h
+  Behaviors/pqTwisterForgeDisplayBehavior.cxx
+  Behaviors/pqTwisterForgeDisplayBehavior.h
+  Behaviors/pqTwisterForgeToolBar.cxx
+  Behaviors/pqTwisterForgeToolBar.h
+  Behaviors/TwisterForgeGuiAutomation.cxx)
+paraview_plugin_add_auto_start(
+  CLASS_NAME pqTwisterForgeStarter
+  STARTUP onStartup
+  SHUTDOWN onShutdown
+  INTERFACES _tf_autostart_interfaces
+  SOURCES _tf_autostart_sources)
+paraview_plugin_add_toolbar(
+  CLASS_NAME pqTwisterForgeToolBar
+  INTERFACES _tf_action_interfaces
+  SOURCES _tf_action_sources)
+list(APPEND _tf_ui_interfaces ${_tf_autostart_interfaces} ${_tf_action_interfaces})
+list(APPEND _tf_ui_sources ${_tf_autostart_sources} ${_tf_action_sources})
+
 paraview_add_plugin(TwisterForge
+  REQUIRED_ON_CLIENT
   VERSION "${PROJECT_VERSION}"
   MODULES TwisterForge::Filters
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
-  SERVER_MANAGER_XML "${_tf_xml}")
+  SERVER_MANAGER_XML "${_tf_xml}"
+  UI_INTERFACES ${_tf_ui_interfaces}
+  SOURCES ${_tf_ui_sources})
+# Apply Profile Preset computes the preset's rows with the engine's own function.
+target_link_libraries(TwisterForge PRIVATE ParaView::pqApplicationComponents TwisterForgeKernels)
+target_include_directories(TwisterForge PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Behaviors")
 add_dependencies(TwisterForge TwisterForgeXml)
 # The plug-in's help and server-manager targets read the generated file too.
 foreach(_tf_target TwisterForge_doc TwisterForge_server_manager_xml_content)

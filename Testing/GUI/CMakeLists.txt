@@ -1,29 +1,30 @@
-# GUI smoke test: the real ParaView GUI under xvfb loads the plug-in, creates and
-# renders a Tornado and saves a screenshot that must not be blank.
+# GUI tests: the real ParaView GUI under xvfb, started as the README says (scripts/paraview.sh,
+# which loads the plug-in from the build's plugins file), driven by a script that runs inside
+# it (paraview --script). guirun.py retries only when xvfb lost the race for a display.
 find_program(TWISTERFORGE_PARAVIEW_GUI NAMES paraview HINTS /usr/bin DOC "the ParaView GUI")
 if(NOT TWISTERFORGE_PVPYTHON OR NOT TWISTERFORGE_PARAVIEW_GUI OR NOT TWISTERFORGE_XVFB_RUN)
-  message(WARNING "paraview, pvpython or xvfb-run not found: GUI.Smoke is skipped "
+  message(WARNING "paraview, pvpython or xvfb-run not found: the GUI tests are skipped "
                   "(scripts/setup.sh installs them)")
   return()
 endif()
-add_test(NAME GUI.Smoke
-  COMMAND "${TWISTERFORGE_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiSmoke.py"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties(GUI.Smoke PROPERTIES
-  RESOURCE_LOCK xvfb
-  LABELS "gui"
-  TIMEOUT 500
-  ENVIRONMENT
-    "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.Smoke")
 
-# The preset menu: picking a Profile Preset and running the macro
-# "Apply Profile Preset" (Plugin/Macros, found through PV_MACRO_PATH) fills the Keyframes table.
-add_test(NAME GUI.ProfilePresetMacro
-  COMMAND "${TWISTERFORGE_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiPreset.py"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties(GUI.ProfilePresetMacro PROPERTIES
-  RESOURCE_LOCK xvfb
-  LABELS "gui"
-  TIMEOUT 500
-  ENVIRONMENT
-    "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.ProfilePresetMacro")
+function(twisterforge_gui_test name)
+  add_test(NAME GUI.${name} COMMAND "${TWISTERFORGE_PVPYTHON}" ${ARGN}
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  set_tests_properties(GUI.${name} PROPERTIES
+    RESOURCE_LOCK xvfb
+    LABELS "gui"
+    TIMEOUT 500
+    ENVIRONMENT
+      "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_BUILD_DIR=${PROJECT_BINARY_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.${name}")
+endfunction()
+
+# Creates and renders a Tornado, saves a screenshot that must not be blank, presses Save Scene.
+twisterforge_gui_test(Smoke "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiSmoke.py")
+# The plug-in loads as documented: loaded, Auto Load, the Tornado source, the toolbar action.
+twisterforge_gui_test(Launch "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_launch_script.py)
+# Sources > Tornado, Apply: each output's representation and colouring, the camera.
+twisterforge_gui_test(ApplyLook "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_apply_script.py)
+# The toolbar action Apply Profile Preset fills the Keyframes table with the picked preset.
+twisterforge_gui_test(ProfilePresetAction "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py"
+                      gui_preset_script.py)

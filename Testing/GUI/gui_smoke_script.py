@@ -1,5 +1,5 @@
-"""Run inside the ParaView GUI (paraview --dr --script=THIS) by RunGuiSmoke.py: loads the
-plug-in, creates a Tornado in the GUI's pipeline, shows its core, funnel and particles,
+"""Run inside the ParaView GUI (scripts/paraview.sh --dr --script=THIS) by RunGuiSmoke.py:
+with the plug-in, creates a Tornado in the GUI's pipeline, shows its core, funnel and particles,
 advances to a later frame, renders, saves a screenshot, presses Save Scene, and quits with
 os._exit (0 when every step worked). The outcome of each step goes to $TWISTERFORGE_GUI_LOG.
 """
@@ -18,7 +18,9 @@ def note(text):
 status = 1
 try:
     from paraview.simple import *  # noqa: F401,F403
-    LoadPlugin(os.environ["TWISTERFORGE_PLUGIN"], remote=False, ns=globals())
+    # scripts/paraview.sh loaded the plug-in at start (its plugins file).
+    if "Tornado" not in globals():
+        LoadPlugin(os.environ["TWISTERFORGE_PLUGIN"], remote=False, ns=globals())
     note("plug-in loaded")
     tornado = Tornado(registrationName="Tornado")
     tornado.ParticlesPerStep = 4
