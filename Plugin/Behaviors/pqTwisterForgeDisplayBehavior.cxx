@@ -71,12 +71,14 @@ bool pointRange(vtkSMSourceProxy *source, int port, const char *array, double ra
   return range[0] <= range[1];
 }
 
-// Colours by a point array (component -1: the magnitude of a vector) when the port has it;
-// the colour map grows as the animation plays (speeds rise after t = 0).
+// Colours by a point array (component -1: the magnitude of a vector). `empty`: also when the
+// port has no such array yet (the dust at t = 0). `grow`: the colour map grows as the
+// animation plays (speeds rise after t = 0).
 bool colourBy(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const char *array,
-              int component, bool grow) {
-  double present[2];
-  if (!pointRange(source, port, array, present) && !grow)
+              int component, bool grow, bool empty = false) {
+  double range[2];
+  const bool present = pointRange(source, port, array, range);
+  if (!present && !empty)
     return false;
   if (!vtkSMPVRepresentationProxy::SetScalarColoring(repr, array, vtkDataObject::POINT,
                                                     component))
@@ -87,8 +89,7 @@ bool colourBy(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const char *
         .Set(vtkSMTransferFunctionManager::GROW_ON_APPLY_AND_TIMESTEP);
     lut->UpdateVTKObjects();
   }
-  double range[2];
-  if (pointRange(source, port, array, range))
+  if (present)
     vtkSMPVRepresentationProxy::RescaleTransferFunctionToDataRange(repr, false, false);
   return true;
 }
@@ -117,7 +118,7 @@ bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const
     pv->SetRepresentationType("Point Gaussian");
     setText(repr, "ShaderPreset", "Sphere");
     setNumber(repr, "GaussianRadius", std::max(0.5, 0.004 * size));
-    bar = colourBy(repr, source, port, "Speed", 0, true);
+    bar = colourBy(repr, source, port, "Speed", 0, true, true);
   } else if (name == "Funnel") {
     pv->SetRepresentationType("Surface");
     const double grey[3] = {0.78, 0.8, 0.84};
@@ -134,7 +135,7 @@ bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const
       setText(repr, "SelectScaleArray", "Speed");
       setNumber(repr, "ScaleFactor", 0.04 * size / range[1]); // the fastest: 4 % of the tornado
     }
-    colourBy(repr, source, port, "Speed", 0, true);
+    colourBy(repr, source, port, "Speed", 0, true, true);
   } else if (name == "Terrain") {
     pv->SetRepresentationType("Surface");
     if (colourBy(repr, source, port, "Elevation", 0, false)) {
@@ -156,7 +157,7 @@ bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const
     pv->SetRepresentationType("Points");
     setNumber(repr, "RenderPointsAsSpheres", 1);
     setNumber(repr, "PointSize", 5.0);
-    colourBy(repr, source, port, "Speed", 0, true);
+    colourBy(repr, source, port, "Speed", 0, true, true);
   } else if (name == "Solids") {
     pv->SetRepresentationType("Surface");
     const double wood[3] = {0.62, 0.45, 0.28};
