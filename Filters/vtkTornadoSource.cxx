@@ -167,6 +167,18 @@ void vtkTornadoSource::RemoveAllKeyframePoints() {
   }
 }
 
+void vtkTornadoSource::AddWindKeyframe(double time, double x, double y, double z) {
+  this->Properties->core.windKeyframes.push_back({time, tf::Vec3(x, y, z)});
+  this->Modified();
+}
+
+void vtkTornadoSource::RemoveAllWindKeyframes() {
+  if (!this->Properties->core.windKeyframes.empty()) {
+    this->Properties->core.windKeyframes.clear();
+    this->Modified();
+  }
+}
+
 void vtkTornadoSource::SetSceneNumber(const char *path, double value) {
   this->UpdateSceneKey(path, {tf::KeyType::Number}, "SetSceneNumber", [value](tf::KeyValue &v) {
     // -0 and 0 compare equal but are different values of a key.

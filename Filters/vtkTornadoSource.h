@@ -114,6 +114,13 @@ public:
   ///@}
 
   ///@{
+  /// core.wind in its list form, as (time, x, y, z) rows, times strictly increasing (blended
+  /// in time like the profiles, theory.md §3.3). No rows: the constant CoreWind vector.
+  void AddWindKeyframe(double time, double x, double y, double z);
+  void RemoveAllWindKeyframes();
+  ///@}
+
+  ///@{
   /// Save (Documentation/user-guide.md, "Saving a scene"): SaveScene() writes the scene in
   /// effect — the Scene File's when one is set, otherwise the one the properties describe — as
   /// a version-1 scene file to SaveSceneFile (the GUI's Save Scene button; from pvpython

@@ -3,6 +3,7 @@
 # around the core, Particles/, Terrain/, Bodies/ (debris and solids), Scene/ the scene file;
 # the simulation at the top. One file per equation of Documentation/theory.md.
 set(TWISTERFORGE_KERNEL_SOURCES
+  Core/AmbientWind.cpp
   Core/BiotSavart.cpp
   Core/CurveResampling.cpp
   Core/Filament.cpp

@@ -108,6 +108,7 @@ FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double core
   p.coreRadius = coreRadius;
   p.selfAdvection = scene.core.selfAdvection;
   p.wind = scene.core.wind;
+  p.windKeyframes = scene.core.windKeyframes;
   p.top = scene.core.top;
   p.hasGround = true;
   if (scene.terrain.type == TerrainType::Plane) {
@@ -476,7 +477,7 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
 
 std::vector<Vec3> TornadoSimulation::coreVelocity() {
   std::vector<Vec3> v;
-  dynamics_.velocity(core_, core_.points, v);
+  dynamics_.velocity(core_, core_.points, v, time());
   return v;
 }
 

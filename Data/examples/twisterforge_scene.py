@@ -70,6 +70,11 @@ def apply_scene(proxy, scene):
             key = section if member is None else section + "." + member
             if key not in mapping:
                 raise ValueError("scene: unknown key \"%s\" (no property of the Tornado)" % key)
+            if key == "core.wind" and isinstance(value, list) and value and isinstance(value[0], dict):
+                # The list form: the Core Wind Keyframes table, rows (time, x, y, z).
+                settings["CoreWindKeyframes"] = [float(c) for k in value
+                                                 for c in [k.get("time", 0.0)] + list(k["wind"])]
+                continue
             settings[mapping[key]] = _value(key, value, folder)
             if proxy.GetProperty(mapping[key] + "Given") is not None:
                 settings[mapping[key] + "Given"] = 1
@@ -78,6 +83,8 @@ def apply_scene(proxy, scene):
         proxy.FunnelProfilePreset = "keyframes"
     names = set(mapping.values())
     names |= {n + "Given" for n in mapping.values() if proxy.GetProperty(n + "Given") is not None}
+    if proxy.GetProperty("CoreWindKeyframes") is not None:
+        names.add("CoreWindKeyframes")  # no rows unless the scene's core.wind is a list
     for name in sorted(names):
         if name in settings:
             proxy.SetPropertyWithName(name, settings[name])

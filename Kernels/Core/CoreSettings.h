@@ -5,6 +5,7 @@
 // the JSON key it comes from is named beside it.
 #pragma once
 
+#include "Core/AmbientWind.h"
 #include "Vec.h"
 
 #include <vector>
@@ -30,7 +31,8 @@ struct CoreSettings {
   double circulation = 20000.0;          ///< "circulation": Gamma (m^2/s), nonzero, sign = sense of rotation
   double coreRadiusFraction = 5e-4;      ///< "core_radius_fraction": a / L (L = initial length)
   bool selfAdvection = true;             ///< "self_advection": false = static core (wind only)
-  Vec3 wind{8.0, 3.0, 0.0};              ///< "wind": constant wind velocity (m/s)
+  Vec3 wind{8.0, 3.0, 0.0};              ///< "wind": constant wind velocity (m/s), the vector form
+  std::vector<WindKeyframe> windKeyframes; ///< "wind" as a list of {time, wind}; empty: the constant `wind`
   CoreBase base = CoreBase::Ground;      ///< "base": "ground" | "aloft"
   TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
 };

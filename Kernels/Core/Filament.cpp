@@ -151,10 +151,11 @@ bool FilamentDynamics::neighbours(const Filament &f, const std::vector<Vec3> &pt
 }
 
 void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
-                                std::vector<Vec3> &out) {
+                                std::vector<Vec3> &out, double t) {
   const std::size_t n = pts.size();
   out.resize(n);
   const FilamentParams &p = params_;
+  const Vec3 wind = p.windAt(t); // the ambient wind at this stage's time (theory.md §3.3)
   const std::size_t top = n - 1;
   const bool tetheredTop = !f.closed && !f.topAnchored && p.top == TopMode::Tethered;
   auto anchored = [&](std::size_t i) {
@@ -163,7 +164,7 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
 
   if (!p.selfAdvection) {
     for (std::size_t i = 0; i < n; ++i)
-      out[i] = anchored(i) ? p.ground.tangential(p.wind) : p.wind;
+      out[i] = anchored(i) ? p.ground.tangential(wind) : wind;
     return;
   }
 
@@ -171,7 +172,7 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
   const double delta2 = p.delta2();
   if (n < 2) {
     for (std::size_t i = 0; i < n; ++i)
-      out[i] = p.wind;
+      out[i] = wind;
     return;
   }
 
@@ -211,7 +212,7 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
   for (long li = 0; li < long(n); ++li) {
     const std::size_t i = std::size_t(li);
     if (tetheredTop && i == top) {
-      out[i] = p.wind;
+      out[i] = wind;
       continue;
     }
     const bool onGround = anchored(i);
@@ -225,7 +226,7 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
       treeBiotSavart(coreTree, x, delta2, openScale, kTreeBucket, skip, skipEnd, s, nullptr);
     else
       soaRangeAdd(core, nv, coreT, ns, 0, ns, x[0], x[1], x[2], delta2, 1.0, skip, skipEnd, s);
-    Vec3 v = p.wind + scale * Vec3(s[0], s[1], s[2]);
+    Vec3 v = wind + scale * Vec3(s[0], s[1], s[2]);
     if (p.hasGround) {
       // The reversed image polyline: B'→A' with Γ is A'→B' with −Γ. An anchored vertex is
       // its own image, so its incident image segments belong to LIA, not to Biot–Savart.
@@ -250,16 +251,16 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
   const std::size_t n = q.size();
   stage_.resize(n);
 
-  velocity(f, q, k1_);
+  velocity(f, q, k1_, t);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + 0.5 * dt * k1_[i];
-  velocity(f, stage_, k2_);
+  velocity(f, stage_, k2_, t + 0.5 * dt);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + 0.5 * dt * k2_[i];
-  velocity(f, stage_, k3_);
+  velocity(f, stage_, k3_, t + 0.5 * dt);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + dt * k3_[i];
-  velocity(f, stage_, k4_);
+  velocity(f, stage_, k4_, t + dt);
   for (std::size_t i = 0; i < n; ++i)
     q[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
 

@@ -42,6 +42,7 @@ struct FilamentParams {
   double coreRadius = 0.5;         ///< a (m)
   bool selfAdvection = true;       ///< false: static core, the wind only
   Vec3 wind{0.0, 0.0, 0.0};        ///< constant wind (m/s)
+  std::vector<WindKeyframe> windKeyframes; ///< keyframed wind; empty: the constant `wind`
   TopMode top = TopMode::Tethered; ///< the top end when it is off the ground
   bool hasGround = true;           ///< false: free space (validation cases)
   GroundPlane ground;              ///< the plane the image filament is mirrored in
@@ -51,6 +52,8 @@ struct FilamentParams {
 
   /// δ² = e^{−3/2} a², the Rosenhead–Moore regularization (the paper's μ²).
   double delta2() const;
+  /// The ambient wind at time t (AmbientWind.h: `wind`, or the keyframes' blend).
+  Vec3 windAt(double t) const { return ambientWind(wind, windKeyframes, t); }
 };
 
 /// Computes velocities and advances a filament. Holds scratch space so that stepping does
@@ -68,8 +71,10 @@ public:
   /// Sets the anchored flags of f's ends: an end within `tolerance` of the ground is anchored.
   void anchorEnds(Filament &f, double tolerance) const;
 
-  /// v at every vertex of `pts`, a polyline with f's topology and end conditions.
-  void velocity(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out);
+  /// v at every vertex of `pts`, a polyline with f's topology and end conditions, with the
+  /// wind at time t.
+  void velocity(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out,
+                double t = 0.0);
 
   /// The neighbours of vertex i used by LIA and the curvature: the image segment stands in
   /// for the missing neighbour of an anchored end. Returns false for a free end (no curvature).

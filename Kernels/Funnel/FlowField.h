@@ -37,12 +37,22 @@ struct FlowField {
   // The profile f(z) at this time, tabulated on a uniform grid z_k = zMin + k·dz,
   // k = 0..nProfile−1, with f and f' at each node; evaluated by cubic Hermite interpolation
   // (so f' is the exact derivative of the interpolated f and r = f(z) + c stays a stream
-  // surface), constant outside [zMin, zMax].
+  // surface). Beyond the table's ends f continues C¹ (theory.md §3.1): with u >= 0 the
+  // distance past the end node, f = f_end ± Σ_k slope_k h_k (1 − e^{−u/h_k}) and
+  // f' = Σ_k slope_k e^{−u/h_k} over the nTop (above zMax, +) or nBottom (below zMin, −) <= 4
+  // terms of the blended keyframes' extensions (ProfileKeyframes::extension); 0 terms: constant.
   int nProfile = 0;
   double zMin = 0.0;
   double dz = 1.0;
   const double *profileRadius = nullptr;
   const double *profileSlope = nullptr;
+  int nTop = 0, nBottom = 0;
+  double topSlope[4] = {0.0, 0.0, 0.0, 0.0}, topLength[4] = {1.0, 1.0, 1.0, 1.0};
+  double bottomSlope[4] = {0.0, 0.0, 0.0, 0.0}, bottomLength[4] = {1.0, 1.0, 1.0, 1.0};
+
+  // The ambient wind at the snapshot's time (m/s, theory.md §3.3 "Ambient wind"): it carries
+  // the whole tornado, so flowVelocity adds it to the funnel's velocity.
+  double wind[3] = {0.0, 0.0, 0.0};
 
   // ---- Acceleration (theory.md §8.2). makeFlowField fills these from the core; a snapshot built
   // by hand may leave them null / 0, and the evaluation then uses the plain loops over all

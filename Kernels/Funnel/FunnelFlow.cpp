@@ -56,6 +56,14 @@ FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
   }
   ff.profileRadius = storage.profileRadius.data();
   ff.profileSlope = storage.profileSlope.data();
+  // Beyond the table: the blended keyframes' C¹ extensions (theory.md §3.1).
+  ff.nTop = profile.extension(time, true, ff.topSlope, ff.topLength);
+  ff.nBottom = profile.extension(time, false, ff.bottomSlope, ff.bottomLength);
+
+  // The ambient wind at this time carries the whole tornado (theory.md §3.3).
+  const Vec3 wind = params.windAt(time);
+  for (int k = 0; k < 3; ++k)
+    ff.wind[k] = wind[k];
   return ff;
 }
 

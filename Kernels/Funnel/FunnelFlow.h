@@ -10,7 +10,7 @@
 //   v_r = α f'(z) / r̃,   v_z = α / r̃                    (−(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
 //   v_θ = Γ / (2π r̃)                                    ("local")
 //   v_θ = sign(Γ) |v_BS(x) + v_image(x)|                ("biot_savart", the default)
-//   v   = v_r e_r + v_θ e_θ + v_z t.
+//   v   = v_r e_r + v_θ e_θ + v_z t + W               (W the ambient wind, FlowField::wind)
 //
 // Along a trajectory dr/dz = v_r / v_z = f'(z), so the surfaces r = f(z) + c are stream
 // surfaces of a straight core and particles released on the profile stay on it (for any δ_f).
@@ -18,8 +18,10 @@
 // f is the profile blended at the snapshot's time, tabulated on FlowField's uniform grid and
 // evaluated by cubic Hermite interpolation of (f, f') at the nodes; f' is the derivative of
 // that interpolant (not an independent interpolation), so the stream surfaces are exact for
-// the interpolated f. Outside [zMin, zMax] f is the end value and f' = 0 (theory.md §3.1:
-// constant extension); the node slopes at zMin / zMax are the blended spline's.
+// the interpolated f. Outside [zMin, zMax] f continues C¹ with the blended keyframes' own
+// extensions (theory.md §3.1: f_e + f'_e h (1 − e^{−u/h}), u the distance past the end; the
+// snapshot keeps their terms, FlowField.h), so f and f' are continuous at the table's ends and
+// f' is the derivative of f there too; the node slopes at zMin / zMax are the blended spline's.
 //
 // v_BS is the regularized Biot–Savart velocity of every core segment (theory.md §2.3, closed form
 // of BiotSavart.h, the core's δ²) and v_image that of the image filament under the ground plane
@@ -66,8 +68,22 @@ namespace tf {
 
 #pragma omp declare target
 
+/// The extension terms of the tabulated profile beyond one end (FlowField.h), at u >= 0 past
+/// it: e = Σ_k slope_k h_k (1 − e^{−u/h_k}) (the change of f) and fp = Σ_k slope_k e^{−u/h_k}.
+inline void profileExtension(int terms, const double *slope, const double *length, double u,
+                             double &e, double &fp) {
+  e = 0.0;
+  fp = 0.0;
+  for (int k = 0; k < terms; ++k) {
+    const double g = std::exp(-u / length[k]);
+    e -= slope[k] * length[k] * std::expm1(-u / length[k]);
+    fp += slope[k] * g;
+  }
+}
+
 /// The tabulated profile f(z) and f'(z) of ff: cubic Hermite on the uniform table (the
-/// derivative of the same interpolant), constant with f' = 0 outside [zMin, zMax].
+/// derivative of the same interpolant), continued C¹ beyond [zMin, zMax] by the snapshot's
+/// extension terms (FlowField.h, theory.md §3.1), whose f' is again the exact derivative of f.
 inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
   const int n = ff.nProfile;
   if (n < 2) {
@@ -76,14 +92,17 @@ inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
     return;
   }
   const double s = (z - ff.zMin) / ff.dz;
-  if (!(s >= 0.0)) { // below the table; a NaN z lands here too and stays NaN in f'
-    f = ff.profileRadius[0];
-    fp = 0.0 * s;
+  if (!(s >= 0.0)) { // below the table; a NaN z lands here too and stays NaN
+    double e;
+    profileExtension(ff.nBottom, ff.bottomSlope, ff.bottomLength, -s * ff.dz, e, fp);
+    f = ff.profileRadius[0] - e;
+    fp += 0.0 * s;
     return;
   }
   if (s > double(n - 1)) {
-    f = ff.profileRadius[n - 1];
-    fp = 0.0;
+    double e;
+    profileExtension(ff.nTop, ff.topSlope, ff.topLength, (s - double(n - 1)) * ff.dz, e, fp);
+    f = ff.profileRadius[n - 1] + e;
     return;
   }
   int k = int(s);
@@ -337,6 +356,8 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
     for (int k = 0; k < 3; ++k)
       out.velocity[k] = vz * t[k];
   }
+  for (int k = 0; k < 3; ++k) // the ambient wind carries the whole tornado (theory.md §3.3)
+    out.velocity[k] += ff.wind[k];
   return out;
 }
 
@@ -363,7 +384,9 @@ public:
 /// ff.deltaF2 afterwards to change it), α and the swirl mode from `funnel`, the ground plane
 /// (normal normalized) from `params`, and the profile f_t of `profile` tabulated on
 /// `tableSize` >= 2 uniform nodes from profile.zMin() to profile.zMax() with f and f' (the
-/// blended spline's analytic slope) at each node. Throws tf::Error on a bad core or table size.
+/// blended spline's analytic slope) at each node, with its C¹ extension terms beyond the ends
+/// (ProfileKeyframes::extension), and the ambient wind params.windAt(time) (added to the
+/// velocity). Throws tf::Error on a bad core or table size.
 FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
                         const FilamentParams &params, const FunnelSettings &funnel,
                         const ProfileKeyframes &profile, double time, int tableSize = 1024);

@@ -43,24 +43,72 @@ ProfileKeyframes::ProfileKeyframes(const std::vector<Keyframe> &keyframes) {
   }
 }
 
-double ProfileKeyframes::blend(double t, double z, double (ProfileSpline::*eval)(double) const) const {
+void ProfileKeyframes::weights(double t, std::size_t k[4], double c[4]) const {
   const std::size_t n = times_.size();
-  if (!(t > times_.front())) // also a single keyframe: hold the first (theory.md §3.2)
-    return (splines_.front().*eval)(z);
-  if (t >= times_.back()) // hold the last
-    return (splines_.back().*eval)(z);
+  for (int j = 0; j < 4; ++j) {
+    k[j] = 0;
+    c[j] = 0.0;
+  }
+  if (!(t > times_.front())) { // also a single keyframe: hold the first (theory.md §3.2)
+    c[1] = 1.0;
+    return;
+  }
+  if (t >= times_.back()) { // hold the last
+    k[1] = n - 1;
+    c[1] = 1.0;
+    return;
+  }
   // t_i <= t < t_{i+1}, 0 <= i <= n-2 (binary search).
   const std::size_t i =
       static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) - 1;
   const double w = (t - times_[i]) / (times_[i + 1] - times_[i]);
-  const std::array<double, 4> c = catmullRomWeights(w);
+  const std::array<double, 4> cw = catmullRomWeights(w);
   // Neighbours f_{t_{i-1}}, f_{t_i}, f_{t_{i+1}}, f_{t_{i+2}}; a missing end one is duplicated.
-  const std::size_t k[4] = {i > 0 ? i - 1 : i, i, i + 1, std::min(i + 2, n - 1)};
+  k[0] = i > 0 ? i - 1 : i;
+  k[1] = i;
+  k[2] = i + 1;
+  k[3] = std::min(i + 2, n - 1);
+  for (int j = 0; j < 4; ++j)
+    c[j] = cw[std::size_t(j)];
+}
+
+double ProfileKeyframes::blend(double t, double z, double (ProfileSpline::*eval)(double) const) const {
+  std::size_t k[4];
+  double c[4];
+  weights(t, k, c);
+  if (c[0] == 0.0 && c[1] == 1.0 && c[2] == 0.0 && c[3] == 0.0)
+    return (splines_[k[1]].*eval)(z); // a held keyframe (or w = 0): its value, no round-off
   double sum = 0.0;
   for (int j = 0; j < 4; ++j)
     if (c[j] != 0.0)
       sum += c[j] * (splines_[k[j]].*eval)(z);
   return sum;
+}
+
+int ProfileKeyframes::extension(double t, bool top, double slope[4], double length[4]) const {
+  std::size_t k[4];
+  double c[4];
+  weights(t, k, c);
+  const double end = top ? zMax() : zMin();
+  int terms = 0;
+  for (int j = 0; j < 4; ++j) {
+    if (c[j] == 0.0)
+      continue;
+    // Beyond the common end, keyframe k continues as its own extension from there: its slope
+    // at `end` fades with its own length (e^{−(u + d)/h} = e^{−d/h} e^{−u/h}).
+    const ProfileSpline &f = splines_[k[j]];
+    const double s = c[j] * f.slope(end), h = f.extensionLength(top);
+    int m = 0;
+    while (m < terms && length[m] != h)
+      ++m;
+    if (m == terms) {
+      slope[terms] = 0.0;
+      length[terms] = h;
+      ++terms;
+    }
+    slope[m] += s;
+  }
+  return terms;
 }
 
 double ProfileKeyframes::radius(double t, double z) const {

@@ -7,7 +7,8 @@
 // where a missing f_{t_{i-1}} is f_{t_i} and a missing f_{t_{i+2}} is f_{t_{i+1}}. Before the
 // first keyframe and after the last, that keyframe is held. The FUNCTIONS are blended (each
 // keyframe's spline evaluated at z), not their control points, so keyframes may have different
-// point counts and z ranges (each keyframe is extended with its own constant end radius).
+// point counts and z ranges (each keyframe continues beyond its ends with its own C¹ extension,
+// ProfileSpline.h, so the blend is C¹ in z everywhere).
 //
 // Catmull–Rom overshoots (c0, c3 < 0), so for very different neighbouring keyframes the blended
 // radius can be smaller than every keyframe's radius, even <= 0; nothing is clamped, callers
@@ -44,6 +45,14 @@ public:
   /// Blended slope ∂f_t/∂z (the same blend of the keyframes' analytic slopes).
   double slope(double t, double z) const;
 
+  /// The blended profile beyond zMax() (top = true) or below zMin(), as at most 4 terms of
+  /// the keyframes' extensions (ProfileSpline.h): with u >= 0 the distance beyond that end,
+  ///     f_t = f_t(end) ± Σ_k slope[k] length[k] (1 − e^{−u/length[k]}),
+  ///     ∂f_t/∂z = Σ_k slope[k] e^{−u/length[k]}   (+ above the top, − below the base),
+  /// exactly radius(t, z) and slope(t, z) there; terms of equal length are merged. Returns the
+  /// number of terms (1 to 4).
+  int extension(double t, bool top, double slope[4], double length[4]) const;
+
   /// n >= 2 samples (z, f_t(z)), z evenly spaced from zMin to zMax (finite, zMax > zMin):
   /// the blended profile at time t, e.g. for the Profile output table.
   std::vector<Vec2> sampled(double t, double zMin, double zMax, int n) const;
@@ -57,6 +66,8 @@ public:
   const ProfileSpline &keyframe(std::size_t i) const { return splines_.at(i); }
 
 private:
+  /// The keyframes k[j] and their weights c[j] at t (j < 4; c = 1 for a held end keyframe).
+  void weights(double t, std::size_t k[4], double c[4]) const;
   /// Σ_k c_k(w) eval(f_k, z) over the four keyframes around t (or the held end keyframe).
   double blend(double t, double z, double (ProfileSpline::*eval)(double) const) const;
 

@@ -46,8 +46,26 @@ ProfileSpline::ProfileSpline(const std::vector<Vec2> &zr, const std::string &nam
   points_ = zr;
   const std::size_t n = points_.size();
   m_.assign(n, 0.0);
-  if (n < 3)
-    return; // two points: a straight line, M_0 = M_1 = 0
+  if (n >= 3)
+    solveCurvatures();
+  // The C¹ extension beyond the ends (top of ProfileSpline.h): the end slopes of the spline,
+  // and h = the end span, shortened where f narrows outward so that f_e + (outward slope) h
+  // stays >= f_e / 2.
+  const auto piece = [this](std::size_t i, double z) {
+    const double h = points_[i + 1].x - points_[i].x;
+    return Piece{i, h, (points_[i + 1].x - z) / h, (z - points_[i].x) / h};
+  };
+  slopeBottom_ = pieceSlope(piece(0, zMin()));
+  slopeTop_ = pieceSlope(piece(n - 2, zMax()));
+  const auto fading = [](double span, double radius, double outwardSlope) {
+    return outwardSlope < 0.0 ? std::min(span, radius / (2.0 * -outwardSlope)) : span;
+  };
+  hBottom_ = fading(points_[1].x - points_[0].x, points_.front().y, -slopeBottom_);
+  hTop_ = fading(points_[n - 1].x - points_[n - 2].x, points_.back().y, slopeTop_);
+}
+
+void ProfileSpline::solveCurvatures() {
+  const std::size_t n = points_.size();
 
   // Natural cubic spline (theory.md §3.1): with h_i = z_{i+1} - z_i and the chord slopes
   // s_i = (r_{i+1} - r_i) / h_i, continuity of f' at every interior knot gives, for i = 1..n-2,
@@ -87,10 +105,12 @@ ProfileSpline::Piece ProfileSpline::locate(double z) const {
 //   f'  = (r_{i+1} - r_i)/h - (3A² - 1) h M_i / 6 + (3B² - 1) h M_{i+1} / 6
 //   f'' = A M_i + B M_{i+1}
 double ProfileSpline::radius(double z) const {
+  // The extension: f_e ± f'_e h (1 − e^{−u/h}), u >= 0 the distance beyond the end
+  // (1 − e^{−x} as −expm1(−x): exact near the knot).
   if (z <= zMin())
-    return points_.front().y;
+    return points_.front().y + slopeBottom_ * hBottom_ * std::expm1(-(zMin() - z) / hBottom_);
   if (z >= zMax())
-    return points_.back().y;
+    return points_.back().y - slopeTop_ * hTop_ * std::expm1(-(z - zMax()) / hTop_);
   const Piece p = locate(z);
   const double A = p.A, B = p.B;
   return A * points_[p.i].y + B * points_[p.i + 1].y +
@@ -98,17 +118,24 @@ double ProfileSpline::radius(double z) const {
 }
 
 double ProfileSpline::slope(double z) const {
-  if (z < zMin() || z > zMax())
-    return 0.0; // constant extension outside the profile (theory.md §3.1)
-  const Piece p = locate(z);
+  if (z < zMin()) // the extension's f'_e e^{−u/h} (theory.md §3.1)
+    return slopeBottom_ * std::exp(-(zMin() - z) / hBottom_);
+  if (z > zMax())
+    return slopeTop_ * std::exp(-(z - zMax()) / hTop_);
+  return pieceSlope(locate(z));
+}
+
+double ProfileSpline::pieceSlope(const Piece &p) const {
   const double A = p.A, B = p.B;
   return (points_[p.i + 1].y - points_[p.i].y) / p.h -
          (3.0 * A * A - 1.0) * p.h * m_[p.i] / 6.0 + (3.0 * B * B - 1.0) * p.h * m_[p.i + 1] / 6.0;
 }
 
 double ProfileSpline::curvature2(double z) const {
-  if (z < zMin() || z > zMax())
-    return 0.0;
+  if (z < zMin())
+    return slopeBottom_ / hBottom_ * std::exp(-(zMin() - z) / hBottom_);
+  if (z > zMax())
+    return -slopeTop_ / hTop_ * std::exp(-(z - zMax()) / hTop_);
   const Piece p = locate(z);
   return p.A * m_[p.i] + p.B * m_[p.i + 1];
 }

@@ -172,7 +172,9 @@ inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, co
   return Flow::sample(f, x, y, z);
 }
 
-/// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · v(x)).
+/// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · (v(x) − W)), W the
+/// snapshot's wind (the funnel moves on with it by dt/2 at the midpoint; W = 0: the plain
+/// midpoint rule).
 /// `hint` (may be null): the particle's persistent hint (FlowField.h ParticleHint). Its
 /// certificate, lowered by `coreMotion` (the largest vertex displacement of the core since
 /// the step that recorded it; < 0: unknown, the certificate is not used), gives the first
@@ -199,8 +201,12 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0; // it becomes the persistent bound (through the midpoint)
   const FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
-  const double mx = x + half * a.velocity[0], my = y + half * a.velocity[1],
-               mz = z + half * a.velocity[2];
+  // The midpoint stage at t + dt/2 sees the snapshot's funnel carried on by the wind W over
+  // dt/2 (theory.md §3.3: the wind carries the whole tornado), i.e. the snapshot evaluated at
+  // x_m − W dt/2: in the frame moving with W the step is the windless one.
+  const double mx = x + half * (a.velocity[0] - field.wind[0]),
+               my = y + half * (a.velocity[1] - field.wind[1]),
+               mz = z + half * (a.velocity[2] - field.wind[2]);
   const FlowSample b = rk2Sample<Flow>(field, mx, my, mz, &first, hint ? &mid : nullptr, 0);
   x = x + dt * b.velocity[0];
   y = y + dt * b.velocity[1];

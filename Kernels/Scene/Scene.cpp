@@ -294,7 +294,23 @@ void validateTimeRules(const TimeSettings &t) {
          "time.frame_interval", formatNumber(t.frameInterval));
 }
 
+/// "core.wind" in its list form: at least one keyframe when given, times finite and strictly
+/// increasing, every component in core.wind's range.
+void validateWindKeyframes(const CoreSettings &c) {
+  const KeyRange &range = keyOf("core.wind").range;
+  for (std::size_t i = 0; i < c.windKeyframes.size(); ++i) {
+    const std::string key = indexed("core.wind", i);
+    checkFinite(key + ".time", c.windKeyframes[i].time);
+    if (i > 0)
+      checkIncreasing(key + ".time", c.windKeyframes[i].time, indexed("core.wind", i - 1) + ".time",
+                      c.windKeyframes[i - 1].time, "wind keyframe times");
+    for (int k = 0; k < 3; ++k)
+      checkRange(indexed(key + ".wind", std::size_t(k)), c.windKeyframes[i].wind[k], range);
+  }
+}
+
 void validateCoreRules(const CoreSettings &c) {
+  validateWindKeyframes(c);
   if (c.closed && c.segments < kMinSegmentsClosed)
     fail("\"core.segments\" = " + std::to_string(c.segments) + " is out of range [" +
              std::to_string(kMinSegmentsClosed) + ", " +
@@ -593,6 +609,23 @@ void readKey(const SceneKey &k, const Json &j, const std::string &baseDir, Scene
     scene.core.points = readPoints(j, key);
     return;
   }
+  if (key == "core.wind" && j.is_array() && !j.empty() && j[0].is_object()) {
+    // The list form: keyframes {"time": t, "wind": [x, y, z]} (theory.md §3.3).
+    scene.core.windKeyframes.clear();
+    forEachItem(j, key, "an array of wind keyframes",
+                [&scene](const Json &item, const std::string &itemKey) {
+                  checkKeys(item, itemKey, {"time", "wind"});
+                  WindKeyframe w;
+                  if (const Json *time = findMember(item, "time"))
+                    w.time = toNumber(*time, member(itemKey, "time"));
+                  const Json *wind = findMember(item, "wind");
+                  if (!wind)
+                    fail(quoted(member(itemKey, "wind")) + " is required", member(itemKey, "wind"));
+                  w.wind = toVector<3>(*wind, member(itemKey, "wind"), "an array of 3 numbers");
+                  scene.core.windKeyframes.push_back(w);
+                });
+    return;
+  }
   if (k.type == KeyType::Keyframes) {
     scene.funnel.keyframes.clear();
     forEachItem(j, key, "an array of keyframe objects",
@@ -612,7 +645,14 @@ void readKey(const SceneKey &k, const Json &j, const std::string &baseDir, Scene
       v.text = resolvePath(v.text, baseDir); // relative to the scene file's folder
     break;
   case KeyType::Choice: v.integer = toChoice(j, k, key); break;
-  case KeyType::Vector3: v.vector = toVector<3>(j, key, "an array of 3 numbers"); break;
+  case KeyType::Vector3:
+    v.vector = toVector<3>(j, key,
+                           key == "core.wind"
+                               ? "an array of 3 numbers or a list of {\"time\", \"wind\"} keyframes"
+                               : "an array of 3 numbers");
+    if (key == "core.wind")
+      scene.core.windKeyframes.clear(); // the vector form: a constant wind
+    break;
   case KeyType::Points:
   case KeyType::Keyframes: break;
   }
@@ -719,6 +759,12 @@ OrderedJson keyToJson(const SceneKey &k, const Scene &scene) {
     for (const Vec3 &q : scene.core.points)
       points.push_back(toJson(q));
     return points;
+  }
+  if (std::string(k.path) == "core.wind" && !scene.core.windKeyframes.empty()) {
+    OrderedJson keyframes = OrderedJson::array();
+    for (const WindKeyframe &w : scene.core.windKeyframes)
+      keyframes.push_back({{"time", w.time}, {"wind", toJson(w.wind)}});
+    return keyframes;
   }
   if (k.type == KeyType::Keyframes) {
     OrderedJson keyframes = OrderedJson::array();

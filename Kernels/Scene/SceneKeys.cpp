@@ -78,7 +78,7 @@ const std::vector<SceneKey> kKeys = {
    openClosed(0, 0.05), {}, A::Always, true, TF_NUMBER(core.coreRadiusFraction)},
   {"core.self_advection", K::Boolean, "CoreSelfAdvection", "", "The core moves by the velocity it induces on itself; off: a static core that only drifts with the wind.",
    none(), {}, A::Always, false, TF_BOOLEAN(core.selfAdvection)},
-  {"core.wind", K::Vector3, "CoreWind", "m/s", "The ambient wind that carries the core.",
+  {"core.wind", K::Vector3, "CoreWind", "m/s", "The ambient wind that carries the whole tornado (core, air, debris, solids): [x, y, z], or a list of keyframes {time, wind} blended in time like the profiles (the Core Wind Keyframes table).",
    closed(-1000, 1000), {}, A::Always, false, TF_VECTOR(core.wind)},
   {"core.base", K::Choice, "CoreBase", "", "Where the core's base is: on the ground (put onto the ground or terrain below it and kept there) or aloft (a funnel cloud that has not touched down).",
    none(), {"ground", "aloft"}, A::Always, false, TF_CHOICE(core.base)},

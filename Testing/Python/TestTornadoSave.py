@@ -125,6 +125,29 @@ def properties_round_trip():
     check(not errors.errors and not errors_u.errors, "properties: errors:\n%s\n%s"
           % (errors.text(), errors_u.text()))
 
+    # Keyframed wind (the Core Wind Keyframes table): saved as core.wind's list form, loaded
+    # back to the same frame, and saved again to the same list.
+    t.CoreWindKeyframes = [0.0, 4.0, -2.0, 0.5, 0.2, 10.0, 1.0, 0.0, 0.5, -3.0, 6.0, 0.0]
+    saved_wind = os.path.join(tftest.OUTPUT_DIR, "saved_wind_keyframes.json")
+    save(t, saved_wind)
+    wind_doc = tftest.load_scene(saved_wind)
+    check(wind_doc["core"]["wind"] == [{"time": 0, "wind": [4.0, -2.0, 0.5]},
+                                       {"time": 0.2, "wind": [10.0, 1.0, 0.0]},
+                                       {"time": 0.5, "wind": [-3.0, 6.0, 0.0]}],
+          "properties: the wind keyframes are not saved as core.wind's list: %r"
+          % (wind_doc["core"]["wind"],))
+    expected_wind = frame_data(t, FRAME)
+    w = Tornado(SceneFile=saved_wind)
+    errors_w = tftest.ErrorCapture(w)
+    same(frame_data(w, FRAME), expected_wind, "wind keyframes -> save -> load")
+    resaved = os.path.join(tftest.OUTPUT_DIR, "saved_wind_keyframes_again.json")
+    save(w, resaved)
+    check(tftest.load_scene(resaved)["core"]["wind"] == wind_doc["core"]["wind"],
+          "wind keyframes: saving the loaded scene again changes core.wind")
+    check(not errors_w.errors, "wind keyframes: errors:\n%s" % errors_w.text())
+    Delete(w)
+    t.CoreWindKeyframes = []
+
     # Errors. No file:
     t.SaveSceneFile = ""
     errors.clear()

@@ -776,8 +776,7 @@ TEST(FunnelFlow, ContinuousAcrossAndBeyondTheEnds) {
   // Lines through the base and the top along the end tangent at r = 15..60 m, 80 m long: z < 0
   // below the base and z > L above the top (z = the signed distance along the end line), and
   // no jump larger than the smooth variation (≤ 1 %, halved by halving the spacing). The
-  // profile is taller than the core so that its own end (f' → 0, theory.md §3.1's constant
-  // extension, a kink of f by design) is not inside the probe.
+  // profile is taller than the core (its own ends are probed by TestContinuousFunnel).
   const Filament f = bentCore();
   FilamentDynamics dynamics(coreParams());
   const FilamentGeometry g = filamentGeometry(f, dynamics);
@@ -867,10 +866,11 @@ TEST(FunnelFlow, ProfileTableReproducesTheKeyframes) {
   // on 1024 nodes (dz = 0.98 m). The blend is a C² piecewise cubic whose knots (every 125 m)
   // fall inside table intervals, so the Hermite table is exact to round-off at the nodes and
   // off by O(dz³ · jump of f''') next to a knot. Bounds: |Δf| ≤ 1e-6 m, |Δf'| ≤ 1e-5.
-  // A keyframe ending inside the range (here one of height 800 m, held constant above it)
-  // makes the blend only C⁰ there: the table then misses the kink within one interval,
-  // |Δf| ≤ dz · |jump of f'| and |Δf'| ≤ |jump of f'|, and matches to the tight bounds
-  // everywhere else (more than one interval away).
+  // A keyframe ending inside the range (here one of height 800 m, continued C¹ above it,
+  // theory.md §3.1) makes the blend only C¹ there (f'' jumps): the table may miss that
+  // within one interval, |Δf| ≤ dz · |f'_e| and |Δf'| ≤ |f'_e| there as a loose bound, and
+  // matches to the tight bounds everywhere else (more than one interval away). Beyond the
+  // table's ends, -50 m to 0 and 1000 to 1050 m, it follows the blend's own extension.
   const ProfileKeyframes sameRange({{0.0, presetProfile(ProfilePreset::Cone, kLength, 40.0)},
                                     {10.0, presetProfile(ProfilePreset::HourGlass, kLength, 60.0)},
                                     {20.0, presetProfile(ProfilePreset::CShape, kLength, 50.0)}});
@@ -893,7 +893,7 @@ TEST(FunnelFlow, ProfileTableReproducesTheKeyframes) {
       double f, fp;
       profileAt(ff, z, f, fp);
       const double ef = std::abs(f - kf.radius(time, z));
-      const double efp = std::abs(fp - ((z < 0.0 || z > kLength) ? 0.0 : kf.slope(time, z)));
+      const double efp = std::abs(fp - kf.slope(time, z)); // beyond the ends: the C¹ extension
       if (which == 1 && std::abs(z - 800.0) <= ff.dz) {
         EXPECT_LE(ef, ff.dz * jump) << z;
         EXPECT_LE(efp, jump) << z;

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -150,17 +151,52 @@ TEST(ProfileSpline, ManyKnotsBinarySearch) {
     EXPECT_NEAR(f.radius(z), 100.0 - 0.05 * z, 1e-10) << "z = " << z;
 }
 
-TEST(ProfileSpline, ConstantExtensionOutsideTheRange) {
-  const ProfileSpline f(wavyPoints());
-  for (double z : {-1e6, -50.0, -1e-9}) {
-    EXPECT_EQ(f.radius(z), 40.0);
-    EXPECT_EQ(f.slope(z), 0.0);
-    EXPECT_EQ(f.curvature2(z), 0.0);
+TEST(ProfileSpline, C1ExtensionBeyondTheEndsMatchesItsClosedForm) {
+  // theory.md §3.1: f = f_e + f'_e h (1 − e^{−u/h}) above the top knot, the mirror form below
+  // the base, u the distance past the end, h the end span, shortened to f_e / (2 |f'_e|) where
+  // f narrows outward. On the line r = 5 + 0.3 z over [−10, 500]: f'_e = 0.3 at both ends;
+  // above, it widens (h = the last span); below, it narrows toward f_b = 2 (h = 2 / 0.6).
+  const std::vector<Vec2> zr = linePoints(5.0, 0.3, -10.0, 500.0, 17);
+  const ProfileSpline f(zr);
+  const double hTop = zr[16].x - zr[15].x, hBottom = std::min(zr[1].x - zr[0].x, 2.0 / 0.6);
+  EXPECT_NEAR(f.extensionLength(true), hTop, 1e-12);
+  EXPECT_NEAR(f.extensionLength(false), hBottom, 1e-12);
+  for (double u : {1e-9, 0.5, 3.0, 40.0, 1e3, 1e9}) {
+    const double eTop = std::exp(-u / hTop), eBottom = std::exp(-u / hBottom);
+    EXPECT_NEAR(f.radius(500.0 + u), 155.0 + 0.3 * hTop * (1.0 - eTop), 1e-10) << u;
+    EXPECT_NEAR(f.slope(500.0 + u), 0.3 * eTop, 1e-13) << u;
+    EXPECT_NEAR(f.curvature2(500.0 + u), -0.3 / hTop * eTop, 1e-13) << u;
+    EXPECT_NEAR(f.radius(-10.0 - u), 2.0 - 0.3 * hBottom * (1.0 - eBottom), 1e-12) << u;
+    EXPECT_NEAR(f.slope(-10.0 - u), 0.3 * eBottom, 1e-13) << u;
+    EXPECT_NEAR(f.curvature2(-10.0 - u), 0.3 / hBottom * eBottom, 1e-13) << u;
+    EXPECT_GE(f.radius(-10.0 - u), 0.5 * 2.0); // f >= f_e / 2 > 0
   }
-  for (double z : {400.0 + 1e-9, 401.0, 1e9}) {
-    EXPECT_EQ(f.radius(z), 120.0);
-    EXPECT_EQ(f.slope(z), 0.0);
-    EXPECT_EQ(f.curvature2(z), 0.0);
+  EXPECT_NEAR(f.radius(-1e9), 1.0, 1e-12); // the shortened h: the limit is exactly f_e / 2
+}
+
+TEST(ProfileSpline, C1ExtensionIsContinuousAndItsSlopeIsTheDerivative) {
+  // A wavy profile (both ends widening outward) and a C-shape narrowing at both ends: f and f'
+  // continuous at the end knots (left and right limits), f' the derivative of f beyond them
+  // (central differences), and f >= f_e / 2 everywhere beyond.
+  const std::vector<std::vector<Vec2>> profiles = {
+      wavyPoints(), {{100.0, 40.0}, {350.0, 90.0}, {600.0, 70.0}, {640.0, 30.0}}};
+  for (const std::vector<Vec2> &zr : profiles) {
+    const ProfileSpline f(zr);
+    for (bool top : {false, true}) {
+      const double ze = top ? f.zMax() : f.zMin(), fe = top ? zr.back().y : zr.front().y;
+      const double out = top ? 1.0 : -1.0; // the outward direction
+      const double eps = 1e-7;
+      EXPECT_NEAR(f.radius(ze + out * eps), f.radius(ze - out * eps), 1e-5) << ze;
+      EXPECT_NEAR(f.slope(ze + out * eps), f.slope(ze - out * eps), 1e-5) << ze;
+      EXPECT_EQ(f.radius(ze), fe);
+      EXPECT_NEAR(f.endSlope(top), f.slope(ze - out * 1e-9), 1e-6);
+      for (double u : {0.1, 1.0, 7.0, 30.0, 200.0, 1e4}) {
+        const double z = ze + out * u, h = 1e-4;
+        const double fd = (f.radius(z + h) - f.radius(z - h)) / (2 * h);
+        EXPECT_NEAR(f.slope(z), fd, 1e-7 * (1.0 + std::abs(fd))) << "z = " << z;
+        EXPECT_GE(f.radius(z), 0.5 * fe) << "z = " << z;
+      }
+    }
   }
 }
 
@@ -401,16 +437,40 @@ TEST(ProfileKeyframes, InteriorAndEndIntervalWeights) {
 
 TEST(ProfileKeyframes, DifferentPointCountsAndRanges) {
   // f0: 2 points, r = 10 + 0.1 z on [0, 100]; f1: 5 points, r = 20 + 0.05 z on [0, 200].
-  // Beyond z = 100, f0 holds its end radius 20 (theory.md §3.1: constant extension).
+  // Beyond z = 100, f0 continues C¹ (theory.md §3.1): 20 + 0.1 h (1 − e^{−(z − 100)/h}),
+  // h = 100 (its only span); beyond z = 200 f1 as 30 + 0.05 h1 (1 − e^{−(z − 200)/h1}),
+  // h1 = its last span.
   const ProfileKeyframes kf({{0.0, linePoints(10.0, 0.1, 0.0, 100.0, 2)},
                              {1.0, linePoints(20.0, 0.05, 0.0, 200.0, 5)}});
   EXPECT_EQ(kf.zMin(), 0.0);
   EXPECT_EQ(kf.zMax(), 200.0);
   const double w = 0.3;
   EXPECT_NEAR(kf.radius(w, 40.0), twoKeyBlend(14.0, 22.0, w), 1e-12);
-  EXPECT_NEAR(kf.radius(w, 150.0), twoKeyBlend(20.0, 27.5, w), 1e-12);
-  EXPECT_NEAR(kf.slope(w, 150.0), twoKeyBlend(0.0, 0.05, w), 1e-12);
-  EXPECT_NEAR(kf.radius(w, 250.0), twoKeyBlend(20.0, 30.0, w), 1e-12);
+  const std::vector<Vec2> p1 = linePoints(20.0, 0.05, 0.0, 200.0, 5);
+  const double h1 = p1[4].x - p1[3].x;
+  const auto f0 = [](double z) { return 20.0 + 10.0 * (1.0 - std::exp(-(z - 100.0) / 100.0)); };
+  EXPECT_NEAR(kf.radius(w, 150.0), twoKeyBlend(f0(150.0), 27.5, w), 1e-12);
+  EXPECT_NEAR(kf.slope(w, 150.0), twoKeyBlend(0.1 * std::exp(-0.5), 0.05, w), 1e-12);
+  EXPECT_NEAR(kf.radius(w, 250.0),
+              twoKeyBlend(f0(250.0), 30.0 + 0.05 * h1 * (1.0 - std::exp(-50.0 / h1)), w), 1e-12);
+  // The blend beyond the common end as its extension terms (ProfileKeyframes::extension):
+  // f_t(200 + u) = f_t(200) + Σ s_k h_k (1 − e^{−u/h_k}), the slopes c_k f'_k(200).
+  double slope[4], length[4];
+  const std::array<double, 4> c = tf::catmullRomWeights(w); // P0 = P1 = f0, P2 = P3 = f1
+  ASSERT_EQ(kf.extension(w, true, slope, length), 2);
+  EXPECT_NEAR(length[0], 100.0, 1e-12);
+  EXPECT_NEAR(slope[0], (c[0] + c[1]) * 0.1 * std::exp(-1.0), 1e-14);
+  EXPECT_NEAR(length[1], h1, 1e-12);
+  EXPECT_NEAR(slope[1], (c[2] + c[3]) * 0.05, 1e-14);
+  for (double u : {0.0, 5.0, 80.0, 700.0}) {
+    double f = kf.radius(w, 200.0), fp = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      f += slope[k] * length[k] * (1.0 - std::exp(-u / length[k]));
+      fp += slope[k] * std::exp(-u / length[k]);
+    }
+    EXPECT_NEAR(kf.radius(w, 200.0 + u), f, 1e-12) << u;
+    EXPECT_NEAR(kf.slope(w, 200.0 + u), fp, 1e-14) << u;
+  }
 }
 
 TEST(ProfileKeyframes, ContinuousInTime) {

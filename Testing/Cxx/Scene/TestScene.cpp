@@ -300,7 +300,7 @@ TEST(SceneErrors, WrongType) {
   expectError(R"({"core": {"points": {"x": 0}}})",
               {"\"core.points\" must be an array", "got object"});
   expectError(R"({"core": {"wind": {"x": 0}}})",
-              {"\"core.wind\" must be an array of 3 numbers, got object"});
+              {"\"core.wind\" must be an array of 3 numbers or a list of {\"time\", \"wind\"} keyframes, got object"});
   // wrong sizes and element types
   expectError(R"({"core": {"wind": [1, 2]}})", {"\"core.wind\"", "got array of 2"});
   expectError(R"({"core": {"points": [[0,0,0], [1,1]]}})", {"\"core.points[1]\"", "3 numbers"});
