@@ -213,6 +213,7 @@ int runBench(const BenchOptions &o) {
       std::min(scene.core.coreRadiusFraction * length, 0.1 * length / double(segments));
   params.selfAdvection = true;
   params.wind = scene.core.wind;
+  params.windKeyframes = scene.core.windKeyframes;
   params.top = scene.core.top;
   params.hasGround = true;
   params.ground.point = scene.terrain.point;

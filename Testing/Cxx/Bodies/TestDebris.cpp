@@ -2,6 +2,9 @@
 // drag (terminal velocity, the transients), exact free fall, the ground (never below it,
 // restitution, Coulomb friction, flat and sloped), lift-off, determinism.
 #include "Bodies/Debris.h"
+#include "Core/Filament.h"
+#include "Funnel/FunnelFlow.h"
+#include "Funnel/ProfileKeyframes.h"
 #include "Error.h"
 #include "Terrain/GroundSurface.h"
 #include "Scene/Scene.h"
@@ -437,4 +440,51 @@ TEST(Debris, SceneKeys) {
   names(R"("solids": {"source": "house", "plank_thickness": 3})", "solids.plank_thickness");
   names(R"("solids": {"source": "file"})", "solids.file");
   names(R"("solids": {"house_size": [1, 0, 1]})", "solids.house_size[1]");
+}
+
+// theory.md §3.3: the ambient wind carries the debris too. A piece resting on the ground 5 km
+// from a weak core (Γ = 10 m²/s, α = 1 m²/s: the funnel adds < 1e-3 m/s there) in the tornado's
+// own flow (FlowFieldWind of makeFlowField) with a wind U = 30 m/s, above the lift-off speed
+// 15 m/s: it lifts off and, without gravity, catches up with the wind as the closed form of the
+// quadratic drag, U − v(t) = U/(1 + kUt), x(t) = U t − ln(1 + kUt)/k. Without the wind the same
+// flow leaves it resting.
+TEST(Debris, CarriedByTheAmbientWindAtItsSpeed) {
+  Filament core;
+  for (int i = 0; i <= 16; ++i)
+    core.points.emplace_back(5000.0, 0.0, 1000.0 * i / 16);
+  core.baseAnchored = true;
+  FunnelSettings funnel;
+  funnel.alpha = 1.0;
+  const ProfileKeyframes profile({{0.0, {Vec2(0.0, 30.0), Vec2(1000.0, 100.0)}}});
+  const double U = 30.0;
+  for (bool windy : {true, false}) {
+    FilamentParams params;
+    params.circulation = 10.0;
+    params.wind = windy ? Vec3(U, 0.0, 0.0) : Vec3(0.0);
+    FlowFieldStorage storage;
+    const FlowField flow = makeFlowField(storage, core, params, funnel, profile, 0.0);
+    const FlowFieldWind wind(flow);
+    ASSERT_LT(glm::length(wind.velocity(Vec3(0.0)) - params.wind), 1e-3);
+    DebrisSettings s = settings(1.0, 0.0);
+    s.liftoffSpeed = 15.0;
+    DebrisSystem d(s);
+    d.add(Vec3(0.0), Vec3(0.0), 0.5, 0.2, false);
+    const double k = d.dragFactor(0);
+    const PlaneSurface ground;
+    const double dt = 1e-3;
+    for (int n = 1; n <= 10000; ++n) {
+      d.step(wind, ground, dt);
+      if (!windy)
+        continue;
+      // The midpoint rule's error (1e-6 of U) and the funnel's share of the wind (< 1e-3 m/s).
+      const double t = n * dt;
+      ASSERT_NEAR(d.velocities()[0].x, U - U / (1.0 + k * U * t), 2e-3) << "t = " << t;
+      ASSERT_NEAR(d.positions()[0].x, U * t - std::log(1.0 + k * U * t) / k, 2e-3 * t) << "t = " << t;
+    }
+    EXPECT_EQ(d.flying(0), windy);
+    if (!windy)
+      EXPECT_EQ(d.positions()[0], Vec3(0.0));
+    else
+      EXPECT_GT(d.velocities()[0].x, 0.9 * U); // carried at (nearly) the wind's speed after 10 s
+  }
 }
