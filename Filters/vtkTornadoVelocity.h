@@ -4,7 +4,8 @@
  *
  * Adds point arrays Velocity, Speed, StreamFunction, RadialDistance (r, the distance from the
  * core's axis) and ArcLength (z, along the core from its base) — the flow of
- * theory.md §3 around the tornado's curved core at the pipeline time — to a copy
+ * theory.md §3 around the tornado's curved core at the pipeline time, the ambient wind at that
+ * time included (theory.md §3.3: the wind carries the whole tornado) — to a copy
  * of the input, so that ParaView's Stream Tracer, Particle Tracer, Glyph, Contour and volume
  * rendering work on a sampled grid.
  *

@@ -28,10 +28,11 @@ table = json.loads(subprocess.run([KEYS, "json"], check=True, capture_output=Tru
 keys = table["keys"]
 
 # Properties that are no scene key: where the scene comes from and goes to, the preset that
-# replaces the keyframes, the inputs, the frame times.
+# replaces the keyframes, the inputs, the frame times; and the list form of core.wind (its
+# keyframes table beside the CoreWind vector).
 NOT_KEYS = {"SceneFile", "SaveSceneFile", "SaveScene", "FunnelProfilePreset",
             "FunnelPresetHeight", "FunnelPresetBaseRadius", "Terrain", "Solids", "DebrisSeeds",
-            "TimestepValues"}
+            "TimestepValues", "CoreWindKeyframes"}
 INT_MAX = 2 ** 31 - 1
 
 tftest.load_plugin(globals())

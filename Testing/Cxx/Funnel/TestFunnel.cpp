@@ -477,9 +477,17 @@ TEST(FunnelFlow, StraightCoreLocalSwirlMatchesTheFormulas) {
           const Vec3 x = Vec3(0.0, 0.0, z) + r * er;
           const FlowSample fs = flowVelocity(ff, x.x, x.y, x.z);
           const Vec3 v = toVec(fs.velocity);
-          const bool inside = z >= 0.0 && z <= kLength;
-          const double f = 30.0 + 0.17 * std::clamp(z, 0.0, kLength);
-          const double fp = inside ? 0.17 : 0.0; // constant extension outside (theory.md §3)
+          // The cone, continued C¹ beyond its ends (theory.md §3.1): the fading length is the
+          // span, 1000 m, above the top, and 30 / (2 · 0.17) m below the base (it narrows there).
+          const double hTop = kLength, hBottom = 30.0 / (2.0 * 0.17);
+          double f = 30.0 + 0.17 * z, fp = 0.17;
+          if (z > kLength) {
+            f = 200.0 + 0.17 * hTop * (1.0 - std::exp(-(z - kLength) / hTop));
+            fp = 0.17 * std::exp(-(z - kLength) / hTop);
+          } else if (z < 0.0) {
+            f = 30.0 - 0.17 * hBottom * (1.0 - std::exp(z / hBottom));
+            fp = 0.17 * std::exp(z / hBottom);
+          }
           const double rt = std::sqrt(r * r + delta2);
           const double scale = glm::length(v);
           EXPECT_NEAR(glm::dot(v, er), 60.0 * fp / rt, 1e-12 * scale) << r << " " << z;
