@@ -96,6 +96,9 @@ std::string withProperty(const tf::Error &e) {
   const tf::SceneKey *key = tf::sceneKeyOfError(e.key());
   if (!key || !key->property)
     return e.what();
+  // core.wind[i]...: the list form of core.wind, the Core Wind Keyframes table.
+  if (e.key().rfind("core.wind[", 0) == 0 && e.key().find("].") != std::string::npos)
+    return std::string(e.what()) + " (property CoreWindKeyframes)";
   return std::string(e.what()) + " (property " + key->property + ")";
 }
 

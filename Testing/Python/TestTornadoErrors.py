@@ -102,6 +102,11 @@ def property_cases():
         ("Keyframes empty", "FunnelKeyframes", [], default_keyframes,
          ["funnel.keyframes", "at least 1", "FunnelKeyframes"]),
         ("CorePoints empty", "CorePoints", [], default_points, ["core.points", "CorePoints"]),
+        ("Wind keyframes out of order in time", "CoreWindKeyframes",
+         [1.0, 5, 0, 0, 0.5, 8, 0, 0], [],
+         ["core.wind[1].time", "strictly increasing", "CoreWindKeyframes"]),
+        ("Wind keyframe above 1000 m/s", "CoreWindKeyframes", [0.0, 5, 2000, 0], [],
+         ["core.wind[0].wind[1]", "[-1000, 1000]", "CoreWindKeyframes"]),
         ("ParticlesMax above the memory cap", "ParticlesMax", 100000000, 150000,
          ["particles.max", "memory cap of 8 GiB", "[0, 48806446]", "ParticlesMax"]),
         # The terrain properties
