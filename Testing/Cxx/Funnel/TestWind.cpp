@@ -12,6 +12,7 @@
 #include "Funnel/ProfileKeyframes.h"
 #include "Particles/ParticleKernels.h"
 #include "Scene/Scene.h"
+#include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>
 
@@ -285,4 +286,20 @@ TEST(AmbientWind, SceneKeyAcceptsBothFormsAndRejectsBadOnes) {
                    {"\"core.wind[0].wind[1]\" = 2000", "[-1000, 1000]"});
   expectErrorParts(R"({"core": {"wind": [{"time": "soon", "wind": [1, 2, 3]}]}})",
                    {"\"core.wind[0].time\""});
+}
+
+TEST(AmbientWind, TornadoVelocitysSnapshotTakesTheWindAtItsTime) {
+  // Tornado Velocity samples CoreFlowSnapshot: the scene's wind (either form) at the time asked.
+  Scene scene = defaultScene();
+  scene.core.wind = Vec3(8.0, 3.0, 0.0);
+  const CoreFlowSnapshot constant(scene, scene.core.points, 0.5, 3.0);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(constant.flow().wind[k], scene.core.wind[k]);
+  scene.core.windKeyframes = fourWinds();
+  for (double t : {0.0, 0.4, 2.2, 3.7, 9.0}) {
+    const CoreFlowSnapshot keyed(scene, scene.core.points, 0.5, t);
+    const Vec3 W = ambientWind(scene.core.wind, fourWinds(), t);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(keyed.flow().wind[k], W[k]) << t;
+  }
 }
