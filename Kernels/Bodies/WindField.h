@@ -15,7 +15,8 @@ public:
   virtual Vec3 velocity(const Vec3 &x) const = 0;
 };
 
-/// The tornado: the funnel flow of a snapshot (FunnelFlow.h: flowVelocity).
+/// The tornado: the funnel flow of a snapshot (FunnelFlow.h: flowVelocity), the ambient wind
+/// included (theory.md §3.3: the wind carries the debris and solids too).
 class FlowFieldWind final : public WindField {
 public:
   explicit FlowFieldWind(const FlowField &flow) : flow_(flow) {}

@@ -3,7 +3,7 @@
 // The core is a polyline q_0..q_N (q_0 the base, q_N the top), open or closed (a ring, for
 // validation). Each vertex moves with
 //
-//   v = v_LIA + v_BS + v_image + v_wind
+//   v = v_LIA + v_BS + v_image + v_wind   (v_wind = W(t), AmbientWind.h: a vector or keyframes)
 //
 // v_BS sums the Biot–Savart velocity of every segment not incident on the vertex
 // (BiotSavart.h); v_LIA replaces the two incident ones (LocalInduction.h); v_image is the

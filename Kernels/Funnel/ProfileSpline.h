@@ -42,7 +42,7 @@ public:
   double radius(double z) const;
   /// f'(z), analytic, the derivative of radius() everywhere (at z = zMin or zMax the spline's).
   double slope(double z) const;
-  /// f''(z), analytic; 0 at both knots ends (natural spline), the extension's outside.
+  /// f''(z), analytic; 0 at both end knots (natural spline), the extension's outside.
   double curvature2(double z) const;
 
   /// The fading length h of the extension above the top (top = true) or below the base.
