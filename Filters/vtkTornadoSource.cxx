@@ -96,6 +96,9 @@ std::string withProperty(const tf::Error &e) {
   const tf::SceneKey *key = tf::sceneKeyOfError(e.key());
   if (!key || !key->property)
     return e.what();
+  // core.wind[i]...: the list form of core.wind, the Core Wind Keyframes table.
+  if (e.key().rfind("core.wind[", 0) == 0 && e.key().find("].") != std::string::npos)
+    return std::string(e.what()) + " (property CoreWindKeyframes)";
   return std::string(e.what()) + " (property " + key->property + ")";
 }
 
@@ -163,6 +166,18 @@ void vtkTornadoSource::AddKeyframePoint(double time, double z, double r) {
 void vtkTornadoSource::RemoveAllKeyframePoints() {
   if (!this->Properties->funnel.keyframes.empty()) {
     this->Properties->funnel.keyframes.clear();
+    this->Modified();
+  }
+}
+
+void vtkTornadoSource::AddWindKeyframe(double time, double x, double y, double z) {
+  this->Properties->core.windKeyframes.push_back({time, tf::Vec3(x, y, z)});
+  this->Modified();
+}
+
+void vtkTornadoSource::RemoveAllWindKeyframes() {
+  if (!this->Properties->core.windKeyframes.empty()) {
+    this->Properties->core.windKeyframes.clear();
     this->Modified();
   }
 }
