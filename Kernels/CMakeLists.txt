@@ -6,7 +6,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Core/BiotSavart.cpp
   Core/CurveResampling.cpp
   Core/Filament.cpp
-  Core/FilamentFilter.cpp
+  Core/CoreSmoothing.cpp
   Core/FilamentFrames.cpp
   Funnel/CoreCurve.cpp
   Funnel/FunnelFlow.cpp

@@ -3,7 +3,6 @@
 #include "Core/CurveResampling.h"
 #include "Error.h"
 #include "Format.h"
-#include "Core/FilamentFilter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,11 +18,6 @@ namespace {
 
 // An end within this fraction of a segment length of the ground is anchored on it.
 constexpr double kAnchorTolerance = 0.05;
-
-// Strength ε of the grid-scale filter applied after every core step (FilamentFilter.h): the
-// zig-zag mode is damped by 2 % a step (e-folding in 50 steps, 0.05 s at dt = 1e-3), a wave
-// of ten segments by 0.02 %, the tornado's large-scale motion not measurably.
-constexpr double kGridScaleDamping = 0.02;
 
 std::vector<Vec3> initialCore(const Scene &scene, double &length) {
   const CoreSettings &c = scene.core;
@@ -109,6 +103,8 @@ FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double core
   p.selfAdvection = scene.core.selfAdvection;
   p.wind = scene.core.wind;
   p.top = scene.core.top;
+  // The smoothing (CoreSmoothing.h) of a self-advecting core; a static core only translates.
+  p.smoothingRate = scene.core.selfAdvection ? scene.core.smoothing : 0.0;
   p.hasGround = true;
   if (scene.terrain.type == TerrainType::Plane) {
     p.ground.point = scene.terrain.point;
@@ -461,8 +457,6 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
         solids_->step(wind);
     }
     dynamics_.step(core_, dt_, time());
-    if (scene_.core.selfAdvection)
-      dampGridScaleWaves(core_, kGridScaleDamping, filterScratch_);
     ++step_;
     followTerrain();
     checkGrowth(core_, initialPoints_.size(), time());

@@ -14,7 +14,7 @@
 //   2. the particle step n through it (Particles.h: removal, seeding, RK2 with dt);
 //   3. the debris step (Debris.h) and the solids' Bullet step (Solids.h) through the same
 //      snapshot, when the scene has them (one-way coupling: they do not act on the flow);
-//   4. the core's RK4 step (Filament.h), then the grid-scale filter (FilamentFilter.h).
+//   4. the core's RK4 step (Filament.h), its smoothing part of the velocity (CoreSmoothing.h).
 // The debris and the solids rest on the ground surface (groundSurface(): the plane, or the
 // heightfield's TerrainSurface); the debris is emitted at t = 0 (and at every restart) in its disk on the ground,
 // or at the points given by setDebrisPoints(); the solids are rebuilt from their pieces at
@@ -191,7 +191,6 @@ private:
   FlowFieldStorage flowStorage_;
   FlowField flow_;
   long flowStep_ = -1; // the step flow_ was built at (−1: none)
-  std::vector<Vec3> filterScratch_;
   std::vector<Checkpoint> checkpoints_; // increasing steps
   int checkpointEvery_ = 10;            // frames
   std::size_t checkpointBudget_ = std::size_t(256) << 20;

@@ -33,5 +33,6 @@ struct CoreSettings {
   Vec3 wind{8.0, 3.0, 0.0};              ///< "wind": constant wind velocity (m/s)
   CoreBase base = CoreBase::Ground;      ///< "base": "ground" | "aloft"
   TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
+  double smoothing = 4.0;                ///< "smoothing": σ (1/s), the zig-zag's damping rate (theory.md §2.6); 0 = off
 };
 } // namespace tf

@@ -1,6 +1,7 @@
 #include "Core/Filament.h"
 
 #include "Core/BiotSavart.h"
+#include "Core/CoreSmoothing.h"
 #include "Error.h"
 #include "Format.h"
 #include "Core/LocalInduction.h"
@@ -245,21 +246,36 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
   }
 }
 
+void FilamentDynamics::addSmoothing(const Filament &f, const std::vector<Vec3> &pts,
+                                    std::vector<Vec3> &out) {
+  if (!(params_.smoothingRate > 0.0))
+    return;
+  const SmoothingEnd base = f.baseAnchored ? SmoothingEnd::Mirror : SmoothingEnd::Free;
+  const SmoothingEnd top = f.topAnchored ? SmoothingEnd::Mirror
+                           : params_.top == TopMode::Tethered ? SmoothingEnd::Held
+                                                              : SmoothingEnd::Free;
+  addSmoothingVelocity(pts, f.closed, base, top, params_.ground, params_.smoothingRate, d2_, out);
+}
+
 void FilamentDynamics::step(Filament &f, double dt, double t) {
   std::vector<Vec3> &q = f.points;
   const std::size_t n = q.size();
   stage_.resize(n);
 
   velocity(f, q, k1_);
+  addSmoothing(f, q, k1_);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + 0.5 * dt * k1_[i];
   velocity(f, stage_, k2_);
+  addSmoothing(f, stage_, k2_);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + 0.5 * dt * k2_[i];
   velocity(f, stage_, k3_);
+  addSmoothing(f, stage_, k3_);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + dt * k3_[i];
   velocity(f, stage_, k4_);
+  addSmoothing(f, stage_, k4_);
   for (std::size_t i = 0; i < n; ++i)
     q[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
 

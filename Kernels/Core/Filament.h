@@ -11,8 +11,9 @@
 // An end lying on the ground is anchored: its LIA takes the image segment as its missing
 // neighbour, its normal velocity is removed and it is put back on the ground after each step.
 // A top end off the ground is tethered (wind only) or free (one-sided LIA, i.e. none).
-// Time integration is classical RK4; after each step the polyline is kept healthy by
-// splitting long segments at Catmull–Rom midpoints and merging short ones.
+// Time integration is classical RK4 of v plus the core's smoothing (CoreSmoothing.h: a
+// fourth-derivative hyperviscosity of rate σ, 0 = off); after each step the polyline is kept
+// healthy by splitting long segments at Catmull–Rom midpoints and merging short ones.
 #pragma once
 
 #include "Core/GroundPlane.h"
@@ -48,6 +49,7 @@ struct FilamentParams {
   double targetSegmentLength = 0;  ///< the healthy segment length (0: no remeshing)
   double splitAbove = 1.5;         ///< split segments longer than this × target
   double mergeBelow = 0.5;         ///< merge segments shorter than this × target
+  double smoothingRate = 0.0;      ///< σ (1/s): the zig-zag's damping rate (CoreSmoothing.h); 0 = off
 
   /// δ² = e^{−3/2} a², the Rosenhead–Moore regularization (the paper's μ²).
   double delta2() const;
@@ -76,7 +78,11 @@ public:
   bool neighbours(const Filament &f, const std::vector<Vec3> &pts, std::size_t i, Vec3 &prev,
                   Vec3 &next) const;
 
-  /// One classical RK4 step of length dt, then the ends put back on the ground, the
+  /// The smoothing's velocity −(σ/16) D⁴q (CoreSmoothing.h) added to `out`, with f's end
+  /// conditions: an anchored end mirrored in the ground, a free end free, a tethered top held.
+  void addSmoothing(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out);
+
+  /// One classical RK4 step of length dt of v plus the smoothing, then the ends put back on the ground, the
   /// finiteness check (throws tf::Error on a blow-up, naming the vertex and the time `t`)
   /// and remeshing.
   void step(Filament &f, double dt, double t = 0.0);
@@ -88,7 +94,7 @@ public:
 private:
   FilamentParams params_;
   std::vector<Vec3> image_;
-  std::vector<Vec3> k1_, k2_, k3_, k4_, stage_;
+  std::vector<Vec3> k1_, k2_, k3_, k4_, stage_, d2_;
 };
 
 } // namespace tf

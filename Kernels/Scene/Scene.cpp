@@ -107,6 +107,8 @@ constexpr double kParticleMemoryCap = kParticleMemoryCapBytes;
 constexpr int kProfileSamplesPerInterval = 16;
 /// Relative tolerance of "frame_interval is a whole multiple of dt".
 constexpr double kMultipleTolerance = 1e-9;
+// core.smoothing x time.dt at most (the smoothing's RK4 accuracy a step, theory.md §2.6).
+constexpr double kMaxSmoothingPerStep = 0.5;
 /// Consecutive core points closer than this fraction of the bounding-box diagonal coincide.
 constexpr double kCoincidentFraction = 1e-9;
 /// A plane normal within this of unit length is stored as is (keeps round trips exact).
@@ -823,6 +825,15 @@ void validateScene(const Scene &scene) {
            "or core.circulation, or raise core.core_radius_fraction";
     fail(msg.str(), "time.dt", formatNumber(scene.time.dt));
   }
+  // The core's smoothing is integrated by its RK4 (theory.md §2.6): σ dt <= 0.5 keeps RK4's
+  // damping factor a step within 3e-4 of e^{-σ dt}.
+  if (!(scene.core.smoothing * scene.time.dt <= kMaxSmoothingPerStep))
+    fail(quoted("core.smoothing") + " = " + formatNumber(scene.core.smoothing) + " 1/s times " +
+             quoted("time.dt") + " = " + formatNumber(scene.time.dt) + " s must be at most " +
+             formatNumber(kMaxSmoothingPerStep) + ": allowed range [0, " +
+             formatNumber(kMaxSmoothingPerStep / scene.time.dt) +
+             "] 1/s here; lower core.smoothing or time.dt",
+         "core.smoothing", formatNumber(scene.core.smoothing));
   // The particle ids of the last step of the run: step · per_step + i < 2^53.
   const double steps = double(scene.time.frames) * std::round(scene.time.frameInterval / scene.time.dt);
   if (steps * double(scene.particles.perStep) > kMaxParticleId)

@@ -84,6 +84,8 @@ const std::vector<SceneKey> kKeys = {
    none(), {"ground", "aloft"}, A::Always, false, TF_CHOICE(core.base)},
   {"core.top", K::Choice, "CoreTop", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
    none(), {"tethered", "free"}, A::Always, true, TF_CHOICE(core.top)},
+  {"core.smoothing", K::Number, "CoreSmoothing", "1/s", "Damping rate of the core's shortest (two-segment) waves, a fourth-derivative hyperviscosity: a wave n segments long is damped at this rate times sin^4(pi/n); 0 = off.",
+   closed(0, 1000), {}, A::Always, true, TF_NUMBER(core.smoothing)},
 
   {"funnel.alpha", K::Number, "FunnelAlpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the updraft along the core.",
    openClosed(0, 1e7), {}, A::Always, false, TF_NUMBER(funnel.alpha)},

@@ -5,7 +5,7 @@ twisterforge_add_engine_test(TestScene Scene/TestScene.cpp)
 target_compile_definitions(TestScene PRIVATE TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 twisterforge_add_engine_test(TestProfile Funnel/TestProfile.cpp)
 twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
-twisterforge_add_engine_test(TestFilamentFilter Core/TestFilamentFilter.cpp)
+twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
 # The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
