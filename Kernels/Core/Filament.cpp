@@ -242,6 +242,10 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
     Vec3 prev, next;
     if (neighbours(f, pts, i, prev, next))
       v += localInductionVelocity(prev, pts[i], next, gamma, p.coreRadius);
+    else if (n >= 3) // a free end: the one-sided LIA of its incident segment
+      v += i == 0 ? endLocalInductionVelocity(pts[0], pts[1], pts[2], true, gamma, p.coreRadius)
+                  : endLocalInductionVelocity(pts[top], pts[top - 1], pts[top - 2], false, gamma,
+                                              p.coreRadius);
     out[i] = onGround ? p.ground.tangential(v) : v;
   }
 }

@@ -10,7 +10,8 @@
 // Biot–Savart velocity of the mirrored, reversed polyline under the ground (GroundPlane.h).
 // An end lying on the ground is anchored: its LIA takes the image segment as its missing
 // neighbour, its normal velocity is removed and it is put back on the ground after each step.
-// A top end off the ground is tethered (wind only) or free (one-sided LIA, i.e. none).
+// A top end off the ground is tethered (wind only) or free: Biot–Savart of the other
+// segments plus the one-sided LIA of its incident segment (LocalInduction.h), as an aloft base.
 // Time integration is classical RK4 of v plus the core's smoothing (CoreSmoothing.h: a
 // fourth-derivative hyperviscosity of rate σ, 0 = off); after each step the polyline is kept
 // healthy by splitting long segments at Catmull–Rom midpoints and merging short ones.
@@ -74,7 +75,8 @@ public:
   void velocity(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out);
 
   /// The neighbours of vertex i used by LIA and the curvature: the image segment stands in
-  /// for the missing neighbour of an anchored end. Returns false for a free end (no curvature).
+  /// for the missing neighbour of an anchored end. Returns false for a free end (its one-sided
+  /// LIA is endLocalInductionVelocity, LocalInduction.h).
   bool neighbours(const Filament &f, const std::vector<Vec3> &pts, std::size_t i, Vec3 &prev,
                   Vec3 &next) const;
 

@@ -8,6 +8,8 @@
 #include "Core/Filament.h"
 #include "Core/FilamentFrames.h"
 #include "Core/LocalInduction.h"
+#include "Scene/Scene.h"
+#include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>
 
@@ -446,4 +448,121 @@ TEST(FilamentFrames, OrthonormalAndUntwistedForAPlanarCurve) {
   EXPECT_DOUBLE_EQ(g.arcLength.front(), 0.0);
   EXPECT_NEAR(g.arcLength.back(), polylineLength(f.points, false), 1e-9);
   EXPECT_GT(g.curvature[20], 0.0);
+}
+
+namespace {
+
+// The regularized Biot–Savart velocity −Γ/(4π) ∫ (p − γ) × γ' / (|p − γ|² + δ²)^{3/2} dθ of
+// the circular arc γ(θ) = c + R (−cos θ e₁ + sin θ e₂), θ ∈ [θ₀, θ₁], at p = γ(θ₁) (the arc's
+// end), by 8-point Gauss–Legendre on intervals graded geometrically away from the end (the
+// integrand varies on the scale δ/R there): an independent reference for the velocity of a
+// free end.
+Vec3 arcEndVelocityByQuadrature(const Vec3 &c, double radius, const Vec3 &e1, const Vec3 &e2,
+                                double theta0, double theta1, double gamma, double delta2) {
+  static const double x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                              -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                              0.7966664774136267,  0.9602898564975363};
+  static const double w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                              0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                              0.2223810344533745, 0.1012285362903763};
+  auto point = [&](double th) { return c + radius * (-std::cos(th) * e1 + std::sin(th) * e2); };
+  auto derivative = [&](double th) { return radius * (std::sin(th) * e1 + std::cos(th) * e2); };
+  const Vec3 p = point(theta1);
+  const double span = theta1 - theta0;
+  Vec3 sum(0.0);
+  // u = θ₁ − θ from 0 to span: [0, u₁], [u₁, 2u₁], [2u₁, 4u₁], … with u₁ = δ/(64 R), 16
+  // panels each.
+  double lo = 0.0, hi = std::sqrt(delta2) / (64.0 * radius);
+  while (lo < span) {
+    hi = std::min(hi, span);
+    const int panels = 16;
+    const double h = (hi - lo) / panels;
+    for (int k = 0; k < panels; ++k) {
+      const double mid = lo + (k + 0.5) * h;
+      for (int g = 0; g < 8; ++g) {
+        const double th = theta1 - (mid + 0.5 * h * x[g]);
+        const Vec3 r = p - point(th);
+        const double d = glm::dot(r, r) + delta2;
+        sum += (0.5 * h * w[g]) * glm::cross(r, derivative(th)) / (d * std::sqrt(d));
+      }
+    }
+    lo = hi;
+    hi *= 2.0;
+  }
+  return -gamma / (4.0 * kPi) * sum;
+}
+
+} // namespace
+
+TEST(FreeTop, EndMovesAsTheQuadratureOfTheSameFilamentGives) {
+  // A quarter ring standing on the ground: the base vertical at the origin, bending over to
+  // a horizontal free top at (R, 0, R). With its image it is the half ring from (R, 0, −R)
+  // over the origin to (R, 0, R), centre (R, 0, 0), and the top is that half ring's end:
+  // the reference is the regularized Biot–Savart integral of the smooth half ring at its end.
+  // In free space, the quarter ring alone (both ends free) against its own integral.
+  const double gamma = 2e4, radius = 500.0, a = 0.5;
+  const int n = 64;
+  for (bool ground : {true, false}) {
+    Filament f;
+    for (int i = 0; i <= n; ++i) {
+      const double th = 0.5 * kPi * i / n;
+      f.points.emplace_back(radius - radius * std::cos(th), 0.0, radius * std::sin(th));
+    }
+    FilamentParams p;
+    p.circulation = gamma;
+    p.coreRadius = a;
+    p.top = TopMode::Free;
+    p.hasGround = ground;
+    FilamentDynamics dynamics(p);
+    dynamics.anchorEnds(f, 1e-9);
+    ASSERT_EQ(f.baseAnchored, ground);
+    ASSERT_FALSE(f.topAnchored);
+    std::vector<Vec3> v;
+    dynamics.velocity(f, f.points, v);
+    const Vec3 reference =
+        arcEndVelocityByQuadrature(Vec3(radius, 0.0, 0.0), radius, Vec3(1, 0, 0), Vec3(0, 0, 1),
+                                   ground ? -0.5 * kPi : 0.0, 0.5 * kPi, gamma, p.delta2());
+    // The end's binormal: t = +x, the centre below it (n = −z), b = t × n = +y.
+    EXPECT_GT(reference.y, 0.0);
+    EXPECT_LT(std::hypot(reference.x, reference.z), 1e-3 * reference.y);
+    const Vec3 top = v.back();
+    RecordProperty(ground ? "top_ground" : "top_free_space", std::to_string(top.y));
+    RecordProperty(ground ? "reference_ground" : "reference_free_space", std::to_string(reference.y));
+    EXPECT_NEAR(top.y, reference.y, 0.02 * reference.y) << (ground ? "on the ground" : "free space");
+    EXPECT_LT(glm::length(top - reference), 0.02 * glm::length(reference));
+  }
+}
+
+TEST(FreeTop, SceneWithAFreeTopMovesItByItsSelfInduction) {
+  // The same quarter ring as a scene (core.top = "free", no wind, the default smoothing):
+  // in its first step (1 ms) the top moves along +y at the quadrature's speed. (The end then
+  // lags its neighbours, which move at 20 m/s, and the end region bends: over a frame of
+  // 0.04 s its speed falls by 15 %, by the filament's own dynamics.)
+  const double radius = 500.0;
+  Scene s = defaultScene();
+  s.core.points.clear();
+  for (int i = 0; i <= 64; ++i) {
+    const double th = 0.5 * kPi * i / 64;
+    s.core.points.emplace_back(radius - radius * std::cos(th), 0.0, radius * std::sin(th));
+  }
+  s.core.interpolation = CurveInterpolation::Polyline; // the vertices are these points
+  s.core.segments = 64;
+  s.core.top = TopMode::Free;
+  s.core.wind = Vec3(0.0);
+  s.particles.perStep = 0;
+  s.time.frameInterval = s.time.dt;
+  TornadoSimulation sim(s);
+  ASSERT_TRUE(sim.core().baseAnchored);
+  const Vec3 start = sim.core().points.back();
+  ASSERT_LT(glm::length(start - Vec3(radius, 0.0, radius)), 1e-9);
+  ASSERT_TRUE(sim.advanceTo(1));
+  const double seconds = sim.time();
+  const Vec3 velocity = (sim.core().points.back() - start) / seconds;
+  const Vec3 reference = arcEndVelocityByQuadrature(
+      Vec3(radius, 0.0, 0.0), radius, Vec3(1, 0, 0), Vec3(0, 0, 1), -0.5 * kPi, 0.5 * kPi,
+      s.core.circulation, std::exp(-1.5) * sim.coreRadius() * sim.coreRadius());
+  EXPECT_GT(reference.y, 5.0);
+  EXPECT_LT(glm::length(velocity - reference), 0.02 * reference.y)
+      << "top velocity " << velocity.x << ", " << velocity.y << ", " << velocity.z
+      << " m/s; reference " << reference.y << " m/s along +y";
 }
