@@ -229,6 +229,7 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     core_.points.back() = p.ground.project(core_.points.back());
   followTerrain();
   initialPoints_ = core_.points;
+  frame_ = CoreFrameReference::initial(core_);
   resetBodies();
 }
 
@@ -335,6 +336,7 @@ void TornadoSimulation::reset() {
   if (particles_)
     particles_->reset();
   followTerrain();
+  frame_ = CoreFrameReference::initial(core_);
   if (debris_ || solids_ || hasDebrisPoints_ || hasSolidPieces_)
     resetBodies();
 }
@@ -374,6 +376,7 @@ void TornadoSimulation::saveCheckpoint() {
   Checkpoint c;
   c.step = step_;
   c.core = core_;
+  c.frame = frame_;
   if (particles_)
     c.particles = particles_->saveState();
   if (debris_)
@@ -408,6 +411,7 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
     return;
   }
   core_ = best->core;
+  frame_ = best->frame;
   step_ = best->step;
   flowStep_ = -1;
   if (particles_)
@@ -459,6 +463,7 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
     dynamics_.step(core_, dt_, time());
     ++step_;
     followTerrain();
+    frame_.carry(core_);
     checkGrowth(core_, initialPoints_.size(), time());
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
       saveCheckpoint();

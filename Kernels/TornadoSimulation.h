@@ -15,6 +15,8 @@
 //   3. the debris step (Debris.h) and the solids' Bullet step (Solids.h) through the same
 //      snapshot, when the scene has them (one-way coupling: they do not act on the flow);
 //   4. the core's RK4 step (Filament.h), its smoothing part of the velocity (CoreSmoothing.h).
+//      Then the base follows the terrain and the frames' first normal is carried to the new
+//      first tangent (FilamentFrames.h: CoreFrameReference).
 // The debris and the solids rest on the ground surface (groundSurface(): the plane, or the
 // heightfield's TerrainSurface); the debris is emitted at t = 0 (and at every restart) in its disk on the ground,
 // or at the points given by setDebrisPoints(); the solids are rebuilt from their pieces at
@@ -123,8 +125,11 @@ public:
 
   /// Velocity of every core vertex at the current time.
   std::vector<Vec3> coreVelocity();
-  /// Frames, curvature and arc length of the current core.
-  FilamentGeometry coreGeometry() const { return filamentGeometry(core_, dynamics_); }
+  /// Frames, curvature and arc length of the current core; the first normal is the one carried
+  /// in time with the core (FilamentFrames.h), so the frames never jump from frame to frame.
+  FilamentGeometry coreGeometry() const { return filamentGeometry(core_, dynamics_, &frame_); }
+  /// The first segment's normal carried in time (state of the run, kept in its checkpoints).
+  const CoreFrameReference &coreFrameReference() const { return frame_; }
 
   /// Whether the scene has a funnel (an open core).
   bool hasFunnel() const { return particles_ != nullptr; }
@@ -157,6 +162,7 @@ private:
   struct Checkpoint {
     long step = 0;
     Filament core;
+    CoreFrameReference frame;
     ParticleState particles;
     DebrisState debris;
     std::size_t bytes() const {
@@ -180,6 +186,7 @@ private:
   std::shared_ptr<const GroundSurface> ground_;
   FilamentDynamics dynamics_;
   Filament core_;
+  CoreFrameReference frame_; // the frames' first normal, carried with the core
   ProfileKeyframes profile_;
   std::unique_ptr<ParticleSystem> particles_;
   std::unique_ptr<DebrisSystem> debris_;

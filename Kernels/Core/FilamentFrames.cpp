@@ -108,7 +108,36 @@ Mat3 interpolateFrame(const FilamentGeometry &g, std::size_t j, double w) {
   return interpolateFrame(vertexFrame(g, j), vertexFrame(g, (j + 1) % n), w);
 }
 
-FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dynamics) {
+Vec3 firstSegmentTangent(const Filament &f) {
+  if (f.points.size() < 2)
+    return Vec3(0, 0, 1);
+  const Vec3 e = f.points[1] - f.points[0];
+  const double l = glm::length(e);
+  return l > 0.0 ? e / l : Vec3(0, 0, 1);
+}
+
+CoreFrameReference CoreFrameReference::initial(const Filament &f) {
+  CoreFrameReference r;
+  r.tangent = firstSegmentTangent(f);
+  r.normal = initialNormal(r.tangent);
+  return r;
+}
+
+void CoreFrameReference::carry(const Filament &f) {
+  const Vec3 t = firstSegmentTangent(f);
+  Vec3 axis;
+  double angle;
+  Vec3 nrm = normal;
+  if (minimalRotation(tangent, t, axis, angle))
+    nrm = rotateAbout(nrm, axis, angle);
+  nrm -= glm::dot(nrm, t) * t;
+  const double l = glm::length(nrm);
+  normal = l > 1e-6 ? nrm / l : initialNormal(t);
+  tangent = t;
+}
+
+FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dynamics,
+                                  const CoreFrameReference *reference) {
   FilamentGeometry g;
   const std::vector<Vec3> &q = f.points;
   const std::size_t n = q.size();
@@ -132,6 +161,11 @@ FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dyn
     segT[j] = l > 0.0 ? e / l : (j > 0 ? segT[j - 1] : Vec3(0, 0, 1));
   }
   segN[0] = initialNormal(segT[0]);
+  if (reference) {
+    const Vec3 r = reference->normal - glm::dot(reference->normal, segT[0]) * segT[0];
+    if (glm::length(r) > 1e-6)
+      segN[0] = glm::normalize(r);
+  }
   for (std::size_t j = 1; j < segments; ++j) {
     Vec3 axis;
     double angle;
@@ -166,6 +200,9 @@ FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dyn
     Vec3 prev, next;
     if (dynamics.neighbours(f, q, i, prev, next))
       g.curvature[i] = glm::length(curvatureBinormal(prev, q[i], next));
+    else if (!f.closed && n >= 3) // a free end: the circle through the last three vertices
+      g.curvature[i] = i == 0 ? glm::length(curvatureBinormal(q[0], q[1], q[2]))
+                              : glm::length(curvatureBinormal(q[n - 3], q[n - 2], q[n - 1]));
   }
   return g;
 }

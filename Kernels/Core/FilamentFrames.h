@@ -2,8 +2,15 @@
 //
 // Bishop (parallel-transport) frames: segment j has the frame (T_j, N_j, B_j) with T_j its unit
 // direction; N_{j+1} is N_j carried by the minimal rotation that takes T_j to T_{j+1}, so the
-// frame never twists about the tangent. The first normal is the world axis least aligned with
-// T_0, made perpendicular to it (x for a vertical core).
+// frame never twists about the tangent. The first normal N_0 is the reference normal, carried in
+// time (CoreFrameReference): at the start of a run the world axis least aligned with T_0, made
+// perpendicular to it (x for a vertical core); after every step the previous N_0 carried by the
+// minimal rotation that takes the previous T_0 to the new one (parallel transport in time), so
+// the frames, the Normal/Binormal arrays and the funnel mesh turn with the core and never jump.
+// Remeshing keeps the base vertex (an open core's), so the same rotation carries N_0 across a
+// split of the first segment: the transport by arc length from the old first segment to the new.
+// A ring whose vertex 0 is merged away starts one segment on: the minimal rotation between the
+// adjacent segments is the Bishop transport along it, again the transport by arc length.
 //
 // A frame is also a rotation matrix R = [T N B] (columns; det R = +1 since B = T × N).
 // theory.md §3.6:
@@ -69,8 +76,29 @@ Mat3 vertexFrame(const FilamentGeometry &g, std::size_t i);
 /// of a closed core) at w ∈ [0, 1]: R_j · exp(w · log(R_jᵀ R_{j+1})) of the vertex frames.
 Mat3 interpolateFrame(const FilamentGeometry &g, std::size_t j, double w);
 
+/// The unit tangent of f's first segment (+z for fewer than two vertices).
+Vec3 firstSegmentTangent(const Filament &f);
+
+/// The first segment's reference normal, carried in time with the core (see above): state of
+/// a run, saved in its checkpoints.
+struct CoreFrameReference {
+  Vec3 tangent{0.0, 0.0, 1.0}; ///< the first segment's unit tangent when `normal` was set
+  Vec3 normal{1.0, 0.0, 0.0};  ///< unit, perpendicular to `tangent`
+
+  /// The start of a run: the world axis least aligned with f's first tangent, made
+  /// perpendicular to it.
+  static CoreFrameReference initial(const Filament &f);
+  /// Carries the normal to f's current first tangent by the minimal rotation from the
+  /// previous one (re-orthogonalized; unchanged for an antiparallel turn, which has no unique
+  /// minimal rotation).
+  void carry(const Filament &f);
+};
+
 /// The frames, curvature and arc length of f's vertices; `dynamics` supplies the end
-/// neighbours (image vertices for anchored ends), so the curvature is the one LIA uses.
-FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dynamics);
+/// neighbours (image vertices for anchored ends), so the curvature is the one LIA uses (a free
+/// end's: of the circle through the last three vertices). `reference`: the first segment's
+/// normal, carried in time (null: the world-axis choice of CoreFrameReference::initial).
+FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dynamics,
+                                  const CoreFrameReference *reference = nullptr);
 
 } // namespace tf

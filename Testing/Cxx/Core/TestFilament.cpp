@@ -1,7 +1,8 @@
 // Physics of the vortex-filament core (theory.md §2) against known answers: numerical quadrature
 // of the regularized Biot–Savart integral, the infinite line vortex, Kelvin's thin-ring speed,
 // the image-filament equivalence of a half ring and a full ring, RK4's order, and the
-// invariants of a static core and a straight core.
+// invariants of a static core and a straight core, a free end against a quadrature of the same
+// filament, and the frames carried in time.
 #include "Core/BiotSavart.h"
 #include "Core/CurveResampling.h"
 #include "Error.h"
@@ -13,8 +14,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 using namespace tf;
@@ -565,4 +568,148 @@ TEST(FreeTop, SceneWithAFreeTopMovesItByItsSelfInduction) {
   EXPECT_LT(glm::length(velocity - reference), 0.02 * reference.y)
       << "top velocity " << velocity.x << ", " << velocity.y << ", " << velocity.z
       << " m/s; reference " << reference.y << " m/s along +y";
+}
+
+namespace {
+
+// The angle about t' between n' and n carried by the minimal rotation from t to t': how much
+// a frame turned between two times beyond the rotation its tangent made (0 for parallel
+// transport).
+double twistAngle(const Vec3 &t, const Vec3 &n, const Vec3 &t2, const Vec3 &n2) {
+  const Vec3 c = glm::cross(t, t2);
+  const double s = glm::length(c);
+  Vec3 carried = n;
+  if (s > 1e-14)
+    carried = rotateAbout(n, c / s, std::atan2(s, glm::dot(t, t2)));
+  return std::abs(std::atan2(glm::dot(glm::cross(carried, n2), t2), glm::dot(carried, n2)));
+}
+
+// The largest twist between two geometries of the same vertices.
+double largestTwist(const FilamentGeometry &a, const FilamentGeometry &b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < a.normal.size(); ++i)
+    m = std::max(m, twistAngle(a.tangent[i], a.normal[i], b.tangent[i], b.normal[i]));
+  return m;
+}
+
+// The largest angle between the normals of two geometries of the same vertices.
+double largestNormalTurn(const FilamentGeometry &a, const FilamentGeometry &b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < a.normal.size(); ++i)
+    m = std::max(m, std::acos(std::clamp(glm::dot(a.normal[i], b.normal[i]), -1.0, 1.0)));
+  return m;
+}
+
+} // namespace
+
+TEST(FilamentFrames, CarriedNormalDoesNotJumpWhenTheBaseTangentTurnsThroughTheAxes) {
+  // A bent core tilted 17° at its base precesses about z, 2° a frame, two full turns: its base
+  // tangent passes |t_x| = |t_y| eight times, where the world axis least aligned with it
+  // switches between x and y. Halfway, the first segment is split at its midpoint (the
+  // polyline unchanged, one vertex more: remeshing). The carried normal turns by the rotation
+  // only: between consecutive frames every vertex's normal turns by at most the 2° of the
+  // precession (measured 1.1°), and beyond its tangent's own minimal rotation by at most 0.5°
+  // (measured 0.24°: none at the base, the change of the curve's holonomy elsewhere); the
+  // world-axis choice jumps by 90°.
+  Filament shape;
+  shape.points = resampleCurve({Vec3(0, 0, 0), Vec3(60, 0, 200), Vec3(200, 30, 450),
+                                Vec3(260, 120, 700)},
+                               CurveInterpolation::Spline, false, 32);
+  FilamentParams p;
+  p.coreRadius = 0.5;
+  FilamentDynamics dynamics(p);
+  const double step = 2.0 * kPi / 180.0;
+  auto at = [&](int k, bool split) {
+    Filament f = shape;
+    const double c = std::cos(k * step), s = std::sin(k * step);
+    for (Vec3 &q : f.points)
+      q = Vec3(c * q.x - s * q.y, s * q.x + c * q.y, q.z);
+    if (split)
+      f.points.insert(f.points.begin() + 1, 0.5 * (f.points[0] + f.points[1]));
+    dynamics.anchorEnds(f, 1e-9);
+    return f;
+  };
+  Filament f = at(0, false);
+  CoreFrameReference reference = CoreFrameReference::initial(f);
+  FilamentGeometry previous = filamentGeometry(f, dynamics, &reference);
+  FilamentGeometry previousWorld = filamentGeometry(f, dynamics);
+  double worstTurn = 0.0, worstTwist = 0.0, worstWorld = 0.0;
+  for (int k = 1; k <= 360; ++k) {
+    const bool split = k >= 180;
+    f = at(k, split);
+    reference.carry(f);
+    FilamentGeometry g = filamentGeometry(f, dynamics, &reference);
+    FilamentGeometry w = filamentGeometry(f, dynamics);
+    if (split && k == 180) { // the same vertices: drop the inserted one
+      for (FilamentGeometry *x : {&g, &w}) {
+        x->tangent.erase(x->tangent.begin() + 1);
+        x->normal.erase(x->normal.begin() + 1);
+      }
+    }
+    worstTurn = std::max(worstTurn, largestNormalTurn(previous, g));
+    worstTwist = std::max(worstTwist, largestTwist(previous, g));
+    worstWorld = std::max(worstWorld, largestNormalTurn(previousWorld, w));
+    previous = filamentGeometry(f, dynamics, &reference);
+    previousWorld = filamentGeometry(f, dynamics);
+  }
+  RecordProperty("worst_turn_deg", std::to_string(worstTurn * 180.0 / kPi));
+  RecordProperty("worst_twist_deg", std::to_string(worstTwist * 180.0 / kPi));
+  EXPECT_LT(worstTurn, step);
+  EXPECT_LT(worstTwist, 0.25 * step);
+  EXPECT_GT(worstWorld, kPi / 3.0); // the world-axis choice jumps (the test can fail)
+}
+
+TEST(FilamentFrames, SimulationFramesDoNotJumpAndScrubBitForBit) {
+  // The default scene's core over its 150 frames (6 s): its base tangent wanders around the
+  // vertical and crosses the diagonals |t_x| = |t_y| several times (the world-axis choice of
+  // the first normal jumps by 90° there). The frames carried in time turn between consecutive
+  // frames by the core's own motion only: at most 3° a frame at any vertex (measured 1.4°), and
+  // beyond each tangent's minimal rotation by at most 0.5° (measured 0.11°). Going back to a
+  // frame (from a checkpoint or from t = 0) gives the frames of a fresh run bit for bit.
+  Scene s = defaultScene();
+  s.particles.perStep = 0;
+  TornadoSimulation sim(s);
+  sim.setCheckpointPolicy(10, std::size_t(64) << 20);
+  FilamentGeometry previous = sim.coreGeometry();
+  FilamentGeometry previousWorld = filamentGeometry(sim.core(), sim.dynamics());
+  const FilamentGeometry first = previous;
+  FilamentGeometry at77;
+  double worstTurn = 0.0, worstTwist = 0.0, worstWorld = 0.0;
+  for (int k = 1; k < sim.frameCount(); ++k) {
+    ASSERT_TRUE(sim.advanceTo(k));
+    const FilamentGeometry g = sim.coreGeometry();
+    const FilamentGeometry w = filamentGeometry(sim.core(), sim.dynamics());
+    if (g.normal.size() == previous.normal.size()) {
+      worstTurn = std::max(worstTurn, largestNormalTurn(previous, g));
+      worstTwist = std::max(worstTwist, largestTwist(previous, g));
+      worstWorld = std::max(worstWorld, largestNormalTurn(previousWorld, w));
+    }
+    if (k == 77)
+      at77 = g;
+    previous = g;
+    previousWorld = w;
+  }
+  RecordProperty("worst_turn_deg", std::to_string(worstTurn * 180.0 / kPi));
+  RecordProperty("worst_twist_deg", std::to_string(worstTwist * 180.0 / kPi));
+  const double degree = kPi / 180.0;
+  EXPECT_LT(worstTurn, 3.0 * degree);
+  EXPECT_LT(worstTwist, 0.5 * degree);
+  EXPECT_GT(worstWorld, 60.0 * degree); // the base tangent did turn through the axes
+  const FilamentGeometry last = previous;
+
+  // Scrub: back to 77 (from the checkpoint at 70), to 0, and forward to the end again.
+  ASSERT_TRUE(sim.advanceTo(77));
+  EXPECT_EQ(sim.lastStartFrame(), 70);
+  FilamentGeometry g = sim.coreGeometry();
+  EXPECT_EQ(g.normal, at77.normal);
+  EXPECT_EQ(g.binormal, at77.binormal);
+  ASSERT_TRUE(sim.advanceTo(0));
+  EXPECT_EQ(sim.coreGeometry().normal, first.normal);
+  ASSERT_TRUE(sim.advanceTo(sim.frameCount() - 1));
+  EXPECT_EQ(sim.coreGeometry().normal, last.normal);
+  TornadoSimulation fresh(s);
+  ASSERT_TRUE(fresh.advanceTo(77));
+  EXPECT_EQ(fresh.coreGeometry().normal, at77.normal);
+  ASSERT_TRUE(sim.advanceTo(77));
+  EXPECT_EQ(sim.coreFrameReference().normal, fresh.coreFrameReference().normal);
 }

@@ -743,6 +743,12 @@ TEST(BiotSavartSums, FilamentVelocityEqualsTheSegmentSums) {
       Vec3 prev, next;
       if (dyn.neighbours(c.f, c.f.points, i, prev, next))
         e += localInductionVelocity(prev, c.f.points[i], next, p.circulation, p.coreRadius);
+      else if (!c.f.closed && n >= 3) // a free end: its one-sided LIA
+        e += i == 0 ? endLocalInductionVelocity(c.f.points[0], c.f.points[1], c.f.points[2], true,
+                                                p.circulation, p.coreRadius)
+                    : endLocalInductionVelocity(c.f.points[n - 1], c.f.points[n - 2],
+                                                c.f.points[n - 3], false, p.circulation,
+                                                p.coreRadius);
       if (onGround)
         e = p.ground.tangential(e);
       worst = std::max(worst, glm::length(v[i] - e));
