@@ -6,6 +6,7 @@
 #include "Core/BiotSavart.h"
 #include "Core/CoreSmoothing.h"
 #include "Core/CurveResampling.h"
+#include "Error.h"
 #include "Core/Filament.h"
 #include "Scene/Scene.h"
 #include "TornadoSimulation.h"
@@ -237,4 +238,21 @@ TEST(CoreSmoothing, DefaultSceneCoreConvergesInTime) {
   EXPECT_LT(ab, 1e-6) << "segment " << segment << " m";
   EXPECT_LT(ab, 1e-7 * segment);
   EXPECT_LT(bc, ab / 8.0);
+}
+
+TEST(CoreSmoothing, ScenesOutsideTheRuleAreRefusedNamingTheKey) {
+  // core.smoothing in [0, 1000] 1/s, and core.smoothing × time.dt <= 0.5 (RK4 then integrates
+  // the damping to 3e-4 a step).
+  Scene s = defaultScene();
+  s.core.smoothing = 0.5 / s.time.dt; // the largest allowed at this dt
+  EXPECT_NO_THROW(validateScene(s));
+  for (double bad : {-1.0, 0.51 / s.time.dt, 2000.0}) {
+    s.core.smoothing = bad;
+    try {
+      validateScene(s);
+      ADD_FAILURE() << "core.smoothing = " << bad << " accepted";
+    } catch (const Error &e) {
+      EXPECT_EQ(e.key(), "core.smoothing") << e.what();
+    }
+  }
 }
