@@ -533,6 +533,10 @@ TEST(FreeTop, EndMovesAsTheQuadratureOfTheSameFilamentGives) {
     RecordProperty(ground ? "reference_ground" : "reference_free_space", std::to_string(reference.y));
     EXPECT_NEAR(top.y, reference.y, 0.02 * reference.y) << (ground ? "on the ground" : "free space");
     EXPECT_LT(glm::length(top - reference), 0.02 * glm::length(reference));
+    if (!ground) { // the aloft base is a free end too: by symmetry it moves as the top
+      EXPECT_NEAR(v.front().y, top.y, 1e-9 * top.y);
+      EXPECT_LT(std::hypot(v.front().x, v.front().z), 1e-9 * top.y);
+    }
   }
 }
 
