@@ -84,9 +84,9 @@ public:
   /// conditions: an anchored end mirrored in the ground, a free end free, a tethered top held.
   void addSmoothing(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out);
 
-  /// One classical RK4 step of length dt of v plus the smoothing, then the ends put back on the ground, the
-  /// finiteness check (throws tf::Error on a blow-up, naming the vertex and the time `t`)
-  /// and remeshing.
+  /// One classical RK4 step of length dt of v plus the smoothing, then the ends put back on
+  /// the ground, the finiteness check (throws tf::Error on a blow-up, naming the vertex and
+  /// the time `t`) and remeshing.
   void step(Filament &f, double dt, double t = 0.0);
 
   /// Splits segments longer than splitAbove × target and merges those shorter than

@@ -200,7 +200,7 @@ FilamentGeometry filamentGeometry(const Filament &f, const FilamentDynamics &dyn
     Vec3 prev, next;
     if (dynamics.neighbours(f, q, i, prev, next))
       g.curvature[i] = glm::length(curvatureBinormal(prev, q[i], next));
-    else if (!f.closed && n >= 3) // a free end: the circle through the last three vertices
+    else if (!f.closed && n >= 3) // a free or tethered end: the circle through its last three vertices
       g.curvature[i] = i == 0 ? glm::length(curvatureBinormal(q[0], q[1], q[2]))
                               : glm::length(curvatureBinormal(q[n - 3], q[n - 2], q[n - 1]));
   }
