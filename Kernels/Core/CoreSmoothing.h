@@ -17,7 +17,7 @@
 // the zig-zag (two segments a wave, kℓ = π) at σ, a wave of 16 segments at σ · 1.45e-3, a
 // 64-segment wave at σ · 5.7e-6. The rate is per second, so it does not depend on the time
 // step: it is integrated with the rest of the velocity by the core's RK4 (σ dt ≤ 0.5, checked
-// by the scene's validation, keeps RK4's damping factor within 3e-4 of e^{−λ dt} a step).
+// by the scene's validation, keeps RK4's damping factor a step within 4e-4 of e^{−λ dt}, relative).
 //
 // D⁴ is written as the second difference of the second differences d_i = q_{i−1} − 2 q_i + q_{i+1},
 // D⁴q_i = d_{i−1} − 2 d_i + d_{i+1}; the ends give the d's the polyline lacks:

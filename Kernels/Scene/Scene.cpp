@@ -826,7 +826,7 @@ void validateScene(const Scene &scene) {
     fail(msg.str(), "time.dt", formatNumber(scene.time.dt));
   }
   // The core's smoothing is integrated by its RK4 (theory.md §2.6): σ dt <= 0.5 keeps RK4's
-  // damping factor a step within 3e-4 of e^{-σ dt}.
+  // damping factor a step within 4e-4 of e^{-σ dt} (relative).
   if (!(scene.core.smoothing * scene.time.dt <= kMaxSmoothingPerStep))
     fail(quoted("core.smoothing") + " = " + formatNumber(scene.core.smoothing) + " 1/s times " +
              quoted("time.dt") + " = " + formatNumber(scene.time.dt) + " s must be at most " +

@@ -242,7 +242,7 @@ TEST(CoreSmoothing, DefaultSceneCoreConvergesInTime) {
 
 TEST(CoreSmoothing, ScenesOutsideTheRuleAreRefusedNamingTheKey) {
   // core.smoothing in [0, 1000] 1/s, and core.smoothing × time.dt <= 0.5 (RK4 then integrates
-  // the damping to 3e-4 a step).
+  // the damping to 4e-4 a step).
   Scene s = defaultScene();
   s.core.smoothing = 0.5 / s.time.dt; // the largest allowed at this dt
   EXPECT_NO_THROW(validateScene(s));
