@@ -3,7 +3,6 @@
 #include "Core/CurveResampling.h"
 #include "Error.h"
 #include "Format.h"
-#include "Core/FilamentFilter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,11 +18,6 @@ namespace {
 
 // An end within this fraction of a segment length of the ground is anchored on it.
 constexpr double kAnchorTolerance = 0.05;
-
-// Strength ε of the grid-scale filter applied after every core step (FilamentFilter.h): the
-// zig-zag mode is damped by 2 % a step (e-folding in 50 steps, 0.05 s at dt = 1e-3), a wave
-// of ten segments by 0.02 %, the tornado's large-scale motion not measurably.
-constexpr double kGridScaleDamping = 0.02;
 
 std::vector<Vec3> initialCore(const Scene &scene, double &length) {
   const CoreSettings &c = scene.core;
@@ -110,6 +104,8 @@ FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double core
   p.wind = scene.core.wind;
   p.windKeyframes = scene.core.windKeyframes;
   p.top = scene.core.top;
+  // The smoothing (CoreSmoothing.h) of a self-advecting core; a static core only translates.
+  p.smoothingRate = scene.core.selfAdvection ? scene.core.smoothing : 0.0;
   p.hasGround = true;
   if (scene.terrain.type == TerrainType::Plane) {
     p.ground.point = scene.terrain.point;
@@ -234,6 +230,7 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     core_.points.back() = p.ground.project(core_.points.back());
   followTerrain();
   initialPoints_ = core_.points;
+  frame_ = CoreFrameReference::initial(core_);
   resetBodies();
 }
 
@@ -340,6 +337,7 @@ void TornadoSimulation::reset() {
   if (particles_)
     particles_->reset();
   followTerrain();
+  frame_ = CoreFrameReference::initial(core_);
   if (debris_ || solids_ || hasDebrisPoints_ || hasSolidPieces_)
     resetBodies();
 }
@@ -379,6 +377,7 @@ void TornadoSimulation::saveCheckpoint() {
   Checkpoint c;
   c.step = step_;
   c.core = core_;
+  c.frame = frame_;
   if (particles_)
     c.particles = particles_->saveState();
   if (debris_)
@@ -413,6 +412,7 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
     return;
   }
   core_ = best->core;
+  frame_ = best->frame;
   step_ = best->step;
   flowStep_ = -1;
   if (particles_)
@@ -462,10 +462,9 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
         solids_->step(wind);
     }
     dynamics_.step(core_, dt_, time());
-    if (scene_.core.selfAdvection)
-      dampGridScaleWaves(core_, kGridScaleDamping, filterScratch_);
     ++step_;
     followTerrain();
+    frame_.carry(core_);
     checkGrowth(core_, initialPoints_.size(), time());
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
       saveCheckpoint();

@@ -35,5 +35,6 @@ struct CoreSettings {
   std::vector<WindKeyframe> windKeyframes; ///< "wind" as a list of {time, wind}; empty: the constant `wind`
   CoreBase base = CoreBase::Ground;      ///< "base": "ground" | "aloft"
   TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
+  double smoothing = 4.0;                ///< "smoothing": σ (1/s), the zig-zag's damping rate (theory.md §2.6); 0 = off
 };
 } // namespace tf

@@ -1,6 +1,7 @@
 #include "Core/Filament.h"
 
 #include "Core/BiotSavart.h"
+#include "Core/CoreSmoothing.h"
 #include "Error.h"
 #include "Format.h"
 #include "Core/LocalInduction.h"
@@ -242,8 +243,23 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
     Vec3 prev, next;
     if (neighbours(f, pts, i, prev, next))
       v += localInductionVelocity(prev, pts[i], next, gamma, p.coreRadius);
+    else if (n >= 3) // a free end: the one-sided LIA of its incident segment
+      v += i == 0 ? endLocalInductionVelocity(pts[0], pts[1], pts[2], true, gamma, p.coreRadius)
+                  : endLocalInductionVelocity(pts[top], pts[top - 1], pts[top - 2], false, gamma,
+                                              p.coreRadius);
     out[i] = onGround ? p.ground.tangential(v) : v;
   }
+}
+
+void FilamentDynamics::addSmoothing(const Filament &f, const std::vector<Vec3> &pts,
+                                    std::vector<Vec3> &out) {
+  if (!(params_.smoothingRate > 0.0))
+    return;
+  const SmoothingEnd base = f.baseAnchored ? SmoothingEnd::Mirror : SmoothingEnd::Free;
+  const SmoothingEnd top = f.topAnchored ? SmoothingEnd::Mirror
+                           : params_.top == TopMode::Tethered ? SmoothingEnd::Held
+                                                              : SmoothingEnd::Free;
+  addSmoothingVelocity(pts, f.closed, base, top, params_.ground, params_.smoothingRate, d2_, out);
 }
 
 void FilamentDynamics::step(Filament &f, double dt, double t) {
@@ -252,15 +268,19 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
   stage_.resize(n);
 
   velocity(f, q, k1_, t);
+  addSmoothing(f, q, k1_);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + 0.5 * dt * k1_[i];
   velocity(f, stage_, k2_, t + 0.5 * dt);
+  addSmoothing(f, stage_, k2_);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + 0.5 * dt * k2_[i];
   velocity(f, stage_, k3_, t + 0.5 * dt);
+  addSmoothing(f, stage_, k3_);
   for (std::size_t i = 0; i < n; ++i)
     stage_[i] = q[i] + dt * k3_[i];
   velocity(f, stage_, k4_, t + dt);
+  addSmoothing(f, stage_, k4_);
   for (std::size_t i = 0; i < n; ++i)
     q[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
 

@@ -8,7 +8,7 @@ twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
 # The profile's C¹ extension in the flow, and the ambient wind that carries the tornado.
 twisterforge_add_engine_test(TestContinuousFunnel Funnel/TestContinuousFunnel.cpp)
 twisterforge_add_engine_test(TestWind Funnel/TestWind.cpp)
-twisterforge_add_engine_test(TestFilamentFilter Core/TestFilamentFilter.cpp)
+twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
 # The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
