@@ -263,20 +263,88 @@ int vtkTornadoSource::GetNumberOfCorePoints() const {
   return static_cast<int>(this->Properties->core.points.size());
 }
 
+// ---- The scene file: loaded into the properties, never in their place --------------------------
+
+bool vtkTornadoSource::LoadSceneFile(tf::Scene &scene) {
+  try {
+    scene = tfvtk::LoadScene(this->SceneFile);
+    this->SceneFileError.clear();
+    return true;
+  } catch (const tf::Error &e) {
+    this->SceneFileError = e.what();
+  }
+  return false;
+}
+
+void vtkTornadoSource::SetSceneFileName(const char *path) {
+  const std::string name = path ? path : "";
+  if (name == this->SceneFile)
+    return;
+  this->SceneFile = name;
+  const std::string before = this->SceneFileError;
+  this->SceneFileError.clear();
+  tf::Scene scene;
+  if (!name.empty() && !this->LoadSceneFile(scene))
+    vtkErrorMacro(<< this->SceneFileError);
+  // The name alone does not change the tornado (the properties do); whether the file loads
+  // does (an error empties the outputs).
+  if (this->SceneFileError != before)
+    this->Modified();
+}
+
+void vtkTornadoSource::SetSceneFile(const char *path) {
+  const std::string name = path ? path : "";
+  if (name == this->SceneFile)
+    return;
+  this->SceneFile = name;
+  this->SceneFileError.clear();
+  tf::Scene scene;
+  if (!name.empty()) {
+    if (this->LoadSceneFile(scene)) {
+      *this->Properties = scene;
+      this->FunnelProfilePreset = 0;
+    } else {
+      vtkErrorMacro(<< this->SceneFileError);
+    }
+  }
+  this->Modified();
+}
+
+const char *vtkTornadoSource::GetSceneFileJson() {
+  this->SceneFileJson.clear();
+  if (this->SceneFile.empty())
+    return this->SceneFileJson.c_str();
+  // No error message here: ParaView pulls this on every pipeline-information update; the
+  // error is reported by SetSceneFileName and by every update (CurrentScene).
+  tf::Scene scene;
+  if (!this->LoadSceneFile(scene))
+    return this->SceneFileJson.c_str();
+  // The file paths it names, resolved against its folder, in their shortest form.
+  for (const tf::SceneKey &key : tf::sceneKeys())
+    if (key.isPath()) {
+      tf::KeyValue v = key.get(scene);
+      if (!v.text.empty()) {
+        v.text = std::filesystem::path(v.text).lexically_normal().string();
+        key.set(scene, v);
+      }
+    }
+  try {
+    this->SceneFileJson = tf::sceneToJson(scene);
+  } catch (const tf::Error &e) {
+    this->SceneFileError = e.what();
+  }
+  return this->SceneFileJson.c_str();
+}
+
 bool vtkTornadoSource::CurrentScene(tf::Scene &scene, std::string &error) {
   // A heightfield's surface comes from the Terrain input when one is connected (its file is
   // then not read); a plane terrain ignores the input.
   const bool terrainInput = this->GetNumberOfInputConnections(0) > 0;
-  if (!this->SceneFile.empty()) {
-    try {
-      scene = tfvtk::LoadScene(this->SceneFile);
-    } catch (const tf::Error &e) {
-      error = e.what();
-      return false;
-    }
-    if (terrainInput && scene.terrain.type == tf::TerrainType::Heightfield)
-      scene.terrain.source = tf::TerrainSource::Input;
-    return true;
+  if (!this->SceneFileError.empty()) {
+    // The Scene File the properties were to be loaded from cannot be: say so on every update
+    // rather than run the properties as if it had been.
+    error = this->SceneFileError + " (property SceneFile)";
+    return false;
   }
 
   scene = *this->Properties;
@@ -371,7 +439,7 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
     this->SimulationScene = key;
     return true;
   } catch (const tf::Error &e) {
-    error = this->SceneFile.empty() ? withProperty(e) : std::string(e.what());
+    error = withProperty(e);
   }
   return false;
 }
@@ -485,7 +553,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   try {
     terrain = this->CurrentTerrain(scene, inputVector);
   } catch (const tf::Error &e) {
-    vtkErrorMacro(<< (this->SceneFile.empty() ? withProperty(e) : std::string(e.what())));
+    vtkErrorMacro(<< withProperty(e));
     return 0;
   }
   if (!this->PrepareSimulation(scene, terrain, piece, pieces, error) ||

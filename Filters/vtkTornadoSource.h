@@ -2,9 +2,11 @@
  * @class vtkTornadoSource
  * @brief The TwisterForge tornado, as a time-dependent VTK source.
  *
- * Builds a tornado from a scene (Documentation/scene-file.md) — from the scene file named by SceneFile when it
- * is set, otherwise from this source's own properties, which carry the scene keys' names and
- * defaults — and produces it at the requested time.
+ * Builds a tornado from a scene (Documentation/scene-file.md) — this source's own properties,
+ * which carry the scene keys' names and defaults — and produces it at the requested time. A
+ * scene file is loaded INTO the properties (SetSceneFile, or in ParaView the server-manager
+ * helper vtkSMTornadoSceneHelper on File > Open / SceneFile): it never overrides them behind
+ * their back, and every property stays editable.
  *
  * Output ports (Documentation/theory.md, outputs):
  *   0 "Core": the vortex filament (polyline) with point arrays Velocity, Curvature, Tangent,
@@ -76,10 +78,23 @@ public:
   void PrintSelf(ostream &os, vtkIndent indent) override;
 
   ///@{
-  /// A scene file (JSON, Documentation/scene-file.md). When set, it defines the whole tornado and the
-  /// properties below are not used. Empty by default.
-  vtkSetStdStringFromCharMacro(SceneFile);
-  vtkGetCharFromStdStringMacro(SceneFile);
+  /// A scene file (JSON, Documentation/scene-file.md) loaded into the properties.
+  /// SetSceneFile(path) (C++): when the name changes, every scene key, the core points and the
+  /// keyframes take the file's values (a key it leaves out its default; relative file paths are
+  /// resolved against its folder; Funnel Profile Preset goes back to the Keyframes table); later
+  /// setters edit them. SetSceneFileName(path) (ParaView's Scene File property) only records the
+  /// name and checks that the file loads: the server-manager layer copies the file's values
+  /// (GetSceneFileJson) into the proxy's properties, which ParaView pushes in an order of its
+  /// own. A file that cannot be loaded is an error (naming the file and the key) reported on
+  /// every update, with the outputs empty, until the name is changed or cleared. Empty by
+  /// default.
+  void SetSceneFile(const char *path);
+  void SetSceneFileName(const char *path);
+  const char *GetSceneFile() const { return this->SceneFile.c_str(); }
+  /// The scene of the file named by SceneFile, read now, as a scene document with every key that
+  /// applies (file paths absolute); empty when no file is named or it cannot be loaded (then
+  /// the error is reported).
+  const char *GetSceneFileJson();
   ///@}
 
   ///@{
@@ -115,7 +130,7 @@ public:
 
   ///@{
   /// Save (Documentation/user-guide.md, "Saving a scene"): SaveScene() writes the scene in
-  /// effect — the Scene File's when one is set, otherwise the one the properties describe — as
+  /// effect — the one the properties describe (a loaded Scene File's values included) — as
   /// a version-1 scene file to SaveSceneFile (the GUI's Save Scene button; from pvpython
   /// `source.SaveSceneFile = path; source.InvokeCommand("SaveScene")`); SaveSceneAs(path)
   /// writes it to `path` (C++). The file reads back to the same tornado, bit for bit.
@@ -135,7 +150,7 @@ public:
   /// (default); 1..7 = the engine's presets cone, v, wedge, cylinder, hourglass, c_shape,
   /// shtern (Kernels/Funnel/ProfilePresets.h). A preset replaces the table by one keyframe at t = 0,
   /// r = f(z) of that shape from z = 0 to PresetHeight (m), r(0) = PresetBaseRadius (m).
-  /// Not used when a Scene File is set. Save Scene writes the preset's points as keyframes.
+  /// Save Scene writes the preset's points as keyframes.
   vtkSetMacro(FunnelProfilePreset, int);
   vtkGetMacro(FunnelProfilePreset, int);
   vtkSetMacro(FunnelPresetHeight, double);
@@ -164,8 +179,8 @@ protected:
   std::shared_ptr<const tf::TerrainSurface> CurrentTerrain(tf::Scene &scene,
                                                            vtkInformationVector **inputVector);
 
-  /// The scene in effect: the scene file's, or the properties'. False (and `error`) when it
-  /// cannot be read or fails validation.
+  /// The scene in effect: the properties'. False (and `error`) when the Scene File could not be
+  /// loaded or the scene fails validation.
   bool CurrentScene(tf::Scene &scene, std::string &error);
 
   /// Makes the cached simulation match `scene`, its terrain and the piece `piece` of `pieces`
@@ -179,6 +194,10 @@ protected:
                      std::string &error);
 
   std::string SceneFile;
+  std::string SceneFileError; // why SceneFile could not be loaded (empty: it loads, or none)
+  std::string SceneFileJson;  // GetSceneFileJson's result
+  /// Loads SceneFile; `scene` gets the file's scene, or SceneFileError the message.
+  bool LoadSceneFile(tf::Scene &scene);
   /// The scene the properties describe (core points and keyframes included).
   std::unique_ptr<tf::Scene> Properties;
 

@@ -11,8 +11,9 @@ add_custom_target(TwisterForgeXml DEPENDS "${_tf_xml}")
 
 paraview_add_plugin(TwisterForge
   VERSION "${PROJECT_VERSION}"
-  MODULES TwisterForge::Filters
+  MODULES TwisterForge::Filters TwisterForge::ServerManager
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
+               "${CMAKE_CURRENT_SOURCE_DIR}/ServerManager/vtk.module"
   SERVER_MANAGER_XML "${_tf_xml}")
 add_dependencies(TwisterForge TwisterForgeXml)
 # The plug-in's help and server-manager targets read the generated file too.

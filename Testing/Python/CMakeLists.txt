@@ -111,6 +111,11 @@ twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 
 # Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
 # save errors name SaveSceneFile.
 twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)
+# Scene files open like data: OpenDataFile / Tornado(SceneFile=...) of every Data/scenes/*.json
+# fills the properties with the file's values, Save Scene writes it back equal (values, parsed,
+# defaults filled); explicit values at creation win; a later Scene File is loaded; a bad one
+# leaves the properties and is reported.
+twisterforge_add_python_test(Python.SceneFileOpen TestSceneFileOpen.py pvpython 300)
 # Scrubbing through the proxy (forward, back, forward) equals a fresh source bit for bit.
 twisterforge_add_python_test(Python.TornadoScrubbing TestTornadoScrubbing.py pvpython 300)
 # The funnel profile: presets against their closed forms, the Keyframes table, the Profile
