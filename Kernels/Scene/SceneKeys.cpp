@@ -49,7 +49,7 @@ using A = KeyApplies;
 
 // clang-format off
 const std::vector<SceneKey> kKeys = {
-  // path, type, property, unit, help, range, choices, applies, advanced, accessors
+  // path, type, property, unit, help, range, choices, applies, advanced, accessors[, slider]
   {"version", K::Integer, nullptr, "", "The scene-file format: 1.",
    integers(1, 1), {}, A::Always, false, TF_INTEGER(version)},
   {"name", K::String, "SceneName", "", "A title for the scene; ignored by the simulation.",
@@ -58,11 +58,11 @@ const std::vector<SceneKey> kKeys = {
    none(), {}, A::Always, true, TF_STRING(description)},
 
   {"time.dt", K::Number, "TimeStep", "s", "The core's integration step; the frame interval must be a whole multiple of it.",
-   openClosed(0, 1), {}, A::Always, false, TF_NUMBER(time.dt)},
+   openClosed(0, 1), {}, A::Always, true, TF_NUMBER(time.dt), {0.0001, 0.01}},
   {"time.frame_interval", K::Number, "TimeFrameInterval", "s", "Time between output frames: frame k is at t = k × frame interval.",
-   openClosed(0, 3600), {}, A::Always, false, TF_NUMBER(time.frameInterval)},
+   openClosed(0, 3600), {}, A::Always, true, TF_NUMBER(time.frameInterval), {0.001, 1}},
   {"time.frames", K::Integer, "TimeFrames", "", "Number of output frames.",
-   integers(1, 1000000), {}, A::Always, false, TF_INTEGER(time.frames)},
+   integers(1, 1000000), {}, A::Always, false, TF_INTEGER(time.frames), {1, 1000}},
 
   {"core.points", K::Points, "CorePoints", "m", "Control points of the initial core, base first (at least 2, no two consecutive ones coincident).",
    finite(), {}, A::Always, false, nullptr, nullptr},
@@ -71,110 +71,110 @@ const std::vector<SceneKey> kKeys = {
   {"core.closed", K::Boolean, "CoreClosed", "", "A closed filament (a vortex ring) instead of a core from the ground to the cloud.",
    none(), {}, A::Always, true, TF_BOOLEAN(core.closed)},
   {"core.segments", K::Integer, "CoreSegments", "", "Segments of the core after arc-length resampling (at least 3 for a closed core).",
-   integers(2, 100000), {}, A::Always, false, TF_INTEGER(core.segments)},
+   integers(2, 100000), {}, A::Always, true, TF_INTEGER(core.segments), {2, 400}},
   {"core.circulation", K::Number, "CoreCirculation", "m²/s", "Circulation Γ of the core; its sign is the sense of rotation (right-hand rule about the base-to-top tangent).",
-   {-1e8, 1e8, false, false, true, false}, {}, A::Always, false, TF_NUMBER(core.circulation)},
+   {-1e8, 1e8, false, false, true, false}, {}, A::Always, false, TF_NUMBER(core.circulation), {-100000, 100000}},
   {"core.core_radius_fraction", K::Number, "CoreRadiusFraction", "", "The filament's core radius a as a fraction of its initial length.",
-   openClosed(0, 0.05), {}, A::Always, true, TF_NUMBER(core.coreRadiusFraction)},
+   openClosed(0, 0.05), {}, A::Always, true, TF_NUMBER(core.coreRadiusFraction), {0.0001, 0.05}},
   {"core.self_advection", K::Boolean, "CoreSelfAdvection", "", "The core moves by the velocity it induces on itself; off: a static core that only drifts with the wind.",
-   none(), {}, A::Always, false, TF_BOOLEAN(core.selfAdvection)},
+   none(), {}, A::Always, true, TF_BOOLEAN(core.selfAdvection)},
   {"core.wind", K::Vector3, "CoreWind", "m/s", "The ambient wind that carries the core.",
-   closed(-1000, 1000), {}, A::Always, false, TF_VECTOR(core.wind)},
+   closed(-1000, 1000), {}, A::Always, true, TF_VECTOR(core.wind)},
   {"core.base", K::Choice, "CoreBase", "", "Where the core's base is: on the ground (put onto the ground or terrain below it and kept there) or aloft (a funnel cloud that has not touched down).",
-   none(), {"ground", "aloft"}, A::Always, false, TF_CHOICE(core.base)},
+   none(), {"ground", "aloft"}, A::Always, true, TF_CHOICE(core.base)},
   {"core.top", K::Choice, "CoreTop", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
    none(), {"tethered", "free"}, A::Always, true, TF_CHOICE(core.top)},
 
   {"funnel.alpha", K::Number, "FunnelAlpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the updraft along the core.",
-   openClosed(0, 1e7), {}, A::Always, false, TF_NUMBER(funnel.alpha)},
+   openClosed(0, 1e7), {}, A::Always, true, TF_NUMBER(funnel.alpha), {10, 5000}},
   {"funnel.swirl", K::Choice, "FunnelSwirl", "", "The swirl speed: the core's Biot–Savart velocity (bent cores) or the local law Γ/(2π r) (cheaper).",
-   none(), {"biot_savart", "local"}, A::Always, false, TF_CHOICE(funnel.swirl)},
+   none(), {"biot_savart", "local"}, A::Always, true, TF_CHOICE(funnel.swirl)},
   {"funnel.keyframes", K::Keyframes, "FunnelKeyframes", "m", "Profile keyframes r = f(z) as (time, z, r) rows: rows of one time form one profile (z increasing, r > 0).",
    positive(), {}, A::Always, false, nullptr, nullptr},
 
   {"particles.per_step", K::Integer, "ParticlesPerStep", "", "Particles seeded per core step (0: no particles).",
-   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.perStep)},
+   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.perStep), {0, 50}},
   {"particles.max", K::Integer, "ParticlesMax", "", "The particle cap: when it is reached the oldest go first.",
-   integers(0, 100000000), {}, A::Always, false, TF_INTEGER(particles.max)},
+   integers(0, 100000000), {}, A::Always, true, TF_INTEGER(particles.max), {0, 1000000}},
   {"particles.lifetime", K::Number, "ParticlesLifetime", "s", "A particle is removed when its age passes this.",
-   openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(particles.lifetime)},
+   openClosed(0, 1e6), {}, A::Always, true, TF_NUMBER(particles.lifetime), {0.5, 30}},
   {"particles.seed", K::Integer, "ParticlesSeed", "", "Seed of the particles' counter-based random numbers.",
-   integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(particles.seed)},
+   integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(particles.seed), {0, 1000}},
   {"particles.emit", K::Choice, "ParticlesEmit", "", "Where particles are seeded: in a disk at the base, or in the tube around the core.",
-   none(), {"base", "core"}, A::Always, false, TF_CHOICE(particles.emit)},
+   none(), {"base", "core"}, A::Always, true, TF_CHOICE(particles.emit)},
   {"particles.emit_radius_factor", K::Number, "ParticlesEmitRadiusFactor", "", "Seeding radius k: particles start at r < k f(z).",
-   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(particles.emitRadiusFactor)},
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(particles.emitRadiusFactor), {0.1, 5}},
   {"particles.device", K::Choice, "ParticlesDevice", "", "Where the particle kernels run: a GPU when there is one (auto), the CPU, or the GPU.",
    none(), {"auto", "cpu", "gpu"}, A::Always, true, TF_CHOICE(particles.device)},
 
   {"terrain.type", K::Choice, "TerrainType", "", "The ground: a plane, or a height field (a file or the Terrain input) triangulated with CGAL.",
-   none(), {"plane", "heightfield"}, A::Always, false, TF_CHOICE(terrain.type)},
+   none(), {"plane", "heightfield"}, A::Always, true, TF_CHOICE(terrain.type)},
   {"terrain.point", K::Vector3, "TerrainPoint", "m", "A point of the plane.",
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.point)},
   {"terrain.normal", K::Vector3, "TerrainNormal", "", "The plane's normal, pointing into the air (normalized on load; nonzero).",
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.normal)},
   {"terrain.file", K::String, "TerrainFile", "", "The height field: a .vti image, a .vtp point set or a .csv of x, y, z (relative to the scene file's folder).",
-   none(), {}, A::HeightfieldTerrain, false, TF_STRING(terrain.file)},
+   none(), {}, A::HeightfieldTerrain, true, TF_STRING(terrain.file)},
   {"terrain.array", K::String, "TerrainArray", "", "The elevation array of the height field's image (the file's or the Terrain input's).",
    none(), {}, A::HeightfieldTerrain, true, TF_STRING(terrain.array)},
   {"terrain.simplify_error", K::Number, "TerrainSimplifyError", "m", "Vertical error allowed when simplifying the triangulated height field (0 keeps every sample).",
-   closed(0, 1e4), {}, A::HeightfieldTerrain, true, TF_NUMBER(terrain.simplifyError)},
+   closed(0, 1e4), {}, A::HeightfieldTerrain, true, TF_NUMBER(terrain.simplifyError), {0, 10}},
   {"terrain.collision", K::Choice, "TerrainCollision", "", "A particle whose step crosses the height field is removed, or slides along it.",
    none(), {"remove", "slide"}, A::HeightfieldTerrain, true, TF_CHOICE(terrain.collision)},
 
   {"debris.count", K::Integer, "DebrisCount", "", "Pieces lying on the ground at t = 0 (0: no debris).",
-   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(debris.count)},
+   integers(0, 10000000), {}, A::Always, true, TF_INTEGER(debris.count), {0, 10000}},
   {"debris.mass", K::Number, "DebrisMass", "kg", "Mass of a piece.",
-   openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(debris.mass)},
+   openClosed(0, 1e6), {}, A::Always, true, TF_NUMBER(debris.mass), {0.01, 10}},
   {"debris.size", K::Number, "DebrisSize", "m", "Diameter of a piece (frontal area π size²/4).",
-   openClosed(0, 100), {}, A::Always, false, TF_NUMBER(debris.size)},
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(debris.size), {0.01, 2}},
   {"debris.drag_coefficient", K::Number, "DebrisDragCoefficient", "", "C_d of the quadratic drag law.",
-   closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.dragCoefficient)},
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.dragCoefficient), {0, 2}},
   {"debris.air_density", K::Number, "DebrisAirDensity", "kg/m³", "Density of the air in the drag law.",
-   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(debris.airDensity)},
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(debris.airDensity), {0.5, 2}},
   {"debris.gravity", K::Number, "DebrisGravity", "m/s²", "Gravity g, pointing down (−z).",
-   closed(0, 1000), {}, A::Always, true, TF_NUMBER(debris.gravity)},
+   closed(0, 1000), {}, A::Always, true, TF_NUMBER(debris.gravity), {0, 20}},
   {"debris.liftoff_speed", K::Number, "DebrisLiftoffSpeed", "m/s", "Wind speed above which a resting piece lifts off.",
-   closed(0, 1e4), {}, A::Always, false, TF_NUMBER(debris.liftoffSpeed)},
+   closed(0, 1e4), {}, A::Always, true, TF_NUMBER(debris.liftoffSpeed), {0, 100}},
   {"debris.restitution", K::Number, "DebrisRestitution", "", "Ratio of the normal rebound speed to the impact speed.",
    closed(0, 1), {}, A::Always, true, TF_NUMBER(debris.restitution)},
   {"debris.friction", K::Number, "DebrisFriction", "", "Coulomb friction coefficient on the ground.",
-   closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.friction)},
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(debris.friction), {0, 1}},
   {"debris.emit_center", K::Vector3, "DebrisEmitCenter", "m", "Centre of the emission disk on the ground; not given: under the core's base.",
    kCoordinate, {}, A::Present, true,
    [](const Scene &s) { KeyValue v; v.vector = s.debris.emitCenter; v.present = !s.debris.emitAtCore; return v; },
    [](Scene &s, const KeyValue &v) { s.debris.emitCenter = v.vector; s.debris.emitAtCore = !v.present; }},
   {"debris.emit_radius", K::Number, "DebrisEmitRadius", "m", "Radius of the emission disk on the ground.",
-   openClosed(0, 1e6), {}, A::Always, false, TF_NUMBER(debris.emitRadius)},
+   openClosed(0, 1e6), {}, A::Always, true, TF_NUMBER(debris.emitRadius), {1, 1000}},
   {"debris.seed", K::Integer, "DebrisSeed", "", "Seed of the emission's random numbers.",
-   integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(debris.seed)},
+   integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(debris.seed), {0, 1000}},
 
   {"solids.source", K::Choice, "SolidsSource", "", "Rigid pieces: none, a house of planks, or the pieces of a .vtp file.",
-   none(), {"none", "house", "file"}, A::Always, false, TF_CHOICE(solids.source)},
+   none(), {"none", "house", "file"}, A::Always, true, TF_CHOICE(solids.source)},
   {"solids.file", K::String, "SolidsFile", "", "A .vtp of separate pieces (cell array PieceId, or connected components), relative to the scene file's folder.",
-   none(), {}, A::SolidsFile, false, TF_STRING(solids.file)},
+   none(), {}, A::SolidsFile, true, TF_STRING(solids.file)},
   {"solids.position", K::Vector3, "SolidsPosition", "m", "Centre of the house's floor (its foot on the ground).",
-   kCoordinate, {}, A::Always, false, TF_VECTOR(solids.position)},
+   kCoordinate, {}, A::Always, true, TF_VECTOR(solids.position)},
   {"solids.house_size", K::Vector3, "SolidsHouseSize", "m", "Width (x), depth (y) and wall height (z) of the house.",
-   openClosed(0, 1000), {}, A::Always, false, TF_VECTOR(solids.houseSize)},
+   openClosed(0, 1000), {}, A::Always, true, TF_VECTOR(solids.houseSize)},
   {"solids.plank_thickness", K::Number, "SolidsPlankThickness", "m", "Thickness of the house's planks (below half its width and depth).",
-   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankThickness)},
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankThickness), {0.01, 0.5}},
   {"solids.plank_height", K::Number, "SolidsPlankHeight", "m", "Height of a wall plank (at most the wall height).",
-   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankHeight)},
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.plankHeight), {0.05, 1}},
   {"solids.density", K::Number, "SolidsDensity", "kg/m³", "Density of the pieces (wood: 400–700).",
-   openClosed(0, 1e5), {}, A::Always, false, TF_NUMBER(solids.density)},
+   openClosed(0, 1e5), {}, A::Always, true, TF_NUMBER(solids.density), {100, 2000}},
   {"solids.drag_coefficient", K::Number, "SolidsDragCoefficient", "", "C of the per-face pressure law.",
-   closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.dragCoefficient)},
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.dragCoefficient), {0, 3}},
   {"solids.air_density", K::Number, "SolidsAirDensity", "kg/m³", "Density of the air in the pressure law.",
-   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.airDensity)},
+   openClosed(0, 100), {}, A::Always, true, TF_NUMBER(solids.airDensity), {0.5, 2}},
   {"solids.gravity", K::Number, "SolidsGravity", "m/s²", "Gravity g, pointing down (−z).",
-   closed(0, 1000), {}, A::Always, true, TF_NUMBER(solids.gravity)},
+   closed(0, 1000), {}, A::Always, true, TF_NUMBER(solids.gravity), {0, 20}},
   {"solids.joint_breaking_force", K::Number, "SolidsJointBreakingForce", "N", "A joint between two pieces breaks above this load.",
-   openClosed(0, 1e12), {}, A::Always, false, TF_NUMBER(solids.jointBreakingForce)},
+   openClosed(0, 1e12), {}, A::Always, true, TF_NUMBER(solids.jointBreakingForce), {1000, 200000}},
   {"solids.anchor_to_ground", K::Boolean, "SolidsAnchorToGround", "", "Pieces touching the ground are jointed to it.",
    none(), {}, A::Always, true, TF_BOOLEAN(solids.anchorToGround)},
   {"solids.friction", K::Number, "SolidsFriction", "", "Bullet's friction coefficient of the pieces.",
-   closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.friction)},
+   closed(0, 100), {}, A::Always, true, TF_NUMBER(solids.friction), {0, 1}},
   {"solids.restitution", K::Number, "SolidsRestitution", "", "Bullet's restitution of the pieces.",
    closed(0, 1), {}, A::Always, true, TF_NUMBER(solids.restitution)},
 };
@@ -232,6 +232,31 @@ bool SceneKey::appliesTo(const Scene &scene) const {
   case KeyApplies::Present: return get && get(scene).present;
   }
   return true;
+}
+
+KeyShownWhen SceneKey::shownWhen() const {
+  switch (applies) {
+  case KeyApplies::PlaneTerrain: return {"terrain.type", {std::int64_t(TerrainType::Plane)}, false};
+  case KeyApplies::HeightfieldTerrain:
+    return {"terrain.type", {std::int64_t(TerrainType::Heightfield)}, false};
+  case KeyApplies::SolidsFile: return {"solids.source", {std::int64_t(SolidsSource::File)}, false};
+  case KeyApplies::Always:
+  case KeyApplies::Present: break;
+  }
+  // Read and written whatever their gate, but of no use without debris or solids: the panel
+  // hides them (a piece of the Debris Seeds or Solids input uses them all the same).
+  const std::string p(path), s = section();
+  if (s == "debris" && p != "debris.count")
+    return {"debris.count", {0}, true};
+  if (s == "solids" && p != "solids.source") {
+    static const char *const house[] = {"solids.position", "solids.house_size",
+                                        "solids.plank_thickness", "solids.plank_height"};
+    for (const char *h : house)
+      if (p == h)
+        return {"solids.source", {std::int64_t(SolidsSource::House)}, false};
+    return {"solids.source", {std::int64_t(SolidsSource::None)}, true};
+  }
+  return {};
 }
 
 std::string SceneKey::format(const KeyValue &v) const {
@@ -313,6 +338,11 @@ std::string sceneKeysJson() {
     }
     if (!k.choices.empty())
       j["choices"] = k.choices;
+    if (k.slider.given())
+      j["slider"] = {{"lo", k.slider.lo}, {"hi", k.slider.hi}};
+    const KeyShownWhen shown = k.shownWhen();
+    if (shown.key)
+      j["shown_when"] = {{"key", shown.key}, {"values", shown.values}, {"unless", shown.unless}};
     const KeyValue v = k.defaultValue();
     switch (k.type) {
     case KeyType::Number: j["default"] = v.number; break;

@@ -59,6 +59,23 @@ enum class KeyApplies {
   Present             ///< only when given (debris.emit_center: absent = under the core)
 };
 
+/// The Properties panel's slider of a one-value Number or Integer key: where realistic values
+/// lie. A value outside it can still be typed; validation keeps the key's `range`. Not given
+/// (lo > hi): the slider spans `range`.
+struct KeySlider {
+  double lo = 1.0, hi = 0.0;
+  bool given() const { return lo <= hi; }
+};
+
+/// When the Properties panel shows a key's property (the plug-in's XML gets a visibility
+/// decorator from it): always (`key` null), or while the choice or integer `key` has one of
+/// `values` (`unless`: has none of them).
+struct KeyShownWhen {
+  const char *key = nullptr;
+  std::vector<std::int64_t> values;
+  bool unless = false;
+};
+
 /// A key's value, for the generic accessors (Choice: the index into `choices`).
 struct KeyValue {
   double number = 0.0;
@@ -82,6 +99,7 @@ struct SceneKey {
   bool advanced = false; ///< the property is on the panel's advanced view
   KeyValue (*get)(const Scene &) = nullptr;
   void (*set)(Scene &, const KeyValue &) = nullptr;
+  KeySlider slider{};    ///< the panel's slider (Number, Integer)
 
   /// "core" of "core.circulation"; "" for a top-level key.
   std::string section() const;
@@ -96,6 +114,10 @@ struct SceneKey {
   bool isPath() const;
   /// Whether the key belongs to `scene` (KeyApplies).
   bool appliesTo(const Scene &scene) const;
+  /// When the panel shows its property: where it applies (KeyApplies: the plane's keys with
+  /// a plane terrain, ...), and the debris keys while debris.count > 0, the solids keys while
+  /// solids.source is not "none" (the house's while it is "house").
+  KeyShownWhen shownWhen() const;
   /// The value as the messages and the documentation write it: 0.001, "local", (8, 3, 0).
   std::string format(const KeyValue &value) const;
 };

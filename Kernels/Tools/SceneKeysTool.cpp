@@ -43,18 +43,41 @@ std::string number(double v) { return tf::formatNumber(v); }
 /// label is the property's words (the unit is in the documentation).
 std::string label(const SceneKey &k) { return k.label(); }
 
-/// The documentation of a key's property: its help, its key, its range or choices.
+/// The documentation of a key's property: its unit first ("In m²/s." — the label cannot carry
+/// it, pvpython names the property by its label; the panel shows this text as the property's
+/// tooltip), its help, its key, its range (the hard limits, which validation keeps; the slider
+/// spans the realistic part of it) or choices.
 std::string documentation(const SceneKey &k) {
-  std::string text = std::string(k.help) + " Scene key: " + k.path + ".";
-  if (k.unit[0])
-    text += std::string(" Unit: ") + k.unit + ".";
+  std::string text = k.type == KeyType::Keyframes ? std::string("In s (time) and m (z, r). ")
+                     : k.unit[0]                  ? std::string("In ") + k.unit + ". "
+                                                  : std::string();
+  text += std::string(k.help) + " Scene key: " + k.path + ".";
   if (k.type == KeyType::Number || k.type == KeyType::Integer || k.type == KeyType::Vector3) {
     if (std::isfinite(k.range.lo) || std::isfinite(k.range.hi))
       text += " Allowed: " + k.range.text() + (k.type == KeyType::Vector3 ? " each" : "") + ".";
     else
       text += " Allowed: any finite value.";
+    if (k.slider.given())
+      text += " Slider: " + number(k.slider.lo) + " to " + number(k.slider.hi) + ".";
   }
   return text;
+}
+
+/// The property's visibility decorator (SceneKey::shownWhen), as Hints; "" when always shown.
+std::string decoratorHints(const SceneKey &k) {
+  const tf::KeyShownWhen shown = k.shownWhen();
+  if (!shown.key)
+    return "";
+  const SceneKey *gate = tf::findSceneKey(shown.key);
+  if (!gate || !gate->property)
+    return "";
+  std::string values;
+  for (std::int64_t v : shown.values)
+    values += (values.empty() ? "" : " ") + std::to_string(v);
+  return std::string("        <Hints>\n          <PropertyWidgetDecorator type=\"GenericDecorator\" "
+                     "mode=\"visibility\" property=\"") +
+         gate->property + "\" " + (shown.values.size() == 1 ? "value" : "values") + "=\"" +
+         values + "\"" + (shown.unless ? " inverse=\"1\"" : "") + " />\n        </Hints>\n";
 }
 
 /// Default values of the list keys, as the property's flat element list.
@@ -96,11 +119,15 @@ std::string rangeDomain(const SceneKey &k, const char *domain, int components) {
       s += (c ? " " : "") + bound(b);
     return s;
   };
+  // The slider's realistic range when the key gives one (a soft range: the panel lets any
+  // value be typed, validation keeps the key's range), else the key's range.
+  const bool slider = k.slider.given() && components == 1;
+  const double lo = slider ? k.slider.lo : k.range.lo, hi = slider ? k.slider.hi : k.range.hi;
   std::string attrs;
-  if (std::isfinite(k.range.lo))
-    attrs += " min=\"" + repeat(k.range.lo) + "\"";
-  if (std::isfinite(k.range.hi))
-    attrs += " max=\"" + repeat(k.range.hi) + "\"";
+  if (std::isfinite(lo))
+    attrs += " min=\"" + repeat(lo) + "\"";
+  if (std::isfinite(hi))
+    attrs += " max=\"" + repeat(hi) + "\"";
   if (attrs.empty())
     return "";
   return std::string("        <") + domain + " name=\"range\"" + attrs + " />\n";
@@ -111,7 +138,7 @@ std::string property(const SceneKey &k) {
   const std::string advanced = k.advanced ? " panel_visibility=\"advanced\"" : "";
   const std::string head = " name=\"" + std::string(k.property) + "\" label=\"" +
                            escape(label(k)) + "\"";
-  const std::string doc =
+  const std::string doc = decoratorHints(k) +
       "        <Documentation>" + escape(documentation(k)) + "</Documentation>\n";
   std::ostringstream x;
   switch (k.type) {
@@ -161,7 +188,7 @@ std::string property(const SceneKey &k) {
         << escape(k.label()) << " Given\" command=\"SetSceneKeyGiven\" initial_string=\""
         << k.path << "\" number_of_elements=\"1\" default_values=\"" << (v.present ? 1 : 0)
         << "\"" << advanced << ">\n        <BooleanDomain name=\"bool\" />\n"
-        << "        <Documentation>Whether " << k.path << " is given (off: "
+        << decoratorHints(k) << "        <Documentation>Whether " << k.path << " is given (off: "
         << escape("the default, see " + std::string(k.property)) << ").</Documentation>\n"
         << "      </IntVectorProperty>\n";
     break;

@@ -3,11 +3,22 @@ engine's table of scene keys (Kernels/Scene/SceneKeys.cpp), as twisterforge-keys
 
 1. every key but `version` has its property on the Tornado, and every property of the Tornado
    is a key's or one of the few that are not scene keys (the file names, the preset, inputs);
-2. each property's default, range domain, choices and help are the key's;
+2. each property's default, range domain (the key's slider where it has one, else its range),
+   choices and help are the key's; the help starts with the unit ("In m²/s.");
+   a slider holds the default and every shipped scene's value, lies within the key's range
+   (validation keeps the hard limits) and is no wider than 1000 × the largest value in use;
+5. the calm panel: the properties a first user needs (core points, circulation, profile preset
+   and keyframes, particles per step, frames; the scene file and Save Scene) are on the default
+   view, every other is advanced; a key that only applies sometimes is hidden otherwise by a
+   visibility decorator (the plane's keys with a plane terrain, the height field's with a
+   height field, the debris settings while Debris Count > 0, the solids settings unless Solids
+   Source is none, the house's with a house, Solids File with a file); the keyframe table's
+   columns are labelled time, z, r;
 3. the menu's Tornado (default properties) is Data/scenes/default.json, value for value (the
    scene in effect is in the Core's field data "Scene");
 4. Documentation/scene-file.md holds the table as twisterforge-keys writes it now.
 """
+import glob
 import json
 import math
 import os
@@ -29,7 +40,7 @@ keys = table["keys"]
 
 # Properties that are no scene key: where the scene comes from and goes to, the preset that
 # replaces the keyframes, the inputs, the frame times.
-NOT_KEYS = {"SceneFile", "SaveSceneFile", "SaveScene", "FunnelProfilePreset",
+NOT_KEYS = {"SceneFile", "SceneFileJson", "SaveSceneFile", "SaveScene", "FunnelProfilePreset",
             "FunnelPresetHeight", "FunnelPresetBaseRadius", "Terrain", "Solids", "DebrisSeeds",
             "TimestepValues"}
 INT_MAX = 2 ** 31 - 1
@@ -82,7 +93,9 @@ for k in keys:
               "%s: default %r, the key's is %r" % (label, got, want))
     if k["type"] in ("number", "integer", "vector3"):
         domain = p.GetDomain("range")
-        r = k["range"]
+        r = dict(k["range"])
+        if "slider" in k:  # the slider's realistic range is the domain; the hard one validates
+            r["lo"], r["hi"] = k["slider"]["lo"], k["slider"]["hi"]
         clip = (lambda b: max(-INT_MAX - 1, min(INT_MAX, b))) if k["type"] == "integer" else (lambda b: b)
         for i in range(len(want)):
             for side, bound in (("min", r["lo"]), ("max", r["hi"])):
@@ -107,8 +120,118 @@ for k in keys:
     text = " ".join(doc.GetDescription().split()) if doc else ""
     check(k["help"] in text and k["key"] in text,
           "%s: its help does not say %r (and its key): %r" % (label, k["help"], text))
+    unit = ("In s (time) and m (z, r)." if k["type"] == "keyframes"
+            else "In %s." % k["unit"] if k["unit"] else None)
+    check(unit is None or text.startswith(unit),
+          "%s: its help does not start with its unit %r: %r" % (label, unit, text[:60]))
+    if k["type"] in ("number", "integer", "vector3"):
+        bounded = k["range"]["lo"] is not None or k["range"]["hi"] is not None
+        hard = k["range"]["text"] if bounded else "any finite value"
+        check(hard in text, "%s: its help does not give the hard range %s" % (label, hard))
     check(sm(name).GetXMLLabel() == k["label"],
           "%s: label %r, the key's is %r" % (label, sm(name).GetXMLLabel(), k["label"]))
+
+# 2b. Sliders: realistic, within the hard range, holding every value in use.
+scene_docs = [tftest.load_scene(f) for f in
+              sorted(glob.glob(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "*.json")))]
+
+
+def values_in_use(k):
+    section, _, name = k["key"].rpartition(".")
+    used = [k["default"]]
+    for doc in scene_docs:
+        value = doc.get(section, {}).get(name) if section else None
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            used.append(value)
+    return used
+
+
+for k in keys:
+    if k["type"] not in ("number", "integer") or k["property"] is None:
+        continue
+    label = "%s (%s)" % (k["property"], k["key"])
+    domain = sm(k["property"]).GetDomain("range")
+    if domain is None or not (domain.GetMinimumExists(0) and domain.GetMaximumExists(0)):
+        continue
+    lo, hi = float(domain.GetMinimum(0)), float(domain.GetMaximum(0))
+    used = values_in_use(k)
+    check(all(lo <= v <= hi for v in used), "%s: the slider [%g, %g] misses a value in use: %r"
+          % (label, lo, hi, used))
+    largest = max([abs(v) for v in used if v] or [1.0])
+    check(hi - lo <= 1000 * largest, "%s: the slider [%g, %g] is over 1000 times the largest "
+          "value in use (%g): pinned at one end" % (label, lo, hi, largest))
+    r = k["range"]
+    inside = ((r["lo"] is None or (lo > r["lo"] if r["lo_open"] else lo >= r["lo"]))
+              and (r["hi"] is None or (hi < r["hi"] if r["hi_open"] else hi <= r["hi"])))
+    check(inside, "%s: the slider [%g, %g] leaves the key's range %s" % (label, lo, hi, r["text"]))
+
+# 5. The calm panel: advanced flags, visibility decorators, the keyframe table's columns.
+VISIBLE = {"CorePoints", "CoreCirculation", "FunnelKeyframes", "FunnelProfilePreset",
+           "FunnelPresetHeight", "FunnelPresetBaseRadius", "ParticlesPerStep", "TimeFrames",
+           "SceneFile", "SaveSceneFile", "SaveScene"}
+for name in sorted(names):
+    p = sm(name)
+    if p.GetInformationOnly() or name in ("Terrain", "Solids", "DebrisSeeds"):
+        continue
+    visibility = p.GetPanelVisibility() or "default"
+    want = "default" if name in VISIBLE else "advanced"
+    check(visibility == want, "%s: panel visibility %r, expected %r" % (name, visibility, want))
+
+
+def decorators(name):
+    hints = sm(name).GetHints()
+    found = []
+    for i in range(hints.GetNumberOfNestedElements() if hints else 0):
+        e = hints.GetNestedElement(i)
+        if e.GetName() == "PropertyWidgetDecorator":
+            found.append((e.GetAttribute("type"), e.GetAttribute("mode"), e.GetAttribute("property"),
+                          (e.GetAttribute("value") or e.GetAttribute("values") or "").split(),
+                          e.GetAttribute("inverse") == "1"))
+    return found
+
+
+by_key = {k["key"]: k for k in keys}
+
+
+def choice(key, text):
+    return str(by_key[key]["choices"].index(text))
+
+
+HOUSE = {"solids.position", "solids.house_size", "solids.plank_thickness", "solids.plank_height"}
+for k in keys:
+    if k["property"] is None:
+        continue
+    key = k["key"]
+    if k["applies"] == "plane_terrain":
+        want = [("TerrainType", [choice("terrain.type", "plane")], False)]
+    elif k["applies"] == "heightfield_terrain":
+        want = [("TerrainType", [choice("terrain.type", "heightfield")], False)]
+    elif k["applies"] == "solids_file":
+        want = [("SolidsSource", [choice("solids.source", "file")], False)]
+    elif key.startswith("debris.") and key != "debris.count":
+        want = [("DebrisCount", ["0"], True)]
+    elif key in HOUSE:
+        want = [("SolidsSource", [choice("solids.source", "house")], False)]
+    elif key.startswith("solids.") and key != "solids.source":
+        want = [("SolidsSource", [choice("solids.source", "none")], True)]
+    else:
+        want = []
+    props = [k["property"]] + ([k["property"] + "Given"] if k["applies"] == "present" else [])
+    for name in props:
+        got = [(prop, values, inverse) for kind, mode, prop, values, inverse in decorators(name)
+               if kind == "GenericDecorator" and mode == "visibility"]
+        check(got == want, "%s (%s): visibility decorators %r, expected %r" % (name, key, got, want))
+
+labels = {}
+hints = sm("FunnelKeyframes").GetHints()
+show = hints.FindNestedElementByName("ShowComponentLabels") if hints else None
+for i in range(show.GetNumberOfNestedElements() if show else 0):
+    e = show.GetNestedElement(i)
+    labels[int(e.GetAttribute("component"))] = e.GetAttribute("label")
+check(labels == {0: "time", 1: "z", 2: "r"}, "FunnelKeyframes: column labels %r" % labels)
+check(sm("FunnelKeyframes").GetRepeatable() and
+      sm("FunnelKeyframes").GetNumberOfElementsPerCommand() == 3,
+      "FunnelKeyframes: not a table of 3 columns")
 
 # 3. The menu's Tornado is Data/scenes/default.json.
 t.UpdatePipeline(0.0)
