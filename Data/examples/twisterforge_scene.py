@@ -4,15 +4,17 @@
     import twisterforge_scene as tfs
     t = Tornado()
     tfs.apply_scene(t, "Data/scenes/hourglass.json")   # the scene's keys -> the properties
+    # (the same as t.SceneFile = "Data/scenes/hourglass.json", or OpenDataFile(...) for a new one)
     t.CoreCirculation = 30000.0                            # ... edit them in the panel or here
     tfs.save_scene(t, "my_tornado.json")               # the properties -> a scene file
     tfs.preset_to_keyframes(t, "wedge", 900.0, 350.0)  # start the Keyframes table from a preset
 
-apply_scene() clears Scene File and sets every property from a scene file (a missing key takes
-the property's default, as in the file format), so the tornado is then edited in the
-Properties panel. The scene key <-> property names are read from the Tornado's own properties
-(key_properties), which the plug-in generates from the engine's key table; the table is in
-Documentation/scene-file.md.
+apply_scene() loads a scene file (or a parsed scene) into the properties, as choosing it as the
+Scene File does (File > Open on a scene .json or OpenDataFile("scene.json") does it for a new
+Tornado): every property takes the file's value (a missing key its default, as in the file
+format), and the tornado is then edited in the Properties panel or here. key_properties() gives
+the scene key <-> property names, read from the Tornado's own properties, which the plug-in
+generates from the engine's key table; the table is in Documentation/scene-file.md.
 """
 import json
 import os
@@ -49,40 +51,37 @@ def _value(key, value, folder):
 
 
 def apply_scene(proxy, scene):
-    """Sets the Tornado `proxy`'s properties from `scene` (a path or a parsed scene dict) and
-    clears its Scene File; a key the scene leaves out takes its property's default, as in the
-    file format. A key that the Tornado has no property for raises ValueError naming it (the
-    source itself validates the values, with messages naming key and property)."""
-    folder = os.getcwd()
-    if not isinstance(scene, dict):
-        folder = os.path.dirname(os.path.abspath(scene))
-        with open(scene) as f:
-            scene = json.load(f)
-    mapping = key_properties(proxy)
-    settings = {}
-    for section, values in scene.items():
-        if section == "version":
-            continue
-        members = values.items() if isinstance(values, dict) else [(None, values)]
-        if not isinstance(values, dict) and section not in mapping:
-            raise ValueError("scene: \"%s\" must be an object" % section)
-        for member, value in members:
-            key = section if member is None else section + "." + member
-            if key not in mapping:
-                raise ValueError("scene: unknown key \"%s\" (no property of the Tornado)" % key)
-            settings[mapping[key]] = _value(key, value, folder)
-            if proxy.GetProperty(mapping[key] + "Given") is not None:
-                settings[mapping[key] + "Given"] = 1
-    proxy.SceneFile = ""
-    if proxy.GetProperty("FunnelProfilePreset") is not None:
-        proxy.FunnelProfilePreset = "keyframes"
-    names = set(mapping.values())
-    names |= {n + "Given" for n in mapping.values() if proxy.GetProperty(n + "Given") is not None}
-    for name in sorted(names):
-        if name in settings:
-            proxy.SetPropertyWithName(name, settings[name])
-        else:
-            proxy.GetProperty(name).SMProperty.ResetToDefault()
+    """Loads `scene` (a path, or a parsed scene dict) into the Tornado `proxy`'s properties, as
+    choosing it as the Scene File does (File > Open does it for a new Tornado): every property
+    takes the file's value, a key the scene leaves out its default, Funnel Profile Preset goes
+    back to the Keyframes table. A path stays the Scene File; a dict's relative file paths are
+    taken relative to the current folder and the Scene File is left empty. Raises ValueError
+    when the scene cannot be loaded (the source's error names the key and the allowed range)."""
+    import tempfile
+    path, scratch = None, None
+    if isinstance(scene, dict):
+        scene = json.loads(json.dumps(scene))
+        for section, member in (("terrain", "file"), ("solids", "file")):
+            value = scene.get(section, {}).get(member) if isinstance(scene.get(section), dict) else None
+            if value:
+                scene[section][member] = _value(section + "." + member, value, os.getcwd())
+        scratch = tempfile.mkdtemp(prefix="twisterforge-")
+        path = os.path.join(scratch, "scene.json")
+        with open(path, "w") as f:
+            json.dump(scene, f)
+    else:
+        path = os.path.abspath(scene)
+    proxy.SceneFile = ""  # so that choosing the same file again loads it again
+    proxy.SceneFile = path
+    proxy.UpdatePropertyInformation()
+    loaded = proxy.GetProperty("SceneFileJson").GetData()
+    if scratch:
+        proxy.SceneFile = ""
+        os.remove(path)
+        os.rmdir(scratch)
+    if not loaded:
+        raise ValueError("scene: %s cannot be loaded (see the Tornado's error)"
+                         % ("the scene" if scratch else path))
     return proxy
 
 

@@ -2,9 +2,17 @@
 Documentation with short_help, long_help and a body, and every property (information-only
 ones aside) has a non-empty Documentation; every property of the Tornado is in a property
 group, and a property whose help names a scene key ("core.circulation: ...") names one the
-scene-file reference documents."""
+scene-file reference documents.
+
+The calm panel and scene files, in the XML: each scene key's property is advanced exactly when
+the key table says so, a key shown only sometimes (the table's shown_when) has its visibility
+decorator on the gating key's property, every decorator names a property of its proxy, the
+keyframe table's columns are labelled time, z, r, and the Tornado opens scene files (a reader
+factory for .json, Scene File as its file name, the initialization helper that loads it)."""
 import os
+import json
 import re
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
@@ -41,4 +49,50 @@ for proxy in proxies:
             check("`%s`" % key.group(1) in reference,
                   "%s.%s: its help names %s, which scene-file.md does not document"
                   % (name, pname, key.group(1)))
+
+# The calm panel and scene files.
+KEYS = os.environ.get("TWISTERFORGE_KEYS",
+                      os.path.join(tftest.BUILD_DIR, "bin", "twisterforge-keys"))
+table = json.loads(subprocess.run([KEYS, "json"], check=True, capture_output=True,
+                                  text=True).stdout)["keys"]
+tornado = [p for p in proxies if p.get("name") == "Tornado"][0]
+elements = {e.get("name"): e for e in tornado if e.tag in PROPERTY_TAGS}
+by_key = {k["key"]: k for k in table}
+for k in table:
+    if k["property"] is None or k["property"] not in elements:
+        continue
+    e = elements[k["property"]]
+    advanced = e.get("panel_visibility") == "advanced"
+    check(advanced == k["advanced"], "Tornado.%s: advanced %s, the key table says %s"
+          % (k["property"], advanced, k["advanced"]))
+    decorators = [(d.get("type"), d.get("mode"), d.get("property"),
+                   (d.get("value") or d.get("values") or "").split(), d.get("inverse") == "1")
+                  for d in e.findall("./Hints/PropertyWidgetDecorator")]
+    shown = k.get("shown_when")
+    want = [] if not shown else [("GenericDecorator", "visibility",
+                                  by_key[shown["key"]]["property"],
+                                  [str(v) for v in shown["values"]], shown["unless"])]
+    check(decorators == want, "Tornado.%s (%s): decorators %r, expected %r"
+          % (k["property"], k["key"], decorators, want))
+for gate in ("terrain.type", "debris.count", "solids.source"):
+    check(any(k.get("shown_when", {}).get("key") == gate for k in table),
+          "no key is shown depending on %s" % gate)
+for proxy in proxies:
+    names = {e.get("name") for e in proxy if e.tag in PROPERTY_TAGS}
+    for d in proxy.iter("PropertyWidgetDecorator"):
+        if d.get("property"):
+            check(d.get("property") in names, "%s: a decorator names %s, no property of it"
+                  % (proxy.get("name"), d.get("property")))
+labels = {c.get("component"): c.get("label") for c in
+          elements["FunnelKeyframes"].findall("./Hints/ShowComponentLabels/ComponentLabel")}
+check(labels == {"0": "time", "1": "z", "2": "r"}, "FunnelKeyframes: column labels %r" % labels)
+reader = tornado.find("./Hints/ReaderFactory")
+check(reader is not None and "json" in (reader.get("extensions") or "").split(),
+      "Tornado: no reader factory for .json")
+default_file = tornado.find("./Hints/DefaultFileNameProperty")
+check(default_file is not None and default_file.get("name") == "SceneFile",
+      "Tornado: the file name of File > Open is not Scene File")
+helper = tornado.find("./Hints/InitializationHelper")
+check(helper is not None and helper.get("class") == "vtkSMTornadoSceneHelper",
+      "Tornado: no initialization helper to load the scene file into the properties")
 tftest.finish()

@@ -8,9 +8,10 @@
    segments, two profile keyframes, a free top, the other swirl and emit modes) saved and read
    back as a Scene File gives the same frame bit for bit, and the saved file carries the
    properties' values under the scene keys.
-3. Scene file -> properties (Data/examples/twisterforge_scene.apply_scene, the key <-> property
-   table of Documentation/scene-file.md): a Tornado whose properties are set from a scene gives
-   the frame of the same scene as Scene File, bit for bit, and saves to the same keys.
+3. Scene file -> properties (Data/examples/twisterforge_scene.apply_scene on a Tornado made
+   from properties, and on a parsed scene): a Tornado whose properties are loaded from a scene
+   gives the frame of a Tornado created with that Scene File, bit for bit, and saves to the
+   same keys.
 4. Errors: saving with no file, into a folder that does not exist, or with an invalid property
    (CoreCirculation = 0) reports an error naming SaveSceneFile / the property and leaves an existing
    file as it was; setting SaveSceneFile does not modify the source (no recomputation).
@@ -166,7 +167,8 @@ def scene_into_properties(scene_path):
     SetActiveSource(None)
     b = tfs.apply_scene(Tornado(), scene_path)
     errors = tftest.ErrorCapture(b)
-    check(b.SceneFile in ("", None), "%s: Scene File still set" % label)
+    check(os.path.abspath(b.SceneFile) == os.path.abspath(scene_path),
+          "%s: Scene File is %r, not the scene loaded" % (label, b.SceneFile))
     same(frame_data(b, FRAME), frame_data(a, FRAME), label)
     saved_a = os.path.join(tftest.OUTPUT_DIR, "from_file_" + os.path.basename(scene_path))
     saved_b = os.path.join(tftest.OUTPUT_DIR, "from_properties_" + os.path.basename(scene_path))
@@ -182,7 +184,31 @@ def scene_into_properties(scene_path):
     Delete(a)
 
 
+def parsed_scene_into_properties():
+    """apply_scene on a parsed scene (a dict): the properties and the frame of the file's."""
+    sys.path.insert(0, os.path.join(tftest.SOURCE_DIR, "Data", "examples"))
+    import twisterforge_scene as tfs
+    path = os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "curved_dynamic.json")
+    SetActiveSource(None)
+    a = Tornado(SceneFile=path)
+    b = tfs.apply_scene(Tornado(CoreCirculation=1234.0), tftest.load_scene(path))
+    errors = tftest.ErrorCapture(b)
+    check(b.SceneFile in ("", None), "a parsed scene: Scene File left set to %r" % b.SceneFile)
+    check(b.CoreCirculation == a.CoreCirculation,
+          "a parsed scene: circulation %r, the file's %r" % (b.CoreCirculation, a.CoreCirculation))
+    same(frame_data(b, FRAME), frame_data(a, FRAME), "a parsed scene into the properties")
+    check(not errors.errors, "a parsed scene: errors:\n%s" % errors.text())
+    try:
+        tfs.apply_scene(b, {"core": {"no_such_key": 1}})
+        check(False, "a scene with an unknown key was applied without an error")
+    except ValueError:
+        pass
+    Delete(b)
+    Delete(a)
+
+
 round_trip(tftest.DEFAULT_SCENE)
+parsed_scene_into_properties()
 # Every shipped scene goes into the properties (the key -> property mapping read from the
 # Tornado's generated properties) and gives the same frame and the same saved scene.
 for path in sorted(glob.glob(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "*.json"))):
