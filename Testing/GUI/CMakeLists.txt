@@ -27,3 +27,16 @@ set_tests_properties(GUI.ProfilePresetMacro PROPERTIES
   TIMEOUT 500
   ENVIRONMENT
     "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.ProfilePresetMacro")
+
+# Scene files open like data and the calm panel, in the real GUI (ParaView's test-script
+# format): File > Open on a scene .json shows its values in the panel, a Scene File changed in
+# the panel is loaded on Apply, advanced and inapplicable settings are hidden.
+add_test(NAME GUI.OpenScene
+  COMMAND "${TWISTERFORGE_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiOpenScene.py"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties(GUI.OpenScene PROPERTIES
+  RESOURCE_LOCK xvfb
+  LABELS "gui"
+  TIMEOUT 500
+  ENVIRONMENT
+    "PYTHONDONTWRITEBYTECODE=1;TWISTERFORGE_PLUGIN=$<TARGET_FILE:TwisterForge>;TWISTERFORGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TWISTERFORGE_OUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/GUI.OpenScene")
