@@ -133,8 +133,11 @@ session = servermanager.ActiveConnection.Session
 readers = factory.GetReaders(tftest.DEFAULT_SCENE, session)
 names = [readers.GetString(i) for i in range(1, readers.GetNumberOfStrings(), 3)] if readers else []
 check("Tornado" in names, "the reader factory does not offer the Tornado for a .json: %r" % names)
-check(factory.CanReadFile(tftest.DEFAULT_SCENE, session) and factory.GetReaderName() == "Tornado",
-      "the reader factory picks %r for a scene file" % factory.GetReaderName())
+if names == ["Tornado"]:  # this ParaView has no other .json reader: File > Open goes straight to it
+    check(factory.CanReadFile(tftest.DEFAULT_SCENE, session) and factory.GetReaderName() == "Tornado",
+          "the reader factory picks %r for a scene file" % factory.GetReaderName())
+else:  # another reader claims .json too: the GUI asks which one (user guide, Scene files)
+    print("note: other readers of .json: %r" % names)
 
 # 2. Every shipped scene, both ways of opening it, saved back.
 for path in SCENES:

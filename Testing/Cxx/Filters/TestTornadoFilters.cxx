@@ -278,6 +278,43 @@ TEST(TornadoSource, BadPropertyIsAnErrorAndEmpty) {
   EXPECT_GT(vtkPolyData::SafeDownCast(source->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
 }
 
+// A scene file is loaded INTO the properties, never in their place: SetSceneFile gives every
+// key the file's value (wedge.json: circulation 80000, 64 segments), an edit afterwards is in
+// effect (the Core's Scene, Save's document); SetSceneFileName (ParaView's property: the
+// server-manager layer copies the values) leaves the properties as they are and offers the
+// file's scene; a file that cannot be loaded is an error naming it, with empty outputs, until
+// the name is cleared.
+TEST(TornadoSource, SceneFileLoadsIntoTheProperties) {
+  const std::string wedge = std::string(TWISTERFORGE_SOURCE_DIR) + "/Data/scenes/wedge.json";
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(wedge.c_str());
+  EXPECT_EQ(source->GetSceneNumber("core.circulation"), 80000.0);
+  EXPECT_EQ(source->GetSceneInteger("core.segments"), 64);
+  source->SetSceneNumber("core.circulation", 12345.0);
+  const tf::Scene saved = tf::parseScene(source->GetSceneAsJson());
+  EXPECT_EQ(saved.core.circulation, 12345.0);
+  EXPECT_EQ(saved.core.points, tf::loadSceneFile(wedge).core.points);
+
+  vtkNew<vtkTornadoSource> named;
+  named->SetSceneFileName(wedge.c_str());
+  EXPECT_EQ(named->GetSceneNumber("core.circulation"), tf::defaultScene().core.circulation);
+  EXPECT_EQ(tf::parseScene(named->GetSceneFileJson()).core.circulation, 80000.0);
+
+  const std::string bad = std::string(TWISTERFORGE_SOURCE_DIR) +
+                          "/Testing/Data/scenes/bad_truncated.json";
+  vtkNew<ErrorCounter> errors;
+  named->AddObserver(vtkCommand::ErrorEvent, errors);
+  named->SetSceneFileName(bad.c_str());
+  named->Update();
+  EXPECT_GE(errors->count, 1);
+  EXPECT_NE(errors->last.find("bad_truncated.json"), std::string::npos) << errors->last;
+  EXPECT_EQ(vtkPolyData::SafeDownCast(named->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+  EXPECT_STREQ(named->GetSceneFileJson(), "");
+  named->SetSceneFileName("");
+  named->Update();
+  EXPECT_GT(vtkPolyData::SafeDownCast(named->GetOutputDataObject(0))->GetNumberOfPoints(), 0);
+}
+
 // The Terrain input: a 2D image with an elevation array becomes the TIN on output
 // port 5 (Elevation = z, unit Normals), the core's base sits on it; a missing array and a plane
 // terrain type behave as documented.
