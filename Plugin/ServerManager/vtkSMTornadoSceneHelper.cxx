@@ -11,6 +11,7 @@
 #include <vtkSMProperty.h>
 #include <vtkSMPropertyHelper.h>
 #include <vtkSMProxy.h>
+#include <vtkSMSourceProxy.h>
 #include <vtkWeakPointer.h>
 
 #include <string>
@@ -32,6 +33,14 @@ std::string sceneFileOf(vtkSMProxy *proxy) {
   return name ? name : "";
 }
 
+/// Pushes the loaded properties and updates the pipeline information (the time steps of the
+/// file's frames), so that what is read back right away is the file's.
+void pushLoaded(vtkSMProxy *proxy) {
+  proxy->UpdateVTKObjects();
+  if (vtkSMSourceProxy *source = vtkSMSourceProxy::SafeDownCast(proxy))
+    source->UpdatePipelineInformation();
+}
+
 /// After every push of the proxy: a Scene File other than the one last loaded is loaded into
 /// the properties, which are then pushed (this handler runs again, and finds nothing to do).
 void onUpdate(vtkObject *, unsigned long, void *clientData, void *) {
@@ -44,7 +53,7 @@ void onUpdate(vtkObject *, unsigned long, void *clientData, void *) {
     return;
   watch->loaded = name;
   if (vtkSMTornadoSceneHelper::LoadSceneIntoProperties(proxy, 0))
-    proxy->UpdateVTKObjects();
+    pushLoaded(proxy);
 }
 
 void deleteWatch(void *clientData) { delete static_cast<Watch *>(clientData); }
@@ -124,7 +133,9 @@ void vtkSMTornadoSceneHelper::PostInitializeProxy(vtkSMProxy *proxy, vtkPVXMLEle
                                                   vtkMTimeType initializationTimeStamp) {
   if (!proxy)
     return;
-  LoadSceneIntoProperties(proxy, initializationTimeStamp);
+  // Pushed at once: the controller updates the pipeline information (the time steps) next.
+  if (LoadSceneIntoProperties(proxy, initializationTimeStamp))
+    proxy->UpdateVTKObjects();
   // Watch the proxy for a Scene File changed later (its lifetime: the proxy's).
   Watch *watch = new Watch{proxy, sceneFileOf(proxy)};
   vtkNew<vtkCallbackCommand> callback;

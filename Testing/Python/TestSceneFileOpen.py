@@ -149,6 +149,9 @@ for path in SCENES:
         proxy = OpenDataFile(path) if how == "OpenDataFile" else Tornado(SceneFile=path)
         errors = tftest.ErrorCapture(proxy)
         check(proxy.GetXMLName() == "Tornado", "%s: %s made a %s" % (label, how, proxy.GetXMLName()))
+        check(len(proxy.TimestepValues) == expected["time.frames"],
+              "%s, %s: %d time steps at once, the file has %d frames"
+              % (label, how, len(proxy.TimestepValues), expected["time.frames"]))
         diff = differences(property_values(proxy), expected)
         check(not diff, "%s, %s: the properties are not the file's:\n  %s" % (label, how,
                                                                              "\n  ".join(diff)))
@@ -174,7 +177,12 @@ check(values["core.circulation"] == 12345.0 and values["time.frames"] == 7,
       % (values["core.circulation"], values["time.frames"]))
 check(values["core.points"] == want["core.points"] and values["core.wind"] == want["core.wind"],
       "the other properties are not the file's: %r" % values["core.points"])
+check(len(t.TimestepValues) == 7, "TimeFrames=7 at creation: %d time steps"
+      % len(t.TimestepValues))
 t.SceneFile = hourglass
+check(len(t.TimestepValues) == 150,
+      "a Scene File chosen later: %d time steps at once, hourglass.json has 150"
+      % len(t.TimestepValues))
 diff = differences(property_values(t), normalized(tftest.load_scene(hourglass),
                                                   os.path.dirname(hourglass)))
 check(not diff, "a Scene File chosen later is not loaded into the properties:\n  "
