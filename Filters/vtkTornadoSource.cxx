@@ -265,13 +265,12 @@ int vtkTornadoSource::GetNumberOfCorePoints() const {
 
 // ---- The scene file: loaded into the properties, never in their place --------------------------
 
-bool vtkTornadoSource::LoadSceneFile(tf::Scene &scene) {
+bool vtkTornadoSource::LoadSceneFile(tf::Scene &scene, std::string &error) const {
   try {
     scene = tfvtk::LoadScene(this->SceneFile);
-    this->SceneFileError.clear();
     return true;
   } catch (const tf::Error &e) {
-    this->SceneFileError = e.what();
+    error = e.what();
   }
   return false;
 }
@@ -284,7 +283,7 @@ void vtkTornadoSource::SetSceneFileName(const char *path) {
   const std::string before = this->SceneFileError;
   this->SceneFileError.clear();
   tf::Scene scene;
-  if (!name.empty() && !this->LoadSceneFile(scene))
+  if (!name.empty() && !this->LoadSceneFile(scene, this->SceneFileError))
     vtkErrorMacro(<< this->SceneFileError);
   // The name alone does not change the tornado (the properties do); whether the file loads
   // does (an error empties the outputs).
@@ -300,7 +299,7 @@ void vtkTornadoSource::SetSceneFile(const char *path) {
   this->SceneFileError.clear();
   tf::Scene scene;
   if (!name.empty()) {
-    if (this->LoadSceneFile(scene)) {
+    if (this->LoadSceneFile(scene, this->SceneFileError)) {
       *this->Properties = scene;
       this->FunnelProfilePreset = 0;
     } else {
@@ -315,9 +314,11 @@ const char *vtkTornadoSource::GetSceneFileJson() {
   if (this->SceneFile.empty())
     return this->SceneFileJson.c_str();
   // No error message here: ParaView pulls this on every pipeline-information update; the
-  // error is reported by SetSceneFileName and by every update (CurrentScene).
+  // error is reported by SetSceneFileName and by every update (CurrentScene). Nor does the
+  // file read now change whether the source is in error: that follows the name's setting.
   tf::Scene scene;
-  if (!this->LoadSceneFile(scene))
+  std::string error;
+  if (!this->LoadSceneFile(scene, error))
     return this->SceneFileJson.c_str();
   // The file paths it names, resolved against its folder, in their shortest form.
   for (const tf::SceneKey &key : tf::sceneKeys())
@@ -330,8 +331,8 @@ const char *vtkTornadoSource::GetSceneFileJson() {
     }
   try {
     this->SceneFileJson = tf::sceneToJson(scene);
-  } catch (const tf::Error &e) {
-    this->SceneFileError = e.what();
+  } catch (const tf::Error &) {
+    this->SceneFileJson.clear();
   }
   return this->SceneFileJson.c_str();
 }

@@ -196,8 +196,8 @@ protected:
   std::string SceneFile;
   std::string SceneFileError; // why SceneFile could not be loaded (empty: it loads, or none)
   std::string SceneFileJson;  // GetSceneFileJson's result
-  /// Loads SceneFile; `scene` gets the file's scene, or SceneFileError the message.
-  bool LoadSceneFile(tf::Scene &scene);
+  /// Loads SceneFile into `scene`; false (and `error`) when it cannot be loaded.
+  bool LoadSceneFile(tf::Scene &scene, std::string &error) const;
   /// The scene the properties describe (core points and keyframes included).
   std::unique_ptr<tf::Scene> Properties;
 
