@@ -37,8 +37,9 @@ list(APPEND _tf_ui_sources ${_tf_autostart_sources} ${_tf_action_sources})
 paraview_add_plugin(TwisterForge
   REQUIRED_ON_CLIENT
   VERSION "${PROJECT_VERSION}"
-  MODULES TwisterForge::Filters
+  MODULES TwisterForge::Filters TwisterForge::ServerManager
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
+               "${CMAKE_CURRENT_SOURCE_DIR}/ServerManager/vtk.module"
   SERVER_MANAGER_XML "${_tf_xml}"
   UI_INTERFACES ${_tf_ui_interfaces}
   SOURCES ${_tf_ui_sources})

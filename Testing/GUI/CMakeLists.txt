@@ -28,3 +28,7 @@ twisterforge_gui_test(ApplyLook "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_appl
 # The toolbar action Apply Profile Preset fills the Keyframes table with the picked preset.
 twisterforge_gui_test(ProfilePresetAction "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py"
                       gui_preset_script.py)
+# Scene files open like data and the calm panel, in the real GUI (ParaView's test-script
+# format): File > Open on a scene .json shows its values in the panel, a Scene File changed in
+# the panel is loaded on Apply, advanced and inapplicable settings are hidden.
+twisterforge_gui_test(OpenScene "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiOpenScene.py")
