@@ -79,7 +79,7 @@ const std::vector<SceneKey> kKeys = {
   {"core.self_advection", K::Boolean, "CoreSelfAdvection", "", "The core moves by the velocity it induces on itself; off: a static core that only drifts with the wind.",
    none(), {}, A::Always, true, TF_BOOLEAN(core.selfAdvection)},
   {"core.wind", K::Vector3, "CoreWind", "m/s", "The ambient wind that carries the whole tornado (core, air, debris, solids): [x, y, z], or a list of keyframes {time, wind} blended in time like the profiles (the Core Wind Keyframes table).",
-   closed(-1000, 1000), {}, A::Always, true, TF_VECTOR(core.wind), {-50, 50}},
+   closed(-1000, 1000), {}, A::Always, true, TF_VECTOR(core.wind)},
   {"core.base", K::Choice, "CoreBase", "", "Where the core's base is: on the ground (put onto the ground or terrain below it and kept there) or aloft (a funnel cloud that has not touched down).",
    none(), {"ground", "aloft"}, A::Always, true, TF_CHOICE(core.base)},
   {"core.top", K::Choice, "CoreTop", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",

@@ -86,12 +86,23 @@ for proxy in proxies:
 labels = {c.get("component"): c.get("label") for c in
           elements["FunnelKeyframes"].findall("./Hints/ShowComponentLabels/ComponentLabel")}
 check(labels == {"0": "time", "1": "z", "2": "r"}, "FunnelKeyframes: column labels %r" % labels)
-reader = tornado.find("./Hints/ReaderFactory")
+# File > Open: the TornadoScene proxy, a Tornado (inherited properties) with the reader
+# factory; the Tornado itself has none (ParaView leaves a proxy with one out of Sources).
+check(tornado.find("./Hints/ReaderFactory") is None,
+      "Tornado: a reader factory hint takes it out of the Sources menu")
+scene_readers = [p for p in proxies if p.get("name") == "TornadoScene"]
+check(len(scene_readers) == 1, "no TornadoScene proxy (File > Open on a scene .json)")
+scene_reader = scene_readers[0] if scene_readers else tornado
+check(scene_reader.get("base_proxyname") == "Tornado" and scene_reader.get("class") == tornado.get("class"),
+      "TornadoScene: not a Tornado (base_proxyname, class)")
+reader = scene_reader.find("./Hints/ReaderFactory")
 check(reader is not None and "json" in (reader.get("extensions") or "").split(),
-      "Tornado: no reader factory for .json")
-default_file = tornado.find("./Hints/DefaultFileNameProperty")
+      "TornadoScene: no reader factory for .json")
+default_file = scene_reader.find("./Hints/DefaultFileNameProperty")
 check(default_file is not None and default_file.get("name") == "SceneFile",
-      "Tornado: the file name of File > Open is not Scene File")
+      "TornadoScene: the file name of File > Open is not Scene File")
+check(scene_reader.find("./Hints/InitializationHelper") is not None,
+      "TornadoScene: no initialization helper to load the scene file into the properties")
 helper = tornado.find("./Hints/InitializationHelper")
 check(helper is not None and helper.get("class") == "vtkSMTornadoSceneHelper",
       "Tornado: no initialization helper to load the scene file into the properties")

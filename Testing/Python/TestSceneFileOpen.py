@@ -132,9 +132,9 @@ factory = servermanager.vtkSMProxyManager.GetProxyManager().GetReaderFactory()
 session = servermanager.ActiveConnection.Session
 readers = factory.GetReaders(tftest.DEFAULT_SCENE, session)
 names = [readers.GetString(i) for i in range(1, readers.GetNumberOfStrings(), 3)] if readers else []
-check("Tornado" in names, "the reader factory does not offer the Tornado for a .json: %r" % names)
-if names == ["Tornado"]:  # this ParaView has no other .json reader: File > Open goes straight to it
-    check(factory.CanReadFile(tftest.DEFAULT_SCENE, session) and factory.GetReaderName() == "Tornado",
+check("TornadoScene" in names, "the reader factory does not offer the TornadoScene for a .json: %r" % names)
+if names == ["TornadoScene"]:  # this ParaView has no other .json reader: File > Open goes straight to it
+    check(factory.CanReadFile(tftest.DEFAULT_SCENE, session) and factory.GetReaderName() == "TornadoScene",
           "the reader factory picks %r for a scene file" % factory.GetReaderName())
 else:  # another reader claims .json too: the GUI asks which one (user guide, Scene files)
     print("note: other readers of .json: %r" % names)
@@ -148,7 +148,8 @@ for path in SCENES:
         SetActiveSource(None)  # no Terrain input: a heightfield scene reads its terrain.file
         proxy = OpenDataFile(path) if how == "OpenDataFile" else Tornado(SceneFile=path)
         errors = tftest.ErrorCapture(proxy)
-        check(proxy.GetXMLName() == "Tornado", "%s: %s made a %s" % (label, how, proxy.GetXMLName()))
+        made = "TornadoScene" if how == "OpenDataFile" else "Tornado"
+        check(proxy.GetXMLName() == made, "%s: %s made a %s" % (label, how, proxy.GetXMLName()))
         check(len(proxy.TimestepValues) == expected["time.frames"],
               "%s, %s: %d time steps at once, the file has %d frames"
               % (label, how, len(proxy.TimestepValues), expected["time.frames"]))
