@@ -14,6 +14,14 @@ namespace tf {
 
 enum FlowSwirl : int { kSwirlBiotSavart = 0, kSwirlLocal = 1 };
 
+/// The vortex-core law of the swirl (theory.md §3.3, "Core of maximum wind"; FunnelFlow.h).
+enum FlowCoreModel : int {
+  kCoreFilament = 0,    // Γ/(2π r̃), r̃ = √(r² + δ_f²): the paper's, unbounded core
+  kCoreRankine = 1,     // solid body inside r_c, Γ/(2π r) outside
+  kCoreBurgersRott = 2, // Γ/(2π r) (1 − exp(−r²/r₀²)), r₀ = r_c / 1.1209064
+  kCoreVatistas = 3     // Γ r / (2π √(r_c⁴ + r⁴)) (Vatistas n = 2)
+};
+
 struct FlowField {
   // The core: nVertices points, xyz interleaved (3 × nVertices doubles), base first.
   int nVertices = 0;
@@ -28,6 +36,14 @@ struct FlowField {
   double deltaF2 = 0.0;     // δ_f², regularization of the funnel's radius r̃ = √(r² + δ_f²)
   double alpha = 0.0;       // stream-function strength α (Ψ = α (r − f(z)))
   int swirl = kSwirlBiotSavart;
+  // The core of maximum wind (theory.md §3.3): the swirl law, and r_c(z) = maxWindRadius · f(z),
+  // the radius where a non-filament law peaks. The axial and radial flow share one regularized
+  // radius r̃_f = √(r² + δ_f² + (updraftCoreFactor · r_c)²) (the r_c term only for a
+  // non-filament law), so the stream surfaces r = f(z) + c stay exact. A snapshot made by hand
+  // keeps the paper's filament law.
+  int coreModel = kCoreFilament;
+  double maxWindRadius = 1.0;     // κ
+  double updraftCoreFactor = 1.0; // λ
 
   // Ground plane of the image filament (used by the biot_savart swirl).
   int hasGround = 0;

@@ -28,6 +28,13 @@ FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
   ff.deltaF2 = ff.delta2; // theory.md §3.3: δ_f defaults to the core's δ
   ff.alpha = funnel.alpha;
   ff.swirl = funnel.swirl == SwirlMode::Local ? kSwirlLocal : kSwirlBiotSavart;
+  switch (funnel.coreModel) {
+  case CoreModel::Filament:    ff.coreModel = kCoreFilament; break;
+  case CoreModel::Rankine:     ff.coreModel = kCoreRankine; break;
+  case CoreModel::BurgersRott: ff.coreModel = kCoreBurgersRott; break;
+  case CoreModel::Vatistas:    ff.coreModel = kCoreVatistas; break;
+  }
+  ff.maxWindRadius = funnel.maxWindRadius;
 
   ff.hasGround = params.hasGround ? 1 : 0;
   const Vec3 n = params.ground.normal;

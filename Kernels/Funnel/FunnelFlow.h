@@ -6,14 +6,27 @@
 //   r = |x − q̂|,  e_r = (x − q̂)/r ⟂ t,  e_θ = t × e_r   (right-hand rule: Γ > 0 turns
 //                                                       counter-clockwise about t)
 //   Ψ(r, z) = α (r − f(z))                              (stream function)
-//   r̃ = √(r² + δ_f²)                                    (regularized radius)
-//   v_r = α f'(z) / r̃,   v_z = α / r̃                    (−(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
-//   v_θ = Γ / (2π r̃)                                    ("local")
-//   v_θ = sign(Γ) |v_BS(x) + v_image(x)|                ("biot_savart", the default)
-//   v   = v_r e_r + v_θ e_θ + v_z t.
+//   r_c = κ f(z)                                        (radius of maximum wind)
+//   r̃_f = √(r² + δ_f² + (λ r_c)²)                       (regularized radius; λ r_c only for a
+//                                                        core law other than "filament")
+//   v_r = α f'(z) / r̃_f,   v_z = α / r̃_f                (−(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
+//   v_θ = Γ/(2π) · r q(r)                               ("local")
+//   v_θ = sign(Γ) |v_BS(x) + v_image(x)| · (r² + δ²) q(r) ("biot_savart")
+//   v   = v_r e_r + v_θ e_θ + v_z t,
+// with the core law (theory.md §3.3, "Core of maximum wind"), v_θ = Γ/(2π) r q(r) locally:
+//   "filament"      r q = 1/√(r² + δ_f²)   (the paper's; in "biot_savart" |v_BS| itself)
+//   "rankine"       q = 1/r_c² inside r_c, 1/r² outside      (peak Γ/(2π r_c) at r_c)
+//   "burgers_rott"  q = (1 − e^{−r²/r₀²})/r², r₀ = r_c/1.1209064  (peak 0.7153 Γ/(2π r_c))
+//   "vatistas"      q = 1/√(r_c⁴ + r⁴)      (n = 2; peak Γ/(2π r_c √2) at r_c)
+// q is finite at the axis. In "biot_savart" the magnitude of the core's velocity is scaled by
+// the law's ratio to the regularized line vortex Γ r/(2π (r² + δ²)) — the straight-line value
+// of the same kernel, Γ/(2π r) for r ≫ δ — so that on a straight core with its image the
+// two modes agree (to the core's finite length) and a bent core's pattern still shows.
 //
-// Along a trajectory dr/dz = v_r / v_z = f'(z), so the surfaces r = f(z) + c are stream
-// surfaces of a straight core and particles released on the profile stay on it (for any δ_f).
+// Along a trajectory dr/dz = v_r / v_z = f'(z) (v_r and v_z share r̃_f, whatever it depends
+// on), so the surfaces r = f(z) + c are stream surfaces of a straight core and particles
+// released on the profile stay on it, for any law, δ_f, κ, λ and either sign of α (α < 0: a
+// downdraft, the air sinks along the core and follows the same surfaces downward).
 //
 // f is the profile blended at the snapshot's time, tabulated on FlowField's uniform grid and
 // evaluated by cubic Hermite interpolation of (f, f') at the nodes; f' is the derivative of
@@ -50,7 +63,7 @@
 //   * on the axis itself (r = 0) e_r and e_θ are undefined; the radial and azimuthal terms are
 //     dropped there and v = v_z t (their average over the directions around the axis);
 //   * with δ_f = 0 (the unregularized field, for validation) r̃ is floored at 1e-9 m so that the
-//     axis gives large finite values instead of inf / NaN;
+//     axis gives large finite values instead of inf / NaN; so is r_c (a profile of radius 0);
 //   * Ψ, r and z are returned with the velocity (the particles' StreamFunction, r, z outputs).
 #pragma once
 
@@ -99,6 +112,26 @@ inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
   fp = ((6.0 * w2 - 6.0 * w) * r0 + (3.0 * w2 - 4.0 * w + 1.0) * m0 + (-6.0 * w2 + 6.0 * w) * r1 +
         (3.0 * w2 - 2.0 * w) * m1) /
        ff.dz;
+}
+
+/// Burgers–Rott: Γ/(2π r)(1 − e^{−x}), x = r²/r₀², peaks where e^x = 1 + 2x, x = 1.2564312,
+/// i.e. at r = 1.1209064 r₀, with 1 − e^{−x} = 0.7153: r₀ = r_c / kBurgersRottPeak puts the
+/// peak at r_c (Burgers 1948, Rott 1958; theory.md §3.3).
+constexpr double kBurgersRottPeak = 1.1209064227785341;
+
+/// q(r) of a core law other than "filament" (theory.md §3.3): v_θ = Γ/(2π) · r · q(r), q finite
+/// at the axis (solid-body rotation there). rc > 0.
+inline double coreLawSolidBody(int model, double r, double rc) {
+  const double r2 = r * r, rc2 = rc * rc;
+  if (model == kCoreRankine)
+    return r2 < rc2 ? 1.0 / rc2 : 1.0 / r2;
+  if (model == kCoreBurgersRott) {
+    const double r02 = rc2 / (kBurgersRottPeak * kBurgersRottPeak);
+    const double x = r2 / r02;
+    // (1 − e^{−x})/x = 1 − x/2 + x²/6 − …: the series below 1e-8 (error < 2e-17).
+    return x > 1e-8 ? -std::expm1(-x) / r2 : (1.0 - 0.5 * x) / r02;
+  }
+  return 1.0 / std::sqrt(rc2 * rc2 + r2 * r2); // Vatistas, n = 2
 }
 
 /// Σ over the core's segments of the regularized Biot–Savart velocity (theory.md §2.3) at the two
@@ -297,14 +330,26 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
   double f, fp;
   profileAt(ff, cp.z, f, fp);
 
+  // The core of maximum wind: r_c = κ f(z); the law's q(r) (1 for "filament", unused).
+  const int model = ff.coreModel;
+  const bool filament = model == kCoreFilament;
+  double rc = ff.maxWindRadius * f;
+  if (!(rc >= 1e-9))
+    rc = 1e-9;
+  const double q = filament ? 1.0 : coreLawSolidBody(model, r, rc);
+  const double lc = filament ? 0.0 : ff.updraftCoreFactor * rc;
+  // r̃ = √(r² + δ_f²): the filament law's swirl and the tree's length scale; r̃_f: v_r and v_z.
   double rt = std::sqrt(r * r + ff.deltaF2);
   if (!(rt >= 1e-9))
     rt = 1e-9; // δ_f = 0 on the axis: finite, not inf
-  const double vr = ff.alpha * fp / rt;
-  const double vz = ff.alpha / rt;
+  double rtf = filament ? rt : std::sqrt(r * r + ff.deltaF2 + lc * lc);
+  if (!(rtf >= 1e-9))
+    rtf = 1e-9;
+  const double vr = ff.alpha * fp / rtf;
+  const double vz = ff.alpha / rtf;
   double vt;
   if (ff.swirl == kSwirlLocal) {
-    vt = ff.circulation / (2.0 * kPi * rt);
+    vt = filament ? ff.circulation / (2.0 * kPi * rt) : ff.circulation / (2.0 * kPi) * r * q;
   } else {
     const double x[3] = {px, py, pz};
     double vb[3];
@@ -319,7 +364,9 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
     } else {
       coreBiotSavartVelocity(ff, x, vb);
     }
-    const double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
+    double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
+    if (!filament) // the law's ratio to the regularized line vortex Γ r/(2π (r² + δ²))
+      mag *= (r * r + ff.delta2) * q;
     vt = ff.circulation < 0.0 ? -mag : mag;
   }
 

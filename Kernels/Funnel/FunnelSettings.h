@@ -13,6 +13,9 @@ namespace tf {
 
 enum class SwirlMode { BiotSavart, Local };
 
+/// "core_model": the vortex-core law of the swirl (theory.md §3.3, "Core of maximum wind").
+enum class CoreModel { Filament, Rankine, BurgersRott, Vatistas };
+
 /// One profile keyframe: r = f(z) at a time.
 struct ProfileKeyframe {
   double time = 0.0;            ///< "time" (s), keyframes strictly increasing in time
@@ -21,8 +24,10 @@ struct ProfileKeyframe {
 
 /// "funnel": the stream-function flow around the core (theory.md §3).
 struct FunnelSettings {
-  double alpha = 600.0;                    ///< "alpha": stream function strength (m^2/s... see theory), > 0
+  double alpha = 600.0;                    ///< "alpha": stream function strength (m²/s), nonzero: > 0 updraft, < 0 downdraft
   SwirlMode swirl = SwirlMode::Local;      ///< "swirl": "biot_savart" | "local"
+  CoreModel coreModel = CoreModel::Vatistas; ///< "core_model": "filament" | "rankine" | "burgers_rott" | "vatistas"
+  double maxWindRadius = 1.0;              ///< "max_wind_radius": κ, r_c(z) = κ f(z), (0, 10]
   std::vector<ProfileKeyframe> keyframes;  ///< "keyframes": at least one (default: one cone-like profile)
 };
 } // namespace tf

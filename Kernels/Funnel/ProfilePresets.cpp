@@ -112,7 +112,12 @@ std::vector<Vec2> presetProfileShtern(double Wc, double Wp, double Wr, double Re
       os << c.second << ": must be finite (got " << formatNumber(c.first) << ")";
       throw Error(os.str());
     }
-  requirePositive(Re, "shtern.Re");
+  if (!std::isfinite(Re) || Re == 0.0) {
+    std::ostringstream os;
+    os << "shtern.Re: must be finite and nonzero (> 0 an updraft, < 0 a vortex sink; got "
+       << formatNumber(Re) << ")";
+    throw Error(os.str(), "shtern.Re", formatNumber(Re));
+  }
   requirePositive(rMin, "shtern.rMin");
   if (!std::isfinite(rMax) || !(rMax > rMin)) {
     std::ostringstream os;
@@ -128,8 +133,10 @@ std::vector<Vec2> presetProfileShtern(double Wc, double Wp, double Wr, double Re
   for (int k = 0; k < samples; ++k) {
     const double r = rMin + (rMax - rMin) * k / (samples - 1);
     // Zero level set of Shtern's stream function (theory.md §3.1; paper §5.1 Eq. 7).
-    const double z = (Wc * r * r / 2.0 + Wp * std::pow(r, 4.0) / 4.0 +
-                      Wr * std::pow(r, Re + 2.0) / (Re + 2.0)) / Re;
+    // At Re = −2 the r^{Re+2}/(Re+2) term is its limit ln r (the integral of r^{Re+1}).
+    const double wrTerm = std::abs(Re + 2.0) < 1e-12 ? Wr * std::log(r)
+                                                     : Wr * std::pow(r, Re + 2.0) / (Re + 2.0);
+    const double z = (Wc * r * r / 2.0 + Wp * std::pow(r, 4.0) / 4.0 + wrTerm) / Re;
     if (!std::isfinite(z))
       throw Error("shtern: z(r) overflows at r = " + formatNumber(r) + "; lower rMax or Re");
     if (!zr.empty() && !(z > zr.back().x)) {

@@ -53,8 +53,10 @@ struct ShternDefaults {
 /// Samples of the zero level set of Shtern's stream function (theory.md §3.1; paper §5.1 Eq. 7):
 ///     z(r) = (W_c r²/2 + W_p r⁴/4 + W_r r^{Re+2}/(Re+2)) / Re,
 /// at `samples` values of r evenly spaced in [rMin, rMax], returned as (z(r), r), unscaled.
-/// Requires finite coefficients, Re > 0, 0 < rMin < rMax, samples >= 2, and z strictly
-/// increasing in r over the samples (so r = f(z) is a function); tf::Error otherwise.
+/// Requires finite coefficients, Re finite and nonzero (Re > 0: Shtern's updraft; Re < 0: a
+/// vortex sink, for a downdraft α < 0; at Re = −2 the r^{Re+2}/(Re+2) term is its limit ln r),
+/// 0 < rMin < rMax, samples >= 2, and z strictly increasing in r over the samples (so
+/// r = f(z) is a function); tf::Error otherwise.
 ///
 /// The "shtern" preset uses ShternDefaults and scales the samples (z_k, r_k) to
 ///     z = (z_k - z_0) / (z_{last} - z_0) * height,    r = r_k / rMin * baseRadius,

@@ -85,10 +85,14 @@ const std::vector<SceneKey> kKeys = {
   {"core.top", K::Choice, "CoreTop", "", "The top end: tethered to the parent storm (moves with the wind) or free (moves by self-induction).",
    none(), {"tethered", "free"}, A::Always, true, TF_CHOICE(core.top)},
 
-  {"funnel.alpha", K::Number, "FunnelAlpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the updraft along the core.",
-   openClosed(0, 1e7), {}, A::Always, false, TF_NUMBER(funnel.alpha)},
-  {"funnel.swirl", K::Choice, "FunnelSwirl", "", "The swirl speed: the core's Biot–Savart velocity (bent cores) or the local law Γ/(2π r) (cheaper).",
+  {"funnel.alpha", K::Number, "FunnelAlpha", "m²/s", "Strength α of the stream function Ψ = α (r − f(z)): the flow along the core, > 0 an updraft, < 0 a downdraft (a vortex sink).",
+   {-1e7, 1e7, false, false, true, false}, {}, A::Always, false, TF_NUMBER(funnel.alpha)},
+  {"funnel.swirl", K::Choice, "FunnelSwirl", "", "The swirl speed: the core's Biot–Savart velocity scaled by the core law (bent cores) or the core law itself (cheaper).",
    none(), {"biot_savart", "local"}, A::Always, false, TF_CHOICE(funnel.swirl)},
+  {"funnel.core_model", K::Choice, "FunnelCoreModel", "", "The vortex-core law of the swirl: the paper's filament (unbounded at the axis), or a core of maximum wind at r_c = κ f(z): Rankine, Burgers–Rott, Vatistas (n = 2).",
+   none(), {"filament", "rankine", "burgers_rott", "vatistas"}, A::Always, false, TF_CHOICE(funnel.coreModel)},
+  {"funnel.max_wind_radius", K::Number, "FunnelMaxWindRadius", "", "κ: the radius of maximum wind r_c(z) = κ f(z), a fraction of the profile radius (plausible 0.5 to 2; unused by the filament law).",
+   openClosed(0, 10), {}, A::Always, false, TF_NUMBER(funnel.maxWindRadius)},
   {"funnel.keyframes", K::Keyframes, "FunnelKeyframes", "m", "Profile keyframes r = f(z) as (time, z, r) rows: rows of one time form one profile (z increasing, r > 0).",
    positive(), {}, A::Always, false, nullptr, nullptr},
 

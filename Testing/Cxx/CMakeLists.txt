@@ -5,6 +5,9 @@ twisterforge_add_engine_test(TestScene Scene/TestScene.cpp)
 target_compile_definitions(TestScene PRIVATE TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 twisterforge_add_engine_test(TestProfile Funnel/TestProfile.cpp)
 twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
+# The core of maximum wind and the downdraft (theory.md §3.3): the vortex-core laws against
+# their closed forms, the stream surfaces for every law and both signs of α.
+twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)
 twisterforge_add_engine_test(TestFilamentFilter Core/TestFilamentFilter.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)

@@ -84,10 +84,13 @@ FilamentParams coreParams(double gamma = 2.0e4) {
   return p;
 }
 
+// The paper's filament law (theory.md §3.3): these tests check its closed forms and the flow's
+// machinery (closest point, image, table, continuity); the core laws are TestCoreModels'.
 FunnelSettings funnelSettings(SwirlMode swirl, double alpha = 50.0) {
   FunnelSettings s;
   s.alpha = alpha;
   s.swirl = swirl;
+  s.coreModel = CoreModel::Filament;
   return s;
 }
 

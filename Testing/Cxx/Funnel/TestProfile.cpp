@@ -295,7 +295,7 @@ TEST(ProfilePresets, Errors) {
   expectError([] { tf::presetProfileShtern(1.0, 0.5, -1.0, 3.0, 0.35, 2.0, 12); },
               "shtern: z(r) must be strictly increasing over [rMin, rMax] = [0.35, 2]");
   expectError([] { tf::presetProfileShtern(1.0, 0.5, -1.0, 0.0, 0.35, 1.0, 12); },
-              "shtern.Re: must be finite and > 0 (got 0)");
+              "shtern.Re: must be finite and nonzero (> 0 an updraft, < 0 a vortex sink; got 0)");
   expectError([] { tf::presetProfileShtern(1.0, 0.5, -1.0, 3.0, 0.0, 1.0, 12); }, "shtern.rMin");
   expectError([] { tf::presetProfileShtern(1.0, 0.5, -1.0, 3.0, 0.5, 0.5, 12); },
               "shtern.rMax: must be finite and > shtern.rMin = 0.5 (got 0.5)");
