@@ -108,6 +108,11 @@ twisterforge_add_python_test(Python.TornadoFunnel TestTornadoFunnel.py pvpython 
 # The ParaView experience. Every Data/scenes/*.json (globbed when the test runs)
 # runs through the plug-in for a few frames.
 twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 300)
+# Plausible winds (user guide, "How strong are the shipped tornadoes"): every Data/scenes/*.json
+# at frame 25 (1 s: the percentile of a young population; the user guide's table is frame 50),
+# its particles' 99th-percentile speed and its peak wind (particles and the Glyphs lattice)
+# at most 150 m/s.
+twisterforge_add_python_test(Python.SceneSpeeds TestSceneSpeeds.py pvpython 900 ARGS --frame 25)
 # Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
 # save errors name SaveSceneFile.
 twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)

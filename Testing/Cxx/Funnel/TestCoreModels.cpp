@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -464,4 +465,44 @@ TEST(CoreModels, SceneKeysReadValidateAndRoundTrip) {
   const std::string zero = message(R"({"funnel": {"alpha": 0}})");
   EXPECT_NE(zero.find("funnel.alpha"), std::string::npos) << zero;
   EXPECT_NE(message(R"({"funnel": {"alpha": -2e7}})").find("funnel.alpha"), std::string::npos);
+}
+
+// ---- The picture of theory.md §3.3 ----------------------------------------------------------------
+
+TEST(CoreModels, CurvesOfThePictureAreTheEngines) {
+  // v_θ(r) of the four laws, Γ = 2e4 m²/s, r_c = 30 m, from flowVelocity (local swirl, straight
+  // core): Documentation/images/core_models.png is drawn from these values
+  // (scripts/plot_core_models.py), written as CSV to $TWISTERFORGE_CORE_MODELS_CSV when set.
+  // Checked here: every law's curve is the point vortex beyond 10 r_c (to 1e-3) and the
+  // filament law is the fastest one inside r_c.
+  const double rc = kKappa * kRadius;
+  const CoreModel all[] = {CoreModel::Filament, CoreModel::Rankine, CoreModel::BurgersRott,
+                           CoreModel::Vatistas};
+  std::vector<double> radii;
+  for (int k = 0; k <= 600; ++k)
+    radii.push_back(0.25 * k);
+  std::vector<std::vector<double>> curves;
+  for (CoreModel m : all) {
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, straightCore(), coreParams(),
+                                       settings(m, SwirlMode::Local), cylinder(), 0.0);
+    std::vector<double> v;
+    for (double r : radii)
+      v.push_back(swirlAt(ff, r));
+    curves.push_back(v);
+    const double far = 10.0 * rc;
+    EXPECT_NEAR(swirlAt(ff, far) / (kGamma / (2.0 * kPi * far)), 1.0, 1e-3) << lawName(m);
+  }
+  for (std::size_t i = 1; i < radii.size() && radii[i] < rc; ++i)
+    for (std::size_t m = 1; m < curves.size(); ++m)
+      EXPECT_GT(curves[0][i], curves[m][i]) << radii[i];
+  if (const char *path = std::getenv("TWISTERFORGE_CORE_MODELS_CSV")) {
+    std::FILE *out = std::fopen(path, "w");
+    ASSERT_NE(out, nullptr) << path;
+    std::fprintf(out, "# Gamma=%g r_c=%g\nr,filament,rankine,burgers_rott,vatistas\n", kGamma, rc);
+    for (std::size_t i = 0; i < radii.size(); ++i)
+      std::fprintf(out, "%.17g,%.17g,%.17g,%.17g,%.17g\n", radii[i], curves[0][i], curves[1][i],
+                   curves[2][i], curves[3][i]);
+    std::fclose(out);
+  }
 }
