@@ -367,7 +367,7 @@ const RangeCase kRangeCases[] = {
      {"\"core.interpolation\" = \"bezier\"", "\"spline\", \"polyline\""}},
     {"TopEnum", R"({"core": {"top": "floating"}})",
      {"\"core.top\" = \"floating\"", "\"tethered\", \"free\""}},
-    {"AlphaZero", R"({"funnel": {"alpha": 0}})", {"\"funnel.alpha\" = 0", "(0, 1e7]"}},
+    {"AlphaZero", R"({"funnel": {"alpha": 0}})", {"\"funnel.alpha\" = 0", "[-1e7, 1e7], not 0"}},
     {"SwirlEnum", R"({"funnel": {"swirl": "biot-savart"}})",
      {"\"funnel.swirl\"", "\"biot_savart\", \"local\""}},
     {"NoKeyframes", R"({"funnel": {"keyframes": []}})",
