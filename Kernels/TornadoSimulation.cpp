@@ -422,7 +422,8 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
     debris_->restoreState(best->debris);
 }
 
-bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
+bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
+                                  const FrameDone &frameDone) {
   frame = std::clamp(frame, 0, frameCount() - 1);
   const long target = long(frame) * substeps_;
   // Back in time, or forward past a checkpoint: start from the latest checkpoint before the
@@ -468,6 +469,8 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
     checkGrowth(core_, initialPoints_.size(), time());
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
       saveCheckpoint();
+    if (frameDone && step_ < target && step_ % substeps_ == 0 && !frameDone(currentFrame()))
+      return false;
   }
   if (progress)
     progress(1.0);

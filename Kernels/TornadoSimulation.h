@@ -110,13 +110,24 @@ public:
   /// The frame the last advanceTo() started from (0, a checkpoint's, or the current one).
   int lastStartFrame() const { return lastStartFrame_; }
 
-  /// Called with the fraction done; returning false aborts the advance.
+  /// Called before every substep with the fraction of the advance done (0 first, then
+  /// increasing; 1 once at the end of a finished advance); returning false aborts the advance.
   using Progress = std::function<bool(double fraction)>;
+  /// Called after every whole frame the advance completes short of its target, with that
+  /// frame; returning false stops the advance there (a time budget: Documentation/user-guide.md).
+  using FrameDone = std::function<bool(int frame)>;
 
-  /// Advances to `frame` (restarting first if it lies in the past). Returns false when the
-  /// progress callback aborted; the state is then a consistent substep short of the frame,
-  /// and a later call continues from it. Throws tf::Error on a filament blow-up.
-  bool advanceTo(int frame, const Progress &progress = nullptr);
+  /// Advances to `frame` (restarting first if it lies in the past). Returns true when the
+  /// state is at `frame`. Returns false when the progress callback aborted (the state is then
+  /// a consistent substep short of the frame: every particle, the core and the bodies at the
+  /// same substep) or when `frameDone` stopped it (the state is at a whole frame,
+  /// currentFrame()); either way a later call continues from it, bit for bit as an
+  /// uninterrupted advance. Throws tf::Error on a filament blow-up.
+  bool advanceTo(int frame, const Progress &progress = nullptr,
+                 const FrameDone &frameDone = nullptr);
+  /// Whether the state is at a whole frame, and which (the last whole frame reached).
+  bool atFrame() const { return step_ % substeps_ == 0; }
+  int currentFrame() const { return int(step_ / substeps_); }
 
   const Filament &core() const { return core_; }
   const FilamentDynamics &dynamics() const { return dynamics_; }

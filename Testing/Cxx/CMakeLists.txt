@@ -13,6 +13,7 @@ twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
 # their closed forms, the stream surfaces for every law and both signs of α.
 twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
+twisterforge_add_engine_test(TestAdvanceControl TestAdvanceControl.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
 # The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
