@@ -15,6 +15,7 @@
 #include <vtkFieldData.h>
 #include <vtkDataObject.h>
 #include <vtkInformation.h>
+#include <vtkIntArray.h>
 #include <vtkInformationVector.h>
 #include <vtkMultiProcessController.h>
 #include <vtkObjectFactory.h>
@@ -23,6 +24,7 @@
 #include <vtkTable.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <system_error>
@@ -584,38 +586,96 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     requested = timeInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
   const int frame = simulation.frameAt(requested);
 
+  // Progress and abort (Documentation/user-guide.md, "Responsive editing"). A partitioned run
+  // sums over the ranks while it steps: one rank alone must not stop (the others would wait
+  // for it in the sum), so every decision to stop is taken by all ranks together, one
+  // AllReduce (max) of one flag at each substep (abort) or whole frame (time budget); every
+  // rank makes these calls at the same substeps, its run being the same as the others'.
+  vtkMultiProcessController *controller =
+    this->ParticlesPartitioned ? vtkMultiProcessController::GetGlobalController() : nullptr;
+  auto anyRank = [controller](bool mine) {
+    if (!controller)
+      return mine;
+    int in = mine ? 1 : 0, out = 0;
+    controller->AllReduce(&in, &out, 1, vtkCommunicator::MAX_OP);
+    return out != 0;
+  };
+  auto progressOver = [this, &anyRank](double from, double to) {
+    return [this, &anyRank, from, to](double fraction) {
+      this->UpdateProgress(from + (to - from) * fraction);
+      return !anyRank(this->AbortRequested());
+    };
+  };
+  // The core first, from its own run, when the particles (debris, solids) have a time budget.
+  tf::TornadoSimulation *coreRun = &simulation;
+  const bool budgeted = this->ParticleTimeBudget > 0.0 && simulation.hasFunnel();
+  this->ParticlesLagging = false;
+  bool aborted = false;
   try {
-    // A partitioned run sums over the ranks while it steps: one rank alone must not abort
-    // (the others would wait for it forever), so it runs to the frame.
-    const bool partitioned = this->ParticlesPartitioned;
-    const bool finished = simulation.advanceTo(frame, [this, partitioned](double fraction) {
-      this->UpdateProgress(fraction);
-      return partitioned || !this->CheckAbort();
-    });
-    if (!finished) {
-      // Aborted: the state stays a consistent substep short of the frame; the next request
-      // continues from it.
-      return 1;
+    if (budgeted) {
+      if (!this->PrepareCoreSimulation(scene, terrain, error)) {
+        vtkErrorMacro(<< error);
+        return 0;
+      }
+      aborted = !this->CoreSimulation->advanceTo(frame, progressOver(0.0, 0.05));
+      coreRun = this->CoreSimulation.get();
     }
+    if (!aborted) {
+      const auto started = std::chrono::steady_clock::now();
+      const double budget = this->ParticleTimeBudget;
+      tf::TornadoSimulation::FrameDone withinBudget;
+      if (budgeted)
+        withinBudget = [&](int) {
+          const std::chrono::duration<double> spent = std::chrono::steady_clock::now() - started;
+          return !anyRank(spent.count() > budget);
+        };
+      const bool finished =
+        simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), withinBudget);
+      // Not finished: stopped at a whole frame by the budget, or aborted (then a consistent
+      // substep short of the frame). Either way the next update continues from there.
+      aborted = !finished && !simulation.atFrame();
+      this->ParticlesLagging = !finished;
+    }
+    if (!budgeted || (!aborted && !this->ParticlesLagging))
+      coreRun = &simulation; // everything at the frame: all outputs from the one run
   } catch (const tf::Error &e) {
     this->Simulation.reset();
     this->SimulationScene.clear();
+    this->CoreSimulation.reset();
+    this->CoreSimulationScene.clear();
     vtkErrorMacro(<< e.what());
     return 0;
   }
+  if (aborted) {
+    this->ParticlesLagging = true;
+    // The abort is consumed by the update it stopped (the executive does not clear it): the
+    // next update continues.
+    this->SetAbortExecute(0);
+  }
 
   try {
-    tfvtk::CoreToPolyData(simulation, output);
+    tfvtk::CoreToPolyData(*coreRun, output);
     tfvtk::ParticlesToPolyData(simulation, particles);
-    tfvtk::FunnelToPolyData(simulation, funnel);
-    tfvtk::GlyphsToPolyData(simulation, glyphs);
-    tfvtk::ProfileToTable(simulation, profile);
-    tfvtk::TerrainToPolyData(simulation, terrainOutput);
+    tfvtk::FunnelToPolyData(*coreRun, funnel);
+    tfvtk::GlyphsToPolyData(*coreRun, glyphs);
+    tfvtk::ProfileToTable(*coreRun, profile);
+    tfvtk::TerrainToPolyData(*coreRun, terrainOutput);
     tfvtk::DebrisToPolyData(simulation, debris);
     tfvtk::SolidsToPolyData(simulation, solids);
+    if (coreRun != &simulation)
+      tfvtk::SetSceneField(output, simulation.scene()); // the scene, not the core-only run's
   } catch (const tf::Error &e) {
     vtkErrorMacro(<< e.what());
     return 0;
+  }
+  // Lagging = 1 on every output while the particles (debris, solids) are behind the time of
+  // the core; the Particles' field data Time says where they are.
+  for (int p = 0; p < this->GetNumberOfOutputPorts(); ++p) {
+    vtkDataObject *data = outputVector->GetInformationObject(p)->Get(vtkDataObject::DATA_OBJECT());
+    vtkNew<vtkIntArray> lagging;
+    lagging->SetName("Lagging");
+    lagging->InsertNextValue(this->ParticlesLagging ? 1 : 0);
+    data->GetFieldData()->AddArray(lagging);
   }
   // Pieces (Documentation/parallel.md): a merge of all pieces holds everything once.
   if (pieces > 1) {
@@ -625,10 +685,48 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
       if (piece != 0 && pieceSplitOf(p) == PieceSplit::FirstPieceOnly)
         keepFieldDataOnly(outputVector->GetInformationObject(p)->Get(vtkDataObject::DATA_OBJECT()));
   }
+  // The time of the core (the requested frame's, but after an abort): the particles' own time
+  // is their field data Time.
   for (int port = 0; port < this->GetNumberOfOutputPorts(); ++port)
     outputVector->GetInformationObject(port)->Get(vtkDataObject::DATA_OBJECT())->GetInformation()->Set(
-      vtkDataObject::DATA_TIME_STEP(), simulation.time());
+      vtkDataObject::DATA_TIME_STEP(), coreRun->time());
   return 1;
+}
+
+bool vtkTornadoSource::AbortRequested() {
+  if (this->GetAbortExecute())
+    return true;
+  vtkAlgorithm *container = this->GetContainerAlgorithm();
+  return container && container->GetAbortExecute();
+}
+
+void vtkTornadoSource::ResumeParticles() {
+  if (this->ParticlesLagging)
+    this->Modified();
+}
+
+bool vtkTornadoSource::PrepareCoreSimulation(
+  const tf::Scene &scene, const std::shared_ptr<const tf::TerrainSurface> &terrain,
+  std::string &error) {
+  if (this->CoreSimulation && this->CoreSimulationScene == this->SimulationScene)
+    return true;
+  this->CoreSimulation.reset();
+  this->CoreSimulationScene.clear();
+  // The scene without what the core does not feel (one-way coupling): the same core, bit for
+  // bit, for the cost of the core alone.
+  tf::Scene coreOnly = scene;
+  coreOnly.particles.perStep = 0;
+  coreOnly.particles.max = 0;
+  coreOnly.debris.count = 0;
+  coreOnly.solids.source = tf::SolidsSource::None;
+  try {
+    this->CoreSimulation = std::make_unique<tf::TornadoSimulation>(coreOnly, terrain);
+    this->CoreSimulationScene = this->SimulationScene;
+    return true;
+  } catch (const tf::Error &e) {
+    error = withProperty(e);
+  }
+  return false;
 }
 
 // ---- Save (the scene in effect written back to a scene file) --------------------------------

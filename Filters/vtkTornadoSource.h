@@ -166,6 +166,24 @@ public:
   vtkGetMacro(FunnelPresetBaseRadius, double);
   ///@}
 
+  ///@{
+  /// Responsive editing (Documentation/user-guide.md, "Responsive editing"): the most wall time
+  /// (s) one update spends on the particles, debris and solids; 0 (default): no limit, every
+  /// output is at the requested time. With a budget, the core comes first (a core-only run,
+  /// cheap: the core does not depend on the particles), so Core, Funnel, Glyphs, Profile and
+  /// Terrain are always at the requested time; when the particles' advance passes the budget it
+  /// stops at the last whole frame reached, and Particles, Debris and Solids show that frame
+  /// (their field data Time), with the field data Lagging = 1 on every output. The next update
+  /// continues from there: ResumeParticles() (pvpython: InvokeCommand("ResumeParticles")) asks
+  /// for one while the outputs lag; a partitioned run decides to stop on all ranks together.
+  vtkSetClampMacro(ParticleTimeBudget, double, 0.0, 1e9);
+  vtkGetMacro(ParticleTimeBudget, double);
+  /// Whether the last update's Particles (Debris, Solids) lag behind the requested time.
+  int GetParticlesLagging() const { return this->ParticlesLagging ? 1 : 0; }
+  /// Marks the source modified while the particles lag, so that the next update continues them.
+  void ResumeParticles();
+  ///@}
+
 protected:
   vtkTornadoSource();
   ~vtkTornadoSource() override;
@@ -195,6 +213,10 @@ protected:
   bool PrepareSimulation(const tf::Scene &scene,
                          const std::shared_ptr<const tf::TerrainSurface> &terrain, int piece,
                          int pieces, std::string &error);
+  /// Makes the core-only run (CoreSimulation) match the scene of Simulation.
+  bool PrepareCoreSimulation(const tf::Scene &scene,
+                             const std::shared_ptr<const tf::TerrainSurface> &terrain,
+                             std::string &error);
   /// Hands the optional Solids and DebrisSeeds inputs (and a solids.file) to the simulation
   /// when they changed.
   bool PrepareBodies(const tf::Scene &scene, vtkInformationVector **inputVector,
@@ -213,6 +235,15 @@ private:
   void operator=(const vtkTornadoSource &) = delete;
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
+  /// Responsive editing: the core-only run (the scene without particles, debris or solids) whose
+  /// core, funnel and profile are shown while the particles lag; its scene key (Simulation's).
+  std::unique_ptr<tf::TornadoSimulation> CoreSimulation;
+  std::string CoreSimulationScene;
+  double ParticleTimeBudget = 0.0; // s; 0: none
+  bool ParticlesLagging = false;
+  /// Whether ParaView asked this algorithm (or its container) to abort; unlike CheckAbort() it
+  /// does not make the executive empty the outputs (they are left consistent instead).
+  bool AbortRequested();
   std::string SaveSceneFile; // Save: where SaveScene() writes
   int FunnelProfilePreset = 0;         // Profile preset: 0 = the Keyframes table
   double FunnelPresetHeight = 1000.0;  // m

@@ -162,6 +162,13 @@ void addFlowArrays(const tf::FlowField &flow, const std::vector<tf::Vec3> &pts,
 
 } // namespace
 
+void SetSceneField(vtkDataObject *output, const tf::Scene &scene) {
+  vtkNew<vtkStringArray> sceneJson;
+  sceneJson->SetName("Scene");
+  sceneJson->InsertNextValue(tf::sceneToJson(scene));
+  output->GetFieldData()->AddArray(sceneJson);
+}
+
 void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   output->Initialize();
   const tf::Filament &core = simulation.core();
@@ -193,10 +200,7 @@ void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   addFieldValue(fd, "Circulation", simulation.scene().core.circulation);
   addFieldValue(fd, "CoreRadius", simulation.coreRadius());
   addFieldValue(fd, "Time", simulation.time());
-  vtkNew<vtkStringArray> sceneJson;
-  sceneJson->SetName("Scene");
-  sceneJson->InsertNextValue(tf::sceneToJson(simulation.scene()));
-  fd->AddArray(sceneJson);
+  SetSceneField(output, simulation.scene());
   // The core's points again, as field data: what a piece other than the first keeps of the
   // Core (Documentation/parallel.md), so that TornadoVelocity works on every piece.
   fd->AddArray(vectorArray("CorePoints", q));

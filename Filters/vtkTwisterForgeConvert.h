@@ -39,6 +39,9 @@ namespace tfvtk {
 TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation,
                                                vtkPolyData *output);
 
+/// Sets the field data Scene of `output` to `scene` as JSON (a scene-file document).
+TWISTERFORGEFILTERS_EXPORT void SetSceneField(vtkDataObject *output, const tf::Scene &scene);
+
 /// The particles: one vertex each, point arrays Velocity, Speed, StreamFunction, ParticleId,
 /// Age, RadialDistance, ArcLength (Documentation/theory.md, "Outputs"); field data Time.
 /// Empty for a scene without funnel.

@@ -123,6 +123,9 @@ twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)
 twisterforge_add_python_test(Python.SceneFileOpen TestSceneFileOpen.py pvpython 300)
 # Scrubbing through the proxy (forward, back, forward) equals a fresh source bit for bit.
 twisterforge_add_python_test(Python.TornadoScrubbing TestTornadoScrubbing.py pvpython 300)
+# Responsive editing: progress, an abort mid-update (consistent outputs, resumed bit for bit),
+# the particles' time budget (the core first, the particles one frame an update).
+twisterforge_add_python_test(Python.TornadoResponsive TestTornadoResponsive.py pvpython 300)
 # The funnel profile: presets against their closed forms, the Keyframes table, the Profile
 # table; bad preset values name the property.
 twisterforge_add_python_test(Python.TornadoProfile TestTornadoProfile.py pvpython 300)

@@ -1,0 +1,114 @@
+"""Responsive editing in pvpython (Documentation/user-guide.md, "Responsive editing").
+
+1. Progress and abort: the source's ProgressEvents increase within [0, 1]; an abort asked for
+   from a ProgressEvent observer (as ParaView's Abort button does, AbortExecute) part-way
+   through an update stops it without a crash or an error: the outputs are one consistent
+   state (the Particles' Time equals the Core's, a whole substep before the requested time,
+   Lagging = 1), and the next update continues to the requested frame, equal bit for bit to a
+   fresh source's.
+2. A time budget (Particle Time Budget; 1e-9 s, so that every update stops after its first
+   whole frame): the Core is at the requested time at once, bit for bit a fresh source's
+   without budget (the core does not depend on the particles); the Particles show frame 1,
+   then 2, ... one frame an update (ResumeParticles), Lagging = 1 until the update that
+   reaches the frame, after which they equal the fresh source's bit for bit.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import numpy as np  # noqa: E402
+from paraview.simple import *  # noqa: E402,F401,F403
+
+import tftest  # noqa: E402
+from tftest import check  # noqa: E402
+
+tftest.load_plugin(globals())
+
+SCENE = tftest.derived_scene("responsive.json", {"core.segments": 32, "particles.per_step": 20})
+FRAME = 6
+DT = tftest.load_scene(SCENE).get("time", {}).get("dt", 1e-3)
+
+
+def outputs(source, time):
+    source.UpdatePipeline(time)
+    return servermanager.Fetch(source, idx=0), servermanager.Fetch(source, idx=1)
+
+
+def same_particles(a, b, label):
+    check(np.array_equal(tftest.points_of(a), tftest.points_of(b)), label + ": positions differ")
+    for name in ("ParticleId", "Age", "Velocity"):
+        check(np.array_equal(tftest.array_of(a.GetPointData(), name),
+                             tftest.array_of(b.GetPointData(), name)), label + ": " + name + " differ")
+    check(a.GetNumberOfPoints() > 0, label + ": no particles")
+
+
+fresh = Tornado(SceneFile=SCENE)
+times = fresh.TimestepValues
+T = times[FRAME]
+fresh_core, fresh_particles = outputs(fresh, T)
+check(tftest.field_value(fresh_particles, "Lagging") == 0, "no budget: Lagging must be 0")
+
+# 1. Progress and abort.
+aborted = Tornado(SceneFile=SCENE)
+errors = tftest.ErrorCapture(aborted)
+algorithm = aborted.GetClientSideObject()
+seen = []
+abort_at = [0.4]
+
+
+def on_progress(obj, event):
+    seen.append(obj.GetProgress())
+    if abort_at and obj.GetProgress() >= abort_at[0]:
+        abort_at.pop()
+        obj.SetAbortExecute(1)
+
+
+algorithm.AddObserver("ProgressEvent", on_progress)
+core, particles = outputs(aborted, T)
+check(len(seen) >= 10, "progress: %d events" % len(seen))
+check(all(0.0 <= p <= 1.0 for p in seen), "progress outside [0, 1]")
+check(all(b >= a for a, b in zip(seen, seen[1:])), "progress decreases: %s" % seen[:20])
+t_core, t_particles = tftest.field_value(core, "Time"), tftest.field_value(particles, "Time")
+print("aborted (%d progress events): core and particles at t = %s, %s (asked %s)"
+      % (len(seen), t_core, t_particles, T), flush=True)
+check(t_core == t_particles, "after an abort the Core (%s) and Particles (%s) must be at one time"
+      % (t_core, t_particles))
+check(0.0 < t_particles < T, "after an abort the state must be part-way, got t = %s" % t_particles)
+check(abs(t_particles / DT - round(t_particles / DT)) < 1e-6, "not a whole substep: %s" % t_particles)
+check(tftest.field_value(particles, "Lagging") == 1, "after an abort: Lagging must be 1")
+check(not errors.errors, "an abort is no error:\n" + errors.text())
+# The next update continues from there.
+seen.clear()
+aborted.InvokeCommand("ResumeParticles")
+core, particles = outputs(aborted, T)
+check(tftest.field_value(core, "Time") == tftest.field_value(fresh_core, "Time"), "resumed: Time")
+check(tftest.field_value(particles, "Lagging") == 0, "resumed: Lagging must be 0")
+same_particles(particles, fresh_particles, "resumed after the abort")
+check(np.array_equal(tftest.points_of(core), tftest.points_of(fresh_core)), "resumed: core differs")
+check(seen and seen[-1] == 1.0, "a finished update ends at progress 1")
+Delete(aborted)
+
+# 2. A time budget: the core first, the particles one frame an update.
+budgeted = Tornado(SceneFile=SCENE)
+budgeted.ParticleTimeBudget = 1e-9
+errors = tftest.ErrorCapture(budgeted)
+for k in range(1, FRAME + 1):
+    if k > 1:
+        budgeted.InvokeCommand("ResumeParticles")
+    core, particles = outputs(budgeted, T)
+    check(np.array_equal(tftest.points_of(core), tftest.points_of(fresh_core)),
+          "update %d: the Core must be the fresh source's at the requested time" % k)
+    check(tftest.field_value(core, "Time") == tftest.field_value(fresh_core, "Time"),
+          "update %d: Core Time" % k)
+    check(tftest.field_value(particles, "Time") == times[k],
+          "update %d: the Particles must be at frame %d (t = %s), got %s"
+          % (k, k, times[k], tftest.field_value(particles, "Time")))
+    lagging = tftest.field_value(particles, "Lagging")
+    check(lagging == (1 if k < FRAME else 0), "update %d: Lagging %s" % (k, lagging))
+    check(tftest.field_value(core, "Lagging") == lagging, "update %d: Core's Lagging" % k)
+same_particles(particles, fresh_particles, "budgeted, after %d updates" % FRAME)
+check(not errors.errors, "a budget is no error:\n" + errors.text())
+Delete(budgeted)
+Delete(fresh)
+tftest.finish()
