@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 namespace tf {
 
@@ -89,6 +90,7 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
     throw Error("particles: no advection kernels given");
   execution_.executor = selectParticleExecutor(settings.device);
   capacity_ = std::size_t(settings.max);
+  reserved_ = capacity_;
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
     v->reserve(capacity_);
   id_.reserve(capacity_);
@@ -107,9 +109,41 @@ void ParticleSystem::setPartition(const ParticlePartition &partition) {
     throw Error("particles: a run split over " + std::to_string(partition.pieces) +
                 " pieces needs a global sum (the particle cap counts all pieces)");
   partition_ = partition;
-  if (partition.pieces > 1)
-    oldestIds_.reserve(capacity_);
   reset();
+  // Only this piece's share of the cap (Documentation/parallel.md, "Memory").
+  const std::size_t share = partition.reserve > 0 ? std::min(partition.reserve, capacity_)
+                                                  : pieceReserve(capacity_, partition.pieces);
+  if (share != reserved_ || (partition.pieces > 1 && oldestIds_.capacity() < share))
+    reserveStorage(share);
+}
+
+std::size_t pieceReserve(std::size_t cap, int pieces) {
+  if (pieces <= 1)
+    return cap;
+  const std::size_t share = (cap + std::size_t(pieces) - 1) / std::size_t(pieces);
+  return std::min(cap, share + share / 8 + 1024);
+}
+
+void ParticleSystem::reserveStorage(std::size_t n) {
+  auto regrow = [n](auto &v) {
+    std::remove_reference_t<decltype(v)> w;
+    w.reserve(n);
+    w.assign(v.begin(), v.end());
+    v.swap(w);
+  };
+  for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
+    regrow(*v);
+  regrow(id_);
+  if (!terrain_)
+    regrow(hints_);
+  else
+    for (std::vector<double> *v : {&x0_, &y0_, &z0_})
+      regrow(*v);
+  if (partition_.pieces > 1)
+    regrow(oldestIds_);
+  reserved_ = n;
+  device_.attach(x_.data(), y_.data(), z_.data(), reserved_, execution_.executor,
+                 hints_.capacity() > 0 ? hints_.data() : nullptr);
 }
 
 template <class Keep>
@@ -166,7 +200,7 @@ std::size_t ParticleSystem::dropForCap(std::size_t survivors, std::size_t m, con
 
 void ParticleSystem::setExecution(const ParticleExecution &execution) {
   execution_ = execution;
-  device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor);
+  device_.attach(x_.data(), y_.data(), z_.data(), reserved_, execution_.executor);
   device_.push(0, count());
 }
 
@@ -200,6 +234,8 @@ void ParticleSystem::restoreState(const ParticleState &state) {
       state.id.size() != n)
     throw Error("particles: a checkpoint of " + std::to_string(n) +
                 " particles does not fit this system (cap " + std::to_string(capacity_) + ")");
+  if (n > reserved_) // a piece's share outgrown (partitioned runs): storage for the state
+    reserveStorage(n);
   // assign() within the reserved capacity: the data pointers do not change.
   x_.assign(state.x.begin(), state.x.end());
   y_.assign(state.y.begin(), state.y.end());
@@ -318,12 +354,17 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
   const std::size_t mOwned = ownedCount(step * std::int64_t(settings_.perStep), m,
                                         partition_.piece, partition_.pieces);
   const std::size_t n = kept + mOwned;
+  // A piece whose particles outgrow its share (partitioned runs, uneven losses): half as much
+  // again, up to the cap (n never exceeds it), and the whole device copy pushed again.
+  const bool grown = n > reserved_;
+  if (grown)
+    reserveStorage(std::min(capacity_, std::max(n, reserved_ + reserved_ / 2)));
   resizeState(kept, n);
   seed(flow, step, ground, kept, m);
   stats_.seeded = mOwned;
 
   // 3. Advection of all, then ageing.
-  device_.push(std::min(firstMoved, kept), n); // what compaction moved, and the new ones
+  device_.push(grown ? 0 : std::min(firstMoved, kept), n); // what compaction moved, the new ones
   if (terrain_) {
     x0_.assign(x_.begin(), x_.end()); // within the reserved cap: no allocation
     y0_.assign(y_.begin(), y_.end());
@@ -357,7 +398,7 @@ void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision
   for (std::vector<double> *v : {&x0_, &y0_, &z0_}) {
     v->clear();
     if (terrain)
-      v->reserve(capacity_);
+      v->reserve(reserved_);
     else
       v->shrink_to_fit();
   }
@@ -369,11 +410,11 @@ void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision
     hints_.clear();
     hints_.shrink_to_fit();
   } else if (!wasHinted) {
-    hints_.reserve(capacity_);
+    hints_.reserve(reserved_);
     hints_.assign(count(), ParticleHint());
   }
   if (wasHinted != (hints_.capacity() > 0) && device_.resident()) {
-    device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
+    device_.attach(x_.data(), y_.data(), z_.data(), reserved_, execution_.executor,
                    hints_.capacity() > 0 ? hints_.data() : nullptr);
     device_.push(0, count());
   }

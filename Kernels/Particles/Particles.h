@@ -71,7 +71,10 @@
 // particle, the serial system. The sum is called only while the cap can bind (an upper bound
 // of the global count, exact after each reduction, says when it cannot): never in a run that
 // stays below the cap. Every piece must make the same calls (the same steps) in the same order.
-// Each piece reserves the whole cap (its share can reach it when particles leave unevenly).
+// Each piece reserves only its share of the cap, pieceReserve(cap, P) = ⌈cap/P⌉ plus a margin
+// (1/8 of it and 1024) for the imbalance that losses cause; when a piece's particles outgrow it
+// (losses independent of the id make that rare) its arrays grow by half, up to the cap, once:
+// a reallocation outside the steady state, which changes no result.
 //
 // On the device the positions are resident for the system's life (ParticlePositionsOnDevice:
 // allocated to the cap once); removal and seeding run on the host, which then pushes what
@@ -150,7 +153,13 @@ struct ParticlePartition {
   /// Sums `count` values element-wise over all pieces, in place (a global AllReduce): needed
   /// when pieces > 1 and the cap can bind; every piece calls it at the same points.
   std::function<void(std::int64_t *values, int count)> sum;
+  /// The particles this piece reserves storage for; 0 (default): pieceReserve(cap, pieces).
+  std::size_t reserve = 0;
 };
+
+/// The storage a piece of `pieces` reserves for a cap of `cap` particles: ⌈cap/pieces⌉ and a
+/// margin of 1/8 of that plus 1024, at most the cap (the cap itself for one piece).
+std::size_t pieceReserve(std::size_t cap, int pieces);
 
 class ParticleSystem {
 public:
@@ -201,8 +210,11 @@ public:
   void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
 
   std::size_t count() const { return x_.size(); }
-  /// The cap: the most particles there can be, and the reserved storage.
+  /// The cap: the most particles there can be (over all pieces).
   std::size_t capacity() const { return capacity_; }
+  /// The particles this system has storage for: the cap, or a piece's share of it
+  /// (pieceReserve; more after it grew).
+  std::size_t reserved() const { return reserved_; }
   const ParticleStepStats &stats() const { return stats_; }
   /// The index of the last step, or −1 when none since construction or reset().
   std::int64_t lastStep() const { return lastStep_; }
@@ -232,6 +244,8 @@ private:
   /// The state arrays cut to their first `kept` particles, then grown to n (within the cap:
   /// no reallocation); the new slots hold no hint.
   void resizeState(std::size_t kept, std::size_t n);
+  /// Storage for `n` particles (the state kept; a new device copy, its contents to push).
+  void reserveStorage(std::size_t n);
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
             std::size_t begin, std::size_t m);
   /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of
@@ -243,6 +257,7 @@ private:
   ParticleFlowKernels kernels_;
   ParticleExecution execution_;
   std::size_t capacity_ = 0;
+  std::size_t reserved_ = 0; // storage, in particles (capacity_, or a piece's share)
   std::vector<double> x_, y_, z_, age_;
   std::vector<std::int64_t> id_;
   std::vector<ParticleHint> hints_; // persistent hints; empty with a terrain
@@ -255,7 +270,7 @@ private:
   std::int64_t lastStep_ = -1;
   ParticlePartition partition_;
   std::int64_t globalBound_ = 0;       // >= the particles of all pieces (partitioned runs)
-  std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to the cap
+  std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to reserved_
 };
 
 } // namespace tf

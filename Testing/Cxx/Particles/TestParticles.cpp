@@ -1055,9 +1055,12 @@ struct PieceRun {
 template <class Flow>
 std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const ParticleSettings &s,
                                 const ParticleDomain &domain, int steps, double dt,
-                                long *sums = nullptr) {
+                                long *sums = nullptr, std::size_t reserve = 0,
+                                std::vector<std::size_t> *reserved = nullptr) {
   ThreadSum sum(pieces);
   std::vector<PieceRun> runs{std::size_t(pieces)};
+  if (reserved)
+    reserved->assign(std::size_t(pieces), 0);
   auto work = [&](int piece) {
     ParticleSystem ps(s, makeParticleFlowKernels<Flow>());
     ParticleExecution exec;
@@ -1066,6 +1069,7 @@ std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const Particle
     ParticlePartition partition;
     partition.piece = piece;
     partition.pieces = pieces;
+    partition.reserve = reserve;
     if (pieces > 1)
       partition.sum = [&sum](std::int64_t *v, int n) { sum(v, n); };
     ps.setPartition(partition);
@@ -1074,6 +1078,8 @@ std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const Particle
       runs[std::size_t(piece)].states.push_back(ps.saveState());
       runs[std::size_t(piece)].stats.push_back(ps.stats());
     }
+    if (reserved)
+      (*reserved)[std::size_t(piece)] = ps.reserved();
   };
   std::vector<std::thread> threads;
   for (int p = 0; p < pieces; ++p)
@@ -1207,4 +1213,51 @@ TEST(ParticlePartition, SettingsValidated) {
   p.piece = 1;
   p.pieces = 0;
   EXPECT_THROW(ps.setPartition(p), Error);
+}
+
+TEST(ParticlePartition, EachPieceReservesItsShare) {
+  // Memory (Documentation/parallel.md): a piece of P reserves ⌈cap/P⌉ + ⌈cap/P⌉/8 + 1024
+  // particles (at most the cap), i.e. stateBytesPerParticle() bytes each, not the whole cap.
+  EXPECT_EQ(pieceReserve(1000000, 1), 1000000u);
+  EXPECT_EQ(pieceReserve(1000000, 2), 500000u + 62500u + 1024u);
+  EXPECT_EQ(pieceReserve(1000000, 3), 333334u + 41666u + 1024u);
+  EXPECT_EQ(pieceReserve(1000, 4), 1000u); // the margin would pass the cap
+  for (int pieces : {1, 2, 4}) {
+    ParticleSystem ps(settings(5, 400000, 1.0), makeParticleFlowKernels<StillFlow>());
+    ParticlePartition p;
+    p.pieces = pieces;
+    p.piece = pieces - 1;
+    p.sum = [](std::int64_t *, int) {};
+    ps.setPartition(p);
+    const std::size_t share = (400000 + std::size_t(pieces) - 1) / std::size_t(pieces);
+    const std::size_t expected = pieces == 1 ? 400000 : share + share / 8 + 1024;
+    EXPECT_EQ(ps.reserved(), expected) << pieces;
+    EXPECT_EQ(ps.stateBytes(), expected * ParticleSystem::stateBytesPerParticle()) << pieces;
+  }
+}
+
+TEST(ParticlePartition, AnOutgrownShareGrowsWithTheSameResults) {
+  // A share far too small (50 particles a piece, while each holds up to ~2500): the pieces'
+  // arrays grow while they step, and the union is still the serial system bit for bit after
+  // every step, through domain, lifetime and cap removals.
+  TestFlow flow = verticalFlow();
+  flow.field.circulation = 20.0;
+  flow.field.alpha = 3.0;
+  flow.field.delta2 = 0.5;
+  ParticleDomain domain;
+  domain.radius = 20.0;
+  domain.top = 50.0;
+  const ParticleSettings s = settings(301, 4999, 1.5, EmitMode::Base);
+  const std::vector<PieceRun> serial = runPieces<UniformFlow>(1, flow, s, domain, 40, 0.05);
+  for (int pieces : {2, 3}) {
+    std::vector<std::size_t> reserved;
+    const std::vector<PieceRun> runs =
+        runPieces<UniformFlow>(pieces, flow, s, domain, 40, 0.05, nullptr, 50, &reserved);
+    for (std::size_t k = 0; k < serial[0].states.size(); ++k)
+      ASSERT_TRUE(sameState(unionAt(runs, k), serial[0].states[k])) << pieces << " pieces, step " << k;
+    for (std::size_t r : reserved) { // grown from 50 while stepping, never past the cap
+      EXPECT_GT(r, 50u);
+      EXPECT_LE(r, 4999u);
+    }
+  }
 }
