@@ -154,7 +154,7 @@ find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI 
 find_program(TWISTERFORGE_PVBATCH NAMES pvbatch HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
   DOC "pvbatch of the ParaView the plug-in is built against, for the MPI tests")
 if(TWISTERFORGE_MPIEXEC AND TWISTERFORGE_PVBATCH)
-  foreach(case series cap velocity bad_scene)
+  foreach(case series cap velocity bad_scene abort)
     twisterforge_add_python_test(MPI.Parallel.${case} TestTornadoParallel.py mpi 120 ARGS ${case})
     set_property(TEST MPI.Parallel.${case} APPEND PROPERTY ENVIRONMENT
       "MPIEXEC=${TWISTERFORGE_MPIEXEC};PVBATCH=${TWISTERFORGE_PVBATCH};PVPYTHON=${TWISTERFORGE_PVPYTHON}")

@@ -22,6 +22,10 @@
                                   Tornado Velocity on the distributed Particles (each rank
                                   samples its own points with the core its Core piece carries)
                                   gives back the particles' own Velocity.
+  TestTornadoParallel.py abort    ParallelAbort.py on 2 ranks and on one: an abort asked for on
+                                  rank 0 stops every rank at the same substep (no hang), the
+                                  next update resumes; a time budget stops every rank after each
+                                  frame together; the merged particles equal one rank's, bitwise.
   TestTornadoParallel.py bad_scene a scene out of range on 2 ranks: pvbatch_run exits 1, the
                                   message names the key, no tornado.pvd is written.
   TestTornadoParallel.py streamed pieces 0..2 of 3 asked for in one pvpython process (no MPI
@@ -252,6 +256,29 @@ def velocity():
           "data; Tornado Velocity on the distributed particles reproduces their Velocity")
 
 
+def abort():
+    """ParallelAbort.py on 2 ranks and on one (pvpython): an abort on rank 0 stops both ranks
+    together and the update after it resumes; a time budget stops both after each frame; the
+    merged particles equal the one-rank run's, bitwise."""
+    scene = tftest.derived_scene("abort.json", {"core.segments": 32, "particles.per_step": 20})
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ParallelAbort.py")
+    os.makedirs(tftest.OUTPUT_DIR, exist_ok=True)
+    one = os.path.join(tftest.OUTPUT_DIR, "abort-1.npz")
+    two = os.path.join(tftest.OUTPUT_DIR, "abort-2.npz")
+    for path in (one, two):
+        if os.path.exists(path):
+            os.remove(path)
+    for command, out in (([PVPYTHON], one), (MPI + [PVBATCH], two)):
+        result = run(command + [script, scene, out])
+        check("abort: ok" in result.stdout, "%s: abort and budget on every rank" % command[0])
+    if os.path.exists(one) and os.path.exists(two):
+        a, b = numpy.load(one), numpy.load(two)
+        for key in ("ids", "points", "budget_ids", "budget_points"):
+            check(a[key].shape == b[key].shape and numpy.array_equal(a[key], b[key]),
+                  "2 ranks' %s equal one rank's, bitwise" % key)
+        check(len(a["ids"]) > 0, "particles to compare")
+
+
 def bad_scene():
     """A scene out of range on 2 ranks: exit 1, the error names the key, nothing is written."""
     scene = tftest.derived_scene("bad.json", {"core.circulation": -1e9})
@@ -318,5 +345,5 @@ def streamed():
 
 if __name__ == "__main__":
     {"series": series, "cap": cap, "velocity": velocity, "streamed": streamed,
-     "bad_scene": bad_scene}[sys.argv[1]]()
+     "bad_scene": bad_scene, "abort": abort}[sys.argv[1]]()
     tftest.finish()
