@@ -600,24 +600,27 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     controller->AllReduce(&in, &out, 1, vtkCommunicator::MAX_OP);
     return out != 0;
   };
-  auto progressOver = [this, &anyRank](double from, double to) {
-    return [this, &anyRank, from, to](double fraction) {
+  bool aborted = false; // some rank was asked to abort: the advance stopped
+  auto progressOver = [this, &anyRank, &aborted](double from, double to) {
+    return [this, &anyRank, &aborted, from, to](double fraction) {
       this->UpdateProgress(from + (to - from) * fraction);
-      return !anyRank(this->AbortRequested());
+      // (Not at the end of a finished advance: there is nothing left to stop.)
+      if (fraction < 1.0 && anyRank(this->AbortRequested()))
+        aborted = true;
+      return !aborted;
     };
   };
   // The core first, from its own run, when the particles (debris, solids) have a time budget.
   tf::TornadoSimulation *coreRun = &simulation;
   const bool budgeted = this->ParticleTimeBudget > 0.0 && simulation.hasFunnel();
   this->ParticlesLagging = false;
-  bool aborted = false;
   try {
     if (budgeted) {
       if (!this->PrepareCoreSimulation(scene, terrain, error)) {
         vtkErrorMacro(<< error);
         return 0;
       }
-      aborted = !this->CoreSimulation->advanceTo(frame, progressOver(0.0, 0.05));
+      this->CoreSimulation->advanceTo(frame, progressOver(0.0, 0.05));
       coreRun = this->CoreSimulation.get();
     }
     if (!aborted) {
@@ -633,7 +636,6 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
         simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), withinBudget);
       // Not finished: stopped at a whole frame by the budget, or aborted (then a consistent
       // substep short of the frame). Either way the next update continues from there.
-      aborted = !finished && !simulation.atFrame();
       this->ParticlesLagging = !finished;
     }
     if (!budgeted || (!aborted && !this->ParticlesLagging))
