@@ -48,6 +48,13 @@
  * Funnel, Glyphs and Profile geometry is in piece 0 only, the other pieces keep their field
  * data (Scene, Circulation, CoreRadius, Time, CorePoints), so a merge has no duplicates.
  *
+ * Progress and abort: UpdateProgress is called before every substep (ParaView's progress bar);
+ * AbortExecute (ParaView's Abort button, or the container's) stops the advance at once: the
+ * outputs then show the state reached (one substep for every output, field data Lagging = 1),
+ * the abort is cleared, and the next update resumes from that state bit for bit. With a
+ * ParticleTimeBudget the core comes first (SetParticleTimeBudget). On MPI ranks both decisions
+ * are collective (Documentation/parallel.md, "Abort and the time budget").
+ *
  * Errors (a bad scene value, an unreadable file, a filament blow-up) are reported with
  * vtkErrorMacro naming the scene key, and the output is left empty.
  */
