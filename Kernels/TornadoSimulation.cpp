@@ -170,6 +170,7 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
       initialPoints_(initialCore(scene_, initialLength_)),
       dt_(scene_.time.dt),
       substeps_(std::max(1, int(std::lround(scene_.time.frameInterval / scene_.time.dt)))),
+      particleSteps_(std::max(1, int(std::lround(scene_.particles.stepInterval / scene_.time.dt)))),
       terrain_(scene_.terrain.type == TerrainType::Heightfield
                    ? (terrain ? std::move(terrain) : loadTerrain(scene_))
                    : nullptr),
@@ -443,7 +444,13 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
   while (step_ < target) {
     if (progress && !progress(double(step_ - first) / double(total)))
       return false;
-    if (particles_ && (scene_.particles.perStep > 0 || particles_->count() > 0)) {
+    // The particles step every particleSteps_ core steps, cut at frames (theory.md §4,
+    // "Particle steps sized by need"): a step at core step n spans the k core steps to the
+    // next particle step, through the snapshot at n.
+    const long inFrame = step_ % substeps_;
+    const int spans = int(std::min<long>(particleSteps_, substeps_ - inFrame));
+    if (particles_ && inFrame % particleSteps_ == 0 &&
+        (scene_.particles.perStep > 0 || particles_->count() > 0)) {
       const FlowField &f = flow();
       ParticleDomain domain = defaultParticleDomain(f, dynamics_.params().ground);
       if (terrain_) {
@@ -452,7 +459,15 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress) {
         domain.groundTolerance = std::numeric_limits<double>::infinity();
         domain.top += terrain_->zMax() - terrain_->zMin();
       }
-      particles_->step(f, step_, dt_, dynamics_.params().ground, domain);
+      // Over a step of several core steps the snapshot is carried with the core's velocity
+      // (theory.md §4); one core step: with the wind (the old stepping, bit for bit).
+      const double *carry = nullptr;
+      if (spans > 1 && f.nVertices == int(core_.points.size())) {
+        dynamics_.velocity(core_, core_.points, coreVelocity_, time());
+        carry = &coreVelocity_[0].x;
+      }
+      particles_->stepSubstepped(f, step_, dt_ * double(spans), spans,
+                                 dynamics_.params().ground, domain, carry);
     }
     if (debris_ || solids_) {
       const FlowFieldWind wind(flow());

@@ -11,7 +11,10 @@
 //
 // One substep n (t = n·dt) is, in this order:
 //   1. the flow snapshot of the current core and the profile blended at t (FunnelFlow.h);
-//   2. the particle step n through it (Particles.h: removal, seeding, RK2 with dt);
+//   2. when n is a particle step (every k = particles.step_interval / dt core steps, counted
+//      from each frame, the last of a frame cut short), the particle step n through it over
+//      its k core steps (Particles.h stepSubstepped: removal, seeding, RK2 substeps sized by
+//      each particle's need, theory.md §4);
 //   3. the debris step (Debris.h) and the solids' Bullet step (Solids.h) through the same
 //      snapshot, when the scene has them (one-way coupling: they do not act on the flow);
 //   4. the core's RK4 step (Filament.h), its smoothing part of the velocity (CoreSmoothing.h).
@@ -182,6 +185,8 @@ private:
   std::vector<Vec3> initialPoints_;
   double dt_ = 0.0;
   int substeps_ = 1;
+  int particleSteps_ = 1; // core steps a particle step spans (particles.step_interval / dt)
+  std::vector<Vec3> coreVelocity_; // the core's velocity at a particle step (scratch)
   std::shared_ptr<const TerrainSurface> terrain_;
   std::shared_ptr<const GroundSurface> ground_;
   FilamentDynamics dynamics_;

@@ -222,6 +222,118 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
   }
 }
 
+/// The most RK2 substeps one particle takes in one particle step (rk2SubstepCount).
+constexpr int kMaxParticleSubsteps = 256;
+
+/// The substep count of a particle over a step of `interval` (theory.md §4, "Particle steps
+/// sized by need"): `fixed` when > 0, else n = ⌈ω · interval / maxTurn⌉ within
+/// [1, kMaxParticleSubsteps], ω = |v − W| / r the particle's angular speed about the core's
+/// local axis at its start (v − W its velocity in the frame moving with the wind, of which the
+/// swirl v_θ is a part, so ω ≥ v_θ / r: the swirl turns it by at most maxTurn a substep). A
+/// function of the particle's own sample only, in plain IEEE operations: the same count on
+/// every thread, rank and device.
+inline int rk2SubstepCount(const FlowSample &a, const double wind[3], double interval,
+                           double maxTurn, int fixed) {
+  if (fixed > 0)
+    return fixed < kMaxParticleSubsteps ? fixed : kMaxParticleSubsteps;
+  const double ux = a.velocity[0] - wind[0], uy = a.velocity[1] - wind[1],
+               uz = a.velocity[2] - wind[2];
+  const double speed = std::sqrt(ux * ux + uy * uy + uz * uz);
+  const double turn = speed * interval / (a.r * maxTurn); // ω · interval / maxTurn
+  if (!(turn <= double(kMaxParticleSubsteps))) // large, infinite (r = 0) or NaN
+    return kMaxParticleSubsteps;
+  const int n = int(std::ceil(turn));
+  return n > 1 ? n : 1;
+}
+
+/// One particle step of `interval` by n RK2 midpoint substeps of h = interval / n, n from
+/// rk2SubstepCount (its first sample is the first substep's first stage). The snapshot is
+/// held over the step, carried on by the wind W: substep j (at τ = j h into the step) samples
+/// it at x − W τ (theory.md §3.3; for n = 1 the step is rk2MidpointStep's, bit for bit).
+/// `hint`/`coreMotion` as rk2MidpointStep: the first stage's search uses the persistent hint,
+/// each later stage the previous stage's, and the last midpoint's becomes the new persistent
+/// hint. `coreVelocity` (may be null): the core vertices' velocities (3 per vertex); then the
+/// snapshot is carried with the core's velocity at the particle's closest core point
+/// (coreVelocityAt at its first sample's arc length) instead of W: the core's motion over the
+/// step to first order, a local translation. Returns n.
+/// The core's velocity at arc length s (the vertices' velocities `v`, 3 per vertex of
+/// `field`'s core, interpolated linearly in arc length), into u.
+inline void coreVelocityAt(const FlowField &field, const double *v, double s, double u[3]) {
+  const int nv = field.nVertices;
+  const double *arc = field.arcLength;
+  int lo = 0, hi = nv - 1; // arc[lo] <= s < arc[hi], by bisection
+  while (hi - lo > 1) {
+    const int m = (lo + hi) / 2;
+    if (arc[m] <= s)
+      lo = m;
+    else
+      hi = m;
+  }
+  const double span = arc[hi] - arc[lo];
+  double t = span > 0.0 ? (s - arc[lo]) / span : 0.0;
+  t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+  t = t == t ? t : 0.0; // NaN (a non-finite particle): the first vertex
+  for (int k = 0; k < 3; ++k)
+    u[k] = (1.0 - t) * v[3 * lo + k] + t * v[3 * hi + k];
+}
+
+template <class Flow>
+inline int rk2SubstepStep(const FlowField &field, double interval, double maxTurn, int fixed,
+                          double &x, double &y, double &z, ParticleHint *hint = nullptr,
+                          double coreMotion = -1.0, const double *coreVelocity = nullptr) {
+  CoreHint guess;
+  if (hint) {
+    guess.segment = hint->segment;
+    const double far = double(hint->far) - coreMotion;
+    if (coreMotion >= 0.0 && far > 0.0) {
+      guess.far = far;
+      guess.point[0] = x;
+      guess.point[1] = y;
+      guess.point[2] = z;
+    }
+  }
+  CoreHint first, mid;
+  first.exactFar = hint ? 1 : 0;
+  FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
+  // The velocity the snapshot's funnel is carried with over the step: the wind W, or the
+  // core's own velocity at the particle's closest core point (its arc length a.z), which
+  // holds the wind and the core's self-induced motion.
+  double w[3] = {field.wind[0], field.wind[1], field.wind[2]};
+  if (coreVelocity && field.nVertices >= 2 && field.arcLength)
+    coreVelocityAt(field, coreVelocity, a.z, w);
+  const int n = rk2SubstepCount(a, w, interval, maxTurn, fixed);
+  const double h = interval / double(n);
+  const double half = 0.5 * h;
+  const double wx = w[0], wy = w[1], wz = w[2];
+  for (int j = 0; j < n; ++j) {
+    const double tau = double(j) * h; // the snapshot's funnel has moved by W τ
+    const double sx = wx * tau, sy = wy * tau, sz = wz * tau;
+    if (j > 0) {
+      CoreHint in = mid; // the previous midpoint's search seeds this one
+      first = CoreHint();
+      a = rk2Sample<Flow>(field, x - sx, y - sy, z - sz, &in, &first, 0);
+    }
+    const double mx = x + half * (a.velocity[0] - wx), my = y + half * (a.velocity[1] - wy),
+                 mz = z + half * (a.velocity[2] - wz);
+    mid = CoreHint();
+    const FlowSample b = rk2Sample<Flow>(field, mx - sx, my - sy, mz - sz, &first,
+                                         hint || n > 1 ? &mid : nullptr, 0);
+    x = x + h * b.velocity[0];
+    y = y + h * b.velocity[1];
+    z = z + h * b.velocity[2];
+  }
+  if (hint) {
+    hint->segment = mid.segment;
+    // The last midpoint's bound (at its sample point mid.point, in the snapshot's frame) less
+    // the distance from there to the new position, where the next step's snapshot is sampled.
+    const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
+    double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+    far = far < 1e30 ? far : 1e30;
+    hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
+  }
+  return n;
+}
+
 /// The outputs of particle i at (x, y, z); null arrays are skipped.
 template <class Flow>
 inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, double y,
@@ -285,6 +397,49 @@ void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y,
   advectParticlesRK2Hinted<Flow>(field, dt, x, y, z, nullptr, -1.0, n, exec);
 }
 
+/// Advects particles [0, n) by one particle step of `interval` each, with the substeps of
+/// rk2SubstepStep (`maxTurn`, `fixed`); hints and coreMotion as advectParticlesRK2Hinted.
+/// `coreVelocity` (may be null: the wind): the core vertices' velocities (3 per vertex of
+/// `field`'s core, host memory; mapped here), rk2SubstepStep. Returns the substeps taken,
+/// summed over the particles (an integer sum: the same for any thread count).
+template <class Flow>
+std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
+                                       double maxTurn, int fixed, double *x, double *y,
+                                       double *z, ParticleHint *hints, double coreMotion,
+                                       std::size_t n, const ParticleExecution &exec,
+                                       const double *coreVelocity) {
+  const std::int64_t count = std::int64_t(n);
+  std::int64_t total = 0;
+  if (count == 0)
+    return total;
+#ifdef TWISTERFORGE_OFFLOAD
+  if (exec.executor == ParticleExecutor::Device) {
+    const FlowField f = field;
+    const std::size_t nHints = hints ? n : 0;
+    const std::size_t nVelocity = coreVelocity && f.nVertices > 0 ? 3 * std::size_t(f.nVertices) : 0;
+    const bool hinted = hints != nullptr, moving = nVelocity > 0;
+#pragma omp target teams distribute parallel for firstprivate(f, interval, maxTurn, fixed,     \
+                                                              coreMotion)                      \
+    map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])                            \
+    map(to : coreVelocity[0 : nVelocity]) reduction(+ : total)
+    for (std::int64_t i = 0; i < count; ++i)
+      total += rk2SubstepStep<Flow>(f, interval, maxTurn, fixed, x[i], y[i], z[i],
+                                    hinted ? hints + i : nullptr, coreMotion,
+                                    moving ? coreVelocity : nullptr);
+    return total;
+  }
+#endif
+  const int threads = particleThreadCount(exec);
+  // Dynamic chunks: the substep counts differ from particle to particle (the result does not
+  // depend on the schedule: each particle's arithmetic is its own).
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (count > 256)         \
+    reduction(+ : total)
+  for (std::int64_t i = 0; i < count; ++i)
+    total += rk2SubstepStep<Flow>(field, interval, maxTurn, fixed, x[i], y[i], z[i],
+                                  hints ? hints + i : nullptr, coreMotion, coreVelocity);
+  return total;
+}
+
 /// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
 template <class Flow>
 void evaluateParticleFlow(const FlowField &field, const double *x, const double *y,
@@ -336,6 +491,13 @@ struct ParticleFlowKernels {
                        const ParticleExecution &) = nullptr;
   void (*evaluate)(const FlowField &, const double *x, const double *y, const double *z,
                    std::size_t n, const ParticleFlowOutput &, const ParticleExecution &) = nullptr;
+  /// The particle step sized by need (advectParticlesSubstepped; may be null: then advect,
+  /// one substep).
+  std::int64_t (*advectSubstepped)(const FlowField &, double interval, double maxTurn,
+                                   int fixed, double *x, double *y, double *z,
+                                   ParticleHint *hints, double coreMotion, std::size_t n,
+                                   const ParticleExecution &,
+                                   const double *coreVelocity) = nullptr;
 };
 
 /// The loops of `Flow`, instantiated where this is called.
@@ -344,6 +506,7 @@ template <class Flow> ParticleFlowKernels makeParticleFlowKernels() {
   k.advect = &advectParticlesRK2<Flow>;
   k.advectHinted = &advectParticlesRK2Hinted<Flow>;
   k.evaluate = &evaluateParticleFlow<Flow>;
+  k.advectSubstepped = &advectParticlesSubstepped<Flow>;
   return k;
 }
 

@@ -224,6 +224,21 @@ std::size_t ParticleSystem::stateBytes() const {
 
 void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
                           const GroundPlane &ground, const ParticleDomain &domain) {
+  stepImpl(flow, step, dt, 1, false, ground, domain, nullptr);
+}
+
+void ParticleSystem::stepSubstepped(const FlowField &flow, std::int64_t step, double dt,
+                                    int coreSteps, const GroundPlane &ground,
+                                    const ParticleDomain &domain, const double *coreVelocity) {
+  if (coreSteps < 1)
+    throw Error("particles: a particle step spans at least one core step, got " +
+                std::to_string(coreSteps));
+  stepImpl(flow, step, dt, coreSteps, true, ground, domain, coreVelocity);
+}
+
+void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double dt,
+                              int coreSteps, bool substepped, const GroundPlane &ground,
+                              const ParticleDomain &domain, const double *coreVelocity) {
   if (step < 0 || step <= lastStep_)
     throw Error("particles: step index " + std::to_string(step) +
                 " must be >= 0 and larger than the previous one (" +
@@ -237,8 +252,8 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
     throw Error("particles: the ground plane's normal must be a unit vector");
   if (flow.nVertices < 2 || !flow.core || !flow.arcLength)
     throw Error("particles: the flow snapshot has no core (needs >= 2 vertices)");
-  const std::size_t m =
-      std::min(std::size_t(settings_.perStep), capacity_); // new particles this step (all pieces)
+  const std::size_t m = std::min(std::size_t(settings_.perStep) * std::size_t(coreSteps),
+                                 capacity_); // new particles this step (all pieces)
   if (m > 0 && (flow.nProfile < 1 || !flow.profileRadius || !flow.profileSlope))
     throw Error("particles: the flow snapshot has no profile to seed in");
   stats_ = ParticleStepStats();
@@ -334,7 +349,12 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
     // The core's motion since the hints were recorded (every step, so that it is always
     // measured from the last step's core).
     const double motion = hinted ? motion_.update(flow) : -1.0;
-    if (hinted && kernels_.advectHinted)
+    lastSubsteps_ = 0;
+    if (substepped && kernels_.advectSubstepped) {
+      lastSubsteps_ = kernels_.advectSubstepped(
+          field.device(), dt, settings_.maxTurn, settings_.fixedSubsteps, x_.data(), y_.data(),
+          z_.data(), hinted ? hints_.data() : nullptr, motion, n, execution_, coreVelocity);
+    } else if (hinted && kernels_.advectHinted)
       kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(), hints_.data(),
                             motion, n, execution_);
     else

@@ -193,6 +193,20 @@ public:
   void step(const FlowField &flow, std::int64_t step, double dt, const GroundPlane &ground,
             const ParticleDomain &domain);
 
+  /// One particle step sized by need (theory.md §4, "Particle steps sized by need"): as
+  /// step(), over an interval `dt` that spans `coreSteps` (>= 1) core steps: it seeds
+  /// coreSteps · per_step particles (ids step · per_step + i, unique when the step indices
+  /// advance by at least coreSteps), and each particle advances dt by the RK2 substeps its
+  /// own angular speed needs (ParticleKernels.h rk2SubstepStep: max_turn, or the settings'
+  /// fixedSubsteps). step() is this with the single substep of the old fixed stepping.
+  /// `coreVelocity` (may be null): the velocities of the snapshot's core vertices (3 a
+  /// vertex), with which the snapshot is carried over the step (rk2SubstepStep).
+  void stepSubstepped(const FlowField &flow, std::int64_t step, double dt, int coreSteps,
+                      const GroundPlane &ground, const ParticleDomain &domain,
+                      const double *coreVelocity = nullptr);
+  /// The substeps the last stepSubstepped() took, summed over this system's particles.
+  std::int64_t lastSubsteps() const { return lastSubsteps_; }
+
   /// A heightfield terrain (null: none): "base" seeds are put on its surface (vertically
   /// under/over their point in the disk), and after the advection (3) a pass 4 checks every
   /// particle's step against it (TerrainCollision.h: removed, or slid onto it with "slide").
@@ -253,6 +267,10 @@ private:
   std::vector<double> x0_, y0_, z0_; // positions before the step (terrain pass)
   ParticleStepStats stats_;
   std::int64_t lastStep_ = -1;
+  void stepImpl(const FlowField &flow, std::int64_t step, double dt, int coreSteps,
+                bool substepped, const GroundPlane &ground, const ParticleDomain &domain,
+                const double *coreVelocity);
+  std::int64_t lastSubsteps_ = 0;
   ParticlePartition partition_;
   std::int64_t globalBound_ = 0;       // >= the particles of all pieces (partitioned runs)
   std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to the cap

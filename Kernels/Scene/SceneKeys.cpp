@@ -112,6 +112,10 @@ const std::vector<SceneKey> kKeys = {
    openClosed(0, 100), {}, A::Always, true, TF_NUMBER(particles.emitRadiusFactor), {0.1, 5}},
   {"particles.device", K::Choice, "ParticlesDevice", "", "Where the particle kernels run: a GPU when there is one (auto), the CPU, or the GPU.",
    none(), {"auto", "cpu", "gpu"}, A::Always, true, TF_CHOICE(particles.device)},
+  {"particles.step_interval", K::Number, "ParticlesStepInterval", "s", "The particles' step: a whole number of core steps (rounded, at least one), cut at frames; within it each particle takes the substeps it needs.",
+   openClosed(0, 10), {}, A::Always, true, TF_NUMBER(particles.stepInterval), {0.001, 0.04}},
+  {"particles.max_turn", K::Number, "ParticlesMaxTurn", "rad", "The particles' accuracy: each particle takes enough RK2 substeps that it turns by at most this about the core's axis in one.",
+   openClosed(0, 3.14159), {}, A::Always, true, TF_NUMBER(particles.maxTurn), {0.005, 0.5}},
 
   {"terrain.type", K::Choice, "TerrainType", "", "The ground: a plane, or a height field (a file or the Terrain input) triangulated with CGAL.",
    none(), {"plane", "heightfield"}, A::Always, true, TF_CHOICE(terrain.type)},

@@ -29,6 +29,24 @@
 // steps of DT through the static core's flow and write the final positions ("x y z" lines).
 // --compare-host: also advect on the host executor from the same start and print the largest
 // position difference (the GPU check of scripts/gpu-check.sh).
+//
+// The frame bench (--frames K > 0): the real frame loop, TornadoSimulation::advanceTo, of the
+// scene (the default scene unless --scene; the swirl from --swirl), with N = --particles alive
+// from the start: N particles seeded at t = 0 uniformly in the funnel tube r < f(z) around a
+// uniformly random arc length (ParticleSystem's "core" emission keyed by particles.seed, one
+// step of N), put into the run's particle system (ParticleIds −N … −1, age 0; the cap raised
+// so that the scene's own emission of the K frames never drops them). Each frame is the whole
+// frame: core dynamics, emission, particle steps, snapshot rebuilds, checkpoints (no output).
+// One untimed frame, then K timed ones; frame_ms is their median (frame_min_ms the fastest),
+// frames_per_s = 1000 / frame_ms, realtime_factor = frame_interval / frame time.
+// Accuracy: a subset of S = --error-particles of the same seeds (every ⌊N/S⌋-th) is run for
+// 1 s of simulated time in the mode, and in a reference run whose particles take fixed steps
+// of 1/16 ms (16 equal RK2 substeps of every 1 ms core step, each through that core step's
+// snapshot); both without emission. particle_error_p95_m / _max_m: the 95th percentile and
+// the largest distance between a particle's end points in the two (over the particles alive
+// in both: error_particles). Two modes, one line each: "adaptive", the scene's particle steps
+// sized by need (particles.step_interval, particles.max_turn; --step-interval, --max-turn),
+// and "fixed", the old stepping (one RK2 step of each 1 ms core step); --fixed-steps: only it.
 #include "Tools/Bench.h"
 
 #include "Tools/Flags.h"
@@ -41,6 +59,7 @@
 #include "Particles/Particles.h"
 #include "Funnel/ProfileKeyframes.h"
 #include "Scene/Scene.h"
+#include "TornadoSimulation.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -192,6 +211,184 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
   return out;
 }
 
+/// The frame bench's scene for a mode: "adaptive", "fixed" or "reference".
+tf::Scene framesScene(const BenchOptions &o, const std::string &mode, long cap, int frames) {
+  tf::Scene scene = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
+  if (!o.sceneSwirl)
+    scene.funnel.swirl = o.swirl;
+  tf::ParticleSettings &ps = scene.particles;
+  ps.device = o.device == "gpu" ? tf::DeviceMode::Gpu : tf::DeviceMode::Cpu;
+  ps.max = int(std::min<long>(cap, 100000000));
+  if (mode == "adaptive") {
+    if (o.stepInterval > 0.0)
+      ps.stepInterval = o.stepInterval;
+    if (o.maxTurn > 0.0)
+      ps.maxTurn = o.maxTurn;
+  } else {
+    ps.stepInterval = scene.time.dt; // every core step
+    ps.fixedSubsteps =
+        mode == "fixed" ? 1 : std::max(1, int(std::lround(scene.time.dt / 6.25e-5)));
+  }
+  scene.time.frames = std::max(scene.time.frames, frames + 1);
+  return scene;
+}
+
+/// N particles in the funnel tube of the run's snapshot at t = 0 (the frame bench's set-up).
+tf::ParticleState tubeSeeds(tf::TornadoSimulation &sim, long n) {
+  tf::ParticleSettings ps = sim.scene().particles;
+  ps.perStep = int(n);
+  ps.max = int(n);
+  ps.lifetime = 1e9;
+  ps.emit = tf::EmitMode::Core;
+  ps.emitRadiusFactor = 1.0;
+  ps.device = tf::DeviceMode::Cpu;
+  ps.fixedSubsteps = 0;
+  tf::ParticleSystem system(ps);
+  const tf::FlowField &flow = sim.flow();
+  const tf::GroundPlane &ground = sim.dynamics().params().ground;
+  tf::ParticleDomain domain = tf::defaultParticleDomain(flow, ground);
+  domain.radius *= 4.0;
+  domain.top *= 4.0;
+  system.step(flow, 0, sim.scene().time.dt, ground, domain); // seeds, and one RK2 step
+  tf::ParticleState state = system.saveState();
+  const std::int64_t count = std::int64_t(state.x.size());
+  for (std::int64_t i = 0; i < count; ++i) {
+    state.id[std::size_t(i)] = i - count; // below every id the run's emission gives
+    state.age[std::size_t(i)] = 0.0;
+  }
+  state.lastStep = -1;
+  return state;
+}
+
+tf::ParticleState subset(const tf::ParticleState &all, std::size_t count) {
+  tf::ParticleState s;
+  const std::size_t n = all.x.size();
+  const std::size_t stride = count > 0 ? std::max<std::size_t>(1, n / count) : n + 1;
+  for (std::size_t i = 0; i < n && s.x.size() < count; i += stride) {
+    s.x.push_back(all.x[i]);
+    s.y.push_back(all.y[i]);
+    s.z.push_back(all.z[i]);
+    s.age.push_back(all.age[i]);
+    s.id.push_back(all.id[i]);
+  }
+  s.lastStep = all.lastStep;
+  return s;
+}
+
+struct EndPoints {
+  std::vector<std::int64_t> id;
+  std::vector<double> x, y, z;
+};
+
+/// The seeds' end points after 1 s of simulated time in `scene` (its emission off).
+EndPoints endPointsAfterOneSecond(tf::Scene scene, const tf::ParticleState &seeds) {
+  scene.particles.perStep = 0;
+  const int frames = int(std::lround(1.0 / scene.time.frameInterval));
+  scene.time.frames = std::max(scene.time.frames, frames + 1);
+  tf::TornadoSimulation sim(scene);
+  sim.setCheckpointPolicy(1, 0);
+  sim.particles()->restoreState(seeds);
+  sim.advanceTo(frames);
+  const tf::ParticleSystem &p = *sim.particles();
+  EndPoints e;
+  e.id.assign(p.id(), p.id() + p.count());
+  e.x.assign(p.x(), p.x() + p.count());
+  e.y.assign(p.y(), p.y() + p.count());
+  e.z.assign(p.z(), p.z() + p.count());
+  return e;
+}
+
+/// The 95th percentile and the largest end-point distance over the ids in both (ids sorted).
+void endPointErrors(const EndPoints &a, const EndPoints &ref, double &p95, double &most,
+                    std::size_t &compared) {
+  std::vector<double> d;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < a.id.size(); ++i) {
+    while (j < ref.id.size() && ref.id[j] < a.id[i])
+      ++j;
+    if (j < ref.id.size() && ref.id[j] == a.id[i]) {
+      const double dx = a.x[i] - ref.x[j], dy = a.y[i] - ref.y[j], dz = a.z[i] - ref.z[j];
+      const double e = std::sqrt(dx * dx + dy * dy + dz * dz);
+      d.push_back(std::isfinite(e) ? e : 1e300);
+    }
+  }
+  compared = d.size();
+  p95 = most = 0.0;
+  if (d.empty())
+    return;
+  std::sort(d.begin(), d.end());
+  p95 = d[std::min(d.size() - 1, std::size_t(std::ceil(0.95 * double(d.size()))) - 1)];
+  most = d.back();
+}
+
+int runFrameBench(const BenchOptions &o) {
+  const tf::Scene base = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
+  const long substeps = std::max(1L, std::lround(base.time.frameInterval / base.time.dt));
+  const long cap =
+      o.particles + long(base.particles.perStep) * substeps * long(o.frames + 2) + 16;
+  std::vector<std::string> modes;
+  if (!o.fixedOnly)
+    modes.push_back("adaptive");
+  modes.push_back("fixed");
+  // The seeds, and the reference end points of their subset (shared by the modes).
+  tf::ParticleState seeds, few;
+  EndPoints reference;
+  {
+    tf::TornadoSimulation sim(framesScene(o, "fixed", cap, o.frames));
+    seeds = tubeSeeds(sim, o.particles);
+  }
+  if (o.errorParticles > 0) {
+    few = subset(seeds, std::size_t(o.errorParticles));
+    reference = endPointsAfterOneSecond(framesScene(o, "reference", cap, o.frames), few);
+  }
+  for (const std::string &mode : modes) {
+    const tf::Scene scene = framesScene(o, mode, cap, o.frames);
+    tf::TornadoSimulation sim(scene);
+    sim.particles()->restoreState(seeds);
+    sim.advanceTo(1); // untimed: the hints and the caches warm up
+    std::vector<double> frameSeconds, cpuSeconds;
+    double substepsMean = 0.0;
+    for (int f = 2; f < o.frames + 2; ++f) {
+      const double c0 = processCpuSeconds();
+      const Clock::time_point t0 = Clock::now();
+      sim.advanceTo(f);
+      const Clock::time_point t1 = Clock::now();
+      const double c1 = processCpuSeconds();
+      frameSeconds.push_back(seconds(t0, t1));
+      cpuSeconds.push_back(c1 - c0);
+      const tf::ParticleSystem &p = *sim.particles();
+      if (p.count() > 0)
+        substepsMean = double(p.lastSubsteps()) / double(p.count());
+    }
+    double p95 = 0.0, most = 0.0;
+    std::size_t compared = 0;
+    if (o.errorParticles > 0)
+      endPointErrors(endPointsAfterOneSecond(scene, few), reference, p95, most, compared);
+    const double frameMs = 1e3 * median(frameSeconds);
+    const double frameMinMs = 1e3 * *std::min_element(frameSeconds.begin(), frameSeconds.end());
+    const tf::ParticleSettings &ps = scene.particles;
+    const long k = std::max(1L, std::lround(ps.stepInterval / scene.time.dt));
+    std::ostringstream line;
+    line.precision(4);
+    line << "bench_frames mode=" << mode << " particles=" << sim.particles()->count()
+         << " segments=" << sim.core().points.size() - 1 << " swirl="
+         << (scene.funnel.swirl == tf::SwirlMode::Local ? "local" : "biot_savart")
+         << " threads=" << tf::particleThreadCount(sim.particles()->execution())
+         << " device=" << tf::particleExecutorName(sim.particles()->execution().executor)
+         << " frames=" << o.frames << " frame_interval_s=" << scene.time.frameInterval
+         << " core_dt_s=" << scene.time.dt << " particle_step_s=" << double(k) * scene.time.dt
+         << " max_turn_rad=" << (mode == "adaptive" ? ps.maxTurn : 0.0)
+         << " substeps_mean=" << substepsMean << " frame_ms=" << frameMs
+         << " frame_min_ms=" << frameMinMs << " frames_per_s=" << 1e3 / frameMs
+         << " realtime_factor=" << scene.time.frameInterval / (1e-3 * frameMs)
+         << " cpu_ms_per_frame=" << 1e3 * median(cpuSeconds)
+         << " particle_error_p95_m=" << p95 << " particle_error_max_m=" << most
+         << " error_particles=" << compared << " reference_step_s=" << 6.25e-5;
+    std::cout << line.str() << std::endl;
+  }
+  return 0;
+}
+
 } // namespace
 
 int runBench(const BenchOptions &o) {
@@ -199,6 +396,8 @@ int runBench(const BenchOptions &o) {
   if (o.threads > 0)
     omp_set_num_threads(o.threads);
 #endif
+  if (o.frames > 0)
+    return runFrameBench(o);
   const tf::Scene scene = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
   const double dt = o.dt > 0.0 ? o.dt : scene.time.dt;
   const int segments = o.segments > 0 ? o.segments : scene.core.segments;
@@ -377,7 +576,10 @@ std::string benchSynopsis(const std::string &program) {
          "[--swirl local|biot_savart|scene] [--tolerance ETA | --exact]\n" + pad +
          "[--device cpu|gpu] [--threads T] [--scene SCENE.json]\n" + pad +
          "[--seeds FILE --dt DT --out FILE] [--compare-host]\n" + pad +
-         "[--no-accel] [--no-hints] [--moving-core]\n" + pad + "[--trajectory FILE [--every R]]\n";
+         "[--no-accel] [--no-hints] [--moving-core]\n" + pad + "[--trajectory FILE [--every R]]\n" +
+         program + " --frames K [--particles N] [--swirl local|biot_savart|scene]\n" + pad +
+         "[--scene SCENE.json] [--fixed-steps] [--error-particles S]\n" + pad +
+         "[--step-interval H] [--max-turn THETA] [--threads T] [--device cpu|gpu]\n";
 }
 
 } // namespace
@@ -453,6 +655,23 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
       ->type_name("FILE");
   addInteger(app, "--every", o.every, 1, 1000000, "the R of --trajectory (default 1)")
       ->type_name("R");
+  addInteger(app, "--frames", o.frames, 1, 1000000,
+             "the frame bench: K frames of the scene's real frame loop with --particles alive "
+             "from the start, adaptive and fixed particle steps side by side, each with its "
+             "end-point error after 1 s against 1/16 ms steps (Documentation/performance.md)")
+      ->type_name("K");
+  app.add_flag("--fixed-steps", o.fixedOnly,
+               "with --frames: only the fixed stepping (one RK2 step of each core step)");
+  addInteger(app, "--error-particles", o.errorParticles, 0, 100000000,
+             "with --frames: the seeds whose end points are checked (default 1000; 0: none)")
+      ->type_name("S");
+  addReal(app, "--step-interval", o.stepInterval, 0.0, true,
+          "with --frames: the particle step, s (default: the scene's particles.step_interval)")
+      ->type_name("H");
+  addReal(app, "--max-turn", o.maxTurn, 0.0, true,
+          "with --frames: the largest turn a substep, rad (default: the scene's "
+          "particles.max_turn)")
+      ->type_name("THETA");
 }
 
 } // namespace tools

@@ -38,6 +38,12 @@ struct BenchOptions {
   bool movingCore = false; // --moving-core: the core steps (RK4, untimed) between particle steps
   std::string trajectory;  // --trajectory FILE: positions every `every` steps
   int every = 1;
+  // The frame bench (--frames K > 0; Bench.cpp "The frame bench").
+  int frames = 0;
+  bool fixedOnly = false;      // --fixed-steps: only the fixed stepping
+  int errorParticles = 1000;   // the subset whose end points are checked (0: none)
+  double stepInterval = 0.0;   // --step-interval (0: the scene's particles.step_interval)
+  double maxTurn = 0.0;        // --max-turn (0: the scene's particles.max_turn)
 };
 
 /// Declares the bench's flags and its help (its usage line for the program named `program`,
