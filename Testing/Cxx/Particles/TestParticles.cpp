@@ -11,6 +11,7 @@
 #include "Particles/ParticleKernels.h"
 #include "Particles/Particles.h"
 #include "Scene/Scene.h"
+#include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>
 
@@ -1055,7 +1056,7 @@ struct PieceRun {
 template <class Flow>
 std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const ParticleSettings &s,
                                 const ParticleDomain &domain, int steps, double dt,
-                                long *sums = nullptr) {
+                                long *sums = nullptr, int coreSteps = 0) {
   ThreadSum sum(pieces);
   std::vector<PieceRun> runs{std::size_t(pieces)};
   auto work = [&](int piece) {
@@ -1070,7 +1071,10 @@ std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const Particle
       partition.sum = [&sum](std::int64_t *v, int n) { sum(v, n); };
     ps.setPartition(partition);
     for (int n = 0; n < steps; ++n) {
-      ps.step(flow.field, n, dt, GroundPlane(), domain);
+      if (coreSteps > 0) // steps sized by need, each spanning coreSteps core steps
+        ps.stepSubstepped(flow.field, n * coreSteps, dt, coreSteps, GroundPlane(), domain);
+      else
+        ps.step(flow.field, n, dt, GroundPlane(), domain);
       runs[std::size_t(piece)].states.push_back(ps.saveState());
       runs[std::size_t(piece)].stats.push_back(ps.stats());
     }
@@ -1207,4 +1211,210 @@ TEST(ParticlePartition, SettingsValidated) {
   p.piece = 1;
   p.pieces = 0;
   EXPECT_THROW(ps.setPartition(p), Error);
+}
+
+// =======================================================================================
+// Particle steps sized by need (theory.md §4, "Particle steps sized by need";
+// ParticleKernels.h rk2SubstepStep, Particles.h stepSubstepped).
+
+TEST(ParticleSubsteps, SolidBodyRotationIsTheClosedFormOfTheSubsteps) {
+  // v = Ω ẑ × x: ω = |v| / r = Ω for every particle, so n = ⌈Ω H / θ⌉, and each RK2 midpoint
+  // substep of angle φ = Ω H / n is the linear map [[1 − φ²/2, −φ], [φ, 1 − φ²/2]]: after n
+  // substeps the particle has turned by n · atan2(φ, 1 − φ²/2) at radius r (1 + φ⁴/4)^(n/2).
+  // Hence the angle error n (atan2(φ, 1 − φ²/2) − φ) ≈ n φ³/6 ≤ n θ³/6, and it falls as θ².
+  const double omega = 0.7, H = 2.0;
+  TestFlow flow = verticalFlow(omega);
+  const ParticleFlowKernels kernels = makeParticleFlowKernels<SolidBodyFlow>();
+  double previous = 0.0;
+  for (const double theta : {0.2, 0.1, 0.05}) {
+    std::vector<double> x, y, z;
+    for (int i = 0; i < 6; ++i) {
+      x.push_back(3.0 + i);
+      y.push_back(1.0 - 0.5 * i);
+      z.push_back(0.5 * i);
+    }
+    const std::vector<double> x0 = x, y0 = y, z0 = z;
+    const std::int64_t total = kernels.advectSubstepped(
+        flow.field, H, theta, 0, x.data(), y.data(), z.data(), nullptr, -1.0, x.size(),
+        ParticleExecution(), nullptr);
+    const int n = int(std::ceil(omega * H / theta));
+    EXPECT_EQ(total, std::int64_t(n) * std::int64_t(x.size())) << "theta " << theta;
+    const double phi = omega * H / n;
+    EXPECT_LE(phi, theta);
+    const double turn = n * std::atan2(phi, 1.0 - 0.5 * phi * phi);
+    const double grow = std::pow(1.0 + 0.25 * phi * phi * phi * phi, 0.5 * n);
+    double angleError = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const Vec3 expected = grow * rotateZ(Vec3(x0[i], y0[i], 0.0), turn);
+      EXPECT_NEAR(x[i], expected.x, 1e-9 * (1.0 + std::abs(expected.x)));
+      EXPECT_NEAR(y[i], expected.y, 1e-9 * (1.0 + std::abs(expected.y)));
+      EXPECT_EQ(z[i], z0[i]);
+      const double a = std::atan2(x0[i] * y[i] - y0[i] * x[i], x[i] * x0[i] + y[i] * y0[i]);
+      const double exact = std::remainder(omega * H, 2.0 * kPi);
+      angleError = std::max(angleError, std::abs(std::remainder(a - exact, 2.0 * kPi)));
+    }
+    EXPECT_LE(angleError, n * theta * theta * theta / 6.0 * 1.01) << "theta " << theta;
+    if (previous > 0.0)
+      EXPECT_NEAR(previous / angleError, 4.0, 0.6) << "theta " << theta; // ∝ θ² (n rounds)
+    previous = angleError;
+  }
+}
+
+TEST(ParticleSubsteps, OrbitOfAStraightCoreWithinTheTurnBound) {
+  // The real flow, a straight vertical core, "local" swirl, no updraft (α = 0): a particle
+  // circles the axis at ω = |v| / r (its closed form, read at the seed), its stream surface
+  // r − f(z) = const being the cylinder r = r₀ (z does not change). One particle step of
+  // three quarters of a turn with max_turn θ: n = ⌈ω T / θ⌉ substeps, the angle error within
+  // n θ³/6 (the midpoint rule's phase error, as on solid-body rotation, with 10 % for the
+  // swirl's variation with r), r within r₀ n θ⁴/8 + 10 %.
+  TestFlow flow = funnelFlow(5000.0, 0.0);
+  const ParticleFlowKernels kernels = funnelFlowKernels();
+  const Vec3 centre(10.0, -20.0, 0.0);
+  for (const double r0 : {3.0, 8.0, 15.0}) {
+    const Vec3 seed(r0, 0.0, 50.0);
+    const Vec3 p0 = centre + seed;
+    const FlowSample s0 = flowVelocity(flow.field, p0.x, p0.y, p0.z);
+    ASSERT_NEAR(s0.r, r0, 1e-9);
+    const double omega = s0.velocity[1] / r0; // v = (0, ω r₀, 0) at (r₀, 0)
+    ASSERT_GT(std::abs(omega), 0.0);
+    const double T = 1.5 * kPi / std::abs(omega);
+    for (const double theta : {0.1, 0.02}) {
+      double x = p0.x, y = p0.y, z = p0.z;
+      const std::int64_t n = kernels.advectSubstepped(flow.field, T, theta, 0, &x, &y, &z,
+                                                      nullptr, -1.0, 1, ParticleExecution(),
+                                                      nullptr);
+      EXPECT_EQ(n, std::int64_t(std::ceil(std::abs(omega) * T / theta)));
+      const Vec3 p = Vec3(x, y, z) - centre;
+      const double angle = std::atan2(p.y, p.x);
+      const double exact = std::remainder(omega * T, 2.0 * kPi);
+      EXPECT_LE(std::abs(std::remainder(angle - exact, 2.0 * kPi)),
+                1.1 * double(n) * theta * theta * theta / 6.0)
+          << "r0 " << r0 << " theta " << theta;
+      EXPECT_LE(std::abs(std::hypot(p.x, p.y) - r0),
+                1.1 * r0 * double(n) * std::pow(theta, 4) / 8.0 + 1e-9)
+          << "r0 " << r0 << " theta " << theta;
+      EXPECT_NEAR(p.z, seed.z, 1e-9);
+    }
+  }
+}
+
+TEST(ParticleSubsteps, BitwiseIdenticalForThreadsAndExecutors) {
+  // Steps sized by need, through the default kernels, both swirl modes, with and without the
+  // core's velocity: 1 thread, 2 threads and the device executor give the same bits, and the
+  // substep counts differ from particle to particle (the control is exercised).
+  for (const int swirl : {int(kSwirlLocal), int(kSwirlBiotSavart)})
+    for (const bool carried : {false, true}) {
+      std::int64_t substeps = 0, particles = 0;
+      auto run = [&](const ParticleExecution &exec) {
+        TestFlow flow = funnelFlow(5000.0, 200.0);
+        flow.field.swirl = swirl;
+        std::vector<double> velocity;
+        for (int i = 0; i < flow.field.nVertices; ++i)
+          velocity.insert(velocity.end(), {3.0 + 0.01 * i, -1.0, 0.2});
+        ParticleSettings s = settings(20, 1000, 2.0);
+        s.maxTurn = 0.2;
+        ParticleSystem ps(s, funnelFlowKernels());
+        ps.setExecution(exec);
+        const ParticleDomain domain = defaultParticleDomain(flow.field, GroundPlane());
+        for (int n = 0; n < 8; ++n) {
+          ps.stepSubstepped(flow.field, 4 * n, 0.08, 4, GroundPlane(), domain,
+                            carried ? velocity.data() : nullptr);
+          substeps += ps.lastSubsteps();
+          particles += std::int64_t(ps.count());
+        }
+        return dump(ps, flow.field);
+      };
+      ParticleExecution one, two, device;
+      one.threads = 1;
+      two.threads = 2;
+      device.executor = ParticleExecutor::Device;
+      const Dump a = run(one);
+      ASSERT_GT(a.x.size(), 400u);
+      EXPECT_GT(substeps, particles) << "no particle took more than one substep";
+      EXPECT_TRUE(a == run(two)) << "swirl " << swirl << " carried " << carried;
+      EXPECT_TRUE(a == run(device)) << "swirl " << swirl << " carried " << carried;
+    }
+}
+
+TEST(ParticleSubsteps, PiecesUnionIsTheSerialSystemBitwise) {
+  // Steps sized by need over pieces (MPI ranks): each step spans 3 core steps (3 · 101 seeds),
+  // the substep count of a particle its own (|v| / r about the axis: from 1 far out to the cap
+  // near it); the domain and the cap (1499) remove particles. After every step the union of 2
+  // and of 3 pieces equals the serial system bit for bit.
+  TestFlow flow = verticalFlow();
+  flow.field.circulation = 20.0; // UniformFlow: v = (20, 3, 0.5) m/s
+  flow.field.alpha = 3.0;
+  flow.field.delta2 = 0.5;
+  ParticleDomain domain;
+  domain.radius = 20.0;
+  domain.top = 50.0;
+  ParticleSettings s = settings(101, 1499, 1.5, EmitMode::Base);
+  s.maxTurn = 0.3;
+  const std::vector<PieceRun> serial =
+      runPieces<UniformFlow>(1, flow, s, domain, 20, 0.15, nullptr, 3);
+  std::size_t dropped = 0;
+  for (const ParticleStepStats &st : serial[0].stats)
+    dropped += st.dropped;
+  ASSERT_GT(dropped, 0u); // the cap binds
+  for (int pieces : {2, 3}) {
+    const std::vector<PieceRun> runs =
+        runPieces<UniformFlow>(pieces, flow, s, domain, 20, 0.15, nullptr, 3);
+    for (std::size_t k = 0; k < serial[0].states.size(); ++k)
+      ASSERT_TRUE(sameState(unionAt(runs, k), serial[0].states[k]))
+          << pieces << " pieces, step " << k;
+  }
+}
+
+TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
+  // The default scene (moving, self-advecting core, "local" swirl) with its default particle
+  // steps (particles.step_interval, particles.max_turn): 150 particles seeded in the funnel
+  // tube at t = 0 (the bench's set-up), their end points after 1 s against the same seeds with
+  // fixed steps of 1/16 ms (16 substeps of every core step): p95 within 0.1 m (theory.md §4,
+  // the stated accuracy); the old stepping (one RK2 step a core step) is within it too.
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  const ParticleSettings defaults;
+  ASSERT_EQ(scene.particles.stepInterval, defaults.stepInterval);
+  ASSERT_EQ(scene.particles.maxTurn, defaults.maxTurn);
+  ParticleState seeds;
+  {
+    TornadoSimulation sim(scene);
+    ParticleSettings ps = settings(150, 150, 1e9, EmitMode::Core);
+    ParticleSystem tube(ps);
+    const FlowField &flow = sim.flow();
+    tube.step(flow, 0, 1e-6, sim.dynamics().params().ground,
+              defaultParticleDomain(flow, sim.dynamics().params().ground));
+    seeds = tube.saveState();
+    seeds.lastStep = -1;
+    std::fill(seeds.age.begin(), seeds.age.end(), 0.0);
+  }
+  auto endPoints = [&](double interval, int fixed) {
+    Scene s = scene;
+    s.particles.stepInterval = interval;
+    s.particles.fixedSubsteps = fixed;
+    TornadoSimulation sim(s);
+    sim.setCheckpointPolicy(1, 0);
+    sim.particles()->restoreState(seeds);
+    sim.advanceTo(int(std::lround(1.0 / s.time.frameInterval)));
+    return sim.particles()->saveState();
+  };
+  const ParticleState reference = endPoints(scene.time.dt, 16);
+  auto p95 = [&](const ParticleState &a) {
+    std::vector<double> d;
+    for (std::size_t i = 0, j = 0; i < a.id.size(); ++i) {
+      while (j < reference.id.size() && reference.id[j] < a.id[i])
+        ++j;
+      if (j < reference.id.size() && reference.id[j] == a.id[i])
+        d.push_back(glm::length(Vec3(a.x[i], a.y[i], a.z[i]) -
+                                Vec3(reference.x[j], reference.y[j], reference.z[j])));
+    }
+    EXPECT_GE(d.size(), 140u);
+    std::sort(d.begin(), d.end());
+    return d.empty() ? 1e300 : d[std::size_t(std::ceil(0.95 * double(d.size()))) - 1];
+  };
+  const ParticleState adaptive = endPoints(scene.particles.stepInterval, 0);
+  const ParticleState fixed = endPoints(scene.time.dt, 1);
+  EXPECT_LE(p95(adaptive), 0.1);
+  EXPECT_LE(p95(fixed), 0.1);
+  EXPECT_GT(p95(adaptive), 0.0); // a different run, not the reference itself
 }
