@@ -17,3 +17,16 @@ if(benchmark_FOUND)
 else()
   message(STATUS "TwisterForge: Google Benchmark not found (libbenchmark-dev): no TwisterForgeBenchmarks")
 endif()
+
+# The frame bench at a tiny size (2 frames, 40 particles): its two lines parse, their figures
+# are finite and consistent (frames_per_s = 1000 / frame_ms, ...). No timing is checked.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+foreach(swirl local biot_savart)
+  if(NOT Python3_EXECUTABLE)
+    break()
+  endif()
+  add_test(NAME Bench.FramesLineParses.${swirl}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_frames.py
+                   $<TARGET_FILE:twisterforge-bench> ${swirl})
+  set_tests_properties(Bench.FramesLineParses.${swirl} PROPERTIES TIMEOUT 300)
+endforeach()
