@@ -25,7 +25,8 @@
 // or at the points given by setDebrisPoints(); the solids are rebuilt from their pieces at
 // t = 0. A run with solids keeps no checkpoints (Bullet's state cannot be saved): going back
 // in time restarts it from t = 0, which gives the same frames bit for bit.
-// The particles thus move through the core frozen at the start of each substep, a first
+// The particles thus move through the core frozen at the start of each particle step (carried
+// with the core's velocity when the step spans several core steps, theory.md §4.4), a first
 // order splitting in time of the core and particle motions whose error is O(dt) per unit
 // time with a constant proportional to the core's speed (the core moves a few cm per substep).
 // A closed core (a ring, for validation) has no funnel: no flow and no particles.

@@ -55,6 +55,11 @@
 //  4. With a heightfield terrain (setTerrain), every step x_before → x_after is checked
 //     against it on the host (TerrainCollision.h) and the removed ones are compacted away.
 //
+// stepSubstepped(flow, n, dt, k, ...) is the same step over an interval dt of k core steps
+// (TornadoSimulation: particles.step_interval): it seeds k · per_step and advects each particle
+// by the substeps its own angular speed needs (ParticleKernels.h rk2SubstepStep, theory.md
+// §4.4), the snapshot carried with the core's velocity when given.
+//
 // So after step n the newest particles have age dt and sit one step downstream of their
 // seed point. Step indices must increase from call to call (ids stay unique); reset()
 // empties the system and allows any index again.
