@@ -1247,6 +1247,26 @@ TEST(ParticlePartition, AnOutgrownShareGrowsWithTheSameResults) {
   // every step, through domain, lifetime and cap removals.
   TestFlow flow = verticalFlow();
   flow.field.circulation = 20.0;
+  flow.field.alpha = 3.0;
+  flow.field.delta2 = 0.5;
+  ParticleDomain domain;
+  domain.radius = 20.0;
+  domain.top = 50.0;
+  const ParticleSettings s = settings(301, 4999, 1.5, EmitMode::Base);
+  const std::vector<PieceRun> serial = runPieces<UniformFlow>(1, flow, s, domain, 40, 0.05);
+  for (int pieces : {2, 3}) {
+    std::vector<std::size_t> reserved;
+    const std::vector<PieceRun> runs =
+        runPieces<UniformFlow>(pieces, flow, s, domain, 40, 0.05, nullptr, 50, &reserved);
+    for (std::size_t k = 0; k < serial[0].states.size(); ++k)
+      ASSERT_TRUE(sameState(unionAt(runs, k), serial[0].states[k])) << pieces << " pieces, step " << k;
+    for (std::size_t r : reserved) { // grown from 50 while stepping, never past the cap
+      EXPECT_GT(r, 50u);
+      EXPECT_LE(r, 4999u);
+    }
+  }
+}
+
 // =======================================================================================
 // Particle steps sized by need (theory.md §4, "Particle steps sized by need";
 // ParticleKernels.h rk2SubstepStep, Particles.h stepSubstepped).
@@ -1382,20 +1402,6 @@ TEST(ParticleSubsteps, PiecesUnionIsTheSerialSystemBitwise) {
   ParticleDomain domain;
   domain.radius = 20.0;
   domain.top = 50.0;
-  const ParticleSettings s = settings(301, 4999, 1.5, EmitMode::Base);
-  const std::vector<PieceRun> serial = runPieces<UniformFlow>(1, flow, s, domain, 40, 0.05);
-  for (int pieces : {2, 3}) {
-    std::vector<std::size_t> reserved;
-    const std::vector<PieceRun> runs =
-        runPieces<UniformFlow>(pieces, flow, s, domain, 40, 0.05, nullptr, 50, &reserved);
-    for (std::size_t k = 0; k < serial[0].states.size(); ++k)
-      ASSERT_TRUE(sameState(unionAt(runs, k), serial[0].states[k])) << pieces << " pieces, step " << k;
-    for (std::size_t r : reserved) { // grown from 50 while stepping, never past the cap
-      EXPECT_GT(r, 50u);
-      EXPECT_LE(r, 4999u);
-    }
-  }
-}
   ParticleSettings s = settings(101, 1499, 1.5, EmitMode::Base);
   s.maxTurn = 0.3;
   const std::vector<PieceRun> serial =
