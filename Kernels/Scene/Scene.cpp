@@ -248,12 +248,16 @@ void validateProfile(const std::string &key, const std::vector<Vec2> &profile) {
            pair + ".z", formatNumber(profile[j].x));
     checkRange(pair + ".r", profile[j].y, radius);
   }
-  // Every r_m > 0 does not keep the natural cubic spline through them above 0: sample it.
+  // Every r_m > 0 does not keep the natural cubic spline through them above 0: sample it,
+  // the points themselves included (with r and z near the limits of a double the spline's
+  // value at a point can round to <= 0 or overflow: found by the fuzzer).
   const ProfileSpline spline(profile, key);
   for (std::size_t j = 0; j + 1 < profile.size(); ++j)
-    for (int k = 1; k < kProfileSamplesPerInterval; ++k) {
+    for (int k = 0; k <= kProfileSamplesPerInterval; ++k) {
       const double w = double(k) / kProfileSamplesPerInterval;
-      const double z = profile[j].x + w * (profile[j + 1].x - profile[j].x);
+      const double z = k == kProfileSamplesPerInterval
+                           ? profile[j + 1].x
+                           : profile[j].x + w * (profile[j + 1].x - profile[j].x);
       const double r = spline.radius(z);
       if (!(r > 0.0) || !std::isfinite(r))
         fail(quoted(key) + ": the spline through the points dips to r = " + formatNumber(r) +

@@ -459,6 +459,13 @@ TEST(SceneErrors, ProfileSpanBeyondADouble) {
               {"\"funnel.keyframes[0].profile[1].z\" = 1e308", "difference must be finite"});
 }
 
+// Found by the fuzzer: with r and z near the limits of a double the spline's value at a point
+// itself rounds to <= 0 (1e308 − 1e308 + ...); the points are sampled with the spans.
+TEST(SceneErrors, ProfileValueAtAPointRoundsToZero) {
+  expectError(R"({"funnel": {"keyframes": [{"time": 0, "profile": [[3.812872081341281e180, 9.999996669281301e307], [1e308, 1e-308]]}]}})",
+              {"\"funnel.keyframes[0].profile\"", "dips to r ="});
+}
+
 TEST(SceneErrors, FrameIntervalNotAMultipleOfDt) {
   expectError(R"({"time": {"dt": 0.001, "frame_interval": 0.0405}})",
               {"\"time.frame_interval\" = 0.0405", "whole multiple of \"time.dt\" = 0.001"});
