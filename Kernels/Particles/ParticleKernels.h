@@ -172,6 +172,19 @@ inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, co
   return Flow::sample(f, x, y, z);
 }
 
+/// The persistent hint after a step that ended at (x, y, z): the last midpoint's segment, and
+/// its bound (at its sample point mid.point, in the snapshot's frame) less the distance from
+/// there to the new position (triangle inequality), as a float no larger than it (float's
+/// relative rounding is 6e-8).
+inline void storeParticleHint(ParticleHint *hint, const CoreHint &mid, double x, double y,
+                              double z) {
+  hint->segment = mid.segment;
+  const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
+  double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+  far = far < 1e30 ? far : 1e30;
+  hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
+}
+
 /// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · (v(x) − W)), W the
 /// snapshot's wind (the funnel moves on with it by dt/2 at the midpoint; W = 0: the plain
 /// midpoint rule).
@@ -211,15 +224,8 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
   x = x + dt * b.velocity[0];
   y = y + dt * b.velocity[1];
   z = z + dt * b.velocity[2];
-  if (hint) {
-    hint->segment = mid.segment;
-    // The midpoint's bound (at mid.point) less the distance moved from there (triangle
-    // inequality), as a float no larger than it (float's relative rounding is 6e-8).
-    const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
-    double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
-    far = far < 1e30 ? far : 1e30;
-    hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
-  }
+  if (hint)
+    storeParticleHint(hint, mid, x, y, z);
 }
 
 /// The most RK2 substeps one particle takes in one particle step (rk2SubstepCount).
@@ -322,15 +328,8 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
     y = y + h * b.velocity[1];
     z = z + h * b.velocity[2];
   }
-  if (hint) {
-    hint->segment = mid.segment;
-    // The last midpoint's bound (at its sample point mid.point, in the snapshot's frame) less
-    // the distance from there to the new position, where the next step's snapshot is sampled.
-    const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
-    double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
-    far = far < 1e30 ? far : 1e30;
-    hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
-  }
+  if (hint)
+    storeParticleHint(hint, mid, x, y, z);
   return n;
 }
 
