@@ -20,7 +20,12 @@ set(_tf_ui_sources
   Behaviors/pqTwisterForgeDisplayBehavior.h
   Behaviors/pqTwisterForgeToolBar.cxx
   Behaviors/pqTwisterForgeToolBar.h
-  Behaviors/TwisterForgeGuiAutomation.cxx)
+  Behaviors/TwisterForgeGuiAutomation.cxx
+  # responsive editing (the particles catch up by themselves), units in the panel's labels
+  Behaviors/pqTwisterForgeParticleFollower.cxx
+  Behaviors/pqTwisterForgeParticleFollower.h
+  Behaviors/pqTwisterForgePanelUnits.cxx
+  Behaviors/pqTwisterForgePanelUnits.h)
 paraview_plugin_add_auto_start(
   CLASS_NAME pqTwisterForgeStarter
   STARTUP onStartup

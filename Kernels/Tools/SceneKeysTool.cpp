@@ -7,6 +7,7 @@
 //   <!-- @SCENE_PROPERTIES@ -->   one property for every key that has one, but the lists
 //                                 (core.points, funnel.keyframes), written by hand with
 //   @PROPERTY(key)@ @LABEL(key)@ @DEFAULT(key)@ @COUNT(key)@ @HELP(key)@
+//   @PANEL_LABEL(key)@ (the label with its unit, for a group's header: "Core Points (m)")
 //   <!-- @SCENE_GROUP(section)@ --> the section's properties, for its PropertyGroup.
 #include "Scene/SceneKeys.h"
 
@@ -40,12 +41,11 @@ std::string escape(const std::string &text) {
 std::string number(double v) { return tf::formatNumber(v); }
 
 /// "Core Circulation": pvpython names a property by its label without the spaces, so the
-/// label is the property's words (the unit is in the documentation).
+/// label is the property's words; the Properties panel shows the unit after it (unitHint).
 std::string label(const SceneKey &k) { return k.label(); }
 
-/// The documentation of a key's property: its unit first ("In m²/s." — the label cannot carry
-/// it, pvpython names the property by its label; the panel shows this text as the property's
-/// tooltip), its help, its key, its range (the hard limits, which validation keeps; the slider
+/// The documentation of a key's property: its unit first ("In m²/s."; the panel shows this
+/// text as the property's tooltip, and the unit after the label), its help, its key, its range (the hard limits, which validation keeps; the slider
 /// spans the realistic part of it) or choices.
 std::string documentation(const SceneKey &k) {
   std::string text = k.type == KeyType::Keyframes ? std::string("In s (time) and m (z, r). ")
@@ -63,21 +63,35 @@ std::string documentation(const SceneKey &k) {
   return text;
 }
 
-/// The property's visibility decorator (SceneKey::shownWhen), as Hints; "" when always shown.
-std::string decoratorHints(const SceneKey &k) {
+/// The unit the Properties panel appends to the property's label, "Core Circulation (m²/s)"
+/// (Plugin/Behaviors/pqTwisterForgePanelUnits: the XML label itself cannot carry it, pvpython
+/// names the property by it), as a hint element; "" for a key without a unit.
+std::string unitHint(const SceneKey &k) {
+  if (!k.unit[0])
+    return "";
+  return std::string("<PanelLabelUnit text=\"") + escape(k.unit) + "\" />";
+}
+
+/// The property's Hints: the unit of its label (unitHint) and its visibility decorator
+/// (SceneKey::shownWhen); "" when it has neither.
+std::string decoratorHints(const SceneKey &k, bool withUnit = true) {
+  std::string elements;
+  if (withUnit && !unitHint(k).empty())
+    elements += "          " + unitHint(k) + "\n";
   const tf::KeyShownWhen shown = k.shownWhen();
-  if (!shown.key)
+  const SceneKey *gate = shown.key ? tf::findSceneKey(shown.key) : nullptr;
+  if (gate && gate->property) {
+    std::string values;
+    for (std::int64_t v : shown.values)
+      values += (values.empty() ? "" : " ") + std::to_string(v);
+    elements += std::string("          <PropertyWidgetDecorator type=\"GenericDecorator\" "
+                            "mode=\"visibility\" property=\"") +
+                gate->property + "\" " + (shown.values.size() == 1 ? "value" : "values") + "=\"" +
+                values + "\"" + (shown.unless ? " inverse=\"1\"" : "") + " />\n";
+  }
+  if (elements.empty())
     return "";
-  const SceneKey *gate = tf::findSceneKey(shown.key);
-  if (!gate || !gate->property)
-    return "";
-  std::string values;
-  for (std::int64_t v : shown.values)
-    values += (values.empty() ? "" : " ") + std::to_string(v);
-  return std::string("        <Hints>\n          <PropertyWidgetDecorator type=\"GenericDecorator\" "
-                     "mode=\"visibility\" property=\"") +
-         gate->property + "\" " + (shown.values.size() == 1 ? "value" : "values") + "=\"" +
-         values + "\"" + (shown.unless ? " inverse=\"1\"" : "") + " />\n        </Hints>\n";
+  return "        <Hints>\n" + elements + "        </Hints>\n";
 }
 
 /// Default values of the list keys, as the property's flat element list.
@@ -188,7 +202,7 @@ std::string property(const SceneKey &k) {
         << escape(k.label()) << " Given\" command=\"SetSceneKeyGiven\" initial_string=\""
         << k.path << "\" number_of_elements=\"1\" default_values=\"" << (v.present ? 1 : 0)
         << "\"" << advanced << ">\n        <BooleanDomain name=\"bool\" />\n"
-        << decoratorHints(k) << "        <Documentation>Whether " << k.path << " is given (off: "
+        << decoratorHints(k, false) << "        <Documentation>Whether " << k.path << " is given (off: "
         << escape("the default, see " + std::string(k.property)) << ").</Documentation>\n"
         << "      </IntVectorProperty>\n";
     break;
@@ -235,8 +249,10 @@ int writeXml(const std::string &templatePath, const std::string &outPath) {
     const std::string what = m[2], arg = m[3];
     if (what == "SCENE_GROUP") {
       std::string group;
+      // (Not core.points: its property is the template's Core Points group, the spline
+      // widget; a property in two groups takes the last one's widget.)
       for (const SceneKey &k : tf::sceneKeys())
-        if (k.property && k.section() == arg) {
+        if (k.property && k.section() == arg && k.type != KeyType::Points) {
           group += std::string(group.empty() ? "" : "\n        ") + "<Property name=\"" +
                    k.property + "\" />";
           if (k.applies == tf::KeyApplies::Present)
@@ -253,6 +269,8 @@ int writeXml(const std::string &templatePath, const std::string &outPath) {
       out += k->property;
     else if (what == "LABEL")
       out += escape(label(*k));
+    else if (what == "PANEL_LABEL")
+      out += escape(label(*k) + (k->unit[0] ? std::string(" (") + k->unit + ")" : ""));
     else if (what == "HELP")
       out += escape(documentation(*k));
     else if (what == "DEFAULT")

@@ -32,3 +32,6 @@ twisterforge_gui_test(ProfilePresetAction "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py
 # format): File > Open on a scene .json shows its values in the panel, a Scene File changed in
 # the panel is loaded on Apply, advanced and inapplicable settings are hidden.
 twisterforge_gui_test(OpenScene "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiOpenScene.py")
+# Units in the Properties panel's labels ("Core Circulation (m²/s)", from the key table),
+# pvpython's names unchanged.
+twisterforge_gui_test(PanelUnits "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_units_script.py)

@@ -41,6 +41,9 @@ def _gui():
         _lib = ctypes.CDLL(plugin[0])
         _lib.twisterforge_gui_activate.argtypes = [ctypes.c_char_p]
         _lib.twisterforge_gui_describe.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int]
+        _lib.twisterforge_gui_wait.argtypes = [ctypes.c_int]
+        _lib.twisterforge_gui_label.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int]
+        _lib.twisterforge_gui_set_text.argtypes = [ctypes.c_char_p, ctypes.c_char_p]
     return _lib
 
 
@@ -76,3 +79,34 @@ def representation(source, port, view):
     """The representation of the source's output port in the view, or None."""
     proxy = view.SMProxy.FindRepresentation(source.SMProxy, port)
     return servermanager._getPyProxy(proxy) if proxy else None
+
+
+def wait(milliseconds):
+    """Lets the GUI run (its event loop: timers fire, views render) for that long, as a user
+    who does nothing; the driving script blocks it otherwise."""
+    _gui().twisterforge_gui_wait(int(milliseconds))
+
+
+def panel_label(object_name):
+    """The text of the label the shown Properties panel gives the widget of that object name
+    (a property's name; a group's widget: its header), or None."""
+    buffer = ctypes.create_string_buffer(1024)
+    if _gui().twisterforge_gui_label(object_name.encode(), buffer, len(buffer)) < 0:
+        return None
+    return buffer.value.decode()
+
+
+def type_into(object_name, text):
+    """Types text into the line edit of the panel's widget of that object name and presses
+    Enter, as a user's edit does."""
+    if not _gui().twisterforge_gui_set_text(object_name.encode(), str(text).encode()):
+        raise RuntimeError("no enabled line edit in the panel's %r" % object_name)
+    note("typed %s into %s" % (text, object_name))
+
+
+def panel_rows():
+    """The shown Properties panel's grid, one "row column span name class text" a widget."""
+    buffer = ctypes.create_string_buffer(65536)
+    _gui().twisterforge_gui_panel_rows.argtypes = [ctypes.c_char_p, ctypes.c_int]
+    _gui().twisterforge_gui_panel_rows(buffer, len(buffer))
+    return buffer.value.decode()

@@ -35,6 +35,11 @@ for proxy in proxies:
     check(doc is not None and doc.get("short_help") and doc.get("long_help")
           and (doc.text or "").strip(), "%s: incomplete proxy Documentation" % name)
     grouped = {p.get("name") for g in proxy.findall("PropertyGroup") for p in g.findall("Property")}
+    # One group a property: in two, the panel shows it with the last one's widget (Core
+    # Points would lose its spline widget to the Core group's plain table).
+    listed = [p.get("name") for g in proxy.findall("PropertyGroup") for p in g.findall("Property")]
+    check(len(listed) == len(grouped), "%s: in more than one property group: %s"
+          % (name, sorted({n for n in listed if listed.count(n) > 1})))
     for element in proxy:
         if element.tag not in PROPERTY_TAGS or element.get("information_only") == "1":
             continue
@@ -85,7 +90,8 @@ for proxy in proxies:
                   % (proxy.get("name"), d.get("property")))
 labels = {c.get("component"): c.get("label") for c in
           elements["FunnelKeyframes"].findall("./Hints/ShowComponentLabels/ComponentLabel")}
-check(labels == {"0": "time", "1": "z", "2": "r"}, "FunnelKeyframes: column labels %r" % labels)
+check(labels == {"0": "time (s)", "1": "z (m)", "2": "r (m)"},
+      "FunnelKeyframes: column labels %r" % labels)
 # File > Open: the TornadoScene proxy, a Tornado (inherited properties) with the reader
 # factory; the Tornado itself has none (ParaView leaves a proxy with one out of Sources).
 check(tornado.find("./Hints/ReaderFactory") is None,

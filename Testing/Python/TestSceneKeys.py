@@ -131,6 +131,13 @@ for k in keys:
         check(hard in text, "%s: its help does not give the hard range %s" % (label, hard))
     check(sm(name).GetXMLLabel() == k["label"],
           "%s: label %r, the key's is %r" % (label, sm(name).GetXMLLabel(), k["label"]))
+    # The unit the Properties panel shows after the label (the PanelLabelUnit hint): the key's.
+    hints = sm(name).GetHints()
+    hint = hints.FindNestedElementByName("PanelLabelUnit") if hints else None
+    shown_unit = hint.GetAttribute("text") if hint else ""
+    if k["type"] not in ("points", "keyframes"):
+        check(shown_unit == k["unit"],
+              "%s: the panel's unit %r, the key's is %r" % (label, shown_unit, k["unit"]))
 
 # 2b. Sliders: realistic, within the hard range, holding every value in use.
 scene_docs = [tftest.load_scene(f) for f in
@@ -229,7 +236,7 @@ show = hints.FindNestedElementByName("ShowComponentLabels") if hints else None
 for i in range(show.GetNumberOfNestedElements() if show else 0):
     e = show.GetNestedElement(i)
     labels[int(e.GetAttribute("component"))] = e.GetAttribute("label")
-check(labels == {0: "time", 1: "z", 2: "r"}, "FunnelKeyframes: column labels %r" % labels)
+check(labels == {0: "time (s)", 1: "z (m)", 2: "r (m)"}, "FunnelKeyframes: column labels %r" % labels)
 check(sm("FunnelKeyframes").GetRepeatable() and
       sm("FunnelKeyframes").GetNumberOfElementsPerCommand() == 3,
       "FunnelKeyframes: not a table of 3 columns")

@@ -1,0 +1,270 @@
+#include "pqTwisterForgeParticleFollower.h"
+
+#include "pqTwisterForgeDisplayBehavior.h"
+
+#include "pqAnimationManager.h"
+#include "pqAnimationScene.h"
+#include "pqApplicationCore.h"
+#include "pqCoreUtilities.h"
+#include "pqDataRepresentation.h"
+#include "pqObjectBuilder.h"
+#include "pqOutputPort.h"
+#include "pqPVApplicationCore.h"
+#include "pqPipelineSource.h"
+#include "pqProgressManager.h"
+#include "pqServerManagerModel.h"
+#include "pqView.h"
+
+#include "vtkCommand.h"
+#include "vtkDataObject.h"
+#include "vtkPVArrayInformation.h"
+#include "vtkPVDataInformation.h"
+#include "vtkSMPropertyHelper.h"
+#include "vtkSMSourceProxy.h"
+
+#include <QMainWindow>
+#include <QStatusBar>
+#include <QTimer>
+
+#include <cstring>
+#include <set>
+
+namespace {
+
+constexpr int kCorePort = 0, kParticlesPort = 1;
+
+// A field-data value of an output as its data information gives it (the largest over the
+// pieces); false when the output has no such array (an update that failed: empty outputs).
+bool fieldValue(vtkSMSourceProxy *proxy, int port, const char *name, double &value) {
+  if (port >= static_cast<int>(proxy->GetNumberOfOutputPorts()))
+    return false;
+  vtkPVDataInformation *info = proxy->GetDataInformation(port);
+  vtkPVArrayInformation *array = info ? info->GetArrayInformation(name, vtkDataObject::FIELD)
+                                      : nullptr;
+  if (!array || array->GetNumberOfComponents() < 1)
+    return false;
+  value = array->GetComponentRange(0)[1];
+  return true;
+}
+
+} // namespace
+
+pqTwisterForgeParticleFollower::pqTwisterForgeParticleFollower(QObject *parent)
+    : QObject(parent) {
+  pqApplicationCore *core = pqApplicationCore::instance();
+  pqServerManagerModel *model = core->getServerManagerModel();
+  QObject::connect(model, &pqServerManagerModel::sourceAdded, this,
+                   &pqTwisterForgeParticleFollower::onSourceAdded);
+  QObject::connect(model, &pqServerManagerModel::preSourceRemoved, this,
+                   &pqTwisterForgeParticleFollower::onSourceRemoved);
+  for (pqPipelineSource *source : model->findItems<pqPipelineSource *>())
+    this->onSourceAdded(source);
+  // Made in the GUI (not by a script): the GUI's budget.
+  pqObjectBuilder *builder = core->getObjectBuilder();
+  QObject::connect(builder, &pqObjectBuilder::sourceCreated, this,
+                   &pqTwisterForgeParticleFollower::onCreatedInGui);
+  QObject::connect(builder,
+                   QOverload<pqPipelineSource *, const QString &>::of(
+                     &pqObjectBuilder::readerCreated),
+                   this, [this](pqPipelineSource *reader, const QString &) {
+                     this->onCreatedInGui(reader);
+                   });
+  QObject::connect(core->getProgressManager(), &pqProgressManager::abort, this,
+                   &pqTwisterForgeParticleFollower::onAbort);
+  // Not while the animation plays: it asks for every frame itself.
+  if (pqPVApplicationCore *pv = pqPVApplicationCore::instance()) {
+    pqAnimationManager *animation = pv->animationManager();
+    auto watch = [this](pqAnimationScene *scene) {
+      if (!scene)
+        return;
+      QObject::connect(scene, SIGNAL(beginPlay()), this, SLOT(onBeginPlay()), Qt::UniqueConnection);
+      QObject::connect(scene, SIGNAL(endPlay()), this, SLOT(onEndPlay()), Qt::UniqueConnection);
+    };
+    if (animation) {
+      watch(animation->getActiveScene());
+      QObject::connect(animation, &pqAnimationManager::activeSceneChanged, this, watch);
+    }
+  }
+}
+
+pqTwisterForgeParticleFollower::~pqTwisterForgeParticleFollower() {
+  for (auto &entry : this->Follows)
+    if (entry.second.source && entry.second.observer)
+      entry.second.source->getProxy()->RemoveObserver(entry.second.observer);
+}
+
+void pqTwisterForgeParticleFollower::onSourceAdded(pqPipelineSource *source) {
+  if (!pqTwisterForgeDisplayBehavior::isTornado(source) || this->Follows.count(source))
+    return;
+  Follow &follow = this->Follows[source];
+  follow.source = source;
+  follow.timer = new QTimer(this);
+  follow.timer->setSingleShot(true);
+  follow.timer->setInterval(kInterval);
+  follow.timer->setProperty("tfSource", QVariant::fromValue<QObject *>(source));
+  QObject::connect(follow.timer, &QTimer::timeout, this,
+                   &pqTwisterForgeParticleFollower::onTimeout);
+  QObject::connect(source, QOverload<pqPipelineSource *>::of(&pqPipelineSource::dataUpdated), this,
+                   &pqTwisterForgeParticleFollower::onDataUpdated);
+  QObject::connect(source, &pqProxy::modifiedStateChanged, this,
+                   &pqTwisterForgeParticleFollower::onModifiedStateChanged);
+  // A property pushed (Apply, Resume Particles clicked, a script's edit): the user asks again.
+  follow.observer = pqCoreUtilities::connect(source->getProxy(), vtkCommand::UpdatePropertyEvent,
+                                             this, SLOT(onPropertyPushed(vtkObject *, unsigned long, void *)));
+}
+
+void pqTwisterForgeParticleFollower::onSourceRemoved(pqPipelineSource *source) {
+  auto it = this->Follows.find(source);
+  if (it == this->Follows.end())
+    return;
+  it->second.timer->stop();
+  it->second.timer->deleteLater();
+  if (it->second.observer)
+    source->getProxy()->RemoveObserver(it->second.observer);
+  this->Follows.erase(it);
+  this->updateAbort();
+}
+
+void pqTwisterForgeParticleFollower::onCreatedInGui(pqPipelineSource *source) {
+  if (!pqTwisterForgeDisplayBehavior::isTornado(source))
+    return;
+  vtkSMProxy *proxy = source->getProxy();
+  if (!proxy->GetProperty("ParticleTimeBudget") ||
+      vtkSMPropertyHelper(proxy, "ParticleTimeBudget").GetAsDouble() != 0.0)
+    return;
+  vtkSMPropertyHelper(proxy, "ParticleTimeBudget").Set(kGuiBudget);
+  proxy->UpdateVTKObjects();
+}
+
+void pqTwisterForgeParticleFollower::onDataUpdated(pqPipelineSource *source) {
+  auto it = this->Follows.find(source);
+  if (it != this->Follows.end())
+    it->second.timer->start(); // (re)starts: the check comes after the render settles
+}
+
+void pqTwisterForgeParticleFollower::onModifiedStateChanged(pqServerManagerModelItem *item) {
+  auto *source = qobject_cast<pqPipelineSource *>(item);
+  auto it = this->Follows.find(source);
+  if (it == this->Follows.end())
+    return;
+  if (source->modifiedState() == pqProxy::UNMODIFIED)
+    this->reset(it->second); // applied: a new picture, followed from its first update
+  else
+    it->second.timer->stop(); // an edit in progress: leave the particles where they are
+  this->updateAbort();
+}
+
+void pqTwisterForgeParticleFollower::onPropertyPushed(vtkObject *proxy, unsigned long, void *) {
+  if (this->Resuming)
+    return;
+  for (auto &entry : this->Follows)
+    if (entry.second.source && entry.second.source->getProxy() == proxy)
+      this->reset(entry.second);
+}
+
+void pqTwisterForgeParticleFollower::onAbort() {
+  bool any = false;
+  for (auto &entry : this->Follows) {
+    Follow &follow = entry.second;
+    if (!follow.source || (!follow.timer->isActive() && !follow.stepped))
+      continue;
+    follow.timer->stop();
+    follow.held = true;
+    any = true;
+    // Where it was stopped: a later update of another time (a time step) starts it again.
+    vtkSMSourceProxy *proxy = follow.source->getSourceProxy();
+    follow.stepped = fieldValue(proxy, kCorePort, "Time", follow.coreTime) &&
+                     fieldValue(proxy, kParticlesPort, "Time", follow.particleTime);
+  }
+  if (any)
+    this->message(tr("TwisterForge: the particles stay where they are (Abort); Resume Particles, "
+                     "a time step or Apply continues them."));
+  this->updateAbort();
+}
+
+void pqTwisterForgeParticleFollower::onBeginPlay() { this->onPlaying(true); }
+
+void pqTwisterForgeParticleFollower::onEndPlay() { this->onPlaying(false); }
+
+void pqTwisterForgeParticleFollower::onPlaying(bool playing) {
+  this->Playing = playing;
+  if (!playing)
+    for (auto &entry : this->Follows)
+      entry.second.timer->start(); // the last frame played may be lagging
+}
+
+void pqTwisterForgeParticleFollower::onTimeout() {
+  auto *source = qobject_cast<pqPipelineSource *>(
+    this->sender() ? this->sender()->property("tfSource").value<QObject *>() : nullptr);
+  auto it = this->Follows.find(source);
+  if (it != this->Follows.end() && it->second.source)
+    this->step(it->second);
+  this->updateAbort();
+}
+
+void pqTwisterForgeParticleFollower::reset(Follow &follow) {
+  follow.held = false;
+  follow.stepped = false;
+}
+
+void pqTwisterForgeParticleFollower::step(Follow &follow) {
+  pqPipelineSource *source = follow.source;
+  if (this->Playing || source->modifiedState() != pqProxy::UNMODIFIED)
+    return;
+  vtkSMSourceProxy *proxy = source->getSourceProxy();
+  double lagging = 0.0, coreTime = 0.0, particleTime = 0.0;
+  if (!fieldValue(proxy, kParticlesPort, "Lagging", lagging) || lagging < 0.5 ||
+      !fieldValue(proxy, kCorePort, "Time", coreTime) ||
+      !fieldValue(proxy, kParticlesPort, "Time", particleTime)) {
+    if (follow.stepped)
+      this->message(tr("TwisterForge: the particles are at the current time."), 4000);
+    follow.stepped = false;
+    return; // complete (or an error: empty outputs), nothing to follow
+  }
+  if (follow.stepped && coreTime != follow.coreTime)
+    this->reset(follow); // another time asked for (the time changed): follow that one
+  if (follow.held)
+    return;
+  if (follow.stepped && !(particleTime > follow.particleTime)) {
+    // Our last request did not bring them further (an error, every output hidden): stop.
+    follow.held = true;
+    this->message(tr("TwisterForge: the particles did not advance (t = %1 s of %2 s); "
+                     "Resume Particles tries again.")
+                    .arg(particleTime)
+                    .arg(coreTime));
+    return;
+  }
+  // The views that show one of its outputs: rendering them updates it.
+  std::set<pqView *> views;
+  for (int port = 0; port < source->getNumberOfOutputPorts(); ++port)
+    for (pqDataRepresentation *repr : source->getOutputPort(port)->getRepresentations(nullptr))
+      if (repr->getView() && repr->isVisible())
+        views.insert(repr->getView());
+  if (views.empty())
+    return;
+  follow.stepped = true;
+  follow.coreTime = coreTime;
+  follow.particleTime = particleTime;
+  this->message(tr("TwisterForge: particles at t = %1 s of %2 s (Abort stops them)")
+                  .arg(particleTime)
+                  .arg(coreTime));
+  // The source continues from where its particles are (marks its outputs out of date)...
+  this->Resuming = true;
+  proxy->InvokeCommand("ResumeParticles");
+  this->Resuming = false;
+  // ...and the views ask for the same time again.
+  for (pqView *view : views)
+    view->render();
+}
+
+void pqTwisterForgeParticleFollower::updateAbort() {
+  bool following = false;
+  for (const auto &entry : this->Follows)
+    following = following || (entry.second.stepped && !entry.second.held);
+  pqApplicationCore::instance()->getProgressManager()->setEnableAbort(following);
+}
+
+void pqTwisterForgeParticleFollower::message(const QString &text, int milliseconds) {
+  if (auto *window = qobject_cast<QMainWindow *>(pqCoreUtilities::mainWidget()))
+    window->statusBar()->showMessage(text, milliseconds);
+}
