@@ -35,3 +35,8 @@ twisterforge_gui_test(OpenScene "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiOpenScene.py"
 # Units in the Properties panel's labels ("Core Circulation (m²/s)", from the key table),
 # pvpython's names unchanged.
 twisterforge_gui_test(PanelUnits "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_units_script.py)
+# Responsive editing: a Tornado made in the GUI has a budget; after Apply the core is at the
+# current time first and the particles reach it by themselves, equal to pvpython's without
+# budget; an edit, Abort, a deletion or an error stop them.
+twisterforge_gui_test(ResponsiveEditing "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiResponsive.py")
+set_tests_properties(GUI.ResponsiveEditing PROPERTIES TIMEOUT 700)
