@@ -5,12 +5,13 @@ At the default scene (the menu's Tornado), for each time t: the Tornado is first
 × 1.05) and the wall time of UpdatePipeline(t) — and of the render, with --render (under
 xvfb-run: Core, Funnel and Particles shown) — is measured:
 
-  full      Particle Time Budget 0 (the default): every output at t;
-  budgeted  Particle Time Budget B (--budget, default 0.5 s): the first picture (core, funnel
-            and profile at t, the particles at the last whole frame reached within B), then
-            Resume Particles until they are at t (the time to the complete picture).
+  full      Particle Time Budget 0 (pvpython's default): every output at t;
+  budgeted  Particle Time Budget B (--budget, default 0.25 s, the GUI's): the first picture
+            (core, funnel and profile at t, the particles at the last whole frame reached
+            within B), then Resume Particles until they are at t (the time to the complete
+            picture), as the GUI does by itself.
 
-  pvpython scripts/edit_latency.py [--times 1,2,4] [--budget 0.5] [--render] [--plugin PATH]
+  pvpython scripts/edit_latency.py [--times 1,2,4] [--budget 0.25] [--render] [--plugin PATH]
   xvfb-run -a pvpython scripts/edit_latency.py --render
 
 One line per time and mode, e.g.
@@ -29,7 +30,7 @@ from paraview.simple import GetActiveViewOrCreate, LoadPlugin, OutputPort, Rende
 HERE = os.path.dirname(os.path.abspath(__file__))
 parser = argparse.ArgumentParser()
 parser.add_argument("--times", default="1,2,4")
-parser.add_argument("--budget", type=float, default=0.5)
+parser.add_argument("--budget", type=float, default=0.25)  # the GUI's (kGuiBudget)
 parser.add_argument("--render", action="store_true")
 parser.add_argument("--plugin", default=os.environ.get("TWISTERFORGE_PLUGIN", os.path.join(
     HERE, "..", "build", "lib", "paraview-plugins", "TwisterForge", "TwisterForge.so")))
@@ -38,9 +39,11 @@ LoadPlugin(args.plugin, remote=False, ns=globals())
 
 
 def field(source, port, name):
-    data = servermanager.Fetch(source, idx=port)
-    a = data.GetFieldData().GetArray(name)
-    return a.GetValue(0) if a is not None else None
+    """A field-data value as the GUI reads it (the output's data information, as
+    pqTwisterForgeParticleFollower does): no copy of the data."""
+    info = source.GetDataInformation(port).DataInformation
+    a = info.GetArrayInformation(name, 2)  # vtkDataObject::FIELD
+    return a.GetComponentRange(0)[1] if a is not None else None
 
 
 def picture(source, t):
