@@ -88,8 +88,9 @@ struct KeyValue {
 struct SceneKey {
   const char *path;     ///< "core.circulation"
   KeyType type;
-  /// ParaView property, "CoreCirculation" (nullptr: none, version). Its label in the panel
-  /// is the same words spaced, "Core Circulation": pvpython names a property by its label.
+  /// ParaView property, "CoreCirculation" (nullptr: none, version). Its label is the same
+  /// words spaced, "Core Circulation": pvpython names a property by its label (the panel
+  /// shows the unit after it, "Core Circulation (m²/s)", from `unit`).
   const char *property;
   const char *unit;     ///< SI unit, "m²/s" ("" for none)
   const char *help;     ///< one line

@@ -1,4 +1,4 @@
-// TwisterForge GUI automation: two C entry points for scripts that drive the GUI from its own
+// TwisterForge GUI automation: C entry points for scripts that drive the GUI from its own
 // Python (paraview --script, Testing/GUI/), which has no Qt bindings. Through ctypes:
 //   lib = ctypes.CDLL(plugin_path)     # the loaded plug-in: the same library, not a copy
 //   lib.twisterforge_gui_activate(b"TwisterForgeApplyProfilePreset")

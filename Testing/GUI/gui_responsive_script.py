@@ -95,8 +95,13 @@ def catching_up(tornado, updates, label):
 
 
 def still(tornado, updates, label):
-    """No update for 3 s (after 0.5 s for one already asked for to finish)."""
-    wait(500)
+    """No update for 3 s, once one already asked for has finished (no update for 1.5 s; a
+    follower that goes on asks for one 20 ms after each)."""
+    start, seen, quiet_since = time.time(), updates.count, time.time()
+    while time.time() - quiet_since < 1.5 and time.time() - start < 30:
+        wait(100)
+        if updates.count != seen:
+            seen, quiet_since = updates.count, time.time()
     before, particle_time = updates.count, field(tornado, 1, "Time")
     wait(3000)
     expect(updates.count == before and field(tornado, 1, "Time") == particle_time,
