@@ -42,7 +42,10 @@ paraview_add_plugin(TwisterForge
                "${CMAKE_CURRENT_SOURCE_DIR}/ServerManager/vtk.module"
   SERVER_MANAGER_XML "${_tf_xml}"
   UI_INTERFACES ${_tf_ui_interfaces}
-  SOURCES ${_tf_ui_sources})
+  SOURCES ${_tf_ui_sources}
+  # The one look (twisterforge.look): embedded in the plug-in, importable wherever it is
+  # loaded (the GUI's Python shell, pvpython, pvbatch).
+  PYTHON_MODULES twisterforge/__init__.py twisterforge/look.py)
 # Apply Profile Preset computes the preset's rows with the engine's own function.
 target_link_libraries(TwisterForge PRIVATE ParaView::pqApplicationComponents TwisterForgeKernels)
 target_include_directories(TwisterForge PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Behaviors")
