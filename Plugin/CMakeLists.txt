@@ -49,6 +49,13 @@ paraview_add_plugin(TwisterForge
 # Apply Profile Preset computes the preset's rows with the engine's own function.
 target_link_libraries(TwisterForge PRIVATE ParaView::pqApplicationComponents TwisterForgeKernels)
 target_include_directories(TwisterForge PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Behaviors")
+# Apply's look is twisterforge.look, run by ParaView's Python where ParaView has one.
+if(TARGET VTK::PythonInterpreter AND TARGET VTK::Python)
+  target_link_libraries(TwisterForge PRIVATE VTK::PythonInterpreter VTK::Python)
+  target_compile_definitions(TwisterForge PRIVATE TWISTERFORGE_GUI_PYTHON=1)
+else()
+  target_compile_definitions(TwisterForge PRIVATE TWISTERFORGE_GUI_PYTHON=0)
+endif()
 add_dependencies(TwisterForge TwisterForgeXml)
 # The plug-in's help and server-manager targets read the generated file too.
 foreach(_tf_target TwisterForge_doc TwisterForge_server_manager_xml_content)

@@ -1,3 +1,6 @@
+#if TWISTERFORGE_GUI_PYTHON
+#include "vtkPython.h" // Python.h comes before any standard header
+#endif
 #include "pqTwisterForgeDisplayBehavior.h"
 
 #include "pqActiveObjects.h"
@@ -26,10 +29,16 @@
 
 #include <QString>
 
+#if TWISTERFORGE_GUI_PYTHON
+#include "vtkPythonInterpreter.h"
+#endif
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -118,7 +127,8 @@ bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const
     pv->SetRepresentationType("Point Gaussian");
     setText(repr, "ShaderPreset", "Sphere");
     setNumber(repr, "GaussianRadius", std::max(0.5, 0.004 * size));
-    bar = colourBy(repr, source, port, "Speed", 0, true, true);
+    // As twisterforge.look without its Kind: the dust by its age.
+    bar = colourBy(repr, source, port, "Age", 0, true, true) && false;
   } else if (name == "Funnel") {
     pv->SetRepresentationType("Surface");
     const double grey[3] = {0.78, 0.8, 0.84};
@@ -248,6 +258,40 @@ void frame(pqRenderView *view, const double bounds[6]) {
   proxy->UpdateVTKObjects();
 }
 
+// The one look, twisterforge.look.apply_look (Plugin/twisterforge/look.py, embedded in the
+// plug-in), applied to the Tornado in the render view. False where ParaView has no Python,
+// when TWISTERFORGE_LOOK=cxx, or when the module raised (its traceback is in the Output
+// Messages): then the C++ styling below (the same representations) is used instead.
+bool applyPythonLook(vtkSMProxy *tornado, vtkSMProxy *view) {
+#if TWISTERFORGE_GUI_PYTHON
+  const char *choice = std::getenv("TWISTERFORGE_LOOK");
+  if (choice && std::strcmp(choice, "cxx") == 0)
+    return false;
+  std::ostringstream code;
+  code << "def _twisterforge_apply_look():\n"
+          "    from paraview import servermanager as sm\n"
+          "    from twisterforge.look import apply_look\n"
+          "    session = sm.ActiveConnection.Session\n"
+          "    apply_look(sm._getPyProxy(session.GetRemoteObject("
+       << tornado->GetGlobalID()
+       << ")),\n"
+          "               view=sm._getPyProxy(session.GetRemoteObject("
+       << view->GetGlobalID()
+       << ")))\n"
+          "_twisterforge_apply_look()\n"
+          "del _twisterforge_apply_look\n";
+  vtkPythonInterpreter::Initialize();
+  // Apply may be pressed by Python code that released the GIL (a ctypes call, as the GUI
+  // tests do): take it for the time of the look.
+  vtkPythonScopeGilEnsurer gil(true);
+  return vtkPythonInterpreter::RunSimpleString(code.str().c_str()) == 0;
+#else
+  (void)tornado;
+  (void)view;
+  return false;
+#endif
+}
+
 } // namespace
 
 pqTwisterForgeDisplayBehavior::pqTwisterForgeDisplayBehavior(QObject *parent) : QObject(parent) {
@@ -311,12 +355,21 @@ void pqTwisterForgeDisplayBehavior::showTornado(pqPipelineSource *tornado) {
         vtkSMPVRepresentationProxy::GetUsingScalarColoring(s.repr->getProxy()))
       vtkSMPVRepresentationProxy::SetScalarBarVisibility(s.repr->getProxy(),
                                                          s.repr->getView()->getProxy(), false);
+  // The render views: the one look (Python) where it can be applied, the C++ styling below
+  // where not.
+  std::set<pqRenderView *> looked;
+  for (const Shown &s : shown)
+    if (auto *renderView = qobject_cast<pqRenderView *>(s.repr->getView()))
+      if (!looked.count(renderView) && applyPythonLook(source, renderView->getProxy()))
+        looked.insert(renderView);
   for (const Shown &s : shown) {
     pqView *view = s.repr->getView();
     vtkSMProxy *proxy = s.repr->getProxy();
     views.insert(view);
     if (auto *renderView = qobject_cast<pqRenderView *>(view)) {
       renderViews.insert(renderView);
+      if (looked.count(renderView))
+        continue;
       const bool bar = styleRenderPort(proxy, source, s.port, s.name, size);
       if (bar && vtkSMPVRepresentationProxy::GetUsingScalarColoring(proxy))
         vtkSMPVRepresentationProxy::SetScalarBarVisibility(proxy, view->getProxy(), true);
@@ -326,7 +379,8 @@ void pqTwisterForgeDisplayBehavior::showTornado(pqPipelineSource *tornado) {
   }
   if (framed)
     for (pqRenderView *view : renderViews)
-      frame(view, bounds);
+      if (!looked.count(view))
+        frame(view, bounds);
   // Apply made the new Line Chart View active; the render view holds the tornado.
   if (!renderViews.empty())
     pqActiveObjects::instance().setActiveView(*renderViews.begin());

@@ -2,10 +2,14 @@
 // user-guide.md, "In the ParaView GUI"). ParaView's Apply shows every output port with its
 // default representation; the XML hints of Plugin/TwisterForge.xml.in pick the
 // representation types they can (Point Gaussian for Particles, 3D Glyphs for Glyphs, a Line
-// Chart View for Profile). What hints cannot express is done here, once, when a Tornado made
-// in the GUI (Sources menu, File > Open) is applied for the first time:
+// Chart View for Profile). The rest is done here, once, when a Tornado made in the GUI
+// (Sources menu, File > Open) is applied for the first time: its render views get the one
+// look, twisterforge.look.apply_look (Plugin/twisterforge/look.py, run by ParaView's Python;
+// the demo and the museum use the same), and the Profile's Line Chart View its x axis
+// ArcLength. Where ParaView has no Python (or TWISTERFORGE_LOOK=cxx) a C++ styling with the
+// same representations stands in, without the sky and the annotations:
 //   Core      Surface, lines rendered as tubes, coloured by Velocity magnitude (the speed)
-//   Particles Point Gaussian spheres coloured by Speed
+//   Particles Point Gaussian spheres coloured by Age
 //   Funnel    translucent, one colour
 //   Glyphs    arrows along Velocity, sized and coloured by Speed
 //   Profile   Line Chart View, x axis ArcLength (z along the core), y Radius

@@ -3,7 +3,7 @@ by RunGui.py): Sources > TwisterForge > Tornado and Apply, as a user does (the m
 and the Apply button, found by their object names), and nothing else. Then reads back what
 Apply gave:
   - Core: Surface with Render Lines As Tubes, coloured by Velocity's magnitude (the speed);
-  - Particles: Point Gaussian coloured by Speed;
+  - Particles: Point Gaussian coloured by Kind (dust, condensation) or, without it, by Age;
   - Funnel: translucent (opacity below 1), not coloured by an array;
   - Glyphs: 3D Glyphs along Velocity coloured by Speed;
   - Profile: in a Line Chart View (XYChartView), x axis ArcLength (not the row index);
@@ -11,7 +11,9 @@ Apply gave:
   - the camera: view up z (within 1 degree), looking from the side (the view direction
     within 30 degrees of horizontal), and the tornado in view: the 8 corners of the core's
     and the funnel's bounding box project inside the render view (normalized device
-    coordinates in [-1, 1]) and in front of the camera.
+    coordinates in [-1, 1]) and in front of the camera;
+  - the one look's annotations (twisterforge.look, run by Apply): the title, the time and the
+    peak wind shown in the render view, the core's colour legend visible.
 Writes each finding and PASS (every check held) to the log; quits with os._exit (0 then).
 With TWISTERFORGE_GUI_STAY=1 it returns instead (the GUI stays open: the user guide's
 screenshot of what Apply gives).
@@ -65,7 +67,8 @@ try:
     particles = rep(1)
     note("Particles: %s, %s" % (particles.Representation, list(particles.ColorArrayName)))
     expect(particles.Representation == "Point Gaussian", "Particles: Point Gaussian")
-    expect(list(particles.ColorArrayName) == ["POINTS", "Speed"], "Particles coloured by Speed")
+    expect(list(particles.ColorArrayName) in (["POINTS", "Kind"], ["POINTS", "Age"]),
+           "Particles coloured by Kind or Age")
     funnel = rep(2)
     note("Funnel: %s, opacity %s, colour %s" % (funnel.Representation, funnel.Opacity,
                                                list(funnel.ColorArrayName)))
@@ -119,6 +122,14 @@ try:
                         inside = False
                         note("corner (%g, %g, %g) of port %d at %s" % (x, y, z, port, ndc))
     expect(inside, "the core and the funnel in view (view size %s)" % list(size))
+    # The annotations of the one look.
+    for name in ("Title", "Time", "Peak wind", "Scale"):
+        annotation = simple.FindSource(name)
+        shown = annotation is not None and simple.GetDisplayProperties(annotation, view).Visibility
+        expect(bool(shown), "the look's %s shown" % name)
+    bar = simple.GetScalarBar(core.LookupTable, view)
+    note("legend: %r, visible %s" % (bar.Title, bar.Visibility))
+    expect(bar.Visibility == 1 and "m/s" in bar.Title, "the core's speed legend, in m/s")
     if failures:
         note("FAIL: %d check(s)" % len(failures))
     else:

@@ -38,7 +38,9 @@ def _gui():
         plugin = loaded_plugin()
         if plugin is None:
             raise RuntimeError("the TwisterForge plug-in is not loaded")
-        _lib = ctypes.CDLL(plugin[0])
+        # PyDLL: the call keeps the GIL (CDLL would release it), as a click from the Python
+        # shell does; what the click runs may run Python (Apply runs twisterforge.look).
+        _lib = ctypes.PyDLL(plugin[0])
         _lib.twisterforge_gui_activate.argtypes = [ctypes.c_char_p]
         _lib.twisterforge_gui_describe.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int]
     return _lib
