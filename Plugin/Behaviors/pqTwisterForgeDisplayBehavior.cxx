@@ -128,7 +128,7 @@ bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const
     setText(repr, "ShaderPreset", "Sphere");
     setNumber(repr, "GaussianRadius", std::max(0.5, 0.004 * size));
     // As twisterforge.look without its Kind: the dust by its age.
-    bar = colourBy(repr, source, port, "Age", 0, true, true) && false;
+    colourBy(repr, source, port, "Age", 0, true, true);
   } else if (name == "Funnel") {
     pv->SetRepresentationType("Surface");
     const double grey[3] = {0.78, 0.8, 0.84};
