@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The demo: builds TwisterForge, runs a tornado scene through the command line and renders
-# PNG frames of it with ParaView.
+# PNG frames and a movie of it with ParaView, in the one look (twisterforge.look).
 #
 #   scripts/demo.sh [--frames N] [--every K] [--size WxH] [SCENE.json [OUTDIR]]
 #
@@ -8,11 +8,12 @@
 #   OUTDIR       where to write (default: ./output/<scene file name without .json>)
 #   --frames N   run only the first N frames (default: the scene's time.frames)
 #   --every K    render every K-th frame only (default 1: every frame; the last is always rendered)
-#   --size WxH   image size (default 1280x720)
+#   --size WxH   image size of the frames and the movie (default 1280x720)
 #
 # Writes OUTDIR/tornado.pvd with OUTDIR/core_NNNN.vtp (the time series; open the .pvd in
-# ParaView) and OUTDIR/frame_NNNN.png (frame NNNN of the run, rendered by pvbatch under
-# xvfb-run), then prints where they are.
+# ParaView), OUTDIR/frame_NNNN.png (frame NNNN of the run) and the movie OUTDIR/tornado.ogv
+# (Ogg Theora, 25 frames a second), rendered by pvbatch under xvfb-run with ParaView's
+# animation writer (scripts/demo_render.py), then prints where they are.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 usage() {
@@ -60,19 +61,21 @@ mkdir -p "$out"
 # once the new run succeeded, removes the old frames this run did not write. The old pictures
 # go too.
 "$TF_BUILD/bin/twisterforge" run "$scene" --out "$out" --overwrite "${frames[@]}"
-rm -f "$out"/frame_*.png
+rm -f "$out"/frame_*.png "$out"/tornado.ogv
 
 # 2. The pictures, by pvbatch from the written series (not through the plug-in): they show
 #    exactly the files left behind, the simulation runs once (in the command line, at full
 #    speed), and the frames can be re-rendered without simulating again. Debian's pvbatch
 #    (its Python is /usr/bin/python3), under a virtual X server.
-echo "demo: rendering frames (every $every, $size)"
+echo "demo: rendering frames and the movie (every $every, $size)"
 xvfb-run -a -s "-screen 0 1920x1080x24" /usr/bin/pvbatch "$TF_ROOT/scripts/demo_render.py" \
-  --pvd "$out/tornado.pvd" --out "$out" --scene "$scene" --every "$every" --size "$size"
+  --pvd "$out/tornado.pvd" --out "$out" --scene "$scene" --every "$every" --size "$size" \
+  --plugin "$TF_BUILD/lib/paraview-plugins/TwisterForge/TwisterForge.so"
 
 pngs=("$out"/frame_*.png)
 echo
 echo "demo: done in $((SECONDS - started)) s"
 printf '  %-32s %s\n' "time series (open in ParaView):" "$out/tornado.pvd" \
   "rendered frames (${#pngs[@]} PNG):" "$out/frame_*.png" \
-  "the last frame:" "${pngs[${#pngs[@]}-1]}"
+  "the last frame:" "${pngs[${#pngs[@]}-1]}" \
+  "the movie:" "$out/tornado.ogv"
