@@ -63,10 +63,11 @@ mkdir -p "$out"
 "$TF_BUILD/bin/twisterforge" run "$scene" --out "$out" --overwrite "${frames[@]}"
 rm -f "$out"/frame_*.png "$out"/tornado.ogv
 
-# 2. The pictures, by pvbatch from the written series (not through the plug-in): they show
-#    exactly the files left behind, the simulation runs once (in the command line, at full
-#    speed), and the frames can be re-rendered without simulating again. Debian's pvbatch
-#    (its Python is /usr/bin/python3), under a virtual X server.
+# 2. The pictures, by pvbatch from the written series (read back, not simulated again): they
+#    show exactly the files left behind, the simulation runs once (in the command line, at
+#    full speed), and the frames can be re-rendered without simulating again. The plug-in is
+#    loaded for its look (twisterforge.look). Debian's pvbatch (its Python is
+#    /usr/bin/python3), under a virtual X server.
 echo "demo: rendering frames and the movie (every $every, $size)"
 xvfb-run -a -s "-screen 0 1920x1080x24" /usr/bin/pvbatch "$TF_ROOT/scripts/demo_render.py" \
   --pvd "$out/tornado.pvd" --out "$out" --scene "$scene" --every "$every" --size "$size" \
