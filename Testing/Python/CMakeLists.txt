@@ -165,6 +165,20 @@ else()
   message(STATUS "mpirun or pvbatch not found: the MPI tests (label mpi) are skipped")
 endif()
 
+# The one look (twisterforge.look) by pvbatch under xvfb: representations, camera,
+# annotations and pixels of the default scene; and the demo's movie (a 6-frame run rendered by
+# scripts/demo_render.py: the PNG frames and an Ogg Theora tornado.ogv).
+if(TWISTERFORGE_PVBATCH AND TWISTERFORGE_XVFB_RUN)
+  # pvbatch, not pvpython, runs these: a normal variable shadows the cache entry here.
+  set(TWISTERFORGE_PVPYTHON "${TWISTERFORGE_PVBATCH}")
+  foreach(case look movie)
+    twisterforge_add_python_test(Render.Look.${case} TestLook.py render 300 XVFB ARGS ${case})
+    set_property(TEST Render.Look.${case} APPEND PROPERTY ENVIRONMENT
+      "PVBATCH=${TWISTERFORGE_PVBATCH}")
+  endforeach()
+  unset(TWISTERFORGE_PVPYTHON)
+endif()
+
 # The Tornado's properties, the generated XML and Documentation/scene-file.md against the
 # engine's table of scene keys (twisterforge-keys json); the menu's Tornado is default.json.
 twisterforge_add_python_test(Python.SceneKeys TestSceneKeys.py pvpython 120)
