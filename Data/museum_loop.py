@@ -10,9 +10,9 @@ and needs the plug-in loaded before it is opened, so it breaks on another machin
 this file finds the plug-in and the scene relative to itself (or $TWISTERFORGE_PLUGIN,
 $TWISTERFORGE_MUSEUM_SCENE), loads the plug-in, and builds the same pipeline everywhere.
 
-The pipeline: the Tornado of Data/scenes/life_cycle.json (birth to dissipation); its core as a
-tube, its funnel as a translucent surface, its dust as points, a ground plane; a camera that
-frames the whole life; the animation in "Snap To TimeSteps" mode with Loop on, started at once.
+The pipeline: the Tornado of Data/scenes/life_cycle.json (birth to dissipation) in the one
+look of twisterforge.look (the GUI's Apply and the demo show the same); the animation in
+"Snap To TimeSteps" mode with Loop on, started at once.
 """
 import os
 import sys
@@ -56,47 +56,12 @@ LoadPlugin(PLUGIN, remote=False, ns=globals())
 tornado = Tornado(registrationName="Tornado", SceneFile=SCENE)
 view = GetActiveViewOrCreate("RenderView")
 view.ViewSize = [1280, 720]
-if hasattr(view, "UseColorPaletteForBackground"):
-    view.UseColorPaletteForBackground = 0
-view.Background = [0.55, 0.6, 0.68]
-view.Background2 = [0.15, 0.17, 0.22]
-try:
-    view.BackgroundColorMode = "Gradient"  # ParaView >= 5.10
-except AttributeError:
-    view.UseGradientBackground = 1
-view.OrientationAxesVisibility = 0
+# The one look (twisterforge.look, embedded in the plug-in): the camera from the side, the
+# sky and the ground, the dust, the funnel, the title, the time, the scale, the legend and
+# the peak wind with its Enhanced Fujita class. The camera frames the whole life.
+from twisterforge.look import apply_look  # noqa: E402
 
-core = Tube(registrationName="Core tube", Input=OutputPort(tornado, 0))
-core.Radius = 4.0
-core.NumberofSides = 16
-core_display = Show(core, view)
-core_display.ColorArrayName = ["POINTS", ""]
-core_display.DiffuseColor = [0.25, 0.22, 0.2]
-
-funnel_display = Show(OutputPort(tornado, 2), view)
-funnel_display.ColorArrayName = ["POINTS", ""]
-funnel_display.DiffuseColor = [0.72, 0.7, 0.66]
-funnel_display.Opacity = 0.35
-
-dust_display = Show(OutputPort(tornado, 1), view)
-dust_display.ColorArrayName = ["POINTS", ""]
-dust_display.SetRepresentationType("Points")
-dust_display.PointSize = 2.0
-dust_display.DiffuseColor = [0.45, 0.36, 0.27]
-dust_display.AmbientColor = [0.45, 0.36, 0.27]
-
-ground = Plane(registrationName="Ground")
-ground.Origin = [-900, -700, 0]
-ground.Point1 = [1300, -700, 0]
-ground.Point2 = [-900, 900, 0]
-ground_display = Show(ground, view)
-ground_display.DiffuseColor = [0.42, 0.5, 0.33]
-
-Render(view)  # the first render resets the camera: set it after
-view.CameraPosition = [1500, -2900, 300]
-view.CameraFocalPoint = [150, 40, 480]
-view.CameraViewUp = [0, 0, 1]
-view.CameraViewAngle = 30
+look = apply_look(tornado, view)
 
 # Keep the rendered geometry of every frame: the first loop computes the tornado, the later
 # ones replay it without recomputing (the run restarts from t = 0 otherwise at each loop).

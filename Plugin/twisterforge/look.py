@@ -255,6 +255,18 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
     terrain = _bounds(ports["Terrain"]) if "Terrain" in ports else None
     if terrain is not None:
         ground_z = terrain[4]
+    if box is not None and "Core" in ports and "Profile" in ports:
+        # The widest funnel of the run (the Profile's keyframe radii) around the core now.
+        core = _bounds(ports["Core"])
+        rows = _info(ports["Profile"]).GetRowDataInformation() if core else None
+        widest = 0.0
+        for i in range(rows.GetNumberOfArrays() if rows else 0):
+            a = rows.GetArrayInformation(i)
+            if a.GetName().startswith("Radius"):
+                widest = max(widest, a.GetComponentRange(0)[1])
+        if widest > 0:
+            box = _union(box, [core[0] - widest, core[1] + widest, core[2] - widest,
+                               core[3] + widest, core[4], core[5]])
     if bounds is None and box is not None:
         bounds = list(box)
         times = list(getattr(source, "TimestepValues", []) or []) if source else []
