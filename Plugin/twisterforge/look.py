@@ -241,6 +241,9 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
         view = simple.GetActiveViewOrCreate("RenderView")
     ports = outputs(tornado)
     source = None if isinstance(tornado, dict) else tornado
+    # The helper sources below become active as they are made: the active source (the one the
+    # GUI's Properties panel shows) comes back at the end.
+    active = simple.GetActiveSource()
     handles = {"view": view, "representations": {}, "sources": []}
     reps = handles["representations"]
 
@@ -509,4 +512,6 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
                                        Expression=_ef_expression("Speed"))
         handles["sources"].append(peak)
         handles["wind"] = _text(view, peak, "Lower Right Corner", _font(view, 18), bold=True)
+    if active is not None:
+        simple.SetActiveSource(active)
     return handles
