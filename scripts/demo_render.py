@@ -2,7 +2,7 @@
 
   xvfb-run -a /usr/bin/pvbatch scripts/demo_render.py --pvd OUT/tornado.pvd --out OUT \
       [--scene SCENE.json] [--every K] [--size 1280x720] [--movie tornado.ogv] [--title T]
-      [--caption C] [--plugin TwisterForge.so]
+      [--caption C] [--time T] [--ground land|sea] [--plugin TwisterForge.so]
 
 Reads the time series the command line wrote (tornado.pvd: core_NNNN.vtp, particles_NNNN.vtp,
 funnel_NNNN.vtp, debris_NNNN.vtp, solids_NNNN.vtp, terrain.vtp), shows it with the one look
@@ -48,6 +48,8 @@ def parse_arguments(argv):
     parser.add_argument("--caption", help="a line at the bottom (default none)")
     parser.add_argument("--time", type=float,
                         help="one picture only: the frame nearest this time, OUT/frame.png")
+    parser.add_argument("--ground", choices=("land", "sea"), default="land",
+                        help="land (grass, dust) or sea (water, spray); default land")
     parser.add_argument("--plugin", default=PLUGIN, help="the TwisterForge plug-in")
     args = parser.parse_args(argv)
     if args.every < 1:
@@ -146,7 +148,7 @@ def main(argv):
     if "Terrain" in ports and bounds is not None:
         bounds[4] = min(bounds[4], ports["Terrain"].GetDataInformation().GetBounds()[4])
     apply_look(ports, view, title=title, caption=args.caption, bounds=bounds, wind=wind,
-               speed_range=(0.0, speed_top))
+               speed_range=(0.0, speed_top), ground=args.ground)
 
     # The animation: one step per frame of the run (the readers number them 0, 1, ...).
     animation = simple.GetAnimationScene()

@@ -9,7 +9,8 @@
 #   OUTDIR      where the pictures go (default: Documentation/images): paper_fig<N>.png
 #   --size WxH  picture size (default 960x540)
 #
-# The runs go to build/paper/<scene>/ (kept: re-render with demo_render.py --time).
+# The runs go to build/paper/<scene>/ (kept: a run already there up to the time is not run
+# again; re-render one with demo_render.py --time).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 size=960x540
@@ -18,28 +19,31 @@ out="${1:-$TF_ROOT/Documentation/images}"
 mkdir -p "$out"
 tf_build >/dev/null
 
-# figure  scene                   time (s)
+# figure  scene                   time (s)  ground
 figures=(
-  "1       debris_cloud            4.0"
-  "7       waterspout_static       4.0"
-  "8       curved_dynamic          4.0"
-  "9       expanding_funnel        4.0"
-  "10      life_cycle              4.0"
-  "11a     house_wedge             3.6"
-  "11b     house_hourglass         3.6"
-  "12      rough_terrain           5.0"
+  "1       debris_cloud            4.0       land"
+  "7       waterspout_static       4.0       sea"
+  "8       curved_dynamic          4.0       land"
+  "9       expanding_funnel        4.0       land"
+  "10      life_cycle              4.0       land"
+  "11a     house_wedge             3.6       land"
+  "11b     house_hourglass         3.6       land"
+  "12      rough_terrain           5.0       land"
 )
 plugin="$TF_BUILD/lib/paraview-plugins/TwisterForge/TwisterForge.so"
 for line in "${figures[@]}"; do
-  read -r figure scene time <<<"$line"
+  read -r figure scene time ground <<<"$line"
   json="$TF_ROOT/Data/scenes/$scene.json"
   run="$TF_BUILD/paper/$scene"
   # The frames up to `time` (frame k is at k times the scene's time.frame_interval).
   frames=$(python3 -c "import json, math; d = json.load(open('$json')).get('time', {}).get('frame_interval', 0.04); print(int(math.floor($time / d + 1e-9)) + 1)")
   echo "paper_figures: Fig. $figure: $scene to t = $time s ($frames frames)"
-  "$TF_BUILD/bin/twisterforge" run "$json" --out "$run" --overwrite --frames "$frames" >/dev/null
+  if [ "$(ls "$run"/core_*.vtp 2>/dev/null | wc -l)" != "$frames" ]; then
+    "$TF_BUILD/bin/twisterforge" run "$json" --out "$run" --overwrite --frames "$frames" \
+      --quiet
+  fi
   xvfb-run -a -s "-screen 0 1920x1080x24" /usr/bin/pvbatch "$TF_ROOT/scripts/demo_render.py" \
-    --pvd "$run/tornado.pvd" --out "$run" --scene "$json" --size "$size" --time "$time" \
+    --pvd "$run/tornado.pvd" --out "$run" --scene "$json" --size "$size" --time "$time" --ground "$ground" \
     --plugin "$plugin" 2>&1 | grep -v "WARN\|^$" || true
   cp "$run/frame.png" "$out/paper_fig$figure.png"
 done

@@ -49,6 +49,9 @@ CONDENSATION = [0.90, 0.91, 0.92]
 DUST = [0.45, 0.34, 0.22]
 DUST_NEW = [0.36, 0.27, 0.18]      # fresh dust: dark earth
 DUST_OLD = [0.80, 0.76, 0.70]      # old dust, high up: pale
+SEA = [0.20, 0.27, 0.32]           # a calm sea under the overcast
+SPRAY_NEW = [0.62, 0.66, 0.70]     # spray: grey-white
+SPRAY_OLD = [0.92, 0.93, 0.94]
 DEBRIS = [0.20, 0.15, 0.10]
 WOOD = [0.72, 0.55, 0.33]
 TEXT = [0.97, 0.97, 0.97]
@@ -229,14 +232,16 @@ def style_view(view):
 
 
 def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=None,
-               speed_range=None, arrows=False):
+               speed_range=None, arrows=False, ground="land"):
     """Styles the Tornado's outputs in `view` (default: the active render view, created if
     needed) and adds the annotations. `title`: default the scene's name. `caption`: a line at
     the bottom (none by default). `bounds`: the box the camera frames (default: the core's,
     the funnel's and the particles' now, and carried by the wind to the last frame). `wind`:
     the horizontal direction the camera looks across (default the Tornado's Wind).
     `speed_range`: the core's colour range in m/s (default: grows as the animation plays).
-    `arrows`: show the Glyphs. Returns the handles (module help)."""
+    `arrows`: show the Glyphs. `ground`: "land" (grass, the dust earth-coloured) or "sea"
+    (water, the particles white spray). Returns the handles (module help)."""
+    sea = ground == "sea"
     if view is None:
         view = simple.GetActiveViewOrCreate("RenderView")
     ports = outputs(tornado)
@@ -303,7 +308,8 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
             lo, hi = elevation.GetComponentRange(0)
             if hi - lo < 1e-6 * size:
                 lo, hi = lo - 100.0, lo + 100.0    # flat ground: the middle colour, grass
-            _lut("Elevation", [(lo, VALLEY), (0.5 * (lo + hi), GRASS), (hi, HILLTOP)])
+            _lut("Elevation", [(lo, VALLEY), (0.5 * (lo + hi), SEA if sea else GRASS),
+                               (hi, HILLTOP)])
             d.SetScalarBarVisibility(view, False)
         else:
             _solid(d, GRASS)
@@ -318,7 +324,8 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
                            Point1=[cx + far, cy - far, z], Point2=[cx - far, cy + far, z])
     handles["sources"].append(horizon)
     d = simple.Show(horizon, view)
-    _solid(d, GRASS if terrain is None or terrain[5] - terrain[4] < 1e-6 * size else VALLEY)
+    _solid(d, SEA if sea else (
+        GRASS if terrain is None or terrain[5] - terrain[4] < 1e-6 * size else VALLEY))
     d.Ambient, d.Diffuse, d.Specular = 0.25, 0.8, 0.0
     handles["horizon"] = d
 
@@ -389,11 +396,12 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
             lut = simple.GetColorTransferFunction("Kind")
             lut.InterpretValuesAsCategories = 1
             lut.Annotations = ["0", "dust", "1", "condensation"]
-            lut.IndexedColors = DUST + CONDENSATION
+            lut.IndexedColors = (SPRAY_NEW if sea else DUST) + CONDENSATION
         else:
             # The dust by its age: fresh, dark earth at the ground; pale, old, high up.
             simple.ColorBy(d, ("POINTS", "Age"))
-            _lut("Age", [(0.0, DUST_NEW), (6.0, DUST_OLD)])
+            _lut("Age", [(0.0, SPRAY_NEW if sea else DUST_NEW),
+                         (6.0, SPRAY_OLD if sea else DUST_OLD)])
         d.SetScalarBarVisibility(view, False)
         d.Ambient, d.Diffuse, d.Specular = 0.45, 0.6, 0.0
 
