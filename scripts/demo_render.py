@@ -50,6 +50,9 @@ def parse_arguments(argv):
                         help="one picture only: the frame nearest this time, OUT/frame.png")
     parser.add_argument("--ground", choices=("land", "sea"), default="land",
                         help="land (grass, dust) or sea (water, spray); default land")
+    parser.add_argument("--close-up", action="store_true",
+                        help="frame the solids (a house) and the debris instead of the tornado, "
+                             "the dust hidden")
     parser.add_argument("--plugin", default=PLUGIN, help="the TwisterForge plug-in")
     args = parser.parse_args(argv)
     if args.every < 1:
@@ -128,6 +131,17 @@ def main(argv):
     files += [(parts[k][i][1], False) for k in ("particles", "debris", "solids") if k in parts
               for i in sample]
     bounds, speed_top = survey(files)
+    if args.close_up:
+        # The solids and the debris at the frame shown (over the run without --time), and as
+        # much again around them, at least 20 m.
+        shown = sample if args.time is None else [
+            min(range(n), key=lambda i: abs(times[i] - args.time))]
+        near, _ = survey([(parts[k][i][1], False) for k in ("solids", "debris") if k in parts
+                          for i in shown])
+        if near is not None:
+            reach = max(near[1] - near[0], near[3] - near[2], near[5] - near[4], 20.0)
+            bounds = [near[0] - reach, near[1] + reach, near[2] - reach, near[3] + reach,
+                      near[4], near[5] + reach]
 
     view = simple.CreateView("RenderView")
     view.ViewSize = args.resolution
@@ -147,8 +161,11 @@ def main(argv):
         reader.UpdatePipeline(0)
     if "Terrain" in ports and bounds is not None:
         bounds[4] = min(bounds[4], ports["Terrain"].GetDataInformation().GetBounds()[4])
-    apply_look(ports, view, title=title, caption=args.caption, bounds=bounds, wind=wind,
-               speed_range=(0.0, speed_top), ground=args.ground)
+    look = apply_look(ports, view, title=title, caption=args.caption, bounds=bounds,
+                      wind=wind, speed_range=(0.0, speed_top), ground=args.ground,
+                      eye=0.8 if args.close_up else None)
+    if args.close_up and "Particles" in look["representations"]:
+        look["representations"]["Particles"].Visibility = 0   # the dust would hide the planks
 
     # The animation: one step per frame of the run (the readers number them 0, 1, ...).
     animation = simple.GetAnimationScene()

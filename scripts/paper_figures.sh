@@ -19,20 +19,20 @@ out="${1:-$TF_ROOT/Documentation/images}"
 mkdir -p "$out"
 tf_build >/dev/null
 
-# figure  scene                   time (s)  ground
+# figure  scene                   time (s)  ground  extra options of demo_render.py
 figures=(
   "1       debris_cloud            4.0       land"
   "7       waterspout_static       4.0       sea"
   "8       curved_dynamic          4.0       land"
   "9       expanding_funnel        4.0       land"
   "10      life_cycle              4.0       land"
-  "11a     house_wedge             3.6       land"
-  "11b     house_hourglass         3.6       land"
+  "11a     house_wedge             0.8       land    --close-up"
+  "11b     house_hourglass         0.8       land    --close-up"
   "12      rough_terrain           5.0       land"
 )
 plugin="$TF_BUILD/lib/paraview-plugins/TwisterForge/TwisterForge.so"
 for line in "${figures[@]}"; do
-  read -r figure scene time ground <<<"$line"
+  read -r figure scene time ground extra <<<"$line"
   json="$TF_ROOT/Data/scenes/$scene.json"
   run="$TF_BUILD/paper/$scene"
   # The frames up to `time` (frame k is at k times the scene's time.frame_interval).
@@ -43,7 +43,7 @@ for line in "${figures[@]}"; do
       --quiet
   fi
   xvfb-run -a -s "-screen 0 1920x1080x24" /usr/bin/pvbatch "$TF_ROOT/scripts/demo_render.py" \
-    --pvd "$run/tornado.pvd" --out "$run" --scene "$json" --size "$size" --time "$time" --ground "$ground" \
+    --pvd "$run/tornado.pvd" --out "$run" --scene "$json" --size "$size" --time "$time" --ground "$ground" ${extra:-} \
     --plugin "$plugin" 2>&1 | grep -v "WARN\|^$" || true
   cp "$run/frame.png" "$out/paper_fig$figure.png"
 done

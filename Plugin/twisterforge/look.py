@@ -64,6 +64,7 @@ EF_SCALE = [("EF5", 89.0), ("EF4", 74.0), ("EF3", 61.0), ("EF2", 50.0), ("EF1", 
 
 VIEW_ANGLE = 30.0
 EYE = 0.12         # the camera's height above the ground, in heights of the tornado
+EYE_RELIEF = 0.45  # the same over hills: higher, to see them
 MARGIN = 1.12      # the box fills 1 / MARGIN of the view
 
 
@@ -232,7 +233,7 @@ def style_view(view):
 
 
 def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=None,
-               speed_range=None, arrows=False, ground="land"):
+               speed_range=None, arrows=False, ground="land", eye=None):
     """Styles the Tornado's outputs in `view` (default: the active render view, created if
     needed) and adds the annotations. `title`: default the scene's name. `caption`: a line at
     the bottom (none by default). `bounds`: the box the camera frames (default: the core's,
@@ -240,7 +241,8 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
     the horizontal direction the camera looks across (default the Tornado's Wind).
     `speed_range`: the core's colour range in m/s (default: grows as the animation plays).
     `arrows`: show the Glyphs. `ground`: "land" (grass, the dust earth-coloured) or "sea"
-    (water, the particles white spray). Returns the handles (module help)."""
+    (water, the particles white spray). `eye`: the camera's height above the ground, in
+    heights of the framed box. Returns the handles (module help)."""
     sea = ground == "sea"
     if view is None:
         view = simple.GetActiveViewOrCreate("RenderView")
@@ -286,6 +288,9 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
         bounds[4] = min(bounds[4], ground_z)
     if bounds is None:
         bounds = [-100.0, 100.0, -100.0, 100.0, ground_z, ground_z + 1000.0]
+    if eye is None:
+        relief = terrain is not None and terrain[5] - terrain[4] > 1e-3 * (bounds[5] - ground_z)
+        eye = EYE_RELIEF if relief else EYE
     size = max(bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4], 1.0)
     height = max(bounds[5] - ground_z, 1.0)
 
@@ -453,7 +458,7 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
         aspect = 16.0 / 9.0
     aspect = aspect if aspect > 0 else 16.0 / 9.0
     # The ruler stands beside the tornado, left of it in the picture: the box widens to it.
-    position, focal, up = camera_for(bounds, wind, aspect, ground=ground_z)
+    position, focal, up = camera_for(bounds, wind, aspect, eye, ground=ground_z)
     back = _unit(_sub(position, focal))
     right = _unit(_cross([-c for c in back], up))
     left_edge = min(_dot([x - focal[0], y - focal[1], 0.0], right)
@@ -465,7 +470,7 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
                          Point2=[foot[0], foot[1], ground_z + length])
     handles["sources"].append(ruler)
     framed = _union(bounds, [foot[0], foot[0], foot[1], foot[1], ground_z, ground_z + length])
-    position, focal, up = camera_for(framed, wind, aspect, ground=ground_z)
+    position, focal, up = camera_for(framed, wind, aspect, eye, ground=ground_z)
     view.CameraPosition = position
     view.CameraFocalPoint = focal
     view.CameraViewUp = up
