@@ -200,6 +200,16 @@ def _solid(d, rgb):
     d.DiffuseColor = rgb
 
 
+def _colour_by(d, port, array):
+    """Colours `d` by the point array; where the port has no such array yet (the dust at
+    t = 0), names it without a rescale (ColorBy would warn that it has no range)."""
+    if _point_array(port, array) is not None:
+        simple.ColorBy(d, ("POINTS", array))
+    else:
+        d.ColorArrayName = ["POINTS", array]
+        d.LookupTable = simple.GetColorTransferFunction(array)
+
+
 def _lut(name, points, view=None):
     """An RGB colour map for the point array `name` from (value, colour) pairs, fixed range."""
     lut = simple.GetColorTransferFunction(name)
@@ -404,7 +414,7 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
             lut.IndexedColors = (SPRAY_NEW if sea else DUST) + CONDENSATION
         else:
             # The dust by its age: fresh, dark earth at the ground; pale, old, high up.
-            simple.ColorBy(d, ("POINTS", "Age"))
+            _colour_by(d, ports["Particles"], "Age")
             _lut("Age", [(0.0, SPRAY_NEW if sea else DUST_NEW),
                          (6.0, SPRAY_OLD if sea else DUST_OLD)])
         d.SetScalarBarVisibility(view, False)
