@@ -209,7 +209,10 @@ def test_movie():
                              "--scene", tftest.DEFAULT_SCENE, "--size", "192x108",
                              "--plugin", tftest.PLUGIN], capture_output=True, text=True)
     print(render.stdout[-400:], flush=True)
-    check(render.returncode == 0, "demo_render.py: %s" % render.stderr[-1500:])
+    if render.returncode != 0:
+        # All of it: xvfb_retry.sh retries when it reads "bad X server connection".
+        print(render.stderr, flush=True)
+    check(render.returncode == 0, "demo_render.py exited %d" % render.returncode)
     frames = sorted(f for f in os.listdir(out) if re.match(r"frame_\d{4}\.png$", f))
     check(frames == ["frame_%04d.png" % k for k in range(6)], "the frames: %s" % frames)
     movie = os.path.join(out, "tornado.ogv")
