@@ -33,6 +33,18 @@ paraview_plugin_add_toolbar(
   SOURCES _tf_action_sources)
 list(APPEND _tf_ui_interfaces ${_tf_autostart_interfaces} ${_tf_action_interfaces})
 list(APPEND _tf_ui_sources ${_tf_autostart_sources} ${_tf_action_sources})
+# The profile-curve editor of FunnelKeyframes (panel_widget="twisterforge_profile_editor"):
+# it draws and checks the profiles with the engine's own spline, blend and rules.
+paraview_plugin_add_property_widget(
+  KIND WIDGET
+  TYPE "twisterforge_profile_editor"
+  CLASS_NAME pqTwisterForgeProfileWidget
+  INTERFACES _tf_profile_interfaces
+  SOURCES _tf_profile_sources)
+list(APPEND _tf_ui_interfaces ${_tf_profile_interfaces})
+list(APPEND _tf_ui_sources ${_tf_profile_sources}
+  Behaviors/pqTwisterForgeProfileWidget.cxx
+  Behaviors/pqTwisterForgeProfileWidget.h)
 
 paraview_add_plugin(TwisterForge
   REQUIRED_ON_CLIENT

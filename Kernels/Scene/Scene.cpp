@@ -805,6 +805,8 @@ OrderedJson keyToJson(const SceneKey &k, const Scene &scene) {
 
 } // namespace
 
+void validateFunnelKeyframes(const FunnelSettings &funnel) { validateKeyframes(funnel); }
+
 // RK4 stability of the core (Documentation/reliability.md; kStabilityConstant in Scene.h). The shortest waves a polyline of
 // segment length ℓ carries (wavelength 2ℓ) oscillate at about ω = Γ/(4π) (π/ℓ)² ln(ℓ/a);
 // classical RK4 is stable on the imaginary axis while ω·dt < 2√2 ≈ 2.83. Measured (zig-zag

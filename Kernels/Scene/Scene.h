@@ -80,6 +80,11 @@ constexpr double kStabilityConstant = 4.0;
 /// The range checks of the "debris" and "solids" sections alone (tf::Error naming the key).
 void validateDebrisSettings(const DebrisSettings &debris);
 void validateSolidsSettings(const SolidsSettings &solids);
+/// The rules of "funnel.keyframes" alone (the GUI's profile editor checks each edit with them):
+/// at least one keyframe, times finite and strictly increasing, each profile >= 2 pairs, z
+/// strictly increasing, r in range, the spline through them staying above 0 (tf::Error
+/// naming the keyframe and the pair).
+void validateFunnelKeyframes(const FunnelSettings &funnel);
 
 /// Writes a scene as a version-1 JSON document that parseScene reads back to an equal Scene.
 std::string sceneToJson(const Scene &scene);

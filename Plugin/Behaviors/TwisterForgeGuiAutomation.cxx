@@ -8,13 +8,48 @@
 // twisterforge_gui_describe(name, buffer, size) writes "text|where" for the QAction of that
 // object name (its text and the object names of the widgets showing it: a toolbar, a menu)
 // ("NAME (hidden)" for a widget not shown) and returns its length, or -1 when there is none.
+//
+// Widgets by object name (the first shown one, else the first), for the GUI tests of the
+// profile editor (pqTwisterForgeProfileWidget) and the screenshots:
+//   twisterforge_gui_mouse(name, action, x, y, button): a synthesized mouse event at (x, y) in
+//     the widget's pixels, as a user's (action 0 press, 1 move with the button held, 2
+//     release; button 1 left, 2 right);
+//   twisterforge_gui_key(name, key): a key press (a Qt::Key code, e.g. 0x01000007 Delete);
+//   twisterforge_gui_set_value(name, value): a spin box's value, a combo box's index or a
+//     check box's state, set as typing or clicking does (its signals fire);
+//   twisterforge_gui_show(name): scrolls the panel holding it so that it is seen;
+//   twisterforge_gui_resize_dock(name, width): the width of a dock (the Properties panel);
+//   twisterforge_gui_grab(name, path): saves a picture of the widget ("" the main window);
+//   twisterforge_gui_geometry(name, xywh): its rectangle in the main window's pixels;
+//   twisterforge_gui_profile_pixel(z, r, xy) and _strip_pixel(t, xy): the editor's pixel of a
+//     profile point (z, r) in its plot, of a keyframe time in its strip;
+//   twisterforge_gui_profile_curve(which, zr, max): the (z, r) samples of a curve it drew (0
+//     the picked keyframe, 1 the blend at the current time, 2 the ghost), returns their count;
+//   twisterforge_gui_profile_message(buffer, size): its message line; _picked(): the picked
+//     keyframe. Each returns -1 (or 0) when there is no such widget.
+#include "pqTwisterForgeProfileWidget.h"
+
+#include "pqCoreUtilities.h"
+
 #include <QAbstractButton>
+#include <QAbstractSpinBox>
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QKeyEvent>
+#include <QMainWindow>
+#include <QMouseEvent>
+#include <QPixmap>
+#include <QScrollArea>
+#include <QSpinBox>
 #include <QString>
 #include <QStringList>
 #include <QWidget>
 
+#include <algorithm>
 #include <cstring>
 
 namespace {
@@ -31,6 +66,40 @@ QAction *findAction(const QString &name, QStringList *where = nullptr) {
                         (widget->isVisible() ? "" : " (hidden)"));
       }
   return found;
+}
+
+QWidget *findWidget(const QString &name) {
+  QWidget *found = nullptr;
+  for (QWidget *widget : QApplication::allWidgets())
+    if (widget->objectName() == name) {
+      if (widget->isVisible())
+        return widget;
+      if (!found)
+        found = widget;
+    }
+  return found;
+}
+
+pqTwisterForgeProfileWidget *profileEditor() {
+  pqTwisterForgeProfileWidget *found = nullptr;
+  for (QWidget *widget : QApplication::allWidgets())
+    if (auto *editor = qobject_cast<pqTwisterForgeProfileWidget *>(widget)) {
+      if (editor->isVisible())
+        return editor;
+      if (!found)
+        found = editor;
+    }
+  return found;
+}
+
+int copyText(const QString &text, char *buffer, int size) {
+  if (!buffer || size <= 0)
+    return -1;
+  const QByteArray bytes = text.toUtf8();
+  const int n = std::min(size - 1, bytes.size());
+  std::memcpy(buffer, bytes.constData(), static_cast<std::size_t>(n));
+  buffer[n] = '\0';
+  return n;
 }
 
 } // namespace
@@ -64,5 +133,136 @@ Q_DECL_EXPORT int twisterforge_gui_describe(const char *name, char *buffer, int 
   std::memcpy(buffer, text.constData(), static_cast<std::size_t>(n));
   buffer[n] = '\0';
   return n;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_mouse(const char *name, int action, double x, double y,
+                                         int button) {
+  QWidget *widget = findWidget(QString::fromUtf8(name));
+  if (!widget)
+    return 0;
+  const Qt::MouseButton which = button == 2 ? Qt::RightButton : Qt::LeftButton;
+  const QPointF local(x, y);
+  const QPointF global = widget->mapToGlobal(local.toPoint());
+  const QEvent::Type type = action == 0   ? QEvent::MouseButtonPress
+                            : action == 1 ? QEvent::MouseMove
+                                          : QEvent::MouseButtonRelease;
+  QMouseEvent event(type, local, local, global, action == 1 ? Qt::NoButton : which,
+                    action == 2 ? Qt::NoButton : which, Qt::NoModifier);
+  if (action == 0)
+    widget->setFocus(Qt::MouseFocusReason);
+  QApplication::sendEvent(widget, &event);
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_key(const char *name, int key) {
+  QWidget *widget = findWidget(QString::fromUtf8(name));
+  if (!widget)
+    return 0;
+  QKeyEvent press(QEvent::KeyPress, key, Qt::NoModifier);
+  QApplication::sendEvent(widget, &press);
+  QKeyEvent release(QEvent::KeyRelease, key, Qt::NoModifier);
+  QApplication::sendEvent(widget, &release);
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_set_value(const char *name, double value) {
+  QWidget *widget = findWidget(QString::fromUtf8(name));
+  if (auto *spin = qobject_cast<QDoubleSpinBox *>(widget))
+    spin->setValue(value);
+  else if (auto *ispin = qobject_cast<QSpinBox *>(widget))
+    ispin->setValue(static_cast<int>(value));
+  else if (auto *combo = qobject_cast<QComboBox *>(widget))
+    combo->setCurrentIndex(static_cast<int>(value));
+  else if (auto *check = qobject_cast<QCheckBox *>(widget))
+    check->setChecked(value != 0.0);
+  else
+    return 0;
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_show(const char *name) {
+  QWidget *widget = findWidget(QString::fromUtf8(name));
+  if (!widget)
+    return 0;
+  for (QWidget *parent = widget->parentWidget(); parent; parent = parent->parentWidget())
+    if (auto *scroll = qobject_cast<QScrollArea *>(parent)) {
+      scroll->ensureWidgetVisible(widget, 10, 10);
+      return 1;
+    }
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_resize_dock(const char *name, int width) {
+  auto *dock = qobject_cast<QDockWidget *>(findWidget(QString::fromUtf8(name)));
+  auto *window = qobject_cast<QMainWindow *>(pqCoreUtilities::mainWidget());
+  if (!dock || !window)
+    return 0;
+  window->resizeDocks({dock}, {width}, Qt::Horizontal);
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_grab(const char *name, const char *path) {
+  QWidget *widget =
+    name && *name ? findWidget(QString::fromUtf8(name)) : pqCoreUtilities::mainWidget();
+  if (!widget || !path)
+    return 0;
+  QApplication::processEvents();
+  return widget->grab().save(QString::fromUtf8(path)) ? 1 : 0;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_profile_pixel(double z, double r, double *xy) {
+  pqTwisterForgeProfileWidget *editor = profileEditor();
+  if (!editor || !xy)
+    return 0;
+  const QPointF p = editor->pixelOf(z, r);
+  xy[0] = p.x();
+  xy[1] = p.y();
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_profile_strip_pixel(double t, double *xy) {
+  pqTwisterForgeProfileWidget *editor = profileEditor();
+  if (!editor || !xy)
+    return 0;
+  const QPointF p = editor->stripPixelOf(t);
+  xy[0] = p.x();
+  xy[1] = p.y();
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_profile_curve(int which, double *zr, int max) {
+  pqTwisterForgeProfileWidget *editor = profileEditor();
+  if (!editor)
+    return -1;
+  const std::vector<tf::Vec2> &curve = editor->drawnCurve(which);
+  const int n = std::min(static_cast<int>(curve.size()), max);
+  for (int i = 0; zr && i < n; ++i) {
+    zr[2 * i] = curve[static_cast<std::size_t>(i)].x;
+    zr[2 * i + 1] = curve[static_cast<std::size_t>(i)].y;
+  }
+  return static_cast<int>(curve.size());
+}
+
+Q_DECL_EXPORT int twisterforge_gui_profile_message(char *buffer, int size) {
+  pqTwisterForgeProfileWidget *editor = profileEditor();
+  return editor ? copyText(editor->message(), buffer, size) : -1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_profile_picked() {
+  pqTwisterForgeProfileWidget *editor = profileEditor();
+  return editor ? editor->pickedKeyframe() : -1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_geometry(const char *name, int *xywh) {
+  QWidget *widget = findWidget(QString::fromUtf8(name));
+  QWidget *window = pqCoreUtilities::mainWidget();
+  if (!widget || !window || !xywh)
+    return 0;
+  const QPoint corner = widget->mapTo(window, QPoint(0, 0));
+  xywh[0] = corner.x();
+  xywh[1] = corner.y();
+  xywh[2] = widget->width();
+  xywh[3] = widget->height();
+  return widget->isVisible() ? 1 : 0;
 }
 }

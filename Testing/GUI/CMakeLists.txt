@@ -32,3 +32,7 @@ twisterforge_gui_test(ProfilePresetAction "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py
 # format): File > Open on a scene .json shows its values in the panel, a Scene File changed in
 # the panel is loaded on Apply, advanced and inapplicable settings are hidden.
 twisterforge_gui_test(OpenScene "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiOpenScene.py")
+# The profile editor of the Funnel group: drags, adds and deletes points, keyframes and a
+# preset with synthesized mouse events, checking the Keyframes property and the saved scene
+# after each; its drawn curves against the natural spline and the Catmull-Rom blend.
+twisterforge_gui_test(ProfileEditor "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiProfileEditor.py")

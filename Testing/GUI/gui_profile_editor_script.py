@@ -1,0 +1,231 @@
+"""Run inside the ParaView GUI started as the README says (scripts/paraview.sh --script=THIS,
+by RunGuiProfileEditor.py): Sources > TwisterForge > Tornado and Apply, then drives the profile
+editor of the Funnel group with synthesized mouse and key events on its plot and strip at the
+pixels of profile points (tfprofile.py), presses Apply after each step, and checks the
+Keyframes property and the scene Save Scene writes against what the step must give:
+
+1. the drawn curve of the default profile (0, 35), (150, 28), (500, 40), (1000, 90) is the
+   natural cubic spline through those points (theory.md §3.1), solved here independently;
+2. preset cone, height 800, base radius 50: the 9 rows r = 50 (1 + 2 z / 800),
+   z = 0, 100, ..., 800, and the drawn curve is that straight line;
+3. a drag of the point (400, 100) to r = 150: that row moves, the others stay;
+4. a drag of it up to z = 700, past the next point (500): it stops below z = 500 and the
+   editor says why;
+5. a click at (650, r(650)) adds a row there; Delete removes it; a right click on (100, 62.5)
+   removes that row;
+6. Add (keyframe): a second keyframe at t = 1 s; a drag widens its top; at t = 0.5 s the drawn
+   blend is the mean of the two keyframes' curves (the uniform Catmull-Rom weights at w = 1/2
+   with the ends held: -1/16, 9/16, 9/16, -1/16);
+7. the keyframe dragged in the strip from t = 1 to t = 3 s; Delete (keyframe) leaves one.
+Saves pictures of the editor and of the whole GUI. Quits with os._exit (0 when all held).
+"""
+import json
+import os
+import traceback
+
+from tfgui import note, loaded_plugin, new_tornado_applied, activate
+import tfprofile as ed
+
+out = os.environ["TWISTERFORGE_OUTPUT_DIR"]
+failures = []
+
+
+def expect(ok, what):
+    note(("ok: " if ok else "FAIL: ") + what)
+    if not ok:
+        failures.append(what)
+    return ok
+
+
+def natural_spline(points):
+    """r(z) of the natural cubic spline through points [(z, r)], by the textbook tridiagonal
+    system for the knot curvatures M (M_0 = M_{n-1} = 0)."""
+    z = [p[0] for p in points]
+    r = [p[1] for p in points]
+    n = len(points)
+    h = [z[i + 1] - z[i] for i in range(n - 1)]
+    m = [0.0] * n
+    if n > 2:
+        a = [h[i - 1] for i in range(1, n - 1)]
+        b = [2.0 * (h[i - 1] + h[i]) for i in range(1, n - 1)]
+        c = [h[i] for i in range(1, n - 1)]
+        d = [6.0 * ((r[i + 1] - r[i]) / h[i] - (r[i] - r[i - 1]) / h[i - 1])
+             for i in range(1, n - 1)]
+        for i in range(1, len(b)):  # Thomas algorithm
+            w = a[i] / b[i - 1]
+            b[i] -= w * c[i - 1]
+            d[i] -= w * d[i - 1]
+        x = [0.0] * len(b)
+        x[-1] = d[-1] / b[-1]
+        for i in range(len(b) - 2, -1, -1):
+            x[i] = (d[i] - c[i] * x[i + 1]) / b[i]
+        m[1:n - 1] = x
+
+    def f(t):
+        i = max(0, min(n - 2, max(k for k in range(n - 1) if z[k] <= t) if t >= z[0] else 0))
+        A = (z[i + 1] - t) / h[i]
+        B = (t - z[i]) / h[i]
+        return (A * r[i] + B * r[i + 1]
+                + ((A ** 3 - A) * m[i] + (B ** 3 - B) * m[i + 1]) * h[i] ** 2 / 6.0)
+    return f
+
+
+def keyframes_of(rows):
+    """[(time, [(z, r), ...]), ...] from flat (time, z, r) rows, as the source groups them."""
+    frames = []
+    for i in range(0, len(rows) - 2, 3):
+        t, z, r = rows[i:i + 3]
+        if not frames or frames[-1][0] != t:
+            frames.append((t, []))
+        frames[-1][1].append((z, r))
+    return frames
+
+
+def applied_and_saved(tornado, step):
+    """Apply, then the Keyframes property and the saved scene's funnel.keyframes as frames."""
+    activate("Accept")
+    rows = list(tornado.FunnelKeyframes)
+    path = os.path.join(out, "profile_%s.json" % step)
+    tornado.SaveSceneFile = path
+    tornado.InvokeCommand("SaveScene")
+    saved = json.load(open(path))["funnel"]["keyframes"]
+    saved = [(k["time"], [tuple(p) for p in k["profile"]]) for k in saved]
+    frames = keyframes_of(rows)
+    expect(saved == frames, "%s: the saved scene's keyframes are the property's %s"
+           % (step, frames))
+    return frames
+
+
+def close(a, b, tol):
+    return abs(a - b) <= tol
+
+
+def same_points(a, b, tol=1e-9):
+    return len(a) == len(b) and all(close(p[0], q[0], tol * max(1.0, abs(q[0]))) and
+                                    close(p[1], q[1], tol * max(1.0, abs(q[1])))
+                                    for p, q in zip(a, b))
+
+
+status = 1
+try:
+    if loaded_plugin():
+        note("plug-in loaded")
+    tornado = new_tornado_applied()
+    from paraview import simple
+    note("profile editor: picked keyframe %d" % ed.picked())
+    ed.resize_dock("propertiesDock", 520)
+    ed.show("FunnelKeyframes")
+    (x, y, w, h), shown = ed.geometry(ed.PLOT)
+    expect(shown and w > 100 and h > 100, "the editor's plot is shown in the panel (%dx%d)" % (w, h))
+    # Metres per pixel along r and z: the tolerance of a point placed with the mouse.
+    x0, y0 = ed.pixel(0.0, 0.0)
+    x1, y1 = ed.pixel(100.0, 100.0)
+    dr, dz = 100.0 / abs(x1 - x0), 100.0 / abs(y1 - y0)
+    note("pixel: %.3g m along r, %.3g m along z" % (dr, dz))
+
+    # 1. The default profile's curve is the natural spline through its points.
+    frames = keyframes_of(list(tornado.FunnelKeyframes))
+    expect(len(frames) == 1, "one default keyframe")
+    f = natural_spline(frames[0][1])
+    drawn = [(z, r) for z, r in ed.curve(0) if frames[0][1][0][0] <= z <= frames[0][1][-1][0]]
+    worst = max(abs(r - f(z)) for z, r in drawn)
+    expect(len(drawn) > 100 and worst < 1e-9 * 90,
+           "1. the drawn curve is the natural spline (%d samples, worst %.3g m)"
+           % (len(drawn), worst))
+
+    # 2. A preset.
+    ed.set_value("TwisterForgeProfilePreset", 0)  # cone
+    ed.set_value("TwisterForgeProfilePresetHeight", 800)
+    ed.set_value("TwisterForgeProfilePresetBaseRadius", 50)
+    activate("TwisterForgeProfileApplyPreset")
+    frames = applied_and_saved(tornado, "preset")
+    cone = [(100.0 * k, 50.0 * (1.0 + 2.0 * k / 8.0)) for k in range(9)]
+    expect(len(frames) == 1 and frames[0][0] == 0.0 and same_points(frames[0][1], cone),
+           "2. preset cone: %s" % frames)
+    cone = frames[0][1]
+    drawn = [(z, r) for z, r in ed.curve(0) if 0.0 <= z <= 800.0]
+    worst = max(abs(r - 50.0 * (1.0 + 2.0 * z / 800.0)) for z, r in drawn)
+    expect(worst < 1e-9, "2. the drawn cone is r = 50 (1 + 2 z / 800) (worst %.3g m)" % worst)
+    ed.grab("FunnelKeyframes", os.path.join(out, "editor_cone.png"))
+
+    # 3. Drag (400, 100) to r = 150.
+    ed.drag(ed.PLOT, ed.pixel(400.0, 100.0), ed.pixel(400.0, 150.0))
+    frames = applied_and_saved(tornado, "drag")
+    p = frames[0][1]
+    expect(len(p) == 9 and close(p[4][0], 400.0, 1.5 * dz) and close(p[4][1], 150.0, 1.5 * dr)
+           and all(p[k] == cone[k] for k in range(9) if k != 4),
+           "3. the dragged row is (%g, %g), the others stay" % p[4])
+
+    # 4. A drag past the next point stops below it, and says why.
+    start = ed.pixel(*p[4])
+    ed.drag(ed.PLOT, start, ed.pixel(700.0, p[4][1]))
+    said = ed.message()
+    frames = applied_and_saved(tornado, "limit")
+    q = frames[0][1]
+    expect(len(q) == 9 and 500.0 - 2.0 * dz < q[4][0] < 500.0,
+           "4. the drag stopped at z = %g, below the next point's 500" % q[4][0])
+    expect("Stopped at the limit" in said and "increas" in said,
+           "4. the editor says why: %r" % said)
+
+    # 5. Add a point by a click, delete it (Delete), delete another (right click).
+    g = natural_spline(q)
+    ed.click(ed.PLOT, ed.pixel(650.0, g(650.0)))
+    frames = applied_and_saved(tornado, "add_point")
+    a = frames[0][1]
+    added = [z for z, r in a if close(z, 650.0, 1.5 * dz)]
+    expect(len(a) == 10 and len(added) == 1 and
+           all(a[k][0] < a[k + 1][0] for k in range(9)),
+           "5. a click added a row at z = %s" % added)
+    ed.click(ed.PLOT, ed.pixel(*[pt for pt in a if pt[0] in added][0]))  # select it
+    ed.key(ed.PLOT, ed.KEY_DELETE)
+    frames = applied_and_saved(tornado, "delete_point")
+    expect(frames[0][1] == q, "5. Delete removed it: %s" % frames[0][1])
+    ed.click(ed.PLOT, ed.pixel(100.0, 62.5), button=2)
+    frames = applied_and_saved(tornado, "right_click")
+    expect(frames[0][1] == [pt for pt in q if pt[0] != 100.0],
+           "5. a right click removed (100, 62.5): %s" % frames[0][1])
+    q = frames[0][1]
+
+    # 6. Add a keyframe (the current time, 0, is taken: 1 s after the last), widen its top.
+    activate("TwisterForgeProfileAddKeyframe")
+    frames = applied_and_saved(tornado, "add_keyframe")
+    expect([t for t, _ in frames] == [0.0, 1.0] and same_points(frames[1][1], q) and
+           ed.picked() == 1,
+           "6. Add made keyframe 1 at t = 1 s, a copy of the held profile: %s"
+           % [t for t, _ in frames])
+    top = frames[1][1][-1]
+    ed.drag(ed.PLOT, ed.pixel(*top), ed.pixel(top[0], 200.0))
+    frames = applied_and_saved(tornado, "widen")
+    expect(frames[0][1] == q and close(frames[1][1][-1][1], 200.0, 1.5 * dr),
+           "6. keyframe 1's top widened to r = %g, keyframe 0 unchanged" % frames[1][1][-1][1])
+    simple.GetTimeKeeper().Time = 0.5
+    k1, k0, blend = ed.curve(0), ed.curve(2), ed.curve(1)
+    worst = max(abs(b[1] - 0.5 * (u[1] + v[1])) for b, u, v in zip(blend, k1, k0))
+    expect(len(blend) == len(k1) == len(k0) > 100 and worst < 1e-9 * 200,
+           "6. the blend at t = 0.5 s is the mean of the keyframes (worst %.3g m)" % worst)
+    ed.grab("FunnelKeyframes", os.path.join(out, "editor_keyframes.png"))
+    ed.grab("", os.path.join(out, "gui_profile_editor.png"))
+    for name in ("FunnelKeyframes", ed.PLOT, ed.STRIP):
+        note("geometry of %s: %s" % (name, ed.geometry(name)))
+
+    # 7. Move keyframe 1 in time in the strip, then delete it.
+    dt = 2.0 / abs(ed.strip_pixel(3.0)[0] - ed.strip_pixel(1.0)[0])
+    ed.drag(ed.STRIP, ed.strip_pixel(1.0), ed.strip_pixel(3.0))
+    frames = applied_and_saved(tornado, "move_keyframe")
+    expect(len(frames) == 2 and close(frames[1][0], 3.0, 2.0 * dt),
+           "7. keyframe 1 moved to t = %g" % frames[1][0])
+    activate("TwisterForgeProfileDeleteKeyframe")
+    frames = applied_and_saved(tornado, "delete_keyframe")
+    expect(len(frames) == 1 and frames[0] == (0.0, q), "7. Delete left keyframe 0: %s" % frames)
+    # The edited keyframes drive the funnel.
+    simple.UpdatePipeline(proxy=tornado)
+    funnel = simple.OutputPort(tornado, 2).GetDataInformation().GetNumberOfPoints()
+    expect(funnel > 0, "the funnel has %d points" % funnel)
+    if not failures:
+        status = 0
+        note("PASS")
+    else:
+        note("FAILED: %d checks" % len(failures))
+except Exception:
+    note("FAILED:\n" + traceback.format_exc())
+os._exit(status)
