@@ -18,13 +18,17 @@
 //   twisterforge_gui_set_value(name, value): a spin box's value, a combo box's index or a
 //     check box's state, set as typing or clicking does (its signals fire);
 //   twisterforge_gui_show(name): scrolls the panel holding it so that it is seen;
-//   twisterforge_gui_resize_dock(name, width): the width of a dock (the Properties panel);
+//   twisterforge_gui_resize_dock(name, width, height): a dock's size (the Properties panel;
+//     0 leaves that side);
+//   twisterforge_gui_resize(name, width, height): a widget's size ("" the main window);
 //   twisterforge_gui_grab(name, path): saves a picture of the widget ("" the main window);
 //   twisterforge_gui_geometry(name, xywh): its rectangle in the main window's pixels;
 //   twisterforge_gui_profile_pixel(z, r, xy) and _strip_pixel(t, xy): the editor's pixel of a
 //     profile point (z, r) in its plot, of a keyframe time in its strip;
 //   twisterforge_gui_profile_curve(which, zr, max): the (z, r) samples of a curve it drew (0
 //     the picked keyframe, 1 the blend at the current time, 2 the ghost), returns their count;
+//   twisterforge_gui_profile_rows(rows, max): the (time, z, r) rows it shows, flattened,
+//     returns their count of values;
 //   twisterforge_gui_profile_message(buffer, size): its message line; _picked(): the picked
 //     keyframe. Each returns -1 (or 0) when there is no such widget.
 #include "pqTwisterForgeProfileWidget.h"
@@ -192,12 +196,16 @@ Q_DECL_EXPORT int twisterforge_gui_show(const char *name) {
   return 1;
 }
 
-Q_DECL_EXPORT int twisterforge_gui_resize_dock(const char *name, int width) {
+Q_DECL_EXPORT int twisterforge_gui_resize_dock(const char *name, int width, int height) {
   auto *dock = qobject_cast<QDockWidget *>(findWidget(QString::fromUtf8(name)));
   auto *window = qobject_cast<QMainWindow *>(pqCoreUtilities::mainWidget());
   if (!dock || !window)
     return 0;
-  window->resizeDocks({dock}, {width}, Qt::Horizontal);
+  if (width > 0)
+    window->resizeDocks({dock}, {width}, Qt::Horizontal);
+  if (height > 0)
+    window->resizeDocks({dock}, {height}, Qt::Vertical);
+  QApplication::processEvents();
   return 1;
 }
 
@@ -264,5 +272,25 @@ Q_DECL_EXPORT int twisterforge_gui_geometry(const char *name, int *xywh) {
   xywh[2] = widget->width();
   xywh[3] = widget->height();
   return widget->isVisible() ? 1 : 0;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_resize(const char *name, int width, int height) {
+  QWidget *widget =
+    name && *name ? findWidget(QString::fromUtf8(name)) : pqCoreUtilities::mainWidget();
+  if (!widget)
+    return 0;
+  widget->resize(width, height);
+  QApplication::processEvents();
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_profile_rows(double *rows, int max) {
+  pqTwisterForgeProfileWidget *editor = profileEditor();
+  if (!editor)
+    return -1;
+  const QVariantList values = editor->rows();
+  for (int i = 0; rows && i < std::min(max, static_cast<int>(values.size())); ++i)
+    rows[i] = values[i].toDouble();
+  return static_cast<int>(values.size());
 }
 }

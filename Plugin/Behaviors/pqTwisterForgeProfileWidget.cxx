@@ -30,6 +30,7 @@
 #include <QPainter>
 #include <QPainterPath>
 #include <QPushButton>
+#include <QStringList>
 #include <QVBoxLayout>
 
 #include <algorithm>
@@ -329,47 +330,31 @@ void pqTwisterForgeProfilePlot::paintEvent(QPaintEvent *) {
     painter.drawEllipse(this->pixelOf(points[i].x, points[i].y), 5.0, 5.0);
   }
 
-  // Legend, top right.
-  painter.setClipping(false);
-  struct Entry {
-    QString text;
-    QColor colour;
-    Qt::PenStyle style;
+  // The legend, under the plot (a label: it hides nothing of the curves).
+  auto entry = [](const QColor &colour, const char *line, const QString &text) {
+    return QString("<span style=\"color:%1\"><b>%2</b></span>&nbsp;%3")
+      .arg(colour.name(), line, text.toHtmlEscaped().replace(" ", "&nbsp;"));
   };
-  std::vector<Entry> legend;
   const auto &picked = o->Keyframes[static_cast<std::size_t>(o->Picked)];
-  legend.push_back({pqTwisterForgeProfileWidget::tr("keyframe %1 (t = %2)")
-                      .arg(o->Picked)
-                      .arg(seconds(picked.time)),
-                    kKeyframeColour, Qt::SolidLine});
+  QStringList legend;
+  legend << entry(kKeyframeColour, "&#9473;&#9473;",
+                  pqTwisterForgeProfileWidget::tr("keyframe %1, t = %2")
+                    .arg(o->Picked)
+                    .arg(seconds(picked.time)));
   if (!blend.empty())
-    legend.push_back({pqTwisterForgeProfileWidget::tr("blend at t = %1")
-                        .arg(seconds(o->currentTime())),
-                      kBlendColour, Qt::DashLine});
+    legend << entry(kBlendColour, "&#9548;&#9548;",
+                    pqTwisterForgeProfileWidget::tr("blend, t = %1").arg(seconds(o->currentTime())));
   if (!ghost.empty()) {
     const int g = o->Picked + 1 < static_cast<int>(o->Keyframes.size()) ? o->Picked + 1
                                                                           : o->Picked - 1;
-    legend.push_back({pqTwisterForgeProfileWidget::tr("keyframe %1 (t = %2)")
-                        .arg(g)
-                        .arg(seconds(o->Keyframes[static_cast<std::size_t>(g)].time)),
-                      kGhostColour.darker(150), Qt::SolidLine});
+    legend << entry(kGhostColour.darker(150), "&#9473;&#9473;",
+                    pqTwisterForgeProfileWidget::tr("keyframe %1, t = %2")
+                      .arg(g)
+                      .arg(seconds(o->Keyframes[static_cast<std::size_t>(g)].time)));
   }
-  double y = a.top() + 6.0;
-  for (const Entry &e : legend) {
-    const double w = metrics.horizontalAdvance(e.text);
-    const double x = a.right() - w - 34.0;
-    painter.fillRect(QRectF(x - 4, y - 1, w + 38, metrics.height() + 2),
-                     QColor(255, 255, 255, 200));
-    QPen pen(e.colour);
-    pen.setWidthF(2.0);
-    pen.setStyle(e.style);
-    painter.setPen(pen);
-    painter.drawLine(QPointF(x, y + metrics.height() / 2.0),
-                     QPointF(x + 24, y + metrics.height() / 2.0));
-    painter.setPen(axis);
-    painter.drawText(QPointF(x + 30, y + metrics.ascent()), e.text);
-    y += metrics.height() + 3;
-  }
+  const QString text = legend.join(" &nbsp; ");
+  if (o->Legend->text() != text)
+    o->Legend->setText(text);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -511,17 +496,24 @@ pqTwisterForgeProfileWidget::pqTwisterForgeProfileWidget(vtkSMProxy *proxy,
 
   this->Plot = new pqTwisterForgeProfilePlot(this);
   layout->addWidget(this->Plot, 1);
+  this->Legend = new QLabel(this);
+  this->Legend->setObjectName("TwisterForgeProfileLegend");
+  this->Legend->setWordWrap(true);
+  this->Legend->setTextFormat(Qt::RichText);
+  layout->addWidget(this->Legend);
   this->Strip = new pqTwisterForgeKeyframeStrip(this);
   layout->addWidget(this->Strip);
 
   // The keyframe of the strip: its time, add, duplicate, delete.
   auto *keys = new QHBoxLayout();
-  keys->addWidget(new QLabel(tr("Keyframe time"), this));
   this->Time = new QDoubleSpinBox(this);
   this->Time->setObjectName("TwisterForgeProfileKeyframeTime");
+  this->Time->setToolTip(tr("The picked keyframe's time"));
   this->Time->setRange(-1e9, 1e9);
   this->Time->setDecimals(3);
+  this->Time->setPrefix("t = ");
   this->Time->setSuffix(" s");
+  this->Time->setMinimumWidth(60); // narrower than its range's text: the panel is narrow
   this->Time->setKeyboardTracking(false);
   keys->addWidget(this->Time, 1);
   auto button = [this, keys](const QString &name, const QString &text, const QString &tip) {
@@ -556,6 +548,7 @@ pqTwisterForgeProfileWidget::pqTwisterForgeProfileWidget(vtkSMProxy *proxy,
   auto *presets = new QHBoxLayout();
   this->Preset = new QComboBox(this);
   this->Preset->setObjectName("TwisterForgeProfilePreset");
+  this->Preset->setMinimumWidth(60);
   for (tf::ProfilePreset p : tf::allProfilePresets())
     this->Preset->addItem(QString::fromStdString(tf::profilePresetName(p)));
   this->Preset->setToolTip(tr("The engine's preset shapes of real tornadoes "
@@ -563,12 +556,13 @@ pqTwisterForgeProfileWidget::pqTwisterForgeProfileWidget(vtkSMProxy *proxy,
   presets->addWidget(this->Preset);
   auto spin = [this, presets](const QString &name, const QString &label, double value,
                               const QString &tip) {
-    presets->addWidget(new QLabel(label, this));
     auto *s = new QDoubleSpinBox(this);
     s->setObjectName(name);
     s->setRange(0.001, 1e5);
     s->setDecimals(1);
+    s->setPrefix(label + " = ");
     s->setSuffix(" m");
+    s->setMinimumWidth(60);
     s->setValue(value);
     s->setToolTip(tip);
     presets->addWidget(s, 1);
@@ -578,13 +572,13 @@ pqTwisterForgeProfileWidget::pqTwisterForgeProfileWidget(vtkSMProxy *proxy,
     return proxy && proxy->GetProperty(name) ? vtkSMPropertyHelper(proxy, name).GetAsDouble()
                                              : fallback;
   };
-  this->PresetHeight = spin("TwisterForgeProfilePresetHeight", tr("height"),
+  this->PresetHeight = spin("TwisterForgeProfilePresetHeight", tr("h"),
                             proxyValue("FunnelPresetHeight", 1000.0),
-                            tr("The height the preset spans from the ground"));
-  this->PresetRadius = spin("TwisterForgeProfilePresetBaseRadius", tr("base r"),
+                            tr("The height h the preset spans from the ground (m)"));
+  this->PresetRadius = spin("TwisterForgeProfilePresetBaseRadius", tr("r0"),
                             proxyValue("FunnelPresetBaseRadius", 40.0),
-                            tr("The preset's radius at the ground"));
-  auto *applyPreset = new QPushButton(tr("Use Preset"), this);
+                            tr("The preset's radius r0 at the ground (m)"));
+  auto *applyPreset = new QPushButton(tr("Use"), this);
   applyPreset->setObjectName("TwisterForgeProfileApplyPreset");
   applyPreset->setToolTip(tr("The picked keyframe's points become the preset's (the points "
                              "the engine itself uses for that preset)"));
@@ -627,9 +621,16 @@ pqTwisterForgeProfileWidget::pqTwisterForgeProfileWidget(vtkSMProxy *proxy,
   QObject::connect(this->TableButton, &QPushButton::toggled, this,
                    [this]() { this->updateWidget(this->ShowingAdvanced); });
 
-  // Both views are linked to the property (unchecked until Apply, like every panel widget).
+  // The editor is linked to the property (unchecked until Apply, like every panel widget); the
+  // table shows and edits the editor's rows, so that Apply writes one value.
   this->addPropertyLink(this, "rows", SIGNAL(rowsChanged()), property);
-  this->addPropertyLink(this->Table, "scalars", SIGNAL(scalarsChanged()), property);
+  QObject::connect(this->Table, &pqScalarValueListPropertyWidget::scalarsChanged, this, [this]() {
+    const QVariantList edited = this->Table->scalars();
+    if (edited == this->rows())
+      return;
+    this->setRows(edited);
+    Q_EMIT this->rowsChanged();
+  });
 
   this->Observer = vtkEventQtSlotConnect::New();
   if (proxy && proxy->GetProperty("FunnelProfilePreset")) {
@@ -681,6 +682,7 @@ void pqTwisterForgeProfileWidget::setRows(const QVariantList &rows) {
     this->Selected = -1;
   const QString problem = check(keyframes);
   this->setMessage(problem, !problem.isEmpty());
+  this->updateTable();
   if (!this->Dragging)
     this->updateViewRange();
   this->updateControls();
@@ -768,6 +770,7 @@ bool pqTwisterForgeProfileWidget::tryEdit(const std::vector<Keyframe> &edited,
   this->Picked = std::max(0, std::min(this->Picked, static_cast<int>(edited.size()) - 1));
   this->setMessage(what, false);
   this->updateControls();
+  this->updateTable();
   this->Plot->update();
   this->Strip->update();
   Q_EMIT this->rowsChanged();
@@ -792,14 +795,29 @@ bool pqTwisterForgeProfileWidget::dragPointTo(int point, const tf::Vec2 &target)
     return true;
   }
   // Stop at the limit: the farthest valid position from the start toward the target, first
-  // along the straight line, then sliding along z and along r alone.
+  // along the straight line, then sliding along z and along r alone. The reason given is the
+  // rule the position just past the limit breaks (the engine's message).
+  QString reason = problem;
   auto farthest = [&](const tf::Vec2 &from, const tf::Vec2 &to) {
+    p = to;
+    const QString beyond = check(edited);
+    if (beyond.isEmpty())
+      return to;
     double lo = 0.0, hi = 1.0;
+    QString atHi = beyond;
     for (int i = 0; i < kBisections; ++i) {
       const double mid = 0.5 * (lo + hi);
       p = from + mid * (to - from);
-      (check(edited).isEmpty() ? lo : hi) = mid;
+      const QString verdict = check(edited);
+      if (verdict.isEmpty())
+        lo = mid;
+      else {
+        hi = mid;
+        atHi = verdict;
+      }
     }
+    if (lo < 1.0)
+      reason = atHi;
     return from + lo * (to - from);
   };
   p = start;
@@ -808,12 +826,14 @@ bool pqTwisterForgeProfileWidget::dragPointTo(int point, const tf::Vec2 &target)
     return false;
   }
   tf::Vec2 reached = farthest(start, target);
+  const QString first = reason;
   reached = farthest(reached, tf::Vec2(target.x, reached.y));
   reached = farthest(reached, tf::Vec2(reached.x, target.y));
+  reason = first;
   p = reached;
   if (reached != start)
     this->tryEdit(edited, QString());
-  this->setMessage(tr("%1. Stopped at the limit: %2").arg(describe(reached)).arg(problem), true);
+  this->setMessage(tr("%1. Stopped at the limit: %2").arg(describe(reached)).arg(reason), true);
   return false;
 }
 
@@ -829,16 +849,23 @@ bool pqTwisterForgeProfileWidget::dragTimeTo(double t) {
   if (problem.isEmpty())
     return this->tryEdit(edited, what.arg(seconds(t)));
   double lo = 0.0, hi = 1.0;
+  QString reason = problem;
   for (int i = 0; i < kBisections; ++i) {
     const double mid = 0.5 * (lo + hi);
     time = start + mid * (t - start);
-    (check(edited).isEmpty() ? lo : hi) = mid;
+    const QString verdict = check(edited);
+    if (verdict.isEmpty())
+      lo = mid;
+    else {
+      hi = mid;
+      reason = verdict;
+    }
   }
   time = start + lo * (t - start);
   if (time != start)
     this->tryEdit(edited, QString());
   this->setMessage(
-    tr("%1. Stopped at the limit: %2").arg(what.arg(seconds(time))).arg(problem), true);
+    tr("%1. Stopped at the limit: %2").arg(what.arg(seconds(time))).arg(reason), true);
   return false;
 }
 
@@ -881,6 +908,15 @@ void pqTwisterForgeProfileWidget::updateControls() {
   if (!this->Keyframes.empty())
     this->Time->setValue(this->Keyframes[static_cast<std::size_t>(this->Picked)].time);
   this->Time->blockSignals(prev);
+}
+
+void pqTwisterForgeProfileWidget::updateTable() {
+  const QVariantList rows = this->rows();
+  if (this->Table->scalars() == rows)
+    return;
+  const bool prev = this->Table->blockSignals(true);
+  this->Table->setScalars(rows);
+  this->Table->blockSignals(prev);
 }
 
 void pqTwisterForgeProfileWidget::updatePresetNotice() {

@@ -11,6 +11,7 @@
 // optional. Every edit is checked with the engine's rules (tf::validateFunnelKeyframes): a drag
 // that would break one stops at the limit (bisection between the last valid position and the
 // mouse) and the widget shows the engine's message. The presets are tf::presetProfile's.
+// Only the editor is linked to the property; the table edits the editor's rows.
 #pragma once
 
 #include "pqPropertyWidget.h"
@@ -101,6 +102,8 @@ private:
   void setMessage(const QString &text, bool problem);
   void updateViewRange();
   void updateControls();
+  /// The table shows the editor's rows.
+  void updateTable();
 
 private Q_SLOTS:
   void updatePresetNotice();
@@ -118,6 +121,7 @@ private:
   pqTwisterForgeProfilePlot *Plot = nullptr;
   pqTwisterForgeKeyframeStrip *Strip = nullptr;
   QLabel *Message = nullptr;
+  QLabel *Legend = nullptr;
   QLabel *PresetNotice = nullptr;
   QCheckBox *EqualAspect = nullptr;
   QComboBox *Preset = nullptr;

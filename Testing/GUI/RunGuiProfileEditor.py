@@ -47,10 +47,13 @@ for path in pictures:
         image = pixels(path)
         block = image
         if path.endswith("gui_profile_editor.png"):
-            m = re.search(r"geometry of TwisterForgeProfilePlot: \(\((\d+), (\d+), (\d+), (\d+)\), "
+            m = re.search(r"geometry of TwisterForgeProfilePlot: \(\((-?\d+), (-?\d+), (\d+), (\d+)\), "
                           r"True\)", steps)
             if check(m is not None, "the log gives no shown plot geometry"):
                 x, y, w, h = map(int, m.groups())
+                check(x >= 0 and y >= 0 and x + w <= image.shape[1] and y + h <= image.shape[0],
+                      "the plot is not wholly in the GUI picture: %s" % [x, y, w, h])
+                x, y = max(x, 0), max(y, 0)
                 block = image[y:y + h, x:x + w]
                 print("the plot's rectangle in the GUI picture: %s" % [x, y, w, h])
         blue, nb = has_colour(block, (31, 119, 180))

@@ -8,22 +8,25 @@ Keyframes property and the scene Save Scene writes against what the step must gi
    natural cubic spline through those points (theory.md §3.1), solved here independently;
 2. preset cone, height 800, base radius 50: the 9 rows r = 50 (1 + 2 z / 800),
    z = 0, 100, ..., 800, and the drawn curve is that straight line;
-3. a drag of the point (400, 100) to r = 150: that row moves, the others stay;
-4. a drag of it up to z = 700, past the next point (500): it stops below z = 500 and the
-   editor says why;
-5. a click at (650, r(650)) adds a row there; Delete removes it; a right click on (100, 62.5)
+3. a drag of the point (400, 100) to r = 112.5 (the next point's radius): that row moves, the
+   others stay; Edit > Undo brings the cone back (property and drawn curve), Redo the drag;
+4. a drag of (0, 50) to r = -40 stops above r = 0, a drag of (400, 112.5) up to z = 700, past
+   the next point (500, 112.5), stops below z = 500; the editor says why (the engine's words);
+5. a click at (650, r(650)) adds a row there; Delete removes it; a right click on (200, 75)
    removes that row;
 6. Add (keyframe): a second keyframe at t = 1 s; a drag widens its top; at t = 0.5 s the drawn
    blend is the mean of the two keyframes' curves (the uniform Catmull-Rom weights at w = 1/2
    with the ends held: -1/16, 9/16, 9/16, -1/16);
 7. the keyframe dragged in the strip from t = 1 to t = 3 s; Delete (keyframe) leaves one.
-Saves pictures of the editor and of the whole GUI. Quits with os._exit (0 when all held).
+Saves pictures of the editor and of the whole GUI (a cone at t = 0 s, an hourglass at 4 s, the
+blend at 1.5 s: Documentation/images/gui_profile_editor.png). Quits with os._exit (0 when all held).
 """
 import json
+import math
 import os
 import traceback
 
-from tfgui import note, loaded_plugin, new_tornado_applied, activate
+from tfgui import note, loaded_plugin, new_tornado_applied, activate, describe
 import tfprofile as ed
 
 out = os.environ["TWISTERFORGE_OUTPUT_DIR"]
@@ -113,7 +116,8 @@ try:
     tornado = new_tornado_applied()
     from paraview import simple
     note("profile editor: picked keyframe %d" % ed.picked())
-    ed.resize_dock("propertiesDock", 520)
+    ed.resize("", 1280, 1024)
+    ed.resize_dock("propertiesDock", 470)
     ed.show("FunnelKeyframes")
     (x, y, w, h), shown = ed.geometry(ed.PLOT)
     expect(shown and w > 100 and h > 100, "the editor's plot is shown in the panel (%dx%d)" % (w, h))
@@ -148,23 +152,56 @@ try:
     expect(worst < 1e-9, "2. the drawn cone is r = 50 (1 + 2 z / 800) (worst %.3g m)" % worst)
     ed.grab("FunnelKeyframes", os.path.join(out, "editor_cone.png"))
 
-    # 3. Drag (400, 100) to r = 150.
-    ed.drag(ed.PLOT, ed.pixel(400.0, 100.0), ed.pixel(400.0, 150.0))
+    # 3. Drag (400, 100) to r = 112.5.
+    ed.drag(ed.PLOT, ed.pixel(400.0, 100.0), ed.pixel(400.0, 112.5))
     frames = applied_and_saved(tornado, "drag")
     p = frames[0][1]
-    expect(len(p) == 9 and close(p[4][0], 400.0, 1.5 * dz) and close(p[4][1], 150.0, 1.5 * dr)
+    expect(len(p) == 9 and close(p[4][0], 400.0, 1.5 * dz) and close(p[4][1], 112.5, 1.5 * dr)
            and all(p[k] == cone[k] for k in range(9) if k != 4),
            "3. the dragged row is (%g, %g), the others stay" % p[4])
+    # ParaView's undo stack holds the Apply (after it, the script's own setting of Save Scene
+    # File): Edit > Undo back to before the Apply brings the cone back in the property and in
+    # the editor's curve, Edit > Redo as often the drag.
+    undos = 0
+    while undos < 3:
+        text = describe("actionEditUndo")[0]
+        activate("actionEditUndo")
+        undos += 1
+        if "Apply" in text:
+            break
+    undone = keyframes_of(list(tornado.FunnelKeyframes))
+    note("after %d Undo: the property %s, the editor %s" % (undos, undone, keyframes_of(ed.rows())))
+    drawn = [(z, r) for z, r in ed.curve(0) if 0.0 <= z <= 800.0]
+    worst = max(abs(r - 50.0 * (1.0 + 2.0 * z / 800.0)) for z, r in drawn)
+    expect(undone == [(0.0, cone)] and keyframes_of(ed.rows()) == undone and worst < 1e-9,
+           "3. Undo: the cone is back in the property and the editor (worst %.3g m)" % worst)
+    for _ in range(undos):
+        activate("actionEditRedo")
+    expect(keyframes_of(list(tornado.FunnelKeyframes)) == [(0.0, p)] and
+           ed.curve(0) != [] and abs(natural_spline(p)(400.0) - 112.5) < 1.5 * dr,
+           "3. Redo: the drag is back")
 
-    # 4. A drag past the next point stops below it, and says why.
-    start = ed.pixel(*p[4])
-    ed.drag(ed.PLOT, start, ed.pixel(700.0, p[4][1]))
+    # 4. A drag of (0, 50) to r = -40 stops above r = 0, and says why.
+    ed.drag(ed.PLOT, ed.pixel(*p[0]), ed.pixel(0.0, -40.0))
     said = ed.message()
-    frames = applied_and_saved(tornado, "limit")
+    frames = applied_and_saved(tornado, "limit_r")
     q = frames[0][1]
-    expect(len(q) == 9 and 500.0 - 2.0 * dz < q[4][0] < 500.0,
-           "4. the drag stopped at z = %g, below the next point's 500" % q[4][0])
-    expect("Stopped at the limit" in said and "increas" in said,
+    expect(len(q) == 9 and abs(q[0][0]) < 1e-9 and 0.0 < q[0][1] < 2.0 * dr and
+           all(q[k] == p[k] for k in range(1, 9)),
+           "4. the drag stopped at r = %g, above 0" % q[0][1])
+    expect("Stopped at the limit" in said and "profile[0].r" in said,
+           "4. the editor says why: %r" % said)
+
+    # A drag of (400, 112.5) up past the next point (500, 112.5) stops below it: z must increase.
+    p = q
+    ed.drag(ed.PLOT, ed.pixel(*p[4]), ed.pixel(700.0, p[4][1]))
+    said = ed.message()
+    frames = applied_and_saved(tornado, "limit_z")
+    q = frames[0][1]
+    expect(len(q) == 9 and 500.0 - 2.0 * dz < q[4][0] < 500.0 and close(q[4][1], p[4][1], 1e-9) and
+           all(q[k] == p[k] for k in range(9) if k != 4),
+           "4. the drag stopped at z = %.9g, below the next point's 500" % q[4][0])
+    expect("Stopped at the limit" in said and "strictly increasing" in said,
            "4. the editor says why: %r" % said)
 
     # 5. Add a point by a click, delete it (Delete), delete another (right click).
@@ -180,10 +217,10 @@ try:
     ed.key(ed.PLOT, ed.KEY_DELETE)
     frames = applied_and_saved(tornado, "delete_point")
     expect(frames[0][1] == q, "5. Delete removed it: %s" % frames[0][1])
-    ed.click(ed.PLOT, ed.pixel(100.0, 62.5), button=2)
+    ed.click(ed.PLOT, ed.pixel(200.0, 75.0), button=2)
     frames = applied_and_saved(tornado, "right_click")
-    expect(frames[0][1] == [pt for pt in q if pt[0] != 100.0],
-           "5. a right click removed (100, 62.5): %s" % frames[0][1])
+    expect(frames[0][1] == [pt for pt in q if pt[0] != 200.0],
+           "5. a right click removed (200, 75): %s" % frames[0][1])
     q = frames[0][1]
 
     # 6. Add a keyframe (the current time, 0, is taken: 1 s after the last), widen its top.
@@ -204,9 +241,6 @@ try:
     expect(len(blend) == len(k1) == len(k0) > 100 and worst < 1e-9 * 200,
            "6. the blend at t = 0.5 s is the mean of the keyframes (worst %.3g m)" % worst)
     ed.grab("FunnelKeyframes", os.path.join(out, "editor_keyframes.png"))
-    ed.grab("", os.path.join(out, "gui_profile_editor.png"))
-    for name in ("FunnelKeyframes", ed.PLOT, ed.STRIP):
-        note("geometry of %s: %s" % (name, ed.geometry(name)))
 
     # 7. Move keyframe 1 in time in the strip, then delete it.
     dt = 2.0 / abs(ed.strip_pixel(3.0)[0] - ed.strip_pixel(1.0)[0])
@@ -221,6 +255,43 @@ try:
     simple.UpdatePipeline(proxy=tornado)
     funnel = simple.OutputPort(tornado, 2).GetDataInformation().GetNumberOfPoints()
     expect(funnel > 0, "the funnel has %d points" % funnel)
+
+    # The picture of the README and the user guide: a narrow cone at t = 0 widening into an
+    # hourglass at t = 4 s, the blend at t = 1.5 s, in the GUI at that time.
+    ed.set_value("TwisterForgeProfilePreset", 0)  # cone
+    ed.set_value("TwisterForgeProfilePresetHeight", 1000)
+    ed.set_value("TwisterForgeProfilePresetBaseRadius", 30)
+    activate("TwisterForgeProfileApplyPreset")
+    activate("TwisterForgeProfileDuplicateKeyframe")
+    ed.set_value("TwisterForgeProfileKeyframeTime", 4.0)
+    ed.set_value("TwisterForgeProfilePreset", 4)  # hourglass
+    ed.set_value("TwisterForgeProfilePresetBaseRadius", 90)
+    activate("TwisterForgeProfileApplyPreset")
+    frames = applied_and_saved(tornado, "picture")
+    expect([t for t, _ in frames] == [0.0, 4.0], "the picture's keyframes at t = 0 and 4 s")
+    top = frames[1][1][6]
+    ed.drag(ed.PLOT, ed.pixel(*top), ed.pixel(top[0], top[1] * 1.25))
+    activate("Accept")
+    scene = simple.GetAnimationScene()
+    times = list(tornado.TimestepValues)
+    scene.AnimationTime = min(times, key=lambda t: abs(t - 1.5))
+    ed.resize_dock("pipelineBrowserDock", height=150)
+    for view in simple.GetViews():
+        if view.GetXMLName() == "RenderView":
+            # From the side and a little above, the funnel filling the view (30 degrees).
+            b = simple.OutputPort(tornado, 2).GetDataInformation().GetBounds()
+            centre = [0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])]
+            distance = 0.62 * (b[5] - b[4]) / math.tan(math.radians(15.0))
+            way = [0.6, -0.8, 0.12]
+            norm = math.sqrt(sum(w * w for w in way))
+            view.CameraFocalPoint = centre
+            view.CameraPosition = [c + distance * w / norm for c, w in zip(centre, way)]
+            view.CameraViewUp = [0.0, 0.0, 1.0]
+            view.StillRender()  # simple.Render would reset the camera on its first call
+    ed.show("FunnelKeyframes")
+    ed.screenshot(os.path.join(out, "gui_profile_editor.png"))
+    for name in ("FunnelKeyframes", ed.PLOT, ed.STRIP):
+        note("geometry of %s: %s" % (name, ed.geometry(name)))
     if not failures:
         status = 0
         note("PASS")

@@ -5,6 +5,8 @@ what it drew, through the plug-in's C entry points (Plugin/Behaviors/TwisterForg
 called with ctypes, like tfgui.activate.
 """
 import ctypes
+import shutil
+import subprocess
 
 import tfgui
 from tfgui import note
@@ -26,12 +28,14 @@ def _lib():
         lib.twisterforge_gui_key.argtypes = [ctypes.c_char_p, ctypes.c_int]
         lib.twisterforge_gui_set_value.argtypes = [ctypes.c_char_p, ctypes.c_double]
         lib.twisterforge_gui_show.argtypes = [ctypes.c_char_p]
-        lib.twisterforge_gui_resize_dock.argtypes = [ctypes.c_char_p, ctypes.c_int]
+        lib.twisterforge_gui_resize_dock.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
+        lib.twisterforge_gui_resize.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
         lib.twisterforge_gui_grab.argtypes = [ctypes.c_char_p, ctypes.c_char_p]
         lib.twisterforge_gui_geometry.argtypes = [ctypes.c_char_p, ctypes.POINTER(ctypes.c_int)]
         lib.twisterforge_gui_profile_pixel.argtypes = [ctypes.c_double, ctypes.c_double, d2]
         lib.twisterforge_gui_profile_strip_pixel.argtypes = [ctypes.c_double, d2]
         lib.twisterforge_gui_profile_curve.argtypes = [ctypes.c_int, d2, ctypes.c_int]
+        lib.twisterforge_gui_profile_rows.argtypes = [d2, ctypes.c_int]
         lib.twisterforge_gui_profile_message.argtypes = [ctypes.c_char_p, ctypes.c_int]
         _ready = True
     return lib
@@ -87,14 +91,32 @@ def show(name):
     _check(_lib().twisterforge_gui_show(name.encode()), "show " + name)
 
 
-def resize_dock(name, width):
-    return bool(_lib().twisterforge_gui_resize_dock(name.encode(), int(width)))
+def resize_dock(name, width=0, height=0):
+    """A dock's width and height (0: as it is)."""
+    return bool(_lib().twisterforge_gui_resize_dock(name.encode(), int(width), int(height)))
+
+
+def resize(name, width, height):
+    """Resizes a widget (name "": the main window)."""
+    _check(_lib().twisterforge_gui_resize(name.encode(), int(width), int(height)), "resize")
 
 
 def grab(name, path):
     """Saves a picture of the widget (name "" : the main window)."""
     _check(_lib().twisterforge_gui_grab(name.encode(), path.encode()), "grab " + (name or "GUI"))
     note("picture %s" % path)
+
+
+def screenshot(path):
+    """A picture of the whole screen the GUI is on (xvfb's), as the user sees it, taken by
+    ImageMagick's import (the OpenGL views included); without it, a picture of the main
+    window."""
+    tfgui_window = "main window"
+    _lib().twisterforge_gui_grab(b"", path.encode())  # also processes the pending events
+    if shutil.which("import"):
+        subprocess.run(["import", "-window", "root", path], check=True, timeout=60)
+        tfgui_window = "screen"
+    note("picture %s (%s)" % (path, tfgui_window))
 
 
 def geometry(name):
@@ -113,6 +135,16 @@ def curve(which):
     buffer = (ctypes.c_double * (2 * max(n, 1)))()
     lib.twisterforge_gui_profile_curve(which, buffer, n)
     return [(buffer[2 * i], buffer[2 * i + 1]) for i in range(n)]
+
+
+def rows():
+    """The (time, z, r) rows the editor shows, flattened."""
+    lib = _lib()
+    n = lib.twisterforge_gui_profile_rows(None, 0)
+    _check(n >= 0, "profile rows")
+    buffer = (ctypes.c_double * max(n, 1))()
+    lib.twisterforge_gui_profile_rows(buffer, n)
+    return list(buffer[:n])
 
 
 def message():
