@@ -21,6 +21,8 @@
 //   twisterforge_gui_resize_dock(name, width, height): a dock's size (the Properties panel;
 //     0 leaves that side);
 //   twisterforge_gui_resize(name, width, height): a widget's size ("" the main window);
+//   twisterforge_gui_wait(ms): runs the GUI's events for ms milliseconds (timers included:
+//     Auto Apply's);
 //   twisterforge_gui_grab(name, path): saves a picture of the widget ("" the main window);
 //   twisterforge_gui_geometry(name, xywh): its rectangle in the main window's pixels;
 //   twisterforge_gui_profile_pixel(z, r, xy) and _strip_pixel(t, xy): the editor's pixel of a
@@ -36,6 +38,7 @@
 #include "pqCoreUtilities.h"
 
 #include <QAbstractButton>
+#include <QElapsedTimer>
 #include <QAbstractSpinBox>
 #include <QAction>
 #include <QApplication>
@@ -292,5 +295,13 @@ Q_DECL_EXPORT int twisterforge_gui_profile_rows(double *rows, int max) {
   for (int i = 0; rows && i < std::min(max, static_cast<int>(values.size())); ++i)
     rows[i] = values[i].toDouble();
   return static_cast<int>(values.size());
+}
+
+Q_DECL_EXPORT int twisterforge_gui_wait(int ms) {
+  QElapsedTimer clock;
+  clock.start();
+  while (clock.elapsed() < ms)
+    QApplication::processEvents(QEventLoop::AllEvents, 20);
+  return 1;
 }
 }

@@ -613,7 +613,7 @@ pqTwisterForgeProfileWidget::pqTwisterForgeProfileWidget(vtkSMProxy *proxy,
   layout->addWidget(this->Message);
 
   this->Table = new pqScalarValueListPropertyWidget(property, proxy, this);
-  this->Table->setObjectName("ScalarValueList");
+  this->Table->setObjectName("TwisterForgeProfileTable");
   std::vector<const char *> labels = {"time", "z", "r"};
   this->Table->setShowLabels(true);
   this->Table->setLabels(labels);

@@ -19,7 +19,8 @@ os.makedirs(out, exist_ok=True)
 log = os.path.join(out, "gui_profile_editor.log")
 pictures = [os.path.join(out, n) for n in ("editor_cone.png", "editor_keyframes.png",
                                             "gui_profile_editor.png")]
-rc, steps = run_gui("gui_profile_editor_script.py", log, fresh=tuple(pictures))
+# Some 30 Applies and a run to t = 1.5 s: more than the other GUI tests' 150 s on a busy machine.
+rc, steps = run_gui("gui_profile_editor_script.py", log, fresh=tuple(pictures), timeout=400)
 check(rc == 0 and "PASS" in steps, "gui_profile_editor_script.py did not pass (exit %s)" % rc)
 
 

@@ -17,13 +17,17 @@ Keyframes property and the scene Save Scene writes against what the step must gi
 6. Add (keyframe): a second keyframe at t = 1 s; a drag widens its top; at t = 0.5 s the drawn
    blend is the mean of the two keyframes' curves (the uniform Catmull-Rom weights at w = 1/2
    with the ends held: -1/16, 9/16, 9/16, -1/16);
-7. the keyframe dragged in the strip from t = 1 to t = 3 s; Delete (keyframe) leaves one.
+7. the keyframe dragged in the strip from t = 1 to t = 3 s; Delete (keyframe) leaves one;
+8. with Auto Apply on, a drag of the top point changes the applied property and widens the
+   funnel before the mouse button is released.
 Saves pictures of the editor and of the whole GUI (a cone at t = 0 s, an hourglass at 4 s, the
 blend at 1.5 s: Documentation/images/gui_profile_editor.png). Quits with os._exit (0 when all held).
 """
 import json
 import math
 import os
+import shutil
+import subprocess
 import traceback
 
 from tfgui import note, loaded_plugin, new_tornado_applied, activate, describe
@@ -114,7 +118,7 @@ try:
     if loaded_plugin():
         note("plug-in loaded")
     tornado = new_tornado_applied()
-    from paraview import simple
+    from paraview import simple, servermanager
     note("profile editor: picked keyframe %d" % ed.picked())
     ed.resize("", 1280, 1024)
     ed.resize_dock("propertiesDock", 470)
@@ -126,6 +130,14 @@ try:
     x1, y1 = ed.pixel(100.0, 100.0)
     dr, dz = 100.0 / abs(x1 - x0), 100.0 / abs(y1 - y0)
     note("pixel: %.3g m along r, %.3g m along z" % (dr, dz))
+
+    # The table of the same property: hidden in the default view, shown by Table.
+    hidden = ed.geometry("TwisterForgeProfileTable")[1]
+    activate("TwisterForgeProfileTableButton")
+    shown = ed.geometry("TwisterForgeProfileTable")[1]
+    activate("TwisterForgeProfileTableButton")
+    expect(not hidden and shown and not ed.geometry("TwisterForgeProfileTable")[1],
+           "the (time, z, r) table: hidden, shown by Table, hidden again")
 
     # 1. The default profile's curve is the natural spline through its points.
     frames = keyframes_of(list(tornado.FunnelKeyframes))
@@ -256,6 +268,28 @@ try:
     funnel = simple.OutputPort(tornado, 2).GetDataInformation().GetNumberOfPoints()
     expect(funnel > 0, "the funnel has %d points" % funnel)
 
+    # 8. Live feedback: with Auto Apply on, the funnel follows a drag before the button is
+    # released (no Apply pressed).
+    settings = servermanager.vtkPVGeneralSettings.GetInstance()
+    settings.SetAutoApply(True)
+    width = lambda: (lambda b: b[1] - b[0])(
+        simple.OutputPort(tornado, 2).GetDataInformation().GetBounds())
+    before = width()
+    top = q[-1]
+    ed.mouse(ed.PLOT, 0, ed.pixel(*top))
+    for k in range(1, 5):
+        ed.mouse(ed.PLOT, 1, ed.pixel(top[0], top[1] * (1.0 + 0.1 * k)))
+    ed.wait(1500)
+    live = keyframes_of(list(tornado.FunnelKeyframes))
+    during = width()
+    ed.mouse(ed.PLOT, 2, ed.pixel(top[0], top[1] * 1.4))
+    ed.wait(1000)
+    settings.SetAutoApply(False)
+    expect(len(live) == 1 and close(live[0][1][-1][1], top[1] * 1.4, 1.5 * dr) and
+           during > before + 0.3 * top[1],
+           "8. Auto Apply: mid-drag the property's top r is %g (from %g) and the funnel %g m "
+           "wide (from %g)" % (live[0][1][-1][1], top[1], during, before))
+
     # The picture of the README and the user guide: a narrow cone at t = 0 widening into an
     # hourglass at t = 4 s, the blend at t = 1.5 s, in the GUI at that time.
     ed.set_value("TwisterForgeProfilePreset", 0)  # cone
@@ -269,8 +303,23 @@ try:
     activate("TwisterForgeProfileApplyPreset")
     frames = applied_and_saved(tornado, "picture")
     expect([t for t, _ in frames] == [0.0, 4.0], "the picture's keyframes at t = 0 and 4 s")
+    # A drag of keyframe 1's point at z = 750, a picture at each step (the animated GIF of the
+    # user guide, made with ImageMagick's convert when it is there).
     top = frames[1][1][6]
-    ed.drag(ed.PLOT, ed.pixel(*top), ed.pixel(top[0], top[1] * 1.25))
+    start, end = ed.pixel(*top), ed.pixel(top[0], top[1] * 1.25)
+    steps = []
+    ed.mouse(ed.PLOT, 0, start)
+    for k in range(11):
+        w = k / 10.0
+        ed.mouse(ed.PLOT, 1, (start[0] + w * (end[0] - start[0]), start[1]))
+        steps.append(os.path.join(out, "drag_%02d.png" % k))
+        ed.grab("FunnelKeyframes", steps[-1])
+    ed.mouse(ed.PLOT, 2, end)
+    if shutil.which("convert"):
+        subprocess.run(["convert", "-delay", "25", "-loop", "0"] + steps + ["-delay", "150",
+                        steps[-1], os.path.join(out, "profile_editor_drag.gif")],
+                       check=True, timeout=120)
+        note("animation %s" % os.path.join(out, "profile_editor_drag.gif"))
     activate("Accept")
     scene = simple.GetAnimationScene()
     times = list(tornado.TimestepValues)
@@ -290,6 +339,7 @@ try:
             view.StillRender()  # simple.Render would reset the camera on its first call
     ed.show("FunnelKeyframes")
     ed.screenshot(os.path.join(out, "gui_profile_editor.png"))
+    ed.grab("FunnelKeyframes", os.path.join(out, "profile_editor.png"))
     for name in ("FunnelKeyframes", ed.PLOT, ed.STRIP):
         note("geometry of %s: %s" % (name, ed.geometry(name)))
     if not failures:

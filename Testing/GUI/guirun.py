@@ -3,8 +3,8 @@
 run_gui(script, log, env) starts the GUI as the README does, through the launcher:
 `xvfb-run -a scripts/paraview.sh --dr --script=SCRIPT` (the launcher loads the plug-in from the
 build's plugins file; TF_BUILD names the build folder of this test run), with the output folder
-and the log in its environment (plus `env`), the GUI bounded to 150 s: a GUI that does not
-quit (a failed script leaves it open) is killed. xvfb-run -a picks a free display; when
+and the log in its environment (plus `env`), the GUI bounded to `timeout` s (150 unless told):
+a GUI that does not quit (a failed script leaves it open) is killed. xvfb-run -a picks a free display; when
 several X servers start at once it can lose the race ("bad X server connection"), so the run is
 tried up to 3 times, but only while the plug-in never loaded (the driving script writes
 "plug-in loaded" to the log): once the GUI ran, its outcome is the test's. `fresh` lists the
@@ -19,7 +19,7 @@ import tftest
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def run_gui(script, log, env=None, fresh=()):
+def run_gui(script, log, env=None, fresh=(), timeout=150):
     full_env = dict(os.environ, TWISTERFORGE_PLUGIN=tftest.PLUGIN,
                     TWISTERFORGE_OUTPUT_DIR=tftest.OUTPUT_DIR, TWISTERFORGE_GUI_LOG=log,
                     **(env or {}))
@@ -41,7 +41,7 @@ def run_gui(script, log, env=None, fresh=()):
         process = subprocess.Popen(command, env=full_env, stdout=subprocess.PIPE,
                                    stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            output = process.communicate(timeout=150)[0]
+            output = process.communicate(timeout=timeout)[0]
             rc, output = process.returncode, ""
         except subprocess.TimeoutExpired:
             os.killpg(process.pid, signal.SIGKILL)

@@ -30,6 +30,7 @@ def _lib():
         lib.twisterforge_gui_show.argtypes = [ctypes.c_char_p]
         lib.twisterforge_gui_resize_dock.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
         lib.twisterforge_gui_resize.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_int]
+        lib.twisterforge_gui_wait.argtypes = [ctypes.c_int]
         lib.twisterforge_gui_grab.argtypes = [ctypes.c_char_p, ctypes.c_char_p]
         lib.twisterforge_gui_geometry.argtypes = [ctypes.c_char_p, ctypes.POINTER(ctypes.c_int)]
         lib.twisterforge_gui_profile_pixel.argtypes = [ctypes.c_double, ctypes.c_double, d2]
@@ -94,6 +95,11 @@ def show(name):
 def resize_dock(name, width=0, height=0):
     """A dock's width and height (0: as it is)."""
     return bool(_lib().twisterforge_gui_resize_dock(name.encode(), int(width), int(height)))
+
+
+def wait(ms):
+    """Runs the GUI's events (and timers) for ms milliseconds."""
+    _lib().twisterforge_gui_wait(int(ms))
 
 
 def resize(name, width, height):

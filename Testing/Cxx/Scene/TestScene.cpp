@@ -654,4 +654,36 @@ TEST(SceneValidate, ChecksWhatJsonCannotHold) {
             std::string::npos);
 }
 
+// The rules of funnel.keyframes alone, as the GUI's profile editor checks each edit: the same
+// verdicts as the whole scene's validation.
+TEST(SceneErrors, FunnelKeyframesAlone) {
+  FunnelSettings f = defaultScene().funnel;
+  EXPECT_EQ(errorOf([&] { validateFunnelKeyframes(f); }), "(no error)");
+  auto verdict = [](const FunnelSettings &funnel) {
+    const std::string alone = errorOf([&] { validateFunnelKeyframes(funnel); });
+    Scene s = defaultScene();
+    s.funnel = funnel;
+    EXPECT_EQ(alone, errorOf([&] { validateScene(s); }));
+    return alone;
+  };
+  FunnelSettings z = f; // z not increasing
+  z.keyframes[0].profile = {{0.0, 30.0}, {500.0, 40.0}, {500.0, 50.0}};
+  EXPECT_NE(verdict(z).find("\"funnel.keyframes[0].profile[2].z\" = 500 must be greater than"),
+            std::string::npos);
+  FunnelSettings r = f; // r <= 0 at a point
+  r.keyframes[0].profile = {{0.0, 0.0}, {500.0, 40.0}};
+  EXPECT_NE(verdict(r).find("\"funnel.keyframes[0].profile[0].r\" = 0 is out of range"),
+            std::string::npos);
+  FunnelSettings dip = f; // every r > 0, the spline between them dips below 0
+  dip.keyframes[0].profile = {{0.0, 100.0}, {10.0, 1.0}, {11.0, 100.0}, {100.0, 100.0}};
+  EXPECT_NE(verdict(dip).find("the spline through the points dips to r"), std::string::npos);
+  FunnelSettings t = f; // keyframe times not increasing
+  t.keyframes.push_back(t.keyframes[0]);
+  EXPECT_NE(verdict(t).find("\"funnel.keyframes[1].time\" = 0 must be greater than"),
+            std::string::npos);
+  FunnelSettings none = f;
+  none.keyframes.clear();
+  EXPECT_NE(verdict(none).find("funnel.keyframes"), std::string::npos);
+}
+
 } // namespace
