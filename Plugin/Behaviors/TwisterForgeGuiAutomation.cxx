@@ -14,7 +14,9 @@
 //   twisterforge_gui_mouse(name, action, x, y, button): a synthesized mouse event at (x, y) in
 //     the widget's pixels, as a user's (action 0 press, 1 move with the button held, 2
 //     release; button 1 left, 2 right);
-//   twisterforge_gui_key(name, key): a key press (a Qt::Key code, e.g. 0x01000007 Delete);
+//   twisterforge_gui_key(name, key): a key press (a Qt::Key code, e.g. 0x01000007 Delete),
+//     after the shortcut override Qt sends first: 2 when the widget took the key from the
+//     GUI's shortcuts, 1 when not;
 //   twisterforge_gui_set_value(name, value): a spin box's value, a combo box's index or a
 //     check box's state, set as typing or clicking does (its signals fire);
 //   twisterforge_gui_show(name): scrolls the panel holding it so that it is seen;
@@ -165,11 +167,16 @@ Q_DECL_EXPORT int twisterforge_gui_key(const char *name, int key) {
   QWidget *widget = findWidget(QString::fromUtf8(name));
   if (!widget)
     return 0;
+  // As Qt does for a key typed: the focus widget is first asked whether it takes the key before
+  // the shortcuts (accepted: 2, and the shortcuts do not see it).
+  QKeyEvent override(QEvent::ShortcutOverride, key, Qt::NoModifier);
+  override.ignore();
+  QApplication::sendEvent(widget, &override);
   QKeyEvent press(QEvent::KeyPress, key, Qt::NoModifier);
   QApplication::sendEvent(widget, &press);
   QKeyEvent release(QEvent::KeyRelease, key, Qt::NoModifier);
   QApplication::sendEvent(widget, &release);
-  return 1;
+  return override.isAccepted() ? 2 : 1;
 }
 
 Q_DECL_EXPORT int twisterforge_gui_set_value(const char *name, double value) {

@@ -196,6 +196,19 @@ protected:
     }
   }
 
+  bool event(QEvent *event) override {
+    // Delete and Backspace remove the selected point, before any shortcut of the GUI on those
+    // keys (Edit > Delete would delete the Tornado).
+    if (event->type() == QEvent::ShortcutOverride) {
+      const int key = static_cast<QKeyEvent *>(event)->key();
+      if ((key == Qt::Key_Delete || key == Qt::Key_Backspace) && this->Owner->Selected >= 0) {
+        event->accept();
+        return true;
+      }
+    }
+    return QWidget::event(event);
+  }
+
   void keyPressEvent(QKeyEvent *event) override {
     if ((event->key() == Qt::Key_Delete || event->key() == Qt::Key_Backspace) &&
         this->Owner->Selected >= 0) {
@@ -343,7 +356,8 @@ void pqTwisterForgeProfilePlot::paintEvent(QPaintEvent *) {
                     .arg(seconds(picked.time)));
   if (!blend.empty())
     legend << entry(kBlendColour, "&#9548;&#9548;",
-                    pqTwisterForgeProfileWidget::tr("blend, t = %1").arg(seconds(o->currentTime())));
+                    pqTwisterForgeProfileWidget::tr("blend, t = %1")
+                      .arg(seconds(o->currentTime())));
   if (!ghost.empty()) {
     const int g = o->Picked + 1 < static_cast<int>(o->Keyframes.size()) ? o->Picked + 1
                                                                           : o->Picked - 1;
@@ -415,10 +429,11 @@ protected:
       const double x = this->pixelOf(t).x();
       painter.drawLine(QPointF(x, y), QPointF(x, y + 4));
       const QString label = QString::number(t, 'g', 4);
-      painter.drawText(QPointF(x - metrics.horizontalAdvance(label) / 2.0, y + 6 + metrics.ascent()),
-                       label);
+      painter.drawText(
+        QPointF(x - metrics.horizontalAdvance(label) / 2.0, y + 6 + metrics.ascent()), label);
     }
-    painter.drawText(QPointF(4.0, y + 6 + metrics.ascent()), pqTwisterForgeProfileWidget::tr("t (s)"));
+    painter.drawText(QPointF(4.0, y + 6 + metrics.ascent()),
+                     pqTwisterForgeProfileWidget::tr("t (s)"));
     const double now = this->Owner->currentTime();
     if (std::isfinite(now)) {
       painter.setPen(QPen(kProblemColour, 1.5));
@@ -677,8 +692,9 @@ void pqTwisterForgeProfileWidget::setRows(const QVariantList &rows) {
   const bool sameShape = keyframes.size() == this->Keyframes.size();
   this->Keyframes = keyframes;
   this->Picked = std::max(0, std::min(this->Picked, static_cast<int>(keyframes.size()) - 1));
-  if (!sameShape || this->Selected >= static_cast<int>(
-                                          keyframes.empty() ? 0 : keyframes[this->Picked].points.size()))
+  const std::size_t count =
+    keyframes.empty() ? 0 : keyframes[static_cast<std::size_t>(this->Picked)].points.size();
+  if (!sameShape || this->Selected >= static_cast<int>(count))
     this->Selected = -1;
   const QString problem = check(keyframes);
   this->setMessage(problem, !problem.isEmpty());
@@ -1001,7 +1017,8 @@ void pqTwisterForgeProfileWidget::duplicateKeyframe() {
                      ? 0.5 * (this->Keyframes[k].time + this->Keyframes[k + 1].time)
                      : this->Keyframes[k].time + 1.0;
   std::vector<Keyframe> edited = this->Keyframes;
-  edited.insert(edited.begin() + static_cast<std::ptrdiff_t>(k + 1), {t, this->Keyframes[k].points});
+  edited.insert(edited.begin() + static_cast<std::ptrdiff_t>(k + 1),
+                {t, this->Keyframes[k].points});
   const int previous = this->Picked;
   this->Picked = static_cast<int>(k + 1);
   if (!this->tryEdit(edited, tr("Keyframe %1 duplicated at t = %2").arg(k).arg(seconds(t))))

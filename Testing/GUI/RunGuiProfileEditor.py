@@ -48,8 +48,8 @@ for path in pictures:
         image = pixels(path)
         block = image
         if path.endswith("gui_profile_editor.png"):
-            m = re.search(r"geometry of TwisterForgeProfilePlot: \(\((-?\d+), (-?\d+), (\d+), (\d+)\), "
-                          r"True\)", steps)
+            m = re.search(r"geometry of TwisterForgeProfilePlot: "
+                          r"\(\((-?\d+), (-?\d+), (\d+), (\d+)\), True\)", steps)
             if check(m is not None, "the log gives no shown plot geometry"):
                 x, y, w, h = map(int, m.groups())
                 check(x >= 0 and y >= 0 and x + w <= image.shape[1] and y + h <= image.shape[0],

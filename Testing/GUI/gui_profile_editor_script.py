@@ -124,7 +124,8 @@ try:
     ed.resize_dock("propertiesDock", 470)
     ed.show("FunnelKeyframes")
     (x, y, w, h), shown = ed.geometry(ed.PLOT)
-    expect(shown and w > 100 and h > 100, "the editor's plot is shown in the panel (%dx%d)" % (w, h))
+    expect(shown and w > 100 and h > 100,
+           "the editor's plot is shown in the panel (%dx%d)" % (w, h))
     # Metres per pixel along r and z: the tolerance of a point placed with the mouse.
     x0, y0 = ed.pixel(0.0, 0.0)
     x1, y1 = ed.pixel(100.0, 100.0)
@@ -226,9 +227,13 @@ try:
            all(a[k][0] < a[k + 1][0] for k in range(9)),
            "5. a click added a row at z = %s" % added)
     ed.click(ed.PLOT, ed.pixel(*[pt for pt in a if pt[0] in added][0]))  # select it
-    ed.key(ed.PLOT, ed.KEY_DELETE)
+    taken = ed.key(ed.PLOT, ed.KEY_DELETE)
     frames = applied_and_saved(tornado, "delete_point")
     expect(frames[0][1] == q, "5. Delete removed it: %s" % frames[0][1])
+    note("Delete: taken %s, sources %s" % (taken, list(simple.GetSources().keys())))
+    expect(taken and tornado.SMProxy in [p.SMProxy for p in simple.GetSources().values()],
+           "5. the editor took Delete from the GUI's shortcuts (Edit > Delete): the Tornado "
+           "stays")
     ed.click(ed.PLOT, ed.pixel(200.0, 75.0), button=2)
     frames = applied_and_saved(tornado, "right_click")
     expect(frames[0][1] == [pt for pt in q if pt[0] != 200.0],

@@ -81,7 +81,10 @@ def click(widget, xy, button=1):
 
 
 def key(widget, code):
-    _check(_lib().twisterforge_gui_key(widget.encode(), code), "key on %s" % widget)
+    """A key press; True when the widget took the key before the GUI's shortcuts."""
+    taken = _lib().twisterforge_gui_key(widget.encode(), code)
+    _check(taken, "key on %s" % widget)
+    return taken == 2
 
 
 def set_value(name, value):
@@ -117,12 +120,12 @@ def screenshot(path):
     """A picture of the whole screen the GUI is on (xvfb's), as the user sees it, taken by
     ImageMagick's import (the OpenGL views included); without it, a picture of the main
     window."""
-    tfgui_window = "main window"
+    source = "main window"
     _lib().twisterforge_gui_grab(b"", path.encode())  # also processes the pending events
     if shutil.which("import"):
         subprocess.run(["import", "-window", "root", path], check=True, timeout=60)
-        tfgui_window = "screen"
-    note("picture %s (%s)" % (path, tfgui_window))
+        source = "screen"
+    note("picture %s (%s)" % (path, source))
 
 
 def geometry(name):
