@@ -40,3 +40,7 @@ twisterforge_gui_test(PanelUnits "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_uni
 # budget; an edit, Abort, a deletion or an error stop them.
 twisterforge_gui_test(ResponsiveEditing "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiResponsive.py")
 set_tests_properties(GUI.ResponsiveEditing PROPERTIES TIMEOUT 700)
+# The profile editor of the Funnel group: drags, adds and deletes points, keyframes and a
+# preset with synthesized mouse events, checking the Keyframes property and the saved scene
+# after each; its drawn curves against the natural spline and the Catmull-Rom blend.
+twisterforge_gui_test(ProfileEditor "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiProfileEditor.py")
