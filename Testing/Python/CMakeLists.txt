@@ -130,8 +130,7 @@ twisterforge_add_python_test(Python.TornadoResponsive TestTornadoResponsive.py p
 # table; bad preset values name the property.
 twisterforge_add_python_test(Python.TornadoProfile TestTornadoProfile.py pvpython 300)
 
-# The pvpython examples (Data/examples/) and the museum loop (Data/museum_loop.py), each run
-# for a few frames.
+# The pvpython examples (Data/examples/), each run for a few frames.
 set(_tf_examples "${CMAKE_CURRENT_BINARY_DIR}/Examples")
 file(MAKE_DIRECTORY "${_tf_examples}")
 twisterforge_add_python_test(Examples.RunScene ../../Data/examples/run_scene.py examples 300
@@ -140,8 +139,11 @@ twisterforge_add_python_test(Examples.EditAndSave ../../Data/examples/edit_and_s
   ARGS --out "${_tf_examples}/my_tornado.json" --frames 3)
 twisterforge_add_python_test(Examples.ProfileChart ../../Data/examples/profile_chart.py examples 300
   XVFB ARGS --time 0.2 --out "${_tf_examples}/profile.png")
-twisterforge_add_python_test(Examples.MuseumLoop ../../Data/museum_loop.py examples 300
-  XVFB ARGS --frames 2 --out "${_tf_examples}/museum")
+# The museum kiosk (scripts/museum.sh) on two short scenes: it starts, plays at a steady pace
+# (checked on its log of frame times), loops, shows the scene's captions, and recovers after
+# its player is killed; the playlist's parser and the cache.
+twisterforge_add_python_test(Museum.Kiosk TestMuseumKiosk.py museum 120 XVFB)
+set_property(TEST Museum.Kiosk APPEND PROPERTY ENVIRONMENT "PVPYTHON=${TWISTERFORGE_PVPYTHON}")
 # The plug-in's help (XML Documentation) is complete.
 twisterforge_add_python_test(Python.PluginHelp TestPluginHelp.py pvpython 60)
 
