@@ -101,7 +101,8 @@ player="$TF_ROOT/scripts/museum_kiosk.py"
 say() {
   echo "museum: $*" >&2
   if [ -n "$log" ]; then
-    printf '{"event": "supervisor", "pid": %d, "wall": %s, "text": "%s"}\n' $$ "$(date +%s.%N)" "$*" >> "$log"
+    printf '{"event": "supervisor", "pid": %d, "wall": %s, "text": "%s"}\n' \
+      $$ "$(date +%s.%N)" "$*" >> "$log"
   fi
 }
 child=""

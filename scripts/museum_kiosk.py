@@ -1,6 +1,6 @@
 """The TwisterForge museum kiosk's player (started and supervised by scripts/museum.sh).
 
-    python3  scripts/museum_kiosk.py prepare --playlist FILE --cache DIR --cli TWISTERFORGE
+    /usr/bin/python3 scripts/museum_kiosk.py prepare --playlist FILE --cache DIR --cli PROGRAM
     pvpython scripts/museum_kiosk.py play --cache DIR [--size full|WxH] [--log FILE]
                                           [--hold S] [--speed X] [--loops N]
 
@@ -149,7 +149,10 @@ def series_info(pvd):
     blocks = sorted({d.get("name") for d in sets if d.get("name")})
     if not times:
         return times, blocks, None
-    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    try:
+        from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    except ImportError:  # another Python: the player reads them
+        return times, blocks, None
     picks = {times[0], times[len(times) // 2], times[-1]}
     box = None
     folder = os.path.dirname(pvd)
@@ -268,7 +271,7 @@ def apply_look(source, view, title, caption, blocks=None, bounds=None):
     whole series. blocks and bounds (the series' part names, the Core's and Funnel's bounds
     over the series: prepare's) spare reading them here."""
     import math
-    from paraview.simple import AnnotateTime, ExtractBlock, Show, Text, Tube
+    from paraview.simple import AnnotateTime, ExtractBlock, Plane, Show, Text, Tube
     proxies = []
     if blocks is None:
         blocks = block_names(source)
@@ -291,6 +294,17 @@ def apply_look(source, view, title, caption, blocks=None, bounds=None):
     focus = list(bounds) if bounds else camera_bounds(source, block)
     focus[4] = min(focus[4], 0.0)
     height = max(focus[5] - focus[4], 1.0)
+    # The far ground to the horizon (the Terrain block is a square of a few funnel widths),
+    # just below the tornado's foot, of the ground's colour.
+    span = 50.0 * max(height, focus[1] - focus[0], focus[3] - focus[2])
+    far = Plane(Origin=[-span, -span, focus[4] - 0.002 * height],
+                Point1=[span, -span, focus[4] - 0.002 * height],
+                Point2=[-span, span, focus[4] - 0.002 * height])
+    proxies.append(far)
+    d = Show(far, view)
+    d.DiffuseColor = GROUND
+    d.AmbientColor = GROUND
+    d.Specular = 0.0
     if "Terrain" in blocks:
         d = Show(block("Terrain"), view)
         d.ColorArrayName = ["POINTS", ""]
@@ -345,7 +359,7 @@ def apply_look(source, view, title, caption, blocks=None, bounds=None):
     aspect = float(w) / max(h, 1)
     angle = 30.0
     half = math.tan(math.radians(angle / 2.0))
-    distance = 1.25 * max(height / 2.0, width / 2.0 / aspect) / half + (focus[3] - focus[2]) / 2.0
+    distance = 1.4 * max(height / 2.0, width / 2.0 / aspect) / half + (focus[3] - focus[2]) / 2.0
     cz -= 0.08 * height  # the tornado a little above the middle: the caption goes below
     view.CameraFocalPoint = [cx, cy, cz]
     view.CameraPosition = [cx, cy - distance, cz - 0.1 * height]

@@ -4,8 +4,8 @@ its playlist, shows the captions of the scene, and recovers after its player is 
 Runs scripts/museum.sh on Testing/Data/museum/playlist.txt (two short scenes: 6 and 5 frames,
 0.2 s apart) in a 320x240 window, with --log: one line per presented frame (a JSON object:
 the pid, the pass over the playlist, the entry, frame k, its scene time t, its due and
-presentation times `shown` in seconds after the scene's first frame, the caption shown). Waits until the playlist wrapped,
-kills the player with SIGKILL, waits until the supervisor started a new one and it shows
+presentation times `shown` in seconds after the scene's first frame, the caption shown).
+Waits until the playlist wrapped, kills the player with SIGKILL, waits until the supervisor started a new one and it shows
 frames again, then stops the kiosk with `scripts/museum.sh --stop`.
 
 The pace is checked on the log. Deterministic: every frame's due time is exactly its scene
@@ -260,7 +260,8 @@ def run_kiosk(proc, env, scenes):
             check(f["caption"] == want, "%s frame %d (t = %g): caption %d, expected %d"
                   % (name, f["k"], f["t"], f["caption"], want))
         if key not in cut:
-            check(ks[-1] == n - 1, "%s %s: ends with its last frame (%d): %s" % (name, key, n - 1, ks))
+            check(ks[-1] == n - 1, "%s %s: ends with its last frame (%d): %s"
+                  % (name, key, n - 1, ks))
             intervals += [b["shown"] - a["shown"] for a, b in zip(play, play[1:])]
             shown_frames += len(play)
             due_frames += n
