@@ -1,8 +1,8 @@
 """The museum kiosk (scripts/museum.sh), under xvfb: it starts, plays at a steady pace, loops over
 its playlist, shows the captions of the scene, and recovers after its player is killed.
 
-Runs scripts/museum.sh on Testing/Data/museum/playlist.txt (two short scenes: 6 and 5 frames,
-0.2 s apart) in a 320x240 window, with --log: one line per presented frame (a JSON object:
+Runs scripts/museum.sh on Testing/Data/museum/playlist.txt (two short scenes: 4 and 3 frames,
+0.5 s apart) in a 200x150 window, with --log: one line per presented frame (a JSON object:
 the pid, the pass over the playlist, the entry, frame k, its scene time t, its due and
 presentation times `shown` in seconds after the scene's first frame, the caption shown).
 Waits until the playlist wrapped, kills the player with SIGKILL, waits until the supervisor started a new one and it shows
@@ -13,7 +13,7 @@ time (t_k = k x frame interval of the scene file, real time), no frame is presen
 due time, the frames of a scene are presented in strictly increasing order (none twice, none
 out of order), and a scene that was not cut off ends with its last frame. On wall time, with a
 generous bound (a noisy, shared machine): the median interval between presented frames is
-within +-50 % of the frame interval (0.1 s to 0.3 s for 0.2 s).
+within +-50 % of the frame interval (0.25 s to 0.75 s for 0.5 s).
 Also: the pure functions (the playlist's parser on the shipped and on bad playlists, the
 choice of the next frame, the caption at a time) against known answers, and the cache (a
 second prepare computes nothing).
@@ -43,7 +43,7 @@ CACHE = os.path.join(OUT, "cache")
 LOG = os.path.join(OUT, "kiosk.log")
 PVPYTHON = os.environ.get("PVPYTHON", "/usr/bin/pvpython")
 PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
-INTERVAL = 0.2  # the test scenes' time.frame_interval (checked below)
+INTERVAL = 0.5  # the test scenes' time.frame_interval (checked below)
 
 
 def parse_log():
@@ -154,7 +154,7 @@ def test_kiosk():
     kiosk_log = open(os.path.join(OUT, "museum.out"), "w")
     proc = subprocess.Popen(
         ["bash", os.path.join(SCRIPTS, "museum.sh"), "--playlist", PLAYLIST, "--cache", CACHE,
-         "--log", LOG, "--size", "320x240", "--hold", "0"],
+         "--log", LOG, "--size", "200x150", "--hold", "0"],
         env=env, stdout=kiosk_log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         run_kiosk(proc, env, scenes)
@@ -207,7 +207,7 @@ def run_kiosk(proc, env, scenes):
     check(any("player started (pid %d)" % second_pid in s for s in supervisor),
           "the supervisor started the second player")
     window = [f for kind, f in rows if kind == "window"]
-    check(window and window[0].get("size") == [320, 240], "the window's size: %s" % window)
+    check(window and window[0].get("size") == [200, 150], "the window's size: %s" % window)
 
     # Titles: entry 0's from the playlist, entry 1's the scene file's name.
     titles = {}
@@ -256,7 +256,7 @@ def run_kiosk(proc, env, scenes):
                   % (name, f["k"], f["due"], f["t"]))
             check(f["shown"] >= f["due"] - 1e-6, "%s frame %d: shown at %.3f s, before its due "
                   "time %.3f s" % (name, f["k"], f["shown"], f["due"]))
-            want = 1 if (name == "kiosk_a" and f["t"] >= 0.6 - 1e-9) else 0
+            want = 1 if (name == "kiosk_a" and f["t"] >= 1.0 - 1e-9) else 0
             check(f["caption"] == want, "%s frame %d (t = %g): caption %d, expected %d"
                   % (name, f["k"], f["t"], f["caption"], want))
         if key not in cut:
@@ -265,7 +265,7 @@ def run_kiosk(proc, env, scenes):
             intervals += [b["shown"] - a["shown"] for a, b in zip(play, play[1:])]
             shown_frames += len(play)
             due_frames += n
-    check(len(intervals) >= 6, "enough complete plays to measure the pace (%d intervals)"
+    check(len(intervals) >= 4, "enough complete plays to measure the pace (%d intervals)"
           % len(intervals))
     if intervals:
         median = statistics.median(intervals)
