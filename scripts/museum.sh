@@ -17,9 +17,9 @@
 # a scene already there from an earlier start is kept unless its file or the program
 # changed), then plays them with pvpython's render window (scripts/museum_kiosk.py play:
 # no panels, no menus, keys and mouse do nothing) and supervises it: when the player exits
-# for any reason (a crash, a kill, the X server going away) it is started again, after 1 s,
-# doubling up to 60 s while it keeps failing within a minute of its start (back to 1 s once it
-# ran for a minute); it resumes the scene it was playing. Ctrl+C, SIGTERM or
+# for any reason but bad options (a crash, a kill, the X server going away) it is started
+# again, after 1 s, doubling up to 60 s while it keeps failing within a minute of its start
+# (back to 1 s once it ran for a minute); it resumes the scene it was playing. Ctrl+C, SIGTERM or
 # `scripts/museum.sh --stop` end the kiosk. TWISTERFORGE_CLI and PVPYTHON name the programs
 # (default: the build's twisterforge, built when missing, and Debian's pvpython).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -79,6 +79,11 @@ if [ -n "$(running)" ]; then
   exit 1
 fi
 
+if [ -z "${DISPLAY:-}" ]; then
+  echo "museum: no X display (DISPLAY is not set): start the kiosk in the screen's session" >&2
+  exit 1
+fi
+
 cli="${TWISTERFORGE_CLI:-}"
 if [ -z "$cli" ]; then
   cli="$TF_BUILD/bin/twisterforge"
@@ -129,6 +134,10 @@ while [ $stopping -eq 0 ]; do
   while kill -0 "$child" 2>/dev/null; do rc=0; wait "$child" || rc=$?; done
   child=""
   [ $stopping -eq 0 ] || break
+  if [ $rc -eq 2 ]; then  # argparse: the options are wrong, a restart would not help
+    say "player refused its options (status 2): not restarting"
+    exit 2
+  fi
   if [ $((SECONDS - started)) -ge 60 ]; then delay=1; fi
   say "player exited (status $rc): restart in $delay s"
   sleep "$delay" &
