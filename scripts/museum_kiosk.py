@@ -230,8 +230,9 @@ def prepare(args):
 
 # ---------------------------------------------------------------------------------------------
 # The look. One function, apply_look(source, view, title, caption), styles a scene's series in
-# the view and returns an object with set_caption(text) and delete(); the kiosk calls nothing
-# else of it. To use another look (a shared look module), replace this section only.
+# the view and returns an object with set_caption(text), show(), hide() and delete(); the
+# kiosk calls nothing else of it. To use another look (a shared look module), replace this
+# section only (wrap that module's result in an object with those four methods).
 # ---------------------------------------------------------------------------------------------
 SKY_TOP = [0.16, 0.18, 0.24]
 SKY_HORIZON = [0.58, 0.62, 0.66]
@@ -245,18 +246,41 @@ TEXT = [0.97, 0.97, 0.97]
 
 
 class LocalLook:
-    def __init__(self, proxies, caption):
+    """What apply_look made: its proxies, their representations in the view, the caption's
+    Text source and the camera. The kiosk keeps one look per playlist entry and shows one at a
+    time (creating and deleting ParaView proxies every scene would leak a little memory each
+    time, and costs a second or two)."""
+
+    def __init__(self, view, proxies, displays, caption, camera):
+        self.view = view
         self.proxies = proxies  # created in order; deleted in reverse
+        self.displays = displays
         self.caption = caption
+        self.camera = camera  # focal point, position, view up, view angle
 
     def set_caption(self, text):
         self.caption.Text = text
 
+    def show(self):
+        for d in self.displays:
+            d.Visibility = 1
+        focal, position, up, angle = self.camera
+        self.view.CameraFocalPoint = focal
+        self.view.CameraPosition = position
+        self.view.CameraViewUp = up
+        self.view.CameraViewAngle = angle
+
+    def hide(self):
+        for d in self.displays:
+            d.Visibility = 0
+
     def delete(self):
         from paraview.simple import Delete
+        self.hide()
         for p in reversed(self.proxies):
             Delete(p)
         self.proxies = []
+        self.displays = []
 
 
 def wrap(text, width=90):
@@ -271,8 +295,15 @@ def apply_look(source, view, title, caption, blocks=None, bounds=None):
     whole series. blocks and bounds (the series' part names, the Core's and Funnel's bounds
     over the series: prepare's) spare reading them here."""
     import math
-    from paraview.simple import AnnotateTime, ExtractBlock, Plane, Show, Text, Tube
+    from paraview.simple import AnnotateTime, ExtractBlock, Plane, Text, Tube
+    from paraview.simple import Show as show_in
     proxies = []
+    displays = []
+
+    def Show(proxy, view):
+        d = show_in(proxy, view)
+        displays.append(d)
+        return d
     if blocks is None:
         blocks = block_names(source)
 
@@ -361,11 +392,10 @@ def apply_look(source, view, title, caption, blocks=None, bounds=None):
     half = math.tan(math.radians(angle / 2.0))
     distance = 1.4 * max(height / 2.0, width / 2.0 / aspect) / half + (focus[3] - focus[2]) / 2.0
     cz -= 0.08 * height  # the tornado a little above the middle: the caption goes below
-    view.CameraFocalPoint = [cx, cy, cz]
-    view.CameraPosition = [cx, cy - distance, cz - 0.1 * height]
-    view.CameraViewUp = [0.0, 0.0, 1.0]
-    view.CameraViewAngle = angle
-    return LocalLook(proxies, line)
+    camera = ([cx, cy, cz], [cx, cy - distance, cz - 0.1 * height], [0.0, 0.0, 1.0], angle)
+    look = LocalLook(view, proxies, displays, line, camera)
+    look.show()
+    return look
 
 
 def block_names(reader):
@@ -413,6 +443,16 @@ class Log:
         line = {"event": event, "pid": os.getpid(), "wall": round(time.time(), 6)}
         line.update((k, round(v, 6) if isinstance(v, float) else v) for k, v in fields.items())
         self.f.write(json.dumps(line) + "\n")
+
+
+def resident_mb():
+    """The player's resident memory (MB; 0 where /proc is missing): logged at each scene, to
+    see a leak over days."""
+    try:
+        with open("/proc/self/statm") as f:
+            return round(int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6, 1)
+    except (OSError, ValueError, IndexError):
+        return 0
 
 
 def caption_index(captions, t):
@@ -493,20 +533,28 @@ class Window:
                 time.sleep(min(0.05, deadline - now))
 
 
-def play_entry(window, entry, number, passes, args, log):
-    from paraview.simple import GetTimeKeeper, PVDReader, Delete
+def play_entry(window, entry, number, passes, args, log, looks):
+    """Plays one entry of the playlist once. looks: {entry: (reader, look)}, the entries'
+    pipelines, made at an entry's first play and kept (hidden) for the next passes."""
+    from paraview.simple import GetTimeKeeper, PVDReader
     times = entry["times"]
     captions = entry["captions"]
-    reader = PVDReader(FileName=entry["pvd"])
-    reader.UpdatePipelineInformation()
     keeper = GetTimeKeeper()
     shown_caption = caption_index(captions, times[0])
-    look = apply_look(reader, window.view, entry["title"], captions[shown_caption][1],
-                      blocks=entry.get("blocks"), bounds=entry.get("bounds"))
+    if number in looks:
+        reader, look = looks[number]
+        look.set_caption(wrap(captions[shown_caption][1]))
+        look.show()
+    else:
+        reader = PVDReader(FileName=entry["pvd"])
+        reader.UpdatePipelineInformation()
+        look = apply_look(reader, window.view, entry["title"], captions[shown_caption][1],
+                          blocks=entry.get("blocks"), bounds=entry.get("bounds"))
+        looks[number] = (reader, look)
     due = schedule(times, args.speed)
     name = os.path.splitext(os.path.basename(entry["scene"]))[0]
     log.write("scene", entry=number, scene=name, title=entry["title"], frames=len(times),
-              caption=entry["captions"][0][1], **{"pass": passes})
+              caption=entry["captions"][0][1], rss_mb=resident_mb(), **{"pass": passes})
     k = -1
     start = None
     dropped = 0
@@ -536,9 +584,7 @@ def play_entry(window, entry, number, passes, args, log):
         window.pump()
         k = j
     window.wait_until(time.monotonic() + args.hold)
-    look.delete()
-    Delete(reader)
-    del reader
+    look.hide()
 
 
 def read_state(cache, count):
@@ -576,10 +622,11 @@ def play(args):
     log.write("window", size=list(window.window.GetSize()),
               screen=list(window.window.GetScreenSize()))
     passes = 0
+    looks = {}
     while args.loops == 0 or passes < args.loops:
         for number in range(first, len(entries)):
             write_state(args.cache, number)
-            play_entry(window, entries[number], number, passes, args, log)
+            play_entry(window, entries[number], number, passes, args, log, looks)
         first = 0
         passes += 1
     write_state(args.cache, 0)
