@@ -9,7 +9,9 @@ scene of it into the cache once, with the command line (`twisterforge run`): DIR
 tornado.pvd and its core_NNNN.vtp, particles_NNNN.vtp, funnel_NNNN.vtp, ... (hash: of the scene
 file's bytes; a folder is computed again when the scene file or the twisterforge program
 changed). Then it writes DIR/kiosk.json, the resolved playlist the player plays: for each entry
-the series, its frame times, the title and the captions. Plain Python (no ParaView).
+the series, its frame times, its parts, the bounds its camera frames, the title and the
+captions. Plain Python, no ParaView session (VTK's XML reader for the bounds, where importable:
+Debian's /usr/bin/python3 has it).
 
 play: plays the prepared playlist forever (or --loops N passes) in one render window of
 pvpython, full screen by default, from the entry it was playing when it last stopped
@@ -614,11 +616,14 @@ def play(args):
         fail("the prepared playlist %s is empty" % manifest)
     log = Log(args.log)
     # SIGTERM (museum.sh stopping the kiosk): end at once and quietly (ParaView's own handler
-    # prints a stack trace).
-    signal.signal(signal.SIGTERM, lambda number, frame: os._exit(0))
+    # prints a stack trace); set again once ParaView is loaded, in case it installed its own.
+    def on_term(number, frame):
+        os._exit(0)
+    signal.signal(signal.SIGTERM, on_term)
     first = read_state(args.cache, len(entries))
     log.write("start", entries=len(entries), resume=first)
     window = Window(args.size)
+    signal.signal(signal.SIGTERM, on_term)
     log.write("window", size=list(window.window.GetSize()),
               screen=list(window.window.GetScreenSize()))
     passes = 0
