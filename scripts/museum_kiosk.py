@@ -23,7 +23,8 @@ is skipped (the next one due is shown), so playback stays in real time and never
 twice or out of order. --log appends a line, a JSON object, per event: "start" and "window"
 (the player's), "scene" (its title and first caption), and one "frame" per presented frame
 (the entry, the frame k of n, its scene time t, its due and its presentation time `shown` in
-seconds after the scene's first frame, the caption's index, the frames skipped so far);
+seconds after the scene's first frame, the caption's index, the frames skipped so far, the
+camera's position);
 museum.sh adds "supervisor" lines (a player started, exited, restarted). The kiosk's test
 (Testing/Python/TestMuseumKiosk.py) checks the pace on it.
 
@@ -582,6 +583,7 @@ def play_entry(window, entry, number, passes, args, log, looks):
             start = presented
         log.write("frame", entry=number, scene=name, k=j, n=len(times), t=float(times[j]),
                   due=float(due[j]), shown=presented - start, caption=c, dropped=dropped,
+                  camera=[round(x, 3) for x in window.view.CameraPosition],
                   **{"pass": passes})
         window.pump()
         k = j

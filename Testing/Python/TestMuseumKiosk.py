@@ -14,7 +14,8 @@ due time, the frames of a scene are presented in strictly increasing order (none
 out of order), and a scene that was not cut off ends with its last frame. On wall time, with a
 generous bound (a noisy, shared machine): the median interval between presented frames is
 within +-50 % of the frame interval (0.25 s to 0.75 s for 0.5 s).
-Also: the pure functions (the playlist's parser on the shipped and on bad playlists, the
+Keys and the mouse (xdotool, where installed) neither stop the player nor move its camera
+(the log has the camera's position at every frame). Also: the pure functions (the playlist's parser on the shipped and on bad playlists, the
 choice of the next frame, the caption at a time) against known answers, and the cache (a
 second prepare computes nothing).
 """
@@ -80,6 +81,28 @@ def alive(pid):
         os.kill(pid, 0)
     except OSError:
         return False
+    return True
+
+
+def poke_window():
+    """Types and clicks at the kiosk's window with xdotool (skipped, and said so, without
+    it). True when done."""
+    if not shutil.which("xdotool"):
+        print("xdotool not found: the keys-and-mouse check is skipped")
+        return False
+    r = subprocess.run(["xdotool", "search", "--name", "TwisterForge"], capture_output=True,
+                       text=True)
+    windows = r.stdout.split()
+    if not check(windows, "xdotool finds the kiosk's window (%s)" % r.stderr.strip()):
+        return False
+    w = windows[0]
+    commands = [["mousemove", "--window", w, "50", "50", "mousedown", "1", "mousemove",
+                 "--window", w, "150", "100", "mouseup", "1"],
+                ["click", "--window", w, "3"], ["click", "--window", w, "4"]]
+    commands += [["key", "--window", w, k] for k in ("q", "e", "r", "3", "f", "Escape",
+                                                     "ctrl+q", "alt+F4")]
+    for c in commands:
+        subprocess.run(["xdotool"] + c, capture_output=True)
     return True
 
 
@@ -174,6 +197,11 @@ def run_kiosk(proc, env, scenes):
     if not looped:
         return
     first_pid = looped[0]["pid"]
+    # Keys and the mouse do nothing: VTK's exit keys (q, e), Escape, Alt+F4, a drag, the wheel.
+    poked = poke_window()
+    if poked:
+        shown = len(frames(parse_log()))
+        wait_for(lambda fr: len(fr) >= shown + 2, 60, "two frames after the keys and the mouse")
     # 2. Kill the player (its ParaView) with SIGKILL, in the middle of a scene.
     victim = frames(parse_log())[-1]
     check(victim["pid"] == first_pid and alive(first_pid), "the player runs (pid %d)" % first_pid)
@@ -202,6 +230,8 @@ def run_kiosk(proc, env, scenes):
     rows = parse_log()
     fr = frames(rows)
     supervisor = [f["text"] for kind, f in rows if kind == "supervisor"]
+    exits = [s for s in supervisor if "player exited" in s]
+    check(len(exits) == 1, "the player exited once (the kill), not on keys or clicks: %s" % exits)
     check(any("player exited (status 137)" in s for s in supervisor),
           "the supervisor saw the SIGKILL (status 137): %s" % supervisor)
     check(any("player started (pid %d)" % second_pid in s for s in supervisor),
@@ -247,6 +277,9 @@ def run_kiosk(proc, env, scenes):
               "%s %s: frames strictly increasing (none twice, none out of order): %s"
               % (name, key, ks))
         check(ks[0] == 0 and play[0]["shown"] == 0.0, "%s %s: starts with frame 0" % (name, key))
+        cameras = {tuple(f["camera"]) for f in play}
+        check(len(cameras) == 1, "%s %s: one camera through the play (no key or drag moved "
+              "it): %s" % (name, key, cameras))
         for f in play:
             expected_t = f["k"] * scene["time"]["frame_interval"]
             check(f["n"] == n and tftest.close(f["t"], expected_t, 1e-5),
