@@ -19,7 +19,9 @@
 # no panels, no menus, keys and mouse do nothing) and supervises it: when the player exits
 # for any reason but bad options (a crash, a kill, the X server going away) it is started
 # again, after 1 s, doubling up to 60 s while it keeps failing within a minute of its start
-# (back to 1 s once it ran for a minute); it resumes the scene it was playing. Ctrl+C, SIGTERM or
+# (back to 1 s once it ran for a minute); it resumes the scene it was playing. A player that
+# stopped showing frames (hung: no heartbeat for TF_MUSEUM_WATCHDOG s, default 120) is killed
+# and restarted the same way. Ctrl+C, SIGTERM or
 # `scripts/museum.sh --stop` end the kiosk. TWISTERFORGE_CLI and PVPYTHON name the programs
 # (default: the build's twisterforge, built when missing, and Debian's pvpython).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -122,13 +124,36 @@ trap on_signal INT TERM HUP
 trap 'rm -f "$pidfile"' EXIT
 echo $$ > "$pidfile"
 
+# A player whose heartbeat (a file it touches every frame, and every second while it waits)
+# is older than this is hung, and killed (then restarted as after a crash). Only once it
+# began its first scene: its start (ParaView's loading, the window) is not timed.
+watchdog="${TF_MUSEUM_WATCHDOG:-120}"
+case "$watchdog" in
+  ''|*[!0-9]*|0) echo "museum: TF_MUSEUM_WATCHDOG must be whole seconds >= 1" >&2; exit 2 ;;
+esac
+heartbeat="$cache/kiosk-heartbeat"
+
 delay=1
 while [ $stopping -eq 0 ]; do
   started=$SECONDS
+  rm -f "$heartbeat"
   "$pvpython" "$player" play --cache "$cache" "${play_options[@]}" &
   child=$!
   say "player started (pid $child)"
   rc=0
+  while [ $stopping -eq 0 ] && kill -0 "$child" 2>/dev/null; do
+    sleep 2 &
+    sleeper=$!
+    wait "$sleeper" || true
+    sleeper=""
+    if [ -f "$heartbeat" ]; then
+      age=$(( $(date +%s) - $(stat -c %Y "$heartbeat") ))
+      if [ $age -gt "$watchdog" ] && kill -0 "$child" 2>/dev/null; then
+        say "player hung (no heartbeat for $age s): killing it"
+        kill -KILL "$child" 2>/dev/null || true
+      fi
+    fi
+  done
   wait "$child" || rc=$?
   # A signal interrupts wait (rc > 128) while the player may still run: wait for its end.
   while kill -0 "$child" 2>/dev/null; do rc=0; wait "$child" || rc=$?; done

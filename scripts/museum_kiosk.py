@@ -20,13 +20,14 @@ scene is presented at (t_k - t_0) / speed seconds after the scene's first frame,
 clock (time.monotonic): the next frame is read from the cache before its due time, then the
 player sleeps until that time and renders it. A frame that could not be read and drawn in time
 is skipped (the next one due is shown), so playback stays in real time and never shows a frame
-twice or out of order. --log appends a line, a JSON object, per event: "start" and "window"
-(the player's), "scene" (its title and first caption), and one "frame" per presented frame
-(the entry, the frame k of n, its scene time t, its due and its presentation time `shown` in
-seconds after the scene's first frame, the caption's index, the frames skipped so far, the
-camera's position);
-museum.sh adds "supervisor" lines (a player started, exited, restarted). The kiosk's test
-(Testing/Python/TestMuseumKiosk.py) checks the pace on it.
+twice or out of order. Every frame (and every second while it waits) the player touches
+DIR/kiosk-heartbeat, by which museum.sh sees a hung player. --log appends a line, a JSON
+object, per event: "start" and "window" (the player's), "scene" (its title and first caption),
+and one "frame" per presented frame (the entry, the frame k of n, its scene time t, its due and
+its presentation time `shown` in seconds after the scene's first frame, the caption's index,
+the frames skipped so far, the camera's position); museum.sh adds "supervisor" lines (a player
+started, exited, restarted). The kiosk's test (Testing/Python/TestMuseumKiosk.py) checks the
+pace on it.
 
 Why pvpython's render window and not the ParaView GUI with --script: the GUI keeps its menus,
 toolbars and keyboard shortcuts (View > panels, Edit, the Python shell, Ctrl+Space, the
@@ -514,6 +515,7 @@ class Window:
         from paraview.simple import Render
         Render(self.view)
         self.window.HideCursor()
+        heartbeat()
 
     def pump(self):
         """Handles the window's pending events (none of them does anything visible) and
@@ -531,9 +533,23 @@ class Window:
         every 50 ms at most."""
         while time.monotonic() < deadline:
             self.pump()
+            heartbeat()
             now = time.monotonic()
             if now < deadline:
                 time.sleep(min(0.05, deadline - now))
+
+
+HEARTBEAT = {"path": None, "last": 0.0}
+
+
+def heartbeat():
+    """Touches DIR/kiosk-heartbeat (once a second at most): the player is alive. museum.sh
+    kills a player whose heartbeat stopped (a hang is no exit)."""
+    now = time.monotonic()
+    if HEARTBEAT["path"] and now - HEARTBEAT["last"] >= 1.0:
+        HEARTBEAT["last"] = now
+        with open(HEARTBEAT["path"], "a"):
+            os.utime(HEARTBEAT["path"])
 
 
 def play_entry(window, entry, number, passes, args, log, looks):
@@ -551,9 +567,11 @@ def play_entry(window, entry, number, passes, args, log, looks):
     else:
         reader = PVDReader(FileName=entry["pvd"])
         reader.UpdatePipelineInformation()
+        heartbeat()
         look = apply_look(reader, window.view, entry["title"], captions[shown_caption][1],
                           blocks=entry.get("blocks"), bounds=entry.get("bounds"))
         looks[number] = (reader, look)
+        heartbeat()
     due = schedule(times, args.speed)
     name = os.path.splitext(os.path.basename(entry["scene"]))[0]
     log.write("scene", entry=number, scene=name, title=entry["title"], frames=len(times),
@@ -617,6 +635,7 @@ def play(args):
     if not entries:
         fail("the prepared playlist %s is empty" % manifest)
     log = Log(args.log)
+    HEARTBEAT["path"] = os.path.join(args.cache, "kiosk-heartbeat")
     # SIGTERM (museum.sh stopping the kiosk): end at once and quietly (ParaView's own handler
     # prints a stack trace); set again once ParaView is loaded, in case it installed its own.
     def on_term(number, frame):

@@ -143,7 +143,13 @@ twisterforge_add_python_test(Examples.ProfileChart ../../Data/examples/profile_c
 # (checked on its log of frame times), loops, shows the scene's captions, and recovers after
 # its player is killed; the playlist's parser and the cache.
 twisterforge_add_python_test(Museum.Kiosk TestMuseumKiosk.py museum 120 XVFB)
-set_property(TEST Museum.Kiosk APPEND PROPERTY ENVIRONMENT "PVPYTHON=${TWISTERFORGE_PVPYTHON}")
+# A hung player (SIGSTOP) is killed by the supervisor's watchdog and replaced.
+twisterforge_add_python_test(Museum.KioskWatchdog TestMuseumKiosk.py museum 150 XVFB ARGS watchdog)
+foreach(t Museum.Kiosk Museum.KioskWatchdog)
+  if(TEST ${t})
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "PVPYTHON=${TWISTERFORGE_PVPYTHON}")
+  endif()
+endforeach()
 # The plug-in's help (XML Documentation) is complete.
 twisterforge_add_python_test(Python.PluginHelp TestPluginHelp.py pvpython 60)
 

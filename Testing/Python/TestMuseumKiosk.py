@@ -18,6 +18,9 @@ Keys and the mouse (xdotool, where installed) neither stop the player nor move i
 (the log has the camera's position at every frame). Also: the pure functions (the playlist's parser on the shipped and on bad playlists, the
 choice of the next frame, the caption at a time) against known answers, and the cache (a
 second prepare computes nothing).
+
+With the argument `watchdog`: a hung player (SIGSTOP) is killed by the supervisor's watchdog
+and replaced, and playback resumes.
 """
 import json
 import os
@@ -106,6 +109,24 @@ def poke_window():
     return True
 
 
+def hold_display():
+    """A second X client for the whole test (`xprop -root -spy`, or None without xprop): an X
+    server resets when its last client leaves, and a player started during the reset of xvfb's
+    server fails to connect ("bad X server connection"; the supervisor then retries after its
+    back-off). A museum's X session always has other clients; this keeps the test's server
+    alike."""
+    if not shutil.which("xprop"):
+        return None
+    return subprocess.Popen(["xprop", "-root", "-spy"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+
+def release_display(holder):
+    if holder is not None:
+        holder.terminate()
+        holder.wait()
+
+
 def test_pure_functions():
     # The shipped playlist: the four scenes, life_cycle's captions one per profile keyframe
     # (its five stages), in increasing time.
@@ -174,6 +195,7 @@ def test_kiosk():
         os.remove(LOG)
     env = dict(os.environ, TWISTERFORGE_CLI=tftest.CLI, PVPYTHON=PVPYTHON)
     started = time.monotonic()
+    holder = hold_display()
     kiosk_log = open(os.path.join(OUT, "museum.out"), "w")
     proc = subprocess.Popen(
         ["bash", os.path.join(SCRIPTS, "museum.sh"), "--playlist", PLAYLIST, "--cache", CACHE,
@@ -186,6 +208,7 @@ def test_kiosk():
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
         kiosk_log.close()
+        release_display(holder)
         print("kiosk test: %.1f s; its output:" % (time.monotonic() - started))
         with open(os.path.join(OUT, "museum.out")) as f:
             print(f.read()[-3000:])
@@ -324,8 +347,56 @@ def test_cache():
     check(os.stat(vtp).st_mtime_ns == before, "the cached series is not written again")
 
 
-test_pure_functions()
-test_kiosk()
-if os.path.isdir(CACHE) and os.path.isfile(os.path.join(CACHE, "kiosk.json")):
-    test_cache()
+def test_watchdog():
+    """A hung player (SIGSTOP: alive, no frame) is killed by the supervisor's watchdog
+    (TF_MUSEUM_WATCHDOG = 10 s here) and restarted; playback resumes."""
+    os.makedirs(OUT, exist_ok=True)
+    shutil.rmtree(CACHE, ignore_errors=True)
+    if os.path.exists(LOG):
+        os.remove(LOG)
+    env = dict(os.environ, TWISTERFORGE_CLI=tftest.CLI, PVPYTHON=PVPYTHON,
+               TF_MUSEUM_WATCHDOG="10")
+    holder = hold_display()
+    out = open(os.path.join(OUT, "museum.out"), "w")
+    proc = subprocess.Popen(
+        ["bash", os.path.join(SCRIPTS, "museum.sh"), "--playlist", PLAYLIST, "--cache", CACHE,
+         "--log", LOG, "--size", "200x150", "--hold", "0"],
+        env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        playing = wait_for(lambda fr: fr[1:], 60, "the player to show 2 frames")
+        if not playing:
+            return
+        pid = playing[0]["pid"]
+        os.kill(pid, signal.SIGSTOP)
+        stopped_at = time.monotonic()
+        resumed = wait_for(lambda fr: [f for f in fr if f["pid"] != pid][1:], 90,
+                           "a player started after the hung one to show 2 frames")
+        rows = parse_log()
+        hung = [f["text"] for kind, f in rows if kind == "supervisor" and "hung" in f["text"]]
+        check(len(hung) == 1, "the supervisor found the player hung once: %s" % hung)
+        if resumed:
+            print("watchdog: the hung player was replaced; frames again %.1f s after SIGSTOP"
+                  % (time.monotonic() - stopped_at))
+        check(not alive(pid), "the hung player (pid %d) was killed" % pid)
+        r = subprocess.run(["bash", os.path.join(SCRIPTS, "museum.sh"), "--stop", "--cache",
+                            CACHE], env=env, capture_output=True, text=True, timeout=30)
+        check(r.returncode == 0, "museum.sh --stop: %s %s" % (r.stdout, r.stderr))
+        check(proc.wait(timeout=20) == 0, "the supervisor exits 0 when stopped")
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        out.close()
+        release_display(holder)
+        with open(os.path.join(OUT, "museum.out")) as f:
+            print(f.read()[-2000:])
+
+
+if len(sys.argv) > 1 and sys.argv[1] == "watchdog":
+    test_watchdog()
+else:
+    test_pure_functions()
+    test_kiosk()
+    if os.path.isdir(CACHE) and os.path.isfile(os.path.join(CACHE, "kiosk.json")):
+        test_cache()
 tftest.finish()
