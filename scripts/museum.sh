@@ -69,17 +69,26 @@ if [ $stop -eq 1 ]; then
   kill -TERM "$pid"
   # Stopped once its pid file is gone (its last act; a stopped supervisor may linger as a
   # zombie until its parent reaps it).
-  for _ in $(seq 100); do
+  for _ in $(seq 200); do
     if [ ! -e "$pidfile" ] || ! kill -0 "$pid" 2>/dev/null; then echo "museum: stopped"; exit 0; fi
     sleep 0.1
   done
-  echo "museum: the kiosk (pid $pid) did not stop in 10 s" >&2
+  echo "museum: the kiosk (pid $pid) did not stop in 20 s" >&2
   exit 1
 fi
 if [ -n "$(running)" ]; then
   echo "museum: a kiosk is already running on $cache (pid $(running)): scripts/museum.sh --stop" >&2
   exit 1
 fi
+
+# A player whose heartbeat (a file it touches every frame, and every second while it waits)
+# is older than this is hung, and killed (then restarted as after a crash). Only once it
+# began its first scene: its start (ParaView's loading, the window) is not timed.
+watchdog="${TF_MUSEUM_WATCHDOG:-120}"
+case "$watchdog" in
+  ''|*[!0-9]*|0) echo "museum: TF_MUSEUM_WATCHDOG must be whole seconds >= 1" >&2; exit 2 ;;
+esac
+heartbeat="$cache/kiosk-heartbeat"
 
 if [ -z "${DISPLAY:-}" ]; then
   echo "museum: no X display (DISPLAY is not set): start the kiosk in the screen's session" >&2
@@ -101,7 +110,7 @@ if [ -z "$pvpython" ]; then
 fi
 player="$TF_ROOT/scripts/museum_kiosk.py"
 
-# 1. Every scene computed once, into the cache (plain Python: no ParaView needed).
+# 1. Every scene computed once, into the cache (Debian's Python; no ParaView session).
 /usr/bin/python3 "$player" prepare --playlist "$playlist" --cache "$cache" --cli "$cli"
 
 # 2. The player, supervised.
@@ -124,15 +133,6 @@ trap on_signal INT TERM HUP
 trap 'rm -f "$pidfile"' EXIT
 echo $$ > "$pidfile"
 
-# A player whose heartbeat (a file it touches every frame, and every second while it waits)
-# is older than this is hung, and killed (then restarted as after a crash). Only once it
-# began its first scene: its start (ParaView's loading, the window) is not timed.
-watchdog="${TF_MUSEUM_WATCHDOG:-120}"
-case "$watchdog" in
-  ''|*[!0-9]*|0) echo "museum: TF_MUSEUM_WATCHDOG must be whole seconds >= 1" >&2; exit 2 ;;
-esac
-heartbeat="$cache/kiosk-heartbeat"
-
 delay=1
 while [ $stopping -eq 0 ]; do
   started=$SECONDS
@@ -146,14 +146,19 @@ while [ $stopping -eq 0 ]; do
     sleeper=$!
     wait "$sleeper" || true
     sleeper=""
-    if [ -f "$heartbeat" ]; then
-      age=$(( $(date +%s) - $(stat -c %Y "$heartbeat") ))
+    beat="$(stat -c %Y "$heartbeat" 2>/dev/null || true)"
+    if [ -n "$beat" ]; then
+      age=$(( $(date +%s) - beat ))
       if [ $age -gt "$watchdog" ] && kill -0 "$child" 2>/dev/null; then
         say "player hung (no heartbeat for $age s): killing it"
         kill -KILL "$child" 2>/dev/null || true
       fi
     fi
   done
+  if [ $stopping -ne 0 ]; then  # told to stop: SIGTERM was sent; a hung player gets SIGKILL
+    for _ in $(seq 50); do kill -0 "$child" 2>/dev/null || break; sleep 0.2; done
+    kill -KILL "$child" 2>/dev/null || true
+  fi
   wait "$child" || rc=$?
   # A signal interrupts wait (rc > 128) while the player may still run: wait for its end.
   while kill -0 "$child" 2>/dev/null; do rc=0; wait "$child" || rc=$?; done
