@@ -229,7 +229,14 @@ def run_kiosk(proc, env, scenes):
     victim = frames(parse_log())[-1]
     check(victim["pid"] == first_pid and alive(first_pid), "the player runs (pid %d)" % first_pid)
     os.kill(first_pid, signal.SIGKILL)
-    killed_at = victim
+    # What the player had begun when it died (kiosk-state.json: written as a scene begins,
+    # before its first frame): the scene of its last frame, or the next one when the kill
+    # came between the two.
+    with open(os.path.join(CACHE, "kiosk-state.json")) as f:
+        state = json.load(f)["entry"]
+    check(state in (victim["entry"], (victim["entry"] + 1) % 2),
+          "the state at the kill names the scene playing or the next (%d after %d)"
+          % (state, victim["entry"]))
     # 3. The supervisor starts another player, which plays again.
     resumed = wait_for(lambda fr: [f for f in fr if f["pid"] != first_pid][1:], 60,
                        "a restarted player to show 2 frames")
@@ -279,9 +286,9 @@ def run_kiosk(proc, env, scenes):
     check(order[:3] == [(0, 0), (0, 1), (1, 0)], "playlist order and wrap: %s" % order[:4])
     # The restarted player resumes the scene that was playing.
     restarted = [f for f in fr if f["pid"] == second_pid]
-    check(restarted[0]["entry"] == killed_at["entry"] and restarted[0]["k"] == 0,
+    check(restarted[0]["entry"] == state and restarted[0]["k"] == 0,
           "the restarted player resumes entry %d from its start (got entry %d, frame %d)"
-          % (killed_at["entry"], restarted[0]["entry"], restarted[0]["k"]))
+          % (state, restarted[0]["entry"], restarted[0]["k"]))
 
     # 5. The pace, per play of a scene (a pid, a pass, an entry).
     plays = {}
