@@ -16,6 +16,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Funnel/ProfilePresets.cpp
   Funnel/ProfileSpline.cpp
   Funnel/SegmentTree.cpp
+  Particles/ParticleDensity.cpp
   Particles/ParticleKernels.cpp
   Particles/Particles.cpp
   Terrain/PlanePatch.cpp

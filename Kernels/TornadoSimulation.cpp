@@ -343,6 +343,23 @@ void TornadoSimulation::reset() {
     resetBodies();
 }
 
+ParticleDomain TornadoSimulation::particleDomain() {
+  ParticleDomain domain = defaultParticleDomain(flow(), dynamics_.params().ground);
+  if (terrain_) {
+    // The terrain pass removes what goes under the ground, not the tangent plane; the
+    // domain's top makes room for the relief.
+    domain.groundTolerance = std::numeric_limits<double>::infinity();
+    domain.top += terrain_->zMax() - terrain_->zMin();
+  }
+  return domain;
+}
+
+DensityBox TornadoSimulation::densityBox() {
+  // With a terrain the particles may lie below the tangent plane by up to its relief.
+  const double below = terrain_ ? terrain_->zMax() - terrain_->zMin() : 0.0;
+  return densityBoxOfDomain(flow(), dynamics_.params().ground, particleDomain(), below);
+}
+
 void TornadoSimulation::setParticlePartition(const ParticlePartition &partition) {
   if (particles_)
     particles_->setPartition(partition);
@@ -451,15 +468,9 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
     const long inFrame = step_ % substeps_;
     const int spans = int(std::min<long>(particleSteps_, substeps_ - inFrame));
     if (particles_ && inFrame % particleSteps_ == 0 &&
-        (scene_.particles.perStep > 0 || particles_->count() > 0)) {
+        (particlesPerStep(scene_.particles) > 0 || particles_->count() > 0)) {
       const FlowField &f = flow();
-      ParticleDomain domain = defaultParticleDomain(f, dynamics_.params().ground);
-      if (terrain_) {
-        // The terrain pass removes what goes under the ground, not the tangent plane; the
-        // domain's top makes room for the relief.
-        domain.groundTolerance = std::numeric_limits<double>::infinity();
-        domain.top += terrain_->zMax() - terrain_->zMin();
-      }
+      const ParticleDomain domain = particleDomain();
       // Over a step of several core steps the snapshot is carried with the core's velocity
       // (theory.md §4); one core step: with the wind (the old stepping, bit for bit).
       const double *carry = nullptr;

@@ -44,6 +44,7 @@
 #include "Core/FilamentFrames.h"
 #include "Funnel/FlowField.h"
 #include "Funnel/FunnelFlow.h"
+#include "Particles/ParticleDensity.h"
 #include "Particles/Particles.h"
 #include "Funnel/ProfileKeyframes.h"
 #include "Scene/Scene.h"
@@ -152,6 +153,13 @@ public:
   /// profile at the current time). Throws tf::Error for a scene without funnel.
   const FlowField &flow();
   const ProfileKeyframes &profile() const { return profile_; }
+  /// The region the particles must stay in now (Particles.h; with a terrain its top raised by
+  /// the relief and no ground tolerance: the terrain pass removes what goes under it).
+  /// Throws tf::Error for a scene without funnel.
+  ParticleDomain particleDomain();
+  /// The box of the Density output (theory.md §4.5): the bounds of particleDomain(), its foot
+  /// lowered by the terrain's relief.
+  DensityBox densityBox();
   /// The particles (null for a scene without funnel).
   const ParticleSystem *particles() const { return particles_.get(); }
   ParticleSystem *particles() { return particles_.get(); }

@@ -30,10 +30,37 @@ std::size_t firstOwnedOffset(std::int64_t firstId, int piece, int pieces) {
   return std::size_t(((std::int64_t(piece) - firstId % pieces) % pieces + pieces) % pieces);
 }
 
-/// How many of the ids [firstId, firstId + m) that piece owns.
-std::size_t ownedCount(std::int64_t firstId, std::size_t m, int piece, int pieces) {
+/// Which of a step's seed indices i in [0, coreSteps · P) are seeded (Particles.h, rule 2): the
+/// first seeded[k] of each kind k in index order, the kind of i being i mod P < per_step dust.
+struct SeedLayout {
+  std::int64_t all = 0;                  // P
+  std::int64_t dust = 0;                 // per_step
+  std::size_t seeded[kParticleKinds] = {0, 0};
+  ParticleKind kindOf(std::size_t i) const {
+    return std::int64_t(i) % all < dust ? ParticleKind::Dust : ParticleKind::Condensation;
+  }
+  /// Whether index i is seeded: its rank within its kind is below that kind's seed count.
+  bool seeds(std::size_t i) const {
+    const std::int64_t block = std::int64_t(i) / all, r = std::int64_t(i) % all;
+    const bool dustKind = r < dust;
+    const std::int64_t rank = dustKind ? block * dust + r : block * (all - dust) + (r - dust);
+    return std::size_t(rank) < seeded[dustKind ? 0 : 1];
+  }
+  /// The indices the loop of rule 2 runs over: [0, end).
+  std::size_t end(int coreSteps) const { return std::size_t(all) * std::size_t(coreSteps); }
+};
+
+/// How many of a step's seeds (SeedLayout) piece `piece` of `pieces` owns.
+std::size_t ownedCount(std::int64_t firstId, const SeedLayout &layout, int coreSteps, int piece,
+                       int pieces) {
+  const std::size_t end = layout.end(coreSteps), stride = std::size_t(pieces);
   const std::size_t i0 = firstOwnedOffset(firstId, piece, pieces);
-  return i0 < m ? (m - 1 - i0) / std::size_t(pieces) + 1 : 0;
+  if (layout.seeded[0] + layout.seeded[1] == end) // every index seeded: the closed form
+    return i0 < end ? (end - 1 - i0) / stride + 1 : 0;
+  std::size_t n = 0;
+  for (std::size_t i = i0; i < end; i += stride)
+    n += layout.seeds(i) ? 1 : 0;
+  return n;
 }
 
 bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
@@ -89,7 +116,9 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
   if (!kernels.advect || !kernels.evaluate)
     throw Error("particles: no advection kernels given");
   execution_.executor = selectParticleExecutor(settings.device);
-  capacity_ = std::size_t(settings.max);
+  kindCap_[0] = std::size_t(std::max(settings.max, 0));
+  kindCap_[1] = std::size_t(std::max(settings.condensationMax, 0));
+  capacity_ = kindCap_[0] + kindCap_[1];
   reserved_ = capacity_;
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
     v->reserve(capacity_);
@@ -147,21 +176,25 @@ void ParticleSystem::reserveStorage(std::size_t n) {
 }
 
 template <class Keep>
-std::size_t ParticleSystem::dropForCap(std::size_t survivors, std::size_t m, const Keep &keep) {
+std::size_t ParticleSystem::dropForCap(int kind, std::size_t survivors, std::size_t m,
+                                       std::int64_t step, const Keep &keep) {
+  const std::size_t kindCap = kindCap_[kind];
   if (partition_.pieces == 1)
-    return survivors + m > capacity_ ? survivors + m - capacity_ : 0;
-  // The cap over all pieces. Below it (the bound says so) no piece needs to ask the others.
-  const std::int64_t cap = std::int64_t(capacity_), mAll = std::int64_t(m);
+    return survivors + m > kindCap ? survivors + m - kindCap : 0;
+  // The kind's cap over all pieces. Below it (the bound says so) no piece needs to ask the
+  // others.
+  const std::int64_t cap = std::int64_t(kindCap), mAll = std::int64_t(m);
+  std::int64_t &bound = globalBound_[kind];
   if (mAll == 0)
     return 0; // nothing seeded: the global count cannot grow past the cap
-  if (globalBound_ + mAll <= cap) {
-    globalBound_ += mAll;
+  if (bound + mAll <= cap) {
+    bound += mAll;
     return 0;
   }
   std::int64_t all = std::int64_t(survivors);
   partition_.sum(&all, 1);
   const std::int64_t drop = all + mAll > cap ? all + mAll - cap : 0;
-  globalBound_ = all + mAll - drop;
+  bound = all + mAll - drop;
   if (drop == 0)
     return 0;
   // The `drop` smallest ids of the union: the smallest T with #{survivor ids < T} = drop
@@ -175,8 +208,8 @@ std::size_t ParticleSystem::dropForCap(std::size_t survivors, std::size_t m, con
     return std::int64_t(std::lower_bound(oldestIds_.begin(), oldestIds_.end(), t) -
                         oldestIds_.begin());
   };
-  // Invariant: #{ids < lo} < drop <= #{ids < hi}; every id is below the next step's first.
-  std::int64_t lo = 0, hi = (lastStep_ + 1) * std::int64_t(settings_.perStep);
+  // Invariant: #{ids < lo} < drop <= #{ids < hi}; every id is below this step's first.
+  std::int64_t lo = 0, hi = step * particlesPerStep(settings_);
   std::int64_t thresholds[kSearchWays], counts[kSearchWays];
   while (hi - lo > 1) {
     for (int k = 0; k < kSearchWays; ++k) {
@@ -214,7 +247,7 @@ void ParticleSystem::reset() {
   motion_.reset();
   stats_ = ParticleStepStats();
   lastStep_ = -1;
-  globalBound_ = 0;
+  globalBound_[0] = globalBound_[1] = 0;
 }
 
 ParticleState ParticleSystem::saveState() const {
@@ -247,9 +280,17 @@ void ParticleSystem::restoreState(const ParticleState &state) {
   motion_.reset();
   lastStep_ = state.lastStep;
   stats_ = ParticleStepStats();
-  globalBound_ = std::int64_t(capacity_); // unknown: the next step asks the other pieces
+  for (int k = 0; k < kParticleKinds; ++k) // unknown: the next step asks the other pieces
+    globalBound_[k] = std::int64_t(kindCap_[k]);
   if (device_.resident() && n > 0)
     device_.push(0, n);
+}
+
+std::size_t ParticleSystem::count(ParticleKind kind) const {
+  std::size_t n = 0;
+  for (std::int64_t id : id_)
+    n += particleKindOfId(id, settings_) == kind ? 1 : 0;
+  return n;
 }
 
 std::size_t ParticleSystem::stateBytes() const {
@@ -288,8 +329,14 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     throw Error("particles: the ground plane's normal must be a unit vector");
   if (flow.nVertices < 2 || !flow.core || !flow.arcLength)
     throw Error("particles: the flow snapshot has no core (needs >= 2 vertices)");
-  const std::size_t m = std::min(std::size_t(settings_.perStep) * std::size_t(coreSteps),
-                                 capacity_); // new particles this step (all pieces)
+  // New particles this step (all pieces), per kind: at most the kind's cap.
+  SeedLayout layout;
+  layout.all = particlesPerStep(settings_);
+  layout.dust = settings_.perStep;
+  layout.seeded[0] = std::min(std::size_t(settings_.perStep) * std::size_t(coreSteps), kindCap_[0]);
+  layout.seeded[1] = std::min(std::size_t(settings_.condensationPerStep) * std::size_t(coreSteps),
+                              kindCap_[1]);
+  const std::size_t m = layout.seeded[0] + layout.seeded[1];
   if (m > 0 && (flow.nProfile < 1 || !flow.profileRadius || !flow.profileSlope))
     throw Error("particles: the flow snapshot has no profile to seed in");
   stats_ = ParticleStepStats();
@@ -298,13 +345,14 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   // knows how many of the oldest survivors to drop; pass b compacts.
   const Vec3 g0 = groundPointOfCore(flow, ground);
   const Vec3 normal = ground.normal;
-  const double ageLimit = settings_.lifetime + kAgeTolerance * dt;
+  const double ageLimit[kParticleKinds] = {settings_.lifetime + kAgeTolerance * dt,
+                                           settings_.condensationLifetime + kAgeTolerance * dt};
   const double radius2 = domain.radius * domain.radius;
   const double below = -domain.groundTolerance;
   const std::size_t n0 = count();
   enum Fate { Keep, Expired, Outside, NonFinite };
   auto fate = [&](std::size_t i) {
-    if (age_[i] + dt > ageLimit)
+    if (age_[i] + dt > ageLimit[int(kind(i))])
       return Expired;
     const Vec3 d(x_[i] - g0.x, y_[i] - g0.y, z_[i] - g0.z);
     const double h = glm::dot(d, normal);
@@ -316,15 +364,18 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   };
   // Pass a: integer counts only, so the thread count cannot change the result.
   const std::int64_t count0 = std::int64_t(n0);
-  std::size_t survivors = 0, expired = 0, outside = 0, nonFinite = 0, firstRemoved = n0;
+  std::size_t survivors = 0, dustSurvivors = 0, expired = 0, outside = 0, nonFinite = 0,
+              firstRemoved = n0;
   const int threads = particleThreadCount(execution_);
   const bool hinted = terrain_ == nullptr; // the persistent hints (setTerrain)
 #pragma omp parallel for schedule(static) num_threads(threads) if (count0 > 4096)            \
-    reduction(+ : survivors, expired, outside, nonFinite) reduction(min : firstRemoved)
+    reduction(+ : survivors, dustSurvivors, expired, outside, nonFinite)                      \
+    reduction(min : firstRemoved)
   for (std::int64_t i = 0; i < count0; ++i) {
     switch (fate(std::size_t(i))) {
     case Keep:
       ++survivors;
+      dustSurvivors += kind(std::size_t(i)) == ParticleKind::Dust ? 1 : 0;
       continue;
     case Expired:
       ++expired;
@@ -341,20 +392,27 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   stats_.expired = expired;
   stats_.leftDomain = outside + nonFinite;
   stats_.nonFinite = nonFinite;
-  const std::size_t drop =
-      dropForCap(survivors, m, [&](std::size_t i) { return fate(i) == Keep; });
+  // 1c per kind, dust then condensation (every piece makes the same calls in this order).
+  std::size_t dropOf[kParticleKinds];
+  for (int k = 0; k < kParticleKinds; ++k)
+    dropOf[k] = dropForCap(k, k == 0 ? dustSurvivors : survivors - dustSurvivors,
+                           layout.seeded[k], step, [&](std::size_t i) {
+                             return int(kind(i)) == k && fate(i) == Keep;
+                           });
+  const std::size_t drop = dropOf[0] + dropOf[1];
   lastStep_ = step;
   stats_.dropped = drop;
   // Pass b: stable compaction, from the first particle that goes (nothing moves before it).
   std::size_t kept = n0;
   const std::size_t firstMoved = drop > 0 ? 0 : firstRemoved;
   if (firstMoved < n0) {
-    std::size_t w = firstMoved, skip = drop;
+    std::size_t w = firstMoved, skip[kParticleKinds] = {dropOf[0], dropOf[1]};
     for (std::size_t i = w; i < n0; ++i) {
       if (fate(i) != Keep)
         continue;
-      if (skip > 0) {
-        --skip;
+      std::size_t &skipKind = skip[int(kind(i))];
+      if (skipKind > 0) {
+        --skipKind;
         continue;
       }
       if (w != i)
@@ -366,8 +424,8 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
 
   // 2. Seeding at the back (no reallocation: n ≤ capacity, reserved up front), of the new
   // particles this piece owns.
-  const std::size_t mOwned = ownedCount(step * std::int64_t(settings_.perStep), m,
-                                        partition_.piece, partition_.pieces);
+  const std::size_t mOwned = ownedCount(step * layout.all, layout, coreSteps, partition_.piece,
+                                        partition_.pieces);
   const std::size_t n = kept + mOwned;
   // A piece whose particles outgrow its share (partitioned runs, uneven losses): half as much
   // again, up to the cap (n never exceeds it), and the whole device copy pushed again.
@@ -375,7 +433,7 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   if (grown)
     reserveStorage(std::min(capacity_, std::max(n, reserved_ + reserved_ / 2)));
   resizeState(kept, n);
-  seed(flow, step, ground, kept, m);
+  seed(flow, step, ground, kept, coreSteps, layout.seeded);
   stats_.seeded = mOwned;
 
   // 3. Advection of all, then ageing.
@@ -488,42 +546,34 @@ void ParticleSystem::collideAndCompact(int threads) {
 }
 
 void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
-                          std::size_t begin, std::size_t m) {
-  const double k = settings_.emitRadiusFactor;
+                          std::size_t begin, int coreSteps,
+                          const std::size_t seeded[kParticleKinds]) {
+  SeedLayout layout;
+  layout.all = particlesPerStep(settings_);
+  layout.dust = settings_.perStep;
+  layout.seeded[0] = seeded[0];
+  layout.seeded[1] = seeded[1];
   const std::uint64_t seed = settings_.seed;
   const std::uint64_t key = std::uint64_t(step);
-  const std::int64_t firstId = step * std::int64_t(settings_.perStep);
-  // The global indices i of this step's new particles that this piece owns, i0, i0 + P, ...
-  // (all of them, in order, for one piece); w is where particle i goes.
+  const std::int64_t firstId = step * layout.all;
+  // The global indices i of this step's seeds that this piece owns, i0, i0 + P, ... (all of
+  // them, in order, for one piece); w is where particle i goes.
   const std::size_t i0 = firstOwnedOffset(firstId, partition_.piece, partition_.pieces);
   const std::size_t stride = std::size_t(partition_.pieces);
-  if (settings_.emit == EmitMode::Base) {
-    const Vec3 g0 = groundPointOfCore(flow, ground);
-    Vec3 e1, e2;
-    orthonormalBasis(ground.normal, e1, e2);
-    const double radius = k * profileRadiusAt(flow, 0.0);
-    for (std::size_t i = i0, w = begin; i < m; i += stride, ++w) {
-      double u[2];
-      counterUniform2(seed, key, std::uint32_t(i), 0, u);
-      const double rho = radius * std::sqrt(u[0]);
-      const double theta = 2.0 * kPi * u[1];
-      Vec3 p = g0 + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
-      double zs = 0.0, ns[3];
-      if (terrain_ && terrainHeightAt(*terrain_, p.x, p.y, zs, ns))
-        p.z = zs; // on the terrain's surface (a seed off the TIN is removed by pass 4)
-      x_[w] = p.x;
-      y_[w] = p.y;
-      z_[w] = p.z;
-      age_[w] = 0.0;
-      id_[w] = firstId + std::int64_t(i);
-    }
-    return;
-  }
+  const std::size_t end = layout.end(coreSteps);
+  const bool all = layout.seeded[0] + layout.seeded[1] == end;
+  // "base": the disk on the ground around the core's ground point.
+  const Vec3 g0 = groundPointOfCore(flow, ground);
+  Vec3 g1, g2;
+  orthonormalBasis(ground.normal, g1, g2);
+  const double baseRadius = layout.seeded[0] + layout.seeded[1] > 0
+                                ? settings_.emitRadiusFactor * profileRadiusAt(flow, 0.0)
+                                : 0.0;
   // "core": a random arc length, then the disk perpendicular to the core there.
   const int nv = flow.nVertices;
   const double *arc = flow.arcLength;
   const double length = arc[nv - 1];
-  for (std::size_t i = i0, w = begin; i < m; i += stride, ++w) {
+  auto inTube = [&](std::size_t i, double k) {
     double u01[2], u23[2]; // u₀, u₁ (stream 0) and u₂ (stream 1)
     counterUniform2(seed, key, std::uint32_t(i), 0, u01);
     counterUniform2(seed, key, std::uint32_t(i), 1, u23);
@@ -545,13 +595,36 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     orthonormalBasis(tangent, e1, e2);
     const double rho = k * profileRadiusAt(flow, s) * std::sqrt(u01[1]);
     const double theta = 2.0 * kPi * u23[0];
-    const Vec3 p =
-        Vec3(c[0], c[1], c[2]) + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+    return Vec3(c[0], c[1], c[2]) + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+  };
+  auto onGround = [&](std::size_t i) {
+    double u[2];
+    counterUniform2(seed, key, std::uint32_t(i), 0, u);
+    const double rho = baseRadius * std::sqrt(u[0]);
+    const double theta = 2.0 * kPi * u[1];
+    Vec3 p = g0 + (rho * std::cos(theta)) * g1 + (rho * std::sin(theta)) * g2;
+    double zs = 0.0, ns[3];
+    if (terrain_ && terrainHeightAt(*terrain_, p.x, p.y, zs, ns))
+      p.z = zs; // on the terrain's surface (a seed off the TIN is removed by pass 4)
+    return p;
+  };
+  std::size_t w = begin;
+  for (std::size_t i = i0; i < end; i += stride) {
+    if (!all && !layout.seeds(i))
+      continue;
+    Vec3 p;
+    if (layout.kindOf(i) == ParticleKind::Condensation)
+      p = inTube(i, 1.0); // the visible funnel: inside r < f(s) (theory.md §4.5)
+    else if (settings_.emit == EmitMode::Base)
+      p = onGround(i);
+    else
+      p = inTube(i, settings_.emitRadiusFactor);
     x_[w] = p.x;
     y_[w] = p.y;
     z_[w] = p.z;
     age_[w] = 0.0;
     id_[w] = firstId + std::int64_t(i);
+    ++w;
   }
 }
 
@@ -567,6 +640,9 @@ void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) co
     std::copy(id_.begin(), id_.end(), out.id);
   if (out.age)
     std::copy(age_.begin(), age_.end(), out.age);
+  if (out.kind)
+    for (std::size_t i = 0; i < n; ++i)
+      out.kind[i] = std::uint8_t(kind(i));
   ParticleFlowOutput fo;
   fo.velocity = out.velocity;
   fo.speed = out.speed;

@@ -4,7 +4,10 @@
 //
 //   x, y, z   double    position (m)
 //   age       double    time since emission (s)
-//   id        int64     ParticleId = step · per_step + i, i the index within its step
+//   id        int64     ParticleId = step · P + i, i the index within its step, P = per_step +
+//                       condensation_per_step; the particle's kind is a function of it
+//                       (ParticleSettings.h particleKindOfId: i mod P < per_step is dust),
+//                       so the kinds take no state of their own
 //   hint      int32 + float  the persistent hint (FlowField.h ParticleHint): the nearest core
 //                       segment of the particle's last RK2 midpoint (−1: none yet) and a
 //                       lower bound on its distance to the segments outside that segment's
@@ -24,7 +27,8 @@
 // One call of step(flow, n, dt, ground, domain) does, in this order:
 //
 //  1. Remove (a counting pass over host threads, then one stable compaction pass, so emission
-//     order is kept):
+//     order is kept); lifetime and cap are those of the particle's kind ("lifetime", "max" for
+//     dust, "condensation_lifetime", "condensation_max" for condensation):
 //     a. expired: age + dt > lifetime (+ dt/1000 for round-off), i.e. the particle would pass
 //        its lifetime during this step. A particle therefore lives J = max(1, ⌊lifetime/dt +
 //        10⁻³⌋) steps and never shows an age above the lifetime (+ dt/1000; unless
@@ -33,11 +37,15 @@
 //        domain.top above it, or farther than domain.radius from the core's ground point
 //        measured parallel to the ground (a cylinder standing on the ground around the base);
 //        a non-finite position counts as out of the domain (and in stats().nonFinite);
-//     c. make room: when survivors + new would exceed the cap, the oldest survivors go first
-//        (the front of the arrays).
-//  2. Seed m = min(per_step, max) particles at the back, with age 0 and
-//     id = n · per_step + i (i = 0..m−1), from the counter-based generator keyed by
-//     (seed, n, i, stream) (CounterRandom.h), so the seeds depend on nothing but those:
+//     c. make room: when a kind's survivors + new would exceed its cap, its oldest survivors
+//        go first (the front of the arrays).
+//  2. Seed the step's P indices i = 0..P−1 (per_step dust, then condensation_per_step
+//     condensation), the first min(count, cap) of each kind, at the back, with age 0 and
+//     id = n · P + i, from the counter-based generator keyed by
+//     (seed, n, i, stream) (CounterRandom.h), so the seeds depend on nothing but those.
+//     A dust particle is seeded as "emit" says; a condensation particle as "core" with k = 1,
+//     i.e. inside the funnel r < f(s) around a uniformly random arc length s of the whole core
+//     (from the cloud base down to the ground):
 //     "base": uniform in the disk of radius k · f(0) around the core's ground point (the
 //             foot of the base vertex on the ground plane), in the ground plane:
 //             ρ = k f(0) √u₀, θ = 2π u₁;
@@ -69,8 +77,9 @@
 // advects and removes them, and nothing else. Every rule above stays global: seeding draws
 // particle i of step n from (seed, n, i) whichever piece owns it, and the cap (1c) counts the
 // particles of all pieces, through the partition's `sum` (a global sum, the filter's MPI
-// AllReduce; the engine knows nothing of MPI): when the pieces' survivors plus the new ones
-// exceed the cap, the D oldest survivors of the union go, i.e. the D smallest ParticleIds,
+// AllReduce; the engine knows nothing of MPI): when the pieces' survivors of a kind plus its
+// new ones exceed its cap, the D oldest survivors of that kind in the union go, i.e. its D
+// smallest ParticleIds (dust first, then condensation),
 // found by a k-ary search on the id with one `sum` of kSearchWays counts per round (the
 // particles are in id order on every piece). So the union of the pieces is, particle for
 // particle, the serial system. The sum is called only while the cap can bind (an upper bound
@@ -127,6 +136,7 @@ struct ParticleOutput {
   double *age = nullptr;            ///< "Age" (s)
   double *r = nullptr;              ///< "RadialDistance", distance to the core's local axis (m)
   double *z = nullptr;              ///< "ArcLength", arc length along the core (m)
+  std::uint8_t *kind = nullptr;     ///< "Kind" (ParticleKind: 0 dust, 1 condensation)
 };
 
 /// What the last step did.
@@ -229,8 +239,14 @@ public:
   void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
 
   std::size_t count() const { return x_.size(); }
-  /// The cap: the most particles there can be (over all pieces).
+  /// The cap: the most particles there can be (over all pieces), the sum of the kinds' caps.
   std::size_t capacity() const { return capacity_; }
+  /// The cap of one kind (over all pieces).
+  std::size_t capacity(ParticleKind kind) const { return kindCap_[int(kind)]; }
+  /// The kind of particle i (of its id: ParticleSettings.h particleKindOfId).
+  ParticleKind kind(std::size_t i) const { return particleKindOfId(id_[i], settings_); }
+  /// How many of this system's particles are of `kind`.
+  std::size_t count(ParticleKind kind) const;
   /// The particles this system has storage for: the cap, or a piece's share of it
   /// (pieceReserve; more after it grew).
   std::size_t reserved() const { return reserved_; }
@@ -265,17 +281,21 @@ private:
   void resizeState(std::size_t kept, std::size_t n);
   /// Storage for `n` particles (the state kept; a new device copy, its contents to push).
   void reserveStorage(std::size_t n);
+  /// Rule 2: the step's seeds this piece owns from slot `begin` on; `seeded` the seeds of
+  /// each kind (all pieces).
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
-            std::size_t begin, std::size_t m);
+            std::size_t begin, int coreSteps, const std::size_t seeded[kParticleKinds]);
   /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of
   /// the whole run (rule 1c, over all pieces); `keep(i)` says whether particle i survives.
   template <class Keep>
-  std::size_t dropForCap(std::size_t survivors, std::size_t m, const Keep &keep);
+  std::size_t dropForCap(int kind, std::size_t survivors, std::size_t m, std::int64_t step,
+                         const Keep &keep);
 
   ParticleSettings settings_;
   ParticleFlowKernels kernels_;
   ParticleExecution execution_;
   std::size_t capacity_ = 0;
+  std::size_t kindCap_[kParticleKinds] = {0, 0}; // the caps of the kinds (capacity_ their sum)
   std::size_t reserved_ = 0; // storage, in particles (capacity_, or a piece's share)
   std::vector<double> x_, y_, z_, age_;
   std::vector<std::int64_t> id_;
@@ -292,7 +312,7 @@ private:
                 const double *coreVelocity);
   std::int64_t lastSubsteps_ = 0;
   ParticlePartition partition_;
-  std::int64_t globalBound_ = 0;       // >= the particles of all pieces (partitioned runs)
+  std::int64_t globalBound_[kParticleKinds] = {0, 0}; // >= a kind's particles, all pieces
   std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to reserved_
 };
 

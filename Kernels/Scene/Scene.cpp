@@ -19,6 +19,7 @@
 #include "Error.h"
 #include "Format.h"
 #include "Funnel/ProfileSpline.h"
+#include "Particles/ParticleDensity.h"
 
 #include <nlohmann/json.hpp>
 
@@ -341,15 +342,24 @@ void validateParticleRules(const ParticleSettings &p, TerrainType terrain) {
   if (particleMemoryBytes(p, terrain) > kParticleMemoryCap) {
     std::ostringstream msg;
     msg.precision(3);
-    msg << quoted("particles.max") << " = " << p.max << " needs about "
-        << double(p.max) * bytesPerParticle / (1024.0 * 1024 * 1024) << " GiB ("
+    msg << quoted("particles.max") << " = " << p.max << " (with condensation_max = "
+        << p.condensationMax << ") needs about "
+        << (double(p.max) + double(p.condensationMax)) * bytesPerParticle / (1024.0 * 1024 * 1024)
+        << " GiB ("
         << bytesPerParticle << " bytes a particle: " << stateBytes << " of state"
         << (terrain == TerrainType::Heightfield ? " with a heightfield terrain" : "") << ", "
         << kParticleOutputBytes << " of output arrays), above the memory cap of 8 GiB: allowed "
            "range [0, "
-        << std::int64_t(kParticleMemoryCap / bytesPerParticle) << "]";
+        << std::int64_t(kParticleMemoryCap / bytesPerParticle) << "] for the two together";
     fail(msg.str(), "particles.max", std::to_string(p.max));
   }
+  // The density grid needs its two empty layers on each side and a point between (theory.md
+  // §4.5): 0 (none) or at least kMinDensityResolution points an axis.
+  if (p.densityResolution != 0 && p.densityResolution < kMinDensityResolution)
+    fail("\"particles.density_resolution\" = " + std::to_string(p.densityResolution) +
+             " must be 0 (no Density output) or in [" + std::to_string(kMinDensityResolution) +
+             ", 512]",
+         "particles.density_resolution", std::to_string(p.densityResolution));
 }
 
 void validateTerrainRules(const TerrainSettings &t) {
@@ -839,7 +849,8 @@ StabilityLimit stabilityLimit(const Scene &scene) {
 double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrain) {
   const double state = terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
                                                            : kParticleStateBytes;
-  return double(std::max(particles.max, 0)) * (state + kParticleOutputBytes);
+  return (double(std::max(particles.max, 0)) + double(std::max(particles.condensationMax, 0))) *
+         (state + kParticleOutputBytes);
 }
 
 // The defaults of every key are the members' initializers (the settings structs), but for the
@@ -886,10 +897,13 @@ void validateScene(const Scene &scene) {
          "core.smoothing", formatNumber(scene.core.smoothing));
   // The particle ids of the last step of the run: step · per_step + i < 2^53.
   const double steps = double(scene.time.frames) * std::round(scene.time.frameInterval / scene.time.dt);
-  if (steps * double(scene.particles.perStep) > kMaxParticleId)
-    fail("\"particles.per_step\" = " + std::to_string(scene.particles.perStep) + " over " +
+  if (steps * double(particlesPerStep(scene.particles)) > kMaxParticleId)
+    fail("\"particles.per_step\" = " + std::to_string(scene.particles.perStep) +
+             " (and condensation_per_step = " +
+             std::to_string(scene.particles.condensationPerStep) + ") over " +
          formatNumber(steps) + " substeps (time.frames x time.frame_interval / time.dt) gives " +
-             "particle ids above 2^53: per_step x substeps must be in [0, 2^53]",
+             "particle ids above 2^53: (per_step + condensation_per_step) x substeps must be in "
+             "[0, 2^53]",
          "particles.per_step", std::to_string(scene.particles.perStep));
 }
 

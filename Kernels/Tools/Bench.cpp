@@ -47,6 +47,9 @@
 // in both: error_particles). Two modes, one line each: "adaptive", the scene's particle steps
 // sized by need (particles.step_interval, particles.max_turn; --step-interval, --max-turn),
 // and "fixed", the old stepping (one RK2 step of each 1 ms core step); --fixed-steps: only it.
+// density_ms: the median time, after each timed frame, of splatting the particles onto the
+// Density output's grid (particles.density_resolution points an axis, density_resolution=;
+// theory.md §4.5), not included in frame_ms (the VTK source does it once per frame shown).
 #include "Tools/Bench.h"
 
 #include "Tools/Flags.h"
@@ -219,6 +222,7 @@ tf::Scene framesScene(const BenchOptions &o, const std::string &mode, long cap, 
   tf::ParticleSettings &ps = scene.particles;
   ps.device = o.device == "gpu" ? tf::DeviceMode::Gpu : tf::DeviceMode::Cpu;
   ps.max = int(std::min<long>(cap, 100000000));
+  ps.condensationMax = ps.max; // the seeds are of both kinds (by their ids)
   if (mode == "adaptive") {
     if (o.stepInterval > 0.0)
       ps.stepInterval = o.stepInterval;
@@ -238,6 +242,8 @@ tf::ParticleState tubeSeeds(tf::TornadoSimulation &sim, long n) {
   tf::ParticleSettings ps = sim.scene().particles;
   ps.perStep = int(n);
   ps.max = int(n);
+  ps.condensationPerStep = 0;
+  ps.condensationMax = 0;
   ps.lifetime = 1e9;
   ps.emit = tf::EmitMode::Core;
   ps.emitRadiusFactor = 1.0;
@@ -283,6 +289,7 @@ struct EndPoints {
 /// The seeds' end points after 1 s of simulated time in `scene` (its emission off).
 EndPoints endPointsAfterOneSecond(tf::Scene scene, const tf::ParticleState &seeds) {
   scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
   const int frames = int(std::lround(1.0 / scene.time.frameInterval));
   scene.time.frames = std::max(scene.time.frames, frames + 1);
   tf::TornadoSimulation sim(scene);
@@ -325,7 +332,7 @@ int runFrameBench(const BenchOptions &o) {
   const tf::Scene base = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
   const long substeps = std::max(1L, std::lround(base.time.frameInterval / base.time.dt));
   const long cap =
-      o.particles + long(base.particles.perStep) * substeps * long(o.frames + 2) + 16;
+      o.particles + long(tf::particlesPerStep(base.particles)) * substeps * long(o.frames + 2) + 16;
   std::vector<std::string> modes;
   if (!o.fixedOnly)
     modes.push_back("adaptive");
@@ -346,8 +353,16 @@ int runFrameBench(const BenchOptions &o) {
     tf::TornadoSimulation sim(scene);
     sim.particles()->restoreState(seeds);
     sim.advanceTo(1); // untimed: the hints and the caches warm up
-    std::vector<double> frameSeconds, cpuSeconds;
+    std::vector<double> frameSeconds, cpuSeconds, densitySeconds;
     double substepsMean = 0.0;
+    // The Density output's splatting after each frame (theory.md §4.5), timed apart.
+    const int resolution = scene.particles.densityResolution;
+    tf::DensitySplatter splatter;
+    std::vector<float> density[tf::kParticleKinds];
+    if (resolution > 0)
+      for (std::vector<float> &d : density)
+        d.resize(std::size_t(resolution) * resolution * resolution);
+    float *const densityOut[tf::kParticleKinds] = {density[0].data(), density[1].data()};
     for (int f = 2; f < o.frames + 2; ++f) {
       const double c0 = processCpuSeconds();
       const Clock::time_point t0 = Clock::now();
@@ -359,6 +374,14 @@ int runFrameBench(const BenchOptions &o) {
       const tf::ParticleSystem &p = *sim.particles();
       if (p.count() > 0)
         substepsMean = double(p.lastSubsteps()) / double(p.count());
+      if (resolution > 0) {
+        tf::DensityGrid grid;
+        const tf::DensityBox box = sim.densityBox();
+        const Clock::time_point d0 = Clock::now();
+        splatter.splat(p, box, resolution, tf::particleThreadCount(p.execution()), nullptr,
+                       densityOut, grid);
+        densitySeconds.push_back(seconds(d0, Clock::now()));
+      }
     }
     double p95 = 0.0, most = 0.0;
     std::size_t compared = 0;
@@ -383,7 +406,9 @@ int runFrameBench(const BenchOptions &o) {
          << " realtime_factor=" << scene.time.frameInterval / (1e-3 * frameMs)
          << " cpu_ms_per_frame=" << 1e3 * median(cpuSeconds)
          << " particle_error_p95_m=" << p95 << " particle_error_max_m=" << most
-         << " error_particles=" << compared << " reference_step_s=" << 6.25e-5;
+         << " error_particles=" << compared << " reference_step_s=" << 6.25e-5
+         << " density_resolution=" << resolution << " density_ms="
+         << (densitySeconds.empty() ? 0.0 : 1e3 * median(densitySeconds));
     std::cout << line.str() << std::endl;
   }
   return 0;

@@ -15,6 +15,8 @@ twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestAdvanceControl TestAdvanceControl.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
+# The particles' density grid (theory.md §4.5): splatting weights, conservation, determinism.
+twisterforge_add_engine_test(TestDensity Particles/TestDensity.cpp)
 # The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
 twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)

@@ -341,6 +341,7 @@ Scene blowUpScene() {
   s.core.circulation = 1e5;
   s.core.top = TopMode::Free;
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
   return s;
 }
 

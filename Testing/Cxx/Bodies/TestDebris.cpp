@@ -364,6 +364,7 @@ TEST(Debris, CloudAtTheBaseOfTheTornado) {
   scene.core.circulation = 20000.0;
   scene.core.selfAdvection = false;
   scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
   scene.funnel.swirl = SwirlMode::Local;
   scene.time.frames = 11;
   scene.debris.count = 300;

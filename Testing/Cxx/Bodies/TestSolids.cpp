@@ -289,6 +289,7 @@ Scene houseScene(double circulation) {
   scene.funnel.swirl = SwirlMode::Local;
   scene.funnel.keyframes = {ProfileKeyframe{0.0, {{0.0, 20.0}, {600.0, 100.0}}}};
   scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
   scene.time.frameInterval = 0.1;
   scene.time.frames = 21;
   scene.solids.source = SolidsSource::House;

@@ -214,6 +214,7 @@ double polylineDistance(const std::vector<Vec3> &a, const std::vector<Vec3> &b) 
 std::vector<Vec3> defaultCoreAfter(double dt, double seconds) {
   Scene s = defaultScene();
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
   s.time.dt = dt;
   TornadoSimulation sim(s);
   EXPECT_TRUE(sim.advanceTo(int(std::lround(seconds / s.time.frameInterval))));

@@ -557,6 +557,7 @@ TEST(FreeTop, SceneWithAFreeTopMovesItByItsSelfInduction) {
   s.core.top = TopMode::Free;
   s.core.wind = Vec3(0.0);
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
   s.time.frameInterval = s.time.dt;
   TornadoSimulation sim(s);
   ASSERT_TRUE(sim.core().baseAnchored);
@@ -672,6 +673,7 @@ TEST(FilamentFrames, SimulationFramesDoNotJumpAndScrubBitForBit) {
   // frame (from a checkpoint or from t = 0) gives the frames of a fresh run bit for bit.
   Scene s = defaultScene();
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
   TornadoSimulation sim(s);
   sim.setCheckpointPolicy(10, std::size_t(64) << 20);
   FilamentGeometry previous = sim.coreGeometry();

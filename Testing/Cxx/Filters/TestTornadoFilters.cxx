@@ -394,7 +394,7 @@ TEST(TornadoFilters, DebrisAndSolidsPorts) {
   source->SetSceneInteger("debris.count", 50);
   source->SetSceneInteger("solids.source", 1);
   source->SetSceneVector("solids.position", 50.0, 0.0, 0.0);
-  ASSERT_EQ(source->GetNumberOfOutputPorts(), 8);
+  ASSERT_EQ(source->GetNumberOfOutputPorts(), 9);
   source->UpdateTimeStep(1 * source->GetSceneNumber("time.frame_interval"));
   vtkPolyData *debris = vtkPolyData::SafeDownCast(source->GetOutputDataObject(6));
   ASSERT_NE(debris, nullptr);

@@ -150,6 +150,8 @@ ParticleSettings settings(int perStep, int max, double lifetime, EmitMode emit =
   ParticleSettings s;
   s.perStep = perStep;
   s.max = max;
+  s.condensationPerStep = 0; // dust only (the kinds have tests of their own)
+  s.condensationMax = 0;
   s.lifetime = lifetime;
   s.seed = 7;
   s.emit = emit;
@@ -210,7 +212,11 @@ Dump dump(const ParticleSystem &ps, const FlowField &flow) {
 /// Steps a system with the swirl-updraft flow through removals of every kind.
 Dump runSwirl(const ParticleExecution &exec) {
   TestFlow flow = verticalFlow(2000.0, 40.0);
-  ParticleSystem ps(settings(300, 5000, 0.5), makeParticleFlowKernels<SwirlUpdraftFlow>());
+  ParticleSettings s = settings(300, 5000, 0.5);
+  s.condensationPerStep = 200; // and condensation, with a cap and a lifetime of its own
+  s.condensationMax = 3000;
+  s.condensationLifetime = 0.3;
+  ParticleSystem ps(s, makeParticleFlowKernels<SwirlUpdraftFlow>());
   ps.setExecution(exec);
   ParticleDomain domain;
   domain.radius = 30.0;
@@ -1142,10 +1148,30 @@ TEST(ParticlePartition, UnionIsTheSerialSystemBitwise) {
   ParticleDomain domain;
   domain.radius = 20.0;
   domain.top = 50.0;
-  for (EmitMode emit : {EmitMode::Base, EmitMode::Core}) {
-    const ParticleSettings s = settings(301, 4999, emit == EmitMode::Base ? 1.5 : 0.15, emit);
+  // The third case adds condensation (207 a step in the tube, its own cap 1201 and lifetime
+  // 1 s): both kinds' caps bind, each dropping its own oldest.
+  for (int c = 0; c < 3; ++c) {
+    const EmitMode emit = c == 1 ? EmitMode::Core : EmitMode::Base;
+    ParticleSettings s = settings(301, 4999, emit == EmitMode::Base ? 1.5 : 0.15, emit);
+    if (c == 2) {
+      s.condensationPerStep = 207;
+      s.condensationMax = 1201;
+      s.condensationLifetime = 1.0;
+    }
     const std::vector<PieceRun> serial =
         runPieces<UniformFlow>(1, flow, s, domain, 40, 0.05);
+    if (c == 2) { // both caps reached, never passed
+      std::size_t most[kParticleKinds] = {0, 0};
+      for (const ParticleState &st : serial[0].states) {
+        std::size_t n[kParticleKinds] = {0, 0};
+        for (std::int64_t id : st.id)
+          ++n[int(particleKindOfId(id, s))];
+        for (int k = 0; k < kParticleKinds; ++k)
+          most[k] = std::max(most[k], n[k]);
+      }
+      EXPECT_EQ(most[0], 4999u);
+      EXPECT_EQ(most[1], 1201u);
+    }
     std::size_t dropped = 0, left = 0;
     for (const ParticleStepStats &st : serial[0].stats) {
       dropped += st.dropped;
@@ -1427,6 +1453,7 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   // the stated accuracy); the old stepping (one RK2 step a core step) is within it too.
   Scene scene = defaultScene();
   scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0; // no emission: only the seeds
   const ParticleSettings defaults;
   ASSERT_EQ(scene.particles.stepInterval, defaults.stepInterval);
   ASSERT_EQ(scene.particles.maxTurn, defaults.maxTurn);
@@ -1471,4 +1498,114 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   EXPECT_LE(p95(adaptive), 0.1);
   EXPECT_LE(p95(fixed), 0.1);
   EXPECT_GT(p95(adaptive), 0.0); // a different run, not the reference itself
+}
+
+// ---------------------------------------------------------------------------------------
+// The kinds (theory.md §4.5): dust where "emit" says, condensation in the funnel.
+
+TEST(ParticleKinds, KindIsTheIdLayoutAndCountsAreClosedForm) {
+  // 3 dust and 5 condensation a step, no removal: after step k there are 3 (k + 1) dust and
+  // 5 (k + 1) condensation particles, and the Kind output of a particle is 0 exactly when its
+  // id mod 8 < 3 (ids n · 8 + i, i < 3 dust).
+  TestFlow flow = verticalFlow();
+  ParticleSettings s = settings(3, 100000, 1e6);
+  s.condensationPerStep = 5;
+  s.condensationMax = 100000;
+  s.condensationLifetime = 1e6;
+  ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+  for (int k = 0; k < 12; ++k) {
+    ps.step(flow.field, k, 0.01, GroundPlane(), hugeDomain());
+    ASSERT_EQ(ps.count(ParticleKind::Dust), std::size_t(3 * (k + 1)));
+    ASSERT_EQ(ps.count(ParticleKind::Condensation), std::size_t(5 * (k + 1)));
+  }
+  std::vector<std::uint8_t> kind(ps.count(), 255);
+  ParticleOutput out;
+  out.kind = kind.data();
+  ps.output(flow.field, out);
+  for (std::size_t i = 0; i < ps.count(); ++i) {
+    const std::int64_t id = ps.id()[i];
+    EXPECT_EQ(int(kind[i]), id % 8 < 3 ? 0 : 1) << "id " << id;
+  }
+  // Only condensation, only dust: every particle of the one kind.
+  for (int dust : {0, 4}) {
+    ParticleSettings one = s;
+    one.perStep = dust;
+    one.condensationPerStep = dust == 0 ? 4 : 0;
+    ParticleSystem only(one, makeParticleFlowKernels<StillFlow>());
+    only.step(flow.field, 0, 0.01, GroundPlane(), hugeDomain());
+    EXPECT_EQ(only.count(dust == 0 ? ParticleKind::Condensation : ParticleKind::Dust), 4u);
+    EXPECT_EQ(only.count(), 4u);
+  }
+}
+
+TEST(ParticleKinds, CondensationSeedsInsideTheFunnel) {
+  // A tilted straight core of L = 300 m, f(s) = 10 + 0.1 s; dust at the base, condensation in
+  // the funnel: every condensation seed has arc length s ∈ [0, L] along the axis and distance
+  // ρ ≤ f(s) from it (k = 1 whatever emit_radius_factor says), its s uniform on [0, L] (mean
+  // L/2 within 5σ, i.e. the whole core from the cloud base down to the ground); every dust
+  // seed lies on the ground plane z = 0 within k f(0) of the base.
+  const Vec3 base(5.0, -3.0, 0.0), dir = glm::normalize(Vec3(1.0, 0.5, 3.0));
+  const double L = 300.0;
+  TestFlow flow(base, dir, L, 31, 10.0, 0.1);
+  ParticleSettings s = settings(2000, 100000, 10.0, EmitMode::Base);
+  s.emitRadiusFactor = 2.0;
+  s.condensationPerStep = 20000;
+  s.condensationMax = 100000;
+  ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+  ps.step(flow.field, 2, 0.1, GroundPlane(), hugeDomain());
+  ASSERT_EQ(ps.count(ParticleKind::Condensation), 20000u);
+  ASSERT_EQ(ps.count(ParticleKind::Dust), 2000u);
+  double sumS = 0.0, sumFrac = 0.0;
+  for (std::size_t i = 0; i < ps.count(); ++i) {
+    const Vec3 p(ps.x()[i], ps.y()[i], ps.z()[i]);
+    if (ps.kind(i) == ParticleKind::Dust) {
+      ASSERT_NEAR(p.z, 0.0, 1e-12);
+      ASSERT_LT(glm::length(p - base), 2.0 * 10.0 * (1.0 + 1e-12));
+      continue;
+    }
+    const double sp = glm::dot(p - base, dir);
+    const double rho = glm::length(p - base - sp * dir);
+    ASSERT_GE(sp, -1e-9);
+    ASSERT_LE(sp, L + 1e-9);
+    const double f = 10.0 + 0.1 * sp;
+    ASSERT_LE(rho, f * (1.0 + 1e-12)) << "a condensation seed outside the funnel";
+    sumS += sp;
+    sumFrac += (rho / f) * (rho / f);
+  }
+  const double n = 20000.0;
+  EXPECT_NEAR(sumS / n, L / 2, 5.0 * L / std::sqrt(12.0 * n));
+  EXPECT_NEAR(sumFrac / n, 0.5, 5.0 / std::sqrt(12.0 * n)); // uniform in the disk
+}
+
+TEST(ParticleKinds, EachKindHasItsOwnCapAndLifetime) {
+  // dt = 0.25: dust 7 a step, lifetime 2 s (J = 8 steps), cap 40; condensation 5 a step,
+  // lifetime 1 s (J = 4 steps), cap 1000. After step k: dust min(40, 7 min(k, 8)),
+  // condensation min(1000, 5 min(k, 4)); the cap drops the oldest dust, so the surviving dust
+  // are the newest 40 ids of that kind; no particle is older than its kind's lifetime.
+  TestFlow flow = verticalFlow();
+  ParticleSettings s = settings(7, 40, 2.0);
+  s.condensationPerStep = 5;
+  s.condensationMax = 1000;
+  s.condensationLifetime = 1.0;
+  ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+  for (std::size_t k = 1; k <= 20; ++k) {
+    ps.step(flow.field, std::int64_t(k - 1), 0.25, GroundPlane(), hugeDomain());
+    ASSERT_EQ(ps.count(ParticleKind::Dust), closedFormCount(k, 7, 40, 8)) << "step " << k;
+    ASSERT_EQ(ps.count(ParticleKind::Condensation), closedFormCount(k, 5, 1000, 4))
+        << "step " << k;
+    std::vector<std::int64_t> dust;
+    for (std::size_t i = 0; i < ps.count(); ++i) {
+      const double limit = ps.kind(i) == ParticleKind::Dust ? 2.0 : 1.0;
+      ASSERT_LE(ps.age()[i], limit * (1.0 + 1e-9));
+      if (ps.kind(i) == ParticleKind::Dust)
+        dust.push_back(ps.id()[i]);
+    }
+    // The newest dust ids: those of the last steps, i.e. ids n · 12 + i (i < 7), n ≤ k − 1.
+    std::vector<std::int64_t> newest;
+    for (std::int64_t n = std::int64_t(k) - 1; n >= 0 && newest.size() < dust.size(); --n)
+      for (int i = 6; i >= 0 && newest.size() < dust.size(); --i)
+        newest.push_back(n * 12 + i);
+    std::sort(newest.begin(), newest.end());
+    ASSERT_EQ(dust, newest) << "step " << k;
+  }
 }

@@ -97,6 +97,9 @@ Run run(int swirl, EmitMode emit, ParticleExecutor executor, int steps, int perS
   s.perStep = perStep;
   s.max = 40 * perStep;
   s.lifetime = 1.5;
+  s.condensationPerStep = perStep / 2 + 1; // the funnel's condensation too (theory.md §4.5)
+  s.condensationMax = 20 * perStep;
+  s.condensationLifetime = 1.0;
   s.seed = 2024;
   s.emit = emit;
   s.emitRadiusFactor = 0.9;

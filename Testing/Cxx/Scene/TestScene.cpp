@@ -560,6 +560,10 @@ Scene nonDefaultScene() {
   s.funnel.keyframes = {ProfileKeyframe{-1.5, {{-10, 0.5}, {0.1, 1.0 / 7.0}}},
                         ProfileKeyframe{2.25, {{0, 40}, {100, 60}, {900, 1e4}}}};
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
+  s.particles.condensationMax = 7;
+  s.particles.condensationLifetime = 1.25;
+  s.particles.densityResolution = 0;
   s.particles.max = 0;
   s.particles.lifetime = 0.333;
   s.particles.seed = (std::uint64_t(1) << 53) - 1;

@@ -286,6 +286,7 @@ TEST(TerrainQueries, SimplifiedToTheStatedVerticalError) {
 TEST(TerrainCore, FlatHeightfieldEqualsThePlane) {
   Scene plane = smallScene();
   plane.particles.perStep = 0; // the core only
+  plane.particles.condensationPerStep = 0;
   const Scene field = heightfieldScene(plane);
   auto flat = planeGrid(Vec3(0, 0, 1), 0.0, 1500.0, 50.0);
   TornadoSimulation a(plane), b(field, flat);
@@ -318,6 +319,7 @@ TEST(TerrainCore, TiltedPlaneMirrorsInItsNormal) {
   s.time.frameInterval = 0.02;
   s.time.frames = 20;
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
   s.terrain.normal = n;
   for (int variant = 0; variant < 2; ++variant) {
     const Scene scene = variant == 0 ? s : heightfieldScene(s);
@@ -398,6 +400,7 @@ TEST(TerrainCore, BaseSketchedAboveTheTerrainIsPutOnIt) {
   auto terrain = roughTerrain();
   Scene s = heightfieldScene(smallScene());
   s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
   s.time.frames = 12;
   double z0;
   Vec3 n0;
