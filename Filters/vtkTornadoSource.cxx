@@ -50,6 +50,7 @@ const PieceSplit kPortSplit[] = {
   PieceSplit::FirstPieceOnly, // 5 Terrain
   PieceSplit::FirstPieceOnly, // 6 Debris (every rank simulates all of it: it is small)
   PieceSplit::FirstPieceOnly, // 7 Solids (likewise)
+  PieceSplit::FirstPieceOnly, // 8 Density (the pieces' grids summed over the ranks)
 };
 
 PieceSplit pieceSplitOf(int port) {
@@ -127,9 +128,9 @@ const tf::SceneKey *keyForSetter(vtkObject *self, const char *path,
 
 vtkTornadoSource::vtkTornadoSource() {
   // Input ports (all optional): 0 Terrain, 1 Solids, 2 DebrisSeeds.
-  // Output ports: 0 Core … 4 Profile, 5 Terrain, 6 Debris, 7 Solids.
+  // Output ports: 0 Core … 4 Profile, 5 Terrain, 6 Debris, 7 Solids, 8 Density.
   this->SetNumberOfInputPorts(3);
-  this->SetNumberOfOutputPorts(8);
+  this->SetNumberOfOutputPorts(9);
 
   // The defaults of the scene file, from the engine's key table: one set of defaults.
   this->Properties = std::make_unique<tf::Scene>(tf::defaultScene());
@@ -151,6 +152,10 @@ int vtkTornadoSource::FillInputPortInformation(int port, vtkInformation *info) {
 int vtkTornadoSource::FillOutputPortInformation(int port, vtkInformation *info) {
   if (port == 4) {
     info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkTable");
+    return 1;
+  }
+  if (port == 8) {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkImageData");
     return 1;
   }
   return this->Superclass::FillOutputPortInformation(port, info);
@@ -440,7 +445,10 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
   // all of them (one piece, or a streamed request the output is then cut from).
   tf::ParticlePartition partition;
   const bool partitioned = pieces > 1 && mpiPartition(piece, pieces, partition);
-  const std::string key = tf::sceneToJson(scene) + "\nterrain " + this->TerrainKey +
+  // The density's resolution is an output setting: changing it does not rerun the tornado.
+  tf::Scene keyed = scene;
+  keyed.particles.densityResolution = 0;
+  const std::string key = tf::sceneToJson(keyed) + "\nterrain " + this->TerrainKey +
                           (partitioned ? " piece " + std::to_string(piece) + "/" +
                                              std::to_string(pieces)
                                        : std::string());
@@ -514,6 +522,11 @@ int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector 
     // Reported again by RequestData, which leaves the outputs empty.
     return 1;
   }
+  // The Density image: resolution³ points (its origin and spacing follow the core each frame).
+  const int n = scene.particles.densityResolution;
+  const int extent[6] = {0, n - 1, 0, n - 1, 0, n - 1};
+  outputVector->GetInformationObject(8)->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(),
+                                             extent, 6);
   std::vector<double> times(static_cast<std::size_t>(scene.time.frames));
   for (std::size_t k = 0; k < times.size(); ++k)
     times[k] = double(k) * scene.time.frameInterval;
@@ -538,6 +551,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   vtkPolyData *terrainOutput = vtkPolyData::GetData(outputVector, 5);
   vtkPolyData *debris = vtkPolyData::GetData(outputVector, 6);
   vtkPolyData *solids = vtkPolyData::GetData(outputVector, 7);
+  vtkImageData *density = vtkImageData::GetData(outputVector, 8);
+  density->Initialize();
   terrainOutput->Initialize();
   debris->Initialize();
   solids->Initialize();
@@ -664,6 +679,10 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     tfvtk::TerrainToPolyData(*coreRun, terrainOutput);
     tfvtk::DebrisToPolyData(simulation, debris);
     tfvtk::SolidsToPolyData(simulation, solids);
+    if (!this->Splatter)
+      this->Splatter = std::make_unique<tf::DensitySplatter>();
+    tfvtk::DensityToImageData(simulation, scene.particles.densityResolution, *this->Splatter,
+                              density);
     if (coreRun != &simulation)
       tfvtk::SetSceneField(output, simulation.scene()); // the scene, not the core-only run's
   } catch (const tf::Error &e) {
@@ -718,7 +737,9 @@ bool vtkTornadoSource::PrepareCoreSimulation(
   // bit, for the cost of the core alone.
   tf::Scene coreOnly = scene;
   coreOnly.particles.perStep = 0;
+  coreOnly.particles.condensationPerStep = 0;
   coreOnly.particles.max = 0;
+  coreOnly.particles.condensationMax = 0;
   coreOnly.debris.count = 0;
   coreOnly.solids.source = tf::SolidsSource::None;
   try {

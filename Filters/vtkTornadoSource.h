@@ -13,7 +13,7 @@
  *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time, Scene (JSON)
  *     and CorePoints (the polyline again: what pieces other than the first keep);
  *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, Age,
- *     RadialDistance, ArcLength;
+ *     RadialDistance, ArcLength, Kind (0 dust, 1 condensation);
  *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, ArcLength;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
  *   4 "Profile": a vtkTable (ArcLength, the radius of every keyframe, Radius keyframe i, and
@@ -22,7 +22,10 @@
  *     point arrays Elevation and Normals;
  *   6 "Debris": vertices with Velocity, Speed, Mass, Size, DebrisId, Age;
  *   7 "Solids": the solid pieces' triangles where they are now, with point arrays PieceId,
- *     Velocity, Broken and cell arrays PieceId, Broken.
+ *     Velocity, Broken and cell arrays PieceId, Broken;
+ *   8 "Density": a vtkImageData of particles.density_resolution points an axis over the
+ *     particles' domain, point arrays CondensationDensity and DustDensity (particles per m³,
+ *     splatted with the quadratic B-spline: theory.md §4.5); empty for resolution 0.
  *
  * Input ports, all optional:
  *   0 "Terrain": a 2D vtkImageData with an elevation array (selected with
@@ -71,6 +74,7 @@
 #include <vector> // for std::vector
 
 namespace tf {
+class DensitySplatter;
 enum class KeyType;
 struct KeyValue;
 class TerrainSurface;
@@ -242,6 +246,7 @@ private:
   void operator=(const vtkTornadoSource &) = delete;
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
+  std::unique_ptr<tf::DensitySplatter> Splatter; // the Density output's grid (kept: no allocation)
   /// Responsive editing: the core-only run (the scene without particles, debris or solids) whose
   /// core, funnel and profile are shown while the particles lag; its scene key (Simulation's).
   std::unique_ptr<tf::TornadoSimulation> CoreSimulation;

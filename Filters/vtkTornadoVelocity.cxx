@@ -110,6 +110,7 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
     // Only the core is needed (the particles do not act on it): no particles to simulate, on
     // every rank of a distributed run alike.
     scene.particles.perStep = 0;
+    scene.particles.condensationPerStep = 0;
     const std::string key = tf::sceneToJson(scene);
     if (!this->Simulation || key != this->SimulationScene) {
       this->Simulation.reset();

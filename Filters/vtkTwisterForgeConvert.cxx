@@ -20,6 +20,7 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkDataSet.h>
 #include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
 #include <vtkFieldData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -259,6 +260,9 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   auto age = newArray("Age", 1, n);
   auto r = newArray("RadialDistance", 1, n);
   auto z = newArray("ArcLength", 1, n);
+  vtkNew<vtkUnsignedCharArray> kind; // ParticleKind: 0 dust, 1 condensation
+  kind->SetName("Kind");
+  kind->SetNumberOfTuples(n);
   std::vector<std::int64_t> id(std::size_t(n) + 1);
   tf::ParticleOutput out;
   out.points = static_cast<double *>(points->GetData()->GetVoidPointer(0));
@@ -269,10 +273,40 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   out.age = age->GetPointer(0);
   out.r = r->GetPointer(0);
   out.z = z->GetPointer(0);
+  out.kind = kind->GetPointer(0);
   if (n > 0)
     particles->output(simulation.flow(), out);
   auto ids = idArray("ParticleId", id, n);
-  setPointCloud(output, points, n, {velocity, speed, psi, ids, age, r, z});
+  setPointCloud(output, points, n, {velocity, speed, psi, ids, age, r, z, kind});
+}
+
+void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
+                        tf::DensitySplatter &splatter, vtkImageData *output) {
+  output->Initialize();
+  addFieldValue(output->GetFieldData(), "Time", simulation.time());
+  const tf::ParticleSystem *particles = simulation.particles();
+  if (!particles || resolution <= 0)
+    return;
+  const vtkIdType points = vtkIdType(resolution) * resolution * resolution;
+  vtkNew<vtkFloatArray> condensation, dust;
+  condensation->SetName("CondensationDensity");
+  dust->SetName("DustDensity");
+  condensation->SetNumberOfTuples(points);
+  dust->SetNumberOfTuples(points);
+  float *const out[tf::kParticleKinds] = {dust->GetPointer(0), condensation->GetPointer(0)};
+  const tf::ParticlePartition &partition = particles->partition();
+  tf::DensityGrid grid;
+  splatter.splat(*particles, simulation.densityBox(), resolution,
+                 tf::particleThreadCount(particles->execution()),
+                 partition.pieces > 1 ? partition.sum : nullptr, out, grid);
+  output->SetDimensions(grid.dims);
+  output->SetOrigin(grid.origin);
+  output->SetSpacing(grid.spacing);
+  output->GetPointData()->AddArray(condensation);
+  output->GetPointData()->AddArray(dust);
+  output->GetPointData()->SetActiveScalars("CondensationDensity");
+  addFieldValue(output->GetFieldData(), "CondensationCount", double(grid.splatted[1]));
+  addFieldValue(output->GetFieldData(), "DustCount", double(grid.splatted[0]));
 }
 
 void DebrisToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {

@@ -18,10 +18,12 @@
 
 class vtkDataObject;
 class vtkDataSet;
+class vtkImageData;
 class vtkPolyData;
 class vtkTable;
 
 namespace tf {
+class DensitySplatter;
 class TerrainSurface;
 class TornadoSimulation;
 struct FlowField;
@@ -43,10 +45,20 @@ TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation
 TWISTERFORGEFILTERS_EXPORT void SetSceneField(vtkDataObject *output, const tf::Scene &scene);
 
 /// The particles: one vertex each, point arrays Velocity, Speed, StreamFunction, ParticleId,
-/// Age, RadialDistance, ArcLength (Documentation/theory.md, "Outputs"); field data Time.
-/// Empty for a scene without funnel.
+/// Age, RadialDistance, ArcLength, Kind (0 dust, 1 condensation; Documentation/theory.md,
+/// "Outputs"); field data Time. Empty for a scene without funnel.
 TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simulation,
                                                     vtkPolyData *output);
+
+/// The particles' number density (Documentation/theory.md §4.5): an image of `resolution`
+/// points an axis over the simulation's densityBox(), point arrays CondensationDensity (the
+/// active scalars) and DustDensity (particles per m³), field data Time, CondensationCount and
+/// DustCount (the particles splatted, all pieces). A partitioned run sums the pieces' grids
+/// (every rank calls this together). Empty for a scene without funnel or resolution 0.
+TWISTERFORGEFILTERS_EXPORT void DensityToImageData(tf::TornadoSimulation &simulation,
+                                                   int resolution,
+                                                   tf::DensitySplatter &splatter,
+                                                   vtkImageData *output);
 
 /// Keeps of a Particles output the particles of piece `piece` of `pieces` (ParticleId mod
 /// pieces == piece): for a piece request that is not split over MPI ranks.

@@ -77,14 +77,13 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
   }
   const std::size_t points = grid.points();
   const std::size_t nx = std::size_t(N), nxy = nx * nx;
-  // Units per kind, then splatted[2] and outside[2]: one global sum for all.
-  units_.resize(kParticleKinds * points + 2 * kParticleKinds);
+  // Units per kind, then splatted[2] and outside[2]: one global sum for all. The accumulator
+  // is all zeros between calls (the conversion below clears what it reads): no pass to clear.
+  const std::size_t total = kParticleKinds * points + 2 * kParticleKinds;
+  if (units_.size() != total)
+    units_.assign(total, 0);
   std::int64_t *units = units_.data();
-  const std::int64_t total = std::int64_t(units_.size());
   const int nThreads = threads > 0 ? threads : particleThreadCount(ParticleExecution());
-#pragma omp parallel for simd schedule(static) num_threads(nThreads) if (total > 65536)
-  for (std::int64_t i = 0; i < total; ++i)
-    units[i] = 0;
 
   const double inv[3] = {1.0 / grid.spacing[0], 1.0 / grid.spacing[1], 1.0 / grid.spacing[2]};
   const double o[3] = {grid.origin[0], grid.origin[1], grid.origin[2]};
@@ -113,7 +112,7 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
           const int m = l + 3 * j + 9 * k;
           if (m == 13)
             continue; // the centre takes the rest
-          q[m] = std::llround(w[0][l] * w[1][j] * w[2][k] * kUnit);
+          q[m] = std::int64_t(w[0][l] * w[1][j] * w[2][k] * kUnit + 0.5); // round, w >= 0
           rest -= q[m];
         }
     q[13] = rest;
@@ -157,18 +156,23 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
     grid.splatted[k] = counts[k];
     grid.outside[k] = counts[kParticleKinds + k];
   }
-  // Units to particles per m³.
+  // Units to particles per m³, leaving the accumulator cleared for the next call.
   const double scale = 1.0 / (kUnit * grid.spacing[0] * grid.spacing[1] * grid.spacing[2]);
   const std::int64_t np = std::int64_t(points);
   for (int k = 0; k < kParticleKinds; ++k) {
     float *dst = out ? out[k] : nullptr;
-    if (!dst)
-      continue;
-    const std::int64_t *src = units + std::size_t(k) * points;
+    std::int64_t *src = units + std::size_t(k) * points;
+    if (dst) {
 #pragma omp parallel for simd schedule(static) num_threads(nThreads) if (np > 65536)
-    for (std::int64_t i = 0; i < np; ++i)
-      dst[i] = float(double(src[i]) * scale);
+      for (std::int64_t i = 0; i < np; ++i) {
+        dst[i] = float(double(src[i]) * scale);
+        src[i] = 0;
+      }
+    } else {
+      std::fill(src, src + points, std::int64_t(0));
+    }
   }
+  std::fill(counts, counts + 2 * kParticleKinds, std::int64_t(0));
 }
 
 } // namespace tf

@@ -197,13 +197,14 @@ void styleChartPort(vtkSMProxy *repr, vtkSMViewProxy *view) {
 }
 
 // The box of the tornado itself (core, funnel, glyphs, particles, debris, solids: not the
-// terrain, which reaches far beyond it).
+// terrain, which reaches far beyond it, nor the density grid over the particles' domain).
 bool tornadoBounds(vtkSMSourceProxy *source, double bounds[6]) {
   vtkMath::UninitializeBounds(bounds);
   bool any = false;
   for (unsigned int port = 0; port < source->GetNumberOfOutputPorts(); ++port) {
     const char *name = source->GetOutputPortName(port);
-    if (!name || !std::strcmp(name, "Terrain") || !std::strcmp(name, "Profile"))
+    if (!name || !std::strcmp(name, "Terrain") || !std::strcmp(name, "Profile") ||
+        !std::strcmp(name, "Density")) // the particles' whole domain, padded
       continue;
     vtkPVDataInformation *info = source->GetDataInformation(port);
     if (!info || info->GetNumberOfPoints() == 0)

@@ -20,10 +20,23 @@ endif()
 
 set(_tf_scripts "${CMAKE_CURRENT_SOURCE_DIR}")
 
-# twisterforge_add_python_test(NAME SCRIPT LABEL TIMEOUT [XVFB] [ARGS ...])
+find_program(TWISTERFORGE_PVBATCH NAMES pvbatch
+  HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
+  DOC "pvbatch of the ParaView the plug-in is built against (the PVBATCH tests)")
+
+# twisterforge_add_python_test(NAME SCRIPT LABEL TIMEOUT [XVFB] [PVBATCH] [ARGS ...])
+# PVBATCH: the script runs in pvbatch instead of pvpython.
 function(twisterforge_add_python_test name script label timeout)
-  cmake_parse_arguments(PARSE_ARGV 4 arg "XVFB" "" "ARGS")
-  set(command "${TWISTERFORGE_PVPYTHON}" "${_tf_scripts}/${script}" ${arg_ARGS})
+  cmake_parse_arguments(PARSE_ARGV 4 arg "XVFB;PVBATCH" "" "ARGS")
+  set(python "${TWISTERFORGE_PVPYTHON}")
+  if(arg_PVBATCH)
+    if(NOT TWISTERFORGE_PVBATCH)
+      message(WARNING "pvbatch not found: ${name} is skipped (scripts/setup.sh installs it)")
+      return()
+    endif()
+    set(python "${TWISTERFORGE_PVBATCH}")
+  endif()
+  set(command "${python}" "${_tf_scripts}/${script}" ${arg_ARGS})
   set(lock "")
   if(arg_XVFB)
     if(NOT TWISTERFORGE_XVFB_RUN)
@@ -94,6 +107,10 @@ twisterforge_add_python_test(CLI.FlagForms TestTornadoCLI.py cli 180 ARGS flag_f
 
 # A screenshot of the rendered core (tube, ground plane) that must not be blank.
 twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB)
+# The Density port in pvbatch: its integral is the particle count of each kind, and the Volume
+# representation with the shipped transfer-function presets (Data/TwisterForgePresets.json)
+# lights pixels that go when it is hidden.
+twisterforge_add_python_test(Render.DensityVolume TestDensityVolume.py render 300 XVFB PVBATCH)
 
 # The terrain: the rough-terrain scene (base on the surface, no particle below it,
 # the Terrain output), the Terrain input (an image, a point set), bad terrains named.

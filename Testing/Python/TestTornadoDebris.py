@@ -30,6 +30,7 @@ tftest.load_plugin(globals())
 # 1. Properties.
 t = Tornado()
 t.ParticlesPerStep = 0
+t.ParticlesCondensationPerStep = 0
 t.FunnelSwirl = 1
 t.TimeFrames = 5
 t.DebrisCount = 200
@@ -75,6 +76,7 @@ boxes = AppendGeometry(Input=[a, b])
 seeds = Line(Point1=[60.0, 0.0, 50.0], Point2=[60.0, 10.0, 50.0], Resolution=9)
 t2 = Tornado(Solids=boxes, DebrisSeeds=seeds)
 t2.ParticlesPerStep = 0
+t2.ParticlesCondensationPerStep = 0
 t2.FunnelSwirl = 1
 t2.TimeFrames = 5
 t2.UpdatePipeline(2 * dt)

@@ -23,10 +23,11 @@ t = Tornado(SceneFile=tftest.DEFAULT_SCENE)
 # (theory.md §4).
 ports = [("Core", "vtkPolyData"), ("Particles", "vtkPolyData"), ("Funnel", "vtkPolyData"),
          ("Glyphs", "vtkPolyData"), ("Profile", "vtkTable"), ("Terrain", "vtkPolyData"),
-         ("Debris", "vtkPolyData"), ("Solids", "vtkPolyData")]
+         ("Debris", "vtkPolyData"), ("Solids", "vtkPolyData"),
+         ("Density", "vtkImageData")]
 expected = {
     1: ("vtkPolyData", {"Velocity": 3, "Speed": 1, "StreamFunction": 1, "ParticleId": 1,
-                        "Age": 1, "RadialDistance": 1, "ArcLength": 1}),
+                        "Age": 1, "RadialDistance": 1, "ArcLength": 1, "Kind": 1}),
     2: ("vtkPolyData", {"StreamFunction": 1, "Velocity": 3, "ArcLength": 1}),
     3: ("vtkPolyData", {"Velocity": 3, "Speed": 1}),
 }

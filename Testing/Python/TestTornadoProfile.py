@@ -38,6 +38,7 @@ def profile_table(t, time=0.0):
 t = Tornado()
 errors = tftest.ErrorCapture(t)
 t.ParticlesPerStep = 0
+t.ParticlesCondensationPerStep = 0
 t.TimeFrames = 60
 
 # Presets, against their closed forms.

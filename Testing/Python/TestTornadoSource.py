@@ -213,6 +213,8 @@ def properties_part():
     errors = tftest.ErrorCapture(t)
     if t.GetProperty("ParticlesPerStep") is not None:
         t.SetPropertyWithName("ParticlesPerStep", 0)
+    if t.GetProperty("ParticlesCondensationPerStep") is not None:
+        t.SetPropertyWithName("ParticlesCondensationPerStep", 0)
     # Still air and Γ = 1000 m²/s, so that the velocity below is linear in Γ alone.
     t.CoreCirculation = 1000.0
     t.CoreWind = [0.0, 0.0, 0.0]

@@ -103,8 +103,12 @@ class ErrorCapture:
 def derived_scene(name, changes):
     """Writes a copy of the default scene with `changes` ({"particles.per_step": 0, ...})
     into OUTPUT_DIR and returns its path. Used where a test needs the default scene's core
-    at late times without paying for the particles, which do not act back on the core."""
+    at late times without paying for the particles, which do not act back on the core.
+    A test that sets "particles.per_step" counts on one kind: unless `changes` names
+    "particles.condensation_per_step" too, the condensation is off."""
     scene = load_scene(DEFAULT_SCENE)
+    if "particles.per_step" in changes and "particles.condensation_per_step" not in changes:
+        changes = dict(changes, **{"particles.condensation_per_step": 0})
     for key, value in changes.items():
         section, member = key.split(".")
         scene.setdefault(section, {})[member] = value
