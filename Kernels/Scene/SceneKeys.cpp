@@ -105,7 +105,7 @@ const std::vector<SceneKey> kKeys = {
   {"particles.lifetime", K::Number, "ParticlesLifetime", "s", "A dust particle is removed when its age passes this.",
    openClosed(0, 1e6), {}, A::Always, true, TF_NUMBER(particles.lifetime), {0.5, 30}},
   {"particles.condensation_per_step", K::Integer, "ParticlesCondensationPerStep", "", "Condensation particles seeded per core step throughout the funnel r < f(z) along the core, the visible funnel (0: none).",
-   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.condensationPerStep), {0, 50}},
+   integers(0, 10000000), {}, A::Always, true, TF_INTEGER(particles.condensationPerStep), {0, 50}},
   {"particles.condensation_max", K::Integer, "ParticlesCondensationMax", "", "The condensation particles' cap: when it is reached their oldest go first.",
    integers(0, 100000000), {}, A::Always, true, TF_INTEGER(particles.condensationMax), {0, 1000000}},
   {"particles.condensation_lifetime", K::Number, "ParticlesCondensationLifetime", "s", "A condensation particle is removed when its age passes this.",

@@ -6,8 +6,9 @@ particle count of each kind (within 1 %, theory.md §4.5); then the port is show
 Volume representation, coloured by CondensationDensity with the shipped preset "TwisterForge
 Condensation" (Data/TwisterForgePresets.json, both its colours and its opacity) and the
 DustDensity with "TwisterForge Dust", saved with SaveScreenshot and checked: a good fraction of
-the pixels differ from the black background, and none do with the volume hidden (they came
-from the volume).
+the pixels differ from the black background (more than 1 % for the condensation, which fills
+the funnel; more than 0.03 % for the young dust cloud at the base), and none do with the
+volume hidden (they came from the volume).
 """
 import os
 import sys
@@ -97,9 +98,17 @@ def main():
         shots[name] = (covered(shot), covered(empty))
         print("%s: %.2f %% of the pixels lit, %.2f %% hidden" %
               (name, 100 * shots[name][0], 100 * shots[name][1]), flush=True)
-        check(shots[name][0] > 0.002, "%s: the volume shows nothing" % name)
+        # The condensation fills the funnel (> 1 % of the view); the dust is a small cloud at
+        # the base after 0.44 s (> 0.03 %, ~50 pixels).
+        least = 0.01 if name == "CondensationDensity" else 0.0003
+        check(shots[name][0] > least, "%s: the volume lights %.3f %% of the pixels, under %.2f %%"
+              % (name, 100 * shots[name][0], 100 * least))
         check(shots[name][1] == 0.0, "%s: pixels lit with the volume hidden" % name)
     check(not errors.errors, "errors: %s" % errors.errors)
+    # pvbatch's exit would tear the render window down after Xvfb's GL context (GLXBadContext):
+    # the view goes first.
+    Delete(view)
+    del view
     tftest.finish()
 
 
