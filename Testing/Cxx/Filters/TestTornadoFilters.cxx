@@ -430,3 +430,60 @@ TEST(TornadoFilters, DebrisAndSolidsPorts) {
     EXPECT_NE(std::string(e.what()).find("solids"), std::string::npos) << e.what();
   }
 }
+
+// The Kind array of the Particles port and the Density port (8): the image of
+// particles.density_resolution³ points whose integrals are the particle counts of each kind;
+// another resolution gives another grid of the same particles; 0 empties the port.
+TEST(TornadoFilters, KindsAndDensityPort) {
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneInteger("time.frames", 4);
+  source->SetSceneInteger("particles.density_resolution", 24);
+  const double t = 3 * source->GetSceneNumber("time.frame_interval");
+  source->UpdateTimeStep(t);
+  vtkPolyData *particles = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  ASSERT_NE(particles, nullptr);
+  vtkDataArray *kind = particles->GetPointData()->GetArray("Kind");
+  auto *ids = vtkIdTypeArray::SafeDownCast(particles->GetPointData()->GetArray("ParticleId"));
+  ASSERT_NE(kind, nullptr);
+  ASSERT_NE(ids, nullptr);
+  // The default scene: 4 dust and 6 condensation a core step, ids n · 10 + i, i < 4 dust.
+  double count[2] = {0.0, 0.0};
+  for (vtkIdType i = 0; i < particles->GetNumberOfPoints(); ++i) {
+    const int k = int(kind->GetTuple1(i));
+    ASSERT_EQ(k, ids->GetValue(i) % 10 < 4 ? 0 : 1) << "particle " << i;
+    count[k] += 1.0;
+  }
+  EXPECT_GT(count[0], 0.0);
+  EXPECT_GT(count[1], 0.0);
+  auto *density = vtkImageData::SafeDownCast(source->GetOutputDataObject(8));
+  ASSERT_NE(density, nullptr);
+  int dims[3];
+  density->GetDimensions(dims);
+  EXPECT_EQ(dims[0], 24);
+  EXPECT_EQ(dims[1], 24);
+  EXPECT_EQ(dims[2], 24);
+  double spacing[3];
+  density->GetSpacing(spacing);
+  const char *names[2] = {"DustDensity", "CondensationDensity"};
+  for (int k = 0; k < 2; ++k) {
+    vtkDataArray *a = density->GetPointData()->GetArray(names[k]);
+    ASSERT_NE(a, nullptr) << names[k];
+    double total = 0.0;
+    for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i)
+      total += a->GetTuple1(i);
+    EXPECT_NEAR(total * spacing[0] * spacing[1] * spacing[2], count[k], 0.01 * count[k])
+        << names[k];
+  }
+  // Another resolution: the same particles, a new grid.
+  source->SetSceneInteger("particles.density_resolution", 16);
+  source->UpdateTimeStep(t);
+  particles = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  EXPECT_EQ(double(particles->GetNumberOfPoints()), count[0] + count[1]);
+  density = vtkImageData::SafeDownCast(source->GetOutputDataObject(8));
+  density->GetDimensions(dims);
+  EXPECT_EQ(dims[0], 16);
+  source->SetSceneInteger("particles.density_resolution", 0);
+  source->UpdateTimeStep(t);
+  density = vtkImageData::SafeDownCast(source->GetOutputDataObject(8));
+  EXPECT_EQ(density->GetNumberOfPoints(), 0);
+}
