@@ -43,12 +43,15 @@ void checkParticleMemory(const Scene &scene) {
   const double cap = machineMemoryCap();
   if (need <= cap)
     return;
-  const double perParticle = need / double(scene.particles.max);
+  const double perParticle =
+      need / (double(scene.particles.max) + double(scene.particles.condensationMax));
   std::ostringstream msg;
   msg.precision(3);
-  msg << "\"particles.max\" = " << scene.particles.max << " needs about " << need / 1073741824.0
+  msg << "\"particles.max\" = " << scene.particles.max << " (with condensation_max = "
+      << scene.particles.condensationMax << ") needs about " << need / 1073741824.0
       << " GiB, above half of this machine's memory (" << cap / 1073741824.0
-      << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle) << "]";
+      << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle)
+      << "] for the two together";
   throw Error(msg.str(), "particles.max", std::to_string(scene.particles.max));
 }
 
