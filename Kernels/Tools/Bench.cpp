@@ -49,7 +49,8 @@
 // and "fixed", the old stepping (one RK2 step of each 1 ms core step); --fixed-steps: only it.
 // density_ms: the median time, after each timed frame, of splatting the particles onto the
 // Density output's grid (particles.density_resolution points an axis, density_resolution=;
-// theory.md §4.5), not included in frame_ms (the VTK source does it once per frame shown).
+// theory.md §4.5), not included in frame_ms (the VTK source does it once per frame shown);
+// density_cpu_ms its CPU time (all threads).
 #include "Tools/Bench.h"
 
 #include "Tools/Flags.h"
@@ -353,7 +354,7 @@ int runFrameBench(const BenchOptions &o) {
     tf::TornadoSimulation sim(scene);
     sim.particles()->restoreState(seeds);
     sim.advanceTo(1); // untimed: the hints and the caches warm up
-    std::vector<double> frameSeconds, cpuSeconds, densitySeconds;
+    std::vector<double> frameSeconds, cpuSeconds, densitySeconds, densityCpuSeconds;
     double substepsMean = 0.0;
     // The Density output's splatting after each frame (theory.md §4.5), timed apart.
     const int resolution = scene.particles.densityResolution;
@@ -377,10 +378,12 @@ int runFrameBench(const BenchOptions &o) {
       if (resolution > 0) {
         tf::DensityGrid grid;
         const tf::DensityBox box = sim.densityBox();
+        const double e0 = processCpuSeconds();
         const Clock::time_point d0 = Clock::now();
         splatter.splat(p, box, resolution, tf::particleThreadCount(p.execution()), nullptr,
                        densityOut, grid);
         densitySeconds.push_back(seconds(d0, Clock::now()));
+        densityCpuSeconds.push_back(processCpuSeconds() - e0);
       }
     }
     double p95 = 0.0, most = 0.0;
@@ -408,7 +411,8 @@ int runFrameBench(const BenchOptions &o) {
          << " particle_error_p95_m=" << p95 << " particle_error_max_m=" << most
          << " error_particles=" << compared << " reference_step_s=" << 6.25e-5
          << " density_resolution=" << resolution << " density_ms="
-         << (densitySeconds.empty() ? 0.0 : 1e3 * median(densitySeconds));
+         << (densitySeconds.empty() ? 0.0 : 1e3 * median(densitySeconds))
+         << " density_cpu_ms=" << (densityCpuSeconds.empty() ? 0.0 : 1e3 * median(densityCpuSeconds));
     std::cout << line.str() << std::endl;
   }
   return 0;
