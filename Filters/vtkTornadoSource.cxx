@@ -50,7 +50,7 @@ const PieceSplit kPortSplit[] = {
   PieceSplit::FirstPieceOnly, // 5 Terrain
   PieceSplit::FirstPieceOnly, // 6 Debris (every rank simulates all of it: it is small)
   PieceSplit::FirstPieceOnly, // 7 Solids (likewise)
-  PieceSplit::FirstPieceOnly, // 8 Density (the pieces' grids summed over the ranks)
+  PieceSplit::Partitioned,    // 8 Density (each piece's particles on the whole grid: they add up)
 };
 
 PieceSplit pieceSplitOf(int port) {

@@ -25,7 +25,8 @@
  *     Velocity, Broken and cell arrays PieceId, Broken;
  *   8 "Density": a vtkImageData of particles.density_resolution points an axis over the
  *     particles' domain, point arrays CondensationDensity and DustDensity (particles per m³,
- *     splatted with the quadratic B-spline: theory.md §4.5); empty for resolution 0.
+ *     splatted with the quadratic B-spline: theory.md §4.5); empty for resolution 0. On MPI
+ *     ranks each piece holds the whole grid of its own particles (the pieces add up).
  *
  * Input ports, all optional:
  *   0 "Terrain": a 2D vtkImageData with an elevation array (selected with

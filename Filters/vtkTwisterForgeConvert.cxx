@@ -294,11 +294,12 @@ void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
   condensation->SetNumberOfTuples(points);
   dust->SetNumberOfTuples(points);
   float *const out[tf::kParticleKinds] = {dust->GetPointer(0), condensation->GetPointer(0)};
-  const tf::ParticlePartition &partition = particles->partition();
+  // A partitioned run's pieces splat their own particles, without a collective: the pieces'
+  // grids add up to the whole run's (a global sum here could deadlock, as one rank may re-run
+  // its RequestData without the others; Documentation/parallel.md).
   tf::DensityGrid grid;
   splatter.splat(*particles, simulation.densityBox(), resolution,
-                 tf::particleThreadCount(particles->execution()),
-                 partition.pieces > 1 ? partition.sum : nullptr, out, grid);
+                 tf::particleThreadCount(particles->execution()), nullptr, out, grid);
   output->SetDimensions(grid.dims);
   output->SetOrigin(grid.origin);
   output->SetSpacing(grid.spacing);

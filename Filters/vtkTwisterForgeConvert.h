@@ -53,8 +53,9 @@ TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simul
 /// The particles' number density (Documentation/theory.md §4.5): an image of `resolution`
 /// points an axis over the simulation's densityBox(), point arrays CondensationDensity (the
 /// active scalars) and DustDensity (particles per m³), field data Time, CondensationCount and
-/// DustCount (the particles splatted, all pieces). A partitioned run sums the pieces' grids
-/// (every rank calls this together). Empty for a scene without funnel or resolution 0.
+/// DustCount (the particles splatted). A partitioned run's piece splats its own particles on
+/// the whole grid: the pieces' grids add up to the run's. Empty for a scene without funnel or
+/// resolution 0.
 TWISTERFORGEFILTERS_EXPORT void DensityToImageData(tf::TornadoSimulation &simulation,
                                                    int resolution,
                                                    tf::DensitySplatter &splatter,

@@ -197,6 +197,7 @@ TEST(BadInput, ProfileSplineDippingBelowZero) {
 
 TEST(BadInput, HugeParticleCountIsCheckedAgainstTheMemoryCap) {
   Scene s = defaultScene();
+  s.particles.condensationMax = 0; // the dust's cap alone, then both below
   const int limit = int(kParticleMemoryCapBytes / 176.0);
   s.particles.max = 100000000;
   expectMessage(validateError(s), {"\"particles.max\" = 100000000", "GiB",
@@ -207,6 +208,14 @@ TEST(BadInput, HugeParticleCountIsCheckedAgainstTheMemoryCap) {
   s.particles.max = limit;
   EXPECT_EQ(validateError(s), "(no error)");
   EXPECT_LE(particleMemoryBytes(s.particles), kParticleMemoryCapBytes);
+  // The two kinds' caps count together: one condensation particle more passes the cap.
+  s.particles.condensationMax = 1;
+  expectMessage(validateError(s), {"\"particles.max\"", "condensation_max = 1", "memory cap",
+                                   "for the two together"});
+  s.particles.max = limit - 1;
+  EXPECT_EQ(validateError(s), "(no error)");
+  s.particles.condensationMax = 0;
+  s.particles.max = limit;
   // With a heightfield terrain a particle keeps 64 bytes of state (no hint, the positions
   // before the step): 192 bytes a particle, a lower cap, named in the message.
   s.terrain.type = TerrainType::Heightfield;

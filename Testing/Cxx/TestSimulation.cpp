@@ -22,6 +22,7 @@ Scene smallScene() {
   s.time.frameInterval = 0.02;
   s.time.frames = 40;
   s.particles.perStep = 4;
+  s.particles.condensationPerStep = 0; // dust alone (the kinds: TestParticles, TestDensity)
   return s;
 }
 

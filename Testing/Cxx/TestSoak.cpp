@@ -60,9 +60,13 @@ TEST(Soak, ThousandsOfFramesAtTheParticleCapKeepMemoryFlat) {
   scene.particles.perStep = 20;
   scene.particles.max = 500;
   scene.particles.lifetime = 30.0;
+  scene.particles.condensationPerStep = 10; // and condensation, at its own cap
+  scene.particles.condensationMax = 300;
+  scene.particles.condensationLifetime = 30.0;
   TornadoSimulation sim(scene);
 
-  const std::size_t cap = std::size_t(scene.particles.max);
+  const std::size_t cap =
+      std::size_t(scene.particles.max) + std::size_t(scene.particles.condensationMax);
   std::vector<double> points(3 * cap), velocity(3 * cap), speed(cap), psi(cap), age(cap), r(cap),
       z(cap);
   std::vector<std::int64_t> id(cap);

@@ -610,6 +610,7 @@ TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
   st.emit = EmitMode::Core;
   st.emitRadiusFactor = 1.2;
   st.device = DeviceMode::Cpu;
+  st.condensationPerStep = 0; // dust alone: the cap is particles.max
   ParticleDomain domain;
   domain.radius = 260.0;
   domain.top = 950.0;
