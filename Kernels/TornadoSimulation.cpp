@@ -43,12 +43,15 @@ void checkParticleMemory(const Scene &scene) {
   const double cap = machineMemoryCap();
   if (need <= cap)
     return;
-  const double perParticle = need / double(scene.particles.max);
+  const double perParticle =
+      need / (double(scene.particles.max) + double(scene.particles.condensationMax));
   std::ostringstream msg;
   msg.precision(3);
-  msg << "\"particles.max\" = " << scene.particles.max << " needs about " << need / 1073741824.0
+  msg << "\"particles.max\" = " << scene.particles.max << " (with condensation_max = "
+      << scene.particles.condensationMax << ") needs about " << need / 1073741824.0
       << " GiB, above half of this machine's memory (" << cap / 1073741824.0
-      << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle) << "]";
+      << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle)
+      << "] for the two together";
   throw Error(msg.str(), "particles.max", std::to_string(scene.particles.max));
 }
 
@@ -343,6 +346,23 @@ void TornadoSimulation::reset() {
     resetBodies();
 }
 
+ParticleDomain TornadoSimulation::particleDomain() {
+  ParticleDomain domain = defaultParticleDomain(flow(), dynamics_.params().ground);
+  if (terrain_) {
+    // The terrain pass removes what goes under the ground, not the tangent plane; the
+    // domain's top makes room for the relief.
+    domain.groundTolerance = std::numeric_limits<double>::infinity();
+    domain.top += terrain_->zMax() - terrain_->zMin();
+  }
+  return domain;
+}
+
+DensityBox TornadoSimulation::densityBox() {
+  // With a terrain the particles may lie below the tangent plane by up to its relief.
+  const double below = terrain_ ? terrain_->zMax() - terrain_->zMin() : 0.0;
+  return densityBoxOfDomain(flow(), dynamics_.params().ground, particleDomain(), below);
+}
+
 void TornadoSimulation::setParticlePartition(const ParticlePartition &partition) {
   if (particles_)
     particles_->setPartition(partition);
@@ -451,15 +471,9 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
     const long inFrame = step_ % substeps_;
     const int spans = int(std::min<long>(particleSteps_, substeps_ - inFrame));
     if (particles_ && inFrame % particleSteps_ == 0 &&
-        (scene_.particles.perStep > 0 || particles_->count() > 0)) {
+        (particlesPerStep(scene_.particles) > 0 || particles_->count() > 0)) {
       const FlowField &f = flow();
-      ParticleDomain domain = defaultParticleDomain(f, dynamics_.params().ground);
-      if (terrain_) {
-        // The terrain pass removes what goes under the ground, not the tangent plane; the
-        // domain's top makes room for the relief.
-        domain.groundTolerance = std::numeric_limits<double>::infinity();
-        domain.top += terrain_->zMax() - terrain_->zMin();
-      }
+      const ParticleDomain domain = particleDomain();
       // Over a step of several core steps the snapshot is carried with the core's velocity
       // (theory.md §4); one core step: with the wind (the old stepping, bit for bit).
       const double *carry = nullptr;
