@@ -40,6 +40,12 @@ target_link_libraries(TwisterForgeKernels
 set(_tf_no_cgal_sources ${TWISTERFORGE_KERNEL_SOURCES})
 list(REMOVE_ITEM _tf_no_cgal_sources Terrain/Terrain.cpp)
 set_source_files_properties(${_tf_no_cgal_sources} PROPERTIES COMPILE_OPTIONS -fno-rounding-math)
+# The particle loops in SIMD lanes (Funnel/FunnelFlowBatch.h): without -fno-trapping-math GCC
+# does not if-convert the selects of the flow's lanes (it sinks a division into a branch and
+# may not execute it unconditionally again), and those loops stay scalar. The flag changes
+# no result (the same IEEE operations; only whether a floating-point exception flag could be
+# raised by a value that is then discarded): the same bits (Documentation/performance.md).
+set_property(SOURCE Particles/ParticleKernels.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
 # The engine is linked into the VTK module (a shared library) and into test programs.
 # Inline functions hidden: inside that shared library the kernels' calls to the flow's inline
 # functions (not all inlined: they are large) are then direct, not through the PLT.

@@ -554,6 +554,31 @@ inline bool coreSpanCannotWin(const FlowField &ff, const double x[3], double cho
   return chord2 > coreSpanSkipThreshold2(ff, x, bestDistance);
 }
 
+/// The candidate "span" c = −1 (the base line) or c = N (the top line) of step 3: the end line
+/// q_e + s t_e, t_e = m_e/|m_e|, s = (x − q_e)·t_e kept on the outer side. Returns s and the
+/// squared distance d2.
+inline double coreEndLineClosest(const FlowField &ff, int c, const double x[3], double &d2) {
+  const int n = ff.nVertices;
+  const int e = c < 0 ? 0 : n - 1; // vertex 0 or vertex N
+  double m[3];
+  coreVertexDerivative(ff, e, m);
+  const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+  const double inv = len > 0.0 ? 1.0 / len : 0.0;
+  const double *q = ff.core + 3 * e;
+  double s = 0.0;
+  for (int k = 0; k < 3; ++k)
+    s += (x[k] - q[k]) * m[k] * inv;
+  s = c < 0 ? (s < 0.0 ? s : 0.0) : (s > 0.0 ? s : 0.0);
+  d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double dk = x[k] - q[k] - s * m[k] * inv;
+    d2 += dk * dk;
+  }
+  return s;
+}
+
+inline void coreClosestPointAt(const FlowField &ff, int winSpan, double winU, CorePoint &cp);
+
 /// The smooth closest point of (x, y, z) on the core of ff (theory.md §3.4, algorithm at
 /// the top of this file). A core of fewer than 2 vertices is taken as the vertical line
 /// through its vertex (or through the origin when it has none).
@@ -607,23 +632,7 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
     const int c = best - 1 + i;
     double u, d2;
     if (c < 0 || c >= segments) {
-      // End line q_e + s t_e: t_e = m_e/|m_e|, s = (x − q_e)·t_e kept on the outer side.
-      const int e = c < 0 ? 0 : n - 1; // vertex 0 or vertex N
-      double m[3];
-      coreVertexDerivative(ff, e, m);
-      const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-      const double inv = len > 0.0 ? 1.0 / len : 0.0;
-      const double *q = ff.core + 3 * e;
-      double s = 0.0;
-      for (int k = 0; k < 3; ++k)
-        s += (x[k] - q[k]) * m[k] * inv;
-      s = c < 0 ? (s < 0.0 ? s : 0.0) : (s > 0.0 ? s : 0.0);
-      d2 = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        const double dk = x[k] - q[k] - s * m[k] * inv;
-        d2 += dk * dk;
-      }
-      u = s;
+      u = coreEndLineClosest(ff, c, x, d2);
     } else {
       double s, chord2;
       if (!window.find(c, chord2, s))
@@ -649,6 +658,15 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
   }
 
   // 4. The winner's point, unit tangent and arc length.
+  coreClosestPointAt(ff, winSpan, winU, cp);
+  return cp;
+}
+
+/// Step 4 of coreClosestPointHinted: the point, unit tangent and arc length of the winning
+/// candidate `winSpan` (−1 / N: an end line) at its parameter `winU`, into cp.
+inline void coreClosestPointAt(const FlowField &ff, int winSpan, double winU, CorePoint &cp) {
+  const int n = ff.nVertices;
+  const int segments = n - 1;
   cp.span = winSpan;
   cp.u = winU;
   const double length = ff.arcLength[n - 1];
@@ -677,7 +695,6 @@ inline CorePoint coreClosestPointHinted(const FlowField &ff, double px, double p
     const double a0 = ff.arcLength[winSpan];
     cp.z = a0 + winU * (ff.arcLength[winSpan + 1] - a0);
   }
-  return cp;
 }
 
 #pragma omp end declare target

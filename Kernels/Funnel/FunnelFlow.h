@@ -97,6 +97,7 @@ inline void profileExtension(int terms, const double *slope, const double *lengt
 /// The tabulated profile f(z) and f'(z) of ff: cubic Hermite on the uniform table (the
 /// derivative of the same interpolant), continued C¹ beyond [zMin, zMax] by the snapshot's
 /// extension terms (FlowField.h, theory.md §3.1), whose f' is again the exact derivative of f.
+inline void profileTableAt(const FlowField &ff, double s, double &f, double &fp);
 inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
   const int n = ff.nProfile;
   if (n < 2) {
@@ -118,6 +119,13 @@ inline void profileAt(const FlowField &ff, double z, double &f, double &fp) {
     f = ff.profileRadius[n - 1] + e;
     return;
   }
+  profileTableAt(ff, s, f, fp);
+}
+
+/// The table part of profileAt: f, f' at the table coordinate s = (z − zMin)/dz, 0 <= s <=
+/// nProfile − 1 (nProfile >= 2).
+inline void profileTableAt(const FlowField &ff, double s, double &f, double &fp) {
+  const int n = ff.nProfile;
   int k = int(s);
   if (k > n - 2)
     k = n - 2;
@@ -140,6 +148,17 @@ constexpr double kBurgersRottPeak = 1.1209064227785341;
 
 /// q(r) of a core law other than "filament" (theory.md §3.3): v_θ = Γ/(2π) · r · q(r), q finite
 /// at the axis (solid-body rotation there). rc > 0.
+/// coreLawSolidBody for the laws without a transcendental function ("rankine"; any other
+/// model is taken as "vatistas"): selects only, so a loop over points vectorizes.
+inline double coreLawAlgebraic(int model, double r, double rc) {
+  // Every value computed, then selected (no floating-point operation under a condition: so
+  // GCC if-converts the selects under -ftrapping-math, and a loop over points vectorizes).
+  const double r2 = r * r, rc2 = rc * rc;
+  const double inside = 1.0 / rc2, outside = 1.0 / r2;
+  const double rankine = r2 < rc2 ? inside : outside;
+  const double vatistas = 1.0 / std::sqrt(rc2 * rc2 + r2 * r2); // n = 2
+  return model == kCoreRankine ? rankine : vatistas;
+}
 inline double coreLawSolidBody(int model, double r, double rc) {
   const double r2 = r * r, rc2 = rc * rc;
   if (model == kCoreRankine)
@@ -332,79 +351,139 @@ inline FlowSample flowVelocity(const FlowField &ff, double px, double py, double
   return flowVelocityHinted(ff, px, py, pz, nullptr, nullptr);
 }
 
+/// The terms of the flow at a point from its closest core point (flowVelocityHinted, theory.md
+/// §3.3), in the order it computes them; the batched evaluation (FunnelFlowBatch.h) runs the
+/// same functions over several points.
+struct FlowTerms {
+  double d[3]; ///< x − q̂ without its component along t (e_r ⟂ t exactly)
+  double r;    ///< |d|
+  double f, fp; ///< the profile at the closest point's arc length
+  double q;    ///< the core law's q(r) (1 for "filament", unused)
+  double rt;   ///< r̃ = √(r² + δ_f²), floored at 1e-9
+  double vr, vz; ///< α f'/r̃_f, α/r̃_f
+};
+
+/// d and r of the terms: x − q̂ without its (round-off) component along t.
+inline void flowRadialTerms(const CorePoint &cp, double px, double py, double pz,
+                            FlowTerms &ft) {
+  const double *t = cp.tangent;
+  double d[3] = {px - cp.point[0], py - cp.point[1], pz - cp.point[2]};
+  const double along = d[0] * t[0] + d[1] * t[1] + d[2] * t[2];
+  for (int k = 0; k < 3; ++k)
+    d[k] -= along * t[k];
+  ft.d[0] = d[0];
+  ft.d[1] = d[1];
+  ft.d[2] = d[2];
+  ft.r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+/// q, r̃, v_r and v_z of the terms from r, f and f'. Algebraic: the law by coreLawAlgebraic
+/// (the same numbers for every law but "burgers_rott", which it must not be given).
+template <bool Algebraic>
+inline void flowLawValues(const FlowField &ff, double r, double f, double fp, double &q,
+                          double &rtOut, double &vr, double &vz) {
+  // Selects only (both sides computed, one kept: the same numbers as branches; no
+  // floating-point operation under a condition), so that a loop over points vectorizes
+  // (FunnelFlowBatch.h).
+  // The core of maximum wind: r_c = κ f(z); the law's q(r) (1 for "filament", unused).
+  const int model = ff.coreModel;
+  const bool filament = model == kCoreFilament;
+  double rc = ff.maxWindRadius * f;
+  rc = rc >= 1e-9 ? rc : 1e-9; // (NaN too)
+  const double law = Algebraic ? coreLawAlgebraic(model, r, rc) : coreLawSolidBody(model, r, rc);
+  q = filament ? 1.0 : law;
+  const double lcLaw = ff.updraftCoreFactor * rc;
+  const double lc = filament ? 0.0 : lcLaw;
+  // r̃ = √(r² + δ_f²): the filament law's swirl and the tree's length scale; r̃_f: v_r and v_z.
+  double rt = std::sqrt(r * r + ff.deltaF2);
+  rt = rt >= 1e-9 ? rt : 1e-9; // δ_f = 0 on the axis: finite, not inf
+  const double rtfLaw = std::sqrt(r * r + ff.deltaF2 + lc * lc);
+  double rtf = filament ? rt : rtfLaw;
+  rtf = rtf >= 1e-9 ? rtf : 1e-9;
+  rtOut = rt;
+  vr = ff.alpha * fp / rtf;
+  vz = ff.alpha / rtf;
+}
+template <bool Algebraic>
+inline void flowLawTerms(const FlowField &ff, FlowTerms &ft) {
+  flowLawValues<Algebraic>(ff, ft.r, ft.f, ft.fp, ft.q, ft.rt, ft.vr, ft.vz);
+}
+
+/// v_θ of the "local" swirl.
+inline double flowLocalSwirlValue(const FlowField &ff, double r, double q, double rt) {
+  const double line = ff.circulation / (2.0 * kPi * rt);
+  const double law = ff.circulation / (2.0 * kPi) * r * q;
+  return ff.coreModel == kCoreFilament ? line : law;
+}
+inline double flowLocalSwirl(const FlowField &ff, const FlowTerms &ft) {
+  return flowLocalSwirlValue(ff, ft.r, ft.q, ft.rt);
+}
+
+/// v_θ of the "biot_savart" swirl at x, whose closest point has arc length cpz.
+inline double flowBiotSavartSwirl(const FlowField &ff, double px, double py, double pz,
+                                  double cpz, const FlowTerms &ft) {
+  const double r = ft.r, rt = ft.rt;
+  const double x[3] = {px, py, pz};
+  double vb[3];
+  if (ff.swirlTolerance > 0.0 && ff.treeNodes && ff.treeVertices && ff.treeTangents &&
+      ff.treeLeaves >= ff.nVertices - 1) {
+    // The tolerance's length scale: the distance to the core itself, i.e. r̃ inside the
+    // arc-length range and the distance to the end vertex beyond it (beyond the ends the
+    // swirl falls off faster than Γ/(2π r̃) with r̃ measured to the end lines).
+    const double length = ff.arcLength[ff.nVertices - 1];
+    const double beyond = cpz < 0.0 ? -cpz : (cpz > length ? cpz - length : 0.0);
+    coreBiotSavartVelocityTree(ff, x, std::sqrt(rt * rt + beyond * beyond), vb);
+  } else {
+    coreBiotSavartVelocity(ff, x, vb);
+  }
+  double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
+  if (ff.coreModel != kCoreFilament) // the law's ratio to the regularized line vortex
+    mag *= (r * r + ff.delta2) * ft.q;
+  return ff.circulation < 0.0 ? -mag : mag;
+}
+
+/// The velocity from the terms (d, r, v_r, v_z), the swirl v_θ and the closest point's tangent
+/// t: v = v_r e_r + v_θ e_θ + v_z t + W (on the axis, r = 0: v_z t + W). Selects only.
+inline void flowVelocityValues(const FlowField &ff, double t0, double t1, double t2, double d0,
+                               double d1, double d2, double r, double vr, double vt, double vz,
+                               double &o0, double &o1, double &o2) {
+  const bool off = r > 0.0;
+  const double er0 = d0 / r, er1 = d1 / r, er2 = d2 / r;
+  const double et0 = t1 * er2 - t2 * er1, et1 = t2 * er0 - t0 * er2, et2 = t0 * er1 - t1 * er0;
+  const double a0 = vr * er0 + vt * et0 + vz * t0, b0 = vz * t0;
+  const double a1 = vr * er1 + vt * et1 + vz * t1, b1 = vz * t1;
+  const double a2 = vr * er2 + vt * et2 + vz * t2, b2 = vz * t2;
+  const double v0 = off ? a0 : b0, v1 = off ? a1 : b1, v2 = off ? a2 : b2;
+  // The ambient wind carries the whole tornado (theory.md §3.3).
+  o0 = v0 + ff.wind[0];
+  o1 = v1 + ff.wind[1];
+  o2 = v2 + ff.wind[2];
+}
+
+/// The sample from the terms, the swirl v_θ, the closest point's tangent t and arc length z.
+inline void flowAssemble(const FlowField &ff, const double t[3], double cpz,
+                         const FlowTerms &ft, double vt, FlowSample &out) {
+  out.psi = ff.alpha * (ft.r - ft.f);
+  out.r = ft.r;
+  out.z = cpz;
+  flowVelocityValues(ff, t[0], t[1], t[2], ft.d[0], ft.d[1], ft.d[2], ft.r, ft.vr, vt, ft.vz,
+                     out.velocity[0], out.velocity[1], out.velocity[2]);
+}
+
 /// The same with a warm start for the closest point's nearest-segment search (CoreHint,
 /// CoreCurve.h): bit for bit flowVelocity's result; hintOut (may be null) receives the hint of
 /// this point, hintIn (may be null) is the hint of a nearby point (the RK2 step's first stage).
 inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
                                      const CoreHint *hintIn, CoreHint *hintOut) {
   const CorePoint cp = coreClosestPointHinted(ff, px, py, pz, hintIn, hintOut);
-  const double *t = cp.tangent;
-  // x − q̂ without its (round-off) component along t: e_r ⟂ t exactly.
-  double d[3] = {px - cp.point[0], py - cp.point[1], pz - cp.point[2]};
-  const double along = d[0] * t[0] + d[1] * t[1] + d[2] * t[2];
-  for (int k = 0; k < 3; ++k)
-    d[k] -= along * t[k];
-  const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-
-  double f, fp;
-  profileAt(ff, cp.z, f, fp);
-
-  // The core of maximum wind: r_c = κ f(z); the law's q(r) (1 for "filament", unused).
-  const int model = ff.coreModel;
-  const bool filament = model == kCoreFilament;
-  double rc = ff.maxWindRadius * f;
-  if (!(rc >= 1e-9))
-    rc = 1e-9;
-  const double q = filament ? 1.0 : coreLawSolidBody(model, r, rc);
-  const double lc = filament ? 0.0 : ff.updraftCoreFactor * rc;
-  // r̃ = √(r² + δ_f²): the filament law's swirl and the tree's length scale; r̃_f: v_r and v_z.
-  double rt = std::sqrt(r * r + ff.deltaF2);
-  if (!(rt >= 1e-9))
-    rt = 1e-9; // δ_f = 0 on the axis: finite, not inf
-  double rtf = filament ? rt : std::sqrt(r * r + ff.deltaF2 + lc * lc);
-  if (!(rtf >= 1e-9))
-    rtf = 1e-9;
-  const double vr = ff.alpha * fp / rtf;
-  const double vz = ff.alpha / rtf;
-  double vt;
-  if (ff.swirl == kSwirlLocal) {
-    vt = filament ? ff.circulation / (2.0 * kPi * rt) : ff.circulation / (2.0 * kPi) * r * q;
-  } else {
-    const double x[3] = {px, py, pz};
-    double vb[3];
-    if (ff.swirlTolerance > 0.0 && ff.treeNodes && ff.treeVertices && ff.treeTangents &&
-        ff.treeLeaves >= ff.nVertices - 1) {
-      // The tolerance's length scale: the distance to the core itself, i.e. r̃ inside the
-      // arc-length range and the distance to the end vertex beyond it (beyond the ends the
-      // swirl falls off faster than Γ/(2π r̃) with r̃ measured to the end lines).
-      const double length = ff.arcLength[ff.nVertices - 1];
-      const double beyond = cp.z < 0.0 ? -cp.z : (cp.z > length ? cp.z - length : 0.0);
-      coreBiotSavartVelocityTree(ff, x, std::sqrt(rt * rt + beyond * beyond), vb);
-    } else {
-      coreBiotSavartVelocity(ff, x, vb);
-    }
-    double mag = std::sqrt(vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
-    if (!filament) // the law's ratio to the regularized line vortex Γ r/(2π (r² + δ²))
-      mag *= (r * r + ff.delta2) * q;
-    vt = ff.circulation < 0.0 ? -mag : mag;
-  }
-
+  FlowTerms ft;
+  flowRadialTerms(cp, px, py, pz, ft);
+  profileAt(ff, cp.z, ft.f, ft.fp);
+  flowLawTerms<false>(ff, ft);
+  const double vt = ff.swirl == kSwirlLocal ? flowLocalSwirl(ff, ft)
+                                            : flowBiotSavartSwirl(ff, px, py, pz, cp.z, ft);
   FlowSample out;
-  out.psi = ff.alpha * (r - f);
-  out.r = r;
-  out.z = cp.z;
-  if (r > 0.0) {
-    const double er[3] = {d[0] / r, d[1] / r, d[2] / r};
-    const double et[3] = {t[1] * er[2] - t[2] * er[1], t[2] * er[0] - t[0] * er[2],
-                          t[0] * er[1] - t[1] * er[0]};
-    for (int k = 0; k < 3; ++k)
-      out.velocity[k] = vr * er[k] + vt * et[k] + vz * t[k];
-  } else {
-    for (int k = 0; k < 3; ++k)
-      out.velocity[k] = vz * t[k];
-  }
-  for (int k = 0; k < 3; ++k) // the ambient wind carries the whole tornado (theory.md §3.3)
-    out.velocity[k] += ff.wind[k];
+  flowAssemble(ff, cp.tangent, cp.z, ft, vt, out);
   return out;
 }
 

@@ -4,6 +4,7 @@
 
 #include "Error.h"
 #include "Funnel/FunnelFlow.h"
+#include "Funnel/FunnelFlowBatch.h"
 #include "Funnel/SegmentTree.h"
 
 #ifdef _OPENMP
@@ -280,8 +281,53 @@ struct FunnelFlowSampler {
 };
 #pragma omp end declare target
 
+// The host loops' batched evaluation (FunnelFlowBatch.h: host only, the same bits as
+// sampleHinted point by point); the device's kernels use FunnelFlowSampler's.
+struct FunnelFlowLanes : FunnelFlowSampler {
+  static void sampleBatch(const FlowField &field, int m, const double *x, const double *y,
+                          const double *z, const CoreHint *const *in, CoreHint *const *out,
+                          FlowSample *res) {
+    static_assert(kParticleLanes <= kFlowBatch, "a round of lanes is one batch");
+    flowVelocityBatch(field, m, x, y, z, in, out, res);
+  }
+  static std::int64_t substepLanes(const FlowField &field, double interval, double maxTurn,
+                                   int fixed, double *x, double *y, double *z,
+                                   ParticleHint *hints, double coreMotion,
+                                   const double *coreVelocity, std::int64_t begin,
+                                   std::int64_t end);
+};
+
+// The lanes compiled twice, for the portable x86-64 baseline (SSE2: two doubles a vector) and
+// for x86-64-v3 (AVX2: four), chosen at load time by the CPU (GCC function multiversioning:
+// an ifunc). Everything the lanes call is inlined into each copy (flatten), so the AVX2 copy
+// is AVX2 throughout. The same IEEE operations either way (no FMA: -ffp-contract=off; sqrt and
+// division are correctly rounded at any width): the same bits on every CPU.
+// TWISTERFORGE_NO_CLONES (or another compiler or CPU family): the baseline only.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) &&                       \
+    !defined(TWISTERFORGE_NO_CLONES) && !defined(__AVX2__)
+#define TWISTERFORGE_LANE_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define TWISTERFORGE_LANE_CLONES
+#endif
+TWISTERFORGE_LANE_CLONES __attribute__((flatten)) std::int64_t
+funnelSubstepLanes(const FlowField &field, double interval, double maxTurn, int fixed, double *x,
+                   double *y, double *z, ParticleHint *hints, double coreMotion,
+                   const double *coreVelocity, std::int64_t begin, std::int64_t end) {
+  return rk2SubstepLanes<FunnelFlowLanes>(field, interval, maxTurn, fixed, x, y, z, hints,
+                                          coreMotion, coreVelocity, begin, end);
+}
+
+std::int64_t FunnelFlowLanes::substepLanes(const FlowField &field, double interval,
+                                           double maxTurn, int fixed, double *x, double *y,
+                                           double *z, ParticleHint *hints, double coreMotion,
+                                           const double *coreVelocity, std::int64_t begin,
+                                           std::int64_t end) {
+  return funnelSubstepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
+                            coreVelocity, begin, end);
+}
+
 } // namespace
 
-ParticleFlowKernels funnelFlowKernels() { return makeParticleFlowKernels<FunnelFlowSampler>(); }
+ParticleFlowKernels funnelFlowKernels() { return makeParticleFlowKernels<FunnelFlowLanes>(); }
 
 } // namespace tf

@@ -360,6 +360,215 @@ inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, d
 /// The host thread count of a loop run with `exec` (exec.threads, or the OpenMP default).
 int particleThreadCount(const ParticleExecution &exec);
 
+// ---- Host: particles in SIMD lanes ---------------------------------------------------------
+//
+// On host threads the particle steps run kParticleLanes particles at a time: each lane steps
+// its own particle through rk2SubstepStep's stages (first sample, substep count, midpoints,
+// the later substeps' first stages) and every round evaluates the flow at all lanes' current
+// points at once, Flow::sampleBatch (FunnelFlowBatch.h: the same bits as sampleHinted for
+// each point, whatever the other points). A lane whose particle is done takes the next one of
+// its range. Each particle's arithmetic is rk2SubstepStep's, so the results are the same bits
+// for any lane assignment, range split, thread count or executor (theory.md §8.2).
+
+/// The lanes of the host particle loops.
+constexpr int kParticleLanes = 8;
+/// The particles of one range of a host loop (a unit of the dynamic schedule).
+constexpr std::int64_t kParticleRange = 256;
+
+/// Flow::sampleBatch when the flow has one, else Flow's scalar samples one by one.
+template <class Flow>
+inline auto rk2SampleBatch(const FlowField &f, int m, const double *x, const double *y,
+                           const double *z, const CoreHint *const *in, CoreHint *const *out,
+                           FlowSample *res, int)
+    -> decltype(Flow::sampleBatch(f, m, x, y, z, in, out, res)) {
+  return Flow::sampleBatch(f, m, x, y, z, in, out, res);
+}
+template <class Flow>
+inline void rk2SampleBatch(const FlowField &f, int m, const double *x, const double *y,
+                           const double *z, const CoreHint *const *in, CoreHint *const *out,
+                           FlowSample *res, long) {
+  for (int l = 0; l < m; ++l)
+    res[l] = rk2Sample<Flow>(f, x[l], y[l], z[l], in[l], out[l], 0);
+}
+
+/// rk2SubstepStep of particles [begin, end) in kParticleLanes lanes (see above): the same
+/// positions, hints and counts, bit for bit. Returns the substeps taken, summed.
+template <class Flow>
+std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double maxTurn,
+                             int fixed, double *X, double *Y, double *Z, ParticleHint *hints,
+                             double coreMotion, const double *coreVelocity, std::int64_t begin,
+                             std::int64_t end) {
+  constexpr int W = kParticleLanes;
+  struct Lane {
+    std::int64_t i; // the particle; < 0: idle
+    int stage;      // 0: the step's first sample, 1: a later substep's first stage, 2: a midpoint
+    int n, j;
+    double x, y, z, h, half, w[3], sx, sy, sz;
+    CoreHint guess, first, mid, in;
+    FlowSample a;
+  };
+  Lane lane[W];
+  double px[W], py[W], pz[W];
+  const CoreHint *hin[W];
+  CoreHint *hout[W];
+  FlowSample res[W];
+  int slot[W];
+  std::int64_t next = begin, total = 0;
+  const bool moving = coreVelocity && field.nVertices >= 2 && field.arcLength;
+  // A lane starts particle i: the first stage at its position (rk2SubstepStep's guess/first).
+  auto start = [&](Lane &L, std::int64_t i) {
+    L.i = i;
+    L.stage = 0;
+    L.x = X[i];
+    L.y = Y[i];
+    L.z = Z[i];
+    L.guess = CoreHint();
+    ParticleHint *hint = hints ? hints + i : nullptr;
+    if (hint) {
+      L.guess.segment = hint->segment;
+      const double far = double(hint->far) - coreMotion;
+      if (coreMotion >= 0.0 && far > 0.0) {
+        L.guess.far = far;
+        L.guess.point[0] = L.x;
+        L.guess.point[1] = L.y;
+        L.guess.point[2] = L.z;
+      }
+    }
+    L.first = CoreHint();
+    L.mid = CoreHint();
+    L.first.exactFar = hint ? 1 : 0;
+  };
+  for (int l = 0; l < W; ++l) {
+    lane[l].i = -1;
+    if (next < end)
+      start(lane[l], next++);
+  }
+  for (;;) {
+    int m = 0;
+    for (int l = 0; l < W; ++l) {
+      Lane &L = lane[l];
+      if (L.i < 0)
+        continue;
+      const bool hinted = hints != nullptr;
+      if (L.stage == 0) {
+        px[m] = L.x;
+        py[m] = L.y;
+        pz[m] = L.z;
+        hin[m] = hinted ? &L.guess : nullptr;
+        hout[m] = &L.first;
+      } else if (L.stage == 1) {
+        L.in = L.mid; // the previous midpoint's search seeds this one
+        L.first = CoreHint();
+        px[m] = L.x - L.sx;
+        py[m] = L.y - L.sy;
+        pz[m] = L.z - L.sz;
+        hin[m] = &L.in;
+        hout[m] = &L.first;
+      } else {
+        const double mx = L.x + L.half * (L.a.velocity[0] - L.w[0]),
+                     my = L.y + L.half * (L.a.velocity[1] - L.w[1]),
+                     mz = L.z + L.half * (L.a.velocity[2] - L.w[2]);
+        L.mid = CoreHint();
+        px[m] = mx - L.sx;
+        py[m] = my - L.sy;
+        pz[m] = mz - L.sz;
+        hin[m] = &L.first;
+        hout[m] = hinted || L.n > 1 ? &L.mid : nullptr;
+      }
+      slot[m++] = l;
+    }
+    if (m == 0)
+      break;
+    rk2SampleBatch<Flow>(field, m, px, py, pz, hin, hout, res, 0);
+    for (int e = 0; e < m; ++e) {
+      Lane &L = lane[slot[e]];
+      if (L.stage != 2) {
+        L.a = res[e];
+        if (L.stage == 0) { // the substep count from the first sample
+          L.w[0] = field.wind[0];
+          L.w[1] = field.wind[1];
+          L.w[2] = field.wind[2];
+          if (moving)
+            coreVelocityAt(field, coreVelocity, L.a.z, L.w);
+          L.n = rk2SubstepCount(L.a, L.w, interval, maxTurn, fixed);
+          L.h = interval / double(L.n);
+          L.half = 0.5 * L.h;
+          L.j = 0;
+          const double tau = double(0) * L.h;
+          L.sx = L.w[0] * tau;
+          L.sy = L.w[1] * tau;
+          L.sz = L.w[2] * tau;
+        }
+        L.stage = 2;
+        continue;
+      }
+      const FlowSample &b = res[e];
+      L.x = L.x + L.h * b.velocity[0];
+      L.y = L.y + L.h * b.velocity[1];
+      L.z = L.z + L.h * b.velocity[2];
+      if (++L.j < L.n) {
+        const double tau = double(L.j) * L.h; // the snapshot's funnel has moved by W τ
+        L.sx = L.w[0] * tau;
+        L.sy = L.w[1] * tau;
+        L.sz = L.w[2] * tau;
+        L.stage = 1;
+        continue;
+      }
+      X[L.i] = L.x;
+      Y[L.i] = L.y;
+      Z[L.i] = L.z;
+      if (hints)
+        storeParticleHint(hints + L.i, L.mid, L.x, L.y, L.z);
+      total += L.n;
+      L.i = -1;
+      if (next < end)
+        start(L, next++);
+    }
+  }
+  return total;
+}
+
+/// Flow::substepLanes (a compiled copy of rk2SubstepLanes<Flow>, e.g. one per instruction
+/// set) when the flow has one, else rk2SubstepLanes<Flow>.
+template <class Flow>
+inline auto rk2SubstepRange(const FlowField &field, double interval, double maxTurn, int fixed,
+                            double *x, double *y, double *z, ParticleHint *hints,
+                            double coreMotion, const double *coreVelocity, std::int64_t begin,
+                            std::int64_t end, int)
+    -> decltype(Flow::substepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
+                                   coreVelocity, begin, end)) {
+  return Flow::substepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
+                            coreVelocity, begin, end);
+}
+template <class Flow>
+inline std::int64_t rk2SubstepRange(const FlowField &field, double interval, double maxTurn,
+                                    int fixed, double *x, double *y, double *z,
+                                    ParticleHint *hints, double coreMotion,
+                                    const double *coreVelocity, std::int64_t begin,
+                                    std::int64_t end, long) {
+  return rk2SubstepLanes<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
+                               coreVelocity, begin, end);
+}
+
+/// rk2SubstepLanes over [0, n) on host threads: ranges of kParticleRange, dynamic schedule.
+template <class Flow>
+std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxTurn, int fixed,
+                            double *x, double *y, double *z, ParticleHint *hints,
+                            double coreMotion, const double *coreVelocity, std::int64_t count,
+                            int threads) {
+  const std::int64_t ranges = (count + kParticleRange - 1) / kParticleRange;
+  std::int64_t total = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (ranges > 1)           \
+    reduction(+ : total)
+  for (std::int64_t r = 0; r < ranges; ++r) {
+    const std::int64_t b = r * kParticleRange;
+    const std::int64_t e = b + kParticleRange < count ? b + kParticleRange : count;
+    total += rk2SubstepRange<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
+                                   coreVelocity, b, e, 0);
+  }
+  return total;
+}
+
 /// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
 /// snapshot for `exec`: DeviceFlowField::device() when exec is Device).
 /// `hints` (may be null): the particles' persistent hints (rk2MidpointStep), n of them, and
@@ -385,10 +594,10 @@ void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, doub
     return;
   }
 #endif
-  const int threads = particleThreadCount(exec);
-#pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
-  for (std::int64_t i = 0; i < count; ++i)
-    rk2MidpointStep<Flow>(field, dt, x[i], y[i], z[i], hints ? hints + i : nullptr, coreMotion);
+  // One RK2 midpoint step is rk2SubstepStep's single substep (fixed = 1, carried by the
+  // wind): the same bits, in lanes.
+  rk2SubstepHost<Flow>(field, dt, 0.0, 1, x, y, z, hints, coreMotion, nullptr, count,
+                       particleThreadCount(exec));
 }
 template <class Flow>
 void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y, double *z,
@@ -428,15 +637,10 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
     return total;
   }
 #endif
-  const int threads = particleThreadCount(exec);
-  // Dynamic chunks: the substep counts differ from particle to particle (the result does not
-  // depend on the schedule: each particle's arithmetic is its own).
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (count > 256)         \
-    reduction(+ : total)
-  for (std::int64_t i = 0; i < count; ++i)
-    total += rk2SubstepStep<Flow>(field, interval, maxTurn, fixed, x[i], y[i], z[i],
-                                  hints ? hints + i : nullptr, coreMotion, coreVelocity);
-  return total;
+  // Dynamic ranges in lanes: the substep counts differ from particle to particle (the result
+  // does not depend on the schedule or the lanes: each particle's arithmetic is its own).
+  return rk2SubstepHost<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
+                              coreVelocity, count, particleThreadCount(exec));
 }
 
 /// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.

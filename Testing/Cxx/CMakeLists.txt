@@ -15,6 +15,9 @@ twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestAdvanceControl TestAdvanceControl.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
+# The particles in SIMD lanes (theory.md §8.2): the batched flow and the host loops' lanes give
+# the scalar path's bits for every particle.
+twisterforge_add_engine_test(TestParticleLanes Particles/TestParticleLanes.cpp)
 # The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
 twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)

@@ -1,0 +1,332 @@
+// The particles in SIMD lanes (theory.md §8.2; Kernels/Funnel/FunnelFlowBatch.h and the host
+// loops of Kernels/Particles/ParticleKernels.h): the batched evaluation and the lane engine are
+// the scalar path's arithmetic run on several particles at once, so they must give the SAME
+// bits as the scalar path for every particle, whatever its neighbours in the batch:
+//  * flowVelocityBatch against flowVelocityHinted point by point, every point evaluated in
+//    batches of different sizes and different company (so a lane's result cannot depend on
+//    the other lanes), both swirl modes, the exact and the tree swirl, every core law, points
+//    on the core, beyond its ends, outside the profile table, with and without hints;
+//  * the host loops (lanes refilled from a range, ranges over threads) against the scalar
+//    rk2SubstepStep / rk2MidpointStep particle by particle: positions, persistent hints and
+//    substep counts.
+// Timings are not tested (Documentation/performance.md).
+#include "Core/CurveResampling.h"
+#include "Core/Filament.h"
+#include "Funnel/FunnelFlow.h"
+#include "Funnel/FunnelFlowBatch.h"
+#include "Funnel/ProfileKeyframes.h"
+#include "Particles/ParticleKernels.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+using namespace tf;
+
+namespace {
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+Filament ropeCore(int segments) {
+  Filament f;
+  const std::vector<Vec3> pts = {
+      {0, 0, 0}, {40, 10, 250}, {150, 60, 520}, {210, 140, 800}, {200, 220, 1000}};
+  f.points = resampleCurve(pts, CurveInterpolation::Spline, false, segments);
+  return f;
+}
+
+Filament archCore(int segments) {
+  Filament f;
+  for (int i = 0; i <= segments; ++i) {
+    const double phi = kPi * i / segments;
+    f.points.emplace_back(200.0 * std::cos(phi), 30.0 * std::sin(2.0 * phi), 200.0 * std::sin(phi));
+  }
+  return f;
+}
+
+FilamentParams coreParams(const Filament &f, int segments) {
+  FilamentParams p;
+  p.circulation = 25000.0;
+  const double length = polylineLength(f.points, false);
+  p.coreRadius = std::min(0.0005 * length, 0.1 * length / segments);
+  return p;
+}
+
+ProfileKeyframes ropeProfile() {
+  // The table covers z in [0, 1000] m; points beyond the core's ends (z < 0, z > L) take the
+  // profile's extension terms (profileAt's scalar branch inside the batch).
+  return ProfileKeyframes(
+      {ProfileKeyframes::Keyframe{0.0, {{0.0, 35.0}, {150.0, 28.0}, {500.0, 40.0}, {1000.0, 90.0}}}});
+}
+
+FunnelSettings funnel(SwirlMode swirl) {
+  FunnelSettings s;
+  s.alpha = 50.0;
+  s.swirl = swirl;
+  return s;
+}
+
+/// Points around the core: a random arc length (up to 15 % beyond the ends), a random
+/// direction, r from 0.1 m to 200 m; plus the vertices themselves (r = 0 on the axis at the
+/// vertices: the on-axis select) and points far away.
+std::vector<Vec3> pointsAround(const Filament &f, int count, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> out;
+  const std::size_t n = f.points.size();
+  for (int k = 0; k < count; ++k) {
+    const double s = -0.15 + 1.3 * u(rng);
+    const double at = std::clamp(s, 0.0, 1.0) * double(n - 1);
+    const std::size_t j = std::min(std::size_t(at), n - 2);
+    const Vec3 a = f.points[j], b = f.points[j + 1];
+    const Vec3 t = glm::normalize(b - a);
+    Vec3 e1 = glm::normalize(glm::cross(t, std::abs(t.z) < 0.9 ? Vec3(0, 0, 1) : Vec3(1, 0, 0)));
+    const Vec3 e2 = glm::cross(t, e1);
+    const double phi = 2.0 * kPi * u(rng);
+    const double r = 0.1 + 200.0 * u(rng) * u(rng);
+    Vec3 x = a + (at - double(j)) * (b - a) + (s - std::clamp(s, 0.0, 1.0)) * 1000.0 * t +
+             r * (std::cos(phi) * e1 + std::sin(phi) * e2);
+    out.push_back(x);
+  }
+  for (const Vec3 &v : f.points)
+    out.push_back(v);
+  out.push_back(Vec3(5000.0, -3000.0, 2000.0));
+  out.push_back(Vec3(-1.0, 2.0, -400.0));
+  return out;
+}
+
+void expectSameSample(const FlowSample &a, const FlowSample &b, const char *what, std::size_t i) {
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(sameBits(a.velocity[k], b.velocity[k]))
+        << what << " point " << i << " v[" << k << "] " << a.velocity[k] << " vs " << b.velocity[k];
+  ASSERT_TRUE(sameBits(a.psi, b.psi)) << what << " point " << i;
+  ASSERT_TRUE(sameBits(a.r, b.r)) << what << " point " << i;
+  ASSERT_TRUE(sameBits(a.z, b.z)) << what << " point " << i;
+}
+
+void expectSameHint(const CoreHint &a, const CoreHint &b, const char *what, std::size_t i) {
+  ASSERT_EQ(a.segment, b.segment) << what << " point " << i;
+  ASSERT_TRUE(sameBits(a.far, b.far)) << what << " point " << i;
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(sameBits(a.point[k], b.point[k])) << what << " point " << i;
+}
+
+/// A flow with the scalar samples only: the host loops then evaluate it point by point, which
+/// is the reference (the same functions as the device kernels).
+struct ScalarFunnel {
+  static FlowSample sample(const FlowField &f, double x, double y, double z) {
+    return flowVelocity(f, x, y, z);
+  }
+  static FlowSample sampleHinted(const FlowField &f, double x, double y, double z,
+                                 const CoreHint *in, CoreHint *out) {
+    return flowVelocityHinted(f, x, y, z, in, out);
+  }
+};
+
+} // namespace
+
+TEST(ParticleLanes, BatchIsTheScalarFlowBitForBit) {
+  const int models[4] = {kCoreFilament, kCoreRankine, kCoreBurgersRott, kCoreVatistas};
+  for (int shape = 0; shape < 3; ++shape) {
+    const int segments = shape == 2 ? 7 : 64;
+    const Filament f = shape == 1 ? archCore(segments) : ropeCore(segments);
+    FlowFieldStorage storage;
+    for (int mode = 0; mode < 3; ++mode) { // local, biot_savart exact, biot_savart tree
+      FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                   funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
+                                   ropeProfile(), 0.0);
+      ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
+      ff.wind[0] = 3.0;
+      ff.wind[1] = -1.5;
+      const std::vector<Vec3> pts = pointsAround(f, 400, 7u + unsigned(shape * 3 + mode));
+      const std::size_t n = pts.size();
+      for (int model : models) {
+        ff.coreModel = model;
+        ff.maxWindRadius = 0.8;
+        // The scalar reference, with a cold hint search recording the hint (as a first stage),
+        // and a second evaluation 0.3 m away seeded by it (as a midpoint).
+        std::vector<FlowSample> ref(n), refMid(n);
+        std::vector<CoreHint> refHint(n), refMidHint(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          refHint[i].exactFar = int(i % 2);
+          ref[i] = flowVelocityHinted(ff, pts[i].x, pts[i].y, pts[i].z, nullptr, &refHint[i]);
+          refMid[i] = flowVelocityHinted(ff, pts[i].x + 0.3, pts[i].y, pts[i].z - 0.2,
+                                         &refHint[i], &refMidHint[i]);
+        }
+        // The batch: every point in batches of 1, 3, 5 and 8, the batches starting at
+        // different offsets (other neighbours each time).
+        for (int size : {1, 3, 5, kFlowBatch}) {
+          for (std::size_t begin = 0; begin < n; begin += std::size_t(size)) {
+            const int m = int(std::min(n - begin, std::size_t(size)));
+            double x[kFlowBatch], y[kFlowBatch], z[kFlowBatch], mx[kFlowBatch], my[kFlowBatch],
+                mz[kFlowBatch];
+            CoreHint hint[kFlowBatch], midHint[kFlowBatch];
+            const CoreHint *none[kFlowBatch], *in[kFlowBatch];
+            CoreHint *out[kFlowBatch], *midOut[kFlowBatch];
+            for (int l = 0; l < m; ++l) {
+              const Vec3 &p = pts[begin + std::size_t(l)];
+              x[l] = p.x;
+              y[l] = p.y;
+              z[l] = p.z;
+              mx[l] = p.x + 0.3;
+              my[l] = p.y;
+              mz[l] = p.z - 0.2;
+              hint[l].exactFar = int((begin + std::size_t(l)) % 2);
+              none[l] = nullptr;
+              out[l] = &hint[l];
+              in[l] = &hint[l];
+              midOut[l] = &midHint[l];
+            }
+            FlowSample s[kFlowBatch], sm[kFlowBatch];
+            flowVelocityBatch(ff, m, x, y, z, none, out, s);
+            flowVelocityBatch(ff, m, mx, my, mz, in, midOut, sm);
+            for (int l = 0; l < m; ++l) {
+              const std::size_t i = begin + std::size_t(l);
+              expectSameSample(s[l], ref[i], "first", i);
+              expectSameHint(hint[l], refHint[i], "first hint", i);
+              expectSameSample(sm[l], refMid[i], "midpoint", i);
+              expectSameHint(midHint[l], refMidHint[i], "midpoint hint", i);
+            }
+          }
+        }
+        // Null hints in and out (Tornado Velocity's plain evaluation).
+        for (std::size_t begin = 0; begin < n; begin += kFlowBatch) {
+          const int m = int(std::min(n - begin, std::size_t(kFlowBatch)));
+          double x[kFlowBatch], y[kFlowBatch], z[kFlowBatch];
+          const CoreHint *none[kFlowBatch];
+          CoreHint *noOut[kFlowBatch];
+          for (int l = 0; l < m; ++l) {
+            x[l] = pts[begin + std::size_t(l)].x;
+            y[l] = pts[begin + std::size_t(l)].y;
+            z[l] = pts[begin + std::size_t(l)].z;
+            none[l] = nullptr;
+            noOut[l] = nullptr;
+          }
+          FlowSample s[kFlowBatch];
+          flowVelocityBatch(ff, m, x, y, z, none, noOut, s);
+          for (int l = 0; l < m; ++l)
+            expectSameSample(s[l], flowVelocity(ff, x[l], y[l], z[l]), "plain", begin + l);
+        }
+      }
+    }
+  }
+}
+
+TEST(ParticleLanes, NewtonLanesAreTheScalarNewtonBitForBit) {
+  // The masked Newton iteration of four lanes against coreSpanClosest: every span of a rope
+  // core from starts at the span ends, inside and outside [0, 1], each lane in company of
+  // lanes that converge at other iterations or not at all (a span far from the point).
+  const Filament f = ropeCore(64);
+  FlowFieldStorage storage;
+  const FlowField ff = makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::Local),
+                                     ropeProfile(), 0.0);
+  std::mt19937_64 rng(5u);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<Vec3> pts = pointsAround(f, 300, 9u);
+  int lanesChecked = 0, iterated = 0;
+  for (std::size_t i = 0; i + 4 <= pts.size(); i += 2) {
+    int span[4];
+    double x[4], y[4], z[4], u0[4];
+    for (int l = 0; l < 4; ++l) {
+      // Mostly the point's nearest span or a neighbour (Newton iterates), sometimes any span.
+      const double p[3] = {pts[i + std::size_t(l)].x, pts[i + std::size_t(l)].y,
+                           pts[i + std::size_t(l)].z};
+      double bd2, bs;
+      const int nearest = coreScanNearestSegment(ff, p, bd2, bs);
+      const double pickSpan = u(rng);
+      span[l] = pickSpan < 0.6 ? nearest
+                               : (pickSpan < 0.85 ? std::clamp(nearest + (pickSpan < 0.72 ? -1 : 1), 0, 63)
+                                                  : int(u(rng) * 64.0) % 64);
+      x[l] = pts[i + std::size_t(l)].x;
+      y[l] = pts[i + std::size_t(l)].y;
+      z[l] = pts[i + std::size_t(l)].z;
+      const double pick = u(rng);
+      u0[l] = pick < 0.1 ? 0.0 : (pick < 0.2 ? 1.0 : (pick < 0.3 ? -0.5 : (pick < 0.6 ? bs : u(rng))));
+    }
+    for (int m = 1; m <= 4; ++m) {
+      double uo[4], d2[4];
+      coreSpanClosestLanes(ff, m, span, x, y, z, u0, uo, d2);
+      for (int l = 0; l < m; ++l) {
+        const double p[3] = {x[l], y[l], z[l]};
+        double refD2;
+        const double refU = coreSpanClosest(ff, span[l], p, u0[l], refD2);
+        ASSERT_TRUE(sameBits(uo[l], refU)) << i << " " << l << " " << uo[l] << " " << refU;
+        ASSERT_TRUE(sameBits(d2[l], refD2)) << i << " " << l;
+        ++lanesChecked;
+        iterated += refU > 0.0 && refU < 1.0 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(lanesChecked, 1000);
+  EXPECT_GT(iterated, lanesChecked / 3); // most lanes took Newton steps (an inner minimum)
+}
+
+TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
+  // The lane engine (lanes refilled within ranges of kParticleRange, ranges over threads)
+  // against the scalar rk2SubstepStep particle by particle, with persistent hints, a moving
+  // core and counts that differ from particle to particle; then the plain RK2 step.
+  for (int mode = 0; mode < 2; ++mode) {
+    const Filament f = ropeCore(64);
+    FlowFieldStorage storage;
+    FlowField ff = makeFlowField(storage, f, coreParams(f, 64),
+                                 funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
+                                 ropeProfile(), 0.0);
+    ff.swirlTolerance = mode == 1 ? 5e-4 : 0.0;
+    ff.coreModel = kCoreVatistas;
+    std::vector<double> coreVelocity(3 * std::size_t(ff.nVertices));
+    for (int v = 0; v < ff.nVertices; ++v) {
+      coreVelocity[3 * v] = 4.0 + 0.01 * v;
+      coreVelocity[3 * v + 1] = -2.0;
+      coreVelocity[3 * v + 2] = 0.5 * std::sin(0.1 * v);
+    }
+    const std::vector<Vec3> pts = pointsAround(f, 1001, 21u + unsigned(mode));
+    const std::size_t n = pts.size();
+    std::vector<double> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = pts[i].x;
+      y[i] = pts[i].y;
+      z[i] = pts[i].z;
+    }
+    for (int threads : {1, 2}) {
+      std::vector<double> lx = x, ly = y, lz = z, sx = x, sy = y, sz = z;
+      std::vector<ParticleHint> lh(n), sh(n);
+      ParticleExecution exec;
+      exec.threads = threads;
+      std::int64_t scalarTotal = 0, laneTotal = 0;
+      double motion = -1.0;
+      for (int step = 0; step < 3; ++step) {
+        laneTotal += funnelFlowKernels().advectSubstepped(ff, 0.02, 0.05, 0, lx.data(), ly.data(),
+                                                          lz.data(), lh.data(), motion, n, exec,
+                                                          coreVelocity.data());
+        for (std::size_t i = 0; i < n; ++i)
+          scalarTotal += rk2SubstepStep<ScalarFunnel>(ff, 0.02, 0.05, 0, sx[i], sy[i], sz[i],
+                                                      &sh[i], motion, coreVelocity.data());
+        motion = 0.0; // the same core: its certificates hold from the second step on
+      }
+      EXPECT_EQ(laneTotal, scalarTotal);
+      EXPECT_GT(scalarTotal, std::int64_t(3 * n)); // the counts differ: more than 1 on average
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_TRUE(sameBits(lx[i], sx[i]) && sameBits(ly[i], sy[i]) && sameBits(lz[i], sz[i]))
+            << mode << " " << threads << " " << i;
+        ASSERT_EQ(lh[i].segment, sh[i].segment) << i;
+        ASSERT_EQ(std::memcmp(&lh[i].far, &sh[i].far, sizeof(float)), 0) << i;
+      }
+      // One RK2 midpoint step (advectHinted): the lanes' single substep.
+      std::vector<double> px = x, py = y, pz = z, qx = x, qy = y, qz = z;
+      std::vector<ParticleHint> ph(n), qh(n);
+      funnelFlowKernels().advectHinted(ff, 0.01, px.data(), py.data(), pz.data(), ph.data(), -1.0,
+                                       n, exec);
+      for (std::size_t i = 0; i < n; ++i)
+        rk2MidpointStep<ScalarFunnel>(ff, 0.01, qx[i], qy[i], qz[i], &qh[i], -1.0);
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_TRUE(sameBits(px[i], qx[i]) && sameBits(py[i], qy[i]) && sameBits(pz[i], qz[i]))
+            << mode << " " << threads << " " << i;
+        ASSERT_EQ(ph[i].segment, qh[i].segment) << i;
+      }
+    }
+  }
+}
