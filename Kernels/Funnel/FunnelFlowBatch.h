@@ -230,6 +230,11 @@ inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
 inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, const double *py,
                               const double *pz, const CoreHint *const *in,
                               CoreHint *const *out, FlowSample *samples) {
+  if (ff.nVertices < 2 || ff.nProfile < 2) { // a degenerate core or profile: point by point
+    for (int l = 0; l < m; ++l)
+      samples[l] = flowVelocityHinted(ff, px[l], py[l], pz[l], in[l], out[l]);
+    return;
+  }
   constexpr int W = kFlowBatch;
   CorePoint cp[W];
   coreClosestPointBatch(ff, m, px, py, pz, in, out, cp);
@@ -250,9 +255,7 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
   }
   // The terms (FlowTerms) by field, lane by lane.
   double d0[W], d1[W], d2[W], r[W], f[W], fp[W], q[W], rt[W], vr[W], vz[W], vt[W];
-  const int nProfile = ff.nProfile;
-  const bool table = nProfile >= 2;
-  const double last = double(nProfile - 1);
+  const double last = double(ff.nProfile - 1); // nProfile >= 2: the table holds [0, last]
   int outside[W];
   int anyOutside = 0;
 #pragma omp simd reduction(| : anyOutside)
@@ -267,8 +270,8 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
     FlowTerms t;
     flowRadialTerms(c, x[l], y[l], z[l], t);
     // profileAt inside the table; a point beyond it (or a NaN) is redone below.
-    const double s = table ? (cz[l] - ff.zMin) / ff.dz : 0.0;
-    const bool inTable = table && s >= 0.0 && !(s > last);
+    const double s = (cz[l] - ff.zMin) / ff.dz;
+    const bool inTable = s >= 0.0 && !(s > last);
     profileTableAt(ff, inTable ? s : 0.0, t.f, t.fp);
     d0[l] = t.d[0];
     d1[l] = t.d[1];

@@ -8,7 +8,9 @@
 // with v the funnel flow of a FlowField snapshot (FunnelFlow.h: flowVelocity). Each loop body
 // is an inline function inside `omp declare target`; the loop around it is either
 //
-//   ParticleExecutor::Host    `#pragma omp parallel for` over host threads, or
+//   ParticleExecutor::Host    `#pragma omp parallel for` over host threads (the advection in
+//                             SIMD lanes of several particles, rk2SubstepLanes below: the
+//                             same bits as the per-particle functions), or
 //   ParticleExecutor::Device  `#pragma omp target teams distribute parallel for`, when the
 //                             build has offload (TWISTERFORGE_OFFLOAD defined, see
 //                             scripts/cmake/TwisterForgeOffload.cmake). In a build without

@@ -216,6 +216,37 @@ TEST(ParticleLanes, BatchIsTheScalarFlowBitForBit) {
   }
 }
 
+TEST(ParticleLanes, DegenerateSnapshotsArePointByPoint) {
+  // A one-node profile (f constant) and a one-vertex core (the vertical line): the batch falls
+  // back to the scalar flow point by point, the same bits.
+  const Filament f = ropeCore(16);
+  FlowFieldStorage storage;
+  FlowField ff = makeFlowField(storage, f, coreParams(f, 16), funnel(SwirlMode::Local),
+                               ropeProfile(), 0.0);
+  const std::vector<Vec3> pts = pointsAround(f, 40, 3u);
+  for (int c = 0; c < 2; ++c) {
+    FlowField g = ff;
+    if (c == 0)
+      g.nProfile = 1;
+    else
+      g.nVertices = 1;
+    double x[kFlowBatch], y[kFlowBatch], z[kFlowBatch];
+    const CoreHint *none[kFlowBatch];
+    CoreHint *noOut[kFlowBatch];
+    for (int l = 0; l < kFlowBatch; ++l) {
+      x[l] = pts[std::size_t(l)].x;
+      y[l] = pts[std::size_t(l)].y;
+      z[l] = pts[std::size_t(l)].z;
+      none[l] = nullptr;
+      noOut[l] = nullptr;
+    }
+    FlowSample s[kFlowBatch];
+    flowVelocityBatch(g, kFlowBatch, x, y, z, none, noOut, s);
+    for (int l = 0; l < kFlowBatch; ++l)
+      expectSameSample(s[l], flowVelocity(g, x[l], y[l], z[l]), "degenerate", std::size_t(l));
+  }
+}
+
 TEST(ParticleLanes, NewtonLanesAreTheScalarNewtonBitForBit) {
   // The masked Newton iteration of four lanes against coreSpanClosest: every span of a rope
   // core from starts at the span ends, inside and outside [0, 1], each lane in company of
