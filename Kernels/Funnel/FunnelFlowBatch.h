@@ -224,6 +224,19 @@ inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
   }
 }
 
+/// flowBiotSavartSwirl out of line, compiled for the baseline instruction set: for a snapshot
+/// without the SoA arrays (made by hand) the swirl is coreBiotSavartPair's `omp simd`
+/// reduction, whose summation order follows the vector width, so it must not be inlined into
+/// a copy of the lanes compiled for wider vectors (ParticleKernels.cpp: the AVX2 copy): called
+/// here it adds in the scalar path's order. (The SoA and tree sums fix their order in the code:
+/// those are inlined.)
+__attribute__((noinline)) inline double flowBiotSavartSwirlBaseline(const FlowField &ff, double px,
+                                                                    double py, double pz,
+                                                                    double cpz,
+                                                                    const FlowTerms &ft) {
+  return flowBiotSavartSwirl(ff, px, py, pz, cpz, ft);
+}
+
 /// flowVelocityHinted (FunnelFlow.h) of m <= kFlowBatch points (x_l = px[l], py[l], pz[l]; the
 /// hints in[l], out[l] may be null): samples[l] is flowVelocityHinted(ff, x_l, in[l], out[l]),
 /// the same bits, whatever the other points (see the top of this file).
@@ -307,12 +320,17 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
     }
   }
   if (!local) {
+    // The order-fixed sums (SoA exact, tree) inline; the plain per-segment loop out of line.
+    const bool tree = ff.swirlTolerance > 0.0 && ff.treeNodes && ff.treeVertices &&
+                      ff.treeTangents && ff.treeLeaves >= ff.nVertices - 1;
+    const bool soa = ff.coreSoA && ff.segmentTangentSoA && ff.nVertices >= 2;
     for (int l = 0; l < m; ++l) {
       FlowTerms t;
       t.r = r[l];
       t.q = q[l];
       t.rt = rt[l];
-      vt[l] = flowBiotSavartSwirl(ff, x[l], y[l], z[l], cz[l], t);
+      vt[l] = tree || soa ? flowBiotSavartSwirl(ff, x[l], y[l], z[l], cz[l], t)
+                          : flowBiotSavartSwirlBaseline(ff, x[l], y[l], z[l], cz[l], t);
     }
   }
   double ox[W], oy[W], oz[W], psi[W];

@@ -300,13 +300,20 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
   // The lane engine (lanes refilled within ranges of kParticleRange, ranges over threads)
   // against the scalar rk2SubstepStep particle by particle, with persistent hints, a moving
   // core and counts that differ from particle to particle; then the plain RK2 step.
-  for (int mode = 0; mode < 2; ++mode) {
+  // mode 2: a snapshot without the SoA arrays (made by hand), whose exact swirl is the
+  // per-segment `omp simd` reduction: its order follows the vector width, so the lanes' AVX2
+  // copy must call it compiled for the baseline (FunnelFlowBatch.h).
+  for (int mode = 0; mode < 3; ++mode) {
     const Filament f = ropeCore(64);
     FlowFieldStorage storage;
     FlowField ff = makeFlowField(storage, f, coreParams(f, 64),
                                  funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
                                  ropeProfile(), 0.0);
     ff.swirlTolerance = mode == 1 ? 5e-4 : 0.0;
+    if (mode == 2) {
+      ff.coreSoA = nullptr;
+      ff.segmentTangentSoA = nullptr;
+    }
     ff.coreModel = kCoreVatistas;
     std::vector<double> coreVelocity(3 * std::size_t(ff.nVertices));
     for (int v = 0; v < ff.nVertices; ++v) {
