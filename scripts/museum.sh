@@ -22,8 +22,9 @@
 # (back to 1 s once it ran for a minute); it resumes the scene it was playing. A player that
 # stopped showing frames (hung: no heartbeat for TF_MUSEUM_WATCHDOG s, default 120) is killed
 # and restarted the same way. Ctrl+C, SIGTERM or
-# `scripts/museum.sh --stop` end the kiosk. TWISTERFORGE_CLI and PVPYTHON name the programs
-# (default: the build's twisterforge, built when missing, and Debian's pvpython).
+# `scripts/museum.sh --stop` end the kiosk. TWISTERFORGE_CLI, TWISTERFORGE_PLUGIN and PVPYTHON
+# name the programs (default: the build's twisterforge and TwisterForge plug-in, whose look the
+# kiosk shows, built when missing, and Debian's pvpython).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 usage() {
@@ -96,12 +97,17 @@ if [ -z "${DISPLAY:-}" ]; then
 fi
 
 cli="${TWISTERFORGE_CLI:-}"
-if [ -z "$cli" ]; then
-  cli="$TF_BUILD/bin/twisterforge"
-  if [ ! -x "$cli" ] || [ ! -f "$TF_BUILD/build.ninja" ]; then
+plugin="${TWISTERFORGE_PLUGIN:-}"
+targets=()
+if [ -z "$cli" ]; then cli="$TF_BUILD/bin/twisterforge"; targets+=(twisterforge); fi
+if [ -z "$plugin" ]; then
+  plugin="$TF_BUILD/lib/paraview-plugins/TwisterForge/TwisterForge.so"; targets+=(TwisterForge)
+fi
+if [ ${#targets[@]} -gt 0 ]; then
+  if [ ! -x "$cli" ] || [ ! -f "$plugin" ] || [ ! -f "$TF_BUILD/build.ninja" ]; then
     tf_build >&2
   else
-    cmake --build "$TF_BUILD" --target twisterforge >&2
+    cmake --build "$TF_BUILD" --target "${targets[@]}" >&2
   fi
 fi
 pvpython="${PVPYTHON:-}"
@@ -137,7 +143,7 @@ delay=1
 while [ $stopping -eq 0 ]; do
   started=$SECONDS
   rm -f "$heartbeat"
-  "$pvpython" "$player" play --cache "$cache" "${play_options[@]}" &
+  "$pvpython" "$player" play --cache "$cache" --plugin "$plugin" "${play_options[@]}" &
   child=$!
   say "player started (pid $child)"
   rc=0

@@ -2,32 +2,34 @@
 
     /usr/bin/python3 scripts/museum_kiosk.py prepare --playlist FILE --cache DIR --cli PROGRAM
     pvpython scripts/museum_kiosk.py play --cache DIR [--size full|WxH] [--log FILE]
-                                          [--hold S] [--speed X] [--loops N]
+                                          [--hold S] [--speed X] [--loops N] [--plugin SO]
 
 prepare: reads the playlist (Data/museum/playlist.txt describes the format) and computes every
 scene of it into the cache once, with the command line (`twisterforge run`): DIR/<scene>-<hash>/
 tornado.pvd and its core_NNNN.vtp, particles_NNNN.vtp, funnel_NNNN.vtp, ... (hash: of the scene
 file's bytes; a folder is computed again when the scene file or the twisterforge program
 changed). Then it writes DIR/kiosk.json, the resolved playlist the player plays: for each entry
-the series, its frame times, its parts, the bounds its camera frames, the title and the
-captions. Plain Python, no ParaView session (VTK's XML reader for the bounds, where importable:
-Debian's /usr/bin/python3 has it).
+the series, its frame times, its parts, the bounds its camera frames, the core's speed range,
+the scene's wind and ground (land, or sea for a waterspout), the title and the captions. Plain
+Python, no ParaView session (VTK's XML reader for the bounds, where importable: Debian's
+/usr/bin/python3 has it).
 
 play: plays the prepared playlist forever (or --loops N passes) in one render window of
-pvpython, full screen by default, from the entry it was playing when it last stopped
-(DIR/kiosk-state.json: a restarted player resumes that scene from its start). Frame k of a
-scene is presented at (t_k - t_0) / speed seconds after the scene's first frame, by a steady
-clock (time.monotonic): the next frame is read from the cache before its due time, then the
-player sleeps until that time and renders it. A frame that could not be read and drawn in time
-is skipped (the next one due is shown), so playback stays in real time and never shows a frame
-twice or out of order. Every frame (and every second while it waits) the player touches
-DIR/kiosk-heartbeat, by which museum.sh sees a hung player. --log appends a line, a JSON
-object, per event: "start" and "window" (the player's), "scene" (its title and first caption),
-and one "frame" per presented frame (the entry, the frame k of n, its scene time t, its due and
-its presentation time `shown` in seconds after the scene's first frame, the caption's index,
-the frames skipped so far, the camera's position); museum.sh adds "supervisor" lines (a player
-started, exited, restarted). The kiosk's test (Testing/Python/TestMuseumKiosk.py) checks the
-pace on it.
+pvpython, full screen by default, with the project's one look (twisterforge.look, in the
+plug-in: --plugin, default $TWISTERFORGE_PLUGIN or the build's), from the entry it was playing
+when it last stopped (DIR/kiosk-state.json: a restarted player resumes that scene from its
+start). Frame k of a scene is presented at (t_k - t_0) / speed seconds after the scene's first
+frame, by a steady clock (time.monotonic): the next frame is read from the cache before its due
+time, then the player sleeps until that time and renders it. A frame that could not be read and
+drawn in time is skipped (the next one due is shown), so playback stays in real time and never
+shows a frame twice or out of order. Every frame (and every second while it waits) the player
+touches DIR/kiosk-heartbeat, by which museum.sh sees a hung player. --log appends a line, a
+JSON object, per event: "start" and "window" (the player's), "scene" (its title and first
+caption), and one "frame" per presented frame (the entry, the frame k of n, its scene time t,
+its due and its presentation time `shown` in seconds after the scene's first frame, the
+caption's index, the frames skipped so far, the camera's position); museum.sh adds "supervisor"
+lines (a player started, exited, restarted). The kiosk's test
+(Testing/Python/TestMuseumKiosk.py) checks the pace on it.
 
 Why pvpython's render window and not the ParaView GUI with --script: the GUI keeps its menus,
 toolbars and keyboard shortcuts (View > panels, Edit, the Python shell, Ctrl+Space, the
@@ -54,6 +56,8 @@ SCENES = os.path.join(ROOT, "Data", "scenes")
 MANIFEST = "kiosk.json"
 STATE = "kiosk-state.json"
 STAMP = ".museum-stamp"
+PLUGIN = os.path.join(ROOT, "build", "lib", "paraview-plugins", "TwisterForge",
+                      "TwisterForge.so")
 
 
 def fail(message):
@@ -142,23 +146,26 @@ def sha256(path):
 
 
 def series_info(pvd):
-    """(times, blocks, bounds) of a collection the command line wrote: its sorted, distinct
-    time steps, the names of its parts (Core, Particles, Funnel, Terrain, ...), and the
+    """(times, blocks, bounds, speed) of a collection the command line wrote: its sorted,
+    distinct time steps, the names of its parts (Core, Particles, Funnel, Terrain, ...), the
     bounds [x0, x1, y0, y1, z0, z1] of its Core and Funnel over its first, middle and last
-    frames (the camera's frame; None when there are neither). Read with VTK's XML reader:
-    /usr/bin/python3 is Debian ParaView's Python, its vtkmodules are there."""
+    frames (the camera's frame; None when there are neither) and the top of the core's speed
+    |Velocity| over those frames, rounded up to 10 m/s (the range of the core's colours; None
+    without). Read with VTK's XML reader: /usr/bin/python3 is Debian ParaView's Python, its
+    vtkmodules are there."""
     root = ElementTree.parse(pvd).getroot()
     sets = list(root.iter("DataSet"))
     times = sorted({float(d.get("timestep")) for d in sets})
     blocks = sorted({d.get("name") for d in sets if d.get("name")})
     if not times:
-        return times, blocks, None
+        return times, blocks, None, None
     try:
         from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
     except ImportError:  # another Python: the player reads them
-        return times, blocks, None
+        return times, blocks, None, None
     picks = {times[0], times[len(times) // 2], times[-1]}
     box = None
+    speed = 0.0
     folder = os.path.dirname(pvd)
     for d in sets:
         if float(d.get("timestep")) in picks and d.get("name") in ("Core", "Funnel"):
@@ -171,7 +178,19 @@ def series_info(pvd):
             b = data.GetBounds()
             box = list(b) if box is None else [min(box[i], b[i]) if i % 2 == 0 else
                                                max(box[i], b[i]) for i in range(6)]
-    return times, blocks, box
+            velocity = data.GetPointData().GetArray("Velocity")
+            if d.get("name") == "Core" and velocity is not None:
+                speed = max([speed] + [sum(x * x for x in velocity.GetTuple3(i)) ** 0.5
+                                       for i in range(velocity.GetNumberOfTuples())])
+    top = 10.0 * max(1.0, -(-speed // 10.0)) if speed > 0.0 else None
+    return times, blocks, box, top
+
+
+def ground_of(scene, meta):
+    """"sea" for a waterspout (the scene's file name or its name says so: the paper's Fig. 7,
+    as scripts/paper_figures.sh renders it), otherwise "land": the one look's ground."""
+    words = (os.path.basename(scene) + " " + str(meta.get("name", ""))).lower()
+    return "sea" if "waterspout" in words else "land"
 
 
 def prepare(args):
@@ -213,13 +232,18 @@ def prepare(args):
                     f.write(program + "\n")
             computed[scene] = pvd
         pvd = computed[scene]
-        times, blocks, bounds = series_info(pvd)
+        times, blocks, bounds, speed = series_info(pvd)
         if not times:
             fail("%s: the series has no frames" % pvd)
         e["pvd"] = pvd
         e["times"] = times
         e["blocks"] = blocks
         e["bounds"] = bounds
+        e["speed_range"] = [0.0, speed] if speed else None
+        wind = (meta.get("core") or {}).get("wind")
+        e["wind"] = [float(w) for w in wind] if isinstance(wind, list) and len(wind) == 3 \
+            else [0.0, 0.0, 0.0]
+        e["ground"] = ground_of(scene, meta)
         if e["title"] is None:
             e["title"] = meta.get("name") or os.path.basename(scene)
         if not e["captions"]:
@@ -233,41 +257,66 @@ def prepare(args):
 
 
 # ---------------------------------------------------------------------------------------------
-# The look. One function, apply_look(source, view, title, caption), styles a scene's series in
-# the view and returns an object with set_caption(text), show(), hide() and delete(); the
-# kiosk calls nothing else of it. To use another look (a shared look module), replace this
-# section only (wrap that module's result in an object with those four methods).
+# The look: the project's one look (Plugin/twisterforge/look.py, embedded in the plug-in; the
+# player loads the plug-in for it), through a thin adapter. apply_look(source, view, title,
+# caption, ...) returns an object with set_caption(text), show(), hide() and delete(); the
+# kiosk calls nothing else of it.
 # ---------------------------------------------------------------------------------------------
-SKY_TOP = [0.16, 0.18, 0.24]
-SKY_HORIZON = [0.58, 0.62, 0.66]
-GROUND = [0.33, 0.36, 0.22]
-CORE = [0.22, 0.20, 0.19]
-FUNNEL = [0.80, 0.81, 0.83]
-DUST = [0.42, 0.33, 0.24]
-DEBRIS = [0.20, 0.15, 0.10]
-WOOD = [0.72, 0.55, 0.33]
-TEXT = [0.97, 0.97, 0.97]
+PARTS = ("Core", "Particles", "Funnel", "Glyphs", "Terrain", "Debris", "Solids")
 
 
-class LocalLook:
-    """What apply_look made: its proxies, their representations in the view, the caption's
-    Text source and the camera. The kiosk keeps one look per playlist entry and shows one at a
-    time (creating and deleting ParaView proxies every scene would leak a little memory each
-    time, and costs a second or two)."""
+class KioskLook:
+    """One entry's look: the PVD reader's parts (ExtractBlock proxies, the dict the one look
+    takes), the one look's handles, and what a later show() restores. The kiosk keeps one look
+    per playlist entry and shows one at a time (creating and deleting ParaView proxies every
+    scene would leak a little memory each time, and costs a second or two). The looks share
+    the view and ParaView's colour maps (one per array name: the core's speed, the dust's
+    kind or age, the terrain's elevation): show() puts back this look's camera and colour
+    maps, which another entry's look may have changed."""
 
-    def __init__(self, view, proxies, displays, caption, camera):
+    def __init__(self, view, parts, handles, speed_range):
+        from paraview import simple
         self.view = view
-        self.proxies = proxies  # created in order; deleted in reverse
-        self.displays = displays
-        self.caption = caption
-        self.camera = camera  # focal point, position, view up, view angle
+        self.parts = parts  # {part name: ExtractBlock}: deleted after the look's sources
+        self.handles = handles
+        self.camera = (list(view.CameraFocalPoint), list(view.CameraPosition),
+                       list(view.CameraViewUp), float(view.CameraViewAngle))
+        self.visible = {}  # representation -> its visibility as the look made it
+        for d in self.representations():
+            self.visible[d] = int(d.Visibility)
+        self.maps = []  # (transfer function, {property: value}) as the look left them
+        for d in handles["representations"].values():
+            name = d.ColorArrayName[1] if d.ColorArrayName else ""
+            if not name:
+                continue
+            lut = simple.GetColorTransferFunction(name)
+            self.maps.append((lut, snapshot(lut, ("RGBPoints", "IndexedColors", "Annotations",
+                                                  "InterpretValuesAsCategories",
+                                                  "AutomaticRescaleRangeMode", "VectorMode"))))
+            if d.GetProperty("ScalarOpacityFunction") is not None and name != "Velocity":
+                opacity = simple.GetOpacityTransferFunction(name)
+                self.maps.append((opacity, snapshot(opacity, ("Points",))))
+        self.speed_range = speed_range
+
+    def representations(self):
+        h = self.handles
+        reps = list(h["representations"].values())
+        reps += [h[k] for k in ("horizon", "ruler", "title", "caption", "time", "wind")
+                 if h.get(k) is not None]
+        return reps
 
     def set_caption(self, text):
-        self.caption.Text = text
+        from twisterforge.look import set_caption
+        set_caption(self.handles, text)
 
     def show(self):
-        for d in self.displays:
-            d.Visibility = 1
+        for d, visible in self.visible.items():
+            d.Visibility = visible
+        for function, values in self.maps:
+            for key, value in values.items():
+                setattr(function, key, value)
+        if self.handles.get("bar") is not None:
+            self.handles["bar"].Visibility = 1
         focal, position, up, angle = self.camera
         self.view.CameraFocalPoint = focal
         self.view.CameraPosition = position
@@ -275,129 +324,66 @@ class LocalLook:
         self.view.CameraViewAngle = angle
 
     def hide(self):
-        for d in self.displays:
+        for d in self.visible:
             d.Visibility = 0
+        if self.handles.get("bar") is not None:
+            self.handles["bar"].Visibility = 0
 
     def delete(self):
         from paraview.simple import Delete
+        from twisterforge.look import remove_look
         self.hide()
-        for p in reversed(self.proxies):
+        remove_look(self.handles)
+        for p in reversed(list(self.parts.values())):
             Delete(p)
-        self.proxies = []
-        self.displays = []
+        self.parts = {}
+        self.visible = {}
+        self.maps = []
+
+
+def snapshot(proxy, names):
+    values = {}
+    for name in names:
+        if proxy.GetProperty(name) is not None:
+            value = getattr(proxy, name)
+            values[name] = list(value) if hasattr(value, "__len__") and \
+                not isinstance(value, str) else value
+    return values
 
 
 def wrap(text, width=90):
     return "\n".join(textwrap.wrap(text, width)) if text else " "
 
 
-def apply_look(source, view, title, caption, blocks=None, bounds=None):
-    """Styles `source` (a PVD reader of a cached series: blocks Core, Particles, Funnel,
-    Terrain, Debris, Solids) in `view`: sky, ground, the core as a tube, a translucent funnel,
-    the dust as points, debris and solids, the title (upper left), the time (upper right) and
-    the caption (lower centre); a fixed camera from the side that frames the funnel over the
-    whole series. blocks and bounds (the series' part names, the Core's and Funnel's bounds
-    over the series: prepare's) spare reading them here."""
-    import math
-    from paraview.simple import AnnotateTime, ExtractBlock, Plane, Text, Tube
-    from paraview.simple import Show as show_in
-    proxies = []
-    displays = []
-
-    def Show(proxy, view):
-        d = show_in(proxy, view)
-        displays.append(d)
-        return d
+def apply_look(source, view, title, caption, blocks=None, bounds=None, wind=None,
+               ground="land", speed_range=None):
+    """Shows `source` (a PVD reader of a cached series: blocks Core, Particles, Funnel,
+    Terrain, Debris, Solids) in `view` with the one look (twisterforge.look.apply_look: sky,
+    ground, the core coloured by its speed and its legend, the funnel, the dust, debris and
+    solids, the title, the time, the ruler, the peak wind) and the caption, the camera from
+    the side across `wind` framing `bounds`. blocks, bounds, wind, ground and speed_range
+    (the series' part names, the Core's and Funnel's bounds over the series, the scene's
+    core.wind, "land" or "sea", the core's speeds: prepare's) spare reading them here."""
+    from paraview.simple import ExtractBlock
+    from twisterforge.look import apply_look as one_look
     if blocks is None:
         blocks = block_names(source)
-
-    def block(name):
-        e = ExtractBlock(Input=source, Selectors=["/Root/" + name])
-        proxies.append(e)
-        return e
-
-    view.OrientationAxesVisibility = 0
-    if hasattr(view, "UseColorPaletteForBackground"):
-        view.UseColorPaletteForBackground = 0
-    view.Background = SKY_HORIZON
-    view.Background2 = SKY_TOP
-    try:
-        view.BackgroundColorMode = "Gradient"
-    except AttributeError:
-        view.UseGradientBackground = 1
-
-    focus = list(bounds) if bounds else camera_bounds(source, block)
-    focus[4] = min(focus[4], 0.0)
-    height = max(focus[5] - focus[4], 1.0)
-    # The far ground to the horizon (the Terrain block is a square of a few funnel widths),
-    # just below the tornado's foot, of the ground's colour.
-    span = 50.0 * max(height, focus[1] - focus[0], focus[3] - focus[2])
-    far = Plane(Origin=[-span, -span, focus[4] - 0.002 * height],
-                Point1=[span, -span, focus[4] - 0.002 * height],
-                Point2=[-span, span, focus[4] - 0.002 * height])
-    proxies.append(far)
-    d = Show(far, view)
-    d.DiffuseColor = GROUND
-    d.AmbientColor = GROUND
-    d.Specular = 0.0
-    if "Terrain" in blocks:
-        d = Show(block("Terrain"), view)
-        d.ColorArrayName = ["POINTS", ""]
-        d.DiffuseColor = GROUND
-        d.AmbientColor = GROUND
-        d.Specular = 0.0
-    if "Core" in blocks:
-        tube = Tube(Input=block("Core"))
-        tube.Radius = 0.006 * height
-        tube.NumberofSides = 12
-        proxies.append(tube)
-        d = Show(tube, view)
-        d.ColorArrayName = ["POINTS", ""]
-        d.DiffuseColor = CORE
-    if "Funnel" in blocks:
-        d = Show(block("Funnel"), view)
-        d.ColorArrayName = ["POINTS", ""]
-        d.DiffuseColor = FUNNEL
-        d.Opacity = 0.35
-    for name, colour, size in (("Particles", DUST, 2.0), ("Debris", DEBRIS, 3.0)):
+    times = list(source.TimestepValues) or [0.0]
+    parts = {}
+    for name in PARTS:
         if name in blocks:
-            d = Show(block(name), view)
-            d.ColorArrayName = ["POINTS", ""]
-            d.SetRepresentationType("Points")
-            d.PointSize = size
-            d.DiffuseColor = colour
-            d.AmbientColor = colour
-    if "Solids" in blocks:
-        d = Show(block("Solids"), view)
-        d.ColorArrayName = ["POINTS", ""]
-        d.DiffuseColor = WOOD
-
-    def text(proxy, location, size):
-        proxies.append(proxy)
-        d = Show(proxy, view)
-        d.WindowLocation = location
-        d.FontSize = size
-        d.Color = TEXT
-        d.Shadow = 1
-        return proxy
-
-    text(Text(Text=title), "Upper Left Corner", 30)
-    clock = AnnotateTime(Format="t = {time:.1f} s")
-    text(clock, "Upper Right Corner", 22)
-    line = text(Text(Text=wrap(caption)), "Lower Center", 22)
-
-    # From the side (looking along +y), a little above the ground, the whole funnel in view.
-    cx, cy = (focus[0] + focus[1]) / 2.0, (focus[2] + focus[3]) / 2.0
-    cz = (focus[4] + focus[5]) / 2.0
-    width = max(focus[1] - focus[0], 1.0)
-    w, h = view.ViewSize
-    aspect = float(w) / max(h, 1)
-    angle = 30.0
-    half = math.tan(math.radians(angle / 2.0))
-    distance = 1.4 * max(height / 2.0, width / 2.0 / aspect) / half + (focus[3] - focus[2]) / 2.0
-    cz -= 0.08 * height  # the tornado a little above the middle: the caption goes below
-    camera = ([cx, cy, cz], [cx, cy - distance, cz - 0.1 * height], [0.0, 0.0, 1.0], angle)
-    look = LocalLook(view, proxies, displays, line, camera)
+            parts[name] = ExtractBlock(registrationName=name, Input=source,
+                                       Selectors=["/Root/" + name])
+            parts[name].UpdatePipeline(times[0])  # its arrays, for the colour maps
+    focus = list(bounds) if bounds else camera_bounds(source, lambda name: parts.get(name))
+    focus[4] = min(focus[4], 0.0)
+    if "Terrain" in parts:
+        terrain = parts["Terrain"].GetDataInformation().GetBounds()
+        if terrain[4] <= terrain[5]:
+            focus[4] = min(focus[4], terrain[4])
+    handles = one_look(parts, view, title=title, caption=wrap(caption), bounds=focus,
+                       wind=wind or [0.0, 0.0, 0.0], speed_range=speed_range, ground=ground)
+    look = KioskLook(view, parts, handles, speed_range)
     look.show()
     return look
 
@@ -417,7 +403,7 @@ def camera_bounds(reader, block):
     """The Core's and the Funnel's bounds, united over the first, middle and last frames."""
     times = list(reader.TimestepValues) or [0.0]
     picks = sorted({times[0], times[len(times) // 2], times[-1]})
-    parts = [block("Core"), block("Funnel")]
+    parts = [p for p in (block("Core"), block("Funnel")) if p is not None]
     box = [1e300, -1e300, 1e300, -1e300, 1e300, -1e300]
     for t in picks:
         for p in parts:
@@ -569,7 +555,9 @@ def play_entry(window, entry, number, passes, args, log, looks):
         reader.UpdatePipelineInformation()
         heartbeat()
         look = apply_look(reader, window.view, entry["title"], captions[shown_caption][1],
-                          blocks=entry.get("blocks"), bounds=entry.get("bounds"))
+                          blocks=entry.get("blocks"), bounds=entry.get("bounds"),
+                          wind=entry.get("wind"), ground=entry.get("ground", "land"),
+                          speed_range=entry.get("speed_range"))
         looks[number] = (reader, look)
         heartbeat()
     due = schedule(times, args.speed)
@@ -643,6 +631,11 @@ def play(args):
     signal.signal(signal.SIGTERM, on_term)
     first = read_state(args.cache, len(entries))
     log.write("start", entries=len(entries), resume=first)
+    if not os.path.isfile(args.plugin):
+        fail("no TwisterForge plug-in at %s (the one look is in it): build it, or --plugin"
+             % args.plugin)
+    from paraview import simple
+    simple.LoadPlugin(args.plugin, remote=False, ns=globals())
     window = Window(args.size)
     signal.signal(signal.SIGTERM, on_term)
     log.write("window", size=list(window.window.GetSize()),
@@ -687,6 +680,9 @@ def main(argv):
     q.add_argument("--speed", type=float, default=1.0,
                    help="playback speed, 1 = real time (default)")
     q.add_argument("--loops", type=int, default=0, help="passes to play (default 0: forever)")
+    q.add_argument("--plugin", default=os.environ.get("TWISTERFORGE_PLUGIN") or PLUGIN,
+                   help="the TwisterForge plug-in, for its look (default: $TWISTERFORGE_PLUGIN "
+                        "or the build's)")
     args = parser.parse_args(argv)
     if args.command == "prepare":
         prepare(args)

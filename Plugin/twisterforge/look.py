@@ -29,7 +29,9 @@ names of the Tornado's outputs ("Core", "Particles", "Funnel", "Glyphs", "Terrai
 "Debris", "Solids", "Density"). Missing outputs are skipped. Returns a dict of handles:
 "view", "representations" (output name -> representation), "title", "caption", "time",
 "wind" (the annotations' representations), "ruler", "bar" (the scalar bar), "sources"
-(the helper sources the look made: remove them with simple.Delete to undo it).
+(the helper sources the look made: remove them with simple.Delete to undo it, or with
+remove_look(handles), which also hides the outputs' representations and the legend).
+set_caption(handles, text) changes the caption (makes it when the look had none).
 """
 import math
 
@@ -80,8 +82,12 @@ def _ef_expression(array):
     """A Python Annotation expression: the peak of `array` and its EF class. Evaluated by
     paraview.detail.calculator, which splits expressions at the word 'and': it has none."""
     table = ", ".join("(%r, %r)" % (name, lower) for name, lower in EF_SCALE)
+    # A composite input (a block of a series read back: the kiosk's) gives a composite array:
+    # its blocks' arrays in .Arrays.
     return ("(lambda v: 'peak wind %%.0f m/s   %%s' %% (v, next((n for n, b in [%s] if v > b), "
-            "'below EF0')))((lambda s: float(s.max()) if hasattr(s, 'max') else 0.0)"
+            "'below EF0')))((lambda s: float(s.max()) if hasattr(s, 'max') else "
+            "(float(sorted([float(a.max()) for a in s.Arrays if hasattr(a, 'max') if len(a)] "
+            "or [0.0])[-1]) if hasattr(s, 'Arrays') else 0.0))"
             "(input.PointData['%s'] if input.GetNumberOfPoints() else 0))" % (table, array))
 
 
@@ -538,3 +544,39 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
     if active is not None:
         simple.SetActiveSource(active)
     return handles
+
+
+def set_caption(handles, text):
+    """Changes the caption of a look (apply_look's handles) to `text`; makes the caption, as
+    apply_look would have, when the look has none yet."""
+    d = handles.get("caption")
+    if d is not None:
+        d.Input.Text = text
+        return d
+    view = handles["view"]
+    active = simple.GetActiveSource()
+    line = simple.Text(registrationName="Caption", Text=text)
+    handles["sources"].append(line)
+    handles["caption"] = _text(view, line, "Lower Left Corner", _font(view, 15))
+    if active is not None:
+        simple.SetActiveSource(active)
+    return handles["caption"]
+
+
+def remove_look(handles):
+    """Undoes apply_look in its view: hides the outputs' representations and the legend,
+    deletes the helper sources (the horizon, the ruler, the annotations) with their
+    representations. The outputs themselves stay (they are the caller's)."""
+    view = handles["view"]
+    for d in handles["representations"].values():
+        d.Visibility = 0
+    if handles.get("bar") is not None:
+        handles["bar"].Visibility = 0
+    for source in reversed(handles["sources"]):
+        simple.Delete(source)
+    handles["sources"] = []
+    for key in ("horizon", "ruler", "title", "caption", "time", "wind"):
+        if key in handles:
+            handles[key] = None
+    handles["representations"] = {}
+    return view
