@@ -18,7 +18,10 @@
             hidden), the ground fills the bottom rows, and hiding the title changes the
             picture's upper left corner only;
           - with a Density volume (a stand-in image with a CondensationDensity array) it is
-            shown as a Volume; with a Kind array the particles are coloured by it, as categories.
+            shown as a Volume; with a Kind array the particles are coloured by it, as categories;
+          - set_caption makes the caption, then changes its text; remove_look deletes the look's
+            sources and hides the outputs; with a composite Particles input (a block of a
+            series read back, as the museum kiosk's) the peak wind is its fastest particle.
   movie   scripts/demo_render.py on a 6-frame run of the command line at 192x108: 6 PNG
           frames and tornado.ogv, an Ogg Theora file (its pages' "OggS" and the "theora"
           header) of more than 2 kB.
@@ -192,6 +195,29 @@ def test_look():
           and dust.LookupTable.InterpretValuesAsCategories == 1, "Particles by Kind")
     simple.SaveScreenshot(os.path.join(out, "look_density.png"), other,
                           ImageResolution=[WIDTH, HEIGHT])
+
+    # set_caption: makes the caption the look had none of, then changes its text.
+    caption = look.set_caption(handles, "first")
+    check(handles["caption"] is caption and caption.Input.Text == "first"
+          and caption.Visibility == 1, "set_caption makes a visible caption")
+    check(look.set_caption(handles, "second") is caption and caption.Input.Text == "second",
+          "set_caption changes the caption's text")
+    # remove_look: the look's sources are deleted, the outputs' representations hidden.
+    made = list(handles["sources"])
+    look.remove_look(handles)
+    left = [p for p in simple.GetSources().values() if any(p is m for m in made)]
+    check(made and not left and volume.Visibility == 0 and dust.Visibility == 0,
+          "remove_look deletes its %d sources (%d left) and hides the outputs"
+          % (len(made), len(left)))
+    # A composite input (a block of a series read back, as the museum kiosk's): the peak
+    # wind is its blocks' fastest particle.
+    grouped = simple.GroupDatasets(Input=[ports["Particles"]])
+    handles = look.apply_look({"Core": ports["Core"], "Particles": grouped}, other)
+    text = annotation_text(handles["wind"].Input, time)
+    match = re.match(r"peak wind (\d+) m/s +(.+)$", text)
+    peak = fastest(tornado, 1, time)
+    check(match is not None and peak > 1.0 and abs(int(match.group(1)) - peak) <= 1.0,
+          "the peak wind of a composite input reads %r (fetched: %.1f m/s)" % (text, peak))
     # Both views go before the exit: Mesa's GLX otherwise fails on the second view's context
     # while the interpreter tears down ("GLXBadContext"), after every check.
     for v in (other, view):

@@ -169,6 +169,12 @@ def test_pure_functions():
             check(("%s:" % path) in r.stderr, "bad playlist %s: the error names the file and "
                   "line: %s" % (name, r.stderr.strip()[-200:]))
 
+    # The one look's ground: the sea for a waterspout (by its file name or its name).
+    grounds = [kiosk.ground_of(e["scene"], tftest.load_scene(e["scene"])) for e in entries]
+    check(grounds == ["land", "land", "sea", "land"], "the grounds: %s" % grounds)
+    check(kiosk.ground_of("/x/spout.json", {"name": "A Waterspout"}) == "sea",
+          "ground_of: a waterspout by its name")
+
     # The next frame: frames due at 0, 0.2, 0.4, 0.6.
     due = kiosk.schedule([1.0, 1.2, 1.4, 1.6], 1.0)
     check(all(tftest.close(a, b, 1e-12) for a, b in zip(due, [0.0, 0.2, 0.4, 0.6])),
