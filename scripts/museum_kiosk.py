@@ -274,7 +274,7 @@ class KioskLook:
     kind or age, the terrain's elevation): show() puts back this look's camera and colour
     maps, which another entry's look may have changed."""
 
-    def __init__(self, view, parts, handles, speed_range):
+    def __init__(self, view, parts, handles):
         from paraview import simple
         self.view = view
         self.parts = parts  # {part name: ExtractBlock}: deleted after the look's sources
@@ -296,7 +296,6 @@ class KioskLook:
             if d.GetProperty("ScalarOpacityFunction") is not None and name != "Velocity":
                 opacity = simple.GetOpacityTransferFunction(name)
                 self.maps.append((opacity, snapshot(opacity, ("Points",))))
-        self.speed_range = speed_range
 
     def representations(self):
         h = self.handles
@@ -307,7 +306,8 @@ class KioskLook:
 
     def set_caption(self, text):
         from twisterforge.look import set_caption
-        set_caption(self.handles, text)
+        d = set_caption(self.handles, text)
+        self.visible.setdefault(d, 1)  # made now, when the look had none
 
     def show(self):
         for d, visible in self.visible.items():
@@ -383,7 +383,7 @@ def apply_look(source, view, title, caption, blocks=None, bounds=None, wind=None
             focus[4] = min(focus[4], terrain[4])
     handles = one_look(parts, view, title=title, caption=wrap(caption), bounds=focus,
                        wind=wind or [0.0, 0.0, 0.0], speed_range=speed_range, ground=ground)
-    look = KioskLook(view, parts, handles, speed_range)
+    look = KioskLook(view, parts, handles)
     look.show()
     return look
 
