@@ -119,6 +119,22 @@ def _point_array(port, name):
     return info.GetPointDataInformation().GetArrayInformation(name)
 
 
+def _carries_point_array(port, name):
+    """Whether the port's points carry the array `name`, also while it holds no point yet (a
+    Tornado's Particles at t = 0, the first file of a series: the data information then lists
+    no array): a Tornado's Particles always carry Kind, a reader lists its file's arrays."""
+    if _point_array(port, name) is not None:
+        return True
+    proxy = getattr(port, "Proxy", port)
+    if getattr(getattr(proxy, "SMProxy", None), "GetXMLName", lambda: "")() in (
+            "Tornado", "TornadoScene"):
+        return True
+    try:
+        return name in list(proxy.PointArrayStatus)
+    except AttributeError:
+        return False
+
+
 def _union(a, b):
     if a is None:
         return list(b) if b is not None else None
@@ -412,7 +428,7 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
         d.SetRepresentationType("Point Gaussian")
         d.ShaderPreset = "Sphere"
         d.GaussianRadius = max(0.5, 0.0025 * size)
-        if _point_array(ports["Particles"], "Kind") is not None:
+        if _carries_point_array(ports["Particles"], "Kind"):
             simple.ColorBy(d, ("POINTS", "Kind"))
             lut = simple.GetColorTransferFunction("Kind")
             lut.InterpretValuesAsCategories = 1

@@ -218,9 +218,19 @@ def test_look():
     peak = fastest(tornado, 1, time)
     check(match is not None and peak > 1.0 and abs(int(match.group(1)) - peak) <= 1.0,
           "the peak wind of a composite input reads %r (fetched: %.1f m/s)" % (text, peak))
+    # At t = 0 the Particles hold no point yet, and their data information lists no array: the
+    # look colours them by Kind all the same (they carry it once seeded), not by Age (which
+    # painted the condensation in the dust's browns for the whole animation).
+    tornado.UpdatePipeline(0.0)
+    first = simple.CreateView("RenderView")
+    first.ViewSize = [WIDTH, HEIGHT]
+    first.ViewTime = 0.0
+    particles = look.apply_look(tornado, first)["representations"]["Particles"]
+    check(list(particles.ColorArrayName) == ["POINTS", "Kind"],
+          "at t = 0 the Particles by Kind: %s" % list(particles.ColorArrayName))
     # Both views go before the exit: Mesa's GLX otherwise fails on the second view's context
     # while the interpreter tears down ("GLXBadContext"), after every check.
-    for v in (other, view):
+    for v in (first, other, view):
         simple.Delete(v)
 
 
