@@ -111,6 +111,9 @@ twisterforge_add_python_test(Render.Tornado TestTornadoRender.py render 300 XVFB
 # representation with the shipped transfer-function presets (Data/TwisterForgePresets.json)
 # lights pixels that go when it is hidden.
 twisterforge_add_python_test(Render.DensityVolume TestDensityVolume.py render 300 XVFB PVBATCH)
+# The default scene at t = 3 s with the one look: condensation covers the funnel's projected
+# outline (>= 60 % of its pixels) and dust the ground around the core's base (>= 25 % of a box).
+twisterforge_add_python_test(Render.FunnelCoverage TestFunnelCoverage.py render 300 XVFB PVBATCH)
 
 # The terrain: the rough-terrain scene (base on the surface, no particle below it,
 # the Terrain output), the Terrain input (an image, a point set), bad terrains named.
