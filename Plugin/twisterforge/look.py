@@ -429,7 +429,7 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
         d.ShaderPreset = "Sphere"
         d.GaussianRadius = max(0.5, 0.0025 * size)
         if _carries_point_array(ports["Particles"], "Kind"):
-            simple.ColorBy(d, ("POINTS", "Kind"))
+            _colour_by(d, ports["Particles"], "Kind")
             lut = simple.GetColorTransferFunction("Kind")
             lut.InterpretValuesAsCategories = 1
             lut.Annotations = ["0", "dust", "1", "condensation"]
