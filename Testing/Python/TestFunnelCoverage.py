@@ -31,7 +31,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 from paraview import servermanager, simple  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOImage import vtkPNGReader  # noqa: E402
 
 import tftest  # noqa: E402
 from tftest import check  # noqa: E402
@@ -42,20 +41,10 @@ BASE_DUSTY = 0.25       # of the box around the base, by dust
 LOOK_CHANGED = 0.40     # of the funnel-outline pixels of the look's picture
 
 
-def read_png(path):
-    reader = vtkPNGReader()
-    reader.SetFileName(path)
-    reader.Update()
-    image = reader.GetOutput()
-    nx, ny, _ = image.GetDimensions()
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(float) / 255.0
-    return pixels[:, :3].reshape(ny, nx, 3)   # row 0: the bottom
-
-
 def shot(view, name):
     path = os.path.join(tftest.OUTPUT_DIR, name + ".png")
     simple.SaveScreenshot(path, view, ImageResolution=[WIDTH, HEIGHT])
-    return read_png(path)
+    return tftest.read_png(path)
 
 
 def flat(d, rgb):

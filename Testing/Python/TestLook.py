@@ -37,22 +37,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 from paraview import servermanager, simple  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkIOImage import vtkPNGReader  # noqa: E402
 
 import tftest  # noqa: E402
 from tftest import check  # noqa: E402
 
 WIDTH, HEIGHT = 640, 360
-
-
-def read_png(path):
-    reader = vtkPNGReader()
-    reader.SetFileName(path)
-    reader.Update()
-    image = reader.GetOutput()
-    nx, ny, _ = image.GetDimensions()
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(float) / 255.0
-    return pixels[:, :3].reshape(ny, nx, 3)   # row 0: the bottom
 
 
 def annotation_text(source, time):
@@ -153,13 +142,13 @@ def test_look():
     os.makedirs(out, exist_ok=True)
     shot = os.path.join(out, "look.png")
     simple.SaveScreenshot(shot, view, ImageResolution=[WIDTH, HEIGHT])
-    image = read_png(shot)
+    image = tftest.read_png(shot)
     check(image.shape == (HEIGHT, WIDTH, 3), "the picture is %s" % (image.shape,))
     title = handles["title"]
     title.Visibility = 0
     untitled = os.path.join(out, "look_untitled.png")
     simple.SaveScreenshot(untitled, view, ImageResolution=[WIDTH, HEIGHT])
-    changed = np.abs(read_png(untitled) - image).max(axis=2) > 0.05
+    changed = np.abs(tftest.read_png(untitled) - image).max(axis=2) > 0.05
     rows, cols = np.nonzero(changed)
     check(len(rows) > 0 and rows.min() > HEIGHT // 2 and cols.max() < WIDTH // 2,
           "hiding the title changes the upper left only (%d pixels)" % len(rows))
@@ -167,7 +156,7 @@ def test_look():
         rep.Visibility = 0
     sky_path = os.path.join(out, "look_sky.png")
     simple.SaveScreenshot(sky_path, view, ImageResolution=[WIDTH, HEIGHT])
-    sky = read_png(sky_path)
+    sky = tftest.read_png(sky_path)
     differs = np.abs(image - sky).max(axis=2) > 0.05
     print("%.1f %% of the pixels differ from the sky; the bottom rows %.1f %%"
           % (100 * differs.mean(), 100 * differs[:HEIGHT // 20].mean()), flush=True)

@@ -145,6 +145,19 @@ def fetch(proxy, time):
     return servermanager.Fetch(proxy)
 
 
+def read_png(path):
+    """The RGB pixels of a PNG as floats in [0, 1], shape (rows, columns, 3), row 0 the bottom."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    nx, ny, _ = image.GetDimensions()
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).astype(float) / 255.0
+    return pixels[:, :3].reshape(ny, nx, 3)
+
+
 def points_of(polydata):
     from vtkmodules.util.numpy_support import vtk_to_numpy
     if polydata.GetPoints() is None:
