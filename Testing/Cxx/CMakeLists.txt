@@ -8,6 +8,8 @@ twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
 # The profile's C¹ extension in the flow, and the ambient wind that carries the tornado.
 twisterforge_add_engine_test(TestContinuousFunnel Funnel/TestContinuousFunnel.cpp)
 twisterforge_add_engine_test(TestWind Funnel/TestWind.cpp)
+# The seeded gradient-noise field (theory.md §4.6) against its closed-form properties.
+twisterforge_add_engine_test(TestGradientNoise TestGradientNoise.cpp)
 twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
 # The core of maximum wind and the downdraft (theory.md §3.3): the vortex-core laws against
 # their closed forms, the stream surfaces for every law and both signs of α.
