@@ -70,6 +70,16 @@ struct FlowField {
   // the whole tornado, so flowVelocity adds it to the funnel's velocity.
   double wind[3] = {0.0, 0.0, 0.0};
 
+  // Divergence-free turbulence added to the velocity (theory.md §3.7; Turbulence.h): u_turb =
+  // (A / kTurbulenceCurlRms) · L ∇×(ρ ψ), ψ the three channels of gradientNoise4 at
+  // (x/L, y/L, z/L, turbulencePhase), ρ the ramp of the height above the ground plane (when
+  // hasGround). turbulenceAmplitude A = 0 (the default): none, the velocity is the funnel's
+  // bit for bit.
+  double turbulenceAmplitude = 0.0; // A (m/s): the RMS of |u_turb| away from the ground
+  double turbulenceLength = 1.0;    // L (m), > 0: the noise's lattice spacing, the eddies' size
+  double turbulencePhase = 0.0;     // t / T, the noise's fourth coordinate at the snapshot's time
+  std::uint64_t turbulenceSeed = 0; // the noise's seed (channels 0, 1, 2)
+
   // ---- Acceleration (theory.md §8.2). makeFlowField fills these from the core; a snapshot built
   // by hand may leave them null / 0, and the evaluation then uses the plain loops over all
   // segments (same results for the closest point, the same sum to round-off for the swirl).

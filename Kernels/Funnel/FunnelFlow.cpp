@@ -71,6 +71,14 @@ FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
   const Vec3 wind = params.windAt(time);
   for (int k = 0; k < 3; ++k)
     ff.wind[k] = wind[k];
+
+  // The turbulence (theory.md §3.7): off (A = 0) leaves every number of the snapshot as it was.
+  if (funnel.turbulenceAmplitude != 0.0) {
+    ff.turbulenceAmplitude = funnel.turbulenceAmplitude;
+    ff.turbulenceLength = funnel.turbulenceLength;
+    ff.turbulencePhase = time / funnel.turbulenceTime;
+    ff.turbulenceSeed = funnel.turbulenceSeed;
+  }
   return ff;
 }
 

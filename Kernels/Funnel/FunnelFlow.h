@@ -12,7 +12,8 @@
 //   v_r = α f'(z) / r̃_f,   v_z = α / r̃_f                (−(1/r̃)∂Ψ/∂z, (1/r̃)∂Ψ/∂r)
 //   v_θ = Γ/(2π) · r q(r)                               ("local")
 //   v_θ = sign(Γ) |v_BS(x) + v_image(x)| · (r² + δ²) q(r) ("biot_savart")
-//   v   = v_r e_r + v_θ e_θ + v_z t + W   (W the ambient wind, FlowField::wind),
+//   v   = v_r e_r + v_θ e_θ + v_z t + W  (+ u_turb)   (W the ambient wind, FlowField::wind;
+//                                          u_turb the curl-noise turbulence, Turbulence.h),
 // with the core law (theory.md §3.3, "Core of maximum wind"), v_θ = Γ/(2π) r q(r) locally:
 //   "filament"      r q = 1/√(r² + δ_f²)   (the paper's; in "biot_savart" |v_BS| itself)
 //   "rankine"       q = 1/r_c² inside r_c, 1/r² outside      (peak Γ/(2π r_c) at r_c)
@@ -73,6 +74,7 @@
 #include "Funnel/FlowField.h"
 #include "Funnel/FunnelSettings.h"
 #include "Funnel/SegmentTree.h"
+#include "Funnel/Turbulence.h"
 
 #include <cmath>
 #include <vector>
@@ -460,6 +462,19 @@ inline void flowVelocityValues(const FlowField &ff, double t0, double t1, double
   o2 = v2 + ff.wind[2];
 }
 
+/// v += u_turb(x) (Turbulence.h, theory.md §3.7) when the snapshot has turbulence; without it
+/// v is left alone (the same bits as a flow without the turbulence keys).
+inline void flowAddTurbulence(const FlowField &ff, double px, double py, double pz,
+                              double v[3]) {
+  if (ff.turbulenceAmplitude == 0.0)
+    return;
+  double u[3];
+  turbulenceVelocity(ff, px, py, pz, u);
+  v[0] = v[0] + u[0];
+  v[1] = v[1] + u[1];
+  v[2] = v[2] + u[2];
+}
+
 /// The sample from the terms, the swirl v_θ, the closest point's tangent t and arc length z.
 inline void flowAssemble(const FlowField &ff, const double t[3], double cpz,
                          const FlowTerms &ft, double vt, FlowSample &out) {
@@ -484,6 +499,7 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
                                             : flowBiotSavartSwirl(ff, px, py, pz, cp.z, ft);
   FlowSample out;
   flowAssemble(ff, cp.tangent, cp.z, ft, vt, out);
+  flowAddTurbulence(ff, px, py, pz, out.velocity);
   return out;
 }
 

@@ -21,7 +21,8 @@
 //   5. r, the profile table (Hermite), the core law, v_r, v_z, the "local" swirl and the
 //      assembly of v: in lanes (a point outside the profile table, and the "burgers_rott" law,
 //      whose e^x is a library call, per point with the scalar functions); the "biot_savart"
-//      swirl per point (its sum is itself vectorized over the segments, SegmentTree.h).
+//      swirl per point (its sum is itself vectorized over the segments, SegmentTree.h);
+//   6. the turbulence (Turbulence.h), when the snapshot has it: per point, scalar.
 //
 // Host only (not in `omp declare target`): the device keeps the scalar kernels.
 #pragma once
@@ -340,6 +341,16 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
     flowVelocityValues(ff, tx[l], ty[l], tz[l], d0[l], d1[l], d2[l], r[l], vr[l], vt[l], vz[l],
                        ox[l], oy[l], oz[l]);
     psi[l] = alpha * (r[l] - f[l]);
+  }
+  // The turbulence (Turbulence.h) point by point, as flowVelocityHinted adds it.
+  if (ff.turbulenceAmplitude != 0.0) {
+    for (int l = 0; l < m; ++l) {
+      double v[3] = {ox[l], oy[l], oz[l]};
+      flowAddTurbulence(ff, x[l], y[l], z[l], v);
+      ox[l] = v[0];
+      oy[l] = v[1];
+      oz[l] = v[2];
+    }
   }
   for (int l = 0; l < m; ++l) {
     samples[l].velocity[0] = ox[l];

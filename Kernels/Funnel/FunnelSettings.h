@@ -7,6 +7,7 @@
 
 #include "Vec.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace tf {
@@ -29,5 +30,10 @@ struct FunnelSettings {
   CoreModel coreModel = CoreModel::Vatistas; ///< "core_model": "filament" | "rankine" | "burgers_rott" | "vatistas"
   double maxWindRadius = 1.0;              ///< "max_wind_radius": κ, r_c(z) = κ f(z), (0, 10]
   std::vector<ProfileKeyframe> keyframes;  ///< "keyframes": at least one (default: one cone-like profile)
+  // The divergence-free turbulence added to the air's velocity (theory.md §3.7, Turbulence.h).
+  double turbulenceAmplitude = 0.0;        ///< "turbulence_amplitude": A (m/s), the RMS of |u_turb|, [0, 100]; 0 = off
+  double turbulenceLength = 10.0;          ///< "turbulence_length": L (m), the eddies' size, (0, 10000]
+  double turbulenceTime = 2.0;             ///< "turbulence_time": T (s), the time the pattern takes to change, (0, 1e6]
+  std::uint64_t turbulenceSeed = 0;        ///< "turbulence_seed": the noise's seed
 };
 } // namespace tf

@@ -53,6 +53,7 @@
 #pragma once
 
 #include "Funnel/FlowField.h"
+#include "Funnel/Turbulence.h"
 #include "Particles/ParticleSettings.h"
 
 #include <cmath>
@@ -240,14 +241,18 @@ constexpr int kMaxParticleSubsteps = 256;
 /// swirl v_θ is a part, so ω ≥ v_θ / r: the swirl turns it by at most maxTurn a substep). A
 /// function of the particle's own sample only, in plain IEEE operations: the same count on
 /// every thread, rank and device.
+/// `length` > 0 (the turbulence's L, turbulenceSubstepLength): ω = |v − W| / min(r, L), so a
+/// particle also moves at most maxTurn · L a substep through the turbulence's eddies; 0: none
+/// (ω as above, the same bits).
 inline int rk2SubstepCount(const FlowSample &a, const double wind[3], double interval,
-                           double maxTurn, int fixed) {
+                           double maxTurn, int fixed, double length = 0.0) {
   if (fixed > 0)
     return fixed < kMaxParticleSubsteps ? fixed : kMaxParticleSubsteps;
   const double ux = a.velocity[0] - wind[0], uy = a.velocity[1] - wind[1],
                uz = a.velocity[2] - wind[2];
   const double speed = std::sqrt(ux * ux + uy * uy + uz * uz);
-  const double turn = speed * interval / (a.r * maxTurn); // ω · interval / maxTurn
+  const double r = length > 0.0 && length < a.r ? length : a.r;
+  const double turn = speed * interval / (r * maxTurn); // ω · interval / maxTurn
   if (!(turn <= double(kMaxParticleSubsteps))) // large, infinite (r = 0) or NaN
     return kMaxParticleSubsteps;
   const int n = int(std::ceil(turn));
@@ -309,7 +314,7 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
   double w[3] = {field.wind[0], field.wind[1], field.wind[2]};
   if (coreVelocity && field.nVertices >= 2 && field.arcLength)
     coreVelocityAt(field, coreVelocity, a.z, w);
-  const int n = rk2SubstepCount(a, w, interval, maxTurn, fixed);
+  const int n = rk2SubstepCount(a, w, interval, maxTurn, fixed, turbulenceSubstepLength(field));
   const double h = interval / double(n);
   const double half = 0.5 * h;
   const double wx = w[0], wy = w[1], wz = w[2];
@@ -492,7 +497,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
           L.w[2] = field.wind[2];
           if (moving)
             coreVelocityAt(field, coreVelocity, L.a.z, L.w);
-          L.n = rk2SubstepCount(L.a, L.w, interval, maxTurn, fixed);
+          L.n = rk2SubstepCount(L.a, L.w, interval, maxTurn, fixed,
+                                turbulenceSubstepLength(field));
           L.h = interval / double(L.n);
           L.half = 0.5 * L.h;
           L.j = 0;

@@ -10,6 +10,9 @@ twisterforge_add_engine_test(TestContinuousFunnel Funnel/TestContinuousFunnel.cp
 twisterforge_add_engine_test(TestWind Funnel/TestWind.cpp)
 # The seeded gradient-noise field (theory.md §4.6) against its closed-form properties.
 twisterforge_add_engine_test(TestGradientNoise TestGradientNoise.cpp)
+# The divergence-free turbulence (theory.md §3.7): divergence, the ground, the amplitude, off is
+# the plain flow bit for bit, threads, bad keys.
+twisterforge_add_engine_test(TestTurbulence Funnel/TestTurbulence.cpp)
 twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
 # The core of maximum wind and the downdraft (theory.md §3.3): the vortex-core laws against
 # their closed forms, the stream surfaces for every law and both signs of α.

@@ -891,11 +891,18 @@ TEST(SegmentTree, LongCoreVelocityIsWithinTheBound) {
 // ---- Threads, allocation ---------------------------------------------------------------------
 
 TEST(SegmentTree, AdvectionIsTheSameForOneAndTwoThreads) {
-  for (int segments : {64, 400}) {
+  // 64 and 400 segments, and 64 with the curl-noise turbulence (Turbulence.h).
+  for (int c = 0; c < 3; ++c) {
+    const int segments = c == 1 ? 400 : 64;
     const Filament f = ropeCore(segments);
     FlowFieldStorage storage;
-    FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
-                                 funnel(SwirlMode::BiotSavart), ropeProfile(), 0.0);
+    FunnelSettings settings = funnel(SwirlMode::BiotSavart);
+    if (c == 2) {
+      settings.turbulenceAmplitude = 8.0;
+      settings.turbulenceLength = 15.0;
+      settings.turbulenceSeed = 12345;
+    }
+    FlowField ff = makeFlowField(storage, f, coreParams(f, segments), settings, ropeProfile(), 0.5);
     ff.swirlTolerance = 1e-3;
     const std::vector<Vec3> pts = pointsAround(f, 3000, 23u);
     std::vector<double> x[2], y[2], z[2];
@@ -909,6 +916,9 @@ TEST(SegmentTree, AdvectionIsTheSameForOneAndTwoThreads) {
       exec.threads = t + 1;
       for (int step = 0; step < 3; ++step)
         funnelFlowKernels().advect(ff, 1e-2, x[t].data(), y[t].data(), z[t].data(), pts.size(), exec);
+      // A substepped particle step too (its counts depend on the turbulence's length).
+      funnelFlowKernels().advectSubstepped(ff, 0.02, 0.05, 0, x[t].data(), y[t].data(),
+                                           z[t].data(), nullptr, -1.0, pts.size(), exec, nullptr);
     }
     for (std::size_t i = 0; i < pts.size(); ++i)
       ASSERT_TRUE(sameBits(x[0][i], x[1][i]) && sameBits(y[0][i], y[1][i]) &&

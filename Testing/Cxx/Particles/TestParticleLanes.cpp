@@ -5,7 +5,8 @@
 //  * flowVelocityBatch against flowVelocityHinted point by point, every point evaluated in
 //    batches of different sizes and different company (so a lane's result cannot depend on
 //    the other lanes), both swirl modes, the exact and the tree swirl, every core law, points
-//    on the core, beyond its ends, outside the profile table, with and without hints;
+//    on the core, beyond its ends, outside the profile table, with and without hints, with
+//    and without the curl-noise turbulence;
 //  * the host loops (lanes refilled from a range, ranges over threads) against the scalar
 //    rk2SubstepStep / rk2MidpointStep particle by particle: positions, persistent hints and
 //    substep counts.
@@ -147,6 +148,13 @@ TEST(ParticleLanes, BatchIsTheScalarFlowBitForBit) {
       for (int model : models) {
         ff.coreModel = model;
         ff.maxWindRadius = 0.8;
+        // Two of the laws with the curl-noise turbulence on (Turbulence.h; the core's ground
+        // plane ramps it down near z = 0), two without.
+        const bool turbulent = model == kCoreRankine || model == kCoreVatistas;
+        ff.turbulenceAmplitude = turbulent ? 5.0 : 0.0;
+        ff.turbulenceLength = 7.0;
+        ff.turbulencePhase = 0.4;
+        ff.turbulenceSeed = 11;
         // The scalar reference, with a cold hint search recording the hint (as a first stage),
         // and a second evaluation 0.3 m away seeded by it (as a midpoint).
         std::vector<FlowSample> ref(n), refMid(n);
@@ -303,12 +311,19 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
   // mode 2: a snapshot without the SoA arrays (made by hand), whose exact swirl is the
   // per-segment `omp simd` reduction: its order follows the vector width, so the lanes' AVX2
   // copy must call it compiled for the baseline (FunnelFlowBatch.h).
-  for (int mode = 0; mode < 3; ++mode) {
+  // mode 3: the local swirl with the curl-noise turbulence (Turbulence.h), whose length scale
+  // also sizes the substeps (rk2SubstepCount).
+  for (int mode = 0; mode < 4; ++mode) {
     const Filament f = ropeCore(64);
     FlowFieldStorage storage;
-    FlowField ff = makeFlowField(storage, f, coreParams(f, 64),
-                                 funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
-                                 ropeProfile(), 0.0);
+    FunnelSettings settings = funnel(mode == 0 || mode == 3 ? SwirlMode::Local : SwirlMode::BiotSavart);
+    if (mode == 3) {
+      settings.turbulenceAmplitude = 6.0;
+      settings.turbulenceLength = 4.0;
+      settings.turbulenceTime = 3.0;
+      settings.turbulenceSeed = 5;
+    }
+    FlowField ff = makeFlowField(storage, f, coreParams(f, 64), settings, ropeProfile(), 1.0);
     ff.swirlTolerance = mode == 1 ? 5e-4 : 0.0;
     if (mode == 2) {
       ff.coreSoA = nullptr;

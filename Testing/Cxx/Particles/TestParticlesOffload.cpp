@@ -91,8 +91,15 @@ struct Run {
   std::vector<std::int64_t> id;
 };
 
-Run run(int swirl, EmitMode emit, ParticleExecutor executor, int steps, int perStep) {
+Run run(int swirl, EmitMode emit, ParticleExecutor executor, int steps, int perStep,
+        bool turbulent) {
   Flow flow(swirl);
+  if (turbulent) { // the curl-noise turbulence (Turbulence.h), ramped down at the ground
+    flow.field.turbulenceAmplitude = 6.0;
+    flow.field.turbulenceLength = 12.0;
+    flow.field.turbulencePhase = 0.75;
+    flow.field.turbulenceSeed = 31;
+  }
   ParticleSettings s;
   s.perStep = perStep;
   s.max = 40 * perStep;
@@ -144,12 +151,18 @@ int main(int argc, char **argv) {
   std::fprintf(stderr, "offload compiled: %s, devices: %d\n",
                particleOffloadCompiled() ? "yes" : "no", particleOffloadDeviceCount());
   bool agree = true;
-  for (int swirl : {int(kSwirlLocal), int(kSwirlBiotSavart)})
+  // The local and the biot_savart swirl, and the local swirl with turbulence (emit core).
+  for (int variant = 0; variant < 3; ++variant)
     for (EmitMode emit : {EmitMode::Base, EmitMode::Core}) {
-      const Run device = run(swirl, emit, ParticleExecutor::Device, steps, perStep);
-      const Run host = run(swirl, emit, ParticleExecutor::Host, steps, perStep);
+      const int swirl = variant == 1 ? int(kSwirlBiotSavart) : int(kSwirlLocal);
+      const bool turbulent = variant == 2;
+      if (turbulent && emit == EmitMode::Base)
+        continue; // one turbulent run is enough (its cost: the noise at every sample)
+      const Run device = run(swirl, emit, ParticleExecutor::Device, steps, perStep, turbulent);
+      const Run host = run(swirl, emit, ParticleExecutor::Host, steps, perStep, turbulent);
       const char *name = emit == EmitMode::Base ? "base" : "core";
-      const char *swirlName = swirl == kSwirlLocal ? "local" : "biot_savart";
+      const char *swirlName =
+          variant == 0 ? "local" : (variant == 1 ? "biot_savart" : "local+turbulence");
       std::printf("swirl %s, emit %s: steps %d, per_step %d, particles %zu, hash %016" PRIx64
                   "\n",
                   swirlName, name, steps, perStep, device.count, device.hash);
