@@ -29,7 +29,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -161,6 +164,63 @@ TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
       ASSERT_EQ(r->GetTuple1(i), expected.r);
     }
   }
+}
+
+TEST(TornadoVelocity, ShowsTheTurbulence) {
+  // The default scene with the curl-noise turbulence on (theory.md §3.7), written next to the
+  // test: Tornado Velocity, through the Tornado and through the scene file, is the engine's
+  // flow with it, which differs from the flow without it by the turbulence itself.
+  std::ifstream in(defaultScenePath());
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string json = text.str();
+  const std::string at = "\"max_wind_radius\": 1.0,";
+  const std::size_t where = json.find(at);
+  ASSERT_NE(where, std::string::npos);
+  json.insert(where + at.size(), " \"turbulence_amplitude\": 3.0, \"turbulence_length\": 25.0, "
+                                 "\"turbulence_time\": 2.0, \"turbulence_seed\": 4,");
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "twisterforge_turbulent_default.json").string();
+  std::ofstream(path) << json;
+
+  tf::Scene scene = tf::loadSceneFile(path);
+  ASSERT_EQ(scene.funnel.turbulenceAmplitude, 3.0);
+  const int frame = 3;
+  tf::TornadoSimulation simulation(scene);
+  ASSERT_TRUE(simulation.advanceTo(frame));
+  const tf::FlowField &flow = simulation.flow();
+  ASSERT_EQ(flow.turbulenceAmplitude, 3.0);
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(path.c_str());
+  vtkNew<vtkTornadoVelocity> viaTornado;
+  viaTornado->SetInputData(grid());
+  viaTornado->SetTornadoConnection(source->GetOutputPort(0));
+  viaTornado->UpdateTimeStep(frame * scene.time.frameInterval);
+  vtkNew<vtkTornadoVelocity> viaScene;
+  viaScene->SetInputData(grid());
+  viaScene->SetSceneFile(path.c_str());
+  viaScene->UpdateTimeStep(frame * scene.time.frameInterval);
+
+  for (vtkTornadoVelocity *filter : {viaTornado.Get(), viaScene.Get()}) {
+    vtkImageData *out = vtkImageData::SafeDownCast(filter->GetOutputDataObject(0));
+    ASSERT_NE(out, nullptr);
+    vtkDataArray *velocity = out->GetPointData()->GetArray("Velocity");
+    ASSERT_NE(velocity, nullptr);
+    int turbulent = 0;
+    for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
+      double x[3], v[3], u[3];
+      out->GetPoint(i, x);
+      velocity->GetTuple(i, v);
+      const tf::FlowSample expected = tf::flowVelocity(flow, x[0], x[1], x[2]);
+      tf::turbulenceVelocity(flow, x[0], x[1], x[2], u);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(v[c], expected.velocity[c]) << "point " << i;
+      turbulent += std::abs(u[0]) + std::abs(u[1]) + std::abs(u[2]) > 0.1 ? 1 : 0;
+    }
+    EXPECT_GT(turbulent, out->GetNumberOfPoints() / 2); // the grid's air is turbulent
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(TornadoVelocity, NonFinitePointsGetNaNAndOneWarning) {
