@@ -10,7 +10,8 @@
 //  * the curl itself: u_turb against the curl of ρψ by central differences of the potential;
 //  * off (A = 0) is the plain flow bit for bit, on is the plain flow plus u_turb;
 //  * determinism: a turbulent simulation with 1 and 2 threads gives the same bits;
-//  * bad keys: tf::Error naming the key and its range.
+//  * bad keys: tf::Error naming the key and its range;
+//  * the particle substeps resolve the length scale (closed-form counts).
 #include "Core/CurveResampling.h"
 #include "Core/Filament.h"
 #include "Error.h"
@@ -18,6 +19,7 @@
 #include "Funnel/ProfileKeyframes.h"
 #include "Funnel/Turbulence.h"
 #include "GradientNoise.h"
+#include "Particles/ParticleKernels.h"
 #include "Scene/Scene.h"
 #include "TornadoSimulation.h"
 
@@ -469,4 +471,26 @@ TEST(Turbulence, BadKeysNameTheKeyAndTheRange) {
   EXPECT_EQ(s.funnel.turbulenceLength, 4.0);
   EXPECT_EQ(s.funnel.turbulenceTime, 3.0);
   EXPECT_EQ(s.funnel.turbulenceSeed, 17u);
+}
+
+TEST(Turbulence, SubstepsResolveTheLengthScale) {
+  // theory.md §4.4: with the turbulence on, ω = |v − u| / min(r, L): a particle moves at most
+  // maxTurn · min(r, L) a substep. Closed-form counts, |v − W| = 10 m/s, H = 0.02 s, θ = 0.05.
+  FlowSample a{};
+  a.velocity[0] = 8.0 + 3.0; // 6-8-10 triangle relative to the wind (3, 0, 0)
+  a.velocity[1] = 6.0;
+  const double wind[3] = {3.0, 0.0, 0.0};
+  a.r = 100.0;
+  EXPECT_EQ(rk2SubstepCount(a, wind, 0.02, 0.05, 0), 1);          // 10·0.02/(100·0.05) = 0.04
+  EXPECT_EQ(rk2SubstepCount(a, wind, 0.02, 0.05, 0, 0.0), 1);     // length 0: none
+  EXPECT_EQ(rk2SubstepCount(a, wind, 0.02, 0.05, 0, 0.5), 8);     // 10·0.02/(0.5·0.05) = 8
+  EXPECT_EQ(rk2SubstepCount(a, wind, 0.02, 0.05, 0, 0.3), 14);    // 13.33 → 14
+  a.r = 0.2; // near the core, r < L: the swirl's count, whatever L
+  EXPECT_EQ(rk2SubstepCount(a, wind, 0.02, 0.05, 0, 0.5), rk2SubstepCount(a, wind, 0.02, 0.05, 0));
+  EXPECT_EQ(rk2SubstepCount(a, wind, 0.02, 0.05, 0, 0.5), 20);    // 10·0.02/(0.2·0.05) = 20
+  // The snapshot says which length: L with the turbulence on, 0 (none) off.
+  FlowField ff = turbulentField(2.0, 7.0, true);
+  EXPECT_EQ(turbulenceSubstepLength(ff), 7.0);
+  ff.turbulenceAmplitude = 0.0;
+  EXPECT_EQ(turbulenceSubstepLength(ff), 0.0);
 }
