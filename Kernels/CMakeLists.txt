@@ -20,6 +20,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Particles/ParticleKernels.cpp
   Particles/Particles.cpp
   Terrain/PlanePatch.cpp
+  Terrain/Sea.cpp
   Terrain/Terrain.cpp
   Terrain/TerrainCollision.cpp
   Bodies/Debris.cpp

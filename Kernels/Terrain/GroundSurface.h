@@ -2,9 +2,10 @@
 //
 // One interface for every user of the ground on the host: the core's anchoring (the tangent
 // plane under the base, GroundPlane.h), particle and debris collisions (a segment against the
-// surface) and seeding on the surface. Two implementations: PlaneSurface (the "plane" terrain,
-// flat or tilted, closed form) and the triangulated height field of the "heightfield" terrain
-// (Terrain.h: CGAL TIN queried through Embree). Host only: device kernels use a flat form of
+// surface) and seeding on the surface. Three implementations: PlaneSurface (the "plane" terrain,
+// flat or tilted, closed form), the triangulated height field of the "heightfield" terrain
+// (Terrain.h: CGAL TIN queried through Embree) and the "sea" (Sea.h: travelling waves, a
+// surface at one time that its owner moves on). Host only: device kernels use a flat form of
 // the same data.
 #pragma once
 
