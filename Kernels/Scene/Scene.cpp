@@ -367,6 +367,20 @@ void validateTerrainRules(const TerrainSettings &t) {
     if (t.normal == Vec3(0.0))
       fail("\"terrain.normal\" = " + formatVector(t.normal) + " must be nonzero",
            "terrain.normal", formatVector(t.normal));
+  } else if (t.type == TerrainType::Sea) {
+    // A sinusoidal wave steeper than H/λ = 1/7 breaks (Stokes' and Michell's limit, theory.md
+    // §5.10): the amplitude a = H/2 stays within λ/14.
+    for (std::size_t i = 0; i < t.waves.size(); ++i) {
+      const SeaWave &w = t.waves[i];
+      const double limit = w.wavelength / 14.0;
+      if (w.amplitude > limit) {
+        const std::string key = "terrain.wave" + std::to_string(i + 1) + "_amplitude";
+        fail("\"" + key + "\" = " + formatNumber(w.amplitude) + " m is steeper than a wave can be "
+             "before it breaks (H/λ <= 1/7): allowed range [0, " + formatNumber(limit) +
+             "] for a wavelength of " + formatNumber(w.wavelength) + " m",
+             key, formatNumber(w.amplitude));
+      }
+    }
   } else {
     if (t.source == TerrainSource::File && t.file.empty())
       fail("\"terrain.file\" is required for a heightfield terrain (a non-empty path), or "
@@ -694,7 +708,8 @@ void readSection(const std::string &section, const Json &j, const std::string &b
   std::vector<std::string> allowed;
   for (const SceneKey *k : keys) {
     const bool conditional = k->applies == KeyApplies::PlaneTerrain ||
-                             k->applies == KeyApplies::HeightfieldTerrain;
+                             k->applies == KeyApplies::HeightfieldTerrain ||
+                             k->applies == KeyApplies::SeaTerrain;
     if (!conditional || k->appliesTo(scene))
       allowed.push_back(k->name());
   }
@@ -703,6 +718,7 @@ void readSection(const std::string &section, const Json &j, const std::string &b
   const std::string context =
       section != "terrain" ? ""
       : scene.terrain.type == TerrainType::Plane ? "for a plane terrain"
+      : scene.terrain.type == TerrainType::Sea   ? "for a sea terrain"
                                                    : "for a heightfield terrain";
   checkKeys(j, section, allowed, context);
   for (const SceneKey *k : keys)
@@ -872,6 +888,12 @@ void validateScene(const Scene &scene) {
       validateKey(k, scene);
   for (const std::string &section : sceneSections())
     validateSection(section, scene);
+  // The solids' ground is a static collider (a plane or a triangle mesh): not the moving sea.
+  if (scene.terrain.type == TerrainType::Sea && scene.solids.source != SolidsSource::None)
+    fail(quoted("solids.source") + " must be \"none\" with a sea terrain (terrain.type \"sea\"): "
+         "the solids need a ground that does not move; debris floats on the sea",
+         "solids.source",
+         scene.solids.source == SolidsSource::House ? "\"house\"" : "\"file\"");
   // The core's RK4 stability (after the core and time checks: it resamples the core).
   const StabilityLimit limit = stabilityLimit(scene);
   if (!(scene.time.dt <= limit.dtMax)) {

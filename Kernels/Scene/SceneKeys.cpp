@@ -125,8 +125,8 @@ const std::vector<SceneKey> kKeys = {
   {"particles.max_turn", K::Number, "ParticlesMaxTurn", "rad", "The particles' accuracy: each particle takes enough RK2 substeps that it turns by at most this about the core's axis in one.",
    openClosed(0, 3.14159), {}, A::Always, true, TF_NUMBER(particles.maxTurn), {0.005, 0.5}},
 
-  {"terrain.type", K::Choice, "TerrainType", "", "The ground: a plane, or a height field (a file or the Terrain input) triangulated with CGAL.",
-   none(), {"plane", "heightfield"}, A::Always, true, TF_CHOICE(terrain.type)},
+  {"terrain.type", K::Choice, "TerrainType", "", "The ground: a plane, a height field (a file or the Terrain input) triangulated with CGAL, or a sea of travelling waves that moves with time.",
+   none(), {"plane", "heightfield", "sea"}, A::Always, true, TF_CHOICE(terrain.type)},
   {"terrain.point", K::Vector3, "TerrainPoint", "m", "A point of the plane.",
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.point)},
   {"terrain.normal", K::Vector3, "TerrainNormal", "", "The plane's normal, pointing into the air (normalized on load; nonzero).",
@@ -139,6 +139,36 @@ const std::vector<SceneKey> kKeys = {
    closed(0, 1e4), {}, A::HeightfieldTerrain, true, TF_NUMBER(terrain.simplifyError), {0, 10}},
   {"terrain.collision", K::Choice, "TerrainCollision", "", "A particle whose step crosses the height field is removed, or slides along it.",
    none(), {"remove", "slide"}, A::HeightfieldTerrain, true, TF_CHOICE(terrain.collision)},
+  {"terrain.wave1_amplitude", K::Number, "TerrainWave1Amplitude", "m", "The sea's first wave: its amplitude a (half the crest-to-trough height; 0 switches it off; at most λ/14, the steepest wave before it breaks).",
+   closed(0, 100), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[0].amplitude), {0, 3}},
+  {"terrain.wave1_wavelength", K::Number, "TerrainWave1Wavelength", "m", "The sea's first wave: its wavelength λ, crest to crest.",
+   closed(0.5, 1e4), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[0].wavelength), {5, 200}},
+  {"terrain.wave1_direction", K::Number, "TerrainWave1Direction", "°", "The sea's first wave: the direction it travels to, counter-clockwise from +x.",
+   closed(-360, 360), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[0].direction), {-180, 180}},
+  {"terrain.wave1_speed", K::Number, "TerrainWave1Speed", "m/s", "The sea's first wave: its phase speed (0: deep water, sqrt(g λ / 2π)).",
+   closed(0, 1000), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[0].speed), {0, 30}},
+  {"terrain.wave1_phase", K::Number, "TerrainWave1Phase", "°", "The sea's first wave: its phase φ at x = y = t = 0.",
+   closed(-360, 360), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[0].phase), {-180, 180}},
+  {"terrain.wave2_amplitude", K::Number, "TerrainWave2Amplitude", "m", "The sea's second wave: its amplitude a (half the crest-to-trough height; 0 switches it off; at most λ/14, the steepest wave before it breaks).",
+   closed(0, 100), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[1].amplitude), {0, 3}},
+  {"terrain.wave2_wavelength", K::Number, "TerrainWave2Wavelength", "m", "The sea's second wave: its wavelength λ, crest to crest.",
+   closed(0.5, 1e4), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[1].wavelength), {5, 200}},
+  {"terrain.wave2_direction", K::Number, "TerrainWave2Direction", "°", "The sea's second wave: the direction it travels to, counter-clockwise from +x.",
+   closed(-360, 360), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[1].direction), {-180, 180}},
+  {"terrain.wave2_speed", K::Number, "TerrainWave2Speed", "m/s", "The sea's second wave: its phase speed (0: deep water, sqrt(g λ / 2π)).",
+   closed(0, 1000), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[1].speed), {0, 30}},
+  {"terrain.wave2_phase", K::Number, "TerrainWave2Phase", "°", "The sea's second wave: its phase φ at x = y = t = 0.",
+   closed(-360, 360), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[1].phase), {-180, 180}},
+  {"terrain.wave3_amplitude", K::Number, "TerrainWave3Amplitude", "m", "The sea's third wave: its amplitude a (half the crest-to-trough height; 0 switches it off; at most λ/14, the steepest wave before it breaks).",
+   closed(0, 100), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[2].amplitude), {0, 3}},
+  {"terrain.wave3_wavelength", K::Number, "TerrainWave3Wavelength", "m", "The sea's third wave: its wavelength λ, crest to crest.",
+   closed(0.5, 1e4), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[2].wavelength), {5, 200}},
+  {"terrain.wave3_direction", K::Number, "TerrainWave3Direction", "°", "The sea's third wave: the direction it travels to, counter-clockwise from +x.",
+   closed(-360, 360), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[2].direction), {-180, 180}},
+  {"terrain.wave3_speed", K::Number, "TerrainWave3Speed", "m/s", "The sea's third wave: its phase speed (0: deep water, sqrt(g λ / 2π)).",
+   closed(0, 1000), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[2].speed), {0, 30}},
+  {"terrain.wave3_phase", K::Number, "TerrainWave3Phase", "°", "The sea's third wave: its phase φ at x = y = t = 0.",
+   closed(-360, 360), {}, A::SeaTerrain, true, TF_NUMBER(terrain.waves[2].phase), {-180, 180}},
 
   {"debris.count", K::Integer, "DebrisCount", "", "Pieces lying on the ground at t = 0 (0: no debris).",
    integers(0, 10000000), {}, A::Always, true, TF_INTEGER(debris.count), {0, 10000}},
@@ -246,6 +276,7 @@ bool SceneKey::appliesTo(const Scene &scene) const {
   case KeyApplies::Always: return true;
   case KeyApplies::PlaneTerrain: return scene.terrain.type == TerrainType::Plane;
   case KeyApplies::HeightfieldTerrain: return scene.terrain.type == TerrainType::Heightfield;
+  case KeyApplies::SeaTerrain: return scene.terrain.type == TerrainType::Sea;
   case KeyApplies::SolidsFile: return scene.solids.source == SolidsSource::File;
   case KeyApplies::Present: return get && get(scene).present;
   }
@@ -257,6 +288,7 @@ KeyShownWhen SceneKey::shownWhen() const {
   case KeyApplies::PlaneTerrain: return {"terrain.type", {std::int64_t(TerrainType::Plane)}, false};
   case KeyApplies::HeightfieldTerrain:
     return {"terrain.type", {std::int64_t(TerrainType::Heightfield)}, false};
+  case KeyApplies::SeaTerrain: return {"terrain.type", {std::int64_t(TerrainType::Sea)}, false};
   case KeyApplies::SolidsFile: return {"solids.source", {std::int64_t(SolidsSource::File)}, false};
   case KeyApplies::Always:
   case KeyApplies::Present: break;
@@ -335,7 +367,7 @@ std::string sceneKeysJson() {
   const char *typeNames[] = {"number", "integer", "boolean", "string",
                              "choice", "vector3", "points",  "keyframes"};
   const char *appliesNames[] = {"always", "plane_terrain", "heightfield_terrain", "solids_file",
-                                "present"};
+                                "present", "sea_terrain"};
   const Scene defaults = defaultScene();
   for (const SceneKey &k : kKeys) {
     Json j;

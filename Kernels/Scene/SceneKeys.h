@@ -56,7 +56,8 @@ enum class KeyApplies {
   PlaneTerrain,       ///< terrain.type "plane"
   HeightfieldTerrain, ///< terrain.type "heightfield"
   SolidsFile,         ///< solids.source "file"
-  Present             ///< only when given (debris.emit_center: absent = under the core)
+  Present,            ///< only when given (debris.emit_center: absent = under the core)
+  SeaTerrain          ///< terrain.type "sea"
 };
 
 /// The Properties panel's slider of a one-value Number or Integer key: where realistic values

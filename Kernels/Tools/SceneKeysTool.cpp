@@ -324,6 +324,7 @@ int writeMarkdown() {
     switch (k.applies) {
     case tf::KeyApplies::PlaneTerrain: when = " (plane terrain only)"; break;
     case tf::KeyApplies::HeightfieldTerrain: when = " (heightfield terrain only)"; break;
+    case tf::KeyApplies::SeaTerrain: when = " (sea terrain only)"; break;
     case tf::KeyApplies::SolidsFile: when = " (solids.source \"file\")"; break;
     case tf::KeyApplies::Present: when = " (optional)"; break;
     case tf::KeyApplies::Always: break;

@@ -74,6 +74,7 @@ def normalized(doc, folder):
     for k in TABLE:
         if ((k["applies"] == "plane_terrain" and terrain != "plane")
                 or (k["applies"] == "heightfield_terrain" and terrain != "heightfield")
+                or (k["applies"] == "sea_terrain" and terrain != "sea")
                 or (k["applies"] == "solids_file" and solids != "file")):
             values.pop(k["key"], None)
     return values
@@ -109,6 +110,7 @@ def property_values(proxy):
     for k in TABLE:
         if ((k["applies"] == "plane_terrain" and terrain != "plane")
                 or (k["applies"] == "heightfield_terrain" and terrain != "heightfield")
+                or (k["applies"] == "sea_terrain" and terrain != "sea")
                 or (k["applies"] == "solids_file" and solids != "file")):
             values.pop(k["key"], None)
     return values

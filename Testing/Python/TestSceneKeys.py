@@ -214,6 +214,8 @@ for k in keys:
         want = [("TerrainType", [choice("terrain.type", "plane")], False)]
     elif k["applies"] == "heightfield_terrain":
         want = [("TerrainType", [choice("terrain.type", "heightfield")], False)]
+    elif k["applies"] == "sea_terrain":
+        want = [("TerrainType", [choice("terrain.type", "sea")], False)]
     elif k["applies"] == "solids_file":
         want = [("SolidsSource", [choice("solids.source", "file")], False)]
     elif key.startswith("debris.") and key != "debris.count":
