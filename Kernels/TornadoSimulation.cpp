@@ -138,6 +138,12 @@ CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &
   FilamentParams params = TornadoSimulation::filamentParams(scene, coreRadius);
   if (scene.terrain.type == TerrainType::Heightfield)
     params.ground.point = corePoints.front(); // the level of the given core's base
+  if (scene.terrain.type == TerrainType::Sea && !corePoints.empty()) {
+    // The image plane: the sea's tangent plane under the given core's base at that time.
+    SeaSurface sea(seaField(scene.terrain));
+    sea.setTime(time);
+    sea.tangentPlane(corePoints.front().x, corePoints.front().y, params.ground);
+  }
   flow_ = makeFlowField(storage_, core, params, scene.funnel, profile_, time);
 }
 
@@ -177,10 +183,15 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
       terrain_(scene_.terrain.type == TerrainType::Heightfield
                    ? (terrain ? std::move(terrain) : loadTerrain(scene_))
                    : nullptr),
+      sea_(scene_.terrain.type == TerrainType::Sea
+               ? std::make_shared<SeaSurface>(seaField(scene_.terrain))
+               : nullptr),
       dynamics_(filamentParams(scene_, scene_.core.coreRadiusFraction * initialLength_)),
       profile_(profileKeyframes(scene_.funnel)) {
   if (terrain_)
     ground_ = terrain_;
+  else if (sea_)
+    ground_ = sea_;
   else
     ground_ = std::make_shared<const PlaneSurface>(dynamics_.params().ground);
   if (!scene_.core.closed) {
@@ -193,6 +204,12 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
                 "them; set debris.count to 0 and solids.source to \"none\"");
   }
   const double tolerance = kAnchorTolerance * dynamics_.params().targetSegmentLength;
+  if (sea_) {
+    GroundPlane tangent;
+    sea_->setTime(0.0);
+    sea_->tangentPlane(initialPoints_.front().x, initialPoints_.front().y, tangent);
+    dynamics_.setGround(tangent);
+  }
   if (terrain_) {
     const Vec3 &b = initialPoints_.front();
     const double *box = terrain_->bounds();
@@ -210,11 +227,12 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
   for (std::size_t i = 0; i < initialPoints_.size(); ++i) {
     // Vertical height above the terrain (a vertex outside its extent is not checked), or the
     // height along the plane's normal.
-    const double h = terrain_ ? ground_->heightAbove(initialPoints_[i])
-                              : dynamics_.params().ground.height(initialPoints_[i]);
+    const double h = terrain_ || sea_ ? ground_->heightAbove(initialPoints_[i])
+                                      : dynamics_.params().ground.height(initialPoints_[i]);
     if (h < -tolerance && std::isfinite(h)) {
       std::ostringstream msg;
-      msg << "core.points: the core starts below the " << (terrain_ ? "terrain" : "ground")
+      msg << "core.points: the core starts below the "
+          << (terrain_ ? "terrain" : sea_ ? "sea" : "ground")
           << " (resampled vertex " << i << " is " << formatNumber(-h) << " m under terrain)";
       throw Error(msg.str(), "core.points", "");
     }
@@ -291,12 +309,14 @@ void TornadoSimulation::setSolidPieces(std::vector<SolidPiece> pieces) {
 }
 
 void TornadoSimulation::followTerrain() {
-  if (!terrain_ || core_.points.empty())
+  if (sea_)
+    sea_->setTime(time()); // the water surface now
+  if ((!terrain_ && !sea_) || core_.points.empty())
     return;
   Vec3 &b = core_.points.front();
   double z = 0.0;
   Vec3 n;
-  if (!terrain_->heightAt(b.x, b.y, z, n)) {
+  if (!ground_->heightAt(b.x, b.y, z, n)) {
     const double *box = terrain_->bounds();
     std::ostringstream msg;
     msg << "terrain: the core's base left the terrain at t = " << formatNumber(time())
@@ -316,7 +336,7 @@ void TornadoSimulation::followTerrain() {
     Vec3 &t = core_.points.back();
     double zt = 0.0;
     Vec3 nt;
-    if (terrain_->heightAt(t.x, t.y, zt, nt))
+    if (ground_->heightAt(t.x, t.y, zt, nt))
       t.z = zt;
   }
   flowStep_ = -1;
@@ -346,20 +366,28 @@ void TornadoSimulation::reset() {
     resetBodies();
 }
 
+double TornadoSimulation::relief() const {
+  if (terrain_)
+    return terrain_->zMax() - terrain_->zMin();
+  if (sea_)
+    return 2.0 * seaAmplitudeSum(sea_->field()); // crest to trough, at most
+  return 0.0;
+}
+
 ParticleDomain TornadoSimulation::particleDomain() {
   ParticleDomain domain = defaultParticleDomain(flow(), dynamics_.params().ground);
-  if (terrain_) {
-    // The terrain pass removes what goes under the ground, not the tangent plane; the
-    // domain's top makes room for the relief.
+  if (terrain_ || sea_) {
+    // The terrain pass (or the sea's lift) keeps what goes under the ground, not the tangent
+    // plane; the domain's top makes room for the relief.
     domain.groundTolerance = std::numeric_limits<double>::infinity();
-    domain.top += terrain_->zMax() - terrain_->zMin();
+    domain.top += relief();
   }
   return domain;
 }
 
 DensityBox TornadoSimulation::densityBox() {
   // With a terrain the particles may lie below the tangent plane by up to its relief.
-  const double below = terrain_ ? terrain_->zMax() - terrain_->zMin() : 0.0;
+  const double below = relief();
   return densityBoxOfDomain(flow(), dynamics_.params().ground, particleDomain(), below);
 }
 
@@ -481,11 +509,15 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
         dynamics_.velocity(core_, core_.points, coreVelocity_, time());
         carry = &coreVelocity_[0].x;
       }
+      if (sea_)
+        particles_->setSea(&sea_->field(), time());
       particles_->stepSubstepped(f, step_, dt_ * double(spans), spans,
                                  dynamics_.params().ground, domain, carry);
     }
     if (debris_ || solids_) {
       const FlowFieldWind wind(flow());
+      if (sea_)
+        sea_->setTime(time() + dt_); // the debris ends the step on the water of its end
       if (debris_)
         debris_->step(wind, *ground_, dt_);
       if (solids_)

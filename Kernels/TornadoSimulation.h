@@ -36,7 +36,13 @@
 // the image plane is the tangent plane of the surface under the base, recomputed after every
 // core step (and at t = 0 and after a restart), and after each core step the base is put back
 // onto the surface vertically (z = h(x, y)); the particles are seeded on the surface and
-// checked against it every step (Particles.h, TerrainCollision.h).
+// checked against it every step (Particles.h, TerrainCollision.h). A "sea" (Sea.h, theory.md
+// §5.10) is a ground that moves: a SeaSurface set to the current time after every core step
+// (and at t = 0 and after a restart); the base is put back onto the water, z = h(x, y, t), and
+// the image plane is the tangent plane of the water under the base at that time, as on a
+// heightfield; the "base" seeds (the spray) lie on the water at the particle step's start and
+// every particle under the water at its end is lifted onto it (Particles.h setSea); the debris
+// floats on it. Solids are not allowed on a sea (validateScene).
 #pragma once
 
 #include "Bodies/Debris.h"
@@ -49,6 +55,7 @@
 #include "Funnel/ProfileKeyframes.h"
 #include "Scene/Scene.h"
 #include "Bodies/Solids.h"
+#include "Terrain/Sea.h"
 #include "Terrain/Terrain.h"
 
 #include <functional>
@@ -89,6 +96,8 @@ public:
 
   /// The heightfield terrain, or null for a plane.
   const TerrainSurface *terrain() const { return terrain_.get(); }
+  /// The sea terrain at the current time (null unless terrain.type is "sea").
+  const SeaSurface *sea() const { return sea_.get(); }
 
   const Scene &scene() const { return scene_; }
   int frameCount() const { return scene_.time.frames; }
@@ -199,6 +208,9 @@ private:
   void restoreLatestCheckpoint(long beforeOrAt);
   /// On a heightfield: the base back on the surface, and the image plane to its tangent plane.
   void followTerrain();
+  /// How far the ground rises above its lowest point: a heightfield's z range, twice a sea's
+  /// Σ a_k, 0 for a plane.
+  double relief() const;
 
   Scene scene_;
   double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
@@ -208,6 +220,7 @@ private:
   int particleSteps_ = 1; // core steps a particle step spans (particles.step_interval / dt)
   std::vector<Vec3> coreVelocity_; // the core's velocity at a particle step (scratch)
   std::shared_ptr<const TerrainSurface> terrain_;
+  std::shared_ptr<SeaSurface> sea_; // the sea, set to the current time by followTerrain
   std::shared_ptr<const GroundSurface> ground_;
   FilamentDynamics dynamics_;
   Filament core_;

@@ -462,6 +462,14 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   device_.pull(0, n);
   if (terrain_)
     collideAndCompact(threads);
+  if (sea_) {
+    // The spray and everything else under the water at the step's end: back onto it.
+    const std::size_t lifted = liftOntoSea(*sea_, seaTime_ + dt, x_.data(), y_.data(),
+                                           z_.data(), count(), threads);
+    stats_.slid = lifted;
+    if (lifted > 0)
+      device_.push(0, count());
+  }
   double *age = age_.data();
   const std::int64_t total = std::int64_t(count());
 
@@ -606,6 +614,10 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     double zs = 0.0, ns[3];
     if (terrain_ && terrainHeightAt(*terrain_, p.x, p.y, zs, ns))
       p.z = zs; // on the terrain's surface (a seed off the TIN is removed by pass 4)
+    else if (sea_) { // the spray: on the water surface at the step's start
+      double hx = 0.0, hy = 0.0;
+      p.z = seaHeight(*sea_, p.x, p.y, seaTime_, hx, hy);
+    }
     return p;
   };
   std::size_t w = begin;

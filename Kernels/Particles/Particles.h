@@ -62,6 +62,8 @@
 //     the offload device; then age += dt for all.
 //  4. With a heightfield terrain (setTerrain), every step x_before → x_after is checked
 //     against it on the host (TerrainCollision.h) and the removed ones are compacted away.
+//     With a sea (setSea), every particle below the water at the step's end is put back onto
+//     it at its (x, y) on the host (Sea.h liftOntoSea; "slid" counts them).
 //
 // stepSubstepped(flow, n, dt, k, ...) is the same step over an interval dt of k core steps
 // (TornadoSimulation: particles.step_interval): it seeds k · per_step and advects each particle
@@ -103,6 +105,7 @@
 #include "Particles/ParticleSettings.h"
 #include "Terrain/TerrainSettings.h"
 #include "Terrain/TerrainMesh.h"
+#include "Terrain/Sea.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -237,6 +240,14 @@ public:
   /// The mesh must outlive the system. Keeps the positions before each step in scratch
   /// arrays reserved to the cap (24 bytes a particle: 64 bytes in all, theory.md §8.1).
   void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
+  /// A sea terrain (null: none; Sea.h) and the time of the next step's start: "base" seeds
+  /// (the spray) are put on the water surface at that time, and after the advection every
+  /// particle below the surface at the step's end (time + dt) is lifted onto it. The hints
+  /// stay (no positions before the step are kept). The field must outlive the system.
+  void setSea(const SeaField *sea, double time) {
+    sea_ = sea;
+    seaTime_ = time;
+  }
 
   std::size_t count() const { return x_.size(); }
   /// The cap: the most particles there can be (over all pieces), the sum of the kinds' caps.
@@ -305,6 +316,8 @@ private:
   const TerrainMeshView *terrain_ = nullptr;
   TerrainCollision collision_ = TerrainCollision::Remove;
   std::vector<double> x0_, y0_, z0_; // positions before the step (terrain pass)
+  const SeaField *sea_ = nullptr;
+  double seaTime_ = 0.0; // the time of the next step's start (setSea)
   ParticleStepStats stats_;
   std::int64_t lastStep_ = -1;
   void stepImpl(const FlowField &flow, std::int64_t step, double dt, int coreSteps,
