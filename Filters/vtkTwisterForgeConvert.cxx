@@ -9,6 +9,7 @@
 #include "TornadoSimulation.h"
 
 #include "Terrain/PlanePatch.h"
+#include "Terrain/Sea.h"
 #include "Terrain/Terrain.h"
 
 #include <vtkCellArray.h>
@@ -550,6 +551,44 @@ void TerrainToPolyData(const tf::TornadoSimulation &simulation, vtkPolyData *out
                                 m.triangles[3 * t + 2]};
       cells->InsertNextCell(3, ids);
     }
+  } else if (const tf::SeaSurface *sea = simulation.sea()) {
+    // The water at the frame's time on a square grid under the core's base, 4 × the core's
+    // initial length wide. The grid's nodes lie on a fixed lattice (spacing: an eighth of the
+    // shortest wavelength, 32 to 256 cells a side), so a node keeps its (x, y) from frame to
+    // frame and only its height moves with the waves.
+    const tf::SeaField &field = sea->field();
+    const double width = 4.0 * simulation.initialLength();
+    double shortest = width;
+    for (int k = 0; k < field.nWaves; ++k)
+      shortest = std::min(shortest, 2.0 * tf::kPi / std::hypot(field.waves[k].kx, field.waves[k].ky));
+    const int nCells = std::clamp(int(std::ceil(8.0 * width / shortest)), 32, 256);
+    const double h = width / nCells;
+    const tf::Vec3 &base = simulation.core().points.front();
+    const double x0 = std::floor((base.x - 0.5 * width) / h) * h;
+    const double y0 = std::floor((base.y - 0.5 * width) / h) * h;
+    const int nodes = nCells + 1;
+    points->SetNumberOfPoints(vtkIdType(nodes) * nodes);
+    elevation->SetNumberOfTuples(vtkIdType(nodes) * nodes);
+    normals->SetNumberOfTuples(vtkIdType(nodes) * nodes);
+    for (int j = 0; j < nodes; ++j)
+      for (int i = 0; i < nodes; ++i) {
+        const vtkIdType v = vtkIdType(j) * nodes + i;
+        const double x = x0 + i * h, y = y0 + j * h;
+        double z = 0.0;
+        tf::Vec3 n;
+        sea->heightAt(x, y, z, n);
+        points->SetPoint(v, x, y, z);
+        elevation->SetValue(v, z);
+        normals->SetTypedTuple(v, &n.x);
+      }
+    for (int j = 0; j < nCells; ++j)
+      for (int i = 0; i < nCells; ++i) {
+        const vtkIdType a0 = vtkIdType(j) * nodes + i, a1 = a0 + 1, a2 = a0 + nodes + 1,
+                        a3 = a0 + nodes;
+        const vtkIdType t0[3] = {a0, a1, a2}, t1[3] = {a0, a2, a3};
+        cells->InsertNextCell(3, t0);
+        cells->InsertNextCell(3, t1);
+      }
   } else {
     // A square of the plane, centred under the core's base, 4 × the core's initial length wide.
     const tf::PlanePatch patch = tf::planePatch(simulation.dynamics().params().ground,

@@ -10,7 +10,8 @@
 //
 // Writes DIR/core_NNNN.vtp, DIR/particles_NNNN.vtp and DIR/funnel_NNNN.vtp per frame, a scene
 // with debris DIR/debris_NNNN.vtp, one with solids DIR/solids_NNNN.vtp, and DIR/terrain.vtp
-// once (the ground: the heightfield's TIN or a square of the plane); and DIR/tornado.pvd, the
+// once (the ground: the heightfield's TIN or a square of the plane; a sea, which moves, gives
+// DIR/terrain_NNNN.vtp a frame instead); and DIR/tornado.pvd, the
 // time series ParaView opens. Its parts are the Tornado source's output ports, by number and
 // name (kPorts): 0 Core, 1 Particles, 2 Funnel, 5 Terrain (the one terrain.vtp at every time
 // step), 6 Debris, 7 Solids; ports 3 Glyphs and 4 Profile (a table) are not written.
@@ -327,8 +328,23 @@ int run(const Options &o) {
       {"solids", kSolidsPort, "Solids", tfvtk::SolidsToPolyData,
        funnel && simulation.solids() != nullptr},
     };
-    tfvtk::TerrainToPolyData(simulation, data);
-    writePolyData(data, staging / "terrain.vtp");
+    // A sea is a ground that moves: DIR/terrain_NNNN.vtp a frame instead of one terrain.vtp.
+    const bool seaGround = simulation.sea() != nullptr;
+    if (!seaGround) {
+      tfvtk::TerrainToPolyData(simulation, data);
+      writePolyData(data, staging / "terrain.vtp");
+    }
+    auto terrainEntry = [&](int k) {
+      if (!seaGround) {
+        collection.push_back({simulation.time(), kTerrainPort, "Terrain", "terrain.vtp"});
+        return;
+      }
+      tfvtk::TerrainToPolyData(simulation, data);
+      const std::string name = frameName("terrain", k, digits);
+      writePolyData(data, staging / name);
+      written.push_back(name);
+      collection.push_back({simulation.time(), kTerrainPort, "Terrain", name});
+    };
     for (int k = 0; k < frames; ++k) {
       if (!simulation.advanceTo(k, [](double) { return gSignal == 0; }))
         throwIfInterrupted();
@@ -341,11 +357,11 @@ int run(const Options &o) {
         writePolyData(data, staging / name);
         written.push_back(name);
         collection.push_back({simulation.time(), output.port, output.name, name});
-        if (output.port == kFunnelPort) // the ports in order: the ground, static, after the funnel
-          collection.push_back({simulation.time(), kTerrainPort, "Terrain", "terrain.vtp"});
+        if (output.port == kFunnelPort) // the ports in order: the ground after the funnel
+          terrainEntry(k);
       }
       if (!funnel)
-        collection.push_back({simulation.time(), kTerrainPort, "Terrain", "terrain.vtp"});
+        terrainEntry(k);
       progress.frameDone(k + 1);
     }
     writeCollection(staging / "tornado.pvd", collection);
@@ -354,12 +370,13 @@ int run(const Options &o) {
     // sees the old file or the new one, never a part), the collection last.
     for (const std::string &file : written)
       fs::rename(staging / file, out / file);
-    fs::rename(staging / "terrain.vtp", out / "terrain.vtp");
+    if (!seaGround)
+      fs::rename(staging / "terrain.vtp", out / "terrain.vtp");
     fs::rename(staging / "tornado.pvd", out / "tornado.pvd");
     fs::remove_all(staging);
     // --overwrite: the previous run's files this run did not replace go, now that it succeeded.
     for (const std::string &name : previous) {
-      const bool replaced = name == "tornado.pvd" || name == "terrain.vtp" ||
+      const bool replaced = name == "tornado.pvd" || (name == "terrain.vtp" && !seaGround) ||
                             std::find(written.begin(), written.end(), name) != written.end();
       if (!replaced)
         fs::remove(out / name, ec);
