@@ -25,6 +25,9 @@ twisterforge_add_engine_test(TestParticleLanes Particles/TestParticleLanes.cpp)
 twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)
 # The square patch that shows a plane terrain.
 twisterforge_add_engine_test(TestPlanePatch Terrain/TestPlanePatch.cpp)
+# The sea, a ground that moves (theory.md §5.10): the waves against their closed form, the base
+# and the image plane on the moving water, no particle below it, bad wave keys.
+twisterforge_add_engine_test(TestSea Terrain/TestSea.cpp)
 # Debris with inertia and rigid solids (theory.md §9).
 twisterforge_add_engine_test(TestDebris Bodies/TestDebris.cpp)
 twisterforge_add_engine_test(TestSolids Bodies/TestSolids.cpp)

@@ -88,6 +88,8 @@ endforeach()
 # `twisterforge bench`: its line, and the same final positions with and without the persistent
 # hints, on a static and on a moving core (performance.md; no timing is checked).
 twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
+# A sea: the ground that moves is written a frame (terrain_NNNN.vtp).
+twisterforge_add_python_test(CLI.Sea TestTornadoCLI.py cli 180 ARGS sea)
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
 twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
 # Usage errors (CLI11, Kernels/Tools/Flags.h): exit 2, the bad flag named, a bad value with the
@@ -116,7 +118,8 @@ twisterforge_add_python_test(Render.DensityVolume TestDensityVolume.py render 30
 twisterforge_add_python_test(Render.FunnelCoverage TestFunnelCoverage.py render 300 XVFB PVBATCH)
 
 # The terrain: the rough-terrain scene (base on the surface, no particle below it,
-# the Terrain output), the Terrain input (an image, a point set), bad terrains named.
+# the Terrain output), the Terrain input (an image, a point set), bad terrains named, and the
+# sea: the Terrain output moves between frames as the waves' closed form says.
 twisterforge_add_python_test(Python.TornadoTerrain TestTornadoTerrain.py pvpython 300)
 # The Debris and Solids outputs, their optional inputs, and the command line's debris_NNNN.vtp
 # and solids_NNNN.vtp.

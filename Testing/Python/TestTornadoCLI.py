@@ -26,6 +26,10 @@
                                         killed run leaves the folder as it was
   TestTornadoCLI.py soak                500 frames at the particle cap: the program's RSS
                                         after the warm-up grows by less than SOAK_BOUND_MIB
+  TestTornadoCLI.py sea                 Data/scenes/waterspout_sea.json --frames 3: a ground
+                                        that moves is written a frame, terrain_0000..0002.vtp
+                                        (no terrain.vtp), each listed at its time as the
+                                        Terrain part, the water's heights differing between them
   TestTornadoCLI.py bench               `twisterforge bench` runs and prints its one line;
                                         with and without the persistent hints, on a static
                                         and on a moving core, the final positions are the
@@ -610,6 +614,31 @@ def test_bench():
               "bench %s: --moving-core did not change the positions" % swirl)
 
 
+def test_sea():
+    out = fresh_folder("cli_sea")
+    scene = os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "waterspout_sea.json")
+    result = twisterforge("run", scene, "--out", out, "--frames", "3", "--quiet")
+    check(result.returncode == 0, "sea run: exit code %d" % result.returncode)
+    files = listing(out)
+    terrains = [n for n in files if n.startswith("terrain")]
+    check(terrains == ["terrain_0000.vtp", "terrain_0001.vtp", "terrain_0002.vtp"],
+          "sea run: terrain files %r" % terrains)
+    root = ElementTree.parse(os.path.join(out, "tornado.pvd")).getroot()
+    listed = [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")
+              if d.get("name") == "Terrain"]
+    check([f for _, f in listed] == terrains, "sea run: the .pvd lists %r as Terrain" % listed)
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    heights = []
+    for name in terrains[::2]:
+        reader = vtkXMLPolyDataReader()
+        reader.SetFileName(os.path.join(out, name))
+        reader.Update()
+        heights.append(tftest.points_of(reader.GetOutput())[:, 2])
+    check(len(heights) == 2 and len(heights[0]) == len(heights[1]) and len(heights[0]) > 1000
+          and abs(heights[0] - heights[1]).max() > 1e-3,
+          "sea run: the water did not move between terrain_0000 and terrain_0002")
+
+
 def main(argv):
     if not os.path.isfile(tftest.CLI):
         print("FAIL: twisterforge not found: " + tftest.CLI)
@@ -630,9 +659,11 @@ def main(argv):
         test_soak()
     elif argv[:1] == ["bench"]:
         test_bench()
+    elif argv[:1] == ["sea"]:
+        test_sea()
     else:
         print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE | help CASE | flag_forms | "
-              "output CASE | soak | bench")
+              "output CASE | soak | bench | sea")
         sys.exit(2)
     tftest.finish()
 

@@ -11,10 +11,16 @@
      point set without points, a missing elevation array, a core starting below the terrain,
      a missing file — each an error naming the problem, an empty Core, and the source works
      again once fixed.
+  4. Data/scenes/waterspout_sea.json (a shortened copy), a ground that moves (theory.md
+     §5.10): the Terrain output at two frames keeps its nodes' (x, y) and moves their heights
+     as the closed form h(x, y, t) = sum a cos(k (d . x - c t) + phi) written out here says
+     (within 1e-9 m), Elevation is z, and the core's base lies on the water at both times.
 """
 import json
 import os
 import sys
+
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -28,6 +34,7 @@ from tftest import check  # noqa: E402
 
 tftest.load_plugin(globals())
 
+SEA_SCENE = os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "waterspout_sea.json")
 ROUGH_SCENE = os.path.join(tftest.SOURCE_DIR, "Data", "scenes", "rough_terrain.json")
 ROUGH_VTI = os.path.join(tftest.SOURCE_DIR, "Data", "terrains", "rough_terrain.vti")
 BAD_TERRAINS = os.path.join(tftest.SOURCE_DIR, "Testing", "Data", "terrains")
@@ -202,6 +209,67 @@ def bad_input_part(good):
     Delete(s)
 
 
+def sea_height(terrain, x, y, t):
+    """The sea's closed form from the scene's wave keys (defaults as scene-file.md says)."""
+    import math
+    defaults = [(0.6, 60.0, 0.0, 0.0, 0.0), (0.3, 25.0, 35.0, 0.0, 90.0), (0.0, 12.0, -40.0, 0.0, 0.0)]
+    h = 0.0 * x
+    for n, (a0, l0, d0, c0, p0) in enumerate(defaults, start=1):
+        get = lambda name, default: float(terrain.get("wave%d_%s" % (n, name), default))
+        a, lam, d, c, phi = (get("amplitude", a0), get("wavelength", l0), get("direction", d0),
+                             get("speed", c0), get("phase", p0))
+        if c == 0.0:
+            c = math.sqrt(9.81 * lam / (2 * math.pi))
+        k = 2 * math.pi / lam
+        dx, dy = math.cos(math.radians(d)), math.sin(math.radians(d))
+        h = h + a * np.cos(k * (dx * x + dy * y - c * t) + math.radians(phi))
+    return h
+
+
+def sea_part():
+    scene = tftest.load_scene(SEA_SCENE)
+    scene["time"]["frames"] = 6
+    scene["particles"]["per_step"] = 1
+    scene["particles"]["condensation_per_step"] = 0
+    os.makedirs(tftest.OUTPUT_DIR, exist_ok=True)
+    path = os.path.join(tftest.OUTPUT_DIR, "sea_short.json")
+    with open(path, "w") as f:
+        json.dump(scene, f, indent=1)
+    t = Tornado(SceneFile=path)
+    errors = tftest.ErrorCapture(t)
+    steps = list(t.TimestepValues)
+    frames = {}
+    for time in (steps[0], steps[5]):
+        t.UpdatePipeline(time)
+        terrain = servermanager.Fetch(t, idx=5)
+        core = servermanager.Fetch(t, idx=0)
+        check(not errors.errors, "sea: errors %s" % errors.text())
+        pts = tftest.points_of(terrain)
+        elevation = tftest.array_of(terrain.GetPointData(), "Elevation")
+        check(len(pts) > 1000 and terrain.GetNumberOfCells() > 1000,
+              "sea: Terrain output has %d points" % len(pts))
+        if elevation is not None:
+            check(abs(elevation - pts[:, 2]).max() == 0.0, "sea: Elevation is not the points' z")
+        want = sea_height(scene["terrain"], pts[:, 0], pts[:, 1], time)
+        err = abs(pts[:, 2] - want).max()
+        check(err < 1e-9, "sea at t = %g: the Terrain points are %.3g m off the closed form" % (time, err))
+        base = tftest.points_of(core)[0]
+        hb = sea_height(scene["terrain"], np.array([base[0]]), np.array([base[1]]), time)[0]
+        check(abs(base[2] - hb) < 1e-9, "sea at t = %g: the base is %.3g m off the water" % (time, base[2] - hb))
+        frames[time] = pts
+    a, b = frames[steps[0]], frames[steps[5]]
+    # The same lattice near the base (the grid follows the base by whole cells), other heights.
+    common = {(round(x, 6), round(y, 6)): z for x, y, z in a}
+    moved = [abs(z - common[(round(x, 6), round(y, 6))]) for x, y, z in b
+             if (round(x, 6), round(y, 6)) in common]
+    check(len(moved) > 0.5 * len(b), "sea: the two frames share only %d of %d nodes" % (len(moved), len(b)))
+    check(len(moved) > 0 and max(moved) > 0.05,
+          "sea: the water did not move between t = %g and %g (%.3g m at most)"
+          % (steps[0], steps[5], max(moved) if moved else 0.0))
+    Delete(t)
+
+
+sea_part()
 rough_scene_part()
 good = input_part()
 bad_input_part(good)
