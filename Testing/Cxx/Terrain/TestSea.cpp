@@ -191,6 +191,17 @@ TEST(SeaCore, BaseOnTheMovingWaterImagePlaneTangentNoParticleBelow) {
               "steps; %zu particles at the end\n", zMax - zMin, lifted, sim.particles()->count());
   EXPECT_GT(zMax - zMin, 0.05); // the base did ride the waves
   EXPECT_GT(sim.particles()->count(), 0u);
+  // The flow around the given core (the Tornado Velocity filter's path) mirrors the image in
+  // the same plane: the water's tangent plane under the base at the given time.
+  {
+    const CoreFlowSnapshot snapshot(s, sim.core().points, sim.coreRadius(), sim.time());
+    const FlowField &f = snapshot.flow();
+    const GroundPlane &g = sim.dynamics().params().ground;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(f.groundPoint[k], g.point[k], 1e-9);
+      EXPECT_NEAR(f.groundNormal[k], g.normal[k], 1e-12);
+    }
+  }
   // Back in time and forward again: the same base bit for bit.
   const Vec3 last = sim.core().points.front();
   ASSERT_TRUE(sim.advanceTo(3));
