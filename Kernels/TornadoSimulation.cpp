@@ -231,9 +231,9 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
                                       : dynamics_.params().ground.height(initialPoints_[i]);
     if (h < -tolerance && std::isfinite(h)) {
       std::ostringstream msg;
-      msg << "core.points: the core starts below the "
-          << (terrain_ ? "terrain" : sea_ ? "sea" : "ground")
-          << " (resampled vertex " << i << " is " << formatNumber(-h) << " m under terrain)";
+      const char *ground = terrain_ ? "terrain" : sea_ ? "sea" : "ground";
+      msg << "core.points: the core starts below the " << ground << " (resampled vertex " << i
+          << " is " << formatNumber(-h) << " m under the " << ground << ")";
       throw Error(msg.str(), "core.points", "");
     }
   }

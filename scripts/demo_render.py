@@ -5,7 +5,8 @@
       [--caption C] [--time T] [--ground land|sea] [--plugin TwisterForge.so]
 
 Reads the time series the command line wrote (tornado.pvd: core_NNNN.vtp, particles_NNNN.vtp,
-funnel_NNNN.vtp, debris_NNNN.vtp, solids_NNNN.vtp, terrain.vtp), shows it with the one look
+funnel_NNNN.vtp, debris_NNNN.vtp, solids_NNNN.vtp, terrain.vtp or a sea's terrain_NNNN.vtp),
+shows it with the one look
 (twisterforge.look.apply_look, embedded in the plug-in: the plug-in is loaded for it) and
 saves it with ParaView's own animation writer: OUT/frame_NNNN.png (NNNN the simulation frame;
 with --every K every K-th frame, and always the last) and the movie OUT/MOVIE (Ogg Theora
@@ -147,15 +148,16 @@ def main(argv):
     view.ViewSize = args.resolution
     view.EnableRenderOnInteraction = 0
     names = {"core": "Core", "particles": "Particles", "funnel": "Funnel", "debris": "Debris",
-             "solids": "Solids", "density": "Density"}
+             "solids": "Solids", "density": "Density", "terrain": "Terrain"}
     ports = {}
     for prefix, name in names.items():
         if len(parts.get(prefix, [])) == n:
             reader = (simple.XMLImageDataReader if prefix == "density" else
                       simple.XMLPolyDataReader)(FileName=[p for _, p in parts[prefix]])
             ports[name] = reader
+    # The ground: terrain_NNNN.vtp a frame for a sea (a ground that moves), else terrain.vtp.
     terrain = os.path.join(os.path.dirname(os.path.abspath(args.pvd)), "terrain.vtp")
-    if os.path.isfile(terrain):
+    if "Terrain" not in ports and os.path.isfile(terrain):
         ports["Terrain"] = simple.XMLPolyDataReader(FileName=[terrain])
     for reader in ports.values():
         reader.UpdatePipeline(0)

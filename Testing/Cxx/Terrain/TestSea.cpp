@@ -238,6 +238,35 @@ TEST(SeaCore, SpraySeededOnTheWater) {
   EXPECT_GT(offPlane, 0.1); // the water is not the tangent plane there: the test can fail
 }
 
+TEST(SeaCore, DebrisFloatsOnTheWater) {
+  // Debris emitted on the water at t = 0 never ends a frame below it (the contact rules of
+  // theory.md §9.1 run against the water at each step's end), and the water moves it: some
+  // piece rises or sinks with the waves by more than a centimetre.
+  Scene s = seaScene();
+  s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
+  s.debris.count = 200;
+  s.time.frames = 10;
+  TornadoSimulation sim(s);
+  ASSERT_NE(sim.debris(), nullptr);
+  std::vector<double> z0;
+  double moved = 0.0;
+  for (int frame = 0; frame < s.time.frames; ++frame) {
+    ASSERT_TRUE(sim.advanceTo(frame));
+    const std::vector<Vec3> &x = sim.debris()->positions();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double hx, hy;
+      const double h = closedHeight(s.terrain, x[i].x, x[i].y, sim.time(), hx, hy);
+      ASSERT_GE(x[i].z, h - 1e-9) << "piece " << i << " below the water, frame " << frame;
+      if (frame == 0)
+        z0.push_back(x[i].z);
+      else if (i < z0.size())
+        moved = std::max(moved, std::abs(x[i].z - z0[i]));
+    }
+  }
+  EXPECT_GT(moved, 0.01);
+}
+
 TEST(SeaScene, BadWaveKeysNameTheKeyAndRange) {
   auto expectError = [](const std::string &json, std::vector<std::string> needles) {
     try {
@@ -263,6 +292,18 @@ TEST(SeaScene, BadWaveKeysNameTheKeyAndRange) {
               {"unknown key \"terrain.wave1_amplitude\"", "plane"});
   expectError(R"({"terrain": {"type": "sea"}, "solids": {"source": "house"}})",
               {"solids.source", "sea"});
+  // A core that starts under the water.
+  {
+    Scene s = seaScene();
+    s.core.points.front().z = -30.0;
+    try {
+      TornadoSimulation sim(s);
+      ADD_FAILURE() << "no error for a core under the sea";
+    } catch (const Error &e) {
+      EXPECT_NE(std::string(e.what()).find("starts below the sea"), std::string::npos) << e.what();
+      EXPECT_EQ(e.key(), "core.points");
+    }
+  }
   // A sea scene reads and writes its waves.
   const Scene a = parseScene(
       R"({"terrain": {"type": "sea", "wave1_amplitude": 0.7, "wave1_wavelength": 33, "wave3_phase": 45}})");
