@@ -52,6 +52,8 @@ DUST = [0.45, 0.34, 0.22]
 DUST_NEW = [0.36, 0.27, 0.18]      # fresh dust: dark earth
 DUST_OLD = [0.80, 0.76, 0.70]      # old dust, high up: pale
 SEA = [0.20, 0.27, 0.32]           # a calm sea under the overcast
+TROUGH = [0.12, 0.17, 0.21]        # a moving sea's troughs, darker
+CREST = [0.42, 0.49, 0.53]         # and its crests, lighter
 SPRAY_NEW = [0.62, 0.66, 0.70]     # spray: grey-white
 SPRAY_OLD = [0.92, 0.93, 0.94]
 DEBRIS = [0.20, 0.15, 0.10]
@@ -345,8 +347,9 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
             lo, hi = elevation.GetComponentRange(0)
             if hi - lo < 1e-6 * size:
                 lo, hi = lo - 100.0, lo + 100.0    # flat ground: the middle colour, grass
-            _lut("Elevation", [(lo, VALLEY), (0.5 * (lo + hi), SEA if sea else GRASS),
-                               (hi, HILLTOP)])
+            _lut("Elevation", [(lo, TROUGH if sea else VALLEY),
+                               (0.5 * (lo + hi), SEA if sea else GRASS),
+                               (hi, CREST if sea else HILLTOP)])
             d.SetScalarBarVisibility(view, False)
         else:
             _solid(d, GRASS)
