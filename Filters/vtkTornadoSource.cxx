@@ -50,7 +50,7 @@ const PieceSplit kPortSplit[] = {
   PieceSplit::FirstPieceOnly, // 5 Terrain
   PieceSplit::FirstPieceOnly, // 6 Debris (every rank simulates all of it: it is small)
   PieceSplit::FirstPieceOnly, // 7 Solids (likewise)
-  PieceSplit::Partitioned,    // 8 Density (each piece's particles on the whole grid: they add up)
+  PieceSplit::FirstPieceOnly, // 8 Density (the ranks' grids summed: piece 0 holds the whole)
 };
 
 PieceSplit pieceSplitOf(int port) {
@@ -91,6 +91,47 @@ bool mpiPartition(int piece, int pieces, tf::ParticlePartition &partition) {
     }
   };
   return true;
+}
+
+/// The element-wise sum of `count` int64 values over the ranks of `controller`, in place: the
+/// Density grid's (millions of values, mostly zeros: a grid covers the whole domain, the
+/// particles a part of it). Only the blocks of values that are nonzero on some rank travel:
+/// one AllReduce (max) of a flag a block, then one AllReduce (sum) of those blocks, packed in
+/// `buffer` (kept by the caller: no allocation once the grid is steady). Exact: integers.
+void sumOverRanks(vtkMultiProcessController *controller, std::int64_t *values, int count,
+                  std::vector<vtkTypeInt64> &buffer) {
+  constexpr int kBlock = 1 << 14;
+  const int blocks = (count + kBlock - 1) / kBlock;
+  std::vector<int> mine(std::size_t(blocks), 0), any(std::size_t(blocks), 0);
+  for (int b = 0; b < blocks; ++b) {
+    const std::int64_t *begin = values + std::size_t(b) * kBlock;
+    const std::int64_t *end = values + std::min(count, (b + 1) * kBlock);
+    mine[std::size_t(b)] = std::any_of(begin, end, [](std::int64_t v) { return v != 0; }) ? 1 : 0;
+  }
+  controller->AllReduce(mine.data(), any.data(), vtkIdType(blocks), vtkCommunicator::MAX_OP);
+  std::size_t packed = 0;
+  for (int b = 0; b < blocks; ++b)
+    if (any[std::size_t(b)])
+      packed += std::size_t(std::min(count, (b + 1) * kBlock) - b * kBlock);
+  if (packed == 0)
+    return;
+  buffer.resize(2 * packed);
+  vtkTypeInt64 *in = buffer.data(), *out = in + packed;
+  std::size_t at = 0;
+  for (int b = 0; b < blocks; ++b)
+    if (any[std::size_t(b)]) {
+      const int n = std::min(count, (b + 1) * kBlock) - b * kBlock;
+      std::copy(values + std::size_t(b) * kBlock, values + std::size_t(b) * kBlock + n, in + at);
+      at += std::size_t(n);
+    }
+  controller->AllReduce(in, out, vtkIdType(packed), vtkCommunicator::SUM_OP);
+  at = 0;
+  for (int b = 0; b < blocks; ++b)
+    if (any[std::size_t(b)]) {
+      const int n = std::min(count, (b + 1) * kBlock) - b * kBlock;
+      std::copy(out + at, out + at + n, values + std::size_t(b) * kBlock);
+      at += std::size_t(n);
+    }
 }
 
 /// An engine error as the ParaView user reads it: the message, and the property of the key it
@@ -458,6 +499,7 @@ bool vtkTornadoSource::PrepareSimulation(const tf::Scene &scene,
   this->SimulationScene.clear();
   this->SimulationBodies.clear();
   try {
+    ++this->SimulationGeneration;
     this->Simulation = std::make_unique<tf::TornadoSimulation>(scene, terrain);
     if (partitioned)
       this->Simulation->setParticlePartition(partition);
@@ -628,9 +670,21 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   // The core first, from its own run, when the particles (debris, solids) have a time budget.
   tf::TornadoSimulation *coreRun = &simulation;
   const bool budgeted = this->ParticleTimeBudget > 0.0 && simulation.hasFunnel();
-  this->ParticlesLagging = false;
+  // The same request again with nothing changed (no Modified, the same run and frame): the
+  // pipeline re-executes for an output that does not cover its request — a rank's empty
+  // Density piece — on that rank alone. It must not advance lagging particles (the advance is
+  // collective on MPI ranks): the state stays as the last update left it.
+  const bool repeat =
+    this->ParticlesLagging && this->RequestKey(frame, piece, pieces) == this->LastRequest;
+  if (repeat && budgeted && this->CoreSimulation &&
+      this->CoreSimulationScene == this->SimulationScene)
+    coreRun = this->CoreSimulation.get();
+  if (!repeat)
+    this->ParticlesLagging = false;
   try {
-    if (budgeted) {
+    if (repeat) {
+      // nothing to advance
+    } else if (budgeted) {
       if (!this->PrepareCoreSimulation(scene, terrain, error)) {
         vtkErrorMacro(<< error);
         return 0;
@@ -638,7 +692,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
       this->CoreSimulation->advanceTo(frame, progressOver(0.0, 0.05));
       coreRun = this->CoreSimulation.get();
     }
-    if (!aborted) {
+    if (!aborted && !repeat) {
       const auto started = std::chrono::steady_clock::now();
       const double budget = this->ParticleTimeBudget;
       tf::TornadoSimulation::FrameDone withinBudget;
@@ -679,10 +733,8 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     tfvtk::TerrainToPolyData(*coreRun, terrainOutput);
     tfvtk::DebrisToPolyData(simulation, debris);
     tfvtk::SolidsToPolyData(simulation, solids);
-    if (!this->Splatter)
-      this->Splatter = std::make_unique<tf::DensitySplatter>();
-    tfvtk::DensityToImageData(simulation, scene.particles.densityResolution, *this->Splatter,
-                              density);
+    this->UpdateDensity(simulation, scene.particles.densityResolution);
+    density->ShallowCopy(this->DensityImage);
     if (coreRun != &simulation)
       tfvtk::SetSceneField(output, simulation.scene()); // the scene, not the core-only run's
   } catch (const tf::Error &e) {
@@ -711,7 +763,42 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   for (int port = 0; port < this->GetNumberOfOutputPorts(); ++port)
     outputVector->GetInformationObject(port)->Get(vtkDataObject::DATA_OBJECT())->GetInformation()->Set(
       vtkDataObject::DATA_TIME_STEP(), coreRun->time());
+  this->LastRequest = this->RequestKey(frame, piece, pieces); // after SetAbortExecute(0)
   return 1;
+}
+
+std::string vtkTornadoSource::RequestKey(int frame, int piece, int pieces) {
+  return std::to_string(this->GetMTime()) + " run " + std::to_string(this->SimulationGeneration) +
+         " bodies " + this->SimulationBodies + " frame " + std::to_string(frame) + " piece " +
+         std::to_string(piece) + "/" + std::to_string(pieces);
+}
+
+void vtkTornadoSource::UpdateDensity(tf::TornadoSimulation &simulation, int resolution) {
+  // The grid depends on the particles' state only (the run, its substep) and the resolution.
+  // It is splatted again only when one of them changed, which on MPI ranks happens in the
+  // same update on every rank — the update that advanced the particles (collectively) or
+  // changed the scene or resolution (a property pushed to every rank) — so the ranks' sum
+  // below is made by all of them together, never by one rank re-executing alone
+  // (Documentation/parallel.md, "The Density port").
+  const std::string state = std::to_string(this->SimulationGeneration) + " step " +
+                            std::to_string(simulation.step()) + " resolution " +
+                            std::to_string(resolution);
+  if (this->DensityImage && state == this->DensityState)
+    return;
+  this->DensityState.clear();
+  if (!this->Splatter)
+    this->Splatter = std::make_unique<tf::DensitySplatter>();
+  vtkMultiProcessController *controller =
+    this->ParticlesPartitioned ? vtkMultiProcessController::GetGlobalController() : nullptr;
+  std::function<void(std::int64_t *, int)> sum;
+  if (controller)
+    sum = [this, controller](std::int64_t *values, int count) {
+      sumOverRanks(controller, values, count, this->DensitySumBuffer);
+    };
+  vtkNew<vtkImageData> image;
+  tfvtk::DensityToImageData(simulation, resolution, *this->Splatter, image, sum);
+  this->DensityImage = image;
+  this->DensityState = state;
 }
 
 bool vtkTornadoSource::AbortRequested() {

@@ -26,7 +26,8 @@
  *   8 "Density": a vtkImageData of particles.density_resolution points an axis over the
  *     particles' domain, point arrays CondensationDensity and DustDensity (particles per m³,
  *     splatted with the quadratic B-spline: theory.md §4.5); empty for resolution 0. On MPI
- *     ranks each piece holds the whole grid of its own particles (the pieces add up).
+ *     ranks the ranks' grids are summed: piece 0 holds the whole run's grid, bit for bit the
+ *     serial one, the other pieces only its field data.
  *
  * Input ports, all optional:
  *   0 "Terrain": a 2D vtkImageData with an elevation array (selected with
@@ -67,6 +68,7 @@
 
 #include "TwisterForgeFiltersModule.h" // for export macro
 #include "vtkPolyDataAlgorithm.h"
+#include "vtkSmartPointer.h" // for vtkSmartPointer
 
 #include <functional>       // for std::function
 #include <initializer_list> // for std::initializer_list
@@ -82,6 +84,8 @@ class TerrainSurface;
 class TornadoSimulation;
 struct Scene;
 }
+
+class vtkImageData;
 
 class TWISTERFORGEFILTERS_EXPORT vtkTornadoSource : public vtkPolyDataAlgorithm {
 public:
@@ -248,6 +252,13 @@ private:
 
   std::unique_ptr<tf::TornadoSimulation> Simulation;
   std::unique_ptr<tf::DensitySplatter> Splatter; // the Density output's grid (kept: no allocation)
+  vtkSmartPointer<vtkImageData> DensityImage; // the Density of DensityState (on MPI ranks, the sum)
+  std::string DensityState; // the run, its substep and the resolution DensityImage is of
+  std::vector<vtkTypeInt64> DensitySumBuffer; // the ranks' sum of the grid's nonzero blocks
+  void UpdateDensity(tf::TornadoSimulation &simulation, int resolution);
+  unsigned long SimulationGeneration = 0; // counts the runs Simulation was built as
+  std::string LastRequest; // the last update's request (RequestKey): a repeat does not advance
+  std::string RequestKey(int frame, int piece, int pieces);
   /// Responsive editing: the core-only run (the scene without particles, debris or solids) whose
   /// core, funnel and profile are shown while the particles lag; its scene key (Simulation's).
   std::unique_ptr<tf::TornadoSimulation> CoreSimulation;

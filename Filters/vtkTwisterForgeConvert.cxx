@@ -281,7 +281,8 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
 }
 
 void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
-                        tf::DensitySplatter &splatter, vtkImageData *output) {
+                        tf::DensitySplatter &splatter, vtkImageData *output,
+                        const std::function<void(std::int64_t *, int)> &sum) {
   output->Initialize();
   addFieldValue(output->GetFieldData(), "Time", simulation.time());
   const tf::ParticleSystem *particles = simulation.particles();
@@ -294,12 +295,11 @@ void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
   condensation->SetNumberOfTuples(points);
   dust->SetNumberOfTuples(points);
   float *const out[tf::kParticleKinds] = {dust->GetPointer(0), condensation->GetPointer(0)};
-  // A partitioned run's pieces splat their own particles, without a collective: the pieces'
-  // grids add up to the whole run's (a global sum here could deadlock, as one rank may re-run
-  // its RequestData without the others; Documentation/parallel.md).
+  // A partitioned run's pieces splat their own particles and `sum` adds the integer grids up
+  // (the caller makes sure every piece calls it together: Documentation/parallel.md).
   tf::DensityGrid grid;
   splatter.splat(*particles, simulation.densityBox(), resolution,
-                 tf::particleThreadCount(particles->execution()), nullptr, out, grid);
+                 tf::particleThreadCount(particles->execution()), sum, out, grid);
   output->SetDimensions(grid.dims);
   output->SetOrigin(grid.origin);
   output->SetSpacing(grid.spacing);

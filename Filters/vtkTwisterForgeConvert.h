@@ -12,6 +12,8 @@
 #include "TwisterForgeFiltersModule.h" // for export macro
 #include "vtkType.h"                  // for vtkIdType
 
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -53,13 +55,15 @@ TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simul
 /// The particles' number density (Documentation/theory.md §4.5): an image of `resolution`
 /// points an axis over the simulation's densityBox(), point arrays CondensationDensity (the
 /// active scalars) and DustDensity (particles per m³), field data Time, CondensationCount and
-/// DustCount (the particles splatted). A partitioned run's piece splats its own particles on
-/// the whole grid: the pieces' grids add up to the run's. Empty for a scene without funnel or
-/// resolution 0.
-TWISTERFORGEFILTERS_EXPORT void DensityToImageData(tf::TornadoSimulation &simulation,
-                                                   int resolution,
-                                                   tf::DensitySplatter &splatter,
-                                                   vtkImageData *output);
+/// DustCount (the particles splatted). Empty for a scene without funnel or resolution 0.
+/// `sum` (may be empty): the element-wise global sum over the pieces of a partitioned run (MPI
+/// ranks; tf::DensitySplatter::splat): each piece splats its own particles on the whole grid
+/// and the integer grids are summed, so that every piece gets the whole run's grid, bit for bit
+/// the serial run's. Every piece must then call this together (Documentation/parallel.md, "The
+/// Density port").
+TWISTERFORGEFILTERS_EXPORT void DensityToImageData(
+  tf::TornadoSimulation &simulation, int resolution, tf::DensitySplatter &splatter,
+  vtkImageData *output, const std::function<void(std::int64_t *, int)> &sum = nullptr);
 
 /// Keeps of a Particles output the particles of piece `piece` of `pieces` (ParticleId mod
 /// pieces == piece): for a piece request that is not split over MPI ranks.

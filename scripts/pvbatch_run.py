@@ -6,7 +6,8 @@
 (add --allow-run-as-root --oversubscribe to mpirun where needed; plain pvpython runs it on one
 process). Every rank computes the same core and advects its share of the particles
 (Documentation/parallel.md). Writes, for every frame k and every port listed,
-DIR/<port>_kkkk.pvtp (one .vtp piece per rank, next to it) and DIR/tornado.pvd, the time
+DIR/<port>_kkkk.pvtp (one .vtp piece per rank, next to it; density: .pvti, the grid summed over
+the ranks in rank 0's piece) and DIR/tornado.pvd, the time
 series ParaView opens as one dataset (part i = the i-th port listed), then prints one line:
 
     pvbatch_run: ranks N frames K particles P wall W s (S s/frame)
@@ -20,7 +21,10 @@ import os
 import sys
 import time
 
-PORTS = {"core": 0, "particles": 1, "funnel": 2, "glyphs": 3}
+PORTS = {"core": 0, "particles": 1, "funnel": 2, "glyphs": 3, "density": 8}
+# The Density (port 8) is an image: written as DIR/density_kkkk.pvti, the ranks' grids summed
+# into piece 0 (Documentation/parallel.md, "The Density port").
+IMAGE_PORTS = {"density"}
 
 
 def default_plugin():
@@ -87,9 +91,13 @@ def main(argv):
     entries = []
     writers = {}
     for name in ports:
-        writers[name] = servermanager.writers.XMLPPolyDataWriter(
-            Input=OutputPort(tornado, PORTS[name]), DataMode="Binary",
-            GhostLevel=0)  # no ghost points (the same request as UpdatePipeline's)
+        if name in IMAGE_PORTS:
+            writers[name] = servermanager.writers.XMLPImageDataWriter(
+                Input=OutputPort(tornado, PORTS[name]), DataMode="Binary")
+        else:
+            writers[name] = servermanager.writers.XMLPPolyDataWriter(
+                Input=OutputPort(tornado, PORTS[name]), DataMode="Binary",
+                GhostLevel=0)  # no ghost points (the same request as UpdatePipeline's)
     for k, t in enumerate(times):
         tornado.UpdatePipeline(t)  # all outputs at once; the writers below reuse them
         if tornado.GetDataInformation(0).GetNumberOfPoints() == 0:
@@ -97,7 +105,7 @@ def main(argv):
         if args.no_write:
             continue
         for part, name in enumerate(ports):
-            fname = "%s_%04d.pvtp" % (name, k)
+            fname = "%s_%04d.%s" % (name, k, "pvti" if name in IMAGE_PORTS else "pvtp")
             writer = writers[name]
             writer.FileName = os.path.join(os.path.abspath(args.out), fname)
             writer.UpdatePipeline(t)

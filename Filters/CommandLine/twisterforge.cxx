@@ -1,7 +1,7 @@
 // twisterforge — run a TwisterForge scene from the command line.
 //
 //   twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]
-//                    [--overwrite] [--quiet]
+//                    [--density] [--overwrite] [--quiet]
 //   twisterforge bench [options]   (the engine tool Kernels/Tools/Bench.h)
 //
 // The flags are parsed by CLI11 (Kernels/Tools/Flags.h): every valued flag as `--flag VALUE`
@@ -13,7 +13,10 @@
 // once (the ground: the heightfield's TIN or a square of the plane); and DIR/tornado.pvd, the
 // time series ParaView opens. Its parts are the Tornado source's output ports, by number and
 // name (kPorts): 0 Core, 1 Particles, 2 Funnel, 5 Terrain (the one terrain.vtp at every time
-// step), 6 Debris, 7 Solids; ports 3 Glyphs and 4 Profile (a table) are not written.
+// step), 6 Debris, 7 Solids; ports 3 Glyphs and 4 Profile (a table) are not written. With
+// --density also DIR/density_NNNN.vti per frame, port 8 Density (the particles per m³ of each
+// kind on particles.density_resolution³ points: 2 float arrays, 16 MiB a frame at 128³
+// before compression, hence off by default).
 // Frames are written into a temporary folder inside DIR and moved into place only when the
 // whole run has succeeded: on any error the program prints the message, exits non-zero and
 // leaves no frames behind. Each file is moved by one rename (atomic), the collection last; a
@@ -22,13 +25,16 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
+#include "Particles/ParticleDensity.h"
 #include "Scene/Scene.h"
 #include "Tools/Bench.h"
 #include "Tools/Flags.h"
 #include "TornadoSimulation.h"
 
+#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPolyData.h>
+#include <vtkXMLImageDataWriter.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #ifdef _OPENMP
@@ -59,7 +65,7 @@ namespace {
 
 constexpr const char *kRunSynopsis =
   "twisterforge run SCENE.json --out DIR [--frames N] [--threads N] [--device D]\n"
-  "                        [--overwrite] [--quiet]\n";
+  "                        [--density] [--overwrite] [--quiet]\n";
 
 struct Options {
   std::string scene;
@@ -69,6 +75,7 @@ struct Options {
   std::string device; // empty: the scene's particles.device
   bool quiet = false;
   bool overwrite = false; // replace another run's output in DIR
+  bool density = false;   // also write the Density (port 8) as density_NNNN.vti
 };
 
 // More OpenMP threads than this is a typo, not a machine (and would exhaust the process limits).
@@ -83,8 +90,8 @@ void addRunFlags(CLI::App &app, Options &o) {
       "for every frame (and debris_NNNN.vtp, solids_NNNN.vtp when the scene has debris or "
       "solids), DIR/terrain.vtp (the ground) once, and DIR/tornado.pvd, a time series that "
       "ParaView opens, its parts numbered and named as the Tornado source's output ports "
-      "(0 Core, 1 Particles, 2 Funnel, 5 Terrain, 6 Debris, 7 Solids). On any error nothing "
-      "is written (Documentation/reliability.md).");
+      "(0 Core, 1 Particles, 2 Funnel, 5 Terrain, 6 Debris, 7 Solids; with --density 8 Density). "
+      "On any error nothing is written (Documentation/reliability.md).");
   app.add_option("SCENE.json", o.scene, "the scene file (Documentation/scene-file.md)")
       ->required()
       ->type_name("");
@@ -102,6 +109,10 @@ void addRunFlags(CLI::App &app, Options &o) {
   addChoice(app, "--device", o.device, {"auto", "cpu", "gpu"},
             "where the particle kernels run, overriding particles.device")
       ->type_name("D");
+  app.add_flag("--density", o.density,
+               "also write DIR/density_NNNN.vti for every frame: the Density output (particles "
+               "per m³ of each kind on particles.density_resolution³ points; 16 MiB a frame at "
+               "128³ before compression)");
   app.add_flag("--quiet", o.quiet, "no progress output");
 }
 
@@ -140,9 +151,10 @@ private:
   std::chrono::steady_clock::time_point start_;
 };
 
-std::string frameName(const std::string &prefix, int frame, int digits) {
+std::string frameName(const std::string &prefix, int frame, int digits,
+                      const char *extension = ".vtp") {
   std::ostringstream s;
-  s << prefix << "_" << std::setw(digits) << std::setfill('0') << frame << ".vtp";
+  s << prefix << "_" << std::setw(digits) << std::setfill('0') << frame << extension;
   return s.str();
 }
 
@@ -156,10 +168,20 @@ void writePolyData(vtkPolyData *data, const fs::path &path) {
     throw tf::Error("cannot write \"" + path.string() + "\"");
 }
 
+void writeImageData(vtkImageData *data, const fs::path &path) {
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(data);
+  writer->SetFileName(path.string().c_str());
+  writer->SetDataModeToAppended();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1)
+    throw tf::Error("cannot write \"" + path.string() + "\"");
+}
+
 // The Tornado source's output ports (Plugin/TwisterForge.xml): the .pvd's parts carry their
 // numbers and names (ParaView's PVD reader names its blocks by the `name` attribute).
 constexpr int kCorePort = 0, kParticlesPort = 1, kFunnelPort = 2, kTerrainPort = 5,
-              kDebrisPort = 6, kSolidsPort = 7;
+              kDebrisPort = 6, kSolidsPort = 7, kDensityPort = 8;
 
 struct CollectionItem {
   double time;
@@ -209,13 +231,15 @@ void throwIfInterrupted() {
     throw Interrupted{int(gSignal)};
 }
 
-// A file of a run's output: the collection, or NAME_NNNN.vtp (a lower-case name, 4+ digits).
+// A file of a run's output: the collection, or NAME_NNNN.vtp or NAME_NNNN.vti (a lower-case
+// name, 4+ digits).
 bool isRunOutput(const std::string &name) {
   if (name == "tornado.pvd" || name == "terrain.vtp")
     return true;
   const std::size_t underscore = name.rfind('_');
   if (underscore == std::string::npos || underscore == 0 || name.size() < underscore + 9 ||
-      name.compare(name.size() - 4, 4, ".vtp") != 0)
+      (name.compare(name.size() - 4, 4, ".vtp") != 0 &&
+       name.compare(name.size() - 4, 4, ".vti") != 0))
     return false;
   for (std::size_t i = 0; i < underscore; ++i)
     if (!std::islower(static_cast<unsigned char>(name[i])))
@@ -329,6 +353,10 @@ int run(const Options &o) {
     };
     tfvtk::TerrainToPolyData(simulation, data);
     writePolyData(data, staging / "terrain.vtp");
+    // The Density (port 8), last in each frame: --density, a scene with a funnel and a grid.
+    const bool writeDensity = o.density && funnel && scene.particles.densityResolution > 0;
+    tf::DensitySplatter splatter;
+    vtkNew<vtkImageData> density;
     for (int k = 0; k < frames; ++k) {
       if (!simulation.advanceTo(k, [](double) { return gSignal == 0; }))
         throwIfInterrupted();
@@ -346,6 +374,15 @@ int run(const Options &o) {
       }
       if (!funnel)
         collection.push_back({simulation.time(), kTerrainPort, "Terrain", "terrain.vtp"});
+      if (writeDensity) {
+        throwIfInterrupted();
+        tfvtk::DensityToImageData(simulation, scene.particles.densityResolution, splatter,
+                                  density);
+        const std::string name = frameName("density", k, digits, ".vti");
+        writeImageData(density, staging / name);
+        written.push_back(name);
+        collection.push_back({simulation.time(), kDensityPort, "Density", name});
+      }
       progress.frameDone(k + 1);
     }
     writeCollection(staging / "tornado.pvd", collection);

@@ -88,6 +88,8 @@ endforeach()
 # `twisterforge bench`: its line, and the same final positions with and without the persistent
 # hints, on a static and on a moving core (performance.md; no timing is checked).
 twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
+# run --density: the Density written as a .vti a frame; its integral is the particle count.
+twisterforge_add_python_test(CLI.Density TestTornadoCLI.py cli 120 ARGS density)
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
 twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
 # Usage errors (CLI11, Kernels/Tools/Flags.h): exit 2, the bad flag named, a bad value with the
@@ -182,7 +184,7 @@ find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI 
 find_program(TWISTERFORGE_PVBATCH NAMES pvbatch HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
   DOC "pvbatch of the ParaView the plug-in is built against, for the MPI tests")
 if(TWISTERFORGE_MPIEXEC AND TWISTERFORGE_PVBATCH)
-  foreach(case series cap velocity bad_scene abort)
+  foreach(case series cap velocity bad_scene abort density)
     twisterforge_add_python_test(MPI.Parallel.${case} TestTornadoParallel.py mpi 120 ARGS ${case})
     set_property(TEST MPI.Parallel.${case} APPEND PROPERTY ENVIRONMENT
       "MPIEXEC=${TWISTERFORGE_MPIEXEC};PVBATCH=${TWISTERFORGE_PVBATCH};PVPYTHON=${TWISTERFORGE_PVPYTHON}")

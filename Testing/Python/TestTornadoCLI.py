@@ -24,6 +24,13 @@
                                         --overwrite; --overwrite removes the old run's extra
                                         files only once the new run succeeded; an interrupted or
                                         killed run leaves the folder as it was
+  TestTornadoCLI.py density             run --density: a density_NNNN.vti a frame, listed in
+                                        tornado.pvd as part 8 "Density"; each grid's integral
+                                        (the sum of its points' values times the voxel volume)
+                                        of each kind is, within 1 %, the number of particles of
+                                        that kind in the frame's particles_NNNN.vtp (counted by
+                                        their Kind array, an independent count: the splat
+                                        conserves particles, theory.md §4.5)
   TestTornadoCLI.py soak                500 frames at the particle cap: the program's RSS
                                         after the warm-up grows by less than SOAK_BOUND_MIB
   TestTornadoCLI.py bench               `twisterforge bench` runs and prints its one line;
@@ -51,7 +58,8 @@ from tftest import check, close  # noqa: E402
 # The Tornado source's output ports (Plugin/TwisterForge.xml) of the files the command line
 # writes: tornado.pvd's part and name of each.
 PORTS = {"core": (0, "Core"), "particles": (1, "Particles"), "funnel": (2, "Funnel"),
-         "terrain": (5, "Terrain"), "debris": (6, "Debris"), "solids": (7, "Solids")}
+         "terrain": (5, "Terrain"), "debris": (6, "Debris"), "solids": (7, "Solids"),
+         "density": (8, "Density")}
 
 
 def fresh_folder(name):
@@ -317,7 +325,7 @@ def test_usage(case):
 
 
 # Every flag of each (sub)command, as its --help must list it.
-RUN_FLAGS = ["--out", "--frames", "--threads", "--device", "--overwrite", "--quiet", "--help"]
+RUN_FLAGS = ["--out", "--frames", "--threads", "--device", "--density", "--overwrite", "--quiet", "--help"]
 BENCH_FLAGS = ["--particles", "--segments", "--steps", "--warmup", "--swirl", "--tolerance",
                "--exact", "--device", "--threads", "--scene", "--seeds", "--dt", "--out",
                "--compare-host", "--no-accel", "--no-hints", "--moving-core", "--trajectory",
@@ -527,6 +535,61 @@ def test_output(case):
 SOAK_BOUND_MIB = 4.0
 
 
+def read_xml(path, reader_class):
+    reader = reader_class()
+    reader.SetFileName(path)
+    reader.Update()
+    return reader.GetOutput()
+
+
+def test_density():
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLPolyDataReader
+    import numpy as np
+    frames, resolution = 6, 48
+    scene = tftest.derived_scene("cli_density.json", {"particles.density_resolution": resolution})
+    out = fresh_folder("density")
+    result = twisterforge("run", scene, "--out", out, "--frames", str(frames), "--density",
+                          "--quiet")
+    check(result.returncode == 0, "run --density: exit code %d" % result.returncode)
+    names = ["density_%04d.vti" % k for k in range(frames)]
+    found = listing(out)
+    check(all(n in found for n in names), "run --density: density_NNNN.vti missing: %r" % found)
+    root = ElementTree.parse(os.path.join(out, "tornado.pvd")).getroot()
+    listed = {d.get("file"): (d.get("part"), d.get("name"), float(d.get("timestep")))
+              for d in root.iter("DataSet")}
+    interval = tftest.load_scene(scene)["time"]["frame_interval"]
+    for k, name in enumerate(names):
+        if name not in found:
+            continue
+        entry = listed.get(name)
+        check(entry is not None and entry[:2] == ("8", "Density") and
+              close(entry[2], k * interval, 1e-12),
+              "tornado.pvd lists %s as %r, expected part 8 \"Density\" at t = %g"
+              % (name, entry, k * interval))
+        image = read_xml(os.path.join(out, name), vtkXMLImageDataReader)
+        check(tuple(image.GetDimensions()) == (resolution,) * 3,
+              "%s: dimensions %r, expected %d³" % (name, image.GetDimensions(), resolution))
+        voxel = float(np.prod(image.GetSpacing()))
+        particles = read_xml(os.path.join(out, "particles_%04d.vtp" % k), vtkXMLPolyDataReader)
+        kind = tftest.array_of(particles.GetPointData(), "Kind")
+        kind = np.zeros(0) if kind is None else kind
+        for array, code in (("DustDensity", 0), ("CondensationDensity", 1)):
+            values = tftest.array_of(image.GetPointData(), array)
+            if not check(values is not None, "%s: no %s array" % (name, array)):
+                continue
+            integral = float(np.sum(values.astype(np.float64))) * voxel
+            count = int(np.sum(kind == code))
+            print("%s: %s integral %.2f, particles of kind %d: %d"
+                  % (name, array, integral, code, count), flush=True)
+            check(abs(integral - count) <= 0.01 * count + 1e-6,
+                  "%s: the %s integral %.3f is not the %d particles of kind %d within 1 %%"
+                  % (name, array, integral, count, code))
+        if k == frames - 1:
+            check(np.sum(kind == 1) > 1000 and np.sum(kind == 0) > 100,
+                  "the last frame has particles of both kinds to splat (%d dust, %d "
+                  "condensation)" % (np.sum(kind == 0), np.sum(kind == 1)))
+
+
 def rss_kib(pid):
     try:
         with open("/proc/%d/status" % pid) as f:
@@ -628,11 +691,13 @@ def main(argv):
         test_output(argv[1])
     elif argv[:1] == ["soak"]:
         test_soak()
+    elif argv[:1] == ["density"]:
+        test_density()
     elif argv[:1] == ["bench"]:
         test_bench()
     else:
         print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE | help CASE | flag_forms | "
-              "output CASE | soak | bench")
+              "output CASE | soak | density | bench")
         sys.exit(2)
     tftest.finish()
 

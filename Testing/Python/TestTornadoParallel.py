@@ -26,6 +26,10 @@
                                   rank 0 stops every rank at the same substep (no hang), the
                                   next update resumes; a time budget stops every rank after each
                                   frame together; the merged particles equal one rank's, bitwise.
+  TestTornadoParallel.py density  the Density on 2 ranks: the ranks' grids summed into piece 0
+                                  (resolution³ points written in all), bitwise the one-process
+                                  run's grid, its integral the merged particle count of each
+                                  kind within 1 %.
   TestTornadoParallel.py bad_scene a scene out of range on 2 ranks: pvbatch_run exits 1, the
                                   message names the key, no tornado.pvd is written.
   TestTornadoParallel.py streamed pieces 0..2 of 3 asked for in one pvpython process (no MPI
@@ -75,14 +79,14 @@ def run(command, expect=0):
     return result
 
 
-def run_scene(name, changes):
+def run_scene(name, changes, ports=PORTS):
     scene = tftest.derived_scene(name + ".json", changes)
     serial = os.path.join(tftest.OUTPUT_DIR, name + "-serial")
     parallel = os.path.join(tftest.OUTPUT_DIR, name + "-parallel")
     for d in (serial, parallel):
         shutil.rmtree(d, ignore_errors=True)
-    run([PVPYTHON, RUNNER, "--scene", scene, "--out", serial, "--ports", PORTS])
-    run(MPI + [PVBATCH, RUNNER, "--scene", scene, "--out", parallel, "--ports", PORTS])
+    run([PVPYTHON, RUNNER, "--scene", scene, "--out", serial, "--ports", ports])
+    run(MPI + [PVBATCH, RUNNER, "--scene", scene, "--out", parallel, "--ports", ports])
     return serial, parallel
 
 
@@ -248,6 +252,72 @@ def cap():
               % (frame, total, cap_, expected))
 
 
+def read_image_pieces(pvti):
+    """The whole image of a .pvti (the reader assembles its pieces) and the number of points
+    in its pieces' files together (an empty piece may be left out)."""
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLPImageDataReader
+    reader = vtkXMLPImageDataReader()
+    reader.SetFileName(pvti)
+    reader.Update()
+    points = 0
+    folder = os.path.dirname(pvti)
+    for p in ElementTree.parse(pvti).getroot().iter("Piece"):
+        piece = vtkXMLImageDataReader()
+        piece.SetFileName(os.path.join(folder, p.get("Source")))
+        piece.Update()
+        points += piece.GetOutput().GetNumberOfPoints()
+    return reader.GetOutput(), points
+
+
+def density():
+    """The Density on 2 ranks (Documentation/parallel.md, "The Density port"): each rank splats
+    its own particles and the integer grids are summed over the ranks into piece 0, so that
+      - the written pieces hold resolution³ points together (piece 0 the whole grid, rank 1
+        nothing: no point twice in a merge or a parallel volume rendering);
+      - the grid equals the one-process run's (pvpython) bit for bit, every array;
+      - its integral (Σ value × voxel volume) of each kind is the number of particles of that
+        kind in the merged Particles of both ranks (counted by Kind), within 1 %.
+    pvbatch_run.py updates the Tornado, then each writer: rank 1's empty Density piece makes
+    the pipeline re-execute the source on rank 1 alone, the case that deadlocked a sum made
+    in every execution; the test's timeout catches a hang."""
+    resolution, frames = 32, 4
+    serial, parallel = run_scene("density", {
+        "time.frames": frames, "particles.per_step": 6, "particles.condensation_per_step": 9,
+        "particles.density_resolution": resolution}, ports="particles,density")
+    for k in range(frames):
+        name = "density_%04d.pvti" % k
+        if not check(os.path.isfile(os.path.join(parallel, name)) and
+                     os.path.isfile(os.path.join(serial, name)), "%s written by both runs" % name):
+            continue
+        ref, _ = read_image_pieces(os.path.join(serial, name))
+        par, written = read_image_pieces(os.path.join(parallel, name))
+        check(written == resolution ** 3,
+              "%s: the ranks' pieces hold %d points together, the grid's %d (piece 0 only)"
+              % (name, written, resolution ** 3))
+        check(par.GetDimensions() == ref.GetDimensions() and
+              par.GetSpacing() == ref.GetSpacing() and par.GetOrigin() == ref.GetOrigin(),
+              "%s: the grid's geometry is the serial one" % name)
+        particles = pieces(os.path.join(parallel, "particles_%04d.pvtp" % k), RANKS)
+        kinds = [tftest.array_of(p.GetPointData(), "Kind") for p in particles]
+        kind = numpy.concatenate([a for a in kinds if a is not None] + [numpy.zeros(0)])
+        voxel = float(numpy.prod(par.GetSpacing()))
+        for array, code in (("DustDensity", 0), ("CondensationDensity", 1)):
+            a, b = (tftest.array_of(par.GetPointData(), array),
+                    tftest.array_of(ref.GetPointData(), array))
+            if not check(a is not None and b is not None, "%s: %s in both runs" % (name, array)):
+                continue
+            check(numpy.array_equal(a, b), "%s: %s bitwise the one-process run's" % (name, array))
+            integral = float(numpy.sum(a)) * voxel
+            count = int(numpy.sum(kind == code))
+            print("%s: %s integral %.3f, merged particles of kind %d: %d"
+                  % (name, array, integral, code, count), flush=True)
+            check(abs(integral - count) <= 0.01 * count + 1e-9,
+                  "%s: the %s integral %.3f is the %d particles of both ranks within 1 %%"
+                  % (name, array, integral, count))
+            if k == frames - 1:
+                check(count > 100, "%s: %d particles of kind %d to splat" % (name, count, code))
+
+
 def velocity():
     scene = tftest.derived_scene("velocity.json", {"time.frames": 3, "particles.per_step": 5})
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "ParallelPieces.py")
@@ -345,5 +415,5 @@ def streamed():
 
 if __name__ == "__main__":
     {"series": series, "cap": cap, "velocity": velocity, "streamed": streamed,
-     "bad_scene": bad_scene, "abort": abort}[sys.argv[1]]()
+     "bad_scene": bad_scene, "abort": abort, "density": density}[sys.argv[1]]()
     tftest.finish()
