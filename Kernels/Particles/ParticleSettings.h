@@ -24,7 +24,7 @@ struct ParticleSettings {
   int max = 150000;              ///< "max": dust particle cap, >= 0
   double lifetime = 6.0;         ///< "lifetime" (s) of a dust particle, > 0
   /// "condensation_per_step": condensation particles seeded per step in the funnel, >= 0
-  int condensationPerStep = 6;
+  int condensationPerStep = 25;
   int condensationMax = 150000;       ///< "condensation_max": their cap, >= 0
   double condensationLifetime = 20.0; ///< "condensation_lifetime" (s), > 0
   /// "density_resolution": grid points along each axis of the Density output (0: none).

@@ -135,6 +135,10 @@ twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 
 # its particles' 99th-percentile speed and its peak wind (particles and the Glyphs lattice)
 # at most 150 m/s.
 twisterforge_add_python_test(Python.SceneSpeeds TestSceneSpeeds.py pvpython 900 ARGS --frame 25)
+# The paper's particle load in every shipped scene: >= 10 seeded a step and >= 1.5e5 alive at
+# the last frame from the scene's keys; the default scene's losses to the domain measured by a
+# run of the Tornado source (to t = 2 s here; without --quick to its last frame).
+twisterforge_add_python_test(Python.SceneLoad TestSceneLoad.py pvpython 300 ARGS --quick)
 # Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
 # save errors name SaveSceneFile.
 twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)

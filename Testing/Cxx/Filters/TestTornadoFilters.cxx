@@ -446,11 +446,16 @@ TEST(TornadoFilters, KindsAndDensityPort) {
   auto *ids = vtkIdTypeArray::SafeDownCast(particles->GetPointData()->GetArray("ParticleId"));
   ASSERT_NE(kind, nullptr);
   ASSERT_NE(ids, nullptr);
-  // The default scene: 4 dust and 6 condensation a core step, ids n · 10 + i, i < 4 dust.
+  // The default scene: D dust and C condensation a core step (4 and 25), ids n · (D + C) + i,
+  // i < D dust (theory.md §4.5).
+  const int dust = source->GetSceneInteger("particles.per_step");
+  const int perStep = dust + source->GetSceneInteger("particles.condensation_per_step");
+  ASSERT_GT(dust, 0);
+  ASSERT_GT(perStep, dust);
   double count[2] = {0.0, 0.0};
   for (vtkIdType i = 0; i < particles->GetNumberOfPoints(); ++i) {
     const int k = int(kind->GetTuple1(i));
-    ASSERT_EQ(k, ids->GetValue(i) % 10 < 4 ? 0 : 1) << "particle " << i;
+    ASSERT_EQ(k, ids->GetValue(i) % perStep < dust ? 0 : 1) << "particle " << i;
     count[k] += 1.0;
   }
   EXPECT_GT(count[0], 0.0);
