@@ -90,6 +90,8 @@ endforeach()
 twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
 # A sea: the ground that moves is written a frame (terrain_NNNN.vtp).
 twisterforge_add_python_test(CLI.Sea TestTornadoCLI.py cli 180 ARGS sea)
+# run --density: the Density written as a .vti a frame; its integral is the particle count.
+twisterforge_add_python_test(CLI.Density TestTornadoCLI.py cli 120 ARGS density)
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.
 twisterforge_add_python_test(CLI.Soak TestTornadoCLI.py cli 300 ARGS soak)
 # Usage errors (CLI11, Kernels/Tools/Flags.h): exit 2, the bad flag named, a bad value with the
@@ -136,6 +138,10 @@ twisterforge_add_python_test(Python.TornadoScenes TestTornadoScenes.py pvpython 
 # its particles' 99th-percentile speed and its peak wind (particles and the Glyphs lattice)
 # at most 150 m/s.
 twisterforge_add_python_test(Python.SceneSpeeds TestSceneSpeeds.py pvpython 900 ARGS --frame 25)
+# The paper's particle load in every shipped scene: >= 10 seeded a step and >= 1.5e5 alive at
+# the last frame from the scene's keys; the default scene's losses to the domain measured by a
+# run of the Tornado source (to t = 2 s here; without --quick to its last frame).
+twisterforge_add_python_test(Python.SceneLoad TestSceneLoad.py pvpython 300 ARGS --quick)
 # Save: load -> save -> load and properties -> save -> load give the same frame bit for bit;
 # save errors name SaveSceneFile.
 twisterforge_add_python_test(Python.TornadoSave TestTornadoSave.py pvpython 300)
@@ -185,7 +191,7 @@ find_program(TWISTERFORGE_MPIEXEC NAMES mpirun mpiexec DOC "mpirun, for the MPI 
 find_program(TWISTERFORGE_PVBATCH NAMES pvbatch HINTS /usr/bin "${ParaView_PREFIX_PATH}/bin"
   DOC "pvbatch of the ParaView the plug-in is built against, for the MPI tests")
 if(TWISTERFORGE_MPIEXEC AND TWISTERFORGE_PVBATCH)
-  foreach(case series cap velocity bad_scene abort)
+  foreach(case series cap velocity bad_scene abort density)
     twisterforge_add_python_test(MPI.Parallel.${case} TestTornadoParallel.py mpi 120 ARGS ${case})
     set_property(TEST MPI.Parallel.${case} APPEND PROPERTY ENVIRONMENT
       "MPIEXEC=${TWISTERFORGE_MPIEXEC};PVBATCH=${TWISTERFORGE_PVBATCH};PVPYTHON=${TWISTERFORGE_PVPYTHON}")
