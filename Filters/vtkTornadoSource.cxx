@@ -740,6 +740,8 @@ bool vtkTornadoSource::PrepareCoreSimulation(
   coreOnly.particles.condensationPerStep = 0;
   coreOnly.particles.max = 0;
   coreOnly.particles.condensationMax = 0;
+  coreOnly.particles.flamePerStep = 0;
+  coreOnly.particles.smokePerStep = 0;
   coreOnly.debris.count = 0;
   coreOnly.solids.source = tf::SolidsSource::None;
   try {

@@ -13,7 +13,8 @@
  *     Normal, Binormal, ArcLength and field data Circulation, CoreRadius, Time, Scene (JSON)
  *     and CorePoints (the polyline again: what pieces other than the first keep);
  *   1 "Particles": vertices with Velocity, Speed, StreamFunction, ParticleId, Age,
- *     RadialDistance, ArcLength, Kind (0 dust, 1 condensation);
+ *     RadialDistance, ArcLength, Kind (0 dust, 1 condensation, 2 flame, 3 smoke), and with a
+ *     fire Temperature (K) and Flame (0..1);
  *   2 "Funnel": the profile swept around the curved core, with StreamFunction, Velocity, ArcLength;
  *   3 "Glyphs": velocity samples around the core (Velocity, Speed), ready for Glyph;
  *   4 "Profile": a vtkTable (ArcLength, the radius of every keyframe, Radius keyframe i, and

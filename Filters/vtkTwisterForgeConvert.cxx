@@ -260,7 +260,7 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   auto age = newArray("Age", 1, n);
   auto r = newArray("RadialDistance", 1, n);
   auto z = newArray("ArcLength", 1, n);
-  vtkNew<vtkUnsignedCharArray> kind; // ParticleKind: 0 dust, 1 condensation
+  vtkNew<vtkUnsignedCharArray> kind; // ParticleKind: 0 dust, 1 condensation, 2 flame, 3 smoke
   kind->SetName("Kind");
   kind->SetNumberOfTuples(n);
   std::vector<std::int64_t> id(std::size_t(n) + 1);
@@ -274,10 +274,22 @@ void ParticlesToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output)
   out.r = r->GetPointer(0);
   out.z = z->GetPointer(0);
   out.kind = kind->GetPointer(0);
+  // A fire's scalars (theory.md §4.7), only in a run with one.
+  vtkSmartPointer<vtkDoubleArray> temperature, flame;
+  if (particles->hasFire()) {
+    temperature = newArray("Temperature", 1, n);
+    flame = newArray("Flame", 1, n);
+    out.temperature = temperature->GetPointer(0);
+    out.flame = flame->GetPointer(0);
+  }
   if (n > 0)
     particles->output(simulation.flow(), out);
   auto ids = idArray("ParticleId", id, n);
   setPointCloud(output, points, n, {velocity, speed, psi, ids, age, r, z, kind});
+  if (temperature) {
+    output->GetPointData()->AddArray(temperature);
+    output->GetPointData()->AddArray(flame);
+  }
 }
 
 void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
@@ -293,7 +305,7 @@ void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
   dust->SetName("DustDensity");
   condensation->SetNumberOfTuples(points);
   dust->SetNumberOfTuples(points);
-  float *const out[tf::kParticleKinds] = {dust->GetPointer(0), condensation->GetPointer(0)};
+  float *const out[tf::kDensityKinds] = {dust->GetPointer(0), condensation->GetPointer(0)};
   // A partitioned run's pieces splat their own particles, without a collective: the pieces'
   // grids add up to the whole run's (a global sum here could deadlock, as one rank may re-run
   // its RequestData without the others; Documentation/parallel.md).

@@ -45,8 +45,9 @@ TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation
 TWISTERFORGEFILTERS_EXPORT void SetSceneField(vtkDataObject *output, const tf::Scene &scene);
 
 /// The particles: one vertex each, point arrays Velocity, Speed, StreamFunction, ParticleId,
-/// Age, RadialDistance, ArcLength, Kind (0 dust, 1 condensation; Documentation/theory.md,
-/// "Outputs"); field data Time. Empty for a scene without funnel.
+/// Age, RadialDistance, ArcLength, Kind (0 dust, 1 condensation, 2 flame, 3 smoke), and in a
+/// run with a fire Temperature (K) and Flame (0..1) (Documentation/theory.md, "Outputs",
+/// §4.7); field data Time. Empty for a scene without funnel.
 TWISTERFORGEFILTERS_EXPORT void ParticlesToPolyData(tf::TornadoSimulation &simulation,
                                                     vtkPolyData *output);
 

@@ -47,7 +47,7 @@ DensityBox densityBoxOfDomain(const FlowField &flow, const GroundPlane &ground,
 void DensitySplatter::splat(const ParticleSystem &particles, const DensityBox &box,
                             int resolution, int threads,
                             const std::function<void(std::int64_t *, int)> &sum,
-                            float *const out[kParticleKinds], DensityGrid &grid) {
+                            float *const out[kDensityKinds], DensityGrid &grid) {
   const std::size_t n = particles.count();
   kinds_.resize(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -60,7 +60,7 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
                             const std::uint8_t *kind, std::size_t n, const DensityBox &box,
                             int resolution, int threads,
                             const std::function<void(std::int64_t *, int)> &sum,
-                            float *const out[kParticleKinds], DensityGrid &grid) {
+                            float *const out[kDensityKinds], DensityGrid &grid) {
   if (resolution < kMinDensityResolution || resolution > kMaxDensityResolution)
     throw Error("density: the resolution " + std::to_string(resolution) + " must be in [" +
                     std::to_string(kMinDensityResolution) + ", " +
@@ -79,7 +79,7 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
   const std::size_t nx = std::size_t(N), nxy = nx * nx;
   // Units per kind, then splatted[2] and outside[2]: one global sum for all. The accumulator
   // is all zeros between calls (the conversion below clears what it reads): no pass to clear.
-  const std::size_t total = kParticleKinds * points + 2 * kParticleKinds;
+  const std::size_t total = kDensityKinds * points + 2 * kDensityKinds;
   if (units_.size() != total)
     units_.assign(total, 0);
   std::int64_t *units = units_.data();
@@ -122,6 +122,8 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
 #pragma omp parallel for schedule(static) num_threads(nThreads) if (shared)                   \
     reduction(+ : splatted0, splatted1, outside0, outside1)
   for (std::int64_t i = 0; i < count; ++i) {
+    if (kind[i] >= std::uint8_t(kDensityKinds))
+      continue; // flame and smoke are not gridded (theory.md §4.7)
     const int k = kind[i] == std::uint8_t(ParticleKind::Condensation) ? 1 : 0;
     std::size_t base = 0;
     std::int64_t q[27];
@@ -145,21 +147,21 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
         }
       }
   }
-  std::int64_t *counts = units + kParticleKinds * points;
+  std::int64_t *counts = units + kDensityKinds * points;
   counts[0] = splatted0;
   counts[1] = splatted1;
   counts[2] = outside0;
   counts[3] = outside1;
   if (sum)
     sum(units, int(units_.size()));
-  for (int k = 0; k < kParticleKinds; ++k) {
+  for (int k = 0; k < kDensityKinds; ++k) {
     grid.splatted[k] = counts[k];
-    grid.outside[k] = counts[kParticleKinds + k];
+    grid.outside[k] = counts[kDensityKinds + k];
   }
   // Units to particles per m³, leaving the accumulator cleared for the next call.
   const double scale = 1.0 / (kUnit * grid.spacing[0] * grid.spacing[1] * grid.spacing[2]);
   const std::int64_t np = std::int64_t(points);
-  for (int k = 0; k < kParticleKinds; ++k) {
+  for (int k = 0; k < kDensityKinds; ++k) {
     float *dst = out ? out[k] : nullptr;
     std::int64_t *src = units + std::size_t(k) * points;
     if (dst) {
@@ -172,7 +174,7 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
       std::fill(src, src + points, std::int64_t(0));
     }
   }
-  std::fill(counts, counts + 2 * kParticleKinds, std::int64_t(0));
+  std::fill(counts, counts + 2 * kDensityKinds, std::int64_t(0));
 }
 
 } // namespace tf

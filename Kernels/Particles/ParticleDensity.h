@@ -60,8 +60,8 @@ struct DensityGrid {
   int dims[3] = {0, 0, 0};
   double origin[3] = {0.0, 0.0, 0.0};
   double spacing[3] = {1.0, 1.0, 1.0};
-  std::int64_t splatted[kParticleKinds] = {0, 0}; ///< particles splatted, per kind (all pieces)
-  std::int64_t outside[kParticleKinds] = {0, 0};  ///< particles left out, per kind (all pieces)
+  std::int64_t splatted[kDensityKinds] = {0, 0}; ///< particles splatted, per kind (all pieces)
+  std::int64_t outside[kDensityKinds] = {0, 0};  ///< particles left out, per kind (all pieces)
   std::size_t points() const { return std::size_t(dims[0]) * dims[1] * dims[2]; }
 };
 
@@ -71,18 +71,18 @@ class DensitySplatter {
 public:
   /// Splats `particles` (their positions and kinds) on the grid of `resolution` points an axis
   /// (>= kMinDensityResolution) over `box`. `out[k]` (may be null: not written): the points'
-  /// number density of kind k (ParticleKind), grid.points() floats, x fastest. `threads`: host
+  /// number density of kind k (ParticleKind; flame and smoke are not gridded), grid.points() floats, x fastest. `threads`: host
   /// threads (0: the OpenMP default). `sum` (may be null: one piece): the global element-wise
   /// sum over the pieces (ParticlePartition::sum); every piece then calls this together.
   void splat(const ParticleSystem &particles, const DensityBox &box, int resolution,
              int threads, const std::function<void(std::int64_t *, int)> &sum,
-             float *const out[kParticleKinds], DensityGrid &grid);
+             float *const out[kDensityKinds], DensityGrid &grid);
 
   /// The same for raw arrays: n particles at x, y, z of kinds `kind` (ParticleKind values).
   void splat(const double *x, const double *y, const double *z, const std::uint8_t *kind,
              std::size_t n, const DensityBox &box, int resolution, int threads,
              const std::function<void(std::int64_t *, int)> &sum,
-             float *const out[kParticleKinds], DensityGrid &grid);
+             float *const out[kDensityKinds], DensityGrid &grid);
 
 private:
   std::vector<std::int64_t> units_;  // kinds × points, then the counts (integer sums)

@@ -6,6 +6,7 @@
 #include "Error.h"
 #include "Format.h"
 #include "Funnel/FunnelFlow.h"
+#include "Particles/ParticleFire.h"
 #include "Terrain/TerrainCollision.h"
 
 #include <algorithm>
@@ -31,21 +32,40 @@ std::size_t firstOwnedOffset(std::int64_t firstId, int piece, int pieces) {
 }
 
 /// Which of a step's seed indices i in [0, coreSteps · P) are seeded (Particles.h, rule 2): the
-/// first seeded[k] of each kind k in index order, the kind of i being i mod P < per_step dust.
+/// first seeded[k] of each kind k in index order, the kind of i mod P given by the per-step
+/// counts (ParticleSettings.h particleKindOfIndex: dust, condensation, flame, smoke).
 struct SeedLayout {
-  std::int64_t all = 0;                  // P
-  std::int64_t dust = 0;                 // per_step
-  std::size_t seeded[kParticleKinds] = {0, 0};
+  std::int64_t all = 0;                           // P
+  std::int64_t per[kParticleKinds] = {0, 0, 0, 0}; // seeds per core step of each kind
+  std::size_t seeded[kParticleKinds] = {0, 0, 0, 0};
+  SeedLayout(const ParticleSettings &s, int coreSteps, const std::size_t cap[kParticleKinds]) {
+    all = particlesPerStep(s);
+    particlesPerStepOfKinds(s, per);
+    for (int k = 0; k < kParticleKinds; ++k)
+      seeded[k] = std::min(std::size_t(per[k]) * std::size_t(coreSteps), cap[k]);
+  }
+  /// The kind of index r = i mod P, and r's offset within its kind's block of the step.
+  int kindOfIndex(std::int64_t r, std::int64_t &offset) const {
+    int k = 0;
+    while (k + 1 < kParticleKinds && r >= per[k]) {
+      r -= per[k];
+      ++k;
+    }
+    offset = r;
+    return k;
+  }
   ParticleKind kindOf(std::size_t i) const {
-    return std::int64_t(i) % all < dust ? ParticleKind::Dust : ParticleKind::Condensation;
+    std::int64_t offset;
+    return ParticleKind(kindOfIndex(std::int64_t(i) % all, offset));
   }
   /// Whether index i is seeded: its rank within its kind is below that kind's seed count.
   bool seeds(std::size_t i) const {
     const std::int64_t block = std::int64_t(i) / all, r = std::int64_t(i) % all;
-    const bool dustKind = r < dust;
-    const std::int64_t rank = dustKind ? block * dust + r : block * (all - dust) + (r - dust);
-    return std::size_t(rank) < seeded[dustKind ? 0 : 1];
+    std::int64_t offset;
+    const int k = kindOfIndex(r, offset);
+    return std::size_t(block * per[k] + offset) < seeded[k];
   }
+  std::size_t total() const { return seeded[0] + seeded[1] + seeded[2] + seeded[3]; }
   /// The indices the loop of rule 2 runs over: [0, end).
   std::size_t end(int coreSteps) const { return std::size_t(all) * std::size_t(coreSteps); }
 };
@@ -55,7 +75,7 @@ std::size_t ownedCount(std::int64_t firstId, const SeedLayout &layout, int coreS
                        int pieces) {
   const std::size_t end = layout.end(coreSteps), stride = std::size_t(pieces);
   const std::size_t i0 = firstOwnedOffset(firstId, piece, pieces);
-  if (layout.seeded[0] + layout.seeded[1] == end) // every index seeded: the closed form
+  if (layout.total() == end) // every index seeded: the closed form
     return i0 < end ? (end - 1 - i0) / stride + 1 : 0;
   std::size_t n = 0;
   for (std::size_t i = i0; i < end; i += stride)
@@ -118,11 +138,18 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
   execution_.executor = selectParticleExecutor(settings.device);
   kindCap_[0] = std::size_t(std::max(settings.max, 0));
   kindCap_[1] = std::size_t(std::max(settings.condensationMax, 0));
-  capacity_ = kindCap_[0] + kindCap_[1];
+  kindCap_[2] = std::size_t(std::max(flameCap(settings), 0));
+  kindCap_[3] = std::size_t(std::max(smokeCap(settings), 0));
+  capacity_ = kindCap_[0] + kindCap_[1] + kindCap_[2] + kindCap_[3];
   reserved_ = capacity_;
+  fire_ = fireEnabled(settings);
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
     v->reserve(capacity_);
   id_.reserve(capacity_);
+  if (fire_) {
+    theta0_.reserve(capacity_);
+    flame0_.reserve(capacity_);
+  }
   hints_.reserve(capacity_);
   device_.attach(x_.data(), y_.data(), z_.data(), capacity_, execution_.executor,
                  hints_.data());
@@ -163,6 +190,10 @@ void ParticleSystem::reserveStorage(std::size_t n) {
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
     regrow(*v);
   regrow(id_);
+  if (fire_) {
+    regrow(theta0_);
+    regrow(flame0_);
+  }
   if (!terrain_)
     regrow(hints_);
   else
@@ -243,11 +274,14 @@ void ParticleSystem::reset() {
   z_.clear();
   age_.clear();
   id_.clear();
+  theta0_.clear();
+  flame0_.clear();
   hints_.clear();
   motion_.reset();
   stats_ = ParticleStepStats();
   lastStep_ = -1;
-  globalBound_[0] = globalBound_[1] = 0;
+  for (std::int64_t &bound : globalBound_)
+    bound = 0;
 }
 
 ParticleState ParticleSystem::saveState() const {
@@ -257,6 +291,8 @@ ParticleState ParticleSystem::saveState() const {
   s.z = z_;
   s.age = age_;
   s.id = id_;
+  s.theta0 = theta0_;
+  s.flame0 = flame0_;
   s.lastStep = lastStep_;
   return s;
 }
@@ -264,7 +300,8 @@ ParticleState ParticleSystem::saveState() const {
 void ParticleSystem::restoreState(const ParticleState &state) {
   const std::size_t n = state.x.size();
   if (n > capacity_ || state.y.size() != n || state.z.size() != n || state.age.size() != n ||
-      state.id.size() != n)
+      state.id.size() != n ||
+      (fire_ && (state.theta0.size() != n || state.flame0.size() != n)))
     throw Error("particles: a checkpoint of " + std::to_string(n) +
                 " particles does not fit this system (cap " + std::to_string(capacity_) + ")");
   if (n > reserved_) // a piece's share outgrown (partitioned runs): storage for the state
@@ -275,6 +312,10 @@ void ParticleSystem::restoreState(const ParticleState &state) {
   z_.assign(state.z.begin(), state.z.end());
   age_.assign(state.age.begin(), state.age.end());
   id_.assign(state.id.begin(), state.id.end());
+  if (fire_) {
+    theta0_.assign(state.theta0.begin(), state.theta0.end());
+    flame0_.assign(state.flame0.begin(), state.flame0.end());
+  }
   if (!terrain_) // the hints are not state: a restored run starts without them
     hints_.assign(n, ParticleHint());
   motion_.reset();
@@ -296,7 +337,8 @@ std::size_t ParticleSystem::count(ParticleKind kind) const {
 std::size_t ParticleSystem::stateBytes() const {
   return x_.capacity() * sizeof(double) + y_.capacity() * sizeof(double) +
          z_.capacity() * sizeof(double) + age_.capacity() * sizeof(double) +
-         id_.capacity() * sizeof(std::int64_t) + hints_.capacity() * sizeof(ParticleHint);
+         id_.capacity() * sizeof(std::int64_t) + hints_.capacity() * sizeof(ParticleHint) +
+         (theta0_.capacity() + flame0_.capacity()) * sizeof(float);
 }
 
 void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
@@ -330,13 +372,8 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   if (flow.nVertices < 2 || !flow.core || !flow.arcLength)
     throw Error("particles: the flow snapshot has no core (needs >= 2 vertices)");
   // New particles this step (all pieces), per kind: at most the kind's cap.
-  SeedLayout layout;
-  layout.all = particlesPerStep(settings_);
-  layout.dust = settings_.perStep;
-  layout.seeded[0] = std::min(std::size_t(settings_.perStep) * std::size_t(coreSteps), kindCap_[0]);
-  layout.seeded[1] = std::min(std::size_t(settings_.condensationPerStep) * std::size_t(coreSteps),
-                              kindCap_[1]);
-  const std::size_t m = layout.seeded[0] + layout.seeded[1];
+  const SeedLayout layout(settings_, coreSteps, kindCap_);
+  const std::size_t m = layout.total();
   if (m > 0 && (flow.nProfile < 1 || !flow.profileRadius || !flow.profileSlope))
     throw Error("particles: the flow snapshot has no profile to seed in");
   stats_ = ParticleStepStats();
@@ -346,7 +383,9 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   const Vec3 g0 = groundPointOfCore(flow, ground);
   const Vec3 normal = ground.normal;
   const double ageLimit[kParticleKinds] = {settings_.lifetime + kAgeTolerance * dt,
-                                           settings_.condensationLifetime + kAgeTolerance * dt};
+                                           settings_.condensationLifetime + kAgeTolerance * dt,
+                                           settings_.flameLifetime + kAgeTolerance * dt,
+                                           settings_.smokeLifetime + kAgeTolerance * dt};
   const double radius2 = domain.radius * domain.radius;
   const double below = -domain.groundTolerance;
   const std::size_t n0 = count();
@@ -364,19 +403,23 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   };
   // Pass a: integer counts only, so the thread count cannot change the result.
   const std::int64_t count0 = std::int64_t(n0);
-  std::size_t survivors = 0, dustSurvivors = 0, expired = 0, outside = 0, nonFinite = 0,
-              firstRemoved = n0;
+  std::size_t survivors = 0, dustSurvivors = 0, flameSurvivors = 0, smokeSurvivors = 0,
+              expired = 0, outside = 0, nonFinite = 0, firstRemoved = n0;
   const int threads = particleThreadCount(execution_);
   const bool hinted = terrain_ == nullptr; // the persistent hints (setTerrain)
 #pragma omp parallel for schedule(static) num_threads(threads) if (count0 > 4096)            \
-    reduction(+ : survivors, dustSurvivors, expired, outside, nonFinite)                      \
-    reduction(min : firstRemoved)
+    reduction(+ : survivors, dustSurvivors, flameSurvivors, smokeSurvivors, expired, outside,    \
+              nonFinite) reduction(min : firstRemoved)
   for (std::int64_t i = 0; i < count0; ++i) {
     switch (fate(std::size_t(i))) {
-    case Keep:
+    case Keep: {
       ++survivors;
-      dustSurvivors += kind(std::size_t(i)) == ParticleKind::Dust ? 1 : 0;
+      const ParticleKind k = kind(std::size_t(i));
+      dustSurvivors += k == ParticleKind::Dust ? 1 : 0;
+      flameSurvivors += k == ParticleKind::Flame ? 1 : 0;
+      smokeSurvivors += k == ParticleKind::Smoke ? 1 : 0;
       continue;
+    }
     case Expired:
       ++expired;
       break;
@@ -392,21 +435,24 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   stats_.expired = expired;
   stats_.leftDomain = outside + nonFinite;
   stats_.nonFinite = nonFinite;
-  // 1c per kind, dust then condensation (every piece makes the same calls in this order).
+  // 1c per kind, dust, condensation, flame, smoke (every piece makes the same calls in this
+  // order).
+  const std::size_t survivorsOf[kParticleKinds] = {
+      dustSurvivors, survivors - dustSurvivors - flameSurvivors - smokeSurvivors, flameSurvivors,
+      smokeSurvivors};
   std::size_t dropOf[kParticleKinds];
   for (int k = 0; k < kParticleKinds; ++k)
-    dropOf[k] = dropForCap(k, k == 0 ? dustSurvivors : survivors - dustSurvivors,
-                           layout.seeded[k], step, [&](std::size_t i) {
-                             return int(kind(i)) == k && fate(i) == Keep;
-                           });
-  const std::size_t drop = dropOf[0] + dropOf[1];
+    dropOf[k] = dropForCap(k, survivorsOf[k], layout.seeded[k], step, [&](std::size_t i) {
+      return int(kind(i)) == k && fate(i) == Keep;
+    });
+  const std::size_t drop = dropOf[0] + dropOf[1] + dropOf[2] + dropOf[3];
   lastStep_ = step;
   stats_.dropped = drop;
   // Pass b: stable compaction, from the first particle that goes (nothing moves before it).
   std::size_t kept = n0;
   const std::size_t firstMoved = drop > 0 ? 0 : firstRemoved;
   if (firstMoved < n0) {
-    std::size_t w = firstMoved, skip[kParticleKinds] = {dropOf[0], dropOf[1]};
+    std::size_t w = firstMoved, skip[kParticleKinds] = {dropOf[0], dropOf[1], dropOf[2], dropOf[3]};
     for (std::size_t i = w; i < n0; ++i) {
       if (fate(i) != Keep)
         continue;
@@ -433,7 +479,7 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   if (grown)
     reserveStorage(std::min(capacity_, std::max(n, reserved_ + reserved_ / 2)));
   resizeState(kept, n);
-  seed(flow, step, ground, kept, coreSteps, layout.seeded);
+  seed(flow, step, ground, kept, coreSteps, dt / double(coreSteps), layout.seeded);
   stats_.seeded = mOwned;
 
   // 3. Advection of all, then ageing.
@@ -460,6 +506,10 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
       kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
   }
   device_.pull(0, n);
+  if (fire_) {
+    rise(dt, n, threads);
+    device_.push(0, n); // the host moved them: the device copy again
+  }
   if (terrain_)
     collideAndCompact(threads);
   double *age = age_.data();
@@ -471,6 +521,14 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
 }
 
 void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision mode) {
+  if (terrain && fire_)
+    throw Error("\"particles.flame_per_step\" = " + std::to_string(settings_.flamePerStep) +
+                    ", \"particles.smoke_per_step\" = " +
+                    std::to_string(settings_.smokePerStep) +
+                    ": a fire does not combine with a heightfield terrain (its scalars and the "
+                    "terrain's positions would pass the 64 bytes a particle, theory.md §8.1); "
+                    "allowed with a heightfield: 0",
+                "particles.flame_per_step", std::to_string(settings_.flamePerStep));
   terrain_ = terrain;
   collision_ = mode;
   for (std::vector<double> *v : {&x0_, &y0_, &z0_}) {
@@ -504,6 +562,10 @@ void ParticleSystem::moveParticle(std::size_t to, std::size_t from) {
   z_[to] = z_[from];
   age_[to] = age_[from];
   id_[to] = id_[from];
+  if (fire_) {
+    theta0_[to] = theta0_[from];
+    flame0_[to] = flame0_[from];
+  }
   if (!terrain_)
     hints_[to] = hints_[from];
 }
@@ -515,6 +577,12 @@ void ParticleSystem::resizeState(std::size_t kept, std::size_t n) {
   }
   id_.resize(kept);
   id_.resize(n);
+  if (fire_) {
+    for (std::vector<float> *v : {&theta0_, &flame0_}) {
+      v->resize(kept);
+      v->resize(n);
+    }
+  }
   if (!terrain_) { // the new particles have no hint yet
     hints_.resize(kept);
     hints_.resize(n);
@@ -546,13 +614,11 @@ void ParticleSystem::collideAndCompact(int threads) {
 }
 
 void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
-                          std::size_t begin, int coreSteps,
+                          std::size_t begin, int coreSteps, double coreDt,
                           const std::size_t seeded[kParticleKinds]) {
-  SeedLayout layout;
-  layout.all = particlesPerStep(settings_);
-  layout.dust = settings_.perStep;
-  layout.seeded[0] = seeded[0];
-  layout.seeded[1] = seeded[1];
+  SeedLayout layout(settings_, coreSteps, kindCap_);
+  for (int k = 0; k < kParticleKinds; ++k)
+    layout.seeded[k] = seeded[k];
   const std::uint64_t seed = settings_.seed;
   const std::uint64_t key = std::uint64_t(step);
   const std::int64_t firstId = step * layout.all;
@@ -561,12 +627,12 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
   const std::size_t i0 = firstOwnedOffset(firstId, partition_.piece, partition_.pieces);
   const std::size_t stride = std::size_t(partition_.pieces);
   const std::size_t end = layout.end(coreSteps);
-  const bool all = layout.seeded[0] + layout.seeded[1] == end;
+  const bool all = layout.total() == end;
   // "base": the disk on the ground around the core's ground point.
   const Vec3 g0 = groundPointOfCore(flow, ground);
   Vec3 g1, g2;
   orthonormalBasis(ground.normal, g1, g2);
-  const double baseRadius = layout.seeded[0] + layout.seeded[1] > 0
+  const double baseRadius = layout.total() > 0
                                 ? settings_.emitRadiusFactor * profileRadiusAt(flow, 0.0)
                                 : 0.0;
   // "core": a random arc length, then the disk perpendicular to the core there.
@@ -608,13 +674,45 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
       p.z = zs; // on the terrain's surface (a seed off the TIN is removed by pass 4)
     return p;
   };
+  // Flame and smoke (theory.md §4.7): the burning disk of radius fire_radius around the core's
+  // ground point; the noise of the fire's scalars at the seed point and time t_s = n dt_core.
+  const ParticleSettings &st = settings_;
+  const double seedTime = double(step) * coreDt;
+  auto inFire = [&](std::size_t i, std::uint32_t stream) {
+    double u[2];
+    counterUniform2(seed, key, std::uint32_t(i), stream, u);
+    const double rho = st.fireRadius * std::sqrt(u[0]);
+    const double theta = 2.0 * kPi * u[1];
+    return g0 + (rho * std::cos(theta)) * g1 + (rho * std::sin(theta)) * g2;
+  };
+  // Smoke: of four candidates of the disk, the one where the flame noise is largest.
+  auto whereItBurns = [&](std::size_t i) {
+    Vec3 best = inFire(i, 0);
+    double most = fireNoise(seed, kFireChannelFlame, best.x, best.y, best.z, seedTime,
+                            st.fireNoiseScale, st.fireNoiseTime);
+    for (std::uint32_t c = 1; c < 4; ++c) {
+      const Vec3 p = inFire(i, c);
+      const double n = fireNoise(seed, kFireChannelFlame, p.x, p.y, p.z, seedTime,
+                                 st.fireNoiseScale, st.fireNoiseTime);
+      if (n > most) {
+        most = n;
+        best = p;
+      }
+    }
+    return best;
+  };
   std::size_t w = begin;
   for (std::size_t i = i0; i < end; i += stride) {
     if (!all && !layout.seeds(i))
       continue;
+    const ParticleKind kind = layout.kindOf(i);
     Vec3 p;
-    if (layout.kindOf(i) == ParticleKind::Condensation)
+    if (kind == ParticleKind::Condensation)
       p = inTube(i, 1.0); // the visible funnel: inside r < f(s) (theory.md §4.5)
+    else if (kind == ParticleKind::Flame)
+      p = inFire(i, 0);
+    else if (kind == ParticleKind::Smoke)
+      p = whereItBurns(i);
     else if (settings_.emit == EmitMode::Base)
       p = onGround(i);
     else
@@ -624,8 +722,34 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     z_[w] = p.z;
     age_[w] = 0.0;
     id_[w] = firstId + std::int64_t(i);
+    if (fire_) {
+      const bool hot = kind == ParticleKind::Flame || kind == ParticleKind::Smoke;
+      theta0_[w] = hot ? float(fireInitialExcess(seed, p.x, p.y, p.z, seedTime, st.fireNoiseScale,
+                                                 st.fireNoiseTime, st.fireTemperature))
+                       : 0.0f;
+      flame0_[w] = kind == ParticleKind::Flame
+                       ? float(fireInitialFlame(seed, p.x, p.y, p.z, seedTime, st.fireNoiseScale,
+                                                st.fireNoiseTime))
+                       : 0.0f;
+    }
     ++w;
   }
+}
+
+void ParticleSystem::rise(double dt, std::size_t n, int threads) {
+  const double b = settings_.buoyancy, tau = settings_.coolingTime;
+  const float *theta0 = theta0_.data();
+  const double *age = age_.data();
+  double *z = z_.data();
+  const std::int64_t count = std::int64_t(n);
+  if (!(b > 0.0))
+    return;
+  // Vertical (+z, against gravity): each particle's own exact integral (ParticleFire.h), so the
+  // result is the same for any thread count.
+#pragma omp parallel for schedule(static) num_threads(threads) if (count > 4096)
+  for (std::int64_t i = 0; i < count; ++i)
+    if (theta0[i] > 0.0f)
+      z[i] += fireBuoyantRise(double(theta0[i]), age[i], dt, b, tau);
 }
 
 void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) const {
@@ -643,6 +767,17 @@ void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) co
   if (out.kind)
     for (std::size_t i = 0; i < n; ++i)
       out.kind[i] = std::uint8_t(kind(i));
+  // The fire's scalars (theory.md §4.7): closed forms of θ₀, F₀ and the age; without a fire
+  // every particle is at the ambient temperature with no flame.
+  const double ambient = settings_.ambientTemperature;
+  if (out.temperature)
+    for (std::size_t i = 0; i < n; ++i)
+      out.temperature[i] =
+          fire_ ? ambient + double(theta0_[i]) * std::exp(-age_[i] / settings_.coolingTime)
+                : ambient;
+  if (out.flame)
+    for (std::size_t i = 0; i < n; ++i)
+      out.flame[i] = fire_ ? double(flame0_[i]) * std::exp(-age_[i] / settings_.flameTime) : 0.0;
   ParticleFlowOutput fo;
   fo.velocity = out.velocity;
   fo.speed = out.speed;

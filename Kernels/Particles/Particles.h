@@ -5,9 +5,10 @@
 //   x, y, z   double    position (m)
 //   age       double    time since emission (s)
 //   id        int64     ParticleId = step · P + i, i the index within its step, P = per_step +
-//                       condensation_per_step; the particle's kind is a function of it
-//                       (ParticleSettings.h particleKindOfId: i mod P < per_step is dust),
-//                       so the kinds take no state of their own
+//                       condensation_per_step + flame_per_step + smoke_per_step; the
+//                       particle's kind is a function of it (ParticleSettings.h
+//                       particleKindOfId: i mod P < per_step is dust, then condensation,
+//                       flame, smoke), so the kinds take no state of their own
 //   hint      int32 + float  the persistent hint (FlowField.h ParticleHint): the nearest core
 //                       segment of the particle's last RK2 midpoint (−1: none yet) and a
 //                       lower bound on its distance to the segments outside that segment's
@@ -17,10 +18,16 @@
 //                       (ParticleKernels.h rk2MidpointStep): the results are bit for bit those
 //                       without it. Moved with the particle by every compaction; none for a
 //                       new or restored particle.
+//   θ₀, F₀    float     only in a run with a fire (ParticleSettings.h fireEnabled): the
+//                       initial temperature excess (K) and flame intensity of a flame or smoke
+//                       particle (0 for the other kinds), from the noise at its seed
+//                       (ParticleFire.h); its temperature and flame are closed forms of them
+//                       and its age (theory.md §4.7).
 //
-// 48 bytes per particle (stateBytesPerParticle(); theory.md §8.1 allows 64). With a heightfield
-// terrain (setTerrain) the hints are dropped and 24 bytes of positions before the step are
-// kept instead: 64 bytes. All arrays are reserved
+// 48 bytes per particle (stateBytesPerParticle(); theory.md §8.1 allows 64), 56 with a fire
+// (fireStateBytesPerParticle()). With a heightfield terrain (setTerrain) the hints are dropped
+// and 24 bytes of positions before the step are kept instead: 64 bytes (a fire does not
+// combine with a terrain: it would pass the 64). All arrays are reserved
 // to the cap ("particles.max") up front, so stepping never allocates and the data pointers
 // never change.
 //
@@ -33,6 +40,7 @@
 //        its lifetime during this step. A particle therefore lives J = max(1, ⌊lifetime/dt +
 //        10⁻³⌋) steps and never shows an age above the lifetime (+ dt/1000; unless
 //        lifetime < dt);
+//        flame_lifetime/flame_max and smoke_lifetime/smoke_max for flame and smoke;
 //     b. out of the domain: below the ground plane (height < −groundTolerance), higher than
 //        domain.top above it, or farther than domain.radius from the core's ground point
 //        measured parallel to the ground (a cylinder standing on the ground around the base);
@@ -40,7 +48,8 @@
 //     c. make room: when a kind's survivors + new would exceed its cap, its oldest survivors
 //        go first (the front of the arrays).
 //  2. Seed the step's P indices i = 0..P−1 (per_step dust, then condensation_per_step
-//     condensation), the first min(count, cap) of each kind, at the back, with age 0 and
+//     condensation, flame_per_step flame, smoke_per_step smoke), the first min(count, cap) of
+//     each kind, at the back, with age 0 and
 //     id = n · P + i, from the counter-based generator keyed by
 //     (seed, n, i, stream) (CounterRandom.h), so the seeds depend on nothing but those.
 //     A dust particle is seeded as "emit" says; a condensation particle as "core" with k = 1,
@@ -55,11 +64,18 @@
 //             uniform in the disk ρ < k f(s) perpendicular to t(s): ρ = k f(s) √u₁,
 //             θ = 2π u₂. Such a seed's flow coordinates (FlowSample r, z) are (ρ, s) wherever
 //             the closest point is unique (ρ below the radius of curvature).
+//     A flame particle is seeded uniformly in the burning disk of radius fire_radius around
+//     the core's ground point, in the ground plane (ρ = R √u₀, θ = 2π u₁, stream 0); a smoke
+//     particle at the one of four such candidates (streams 0..3) where the flame noise n_F is
+//     largest (where the fire burns hardest). Both get θ₀ and F₀ from the noise at the seed
+//     point and time t_s = n · dt_core (ParticleFire.h; F₀ = 0 for smoke).
 //     f is the snapshot's tabulated profile (FunnelFlow.h: profileAt), k is
 //     "emit_radius_factor". The disk basis is Duff et al.'s branch-free orthonormal basis.
 //  3. Advect every particle, the new ones included, by one RK2 midpoint step through the
 //     snapshot: x ← x + dt · v(x + dt/2 · v(x)) (ParticleKernels.h), on the host threads or
-//     the offload device; then age += dt for all.
+//     the offload device; then, in a run with a fire, every flame and smoke particle rises by
+//     its buoyancy over [age, age + dt] (ParticleFire.h fireBuoyantRise, on the host; the
+//     device copy is pushed again); then age += dt for all.
 //  4. With a heightfield terrain (setTerrain), every step x_before → x_after is checked
 //     against it on the host (TerrainCollision.h) and the removed ones are compacted away.
 //
@@ -136,7 +152,9 @@ struct ParticleOutput {
   double *age = nullptr;            ///< "Age" (s)
   double *r = nullptr;              ///< "RadialDistance", distance to the core's local axis (m)
   double *z = nullptr;              ///< "ArcLength", arc length along the core (m)
-  std::uint8_t *kind = nullptr;     ///< "Kind" (ParticleKind: 0 dust, 1 condensation)
+  std::uint8_t *kind = nullptr;     ///< "Kind" (ParticleKind: 0 dust, 1 condensation, 2 flame, 3 smoke)
+  double *temperature = nullptr;    ///< "Temperature" (K): T_a + θ₀ e^{−age/τ} (theory.md §4.7)
+  double *flame = nullptr;          ///< "Flame" (0..1): F₀ e^{−age/τ_F}
 };
 
 /// What the last step did.
@@ -154,10 +172,11 @@ struct ParticleStepStats {
 struct ParticleState {
   std::vector<double> x, y, z, age;
   std::vector<std::int64_t> id;
+  std::vector<float> theta0, flame0; ///< the fire's scalars (empty without a fire)
   std::int64_t lastStep = -1;
   std::size_t bytes() const {
     return (x.size() + y.size() + z.size() + age.size()) * sizeof(double) +
-           id.size() * sizeof(std::int64_t);
+           id.size() * sizeof(std::int64_t) + (theta0.size() + flame0.size()) * sizeof(float);
   }
 };
 
@@ -259,6 +278,11 @@ public:
   const double *z() const { return z_.data(); }
   const double *age() const { return age_.data(); }
   const std::int64_t *id() const { return id_.data(); }
+  /// The fire's scalars θ₀ (K) and F₀ of each particle (null without a fire).
+  const float *theta0() const { return fire_ ? theta0_.data() : nullptr; }
+  const float *flame0() const { return fire_ ? flame0_.data() : nullptr; }
+  /// Whether the particles carry the fire's scalars (ParticleSettings.h fireEnabled).
+  bool hasFire() const { return fire_; }
 
   /// Writes the per-particle outputs; the flow arrays are evaluated in `flow` (normally the
   /// snapshot at the output time, i.e. after the last step) at the current positions.
@@ -269,6 +293,8 @@ public:
   static constexpr std::size_t stateBytesPerParticle() {
     return 3 * sizeof(double) + sizeof(double) + sizeof(std::int64_t) + sizeof(ParticleHint);
   }
+  /// Bytes a particle carries more in a run with a fire: θ₀ and F₀ (theory.md §4.7).
+  static constexpr std::size_t fireStateBytesPerParticle() { return 2 * sizeof(float); }
   /// Bytes of state held: the capacities of the state arrays times their element sizes.
   std::size_t stateBytes() const;
 
@@ -284,7 +310,10 @@ private:
   /// Rule 2: the step's seeds this piece owns from slot `begin` on; `seeded` the seeds of
   /// each kind (all pieces).
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
-            std::size_t begin, int coreSteps, const std::size_t seeded[kParticleKinds]);
+            std::size_t begin, int coreSteps, double coreDt,
+            const std::size_t seeded[kParticleKinds]);
+  /// Rule 3's buoyancy: flame and smoke particles [0, n) rise over [age, age + dt].
+  void rise(double dt, std::size_t n, int threads);
   /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of
   /// the whole run (rule 1c, over all pieces); `keep(i)` says whether particle i survives.
   template <class Keep>
@@ -295,10 +324,12 @@ private:
   ParticleFlowKernels kernels_;
   ParticleExecution execution_;
   std::size_t capacity_ = 0;
-  std::size_t kindCap_[kParticleKinds] = {0, 0}; // the caps of the kinds (capacity_ their sum)
+  std::size_t kindCap_[kParticleKinds] = {0, 0, 0, 0}; // the kinds' caps (capacity_ their sum)
   std::size_t reserved_ = 0; // storage, in particles (capacity_, or a piece's share)
   std::vector<double> x_, y_, z_, age_;
   std::vector<std::int64_t> id_;
+  bool fire_ = false;                   // fireEnabled(settings_): θ₀, F₀ kept
+  std::vector<float> theta0_, flame0_;  // the fire's scalars; empty (no storage) without one
   std::vector<ParticleHint> hints_; // persistent hints; empty with a terrain
   CoreMotion motion_;               // the core's motion since the hints were recorded
   ParticlePositionsOnDevice device_;
@@ -312,7 +343,7 @@ private:
                 const double *coreVelocity);
   std::int64_t lastSubsteps_ = 0;
   ParticlePartition partition_;
-  std::int64_t globalBound_[kParticleKinds] = {0, 0}; // >= a kind's particles, all pieces
+  std::int64_t globalBound_[kParticleKinds] = {0, 0, 0, 0}; // >= a kind's particles, all pieces
   std::vector<std::int64_t> oldestIds_; // scratch of dropForCap, reserved to reserved_
 };
 

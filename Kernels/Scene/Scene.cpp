@@ -102,6 +102,10 @@ constexpr double kParticleStateBytes = 48.0; // ParticleSystem::stateBytesPerPar
 /// With a heightfield terrain: 40 bytes without the hint, plus 24 of positions before the step.
 constexpr double kParticleStateBytesHeightfield = 64.0;
 constexpr double kParticleOutputBytes = 128.0;
+/// With a fire (theory.md §4.7): θ₀ and F₀ of state (ParticleSystem::fireStateBytesPerParticle),
+/// Temperature and Flame of output.
+constexpr double kFireStateBytes = 8.0;
+constexpr double kFireOutputBytes = 16.0;
 constexpr double kParticleMemoryCap = kParticleMemoryCapBytes;
 /// A profile spline is sampled this many times per interval between its points to check that
 /// it stays at r > 0 (a natural cubic spline can overshoot below zero between points).
@@ -336,21 +340,35 @@ void validateCoreRules(const CoreSettings &c) {
 }
 
 void validateParticleRules(const ParticleSettings &p, TerrainType terrain) {
-  const double stateBytes = terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
-                                                                : kParticleStateBytes;
-  const double bytesPerParticle = stateBytes + kParticleOutputBytes;
+  // A fire's scalars and a heightfield's positions before the step would pass the 64 bytes of
+  // state a particle (theory.md §8.1).
+  if (fireEnabled(p) && terrain == TerrainType::Heightfield)
+    fail("\"particles.flame_per_step\" = " + std::to_string(p.flamePerStep) +
+             " (and smoke_per_step = " + std::to_string(p.smokePerStep) +
+             "): a fire does not combine with a heightfield terrain (64 bytes of state a "
+             "particle, theory.md §8.1): allowed range [0, 0] with terrain.type \"heightfield\"",
+         "particles.flame_per_step", std::to_string(p.flamePerStep));
+  const bool fire = fireEnabled(p);
+  const double stateBytes = (terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
+                                                                 : kParticleStateBytes) +
+                            (fire ? kFireStateBytes : 0.0);
+  const double outputBytes = kParticleOutputBytes + (fire ? kFireOutputBytes : 0.0);
+  const double bytesPerParticle = stateBytes + outputBytes;
   if (particleMemoryBytes(p, terrain) > kParticleMemoryCap) {
     std::ostringstream msg;
     msg.precision(3);
     msg << quoted("particles.max") << " = " << p.max << " (with condensation_max = "
-        << p.condensationMax << ") needs about "
-        << (double(p.max) + double(p.condensationMax)) * bytesPerParticle / (1024.0 * 1024 * 1024)
+        << p.condensationMax;
+    if (fire)
+      msg << ", flame_max = " << p.flameMax << ", smoke_max = " << p.smokeMax;
+    msg << ") needs about " << particleMemoryBytes(p, terrain) / (1024.0 * 1024 * 1024)
         << " GiB ("
         << bytesPerParticle << " bytes a particle: " << stateBytes << " of state"
         << (terrain == TerrainType::Heightfield ? " with a heightfield terrain" : "") << ", "
-        << kParticleOutputBytes << " of output arrays), above the memory cap of 8 GiB: allowed "
+        << outputBytes << " of output arrays), above the memory cap of 8 GiB: allowed "
            "range [0, "
-        << std::int64_t(kParticleMemoryCap / bytesPerParticle) << "] for the two together";
+        << std::int64_t(kParticleMemoryCap / bytesPerParticle)
+        << (fire ? "] for the four together" : "] for the two together");
     fail(msg.str(), "particles.max", std::to_string(p.max));
   }
   // The density grid needs its two empty layers on each side and a point between (theory.md
@@ -849,10 +867,14 @@ StabilityLimit stabilityLimit(const Scene &scene) {
 }
 
 double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrain) {
-  const double state = terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
-                                                           : kParticleStateBytes;
-  return (double(std::max(particles.max, 0)) + double(std::max(particles.condensationMax, 0))) *
-         (state + kParticleOutputBytes);
+  const bool fire = fireEnabled(particles);
+  const double state = (terrain == TerrainType::Heightfield ? kParticleStateBytesHeightfield
+                                                            : kParticleStateBytes) +
+                       (fire ? kFireStateBytes : 0.0);
+  const double output = kParticleOutputBytes + (fire ? kFireOutputBytes : 0.0);
+  return (double(std::max(particles.max, 0)) + double(std::max(particles.condensationMax, 0)) +
+          double(std::max(flameCap(particles), 0)) + double(std::max(smokeCap(particles), 0))) *
+         (state + output);
 }
 
 // The defaults of every key are the members' initializers (the settings structs), but for the
@@ -902,9 +924,12 @@ void validateScene(const Scene &scene) {
   if (steps * double(particlesPerStep(scene.particles)) > kMaxParticleId)
     fail("\"particles.per_step\" = " + std::to_string(scene.particles.perStep) +
              " (and condensation_per_step = " +
-             std::to_string(scene.particles.condensationPerStep) + ") over " +
+             std::to_string(scene.particles.condensationPerStep) + ", flame_per_step = " +
+             std::to_string(scene.particles.flamePerStep) + ", smoke_per_step = " +
+             std::to_string(scene.particles.smokePerStep) + ") over " +
          formatNumber(steps) + " substeps (time.frames x time.frame_interval / time.dt) gives " +
-             "particle ids above 2^53: (per_step + condensation_per_step) x substeps must be in "
+             "particle ids above 2^53: (per_step + condensation_per_step + flame_per_step + "
+             "smoke_per_step) x substeps must be in "
              "[0, 2^53]",
          "particles.per_step", std::to_string(scene.particles.perStep));
 }

@@ -359,11 +359,11 @@ int runFrameBench(const BenchOptions &o) {
     // The Density output's splatting after each frame (theory.md §4.5), timed apart.
     const int resolution = scene.particles.densityResolution;
     tf::DensitySplatter splatter;
-    std::vector<float> density[tf::kParticleKinds];
+    std::vector<float> density[tf::kDensityKinds];
     if (resolution > 0)
       for (std::vector<float> &d : density)
         d.resize(std::size_t(resolution) * resolution * resolution);
-    float *const densityOut[tf::kParticleKinds] = {density[0].data(), density[1].data()};
+    float *const densityOut[tf::kDensityKinds] = {density[0].data(), density[1].data()};
     for (int f = 2; f < o.frames + 2; ++f) {
       const double c0 = processCpuSeconds();
       const Clock::time_point t0 = Clock::now();

@@ -55,7 +55,7 @@ Cloud cloud(std::size_t n, const DensityBox &box) {
 
 struct Grids {
   DensityGrid grid;
-  std::vector<float> kind[kParticleKinds];
+  std::vector<float> kind[kDensityKinds];
 };
 
 Grids splatCloud(const Cloud &c, const DensityBox &box, int resolution, int threads,
@@ -64,7 +64,7 @@ Grids splatCloud(const Cloud &c, const DensityBox &box, int resolution, int thre
   const std::size_t points = std::size_t(resolution) * resolution * resolution;
   g.kind[0].assign(points, -1.0f);
   g.kind[1].assign(points, -1.0f);
-  float *const out[kParticleKinds] = {g.kind[0].data(), g.kind[1].data()};
+  float *const out[kDensityKinds] = {g.kind[0].data(), g.kind[1].data()};
   DensitySplatter splatter;
   splatter.splat(c.x.data(), c.y.data(), c.z.data(), c.kind.data(), c.size(), box, resolution,
                  threads, sum, out, g.grid);
@@ -133,7 +133,7 @@ TEST(Density, ConservesTheParticleCount) {
     ++count[k];
   for (int n : {8, 33, 128}) {
     const Grids g = splatCloud(c, box, n, 2);
-    for (int k = 0; k < kParticleKinds; ++k) {
+    for (int k = 0; k < kDensityKinds; ++k) {
       EXPECT_EQ(g.grid.splatted[k], std::int64_t(count[k])) << n;
       EXPECT_EQ(g.grid.outside[k], 0) << n;
       EXPECT_NEAR(integral(g, k), double(count[k]), 1e-2 * double(count[k])) << n;
@@ -142,7 +142,7 @@ TEST(Density, ConservesTheParticleCount) {
         ASSERT_GE(v, 0.0f);
     }
     // The two outer layers stay empty (the box spans points 2 … n − 3, the stencil one more).
-    for (int k = 0; k < kParticleKinds; ++k)
+    for (int k = 0; k < kDensityKinds; ++k)
       for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
           ASSERT_EQ(g.kind[k][std::size_t(i + n * j)], 0.0f);
@@ -225,11 +225,11 @@ TEST(Density, TheDefaultScenesGridHoldsAllItsParticles) {
     std::vector<float> *g = threads == 1 ? a : b;
     for (auto *v = g; v != g + 2; ++v)
       v->assign(std::size_t(n) * n * n, 0.0f);
-    float *const out[kParticleKinds] = {g[0].data(), g[1].data()};
+    float *const out[kDensityKinds] = {g[0].data(), g[1].data()};
     splatter.splat(ps, sim.densityBox(), n, threads, nullptr, out, grid);
   }
   const double volume = grid.spacing[0] * grid.spacing[1] * grid.spacing[2];
-  for (int k = 0; k < kParticleKinds; ++k) {
+  for (int k = 0; k < kDensityKinds; ++k) {
     EXPECT_EQ(grid.outside[k], 0);
     EXPECT_EQ(grid.splatted[k], std::int64_t(counts[k]));
     double total = 0.0;

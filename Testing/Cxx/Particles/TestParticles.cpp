@@ -8,6 +8,7 @@
 #include "Error.h"
 #include "Funnel/FlowField.h"
 #include "Funnel/FunnelFlow.h"
+#include "GradientNoise.h"
 #include "Particles/ParticleKernels.h"
 #include "Particles/Particles.h"
 #include "Scene/Scene.h"
@@ -1607,5 +1608,398 @@ TEST(ParticleKinds, EachKindHasItsOwnCapAndLifetime) {
         newest.push_back(n * 12 + i);
     std::sort(newest.begin(), newest.end());
     ASSERT_EQ(dust, newest) << "step " << k;
+  }
+}
+
+// =======================================================================================
+// The fire's scalars (theory.md §4.7): temperature, flame, buoyancy, smoke
+
+namespace {
+
+/// One host thread (the thread count's independence has its own test).
+ParticleExecution oneThread() {
+  ParticleExecution e;
+  e.threads = 1;
+  return e;
+}
+
+ParticleSettings fireSettings(int flame, int smoke) {
+  ParticleSettings s = settings(0, 0, 1.0);
+  s.flamePerStep = flame;
+  s.flameMax = 100000;
+  s.flameLifetime = 1e6;
+  s.smokePerStep = smoke;
+  s.smokeMax = 100000;
+  s.smokeLifetime = 1e6;
+  s.fireRadius = 6.0;
+  s.fireTemperature = 800.0;
+  s.ambientTemperature = 290.0;
+  s.coolingTime = 2.0;
+  s.flameTime = 0.5;
+  s.buoyancy = 0.01;
+  s.fireNoiseScale = 1.5;
+  s.fireNoiseTime = 0.7;
+  return s;
+}
+
+/// The fire's outputs of a system, with its state, for bitwise comparisons.
+struct FireDump {
+  Dump base;
+  std::vector<double> temperature, flame;
+  std::vector<std::uint8_t> kind;
+  std::vector<float> theta0, flame0;
+  bool operator==(const FireDump &o) const {
+    auto same = [](const auto &a, const auto &b) {
+      return a.size() == b.size() &&
+             (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+    };
+    return base == o.base && same(temperature, o.temperature) && same(flame, o.flame) &&
+           same(kind, o.kind) && same(theta0, o.theta0) && same(flame0, o.flame0);
+  }
+};
+
+FireDump fireDump(const ParticleSystem &ps, const FlowField &flow) {
+  FireDump d;
+  d.base = dump(ps, flow);
+  const std::size_t n = ps.count();
+  d.temperature.resize(n);
+  d.flame.resize(n);
+  d.kind.resize(n);
+  ParticleOutput out;
+  out.temperature = d.temperature.data();
+  out.flame = d.flame.data();
+  out.kind = d.kind.data();
+  ps.output(flow, out);
+  if (ps.theta0()) {
+    d.theta0.assign(ps.theta0(), ps.theta0() + n);
+    d.flame0.assign(ps.flame0(), ps.flame0() + n);
+  }
+  return d;
+}
+
+/// A fire under the swirl-updraft flow with every kind, caps binding for flame and smoke.
+FireDump runFire(const ParticleExecution &exec) {
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  ParticleSettings s = fireSettings(250, 150);
+  s.perStep = 40;
+  s.max = 100000;
+  s.lifetime = 0.5;
+  s.condensationPerStep = 30;
+  s.condensationMax = 100000;
+  s.flameMax = 3000;
+  s.flameLifetime = 0.3;
+  s.smokeMax = 2500;
+  ParticleSystem ps(s, makeParticleFlowKernels<SwirlUpdraftFlow>());
+  ps.setExecution(exec);
+  ParticleDomain domain;
+  domain.radius = 30.0;
+  domain.top = 25.0;
+  for (int n = 0; n < 30; ++n)
+    ps.step(flow.field, n, 0.02, GroundPlane(), domain);
+  return fireDump(ps, flow.field);
+}
+
+} // namespace
+
+TEST(ParticleFire, HotParticleRisesAndCoolsAsTheClosedFormsInStillAir) {
+  // Still air: a flame particle stays at its seed (x, y) and rises by its buoyancy alone,
+  // z(t) = w0 τ (1 − e^{−t/τ}), w0 = b θ0, while T(t) = T_a + θ0 e^{−t/τ} and F(t) = F0
+  // e^{−t/τ_F}; θ0, F0 from the noise at the seed point (on the ground, z = 0) and time 0,
+  // computed here from GradientNoise.h and the formula of theory.md §4.7. Two step sizes:
+  // the rise is the exact integral over each step, so both meet the closed form.
+  TestFlow flow = verticalFlow();
+  for (const double dt : {0.02, 0.1}) {
+    const ParticleSettings s = fireSettings(16, 0);
+    ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+    ps.setExecution(oneThread());
+    ASSERT_TRUE(ps.hasFire());
+    const int steps = int(std::lround(3.0 / dt));
+    std::size_t hot = 0;
+    int checked = 0;
+    for (int n = 0; n < steps; ++n) {
+      ps.step(flow.field, n, dt, GroundPlane(), hugeDomain());
+      // The particles of step 0 (ids 0..15) are at the front, in id order.
+      std::vector<double> temperature(ps.count()), flame(ps.count());
+      ParticleOutput out;
+      out.temperature = temperature.data();
+      out.flame = flame.data();
+      ps.output(flow.field, out);
+      for (std::size_t i = 0; i < 16; ++i) {
+        ASSERT_EQ(ps.id()[i], std::int64_t(i));
+        const double x = ps.x()[i], y = ps.y()[i];
+        const double theta0 = double(float(
+            s.fireTemperature *
+            std::clamp(0.5 + gradientNoise4(s.seed, 16, x / s.fireNoiseScale,
+                                            y / s.fireNoiseScale, 0.0, 0.0),
+                       0.0, 1.0)));
+        const double f0 = double(float(std::clamp(
+            0.5 + gradientNoise4(s.seed, 17, x / s.fireNoiseScale, y / s.fireNoiseScale, 0.0, 0.0),
+            0.0, 1.0)));
+        const double t = double(n + 1) * dt;
+        const double decay = std::exp(-t / s.coolingTime);
+        const double w0 = s.buoyancy * theta0;
+        EXPECT_NEAR(ps.z()[i], w0 * s.coolingTime * (1.0 - decay), 1e-12 * (1.0 + w0))
+            << "particle " << i << " t " << t;
+        EXPECT_NEAR(temperature[i], s.ambientTemperature + theta0 * decay, 1e-9);
+        EXPECT_NEAR(flame[i], f0 * std::exp(-t / s.flameTime), 1e-12);
+        EXPECT_LE(std::hypot(x, y), s.fireRadius); // seeded in the burning disk
+        if (n == 0 && theta0 > 100.0)
+          ++hot;
+        ++checked;
+      }
+    }
+    EXPECT_GE(hot, 4u); // the test sees real rises, not zeros
+    EXPECT_EQ(checked, 16 * steps);
+    // At t = 3 s = 1.5 τ a hot particle has risen 1 − e^{−1.5} = 78 % of its final w0 τ.
+  }
+}
+
+TEST(ParticleFire, CoolingIsExponentialAndBuoyancyOffLeavesStillParticles) {
+  // (T − T_a) halves every τ ln 2, whatever θ0: the ratio of two outputs a time Δ apart is
+  // e^{−Δ/τ}. With buoyancy 0 a particle in still air stays where it was seeded.
+  TestFlow flow = verticalFlow();
+  ParticleSettings s = fireSettings(20, 0);
+  s.buoyancy = 0.0;
+  s.coolingTime = 0.8;
+  ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+  ps.setExecution(oneThread());
+  const double dt = 0.02;
+  std::vector<double> first;
+  for (int n = 0; n < 100; ++n) {
+    ps.step(flow.field, n, dt, GroundPlane(), hugeDomain());
+    std::vector<double> temperature(ps.count());
+    ParticleOutput out;
+    out.temperature = temperature.data();
+    ps.output(flow.field, out);
+    if (n == 9)
+      first.assign(temperature.begin(), temperature.begin() + 20);
+    if (n == 99)
+      for (std::size_t i = 0; i < 20; ++i) {
+        EXPECT_EQ(ps.z()[i], 0.0);
+        const double a = first[i] - s.ambientTemperature, b = temperature[i] - s.ambientTemperature;
+        if (a > 1.0) {
+          EXPECT_NEAR(b / a, std::exp(-90.0 * dt / s.coolingTime), 1e-9);
+        } else {
+          EXPECT_GE(b, 0.0);
+        }
+      }
+  }
+}
+
+TEST(ParticleFire, ScalarsInRangeKindsLaidOutAndSmokeWhereItBurns) {
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  const FireDump d = runFire(oneThread());
+  ParticleSettings s = fireSettings(250, 150);
+  ASSERT_GT(d.kind.size(), 4000u);
+  std::size_t perKind[kParticleKinds] = {0, 0, 0, 0};
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t i = 0; i < d.kind.size(); ++i) {
+    const int k = d.kind[i];
+    ASSERT_LT(k, kParticleKinds);
+    ++perKind[k];
+    const double T = d.temperature[i], F = d.flame[i];
+    if (k == int(ParticleKind::Dust) || k == int(ParticleKind::Condensation)) {
+      EXPECT_EQ(T, s.ambientTemperature);
+      EXPECT_EQ(F, 0.0);
+      EXPECT_EQ(d.theta0[i], 0.0f);
+    } else {
+      EXPECT_GE(T, s.ambientTemperature);
+      EXPECT_LE(T, s.ambientTemperature + s.fireTemperature);
+      EXPECT_GE(d.theta0[i], 0.0f);
+      EXPECT_LE(d.theta0[i], float(s.fireTemperature));
+      lo = std::min(lo, double(d.theta0[i]));
+      hi = std::max(hi, double(d.theta0[i]));
+      EXPECT_GE(F, 0.0);
+      EXPECT_LE(F, 1.0);
+      if (k == int(ParticleKind::Smoke)) {
+        EXPECT_EQ(F, 0.0);
+      }
+    }
+  }
+  EXPECT_GT(perKind[0], 0u);
+  EXPECT_GT(perKind[1], 0u);
+  EXPECT_LE(perKind[2], 3000u); // the caps
+  EXPECT_LE(perKind[3], 2500u);
+  EXPECT_EQ(perKind[3], 2500u);
+  EXPECT_GT(perKind[2], 1000u);
+  EXPECT_GT(hi - lo, 0.5 * s.fireTemperature); // the noise spreads θ0 over its range
+
+  // Smoke is seeded at the strongest flame of four candidates: the flame noise at smoke seeds
+  // is, on average, above that at flame seeds (uniform in the disk). Freshly seeded particles
+  // in still air: their seed points.
+  ParticleSettings still = fireSettings(2000, 2000);
+  still.buoyancy = 0.0;
+  ParticleSystem ps(still, makeParticleFlowKernels<StillFlow>());
+  ps.setExecution(oneThread());
+  ps.step(flow.field, 0, 0.01, GroundPlane(), hugeDomain());
+  double sum[kParticleKinds] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < ps.count(); ++i)
+    sum[int(ps.kind(i))] += gradientNoise4(still.seed, 17, ps.x()[i] / still.fireNoiseScale,
+                                           ps.y()[i] / still.fireNoiseScale, 0.0, 0.0);
+  EXPECT_GT(sum[3] / 2000.0, sum[2] / 2000.0 + 0.1);
+}
+
+TEST(ParticleFire, BitwiseIdenticalForThreadsAndExecutors) {
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const FireDump one = runFire(ParticleExecution());
+  omp_set_num_threads(2);
+  const FireDump two = runFire(ParticleExecution());
+  omp_set_num_threads(saved);
+#else
+  const FireDump one = runFire(ParticleExecution());
+  const FireDump two = one;
+#endif
+  ParticleExecution device;
+  device.executor = ParticleExecutor::Device;
+  ASSERT_GT(one.kind.size(), 4096u); // the parallel loops' threshold
+  EXPECT_TRUE(one == two);
+  EXPECT_TRUE(one == runFire(device));
+}
+
+TEST(ParticleFire, PiecesUnionIsTheSerialSystemBitwise) {
+  // Two pieces against one, with the flame and smoke caps binding: the union of the pieces,
+  // the fire's scalars included, is the serial system after every step.
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  ParticleSettings s = fireSettings(37, 23);
+  s.perStep = 11;
+  s.max = 100000;
+  s.flameMax = 400;
+  s.smokeMax = 300;
+  s.flameLifetime = 0.4;
+  ParticleDomain domain;
+  domain.radius = 30.0;
+  domain.top = 25.0;
+  const auto serial = runPieces<SwirlUpdraftFlow>(1, flow, s, domain, 30, 0.02);
+  const auto split = runPieces<SwirlUpdraftFlow>(2, flow, s, domain, 30, 0.02);
+  for (std::size_t k = 0; k < 30; ++k) {
+    struct P {
+      std::int64_t id;
+      double x, y, z, age;
+      float theta0, flame0;
+    };
+    std::vector<P> all;
+    for (const PieceRun &r : split) {
+      const ParticleState &st = r.states[k];
+      ASSERT_EQ(st.theta0.size(), st.id.size());
+      for (std::size_t i = 0; i < st.id.size(); ++i)
+        all.push_back({st.id[i], st.x[i], st.y[i], st.z[i], st.age[i], st.theta0[i], st.flame0[i]});
+    }
+    std::sort(all.begin(), all.end(), [](const P &a, const P &b) { return a.id < b.id; });
+    const ParticleState &one = serial[0].states[k];
+    ASSERT_EQ(all.size(), one.id.size()) << "step " << k;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      ASSERT_EQ(all[i].id, one.id[i]);
+      ASSERT_EQ(std::memcmp(&all[i].x, &one.x[i], sizeof(double)), 0);
+      ASSERT_EQ(std::memcmp(&all[i].y, &one.y[i], sizeof(double)), 0);
+      ASSERT_EQ(std::memcmp(&all[i].z, &one.z[i], sizeof(double)), 0);
+      ASSERT_EQ(std::memcmp(&all[i].age, &one.age[i], sizeof(double)), 0);
+      ASSERT_EQ(std::memcmp(&all[i].theta0, &one.theta0[i], sizeof(float)), 0);
+      ASSERT_EQ(std::memcmp(&all[i].flame0, &one.flame0[i], sizeof(float)), 0);
+    }
+  }
+  EXPECT_EQ(serial[0].states.back().id.size() > 500, true);
+}
+
+TEST(ParticleFire, NoFireNoStateAndTheSameParticles) {
+  // Without flame or smoke seeded the system keeps no fire state (48 bytes a particle), its
+  // caps leave flame_max and smoke_max out, and its particles are those of the settings
+  // without the fire's keys, bit for bit. With a fire: 56 bytes (θ0 and F0 as floats).
+  ParticleSettings plain = settings(30, 5000, 0.5);
+  plain.condensationPerStep = 20;
+  plain.condensationMax = 3000;
+  ParticleSettings unused = plain;
+  unused.flameMax = 777; // set, but no flame or smoke seeded
+  unused.smokeMax = 999;
+  unused.fireTemperature = 1234.0;
+  unused.buoyancy = 0.5;
+  ParticleSystem a(plain, makeParticleFlowKernels<SwirlUpdraftFlow>());
+  ParticleSystem b(unused, makeParticleFlowKernels<SwirlUpdraftFlow>());
+  a.setExecution(oneThread());
+  b.setExecution(oneThread());
+  EXPECT_FALSE(b.hasFire());
+  EXPECT_EQ(b.capacity(), 8000u);
+  EXPECT_EQ(b.stateBytes(), ParticleSystem::stateBytesPerParticle() * b.capacity());
+  TestFlow flow = verticalFlow(2000.0, 40.0);
+  for (int n = 0; n < 20; ++n) {
+    a.step(flow.field, n, 0.02, GroundPlane(), hugeDomain());
+    b.step(flow.field, n, 0.02, GroundPlane(), hugeDomain());
+  }
+  EXPECT_TRUE(dump(a, flow.field) == dump(b, flow.field));
+  EXPECT_TRUE(b.saveState().theta0.empty());
+  std::vector<double> temperature(b.count()), flame(b.count());
+  ParticleOutput out;
+  out.temperature = temperature.data();
+  out.flame = flame.data();
+  b.output(flow.field, out);
+  for (std::size_t i = 0; i < b.count(); ++i) {
+    EXPECT_EQ(temperature[i], unused.ambientTemperature);
+    EXPECT_EQ(flame[i], 0.0);
+  }
+
+  ParticleSettings fire = plain;
+  fire.flamePerStep = 5;
+  fire.flameMax = 1000;
+  ParticleSystem c(fire, makeParticleFlowKernels<SwirlUpdraftFlow>());
+  c.setExecution(oneThread());
+  EXPECT_TRUE(c.hasFire());
+  EXPECT_EQ(c.capacity(), 9000u);
+  EXPECT_EQ(ParticleSystem::stateBytesPerParticle() + ParticleSystem::fireStateBytesPerParticle(),
+            56u);
+  EXPECT_LE(ParticleSystem::stateBytesPerParticle() + ParticleSystem::fireStateBytesPerParticle(),
+            64u); // theory.md §8.1
+  EXPECT_EQ(c.stateBytes(), 56u * c.capacity());
+  // A checkpoint carries the scalars: restored, the next steps are the same bits.
+  for (int n = 0; n < 10; ++n)
+    c.step(flow.field, n, 0.02, GroundPlane(), hugeDomain());
+  const ParticleState saved = c.saveState();
+  EXPECT_EQ(saved.theta0.size(), c.count());
+  ParticleSystem d(fire, makeParticleFlowKernels<SwirlUpdraftFlow>());
+  d.setExecution(oneThread());
+  d.restoreState(saved);
+  for (int n = 10; n < 15; ++n) {
+    c.step(flow.field, n, 0.02, GroundPlane(), hugeDomain());
+    d.step(flow.field, n, 0.02, GroundPlane(), hugeDomain());
+  }
+  EXPECT_TRUE(fireDump(c, flow.field) == fireDump(d, flow.field));
+}
+
+TEST(ParticleFire, BadKeysNameTheKeyAndTheRange) {
+  auto errorOf = [](const std::string &particles) {
+    try {
+      parseScene("{\"version\": 1, \"particles\": {" + particles + "}}");
+    } catch (const Error &e) {
+      return std::make_pair(e.key(), std::string(e.what()));
+    }
+    return std::make_pair(std::string(), std::string());
+  };
+  for (const char *key : {"cooling_time", "flame_time", "fire_radius", "fire_temperature",
+                          "ambient_temperature", "fire_noise_scale", "fire_noise_time",
+                          "flame_lifetime", "smoke_lifetime"}) {
+    const auto e = errorOf(std::string("\"") + key + "\": 0");
+    EXPECT_EQ(e.first, std::string("particles.") + key);
+    EXPECT_NE(e.second.find("out of range (0, "), std::string::npos) << e.second;
+  }
+  for (const char *bad : {"\"buoyancy\": -0.1", "\"flame_per_step\": -1", "\"smoke_max\": -3",
+                          "\"buoyancy\": 11"}) {
+    const auto e = errorOf(bad);
+    EXPECT_NE(e.first.find("particles."), std::string::npos) << bad;
+    EXPECT_NE(e.second.find("out of range [0, "), std::string::npos) << e.second;
+  }
+  // A fire with a heightfield terrain: refused (64 bytes of state a particle, theory.md §8.1).
+  Scene scene = defaultScene();
+  scene.particles.flamePerStep = 3;
+  {
+    ParticleSettings s = scene.particles;
+    s.device = DeviceMode::Cpu;
+    ParticleSystem ps(s, makeParticleFlowKernels<StillFlow>());
+    TerrainMeshView view;
+    try {
+      ps.setTerrain(&view, TerrainCollision::Remove);
+      ADD_FAILURE() << "a fire on a terrain was accepted";
+    } catch (const Error &e) {
+      EXPECT_EQ(e.key(), "particles.flame_per_step");
+    }
   }
 }
