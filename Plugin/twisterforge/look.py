@@ -15,7 +15,9 @@ kiosk and the demo (scripts/demo.sh) show:
   - the condensation funnel: the Density volume's CondensationDensity when the Tornado has
     that output, and the particles as Point Gaussian spheres — by their Kind (dust brown,
     condensation white-grey) where they carry one, otherwise the dust by its Age (fresh dust
-    dark earth, old dust high up pale); the Funnel surface as a faint translucent skin; the
+    dark earth, old dust high up pale); a fire's particles (a Flame array: theory.md §4.7)
+    by their Flame in a fire colour map (smoke grey, embers deep red, flames orange to a
+    yellow-white core); the Funnel surface as a faint translucent skin; the
     core as a thin tube coloured by its speed |Velocity|; debris dark, solids wood;
     the velocity arrows (Glyphs) styled but hidden (tick their eye to see them);
   - annotations: the title (the scene's name), the time, a vertical ruler beside the tornado
@@ -56,6 +58,9 @@ SPRAY_NEW = [0.62, 0.66, 0.70]     # spray: grey-white
 SPRAY_OLD = [0.92, 0.93, 0.94]
 DEBRIS = [0.20, 0.15, 0.10]
 WOOD = [0.72, 0.55, 0.33]
+# A fire (theory.md §4.7), by Flame: smoke and spent gas grey, then embers to a white-hot core.
+FIRE = [(0.0, [0.22, 0.21, 0.20]), (0.02, [0.50, 0.11, 0.03]), (0.12, [0.92, 0.32, 0.03]),
+        (0.3, [1.00, 0.60, 0.10]), (0.6, [1.00, 0.86, 0.40]), (1.0, [1.00, 0.98, 0.80])]
 TEXT = [0.97, 0.97, 0.97]
 CORE_PRESET = "Turbo"
 
@@ -117,6 +122,26 @@ def _point_array(port, name):
     if info is None:
         return None
     return info.GetPointDataInformation().GetArrayInformation(name)
+
+
+def _has_fire(port):
+    """Whether the particles carry a fire's Flame array: in the data, in a reader's arrays, or
+    (a Tornado at t = 0) by its flame and smoke seeding."""
+    if _point_array(port, "Flame") is not None:
+        return True
+    proxy = getattr(port, "Proxy", port)
+    try:
+        if "Flame" in list(proxy.PointArrayStatus):
+            return True
+    except AttributeError:
+        pass
+    for name in ("ParticlesFlamePerStep", "ParticlesSmokePerStep"):
+        try:
+            if int(proxy.GetPropertyValue(name)) > 0:
+                return True
+        except Exception:  # not a Tornado, or no such property
+            pass
+    return False
 
 
 def _carries_point_array(port, name):
@@ -428,12 +453,16 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
         d.SetRepresentationType("Point Gaussian")
         d.ShaderPreset = "Sphere"
         d.GaussianRadius = max(0.5, 0.0025 * size)
-        if _carries_point_array(ports["Particles"], "Kind"):
+        if _has_fire(ports["Particles"]):
+            _colour_by(d, ports["Particles"], "Flame")
+            _lut("Flame", FIRE)
+        elif _carries_point_array(ports["Particles"], "Kind"):
             _colour_by(d, ports["Particles"], "Kind")
             lut = simple.GetColorTransferFunction("Kind")
             lut.InterpretValuesAsCategories = 1
-            lut.Annotations = ["0", "dust", "1", "condensation"]
-            lut.IndexedColors = (SPRAY_NEW if sea else DUST) + CONDENSATION
+            lut.Annotations = ["0", "dust", "1", "condensation", "2", "flame", "3", "smoke"]
+            lut.IndexedColors = ((SPRAY_NEW if sea else DUST) + CONDENSATION + FIRE[3][1] +
+                                 FIRE[0][1])
         else:
             # The dust by its age: fresh, dark earth at the ground; pale, old, high up.
             _colour_by(d, ports["Particles"], "Age")
