@@ -29,6 +29,7 @@ figures=(
   "11a     house_wedge             0.8       land    --close-up"
   "11b     house_hourglass         0.8       land    --close-up"
   "12      rough_terrain           5.0       land"
+  "14      fire_whirl              2.96      land"
 )
 plugin="$TF_BUILD/lib/paraview-plugins/TwisterForge/TwisterForge.so"
 for line in "${figures[@]}"; do

@@ -71,7 +71,8 @@ class DensitySplatter {
 public:
   /// Splats `particles` (their positions and kinds) on the grid of `resolution` points an axis
   /// (>= kMinDensityResolution) over `box`. `out[k]` (may be null: not written): the points'
-  /// number density of kind k (ParticleKind; flame and smoke are not gridded), grid.points() floats, x fastest. `threads`: host
+  /// number density of kind k (ParticleKind; flame and smoke are not gridded), grid.points()
+  /// floats, x fastest. `threads`: host
   /// threads (0: the OpenMP default). `sum` (may be null: one piece): the global element-wise
   /// sum over the pieces (ParticlePartition::sum); every piece then calls this together.
   void splat(const ParticleSystem &particles, const DensityBox &box, int resolution,

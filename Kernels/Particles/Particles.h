@@ -95,7 +95,7 @@
 // particles of all pieces, through the partition's `sum` (a global sum, the filter's MPI
 // AllReduce; the engine knows nothing of MPI): when the pieces' survivors of a kind plus its
 // new ones exceed its cap, the D oldest survivors of that kind in the union go, i.e. its D
-// smallest ParticleIds (dust first, then condensation),
+// smallest ParticleIds (dust first, then condensation, flame, smoke),
 // found by a k-ary search on the id with one `sum` of kSearchWays counts per round (the
 // particles are in id order on every piece). So the union of the pieces is, particle for
 // particle, the serial system. The sum is called only while the cap can bind (an upper bound
