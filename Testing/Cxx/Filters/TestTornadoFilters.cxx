@@ -487,3 +487,52 @@ TEST(TornadoFilters, KindsAndDensityPort) {
   density = vtkImageData::SafeDownCast(source->GetOutputDataObject(8));
   EXPECT_EQ(density->GetNumberOfPoints(), 0);
 }
+
+TEST(TornadoFilters, FireGivesTemperatureAndFlameArrays) {
+  // The default scene has no fire: no Temperature or Flame. With flame and smoke (theory.md
+  // §4.7): the arrays, Kind 2 and 3 by the id layout (4 dust, 6 condensation, 5 flame, 3 smoke
+  // a core step), Temperature in [T_a, T_a + ΔT] (T_a for dust and condensation), Flame in
+  // [0, 1] (0 but for flame).
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneInteger("time.frames", 4);
+  source->SetSceneInteger("particles.density_resolution", 0);
+  const double t = 3 * source->GetSceneNumber("time.frame_interval");
+  source->UpdateTimeStep(t);
+  vtkPolyData *particles = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  ASSERT_NE(particles, nullptr);
+  ASSERT_GT(particles->GetNumberOfPoints(), 0);
+  EXPECT_EQ(particles->GetPointData()->GetArray("Temperature"), nullptr);
+  EXPECT_EQ(particles->GetPointData()->GetArray("Flame"), nullptr);
+
+  source->SetSceneInteger("particles.flame_per_step", 5);
+  source->SetSceneInteger("particles.smoke_per_step", 3);
+  source->UpdateTimeStep(t);
+  particles = vtkPolyData::SafeDownCast(source->GetOutputDataObject(1));
+  vtkDataArray *temperature = particles->GetPointData()->GetArray("Temperature");
+  vtkDataArray *flame = particles->GetPointData()->GetArray("Flame");
+  vtkDataArray *kind = particles->GetPointData()->GetArray("Kind");
+  auto *ids = vtkIdTypeArray::SafeDownCast(particles->GetPointData()->GetArray("ParticleId"));
+  ASSERT_NE(temperature, nullptr);
+  ASSERT_NE(flame, nullptr);
+  const double ambient = source->GetSceneNumber("particles.ambient_temperature");
+  const double hottest = ambient + source->GetSceneNumber("particles.fire_temperature");
+  int count[4] = {0, 0, 0, 0};
+  for (vtkIdType i = 0; i < particles->GetNumberOfPoints(); ++i) {
+    const int r = int(ids->GetValue(i) % 18);
+    const int k = r < 4 ? 0 : r < 10 ? 1 : r < 15 ? 2 : 3;
+    ASSERT_EQ(int(kind->GetTuple1(i)), k) << "particle " << i;
+    ++count[k];
+    const double T = temperature->GetTuple1(i), F = flame->GetTuple1(i);
+    if (k < 2) {
+      EXPECT_EQ(T, ambient);
+      EXPECT_EQ(F, 0.0);
+    } else {
+      EXPECT_GE(T, ambient);
+      EXPECT_LE(T, hottest);
+      EXPECT_GE(F, 0.0);
+      EXPECT_LE(F, k == 2 ? 1.0 : 0.0);
+    }
+  }
+  for (int k = 0; k < 4; ++k)
+    EXPECT_GT(count[k], 0) << "kind " << k;
+}
