@@ -44,14 +44,16 @@ void checkParticleMemory(const Scene &scene) {
   if (need <= cap)
     return;
   const double perParticle =
-      need / (double(scene.particles.max) + double(scene.particles.condensationMax));
+      need / (double(scene.particles.max) + double(scene.particles.condensationMax) +
+              double(flameCap(scene.particles)) + double(smokeCap(scene.particles)));
   std::ostringstream msg;
   msg.precision(3);
   msg << "\"particles.max\" = " << scene.particles.max << " (with condensation_max = "
       << scene.particles.condensationMax << ") needs about " << need / 1073741824.0
       << " GiB, above half of this machine's memory (" << cap / 1073741824.0
       << " GiB): allowed range here [0, " << static_cast<long long>(cap / perParticle)
-      << "] for the two together";
+      << (fireEnabled(scene.particles) ? "] for the four kinds together"
+                                        : "] for the two together");
   throw Error(msg.str(), "particles.max", std::to_string(scene.particles.max));
 }
 

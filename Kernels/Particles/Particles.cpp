@@ -506,10 +506,8 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
       kernels_.advect(field.device(), dt, x_.data(), y_.data(), z_.data(), n, execution_);
   }
   device_.pull(0, n);
-  if (fire_) {
-    rise(dt, n, threads);
+  if (fire_ && rise(dt, n, threads))
     device_.push(0, n); // the host moved them: the device copy again
-  }
   if (terrain_)
     collideAndCompact(threads);
   double *age = age_.data();
@@ -675,9 +673,9 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     return p;
   };
   // Flame and smoke (theory.md §4.7): the burning disk of radius fire_radius around the core's
-  // ground point; the noise of the fire's scalars at the seed point and time t_s = n dt_core.
+  // ground point; the noise of the fire's scalars at the seed point and time t_s = m dt_core,
+  // m = ⌊id / P⌋ the core step of the particle's id.
   const ParticleSettings &st = settings_;
-  const double seedTime = double(step) * coreDt;
   auto inFire = [&](std::size_t i, std::uint32_t stream) {
     double u[2];
     counterUniform2(seed, key, std::uint32_t(i), stream, u);
@@ -686,7 +684,7 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     return g0 + (rho * std::cos(theta)) * g1 + (rho * std::sin(theta)) * g2;
   };
   // Smoke: of four candidates of the disk, the one where the flame noise is largest.
-  auto whereItBurns = [&](std::size_t i) {
+  auto whereItBurns = [&](std::size_t i, double seedTime) {
     Vec3 best = inFire(i, 0);
     double most = fireNoise(seed, kFireChannelFlame, best.x, best.y, best.z, seedTime,
                             st.fireNoiseScale, st.fireNoiseTime);
@@ -706,13 +704,14 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
     if (!all && !layout.seeds(i))
       continue;
     const ParticleKind kind = layout.kindOf(i);
+    const double seedTime = double(step + std::int64_t(i) / layout.all) * coreDt;
     Vec3 p;
     if (kind == ParticleKind::Condensation)
       p = inTube(i, 1.0); // the visible funnel: inside r < f(s) (theory.md §4.5)
     else if (kind == ParticleKind::Flame)
       p = inFire(i, 0);
     else if (kind == ParticleKind::Smoke)
-      p = whereItBurns(i);
+      p = whereItBurns(i, seedTime);
     else if (settings_.emit == EmitMode::Base)
       p = onGround(i);
     else
@@ -736,20 +735,21 @@ void ParticleSystem::seed(const FlowField &flow, std::int64_t step, const Ground
   }
 }
 
-void ParticleSystem::rise(double dt, std::size_t n, int threads) {
+bool ParticleSystem::rise(double dt, std::size_t n, int threads) {
   const double b = settings_.buoyancy, tau = settings_.coolingTime;
   const float *theta0 = theta0_.data();
   const double *age = age_.data();
   double *z = z_.data();
   const std::int64_t count = std::int64_t(n);
-  if (!(b > 0.0))
-    return;
+  if (!(b > 0.0) || count == 0)
+    return false;
   // Vertical (+z, against gravity): each particle's own exact integral (ParticleFire.h), so the
   // result is the same for any thread count.
 #pragma omp parallel for schedule(static) num_threads(threads) if (count > 4096)
   for (std::int64_t i = 0; i < count; ++i)
     if (theta0[i] > 0.0f)
       z[i] += fireBuoyantRise(double(theta0[i]), age[i], dt, b, tau);
+  return true;
 }
 
 void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) const {

@@ -68,7 +68,7 @@
 //     the core's ground point, in the ground plane (ρ = R √u₀, θ = 2π u₁, stream 0); a smoke
 //     particle at the one of four such candidates (streams 0..3) where the flame noise n_F is
 //     largest (where the fire burns hardest). Both get θ₀ and F₀ from the noise at the seed
-//     point and time t_s = n · dt_core (ParticleFire.h; F₀ = 0 for smoke).
+//     point and time t_s = ⌊id / P⌋ · dt_core (ParticleFire.h; F₀ = 0 for smoke).
 //     f is the snapshot's tabulated profile (FunnelFlow.h: profileAt), k is
 //     "emit_radius_factor". The disk basis is Duff et al.'s branch-free orthonormal basis.
 //  3. Advect every particle, the new ones included, by one RK2 midpoint step through the
@@ -312,8 +312,9 @@ private:
   void seed(const FlowField &flow, std::int64_t step, const GroundPlane &ground,
             std::size_t begin, int coreSteps, double coreDt,
             const std::size_t seeded[kParticleKinds]);
-  /// Rule 3's buoyancy: flame and smoke particles [0, n) rise over [age, age + dt].
-  void rise(double dt, std::size_t n, int threads);
+  /// Rule 3's buoyancy: flame and smoke particles [0, n) rise over [age, age + dt]; false
+  /// when nothing moved (no buoyancy, no particles).
+  bool rise(double dt, std::size_t n, int threads);
   /// Of `survivors` here, how many of the oldest go to make room for `m` new particles of
   /// the whole run (rule 1c, over all pieces); `keep(i)` says whether particle i survives.
   template <class Keep>

@@ -56,7 +56,9 @@ void validateScene(const Scene &scene);
 
 /// The memory the particles of a run may take once the cap is reached: particles.max × (48 bytes
 /// of simulation state + 128 bytes of output arrays); with a heightfield terrain the state is 64
-/// bytes (the persistent hints give way to the positions before the step, Particles.h).
+/// bytes (the persistent hints give way to the positions before the step, Particles.h). With a
+/// fire (theory.md §4.7) the flame and smoke caps count too, at 8 bytes more state and 16 more
+/// output (Temperature, Flame).
 /// validateScene() rejects more than kParticleMemoryCapBytes; TornadoSimulation also checks it
 /// against the physical memory.
 double particleMemoryBytes(const ParticleSettings &particles,
