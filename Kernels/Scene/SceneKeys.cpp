@@ -107,7 +107,7 @@ const std::vector<SceneKey> kKeys = {
    integers(0, 9007199254740992.0), {}, A::Always, true, TF_INTEGER(funnel.turbulenceSeed), {0, 1000}},
 
   {"particles.per_step", K::Integer, "ParticlesPerStep", "", "Dust particles seeded per core step, where particles.emit says (0: no dust).",
-   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.perStep), {0, 50}},
+   integers(0, 10000000), {}, A::Always, false, TF_INTEGER(particles.perStep), {0, 100}},
   {"particles.max", K::Integer, "ParticlesMax", "", "The dust particles' cap: when it is reached their oldest go first.",
    integers(0, 100000000), {}, A::Always, true, TF_INTEGER(particles.max), {0, 1000000}},
   {"particles.lifetime", K::Number, "ParticlesLifetime", "s", "A dust particle is removed when its age passes this.",

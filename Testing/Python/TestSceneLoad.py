@@ -6,7 +6,8 @@ What it checks, and why that is a fair check:
 1. For every Data/scenes/*.json (globbed when the test runs), from the scene's own keys alone
    (a key the file leaves out takes its default from the engine's key table,
    `twisterforge-keys json`: what the scene gets), never from a run: the particles seeded a
-   core step, per_step + condensation_per_step, are at least 10; and the count alive at the
+   core step, the rates of all kinds (per_step + condensation_per_step + flame_per_step +
+   smoke_per_step), are at least 10; and the count alive at the
    last frame, t = (frames - 1) frame_interval, i.e. N = t / dt core steps, is at least 1.5e5,
    where for each kind
 
@@ -67,7 +68,14 @@ def value(scene, path):
 
 KINDS = (("dust", "particles.per_step", "particles.max", "particles.lifetime"),
          ("condensation", "particles.condensation_per_step", "particles.condensation_max",
-          "particles.condensation_lifetime"))
+          "particles.condensation_lifetime"),
+         ("flame", "particles.flame_per_step", "particles.flame_max", "particles.flame_lifetime"),
+         ("smoke", "particles.smoke_per_step", "particles.smoke_max", "particles.smoke_lifetime"))
+# (their order is their Kind code: 0 dust, 1 condensation, 2 flame, 3 smoke)
+
+
+def seeded_per_step(scene):
+    return sum(value(scene, rate) for _, rate, _, _ in KINDS)
 
 
 def expected_alive(scene, frame):
@@ -85,7 +93,7 @@ for path in scenes:
     label = os.path.basename(path)
     scene = tftest.load_scene(path)
     last = int(value(scene, "time.frames")) - 1
-    per_step = value(scene, "particles.per_step") + value(scene, "particles.condensation_per_step")
+    per_step = seeded_per_step(scene)
     alive = expected_alive(scene, last)
     total = sum(alive.values())
     print("%-24s %3d a step, at frame %d (t = %.2f s): %s, %d in all (without domain losses)"
@@ -148,7 +156,7 @@ if args.all:
     print("|---|---:|---:|---:|---:|---:|---:|")
     for label, frame, time, counts, total, bound in rows:
         scene = tftest.load_scene(os.path.join(tftest.SOURCE_DIR, "Data", "scenes", label))
-        per_step = value(scene, "particles.per_step") + value(scene, "particles.condensation_per_step")
+        per_step = seeded_per_step(scene)
         print("| %s | %d | %d (%.2f s) | %d | %d | %d | %d |"
               % (label, per_step, frame, time, counts["dust"], counts["condensation"], total,
                  bound))

@@ -555,7 +555,7 @@ TEST(TornadoFilters, KindsAndDensityPort) {
 
 TEST(TornadoFilters, FireGivesTemperatureAndFlameArrays) {
   // The default scene has no fire: no Temperature or Flame. With flame and smoke (theory.md
-  // §4.7): the arrays, Kind 2 and 3 by the id layout (4 dust, 6 condensation, 5 flame, 3 smoke
+  // §4.7): the arrays, Kind 2 and 3 by the id layout (the default's dust and condensation, 5 flame, 3 smoke
   // a core step), Temperature in [T_a, T_a + ΔT] (T_a for dust and condensation), Flame in
   // [0, 1] (0 but for flame).
   vtkNew<vtkTornadoSource> source;
@@ -581,10 +581,14 @@ TEST(TornadoFilters, FireGivesTemperatureAndFlameArrays) {
   ASSERT_NE(flame, nullptr);
   const double ambient = source->GetSceneNumber("particles.ambient_temperature");
   const double hottest = ambient + source->GetSceneNumber("particles.fire_temperature");
+  // The id layout of a step: dust, condensation, flame, smoke (ParticleSettings.h).
+  const int dust = int(source->GetSceneInteger("particles.per_step"));
+  const int condensation = int(source->GetSceneInteger("particles.condensation_per_step"));
+  const int period = dust + condensation + 5 + 3;
   int count[4] = {0, 0, 0, 0};
   for (vtkIdType i = 0; i < particles->GetNumberOfPoints(); ++i) {
-    const int r = int(ids->GetValue(i) % 18);
-    const int k = r < 4 ? 0 : r < 10 ? 1 : r < 15 ? 2 : 3;
+    const int r = int(ids->GetValue(i) % period);
+    const int k = r < dust ? 0 : r < dust + condensation ? 1 : r < dust + condensation + 5 ? 2 : 3;
     ASSERT_EQ(int(kind->GetTuple1(i)), k) << "particle " << i;
     ++count[k];
     const double T = temperature->GetTuple1(i), F = flame->GetTuple1(i);
