@@ -50,6 +50,18 @@ list(APPEND _tf_ui_interfaces ${_tf_profile_interfaces})
 list(APPEND _tf_ui_sources ${_tf_profile_sources}
   Behaviors/pqTwisterForgeProfileWidget.cxx
   Behaviors/pqTwisterForgeProfileWidget.h)
+# The Core Points group's widget (panel_widget="TwisterForgeCoreSpline"): ParaView's spline
+# widget whose handles carry the engine's curve (tf::resampleCurve) instead of its own.
+paraview_plugin_add_property_widget(
+  KIND GROUP_WIDGET
+  TYPE "TwisterForgeCoreSpline"
+  CLASS_NAME pqTwisterForgeCoreSplineWidget
+  INTERFACES _tf_core_spline_interfaces
+  SOURCES _tf_core_spline_sources)
+list(APPEND _tf_ui_interfaces ${_tf_core_spline_interfaces})
+list(APPEND _tf_ui_sources ${_tf_core_spline_sources}
+  Behaviors/pqTwisterForgeCoreSplineWidget.cxx
+  Behaviors/pqTwisterForgeCoreSplineWidget.h)
 
 paraview_add_plugin(TwisterForge
   REQUIRED_ON_CLIENT
@@ -64,7 +76,9 @@ paraview_add_plugin(TwisterForge
   # loaded (the GUI's Python shell, pvpython, pvbatch).
   PYTHON_MODULES twisterforge/__init__.py twisterforge/look.py)
 # Apply Profile Preset computes the preset's rows with the engine's own function.
-target_link_libraries(TwisterForge PRIVATE ParaView::pqApplicationComponents TwisterForgeKernels)
+# The core's widget draws the engine's curve in the view's renderer.
+target_link_libraries(TwisterForge PRIVATE ParaView::pqApplicationComponents
+  ParaView::RemotingViews VTK::InteractionWidgets VTK::RenderingCore TwisterForgeKernels)
 target_include_directories(TwisterForge PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Behaviors")
 # Apply's look is twisterforge.look, run by ParaView's Python where ParaView has one.
 if(TARGET VTK::PythonInterpreter AND TARGET VTK::Python)

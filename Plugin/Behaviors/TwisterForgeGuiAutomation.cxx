@@ -31,7 +31,8 @@
 //     after the shortcut override Qt sends first: 2 when the widget took the key from the
 //     GUI's shortcuts, 1 when not;
 //   twisterforge_gui_set_value(name, value): a spin box's value, a combo box's index or a
-//     check box's state, set as typing or clicking does (its signals fire);
+//     check box's state, set as typing or clicking does (its signals fire); a property's
+//     widget of the panel: the first such box inside it;
 //   twisterforge_gui_show(name): scrolls the panel holding it so that it is seen;
 //   twisterforge_gui_resize_dock(name, width, height): a dock's size (the Properties panel;
 //     0 leaves that side);
@@ -46,9 +47,30 @@
 //     returns their count of values;
 //   twisterforge_gui_profile_message(buffer, size): its message line; _picked(): the picked
 //     keyframe. Each returns -1 (or 0) when there is no such widget.
+//
+// The Core Points group's widget (pqTwisterForgeCoreSplineWidget) and the render view:
+//   twisterforge_gui_core_curve(xyz, max): the engine's curve it drew, flattened (x, y, z),
+//     returns its count of points; _core_points(xyz, max): the control points it was made
+//     of; _core_shown(): 1 when the curve is in a render view and shown, else 0;
+//     _core_message(buffer, size): its line under the table (each -1 without the widget);
+//   twisterforge_gui_view_pixel(x, y, z, xy): the pixel of the world point (x, y, z) in the
+//     active render view: xy[0], xy[1] in its widget's coordinates, xy[2], xy[3] on the
+//     screen;
+//   twisterforge_gui_core_move_handle(index, x, y, z, phase): handle `index` of the widget
+//     moved in the view as a drag does (pqTwisterForgeCoreSplineWidget::moveHandle): phase 0
+//     the drag's start, 1 a step to (x, y, z), 2 its end; returns 1 when it did.
+#include "pqActiveObjects.h"
 #include "pqCoreUtilities.h"
 #include "pqProxyWidget.h"
+#include "pqRenderView.h"
+#include "pqTwisterForgeCoreSplineWidget.h"
 #include "pqTwisterForgeProfileWidget.h"
+
+#include "QVTKOpenGLNativeWidget.h"
+#include "QVTKOpenGLStereoWidget.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMRenderViewProxy.h"
 
 #include <QAbstractButton>
 #include <QAction>
@@ -74,8 +96,10 @@
 #include <QTimer>
 #include <QStringList>
 #include <QWidget>
+#include <QWindow>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace {
@@ -129,6 +153,46 @@ pqTwisterForgeProfileWidget *profileEditor() {
         found = editor;
     }
   return found;
+}
+
+pqTwisterForgeCoreSplineWidget *coreWidget() {
+  pqTwisterForgeCoreSplineWidget *found = nullptr;
+  for (QWidget *widget : QApplication::allWidgets())
+    if (auto *core = qobject_cast<pqTwisterForgeCoreSplineWidget *>(widget)) {
+      if (core->isVisible())
+        return core;
+      if (!found)
+        found = core;
+    }
+  return found;
+}
+
+int copyPoints(const std::vector<tf::Vec3> &points, double *xyz, int max) {
+  const int n = std::min(static_cast<int>(points.size()), max);
+  for (int i = 0; xyz && i < n; ++i) {
+    const tf::Vec3 &p = points[static_cast<std::size_t>(i)];
+    xyz[3 * i] = p.x;
+    xyz[3 * i + 1] = p.y;
+    xyz[3 * i + 2] = p.z;
+  }
+  return static_cast<int>(points.size());
+}
+
+/// The active render view, and the object showing its pixels: the VTK widget inside its
+/// pqQVTKWidget (QVTKOpenGLNativeWidget, or the OpenGL window of QVTKOpenGLStereoWidget in
+/// stereo mode).
+pqRenderView *activeRenderView(QObject **target = nullptr) {
+  auto *view = qobject_cast<pqRenderView *>(pqActiveObjects::instance().activeView());
+  if (!view || !view->widget())
+    return nullptr;
+  if (target) {
+    *target = nullptr;
+    if (auto *native = view->widget()->findChild<QVTKOpenGLNativeWidget *>())
+      *target = native;
+    else if (auto *stereo = view->widget()->findChild<QVTKOpenGLStereoWidget *>())
+      *target = stereo->embeddedOpenGLWindow();
+  }
+  return view;
 }
 
 int copyOut(const QString &text, char *buffer, int size) {
@@ -282,6 +346,15 @@ Q_DECL_EXPORT int twisterforge_gui_key(const char *name, int key) {
 
 Q_DECL_EXPORT int twisterforge_gui_set_value(const char *name, double value) {
   QWidget *widget = findWidget(QString::fromUtf8(name));
+  // A property's widget in the panel (CoreInterpolation): the one box or combo inside it.
+  if (widget && !qobject_cast<QAbstractSpinBox *>(widget) && !qobject_cast<QComboBox *>(widget) &&
+      !qobject_cast<QCheckBox *>(widget))
+    for (QWidget *inner : widget->findChildren<QWidget *>())
+      if (qobject_cast<QAbstractSpinBox *>(inner) || qobject_cast<QComboBox *>(inner) ||
+          qobject_cast<QCheckBox *>(inner)) {
+        widget = inner;
+        break;
+      }
   if (auto *spin = qobject_cast<QDoubleSpinBox *>(widget))
     spin->setValue(value);
   else if (auto *ispin = qobject_cast<QSpinBox *>(widget))
@@ -403,5 +476,61 @@ Q_DECL_EXPORT int twisterforge_gui_profile_rows(double *rows, int max) {
   for (int i = 0; rows && i < std::min(max, static_cast<int>(values.size())); ++i)
     rows[i] = values[i].toDouble();
   return static_cast<int>(values.size());
+}
+
+Q_DECL_EXPORT int twisterforge_gui_core_curve(double *xyz, int max) {
+  pqTwisterForgeCoreSplineWidget *core = coreWidget();
+  return core ? copyPoints(core->drawnCurve(), xyz, max) : -1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_core_points(double *xyz, int max) {
+  pqTwisterForgeCoreSplineWidget *core = coreWidget();
+  return core ? copyPoints(core->controlPoints(), xyz, max) : -1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_core_shown() {
+  pqTwisterForgeCoreSplineWidget *core = coreWidget();
+  return core ? (core->curveShown() ? 1 : 0) : -1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_core_message(char *buffer, int size) {
+  pqTwisterForgeCoreSplineWidget *core = coreWidget();
+  return core ? copyOut(core->message(), buffer, size) : -1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_view_pixel(double x, double y, double z, double *xy) {
+  QObject *target = nullptr;
+  pqRenderView *view = activeRenderView(&target);
+  vtkRenderer *renderer = view ? view->getRenderViewProxy()->GetRenderer() : nullptr;
+  if (!renderer || !renderer->GetRenderWindow() || !xy)
+    return 0;
+  renderer->SetWorldPoint(x, y, z, 1.0);
+  renderer->WorldToDisplay();
+  const double *d = renderer->GetDisplayPoint();
+  // VTK's display y runs up from the bottom row; Qt's down from the top, in device-independent
+  // pixels.
+  const int height = renderer->GetRenderWindow()->GetSize()[1];
+  double ratio = 1.0;
+  if (auto *window = qobject_cast<QWindow *>(target))
+    ratio = window->devicePixelRatio();
+  else if (auto *widget = qobject_cast<QWidget *>(target))
+    ratio = widget->devicePixelRatioF();
+  xy[0] = d[0] / ratio;
+  xy[1] = (height - 1 - d[1]) / ratio;
+  // The same pixel on the screen (a picture of the screen).
+  QPoint screen(static_cast<int>(std::lround(xy[0])), static_cast<int>(std::lround(xy[1])));
+  if (auto *window = qobject_cast<QWindow *>(target))
+    screen = window->mapToGlobal(screen);
+  else if (auto *widget = qobject_cast<QWidget *>(target))
+    screen = widget->mapToGlobal(screen);
+  xy[2] = screen.x();
+  xy[3] = screen.y();
+  return 1;
+}
+
+Q_DECL_EXPORT int twisterforge_gui_core_move_handle(int index, double x, double y, double z,
+                                                    int phase) {
+  pqTwisterForgeCoreSplineWidget *core = coreWidget();
+  return core && core->moveHandle(index, x, y, z, phase) ? 1 : 0;
 }
 }

@@ -44,3 +44,7 @@ set_tests_properties(GUI.ResponsiveEditing PROPERTIES TIMEOUT 700)
 # preset with synthesized mouse events, checking the Keyframes property and the saved scene
 # after each; its drawn curves against the natural spline and the Catmull-Rom blend.
 twisterforge_gui_test(ProfileEditor "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiProfileEditor.py")
+# The Core Points widget draws the engine's curve with its handles: the drawn curve against the
+# simulated core at t = 0 s and the polyline's closed form, before Apply while a handle is
+# dragged in the render view (synthesized mouse events) and after; its picture shows the curve.
+twisterforge_gui_test(CoreSpline "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiCoreSpline.py")

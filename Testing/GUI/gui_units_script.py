@@ -36,7 +36,7 @@ try:
     tornado = [s for s in simple.GetSources().values() if s not in before][0]
     note("the panel's rows:\n" + panel_rows())
     for name, label in (("CoreCirculation", "Core Circulation (m²/s)"),
-                        ("InteractiveSpline", "Core Points (m)"),
+                        ("TwisterForgeCoreSpline", "Core Points (m)"),
                         ("ParticlesPerStep", "Particles Per Step"),
                         ("TimeFrames", "Time Frames"),
                         ("TimeStep", "Time Step (s)"),
