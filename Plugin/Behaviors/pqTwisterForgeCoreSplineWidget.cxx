@@ -103,12 +103,13 @@ pqTwisterForgeCoreSplineWidget::pqTwisterForgeCoreSplineWidget(vtkSMProxy *proxy
 }
 
 pqTwisterForgeCoreSplineWidget::~pqTwisterForgeCoreSplineWidget() {
+  // The base classes' destructors change the view (viewChanged): not this one's slots then.
+  QObject::disconnect(this, nullptr, this, nullptr);
   this->Observer->Disconnect();
   this->Observer->Delete();
-  if (this->Renderer) {
+  if (this->Renderer)
     this->Renderer->RemoveActor(this->Actor);
-    this->Renderer->UnRegister(nullptr);
-  }
+  this->Renderer = nullptr;
   this->Actor->Delete();
   this->PolyData->Delete();
 }
@@ -208,11 +209,9 @@ void pqTwisterForgeCoreSplineWidget::updateCurve() {
 }
 
 void pqTwisterForgeCoreSplineWidget::onViewChanged(pqView *view) {
-  if (this->Renderer) {
+  if (this->Renderer)
     this->Renderer->RemoveActor(this->Actor);
-    this->Renderer->UnRegister(nullptr);
-    this->Renderer = nullptr;
-  }
+  this->Renderer = nullptr;
   auto *renderView = qobject_cast<pqRenderView *>(view);
   auto *pvView = renderView ? vtkPVRenderView::SafeDownCast(
                                   renderView->getRenderViewProxy()->GetClientSideObject())
@@ -220,8 +219,7 @@ void pqTwisterForgeCoreSplineWidget::onViewChanged(pqView *view) {
   // The renderer the widgets (the handles) are drawn in, above the data.
   if (vtkRenderer *renderer = pvView ? pvView->GetNonCompositedRenderer() : nullptr) {
     this->Renderer = renderer;
-    this->Renderer->Register(nullptr);
-    this->Renderer->AddActor(this->Actor);
+    renderer->AddActor(this->Actor);
   }
   this->fadeOwnLine();
 }

@@ -20,6 +20,9 @@
 
 #include "Vec.h"
 
+#include "vtkRenderer.h"
+#include "vtkWeakPointer.h"
+
 #include <QPointer>
 
 #include <vector>
@@ -29,7 +32,6 @@ class pqView;
 class vtkActor;
 class vtkEventQtSlotConnect;
 class vtkPolyData;
-class vtkRenderer;
 
 class pqTwisterForgeCoreSplineWidget : public pqSplinePropertyWidget {
   Q_OBJECT
@@ -50,7 +52,7 @@ public:
   /// The line under the table.
   QString message() const;
   /// The view's renderer the curve and the handles are drawn in (nullptr: none).
-  vtkRenderer *renderer() const { return this->Renderer; }
+  vtkRenderer *renderer() const { return this->Renderer.GetPointer(); }
   /// Moves handle `index` as a drag of it does, for the GUI tests: phase 0 the drag's start,
   /// 1 a step (the handle's representation moved to (x, y, z), then the widget's interaction
   /// event, which ParaView turns into the property's unchecked value), 2 its end. Only the
@@ -70,7 +72,7 @@ private:
   vtkEventQtSlotConnect *Observer = nullptr;
   vtkPolyData *PolyData = nullptr;
   vtkActor *Actor = nullptr;
-  vtkRenderer *Renderer = nullptr; ///< where Actor is (a reference held)
+  vtkWeakPointer<vtkRenderer> Renderer; ///< where Actor is (the view owns it)
   QPointer<QLabel> Message;
   std::vector<tf::Vec3> Points;
   std::vector<tf::Vec3> Curve;
