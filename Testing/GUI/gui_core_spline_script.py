@@ -18,7 +18,8 @@ simulates:
 4. two coincident points typed into the table's property: no curve, the engine's message
    under the table; the points back, the curve back; Show Spline unticked hides the curve.
 Writes the pixels of the drawn curve in the picture to the log (for RunGuiCoreSpline.py).
-Quits with os._exit (0 when all held).
+When all held it quits by File > Exit (the GUI's own shutdown, the widget's destruction in
+it); otherwise with os._exit(1).
 """
 import math
 import os
@@ -193,4 +194,10 @@ try:
         note("FAILED: %d checks" % len(failures))
 except Exception:
     note("FAILED:\n" + traceback.format_exc())
-os._exit(status)
+if status == 0:
+    # File > Exit, as a user quits: the widget's destruction with the GUI's (a crash there
+    # makes the exit status nonzero or the GUI hang until the test's timeout).
+    activate("actionFileExit")
+    note("quitting")
+else:
+    os._exit(status)
