@@ -12,6 +12,8 @@
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkObjectFactory.h>
+#include <vtkCellArray.h>
+#include <vtkIdList.h>
 #include <vtkPolyData.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkStringArray.h>
@@ -91,12 +93,35 @@ int vtkTornadoVelocity::RequestData(vtkInformation *, vtkInformationVector **inp
             core.emplace_back();
             cp->GetTuple(i, &core.back().x);
           }
+      } else if (tornado->GetNumberOfLines() > 0) {
+        // The first polyline (VortexId 0): the core, without the suction vortices' lines.
+        vtkNew<vtkIdList> ids;
+        tornado->GetLines()->GetCellAtId(0, ids);
+        for (vtkIdType i = 0; i < ids->GetNumberOfIds(); ++i) {
+          core.emplace_back();
+          tornado->GetPoint(ids->GetId(i), &core.back().x);
+        }
       } else {
         core.resize(std::size_t(tornado->GetNumberOfPoints()));
         for (vtkIdType i = 0; i < tornado->GetNumberOfPoints(); ++i)
           tornado->GetPoint(i, &core[std::size_t(i)].x);
       }
-      const tf::CoreFlowSnapshot snapshot(scene, core, radius->GetTuple1(0), time->GetTuple1(0));
+      // The suction vortices (theory.md §2.8): field data SuctionVortexPoints, split at
+      // SuctionVortexStart.
+      std::vector<std::vector<tf::Vec3>> suction;
+      vtkDataArray *sp = fd->GetArray("SuctionVortexPoints");
+      vtkDataArray *ss = fd->GetArray("SuctionVortexStart");
+      if (sp && ss && sp->GetNumberOfComponents() == 3)
+        for (vtkIdType k = 0; k + 1 < ss->GetNumberOfTuples(); ++k) {
+          suction.emplace_back();
+          const vtkIdType begin = vtkIdType(ss->GetTuple1(k)), end = vtkIdType(ss->GetTuple1(k + 1));
+          for (vtkIdType i = begin; i < end && i < sp->GetNumberOfTuples(); ++i) {
+            suction.back().emplace_back();
+            sp->GetTuple(i, &suction.back().back().x);
+          }
+        }
+      const tf::CoreFlowSnapshot snapshot(scene, core, radius->GetTuple1(0), time->GetTuple1(0),
+                                          suction);
       output->ShallowCopy(input);
       this->WarnNonFinitePoints(tfvtk::AddFlowArrays(snapshot.flow(), output),
                                 output->GetNumberOfPoints());

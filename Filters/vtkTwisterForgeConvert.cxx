@@ -26,6 +26,7 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
 #include <vtkTable.h>
@@ -173,22 +174,53 @@ void SetSceneField(vtkDataObject *output, const tf::Scene &scene) {
 void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   output->Initialize();
   const tf::Filament &core = simulation.core();
-  const std::vector<tf::Vec3> &q = core.points;
-  const vtkIdType n = vtkIdType(q.size());
+  const std::vector<tf::Filament> &suction = simulation.suctionVortices();
+  // The core, then the suction vortices (theory.md §2.8), one polyline each: the points and
+  // the point arrays in that order, the cell array VortexId (0 the core, k the k-th suction
+  // vortex).
+  std::vector<tf::Vec3> q = core.points;
+  std::vector<tf::Vec3> velocity = simulation.coreVelocity();
+  tf::FilamentGeometry g = simulation.coreGeometry();
+  for (std::size_t k = 0; k < suction.size(); ++k) {
+    const std::vector<tf::Vec3> &p = suction[k].points;
+    q.insert(q.end(), p.begin(), p.end());
+    const std::vector<tf::Vec3> v = simulation.suctionVelocity(k);
+    velocity.insert(velocity.end(), v.begin(), v.end());
+    const tf::FilamentGeometry gk = simulation.suctionGeometry(k);
+    g.curvature.insert(g.curvature.end(), gk.curvature.begin(), gk.curvature.end());
+    g.tangent.insert(g.tangent.end(), gk.tangent.begin(), gk.tangent.end());
+    g.normal.insert(g.normal.end(), gk.normal.begin(), gk.normal.end());
+    g.binormal.insert(g.binormal.end(), gk.binormal.begin(), gk.binormal.end());
+    g.arcLength.insert(g.arcLength.end(), gk.arcLength.begin(), gk.arcLength.end());
+  }
 
   output->SetPoints(pointsFrom(q));
 
   vtkNew<vtkCellArray> lines;
+  const vtkIdType n = vtkIdType(core.points.size());
   lines->InsertNextCell(core.closed ? n + 1 : n);
   for (vtkIdType i = 0; i < n; ++i)
     lines->InsertCellPoint(i);
   if (core.closed)
     lines->InsertCellPoint(0);
+  vtkIdType first = n;
+  for (const tf::Filament &f : suction) {
+    const vtkIdType m = vtkIdType(f.points.size());
+    lines->InsertNextCell(m);
+    for (vtkIdType i = 0; i < m; ++i)
+      lines->InsertCellPoint(first + i);
+    first += m;
+  }
   output->SetLines(lines);
+  vtkNew<vtkIntArray> vortexId;
+  vortexId->SetName("VortexId");
+  vortexId->SetNumberOfTuples(vtkIdType(suction.size()) + 1);
+  for (vtkIdType c = 0; c <= vtkIdType(suction.size()); ++c)
+    vortexId->SetValue(c, int(c));
+  output->GetCellData()->AddArray(vortexId);
 
-  const tf::FilamentGeometry g = simulation.coreGeometry();
   vtkPointData *pd = output->GetPointData();
-  pd->AddArray(vectorArray("Velocity", simulation.coreVelocity()));
+  pd->AddArray(vectorArray("Velocity", velocity));
   pd->SetActiveVectors("Velocity");
   pd->AddArray(scalarArray("Curvature", g.curvature));
   pd->AddArray(vectorArray("Tangent", g.tangent));
@@ -204,7 +236,20 @@ void CoreToPolyData(tf::TornadoSimulation &simulation, vtkPolyData *output) {
   SetSceneField(output, simulation.scene());
   // The core's points again, as field data: what a piece other than the first keeps of the
   // Core (Documentation/parallel.md), so that TornadoVelocity works on every piece.
-  fd->AddArray(vectorArray("CorePoints", q));
+  fd->AddArray(vectorArray("CorePoints", core.points));
+  if (!suction.empty()) {
+    // The same for the suction vortices: their points one after the other, and where each
+    // starts (suction.size() + 1 offsets).
+    fd->AddArray(vectorArray("SuctionVortexPoints",
+                             std::vector<tf::Vec3>(q.begin() + n, q.end())));
+    vtkNew<vtkIntArray> start;
+    start->SetName("SuctionVortexStart");
+    int offset = 0;
+    start->InsertNextValue(offset);
+    for (const tf::Filament &f : suction)
+      start->InsertNextValue(offset += int(f.points.size()));
+    fd->AddArray(start);
+  }
 }
 
 void KeepParticlesOfPiece(vtkPolyData *particles, int piece, int pieces) {

@@ -123,8 +123,49 @@ FilamentParams TornadoSimulation::filamentParams(const Scene &scene, double core
   return p;
 }
 
+FilamentParams TornadoSimulation::suctionParams(const Scene &scene, const FilamentParams &core) {
+  FilamentParams p = core;
+  p.circulation = scene.core.suctionCirculationFraction * scene.core.circulation;
+  // Their tops are not held by the parent storm: they orbit with the rest of the filament.
+  p.top = TopMode::Free;
+  return p;
+}
+
+std::vector<Filament> TornadoSimulation::initialSuctionVortices(const Scene &scene,
+                                                                const Filament &core,
+                                                                const FilamentDynamics &dynamics,
+                                                                const CoreFrameReference &frame,
+                                                                const ProfileKeyframes &profile) {
+  std::vector<Filament> out;
+  const int count = scene.core.suctionVortices;
+  if (count <= 0 || core.closed || core.points.size() < 2)
+    return out;
+  const FilamentGeometry g = filamentGeometry(core, dynamics, &frame);
+  const GroundPlane &ground = dynamics.params().ground;
+  const double fraction = scene.core.suctionRadius * scene.funnel.maxWindRadius;
+  for (int k = 0; k < count; ++k) {
+    // Equal angles about the core, in its (rotation-minimizing) vertex frames.
+    const double phi = 2.0 * kPi * double(k) / double(count);
+    const double c = std::cos(phi), s = std::sin(phi);
+    Filament f;
+    f.closed = false;
+    f.baseAnchored = core.baseAnchored;
+    f.topAnchored = false;
+    f.points.reserve(core.points.size());
+    for (std::size_t i = 0; i < core.points.size(); ++i) {
+      const double radius = fraction * profile.radius(0.0, g.arcLength[i]); // R(z) = s κ f_0(z)
+      f.points.push_back(core.points[i] + radius * (c * g.normal[i] + s * g.binormal[i]));
+    }
+    if (f.baseAnchored)
+      f.points.front() = ground.project(f.points.front());
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
 CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &corePoints,
-                                   double coreRadius, double time)
+                                   double coreRadius, double time,
+                                   const std::vector<std::vector<Vec3>> &suctionPoints)
     : profile_((validateScene(scene), profileKeyframes(scene.funnel))) {
   if (scene.core.closed)
     throw Error("funnel: a closed core (core.closed = true) has no funnel", "core.closed", "true");
@@ -139,6 +180,16 @@ CoreFlowSnapshot::CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &
   if (scene.terrain.type == TerrainType::Heightfield)
     params.ground.point = corePoints.front(); // the level of the given core's base
   flow_ = makeFlowField(storage_, core, params, scene.funnel, profile_, time);
+  std::vector<Filament> suction;
+  for (const std::vector<Vec3> &points : suctionPoints) {
+    checkCorePoints(points);
+    Filament f;
+    f.points = points;
+    suction.push_back(std::move(f));
+  }
+  attachSuctionVortices(flow_, storage_, suction,
+                        scene.core.suctionCirculationFraction * scene.core.circulation,
+                        scene.core.suctionCoreRadius * scene.core.suctionCoreRadius);
 }
 
 std::shared_ptr<const TerrainSurface> TornadoSimulation::loadTerrain(const Scene &scene) {
@@ -235,6 +286,14 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
   followTerrain();
   initialPoints_ = core_.points;
   frame_ = CoreFrameReference::initial(core_);
+  if (scene_.core.suctionVortices > 0 && !core_.closed) {
+    // The suction vortices (theory.md §2.8), from the core at t = 0.
+    suctionDynamics_.assign(std::size_t(scene_.core.suctionVortices),
+                            FilamentDynamics(suctionParams(scene_, dynamics_.params())));
+    suction_ = initialSuctionVortices(scene_, core_, dynamics_, frame_, profile_);
+    followTerrain(); // their image plane, and their bases onto a terrain
+    initialSuction_ = suction_;
+  }
   resetBodies();
 }
 
@@ -312,6 +371,15 @@ void TornadoSimulation::followTerrain() {
   tangent.point = Vec3(b.x, b.y, z);
   tangent.normal = n;
   dynamics_.setGround(tangent);
+  // The suction vortices: the same image plane, their anchored bases onto the surface.
+  for (std::size_t k = 0; k < suction_.size(); ++k) {
+    suctionDynamics_[k].setGround(tangent);
+    Vec3 &sb = suction_[k].points.front();
+    double zs = 0.0;
+    Vec3 ns;
+    if (suction_[k].baseAnchored && terrain_->heightAt(sb.x, sb.y, zs, ns))
+      sb.z = zs;
+  }
   if (core_.topAnchored) { // a foot of a half ring: back onto the surface too
     Vec3 &t = core_.points.back();
     double zt = 0.0;
@@ -336,6 +404,7 @@ void TornadoSimulation::reset() {
   core_.closed = scene_.core.closed;
   core_.baseAnchored = base;
   core_.topAnchored = top;
+  suction_ = initialSuction_;
   step_ = 0;
   flowStep_ = -1;
   if (particles_)
@@ -379,6 +448,10 @@ const FlowField &TornadoSimulation::flow() {
     // The particles' "biot_savart" swirl by the segment tree (theory.md §8.2; error bound and its
     // test: FunnelFlow.h, TestAcceleration).
     flow_.swirlTolerance = kSimulationSwirlTolerance;
+    attachSuctionVortices(flow_, flowStorage_, suction_,
+                          suctionDynamics_.empty() ? 0.0
+                                                   : suctionDynamics_[0].params().circulation,
+                          scene_.core.suctionCoreRadius * scene_.core.suctionCoreRadius);
     flowStep_ = step_;
   }
   return flow_;
@@ -399,6 +472,7 @@ void TornadoSimulation::saveCheckpoint() {
   c.step = step_;
   c.core = core_;
   c.frame = frame_;
+  c.suction = suction_;
   if (particles_)
     c.particles = particles_->saveState();
   if (debris_)
@@ -434,6 +508,7 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
   }
   core_ = best->core;
   frame_ = best->frame;
+  suction_ = best->suction;
   step_ = best->step;
   flowStep_ = -1;
   if (particles_)
@@ -478,7 +553,7 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
       // (theory.md §4); one core step: with the wind (the old stepping, bit for bit).
       const double *carry = nullptr;
       if (spans > 1 && f.nVertices == int(core_.points.size())) {
-        dynamics_.velocity(core_, core_.points, coreVelocity_, time());
+        coupledVelocity(0, coreVelocity_);
         carry = &coreVelocity_[0].x;
       }
       particles_->stepSubstepped(f, step_, dt_ * double(spans), spans,
@@ -491,11 +566,13 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
       if (solids_)
         solids_->step(wind);
     }
-    dynamics_.step(core_, dt_, time());
+    stepCores();
     ++step_;
     followTerrain();
     frame_.carry(core_);
     checkGrowth(core_, initialPoints_.size(), time());
+    for (std::size_t k = 0; k < suction_.size(); ++k)
+      checkGrowth(suction_[k], initialSuction_[k].points.size(), time());
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
       saveCheckpoint();
     if (frameDone && step_ < target && step_ % substeps_ == 0 && !frameDone(currentFrame()))
@@ -508,8 +585,49 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
 
 std::vector<Vec3> TornadoSimulation::coreVelocity() {
   std::vector<Vec3> v;
-  dynamics_.velocity(core_, core_.points, v, time());
+  coupledVelocity(0, v);
   return v;
+}
+
+std::vector<Vec3> TornadoSimulation::suctionVelocity(std::size_t k) {
+  std::vector<Vec3> v;
+  if (k < suction_.size())
+    coupledVelocity(k + 1, v);
+  return v;
+}
+
+FilamentGeometry TornadoSimulation::suctionGeometry(std::size_t k) const {
+  if (k >= suction_.size())
+    return {};
+  return filamentGeometry(suction_[k], suctionDynamics_[k]);
+}
+
+void TornadoSimulation::coupledVelocity(std::size_t k, std::vector<Vec3> &out) {
+  FilamentDynamics &d = k == 0 ? dynamics_ : suctionDynamics_[k - 1];
+  const Filament &f = k == 0 ? core_ : suction_[k - 1];
+  d.velocity(f, f.points, out, time());
+  for (std::size_t j = 0; j <= suction_.size(); ++j) {
+    if (j == k)
+      continue;
+    const Filament &source = j == 0 ? core_ : suction_[j - 1];
+    const FilamentParams &sp = j == 0 ? dynamics_.params() : suctionDynamics_[j - 1].params();
+    d.addInducedVelocity(f, f.points, source.points, source.closed, sp.circulation, sp.delta2(),
+                         out);
+  }
+}
+
+void TornadoSimulation::stepCores() {
+  if (suction_.empty()) {
+    dynamics_.step(core_, dt_, time());
+    return;
+  }
+  std::vector<FilamentDynamics *> dynamics{&dynamics_};
+  std::vector<Filament *> filaments{&core_};
+  for (std::size_t k = 0; k < suction_.size(); ++k) {
+    dynamics.push_back(&suctionDynamics_[k]);
+    filaments.push_back(&suction_[k]);
+  }
+  FilamentDynamics::stepCoupled(dynamics.data(), filaments.data(), dynamics.size(), dt_, time());
 }
 
 } // namespace tf

@@ -63,8 +63,10 @@ namespace tf {
 class CoreFlowSnapshot {
 public:
   /// Validates the scene; throws tf::Error for a closed core or bad input.
+  /// `suctionPoints`: the suction vortices' points (theory.md §2.8; the Core output's
+  /// VortexId 1.. lines), each of >= 2 points; empty: none.
   CoreFlowSnapshot(const Scene &scene, const std::vector<Vec3> &corePoints, double coreRadius,
-                   double time);
+                   double time, const std::vector<std::vector<Vec3>> &suctionPoints = {});
   const FlowField &flow() const { return flow_; }
 
 private:
@@ -139,8 +141,26 @@ public:
   double coreRadius() const { return dynamics_.params().coreRadius; }
   double initialLength() const { return initialLength_; }
 
-  /// Velocity of every core vertex at the current time.
+  /// Velocity of every core vertex at the current time (with the suction vortices' induction).
   std::vector<Vec3> coreVelocity();
+
+  /// The suction vortices (theory.md §2.8): secondary filaments orbiting inside the core of
+  /// maximum wind, advected together with the core (none without core.suction_vortices).
+  const std::vector<Filament> &suctionVortices() const { return suction_; }
+  /// The velocity of every vertex of suction vortex k (the core's and the others' induction
+  /// included), and its frames, curvature and arc length.
+  std::vector<Vec3> suctionVelocity(std::size_t k);
+  FilamentGeometry suctionGeometry(std::size_t k) const;
+  /// The motion parameters of the suction vortices: the core's, with Γ_s = fraction × Γ and a
+  /// free top (theory.md §2.8).
+  static FilamentParams suctionParams(const Scene &scene, const FilamentParams &core);
+  /// The suction vortices of `core` at the start (theory.md §2.8): copies of it offset by
+  /// R(z) = suction_radius · κ f_0(z) along directions at equal angles in its frames, the base
+  /// on the ground when the core's is.
+  static std::vector<Filament> initialSuctionVortices(const Scene &scene, const Filament &core,
+                                                      const FilamentDynamics &dynamics,
+                                                      const CoreFrameReference &frame,
+                                                      const ProfileKeyframes &profile);
   /// Frames, curvature and arc length of the current core; the first normal is the one carried
   /// in time with the core (FilamentFrames.h), so the frames never jump from frame to frame.
   FilamentGeometry coreGeometry() const { return filamentGeometry(core_, dynamics_, &frame_); }
@@ -188,8 +208,13 @@ private:
     CoreFrameReference frame;
     ParticleState particles;
     DebrisState debris;
+    std::vector<Filament> suction;
     std::size_t bytes() const {
+      std::size_t suctionBytes = 0;
+      for (const Filament &f : suction)
+        suctionBytes += f.points.size() * sizeof(Vec3) + sizeof(Filament);
       return core.points.size() * sizeof(Vec3) + particles.bytes() + sizeof(Checkpoint) +
+             suctionBytes +
              debris.position.size() * (2 * sizeof(Vec3) + 3 * sizeof(double) + 9);
     }
   };
@@ -199,6 +224,10 @@ private:
   void restoreLatestCheckpoint(long beforeOrAt);
   /// On a heightfield: the base back on the surface, and the image plane to its tangent plane.
   void followTerrain();
+  /// The velocity of filament k of the coupled set (0 the core, k >= 1 suction vortex k − 1).
+  void coupledVelocity(std::size_t k, std::vector<Vec3> &out);
+  /// One core step: the core alone, or with the suction vortices (FilamentDynamics::stepCoupled).
+  void stepCores();
 
   Scene scene_;
   double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
@@ -212,6 +241,8 @@ private:
   FilamentDynamics dynamics_;
   Filament core_;
   CoreFrameReference frame_; // the frames' first normal, carried with the core
+  std::vector<Filament> suction_, initialSuction_; // the suction vortices (theory.md §2.8)
+  std::vector<FilamentDynamics> suctionDynamics_;
   ProfileKeyframes profile_;
   std::unique_ptr<ParticleSystem> particles_;
   std::unique_ptr<DebrisSystem> debris_;

@@ -36,5 +36,11 @@ struct CoreSettings {
   CoreBase base = CoreBase::Ground;      ///< "base": "ground" | "aloft"
   TopMode top = TopMode::Tethered;       ///< "top": "tethered" | "free"
   double smoothing = 4.0;                ///< "smoothing": σ (1/s), the zig-zag's damping rate (theory.md §2.6); 0 = off
+  // The suction vortices (theory.md §2.8): secondary filaments orbiting inside the core of
+  // maximum wind.
+  int suctionVortices = 0;               ///< "suction_vortices": how many, 0..6 (0: none)
+  double suctionCirculationFraction = 0.15; ///< "suction_circulation_fraction": Γ_s / Γ, (0, 1]
+  double suctionRadius = 0.6;            ///< "suction_radius": their orbit radius R as a fraction of r_c(z) = κ f(z), (0, 1]
+  double suctionCoreRadius = 5.0;        ///< "suction_core_radius": r_s (m), where a suction vortex's own wind peaks
 };
 } // namespace tf

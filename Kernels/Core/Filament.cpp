@@ -283,7 +283,12 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
   addSmoothing(f, stage_, k4_);
   for (std::size_t i = 0; i < n; ++i)
     q[i] += (dt / 6.0) * (k1_[i] + 2.0 * k2_[i] + 2.0 * k3_[i] + k4_[i]);
+  finishStep(f, dt, t);
+}
 
+void FilamentDynamics::finishStep(Filament &f, double dt, double t) {
+  std::vector<Vec3> &q = f.points;
+  const std::size_t n = q.size();
   if (!f.closed && params_.hasGround) {
     if (f.baseAnchored)
       q.front() = params_.ground.project(q.front());
@@ -300,6 +305,87 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
     }
   }
   remesh(f);
+}
+
+void FilamentDynamics::addInducedVelocity(const Filament &f, const std::vector<Vec3> &pts,
+                                          const std::vector<Vec3> &source, bool sourceClosed,
+                                          double gamma, double delta2, std::vector<Vec3> &out) {
+  const FilamentParams &p = params_;
+  const std::size_t n = pts.size(), m = source.size();
+  if (!p.selfAdvection || n == 0 || m < 2)
+    return;
+  // The image of the source: mirrored vertices, reversed segments with Γ, i.e. the mirrored
+  // polyline in its own order with −Γ (GroundPlane.h).
+  if (p.hasGround) {
+    sourceImage_.resize(m);
+    for (std::size_t j = 0; j < m; ++j)
+      sourceImage_[j] = p.ground.reflect(source[j]);
+  }
+  const std::size_t top = n - 1;
+  const bool tetheredTop = !f.closed && !f.topAnchored && p.top == TopMode::Tethered;
+  const Vec3 *src = source.data(), *img = sourceImage_.data();
+  const bool ground = p.hasGround;
+  // Each vertex's sum by one thread in a fixed order: the same result for any schedule.
+#pragma omp parallel for schedule(static) if (long(n) * long(m) >= 32768)
+  for (long li = 0; li < long(n); ++li) {
+    const std::size_t i = std::size_t(li);
+    if (tetheredTop && i == top)
+      continue;
+    Vec3 v = polylineVelocity(pts[i], src, m, sourceClosed, gamma, delta2, m);
+    if (ground)
+      v += polylineVelocity(pts[i], img, m, sourceClosed, -gamma, delta2, m);
+    const bool onGround = !f.closed && ((i == 0 && f.baseAnchored) || (i == top && f.topAnchored));
+    out[i] += onGround ? p.ground.tangential(v) : v;
+  }
+}
+
+void FilamentDynamics::stepCoupled(FilamentDynamics *const *dynamics, Filament *const *filaments,
+                                   std::size_t count, double dt, double t) {
+  // The stage points of filament k: its points at the first stage, then its stage_.
+  auto stagePoints = [&](std::size_t k, int stage) -> const std::vector<Vec3> & {
+    return stage == 0 ? filaments[k]->points : dynamics[k]->stage_;
+  };
+  auto rates = [&](std::size_t k, int stage) -> std::vector<Vec3> & {
+    FilamentDynamics &d = *dynamics[k];
+    return stage == 0 ? d.k1_ : stage == 1 ? d.k2_ : stage == 2 ? d.k3_ : d.k4_;
+  };
+  const double stageTime[4] = {t, t + 0.5 * dt, t + 0.5 * dt, t + dt};
+  const double stageStep[3] = {0.5 * dt, 0.5 * dt, dt};
+  for (std::size_t k = 0; k < count; ++k)
+    dynamics[k]->stage_.resize(filaments[k]->points.size());
+  for (int stage = 0; stage < 4; ++stage) {
+    // Every filament's rate at this stage, from every filament's stage points.
+    for (std::size_t k = 0; k < count; ++k) {
+      FilamentDynamics &d = *dynamics[k];
+      const std::vector<Vec3> &pts = stagePoints(k, stage);
+      std::vector<Vec3> &rate = rates(k, stage);
+      d.velocity(*filaments[k], pts, rate, stageTime[stage]);
+      d.addSmoothing(*filaments[k], pts, rate);
+      for (std::size_t j = 0; j < count; ++j)
+        if (j != k)
+          d.addInducedVelocity(*filaments[k], pts, stagePoints(j, stage), filaments[j]->closed,
+                               dynamics[j]->params_.circulation, dynamics[j]->params_.delta2(),
+                               rate);
+    }
+    if (stage == 3)
+      break;
+    // Then the next stage's points (after all rates: the stage points are their input).
+    for (std::size_t k = 0; k < count; ++k) {
+      FilamentDynamics &d = *dynamics[k];
+      const std::vector<Vec3> &q = filaments[k]->points;
+      const std::vector<Vec3> &rate = rates(k, stage);
+      for (std::size_t i = 0; i < q.size(); ++i)
+        d.stage_[i] = q[i] + stageStep[stage] * rate[i];
+    }
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    FilamentDynamics &d = *dynamics[k];
+    std::vector<Vec3> &q = filaments[k]->points;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      q[i] += (dt / 6.0) * (d.k1_[i] + 2.0 * d.k2_[i] + 2.0 * d.k3_[i] + d.k4_[i]);
+  }
+  for (std::size_t k = 0; k < count; ++k)
+    dynamics[k]->finishStep(*filaments[k], dt, t);
 }
 
 bool FilamentDynamics::remesh(Filament &f) const {

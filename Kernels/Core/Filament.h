@@ -98,9 +98,31 @@ public:
   /// mergeBelow × target. Returns true when the polyline changed.
   bool remesh(Filament &f) const;
 
+  /// Adds to `out` the Biot–Savart velocity, at every vertex of `pts` (a polyline with f's
+  /// topology and end conditions), of another filament: the polyline `source` (closed or
+  /// open) of circulation `gamma` and regularization `delta2`, and of its image in this
+  /// dynamics' ground plane (theory.md §2.8, suction vortices). A tethered top gets nothing (it
+  /// moves with the wind), an anchored end the part along the ground; a static core
+  /// (selfAdvection false) nothing at all.
+  void addInducedVelocity(const Filament &f, const std::vector<Vec3> &pts,
+                          const std::vector<Vec3> &source, bool sourceClosed, double gamma,
+                          double delta2, std::vector<Vec3> &out);
+
+  /// One classical RK4 step of length dt of `count` filaments advected together (theory.md
+  /// §2.8): filament k moves with dynamics[k]'s velocity (its own Biot–Savart, LIA, image, wind)
+  /// and smoothing plus the Biot–Savart velocity of every other filament and its image
+  /// (addInducedVelocity, with that filament's Γ and δ²), all at the same RK4 stage; then each
+  /// gets step()'s ending (ends on the ground, finiteness check, remeshing). One filament
+  /// alone moves as by step() (the same operations).
+  static void stepCoupled(FilamentDynamics *const *dynamics, Filament *const *filaments,
+                          std::size_t count, double dt, double t = 0.0);
+
 private:
+  /// The end of a step: the anchored ends back on the ground, the finiteness check, remeshing.
+  void finishStep(Filament &f, double dt, double t);
+
   FilamentParams params_;
-  std::vector<Vec3> image_;
+  std::vector<Vec3> image_, sourceImage_;
   std::vector<Vec3> k1_, k2_, k3_, k4_, stage_, d2_;
 };
 

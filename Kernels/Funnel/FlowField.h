@@ -70,6 +70,18 @@ struct FlowField {
   // the whole tornado, so flowVelocity adds it to the funnel's velocity.
   double wind[3] = {0.0, 0.0, 0.0};
 
+  // The suction vortices (theory.md §2.8): nSuction secondary filaments orbiting inside the
+  // core of maximum wind, their vertices xyz interleaved one filament after the other (filament
+  // k: vertices suctionStart[k] .. suctionStart[k + 1] − 1; nSuction + 1 offsets), each of
+  // circulation suctionCirculation and Biot–Savart regularization suctionDelta2. Their velocity
+  // and that of their images is added to the funnel velocity (exact sums, either swirl mode).
+  // 0 (a snapshot made by hand, a scene without them): none.
+  int nSuction = 0;
+  const int *suctionStart = nullptr;
+  const double *suctionVertices = nullptr;
+  double suctionCirculation = 0.0;
+  double suctionDelta2 = 0.0;
+
   // ---- Acceleration (theory.md §8.2). makeFlowField fills these from the core; a snapshot built
   // by hand may leave them null / 0, and the evaluation then uses the plain loops over all
   // segments (same results for the closest point, the same sum to round-off for the swirl).

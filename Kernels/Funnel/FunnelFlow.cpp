@@ -74,4 +74,26 @@ FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
   return ff;
 }
 
+void attachSuctionVortices(FlowField &ff, FlowFieldStorage &storage,
+                           const std::vector<Filament> &suction, double circulation,
+                           double delta2) {
+  if (suction.empty())
+    return;
+  storage.suctionVertices.clear();
+  storage.suctionStart.assign(1, 0);
+  for (const Filament &f : suction) {
+    if (f.closed || f.points.size() < 2)
+      throw Error("core: a suction vortex must be an open filament of at least 2 vertices");
+    for (const Vec3 &q : f.points)
+      for (int k = 0; k < 3; ++k)
+        storage.suctionVertices.push_back(q[k]);
+    storage.suctionStart.push_back(storage.suctionStart.back() + int(f.points.size()));
+  }
+  ff.nSuction = int(suction.size());
+  ff.suctionStart = storage.suctionStart.data();
+  ff.suctionVertices = storage.suctionVertices.data();
+  ff.suctionCirculation = circulation;
+  ff.suctionDelta2 = delta2;
+}
+
 } // namespace tf

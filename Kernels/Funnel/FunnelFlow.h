@@ -343,6 +343,61 @@ inline void coreBiotSavartVelocityTree(const FlowField &ff, const double x[3], d
     *bound = std::abs(scale) * b;
 }
 
+/// The kernel sum Σ_j c_j/h_j² [(r0·t)/s0 − (r1·t)/s1] (without −Γ_s/(4π)) of the segments of
+/// every suction vortex of ff at p (theory.md §2.8; the closed form of BiotSavart.h with δ_s²).
+/// A plain loop in a fixed order (no `omp simd` reduction): the same bits in the scalar
+/// evaluation, the batched one (FunnelFlowBatch.h) and on the device.
+inline void suctionBiotSavartSum(const FlowField &ff, const double p[3], double out[3]) {
+  const double delta2 = ff.suctionDelta2;
+  const double *q = ff.suctionVertices;
+  double vx = 0.0, vy = 0.0, vz = 0.0;
+  for (int k = 0; k < ff.nSuction; ++k) {
+    for (int j = ff.suctionStart[k]; j + 1 < ff.suctionStart[k + 1]; ++j) {
+      const double ax = q[3 * j], ay = q[3 * j + 1], az = q[3 * j + 2];
+      const double bx = q[3 * j + 3], by = q[3 * j + 4], bz = q[3 * j + 5];
+      const double ex = bx - ax, ey = by - ay, ez = bz - az;
+      const double l2 = ex * ex + ey * ey + ez * ez;
+      const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0; // a zero-length segment adds 0
+      const double tx = ex * il, ty = ey * il, tz = ez * il;
+      const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
+      const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
+      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
+      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
+      const double br =
+          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
+          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
+      const double kk = h2 > 0.0 ? br / h2 : 0.0;
+      vx += kk * cx;
+      vy += kk * cy;
+      vz += kk * cz;
+    }
+  }
+  out[0] = vx;
+  out[1] = vy;
+  out[2] = vz;
+}
+
+/// The Biot–Savart velocity of the suction vortices and of their images (v_image(x) = M v(M x),
+/// as for the core) at x, added to v (theory.md §2.8). Nothing without suction vortices.
+inline void addSuctionVelocity(const FlowField &ff, const double x[3], double v[3]) {
+  if (ff.nSuction <= 0 || !ff.suctionVertices || !ff.suctionStart)
+    return;
+  const double scale = -ff.suctionCirculation / (4.0 * kPi);
+  double s[3], w[3];
+  suctionBiotSavartSum(ff, x, s);
+  if (ff.hasGround) {
+    double xm[3], sm[3];
+    groundMirror(ff, x, xm);
+    suctionBiotSavartSum(ff, xm, sm);
+    addMirrored(ff, s, sm, scale, w);
+  } else {
+    for (int k = 0; k < 3; ++k)
+      w[k] = scale * s[k];
+  }
+  for (int k = 0; k < 3; ++k)
+    v[k] += w[k];
+}
+
 /// The funnel velocity at (x, y, z) (theory.md §3.3, equations at the top of this file), with Ψ, r
 /// and the arc length z of the closest point.
 inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
@@ -484,6 +539,10 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
                                             : flowBiotSavartSwirl(ff, px, py, pz, cp.z, ft);
   FlowSample out;
   flowAssemble(ff, cp.tangent, cp.z, ft, vt, out);
+  if (ff.nSuction > 0) { // the suction vortices' own velocity (theory.md §2.8)
+    const double x[3] = {px, py, pz};
+    addSuctionVelocity(ff, x, out.velocity);
+  }
   return out;
 }
 
@@ -503,6 +562,8 @@ public:
   CoreCurveStorage curve;             ///< core xyz, arc length, curve tangent
   std::vector<double> profileRadius;  ///< f at the table nodes
   std::vector<double> profileSlope;   ///< f' at the table nodes
+  std::vector<double> suctionVertices; ///< the suction vortices' vertices (FlowField.h)
+  std::vector<int> suctionStart;       ///< their offsets
 };
 
 /// The snapshot of the funnel flow at `time` (theory.md §3): the core from `core` (open, >= 2
@@ -516,5 +577,12 @@ public:
 FlowField makeFlowField(FlowFieldStorage &storage, const Filament &core,
                         const FilamentParams &params, const FunnelSettings &funnel,
                         const ProfileKeyframes &profile, double time, int tableSize = 1024);
+
+/// Adds the suction vortices (theory.md §2.8) to a snapshot: the filaments `suction` (open, each
+/// of >= 2 vertices), of circulation `circulation` and Biot–Savart regularization δ² = `delta2`,
+/// copied into `storage`. An empty list leaves ff as it is (no suction vortices).
+void attachSuctionVortices(FlowField &ff, FlowFieldStorage &storage,
+                           const std::vector<Filament> &suction, double circulation,
+                           double delta2);
 
 } // namespace tf

@@ -21,7 +21,8 @@
 //   5. r, the profile table (Hermite), the core law, v_r, v_z, the "local" swirl and the
 //      assembly of v: in lanes (a point outside the profile table, and the "burgers_rott" law,
 //      whose e^x is a library call, per point with the scalar functions); the "biot_savart"
-//      swirl per point (its sum is itself vectorized over the segments, SegmentTree.h).
+//      swirl per point (its sum is itself vectorized over the segments, SegmentTree.h);
+//   6. the suction vortices' velocity (theory.md §2.8), per point by the scalar function.
 //
 // Host only (not in `omp declare target`): the device keeps the scalar kernels.
 #pragma once
@@ -349,6 +350,12 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
     samples[l].r = r[l];
     samples[l].z = cz[l];
   }
+  // The suction vortices' velocity, point by point: flowVelocityHinted's addition, the same bits.
+  if (ff.nSuction > 0)
+    for (int l = 0; l < m; ++l) {
+      const double p[3] = {px[l], py[l], pz[l]};
+      addSuctionVelocity(ff, p, samples[l].velocity);
+    }
 }
 
 } // namespace tf

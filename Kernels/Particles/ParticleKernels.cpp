@@ -82,12 +82,20 @@ struct FlowArrays {
   const double *spans, *coreSoA, *segmentTangent;
   const float *treeNodes, *treeVertices, *treeTangents;
   std::size_t nSpans, nCoreSoA, nSegmentTangent, nTree, nTreeVertices, nTreeTangents;
+  // The suction vortices (theory.md §2.8).
+  const double *suctionVertices;
+  const int *suctionStart;
+  std::size_t nSuctionVertices, nSuctionStart;
 
   explicit FlowArrays(const FlowField &f)
       : core(f.core), arcLength(f.arcLength), tangent(f.tangent), radius(f.profileRadius),
         slope(f.profileSlope), spans(f.spanCoefficients), coreSoA(f.coreSoA),
         segmentTangent(f.segmentTangentSoA), treeNodes(f.treeNodes),
-        treeVertices(f.treeVertices), treeTangents(f.treeTangents) {
+        treeVertices(f.treeVertices), treeTangents(f.treeTangents),
+        suctionVertices(f.suctionVertices), suctionStart(f.suctionStart) {
+    const bool suction = f.nSuction > 0 && f.suctionVertices && f.suctionStart;
+    nSuctionStart = suction ? std::size_t(f.nSuction) + 1 : 0;
+    nSuctionVertices = suction ? 3 * std::size_t(f.suctionStart[f.nSuction]) : 0;
     const std::size_t nv = f.nVertices > 0 ? std::size_t(f.nVertices) : 0;
     const std::size_t np = f.nProfile > 0 ? std::size_t(f.nProfile) : 0;
     const std::size_t ns = nv > 0 ? nv - 1 : 0;
@@ -121,14 +129,20 @@ DeviceFlowField::DeviceFlowField(const FlowField &host, ParticleExecutor executo
   const float *tree = a.treeNodes, *treeV = a.treeVertices, *treeT = a.treeTangents;
   const std::size_t nSpans = a.nSpans, nCoreSoA = a.nCoreSoA, nSegTangent = a.nSegmentTangent,
                     nTree = a.nTree, nTreeV = a.nTreeVertices, nTreeT = a.nTreeTangents;
+  const double *suctionV = a.suctionVertices;
+  const int *suctionS = a.suctionStart;
+  const std::size_t nSuctionV = a.nSuctionVertices, nSuctionS = a.nSuctionStart;
 #pragma omp target enter data map(to : core[0 : nCore], arc[0 : nArc], tangent[0 : nTangent],  \
                                       radius[0 : nProfile], slope[0 : nProfile],               \
                                       spans[0 : nSpans], coreSoA[0 : nCoreSoA],                \
                                       segTangent[0 : nSegTangent], tree[0 : nTree],            \
-                                      treeV[0 : nTreeV], treeT[0 : nTreeT])
+                                      treeV[0 : nTreeV], treeT[0 : nTreeT],                    \
+                                      suctionV[0 : nSuctionV], suctionS[0 : nSuctionS])
 #pragma omp target data use_device_ptr(core, arc, tangent, radius, slope, spans, coreSoA,      \
-                                       segTangent, tree, treeV, treeT)
+                                       segTangent, tree, treeV, treeT, suctionV, suctionS)
   {
+    device_.suctionVertices = nSuctionV > 0 ? suctionV : nullptr;
+    device_.suctionStart = nSuctionS > 0 ? suctionS : nullptr;
     device_.core = core;
     device_.arcLength = arc;
     device_.tangent = tangent;
@@ -163,11 +177,15 @@ DeviceFlowField::~DeviceFlowField() {
                                *treeT = a.treeTangents;
   const std::size_t nSpans = a.nSpans, nCoreSoA = a.nCoreSoA, nSegTangent = a.nSegmentTangent,
                     nTree = a.nTree, nTreeV = a.nTreeVertices, nTreeT = a.nTreeTangents;
+  [[maybe_unused]] const double *suctionV = a.suctionVertices;
+  [[maybe_unused]] const int *suctionS = a.suctionStart;
+  const std::size_t nSuctionV = a.nSuctionVertices, nSuctionS = a.nSuctionStart;
 #pragma omp target exit data map(release : core[0 : nCore], arc[0 : nArc],                    \
                                      tangent[0 : nTangent], radius[0 : nProfile],             \
                                      slope[0 : nProfile], spans[0 : nSpans],                  \
                                      coreSoA[0 : nCoreSoA], segTangent[0 : nSegTangent],      \
-                                     tree[0 : nTree], treeV[0 : nTreeV], treeT[0 : nTreeT])
+                                     tree[0 : nTree], treeV[0 : nTreeV], treeT[0 : nTreeT],   \
+                                     suctionV[0 : nSuctionV], suctionS[0 : nSuctionS])
 #endif
 }
 

@@ -318,6 +318,11 @@ void validateWindKeyframes(const CoreSettings &c) {
 
 void validateCoreRules(const CoreSettings &c) {
   validateWindKeyframes(c);
+  if (c.closed && c.suctionVortices > 0)
+    fail("\"core.suction_vortices\" = " + std::to_string(c.suctionVortices) +
+             " is out of range [0, 0] for a closed core (a ring has no core of maximum wind to "
+             "orbit in)",
+         "core.suction_vortices", std::to_string(c.suctionVortices));
   if (c.closed && c.segments < kMinSegmentsClosed)
     fail("\"core.segments\" = " + std::to_string(c.segments) + " is out of range [" +
              std::to_string(kMinSegmentsClosed) + ", " +

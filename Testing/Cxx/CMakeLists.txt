@@ -9,6 +9,9 @@ twisterforge_add_engine_test(TestFunnel Funnel/TestFunnel.cpp)
 twisterforge_add_engine_test(TestContinuousFunnel Funnel/TestContinuousFunnel.cpp)
 twisterforge_add_engine_test(TestWind Funnel/TestWind.cpp)
 twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
+# The suction vortices (theory.md §2.8): orbit rates of the point-vortex law, their velocity in
+# the air, no change by default, bad keys.
+twisterforge_add_engine_test(TestSuctionVortices Core/TestSuctionVortices.cpp)
 # The core of maximum wind and the downdraft (theory.md §3.3): the vortex-core laws against
 # their closed forms, the stream surfaces for every law and both signs of α.
 twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)

@@ -115,6 +115,21 @@ void expectSameHint(const CoreHint &a, const CoreHint &b, const char *what, std:
     ASSERT_TRUE(sameBits(a.point[k], b.point[k])) << what << " point " << i;
 }
 
+/// Three suction vortices around the rope core (theory.md §2.8): copies of it offset by 15 m,
+/// 20 m and 25 m along fixed directions, one of them shorter (different vertex counts).
+std::vector<Filament> suctionAround(const Filament &core) {
+  std::vector<Filament> out;
+  const Vec3 offsets[3] = {{15.0, 0.0, 0.0}, {-10.0, 17.0, 0.0}, {-12.0, -22.0, 0.0}};
+  for (int k = 0; k < 3; ++k) {
+    Filament f;
+    const std::size_t n = k == 2 ? core.points.size() / 2 : core.points.size();
+    for (std::size_t i = 0; i < n; ++i)
+      f.points.push_back(core.points[i] + offsets[k]);
+    out.push_back(f);
+  }
+  return out;
+}
+
 /// A flow with the scalar samples only: the host loops then evaluate it point by point, which
 /// is the reference (the same functions as the device kernels).
 struct ScalarFunnel {
@@ -216,6 +231,45 @@ TEST(ParticleLanes, BatchIsTheScalarFlowBitForBit) {
   }
 }
 
+TEST(ParticleLanes, SuctionVorticesInTheBatchAreTheScalarFlowBitForBit) {
+  // The suction vortices' velocity (FunnelFlow.h addSuctionVelocity) in batches of every size
+  // against the scalar evaluation: both swirl modes, exact and tree swirl.
+  const Filament f = ropeCore(64);
+  const std::vector<Filament> suction = suctionAround(f);
+  FlowFieldStorage storage;
+  for (int mode = 0; mode < 3; ++mode) {
+    FlowField ff = makeFlowField(storage, f, coreParams(f, 64),
+                                 funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
+                                 ropeProfile(), 0.0);
+    attachSuctionVortices(ff, storage, suction, 5000.0, 9.0);
+    ASSERT_EQ(ff.nSuction, 3);
+    ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
+    ff.coreModel = kCoreVatistas;
+    std::vector<Vec3> pts = pointsAround(f, 300, 91u + unsigned(mode));
+    for (const Filament &v : suction) // on the suction vortices themselves too
+      pts.insert(pts.end(), v.points.begin(), v.points.end());
+    const std::size_t n = pts.size();
+    for (int size : {1, 3, kFlowBatch})
+      for (std::size_t begin = 0; begin < n; begin += std::size_t(size)) {
+        const int m = int(std::min(n - begin, std::size_t(size)));
+        double x[kFlowBatch], y[kFlowBatch], z[kFlowBatch];
+        const CoreHint *none[kFlowBatch];
+        CoreHint *noOut[kFlowBatch];
+        for (int l = 0; l < m; ++l) {
+          x[l] = pts[begin + std::size_t(l)].x;
+          y[l] = pts[begin + std::size_t(l)].y;
+          z[l] = pts[begin + std::size_t(l)].z;
+          none[l] = nullptr;
+          noOut[l] = nullptr;
+        }
+        FlowSample s[kFlowBatch];
+        flowVelocityBatch(ff, m, x, y, z, none, noOut, s);
+        for (int l = 0; l < m; ++l)
+          expectSameSample(s[l], flowVelocity(ff, x[l], y[l], z[l]), "suction", begin + l);
+      }
+  }
+}
+
 TEST(ParticleLanes, DegenerateSnapshotsArePointByPoint) {
   // A one-node profile (f constant) and a one-vertex core (the vertical line): the batch falls
   // back to the scalar flow point by point, the same bits.
@@ -303,13 +357,17 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
   // mode 2: a snapshot without the SoA arrays (made by hand), whose exact swirl is the
   // per-segment `omp simd` reduction: its order follows the vector width, so the lanes' AVX2
   // copy must call it compiled for the baseline (FunnelFlowBatch.h).
-  for (int mode = 0; mode < 3; ++mode) {
+  // mode 3: the tree swirl with suction vortices (theory.md §2.8).
+  for (int mode = 0; mode < 4; ++mode) {
     const Filament f = ropeCore(64);
     FlowFieldStorage storage;
     FlowField ff = makeFlowField(storage, f, coreParams(f, 64),
                                  funnel(mode == 0 ? SwirlMode::Local : SwirlMode::BiotSavart),
                                  ropeProfile(), 0.0);
-    ff.swirlTolerance = mode == 1 ? 5e-4 : 0.0;
+    ff.swirlTolerance = mode == 1 || mode == 3 ? 5e-4 : 0.0;
+    const std::vector<Filament> suction = suctionAround(f);
+    if (mode == 3)
+      attachSuctionVortices(ff, storage, suction, 5000.0, 9.0);
     if (mode == 2) {
       ff.coreSoA = nullptr;
       ff.segmentTangentSoA = nullptr;
