@@ -163,6 +163,65 @@ TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
   }
 }
 
+TEST(TornadoVelocity, SuctionVorticesThroughBothPathsAndTheCoreLines) {
+  // A scene with suction vortices (theory.md §2.8): the Core output holds the core and one
+  // polyline per suction vortex (cell array VortexId 0, 1, ..., N; point arrays for all
+  // points; CorePoints the core's alone), and TornadoVelocity, through the Core output (its
+  // SuctionVortexPoints) and through the scene file, equals the engine's flow with them.
+  const std::string path =
+      std::string(TWISTERFORGE_SOURCE_DIR) + "/Data/scenes/multivortex_wedge.json";
+  tf::Scene scene = tf::loadSceneFile(path);
+  const int frame = 2;
+  tf::TornadoSimulation simulation(scene);
+  ASSERT_TRUE(simulation.advanceTo(frame));
+  const tf::FlowField &flow = simulation.flow();
+  ASSERT_EQ(flow.nSuction, scene.core.suctionVortices);
+
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(path.c_str());
+  source->UpdateTimeStep(frame * scene.time.frameInterval);
+  vtkPolyData *core = vtkPolyData::SafeDownCast(source->GetOutputDataObject(0));
+  ASSERT_NE(core, nullptr);
+  const vtkIdType n = vtkIdType(scene.core.suctionVortices);
+  ASSERT_EQ(core->GetNumberOfLines(), n + 1);
+  vtkDataArray *ids = core->GetCellData()->GetArray("VortexId");
+  ASSERT_NE(ids, nullptr);
+  for (vtkIdType c = 0; c <= n; ++c)
+    EXPECT_EQ(ids->GetTuple1(c), double(c));
+  vtkIdType points = vtkIdType(simulation.core().points.size());
+  for (const tf::Filament &f : simulation.suctionVortices())
+    points += vtkIdType(f.points.size());
+  EXPECT_EQ(core->GetNumberOfPoints(), points);
+  EXPECT_EQ(core->GetPointData()->GetArray("Velocity")->GetNumberOfTuples(), points);
+  EXPECT_EQ(core->GetPointData()->GetArray("ArcLength")->GetNumberOfTuples(), points);
+  EXPECT_EQ(core->GetFieldData()->GetArray("CorePoints")->GetNumberOfTuples(),
+            vtkIdType(simulation.core().points.size()));
+
+  vtkNew<vtkTornadoVelocity> viaTornado;
+  viaTornado->SetInputData(grid());
+  viaTornado->SetTornadoConnection(source->GetOutputPort(0));
+  viaTornado->UpdateTimeStep(frame * scene.time.frameInterval);
+  vtkNew<vtkTornadoVelocity> viaScene;
+  viaScene->SetInputData(grid());
+  viaScene->SetSceneFile(path.c_str());
+  viaScene->UpdateTimeStep(frame * scene.time.frameInterval);
+  for (vtkTornadoVelocity *filter : {viaTornado.Get(), viaScene.Get()}) {
+    vtkImageData *out = vtkImageData::SafeDownCast(filter->GetOutputDataObject(0));
+    ASSERT_NE(out, nullptr);
+    ASSERT_EQ(out->GetNumberOfPoints(), 9 * 9 * 9);
+    vtkDataArray *velocity = out->GetPointData()->GetArray("Velocity");
+    ASSERT_NE(velocity, nullptr);
+    for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
+      double x[3], v[3];
+      out->GetPoint(i, x);
+      const tf::FlowSample expected = tf::flowVelocity(flow, x[0], x[1], x[2]);
+      velocity->GetTuple(i, v);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(v[c], expected.velocity[c]) << "point " << i;
+    }
+  }
+}
+
 TEST(TornadoVelocity, NonFinitePointsGetNaNAndOneWarning) {
   // Points 1 (NaN x), 3 (+inf z) and 4 (-inf y) are not finite; 0 and 2 are ordinary points.
   const double nan = std::numeric_limits<double>::quiet_NaN();
