@@ -50,9 +50,14 @@ for path in scenes:
         time = steps[frame]
         core = tftest.fetch(t, time)
         where = "%s, frame %d" % (label, frame)
-        check(core.GetNumberOfPoints() >= 2 and core.GetNumberOfLines() == 1,
-              "%s: the Core has %d points and %d lines"
-              % (where, core.GetNumberOfPoints(), core.GetNumberOfLines()))
+        # One line for the core, one more per suction vortex (theory.md §2.8; VortexId).
+        lines = 1 + doc.get("core", {}).get("suction_vortices", 0)
+        check(core.GetNumberOfPoints() >= 2 * lines and core.GetNumberOfLines() == lines,
+              "%s: the Core has %d points and %d lines, %d expected"
+              % (where, core.GetNumberOfPoints(), core.GetNumberOfLines(), lines))
+        vortex = tftest.array_of(core.GetCellData(), "VortexId")
+        check(vortex is not None and list(vortex) == list(range(lines)),
+              "%s: VortexId %r, expected 0 .. %d" % (where, vortex, lines - 1))
         p = tftest.points_of(core)
         check(np.all(np.isfinite(p)), "%s: non-finite core points" % where)
         tt = tftest.field_value(core, "Time")
