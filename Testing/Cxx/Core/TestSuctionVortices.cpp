@@ -29,6 +29,7 @@
 #include "Error.h"
 #include "Funnel/FunnelFlow.h"
 #include "Scene/Scene.h"
+#include "Terrain/Terrain.h"
 #include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>
@@ -305,6 +306,58 @@ TEST(SuctionVortices, OrbitInTheSimulationAtThePointVortexRate) {
   // The Core output's velocity of a suction vortex's base: v_θ = Ω R.
   const std::vector<Vec3> v = sim.suctionVelocity(1);
   EXPECT_NEAR(glm::length(v[0]), omega * radius, 5e-3 * omega * radius);
+}
+
+TEST(SuctionVortices, ScrubbingGivesTheFreshFrameBitForBit) {
+  // The suction vortices are state of the run, kept in its checkpoints: a frame reached back
+  // from a checkpoint is a fresh run's, bit for bit.
+  Scene s = straightScene();
+  s.core.points = {{0.0, 0.0, 0.0}, {30.0, 0.0, 500.0}, {60.0, 40.0, 1000.0}};
+  s.core.interpolation = CurveInterpolation::Spline;
+  s.core.suctionVortices = 3;
+  s.particles.perStep = 5;
+  s.time.frames = 8;
+  s.time.frameInterval = 0.01;
+  TornadoSimulation scrubbed(s), fresh(s);
+  scrubbed.setCheckpointPolicy(2, std::size_t(64) << 20);
+  ASSERT_TRUE(scrubbed.advanceTo(7));
+  ASSERT_TRUE(scrubbed.advanceTo(5)); // from the checkpoint at frame 4
+  EXPECT_EQ(scrubbed.lastStartFrame(), 4);
+  ASSERT_TRUE(fresh.advanceTo(5));
+  EXPECT_TRUE(sameBits(scrubbed.core().points, fresh.core().points));
+  ASSERT_EQ(scrubbed.suctionVortices().size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_TRUE(sameBits(scrubbed.suctionVortices()[k].points, fresh.suctionVortices()[k].points))
+        << k;
+  ASSERT_EQ(scrubbed.particles()->count(), fresh.particles()->count());
+  for (std::size_t i = 0; i < fresh.particles()->count(); ++i)
+    ASSERT_EQ(scrubbed.particles()->x()[i], fresh.particles()->x()[i]) << i;
+}
+
+TEST(SuctionVortices, BasesStayOnAHeightfield) {
+  // On a terrain (a tilted plane as a height field, 5 % slope) their bases are put onto the
+  // surface after every step, like the core's.
+  Scene s = straightScene();
+  s.core.suctionVortices = 2;
+  s.core.wind = Vec3(8.0, 3.0, 0.0);
+  s.terrain.type = TerrainType::Heightfield;
+  s.terrain.file = "given-by-the-test.csv";
+  const double half = 1500.0, spacing = 50.0;
+  const int n = int(2.0 * half / spacing) + 1;
+  const double origin[2] = {-half, -half}, step[2] = {spacing, spacing};
+  std::vector<double> h;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      h.push_back(0.05 * (-half + i * spacing));
+  auto terrain = std::make_shared<const TerrainSurface>(TerrainSamples::fromGrid(origin, step, n, n, h));
+  TornadoSimulation sim(s, terrain);
+  for (int frame = 0; frame < 3; ++frame) {
+    ASSERT_TRUE(sim.advanceTo(frame));
+    for (const Filament &f : sim.suctionVortices()) {
+      const Vec3 &b = f.points.front();
+      EXPECT_NEAR(b.z, 0.05 * b.x, 1e-6) << "frame " << frame;
+    }
+  }
 }
 
 TEST(SuctionVortices, BadKeysNameTheKeyAndTheRange) {
