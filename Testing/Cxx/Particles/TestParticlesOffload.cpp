@@ -40,11 +40,13 @@ struct Fnv1a {
   template <class T> void add(const std::vector<T> &v) { add(v.data(), v.size() * sizeof(T)); }
 };
 
-/// A bent core of 33 vertices rising 400 m, a cone profile f = 25 + 0.08 z (tabulated).
+/// A bent core of 33 vertices rising 400 m, a cone profile f = 25 + 0.08 z (tabulated); with
+/// `suction`, two suction vortices (theory.md §2.8): the core's copies 12 m to either side.
 struct Flow {
-  std::vector<double> core, arc, tangent, radius, slope;
+  std::vector<double> core, arc, tangent, radius, slope, suctionVertices;
+  std::vector<int> suctionStart;
   FlowField field;
-  explicit Flow(int swirl) {
+  explicit Flow(int swirl, bool suction = false) {
     const int nv = 33;
     double s = 0.0;
     double prev[3] = {0, 0, 0};
@@ -81,6 +83,18 @@ struct Flow {
     field.dz = 450.0 / (np - 1);
     field.profileRadius = radius.data();
     field.profileSlope = slope.data();
+    if (suction) {
+      suctionStart = {0, nv, 2 * nv};
+      for (double side : {12.0, -12.0})
+        for (int i = 0; i < nv; ++i)
+          suctionVertices.insert(suctionVertices.end(),
+                                 {core[3 * i] + side, core[3 * i + 1], core[3 * i + 2]});
+      field.nSuction = 2;
+      field.suctionStart = suctionStart.data();
+      field.suctionVertices = suctionVertices.data();
+      field.suctionCirculation = 900.0;
+      field.suctionDelta2 = 9.0;
+    }
   }
 };
 
@@ -91,8 +105,9 @@ struct Run {
   std::vector<std::int64_t> id;
 };
 
-Run run(int swirl, EmitMode emit, ParticleExecutor executor, int steps, int perStep) {
-  Flow flow(swirl);
+Run run(int swirl, EmitMode emit, ParticleExecutor executor, int steps, int perStep,
+        bool suction = false) {
+  Flow flow(swirl, suction);
   ParticleSettings s;
   s.perStep = perStep;
   s.max = 40 * perStep;
@@ -162,5 +177,16 @@ int main(int argc, char **argv) {
         agree = false;
       }
     }
+  { // the suction vortices' velocity (theory.md §2.8): their arrays mapped to the device too
+    const Run device = run(kSwirlLocal, EmitMode::Core, ParticleExecutor::Device, steps, perStep, true);
+    const Run host = run(kSwirlLocal, EmitMode::Core, ParticleExecutor::Host, steps, perStep, true);
+    std::printf("swirl local, emit core, suction vortices: steps %d, per_step %d, particles %zu, "
+                "hash %016" PRIx64 "\n",
+                steps, perStep, device.count, device.hash);
+    if (host.hash != device.hash || host.count != device.count) {
+      std::printf("  host executor: hash %016" PRIx64 " differs\n", host.hash);
+      agree = false;
+    }
+  }
   return agree ? 0 : 1;
 }
