@@ -79,6 +79,17 @@ struct FlowField {
   double turbulenceLength = 1.0;    // L (m), > 0: the noise's lattice spacing, the eddies' size
   double turbulencePhase = 0.0;     // t / T, the noise's fourth coordinate at the snapshot's time
   std::uint64_t turbulenceSeed = 0; // the noise's seed (channels 0, 1, 2)
+  // The suction vortices (theory.md §2.8): nSuction secondary filaments orbiting inside the
+  // core of maximum wind, their vertices xyz interleaved one filament after the other (filament
+  // k: vertices suctionStart[k] .. suctionStart[k + 1] − 1; nSuction + 1 offsets), each of
+  // circulation suctionCirculation and Biot–Savart regularization suctionDelta2. Their velocity
+  // and that of their images is added to the funnel velocity (exact sums, either swirl mode).
+  // 0 (a snapshot made by hand, a scene without them): none.
+  int nSuction = 0;
+  const int *suctionStart = nullptr;
+  const double *suctionVertices = nullptr;
+  double suctionCirculation = 0.0;
+  double suctionDelta2 = 0.0;
 
   // ---- Acceleration (theory.md §8.2). makeFlowField fills these from the core; a snapshot built
   // by hand may leave them null / 0, and the evaluation then uses the plain loops over all
