@@ -174,6 +174,26 @@ inline double coreLawSolidBody(int model, double r, double rc) {
   return 1.0 / std::sqrt(rc2 * rc2 + r2 * r2); // Vatistas, n = 2
 }
 
+/// One straight segment A → B (unit tangent t) of the regularized Biot–Savart sum at p, without
+/// the factor −Γ/(4π), added to (sx, sy, sz): r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²,
+/// c/h² [ (r0·t)/√(|r0|²+δ²) − (r1·t)/√(|r1|²+δ²) ]   (theory.md §2.3). No branches (selects
+/// only): the loops that call it vectorize. 0 on the segment's line with δ = 0 (c = 0).
+inline void segmentBiotSavartAdd(const double p[3], double ax, double ay, double az, double bx,
+                                 double by, double bz, double tx, double ty, double tz,
+                                 double delta2, double &sx, double &sy, double &sz) {
+  const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
+  const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
+  const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
+  const double h2 = cx * cx + cy * cy + cz * cz + delta2;
+  const double br =
+      (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
+      (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
+  const double k = h2 > 0.0 ? br / h2 : 0.0;
+  sx += k * cx;
+  sy += k * cy;
+  sz += k * cz;
+}
+
 /// Σ over the core's segments of the regularized Biot–Savart velocity (theory.md §2.3) at the two
 /// points p and pm (x and its mirror image), accumulated into v and vm. A plain loop over the
 /// segments with no branches (selects only), so the compiler can vectorize it.
@@ -191,34 +211,8 @@ inline void coreBiotSavartPair(const FlowField &ff, const double p[3], const dou
     const double l2 = ex * ex + ey * ey + ez * ez;
     const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0; // a zero-length segment adds 0
     const double tx = ex * il, ty = ey * il, tz = ez * il;
-    // Point p: r0 = p − A, r1 = p − B, c = r0 × t, h² = |c|² + δ²,
-    // v = −Γ/(4π) c/h² [ (r0·t)/√(|r0|²+δ²) − (r1·t)/√(|r1|²+δ²) ]   (theory.md §2.3)
-    {
-      const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
-      const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
-      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
-      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
-      const double br =
-          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
-          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
-      const double k = h2 > 0.0 ? br / h2 : 0.0; // on the segment's line with δ = 0: c = 0
-      vx += k * cx;
-      vy += k * cy;
-      vz += k * cz;
-    }
-    {
-      const double r0x = pm[0] - ax, r0y = pm[1] - ay, r0z = pm[2] - az;
-      const double r1x = pm[0] - bx, r1y = pm[1] - by, r1z = pm[2] - bz;
-      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
-      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
-      const double br =
-          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
-          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
-      const double k = h2 > 0.0 ? br / h2 : 0.0;
-      wx += k * cx;
-      wy += k * cy;
-      wz += k * cz;
-    }
+    segmentBiotSavartAdd(p, ax, ay, az, bx, by, bz, tx, ty, tz, delta2, vx, vy, vz);
+    segmentBiotSavartAdd(pm, ax, ay, az, bx, by, bz, tx, ty, tz, delta2, wx, wy, wz);
   }
   const double scale = -ff.circulation / (4.0 * kPi);
   v[0] = scale * vx;
@@ -361,17 +355,7 @@ inline void suctionBiotSavartSum(const FlowField &ff, const double p[3], double 
       const double l2 = ex * ex + ey * ey + ez * ez;
       const double il = l2 > 0.0 ? 1.0 / std::sqrt(l2) : 0.0; // a zero-length segment adds 0
       const double tx = ex * il, ty = ey * il, tz = ez * il;
-      const double r0x = p[0] - ax, r0y = p[1] - ay, r0z = p[2] - az;
-      const double r1x = p[0] - bx, r1y = p[1] - by, r1z = p[2] - bz;
-      const double cx = r0y * tz - r0z * ty, cy = r0z * tx - r0x * tz, cz = r0x * ty - r0y * tx;
-      const double h2 = cx * cx + cy * cy + cz * cz + delta2;
-      const double br =
-          (r0x * tx + r0y * ty + r0z * tz) / std::sqrt(r0x * r0x + r0y * r0y + r0z * r0z + delta2 + 1e-300) -
-          (r1x * tx + r1y * ty + r1z * tz) / std::sqrt(r1x * r1x + r1y * r1y + r1z * r1z + delta2 + 1e-300);
-      const double kk = h2 > 0.0 ? br / h2 : 0.0;
-      vx += kk * cx;
-      vy += kk * cy;
-      vz += kk * cz;
+      segmentBiotSavartAdd(p, ax, ay, az, bx, by, bz, tx, ty, tz, delta2, vx, vy, vz);
     }
   }
   out[0] = vx;
