@@ -399,7 +399,7 @@ void TornadoSimulation::followTerrain() {
     Vec3 &sb = suction_[k].points.front();
     double zs = 0.0;
     Vec3 ns;
-    if (suction_[k].baseAnchored && terrain_->heightAt(sb.x, sb.y, zs, ns))
+    if (suction_[k].baseAnchored && ground_->heightAt(sb.x, sb.y, zs, ns))
       sb.z = zs;
   }
   if (core_.topAnchored) { // a foot of a half ring: back onto the surface too

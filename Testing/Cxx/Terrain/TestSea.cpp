@@ -209,6 +209,26 @@ TEST(SeaCore, BaseOnTheMovingWaterImagePlaneTangentNoParticleBelow) {
   EXPECT_EQ(sim.core().points.front(), last);
 }
 
+TEST(SeaCore, SuctionVortexBasesRideTheWaterToo) {
+  // Suction vortices (theory.md §2.8) over a sea: their anchored bases are put on the moving
+  // water after every core step, like the core's (the closed form, within 1e-9 m).
+  Scene s = seaScene();
+  s.core.suctionVortices = 3;
+  s.time.frames = 5;
+  TornadoSimulation sim(s);
+  ASSERT_EQ(sim.suctionVortices().size(), 3u);
+  for (int frame = 1; frame < s.time.frames; ++frame) {
+    ASSERT_TRUE(sim.advanceTo(frame));
+    for (const Filament &v : sim.suctionVortices()) {
+      ASSERT_TRUE(v.baseAnchored);
+      const Vec3 b = v.points.front();
+      double hx, hy;
+      const double h = closedHeight(s.terrain, b.x, b.y, sim.time(), hx, hy);
+      EXPECT_LE(std::abs(b.z - h), 1e-9) << "frame " << frame;
+    }
+  }
+}
+
 TEST(SeaCore, SpraySeededOnTheWater) {
   // The "base" seeds (the spray) of one particle step at t = 1.3 s, advected over 1e-9 s: each
   // lies on the water at that time, z = h(x, y, 1.3), to within the step's motion (the flow is
