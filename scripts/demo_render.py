@@ -2,7 +2,8 @@
 
   xvfb-run -a /usr/bin/pvbatch scripts/demo_render.py --pvd OUT/tornado.pvd --out OUT \
       [--scene SCENE.json] [--every K] [--size 1280x720] [--movie tornado.ogv] [--title T]
-      [--caption C] [--time T] [--ground land|sea] [--plugin TwisterForge.so]
+      [--caption C] [--time T] [--ground land|sea] [--close-up] [--core-only]
+      [--plugin TwisterForge.so]
 
 Reads the time series the command line wrote (tornado.pvd: core_NNNN.vtp, particles_NNNN.vtp,
 funnel_NNNN.vtp, debris_NNNN.vtp, solids_NNNN.vtp, terrain.vtp or a sea's terrain_NNNN.vtp),
@@ -54,6 +55,9 @@ def parse_arguments(argv):
     parser.add_argument("--close-up", action="store_true",
                         help="frame the solids (a house) and the debris instead of the tornado, "
                              "the dust hidden")
+    parser.add_argument("--core-only", action="store_true",
+                        help="hide the particles and the funnel: the core's lines show (a "
+                             "multiple-vortex core's suction vortices)")
     parser.add_argument("--plugin", default=PLUGIN, help="the TwisterForge plug-in")
     args = parser.parse_args(argv)
     if args.every < 1:
@@ -168,6 +172,10 @@ def main(argv):
                       eye=0.8 if args.close_up else None)
     if args.close_up and "Particles" in look["representations"]:
         look["representations"]["Particles"].Visibility = 0   # the dust would hide the planks
+    if args.core_only:
+        for name in ("Particles", "Funnel"):
+            if name in look["representations"]:
+                look["representations"][name].Visibility = 0
 
     # The animation: one step per frame of the run (the readers number them 0, 1, ...).
     animation = simple.GetAnimationScene()
