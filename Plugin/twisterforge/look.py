@@ -455,7 +455,7 @@ def apply_look(tornado, view=None, title=None, caption=None, bounds=None, wind=N
     if d is not None:
         d.SetRepresentationType("Point Gaussian")
         d.ShaderPreset = "Sphere"
-        d.GaussianRadius = max(0.5, 0.0025 * size)
+        d.GaussianRadius = max(0.05, 0.0025 * size)  # 0.15 m in a 60 m fire whirl, 2.5 m in a 1 km tornado
         if _has_fire(ports["Particles"]):
             _colour_by(d, ports["Particles"], "Flame")
             _lut("Flame", FIRE)
