@@ -159,8 +159,9 @@ std::string frameName(const std::string &prefix, int frame, int digits,
   return s.str();
 }
 
-void writePolyData(vtkPolyData *data, const fs::path &path) {
-  vtkNew<vtkXMLPolyDataWriter> writer;
+// One XML file of `data` (appended, zlib-compressed) by the VTK writer `Writer`.
+template <class Writer> void writeXml(vtkDataObject *data, const fs::path &path) {
+  vtkNew<Writer> writer;
   writer->SetInputData(data);
   writer->SetFileName(path.string().c_str());
   writer->SetDataModeToAppended();
@@ -169,14 +170,12 @@ void writePolyData(vtkPolyData *data, const fs::path &path) {
     throw tf::Error("cannot write \"" + path.string() + "\"");
 }
 
+void writePolyData(vtkPolyData *data, const fs::path &path) {
+  writeXml<vtkXMLPolyDataWriter>(data, path);
+}
+
 void writeImageData(vtkImageData *data, const fs::path &path) {
-  vtkNew<vtkXMLImageDataWriter> writer;
-  writer->SetInputData(data);
-  writer->SetFileName(path.string().c_str());
-  writer->SetDataModeToAppended();
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1)
-    throw tf::Error("cannot write \"" + path.string() + "\"");
+  writeXml<vtkXMLImageDataWriter>(data, path);
 }
 
 // The Tornado source's output ports (Plugin/TwisterForge.xml): the .pvd's parts carry their
