@@ -2,6 +2,7 @@
 # The GPU path of theory.md §8.1 (>= 1e9 particle-steps/s on an H100 through OpenMP target offload):
 #
 #   scripts/gpu-check.sh [--build DIR] [--particles N] [--steps K] [--tolerance METRES]
+#                        [--frame-particles "N1 N2 ..."] [--frames K]
 #
 #   1. configures and builds the engine with offload required (TWISTERFORGE_OFFLOAD=ON,
 #      GCC's nvptx-none target, no ParaView: DIR, default build-gpu/) — possible without a GPU;
@@ -14,7 +15,12 @@
 #      expected difference is 0; a larger one is reported as a failure with its size), and
 #      TestParticlesOffload's device and host runs are compared bit for bit (reported);
 #   4. the throughput bench on the device: 1e7 particles, 64 segments, both swirl modes
-#      (kernel with resident positions; the per-step snapshot mapping is included).
+#      (kernel with resident positions; the per-step snapshot mapping is included);
+#   5. the real frame loop on the device (twisterforge-bench --frames, the default scene's
+#      core dynamics, emission, particle substeps and snapshot rebuilds, theory.md §8.1) at
+#      --frame-particles (default 1.5e6 and 1.5e7), both swirl modes, with the end-point
+#      error after 1 s against fixed 1/16 ms steps; target: 1.5e7 particles in real time
+#      (realtime_factor >= 1).
 # Exit status: 0 checks passed, 1 a check failed, 2 usage, 3 no GPU device present.
 set -euo pipefail
 TF_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,13 +28,17 @@ build="$TF_ROOT/build-gpu"
 particles=10000000
 steps=10
 tolerance=1e-9
+frame_particles="1500000 15000000"
+frames=4
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build="$2"; shift 2 ;;
     --particles) particles="$2"; shift 2 ;;
     --steps) steps="$2"; shift 2 ;;
     --tolerance) tolerance="$2"; shift 2 ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    --frame-particles) frame_particles="$2"; shift 2 ;;
+    --frames) frames="$2"; shift 2 ;;
+    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
     *) echo "gpu-check: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -90,4 +100,13 @@ for swirl in local biot_savart; do
     --warmup 2 --swirl "$swirl"
 done
 echo "gpu-check: target (theory.md §8.1): particle_steps_per_s >= 1e9"
+
+echo "gpu-check: 5. frames on the device (the default scene's frame loop, $frames frames)"
+for n in $frame_particles; do
+  for swirl in local biot_savart; do
+    OMP_TARGET_OFFLOAD=MANDATORY "$bench" --frames "$frames" --device gpu --particles "$n" \
+      --swirl "$swirl" || status=1
+  done
+done
+echo "gpu-check: target (theory.md §8.1): 1.5e7 particles in real time (realtime_factor >= 1)"
 exit $status
