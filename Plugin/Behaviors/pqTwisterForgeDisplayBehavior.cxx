@@ -108,6 +108,54 @@ void noColouring(vtkSMProxy *repr, const double rgb[3]) {
   setColour(repr, rgb);
 }
 
+// An int property of the source, or 0 when it has none.
+int intProperty(vtkSMProxy *proxy, const char *name) {
+  return proxy->GetProperty(name) ? vtkSMPropertyHelper(proxy, name).GetAsInt() : 0;
+}
+
+// The particles as twisterforge.look colours them (Plugin/twisterforge/look.py, FIRE, DUST,
+// CONDENSATION): a fire's by their Flame (theory.md §4.7: smoke grey, embers deep red, flames
+// orange to a white-hot core), others by their Kind (dust brown, condensation white, flame
+// orange, smoke grey), and without a Kind array by their Age.
+void styleParticles(vtkSMProxy *repr, vtkSMSourceProxy *source, int port) {
+  double range[2];
+  const bool fire = pointRange(source, port, "Flame", range) ||
+                    intProperty(source, "ParticlesFlamePerStep") > 0 ||
+                    intProperty(source, "ParticlesSmokePerStep") > 0;
+  if (fire && colourBy(repr, source, port, "Flame", 0, false, true)) {
+    if (vtkSMProxy *lut = vtkSMPropertyHelper(repr, "LookupTable", true).GetAsProxy()) {
+      const double points[] = {0.0,  0.22, 0.21, 0.20, 0.02, 0.50, 0.11, 0.03,
+                               0.12, 0.92, 0.32, 0.03, 0.3,  1.00, 0.60, 0.10,
+                               0.6,  1.00, 0.86, 0.40, 1.0,  1.00, 0.98, 0.80};
+      vtkSMPropertyHelper(lut, "RGBPoints").Set(points, sizeof(points) / sizeof(points[0]));
+      vtkSMPropertyHelper(lut, "AutomaticRescaleRangeMode")
+        .Set(vtkSMTransferFunctionManager::NEVER);
+      lut->UpdateVTKObjects();
+    }
+    return;
+  }
+  const bool kind = source->GetProperty("ParticlesPerStep") != nullptr || // a Tornado: always
+                    pointRange(source, port, "Kind", range);
+  if (kind && colourBy(repr, source, port, "Kind", 0, false, true)) {
+    if (vtkSMProxy *lut = vtkSMPropertyHelper(repr, "LookupTable", true).GetAsProxy()) {
+      // Python's InterpretValuesAsCategories.
+      vtkSMPropertyHelper(lut, "IndexedLookup").Set(1);
+      const char *annotations[] = {"0", "dust", "1", "condensation", "2", "flame", "3", "smoke"};
+      vtkSMPropertyHelper a(lut, "Annotations");
+      a.SetNumberOfElements(8);
+      for (unsigned int i = 0; i < 8; ++i)
+        a.Set(i, annotations[i]);
+      const double colours[] = {0.45, 0.34, 0.22, 0.90, 0.91, 0.92,
+                                1.00, 0.60, 0.10, 0.22, 0.21, 0.20};
+      vtkSMPropertyHelper(lut, "IndexedColors").Set(colours, 12);
+      lut->UpdateVTKObjects();
+    }
+    return;
+  }
+  // The dust by its age.
+  colourBy(repr, source, port, "Age", 0, true, true);
+}
+
 // The render-view look of one output port, by its name (Plugin/TwisterForge.xml.in).
 // Returns whether its colour map's scalar bar is worth showing.
 bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const QString &name,
@@ -126,9 +174,9 @@ bool styleRenderPort(vtkSMProxy *repr, vtkSMSourceProxy *source, int port, const
   } else if (name == "Particles") {
     pv->SetRepresentationType("Point Gaussian");
     setText(repr, "ShaderPreset", "Sphere");
-    setNumber(repr, "GaussianRadius", std::max(0.5, 0.004 * size));
-    // As twisterforge.look without its Kind: the dust by its age.
-    colourBy(repr, source, port, "Age", 0, true, true);
+    // 0.15 m in a 60 m fire whirl, 2.5 m in a 1 km tornado (as twisterforge.look).
+    setNumber(repr, "GaussianRadius", std::max(0.05, 0.0025 * size));
+    styleParticles(repr, source, port);
   } else if (name == "Funnel") {
     pv->SetRepresentationType("Surface");
     const double grey[3] = {0.78, 0.8, 0.84};

@@ -25,6 +25,9 @@ twisterforge_gui_test(Smoke "${CMAKE_CURRENT_SOURCE_DIR}/RunGuiSmoke.py")
 twisterforge_gui_test(Launch "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_launch_script.py)
 # Sources > Tornado, Apply: each output's representation and colouring, the camera.
 twisterforge_gui_test(ApplyLook "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_apply_script.py)
+# The same with the plug-in's C++ styling (used where ParaView has no Python).
+twisterforge_gui_test(ApplyLookCxx "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py" gui_apply_script.py)
+set_property(TEST GUI.ApplyLookCxx APPEND PROPERTY ENVIRONMENT "TWISTERFORGE_LOOK=cxx")
 # The toolbar action Apply Profile Preset fills the Keyframes table with the picked preset.
 twisterforge_gui_test(ProfilePresetAction "${CMAKE_CURRENT_SOURCE_DIR}/RunGui.py"
                       gui_preset_script.py)

@@ -14,6 +14,10 @@ Apply gave:
     coordinates in [-1, 1]) and in front of the camera;
   - the one look's annotations (twisterforge.look, run by Apply): the title, the time and the
     peak wind shown in the render view, the core's colour legend visible.
+With TWISTERFORGE_LOOK=cxx (GUI.ApplyLookCxx) the plug-in's C++ styling, used where ParaView
+has no Python, makes the same representations: the checks above then hold too, the particles
+by Kind as categories (dust, condensation, flame, smoke), and the look's annotations (Python
+only) are not expected.
 Writes each finding and PASS (every check held) to the log; quits with os._exit (0 then).
 With TWISTERFORGE_GUI_STAY=1 it returns instead (the GUI stays open: the user guide's
 screenshot of what Apply gives).
@@ -26,6 +30,7 @@ from tfgui import note, loaded_plugin, new_tornado_applied, representation
 
 status = 1
 failures = []
+cxx = os.environ.get("TWISTERFORGE_LOOK") == "cxx"
 
 
 def expect(condition, text):
@@ -69,6 +74,15 @@ try:
     expect(particles.Representation == "Point Gaussian", "Particles: Point Gaussian")
     expect(list(particles.ColorArrayName) in (["POINTS", "Kind"], ["POINTS", "Age"]),
            "Particles coloured by Kind or Age")
+    lut = particles.LookupTable
+    if lut is not None:
+        note("Kind map: categories %s, annotations %s" % (lut.InterpretValuesAsCategories,
+                                                             list(lut.Annotations)))
+    if cxx:
+        expect(list(particles.ColorArrayName) == ["POINTS", "Kind"] and lut is not None
+               and lut.InterpretValuesAsCategories == 1
+               and list(lut.Annotations)[1::2] == ["dust", "condensation", "flame", "smoke"],
+               "C++ styling: Particles by Kind, as categories")
     funnel = rep(2)
     note("Funnel: %s, opacity %s, colour %s" % (funnel.Representation, funnel.Opacity,
                                                list(funnel.ColorArrayName)))
@@ -122,14 +136,15 @@ try:
                         inside = False
                         note("corner (%g, %g, %g) of port %d at %s" % (x, y, z, port, ndc))
     expect(inside, "the core and the funnel in view (view size %s)" % list(size))
-    # The annotations of the one look.
-    for name in ("Title", "Time", "Peak wind", "Scale"):
+    # The annotations of the one look (Python only).
+    for name in (() if cxx else ("Title", "Time", "Peak wind", "Scale")):
         annotation = simple.FindSource(name)
         shown = annotation is not None and simple.GetDisplayProperties(annotation, view).Visibility
         expect(bool(shown), "the look's %s shown" % name)
     bar = simple.GetScalarBar(core.LookupTable, view)
     note("legend: %r, visible %s" % (bar.Title, bar.Visibility))
-    expect(bar.Visibility == 1 and "m/s" in bar.Title, "the core's speed legend, in m/s")
+    if not cxx:
+        expect(bar.Visibility == 1 and "m/s" in bar.Title, "the core's speed legend, in m/s")
     if failures:
         note("FAIL: %d check(s)" % len(failures))
     else:
