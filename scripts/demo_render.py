@@ -50,8 +50,9 @@ def parse_arguments(argv):
     parser.add_argument("--caption", help="a line at the bottom (default none)")
     parser.add_argument("--time", type=float,
                         help="one picture only: the frame nearest this time, OUT/frame.png")
-    parser.add_argument("--ground", choices=("land", "sea"), default="land",
-                        help="land (grass, dust) or sea (water, spray); default land")
+    parser.add_argument("--ground", choices=("land", "sea"),
+                        help="land (grass, dust) or sea (water, spray); default: sea when the "
+                             "scene's terrain.type is \"sea\", else land")
     parser.add_argument("--close-up", action="store_true",
                         help="frame the solids (a house) and the debris instead of the tornado, "
                              "the dust hidden")
@@ -126,6 +127,8 @@ def main(argv):
             scene = json.load(f)
     title = args.title or scene.get("name") or "TwisterForge tornado"
     wind = scene.get("core", {}).get("wind", [0.0, 0.0, 0.0])
+    if args.ground is None:
+        args.ground = "sea" if scene.get("terrain", {}).get("type") == "sea" else "land"
 
     # The box: the core and the funnel of every frame, the particles of a few (they stay
     # inside the funnel's reach); the core's speeds of every frame.
