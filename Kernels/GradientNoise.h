@@ -46,12 +46,17 @@ inline std::uint32_t noiseMix32(std::uint32_t x) {
   return x;
 }
 
+/// The part of the lattice hash that depends on the field (seed, channel) only.
+inline std::uint32_t noiseFieldHash(std::uint64_t seed, std::uint32_t channel) {
+  std::uint32_t h = noiseMix32(std::uint32_t(seed) ^ 0x9e3779b9u);
+  h = noiseMix32(h ^ std::uint32_t(seed >> 32));
+  return noiseMix32(h ^ channel);
+}
+
 /// The hash of a lattice corner (ix, iy, iz, it) of field (seed, channel).
 inline std::uint32_t noiseLatticeHash(std::uint64_t seed, std::uint32_t channel, std::int64_t ix,
                                       std::int64_t iy, std::int64_t iz, std::int64_t it) {
-  std::uint32_t h = noiseMix32(std::uint32_t(seed) ^ 0x9e3779b9u);
-  h = noiseMix32(h ^ std::uint32_t(seed >> 32));
-  h = noiseMix32(h ^ channel);
+  std::uint32_t h = noiseFieldHash(seed, channel);
   h = noiseMix32(h ^ std::uint32_t(ix));
   h = noiseMix32(h ^ std::uint32_t(iy));
   h = noiseMix32(h ^ std::uint32_t(iz));
@@ -127,6 +132,77 @@ inline double gradientNoise4(std::uint64_t seed, std::uint32_t channel, double x
     for (int i = 0; i < 4; ++i)
       gradient[i] = grad[i];
   return value;
+}
+
+/// Channels 0, 1 and 2 of field `seed` at one point, with their gradients: the same numbers,
+/// bit for bit, as three calls of gradientNoise4 (the same operations in the same order), at
+/// about a third of the cost — the fade weights and their products are computed once for the
+/// three channels, and the corners' hashes share their prefixes (the field's, then x's, y's and
+/// z's: 30 mixing rounds a channel instead of 64). The curl noise's vector potential
+/// (Funnel/Turbulence.h).
+inline void gradientNoise4Channels3(std::uint64_t seed, double x, double y, double z, double t,
+                                    double value[3], double gradient[3][4]) {
+  const double p[4] = {x, y, z, t};
+  std::int64_t cell[4];
+  double f[4], s[4], ds[4];
+  for (int i = 0; i < 4; ++i) {
+    const double fl = std::floor(p[i]);
+    cell[i] = std::int64_t(fl);
+    f[i] = p[i] - fl;
+    const double u = f[i];
+    s[i] = u * u * u * (u * (u * 6.0 - 15.0) + 10.0);
+    ds[i] = 30.0 * u * u * (u * (u - 2.0) + 1.0);
+  }
+  // The 16 corners' hashes of each channel; corner bit i is axis i.
+  std::uint32_t hash[3][16];
+  for (int c = 0; c < 3; ++c) {
+    const std::uint32_t field = noiseFieldHash(seed, std::uint32_t(c));
+    for (int a = 0; a < 2; ++a) {
+      const std::uint32_t ha = noiseMix32(field ^ std::uint32_t(cell[0] + a));
+      for (int b = 0; b < 2; ++b) {
+        const std::uint32_t hb = noiseMix32(ha ^ std::uint32_t(cell[1] + b));
+        for (int d = 0; d < 2; ++d) {
+          const std::uint32_t hd = noiseMix32(hb ^ std::uint32_t(cell[2] + d));
+          for (int e = 0; e < 2; ++e)
+            hash[c][a | (b << 1) | (d << 2) | (e << 3)] =
+              noiseMix32(hd ^ std::uint32_t(cell[3] + e));
+        }
+      }
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    value[c] = 0.0;
+    for (int i = 0; i < 4; ++i)
+      gradient[c][i] = 0.0;
+  }
+  for (int corner = 0; corner < 16; ++corner) {
+    int cb[4];
+    double w = 1.0;
+    double wi[4], dwi[4];
+    for (int i = 0; i < 4; ++i) {
+      cb[i] = (corner >> i) & 1;
+      wi[i] = cb[i] ? s[i] : 1.0 - s[i];
+      dwi[i] = cb[i] ? ds[i] : -ds[i];
+      w *= wi[i];
+    }
+    double dw[4];
+    for (int i = 0; i < 4; ++i) {
+      dw[i] = dwi[i];
+      for (int j = 0; j < 4; ++j)
+        if (j != i)
+          dw[i] *= wi[j];
+    }
+    for (int c = 0; c < 3; ++c) {
+      double g[4];
+      noiseGradient(hash[c][corner], g);
+      double dot = 0.0;
+      for (int i = 0; i < 4; ++i)
+        dot += g[i] * (f[i] - double(cb[i]));
+      value[c] += w * dot;
+      for (int i = 0; i < 4; ++i)
+        gradient[c][i] += dw[i] * dot + w * g[i];
+    }
+  }
 }
 
 #pragma omp end declare target

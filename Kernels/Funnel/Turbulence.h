@@ -58,8 +58,7 @@ inline void turbulenceVelocity(const FlowField &ff, double x, double y, double z
   const double L = ff.turbulenceLength;
   const double px = x / L, py = y / L, pz = z / L, pt = ff.turbulencePhase;
   double n[3], g[3][4];
-  for (int c = 0; c < 3; ++c)
-    n[c] = gradientNoise4(ff.turbulenceSeed, std::uint32_t(c), px, py, pz, pt, g[c]);
+  gradientNoise4Channels3(ff.turbulenceSeed, px, py, pz, pt, n, g); // channels 0, 1, 2
   // ∇_p × n, from the analytic gradients (g[c][j] = ∂n_c/∂p_j).
   double cx = g[2][1] - g[1][2], cy = g[0][2] - g[2][0], cz = g[1][0] - g[0][1];
   if (ff.hasGround) {

@@ -157,3 +157,25 @@ TEST(GradientNoise, DeterministicAndKeyedBySeedAndChannel) {
   EXPECT_EQ(differSeed, 100);
   EXPECT_EQ(differChannel, 100);
 }
+
+// The curl noise's three channels at once (Turbulence.h) are three single calls, bit for bit,
+// also across cell faces, at negative coordinates and at large ones.
+TEST(GradientNoise, ThreeChannelsAtOnceAreThreeSingleCallsBitForBit) {
+  for (std::uint32_t i = 0; i < 4000; ++i) {
+    double p[4];
+    randomPoint(i, i < 2000 ? 4.0 : 3.0e4, p);
+    if (i % 10 == 0)
+      p[i % 4] = std::floor(p[i % 4]); // on a cell face
+    for (const std::uint64_t seed : {kSeed, std::uint64_t(7), ~std::uint64_t(0)}) {
+      double value[3], gradient[3][4];
+      tf::gradientNoise4Channels3(seed, p[0], p[1], p[2], p[3], value, gradient);
+      for (std::uint32_t c = 0; c < 3; ++c) {
+        double g[4];
+        const double n = tf::gradientNoise4(seed, c, p[0], p[1], p[2], p[3], g);
+        ASSERT_EQ(value[c], n) << "channel " << c << ", point " << i;
+        for (int k = 0; k < 4; ++k)
+          ASSERT_EQ(gradient[c][k], g[k]) << "channel " << c << ", axis " << k;
+      }
+    }
+  }
+}
