@@ -47,6 +47,11 @@
 // in both: error_particles). Two modes, one line each: "adaptive", the scene's particle steps
 // sized by need (particles.step_interval, particles.max_turn; --step-interval, --max-turn),
 // and "fixed", the old stepping (one RK2 step of each 1 ms core step); --fixed-steps: only it.
+// --seeds FILE (with --frames): these N points ("x y z" lines) are the seeds at t = 0 instead
+// of the tube seeds (ParticleIds i − N for the i-th line; --particles is then N). --error-time T:
+// the accuracy runs last T s (rounded to whole frames, at least one; default 1 s). --out FILE:
+// the end points of the accuracy runs, one "run id x y z" line a particle, run "reference",
+// "adaptive" or "fixed" (the peer comparison, scripts/peer_compare.py --moving-core).
 // density_ms: the median time, after each timed frame, of splatting the particles onto the
 // Density output's grid (particles.density_resolution points an axis, density_resolution=;
 // theory.md §4.5), not included in frame_ms (the VTK source does it once per frame shown);
@@ -267,6 +272,21 @@ tf::ParticleState tubeSeeds(tf::TornadoSimulation &sim, long n) {
   return state;
 }
 
+/// The seeds of --seeds (x, y, z triples) as a state at t = 0: ParticleIds i − N.
+tf::ParticleState fileSeeds(const std::vector<double> &xyz) {
+  tf::ParticleState state;
+  const std::size_t n = xyz.size() / 3;
+  for (std::size_t i = 0; i < n; ++i) {
+    state.x.push_back(xyz[3 * i]);
+    state.y.push_back(xyz[3 * i + 1]);
+    state.z.push_back(xyz[3 * i + 2]);
+    state.age.push_back(0.0);
+    state.id.push_back(std::int64_t(i) - std::int64_t(n));
+  }
+  state.lastStep = -1;
+  return state;
+}
+
 tf::ParticleState subset(const tf::ParticleState &all, std::size_t count) {
   tf::ParticleState s;
   const std::size_t n = all.x.size();
@@ -287,11 +307,12 @@ struct EndPoints {
   std::vector<double> x, y, z;
 };
 
-/// The seeds' end points after 1 s of simulated time in `scene` (its emission off).
-EndPoints endPointsAfterOneSecond(tf::Scene scene, const tf::ParticleState &seeds) {
+/// The seeds' end points after `seconds` of simulated time in `scene` (its emission off),
+/// rounded to whole frames (at least one).
+EndPoints endPointsAfter(tf::Scene scene, const tf::ParticleState &seeds, double seconds) {
   scene.particles.perStep = 0;
   scene.particles.condensationPerStep = 0;
-  const int frames = int(std::lround(1.0 / scene.time.frameInterval));
+  const int frames = std::max(1, int(std::lround(seconds / scene.time.frameInterval)));
   scene.time.frames = std::max(scene.time.frames, frames + 1);
   tf::TornadoSimulation sim(scene);
   sim.setCheckpointPolicy(1, 0);
@@ -332,22 +353,42 @@ void endPointErrors(const EndPoints &a, const EndPoints &ref, double &p95, doubl
 int runFrameBench(const BenchOptions &o) {
   const tf::Scene base = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
   const long substeps = std::max(1L, std::lround(base.time.frameInterval / base.time.dt));
+  // The seeds, and the reference end points of their subset (shared by the modes).
+  tf::ParticleState seeds, few;
+  EndPoints reference;
+  if (!o.seeds.empty())
+    seeds = fileSeeds(readSeeds(o.seeds));
+  const long alive = o.seeds.empty() ? o.particles : long(seeds.x.size());
   const long cap =
-      o.particles + long(tf::particlesPerStep(base.particles)) * substeps * long(o.frames + 2) + 16;
+      alive + long(tf::particlesPerStep(base.particles)) * substeps * long(o.frames + 2) + 16;
   std::vector<std::string> modes;
   if (!o.fixedOnly)
     modes.push_back("adaptive");
   modes.push_back("fixed");
-  // The seeds, and the reference end points of their subset (shared by the modes).
-  tf::ParticleState seeds, few;
-  EndPoints reference;
-  {
+  if (o.seeds.empty()) {
     tf::TornadoSimulation sim(framesScene(o, "fixed", cap, o.frames));
     seeds = tubeSeeds(sim, o.particles);
   }
+  std::ofstream endPointsOut;
+  if (!o.out.empty()) {
+    endPointsOut.open(o.out);
+    if (!endPointsOut)
+      throw tf::Error("--out \"" + o.out + "\" cannot be written");
+    endPointsOut.precision(17);
+  }
+  auto writeEndPoints = [&](const std::string &run, const EndPoints &e) {
+    if (!endPointsOut.is_open())
+      return;
+    for (std::size_t i = 0; i < e.id.size(); ++i)
+      endPointsOut << run << " " << e.id[i] << " " << e.x[i] << " " << e.y[i] << " " << e.z[i]
+                   << "\n";
+    if (!endPointsOut)
+      throw tf::Error("--out \"" + o.out + "\" cannot be written");
+  };
   if (o.errorParticles > 0) {
     few = subset(seeds, std::size_t(o.errorParticles));
-    reference = endPointsAfterOneSecond(framesScene(o, "reference", cap, o.frames), few);
+    reference = endPointsAfter(framesScene(o, "reference", cap, o.frames), few, o.errorTime);
+    writeEndPoints("reference", reference);
   }
   for (const std::string &mode : modes) {
     const tf::Scene scene = framesScene(o, mode, cap, o.frames);
@@ -388,8 +429,11 @@ int runFrameBench(const BenchOptions &o) {
     }
     double p95 = 0.0, most = 0.0;
     std::size_t compared = 0;
-    if (o.errorParticles > 0)
-      endPointErrors(endPointsAfterOneSecond(scene, few), reference, p95, most, compared);
+    if (o.errorParticles > 0) {
+      const EndPoints ends = endPointsAfter(scene, few, o.errorTime);
+      writeEndPoints(mode, ends);
+      endPointErrors(ends, reference, p95, most, compared);
+    }
     const double frameMs = 1e3 * median(frameSeconds);
     const double frameMinMs = 1e3 * *std::min_element(frameSeconds.begin(), frameSeconds.end());
     const tf::ParticleSettings &ps = scene.particles;
@@ -409,7 +453,10 @@ int runFrameBench(const BenchOptions &o) {
          << " realtime_factor=" << scene.time.frameInterval / (1e-3 * frameMs)
          << " cpu_ms_per_frame=" << 1e3 * median(cpuSeconds)
          << " particle_error_p95_m=" << p95 << " particle_error_max_m=" << most
-         << " error_particles=" << compared << " reference_step_s=" << 6.25e-5
+         << " error_particles=" << compared << " error_time_s="
+         << std::max(1L, std::lround(o.errorTime / scene.time.frameInterval)) *
+                scene.time.frameInterval
+         << " reference_step_s=" << 6.25e-5
          << " density_resolution=" << resolution << " density_ms="
          << (densitySeconds.empty() ? 0.0 : 1e3 * median(densitySeconds))
          << " density_cpu_ms=" << (densityCpuSeconds.empty() ? 0.0 : 1e3 * median(densityCpuSeconds));
@@ -608,6 +655,7 @@ std::string benchSynopsis(const std::string &program) {
          "[--no-accel] [--no-hints] [--moving-core]\n" + pad + "[--trajectory FILE [--every R]]\n" +
          program + " --frames K [--particles N] [--swirl local|biot_savart|scene]\n" + pad +
          "[--scene SCENE.json] [--fixed-steps] [--error-particles S]\n" + pad +
+         "[--seeds FILE] [--error-time T] [--out FILE]\n" + pad +
          "[--step-interval H] [--max-turn THETA] [--threads T] [--device cpu|gpu]\n";
 }
 
@@ -661,11 +709,16 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
                  "take the core, circulation, funnel and ground from this scene file instead "
                  "of tf::defaultScene()")
       ->type_name("SCENE.json");
-  app.add_option("--seeds", o.seeds, "advect these points (\"x y z\" lines) instead of seeding")
+  app.add_option("--seeds", o.seeds,
+                 "advect these points (\"x y z\" lines) instead of seeding (with --frames: "
+                 "the seeds at t = 0)")
       ->type_name("FILE");
   addReal(app, "--dt", o.dt, 0.0, true, "particle step, s (default: the scene's time.dt)")
       ->type_name("DT");
-  app.add_option("--out", o.out, "write the final positions (\"x y z\" lines)")->type_name("FILE");
+  app.add_option("--out", o.out,
+                 "write the final positions (\"x y z\" lines; with --frames: the accuracy "
+                 "runs' end points, \"run id x y z\" lines, run reference, adaptive or fixed)")
+      ->type_name("FILE");
   app.add_flag("--compare-host", o.compareHost,
                "also run on the host executor and print the largest difference");
   app.add_flag("--no-accel", o.baseline,
@@ -687,13 +740,18 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
   addInteger(app, "--frames", o.frames, 1, 1000000,
              "the frame bench: K frames of the scene's real frame loop with --particles alive "
              "from the start, adaptive and fixed particle steps side by side, each with its "
-             "end-point error after 1 s against 1/16 ms steps (Documentation/performance.md)")
+             "end-point error after 1 s (--error-time) against 1/16 ms steps "
+             "(Documentation/performance.md)")
       ->type_name("K");
   app.add_flag("--fixed-steps", o.fixedOnly,
                "with --frames: only the fixed stepping (one RK2 step of each core step)");
   addInteger(app, "--error-particles", o.errorParticles, 0, 100000000,
              "with --frames: the seeds whose end points are checked (default 1000; 0: none)")
       ->type_name("S");
+  addReal(app, "--error-time", o.errorTime, 0.0, true,
+          "with --frames: the simulated time of the accuracy runs, s, rounded to whole frames "
+          "(default 1)")
+      ->type_name("T");
   addReal(app, "--step-interval", o.stepInterval, 0.0, true,
           "with --frames: the particle step, s (default: the scene's particles.step_interval)")
       ->type_name("H");

@@ -42,6 +42,7 @@ struct BenchOptions {
   int frames = 0;
   bool fixedOnly = false;      // --fixed-steps: only the fixed stepping
   int errorParticles = 1000;   // the subset whose end points are checked (0: none)
+  double errorTime = 1.0;      // --error-time: the simulated time of the accuracy runs, s
   double stepInterval = 0.0;   // --step-interval (0: the scene's particles.step_interval)
   double maxTurn = 0.0;        // --max-turn (0: the scene's particles.max_turn)
 };

@@ -88,6 +88,10 @@ endforeach()
 # `twisterforge bench`: its line, and the same final positions with and without the persistent
 # hints, on a static and on a moving core (performance.md; no timing is checked).
 twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
+# scripts/peer_compare.py --moving-core at a tiny size (300 seeds, 3 frames, a 24-point grid):
+# finite errors for every route, ParaView's grid resampled once a frame, our reference the same
+# on 1 and 2 threads (error 0), and the error computation failing on made-up end points.
+twisterforge_add_python_test(Python.PeerCompareMovingCore TestPeerCompare.py pvpython 300)
 # A sea: the ground that moves is written a frame (terrain_NNNN.vtp).
 twisterforge_add_python_test(CLI.Sea TestTornadoCLI.py cli 180 ARGS sea)
 # run --density: the Density written as a .vti a frame; its integral is the particle count.

@@ -333,7 +333,7 @@ RUN_FLAGS = ["--out", "--frames", "--threads", "--device", "--density", "--overw
 BENCH_FLAGS = ["--particles", "--segments", "--steps", "--warmup", "--swirl", "--tolerance",
                "--exact", "--device", "--threads", "--scene", "--seeds", "--dt", "--out",
                "--compare-host", "--no-accel", "--no-hints", "--moving-core", "--trajectory",
-               "--every", "--help"]
+               "--every", "--frames", "--error-particles", "--error-time", "--help"]
 
 
 def test_help(case):
