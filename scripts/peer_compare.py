@@ -551,7 +551,7 @@ def bench_frames(cli, scene_file, seeds_file, frames, error_seeds, error_time, t
     return lines
 
 
-def paraview_route(a, scene, scene_s, seeds, lo, hi, work):
+def paraview_route(a, scene, scene_s, seeds, lo, hi):
     """Tornado Velocity on a grid, resampled at every time it announces, and ParaView's
     Particle Tracer (its defaults: RK4, half an interval a step) over it, frame by frame.
     Returns the per-frame times and {seed index: end point}."""
@@ -674,7 +674,7 @@ def moving_case(a):
         report["reference_self_error"] = error_stats(end_point_errors(again, reference))
 
     # ParaView's route.
-    frames, pv_ends, dims, h, memory = paraview_route(a, scene, scene_s, seeds, lo, hi, work)
+    frames, pv_ends, dims, h, memory = paraview_route(a, scene, scene_s, seeds, lo, hi)
     timed = frames[2:] if len(frames) > 2 else frames[1:]
     pv = {"frame_ms": 1e3 * float(np.median([f["wall_s"] for f in timed])),
           "frame_min_ms": 1e3 * min(f["wall_s"] for f in timed),
