@@ -12,6 +12,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Funnel/CoreCurve.cpp
   Funnel/FunnelFlow.cpp
   Funnel/FunnelSurface.cpp
+  Funnel/ParentVortexFlow.cpp
   Funnel/ProfileKeyframes.cpp
   Funnel/ProfilePresets.cpp
   Funnel/ProfileSpline.cpp

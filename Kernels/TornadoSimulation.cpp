@@ -311,6 +311,7 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     suctionDynamics_.assign(std::size_t(scene_.core.suctionVortices),
                             FilamentDynamics(suctionParams(scene_, dynamics_.params())));
     suction_ = initialSuctionVortices(scene_, core_, dynamics_, frame_, profile_);
+    parentFlow_ = std::make_unique<ParentVortexFlow>(scene_.funnel, profile_);
     followTerrain(); // their image plane, and their bases onto a terrain
     initialSuction_ = suction_;
   }
@@ -640,8 +641,16 @@ void TornadoSimulation::coupledVelocity(std::size_t k, std::vector<Vec3> &out) {
   FilamentDynamics &d = k == 0 ? dynamics_ : suctionDynamics_[k - 1];
   const Filament &f = k == 0 ? core_ : suction_[k - 1];
   d.velocity(f, f.points, out, time());
+  if (k > 0 && parentFlow_) {
+    // The core carries the suction vortices in its flow (theory.md §2.8), as stepCoupled does.
+    std::vector<Vec3> own;
+    dynamics_.velocity(core_, core_.points, own, time());
+    dynamics_.ownVelocity(core_, own, time(), ownVelocity_);
+    parentFlow_->prepare(core_, core_.points, dynamics_.params(), ownVelocity_, time());
+    d.addFlowVelocity(f, f.points, *parentFlow_, out);
+  }
   for (std::size_t j = 0; j <= suction_.size(); ++j) {
-    if (j == k)
+    if (j == k || (j == 0 && parentFlow_))
       continue;
     const Filament &source = j == 0 ? core_ : suction_[j - 1];
     const FilamentParams &sp = j == 0 ? dynamics_.params() : suctionDynamics_[j - 1].params();
@@ -655,13 +664,14 @@ void TornadoSimulation::stepCores() {
     dynamics_.step(core_, dt_, time());
     return;
   }
-  std::vector<FilamentDynamics *> dynamics{&dynamics_};
-  std::vector<Filament *> filaments{&core_};
+  coupledDynamics_.assign(1, &dynamics_);
+  coupledFilaments_.assign(1, &core_);
   for (std::size_t k = 0; k < suction_.size(); ++k) {
-    dynamics.push_back(&suctionDynamics_[k]);
-    filaments.push_back(&suction_[k]);
+    coupledDynamics_.push_back(&suctionDynamics_[k]);
+    coupledFilaments_.push_back(&suction_[k]);
   }
-  FilamentDynamics::stepCoupled(dynamics.data(), filaments.data(), dynamics.size(), dt_, time());
+  FilamentDynamics::stepCoupled(coupledDynamics_.data(), coupledFilaments_.data(),
+                                coupledDynamics_.size(), dt_, time(), parentFlow_.get());
 }
 
 } // namespace tf

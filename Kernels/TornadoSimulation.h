@@ -50,6 +50,7 @@
 #include "Core/FilamentFrames.h"
 #include "Funnel/FlowField.h"
 #include "Funnel/FunnelFlow.h"
+#include "Funnel/ParentVortexFlow.h"
 #include "Particles/ParticleDensity.h"
 #include "Particles/Particles.h"
 #include "Funnel/ProfileKeyframes.h"
@@ -256,6 +257,12 @@ private:
   CoreFrameReference frame_; // the frames' first normal, carried with the core
   std::vector<Filament> suction_, initialSuction_; // the suction vortices (theory.md §2.8)
   std::vector<FilamentDynamics> suctionDynamics_;
+  // The parent vortex's flow that carries the suction vortices (theory.md §2.8), and the
+  // pointer lists of the coupled step (kept: no allocation per step).
+  std::unique_ptr<ParentVortexFlow> parentFlow_;
+  std::vector<FilamentDynamics *> coupledDynamics_;
+  std::vector<Filament *> coupledFilaments_;
+  std::vector<Vec3> ownVelocity_;
   ProfileKeyframes profile_;
   std::unique_ptr<ParticleSystem> particles_;
   std::unique_ptr<DebrisSystem> debris_;

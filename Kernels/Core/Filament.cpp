@@ -339,8 +339,40 @@ void FilamentDynamics::addInducedVelocity(const Filament &f, const std::vector<V
   }
 }
 
+void FilamentDynamics::addFlowVelocity(const Filament &f, const std::vector<Vec3> &pts,
+                                       const CoupledCoreFlow &flow,
+                                       std::vector<Vec3> &out) const {
+  const FilamentParams &p = params_;
+  const std::size_t n = pts.size();
+  if (!p.selfAdvection || n == 0)
+    return;
+  const std::size_t top = n - 1;
+  const bool tetheredTop = !f.closed && !f.topAnchored && p.top == TopMode::Tethered;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (tetheredTop && i == top)
+      continue;
+    const Vec3 v = flow.velocityAt(pts[i]);
+    const bool onGround = !f.closed && ((i == 0 && f.baseAnchored) || (i == top && f.topAnchored));
+    out[i] += onGround ? p.ground.tangential(v) : v;
+  }
+}
+
+void FilamentDynamics::ownVelocity(const Filament &f, const std::vector<Vec3> &rate, double t,
+                                   std::vector<Vec3> &own) const {
+  const std::size_t n = rate.size();
+  const Vec3 wind = params_.windAt(t);
+  const Vec3 along = params_.ground.tangential(wind);
+  own.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool onGround =
+        !f.closed && ((i == 0 && f.baseAnchored) || (i + 1 == n && f.topAnchored));
+    own[i] = rate[i] - (onGround ? along : wind);
+  }
+}
+
 void FilamentDynamics::stepCoupled(FilamentDynamics *const *dynamics, Filament *const *filaments,
-                                   std::size_t count, double dt, double t) {
+                                   std::size_t count, double dt, double t,
+                                   CoupledCoreFlow *coreFlow) {
   // The stage points of filament k: its points at the first stage, then its stage_.
   auto stagePoints = [&](std::size_t k, int stage) -> const std::vector<Vec3> & {
     return stage == 0 ? filaments[k]->points : dynamics[k]->stage_;
@@ -360,12 +392,22 @@ void FilamentDynamics::stepCoupled(FilamentDynamics *const *dynamics, Filament *
       const std::vector<Vec3> &pts = stagePoints(k, stage);
       std::vector<Vec3> &rate = rates(k, stage);
       d.velocity(*filaments[k], pts, rate, stageTime[stage]);
+      if (k == 0 && coreFlow && count > 1) {
+        // The core's flow at this stage, from its stage points and its own velocity there.
+        d.ownVelocity(*filaments[0], rate, stageTime[stage], d.own_);
+        coreFlow->prepare(*filaments[0], pts, d.params_, d.own_, stageTime[stage]);
+      }
       d.addSmoothing(*filaments[k], pts, rate);
-      for (std::size_t j = 0; j < count; ++j)
-        if (j != k)
+      for (std::size_t j = 0; j < count; ++j) {
+        if (j == k)
+          continue;
+        if (j == 0 && coreFlow)
+          d.addFlowVelocity(*filaments[k], pts, *coreFlow, rate);
+        else
           d.addInducedVelocity(*filaments[k], pts, stagePoints(j, stage), filaments[j]->closed,
                                dynamics[j]->params_.circulation, dynamics[j]->params_.delta2(),
                                rate);
+      }
     }
     if (stage == 3)
       break;

@@ -59,6 +59,24 @@ struct FilamentParams {
   Vec3 windAt(double t) const { return ambientWind(wind, windKeyframes, t); }
 };
 
+/// The flow the core (filament 0 of a coupled set, FilamentDynamics::stepCoupled) carries the
+/// other filaments in, when that is not its thin-filament Biot–Savart velocity: the suction
+/// vortices ride in the parent vortex's flow, its core law's swirl plus its own translation
+/// (theory.md §2.8; implemented by ParentVortexFlow, Funnel/ParentVortexFlow.h).
+class CoupledCoreFlow {
+public:
+  virtual ~CoupledCoreFlow() = default;
+  /// Called before velocityAt, whenever the core has moved: the core `core` (its topology and
+  /// ends) at the points `pts`, with its motion parameters `params` (Γ, δ², ground) and its own
+  /// velocity `own` at every point (its Biot–Savart, LIA and image: velocity() without the
+  /// wind, the smoothing and the other filaments' induction), at time t.
+  virtual void prepare(const Filament &core, const std::vector<Vec3> &pts,
+                       const FilamentParams &params, const std::vector<Vec3> &own, double t) = 0;
+  /// The core's velocity at x (without the wind). Deterministic: a function of x and of what
+  /// prepare was given.
+  virtual Vec3 velocityAt(const Vec3 &x) const = 0;
+};
+
 /// Computes velocities and advances a filament. Holds scratch space so that stepping does
 /// not allocate once the vertex count is steady.
 class FilamentDynamics {
@@ -108,14 +126,28 @@ public:
                           const std::vector<Vec3> &source, bool sourceClosed, double gamma,
                           double delta2, std::vector<Vec3> &out);
 
+  /// Adds to `out` the velocity of `flow` (prepared by the caller) at every vertex of `pts`,
+  /// with addInducedVelocity's end rules: a tethered top gets nothing, an anchored end the
+  /// part along the ground, a static core nothing at all.
+  void addFlowVelocity(const Filament &f, const std::vector<Vec3> &pts,
+                       const CoupledCoreFlow &flow, std::vector<Vec3> &out) const;
+
+  /// The own velocity of filament f at `pts` for CoupledCoreFlow::prepare: `rate` (velocity()'s
+  /// output at time t) less the wind (at an anchored end its part along the ground).
+  void ownVelocity(const Filament &f, const std::vector<Vec3> &rate, double t,
+                   std::vector<Vec3> &own) const;
+
   /// One classical RK4 step of length dt of `count` filaments advected together (theory.md
   /// §2.8): filament k moves with dynamics[k]'s velocity (its own Biot–Savart, LIA, image, wind)
   /// and smoothing plus the Biot–Savart velocity of every other filament and its image
   /// (addInducedVelocity, with that filament's Γ and δ²), all at the same RK4 stage; then each
-  /// gets step()'s ending (ends on the ground, finiteness check, remeshing). One filament
-  /// alone moves as by step() (the same operations).
+  /// gets step()'s ending (ends on the ground, finiteness check, remeshing). With `coreFlow`,
+  /// filament 0 (the core) moves the others by coreFlow's velocity instead (prepared at every
+  /// stage with the core's stage points and own velocity), while they still move it by their
+  /// Biot–Savart velocity. One filament alone moves as by step() (the same operations).
   static void stepCoupled(FilamentDynamics *const *dynamics, Filament *const *filaments,
-                          std::size_t count, double dt, double t = 0.0);
+                          std::size_t count, double dt, double t = 0.0,
+                          CoupledCoreFlow *coreFlow = nullptr);
 
 private:
   /// The end of a step: the anchored ends back on the ground, the finiteness check, remeshing.
@@ -123,7 +155,7 @@ private:
 
   FilamentParams params_;
   std::vector<Vec3> image_, sourceImage_;
-  std::vector<Vec3> k1_, k2_, k3_, k4_, stage_, d2_;
+  std::vector<Vec3> k1_, k2_, k3_, k4_, stage_, d2_, own_;
 };
 
 } // namespace tf

@@ -14,9 +14,11 @@ twisterforge_add_engine_test(TestGradientNoise TestGradientNoise.cpp)
 # the plain flow bit for bit, threads, bad keys.
 twisterforge_add_engine_test(TestTurbulence Funnel/TestTurbulence.cpp)
 twisterforge_add_engine_test(TestCoreSmoothing Core/TestCoreSmoothing.cpp)
-# The suction vortices (theory.md §2.8): orbit rates of the point-vortex law, their velocity in
+# The suction vortices (theory.md §2.8): orbit rates of the point-vortex law and of the parent's
+# flow (the core laws), the ring on the wedge's core, their velocity in
 # the air, no change by default, bad keys.
 twisterforge_add_engine_test(TestSuctionVortices Core/TestSuctionVortices.cpp)
+target_compile_definitions(TestSuctionVortices PRIVATE TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The core of maximum wind and the downdraft (theory.md §3.3): the vortex-core laws against
 # their closed forms, the stream surfaces for every law and both signs of α.
 twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)

@@ -1,7 +1,9 @@
 // The suction vortices (theory.md §2.8): secondary filaments advected together with the core
-// by each other's Biot–Savart velocity (FilamentDynamics::stepCoupled), against the orbit rates
-// of the point-vortex law; the flow's extra velocity against an independent sum; no change by
-// default; bad keys.
+// (FilamentDynamics::stepCoupled), the core carrying them in its flow (ParentVortexFlow.h: the
+// air's swirl of the core law plus the core's own velocity), they moving the core and each
+// other by Biot–Savart; against the orbit rates of the point-vortex law and of the core laws'
+// closed forms; the flow's extra velocity against an independent sum; no change by default;
+// bad keys.
 //
 // The orbit rates. A straight vortex of circulation Γ induces at distance ρ the speed Γ/(2πρ),
 // perpendicular to the separation (counter-clockwise seen from its tip for Γ > 0). Straight
@@ -14,9 +16,10 @@
 //    R (1 − cos φ, −sin φ), |s| = 2R sin(φ/2), and induces Γ_s/(2π|s|²) ẑ × s =
 //    Γ_s R/(2π|s|²) (sin φ, 1 − cos φ). Its azimuthal (y) part is Γ_s R · 2 sin²(φ/2) /
 //    (2π · 4R² sin²(φ/2)) = Γ_s/(4πR), the same for every j; the radial parts of φ and 2π − φ
-//    cancel. With the core's Γ_0/(2πR): v_θ = Γ_0/(2πR) + (N − 1) Γ_s/(4πR), so the ring turns
-//    rigidly at Ω = v_θ/R = (Γ_0 + (N − 1) Γ_s/2)/(2π R²); the core at the centre feels nothing
-//    (the ring's velocities there cancel, N >= 2).
+//    cancel. With a thin core's Γ_0/(2πR): v_θ = Γ_0/(2πR) + (N − 1) Γ_s/(4πR), so the ring
+//    turns rigidly at Ω = v_θ/R = (Γ_0 + (N − 1) Γ_s/2)/(2π R²); the core at the centre feels
+//    nothing (the ring's velocities there cancel, N >= 2). In the parent's flow the core's
+//    Γ_0/(2πR) becomes the core law's v_θ(R) (OrbitInTheParentsFlowAtTheCoreLawsSwirl).
 // Here the filaments stand on the ground (z = 0) and reach H = 1000 m: with its image each is
 // a straight line from −H to H, and its base vertex, at the middle, moves as the point vortex
 // up to the finite length, a factor H/√(H² + ρ²) = 1 − O(ρ²/(2H²)) ≤ 2e-4 for ρ ≤ 20 m, and
@@ -28,12 +31,18 @@
 #include "Core/Filament.h"
 #include "Error.h"
 #include "Funnel/FunnelFlow.h"
+#include "Funnel/ParentVortexFlow.h"
 #include "Scene/Scene.h"
 #include "Terrain/Terrain.h"
 #include "TornadoSimulation.h"
 
 #include <gtest/gtest.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -113,6 +122,16 @@ Scene straightScene() {
   return s;
 }
 
+/// The point of the polyline at height z (its first crossing, linear in the segment).
+bool pointAtHeight(const std::vector<Vec3> &p, double z, Vec3 &out) {
+  for (std::size_t i = 0; i + 1 < p.size(); ++i)
+    if ((p[i].z - z) * (p[i + 1].z - z) <= 0.0 && p[i].z != p[i + 1].z) {
+      out = p[i] + (z - p[i].z) / (p[i + 1].z - p[i].z) * (p[i + 1] - p[i]);
+      return true;
+    }
+  return false;
+}
+
 } // namespace
 
 TEST(SuctionVortices, PairOfEqualFilamentsTurnsAtGammaOverPiDSquared) {
@@ -138,6 +157,7 @@ TEST(SuctionVortices, PairOfEqualFilamentsTurnsAtGammaOverPiDSquared) {
 }
 
 TEST(SuctionVortices, RingAroundACoreTurnsAtThePointVortexRate) {
+  // stepCoupled without a parent's flow: every pair thin-filament Biot–Savart, the core too.
   const double gamma0 = 1000.0, gammaS = 200.0, radius = 10.0;
   for (int n : {2, 3, 4, 6}) {
     SCOPED_TRACE("N = " + std::to_string(n));
@@ -284,28 +304,222 @@ TEST(SuctionVortices, TheAirFeelsTheirBiotSavartVelocity) {
   EXPECT_NEAR(own, gammaS / (4.0 * kPi * 4.0), 0.2 * gammaS / (4.0 * kPi * 4.0));
 }
 
-TEST(SuctionVortices, OrbitInTheSimulationAtThePointVortexRate) {
-  // The scene's suction vortices about the scene's core: N = 4, Γ_s = 0.1 Γ at R = 0.5 · 40 m,
-  // Ω = (Γ + 3 Γ_s / 2)/(2π R²) (see the top of this file), measured at the bases over 0.1 s.
-  // The core's top is tethered and the vortices' tops free: at the bases, 1000 m below, that
-  // changes the rate by O((R/H)²).
+TEST(SuctionVortices, OrbitInTheParentsFlowAtTheCoreLawsSwirl) {
+  // In the simulation the core carries the suction vortices in its flow (ParentVortexFlow.h):
+  // at R = 0.5 · 40 m from the straight core, inside its core of maximum wind r_c = κ f = 40 m,
+  // each turns with the core law's swirl v_θ(R) (theory.md §3.3, closed forms below, written
+  // out here independently of the engine), not the thin filament's Γ/(2πR), plus the others'
+  // (N − 1) Γ_s/(4πR) of the point-vortex ring (see the top of this file):
+  //   Ω = v_θ(R)/R + (N − 1) Γ_s/(4π R²)                 (N >= 2: the core at rest),
+  //   Ω = (v_θ(R) + Γ_s/(2πR))/R                         (N = 1: the secondary moves the core
+  //                                                        by Γ_s/(2πR), the separation turns
+  //                                                        at the sum of the two speeds over R).
+  // Measured at the bases over 0.1 s, against the turning of the separation from the core's
+  // base. Tolerance 0.1 %: the others' finite length (1 − O(ρ²/2H²), 2e-4 at ρ = 40 m) and the
+  // bending of the free tops, 1000 m above; in "biot_savart" mode the law also carries the end
+  // factor ½ (cos α₊ + cos α₋) = 1 − 2e-4 at the base (theory.md §3.3).
+  const double gamma = 20000.0, gammaS = 0.1 * gamma, radius = 20.0, rc = 40.0;
+  const double a = 5e-4 * 1000.0, deltaF2 = std::exp(-1.5) * a * a; // δ_f = δ of the core
+  struct Law {
+    CoreModel model;
+    SwirlMode swirl;
+    const char *name;
+    double vt; // v_θ(R)
+  };
+  const double g2pi = gamma / (2.0 * kPi);
+  const Law laws[] = {
+      {CoreModel::Vatistas, SwirlMode::Local, "vatistas",
+       g2pi * radius / std::sqrt(std::pow(rc, 4) + std::pow(radius, 4))},
+      {CoreModel::Vatistas, SwirlMode::BiotSavart, "vatistas, biot_savart",
+       g2pi * radius / std::sqrt(std::pow(rc, 4) + std::pow(radius, 4))},
+      {CoreModel::Rankine, SwirlMode::Local, "rankine", g2pi * radius / (rc * rc)},
+      {CoreModel::BurgersRott, SwirlMode::Local, "burgers_rott",
+       g2pi / radius * (1.0 - std::exp(-std::pow(radius * 1.1209064227785341 / rc, 2)))},
+      {CoreModel::Filament, SwirlMode::Local, "filament",
+       g2pi / std::sqrt(radius * radius + deltaF2)},
+  };
+  for (const Law &law : laws) {
+    for (int n : {1, 2, 3, 4, 6}) {
+      SCOPED_TRACE(std::string(law.name) + ", N = " + std::to_string(n));
+      Scene s = straightScene();
+      s.funnel.coreModel = law.model;
+      s.funnel.swirl = law.swirl;
+      s.core.suctionVortices = n;
+      s.core.suctionCirculationFraction = 0.1;
+      s.core.suctionRadius = 0.5;
+      s.core.smoothing = 0.0;
+      s.time.frameInterval = 0.05;
+      s.time.dt = 0.005;
+      TornadoSimulation sim(s);
+      const double omega = n == 1 ? (law.vt + gammaS / (2.0 * kPi * radius)) / radius
+                                  : law.vt / radius + (n - 1) * gammaS / (4.0 * kPi * radius * radius);
+      std::vector<Vec3> before;
+      for (int k = 0; k < n; ++k)
+        before.push_back(sim.suctionVortices()[std::size_t(k)].points[0] - sim.core().points[0]);
+      ASSERT_TRUE(sim.advanceTo(2));
+      for (int k = 0; k < n; ++k) {
+        const Vec3 after = sim.suctionVortices()[std::size_t(k)].points[0] - sim.core().points[0];
+        EXPECT_NEAR(turned(before[std::size_t(k)], after) / sim.time(), omega, 1e-3 * omega)
+            << "vortex " << k << ", the thin filament's rate would be "
+            << (gamma / (2.0 * kPi * radius) + (n - 1) * gammaS / (4.0 * kPi * radius)) / radius;
+        EXPECT_NEAR(std::hypot(after.x, after.y), radius, 1e-3 * radius) << "vortex " << k;
+      }
+      if (n == 4) {
+        // The Core output's velocity of a suction vortex's base: Ω R, the core at rest.
+        const std::vector<Vec3> v = sim.suctionVelocity(1);
+        EXPECT_NEAR(glm::length(v[0]), omega * radius, 5e-3 * omega * radius);
+        EXPECT_LT(glm::length(sim.core().points[0]), 1e-6 * radius);
+      }
+    }
+  }
+}
+
+TEST(SuctionVortices, TheirSwirlIsTheAirsSwirl) {
+  // On a bent, tilted core the core's swirl at a suction vortex's vertex is the air's swirl
+  // there: the azimuthal part of the funnel flow (flowVelocity of the simulation's snapshot,
+  // exact swirl) about the closest point's tangent; for "local" and "biot_savart".
+  for (SwirlMode mode : {SwirlMode::Local, SwirlMode::BiotSavart}) {
+    Scene s = straightScene();
+    s.core.points = {{0.0, 0.0, 0.0}, {30.0, 0.0, 500.0}, {60.0, 40.0, 1000.0}};
+    s.core.interpolation = CurveInterpolation::Spline;
+    s.funnel.swirl = mode;
+    s.funnel.keyframes = {ProfileKeyframe{0.0, {{0.0, 40.0}, {500.0, 55.0}, {1000.0, 80.0}}}};
+    s.core.suctionVortices = 3;
+    TornadoSimulation sim(s);
+    FlowField air = sim.flow();
+    air.swirlTolerance = 0.0; // the exact sum, as the parent's flow takes it
+    air.nSuction = 0;
+    ParentVortexFlow parent(s.funnel, sim.profile());
+    const std::vector<Vec3> own(sim.core().points.size(), Vec3(0.0));
+    parent.prepare(sim.core(), sim.core().points, sim.dynamics().params(), own, 0.0);
+    for (const Filament &f : sim.suctionVortices())
+      for (std::size_t i = 1; i < f.points.size(); i += 7) {
+        const Vec3 &x = f.points[i];
+        const CorePoint cp = coreClosestPoint(air, x.x, x.y, x.z);
+        const Vec3 t(cp.tangent[0], cp.tangent[1], cp.tangent[2]);
+        Vec3 d = x - Vec3(cp.point[0], cp.point[1], cp.point[2]);
+        d -= glm::dot(d, t) * t;
+        const Vec3 eTheta = glm::cross(t, glm::normalize(d));
+        const FlowSample a = flowVelocity(air, x.x, x.y, x.z);
+        const Vec3 va(a.velocity[0] - air.wind[0], a.velocity[1] - air.wind[1],
+                      a.velocity[2] - air.wind[2]);
+        const Vec3 mine = parent.velocityAt(x);
+        EXPECT_NEAR(glm::dot(mine, eTheta), glm::dot(va, eTheta), 1e-9 * glm::length(va)) << i;
+        EXPECT_NEAR(glm::length(mine - glm::dot(mine, eTheta) * eTheta), 0.0,
+                    1e-9 * glm::length(va)) << i; // with U = 0: the swirl alone
+        EXPECT_GT(glm::dot(va, eTheta), 10.0); // felt (m/s)
+      }
+  }
+}
+
+TEST(SuctionVortices, TheyMoveWithTheCoresOwnTranslation) {
+  // U (ParentVortexFlow.h): the core's own velocity at the closest point, linear in the arc
+  // length between the vertices, is added to the swirl: with a given own velocity U_i = (i, 2i, 0)
+  // m/s at vertex i of the straight core (50 segments of 20 m), a point at height z gets
+  // (z/20, z/10, 0) m/s on top of its swirl, and one above the top the top vertex's.
   Scene s = straightScene();
-  s.core.suctionVortices = 4;
-  s.core.suctionCirculationFraction = 0.1;
-  s.core.suctionRadius = 0.5;
-  s.core.smoothing = 0.0;
-  s.time.frameInterval = 0.05;
-  s.time.dt = 0.005;
+  s.core.suctionVortices = 2;
   TornadoSimulation sim(s);
-  const double gamma = s.core.circulation, gammaS = 0.1 * gamma, radius = 20.0;
-  const double omega = (gamma + 3.0 * gammaS / 2.0) / (2.0 * kPi * radius * radius);
-  const Vec3 before = sim.suctionVortices()[1].points[0] - sim.core().points[0];
-  sim.advanceTo(2);
-  const Vec3 after = sim.suctionVortices()[1].points[0] - sim.core().points[0];
-  EXPECT_NEAR(turned(before, after) / sim.time(), omega, 1e-3 * omega);
-  // The Core output's velocity of a suction vortex's base: v_θ = Ω R.
-  const std::vector<Vec3> v = sim.suctionVelocity(1);
-  EXPECT_NEAR(glm::length(v[0]), omega * radius, 5e-3 * omega * radius);
+  ParentVortexFlow parent(s.funnel, sim.profile());
+  std::vector<Vec3> own, none(sim.core().points.size(), Vec3(0.0));
+  for (std::size_t i = 0; i < sim.core().points.size(); ++i)
+    own.emplace_back(double(i), 2.0 * double(i), 0.0);
+  const FilamentParams p = TornadoSimulation::filamentParams(s, 0.5);
+  for (const Vec3 x : {Vec3(12.0, -5.0, 0.0), Vec3(-3.0, 17.0, 333.0), Vec3(9.0, 9.0, 1200.0)}) {
+    parent.prepare(sim.core(), sim.core().points, p, none, 0.0);
+    const Vec3 swirl = parent.velocityAt(x);
+    parent.prepare(sim.core(), sim.core().points, p, own, 0.0);
+    const double z = std::min(x.z, 1000.0);
+    const Vec3 expected = swirl + Vec3(z / 20.0, z / 10.0, 0.0);
+    EXPECT_LT(glm::length(parent.velocityAt(x) - expected), 1e-9 * glm::length(expected)) << x.z;
+  }
+}
+
+TEST(SuctionVortices, TheRingStaysOnTheWedgesCore) {
+  // The shipped multivortex_wedge scene (a bent core that translates by its own induction,
+  // Γ = 8e4 m²/s, four vortices at R = 84 m from it at the ground): after 3 s the ring's centre
+  // at the ground and at 450 m stays within 3 m of the core, and its mean radius within 6 %
+  // of the start, each vortex within 8 %. Before the vortices rode in the parent's flow (the
+  // thin filament's velocity, the core's own translation not shared) the centre was 25 m off
+  // the core and the radius +12 % (84 → 94 m at the ground, 6 s: 130 m); now 1.1 m and +5 %:
+  // the slow spreading that is left comes from the vortices' own induction once the core's
+  // differential rotation winds them (theory.md §2.8). The particles are left out (the
+  // vortices do not feel them).
+  Scene s = loadSceneFile(std::string(TWISTERFORGE_SOURCE_DIR) + "/Data/scenes/multivortex_wedge.json");
+  s.particles.perStep = 0;
+  s.particles.condensationPerStep = 0;
+  s.time.frames = 76;
+  TornadoSimulation sim(s);
+  auto ringAt = [&](double z, Vec3 &offset, double &mean, double &lo, double &hi) {
+    Vec3 c(0.0);
+    ASSERT_TRUE(pointAtHeight(sim.core().points, z, c));
+    Vec3 centre(0.0);
+    std::vector<double> r;
+    for (const Filament &f : sim.suctionVortices()) {
+      Vec3 p(0.0);
+      ASSERT_TRUE(pointAtHeight(f.points, z, p));
+      centre += p / double(sim.suctionVortices().size());
+      r.push_back(std::hypot(p.x - c.x, p.y - c.y));
+    }
+    offset = centre - c;
+    mean = 0.0;
+    for (double v : r)
+      mean += v / double(r.size());
+    lo = *std::min_element(r.begin(), r.end());
+    hi = *std::max_element(r.begin(), r.end());
+  };
+  const double heights[] = {0.0, 450.0};
+  double start[2];
+  for (int h = 0; h < 2; ++h) {
+    Vec3 offset;
+    double lo, hi;
+    ringAt(heights[h], offset, start[h], lo, hi);
+  }
+  EXPECT_NEAR(start[0], 84.0, 1e-3); // 0.6 κ f(0) = 0.6 · 0.4 · 350 m, in the base's frame
+  ASSERT_TRUE(sim.advanceTo(75)); // 3 s
+  for (int h = 0; h < 2; ++h) {
+    SCOPED_TRACE("z = " + std::to_string(heights[h]));
+    Vec3 offset;
+    double mean, lo, hi;
+    ringAt(heights[h], offset, mean, lo, hi);
+    EXPECT_LT(std::hypot(offset.x, offset.y), 3.0);
+    EXPECT_NEAR(mean, start[h], 0.06 * start[h]);
+    EXPECT_GT(lo, 0.92 * start[h]);
+    EXPECT_LT(hi, 1.08 * start[h]);
+  }
+}
+
+TEST(SuctionVortices, TheSameBitsOnOneAndFourThreads) {
+  // The coupled step in the parent's flow on a bent core long enough (200 segments) for the
+  // velocity sums to run on threads: the same core and suction vortices, bit for bit.
+  Scene s = straightScene();
+  s.core.points = {{0.0, 0.0, 0.0}, {30.0, 0.0, 500.0}, {60.0, 40.0, 1000.0}};
+  s.core.interpolation = CurveInterpolation::Spline;
+  s.core.segments = 200;
+  s.core.suctionVortices = 3;
+  s.time.frames = 2;
+  s.time.frameInterval = 0.008; // 4 steps
+  auto runOn = [&](int threads) {
+#ifdef _OPENMP
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+#else
+    (void)threads;
+#endif
+    TornadoSimulation sim(s);
+    EXPECT_TRUE(sim.advanceTo(1));
+#ifdef _OPENMP
+    omp_set_num_threads(saved);
+#endif
+    std::vector<std::vector<Vec3>> out{sim.core().points};
+    for (const Filament &f : sim.suctionVortices())
+      out.push_back(f.points);
+    return out;
+  };
+  const auto one = runOn(1), four = runOn(4);
+  ASSERT_EQ(one.size(), four.size());
+  for (std::size_t k = 0; k < one.size(); ++k)
+    EXPECT_TRUE(sameBits(one[k], four[k])) << "filament " << k;
 }
 
 TEST(SuctionVortices, ScrubbingGivesTheFreshFrameBitForBit) {
@@ -378,3 +592,4 @@ TEST(SuctionVortices, BadKeysNameTheKeyAndTheRange) {
                      "points": [[0,0,0], [1,0,0], [0,1,0]]}})"),
             {"core.suction_vortices", "closed core", "[key core.suction_vortices]"});
 }
+
