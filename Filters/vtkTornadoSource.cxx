@@ -547,6 +547,25 @@ bool vtkTornadoSource::PrepareBodies(const tf::Scene &scene, vtkInformationVecto
   return true;
 }
 
+int vtkTornadoSource::RequestUpdateExtent(vtkInformation *, vtkInformationVector **inputVector,
+                                          vtkInformationVector *) {
+  // The pipeline would ask the inputs for the outputs' time: a temporal Terrain input would
+  // then hand over another height field at every frame and restart the run on it. The inputs
+  // are taken at one time, their first (a moving terrain is a terrain.file .vti.series,
+  // Documentation/user-guide.md).
+  for (int port = 0; port < this->GetNumberOfInputPorts(); ++port) {
+    vtkInformationVector *in = inputVector[port];
+    for (int k = 0; in && k < in->GetNumberOfInformationObjects(); ++k) {
+      vtkInformation *info = in->GetInformationObject(k);
+      if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) &&
+          info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) > 0)
+        info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
+                  info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS())[0]);
+    }
+  }
+  return 1;
+}
+
 int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector **,
                                          vtkInformationVector *outputVector) {
   const int ports = this->GetNumberOfOutputPorts();

@@ -208,6 +208,10 @@ protected:
   int RequestInformation(vtkInformation *, vtkInformationVector **,
                          vtkInformationVector *) override;
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
+  /// The inputs are static: one with time steps (a .vti.series reader on the Terrain port) is
+  /// asked for its first time step whatever time the outputs are asked for.
+  int RequestUpdateExtent(vtkInformation *, vtkInformationVector **,
+                          vtkInformationVector *) override;
   int FillOutputPortInformation(int port, vtkInformation *info) override;
   int FillInputPortInformation(int port, vtkInformation *info) override;
 

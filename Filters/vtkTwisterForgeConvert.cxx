@@ -11,6 +11,7 @@
 #include "Terrain/PlanePatch.h"
 #include "Terrain/Sea.h"
 #include "Terrain/Terrain.h"
+#include "Terrain/TerrainSeries.h"
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -593,8 +594,9 @@ void TerrainToPolyData(const tf::TornadoSimulation &simulation, vtkPolyData *out
   vtkNew<vtkCellArray> cells;
   auto elevation = newArray("Elevation", 1, 0);
   auto normals = newArray("Normals", 3, 0);
-  if (const tf::TerrainSurface *terrain = simulation.terrain()) {
-    const tf::TerrainMeshView &m = terrain->mesh();
+  if (const tf::TerrainMeshView *mesh = simulation.terrainMesh()) {
+    // A series: the surface at the simulation's time (TornadoSimulation::movingTerrain).
+    const tf::TerrainMeshView &m = *mesh;
     points->SetNumberOfPoints(m.nVertices);
     elevation->SetNumberOfTuples(m.nVertices);
     normals->SetNumberOfTuples(m.nVertices);
@@ -672,10 +674,8 @@ void TerrainToPolyData(const tf::TornadoSimulation &simulation, vtkPolyData *out
   output->GetPointData()->SetActiveScalars("Elevation");
 }
 
-std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *data,
-                                                                const std::string &arrayName,
-                                                                const tf::TerrainOptions &options,
-                                                                const std::string &what) {
+tf::TerrainSamples TerrainSamplesFromDataObject(vtkDataObject *data, const std::string &arrayName,
+                                               const std::string &what) {
   if (!data)
     throw tf::Error(what + ": no data");
   if (auto *image = vtkImageData::SafeDownCast(data)) {
@@ -720,8 +720,7 @@ std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *d
     for (vtkIdType i = 0; i < array->GetNumberOfTuples(); ++i)
       heights[std::size_t(i)] = array->GetComponent(i, 0);
     const double step[2] = {spacing[0], spacing[1]};
-    return std::make_shared<const tf::TerrainSurface>(
-      tf::TerrainSamples::fromGrid(o, step, nx, ny, heights, what), options);
+    return tf::TerrainSamples::fromGrid(o, step, nx, ny, heights, what);
   }
   if (auto *set = vtkPointSet::SafeDownCast(data)) {
     const vtkIdType n = set->GetNumberOfPoints();
@@ -730,21 +729,69 @@ std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *d
     std::vector<tf::Vec3> pts(static_cast<std::size_t>(n));
     for (vtkIdType i = 0; i < n; ++i)
       set->GetPoint(i, &pts[std::size_t(i)].x);
-    return std::make_shared<const tf::TerrainSurface>(
-      tf::TerrainSamples::fromPoints(std::move(pts), what), options);
+    return tf::TerrainSamples::fromPoints(std::move(pts), what);
   }
   throw tf::Error(what + ": a " + std::string(data->GetClassName()) +
                   " is not a terrain; give a 2D vtkImageData with an elevation array or a "
                   "point set (vtkPolyData) of (x, y, z) samples");
 }
 
+std::shared_ptr<const tf::TerrainSurface> TerrainFromDataObject(vtkDataObject *data,
+                                                                const std::string &arrayName,
+                                                                const tf::TerrainOptions &options,
+                                                                const std::string &what) {
+  return std::make_shared<const tf::TerrainSurface>(
+    TerrainSamplesFromDataObject(data, arrayName, what), options);
+}
+
 namespace {
+
+/// A terrain series (Terrain/TerrainSeries.h): every entry of the .series read as a .vti.
+std::shared_ptr<const tf::TerrainSurface> ReadTerrainSeries(const tf::Scene &scene,
+                                                            const tf::TerrainOptions &options,
+                                                            const std::string &what) {
+  const std::vector<tf::FileSeriesEntry> entries =
+    tf::readFileSeries(scene.terrain.file, what);
+  std::vector<tf::TerrainFrame> frames;
+  frames.reserve(entries.size());
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const tf::FileSeriesEntry &e = entries[k];
+    const std::string entry = what + ", entry " + std::to_string(k) + " \"" + e.name + "\"";
+    const auto dot = e.name.find_last_of('.');
+    std::string ext = dot == std::string::npos ? "" : e.name.substr(dot);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".vti")
+      throw tf::Error(entry + ": a terrain series lists .vti height fields (2D images); \"" +
+                      ext + "\" is not one");
+    if (!std::ifstream(e.path))
+      throw tf::Error(entry + ": cannot open \"" + e.path + "\"");
+    vtkNew<vtkXMLImageDataReader> reader;
+    if (!reader->CanReadFile(e.path.c_str()))
+      throw tf::Error(entry + ": not a VTK XML image file");
+    reader->SetFileName(e.path.c_str());
+    reader->Update();
+    tf::TerrainFrame f;
+    f.time = e.time;
+    f.name = e.name;
+    f.samples = TerrainSamplesFromDataObject(reader->GetOutput(), scene.terrain.array, entry);
+    if (f.samples.nx == 0)
+      throw tf::Error(entry + ": not a height field image");
+    frames.push_back(std::move(f));
+  }
+  return std::make_shared<const tf::TerrainSurface>(frames, options, what);
+}
 
 std::shared_ptr<const tf::TerrainSurface> ReadTerrainFile(const tf::Scene &scene) {
   if (scene.terrain.type != tf::TerrainType::Heightfield)
     return nullptr;
   const std::string &file = scene.terrain.file;
   const std::string what = "terrain.file \"" + file + "\"";
+  if (tf::isFileSeries(file)) {
+    tf::TerrainOptions options;
+    options.simplifyError = scene.terrain.simplifyError;
+    return ReadTerrainSeries(scene, options, what);
+  }
   const auto dot = file.find_last_of('.');
   std::string ext = dot == std::string::npos ? "" : file.substr(dot);
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -753,7 +800,8 @@ std::shared_ptr<const tf::TerrainSurface> ReadTerrainFile(const tf::Scene &scene
     return tf::TornadoSimulation::loadTerrain(scene);
   if (ext != ".vti" && ext != ".vtp")
     throw tf::Error(what + ": unknown format \"" + ext +
-                    "\"; a terrain file is a .vti height field, .vtp points or a .csv of x,y,z");
+                    "\"; a terrain file is a .vti height field, .vtp points, a .csv of x,y,z or a "
+                    ".vti.series time series of .vti height fields");
   if (!std::ifstream(file))
     throw tf::Error(what + ": cannot open the file");
   tf::TerrainOptions options;

@@ -31,6 +31,7 @@ class TornadoSimulation;
 struct FlowField;
 struct Scene;
 struct TerrainOptions;
+struct TerrainSamples;
 struct SolidPiece;
 }
 
@@ -116,7 +117,7 @@ TWISTERFORGEFILTERS_EXPORT vtkIdType AddFlowArrays(const tf::FlowField &flow,
                                                    vtkDataSet *dataset);
 
 /// The terrain surface (Tornado's output port 5, Documentation/theory.md): for a heightfield
-/// the TIN (triangles) with point arrays Elevation (z) and Normals (the smooth vertex
+/// the TIN (triangles; a series: at the simulation's time) with point arrays Elevation (z) and Normals (the smooth vertex
 /// normals); for a plane the square patch tf::planePatch (Terrain/PlanePatch.h) around the
 /// core's base, 4 × the core's initial length wide, with the same arrays.
 TWISTERFORGEFILTERS_EXPORT void TerrainToPolyData(const tf::TornadoSimulation &simulation,
@@ -136,9 +137,16 @@ TWISTERFORGEFILTERS_EXPORT std::shared_ptr<const tf::TerrainSurface>
 TerrainFromDataObject(vtkDataObject *data, const std::string &arrayName,
                       const tf::TerrainOptions &options, const std::string &what);
 
+/// The samples of TerrainFromDataObject, not yet triangulated (one frame of a series).
+TWISTERFORGEFILTERS_EXPORT tf::TerrainSamples
+TerrainSamplesFromDataObject(vtkDataObject *data, const std::string &arrayName,
+                             const std::string &what);
+
 /// The terrain of a scene's terrain.file: .vti (vtkXMLImageDataReader), .vtp
-/// (vtkXMLPolyDataReader) or .csv (the engine's reader). Null for a plane terrain. Throws
-/// tf::Error naming terrain.file.
+/// (vtkXMLPolyDataReader), .csv (the engine's reader) or a file-series description
+/// NAME.vti.series (Terrain/TerrainSeries.h: every entry a .vti read as above, all on one grid,
+/// times strictly increasing; a terrain that moves, theory.md §5.11). Null for a plane
+/// terrain. Throws tf::Error naming terrain.file (and the entry of a series).
 TWISTERFORGEFILTERS_EXPORT std::shared_ptr<const tf::TerrainSurface>
 ReadTerrain(const tf::Scene &scene);
 

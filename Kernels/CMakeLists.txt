@@ -23,6 +23,7 @@ set(TWISTERFORGE_KERNEL_SOURCES
   Terrain/Sea.cpp
   Terrain/Terrain.cpp
   Terrain/TerrainCollision.cpp
+  Terrain/TerrainSeries.cpp
   Bodies/Debris.cpp
   Bodies/SolidPieces.cpp
   Bodies/Solids.cpp

@@ -209,7 +209,7 @@ std::shared_ptr<const TerrainSurface> TornadoSimulation::loadTerrain(const Scene
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext != ".csv")
     throw Error("\"terrain.file\" = \"" + file + "\": the engine reads .csv files of x,y,z points; "
-                "a .vti height field or .vtp points are read by the ParaView source and the "
+                "a .vti height field, .vtp points or a .vti.series are read by the ParaView source and the "
                 "twisterforge command line (or give the terrain to the simulation)",
                 "terrain.file", "\"" + file + "\"");
   TerrainOptions options;
@@ -241,7 +241,14 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
                : nullptr),
       dynamics_(filamentParams(scene_, scene_.core.coreRadiusFraction * initialLength_)),
       profile_(profileKeyframes(scene_.funnel)) {
-  if (terrain_)
+  if (terrain_ && terrain_->frameCount() > 1) {
+    if (scene_.solids.source != SolidsSource::None)
+      throw Error("\"solids.source\" must be \"none\" with a terrain series (terrain.file \"" +
+                      scene_.terrain.file + "\", a ground that moves): allowed \"none\"",
+                  "solids.source", "");
+    moving_ = std::make_shared<MovingTerrain>(terrain_);
+    ground_ = moving_;
+  } else if (terrain_)
     ground_ = terrain_;
   else if (sea_)
     ground_ = sea_;
@@ -251,7 +258,7 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     checkParticleMemory(scene_);
     particles_ = std::make_unique<ParticleSystem>(scene_.particles);
     if (terrain_)
-      particles_->setTerrain(&terrain_->mesh(), scene_.terrain.collision);
+      particles_->setTerrain(terrainMesh(), scene_.terrain.collision, moving_ != nullptr);
   } else if (scene_.debris.count > 0 || scene_.solids.source != SolidsSource::None) {
     throw Error("debris, solids: a closed core (core.closed = true) has no funnel to carry "
                 "them; set debris.count to 0 and solids.source to \"none\"");
@@ -267,7 +274,9 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
     const Vec3 &b = initialPoints_.front();
     const double *box = terrain_->bounds();
     GroundPlane tangent;
-    if (!terrain_->tangentPlane(b.x, b.y, tangent)) {
+    if (moving_)
+      moving_->setTime(0.0);
+    if (!ground_->tangentPlane(b.x, b.y, tangent)) {
       std::ostringstream msg;
       msg << "core.points: the core's base (x = " << formatNumber(b.x) << ", y = "
           << formatNumber(b.y) << ") lies outside the terrain (its xy extent is x in ["
@@ -372,6 +381,8 @@ void TornadoSimulation::setSolidPieces(std::vector<SolidPiece> pieces) {
 void TornadoSimulation::followTerrain() {
   if (sea_)
     sea_->setTime(time()); // the water surface now
+  if (moving_)
+    moving_->setTime(time()); // the terrain series now
   if ((!terrain_ && !sea_) || core_.points.empty())
     return;
   Vec3 &b = core_.points.front();
@@ -588,6 +599,8 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
       }
       if (sea_)
         particles_->setSea(&sea_->field(), time());
+      if (moving_) // the seeds and the terrain pass on the surface at the step's end
+        moving_->setTime(time() + dt_ * double(spans));
       particles_->stepSubstepped(f, step_, dt_ * double(spans), spans,
                                  dynamics_.params().ground, domain, carry);
     }
@@ -595,6 +608,8 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
       const FlowFieldWind wind(flow());
       if (sea_)
         sea_->setTime(time() + dt_); // the debris ends the step on the water of its end
+      if (moving_)
+        moving_->setTime(time() + dt_);
       if (debris_)
         debris_->step(wind, *ground_, dt_);
       if (solids_)

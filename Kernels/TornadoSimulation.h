@@ -43,6 +43,11 @@
 // heightfield; the "base" seeds (the spray) lie on the water at the particle step's start and
 // every particle under the water at its end is lifted onto it (Particles.h setSea); the debris
 // floats on it. Solids are not allowed on a sea (validateScene).
+// A heightfield of several frames (a terrain series, TerrainSeries.h, theory.md §5.11) is a
+// ground that moves too: a MovingTerrain set to the current time after every core step, the
+// base and the image plane on it as on the sea; the particle pass (seeds and collisions) runs
+// against the surface at the particle step's end, the debris against the surface at its
+// step's end. Solids are not allowed on it.
 #pragma once
 
 #include "Bodies/Debris.h"
@@ -57,6 +62,7 @@
 #include "Bodies/Solids.h"
 #include "Terrain/Sea.h"
 #include "Terrain/Terrain.h"
+#include "Terrain/TerrainSeries.h"
 
 #include <functional>
 #include <memory>
@@ -96,8 +102,17 @@ public:
   /// a .csv; tf::Error naming terrain.file for another format (read those with the VTK layer).
   static std::shared_ptr<const TerrainSurface> loadTerrain(const Scene &scene);
 
-  /// The heightfield terrain, or null for a plane.
+  /// The heightfield terrain, or null for a plane (a series: its frames; terrainMesh() is the
+  /// surface now).
   const TerrainSurface *terrain() const { return terrain_.get(); }
+  /// The heightfield terrain's surface at the current time (null for a plane or a sea).
+  const TerrainMeshView *terrainMesh() const {
+    return moving_ ? &moving_->mesh() : terrain_ ? &terrain_->mesh() : nullptr;
+  }
+  /// The terrain series at the current time (null unless the heightfield has several frames).
+  const MovingTerrain *movingTerrain() const { return moving_.get(); }
+  /// True when the ground moves with time (a sea or a terrain series).
+  bool groundMoves() const { return sea_ || moving_; }
   /// The sea terrain at the current time (null unless terrain.type is "sea").
   const SeaSurface *sea() const { return sea_.get(); }
 
@@ -250,6 +265,7 @@ private:
   std::vector<Vec3> coreVelocity_; // the core's velocity at a particle step (scratch)
   std::shared_ptr<const TerrainSurface> terrain_;
   std::shared_ptr<SeaSurface> sea_; // the sea, set to the current time by followTerrain
+  std::shared_ptr<MovingTerrain> moving_; // a terrain series now, set by followTerrain
   std::shared_ptr<const GroundSurface> ground_;
   FilamentDynamics dynamics_;
   Filament core_;

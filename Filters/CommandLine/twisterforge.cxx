@@ -351,8 +351,9 @@ int run(const Options &o) {
       {"solids", kSolidsPort, "Solids", tfvtk::SolidsToPolyData,
        funnel && simulation.solids() != nullptr},
     };
-    // A sea is a ground that moves: DIR/terrain_NNNN.vtp a frame instead of one terrain.vtp.
-    const bool seaGround = simulation.sea() != nullptr;
+    // A sea or a terrain series is a ground that moves: DIR/terrain_NNNN.vtp a frame instead
+    // of one terrain.vtp.
+    const bool seaGround = simulation.groundMoves();
     if (!seaGround) {
       tfvtk::TerrainToPolyData(simulation, data);
       writePolyData(data, staging / "terrain.vtp");

@@ -526,7 +526,8 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     age[i] += dt;
 }
 
-void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision mode) {
+void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision mode,
+                                bool moving) {
   if (terrain && fire_)
     throw Error("\"particles.flame_per_step\" = " + std::to_string(settings_.flamePerStep) +
                     ", \"particles.smoke_per_step\" = " +
@@ -537,6 +538,7 @@ void ParticleSystem::setTerrain(const TerrainMeshView *terrain, TerrainCollision
                 "particles.flame_per_step", std::to_string(settings_.flamePerStep));
   terrain_ = terrain;
   collision_ = mode;
+  terrainMoves_ = moving;
   for (std::vector<double> *v : {&x0_, &y0_, &z0_}) {
     v->clear();
     if (terrain)
@@ -598,7 +600,7 @@ void ParticleSystem::resizeState(std::size_t kept, std::size_t n) {
 void ParticleSystem::collideAndCompact(int threads) {
   const std::size_t n = count();
   const TerrainCollisionCounts c = collideWithTerrain(
-      *terrain_, collision_, x0_.data(), y0_.data(), z0_.data(), x_.data(), y_.data(),
+      *terrain_, collision_, terrainMoves_, x0_.data(), y0_.data(), z0_.data(), x_.data(), y_.data(),
       z_.data(), n, threads);
   stats_.hitTerrain = c.removed;
   stats_.slid = c.slid;

@@ -258,7 +258,9 @@ public:
   /// particle's step against it (TerrainCollision.h: removed, or slid onto it with "slide").
   /// The mesh must outlive the system. Keeps the positions before each step in scratch
   /// arrays reserved to the cap (24 bytes a particle: 64 bytes in all, theory.md §8.1).
-  void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode);
+  /// `moving`: a terrain series (TerrainSeries.h) whose view the owner sets to the step's end
+  /// before each step (seeds and pass 4 then see that surface; TerrainCollision.h).
+  void setTerrain(const TerrainMeshView *terrain, TerrainCollision mode, bool moving = false);
   /// A sea terrain (null: none; Sea.h) and the time of the next step's start: "base" seeds
   /// (the spray) are put on the water surface at that time, and after the advection every
   /// particle below the surface at the step's end (time + dt) is lifted onto it. The hints
@@ -347,6 +349,7 @@ private:
   ParticlePositionsOnDevice device_;
   const TerrainMeshView *terrain_ = nullptr;
   TerrainCollision collision_ = TerrainCollision::Remove;
+  bool terrainMoves_ = false; // the terrain's view changes between steps (setTerrain)
   std::vector<double> x0_, y0_, z0_; // positions before the step (terrain pass)
   const SeaField *sea_ = nullptr;
   double seaTime_ = 0.0; // the time of the next step's start (setSea)

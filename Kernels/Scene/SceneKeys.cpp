@@ -175,7 +175,7 @@ const std::vector<SceneKey> kKeys = {
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.point)},
   {"terrain.normal", K::Vector3, "TerrainNormal", "", "The plane's normal, pointing into the air (normalized on load; nonzero).",
    finite(), {}, A::PlaneTerrain, true, TF_VECTOR(terrain.normal)},
-  {"terrain.file", K::String, "TerrainFile", "", "The height field: a .vti image, a .vtp point set or a .csv of x, y, z (relative to the scene file's folder).",
+  {"terrain.file", K::String, "TerrainFile", "", "The height field: a .vti image, a .vtp point set, a .csv of x, y, z, or a .vti.series time series of .vti images (a height field that moves; relative to the scene file's folder).",
    none(), {}, A::HeightfieldTerrain, true, TF_STRING(terrain.file)},
   {"terrain.array", K::String, "TerrainArray", "", "The elevation array of the height field's image (the file's or the Terrain input's).",
    none(), {}, A::HeightfieldTerrain, true, TF_STRING(terrain.array)},

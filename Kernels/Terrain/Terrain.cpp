@@ -102,6 +102,40 @@ double insertGreedy(Delaunay &dt, const std::vector<Point> &pts, double epsilon)
   }
 }
 
+/// Plane gradients of the triangles and the angle-weighted unit vertex normals of a TIN
+/// (Terrain.h) with the given vertices (xyz) and triangles.
+void surfaceDerivatives(const std::vector<double> &vertices, const std::vector<int> &triangles,
+                        std::vector<double> &gradients, std::vector<double> &normals) {
+  const std::size_t nt = triangles.size() / 3, nv = vertices.size() / 3;
+  gradients.assign(2 * nt, 0.0);
+  normals.assign(3 * nv, 0.0);
+  auto P = [&](int v) {
+    return Vec3(vertices[3 * std::size_t(v)], vertices[3 * std::size_t(v) + 1],
+                vertices[3 * std::size_t(v) + 2]);
+  };
+  for (std::size_t t = 0; t < nt; ++t) {
+    const int *tri = &triangles[3 * t];
+    const Vec3 p[3] = {P(tri[0]), P(tri[1]), P(tri[2])};
+    const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+    const double det = e1.x * e2.y - e2.x * e1.y;
+    gradients[2 * t] = (e1.z * e2.y - e2.z * e1.y) / det;
+    gradients[2 * t + 1] = (e2.z * e1.x - e1.z * e2.x) / det;
+    const Vec3 n = glm::normalize(glm::cross(e1, e2));
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
+      const double angle = std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
+      for (int c = 0; c < 3; ++c)
+        normals[3 * std::size_t(tri[k]) + std::size_t(c)] += angle * n[c];
+    }
+  }
+  for (std::size_t v = 0; v < nv; ++v) {
+    const Vec3 n = glm::normalize(Vec3(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]));
+    normals[3 * v] = n.x;
+    normals[3 * v + 1] = n.y;
+    normals[3 * v + 2] = n.z;
+  }
+}
+
 } // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -210,6 +244,10 @@ struct TerrainSurface::EmbreeScene {
 };
 
 TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptions &options) {
+  build(samples, options);
+}
+
+void TerrainSurface::build(const TerrainSamples &samples, const TerrainOptions &options) {
   if (!(options.simplifyError >= 0.0) || !std::isfinite(options.simplifyError))
     throw Error("\"terrain.simplify_error\" = " + formatNumber(options.simplifyError) +
                     " must be a finite number >= 0 (m)",
@@ -257,33 +295,7 @@ TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptio
     }
 
   // Plane gradients, face normals and angle-weighted vertex normals.
-  gradients_.assign(2 * std::size_t(nt), 0.0);
-  normals_.assign(3 * std::size_t(nv), 0.0);
-  auto P = [&](int v) {
-    return Vec3(vertices_[3 * v], vertices_[3 * v + 1], vertices_[3 * v + 2]);
-  };
-  for (int t = 0; t < nt; ++t) {
-    const int *tri = &triangles_[3 * std::size_t(t)];
-    const Vec3 p[3] = {P(tri[0]), P(tri[1]), P(tri[2])};
-    const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
-    const double det = e1.x * e2.y - e2.x * e1.y;
-    gradients_[2 * t] = (e1.z * e2.y - e2.z * e1.y) / det;
-    gradients_[2 * t + 1] = (e2.z * e1.x - e1.z * e2.x) / det;
-    const Vec3 n = glm::normalize(glm::cross(e1, e2));
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 u = p[(k + 1) % 3] - p[k], w = p[(k + 2) % 3] - p[k];
-      const double angle = std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
-      for (int c = 0; c < 3; ++c)
-        normals_[3 * std::size_t(tri[k]) + std::size_t(c)] += angle * n[c];
-    }
-  }
-  for (int v = 0; v < nv; ++v) {
-    const Vec3 n = glm::normalize(
-        Vec3(normals_[3 * v], normals_[3 * v + 1], normals_[3 * v + 2]));
-    normals_[3 * v] = n.x;
-    normals_[3 * v + 1] = n.y;
-    normals_[3 * v + 2] = n.z;
-  }
+  surfaceDerivatives(vertices_, triangles_, gradients_, normals_);
 
   // Bounds and bins (about two triangles a bin).
   bounds_[0] = bounds_[2] = std::numeric_limits<double>::infinity();
@@ -345,19 +357,7 @@ TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptio
         binTriangles_[std::size_t(fill[std::size_t(j) * std::size_t(nbx) + std::size_t(i)]++)] = t;
   }
 
-  binZMax_.assign(std::size_t(nbx) * std::size_t(nby), -INFINITY);
-  for (std::size_t k = 0; k + 1 < binStart_.size(); ++k) {
-    if (binStart_[k] == binStart_[k + 1])
-      binZMax_[k] = INFINITY; // no triangle: outside the TIN
-    for (int q = binStart_[k]; q < binStart_[k + 1]; ++q) {
-      const int t = binTriangles_[std::size_t(q)];
-      for (int c = 0; c < 3; ++c) {
-        binZMax_[k] = std::max(binZMax_[k], vertices_[3 * std::size_t(triangles_[3 * t + c]) + 2]);
-        if (neighbours_[3 * std::size_t(t) + std::size_t(c)] < 0)
-          binZMax_[k] = INFINITY; // on the boundary: a point here may be outside
-      }
-    }
-  }
+  binTops(vertices_, binZMax_);
   view_.nVertices = nv;
   view_.nTriangles = nt;
   view_.vertices = vertices_.data();
@@ -368,6 +368,103 @@ TerrainSurface::TerrainSurface(const TerrainSamples &samples, const TerrainOptio
   view_.binTriangles = binTriangles_.data();
   view_.binZMax = binZMax_.data();
   buildEmbree();
+}
+
+void TerrainSurface::binTops(const std::vector<double> &vertices, std::vector<double> &out) const {
+  out.assign(std::size_t(view_.nbx) * std::size_t(view_.nby), -INFINITY);
+  for (std::size_t k = 0; k + 1 < binStart_.size(); ++k) {
+    if (binStart_[k] == binStart_[k + 1])
+      out[k] = INFINITY; // no triangle: outside the TIN
+    for (int q = binStart_[k]; q < binStart_[k + 1]; ++q) {
+      const int t = binTriangles_[std::size_t(q)];
+      for (int c = 0; c < 3; ++c) {
+        out[k] = std::max(out[k], vertices[3 * std::size_t(triangles_[3 * t + c]) + 2]);
+        if (neighbours_[3 * std::size_t(t) + std::size_t(c)] < 0)
+          out[k] = INFINITY; // on the boundary: a point here may be outside
+      }
+    }
+  }
+}
+
+TerrainSurface::TerrainSurface(const std::vector<TerrainFrame> &frames,
+                               const TerrainOptions &options, const std::string &what) {
+  if (frames.empty())
+    throw Error(what + ": the series lists no frames; give at least one (time, height field)");
+  if (frames.size() > kMaxTerrainFrames)
+    throw Error(what + ": " + std::to_string(frames.size()) + " frames; a terrain series holds at "
+                "most " + std::to_string(kMaxTerrainFrames) + " frames");
+  const TerrainSamples &first = frames.front().samples;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const TerrainFrame &f = frames[k];
+    const std::string entry = what + ", frame " + std::to_string(k) +
+                              (f.name.empty() ? std::string() : " \"" + f.name + "\"");
+    if (!std::isfinite(f.time))
+      throw Error(entry + ": its time " + formatNumber(f.time) + " is not finite");
+    if (k > 0 && !(f.time > frames[k - 1].time))
+      throw Error(entry + ": its time " + formatNumber(f.time) + " is not after frame " +
+                  std::to_string(k - 1) + "'s (" + formatNumber(frames[k - 1].time) +
+                  "); the times of a series must increase strictly");
+    if (frames.size() == 1)
+      break;
+    if (f.samples.nx < 2 || f.samples.ny < 2)
+      throw Error(entry + ": not a grid; every frame of a series is a 2D image (.vti)");
+    if (f.samples.nx != first.nx || f.samples.ny != first.ny ||
+        f.samples.origin[0] != first.origin[0] || f.samples.origin[1] != first.origin[1] ||
+        f.samples.spacing[0] != first.spacing[0] || f.samples.spacing[1] != first.spacing[1])
+      throw Error(entry + ": a " + std::to_string(f.samples.nx) + " x " +
+                  std::to_string(f.samples.ny) + " grid from (" + formatNumber(f.samples.origin[0]) +
+                  ", " + formatNumber(f.samples.origin[1]) + ") spaced (" +
+                  formatNumber(f.samples.spacing[0]) + ", " + formatNumber(f.samples.spacing[1]) +
+                  "); frame 0 is a " + std::to_string(first.nx) + " x " + std::to_string(first.ny) +
+                  " grid from (" + formatNumber(first.origin[0]) + ", " +
+                  formatNumber(first.origin[1]) + ") spaced (" + formatNumber(first.spacing[0]) +
+                  ", " + formatNumber(first.spacing[1]) +
+                  "); every frame of a series must have the same grid");
+  }
+  if (frames.size() > 1) {
+    if (options.simplifyError != 0.0)
+      throw Error("\"terrain.simplify_error\" = " + formatNumber(options.simplifyError) +
+                      " with a terrain series (" + what +
+                      "): the frames share one triangulation of every sample; allowed: 0",
+                  "terrain.simplify_error", formatNumber(options.simplifyError));
+    const double total = double(first.points.size()) * double(frames.size());
+    if (total > double(kMaxTerrainFrameSamples))
+      throw Error(what + ": " + std::to_string(frames.size()) + " frames of " +
+                  std::to_string(first.points.size()) + " samples (" + formatNumber(total) +
+                  " in all); a terrain series holds at most " +
+                  std::to_string(kMaxTerrainFrameSamples) +
+                  " samples over its frames (about 72 bytes each); use fewer or coarser frames");
+  }
+  build(first, options);
+  if (frames.size() == 1)
+    return;
+  // Every frame on frame 0's triangulation: vertex v is grid sample (i, j) of its (x, y).
+  const int nv = view_.nVertices;
+  std::vector<std::size_t> sampleOf(static_cast<std::size_t>(nv));
+  for (int v = 0; v < nv; ++v) {
+    const long i = std::lround((vertices_[3 * std::size_t(v)] - first.origin[0]) / first.spacing[0]);
+    const long j = std::lround((vertices_[3 * std::size_t(v) + 1] - first.origin[1]) / first.spacing[1]);
+    sampleOf[std::size_t(v)] = std::size_t(j) * std::size_t(first.nx) + std::size_t(i);
+  }
+  frameTimes_.resize(frames.size());
+  frameZ_.resize(frames.size());
+  frameNormals_.resize(frames.size());
+  frameGradients_.resize(frames.size());
+  frameBinZMax_.resize(frames.size());
+  std::vector<double> vertices = vertices_;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    frameTimes_[k] = frames[k].time;
+    std::vector<double> &z = frameZ_[k];
+    z.resize(std::size_t(nv));
+    for (int v = 0; v < nv; ++v) {
+      z[std::size_t(v)] = frames[k].samples.points[sampleOf[std::size_t(v)]].z;
+      vertices[3 * std::size_t(v) + 2] = z[std::size_t(v)];
+      zMin_ = std::min(zMin_, z[std::size_t(v)]);
+      zMax_ = std::max(zMax_, z[std::size_t(v)]);
+    }
+    surfaceDerivatives(vertices, triangles_, frameGradients_[k], frameNormals_[k]);
+    binTops(vertices, frameBinZMax_[k]);
+  }
 }
 
 TerrainSurface::~TerrainSurface() = default;

@@ -56,6 +56,18 @@ struct TerrainSamples {
 /// and '#' starts a comment line). tf::Error naming the file and the line on bad input.
 TerrainSamples readTerrainCsv(const std::string &path, const std::string &what = "terrain.file");
 
+/// One frame of a terrain series (TerrainSeries.h): the height field at a time.
+struct TerrainFrame {
+  double time = 0.0;      ///< s
+  TerrainSamples samples; ///< a grid (every frame of a series shares frame 0's grid)
+  std::string name;       ///< for messages: the file it came from (may be empty)
+};
+
+/// The most frames, and samples over all frames, a terrain series holds (72 bytes a sample
+/// and frame: its height, vertex normal, two triangles' gradients and its bins' tops).
+constexpr std::size_t kMaxTerrainFrames = 10000;
+constexpr std::size_t kMaxTerrainFrameSamples = std::size_t(1) << 25;
+
 /// How to build the TIN.
 struct TerrainOptions {
   double simplifyError = 0.0; ///< ε (m) of "terrain.simplify_error", >= 0; 0: keep every sample
@@ -66,6 +78,14 @@ public:
   /// Triangulates the samples (tf::Error when they span no area in xy: all collinear, or
   /// fewer than three distinct xy positions; a repeated (x, y) keeps its first z).
   explicit TerrainSurface(const TerrainSamples &samples, const TerrainOptions &options = {});
+  /// A terrain series (TerrainSeries.h, theory.md §5.11): frame 0's TIN (the surface this
+  /// object answers for, as above) and, for more than one frame, every frame's vertex heights,
+  /// normals, gradients and bin tops on that one triangulation. tf::Error, prefixed by `what`
+  /// and naming the frame, for no frames, more than kMaxTerrainFrames, a time that is not
+  /// finite or not after the previous one, a frame that is not frame 0's grid, more than
+  /// kMaxTerrainFrameSamples samples over the frames, or terrain.simplify_error > 0.
+  TerrainSurface(const std::vector<TerrainFrame> &frames, const TerrainOptions &options,
+                 const std::string &what = "terrain series");
   ~TerrainSurface() override;
   TerrainSurface(const TerrainSurface &) = delete;
   TerrainSurface &operator=(const TerrainSurface &) = delete;
@@ -85,15 +105,28 @@ public:
   double maxSampleError() const { return maxSampleError_; }
   /// The xy bounding box of the TIN: xmin, xmax, ymin, ymax.
   const double *bounds() const { return bounds_; }
-  /// The largest and smallest vertex z.
+  /// The largest and smallest vertex z (over every frame of a series).
   double zMin() const { return zMin_; }
   double zMax() const { return zMax_; }
+
+  /// The frames of a series (1 for a single height field; the others below are then empty).
+  std::size_t frameCount() const { return frameTimes_.empty() ? 1 : frameTimes_.size(); }
+  const std::vector<double> &frameTimes() const { return frameTimes_; }
+  /// Frame k's vertex heights (nVertices), unit vertex normals (3 each), triangle gradients
+  /// (2 each) and bin tops (as TerrainMeshView), on mesh()'s vertices and triangles.
+  const std::vector<double> &frameHeights(std::size_t k) const { return frameZ_[k]; }
+  const std::vector<double> &frameNormals(std::size_t k) const { return frameNormals_[k]; }
+  const std::vector<double> &frameGradients(std::size_t k) const { return frameGradients_[k]; }
+  const std::vector<double> &frameBinZMax(std::size_t k) const { return frameBinZMax_[k]; }
 
   /// The triangle under (x, y) found through Embree (−1 outside), with its barycentrics.
   int locate(double x, double y, double lambda[3]) const;
 
 private:
+  void build(const TerrainSamples &samples, const TerrainOptions &options);
   void buildEmbree();
+  /// binZMax (TerrainMeshView) of this TIN's bins for the given vertex positions.
+  void binTops(const std::vector<double> &vertices, std::vector<double> &out) const;
 
   std::vector<double> vertices_, normals_, gradients_, binZMax_;
   std::vector<int> triangles_, neighbours_, binStart_, binTriangles_;
@@ -103,6 +136,8 @@ private:
   double bounds_[4] = {0.0, 0.0, 0.0, 0.0};
   double zMin_ = 0.0, zMax_ = 0.0;
   double offset_[3] = {0.0, 0.0, 0.0}; // Embree's vertices are float, relative to this
+  std::vector<double> frameTimes_;
+  std::vector<std::vector<double>> frameZ_, frameNormals_, frameGradients_, frameBinZMax_;
   struct EmbreeScene;
   std::unique_ptr<EmbreeScene> embree_;
 };

@@ -12,13 +12,26 @@ namespace {
 enum Outcome : int { Kept = 0, Removed = 1, Slid = 2 };
 
 /// One particle's step a → b against the TIN; b is updated when it slides.
-Outcome collideOne(const TerrainMeshView &m, TerrainCollision mode, const double a[3],
-                   double b[3]) {
+Outcome collideOne(const TerrainMeshView &m, TerrainCollision mode, bool moving,
+                   const double a[3], double b[3]) {
   if (terrainSegmentClear(m, a, b))
     return Kept; // high above the ground there: most of the funnel's particles
+  double zb = 0.0, nb[3];
+  if (moving) {
+    // A ground that rose over the particle's start: it is lifted onto the surface, whatever
+    // the collision mode (the ground moved into it; it did not fly into the ground).
+    double za = 0.0, na[3];
+    if (terrainHeightAt(m, a[0], a[1], za, na) && a[2] < za) {
+      if (!terrainHeightAt(m, b[0], b[1], zb, nb))
+        return Removed;
+      if (b[2] >= zb)
+        return Kept;
+      b[2] = zb;
+      return Slid;
+    }
+  }
   double t = 0.0;
   const int tri = terrainSegmentEntry(m, a, b, t);
-  double zb = 0.0, nb[3];
   if (tri < 0) {
     if (!terrainHeightAt(m, b[0], b[1], zb, nb))
       return Removed; // off the TIN's xy extent
@@ -51,7 +64,7 @@ Outcome collideOne(const TerrainMeshView &m, TerrainCollision mode, const double
 } // namespace
 
 TerrainCollisionCounts collideWithTerrain(const TerrainMeshView &mesh, TerrainCollision mode,
-                                          double *x0, const double *y0, const double *z0,
+                                          bool moving, double *x0, const double *y0, const double *z0,
                                           double *x, double *y, double *z, std::size_t n,
                                           int threads) {
   const std::int64_t count = std::int64_t(n);
@@ -62,7 +75,7 @@ TerrainCollisionCounts collideWithTerrain(const TerrainMeshView &mesh, TerrainCo
   for (std::int64_t i = 0; i < count; ++i) {
     const double a[3] = {x0[i], y0[i], z0[i]};
     double b[3] = {x[i], y[i], z[i]};
-    switch (collideOne(mesh, mode, a, b)) {
+    switch (collideOne(mesh, mode, moving, a, b)) {
     case Kept:
       break;
     case Removed:

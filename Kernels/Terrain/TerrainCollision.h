@@ -14,6 +14,11 @@
 //                lifted onto the surface when the tangent step left it below (a concave
 //                fold); a particle whose slid position leaves the TIN is removed.
 //
+// On a ground that moves (a terrain series, TerrainSeries.h) the TIN is the surface at the
+// step's end; a particle whose start a lies below it (the ground rose over it during the
+// step) is lifted onto it at b's (x, y) in either mode (removed when b left the TIN), the
+// others follow the rules above.
+//
 // So no particle is ever below the terrain after a step. The pass runs on host threads over
 // the positions the kernel returned (the kernel may have run on the offload device; the
 // positions are pulled to the host after it, Particles.h). Each particle's answer depends on
@@ -32,11 +37,11 @@ struct TerrainCollisionCounts {
   std::size_t slid = 0;    ///< particles put back on the surface ("slide")
 };
 
-/// The pass above over particles [0, n): a = (x0, y0, z0), b = (x, y, z). b is updated for
+/// The pass above over particles [0, n) (`moving`: the ground-rose rule): a = (x0, y0, z0), b = (x, y, z). b is updated for
 /// sliding particles; a removed particle is flagged by x0[i] = NaN (its slot in the scratch
 /// arrays), for the caller's compaction.
 TerrainCollisionCounts collideWithTerrain(const TerrainMeshView &mesh, TerrainCollision mode,
-                                          double *x0, const double *y0, const double *z0,
+                                          bool moving, double *x0, const double *y0, const double *z0,
                                           double *x, double *y, double *z, std::size_t n,
                                           int threads);
 

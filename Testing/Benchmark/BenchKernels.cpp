@@ -287,7 +287,7 @@ void BM_TerrainCollision(benchmark::State &state) {
     }
     state.ResumeTiming();
     const TerrainCollisionCounts c = collideWithTerrain(
-        t.mesh(), TerrainCollision::Slide, x0.data(), y0.data(), z0.data(), x.data(), y.data(),
+        t.mesh(), TerrainCollision::Slide, false, x0.data(), y0.data(), z0.data(), x.data(), y.data(),
         z.data(), n, 0);
     benchmark::DoNotOptimize(c);
   }

@@ -36,6 +36,9 @@ twisterforge_add_engine_test(TestPlanePatch Terrain/TestPlanePatch.cpp)
 # The sea, a ground that moves (theory.md §5.10): the waves against their closed form, the base
 # and the image plane on the moving water, no particle below it, bad wave keys.
 twisterforge_add_engine_test(TestSea Terrain/TestSea.cpp)
+# A terrain series, a height field that moves (theory.md §5.11): the interpolated frames
+# against the closed form, the base and the image plane on it, no particle below, bad series.
+twisterforge_add_engine_test(TestTerrainSeries Terrain/TestTerrainSeries.cpp)
 # Debris with inertia and rigid solids (theory.md §9).
 twisterforge_add_engine_test(TestDebris Bodies/TestDebris.cpp)
 twisterforge_add_engine_test(TestSolids Bodies/TestSolids.cpp)

@@ -90,6 +90,7 @@ endforeach()
 twisterforge_add_python_test(CLI.Bench TestTornadoCLI.py cli 180 ARGS bench)
 # A sea: the ground that moves is written a frame (terrain_NNNN.vtp).
 twisterforge_add_python_test(CLI.Sea TestTornadoCLI.py cli 180 ARGS sea)
+twisterforge_add_python_test(CLI.TerrainSeries TestTornadoCLI.py cli 180 ARGS series)
 # run --density: the Density written as a .vti a frame; its integral is the particle count.
 twisterforge_add_python_test(CLI.Density TestTornadoCLI.py cli 120 ARGS density)
 # Soak: 500 frames at the particle cap, the program's memory flat after the warm-up.

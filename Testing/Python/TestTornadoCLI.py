@@ -37,6 +37,11 @@
                                         that moves is written a frame, terrain_0000..0002.vtp
                                         (no terrain.vtp), each listed at its time as the
                                         Terrain part, the water's heights differing between them
+  TestTornadoCLI.py series              the default scene on Data/terrains/rising_mound.vti.series
+                                        (a terrain series, theory.md §5.11) --frames 3: one
+                                        terrain_NNNN.vtp a frame, each the frames' linear
+                                        interpolation in time at its vertices (read from the
+                                        .vti frames independently), the core's base on it
   TestTornadoCLI.py bench               `twisterforge bench` runs and prints its one line;
                                         with and without the persistent hints, on a static
                                         and on a moving core, the final positions are the
@@ -702,6 +707,69 @@ def test_sea():
           "sea run: the water did not move between terrain_0000 and terrain_0002")
 
 
+def test_series():
+    import numpy
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLPolyDataReader
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    out = fresh_folder("cli_series")
+    folder = os.path.join(tftest.SOURCE_DIR, "Data", "terrains")
+    series_file = os.path.join(folder, "rising_mound.vti.series")
+    scene = tftest.load_scene(tftest.DEFAULT_SCENE)
+    scene["time"] = {"dt": 0.002, "frame_interval": 0.5, "frames": 3}
+    scene["core"]["segments"] = 32
+    scene["particles"]["per_step"] = 4
+    scene["terrain"] = {"type": "heightfield", "file": series_file}
+    path = os.path.join(tftest.OUTPUT_DIR, "series.json")
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    result = twisterforge("run", path, "--out", out, "--quiet")
+    check(result.returncode == 0, "series run: exit code %d" % result.returncode)
+    terrains = [n for n in listing(out) if n.startswith("terrain")]
+    check(terrains == ["terrain_0000.vtp", "terrain_0001.vtp", "terrain_0002.vtp"],
+          "series run: terrain files %r" % terrains)
+    # The frames as written (float32 heights on the grid), read here with VTK.
+    with open(series_file) as f:
+        entries = json.load(f)["files"]
+    times = [e["time"] for e in entries]
+    grids = []
+    for e in entries:
+        reader = vtkXMLImageDataReader()
+        reader.SetFileName(os.path.join(folder, e["name"]))
+        reader.Update()
+        image = reader.GetOutput()
+        grids.append(vtk_to_numpy(image.GetPointData().GetArray("elevation")).astype(float))
+    origin, spacing, nx = image.GetOrigin(), image.GetSpacing(), image.GetDimensions()[0]
+    for k, name in enumerate(terrains):
+        t = 0.5 * k
+        j = max(i for i in range(len(times)) if times[i] <= t)
+        w = (t - times[j]) / (times[j + 1] - times[j])
+        reader = vtkXMLPolyDataReader()
+        reader.SetFileName(os.path.join(out, name))
+        reader.Update()
+        pts = tftest.points_of(reader.GetOutput())
+        check(len(pts) == len(grids[0]), "series run: %s has %d points" % (name, len(pts)))
+        ii = numpy.rint((pts[:, 0] - origin[0]) / spacing[0]).astype(int)
+        jj = numpy.rint((pts[:, 1] - origin[1]) / spacing[1]).astype(int)
+        node = jj * nx + ii
+        want = (1.0 - w) * grids[j][node] + w * grids[j + 1][node]
+        err = abs(pts[:, 2] - want).max()
+        check(err < 1e-9, "series run: %s departs from the interpolated frames by %g m" % (name, err))
+        core = read_xml(os.path.join(out, "core_%04d.vtp" % k), vtkXMLPolyDataReader)
+        b = tftest.points_of(core)[0]
+        # The base on the surface: within its grid cell, the TIN (two triangles of the cell's
+        # corners) lies between the lowest and the highest corner.
+        i0 = int((b[0] - origin[0]) // spacing[0])
+        j0 = int((b[1] - origin[1]) // spacing[1])
+        corners = [(1.0 - w) * grids[j][n] + w * grids[j + 1][n]
+                   for n in (j0 * nx + i0, j0 * nx + i0 + 1, (j0 + 1) * nx + i0, (j0 + 1) * nx + i0 + 1)]
+        check(min(corners) - 1e-9 <= b[2] <= max(corners) + 1e-9,
+              "series run: the base at frame %d (z = %g) is off the surface (its cell's corners "
+              "%r)" % (k, b[2], corners))
+        if k == 2:
+            check(b[2] > 0.05, "series run: the mound did not lift the base (z = %g)" % b[2])
+    print("series run: 3 terrain frames equal the interpolated .vti frames (to 1e-9 m)")
+
+
 def main(argv):
     if not os.path.isfile(tftest.CLI):
         print("FAIL: twisterforge not found: " + tftest.CLI)
@@ -726,9 +794,11 @@ def main(argv):
         test_bench()
     elif argv[:1] == ["sea"]:
         test_sea()
+    elif argv[:1] == ["series"]:
+        test_series()
     else:
         print("usage: TestTornadoCLI.py run | bad_scene CASE | usage CASE | help CASE | flag_forms | "
-              "output CASE | soak | density | bench | sea")
+              "output CASE | soak | density | bench | sea | series")
         sys.exit(2)
     tftest.finish()
 

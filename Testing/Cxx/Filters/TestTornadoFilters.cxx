@@ -11,6 +11,7 @@
 #include "Funnel/FunnelFlow.h"
 #include "Scene/Scene.h"
 #include "Terrain/Terrain.h"
+#include "Terrain/TerrainSeries.h"
 #include "Bodies/Solids.h"
 #include "TornadoSimulation.h"
 
@@ -28,6 +29,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -665,4 +667,125 @@ TEST(TornadoFilters, FireGivesTemperatureAndFlameArrays) {
   }
   for (int k = 0; k < 4; ++k)
     EXPECT_GT(count[k], 0) << "kind " << k;
+}
+
+// A terrain series (theory.md §5.11) read through the VTK layer: a NAME.vti.series of .vti
+// frames, each a plane z = c0 + c1 x + c2 y written by hand; the surface between two frames
+// is the closed-form interpolation, on the engine's surface and on the Tornado's Terrain port
+// at the output time; a bad series names terrain.file and the entry.
+namespace {
+
+struct SeriesPlane {
+  double time, c0, c1, c2;
+};
+
+void writePlaneVti(const std::filesystem::path &path, const SeriesPlane &p) {
+  std::ofstream out(path);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n<ImageData WholeExtent=\"0 20 0 20 0 0\" "
+         "Origin=\"-1000 -1000 0\" Spacing=\"100 100 1\">\n<Piece Extent=\"0 20 0 20 0 0\">\n"
+         "<PointData Scalars=\"elevation\">\n<DataArray type=\"Float64\" Name=\"elevation\" "
+         "format=\"ascii\">\n";
+  out.precision(17);
+  for (int j = 0; j <= 20; ++j)
+    for (int i = 0; i <= 20; ++i)
+      out << p.c0 + p.c1 * (-1000.0 + 100.0 * i) + p.c2 * (-1000.0 + 100.0 * j) << "\n";
+  out << "</DataArray>\n</PointData>\n<CellData>\n</CellData>\n</Piece>\n</ImageData>\n"
+         "</VTKFile>\n";
+}
+
+const SeriesPlane kSeries[] = {{0.0, 0.0, 0.0, 0.0}, {0.04, 0.5, 0.001, -0.002}, {0.08, 1.0, -0.002, 0.001}};
+
+double seriesHeight(double x, double y, double t) {
+  std::size_t k = t < kSeries[1].time ? 0 : 1;
+  const double w = std::clamp((t - kSeries[k].time) / (kSeries[k + 1].time - kSeries[k].time), 0.0, 1.0);
+  auto h = [&](const SeriesPlane &p) { return p.c0 + p.c1 * x + p.c2 * y; };
+  return (1.0 - w) * h(kSeries[k]) + w * h(kSeries[k + 1]);
+}
+
+std::filesystem::path writeSeries(const std::string &folder, const std::string &entries) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::create_directories(dir);
+  for (int k = 0; k < 3; ++k)
+    writePlaneVti(dir / ("mound_" + std::to_string(k) + ".vti"), kSeries[k]);
+  std::ofstream(dir / "mound.vti.series")
+    << "{\"file-series-version\": \"1.0\", \"files\": [" << entries << "]}";
+  return dir;
+}
+
+} // namespace
+
+TEST(TerrainSeriesFiles, ReadThroughTheVtkLayerAndShownAtTheOutputTime) {
+  const std::string entries = R"({"name": "mound_0.vti", "time": 0}, {"name": "mound_1.vti", "time": 0.04},
+                                 {"name": "mound_2.vti", "time": 0.08})";
+  const std::filesystem::path dir = writeSeries("twisterforge_series_ok", entries);
+  tf::Scene scene = tf::defaultScene();
+  scene.terrain.type = tf::TerrainType::Heightfield;
+  scene.terrain.file = (dir / "mound.vti.series").string();
+  auto terrain = tfvtk::ReadTerrain(scene);
+  ASSERT_EQ(terrain->frameCount(), 3u);
+  tf::MovingTerrain ground(terrain);
+  for (double t : {0.0, 0.01, 0.04, 0.055, 0.08, 0.2}) {
+    ground.setTime(t);
+    for (double x : {-900.0, -33.0, 410.0})
+      for (double y : {-870.0, 5.0, 760.0}) {
+        double z;
+        tf::Vec3 n;
+        ASSERT_TRUE(ground.heightAt(x, y, z, n));
+        EXPECT_NEAR(z, seriesHeight(x, y, t), 1e-12) << "t = " << t;
+      }
+  }
+
+  // The source: the Terrain port is the surface at each output time.
+  const std::filesystem::path sceneFile = dir / "scene.json";
+  std::ofstream(sceneFile) << R"({"terrain": {"type": "heightfield", "file": "mound.vti.series"},
+                                  "time": {"frames": 4, "frame_interval": 0.02},
+                                  "particles": {"per_step": 2}})";
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(sceneFile.string().c_str());
+  vtkNew<ErrorCounter> errors;
+  source->AddObserver(vtkCommand::ErrorEvent, errors);
+  for (int frame : {1, 3}) {
+    const double t = 0.02 * frame;
+    source->UpdateTimeStep(t);
+    ASSERT_EQ(errors->count, 0) << errors->last;
+    vtkPolyData *out = vtkPolyData::SafeDownCast(source->GetOutputDataObject(5));
+    ASSERT_EQ(out->GetNumberOfPoints(), 21 * 21);
+    for (vtkIdType i = 0; i < out->GetNumberOfPoints(); i += 37) {
+      const double *p = out->GetPoint(i);
+      EXPECT_NEAR(p[2], seriesHeight(p[0], p[1], t), 1e-12) << "frame " << frame;
+    }
+    vtkPolyData *core = vtkPolyData::SafeDownCast(source->GetOutputDataObject(0));
+    ASSERT_GT(core->GetNumberOfPoints(), 0);
+    const double *b = core->GetPoint(0);
+    EXPECT_NEAR(b[2], seriesHeight(b[0], b[1], t), 1e-9) << "the base on the ground, frame " << frame;
+  }
+
+  // Bad series: a missing frame file, times that do not increase, an empty list.
+  auto expectSeriesError = [&](const std::string &folder, const std::string &list,
+                               const std::vector<std::string> &needles) {
+    const std::filesystem::path d = writeSeries(folder, list);
+    tf::Scene s = scene;
+    s.terrain.file = (d / "mound.vti.series").string();
+    try {
+      tfvtk::ReadTerrain(s);
+      ADD_FAILURE() << "no error for " << list;
+    } catch (const tf::Error &e) {
+      EXPECT_EQ(e.key(), "terrain.file") << e.what();
+      EXPECT_NE(std::string(e.what()).find("terrain.file \"" + s.terrain.file + "\""),
+                std::string::npos) << e.what();
+      for (const std::string &n : needles)
+        EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what() << " / " << n;
+    }
+  };
+  expectSeriesError("twisterforge_series_missing",
+                    R"({"name": "mound_0.vti", "time": 0}, {"name": "gone.vti", "time": 1})",
+                    {"entry 1 \"gone.vti\"", "cannot open"});
+  expectSeriesError("twisterforge_series_order",
+                    R"({"name": "mound_0.vti", "time": 1}, {"name": "mound_1.vti", "time": 1})",
+                    {"entry 1 \"mound_1.vti\"", "increase strictly"});
+  expectSeriesError("twisterforge_series_empty", "", {"empty"});
+  expectSeriesError("twisterforge_series_csv",
+                    R"({"name": "mound_0.vti", "time": 0}, {"name": "dem.csv", "time": 1})",
+                    {"entry 1 \"dem.csv\"", ".vti"});
 }
