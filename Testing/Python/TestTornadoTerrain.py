@@ -15,6 +15,11 @@
      §5.10): the Terrain output at two frames keeps its nodes' (x, y) and moves their heights
      as the closed form h(x, y, t) = sum a cos(k (d . x - c t) + phi) written out here says
      (within 1e-9 m), Elevation is z, and the core's base lies on the water at both times.
+  5. Data/terrains/rising_mound.vti.series by the Terrain File property (a height field that
+     moves, theory.md §5.11): the Terrain output at t = 3 s is, at its vertices, the linear
+     interpolation of the frames at 2 s and 4 s (read here with VTK, within 1e-9 m); the base
+     and every particle are on or above it (the cell locator). The same series connected to
+     the Terrain input is taken at its first time step: a flat terrain at t = 3 s, no error.
 """
 import json
 import os
@@ -269,7 +274,59 @@ def sea_part():
     Delete(t)
 
 
+def series_part():
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+    folder = os.path.join(tftest.SOURCE_DIR, "Data", "terrains")
+    series = os.path.join(folder, "rising_mound.vti.series")
+    t = Tornado(Terrain=None, TerrainType=1, TerrainFile=series, TimeFrames=8,
+                TimeFrameInterval=0.5, ParticlesPerStep=2, ParticlesCondensationPerStep=0)
+    errors = tftest.ErrorCapture(t)
+    t.UpdatePipeline(3.0)
+    check(not errors.errors, "series: errors %s" % errors.text())
+    terrain = servermanager.Fetch(t, idx=5)
+    pts = tftest.points_of(terrain)
+    grids = []
+    for name in ("rising_mound_001.vti", "rising_mound_002.vti"):  # t = 2 s and 4 s
+        reader = vtkXMLImageDataReader()
+        reader.SetFileName(os.path.join(folder, name))
+        reader.Update()
+        image = reader.GetOutput()
+        grids.append(tftest.array_of(image.GetPointData(), "elevation").astype(float))
+    origin, spacing, nx = image.GetOrigin(), image.GetSpacing(), image.GetDimensions()[0]
+    node = (np.rint((pts[:, 1] - origin[1]) / spacing[1]).astype(int) * nx +
+            np.rint((pts[:, 0] - origin[0]) / spacing[0]).astype(int))
+    want = 0.5 * grids[0][node] + 0.5 * grids[1][node]
+    err = abs(pts[:, 2] - want).max()
+    check(len(pts) == 64 * 64 and err < 1e-9,
+          "series at t = 3: %d Terrain points, %.3g m off the interpolated frames" % (len(pts), err))
+    check(pts[:, 2].max() > 4.0, "series at t = 3: the mound is %.3g m high" % pts[:, 2].max())
+    surface = Surface(terrain)
+    base = tftest.points_of(servermanager.Fetch(t, idx=0))[0]
+    hb = surface.height(base[0], base[1])
+    check(hb is not None and abs(base[2] - hb) < 1e-6,
+          "series at t = 3: the base (z = %g) is off the surface (%s)" % (base[2], hb))
+    particles = tftest.points_of(servermanager.Fetch(t, idx=1))
+    below = [p for p in particles[::7] if (surface.height(p[0], p[1]) or -1e9) > p[2] + 1e-6]
+    check(len(particles) > 0 and not below,
+          "series at t = 3: %d of %d particles checked below the surface" % (len(below), len(particles[::7])))
+    Delete(t)
+    # A series on the Terrain input: taken at its first time step (flat), whatever time.
+    frames = OpenDataFile(series)
+    check(list(frames.TimestepValues) == [0.0, 2.0, 4.0, 6.0, 8.0],
+          "series: ParaView reads the times %r" % (list(frames.TimestepValues),))
+    t = Tornado(Terrain=frames, TerrainType=1, TimeFrames=8, TimeFrameInterval=0.5,
+                ParticlesPerStep=2, ParticlesCondensationPerStep=0)
+    errors = tftest.ErrorCapture(t)
+    t.UpdatePipeline(3.0)
+    check(not errors.errors, "series input: errors %s" % errors.text())
+    z = servermanager.Fetch(t, idx=5).GetBounds()[4:6]
+    check(z == (0.0, 0.0), "series input at t = 3: the terrain's z range is %r, not frame 0's" % (z,))
+    Delete(t)
+    Delete(frames)
+
+
 sea_part()
+series_part()
 rough_scene_part()
 good = input_part()
 bad_input_part(good)
