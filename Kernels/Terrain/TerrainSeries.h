@@ -12,8 +12,8 @@
 // and the particles' pass are those of a static TIN (TerrainMesh.h) on the surface at one
 // time. The vertex normals are the frames' normals interpolated the same way and
 // renormalized, n = normalize((1 − w) n_k + w n_{k+1}) (a normal that turns continuously in
-// time; the exact normal of the interpolated TIN differs from it by O(w (1 − w) |∇h_{k+1} −
-// ∇h_k|²)).
+// time; its angle to the exact normal of the interpolated TIN is below
+// w (1 − w) |∇h_{k+1} − ∇h_k|² for slopes up to 1).
 //
 // MovingTerrain is the GroundSurface of a series at one time (setTime), like SeaSurface: each
 // simulation owns one over the shared, immutable frames. Its mesh() is a TerrainMeshView

@@ -123,6 +123,20 @@ TEST(TerrainSeries, HeightsAndNormalsAreTheInterpolatedFrames) {
     EXPECT_NEAR(z, h, 1e-12) << "t = " << t;
     EXPECT_LE(glm::length(n - want), 1e-12) << "t = " << t;
     between += t > 0.0 && t < 0.25;
+    // Against the exact normal of the interpolated plane: within w (1 − w) |Δ∇h|² rad
+    // (theory.md §5.11; the slopes here are below 0.05).
+    if (t > 0.0 && t < 0.25) {
+      std::size_t k = 0;
+      while (!(t < kPlanes[k + 1].time))
+        ++k;
+      const PlaneFrame &p0 = kPlanes[k], &p1 = kPlanes[k + 1];
+      const double w = (t - p0.time) / (p1.time - p0.time);
+      const Vec3 exact = glm::normalize(Vec3(-((1 - w) * p0.c1 + w * p1.c1),
+                                             -((1 - w) * p0.c2 + w * p1.c2), 1.0));
+      const double dg2 = (p1.c1 - p0.c1) * (p1.c1 - p0.c1) + (p1.c2 - p0.c2) * (p1.c2 - p0.c2);
+      const double angle = std::acos(std::min(1.0, glm::dot(n, exact)));
+      EXPECT_LE(angle, w * (1.0 - w) * dg2 + 1e-12) << "t = " << t;
+    }
     // The flat view (the particles' pass and the Terrain output) gives the same surface.
     double zv, nv[3];
     ASSERT_TRUE(terrainHeightAt(ground.mesh(), x, y, zv, nv));
