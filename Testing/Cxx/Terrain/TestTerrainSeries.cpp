@@ -340,6 +340,15 @@ TEST(TerrainSeriesErrors, BadFramesAndSeriesFilesAreNamed) {
                             R"({"file-series-version": "1.0", "files": [{"name": "a.vti"}]})"),
                    what);
   }, {what, "entry 0 \"a.vti\"", "no \"time\""});
+  {
+    // More frames than a series holds (the memory cap, theory.md §5.11).
+    std::string many = R"({"file-series-version": "1.0", "files": [)";
+    for (std::size_t k = 0; k <= kMaxTerrainFrames; ++k)
+      many += std::string(k ? ", " : "") + "{\"name\": \"f.vti\", \"time\": " + std::to_string(k) + "}";
+    many += "]}";
+    expectError([&] { readFileSeries(tempFile("tf_many.vti.series", many), what); },
+                {what, "at most 10000 frames"});
+  }
   // Names are relative to the series file's folder.
   const std::string ok = tempFile("tf_ok.vti.series",
                                   R"({"file-series-version": "1.0", "files": [{"name": "a_000.vti", "time": 0},
