@@ -549,19 +549,21 @@ bool vtkTornadoSource::PrepareBodies(const tf::Scene &scene, vtkInformationVecto
 
 int vtkTornadoSource::RequestUpdateExtent(vtkInformation *, vtkInformationVector **inputVector,
                                           vtkInformationVector *) {
-  // The pipeline would ask the inputs for the outputs' time: a temporal Terrain input would
-  // then hand over another height field at every frame and restart the run on it. The inputs
-  // are taken at one time, their first (a moving terrain is a terrain.file .vti.series,
-  // Documentation/user-guide.md).
-  for (int port = 0; port < this->GetNumberOfInputPorts(); ++port) {
-    vtkInformationVector *in = inputVector[port];
-    for (int k = 0; in && k < in->GetNumberOfInformationObjects(); ++k) {
-      vtkInformation *info = in->GetInformationObject(k);
-      if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) &&
-          info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) > 0)
-        info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
-                  info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS())[0]);
-    }
+  // The pipeline asks the inputs for the outputs' time: a temporal Terrain input would then
+  // hand over another height field at every frame and restart the run on it. A heightfield's
+  // Terrain input is taken at one time, its first (a terrain that moves is a terrain.file
+  // .vti.series, Documentation/user-guide.md). Otherwise (a plane ignores the input; the
+  // Solids and DebrisSeeds ports) the request is left as the pipeline made it: an upstream
+  // Tornado connected by simple.Tornado() keeps being asked for the same time.
+  if (this->Properties->terrain.type != tf::TerrainType::Heightfield)
+    return 1;
+  vtkInformationVector *in = inputVector[0];
+  for (int k = 0; in && k < in->GetNumberOfInformationObjects(); ++k) {
+    vtkInformation *info = in->GetInformationObject(k);
+    if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) &&
+        info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) > 0)
+      info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
+                info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS())[0]);
   }
   return 1;
 }

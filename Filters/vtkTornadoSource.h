@@ -37,8 +37,9 @@
  *     heightfield (TerrainType 1, or the scene file's terrain.type), it is the terrain's
  *     surface and terrain.file is not read; a plane terrain ignores it (pvpython's
  *     simple.Tornado() connects the active source to this port by default: that changes
- *     nothing for a plane). It is taken at one time: an input with time steps is asked for
- *     its first (RequestUpdateExtent); a terrain that moves is a terrain.file .vti.series;
+ *     nothing for a plane). For a heightfield it is taken at one time: an input with time
+ *     steps is asked for its first (RequestUpdateExtent); a terrain that moves is a
+ *     terrain.file .vti.series;
  *   1 "Solids" (a vtkPolyData of separate pieces: a cell array PieceId, or connected
  *     components; they replace the scene's solids.source);
  *   2 "DebrisSeeds" (a point set: one debris piece at each point, instead of the emission
@@ -209,7 +210,7 @@ protected:
   int RequestInformation(vtkInformation *, vtkInformationVector **,
                          vtkInformationVector *) override;
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
-  /// The inputs are static: one with time steps (a .vti.series reader on the Terrain port) is
+  /// A heightfield's Terrain input is static: one with time steps (a .vti.series reader) is
   /// asked for its first time step whatever time the outputs are asked for.
   int RequestUpdateExtent(vtkInformation *, vtkInformationVector **,
                           vtkInformationVector *) override;
