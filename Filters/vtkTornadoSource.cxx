@@ -547,6 +547,27 @@ bool vtkTornadoSource::PrepareBodies(const tf::Scene &scene, vtkInformationVecto
   return true;
 }
 
+int vtkTornadoSource::RequestUpdateExtent(vtkInformation *, vtkInformationVector **inputVector,
+                                          vtkInformationVector *) {
+  // The pipeline asks the inputs for the outputs' time: a temporal Terrain input would then
+  // hand over another height field at every frame and restart the run on it. A heightfield's
+  // Terrain input is taken at one time, its first (a terrain that moves is a terrain.file
+  // .vti.series, Documentation/user-guide.md). Otherwise (a plane ignores the input; the
+  // Solids and DebrisSeeds ports) the request is left as the pipeline made it: an upstream
+  // Tornado connected by simple.Tornado() keeps being asked for the same time.
+  if (this->Properties->terrain.type != tf::TerrainType::Heightfield)
+    return 1;
+  vtkInformationVector *in = inputVector[0];
+  for (int k = 0; in && k < in->GetNumberOfInformationObjects(); ++k) {
+    vtkInformation *info = in->GetInformationObject(k);
+    if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) &&
+        info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()) > 0)
+      info->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
+                info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS())[0]);
+  }
+  return 1;
+}
+
 int vtkTornadoSource::RequestInformation(vtkInformation *, vtkInformationVector **,
                                          vtkInformationVector *outputVector) {
   const int ports = this->GetNumberOfOutputPorts();

@@ -37,7 +37,9 @@
  *     heightfield (TerrainType 1, or the scene file's terrain.type), it is the terrain's
  *     surface and terrain.file is not read; a plane terrain ignores it (pvpython's
  *     simple.Tornado() connects the active source to this port by default: that changes
- *     nothing for a plane);
+ *     nothing for a plane). For a heightfield it is taken at one time: an input with time
+ *     steps is asked for its first (RequestUpdateExtent); a terrain that moves is a
+ *     terrain.file .vti.series;
  *   1 "Solids" (a vtkPolyData of separate pieces: a cell array PieceId, or connected
  *     components; they replace the scene's solids.source);
  *   2 "DebrisSeeds" (a point set: one debris piece at each point, instead of the emission
@@ -208,6 +210,10 @@ protected:
   int RequestInformation(vtkInformation *, vtkInformationVector **,
                          vtkInformationVector *) override;
   int RequestData(vtkInformation *, vtkInformationVector **, vtkInformationVector *) override;
+  /// A heightfield's Terrain input is static: one with time steps (a .vti.series reader) is
+  /// asked for its first time step whatever time the outputs are asked for.
+  int RequestUpdateExtent(vtkInformation *, vtkInformationVector **,
+                          vtkInformationVector *) override;
   int FillOutputPortInformation(int port, vtkInformation *info) override;
   int FillInputPortInformation(int port, vtkInformation *info) override;
 
