@@ -429,6 +429,7 @@ void TornadoSimulation::reset() {
   suction_ = initialSuction_;
   step_ = 0;
   flowStep_ = -1;
+  coreStepEnd_ = -1;
   if (particles_)
     particles_->reset();
   followTerrain();
@@ -541,6 +542,7 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
   suction_ = best->suction;
   step_ = best->step;
   flowStep_ = -1;
+  coreStepEnd_ = -1; // checkpoints lie on frames, where every core step ends
   if (particles_)
     particles_->restoreState(best->particles);
   followTerrain();
@@ -600,7 +602,7 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
       if (solids_)
         solids_->step(wind);
     }
-    stepCores();
+    advanceCores();
     ++step_;
     followTerrain();
     frame_.carry(core_);
@@ -647,6 +649,123 @@ void TornadoSimulation::coupledVelocity(std::size_t k, std::vector<Vec3> &out) {
     const FilamentParams &sp = j == 0 ? dynamics_.params() : suctionDynamics_[j - 1].params();
     d.addInducedVelocity(f, f.points, source.points, source.closed, sp.circulation, sp.delta2(),
                          out);
+  }
+}
+
+void TornadoSimulation::setCoreStepLimit(int maxSubsteps) {
+  coreStepLimit_ = std::max(0, maxSubsteps);
+  checkpoints_.clear();
+  reset();
+}
+
+int TornadoSimulation::chooseCoreSubsteps() const {
+  if (coreStepLimit_ == 1 || substeps_ == 1)
+    return 1;
+  std::vector<const FilamentDynamics *> dynamics{&dynamics_};
+  std::vector<const Filament *> filaments{&core_};
+  for (std::size_t k = 0; k < suction_.size(); ++k) {
+    dynamics.push_back(&suctionDynamics_[k]);
+    filaments.push_back(&suction_[k]);
+  }
+  const double bound = kCoreStepSafety * FilamentDynamics::stableStepCoupled(
+                                             dynamics.data(), filaments.data(), dynamics.size());
+  const long inFrame = step_ % substeps_;
+  int best = 1;
+  for (int m = 2; m <= substeps_; ++m)
+    if (substeps_ % m == 0 && inFrame % m == 0 && double(m) * dt_ <= bound &&
+        (coreStepLimit_ == 0 || m <= coreStepLimit_))
+      best = m;
+  return best;
+}
+
+void TornadoSimulation::coupledRates(const std::vector<std::vector<Vec3>> &pts, double t,
+                                     std::vector<std::vector<Vec3>> &out) {
+  out.resize(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    FilamentDynamics &d = k == 0 ? dynamics_ : suctionDynamics_[k - 1];
+    const Filament &f = k == 0 ? core_ : suction_[k - 1];
+    d.rate(f, pts[k], out[k], t);
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      if (j == k)
+        continue;
+      const Filament &source = j == 0 ? core_ : suction_[j - 1];
+      const FilamentParams &sp = j == 0 ? dynamics_.params() : suctionDynamics_[j - 1].params();
+      d.addInducedVelocity(f, pts[k], pts[j], source.closed, sp.circulation, sp.delta2(),
+                           out[k]);
+    }
+  }
+}
+
+void TornadoSimulation::advanceCores() {
+  const std::size_t count = 1 + suction_.size();
+  auto filament = [&](std::size_t k) -> Filament & { return k == 0 ? core_ : suction_[k - 1]; };
+  if (coreStepEnd_ <= step_) {
+    coreStepEnd_ = -1;
+    coreSubsteps_ = chooseCoreSubsteps();
+    ++coreStepCount_;
+    if (coreSubsteps_ == 1) {
+      stepCores(); // the stepping of one time.dt, as before
+      return;
+    }
+    // A core step of m · time.dt (theory.md §2.4): RK4 from the state now, on its own
+    // vertices (the remeshing waits for the end), the rates at both ends for the Hermite
+    // interpolation of the instants in between.
+    const double h = double(coreSubsteps_) * dt_;
+    const double t0 = time();
+    coreP0_.resize(count);
+    coreV0_.resize(count);
+    coreP1_.resize(count);
+    coreEnd_.resize(count);
+    for (std::size_t k = 0; k < count; ++k)
+      coreP0_[k] = filament(k).points;
+    std::vector<FilamentDynamics *> dynamics{&dynamics_};
+    std::vector<Filament *> filaments{&core_};
+    for (std::size_t k = 0; k < suction_.size(); ++k) {
+      dynamics.push_back(&suctionDynamics_[k]);
+      filaments.push_back(&suction_[k]);
+    }
+    FilamentDynamics::stepCoupled(dynamics.data(), filaments.data(), count, h, t0, false);
+    for (std::size_t k = 0; k < count; ++k) {
+      coreV0_[k] = dynamics[k]->startRate();
+      coreP1_[k] = filament(k).points;
+    }
+    coupledRates(coreP1_, t0 + h, coreV1_);
+    for (std::size_t k = 0; k < count; ++k) {
+      coreEnd_[k] = filament(k);
+      dynamics[k]->remesh(coreEnd_[k]);
+    }
+    coreStepStart_ = step_;
+    coreStepEnd_ = step_ + coreSubsteps_;
+  }
+  if (step_ + 1 == coreStepEnd_) {
+    for (std::size_t k = 0; k < count; ++k)
+      filament(k).points = coreEnd_[k].points;
+    coreStepEnd_ = -1;
+    return;
+  }
+  // An instant inside the step: q(θ) = h00 q0 + h10 h v0 + h01 q1 + h11 h v1, θ = n/m; the
+  // anchored ends on the ground (the interpolant of two points on it with tangential rates
+  // lies on it up to round-off).
+  const int m = coreSubsteps_;
+  const double theta = double(step_ + 1 - coreStepStart_) / double(m);
+  const double h = double(m) * dt_;
+  const double t2 = theta * theta, t3 = t2 * theta;
+  const double h00 = 2.0 * t3 - 3.0 * t2 + 1.0, h10 = (t3 - 2.0 * t2 + theta) * h;
+  const double h01 = -2.0 * t3 + 3.0 * t2, h11 = (t3 - t2) * h;
+  for (std::size_t k = 0; k < count; ++k) {
+    Filament &f = filament(k);
+    const std::vector<Vec3> &q0 = coreP0_[k], &q1 = coreP1_[k], &v0 = coreV0_[k],
+                            &v1 = coreV1_[k];
+    f.points.resize(q0.size());
+    for (std::size_t i = 0; i < q0.size(); ++i)
+      f.points[i] = h00 * q0[i] + h10 * v0[i] + h01 * q1[i] + h11 * v1[i];
+    const FilamentParams &p = (k == 0 ? dynamics_ : suctionDynamics_[k - 1]).params();
+    if (!f.closed && p.hasGround && !f.points.empty()) {
+      if (f.baseAnchored)
+        f.points.front() = p.ground.project(f.points.front());
+      if (f.topAnchored)
+        f.points.back() = p.ground.project(f.points.back());
+    }
   }
 }
 

@@ -17,9 +17,12 @@
 //      each particle's need, theory.md §4);
 //   3. the debris step (Debris.h) and the solids' Bullet step (Solids.h) through the same
 //      snapshot, when the scene has them (one-way coupling: they do not act on the flow);
-//   4. the core's RK4 step (Filament.h), its smoothing part of the velocity (CoreSmoothing.h).
-//      Then the base follows the terrain and the frames' first normal is carried to the new
-//      first tangent (FilamentFrames.h: CoreFrameReference).
+//   4. the core to n + 1 (advanceCores): the core takes RK4 steps (Filament.h; its smoothing
+//      part of the velocity, CoreSmoothing.h) of its own length m · dt, m chosen from the
+//      stability bound at the start of each (theory.md §2.4, "The core's step"; every frame
+//      ends one); at an instant inside one the core is the cubic Hermite interpolation of its
+//      ends. Then the base follows the terrain and the frames' first normal is carried to the
+//      new first tangent (FilamentFrames.h: CoreFrameReference).
 // The debris and the solids rest on the ground surface (groundSurface(): the plane, or the
 // heightfield's TerrainSurface); the debris is emitted at t = 0 (and at every restart) in its disk on the ground,
 // or at the points given by setDebrisPoints(); the solids are rebuilt from their pieces at
@@ -207,6 +210,22 @@ public:
   /// replaces the house of solids.source "house". Restarts the run.
   void setSolidPieces(std::vector<SolidPiece> pieces);
 
+  /// The core's own step (theory.md §2.4, "The core's step"): the core (with its suction
+  /// vortices) takes RK4 steps of m · time.dt, m the largest divisor of the frame's substeps
+  /// that keeps the step within kCoreStepSafety × the stability bound
+  /// (FilamentDynamics::stableStepCoupled) and starts on a multiple of m within the frame;
+  /// the time.dt instants in between are cubic Hermite interpolations of the step's ends.
+  /// `maxSubsteps` caps m (1: a core step every time.dt, the stepping before; 0: no cap, the
+  /// default). Back to t = 0, the checkpoints dropped.
+  void setCoreStepLimit(int maxSubsteps);
+  int coreStepLimit() const { return coreStepLimit_; }
+  /// m of the core step in progress or last taken (1 before the first).
+  int coreSubsteps() const { return coreSubsteps_; }
+  /// Core steps taken since construction (of any length).
+  long coreStepCount() const { return coreStepCount_; }
+  /// The fraction of the stability bound the core's step may use.
+  static constexpr double kCoreStepSafety = 0.5;
+
   /// The core's motion parameters for a scene whose core radius is `coreRadius`.
   static FilamentParams filamentParams(const Scene &scene, double coreRadius);
 
@@ -240,6 +259,15 @@ private:
   void coupledVelocity(std::size_t k, std::vector<Vec3> &out);
   /// One core step: the core alone, or with the suction vortices (FilamentDynamics::stepCoupled).
   void stepCores();
+  /// The cores from step_ to step_ + 1: a core step of one time.dt, or the start of a longer
+  /// one (theory.md §2.4) and its interpolation at step_ + 1, or its end.
+  void advanceCores();
+  /// m for a core step starting now (see setCoreStepLimit).
+  int chooseCoreSubsteps() const;
+  /// The coupled rate (velocity, smoothing, the other filaments' induction) of every filament
+  /// at the points `pts` at time t.
+  void coupledRates(const std::vector<std::vector<Vec3>> &pts, double t,
+                    std::vector<std::vector<Vec3>> &out);
 
   Scene scene_;
   double initialLength_ = 0.0; // set while initialPoints_ is built: declared before it
@@ -272,6 +300,15 @@ private:
   std::size_t checkpointBudget_ = std::size_t(256) << 20;
   int lastStartFrame_ = 0;
   long step_ = 0;
+  // The core step in progress (theory.md §2.4): from coreStepStart_ to coreStepEnd_ (−1: none),
+  // every filament's (0 the core, k the suction vortex k − 1) points and rates at both ends on
+  // the step's vertices, and its ends remeshed.
+  int coreStepLimit_ = 0;
+  int coreSubsteps_ = 1;
+  long coreStepCount_ = 0;
+  long coreStepStart_ = 0, coreStepEnd_ = -1;
+  std::vector<std::vector<Vec3>> coreP0_, coreP1_, coreV0_, coreV1_;
+  std::vector<Filament> coreEnd_;
 };
 
 } // namespace tf

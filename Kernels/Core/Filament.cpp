@@ -7,7 +7,9 @@
 #include "Core/LocalInduction.h"
 #include "Funnel/SegmentTree.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace tf {
@@ -286,7 +288,63 @@ void FilamentDynamics::step(Filament &f, double dt, double t) {
   finishStep(f, dt, t);
 }
 
-void FilamentDynamics::finishStep(Filament &f, double dt, double t) {
+void FilamentDynamics::rate(const Filament &f, const std::vector<Vec3> &pts,
+                            std::vector<Vec3> &out, double t) {
+  velocity(f, pts, out, t);
+  addSmoothing(f, pts, out);
+}
+
+double FilamentDynamics::stableStep(const Filament &f) const {
+  const FilamentParams &p = params_;
+  double step = std::numeric_limits<double>::infinity();
+  if (p.smoothingRate > 0.0)
+    step = 0.5 / p.smoothingRate;
+  const std::size_t n = f.points.size();
+  if (!p.selfAdvection || n < 3)
+    return step;
+  // ω_i = (|Γ|/4π) · 4Λ_i/(ℓ₋ℓ₊): the Gershgorin row sum of the LIA's linearization at vertex
+  // i (its own coefficient 2/(ℓ₋ℓ₊) and its neighbours' 2/(ℓ±(ℓ₋+ℓ₊))), reached by the zig-zag.
+  const double scale = std::abs(p.circulation) / kPi;
+  const double cutoff = std::exp(0.25) * p.coreRadius;
+  double fastest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 prev, next;
+    if (!neighbours(f, f.points, i, prev, next))
+      continue; // a free end (one-sided LIA, half the rate: below its neighbour's)
+    const double lm = glm::length(f.points[i] - prev), lp = glm::length(next - f.points[i]);
+    const double l2 = lm * lp;
+    if (!(l2 > 0.0))
+      continue;
+    const double lambda = std::max(1.0, std::log(2.0 * std::sqrt(l2) / cutoff));
+    fastest = std::max(fastest, scale * lambda / l2);
+  }
+  return fastest > 0.0 ? std::min(step, kKelvinStepConstant / fastest) : step;
+}
+
+double FilamentDynamics::stableStepCoupled(const FilamentDynamics *const *dynamics,
+                                           const Filament *const *filaments, std::size_t count) {
+  double step = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < count; ++j) {
+    step = std::min(step, dynamics[j]->stableStep(*filaments[j]));
+    if (!dynamics[j]->params_.selfAdvection)
+      continue;
+    for (std::size_t k = 0; k < count; ++k) {
+      if (k == j)
+        continue;
+      double d2 = std::numeric_limits<double>::infinity();
+      for (const Vec3 &a : filaments[j]->points)
+        for (const Vec3 &b : filaments[k]->points)
+          d2 = std::min(d2, glm::dot(a - b, a - b));
+      const FilamentParams &pk = dynamics[k]->params_;
+      const double strain = std::abs(pk.circulation) / (2.0 * kPi * (d2 + pk.delta2()));
+      if (strain > 0.0)
+        step = std::min(step, kKelvinStepConstant / strain);
+    }
+  }
+  return step;
+}
+
+void FilamentDynamics::finishStep(Filament &f, double dt, double t, bool remeshAfter) {
   std::vector<Vec3> &q = f.points;
   const std::size_t n = q.size();
   if (!f.closed && params_.hasGround) {
@@ -304,7 +362,8 @@ void FilamentDynamics::finishStep(Filament &f, double dt, double t) {
       throw Error(msg.str());
     }
   }
-  remesh(f);
+  if (remeshAfter)
+    remesh(f);
 }
 
 void FilamentDynamics::addInducedVelocity(const Filament &f, const std::vector<Vec3> &pts,
@@ -340,7 +399,7 @@ void FilamentDynamics::addInducedVelocity(const Filament &f, const std::vector<V
 }
 
 void FilamentDynamics::stepCoupled(FilamentDynamics *const *dynamics, Filament *const *filaments,
-                                   std::size_t count, double dt, double t) {
+                                   std::size_t count, double dt, double t, bool remeshAfter) {
   // The stage points of filament k: its points at the first stage, then its stage_.
   auto stagePoints = [&](std::size_t k, int stage) -> const std::vector<Vec3> & {
     return stage == 0 ? filaments[k]->points : dynamics[k]->stage_;
@@ -385,7 +444,7 @@ void FilamentDynamics::stepCoupled(FilamentDynamics *const *dynamics, Filament *
       q[i] += (dt / 6.0) * (d.k1_[i] + 2.0 * d.k2_[i] + 2.0 * d.k3_[i] + d.k4_[i]);
   }
   for (std::size_t k = 0; k < count; ++k)
-    dynamics[k]->finishStep(*filaments[k], dt, t);
+    dynamics[k]->finishStep(*filaments[k], dt, t, remeshAfter);
 }
 
 bool FilamentDynamics::remesh(Filament &f) const {

@@ -94,6 +94,28 @@ public:
   /// the time `t`) and remeshing.
   void step(Filament &f, double dt, double t = 0.0);
 
+  /// The rate RK4 integrates at the points `pts` (f's topology): velocity() plus the smoothing.
+  void rate(const Filament &f, const std::vector<Vec3> &pts, std::vector<Vec3> &out, double t);
+  /// The rate at the start of the last step (its first RK4 stage, with the other filaments'
+  /// induction in a coupled step): one per vertex of the step's starting polyline.
+  const std::vector<Vec3> &startRate() const { return k1_; }
+
+  /// The largest step RK4 is stable for on f as it is now (theory.md §2.4, "Stability"): the
+  /// fastest Kelvin wave of the discretized filament, the zig-zag, turns at
+  /// ω_i = (|Γ|/π) Λ_i / (ℓ₋ℓ₊) at vertex i (Λ_i the LIA's logarithm, ℓ± its segments; an
+  /// anchored end with its image neighbour), and RK4 is stable for ω dt ≤ 2√2: returns
+  /// kKelvinStepConstant / max_i ω_i, and at most 0.5/σ with the smoothing on (its accuracy
+  /// limit, CoreSmoothing.h). Infinity for a static core or fewer than 3 vertices.
+  double stableStep(const Filament &f) const;
+  /// The same for filaments advected together (stepCoupled): the smallest of their own bounds
+  /// and, for every pair, kKelvinStepConstant / ω_jk with ω_jk = |Γ_k| / (2π (d² + δ_k²)) the
+  /// strain of filament k at filament j's nearest vertex (d the vertex-to-vertex distance).
+  static double stableStepCoupled(const FilamentDynamics *const *dynamics,
+                                  const Filament *const *filaments, std::size_t count);
+  /// RK4's stability limit on the imaginary axis, |λ dt| ≤ 2√2 (the constant of stableStep;
+  /// checked against the measured blow-up of the default scene's core, theory.md §2.4).
+  static constexpr double kKelvinStepConstant = 2.8284271247461903;
+
   /// Splits segments longer than splitAbove × target and merges those shorter than
   /// mergeBelow × target. Returns true when the polyline changed.
   bool remesh(Filament &f) const;
@@ -114,12 +136,14 @@ public:
   /// (addInducedVelocity, with that filament's Γ and δ²), all at the same RK4 stage; then each
   /// gets step()'s ending (ends on the ground, finiteness check, remeshing). One filament
   /// alone moves as by step() (the same operations).
+  /// `remeshAfter` false: everything but the remeshing (the caller remeshes, e.g. after
+  /// interpolating on the step's own vertices).
   static void stepCoupled(FilamentDynamics *const *dynamics, Filament *const *filaments,
-                          std::size_t count, double dt, double t = 0.0);
+                          std::size_t count, double dt, double t = 0.0, bool remeshAfter = true);
 
 private:
   /// The end of a step: the anchored ends back on the ground, the finiteness check, remeshing.
-  void finishStep(Filament &f, double dt, double t);
+  void finishStep(Filament &f, double dt, double t, bool remeshAfter = true);
 
   FilamentParams params_;
   std::vector<Vec3> image_, sourceImage_;

@@ -51,6 +51,11 @@
 // Density output's grid (particles.density_resolution points an axis, density_resolution=;
 // theory.md §4.5), not included in frame_ms (the VTK source does it once per frame shown);
 // density_cpu_ms its CPU time (all threads).
+// First line, bench_core: the core's share of a frame, the scene's core (and suction vortices)
+// alone without particles, 25 frames (or K) after an untimed one, 3 interleaved runs of each:
+// core_ms / core_cpu_ms (median wall / CPU a frame) with the core's own step core_step_s
+// (theory.md §2.4), core_ms_1dt / core_cpu_ms_1dt with a core step every time.dt.
+// --core-step-limit M caps the core's step of the particle modes at M time.dt (1: as before).
 #include "Tools/Bench.h"
 
 #include "Tools/Flags.h"
@@ -291,6 +296,8 @@ struct EndPoints {
 EndPoints endPointsAfterOneSecond(tf::Scene scene, const tf::ParticleState &seeds) {
   scene.particles.perStep = 0;
   scene.particles.condensationPerStep = 0;
+  scene.particles.flamePerStep = 0;
+  scene.particles.smokePerStep = 0;
   const int frames = int(std::lround(1.0 / scene.time.frameInterval));
   scene.time.frames = std::max(scene.time.frames, frames + 1);
   tf::TornadoSimulation sim(scene);
@@ -329,6 +336,37 @@ void endPointErrors(const EndPoints &a, const EndPoints &ref, double &p95, doubl
   most = d.back();
 }
 
+/// The core's share of a frame (theory.md §2.4, "The core's step"): the scene without particles
+/// (no emission, no snapshots: the core and its suction vortices only), `frames` frames after
+/// an untimed one, the core step capped at `limit` time.dt (1: a core step every time.dt, the
+/// stepping before; 0: the engine's choice). Medians over the frames of the wall and CPU time,
+/// in ms; `substeps`: the core step's m at the end.
+void coreFrameCost(const tf::Scene &base, int limit, int frames, double &wallMs, double &cpuMs,
+                   int &substeps) {
+  tf::Scene scene = base;
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  scene.particles.flamePerStep = 0;
+  scene.particles.smokePerStep = 0;
+  scene.debris.count = 0;
+  scene.solids.source = tf::SolidsSource::None;
+  scene.time.frames = std::max(scene.time.frames, frames + 2);
+  tf::TornadoSimulation sim(scene);
+  sim.setCoreStepLimit(limit);
+  sim.advanceTo(1);
+  std::vector<double> wall, cpu;
+  for (int f = 2; f < frames + 2; ++f) {
+    const double c0 = processCpuSeconds();
+    const Clock::time_point t0 = Clock::now();
+    sim.advanceTo(f);
+    wall.push_back(seconds(t0, Clock::now()));
+    cpu.push_back(processCpuSeconds() - c0);
+  }
+  wallMs = 1e3 * median(wall);
+  cpuMs = 1e3 * median(cpu);
+  substeps = sim.coreSubsteps();
+}
+
 int runFrameBench(const BenchOptions &o) {
   const tf::Scene base = o.scene.empty() ? tf::defaultScene() : tf::loadSceneFile(o.scene);
   const long substeps = std::max(1L, std::lround(base.time.frameInterval / base.time.dt));
@@ -349,9 +387,33 @@ int runFrameBench(const BenchOptions &o) {
     few = subset(seeds, std::size_t(o.errorParticles));
     reference = endPointsAfterOneSecond(framesScene(o, "reference", cap, o.frames), few);
   }
+  {
+    // The core alone, its own step against a step every time.dt, interleaved, 3 runs each.
+    const tf::Scene scene = framesScene(o, "adaptive", cap, o.frames);
+    const int coreFrames = std::max(o.frames, 25);
+    std::vector<double> wallAuto, cpuAuto, wallOne, cpuOne;
+    int m = 1, one = 1;
+    for (int run = 0; run < 3; ++run) {
+      double w = 0.0, c = 0.0;
+      coreFrameCost(scene, 0, coreFrames, w, c, m);
+      wallAuto.push_back(w);
+      cpuAuto.push_back(c);
+      coreFrameCost(scene, 1, coreFrames, w, c, one);
+      wallOne.push_back(w);
+      cpuOne.push_back(c);
+    }
+    std::ostringstream line;
+    line.precision(4);
+    line << "bench_core frames=" << coreFrames << " core_dt_s=" << scene.time.dt
+         << " core_step_s=" << double(m) * scene.time.dt << " core_ms=" << median(wallAuto)
+         << " core_cpu_ms=" << median(cpuAuto) << " core_step_1dt_s=" << scene.time.dt
+         << " core_ms_1dt=" << median(wallOne) << " core_cpu_ms_1dt=" << median(cpuOne);
+    std::cout << line.str() << std::endl;
+  }
   for (const std::string &mode : modes) {
     const tf::Scene scene = framesScene(o, mode, cap, o.frames);
     tf::TornadoSimulation sim(scene);
+    sim.setCoreStepLimit(o.coreStepLimit);
     sim.particles()->restoreState(seeds);
     sim.advanceTo(1); // untimed: the hints and the caches warm up
     std::vector<double> frameSeconds, cpuSeconds, densitySeconds, densityCpuSeconds;
@@ -402,7 +464,8 @@ int runFrameBench(const BenchOptions &o) {
          << " threads=" << tf::particleThreadCount(sim.particles()->execution())
          << " device=" << tf::particleExecutorName(sim.particles()->execution().executor)
          << " frames=" << o.frames << " frame_interval_s=" << scene.time.frameInterval
-         << " core_dt_s=" << scene.time.dt << " particle_step_s=" << double(k) * scene.time.dt
+ << " core_dt_s=" << scene.time.dt
+         << " core_step_s=" << double(sim.coreSubsteps()) * scene.time.dt << " particle_step_s=" << double(k) * scene.time.dt
          << " max_turn_rad=" << (mode == "adaptive" ? ps.maxTurn : 0.0)
          << " substeps_mean=" << substepsMean << " frame_ms=" << frameMs
          << " frame_min_ms=" << frameMinMs << " frames_per_s=" << 1e3 / frameMs
@@ -689,6 +752,10 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
              "from the start, adaptive and fixed particle steps side by side, each with its "
              "end-point error after 1 s against 1/16 ms steps (Documentation/performance.md)")
       ->type_name("K");
+  addInteger(app, "--core-step-limit", o.coreStepLimit, 0, 1000000,
+             "with --frames: the core's step at most this many time.dt in the particle modes (1: "
+             "a core step every time.dt, the stepping before; default 0: the engine's choice, "
+             "theory.md §2.4)");
   app.add_flag("--fixed-steps", o.fixedOnly,
                "with --frames: only the fixed stepping (one RK2 step of each core step)");
   addInteger(app, "--error-particles", o.errorParticles, 0, 100000000,

@@ -44,6 +44,7 @@ struct BenchOptions {
   int errorParticles = 1000;   // the subset whose end points are checked (0: none)
   double stepInterval = 0.0;   // --step-interval (0: the scene's particles.step_interval)
   double maxTurn = 0.0;        // --max-turn (0: the scene's particles.max_turn)
+  int coreStepLimit = 0;       // --core-step-limit: the core step's cap in time.dt (0: none)
 };
 
 /// Declares the bench's flags and its help (its usage line for the program named `program`,

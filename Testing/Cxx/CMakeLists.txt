@@ -20,6 +20,10 @@ twisterforge_add_engine_test(TestSuctionVortices Core/TestSuctionVortices.cpp)
 # The core of maximum wind and the downdraft (theory.md §3.3): the vortex-core laws against
 # their closed forms, the stream surfaces for every law and both signs of α.
 twisterforge_add_engine_test(TestCoreModels Funnel/TestCoreModels.cpp)
+# The core's own step (theory.md §2.4): its stability bound against the measured blow-up, the
+# large step and its interpolated instants against a core stepped every time.dt.
+twisterforge_add_engine_test(TestCoreStep Core/TestCoreStep.cpp)
+target_compile_definitions(TestCoreStep PRIVATE TWISTERFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 twisterforge_add_engine_test(TestSimulation TestSimulation.cpp)
 twisterforge_add_engine_test(TestAdvanceControl TestAdvanceControl.cpp)
 twisterforge_add_engine_test(TestParticles Particles/TestParticles.cpp)
