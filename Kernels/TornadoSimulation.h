@@ -19,7 +19,7 @@
 //      snapshot, when the scene has them (one-way coupling: they do not act on the flow);
 //   4. the core to n + 1 (advanceCores): the core takes RK4 steps (Filament.h; its smoothing
 //      part of the velocity, CoreSmoothing.h) of its own length m · dt, m chosen from the
-//      stability bound at the start of each (theory.md §2.4, "The core's step"; every frame
+//      stability bound at the start of each (theory.md §2.4, "The core's own step"; every frame
 //      ends one); at an instant inside one the core is the cubic Hermite interpolation of its
 //      ends. Then the base follows the terrain and the frames' first normal is carried to the
 //      new first tangent (FilamentFrames.h: CoreFrameReference).
@@ -210,7 +210,7 @@ public:
   /// replaces the house of solids.source "house". Restarts the run.
   void setSolidPieces(std::vector<SolidPiece> pieces);
 
-  /// The core's own step (theory.md §2.4, "The core's step"): the core (with its suction
+  /// The core's own step (theory.md §2.4, "The core's own step"): the core (with its suction
   /// vortices) takes RK4 steps of m · time.dt, m the largest divisor of the frame's substeps
   /// that keeps the step within kCoreStepSafety × the stability bound
   /// (FilamentDynamics::stableStepCoupled) and starts on a multiple of m within the frame;
@@ -223,7 +223,7 @@ public:
   int coreSubsteps() const { return coreSubsteps_; }
   /// Core steps taken since construction (of any length).
   long coreStepCount() const { return coreStepCount_; }
-  /// The fraction of the stability bound the core's step may use.
+  /// The fraction of the stability bound the core's own step may use.
   static constexpr double kCoreStepSafety = 0.5;
 
   /// The core's motion parameters for a scene whose core radius is `coreRadius`.

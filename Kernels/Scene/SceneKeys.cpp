@@ -57,7 +57,7 @@ const std::vector<SceneKey> kKeys = {
   {"description", K::String, "SceneDescription", "", "What the scene shows; ignored by the simulation.",
    none(), {}, A::Always, true, TF_STRING(description)},
 
-  {"time.dt", K::Number, "TimeStep", "s", "The core's integration step; the frame interval must be a whole multiple of it.",
+  {"time.dt", K::Number, "TimeStep", "s", "The simulation's step (the particles' emission and step grid, the debris, the solids); the core's own RK4 step is a whole multiple of it within its stability bound. The frame interval must be a whole multiple of it.",
    openClosed(0, 1), {}, A::Always, true, TF_NUMBER(time.dt), {0.0001, 0.01}},
   {"time.frame_interval", K::Number, "TimeFrameInterval", "s", "Time between output frames: frame k is at t = k × frame interval.",
    openClosed(0, 3600), {}, A::Always, true, TF_NUMBER(time.frameInterval), {0.001, 1}},

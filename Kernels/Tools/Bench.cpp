@@ -55,7 +55,7 @@
 // alone without particles, 25 frames (or K) after an untimed one, 3 interleaved runs of each:
 // core_ms / core_cpu_ms (median wall / CPU a frame) with the core's own step core_step_s
 // (theory.md §2.4), core_ms_1dt / core_cpu_ms_1dt with a core step every time.dt.
-// --core-step-limit M caps the core's step of the particle modes at M time.dt (1: as before).
+// --core-step-limit M caps the core's own step of the particle modes at M time.dt (1: as before).
 #include "Tools/Bench.h"
 
 #include "Tools/Flags.h"
@@ -336,7 +336,7 @@ void endPointErrors(const EndPoints &a, const EndPoints &ref, double &p95, doubl
   most = d.back();
 }
 
-/// The core's share of a frame (theory.md §2.4, "The core's step"): the scene without particles
+/// The core's share of a frame (theory.md §2.4, "The core's own step"): the scene without particles
 /// (no emission, no snapshots: the core and its suction vortices only), `frames` frames after
 /// an untimed one, the core step capped at `limit` time.dt (1: a core step every time.dt, the
 /// stepping before; 0: the engine's choice). Medians over the frames of the wall and CPU time,
@@ -753,7 +753,7 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
              "end-point error after 1 s against 1/16 ms steps (Documentation/performance.md)")
       ->type_name("K");
   addInteger(app, "--core-step-limit", o.coreStepLimit, 0, 1000000,
-             "with --frames: the core's step at most this many time.dt in the particle modes (1: "
+             "with --frames: the core's own step at most this many time.dt in the particle modes (1: "
              "a core step every time.dt, the stepping before; default 0: the engine's choice, "
              "theory.md §2.4)");
   app.add_flag("--fixed-steps", o.fixedOnly,

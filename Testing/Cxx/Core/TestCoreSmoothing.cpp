@@ -217,7 +217,7 @@ std::vector<Vec3> defaultCoreAfter(double dt, double seconds) {
   s.particles.condensationPerStep = 0;
   s.time.dt = dt;
   TornadoSimulation sim(s);
-  sim.setCoreStepLimit(1); // the core's step is dt (its own, longer step: TestCoreStep)
+  sim.setCoreStepLimit(1); // the core's own step is dt (its own, longer step: TestCoreStep)
   EXPECT_TRUE(sim.advanceTo(int(std::lround(seconds / s.time.frameInterval))));
   return sim.core().points;
 }

@@ -1,4 +1,4 @@
-// The core's own step (theory.md §2.4, "Stability" and "The core's step").
+// The core's own step (theory.md §2.4, "Stability" and "The core's own step").
 //
 // The stability bound. RK4's amplification of a mode of rate iω is |R(iω dt)|, ≤ 1 for
 // ω dt ≤ 2√2 and > 1 beyond. The fastest mode of the discretized filament is the zig-zag,
@@ -151,7 +151,7 @@ TEST(CoreStep, BoundIsWithinTheMeasuredBlowUp) {
 }
 
 TEST(CoreStep, TheStepIsTheLargestDivisorOfTheFrameWithinTheBound) {
-  // Over segment counts (the bound falls as ℓ²) the core's step m · time.dt is the largest
+  // Over segment counts (the bound falls as ℓ²) the core's own step m · time.dt is the largest
   // divisor of the frame's 40 substeps within kCoreStepSafety × the bound: a step above it is
   // never taken (reduced to the next divisor below), nor below it without need; a cap
   // (setCoreStepLimit) reduces it further.
@@ -199,14 +199,14 @@ TEST(CoreStep, LargeStepMatchesTheOneDtRun) {
       EXPECT_LT(coreDistance(one.core(), big.core()), c.bound) << c.scene << " frame " << frame;
       EXPECT_EQ(big.core().points.front().z, 0.0); // the base on the ground
     }
-    // 40 core steps a frame against 4.
+    // 40 own steps of the core a frame against 4.
     EXPECT_EQ(one.coreStepCount(), 40 * 150);
     EXPECT_EQ(big.coreStepCount(), 4 * 150);
   }
 }
 
 TEST(CoreStep, InstantsInsideAStepMatchTheOneDtRunAndResumeBitForBit) {
-  // Every time.dt instant of the frame from 2 s to 2.04 s (4 core steps of 10 ms, 36 of the
+  // Every time.dt instant of the frame from 2 s to 2.04 s (4 own steps of 10 ms, 36 of the
   // instants interpolated) against the 1 ms run's core at that instant: within 1 mm; the base on the ground at every instant; the run stepped
   // one instant at a time (aborted advances) ends on the uninterrupted run's bits.
   const Scene scene = coreOnly(defaultScene());
