@@ -79,15 +79,11 @@ inline void noiseGradient(std::uint32_t h, double g[4]) {
   }
 }
 
-/// The gradient noise n(x, y, z, t) of field (seed, channel), in [−kGradientNoiseBound,
-/// kGradientNoiseBound]; when `gradient` is not null it receives (∂n/∂x, ∂n/∂y, ∂n/∂z, ∂n/∂t).
-/// Coordinates are in lattice units (divide metres by the length scale first). Non-finite
-/// input gives a non-finite or meaningless value (the caller validates).
-inline double gradientNoise4(std::uint64_t seed, std::uint32_t channel, double x, double y,
-                             double z, double t, double *gradient = nullptr) {
+/// The lattice cell holding (x, y, z, t), the position f in it, the fade s(f) and its
+/// derivative s'(f) along each axis.
+inline void noiseCell(double x, double y, double z, double t, std::int64_t cell[4], double f[4],
+                      double s[4], double ds[4]) {
   const double p[4] = {x, y, z, t};
-  std::int64_t cell[4];
-  double f[4], s[4], ds[4];
   for (int i = 0; i < 4; ++i) {
     const double fl = std::floor(p[i]);
     cell[i] = std::int64_t(fl);
@@ -96,6 +92,17 @@ inline double gradientNoise4(std::uint64_t seed, std::uint32_t channel, double x
     s[i] = u * u * u * (u * (u * 6.0 - 15.0) + 10.0);
     ds[i] = 30.0 * u * u * (u * (u - 2.0) + 1.0);
   }
+}
+
+/// The gradient noise n(x, y, z, t) of field (seed, channel), in [−kGradientNoiseBound,
+/// kGradientNoiseBound]; when `gradient` is not null it receives (∂n/∂x, ∂n/∂y, ∂n/∂z, ∂n/∂t).
+/// Coordinates are in lattice units (divide metres by the length scale first). Non-finite
+/// input gives a non-finite or meaningless value (the caller validates).
+inline double gradientNoise4(std::uint64_t seed, std::uint32_t channel, double x, double y,
+                             double z, double t, double *gradient = nullptr) {
+  std::int64_t cell[4];
+  double f[4], s[4], ds[4];
+  noiseCell(x, y, z, t, cell, f, s, ds);
   double value = 0.0;
   double grad[4] = {0.0, 0.0, 0.0, 0.0};
   for (int corner = 0; corner < 16; ++corner) {
@@ -142,17 +149,9 @@ inline double gradientNoise4(std::uint64_t seed, std::uint32_t channel, double x
 /// (Funnel/Turbulence.h).
 inline void gradientNoise4Channels3(std::uint64_t seed, double x, double y, double z, double t,
                                     double value[3], double gradient[3][4]) {
-  const double p[4] = {x, y, z, t};
   std::int64_t cell[4];
   double f[4], s[4], ds[4];
-  for (int i = 0; i < 4; ++i) {
-    const double fl = std::floor(p[i]);
-    cell[i] = std::int64_t(fl);
-    f[i] = p[i] - fl;
-    const double u = f[i];
-    s[i] = u * u * u * (u * (u * 6.0 - 15.0) + 10.0);
-    ds[i] = 30.0 * u * u * (u * (u - 2.0) + 1.0);
-  }
+  noiseCell(x, y, z, t, cell, f, s, ds);
   // The 16 corners' hashes of each channel; corner bit i is axis i.
   std::uint32_t hash[3][16];
   for (int c = 0; c < 3; ++c) {

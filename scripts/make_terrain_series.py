@@ -18,10 +18,10 @@ ParaView opens the same .series as a time series (Documentation/user-guide.md, "
 import json
 import math
 import os
+import sys
 
-from vtkmodules.vtkCommonCore import vtkFloatArray
-from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_terrains import image, write_image  # noqa: E402  (the same image and writer)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 N, X0, Y0, H = 64, -200.0, -252.0, 8.0
@@ -37,25 +37,8 @@ def mound(x, y, t):
 
 
 def write_frame(path, t):
-    img = vtkImageData()
-    img.SetDimensions(N, N, 1)
-    img.SetOrigin(X0, Y0, 0.0)
-    img.SetSpacing(H, H, 1.0)
-    a = vtkFloatArray()
-    a.SetName("elevation")
-    a.SetNumberOfTuples(N * N)
-    for j in range(N):
-        for i in range(N):
-            a.SetValue(j * N + i, mound(X0 + i * H, Y0 + j * H, t))
-    img.GetPointData().AddArray(a)
-    w = vtkXMLImageDataWriter()
-    w.SetFileName(path)
-    w.SetInputData(img)
-    w.SetDataModeToAppended()
-    w.SetCompressorTypeToZLib()
-    w.EncodeAppendedDataOff()
-    assert w.Write() == 1, path
-    print("wrote %s (%d bytes)" % (os.path.relpath(path, ROOT), os.path.getsize(path)))
+    values = [mound(X0 + i * H, Y0 + j * H, t) for j in range(N) for i in range(N)]
+    write_image(image(N, N, (X0, Y0), (H, H), "elevation", values), path)
 
 
 def main():

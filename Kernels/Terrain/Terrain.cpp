@@ -601,12 +601,7 @@ bool TerrainSurface::intersect(const Vec3 &a, const Vec3 &b, GroundHit &hit) con
     if (t < 0)
       return false;
   }
-  hit.t = s;
-  hit.point = a + s * (b - a);
-  double lambda[3], n[3];
-  terrainBarycentrics(view_, t, hit.point.x, hit.point.y, lambda);
-  terrainBlendNormal(view_, t, lambda, n);
-  hit.normal = Vec3(n[0], n[1], n[2]);
+  terrainGroundHit(view_, t, s, a, b, hit);
   return true;
 }
 

@@ -32,6 +32,18 @@
 
 namespace tf {
 
+/// The hit at fraction s of the segment a→b inside triangle `tri` of the mesh: the point and
+/// the blended smooth normal there (the heightfield's and the series' intersect).
+inline void terrainGroundHit(const TerrainMeshView &mesh, int tri, double s, const Vec3 &a,
+                             const Vec3 &b, GroundHit &hit) {
+  hit.t = s;
+  hit.point = a + s * (b - a);
+  double lambda[3], n[3];
+  terrainBarycentrics(mesh, tri, hit.point.x, hit.point.y, lambda);
+  terrainBlendNormal(mesh, tri, lambda, n);
+  hit.normal = Vec3(n[0], n[1], n[2]);
+}
+
 /// The terrain's samples as the engine takes them: a grid or scattered points.
 struct TerrainSamples {
   /// Scattered points (x, y, z); for a grid, filled by fromGrid.
