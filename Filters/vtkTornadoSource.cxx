@@ -698,7 +698,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   const bool repeat =
     this->ParticlesLagging && this->RequestKey(frame, piece, pieces) == this->LastRequest;
   if (repeat && budgeted && this->CoreSimulation &&
-      this->CoreSimulationScene == this->SimulationScene)
+      this->CoreSimulationScene == this->CoreRunKey(scene))
     coreRun = this->CoreSimulation.get();
   if (!repeat)
     this->ParticlesLagging = false;
@@ -834,11 +834,22 @@ void vtkTornadoSource::ResumeParticles() {
     this->Modified();
 }
 
+std::string vtkTornadoSource::CoreRunKey(const tf::Scene &scene) const {
+  // What the core-only run's outputs (Core, Funnel, Glyphs, Profile, Terrain) depend on: the
+  // scene less its particles, debris and solids, which the core does not feel.
+  tf::Scene keyed = scene;
+  keyed.particles = tf::ParticleSettings();
+  keyed.debris = tf::DebrisSettings();
+  keyed.solids = tf::SolidsSettings();
+  return tf::sceneToJson(keyed) + "\nterrain " + this->TerrainKey;
+}
+
 bool vtkTornadoSource::PrepareCoreSimulation(
   const tf::Scene &scene, const std::shared_ptr<const tf::TerrainSurface> &terrain,
   std::string &error) {
-  if (this->CoreSimulation && this->CoreSimulationScene == this->SimulationScene)
-    return true;
+  const std::string key = this->CoreRunKey(scene);
+  if (this->CoreSimulation && this->CoreSimulationScene == key)
+    return true; // also after an edit of the particles, debris or solids: the core's history
   this->CoreSimulation.reset();
   this->CoreSimulationScene.clear();
   // The scene without what the core does not feel (one-way coupling): the same core, bit for
@@ -854,7 +865,8 @@ bool vtkTornadoSource::PrepareCoreSimulation(
   coreOnly.solids.source = tf::SolidsSource::None;
   try {
     this->CoreSimulation = std::make_unique<tf::TornadoSimulation>(coreOnly, terrain);
-    this->CoreSimulationScene = this->SimulationScene;
+    ++this->CoreSimulationGeneration;
+    this->CoreSimulationScene = key;
     return true;
   } catch (const tf::Error &e) {
     error = withProperty(e);

@@ -197,6 +197,9 @@ public:
   /// for one while the outputs lag; a partitioned run decides to stop on all ranks together.
   vtkSetClampMacro(ParticleTimeBudget, double, 0.0, 1e9);
   vtkGetMacro(ParticleTimeBudget, double);
+  /// How many core-only runs the budget has built so far: an edit of the particles, debris or
+  /// solids keeps the core's run (the core does not feel them), any other edit builds a new one.
+  unsigned long GetCoreRunCount() const { return this->CoreSimulationGeneration; }
   /// Whether the last update's Particles (Debris, Solids) lag behind the requested time.
   int GetParticlesLagging() const { return this->ParticlesLagging ? 1 : 0; }
   /// Marks the source modified while the particles lag, so that the next update continues them.
@@ -269,7 +272,11 @@ private:
   /// Responsive editing: the core-only run (the scene without particles, debris or solids) whose
   /// core, funnel and profile are shown while the particles lag; its scene key (Simulation's).
   std::unique_ptr<tf::TornadoSimulation> CoreSimulation;
-  std::string CoreSimulationScene;
+  std::string CoreSimulationScene; // CoreRunKey of the scene it was built for
+  unsigned long CoreSimulationGeneration = 0; // counts the core-only runs built
+  /// The key of the core-only run: the scene without its particles, debris and solids, and the
+  /// terrain (an edit of what the core does not feel keeps the run and its history).
+  std::string CoreRunKey(const tf::Scene &scene) const;
   double ParticleTimeBudget = 0.0; // s; 0: none
   bool ParticlesLagging = false;
   /// Whether ParaView asked this algorithm (or its container) to abort; unlike CheckAbort() it

@@ -373,6 +373,55 @@ TEST(TornadoSource, ScrubbingGivesTheFreshFrameBitForBit) {
   }
 }
 
+namespace {
+// Every point of port `port` of a and b, bit for bit (and some points).
+void expectSamePoints(vtkTornadoSource *a, vtkTornadoSource *b, int port) {
+  vtkPolyData *pa = vtkPolyData::SafeDownCast(a->GetOutputDataObject(port));
+  vtkPolyData *pb = vtkPolyData::SafeDownCast(b->GetOutputDataObject(port));
+  ASSERT_EQ(pa->GetNumberOfPoints(), pb->GetNumberOfPoints()) << "port " << port;
+  ASSERT_GT(pa->GetNumberOfPoints(), 0) << "port " << port;
+  for (vtkIdType i = 0; i < pa->GetNumberOfPoints(); ++i) {
+    double p[3], q[3];
+    pa->GetPoint(i, p);
+    pb->GetPoint(i, q);
+    ASSERT_EQ(p[0], q[0]) << "port " << port << ", point " << i;
+    ASSERT_EQ(p[1], q[1]);
+    ASSERT_EQ(p[2], q[2]);
+  }
+}
+} // namespace
+
+// With a time budget the core comes from a core-only run: an edit of the particles (or debris,
+// solids: what the core does not feel) keeps that run and its history, any other edit builds a
+// new one; the outputs are those of a fresh source with the edited scene either way.
+TEST(TornadoSource, AParticleEditKeepsTheCoresRun) {
+  const double t = 6 * 0.04;
+  vtkNew<vtkTornadoSource> edited;
+  edited->SetSceneFile(defaultScenePath().c_str());
+  edited->SetParticleTimeBudget(1e6); // the particles reach t in every update
+  edited->UpdateTimeStep(t);
+  ASSERT_EQ(edited->GetCoreRunCount(), 1u);
+  edited->SetSceneInteger("particles.per_step", 7);
+  edited->SetSceneNumber("particles.max_turn", 0.03);
+  edited->UpdateTimeStep(t);
+  EXPECT_EQ(edited->GetCoreRunCount(), 1u) << "a particle edit rebuilt the core's run";
+  vtkNew<vtkTornadoSource> fresh;
+  fresh->SetSceneFile(defaultScenePath().c_str());
+  fresh->SetSceneInteger("particles.per_step", 7);
+  fresh->SetSceneNumber("particles.max_turn", 0.03);
+  fresh->UpdateTimeStep(t);
+  for (int port : {0, 1, 2})
+    expectSamePoints(edited, fresh, port);
+  // A core edit: a new core-only run, and the edited core.
+  edited->SetSceneNumber("core.circulation", 1.05 * edited->GetSceneNumber("core.circulation"));
+  fresh->SetSceneNumber("core.circulation", edited->GetSceneNumber("core.circulation"));
+  edited->UpdateTimeStep(t);
+  fresh->UpdateTimeStep(t);
+  EXPECT_EQ(edited->GetCoreRunCount(), 2u);
+  for (int port : {0, 1, 2})
+    expectSamePoints(edited, fresh, port);
+}
+
 TEST(TornadoVelocity, WithoutTornadoIsAnErrorAndEmpty) {
   vtkNew<vtkTornadoVelocity> filter;
   filter->SetInputData(grid());
