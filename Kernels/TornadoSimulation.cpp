@@ -682,17 +682,23 @@ void TornadoSimulation::setCoreStepLimit(int maxSubsteps) {
   reset();
 }
 
-int TornadoSimulation::chooseCoreSubsteps() const {
+void TornadoSimulation::gatherCoupled() {
+  coupledDynamics_.assign(1, &dynamics_);
+  coupledFilaments_.assign(1, &core_);
+  for (std::size_t k = 0; k < suction_.size(); ++k) {
+    coupledDynamics_.push_back(&suctionDynamics_[k]);
+    coupledFilaments_.push_back(&suction_[k]);
+  }
+}
+
+int TornadoSimulation::chooseCoreSubsteps() {
   if (coreStepLimit_ == 1 || substeps_ == 1)
     return 1;
-  std::vector<const FilamentDynamics *> dynamics{&dynamics_};
-  std::vector<const Filament *> filaments{&core_};
-  for (std::size_t k = 0; k < suction_.size(); ++k) {
-    dynamics.push_back(&suctionDynamics_[k]);
-    filaments.push_back(&suction_[k]);
-  }
-  const double bound = kCoreStepSafety * FilamentDynamics::stableStepCoupled(
-                                             dynamics.data(), filaments.data(), dynamics.size());
+  gatherCoupled();
+  const double bound =
+    kCoreStepSafety * FilamentDynamics::stableStepCoupled(coupledDynamics_.data(),
+                                                          coupledFilaments_.data(),
+                                                          coupledDynamics_.size());
   const long inFrame = step_ % substeps_;
   int best = 1;
   for (int m = 2; m <= substeps_; ++m)
@@ -753,12 +759,7 @@ void TornadoSimulation::advanceCores() {
     coreEnd_.resize(count);
     for (std::size_t k = 0; k < count; ++k)
       coreP0_[k] = filament(k).points;
-    coupledDynamics_.assign(1, &dynamics_);
-    coupledFilaments_.assign(1, &core_);
-    for (std::size_t k = 0; k < suction_.size(); ++k) {
-      coupledDynamics_.push_back(&suctionDynamics_[k]);
-      coupledFilaments_.push_back(&suction_[k]);
-    }
+    gatherCoupled();
     FilamentDynamics::stepCoupled(coupledDynamics_.data(), coupledFilaments_.data(), count, h,
                                   t0, parentFlow_.get(), false);
     for (std::size_t k = 0; k < count; ++k) {
@@ -810,12 +811,7 @@ void TornadoSimulation::stepCores() {
     dynamics_.step(core_, dt_, time());
     return;
   }
-  coupledDynamics_.assign(1, &dynamics_);
-  coupledFilaments_.assign(1, &core_);
-  for (std::size_t k = 0; k < suction_.size(); ++k) {
-    coupledDynamics_.push_back(&suctionDynamics_[k]);
-    coupledFilaments_.push_back(&suction_[k]);
-  }
+  gatherCoupled();
   FilamentDynamics::stepCoupled(coupledDynamics_.data(), coupledFilaments_.data(),
                                 coupledDynamics_.size(), dt_, time(), parentFlow_.get());
 }

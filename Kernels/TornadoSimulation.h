@@ -279,7 +279,10 @@ private:
   /// one (theory.md §2.4) and its interpolation at step_ + 1, or its end.
   void advanceCores();
   /// m for a core step starting now (see setCoreStepLimit).
-  int chooseCoreSubsteps() const;
+  int chooseCoreSubsteps();
+  /// The core and the suction vortices into coupledDynamics_ / coupledFilaments_ (their
+  /// capacity kept: no allocation per step).
+  void gatherCoupled();
   /// The coupled rate (velocity, smoothing, the other filaments' induction) of every filament
   /// at the points `pts` at time t.
   void coupledRates(const std::vector<std::vector<Vec3>> &pts, double t,
