@@ -44,6 +44,16 @@ inline void terrainGroundHit(const TerrainMeshView &mesh, int tri, double s, con
   hit.normal = Vec3(n[0], n[1], n[2]);
 }
 
+/// The height over (x, y) in triangle `tri` (barycentrics lambda) and the blended smooth
+/// normal there (the heightfield's and the series' heightAt).
+inline void terrainSurfaceAt(const TerrainMeshView &mesh, int tri, const double lambda[3],
+                             double x, double y, double &z, Vec3 &normal) {
+  z = terrainPlaneHeight(mesh, tri, x, y);
+  double n[3];
+  terrainBlendNormal(mesh, tri, lambda, n);
+  normal = Vec3(n[0], n[1], n[2]);
+}
+
 /// The terrain's samples as the engine takes them: a grid or scattered points.
 struct TerrainSamples {
   /// Scattered points (x, y, z); for a grid, filled by fromGrid.

@@ -142,10 +142,7 @@ bool MovingTerrain::heightAt(double x, double y, double &z, Vec3 &normal) const 
   const int t = series_->locate(x, y, lambda);
   if (t < 0)
     return false;
-  z = terrainPlaneHeight(view_, t, x, y);
-  double n[3];
-  terrainBlendNormal(view_, t, lambda, n);
-  normal = Vec3(n[0], n[1], n[2]);
+  terrainSurfaceAt(view_, t, lambda, x, y, z, normal);
   return true;
 }
 
