@@ -442,6 +442,7 @@ void TornadoSimulation::reset() {
   step_ = 0;
   flowStep_ = -1;
   coreStepEnd_ = -1;
+  pendingStep_ = -1;
   if (particles_)
     particles_->reset();
   followTerrain();
@@ -458,8 +459,10 @@ double TornadoSimulation::relief() const {
   return 0.0;
 }
 
-ParticleDomain TornadoSimulation::particleDomain() {
-  ParticleDomain domain = defaultParticleDomain(flow(), dynamics_.params().ground);
+ParticleDomain TornadoSimulation::particleDomain() { return particleDomainOf(flow()); }
+
+ParticleDomain TornadoSimulation::particleDomainOf(const FlowField &f) const {
+  ParticleDomain domain = defaultParticleDomain(f, dynamics_.params().ground);
   if (terrain_ || sea_) {
     // The terrain pass (or the sea's lift) keeps what goes under the ground, not the tangent
     // plane; the domain's top makes room for the relief.
@@ -482,19 +485,22 @@ void TornadoSimulation::setParticlePartition(const ParticlePartition &partition)
   reset();
 }
 
+FlowField TornadoSimulation::buildFlow(FlowFieldStorage &storage) {
+  FlowField f = makeFlowField(storage, core_, dynamics_.params(), scene_.funnel, profile_, time());
+  // The particles' "biot_savart" swirl by the segment tree (theory.md §8.2; error bound and its
+  // test: FunnelFlow.h, TestAcceleration).
+  f.swirlTolerance = kSimulationSwirlTolerance;
+  attachSuctionVortices(f, storage, suction_,
+                        suctionDynamics_.empty() ? 0.0 : suctionDynamics_[0].params().circulation,
+                        scene_.core.suctionCoreRadius * scene_.core.suctionCoreRadius);
+  return f;
+}
+
 const FlowField &TornadoSimulation::flow() {
   if (!particles_)
     throw Error("funnel: a closed core (core.closed = true) has no funnel", "core.closed", "true");
   if (flowStep_ != step_) {
-    flow_ = makeFlowField(flowStorage_, core_, dynamics_.params(), scene_.funnel, profile_,
-                          time());
-    // The particles' "biot_savart" swirl by the segment tree (theory.md §8.2; error bound and its
-    // test: FunnelFlow.h, TestAcceleration).
-    flow_.swirlTolerance = kSimulationSwirlTolerance;
-    attachSuctionVortices(flow_, flowStorage_, suction_,
-                          suctionDynamics_.empty() ? 0.0
-                                                   : suctionDynamics_[0].params().circulation,
-                          scene_.core.suctionCoreRadius * scene_.core.suctionCoreRadius);
+    flow_ = buildFlow(flowStorage_);
     flowStep_ = step_;
   }
   return flow_;
@@ -555,6 +561,7 @@ void TornadoSimulation::restoreLatestCheckpoint(long beforeOrAt) {
   step_ = best->step;
   flowStep_ = -1;
   coreStepEnd_ = -1; // checkpoints lie on frames, where every core step ends
+  pendingStep_ = -1; // and every particle step
   if (particles_)
     particles_->restoreState(best->particles);
   followTerrain();
@@ -582,7 +589,9 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
   const long first = step_;
   const long total = target - first;
   while (step_ < target) {
-    if (progress && !progress(double(step_ - first) / double(total)))
+    // A particle step in flight (pendingStep_) ends before an abort is honoured: the state
+    // stays one of whole steps.
+    if (pendingStep_ < 0 && progress && !progress(double(step_ - first) / double(total)))
       return false;
     // The particles step every particleSteps_ core steps, cut at frames (theory.md §4,
     // "Particle steps sized by need"): a step at core step n spans the k core steps to the
@@ -591,21 +600,28 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
     const int spans = int(std::min<long>(particleSteps_, substeps_ - inFrame));
     if (particles_ && inFrame % particleSteps_ == 0 &&
         (particlesPerStep(scene_.particles) > 0 || particles_->count() > 0)) {
-      const FlowField &f = flow();
-      const ParticleDomain domain = particleDomain();
-      // Over a step of several core steps the snapshot is carried with the core's velocity
-      // (theory.md §4); one core step: with the wind (the old stepping, bit for bit).
-      const double *carry = nullptr;
-      if (spans > 1 && f.nVertices == int(core_.points.size())) {
+      if (spans > 1) {
+        // Over several core steps the snapshot is carried with the core's motion (theory.md
+        // §4.4), known once the core has reached the step's end: the snapshot and the core's
+        // start are kept, the step taken by finishParticleStep.
+        particleFlow_ = buildFlow(particleFlowStorage_);
+        pendingDomain_ = particleDomainOf(particleFlow_);
+        pendingGround_ = dynamics_.params().ground;
+        pendingTime_ = time();
+        pendingStep_ = step_;
+        pendingSpans_ = spans;
+        coreStartPoints_ = core_.points;
         coupledVelocity(0, coreVelocity_);
-        carry = &coreVelocity_[0].x;
+      } else {
+        // One core step: with the wind (the old stepping, bit for bit).
+        const FlowField &f = flow();
+        const ParticleDomain domain = particleDomain();
+        if (sea_)
+          particles_->setSea(&sea_->field(), time());
+        if (moving_) // the seeds and the terrain pass on the surface at the step's end
+          moving_->setTime(time() + dt_);
+        particles_->stepSubstepped(f, step_, dt_, 1, dynamics_.params().ground, domain);
       }
-      if (sea_)
-        particles_->setSea(&sea_->field(), time());
-      if (moving_) // the seeds and the terrain pass on the surface at the step's end
-        moving_->setTime(time() + dt_ * double(spans));
-      particles_->stepSubstepped(f, step_, dt_ * double(spans), spans,
-                                 dynamics_.params().ground, domain, carry);
     }
     if (debris_ || solids_) {
       const FlowFieldWind wind(flow());
@@ -625,6 +641,8 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
     checkGrowth(core_, initialPoints_.size(), time());
     for (std::size_t k = 0; k < suction_.size(); ++k)
       checkGrowth(suction_[k], initialSuction_[k].points.size(), time());
+    if (pendingStep_ >= 0 && step_ == pendingStep_ + pendingSpans_)
+      finishParticleStep();
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
       saveCheckpoint();
     if (frameDone && step_ < target && step_ % substeps_ == 0 && !frameDone(currentFrame()))
@@ -633,6 +651,74 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
   if (progress)
     progress(1.0);
   return true;
+}
+
+void TornadoSimulation::finishParticleStep() {
+  const long n = pendingStep_;
+  pendingStep_ = -1;
+  const double H = dt_ * double(pendingSpans_);
+  const FlowField &f = particleFlow_;
+  // The carry (theory.md §4.4): per core vertex the velocity u0 at the start and the cubic
+  // d(τ) = u0 τ + c2 τ² + c3 τ³ through the vertex's displacement D over the step with the
+  // velocities u0, u1 at its ends. A remeshed core (its vertices no longer the start's) keeps
+  // the first-order carry (c2 = c3 = 0).
+  const bool carried = f.nVertices == int(coreStartPoints_.size()) &&
+                       coreVelocity_.size() == coreStartPoints_.size();
+  const std::size_t nv = carried ? coreStartPoints_.size() : 0;
+  coreCarry_.assign(std::size_t(kCoreCarryStride) * nv, 0.0);
+  bool cubic = carried && core_.points.size() == nv && nv >= 2;
+  if (cubic) {
+    coupledVelocity(0, coreVelocityEnd_);
+    // The same vertices: no vertex moved farther from the mean of its rates' path than a
+    // tenth of the shortest segment (a merge and a split keep the count, not the vertices).
+    double shortest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < nv; ++i)
+      shortest = std::min(shortest, glm::length(coreStartPoints_[i + 1] - coreStartPoints_[i]));
+    for (std::size_t i = 0; i < nv && cubic; ++i) {
+      const Vec3 D = core_.points[i] - coreStartPoints_[i];
+      cubic = glm::length(D - 0.5 * H * (coreVelocity_[i] + coreVelocityEnd_[i])) <=
+              0.1 * shortest;
+    }
+  }
+  // The tangent of the vertex chain at vertex i of `q` (central differences, one-sided at
+  // the ends), for the core's rotation over the step.
+  auto chainTangent = [&](const std::vector<Vec3> &q, std::size_t i) {
+    const Vec3 d = q[std::min(i + 1, nv - 1)] - q[i > 0 ? i - 1 : 0];
+    const double l = glm::length(d);
+    return l > 0.0 ? d / l : Vec3(0.0);
+  };
+  for (std::size_t i = 0; i < nv; ++i) {
+    double *c = &coreCarry_[std::size_t(kCoreCarryStride) * i];
+    const Vec3 u0 = coreVelocity_[i];
+    c[0] = u0.x;
+    c[1] = u0.y;
+    c[2] = u0.z;
+    if (!cubic)
+      continue;
+    const Vec3 D = core_.points[i] - coreStartPoints_[i], u1 = coreVelocityEnd_[i];
+    const Vec3 c2 = 3.0 * D / (H * H) - (2.0 * u0 + u1) / H;
+    const Vec3 c3 = (u0 + u1) / (H * H) - 2.0 * D / (H * H * H);
+    c[3] = c2.x;
+    c[4] = c2.y;
+    c[5] = c2.z;
+    c[6] = c3.x;
+    c[7] = c3.y;
+    c[8] = c3.z;
+    // The rotation that takes the start's tangent to the end's, at a constant rate.
+    const Vec3 t0 = chainTangent(coreStartPoints_, i), t1 = chainTangent(core_.points, i);
+    const Vec3 axis = glm::cross(t0, t1);
+    const double sine = glm::length(axis), angle = std::atan2(sine, glm::dot(t0, t1));
+    const Vec3 omega = sine > 0.0 ? axis * (angle / (sine * H)) : Vec3(0.0);
+    c[9] = omega.x;
+    c[10] = omega.y;
+    c[11] = omega.z;
+  }
+  if (sea_)
+    particles_->setSea(&sea_->field(), pendingTime_);
+  if (moving_) // the seeds and the terrain pass on the surface at the step's end (now)
+    moving_->setTime(pendingTime_ + H);
+  particles_->stepSubstepped(f, n, H, pendingSpans_, pendingGround_, pendingDomain_,
+                             carried ? coreCarry_.data() : nullptr);
 }
 
 std::vector<Vec3> TornadoSimulation::coreVelocity() {

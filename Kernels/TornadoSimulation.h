@@ -278,6 +278,13 @@ private:
   /// The cores from step_ to step_ + 1: a core step of one time.dt, or the start of a longer
   /// one (theory.md §2.4) and its interpolation at step_ + 1, or its end.
   void advanceCores();
+  /// The snapshot of the flow of the current state into `storage`.
+  FlowField buildFlow(FlowFieldStorage &storage);
+  /// The particle domain of a snapshot of the current state.
+  ParticleDomain particleDomainOf(const FlowField &f) const;
+  /// The particle step of pendingStep_, the core now at its end: the core's carry from its
+  /// start and end (the cubic of theory.md §4.4), then the step.
+  void finishParticleStep();
   /// m for a core step starting now (see setCoreStepLimit).
   int chooseCoreSubsteps();
   /// The core and the suction vortices into coupledDynamics_ / coupledFilaments_ (their
@@ -294,7 +301,18 @@ private:
   double dt_ = 0.0;
   int substeps_ = 1;
   int particleSteps_ = 1; // core steps a particle step spans (particles.step_interval / dt)
-  std::vector<Vec3> coreVelocity_; // the core's velocity at a particle step (scratch)
+  // A particle step of several core steps (theory.md §4.4) is taken when the core has reached
+  // its end: its snapshot, domain, ground and the core's points and velocity at its start are
+  // kept from pendingStep_ (−1: none) over its pendingSpans_ core steps.
+  long pendingStep_ = -1;
+  int pendingSpans_ = 0;
+  double pendingTime_ = 0.0;
+  FlowFieldStorage particleFlowStorage_;
+  FlowField particleFlow_;
+  ParticleDomain pendingDomain_;
+  GroundPlane pendingGround_;
+  std::vector<Vec3> coreVelocity_, coreVelocityEnd_, coreStartPoints_; // scratch, kept
+  std::vector<double> coreCarry_; // the carry of the step (ParticleKernels.h kCoreCarryStride)
   std::shared_ptr<const TerrainSurface> terrain_;
   std::shared_ptr<SeaSurface> sea_; // the sea, set to the current time by followTerrain
   std::shared_ptr<MovingTerrain> moving_; // a terrain series now, set by followTerrain

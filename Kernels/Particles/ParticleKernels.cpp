@@ -311,7 +311,7 @@ struct FunnelFlowLanes : FunnelFlowSampler {
   static std::int64_t substepLanes(const FlowField &field, double interval, double maxTurn,
                                    int fixed, double *x, double *y, double *z,
                                    ParticleHint *hints, double coreMotion,
-                                   const double *coreVelocity, std::int64_t begin,
+                                   const double *coreCarry, std::int64_t begin,
                                    std::int64_t end);
 };
 
@@ -330,18 +330,18 @@ struct FunnelFlowLanes : FunnelFlowSampler {
 TWISTERFORGE_LANE_CLONES __attribute__((flatten)) std::int64_t
 funnelSubstepLanes(const FlowField &field, double interval, double maxTurn, int fixed, double *x,
                    double *y, double *z, ParticleHint *hints, double coreMotion,
-                   const double *coreVelocity, std::int64_t begin, std::int64_t end) {
+                   const double *coreCarry, std::int64_t begin, std::int64_t end) {
   return rk2SubstepLanes<FunnelFlowLanes>(field, interval, maxTurn, fixed, x, y, z, hints,
-                                          coreMotion, coreVelocity, begin, end);
+                                          coreMotion, coreCarry, begin, end);
 }
 
 std::int64_t FunnelFlowLanes::substepLanes(const FlowField &field, double interval,
                                            double maxTurn, int fixed, double *x, double *y,
                                            double *z, ParticleHint *hints, double coreMotion,
-                                           const double *coreVelocity, std::int64_t begin,
+                                           const double *coreCarry, std::int64_t begin,
                                            std::int64_t end) {
   return funnelSubstepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                            coreVelocity, begin, end);
+                            coreCarry, begin, end);
 }
 
 } // namespace

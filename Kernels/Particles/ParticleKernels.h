@@ -259,19 +259,16 @@ inline int rk2SubstepCount(const FlowSample &a, const double wind[3], double int
   return n > 1 ? n : 1;
 }
 
-/// One particle step of `interval` by n RK2 midpoint substeps of h = interval / n, n from
-/// rk2SubstepCount (its first sample is the first substep's first stage). The snapshot is
-/// held over the step, carried on by the wind W: substep j (at τ = j h into the step) samples
-/// it at x − W τ (theory.md §3.3; for n = 1 the step is rk2MidpointStep's, bit for bit).
-/// `hint`/`coreMotion` as rk2MidpointStep: the first stage's search uses the persistent hint,
-/// each later stage the previous stage's, and the last midpoint's becomes the new persistent
-/// hint. `coreVelocity` (may be null): the core vertices' velocities (3 per vertex); then the
-/// snapshot is carried with the core's velocity at the particle's closest core point
-/// (coreVelocityAt at its first sample's arc length) instead of W: the core's motion over the
-/// step to first order, a local translation. Returns n.
-/// The core's velocity at arc length s (the vertices' velocities `v`, 3 per vertex of
-/// `field`'s core, interpolated linearly in arc length), into u.
-inline void coreVelocityAt(const FlowField &field, const double *v, double s, double u[3]) {
+/// The doubles per core vertex of a core carry (theory.md §4.4): the velocity u at the step's
+/// start, the coefficients c₂ and c₃ of the displacement d(τ) = u τ + c₂ τ² + c₃ τ³, and the
+/// angular velocity Ω of the core's tangent over the step (3 each).
+constexpr int kCoreCarryStride = 12;
+
+/// The core's carry at arc length s (the vertices' `carry`, kCoreCarryStride per vertex of
+/// `field`'s core, interpolated linearly in arc length): the velocity into u, c₂, c₃ and Ω into
+/// c, and the snapshot's core point there (its vertices', interpolated alike) into `center`.
+inline void coreCarryAt(const FlowField &field, const double *carry, double s, double u[3],
+                        double c[9], double center[3]) {
   const int nv = field.nVertices;
   const double *arc = field.arcLength;
   int lo = 0, hi = nv - 1; // arc[lo] <= s < arc[hi], by bisection
@@ -286,14 +283,55 @@ inline void coreVelocityAt(const FlowField &field, const double *v, double s, do
   double t = span > 0.0 ? (s - arc[lo]) / span : 0.0;
   t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
   t = t == t ? t : 0.0; // NaN (a non-finite particle): the first vertex
+  const double *a = carry + kCoreCarryStride * lo, *b = carry + kCoreCarryStride * hi;
   for (int k = 0; k < 3; ++k)
-    u[k] = (1.0 - t) * v[3 * lo + k] + t * v[3 * hi + k];
+    u[k] = (1.0 - t) * a[k] + t * b[k];
+  for (int k = 0; k < 9; ++k)
+    c[k] = (1.0 - t) * a[3 + k] + t * b[3 + k];
+  for (int k = 0; k < 3; ++k)
+    center[k] = (1.0 - t) * field.core[3 * lo + k] + t * field.core[3 * hi + k];
 }
 
+/// The point where the carried snapshot is sampled at τ into the step (theory.md §4.4): p − u τ
+/// (given as q) less c₂ τ² + c₃ τ³, turned back about the snapshot's core point `center` by
+/// the core's rotation Ω τ (to first order: q' = q − Ω τ × (q − center)); into q.
+inline void coreCarryPoint(const double c[9], const double center[3], double tau, double q[3]) {
+  for (int k = 0; k < 3; ++k)
+    q[k] -= tau * tau * (c[k] + tau * c[3 + k]);
+  const double tx = c[6] * tau, ty = c[7] * tau, tz = c[8] * tau;
+  const double rx = q[0] - center[0], ry = q[1] - center[1], rz = q[2] - center[2];
+  q[0] -= ty * rz - tz * ry;
+  q[1] -= tz * rx - tx * rz;
+  q[2] -= tx * ry - ty * rx;
+}
+
+/// The carried snapshot's velocity v at τ turned with the core (theory.md §4.4): the funnel's
+/// part v − W by Ω τ (to first order), the wind W not.
+inline void coreCarryVelocity(const double c[9], const double wind[3], double tau, double v[3]) {
+  const double tx = c[6] * tau, ty = c[7] * tau, tz = c[8] * tau;
+  const double fx = v[0] - wind[0], fy = v[1] - wind[1], fz = v[2] - wind[2];
+  v[0] += ty * fz - tz * fy;
+  v[1] += tz * fx - tx * fz;
+  v[2] += tx * fy - ty * fx;
+}
+
+/// One particle step of `interval` by n RK2 midpoint substeps of h = interval / n, n from
+/// rk2SubstepCount (its first sample is the first substep's first stage). The snapshot is
+/// held over the step, carried on by the wind W: substep j (at τ = j h into the step) samples
+/// it at x − W τ (theory.md §3.3; for n = 1 the step is rk2MidpointStep's, bit for bit).
+/// `hint`/`coreMotion` as rk2MidpointStep: the first stage's search uses the persistent hint,
+/// each later stage the previous stage's, and the last midpoint's becomes the new persistent
+/// hint. `coreCarry` (may be null): the core's motion over the step, kCoreCarryStride doubles
+/// per core vertex (coreCarryAt, at the particle's first sample's arc length); then the
+/// snapshot is carried with the core's local motion instead of the wind: substep j samples it
+/// at x − d(τ), d(τ) = u τ + c₂ τ² + c₃ τ³ the displacement of the closest core point, turned
+/// back by the core's rotation Ω τ about that point, and turns the velocity found there with it
+/// (coreCarryPoint, coreCarryVelocity; theory.md §4.4): exact for a translating core, and
+/// c₂ = c₃ = Ω = 0 is the first-order carry with the core's velocity u. Returns n.
 template <class Flow>
 inline int rk2SubstepStep(const FlowField &field, double interval, double maxTurn, int fixed,
                           double &x, double &y, double &z, ParticleHint *hint = nullptr,
-                          double coreMotion = -1.0, const double *coreVelocity = nullptr) {
+                          double coreMotion = -1.0, const double *coreCarry = nullptr) {
   CoreHint guess;
   if (hint) {
     guess.segment = hint->segment;
@@ -309,28 +347,40 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
   first.exactFar = hint ? 1 : 0;
   FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
   // The velocity the snapshot's funnel is carried with over the step: the wind W, or the
-  // core's own velocity at the particle's closest core point (its arc length a.z), which
-  // holds the wind and the core's self-induced motion.
+  // core's own motion at the particle's closest core point (its arc length a.z), which holds
+  // the wind and the core's self-induced motion.
   double w[3] = {field.wind[0], field.wind[1], field.wind[2]};
-  if (coreVelocity && field.nVertices >= 2 && field.arcLength)
-    coreVelocityAt(field, coreVelocity, a.z, w);
+  double c[9], center[3];
+  const bool carried = coreCarry && field.nVertices >= 2 && field.arcLength;
+  if (carried)
+    coreCarryAt(field, coreCarry, a.z, w, c, center);
   const int n = rk2SubstepCount(a, w, interval, maxTurn, fixed, turbulenceSubstepLength(field));
   const double h = interval / double(n);
   const double half = 0.5 * h;
   const double wx = w[0], wy = w[1], wz = w[2];
   for (int j = 0; j < n; ++j) {
-    const double tau = double(j) * h; // the snapshot's funnel has moved by W τ
+    const double tau = double(j) * h; // the snapshot's funnel has moved by d(τ)
     const double sx = wx * tau, sy = wy * tau, sz = wz * tau;
     if (j > 0) {
       CoreHint in = mid; // the previous midpoint's search seeds this one
       first = CoreHint();
-      a = rk2Sample<Flow>(field, x - sx, y - sy, z - sz, &in, &first, 0);
+      double q[3] = {x - sx, y - sy, z - sz};
+      if (carried)
+        coreCarryPoint(c, center, tau, q);
+      a = rk2Sample<Flow>(field, q[0], q[1], q[2], &in, &first, 0);
+      if (carried)
+        coreCarryVelocity(c, field.wind, tau, a.velocity);
     }
     const double mx = x + half * (a.velocity[0] - wx), my = y + half * (a.velocity[1] - wy),
                  mz = z + half * (a.velocity[2] - wz);
+    double q[3] = {mx - sx, my - sy, mz - sz};
+    if (carried)
+      coreCarryPoint(c, center, tau + half, q);
     mid = CoreHint();
-    const FlowSample b = rk2Sample<Flow>(field, mx - sx, my - sy, mz - sz, &first,
-                                         hint || n > 1 ? &mid : nullptr, 0);
+    FlowSample b = rk2Sample<Flow>(field, q[0], q[1], q[2], &first,
+                                   hint || n > 1 ? &mid : nullptr, 0);
+    if (carried)
+      coreCarryVelocity(c, field.wind, tau + half, b.velocity);
     x = x + h * b.velocity[0];
     y = y + h * b.velocity[1];
     z = z + h * b.velocity[2];
@@ -403,14 +453,14 @@ inline void rk2SampleBatch(const FlowField &f, int m, const double *x, const dou
 template <class Flow>
 std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double maxTurn,
                              int fixed, double *X, double *Y, double *Z, ParticleHint *hints,
-                             double coreMotion, const double *coreVelocity, std::int64_t begin,
+                             double coreMotion, const double *coreCarry, std::int64_t begin,
                              std::int64_t end) {
   constexpr int W = kParticleLanes;
   struct Lane {
     std::int64_t i; // the particle; < 0: idle
     int stage;      // 0: the step's first sample, 1: a later substep's first stage, 2: a midpoint
     int n, j;
-    double x, y, z, h, half, w[3], sx, sy, sz;
+    double x, y, z, h, half, w[3], sx, sy, sz, c[9], center[3];
     CoreHint guess, first, mid, in;
     FlowSample a;
   };
@@ -421,7 +471,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
   FlowSample res[W];
   int slot[W];
   std::int64_t next = begin, total = 0;
-  const bool moving = coreVelocity && field.nVertices >= 2 && field.arcLength;
+  const bool carried = coreCarry && field.nVertices >= 2 && field.arcLength;
   // A lane starts particle i: the first stage at its position (rk2SubstepStep's guess/first).
   auto start = [&](Lane &L, std::int64_t i) {
     L.i = i;
@@ -466,19 +516,25 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       } else if (L.stage == 1) {
         L.in = L.mid; // the previous midpoint's search seeds this one
         L.first = CoreHint();
-        px[m] = L.x - L.sx;
-        py[m] = L.y - L.sy;
-        pz[m] = L.z - L.sz;
+        double q[3] = {L.x - L.sx, L.y - L.sy, L.z - L.sz};
+        if (carried)
+          coreCarryPoint(L.c, L.center, double(L.j) * L.h, q);
+        px[m] = q[0];
+        py[m] = q[1];
+        pz[m] = q[2];
         hin[m] = &L.in;
         hout[m] = &L.first;
       } else {
         const double mx = L.x + L.half * (L.a.velocity[0] - L.w[0]),
                      my = L.y + L.half * (L.a.velocity[1] - L.w[1]),
                      mz = L.z + L.half * (L.a.velocity[2] - L.w[2]);
+        double q[3] = {mx - L.sx, my - L.sy, mz - L.sz};
+        if (carried)
+          coreCarryPoint(L.c, L.center, double(L.j) * L.h + L.half, q);
         L.mid = CoreHint();
-        px[m] = mx - L.sx;
-        py[m] = my - L.sy;
-        pz[m] = mz - L.sz;
+        px[m] = q[0];
+        py[m] = q[1];
+        pz[m] = q[2];
         hin[m] = &L.first;
         hout[m] = hinted || L.n > 1 ? &L.mid : nullptr;
       }
@@ -491,12 +547,14 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       Lane &L = lane[slot[e]];
       if (L.stage != 2) {
         L.a = res[e];
+        if (L.stage == 1 && carried)
+          coreCarryVelocity(L.c, field.wind, double(L.j) * L.h, L.a.velocity);
         if (L.stage == 0) { // the substep count from the first sample
           L.w[0] = field.wind[0];
           L.w[1] = field.wind[1];
           L.w[2] = field.wind[2];
-          if (moving)
-            coreVelocityAt(field, coreVelocity, L.a.z, L.w);
+          if (carried)
+            coreCarryAt(field, coreCarry, L.a.z, L.w, L.c, L.center);
           L.n = rk2SubstepCount(L.a, L.w, interval, maxTurn, fixed,
                                 turbulenceSubstepLength(field));
           L.h = interval / double(L.n);
@@ -510,12 +568,14 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
         L.stage = 2;
         continue;
       }
-      const FlowSample &b = res[e];
+      FlowSample b = res[e];
+      if (carried)
+        coreCarryVelocity(L.c, field.wind, double(L.j) * L.h + L.half, b.velocity);
       L.x = L.x + L.h * b.velocity[0];
       L.y = L.y + L.h * b.velocity[1];
       L.z = L.z + L.h * b.velocity[2];
       if (++L.j < L.n) {
-        const double tau = double(L.j) * L.h; // the snapshot's funnel has moved by W τ
+        const double tau = double(L.j) * L.h; // the snapshot's funnel has moved by d(τ)
         L.sx = L.w[0] * tau;
         L.sy = L.w[1] * tau;
         L.sz = L.w[2] * tau;
@@ -541,28 +601,28 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
 template <class Flow>
 inline auto rk2SubstepRange(const FlowField &field, double interval, double maxTurn, int fixed,
                             double *x, double *y, double *z, ParticleHint *hints,
-                            double coreMotion, const double *coreVelocity, std::int64_t begin,
+                            double coreMotion, const double *coreCarry, std::int64_t begin,
                             std::int64_t end, int)
     -> decltype(Flow::substepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                                   coreVelocity, begin, end)) {
+                                   coreCarry, begin, end)) {
   return Flow::substepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                            coreVelocity, begin, end);
+                            coreCarry, begin, end);
 }
 template <class Flow>
 inline std::int64_t rk2SubstepRange(const FlowField &field, double interval, double maxTurn,
                                     int fixed, double *x, double *y, double *z,
                                     ParticleHint *hints, double coreMotion,
-                                    const double *coreVelocity, std::int64_t begin,
+                                    const double *coreCarry, std::int64_t begin,
                                     std::int64_t end, long) {
   return rk2SubstepLanes<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                               coreVelocity, begin, end);
+                               coreCarry, begin, end);
 }
 
 /// rk2SubstepLanes over [0, n) on host threads: ranges of kParticleRange, dynamic schedule.
 template <class Flow>
 std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxTurn, int fixed,
                             double *x, double *y, double *z, ParticleHint *hints,
-                            double coreMotion, const double *coreVelocity, std::int64_t count,
+                            double coreMotion, const double *coreCarry, std::int64_t count,
                             int threads) {
   const std::int64_t ranges = (count + kParticleRange - 1) / kParticleRange;
   std::int64_t total = 0;
@@ -572,7 +632,7 @@ std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxT
     const std::int64_t b = r * kParticleRange;
     const std::int64_t e = b + kParticleRange < count ? b + kParticleRange : count;
     total += rk2SubstepRange<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                                   coreVelocity, b, e, 0);
+                                   coreCarry, b, e, 0);
   }
   return total;
 }
@@ -615,15 +675,15 @@ void advectParticlesRK2(const FlowField &field, double dt, double *x, double *y,
 
 /// Advects particles [0, n) by one particle step of `interval` each, with the substeps of
 /// rk2SubstepStep (`maxTurn`, `fixed`); hints and coreMotion as advectParticlesRK2Hinted.
-/// `coreVelocity` (may be null: the wind): the core vertices' velocities (3 per vertex of
-/// `field`'s core, host memory; mapped here), rk2SubstepStep. Returns the substeps taken,
+/// `coreCarry` (may be null: the wind): the core's motion over the step, kCoreCarryStride
+/// doubles per vertex of `field`'s core (host memory; mapped here), rk2SubstepStep. Returns the substeps taken,
 /// summed over the particles (an integer sum: the same for any thread count).
 template <class Flow>
 std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
                                        double maxTurn, int fixed, double *x, double *y,
                                        double *z, ParticleHint *hints, double coreMotion,
                                        std::size_t n, const ParticleExecution &exec,
-                                       const double *coreVelocity) {
+                                       const double *coreCarry) {
   const std::int64_t count = std::int64_t(n);
   std::int64_t total = 0;
   if (count == 0)
@@ -632,23 +692,24 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
   if (exec.executor == ParticleExecutor::Device) {
     const FlowField f = field;
     const std::size_t nHints = hints ? n : 0;
-    const std::size_t nVelocity = coreVelocity && f.nVertices > 0 ? 3 * std::size_t(f.nVertices) : 0;
-    const bool hinted = hints != nullptr, moving = nVelocity > 0;
+    const std::size_t nCarry =
+      coreCarry && f.nVertices > 0 ? kCoreCarryStride * std::size_t(f.nVertices) : 0;
+    const bool hinted = hints != nullptr, carried = nCarry > 0;
 #pragma omp target teams distribute parallel for firstprivate(f, interval, maxTurn, fixed,     \
                                                               coreMotion)                      \
     map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])                            \
-    map(to : coreVelocity[0 : nVelocity]) reduction(+ : total)
+    map(to : coreCarry[0 : nCarry]) reduction(+ : total)
     for (std::int64_t i = 0; i < count; ++i)
       total += rk2SubstepStep<Flow>(f, interval, maxTurn, fixed, x[i], y[i], z[i],
                                     hinted ? hints + i : nullptr, coreMotion,
-                                    moving ? coreVelocity : nullptr);
+                                    carried ? coreCarry : nullptr);
     return total;
   }
 #endif
   // Dynamic ranges in lanes: the substep counts differ from particle to particle (the result
   // does not depend on the schedule or the lanes: each particle's arithmetic is its own).
   return rk2SubstepHost<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                              coreVelocity, count, particleThreadCount(exec));
+                              coreCarry, count, particleThreadCount(exec));
 }
 
 /// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
@@ -708,7 +769,7 @@ struct ParticleFlowKernels {
                                    int fixed, double *x, double *y, double *z,
                                    ParticleHint *hints, double coreMotion, std::size_t n,
                                    const ParticleExecution &,
-                                   const double *coreVelocity) = nullptr;
+                                   const double *coreCarry) = nullptr;
 };
 
 /// The loops of `Flow`, instantiated where this is called.

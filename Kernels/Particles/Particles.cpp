@@ -348,16 +348,16 @@ void ParticleSystem::step(const FlowField &flow, std::int64_t step, double dt,
 
 void ParticleSystem::stepSubstepped(const FlowField &flow, std::int64_t step, double dt,
                                     int coreSteps, const GroundPlane &ground,
-                                    const ParticleDomain &domain, const double *coreVelocity) {
+                                    const ParticleDomain &domain, const double *coreCarry) {
   if (coreSteps < 1)
     throw Error("particles: a particle step spans at least one core step, got " +
                 std::to_string(coreSteps));
-  stepImpl(flow, step, dt, coreSteps, true, ground, domain, coreVelocity);
+  stepImpl(flow, step, dt, coreSteps, true, ground, domain, coreCarry);
 }
 
 void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double dt,
                               int coreSteps, bool substepped, const GroundPlane &ground,
-                              const ParticleDomain &domain, const double *coreVelocity) {
+                              const ParticleDomain &domain, const double *coreCarry) {
   if (step < 0 || step <= lastStep_)
     throw Error("particles: step index " + std::to_string(step) +
                 " must be >= 0 and larger than the previous one (" +
@@ -498,7 +498,7 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     if (substepped && kernels_.advectSubstepped) {
       lastSubsteps_ = kernels_.advectSubstepped(
           field.device(), dt, settings_.maxTurn, settings_.fixedSubsteps, x_.data(), y_.data(),
-          z_.data(), hinted ? hints_.data() : nullptr, motion, n, execution_, coreVelocity);
+          z_.data(), hinted ? hints_.data() : nullptr, motion, n, execution_, coreCarry);
     } else if (hinted && kernels_.advectHinted)
       kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(), hints_.data(),
                             motion, n, execution_);

@@ -245,11 +245,12 @@ public:
   /// advance by at least coreSteps), and each particle advances dt by the RK2 substeps its
   /// own angular speed needs (ParticleKernels.h rk2SubstepStep: max_turn, or the settings'
   /// fixedSubsteps). step() is this with the single substep of the old fixed stepping.
-  /// `coreVelocity` (may be null): the velocities of the snapshot's core vertices (3 a
-  /// vertex), with which the snapshot is carried over the step (rk2SubstepStep).
+  /// `coreCarry` (may be null): the core's motion over the step, kCoreCarryStride doubles a
+  /// vertex of the snapshot's core (ParticleKernels.h coreCarryAt), with which the snapshot is
+  /// carried over the step (rk2SubstepStep).
   void stepSubstepped(const FlowField &flow, std::int64_t step, double dt, int coreSteps,
                       const GroundPlane &ground, const ParticleDomain &domain,
-                      const double *coreVelocity = nullptr);
+                      const double *coreCarry = nullptr);
   /// The substeps the last stepSubstepped() took, summed over this system's particles.
   std::int64_t lastSubsteps() const { return lastSubsteps_; }
 
@@ -357,7 +358,7 @@ private:
   std::int64_t lastStep_ = -1;
   void stepImpl(const FlowField &flow, std::int64_t step, double dt, int coreSteps,
                 bool substepped, const GroundPlane &ground, const ParticleDomain &domain,
-                const double *coreVelocity);
+                const double *coreCarry);
   std::int64_t lastSubsteps_ = 0;
   ParticlePartition partition_;
   std::int64_t globalBound_[kParticleKinds] = {0, 0, 0, 0}; // >= a kind's particles, all pieces

@@ -388,11 +388,23 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
       ff.segmentTangentSoA = nullptr;
     }
     ff.coreModel = kCoreVatistas;
-    std::vector<double> coreVelocity(3 * std::size_t(ff.nVertices));
+    // The core's carry: a velocity, a curved displacement (c₂, c₃) and a rotation Ω varying
+    // along the core.
+    std::vector<double> coreCarry(kCoreCarryStride * std::size_t(ff.nVertices));
     for (int v = 0; v < ff.nVertices; ++v) {
-      coreVelocity[3 * v] = 4.0 + 0.01 * v;
-      coreVelocity[3 * v + 1] = -2.0;
-      coreVelocity[3 * v + 2] = 0.5 * std::sin(0.1 * v);
+      double *c = &coreCarry[kCoreCarryStride * std::size_t(v)];
+      c[0] = 4.0 + 0.01 * v;
+      c[1] = -2.0;
+      c[2] = 0.5 * std::sin(0.1 * v);
+      c[3] = 30.0 * std::cos(0.07 * v);
+      c[4] = -12.0;
+      c[5] = 5.0 + 0.1 * v;
+      c[6] = 200.0;
+      c[7] = -150.0 * std::sin(0.05 * v);
+      c[8] = 40.0;
+      c[9] = 0.02 * std::cos(0.03 * v); // Ω, rad/s
+      c[10] = -0.05;
+      c[11] = 0.01;
     }
     const std::vector<Vec3> pts = pointsAround(f, 1001, 21u + unsigned(mode));
     const std::size_t n = pts.size();
@@ -412,10 +424,10 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
       for (int step = 0; step < 3; ++step) {
         laneTotal += funnelFlowKernels().advectSubstepped(ff, 0.02, 0.05, 0, lx.data(), ly.data(),
                                                           lz.data(), lh.data(), motion, n, exec,
-                                                          coreVelocity.data());
+                                                          coreCarry.data());
         for (std::size_t i = 0; i < n; ++i)
           scalarTotal += rk2SubstepStep<ScalarFunnel>(ff, 0.02, 0.05, 0, sx[i], sy[i], sz[i],
-                                                      &sh[i], motion, coreVelocity.data());
+                                                      &sh[i], motion, coreCarry.data());
         motion = 0.0; // the same core: its certificates hold from the second step on
       }
       EXPECT_EQ(laneTotal, scalarTotal);

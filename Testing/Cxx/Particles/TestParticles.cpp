@@ -1389,9 +1389,10 @@ TEST(ParticleSubsteps, BitwiseIdenticalForThreadsAndExecutors) {
       auto run = [&](const ParticleExecution &exec) {
         TestFlow flow = funnelFlow(5000.0, 200.0);
         flow.field.swirl = swirl;
-        std::vector<double> velocity;
+        std::vector<double> carry; // velocity, curved displacement, rotation (theory.md §4.4)
         for (int i = 0; i < flow.field.nVertices; ++i)
-          velocity.insert(velocity.end(), {3.0 + 0.01 * i, -1.0, 0.2});
+          carry.insert(carry.end(), {3.0 + 0.01 * i, -1.0, 0.2, 20.0, -5.0 + 0.1 * i, 1.0, 90.0,
+                                     -40.0, 10.0 * i, 0.01, -0.02 + 0.001 * i, 0.03});
         ParticleSettings s = settings(20, 1000, 2.0);
         s.maxTurn = 0.2;
         ParticleSystem ps(s, funnelFlowKernels());
@@ -1399,7 +1400,7 @@ TEST(ParticleSubsteps, BitwiseIdenticalForThreadsAndExecutors) {
         const ParticleDomain domain = defaultParticleDomain(flow.field, GroundPlane());
         for (int n = 0; n < 8; ++n) {
           ps.stepSubstepped(flow.field, 4 * n, 0.08, 4, GroundPlane(), domain,
-                            carried ? velocity.data() : nullptr);
+                            carried ? carry.data() : nullptr);
           substeps += ps.lastSubsteps();
           particles += std::int64_t(ps.count());
         }
