@@ -588,10 +588,13 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
   lastStartFrame_ = int(step_ / substeps_);
   const long first = step_;
   const long total = target - first;
+  bool abort = false;
   while (step_ < target) {
+    if (!abort && progress && !progress(double(step_ - first) / double(total)))
+      abort = true;
     // A particle step in flight (pendingStep_) ends before an abort is honoured: the state
     // stays one of whole steps.
-    if (pendingStep_ < 0 && progress && !progress(double(step_ - first) / double(total)))
+    if (abort && pendingStep_ < 0)
       return false;
     // The particles step every particleSteps_ core steps, cut at frames (theory.md §4,
     // "Particle steps sized by need"): a step at core step n spans the k core steps to the

@@ -161,6 +161,12 @@ struct FlowSample {
   double psi;         // stream function Ψ = α (r − f(z))
   double r;           // distance to the core's local axis
   double z;           // arc length of the closest point (continued beyond the ends)
+  // The swirl's frame (theory.md §4.4, the particles' swirl-following step): the unit tangent
+  // of the closest point, x less the closest point, and the swirl's angular rate v_θ / r about
+  // the tangent through the closest point (0 on the axis, or from a flow without a swirl).
+  double tangent[3] = {0.0, 0.0, 0.0};
+  double offset[3] = {0.0, 0.0, 0.0};
+  double swirlRate = 0.0;
 };
 
 } // namespace tf

@@ -514,12 +514,26 @@ inline void flowAddTurbulence(const FlowField &ff, double px, double py, double 
   v[2] = v[2] + u[2];
 }
 
+/// The swirl's frame of a sample (FlowSample): the tangent t, the offset d from the closest
+/// point, and v_θ / r (0 at r = 0).
+inline void flowSwirlFrame(double t0, double t1, double t2, double d0, double d1, double d2,
+                           double r, double vt, FlowSample &out) {
+  out.tangent[0] = t0;
+  out.tangent[1] = t1;
+  out.tangent[2] = t2;
+  out.offset[0] = d0;
+  out.offset[1] = d1;
+  out.offset[2] = d2;
+  out.swirlRate = r > 0.0 ? vt / r : 0.0;
+}
+
 /// The sample from the terms, the swirl v_θ, the closest point's tangent t and arc length z.
 inline void flowAssemble(const FlowField &ff, const double t[3], double cpz,
                          const FlowTerms &ft, double vt, FlowSample &out) {
   out.psi = ff.alpha * (ft.r - ft.f);
   out.r = ft.r;
   out.z = cpz;
+  flowSwirlFrame(t[0], t[1], t[2], ft.d[0], ft.d[1], ft.d[2], ft.r, vt, out);
   flowVelocityValues(ff, t[0], t[1], t[2], ft.d[0], ft.d[1], ft.d[2], ft.r, ft.vr, vt, ft.vz,
                      out.velocity[0], out.velocity[1], out.velocity[2]);
 }

@@ -360,6 +360,7 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
     samples[l].psi = psi[l];
     samples[l].r = r[l];
     samples[l].z = cz[l];
+    flowSwirlFrame(tx[l], ty[l], tz[l], d0[l], d1[l], d2[l], r[l], vt[l], samples[l]);
   }
   // The suction vortices' velocity, point by point: flowVelocityHinted's addition, the same bits.
   if (ff.nSuction > 0)

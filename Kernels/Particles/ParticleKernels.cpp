@@ -311,8 +311,8 @@ struct FunnelFlowLanes : FunnelFlowSampler {
   static std::int64_t substepLanes(const FlowField &field, double interval, double maxTurn,
                                    int fixed, double *x, double *y, double *z,
                                    ParticleHint *hints, double coreMotion,
-                                   const double *coreCarry, std::int64_t begin,
-                                   std::int64_t end);
+                                   const double *coreCarry, bool swirlFrame,
+                                   std::int64_t begin, std::int64_t end);
 };
 
 // The lanes compiled twice, for the portable x86-64 baseline (SSE2: two doubles a vector) and
@@ -330,18 +330,19 @@ struct FunnelFlowLanes : FunnelFlowSampler {
 TWISTERFORGE_LANE_CLONES __attribute__((flatten)) std::int64_t
 funnelSubstepLanes(const FlowField &field, double interval, double maxTurn, int fixed, double *x,
                    double *y, double *z, ParticleHint *hints, double coreMotion,
-                   const double *coreCarry, std::int64_t begin, std::int64_t end) {
+                   const double *coreCarry, bool swirlFrame, std::int64_t begin,
+                   std::int64_t end) {
   return rk2SubstepLanes<FunnelFlowLanes>(field, interval, maxTurn, fixed, x, y, z, hints,
-                                          coreMotion, coreCarry, begin, end);
+                                          coreMotion, coreCarry, swirlFrame, begin, end);
 }
 
 std::int64_t FunnelFlowLanes::substepLanes(const FlowField &field, double interval,
                                            double maxTurn, int fixed, double *x, double *y,
                                            double *z, ParticleHint *hints, double coreMotion,
-                                           const double *coreCarry, std::int64_t begin,
-                                           std::int64_t end) {
+                                           const double *coreCarry, bool swirlFrame,
+                                           std::int64_t begin, std::int64_t end) {
   return funnelSubstepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                            coreCarry, begin, end);
+                            coreCarry, swirlFrame, begin, end);
 }
 
 } // namespace

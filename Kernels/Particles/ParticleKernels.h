@@ -315,6 +315,101 @@ inline void coreCarryVelocity(const double c[9], const double wind[3], double ta
   v[2] += tx * fy - ty * fx;
 }
 
+/// cos φ, 1 − cos φ and sin φ for |φ| <= 1 by their Taylor series (the terms below 1e-17
+/// dropped): plain IEEE operations, the same bits on every device.
+inline void frameCosSin(double phi, double &omc, double &s) {
+  const double q = phi * phi;
+  s = phi * (1.0 - q / 6.0 * (1.0 - q / 20.0 * (1.0 - q / 42.0 * (1.0 - q / 72.0 *
+        (1.0 - q / 110.0 * (1.0 - q / 156.0 * (1.0 - q / 210.0 * (1.0 - q / 272.0))))))));
+  omc = q / 2.0 * (1.0 - q / 12.0 * (1.0 - q / 30.0 * (1.0 - q / 56.0 * (1.0 - q / 90.0 *
+        (1.0 - q / 132.0 * (1.0 - q / 182.0 * (1.0 - q / 240.0)))))));
+}
+
+/// y turned about the unit axis t by the angle whose 1 − cos and sin are omc, s (Rodrigues:
+/// y cos + (t × y) sin + t (t · y)(1 − cos)), into out.
+inline void frameRotate(const double t[3], double omc, double s, const double y[3],
+                        double out[3]) {
+  const double cx = t[1] * y[2] - t[2] * y[1], cy = t[2] * y[0] - t[0] * y[2],
+               cz = t[0] * y[1] - t[1] * y[0];
+  const double ty = (t[0] * y[0] + t[1] * y[1] + t[2] * y[2]) * omc;
+  out[0] = y[0] - omc * y[0] + s * cx + ty * t[0];
+  out[1] = y[1] - omc * y[1] + s * cy + ty * t[1];
+  out[2] = y[2] - omc * y[2] + s * cz + ty * t[2];
+}
+
+/// The largest turn ω h of a swirl-following substep (frameCosSin's range).
+constexpr double kMaxFrameTurn = 1.0;
+
+/// A swirl-following substep in flight (frameBegin, frameEnd).
+struct FrameStep {
+  double t[3], y0[3], zm[3], am[3], dA2[3], axis[3], pm[3];
+  double rate, omc, sn;
+};
+
+/// Whether a substep of h from sample a follows its swirl: a turning swirl (rate ≠ 0) within
+/// the series' range.
+inline bool frameApplies(const FlowSample &a, double h) {
+  const double turn = a.swirlRate * h;
+  return a.swirlRate != 0.0 && turn <= kMaxFrameTurn && -turn <= kMaxFrameTurn;
+}
+
+/// The first half of a swirl-following substep (theory.md §4.4) from x at τ with the sample a
+/// there (its velocity carried): RK2 in the frame that turns with the swirl's rate ω = v_θ / r
+/// about the tangent through the closest point, that point carried with the core (velocity
+/// w + 2 c₂ τ + 3 c₃ τ², c from coreCarryAt or zero). Into F: the midpoint F.pm (world).
+inline void frameBegin(const FlowSample &a, const double w[3], const double c[9], double tau,
+                       double h, double x, double y, double z, FrameStep &F) {
+  const double half = 0.5 * h, t1 = tau + half, t2 = tau + h;
+  const double *t = a.tangent;
+  const double om = a.swirlRate;
+  F.rate = om;
+  double ap[3];
+  for (int k = 0; k < 3; ++k) {
+    F.t[k] = t[k];
+    F.y0[k] = a.offset[k];
+    ap[k] = w[k] + 2.0 * c[k] * tau + 3.0 * c[3 + k] * tau * tau;
+    F.am[k] = w[k] + 2.0 * c[k] * t1 + 3.0 * c[3 + k] * t1 * t1;
+    F.dA2[k] = w[k] * (t2 - tau) + c[k] * (t2 * t2 - tau * tau) +
+               c[3 + k] * (t2 * t2 * t2 - tau * tau * tau);
+  }
+  const double *y0 = F.y0;
+  const double ty0[3] = {t[1] * y0[2] - t[2] * y0[1], t[2] * y0[0] - t[0] * y0[2],
+                         t[0] * y0[1] - t[1] * y0[0]};
+  double ym[3];
+  for (int k = 0; k < 3; ++k)
+    ym[k] = y0[k] + half * (a.velocity[k] - ap[k] - om * ty0[k]);
+  frameCosSin(om * half, F.omc, F.sn);
+  frameRotate(F.t, F.omc, F.sn, ym, F.zm);
+  F.axis[0] = x - y0[0];
+  F.axis[1] = y - y0[1];
+  F.axis[2] = z - y0[2];
+  for (int k = 0; k < 3; ++k) {
+    const double dA1 = w[k] * (t1 - tau) + c[k] * (t1 * t1 - tau * tau) +
+                       c[3 + k] * (t1 * t1 * t1 - tau * tau * tau);
+    F.pm[k] = F.axis[k] + dA1 + F.zm[k];
+  }
+}
+
+/// The second half: the midpoint's velocity vm (carried) gives the substep's end, into x, y, z.
+inline void frameEnd(const FrameStep &F, const double vm[3], double h, double &x, double &y,
+                     double &z) {
+  const double *t = F.t, *zm = F.zm;
+  const double tz[3] = {t[1] * zm[2] - t[2] * zm[1], t[2] * zm[0] - t[0] * zm[2],
+                        t[0] * zm[1] - t[1] * zm[0]};
+  double g[3], g2[3], y1[3], z1[3];
+  for (int k = 0; k < 3; ++k)
+    g[k] = vm[k] - F.am[k] - F.rate * tz[k];
+  frameRotate(t, F.omc, -F.sn, g, g2); // back by half the turn
+  for (int k = 0; k < 3; ++k)
+    y1[k] = F.y0[k] + h * g2[k];
+  // The whole turn ω h: the double angle of the half turn.
+  const double cosHalf = 1.0 - F.omc;
+  frameRotate(t, 2.0 * F.sn * F.sn, 2.0 * F.sn * cosHalf, y1, z1);
+  x = F.axis[0] + F.dA2[0] + z1[0];
+  y = F.axis[1] + F.dA2[1] + z1[1];
+  z = F.axis[2] + F.dA2[2] + z1[2];
+}
+
 /// One particle step of `interval` by n RK2 midpoint substeps of h = interval / n, n from
 /// rk2SubstepCount (its first sample is the first substep's first stage). The snapshot is
 /// held over the step, carried on by the wind W: substep j (at τ = j h into the step) samples
@@ -331,7 +426,8 @@ inline void coreCarryVelocity(const double c[9], const double wind[3], double ta
 template <class Flow>
 inline int rk2SubstepStep(const FlowField &field, double interval, double maxTurn, int fixed,
                           double &x, double &y, double &z, ParticleHint *hint = nullptr,
-                          double coreMotion = -1.0, const double *coreCarry = nullptr) {
+                          double coreMotion = -1.0, const double *coreCarry = nullptr,
+                          bool swirlFrame = false) {
   CoreHint guess;
   if (hint) {
     guess.segment = hint->segment;
@@ -350,7 +446,7 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
   // core's own motion at the particle's closest core point (its arc length a.z), which holds
   // the wind and the core's self-induced motion.
   double w[3] = {field.wind[0], field.wind[1], field.wind[2]};
-  double c[9], center[3];
+  double c[9] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, center[3] = {0.0, 0.0, 0.0};
   const bool carried = coreCarry && field.nVertices >= 2 && field.arcLength;
   if (carried)
     coreCarryAt(field, coreCarry, a.z, w, c, center);
@@ -370,6 +466,22 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
       a = rk2Sample<Flow>(field, q[0], q[1], q[2], &in, &first, 0);
       if (carried)
         coreCarryVelocity(c, field.wind, tau, a.velocity);
+    }
+    if (swirlFrame && frameApplies(a, h)) {
+      // The swirl-following substep (theory.md §4.4).
+      FrameStep F;
+      frameBegin(a, w, c, tau, h, x, y, z, F);
+      double q[3] = {F.pm[0] - wx * (tau + half), F.pm[1] - wy * (tau + half),
+                     F.pm[2] - wz * (tau + half)};
+      if (carried)
+        coreCarryPoint(c, center, tau + half, q);
+      mid = CoreHint();
+      FlowSample b = rk2Sample<Flow>(field, q[0], q[1], q[2], &first,
+                                     hint || n > 1 ? &mid : nullptr, 0);
+      if (carried)
+        coreCarryVelocity(c, field.wind, tau + half, b.velocity);
+      frameEnd(F, b.velocity, h, x, y, z);
+      continue;
     }
     const double mx = x + half * (a.velocity[0] - wx), my = y + half * (a.velocity[1] - wy),
                  mz = z + half * (a.velocity[2] - wz);
@@ -453,14 +565,16 @@ inline void rk2SampleBatch(const FlowField &f, int m, const double *x, const dou
 template <class Flow>
 std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double maxTurn,
                              int fixed, double *X, double *Y, double *Z, ParticleHint *hints,
-                             double coreMotion, const double *coreCarry, std::int64_t begin,
-                             std::int64_t end) {
+                             double coreMotion, const double *coreCarry, bool swirlFrame,
+                             std::int64_t begin, std::int64_t end) {
   constexpr int W = kParticleLanes;
   struct Lane {
     std::int64_t i; // the particle; < 0: idle
     int stage;      // 0: the step's first sample, 1: a later substep's first stage, 2: a midpoint
     int n, j;
     double x, y, z, h, half, w[3], sx, sy, sz, c[9], center[3];
+    bool framed; // this substep follows the swirl (frameBegin/frameEnd, F)
+    FrameStep F;
     CoreHint guess, first, mid, in;
     FlowSample a;
   };
@@ -525,12 +639,24 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
         hin[m] = &L.in;
         hout[m] = &L.first;
       } else {
-        const double mx = L.x + L.half * (L.a.velocity[0] - L.w[0]),
-                     my = L.y + L.half * (L.a.velocity[1] - L.w[1]),
-                     mz = L.z + L.half * (L.a.velocity[2] - L.w[2]);
-        double q[3] = {mx - L.sx, my - L.sy, mz - L.sz};
+        const double tau = double(L.j) * L.h;
+        L.framed = swirlFrame && frameApplies(L.a, L.h);
+        double q[3];
+        if (L.framed) {
+          frameBegin(L.a, L.w, L.c, tau, L.h, L.x, L.y, L.z, L.F);
+          q[0] = L.F.pm[0] - L.w[0] * (tau + L.half);
+          q[1] = L.F.pm[1] - L.w[1] * (tau + L.half);
+          q[2] = L.F.pm[2] - L.w[2] * (tau + L.half);
+        } else {
+          const double mx = L.x + L.half * (L.a.velocity[0] - L.w[0]),
+                       my = L.y + L.half * (L.a.velocity[1] - L.w[1]),
+                       mz = L.z + L.half * (L.a.velocity[2] - L.w[2]);
+          q[0] = mx - L.sx;
+          q[1] = my - L.sy;
+          q[2] = mz - L.sz;
+        }
         if (carried)
-          coreCarryPoint(L.c, L.center, double(L.j) * L.h + L.half, q);
+          coreCarryPoint(L.c, L.center, tau + L.half, q);
         L.mid = CoreHint();
         px[m] = q[0];
         py[m] = q[1];
@@ -553,6 +679,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
           L.w[0] = field.wind[0];
           L.w[1] = field.wind[1];
           L.w[2] = field.wind[2];
+          for (int k = 0; k < 9; ++k)
+            L.c[k] = 0.0;
           if (carried)
             coreCarryAt(field, coreCarry, L.a.z, L.w, L.c, L.center);
           L.n = rk2SubstepCount(L.a, L.w, interval, maxTurn, fixed,
@@ -571,9 +699,13 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       FlowSample b = res[e];
       if (carried)
         coreCarryVelocity(L.c, field.wind, double(L.j) * L.h + L.half, b.velocity);
-      L.x = L.x + L.h * b.velocity[0];
-      L.y = L.y + L.h * b.velocity[1];
-      L.z = L.z + L.h * b.velocity[2];
+      if (L.framed) {
+        frameEnd(L.F, b.velocity, L.h, L.x, L.y, L.z);
+      } else {
+        L.x = L.x + L.h * b.velocity[0];
+        L.y = L.y + L.h * b.velocity[1];
+        L.z = L.z + L.h * b.velocity[2];
+      }
       if (++L.j < L.n) {
         const double tau = double(L.j) * L.h; // the snapshot's funnel has moved by d(τ)
         L.sx = L.w[0] * tau;
@@ -601,29 +733,29 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
 template <class Flow>
 inline auto rk2SubstepRange(const FlowField &field, double interval, double maxTurn, int fixed,
                             double *x, double *y, double *z, ParticleHint *hints,
-                            double coreMotion, const double *coreCarry, std::int64_t begin,
-                            std::int64_t end, int)
+                            double coreMotion, const double *coreCarry, bool swirlFrame,
+                            std::int64_t begin, std::int64_t end, int)
     -> decltype(Flow::substepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                                   coreCarry, begin, end)) {
+                                   coreCarry, swirlFrame, begin, end)) {
   return Flow::substepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                            coreCarry, begin, end);
+                            coreCarry, swirlFrame, begin, end);
 }
 template <class Flow>
 inline std::int64_t rk2SubstepRange(const FlowField &field, double interval, double maxTurn,
                                     int fixed, double *x, double *y, double *z,
                                     ParticleHint *hints, double coreMotion,
-                                    const double *coreCarry, std::int64_t begin,
-                                    std::int64_t end, long) {
+                                    const double *coreCarry, bool swirlFrame,
+                                    std::int64_t begin, std::int64_t end, long) {
   return rk2SubstepLanes<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                               coreCarry, begin, end);
+                               coreCarry, swirlFrame, begin, end);
 }
 
 /// rk2SubstepLanes over [0, n) on host threads: ranges of kParticleRange, dynamic schedule.
 template <class Flow>
 std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxTurn, int fixed,
                             double *x, double *y, double *z, ParticleHint *hints,
-                            double coreMotion, const double *coreCarry, std::int64_t count,
-                            int threads) {
+                            double coreMotion, const double *coreCarry, bool swirlFrame,
+                            std::int64_t count, int threads) {
   const std::int64_t ranges = (count + kParticleRange - 1) / kParticleRange;
   std::int64_t total = 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (ranges > 1)           \
@@ -632,7 +764,7 @@ std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxT
     const std::int64_t b = r * kParticleRange;
     const std::int64_t e = b + kParticleRange < count ? b + kParticleRange : count;
     total += rk2SubstepRange<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                                   coreCarry, b, e, 0);
+                                   coreCarry, swirlFrame, b, e, 0);
   }
   return total;
 }
@@ -664,7 +796,7 @@ void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, doub
 #endif
   // One RK2 midpoint step is rk2SubstepStep's single substep (fixed = 1, carried by the
   // wind): the same bits, in lanes.
-  rk2SubstepHost<Flow>(field, dt, 0.0, 1, x, y, z, hints, coreMotion, nullptr, count,
+  rk2SubstepHost<Flow>(field, dt, 0.0, 1, x, y, z, hints, coreMotion, nullptr, false, count,
                        particleThreadCount(exec));
 }
 template <class Flow>
@@ -683,7 +815,7 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
                                        double maxTurn, int fixed, double *x, double *y,
                                        double *z, ParticleHint *hints, double coreMotion,
                                        std::size_t n, const ParticleExecution &exec,
-                                       const double *coreCarry) {
+                                       const double *coreCarry, bool swirlFrame) {
   const std::int64_t count = std::int64_t(n);
   std::int64_t total = 0;
   if (count == 0)
@@ -696,20 +828,20 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
       coreCarry && f.nVertices > 0 ? kCoreCarryStride * std::size_t(f.nVertices) : 0;
     const bool hinted = hints != nullptr, carried = nCarry > 0;
 #pragma omp target teams distribute parallel for firstprivate(f, interval, maxTurn, fixed,     \
-                                                              coreMotion)                      \
+                                                              coreMotion, swirlFrame)          \
     map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])                            \
     map(to : coreCarry[0 : nCarry]) reduction(+ : total)
     for (std::int64_t i = 0; i < count; ++i)
       total += rk2SubstepStep<Flow>(f, interval, maxTurn, fixed, x[i], y[i], z[i],
                                     hinted ? hints + i : nullptr, coreMotion,
-                                    carried ? coreCarry : nullptr);
+                                    carried ? coreCarry : nullptr, swirlFrame);
     return total;
   }
 #endif
   // Dynamic ranges in lanes: the substep counts differ from particle to particle (the result
   // does not depend on the schedule or the lanes: each particle's arithmetic is its own).
   return rk2SubstepHost<Flow>(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
-                              coreCarry, count, particleThreadCount(exec));
+                              coreCarry, swirlFrame, count, particleThreadCount(exec));
 }
 
 /// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
@@ -768,8 +900,8 @@ struct ParticleFlowKernels {
   std::int64_t (*advectSubstepped)(const FlowField &, double interval, double maxTurn,
                                    int fixed, double *x, double *y, double *z,
                                    ParticleHint *hints, double coreMotion, std::size_t n,
-                                   const ParticleExecution &,
-                                   const double *coreCarry) = nullptr;
+                                   const ParticleExecution &, const double *coreCarry,
+                                   bool swirlFrame) = nullptr;
 };
 
 /// The loops of `Flow`, instantiated where this is called.

@@ -38,10 +38,10 @@ struct ParticleSettings {
   DeviceMode device = DeviceMode::Auto; ///< "device": "auto" | "cpu" | "gpu"
   /// "step_interval" (s), > 0: the particles' step, a whole number of core steps (rounded,
   /// at least one), cut at frames (theory.md §4, "Particle steps sized by need").
-  double stepInterval = 0.02;
-  /// "max_turn" (rad), > 0: within a step, each particle takes the RK2 substeps its own
-  /// angular speed needs, so that it turns by at most this per substep (theory.md §4).
-  double maxTurn = 0.05;
+  double stepInterval = 0.04;
+  /// "max_turn" (rad), > 0: within a step, each particle takes the substeps its own angular
+  /// speed needs, so that it turns by at most this per substep (theory.md §4).
+  double maxTurn = 0.25;
   /// "flame_per_step": flame particles seeded per step in the burning disk (theory.md §4.7), >= 0
   int flamePerStep = 0;
   int flameMax = 100000;         ///< "flame_max": their cap, >= 0
@@ -61,6 +61,10 @@ struct ParticleSettings {
   /// Not a scene key: > 0 forces this many equal substeps per step instead (the bench's
   /// reference run); 0: sized by max_turn.
   int fixedSubsteps = 0;
+  /// Not a scene key: a step of several core steps takes swirl-following substeps (RK2 in the
+  /// frame turning with the swirl, theory.md §4.4); false: plain RK2 midpoint substeps (the
+  /// bench's comparison).
+  bool swirlFrame = true;
 };
 
 /// Particles of all kinds seeded per core step: per_step + condensation_per_step +

@@ -498,7 +498,8 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     if (substepped && kernels_.advectSubstepped) {
       lastSubsteps_ = kernels_.advectSubstepped(
           field.device(), dt, settings_.maxTurn, settings_.fixedSubsteps, x_.data(), y_.data(),
-          z_.data(), hinted ? hints_.data() : nullptr, motion, n, execution_, coreCarry);
+          z_.data(), hinted ? hints_.data() : nullptr, motion, n, execution_, coreCarry,
+          coreSteps > 1 && settings_.swirlFrame);
     } else if (hinted && kernels_.advectHinted)
       kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(), hints_.data(),
                             motion, n, execution_);

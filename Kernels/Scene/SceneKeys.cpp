@@ -166,7 +166,7 @@ const std::vector<SceneKey> kKeys = {
    none(), {"auto", "cpu", "gpu"}, A::Always, true, TF_CHOICE(particles.device)},
   {"particles.step_interval", K::Number, "ParticlesStepInterval", "s", "The particles' step: a whole number of core steps (rounded, at least one), cut at frames; within it each particle takes the substeps it needs.",
    openClosed(0, 10), {}, A::Always, true, TF_NUMBER(particles.stepInterval), {0.001, 0.04}},
-  {"particles.max_turn", K::Number, "ParticlesMaxTurn", "rad", "The particles' accuracy: each particle takes enough RK2 substeps that it turns by at most this about the core's axis in one.",
+  {"particles.max_turn", K::Number, "ParticlesMaxTurn", "rad", "The particles' accuracy: each particle takes enough substeps (RK2 in the frame that turns with the swirl) that it turns by at most this about the core's axis in one.",
    openClosed(0, 3.14159), {}, A::Always, true, TF_NUMBER(particles.maxTurn), {0.005, 0.5}},
 
   {"terrain.type", K::Choice, "TerrainType", "", "The ground: a plane, a height field (a file or the Terrain input) triangulated with CGAL, or a sea of travelling waves that moves with time.",

@@ -34,6 +34,9 @@ twisterforge_add_engine_test(TestDensity Particles/TestDensity.cpp)
 # The particles in SIMD lanes (theory.md §8.2): the batched flow and the host loops' lanes give
 # the scalar path's bits for every particle.
 twisterforge_add_engine_test(TestParticleLanes Particles/TestParticleLanes.cpp)
+# The particles' step over several core steps (theory.md §4.4): the swirl-following substep on
+# closed-form orbits and spirals, the core's carry on a rigidly turning core.
+twisterforge_add_engine_test(TestSwirlFrame Particles/TestSwirlFrame.cpp)
 # The terrain (theory.md §5): TIN queries against analytic bounds, Embree against the flat view,
 # anchoring and the tangent-plane image, particles never below the surface, bad input.
 twisterforge_add_engine_test(TestTerrain Terrain/TestTerrain.cpp)

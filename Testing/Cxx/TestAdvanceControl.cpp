@@ -1,6 +1,6 @@
 // Progress, abort and frame-by-frame stops of TornadoSimulation::advanceTo: the progress
 // fractions increase from 0 to 1 (one call a substep, then 1 once); an advance aborted in the
-// middle of a frame, or stopped at a whole frame, leaves a state from which a later advance
+// middle of a frame (at the end of the particle step in flight), or stopped at a whole frame, leaves a state from which a later advance
 // reaches the frame bit for bit as an uninterrupted run (core, particles, time).
 #include "Scene/Scene.h"
 #include "TornadoSimulation.h"
@@ -21,6 +21,7 @@ Scene smallScene() {
   s.time.frameInterval = 0.02; // 10 substeps a frame
   s.time.frames = 40;
   s.particles.perStep = 4;
+  s.particles.stepInterval = 0.006; // particle steps of 3 core steps: 3, 3, 3, 1 a frame
   return s;
 }
 
@@ -72,16 +73,17 @@ TEST(AdvanceControl, ProgressIncreasesFromZeroToOne) {
 TEST(AdvanceControl, AbortMidFrameResumesToTheSameBits) {
   TornadoSimulation aborted(smallScene());
   int calls = 0;
-  // Abort before substep 37 of 120: three frames and 7 substeps in, mid-frame.
+  // Abort asked before substep 37 of 120, three frames and 7 substeps in: honoured when the
+  // particle step in flight (core steps 36 to 39) ends, mid-frame.
   EXPECT_FALSE(aborted.advanceTo(12, [&](double) { return ++calls <= 37; }));
-  EXPECT_EQ(aborted.step(), 37);
+  EXPECT_EQ(aborted.step(), 39);
   EXPECT_FALSE(aborted.atFrame());
   EXPECT_EQ(aborted.currentFrame(), 3);
-  // No progress(1) after an abort.
+  // No progress after the abort was asked for, nor progress(1).
   EXPECT_EQ(calls, 38);
   // A second abort at once (the first call): nothing moves.
   EXPECT_FALSE(aborted.advanceTo(12, [](double) { return false; }));
-  EXPECT_EQ(aborted.step(), 37);
+  EXPECT_EQ(aborted.step(), 39);
   ASSERT_TRUE(aborted.advanceTo(12));
 
   TornadoSimulation fresh(smallScene());
@@ -94,7 +96,7 @@ TEST(AdvanceControl, AbortMidFrameResumesToTheSameBits) {
   TornadoSimulation scrubbed(smallScene());
   calls = 0;
   EXPECT_FALSE(scrubbed.advanceTo(30, [&](double) { return ++calls <= 155; }));
-  EXPECT_EQ(scrubbed.step(), 155);
+  EXPECT_EQ(scrubbed.step(), 156); // the end of the particle step of core steps 153 to 156
   ASSERT_TRUE(scrubbed.advanceTo(12));
   expectSameState(scrubbed, fresh);
   ASSERT_TRUE(scrubbed.advanceTo(30));

@@ -918,7 +918,7 @@ TEST(SegmentTree, AdvectionIsTheSameForOneAndTwoThreads) {
         funnelFlowKernels().advect(ff, 1e-2, x[t].data(), y[t].data(), z[t].data(), pts.size(), exec);
       // A substepped particle step too (its counts depend on the turbulence's length).
       funnelFlowKernels().advectSubstepped(ff, 0.02, 0.05, 0, x[t].data(), y[t].data(),
-                                           z[t].data(), nullptr, -1.0, pts.size(), exec, nullptr);
+                                           z[t].data(), nullptr, -1.0, pts.size(), exec, nullptr, false);
     }
     for (std::size_t i = 0; i < pts.size(); ++i)
       ASSERT_TRUE(sameBits(x[0][i], x[1][i]) && sameBits(y[0][i], y[1][i]) &&

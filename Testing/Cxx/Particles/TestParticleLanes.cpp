@@ -414,29 +414,41 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
       y[i] = pts[i].y;
       z[i] = pts[i].z;
     }
-    for (int threads : {1, 2}) {
+    std::vector<double> plainX;
+    for (int run = 0; run < 4; ++run) {
+      const int threads = 1 + run % 2;
+      const bool frame = run >= 2; // plain midpoint substeps, then swirl-following ones
       std::vector<double> lx = x, ly = y, lz = z, sx = x, sy = y, sz = z;
       std::vector<ParticleHint> lh(n), sh(n);
       ParticleExecution exec;
       exec.threads = threads;
       std::int64_t scalarTotal = 0, laneTotal = 0;
       double motion = -1.0;
+      const double turn = frame ? 0.1 : 0.05;
       for (int step = 0; step < 3; ++step) {
-        laneTotal += funnelFlowKernels().advectSubstepped(ff, 0.02, 0.05, 0, lx.data(), ly.data(),
+        laneTotal += funnelFlowKernels().advectSubstepped(ff, 0.02, turn, 0, lx.data(), ly.data(),
                                                           lz.data(), lh.data(), motion, n, exec,
-                                                          coreCarry.data());
+                                                          coreCarry.data(), frame);
         for (std::size_t i = 0; i < n; ++i)
-          scalarTotal += rk2SubstepStep<ScalarFunnel>(ff, 0.02, 0.05, 0, sx[i], sy[i], sz[i],
-                                                      &sh[i], motion, coreCarry.data());
+          scalarTotal += rk2SubstepStep<ScalarFunnel>(ff, 0.02, turn, 0, sx[i], sy[i], sz[i],
+                                                      &sh[i], motion, coreCarry.data(), frame);
         motion = 0.0; // the same core: its certificates hold from the second step on
       }
       EXPECT_EQ(laneTotal, scalarTotal);
       EXPECT_GT(scalarTotal, std::int64_t(3 * n)); // the counts differ: more than 1 on average
       for (std::size_t i = 0; i < n; ++i) {
         ASSERT_TRUE(sameBits(lx[i], sx[i]) && sameBits(ly[i], sy[i]) && sameBits(lz[i], sz[i]))
-            << mode << " " << threads << " " << i;
+            << mode << " " << threads << " " << frame << " " << i;
         ASSERT_EQ(lh[i].segment, sh[i].segment) << i;
         ASSERT_EQ(std::memcmp(&lh[i].far, &sh[i].far, sizeof(float)), 0) << i;
+      }
+      if (run == 0)
+        plainX = lx;
+      if (frame) { // the swirl-following substeps were taken: most particles end elsewhere
+        std::size_t moved = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          moved += lx[i] != plainX[i] ? 1 : 0;
+        EXPECT_GT(moved, n / 2) << mode;
       }
       // One RK2 midpoint step (advectHinted): the lanes' single substep.
       std::vector<double> px = x, py = y, pz = z, qx = x, qy = y, qz = z;

@@ -1317,7 +1317,7 @@ TEST(ParticleSubsteps, SolidBodyRotationIsTheClosedFormOfTheSubsteps) {
     const std::vector<double> x0 = x, y0 = y, z0 = z;
     const std::int64_t total = kernels.advectSubstepped(
         flow.field, H, theta, 0, x.data(), y.data(), z.data(), nullptr, -1.0, x.size(),
-        ParticleExecution(), nullptr);
+        ParticleExecution(), nullptr, false);
     const int n = int(std::ceil(omega * H / theta));
     EXPECT_EQ(total, std::int64_t(n) * std::int64_t(x.size())) << "theta " << theta;
     const double phi = omega * H / n;
@@ -1363,7 +1363,7 @@ TEST(ParticleSubsteps, OrbitOfAStraightCoreWithinTheTurnBound) {
       double x = p0.x, y = p0.y, z = p0.z;
       const std::int64_t n = kernels.advectSubstepped(flow.field, T, theta, 0, &x, &y, &z,
                                                       nullptr, -1.0, 1, ParticleExecution(),
-                                                      nullptr);
+                                                      nullptr, false);
       EXPECT_EQ(n, std::int64_t(std::ceil(std::abs(omega) * T / theta)));
       const Vec3 p = Vec3(x, y, z) - centre;
       const double angle = std::atan2(p.y, p.x);
