@@ -107,6 +107,11 @@ struct FlowField {
   // The core's vertices as structure of arrays (all x, then all y, then all z: 3 × nVertices)
   // and the unit tangent of every polyline segment (SoA, 3 × (nVertices − 1); 0 for a
   // zero-length segment): the vectorized exact Biot–Savart loop of FunnelFlow.h.
+  // The persistent hints' local bound (ParticleKernels.h CoreMotion::segmentBounds, theory.md
+  // §8.2): 2 per polyline segment j, the largest displacement since the hints' step of the
+  // segments 2 to kHintRing away from j, and the least distance from segment j to the segments
+  // farther away (less a round-off margin); null: only the whole core's displacement.
+  const double *hintBounds = nullptr;
   const double *coreSoA = nullptr;
   const double *segmentTangentSoA = nullptr;
   // The segment tree of the core (SegmentTree.h): treeLeaves = P (0: none), float records of

@@ -86,13 +86,17 @@ struct FlowArrays {
   const double *suctionVertices;
   const int *suctionStart;
   std::size_t nSuctionVertices, nSuctionStart;
+  // The persistent hints' local bound.
+  const double *hintBounds;
+  std::size_t nHintBounds;
 
   explicit FlowArrays(const FlowField &f)
       : core(f.core), arcLength(f.arcLength), tangent(f.tangent), radius(f.profileRadius),
         slope(f.profileSlope), spans(f.spanCoefficients), coreSoA(f.coreSoA),
         segmentTangent(f.segmentTangentSoA), treeNodes(f.treeNodes),
         treeVertices(f.treeVertices), treeTangents(f.treeTangents),
-        suctionVertices(f.suctionVertices), suctionStart(f.suctionStart) {
+        suctionVertices(f.suctionVertices), suctionStart(f.suctionStart),
+        hintBounds(f.hintBounds) {
     const bool suction = f.nSuction > 0 && f.suctionVertices && f.suctionStart;
     nSuctionStart = suction ? std::size_t(f.nSuction) + 1 : 0;
     nSuctionVertices = suction ? 3 * std::size_t(f.suctionStart[f.nSuction]) : 0;
@@ -111,6 +115,7 @@ struct FlowArrays {
     nTree = treeNodes && f.treeLeaves > 0 ? std::size_t(2 * f.treeLeaves) * kNodeStride : 0;
     nTreeVertices = treeVertices ? 3 * nv : 0;
     nTreeTangents = treeTangents ? 3 * ns : 0;
+    nHintBounds = hintBounds ? 2 * ns : 0;
   }
 };
 
@@ -132,15 +137,20 @@ DeviceFlowField::DeviceFlowField(const FlowField &host, ParticleExecutor executo
   const double *suctionV = a.suctionVertices;
   const int *suctionS = a.suctionStart;
   const std::size_t nSuctionV = a.nSuctionVertices, nSuctionS = a.nSuctionStart;
+  const double *bounds = a.hintBounds;
+  const std::size_t nBounds = a.nHintBounds;
 #pragma omp target enter data map(to : core[0 : nCore], arc[0 : nArc], tangent[0 : nTangent],  \
                                       radius[0 : nProfile], slope[0 : nProfile],               \
                                       spans[0 : nSpans], coreSoA[0 : nCoreSoA],                \
                                       segTangent[0 : nSegTangent], tree[0 : nTree],            \
                                       treeV[0 : nTreeV], treeT[0 : nTreeT],                    \
-                                      suctionV[0 : nSuctionV], suctionS[0 : nSuctionS])
+                                      suctionV[0 : nSuctionV], suctionS[0 : nSuctionS],        \
+                                      bounds[0 : nBounds])
 #pragma omp target data use_device_ptr(core, arc, tangent, radius, slope, spans, coreSoA,      \
-                                       segTangent, tree, treeV, treeT, suctionV, suctionS)
+                                       segTangent, tree, treeV, treeT, suctionV, suctionS,     \
+                                       bounds)
   {
+    device_.hintBounds = nBounds > 0 ? bounds : nullptr;
     device_.suctionVertices = nSuctionV > 0 ? suctionV : nullptr;
     device_.suctionStart = nSuctionS > 0 ? suctionS : nullptr;
     device_.core = core;
@@ -180,12 +190,15 @@ DeviceFlowField::~DeviceFlowField() {
   [[maybe_unused]] const double *suctionV = a.suctionVertices;
   [[maybe_unused]] const int *suctionS = a.suctionStart;
   const std::size_t nSuctionV = a.nSuctionVertices, nSuctionS = a.nSuctionStart;
+  [[maybe_unused]] const double *bounds = a.hintBounds;
+  const std::size_t nBounds = a.nHintBounds;
 #pragma omp target exit data map(release : core[0 : nCore], arc[0 : nArc],                    \
                                      tangent[0 : nTangent], radius[0 : nProfile],             \
                                      slope[0 : nProfile], spans[0 : nSpans],                  \
                                      coreSoA[0 : nCoreSoA], segTangent[0 : nSegTangent],      \
                                      tree[0 : nTree], treeV[0 : nTreeV], treeT[0 : nTreeT],   \
-                                     suctionV[0 : nSuctionV], suctionS[0 : nSuctionS])
+                                     suctionV[0 : nSuctionV], suctionS[0 : nSuctionS],        \
+                                     bounds[0 : nBounds])
 #endif
 }
 
@@ -278,8 +291,96 @@ double CoreMotion::update(const FlowField &field) {
     if (!std::isfinite(motion))
       motion = -1.0;
   }
+  computeSegmentBounds(field, motion);
   previous_.assign(field.core, field.core + n);
   return motion;
+}
+
+double segmentSegmentDistance(const double a0[3], const double a1[3], const double b0[3],
+                              const double b1[3]) {
+  // The closest points of two segments (the clamped minimum of |a(s) − b(t)|², s, t ∈ [0, 1]).
+  double d1[3], d2[3], r[3];
+  for (int k = 0; k < 3; ++k) {
+    d1[k] = a1[k] - a0[k];
+    d2[k] = b1[k] - b0[k];
+    r[k] = a0[k] - b0[k];
+  }
+  auto dot = [](const double *u, const double *v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+  const double a = dot(d1, d1), e = dot(d2, d2), f = dot(d2, r);
+  double s = 0.0, t = 0.0;
+  if (a <= 0.0 && e <= 0.0) {
+    s = t = 0.0;
+  } else if (a <= 0.0) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = dot(d1, r);
+    if (e <= 0.0) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = dot(d1, d2), denom = a * e - b * b;
+      s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  double d = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double q = (a0[k] + s * d1[k]) - (b0[k] + t * d2[k]);
+    d += q * q;
+  }
+  return std::sqrt(d);
+}
+
+void CoreMotion::computeSegmentBounds(const FlowField &field, double motion) {
+  const int nv = field.nVertices, ns = nv - 1;
+  if (!(motion >= 0.0) || ns < 1) {
+    bounds_.clear();
+    return;
+  }
+  const double *q = field.core;
+  // Each vertex's displacement, each segment's (its two vertices': a point of a segment moves
+  // by a convex combination of theirs), the margin of update()'s.
+  double extent = 0.0;
+  for (int i = 0; i < 3 * nv; ++i)
+    extent = std::max(extent, std::abs(q[i]));
+  const double margin = 1e-9 * (1.0 + extent);
+  moved_.resize(std::size_t(ns));
+  double previousVertex = 0.0;
+  for (int i = 0; i < nv; ++i) {
+    const double dx = q[3 * i] - previous_[3 * i], dy = q[3 * i + 1] - previous_[3 * i + 1],
+                 dz = q[3 * i + 2] - previous_[3 * i + 2];
+    const double m = std::sqrt(dx * dx + dy * dy + dz * dz) + margin;
+    if (i > 0)
+      moved_[std::size_t(i - 1)] = std::max(previousVertex, m);
+    previousVertex = m;
+  }
+  bounds_.assign(2 * std::size_t(ns), 0.0);
+  for (int j = 0; j < ns; ++j) {
+    double ring = 0.0, far = 1e300;
+    for (int k = 0; k < ns; ++k) {
+      const int d = k > j ? k - j : j - k;
+      if (d < 2)
+        continue;
+      if (d <= kHintRing) {
+        ring = std::max(ring, moved_[std::size_t(k)]);
+      } else {
+        const double s = segmentSegmentDistance(q + 3 * j, q + 3 * j + 3, q + 3 * k, q + 3 * k + 3);
+        far = std::min(far, s);
+      }
+    }
+    bounds_[2 * std::size_t(j)] = ring;
+    bounds_[2 * std::size_t(j) + 1] = far < 1e299 ? far - margin : 1e300;
+    if (!std::isfinite(ring) || !(bounds_[2 * std::size_t(j) + 1] == bounds_[2 * std::size_t(j) + 1])) {
+      bounds_.clear(); // a non-finite core: no local bound
+      return;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -52,6 +52,7 @@
 // one; tests instantiate the same loops with analytic fields.
 #pragma once
 
+#include "Funnel/CoreCurve.h"
 #include "Funnel/FlowField.h"
 #include "Funnel/Turbulence.h"
 #include "Particles/ParticleSettings.h"
@@ -153,11 +154,28 @@ public:
   /// round-off margin; −1 (unknown) on the first call, after reset() or when the vertex
   /// count changed. Then remembers `field`'s core.
   double update(const FlowField &field);
-  void reset() { previous_.clear(); }
+  void reset() {
+    previous_.clear();
+    bounds_.clear();
+  }
+  /// After update(): the persistent hints' local bound of `field`'s core (FlowField::hintBounds:
+  /// per polyline segment j the largest displacement of the segments k, 2 <= |k − j| <=
+  /// kHintRing, and the least distance from segment j to the segments |k − j| > kHintRing, less
+  /// a round-off margin), or null when the motion is unknown.
+  const double *segmentBounds() const { return bounds_.empty() ? nullptr : bounds_.data(); }
 
 private:
-  std::vector<double> previous_;
+  void computeSegmentBounds(const FlowField &field, double motion);
+  std::vector<double> previous_, bounds_, moved_;
 };
+
+/// The segments on each side of a hint's segment whose own displacement bounds its certificate
+/// (CoreMotion::segmentBounds); those farther are bounded by their distance instead.
+constexpr int kHintRing = 4;
+
+/// The least distance between the segments a0–a1 and b0–b1.
+double segmentSegmentDistance(const double a0[3], const double a1[3], const double b0[3],
+                              const double b1[3]);
 
 #pragma omp declare target
 
@@ -175,15 +193,53 @@ inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, co
   return Flow::sample(f, x, y, z);
 }
 
+/// The first stage's guess from a particle's persistent hint at its position x (theory.md
+/// §8.2): the hint's segment j, and, when the core's motion since is known (coreMotion >= 0), a
+/// lower bound on the distance from x to every segment outside j's window in the new snapshot,
+/// the larger of the hint's bound less the whole core's largest displacement and, with the
+/// snapshot's hintBounds, the smaller of the hint's bound less the displacement of the segments
+/// near j and the far segments' least distance from segment j less x's distance to it.
+inline void persistentGuess(const FlowField &field, const ParticleHint &hint, double coreMotion,
+                            double x, double y, double z, CoreHint &guess) {
+  guess.segment = hint.segment;
+  if (!(coreMotion >= 0.0))
+    return;
+  double far = double(hint.far) - coreMotion;
+  const int j = hint.segment;
+  if (field.hintBounds && j >= 0 && j < field.nVertices - 1 && hint.far > 0.0f) {
+    const double p[3] = {x, y, z};
+    double s;
+    const double dj = std::sqrt(corePolylineDistance2(field, j, p, s));
+    const double ring = double(hint.far) - field.hintBounds[2 * j];
+    const double beyond = field.hintBounds[2 * j + 1] - dj;
+    const double local = ring < beyond ? ring : beyond;
+    far = local > far ? local : far;
+  }
+  if (far > 0.0) {
+    guess.far = far;
+    guess.point[0] = x;
+    guess.point[1] = y;
+    guess.point[2] = z;
+  }
+}
+
 /// The persistent hint after a step that ended at (x, y, z): the last midpoint's segment, and
 /// its bound (at its sample point mid.point, in the snapshot's frame) less the distance from
 /// there to the new position (triangle inequality), as a float no larger than it (float's
 /// relative rounding is 6e-8).
+/// `start` (may be null): the step's first sample's hint, in the same snapshot; when its
+/// segment is the midpoint's, its bound less the step's whole displacement is a bound too, and
+/// the larger is kept.
 inline void storeParticleHint(ParticleHint *hint, const CoreHint &mid, double x, double y,
-                              double z) {
+                              double z, const CoreHint *start = nullptr) {
   hint->segment = mid.segment;
   const double dx = x - mid.point[0], dy = y - mid.point[1], dz = z - mid.point[2];
   double far = mid.segment >= 0 ? mid.far - std::sqrt(dx * dx + dy * dy + dz * dz) : 0.0;
+  if (start && start->segment == mid.segment && mid.segment >= 0) {
+    const double ex = x - start->point[0], ey = y - start->point[1], ez = z - start->point[2];
+    const double direct = start->far - std::sqrt(ex * ex + ey * ey + ez * ez);
+    far = direct > far ? direct : far;
+  }
   far = far < 1e30 ? far : 1e30;
   hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
 }
@@ -204,16 +260,8 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
                             ParticleHint *hint = nullptr, double coreMotion = -1.0) {
   const double half = 0.5 * dt;
   CoreHint guess; // far = 0: no certificate, the segment seeds the search only
-  if (hint) {
-    guess.segment = hint->segment;
-    const double far = double(hint->far) - coreMotion;
-    if (coreMotion >= 0.0 && far > 0.0) {
-      guess.far = far;
-      guess.point[0] = x;
-      guess.point[1] = y;
-      guess.point[2] = z;
-    }
-  }
+  if (hint)
+    persistentGuess(field, *hint, coreMotion, x, y, z, guess);
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0; // it becomes the persistent bound (through the midpoint)
   const FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
@@ -228,7 +276,7 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
   y = y + dt * b.velocity[1];
   z = z + dt * b.velocity[2];
   if (hint)
-    storeParticleHint(hint, mid, x, y, z);
+    storeParticleHint(hint, mid, x, y, z, &first);
 }
 
 /// The most RK2 substeps one particle takes in one particle step (rk2SubstepCount).
@@ -429,19 +477,12 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
                           double coreMotion = -1.0, const double *coreCarry = nullptr,
                           bool swirlFrame = false) {
   CoreHint guess;
-  if (hint) {
-    guess.segment = hint->segment;
-    const double far = double(hint->far) - coreMotion;
-    if (coreMotion >= 0.0 && far > 0.0) {
-      guess.far = far;
-      guess.point[0] = x;
-      guess.point[1] = y;
-      guess.point[2] = z;
-    }
-  }
+  if (hint)
+    persistentGuess(field, *hint, coreMotion, x, y, z, guess);
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0;
   FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
+  const CoreHint start = first; // the step's first sample's hint (storeParticleHint)
   // The velocity the snapshot's funnel is carried with over the step: the wind W, or the
   // core's own motion at the particle's closest core point (its arc length a.z), which holds
   // the wind and the core's self-induced motion.
@@ -498,7 +539,7 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
     z = z + h * b.velocity[2];
   }
   if (hint)
-    storeParticleHint(hint, mid, x, y, z);
+    storeParticleHint(hint, mid, x, y, z, &start);
   return n;
 }
 
@@ -575,7 +616,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
     double x, y, z, h, half, w[3], sx, sy, sz, c[9], center[3];
     bool framed; // this substep follows the swirl (frameBegin/frameEnd, F)
     FrameStep F;
-    CoreHint guess, first, mid, in;
+    CoreHint guess, first, mid, in, start;
     FlowSample a;
   };
   Lane lane[W];
@@ -595,16 +636,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
     L.z = Z[i];
     L.guess = CoreHint();
     ParticleHint *hint = hints ? hints + i : nullptr;
-    if (hint) {
-      L.guess.segment = hint->segment;
-      const double far = double(hint->far) - coreMotion;
-      if (coreMotion >= 0.0 && far > 0.0) {
-        L.guess.far = far;
-        L.guess.point[0] = L.x;
-        L.guess.point[1] = L.y;
-        L.guess.point[2] = L.z;
-      }
-    }
+    if (hint)
+      persistentGuess(field, *hint, coreMotion, L.x, L.y, L.z, L.guess);
     L.first = CoreHint();
     L.mid = CoreHint();
     L.first.exactFar = hint ? 1 : 0;
@@ -676,6 +709,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
         if (L.stage == 1 && carried)
           coreCarryVelocity(L.c, field.wind, double(L.j) * L.h, L.a.velocity);
         if (L.stage == 0) { // the substep count from the first sample
+          L.start = L.first;
           L.w[0] = field.wind[0];
           L.w[1] = field.wind[1];
           L.w[2] = field.wind[2];
@@ -718,7 +752,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       Y[L.i] = L.y;
       Z[L.i] = L.z;
       if (hints)
-        storeParticleHint(hints + L.i, L.mid, L.x, L.y, L.z);
+        storeParticleHint(hints + L.i, L.mid, L.x, L.y, L.z, &L.start);
       total += L.n;
       L.i = -1;
       if (next < end)

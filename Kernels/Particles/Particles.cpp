@@ -490,10 +490,12 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     z0_.assign(z_.begin(), z_.end());
   }
   {
-    const DeviceFlowField field(flow, execution_.executor);
     // The core's motion since the hints were recorded (every step, so that it is always
-    // measured from the last step's core).
+    // measured from the last step's core), and the hints' local bound it gives.
     const double motion = hinted ? motion_.update(flow) : -1.0;
+    FlowField bounded = flow;
+    bounded.hintBounds = hinted ? motion_.segmentBounds() : nullptr;
+    const DeviceFlowField field(bounded, execution_.executor);
     lastSubsteps_ = 0;
     if (substepped && kernels_.advectSubstepped) {
       lastSubsteps_ = kernels_.advectSubstepped(

@@ -548,6 +548,132 @@ TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
   }
 }
 
+TEST(WarmStart, SegmentSegmentDistanceIsTheLeastOverBothSegments) {
+  // Against a dense sampling of both segments: never above the sampled least distance, and
+  // within the sampling's resolution of it; parallel, crossing, touching and degenerate pairs.
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  for (int c = 0; c < 300; ++c) {
+    double a0[3], a1[3], b0[3], b1[3];
+    for (int k = 0; k < 3; ++k) {
+      a0[k] = u(rng);
+      a1[k] = c % 7 == 0 ? a0[k] : u(rng); // some points
+      b0[k] = u(rng);
+      b1[k] = c % 5 == 0 ? b0[k] + 0.5 * (a1[k] - a0[k]) : u(rng); // some parallel
+    }
+    if (c % 11 == 0)
+      for (int k = 0; k < 3; ++k)
+        b0[k] = a0[k] + 0.3 * (a1[k] - a0[k]); // touching
+    double best = 1e300;
+    const int n = 400;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        double d = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          const double q = (a0[k] + (a1[k] - a0[k]) * i / n) - (b0[k] + (b1[k] - b0[k]) * j / n);
+          d += q * q;
+        }
+        best = std::min(best, d);
+      }
+    best = std::sqrt(best);
+    const double got = segmentSegmentDistance(a0, a1, b0, b1);
+    EXPECT_LE(got, best + 1e-12) << c;
+    EXPECT_GE(got, best - 0.08) << c; // 20 / 400 m spacing: within 0.05·√2 of a sample
+  }
+}
+
+TEST(WarmStart, LocalBoundOfAPersistentHintIsALowerBound) {
+  // The persistent hint's bound in the next snapshot (ParticleKernels.h persistentGuess, with
+  // CoreMotion's local bound): for points around a core that moves and bends by metres, never
+  // above the true distance to the segments outside the window in the new core, never below
+  // the bound the whole core's displacement alone gives, and well above it for many points.
+  const int segments = 64;
+  const Filament f0 = ropeCore(segments);
+  const std::vector<Vec3> pts = pointsAround(f0, 4000, 9u);
+  FlowFieldStorage s0, s1;
+  Filament f1 = f0;
+  for (std::size_t i = 0; i < f1.points.size(); ++i) { // up to 1.5 m, more near the middle
+    const double h = f1.points[i].z / 1000.0;
+    f1.points[i] += Vec3(1.5 * std::sin(kPi * h), 0.4 * std::sin(3.0 * h), 0.2 * h);
+  }
+  const FlowField a = makeFlowField(s0, f0, coreParams(f0, segments), funnel(SwirlMode::Local),
+                                    ropeProfile(), 0.0);
+  FlowField b = makeFlowField(s1, f1, coreParams(f1, segments), funnel(SwirlMode::Local),
+                              ropeProfile(), 0.0);
+  CoreMotion motion;
+  EXPECT_LT(motion.update(a), 0.0);
+  const double m = motion.update(b);
+  ASSERT_GT(m, 1.0);
+  ASSERT_NE(motion.segmentBounds(), nullptr);
+  b.hintBounds = motion.segmentBounds();
+  FlowField global = b;
+  global.hintBounds = nullptr;
+  int better = 0, certified = 0;
+  for (const Vec3 &q : pts) {
+    const double p[3] = {q.x, q.y, q.z};
+    double d2, sj;
+    const int j = scanNearest(a, p, d2, sj);
+    ParticleHint hint;
+    hint.segment = j;
+    hint.far = float(farDistance(a, p, j) * (1.0 - 1e-6)); // a true bound in the old core
+    CoreHint local, plain;
+    persistentGuess(b, hint, m, q.x, q.y, q.z, local);
+    persistentGuess(global, hint, m, q.x, q.y, q.z, plain);
+    const double truth = farDistance(b, p, j);
+    EXPECT_LE(local.far, truth) << q.x << " " << q.y << " " << q.z;
+    EXPECT_GE(local.far, plain.far);
+    better += local.far > plain.far + 0.1 ? 1 : 0;
+    certified += local.far > 0.0 && coreHintHolds(b, local, p) ? 1 : 0;
+  }
+  // Measured: 28 % of the points (r up to 200 m and beyond the ends: far from the core the
+  // far segments' distance is no help) gain more than 0.1 m.
+  EXPECT_GT(better, int(pts.size()) / 5) << better;
+  EXPECT_GT(certified, int(pts.size()) / 2) << certified;
+
+  // A hairpin: the nearest segments outside a point's window may be on the other leg, far
+  // along the core. That leg moves 15 m closer while the point's own leg stays: the bound must
+  // follow the other leg's distance in the new core, not the near segments' (zero) motion.
+  Filament h0;
+  for (int i = 0; i <= 30; ++i)
+    h0.points.emplace_back(0.0, 0.0, 10.0 * i);
+  for (int i = 1; i < 10; ++i) {
+    const double phi = kPi * i / 10.0;
+    h0.points.emplace_back(25.0 - 25.0 * std::cos(phi), 0.0, 300.0 + 25.0 * std::sin(phi));
+  }
+  for (int i = 30; i >= 0; --i)
+    h0.points.emplace_back(50.0, 0.0, 10.0 * i);
+  h0.baseAnchored = false;
+  Filament h1 = h0;
+  for (std::size_t i = 40; i < h1.points.size(); ++i)
+    h1.points[i].x -= 15.0;
+  const int hs = int(h0.points.size()) - 1;
+  FlowFieldStorage t0, t1;
+  const FlowField ha = makeFlowField(t0, h0, coreParams(h0, hs), funnel(SwirlMode::Local),
+                                     ropeProfile(), 0.0);
+  FlowField hb = makeFlowField(t1, h1, coreParams(h1, hs), funnel(SwirlMode::Local),
+                               ropeProfile(), 0.0);
+  CoreMotion hm;
+  hm.update(ha);
+  const double mh = hm.update(hb);
+  ASSERT_NE(hm.segmentBounds(), nullptr);
+  hb.hintBounds = hm.segmentBounds();
+  int near = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double p[3] = {4.0 + 0.04 * i, 3.0 * std::sin(0.1 * i), 40.0 + 0.5 * i};
+    double d2, sj;
+    const int j = scanNearest(ha, p, d2, sj);
+    ParticleHint hint;
+    hint.segment = j;
+    hint.far = float(farDistance(ha, p, j) * (1.0 - 1e-6));
+    CoreHint g;
+    persistentGuess(hb, hint, mh, p[0], p[1], p[2], g);
+    const double truth = farDistance(hb, p, j);
+    EXPECT_LE(g.far, truth) << i;
+    near += truth < double(hint.far) - 5.0 ? 1 : 0; // the other leg came closer
+  }
+  EXPECT_GT(near, 20) << near; // measured: 47 of the 400
+}
+
 TEST(WarmStart, AnyGuessGivesTheScansSegmentBitForBit) {
   // A persistent hint is a segment index without a certificate (Particles.h): the tree search
   // starts from its leaf and the siblings of its path. Whatever the guess (right, a
