@@ -508,25 +508,22 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
       if (carried)
         coreCarryVelocity(c, field.wind, tau, a.velocity);
     }
-    if (swirlFrame && frameApplies(a, h)) {
-      // The swirl-following substep (theory.md §4.4).
-      FrameStep F;
+    // The midpoint: of the swirl-following substep (theory.md §4.4) or the plain one.
+    const bool framed = swirlFrame && frameApplies(a, h);
+    FrameStep F;
+    double q[3];
+    if (framed) {
       frameBegin(a, w, c, tau, h, x, y, z, F);
-      double q[3] = {F.pm[0] - wx * (tau + half), F.pm[1] - wy * (tau + half),
-                     F.pm[2] - wz * (tau + half)};
-      if (carried)
-        coreCarryPoint(c, center, tau + half, q);
-      mid = CoreHint();
-      FlowSample b = rk2Sample<Flow>(field, q[0], q[1], q[2], &first,
-                                     hint || n > 1 ? &mid : nullptr, 0);
-      if (carried)
-        coreCarryVelocity(c, field.wind, tau + half, b.velocity);
-      frameEnd(F, b.velocity, h, x, y, z);
-      continue;
+      q[0] = F.pm[0] - wx * (tau + half);
+      q[1] = F.pm[1] - wy * (tau + half);
+      q[2] = F.pm[2] - wz * (tau + half);
+    } else {
+      const double mx = x + half * (a.velocity[0] - wx), my = y + half * (a.velocity[1] - wy),
+                   mz = z + half * (a.velocity[2] - wz);
+      q[0] = mx - sx;
+      q[1] = my - sy;
+      q[2] = mz - sz;
     }
-    const double mx = x + half * (a.velocity[0] - wx), my = y + half * (a.velocity[1] - wy),
-                 mz = z + half * (a.velocity[2] - wz);
-    double q[3] = {mx - sx, my - sy, mz - sz};
     if (carried)
       coreCarryPoint(c, center, tau + half, q);
     mid = CoreHint();
@@ -534,9 +531,13 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
                                    hint || n > 1 ? &mid : nullptr, 0);
     if (carried)
       coreCarryVelocity(c, field.wind, tau + half, b.velocity);
-    x = x + h * b.velocity[0];
-    y = y + h * b.velocity[1];
-    z = z + h * b.velocity[2];
+    if (framed) {
+      frameEnd(F, b.velocity, h, x, y, z);
+    } else {
+      x = x + h * b.velocity[0];
+      y = y + h * b.velocity[1];
+      z = z + h * b.velocity[2];
+    }
   }
   if (hint)
     storeParticleHint(hint, mid, x, y, z, &start);
