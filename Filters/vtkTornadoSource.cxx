@@ -852,17 +852,8 @@ bool vtkTornadoSource::PrepareCoreSimulation(
     return true; // also after an edit of the particles, debris or solids: the core's history
   this->CoreSimulation.reset();
   this->CoreSimulationScene.clear();
-  // The scene without what the core does not feel (one-way coupling): the same core, bit for
-  // bit, for the cost of the core alone.
-  tf::Scene coreOnly = scene;
-  coreOnly.particles.perStep = 0;
-  coreOnly.particles.condensationPerStep = 0;
-  coreOnly.particles.max = 0;
-  coreOnly.particles.condensationMax = 0;
-  coreOnly.particles.flamePerStep = 0;
-  coreOnly.particles.smokePerStep = 0;
-  coreOnly.debris.count = 0;
-  coreOnly.solids.source = tf::SolidsSource::None;
+  // The scene without what the core does not feel: the same core, bit for bit.
+  const tf::Scene coreOnly = tf::coreOnlyScene(scene);
   try {
     this->CoreSimulation = std::make_unique<tf::TornadoSimulation>(coreOnly, terrain);
     ++this->CoreSimulationGeneration;

@@ -61,10 +61,6 @@ struct ParticleSettings {
   /// Not a scene key: > 0 forces this many equal substeps per step instead (the bench's
   /// reference run); 0: sized by max_turn.
   int fixedSubsteps = 0;
-  /// Not a scene key: a step of several core steps takes swirl-following substeps (RK2 in the
-  /// frame turning with the swirl, theory.md §4.4); false: plain RK2 midpoint substeps (the
-  /// bench's comparison).
-  bool swirlFrame = true;
 };
 
 /// Particles of all kinds seeded per core step: per_step + condensation_per_step +

@@ -501,7 +501,7 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
       lastSubsteps_ = kernels_.advectSubstepped(
           field.device(), dt, settings_.maxTurn, settings_.fixedSubsteps, x_.data(), y_.data(),
           z_.data(), hinted ? hints_.data() : nullptr, motion, n, execution_, coreCarry,
-          coreSteps > 1 && settings_.swirlFrame);
+          coreSteps > 1); // swirl-following substeps over several core steps (theory.md §4.4)
     } else if (hinted && kernels_.advectHinted)
       kernels_.advectHinted(field.device(), dt, x_.data(), y_.data(), z_.data(), hints_.data(),
                             motion, n, execution_);

@@ -900,6 +900,19 @@ double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrai
 
 // The defaults of every key are the members' initializers (the settings structs), but for the
 // two lists, whose defaults are here: Data/scenes/default.json is this scene.
+Scene coreOnlyScene(const Scene &scene) {
+  Scene core = scene;
+  core.particles.perStep = 0;
+  core.particles.condensationPerStep = 0;
+  core.particles.max = 0;
+  core.particles.condensationMax = 0;
+  core.particles.flamePerStep = 0;
+  core.particles.smokePerStep = 0;
+  core.debris.count = 0;
+  core.solids.source = SolidsSource::None;
+  return core;
+}
+
 Scene defaultScene() {
   Scene scene;
   scene.core.points = {{0.0, 0.0, 0.0},      {0.0, 0.0, 120.0},     {40.0, 10.0, 250.0},

@@ -51,6 +51,11 @@ Scene parseScene(const std::string &jsonText, const std::string &baseDir = "");
 /// Reads a scene file (throws tf::Error when it is missing or unreadable, or bad).
 Scene loadSceneFile(const std::string &path);
 
+/// `scene` without what the core does not feel (the coupling is one-way: theory.md §2.4): no
+/// particles of any kind, no debris, no solids. Its core is the scene's, bit for bit, at the
+/// cost of the core alone.
+Scene coreOnlyScene(const Scene &scene);
+
 /// Checks a Scene built in code (the ParaView properties) with the same rules as parseScene.
 void validateScene(const Scene &scene);
 

@@ -364,13 +364,7 @@ void endPointErrors(const EndPoints &a, const EndPoints &ref, double &p95, doubl
 /// in ms; `substeps`: the core step's m at the end.
 void coreFrameCost(const tf::Scene &base, int limit, int frames, double &wallMs, double &cpuMs,
                    int &substeps) {
-  tf::Scene scene = base;
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0;
-  scene.particles.flamePerStep = 0;
-  scene.particles.smokePerStep = 0;
-  scene.debris.count = 0;
-  scene.solids.source = tf::SolidsSource::None;
+  tf::Scene scene = tf::coreOnlyScene(base);
   scene.time.frames = std::max(scene.time.frames, frames + 2);
   tf::TornadoSimulation sim(scene);
   sim.setCoreStepLimit(limit);
