@@ -241,6 +241,8 @@ TornadoSimulation::TornadoSimulation(const Scene &scene,
                : nullptr),
       dynamics_(filamentParams(scene_, scene_.core.coreRadiusFraction * initialLength_)),
       profile_(profileKeyframes(scene_.funnel)) {
+  fieldVaries_ = profile_.size() > 1 || !dynamics_.params().windKeyframes.empty() ||
+                 scene_.funnel.turbulenceAmplitude != 0.0;
   if (terrain_ && terrain_->frameCount() > 1) {
     if (scene_.solids.source != SolidsSource::None)
       throw Error("\"solids.source\" must be \"none\" with a terrain series (terrain.file \"" +
@@ -485,8 +487,9 @@ void TornadoSimulation::setParticlePartition(const ParticlePartition &partition)
   reset();
 }
 
-FlowField TornadoSimulation::buildFlow(FlowFieldStorage &storage) {
-  FlowField f = makeFlowField(storage, core_, dynamics_.params(), scene_.funnel, profile_, time());
+FlowField TornadoSimulation::buildFlow(FlowFieldStorage &storage, double fieldTime) {
+  FlowField f =
+    makeFlowField(storage, core_, dynamics_.params(), scene_.funnel, profile_, fieldTime);
   // The particles' "biot_savart" swirl by the segment tree (theory.md §8.2; error bound and its
   // test: FunnelFlow.h, TestAcceleration).
   f.swirlTolerance = kSimulationSwirlTolerance;
@@ -496,11 +499,18 @@ FlowField TornadoSimulation::buildFlow(FlowFieldStorage &storage) {
   return f;
 }
 
+double TornadoSimulation::particleFieldTime(int spans) const {
+  // The field's own time dependence (the profile's keyframes, the wind's, the turbulence's
+  // phase) at the middle of the particle step: the step's RK2 midpoint stage then sees it at
+  // its time, and the step is second order in time (theory.md §4.4, "The field over the step").
+  return time() + 0.5 * dt_ * double(spans);
+}
+
 const FlowField &TornadoSimulation::flow() {
   if (!particles_)
     throw Error("funnel: a closed core (core.closed = true) has no funnel", "core.closed", "true");
   if (flowStep_ != step_) {
-    flow_ = buildFlow(flowStorage_);
+    flow_ = buildFlow(flowStorage_, time());
     flowStep_ = step_;
   }
   return flow_;
@@ -607,7 +617,7 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
         // Over several core steps the snapshot is carried with the core's motion (theory.md
         // §4.4), known once the core has reached the step's end: the snapshot and the core's
         // start are kept, the step taken by finishParticleStep.
-        particleFlow_ = buildFlow(particleFlowStorage_);
+        particleFlow_ = buildFlow(particleFlowStorage_, particleFieldTime(spans));
         pendingDomain_ = particleDomainOf(particleFlow_);
         pendingGround_ = dynamics_.params().ground;
         pendingTime_ = time();
@@ -616,9 +626,14 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
         coreStartPoints_ = core_.points;
         coupledVelocity(0, coreVelocity_);
       } else {
-        // One core step: with the wind (the old stepping, bit for bit).
-        const FlowField &f = flow();
-        const ParticleDomain domain = particleDomain();
+        // One core step: with the wind (the old stepping, bit for bit where the field does
+        // not change in time).
+        if (fieldVaries_) {
+          particleFlow_ = buildFlow(particleFlowStorage_, particleFieldTime(1));
+          pendingDomain_ = particleDomainOf(particleFlow_);
+        }
+        const FlowField &f = fieldVaries_ ? particleFlow_ : flow();
+        const ParticleDomain domain = fieldVaries_ ? pendingDomain_ : particleDomain();
         if (sea_)
           particles_->setSea(&sea_->field(), time());
         if (moving_) // the seeds and the terrain pass on the surface at the step's end

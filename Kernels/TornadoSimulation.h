@@ -278,8 +278,10 @@ private:
   /// The cores from step_ to step_ + 1: a core step of one time.dt, or the start of a longer
   /// one (theory.md §2.4) and its interpolation at step_ + 1, or its end.
   void advanceCores();
-  /// The snapshot of the flow of the current state into `storage`.
-  FlowField buildFlow(FlowFieldStorage &storage);
+  /// The snapshot of the flow of the current state into `storage`: the core now, its fields (profile, wind, turbulence) at `fieldTime`.
+  FlowField buildFlow(FlowFieldStorage &storage, double fieldTime);
+  /// The time of the fields of the snapshot of a particle step of `spans` core steps from now.
+  double particleFieldTime(int spans) const;
   /// The particle domain of a snapshot of the current state.
   ParticleDomain particleDomainOf(const FlowField &f) const;
   /// The particle step of pendingStep_, the core now at its end: the core's carry from its
@@ -309,6 +311,9 @@ private:
   double pendingTime_ = 0.0;
   FlowFieldStorage particleFlowStorage_;
   FlowField particleFlow_;
+  // Whether the snapshot's fields change in time (several profile keyframes, wind keyframes or
+  // turbulence): then a one-core-step particle step takes its own snapshot (particleFieldTime).
+  bool fieldVaries_ = false;
   ParticleDomain pendingDomain_;
   GroundPlane pendingGround_;
   std::vector<Vec3> coreVelocity_, coreVelocityEnd_, coreStartPoints_; // scratch, kept

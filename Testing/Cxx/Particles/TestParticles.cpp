@@ -1447,6 +1447,49 @@ TEST(ParticleSubsteps, PiecesUnionIsTheSerialSystemBitwise) {
   }
 }
 
+// `n` particles seeded in the funnel tube of `scene` at t = 0 (the bench's set-up), of age 0.
+ParticleState tubeSeeds(const Scene &scene, int n) {
+  TornadoSimulation sim(scene);
+  ParticleSettings ps = settings(n, n, 1e9, EmitMode::Core);
+  ParticleSystem tube(ps);
+  const FlowField &flow = sim.flow();
+  tube.step(flow, 0, 1e-6, sim.dynamics().params().ground,
+            defaultParticleDomain(flow, sim.dynamics().params().ground));
+  ParticleState seeds = tube.saveState();
+  seeds.lastStep = -1;
+  std::fill(seeds.age.begin(), seeds.age.end(), 0.0);
+  return seeds;
+}
+
+// The particles `seeds` after `seconds` of `scene` with particle steps of `interval` and
+// `fixed` substeps a step (0: sized by need).
+ParticleState endPointsAfter(Scene scene, const ParticleState &seeds, double seconds,
+                             double interval, int fixed) {
+  scene.particles.stepInterval = interval;
+  scene.particles.fixedSubsteps = fixed;
+  TornadoSimulation sim(scene);
+  sim.setCheckpointPolicy(1, 0);
+  sim.particles()->restoreState(seeds);
+  sim.advanceTo(int(std::lround(seconds / scene.time.frameInterval)));
+  return sim.particles()->saveState();
+}
+
+// The 95th percentile of the distances between the particles of `a` and the same particles
+// (ids) of `reference`; at least `matched` of them must be in both.
+double p95Distance(const ParticleState &a, const ParticleState &reference, std::size_t matched) {
+  std::vector<double> d;
+  for (std::size_t i = 0, j = 0; i < a.id.size(); ++i) {
+    while (j < reference.id.size() && reference.id[j] < a.id[i])
+      ++j;
+    if (j < reference.id.size() && reference.id[j] == a.id[i])
+      d.push_back(glm::length(Vec3(a.x[i], a.y[i], a.z[i]) -
+                              Vec3(reference.x[j], reference.y[j], reference.z[j])));
+  }
+  EXPECT_GE(d.size(), matched);
+  std::sort(d.begin(), d.end());
+  return d.empty() ? 1e300 : d[std::size_t(std::ceil(0.95 * double(d.size()))) - 1];
+}
+
 TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   // The default scene (moving, self-advecting core, "local" swirl) with its default particle
   // steps (particles.step_interval, particles.max_turn): 150 particles seeded in the funnel
@@ -1459,47 +1502,45 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   const ParticleSettings defaults;
   ASSERT_EQ(scene.particles.stepInterval, defaults.stepInterval);
   ASSERT_EQ(scene.particles.maxTurn, defaults.maxTurn);
-  ParticleState seeds;
-  {
-    TornadoSimulation sim(scene);
-    ParticleSettings ps = settings(150, 150, 1e9, EmitMode::Core);
-    ParticleSystem tube(ps);
-    const FlowField &flow = sim.flow();
-    tube.step(flow, 0, 1e-6, sim.dynamics().params().ground,
-              defaultParticleDomain(flow, sim.dynamics().params().ground));
-    seeds = tube.saveState();
-    seeds.lastStep = -1;
-    std::fill(seeds.age.begin(), seeds.age.end(), 0.0);
-  }
-  auto endPoints = [&](double interval, int fixed) {
-    Scene s = scene;
-    s.particles.stepInterval = interval;
-    s.particles.fixedSubsteps = fixed;
-    TornadoSimulation sim(s);
-    sim.setCheckpointPolicy(1, 0);
-    sim.particles()->restoreState(seeds);
-    sim.advanceTo(int(std::lround(1.0 / s.time.frameInterval)));
-    return sim.particles()->saveState();
-  };
-  const ParticleState reference = endPoints(scene.time.dt, 16);
-  auto p95 = [&](const ParticleState &a) {
-    std::vector<double> d;
-    for (std::size_t i = 0, j = 0; i < a.id.size(); ++i) {
-      while (j < reference.id.size() && reference.id[j] < a.id[i])
-        ++j;
-      if (j < reference.id.size() && reference.id[j] == a.id[i])
-        d.push_back(glm::length(Vec3(a.x[i], a.y[i], a.z[i]) -
-                                Vec3(reference.x[j], reference.y[j], reference.z[j])));
-    }
-    EXPECT_GE(d.size(), 140u);
-    std::sort(d.begin(), d.end());
-    return d.empty() ? 1e300 : d[std::size_t(std::ceil(0.95 * double(d.size()))) - 1];
-  };
-  const ParticleState adaptive = endPoints(scene.particles.stepInterval, 0);
-  const ParticleState fixed = endPoints(scene.time.dt, 1);
-  EXPECT_LE(p95(adaptive), 0.1);
-  EXPECT_LE(p95(fixed), 0.1);
-  EXPECT_GT(p95(adaptive), 0.0); // a different run, not the reference itself
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const ParticleState reference = endPointsAfter(scene, seeds, 1.0, scene.time.dt, 16);
+  const double adaptive =
+      p95Distance(endPointsAfter(scene, seeds, 1.0, scene.particles.stepInterval, 0), reference,
+                  140);
+  const double fixed = p95Distance(endPointsAfter(scene, seeds, 1.0, scene.time.dt, 1), reference,
+                                   140);
+  EXPECT_LE(adaptive, 0.1);
+  EXPECT_LE(fixed, 0.1);
+  EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
+}
+
+TEST(ParticleSubsteps, FieldChangingInTimeIsSecondOrderInTheStep) {
+  // A funnel whose profile keyframes widen it by half in 1 s, around a still core (no wind, no
+  // self-advection: only the field changes in time). Particle steps of H = 40 and 20 ms, one
+  // RK2 substep each, against steps of 1/16 ms: a step through one snapshot is second order
+  // in H only when the snapshot holds the field at the step's middle (theory.md §4.4, "The
+  // field over the step"), the error then falling ~4x when H halves; a snapshot of the field
+  // at the step's start is first order (~2x, and over 100x larger here).
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  scene.core.selfAdvection = false;
+  scene.core.wind = Vec3(0.0);
+  ASSERT_EQ(scene.funnel.keyframes.size(), 1u);
+  ProfileKeyframe wide = scene.funnel.keyframes[0];
+  wide.time = 1.0;
+  for (Vec2 &p : wide.profile)
+    p.y *= 1.5;
+  scene.funnel.keyframes.push_back(wide);
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const double seconds = 0.48;
+  const ParticleState reference = endPointsAfter(scene, seeds, seconds, scene.time.dt, 16);
+  const double e40 = p95Distance(endPointsAfter(scene, seeds, seconds, 0.04, 1), reference, 140);
+  const double e20 = p95Distance(endPointsAfter(scene, seeds, seconds, 0.02, 1), reference, 140);
+  std::printf("p95 error: H = 40 ms %.3g m, 20 ms %.3g m\n", e40, e20);
+  EXPECT_GT(e40, 0.0);
+  EXPECT_GT(e40 / e20, 3.0);
+  EXPECT_LE(e40, 0.05);
 }
 
 // ---------------------------------------------------------------------------------------
