@@ -731,12 +731,55 @@ void TornadoSimulation::finishParticleStep() {
     c[10] = omega.y;
     c[11] = omega.z;
   }
+  holdSuctionAtMiddle(H);
   if (sea_)
     particles_->setSea(&sea_->field(), pendingTime_);
   if (moving_) // the seeds and the terrain pass on the surface at the step's end (now)
     moving_->setTime(pendingTime_ + H);
   particles_->stepSubstepped(f, n, H, pendingSpans_, pendingGround_, pendingDomain_,
                              carried ? coreCarry_.data() : nullptr);
+}
+
+void TornadoSimulation::holdSuctionAtMiddle(double H) {
+  // The suction vortices over the step (theory.md §4.4, "The field over the step"): held at
+  // the step's middle, S(0) + (S(H) − S(0))/2 (second order), in the frame of the snapshot,
+  // which is carried with the main core: less the main core's carry at the middle, d(H/2), at
+  // its start vertex nearest to S(0). A vortex whose vertices changed is held at the start.
+  std::vector<double> &held = particleFlowStorage_.suctionVertices;
+  const std::vector<int> &start = particleFlowStorage_.suctionStart;
+  if (suction_.empty() || start.size() != suction_.size() + 1)
+    return;
+  const std::size_t nv = coreStartPoints_.size();
+  const bool carried = nv > 0 && coreCarry_.size() == std::size_t(kCoreCarryStride) * nv;
+  const double tau = 0.5 * H;
+  for (std::size_t k = 0; k < suction_.size(); ++k) {
+    const std::vector<Vec3> &end = suction_[k].points;
+    if (std::size_t(start[k + 1] - start[k]) != end.size())
+      continue;
+    for (std::size_t i = 0; i < end.size(); ++i) {
+      double *q = &held[3 * std::size_t(start[k] + int(i))];
+      const Vec3 s0(q[0], q[1], q[2]);
+      Vec3 d(0.0);
+      if (carried) {
+        std::size_t c = 0;
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < nv; ++j) {
+          const double e = glm::length(coreStartPoints_[j] - s0);
+          if (e < best) {
+            best = e;
+            c = j;
+          }
+        }
+        const double *u = &coreCarry_[std::size_t(kCoreCarryStride) * c];
+        for (int a = 0; a < 3; ++a)
+          d[a] = tau * (u[a] + tau * (u[3 + a] + tau * u[6 + a]));
+      }
+      const Vec3 middle = 0.5 * (s0 + end[i]) - d;
+      q[0] = middle.x;
+      q[1] = middle.y;
+      q[2] = middle.z;
+    }
+  }
 }
 
 std::vector<Vec3> TornadoSimulation::coreVelocity() {

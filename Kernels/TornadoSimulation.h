@@ -282,6 +282,8 @@ private:
   FlowField buildFlow(FlowFieldStorage &storage, double fieldTime);
   /// The time of the fields of the snapshot of a particle step of `spans` core steps from now.
   double particleFieldTime(int spans) const;
+  /// The pending particle step's suction vortices moved to the step's middle (`H` its length).
+  void holdSuctionAtMiddle(double H);
   /// The particle domain of a snapshot of the current state.
   ParticleDomain particleDomainOf(const FlowField &f) const;
   /// The particle step of pendingStep_, the core now at its end: the core's carry from its

@@ -60,8 +60,8 @@ moving by self-advection and the wind), its emission off (only the seeds move):
    plus the tracer's advance; ours: core dynamics, snapshots and particle steps); the median
    over frames 2 .. F (the first two of ParaView's sample two time steps and none).
 4. Accuracy: the end points after F frames of E seeds (default 2000, every floor(N/E)-th)
-   against the bench's reference (our field, RK2 steps of 1/16 ms through every 1 ms core
-   step's snapshot): median, 95th percentile and largest distance, a particle lost (left the
+   against the bench's reference (our field, RK2 steps of 1/16 ms on a time axis of 1/8 ms:
+   the core's instants and the snapshot every 1/8 ms): median, 95th percentile and largest distance, a particle lost (left the
    grid) counted as infinitely far. --self-check: the reference run again on 1 thread, its
    error against the first reported (0: the same bits).
 Reported: the frame times, the ratio ParaView's route / ours (wall and CPU) and the errors.
@@ -645,8 +645,8 @@ def moving_case(a):
              vtkSMPTools.GetBackend(), " ".join("%.2f" % v for v in os.getloadavg())),
           flush=True)
 
-    # Our frame loop, and the reference (the bench's: 1/16 ms RK2 steps through every core
-    # step's snapshot), on the same seeds.
+    # Our frame loop, and the reference (the bench's: 1/16 ms RK2 steps through a snapshot
+    # every 1/8 ms), on the same seeds.
     t0 = time.perf_counter()
     ends_file = os.path.join(work, "ends.txt")
     ours = bench_frames(a.cli, scene_file, seeds_file, a.frames, error_seeds, horizon,
@@ -702,7 +702,8 @@ def moving_case(a):
               % (name, r["frame_ms"], r["cpu_ms_per_frame"], r["paraview_over_this"],
                  e["median_m"], e["p95_m"], e["max_m"], e["lost"]))
     print("(ParaView's frame: %.1f ms resampling + %.1f ms tracer; errors: end-point distance "
-          "after %g s to the 1/16 ms reference over %d seeds, lost ones counted infinite)"
+          "after %g s to the reference (1/16 ms steps, 1/8 ms snapshots) over %d seeds, lost ones "
+          "counted infinite)"
           % (pv["sampling_ms"], pv["tracer_ms"], horizon, len(reference)))
     if "reference_self_error" in report:
         print("reference against itself (1 thread): max %.3g m"

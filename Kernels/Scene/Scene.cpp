@@ -913,6 +913,23 @@ Scene coreOnlyScene(const Scene &scene) {
   return core;
 }
 
+Scene particleReferenceScene(const Scene &scene) {
+  Scene ref = scene;
+  ref.particles.perStep = 0;
+  ref.particles.condensationPerStep = 0;
+  ref.particles.flamePerStep = 0;
+  ref.particles.smokePerStep = 0;
+  ref.debris.count = 0;
+  ref.solids.source = SolidsSource::None;
+  // 1/8 ms: no smaller than the smallest time.dt the rules allow (1e-4 s).
+  constexpr double coreStep = 1.25e-4, substep = 6.25e-5;
+  const int m = std::max(1, int(std::floor(scene.time.dt / coreStep * (1.0 + 1e-12))));
+  ref.time.dt = scene.time.dt / double(m);
+  ref.particles.stepInterval = ref.time.dt;
+  ref.particles.fixedSubsteps = std::max(1, int(std::lround(ref.time.dt / substep)));
+  return ref;
+}
+
 Scene defaultScene() {
   Scene scene;
   scene.core.points = {{0.0, 0.0, 0.0},      {0.0, 0.0, 120.0},     {40.0, 10.0, 250.0},

@@ -56,6 +56,13 @@ Scene loadSceneFile(const std::string &path);
 /// cost of the core alone.
 Scene coreOnlyScene(const Scene &scene);
 
+/// The reference of the particles' accuracy (theory.md §4.4; the frame bench's error figures
+/// and their tests): `scene` with core steps of time.dt / m, m = max(1, ⌊time.dt / (1/8 ms)⌋),
+/// the particles' RK2 substeps of about 1/16 ms in every one (the snapshot held over 1/8 ms
+/// only), no emission, debris or solids (neither moves the particles). Its core is the
+/// scene's core on the finer time axis.
+Scene particleReferenceScene(const Scene &scene);
+
 /// Checks a Scene built in code (the ParaView properties) with the same rules as parseScene.
 void validateScene(const Scene &scene);
 

@@ -41,8 +41,9 @@
 // frames_per_s = 1000 / frame_ms, realtime_factor = frame_interval / frame time.
 // Accuracy: a subset of S = --error-particles of the same seeds (every ⌊N/S⌋-th) is run for
 // 1 s of simulated time in the mode, and in a reference run whose particles take fixed steps
-// of 1/16 ms (16 equal RK2 substeps of every 1 ms core step, each through that core step's
-// snapshot); both without emission. particle_error_p95_m / _max_m: the 95th percentile and
+// of 1/16 ms on a time axis of 1/8 ms steps (tf::particleReferenceScene: the core's
+// instants, the snapshot and the field every 1/8 ms, two RK2 substeps in each); both without
+// emission. particle_error_p95_m / _max_m: the 95th percentile and
 // the largest distance between a particle's end points in the two (over the particles alive
 // in both: error_particles). Two modes, one line each: "adaptive", the scene's particle steps
 // sized by need (particles.step_interval, particles.max_turn; --step-interval, --max-turn),
@@ -239,10 +240,11 @@ tf::Scene framesScene(const BenchOptions &o, const std::string &mode, long cap, 
       ps.stepInterval = o.stepInterval;
     if (o.maxTurn > 0.0)
       ps.maxTurn = o.maxTurn;
-  } else {
+  } else if (mode == "fixed") {
     ps.stepInterval = scene.time.dt; // every core step
-    ps.fixedSubsteps =
-        mode == "fixed" ? 1 : std::max(1, int(std::lround(scene.time.dt / 6.25e-5)));
+    ps.fixedSubsteps = 1;
+  } else {
+    scene = tf::particleReferenceScene(scene);
   }
   scene.time.frames = std::max(scene.time.frames, frames + 1);
   return scene;
@@ -388,6 +390,7 @@ int runFrameBench(const BenchOptions &o) {
   // The seeds, and the reference end points of their subset (shared by the modes).
   tf::ParticleState seeds, few;
   EndPoints reference;
+  double referenceDt = 0.0, referenceSubstep = 0.0;
   if (!o.seeds.empty())
     seeds = fileSeeds(readSeeds(o.seeds));
   const long alive = o.seeds.empty() ? o.particles : long(seeds.x.size());
@@ -419,7 +422,10 @@ int runFrameBench(const BenchOptions &o) {
   };
   if (o.errorParticles > 0) {
     few = subset(seeds, std::size_t(o.errorParticles));
-    reference = endPointsAfter(framesScene(o, "reference", cap, o.frames), few, o.errorTime);
+    const tf::Scene referenceScene = framesScene(o, "reference", cap, o.frames);
+    referenceDt = referenceScene.time.dt;
+    referenceSubstep = referenceDt / double(referenceScene.particles.fixedSubsteps);
+    reference = endPointsAfter(referenceScene, few, o.errorTime);
     writeEndPoints("reference", reference);
   }
   {
@@ -513,7 +519,7 @@ int runFrameBench(const BenchOptions &o) {
          << " error_particles=" << compared << " error_time_s="
          << std::max(1L, std::lround(o.errorTime / scene.time.frameInterval)) *
                 scene.time.frameInterval
-         << " reference_step_s=" << 6.25e-5
+         << " reference_step_s=" << referenceSubstep << " reference_dt_s=" << referenceDt
          << " density_resolution=" << resolution << " density_ms="
          << (densitySeconds.empty() ? 0.0 : 1e3 * median(densitySeconds))
          << " density_cpu_ms=" << (densityCpuSeconds.empty() ? 0.0 : 1e3 * median(densityCpuSeconds));
@@ -797,7 +803,7 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
   addInteger(app, "--frames", o.frames, 1, 1000000,
              "the frame bench: K frames of the scene's real frame loop with --particles alive "
              "from the start, adaptive and fixed particle steps side by side, each with its "
-             "end-point error after 1 s (--error-time) against 1/16 ms steps "
+             "end-point error after 1 s (--error-time) against 1/16 ms steps on a 1/8 ms time axis "
              "(Documentation/performance.md)")
       ->type_name("K");
   addInteger(app, "--core-step-limit", o.coreStepLimit, 0, 1000000,

@@ -8,9 +8,10 @@ every frame plus the Particle Tracer):
   - ParaView's route resampling the grid once a frame (the frames after the first two);
   - our reference run again on 1 thread against the first on 2: error exactly 0 (the runs are
     the same bits on any thread count, Documentation/theory.md §4.4);
-  - our fixed stepping (1 ms RK2) within 1 mm of the 1/16 ms reference after 0.12 s (RK2's
-    error ~ dt^2: a few µm measured), and ParaView's route on 49 m cells far from it (> 1 cm
-    median), so the errors tell the routes apart.
+  - our fixed stepping (1 ms RK2, each step through the snapshot of its start: an error
+    first order in dt, 4 mm at most measured) within 1 cm of the reference (1/16 ms steps, a
+    snapshot every 1/8 ms) after 0.12 s, and ParaView's route on 49 m cells far from it
+    (> 1 cm median), so the errors tell the routes apart.
 Part 2, the accuracy computation can fail: the script's end_point_errors / error_stats on
 made-up end points: a shift by (3, 4, 0) m is an error of exactly 5 m for every particle, a
 lost particle counts as infinite (max inf, lost 1), and two swapped particles are their
@@ -75,7 +76,7 @@ def test_run():
     check(self_error.get("compared") == 100 and self_error.get("max_m") == 0.0,
           "the reference against itself on 1 thread: %r (expected exactly 0)" % self_error)
     fixed = results["TwisterForge fixed"]["error"]
-    check(fixed["max_m"] < 1e-3, "fixed 1 ms steps: max error %.3g m after 0.12 s (> 1 mm)"
+    check(fixed["max_m"] < 1e-2, "fixed 1 ms steps: max error %.3g m after 0.12 s (> 1 cm)"
           % fixed["max_m"])
     check(pv["error"]["median_m"] > 1e-2,
           "ParaView on a %r grid: median error %.3g m, expected > 1 cm"

@@ -1461,12 +1461,15 @@ ParticleState tubeSeeds(const Scene &scene, int n) {
   return seeds;
 }
 
-// The particles `seeds` after `seconds` of `scene` with particle steps of `interval` and
-// `fixed` substeps a step (0: sized by need).
-ParticleState endPointsAfter(Scene scene, const ParticleState &seeds, double seconds,
-                             double interval, int fixed) {
+// `scene` with particle steps of `interval` and `fixed` substeps a step (0: sized by need).
+Scene withParticleSteps(Scene scene, double interval, int fixed) {
   scene.particles.stepInterval = interval;
   scene.particles.fixedSubsteps = fixed;
+  return scene;
+}
+
+// The particles `seeds` after `seconds` of `scene`.
+ParticleState endPointsAfter(const Scene &scene, const ParticleState &seeds, double seconds) {
   TornadoSimulation sim(scene);
   sim.setCheckpointPolicy(1, 0);
   sim.particles()->restoreState(seeds);
@@ -1494,8 +1497,9 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   // The default scene (moving, self-advecting core, "local" swirl) with its default particle
   // steps (particles.step_interval, particles.max_turn): 150 particles seeded in the funnel
   // tube at t = 0 (the bench's set-up), their end points after 1 s against the same seeds with
-  // fixed steps of 1/16 ms (16 substeps of every core step): p95 within 0.1 m (theory.md §4,
-  // the stated accuracy); the old stepping (one RK2 step a core step) is within it too.
+  // the reference (particleReferenceScene: steps of 1/16 ms on a time axis of 1/8 ms): p95
+  // within 0.1 m (theory.md §4, the stated accuracy); the old stepping (one RK2 step a core
+  // step) is within it too.
   Scene scene = defaultScene();
   scene.particles.perStep = 0;
   scene.particles.condensationPerStep = 0; // no emission: only the seeds
@@ -1503,12 +1507,10 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   ASSERT_EQ(scene.particles.stepInterval, defaults.stepInterval);
   ASSERT_EQ(scene.particles.maxTurn, defaults.maxTurn);
   const ParticleState seeds = tubeSeeds(scene, 150);
-  const ParticleState reference = endPointsAfter(scene, seeds, 1.0, scene.time.dt, 16);
-  const double adaptive =
-      p95Distance(endPointsAfter(scene, seeds, 1.0, scene.particles.stepInterval, 0), reference,
-                  140);
-  const double fixed = p95Distance(endPointsAfter(scene, seeds, 1.0, scene.time.dt, 1), reference,
-                                   140);
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, 1.0);
+  const double adaptive = p95Distance(endPointsAfter(scene, seeds, 1.0), reference, 140);
+  const double fixed = p95Distance(
+      endPointsAfter(withParticleSteps(scene, scene.time.dt, 1), seeds, 1.0), reference, 140);
   EXPECT_LE(adaptive, 0.1);
   EXPECT_LE(fixed, 0.1);
   EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
@@ -1517,7 +1519,7 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
 TEST(ParticleSubsteps, FieldChangingInTimeIsSecondOrderInTheStep) {
   // A funnel whose profile keyframes widen it by half in 1 s, around a still core (no wind, no
   // self-advection: only the field changes in time). Particle steps of H = 40 and 20 ms, one
-  // RK2 substep each, against steps of 1/16 ms: a step through one snapshot is second order
+  // RK2 substep each, against the reference: a step through one snapshot is second order
   // in H only when the snapshot holds the field at the step's middle (theory.md §4.4, "The
   // field over the step"), the error then falling ~4x when H halves; a snapshot of the field
   // at the step's start is first order (~2x, and over 100x larger here).
@@ -1534,13 +1536,67 @@ TEST(ParticleSubsteps, FieldChangingInTimeIsSecondOrderInTheStep) {
   scene.funnel.keyframes.push_back(wide);
   const ParticleState seeds = tubeSeeds(scene, 150);
   const double seconds = 0.48;
-  const ParticleState reference = endPointsAfter(scene, seeds, seconds, scene.time.dt, 16);
-  const double e40 = p95Distance(endPointsAfter(scene, seeds, seconds, 0.04, 1), reference, 140);
-  const double e20 = p95Distance(endPointsAfter(scene, seeds, seconds, 0.02, 1), reference, 140);
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, seconds);
+  const double e40 = p95Distance(
+      endPointsAfter(withParticleSteps(scene, 0.04, 1), seeds, seconds), reference, 140);
+  const double e20 = p95Distance(
+      endPointsAfter(withParticleSteps(scene, 0.02, 1), seeds, seconds), reference, 140);
   std::printf("p95 error: H = 40 ms %.3g m, 20 ms %.3g m\n", e40, e20);
   EXPECT_GT(e40, 0.0);
   EXPECT_GT(e40 / e20, 3.0);
   EXPECT_LE(e40, 0.05);
+}
+
+TEST(ParticleSubsteps, SuctionVorticesHeldAtTheStepsMiddleAreSecondOrderInTheStep) {
+  // The default funnel with four suction vortices orbiting its core at ~50 m/s (theory.md
+  // §2.8), particle steps of H = 40 and 20 ms, one RK2 substep each, against the reference
+  // (0.24 s):
+  // the vortices held in the step's snapshot at the step's middle (theory.md §4.4, "The field
+  // over the step") make the step second order in H (error ÷ ~3 when H halves, the rest the
+  // substep's own); held at the start, unseen as they move ~2 m over a 40 ms step, the error
+  // is first order in H (÷ 2) and 2.5x larger at 40 ms.
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  scene.core.suctionVortices = 4;
+  scene.core.suctionCirculationFraction = 0.1;
+  scene.core.suctionCoreRadius = 20.0;
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const double seconds = 0.24;
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, seconds);
+  const double e40 = p95Distance(
+      endPointsAfter(withParticleSteps(scene, 0.04, 1), seeds, seconds), reference, 140);
+  const double e20 = p95Distance(
+      endPointsAfter(withParticleSteps(scene, 0.02, 1), seeds, seconds), reference, 140);
+  std::printf("p95 error: H = 40 ms %.3g m, 20 ms %.3g m\n", e40, e20);
+  EXPECT_GT(e40, 0.0);
+  EXPECT_GT(e40 / e20, 2.7);
+  EXPECT_LE(e40, 0.06);
+}
+
+TEST(ParticleSubsteps, TheReferenceIsAFinerTimeAxisOfTheSameScene) {
+  // particleReferenceScene: core steps of time.dt / m no smaller than the rules' smallest
+  // (1e-4 s) and about 1/8 ms, whole multiples in a frame; substeps of about 1/16 ms; no
+  // emission; valid by the scene rules; the rest of the scene as it was.
+  for (double dt : {0.001, 0.002, 0.0005, 0.0004, 0.0001, 0.008}) {
+    Scene scene = defaultScene();
+    scene.time.dt = dt;
+    const Scene ref = particleReferenceScene(scene);
+    EXPECT_NO_THROW(validateScene(ref)) << dt;
+    const double m = dt / ref.time.dt;
+    EXPECT_NEAR(m, std::round(m), 1e-9) << dt;
+    EXPECT_GE(ref.time.dt, 1e-4 * (1.0 - 1e-12)) << dt;
+    EXPECT_LE(ref.time.dt, std::max(dt, 2.5e-4)) << dt;
+    EXPECT_EQ(ref.particles.stepInterval, ref.time.dt);
+    const double substep = ref.time.dt / ref.particles.fixedSubsteps;
+    EXPECT_GE(substep, 0.5 * 6.25e-5) << dt;
+    EXPECT_LE(substep, 1.5 * 6.25e-5) << dt;
+    EXPECT_EQ(ref.particles.perStep, 0);
+    EXPECT_EQ(ref.particles.condensationPerStep, 0);
+    EXPECT_EQ(ref.time.frameInterval, scene.time.frameInterval);
+    EXPECT_EQ(ref.core.circulation, scene.core.circulation);
+  }
+  EXPECT_DOUBLE_EQ(particleReferenceScene(defaultScene()).time.dt, 1.25e-4);
 }
 
 // ---------------------------------------------------------------------------------------
