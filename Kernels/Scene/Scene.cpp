@@ -900,27 +900,28 @@ double particleMemoryBytes(const ParticleSettings &particles, TerrainType terrai
 
 // The defaults of every key are the members' initializers (the settings structs), but for the
 // two lists, whose defaults are here: Data/scenes/default.json is this scene.
+namespace {
+// `scene` without its emission of every particle kind, debris or solids.
+Scene withoutEmission(Scene scene) {
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  scene.particles.flamePerStep = 0;
+  scene.particles.smokePerStep = 0;
+  scene.debris.count = 0;
+  scene.solids.source = SolidsSource::None;
+  return scene;
+}
+} // namespace
+
 Scene coreOnlyScene(const Scene &scene) {
-  Scene core = scene;
-  core.particles.perStep = 0;
-  core.particles.condensationPerStep = 0;
+  Scene core = withoutEmission(scene);
   core.particles.max = 0;
   core.particles.condensationMax = 0;
-  core.particles.flamePerStep = 0;
-  core.particles.smokePerStep = 0;
-  core.debris.count = 0;
-  core.solids.source = SolidsSource::None;
   return core;
 }
 
 Scene particleReferenceScene(const Scene &scene) {
-  Scene ref = scene;
-  ref.particles.perStep = 0;
-  ref.particles.condensationPerStep = 0;
-  ref.particles.flamePerStep = 0;
-  ref.particles.smokePerStep = 0;
-  ref.debris.count = 0;
-  ref.solids.source = SolidsSource::None;
+  Scene ref = withoutEmission(scene);
   // 1/8 ms: no smaller than the smallest time.dt the rules allow (1e-4 s).
   constexpr double coreStep = 1.25e-4, substep = 6.25e-5;
   const int m = std::max(1, int(std::floor(scene.time.dt / coreStep * (1.0 + 1e-12))));

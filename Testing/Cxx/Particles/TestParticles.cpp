@@ -1516,6 +1516,23 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
 }
 
+// The p95 end-point errors after `seconds` of 150 tube seeds of `scene` at particle steps of
+// 40 and 20 ms, one RK2 substep each, against the reference (particleReferenceScene).
+struct StepErrors {
+  double e40, e20;
+};
+StepErrors stepErrors(const Scene &scene, double seconds) {
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, seconds);
+  StepErrors e;
+  e.e40 = p95Distance(endPointsAfter(withParticleSteps(scene, 0.04, 1), seeds, seconds),
+                      reference, 140);
+  e.e20 = p95Distance(endPointsAfter(withParticleSteps(scene, 0.02, 1), seeds, seconds),
+                      reference, 140);
+  std::printf("p95 error: H = 40 ms %.3g m, 20 ms %.3g m\n", e.e40, e.e20);
+  return e;
+}
+
 TEST(ParticleSubsteps, FieldChangingInTimeIsSecondOrderInTheStep) {
   // A funnel whose profile keyframes widen it by half in 1 s, around a still core (no wind, no
   // self-advection: only the field changes in time). Particle steps of H = 40 and 20 ms, one
@@ -1534,17 +1551,10 @@ TEST(ParticleSubsteps, FieldChangingInTimeIsSecondOrderInTheStep) {
   for (Vec2 &p : wide.profile)
     p.y *= 1.5;
   scene.funnel.keyframes.push_back(wide);
-  const ParticleState seeds = tubeSeeds(scene, 150);
-  const double seconds = 0.48;
-  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, seconds);
-  const double e40 = p95Distance(
-      endPointsAfter(withParticleSteps(scene, 0.04, 1), seeds, seconds), reference, 140);
-  const double e20 = p95Distance(
-      endPointsAfter(withParticleSteps(scene, 0.02, 1), seeds, seconds), reference, 140);
-  std::printf("p95 error: H = 40 ms %.3g m, 20 ms %.3g m\n", e40, e20);
-  EXPECT_GT(e40, 0.0);
-  EXPECT_GT(e40 / e20, 3.0);
-  EXPECT_LE(e40, 0.05);
+  const StepErrors e = stepErrors(scene, 0.48);
+  EXPECT_GT(e.e40, 0.0);
+  EXPECT_GT(e.e40 / e.e20, 3.0);
+  EXPECT_LE(e.e40, 0.05);
 }
 
 TEST(ParticleSubsteps, SuctionVorticesHeldAtTheStepsMiddleAreSecondOrderInTheStep) {
@@ -1561,17 +1571,10 @@ TEST(ParticleSubsteps, SuctionVorticesHeldAtTheStepsMiddleAreSecondOrderInTheSte
   scene.core.suctionVortices = 4;
   scene.core.suctionCirculationFraction = 0.1;
   scene.core.suctionCoreRadius = 20.0;
-  const ParticleState seeds = tubeSeeds(scene, 150);
-  const double seconds = 0.24;
-  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, seconds);
-  const double e40 = p95Distance(
-      endPointsAfter(withParticleSteps(scene, 0.04, 1), seeds, seconds), reference, 140);
-  const double e20 = p95Distance(
-      endPointsAfter(withParticleSteps(scene, 0.02, 1), seeds, seconds), reference, 140);
-  std::printf("p95 error: H = 40 ms %.3g m, 20 ms %.3g m\n", e40, e20);
-  EXPECT_GT(e40, 0.0);
-  EXPECT_GT(e40 / e20, 2.7);
-  EXPECT_LE(e40, 0.06);
+  const StepErrors e = stepErrors(scene, 0.24);
+  EXPECT_GT(e.e40, 0.0);
+  EXPECT_GT(e.e40 / e.e20, 2.7);
+  EXPECT_LE(e.e40, 0.06);
 }
 
 TEST(ParticleSubsteps, TheReferenceIsAFinerTimeAxisOfTheSameScene) {
