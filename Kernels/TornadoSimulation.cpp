@@ -16,6 +16,20 @@ namespace tf {
 
 namespace {
 
+/// The index of the vertex of `points` nearest to p (0 when there are none).
+std::size_t nearestVertex(const std::vector<Vec3> &points, const Vec3 &p) {
+  std::size_t best = 0;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    const double e = glm::length(points[j] - p);
+    if (e < bestDistance) {
+      bestDistance = e;
+      best = j;
+    }
+  }
+  return best;
+}
+
 // An end within this fraction of a segment length of the ground is anchored on it.
 constexpr double kAnchorTolerance = 0.05;
 
@@ -743,14 +757,17 @@ void TornadoSimulation::finishParticleStep() {
 void TornadoSimulation::holdSuctionAtMiddle(double H) {
   // The suction vortices over the step (theory.md §4.4, "The field over the step"): held at
   // the step's middle, S(0) + (S(H) − S(0))/2 (second order), in the frame of the snapshot,
-  // which is carried with the main core: less the main core's carry at the middle, d(H/2), at
-  // its start vertex nearest to S(0). A vortex whose vertices changed is held at the start.
+  // which is carried with the main core: taken to the snapshot as a particle's sample at
+  // τ = H/2 is (coreCarryAt, coreCarryPoint: less the main core's displacement d(H/2), turned
+  // back by its rotation), with the carry at the main core's start vertex nearest to S(0).
+  // A vortex whose vertices changed is held at the start.
   std::vector<double> &held = particleFlowStorage_.suctionVertices;
   const std::vector<int> &start = particleFlowStorage_.suctionStart;
   if (suction_.empty() || start.size() != suction_.size() + 1)
     return;
-  const std::size_t nv = coreStartPoints_.size();
-  const bool carried = nv > 0 && coreCarry_.size() == std::size_t(kCoreCarryStride) * nv;
+  const FlowField &f = particleFlow_;
+  const bool carried = f.nVertices > 0 && f.nVertices == int(coreStartPoints_.size()) &&
+                       coreCarry_.size() == std::size_t(kCoreCarryStride) * coreStartPoints_.size();
   const double tau = 0.5 * H;
   for (std::size_t k = 0; k < suction_.size(); ++k) {
     const std::vector<Vec3> &end = suction_[k].points;
@@ -758,26 +775,18 @@ void TornadoSimulation::holdSuctionAtMiddle(double H) {
       continue;
     for (std::size_t i = 0; i < end.size(); ++i) {
       double *q = &held[3 * std::size_t(start[k] + int(i))];
-      const Vec3 s0(q[0], q[1], q[2]);
-      Vec3 d(0.0);
-      if (carried) {
-        std::size_t c = 0;
-        double best = std::numeric_limits<double>::infinity();
-        for (std::size_t j = 0; j < nv; ++j) {
-          const double e = glm::length(coreStartPoints_[j] - s0);
-          if (e < best) {
-            best = e;
-            c = j;
-          }
-        }
-        const double *u = &coreCarry_[std::size_t(kCoreCarryStride) * c];
-        for (int a = 0; a < 3; ++a)
-          d[a] = tau * (u[a] + tau * (u[3 + a] + tau * u[6 + a]));
-      }
-      const Vec3 middle = 0.5 * (s0 + end[i]) - d;
+      const Vec3 s0(q[0], q[1], q[2]), middle = 0.5 * (s0 + end[i]);
       q[0] = middle.x;
       q[1] = middle.y;
       q[2] = middle.z;
+      if (!carried)
+        continue;
+      double u[3], c[9], center[3];
+      coreCarryAt(f, coreCarry_.data(), f.arcLength[nearestVertex(coreStartPoints_, s0)], u, c,
+                  center);
+      for (int a = 0; a < 3; ++a)
+        q[a] -= tau * u[a];
+      coreCarryPoint(c, center, tau, q);
     }
   }
 }
