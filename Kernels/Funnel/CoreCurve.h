@@ -179,9 +179,18 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// guess (any segment nearer than, or as near as, the best so far lies in a subtree whose box
 /// distance is below it, so it is visited, and the tie rule picks the lowest index): it is
 /// the scan's, bit for bit; only `far` (another valid lower bound) and the cost change.
+/// `exactFar` (with `far`): `far` receives instead the EXACT smallest squared distance to the
+/// segments k with |k − best| > 1, coreTreeFarDistance2's value, from the same traversal: it
+/// prunes by U, the least max(d²_a, d²_b) over the evaluated pairs with |a − b| >= 3 (one of
+/// the two lies outside the final window, whatever the final best, so U bounds the final far
+/// distance from above; U >= the best d² so far), so every segment nearer than the far
+/// distance is evaluated and the minimum over the evaluated ones is exact. More than
+/// kHintLeaves evaluated leaves: the far distance by coreTreeFarDistance2 after all.
 constexpr int kHintLeaves = 16;
+inline double coreTreeFarDistance2(const FlowField &ff, const double x[3], int best);
 inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double &bestD2,
-                                  double &bestS, double *far = nullptr, int guess = -1) {
+                                  double &bestS, double *far = nullptr, int guess = -1,
+                                  bool exactFar = false) {
   const float *nodes = ff.treeNodes;
   const int leaves = ff.treeLeaves;
   const int segments = ff.nVertices - 1;
@@ -192,6 +201,9 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   // For `far`: the pruned subtrees' smallest box distance, and the evaluated leaves (the
   // first kHintLeaves of them; later ones go into the lower bound directly: conservative).
   double pruned = 1e300;
+  const bool exact = far && exactFar;
+  double upper = 1e300; // U (exactFar)
+  bool overflow = false;
   int nEval = 0;
   int evalIndex[kHintLeaves];
   double evalD2[kHintLeaves];
@@ -236,17 +248,25 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
       bs = better ? s : bs;
       if (far) {
         if (nEval < kHintLeaves) {
+          if (exact)
+            for (int e = 0; e < nEval; ++e) {
+              const int dk = evalIndex[e] - j;
+              const double m = evalD2[e] > d2 ? evalD2[e] : d2;
+              upper = (dk > 2 || dk < -2) && m < upper ? m : upper;
+            }
           evalIndex[nEval] = j;
           evalD2[nEval] = d2;
           ++nEval;
         } else {
           pruned = d2 < pruned ? d2 : pruned;
+          overflow = true;
         }
       }
     }
     descend = true;
-    // The next subtree that may hold a nearer segment.
-    while (top > 0 && stackBound[top - 1] > bd2) {
+    // The next subtree that may hold a nearer segment (exactFar: or one nearer than U).
+    const double keep = exact && upper > bd2 ? upper : bd2;
+    while (top > 0 && stackBound[top - 1] > keep) {
       pruned = stackBound[top - 1] < pruned ? stackBound[top - 1] : pruned;
       --top;
     }
@@ -257,8 +277,10 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   }
   bestD2 = bd2;
   bestS = bs;
-  if (far) {
-    double lb = pruned;
+  if (exact && overflow) {
+    *far = coreTreeFarDistance2(ff, x, best);
+  } else if (far) {
+    double lb = exact ? 1e300 : pruned;
     for (int e = 0; e < nEval; ++e) {
       const int dk = evalIndex[e] - best;
       if ((dk > 1 || dk < -1) && evalD2[e] < lb)
@@ -453,11 +475,8 @@ inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], doub
   // A hint whose certificate fails (or one without: far = 0, a persistent per-particle
   // segment index) still seeds the tree search with its segment (the same result).
   if (ff.treeNodes && ff.treeLeaves >= segments) {
-    const bool exact = out && out->exactFar;
-    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out && !exact ? &far : nullptr,
-                                  in ? in->segment : -1);
-    if (exact)
-      far = coreTreeFarDistance2(ff, x, best);
+    best = coreTreeNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr,
+                                  in ? in->segment : -1, out && out->exactFar);
   } else
     best = coreScanNearestSegment(ff, x, bestD2, bestS, out ? &far : nullptr);
   if (out) {

@@ -143,8 +143,9 @@ struct CoreHint {
   double far = 0.0;
   double point[3] = {0.0, 0.0, 0.0};
   /// Set by the caller on the hint to be filled: when the search runs, `far` is then the exact
-  /// distance to the segments outside the window (CoreCurve.h coreTreeFarDistance2, a second
-  /// traversal) instead of the search's own lower bound: worth it for a hint that persists
+  /// distance to the segments outside the window (CoreCurve.h coreTreeNearestSegment's
+  /// exactFar, found in the same traversal, which then prunes less) instead of the search's own
+  /// lower bound: worth it for a hint that persists
   /// over steps (ParticleHint), not for one used a few centimetres away (the RK2 midpoint).
   int exactFar = 0;
 };

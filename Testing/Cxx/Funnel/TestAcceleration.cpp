@@ -700,6 +700,14 @@ TEST(WarmStart, AnyGuessGivesTheScansSegmentBitForBit) {
           ASSERT_EQ(j, e) << segments << " " << shape << " guess " << guess;
           ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
           ASSERT_LE(far, farDistance(ff, p, j) * farDistance(ff, p, j) * (1.0 + 1e-12) + 1e-300);
+          // With the exact far distance from the same traversal (the persistent hints'): the
+          // same segment and bits, and the far distance the scan's and the far traversal's.
+          double d2x, sx, farX = 0.0, scanD2, scanS, scanFar = 0.0;
+          ASSERT_EQ(coreTreeNearestSegment(ff, p, d2x, sx, &farX, guess, true), e);
+          ASSERT_TRUE(sameBits(d2x, sd2) && sameBits(sx, ss));
+          coreScanNearestSegment(ff, p, scanD2, scanS, &scanFar);
+          ASSERT_TRUE(sameBits(farX, scanFar)) << segments << " " << shape << " guess " << guess;
+          ASSERT_TRUE(sameBits(farX, coreTreeFarDistance2(ff, p, e)));
           // Through the hinted entry point (a CoreHint without certificate): the same.
           CoreHint in, out;
           in.segment = guess;
@@ -708,6 +716,12 @@ TEST(WarmStart, AnyGuessGivesTheScansSegmentBitForBit) {
           ASSERT_TRUE(sameBits(d2, sd2) && sameBits(s, ss));
           ASSERT_EQ(out.segment, e);
           ASSERT_LE(out.far, farDistance(ff, p, e));
+          CoreHint exactOut;
+          exactOut.exactFar = 1;
+          ASSERT_EQ(coreNearestSegmentHinted(ff, p, d2, s, &in, &exactOut), e);
+          const double root = std::sqrt(scanFar);
+          ASSERT_TRUE(sameBits(exactOut.far, scanFar < 1e299
+                                                 ? root - coreHintMargin(p, root) : 1e300));
         }
       }
       const double nan = std::nan("");
