@@ -178,8 +178,9 @@ TEST(Turbulence, DivergenceVanishesToRoundOff) {
                   int(ground), L, worst, termSum / double(pts.size()));
       EXPECT_LT(worst, 1e-6) << "ground " << ground << " L " << L;
       EXPECT_GT(termSum / double(pts.size()), 0.3); // the terms themselves are O(A/L)
-      if (ground)
+      if (ground) {
         EXPECT_GT(inRamp, 300); // the ramp is sampled
+      }
     }
   }
 }

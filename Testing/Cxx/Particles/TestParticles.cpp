@@ -1335,8 +1335,9 @@ TEST(ParticleSubsteps, SolidBodyRotationIsTheClosedFormOfTheSubsteps) {
       angleError = std::max(angleError, std::abs(std::remainder(a - exact, 2.0 * kPi)));
     }
     EXPECT_LE(angleError, n * theta * theta * theta / 6.0 * 1.01) << "theta " << theta;
-    if (previous > 0.0)
+    if (previous > 0.0) {
       EXPECT_NEAR(previous / angleError, 4.0, 0.6) << "theta " << theta; // ∝ θ² (n rounds)
+    }
     previous = angleError;
   }
 }

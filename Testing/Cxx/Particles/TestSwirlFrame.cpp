@@ -124,8 +124,9 @@ TEST(SwirlFrame, SpiralInflowIsSecondOrderAndBeatsTheMidpoint) {
     const double e = glm::length(framed - exact), ep = glm::length(plain - exact);
     EXPECT_LT(e, 2e-3) << n;
     EXPECT_LT(20.0 * e, ep) << n;
-    if (previous > 0.0)
+    if (previous > 0.0) {
       EXPECT_GT(previous / e, 3.5) << n;
+    }
     previous = e;
   }
 }
