@@ -427,22 +427,12 @@ inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double
   CoreWindow &w = window ? *window : local; // filled in place
   w.lo = lo;
   w.hi = hi;
-  // Segment h.segment's distance from the hint's maker when it is at this very point.
-  const bool known = h.segmentD2 >= 0.0 && delta == 0.0 && x[0] == h.point[0] &&
-                     x[1] == h.point[1] && x[2] == h.point[2];
   best = lo;
-  if (known && lo == h.segment) {
-    bestD2 = h.segmentD2;
-    bestS = h.segmentS;
-  } else {
-    bestD2 = corePolylineDistance2(ff, lo, x, bestS);
-  }
-  w.d2[0] = bestD2;
+  bestD2 = w.d2[0] = corePolylineDistance2(ff, lo, x, bestS);
   w.s[0] = bestS;
   for (int k = lo + 1; k <= hi; ++k) {
     double s;
-    const double d2 = known && k == h.segment ? (s = h.segmentS, h.segmentD2)
-                                              : corePolylineDistance2(ff, k, x, s);
+    const double d2 = corePolylineDistance2(ff, k, x, s);
     w.d2[k - lo] = d2;
     w.s[k - lo] = s;
     if (d2 < bestD2) {

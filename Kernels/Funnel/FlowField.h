@@ -148,10 +148,6 @@ struct CoreHint {
   /// lower bound: worth it for a hint that persists
   /// over steps (ParticleHint), not for one used a few centimetres away (the RK2 midpoint).
   int exactFar = 0;
-  /// The squared distance from `point` to `segment` and its foot, when the hint's maker has
-  /// computed them already (segmentD2 >= 0; ParticleKernels.h persistentGuess): the window
-  /// then takes them instead of computing them again at that very point (the same numbers).
-  double segmentD2 = -1.0, segmentS = 0.0;
 };
 
 /// A particle's persistent hint (Particles.h, ParticleKernels.h rk2MidpointStep): the nearest

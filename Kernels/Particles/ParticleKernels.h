@@ -206,19 +206,17 @@ inline void persistentGuess(const FlowField &field, const ParticleHint &hint, do
     return;
   double far = double(hint.far) - coreMotion;
   const int j = hint.segment;
-  double dj2 = -1.0, sj = 0.0;
   if (field.hintBounds && j >= 0 && j < field.nVertices - 1 && hint.far > 0.0f) {
     const double p[3] = {x, y, z};
-    dj2 = corePolylineDistance2(field, j, p, sj);
+    double s;
+    const double dj = std::sqrt(corePolylineDistance2(field, j, p, s));
     const double ring = double(hint.far) - field.hintBounds[2 * j];
-    const double beyond = field.hintBounds[2 * j + 1] - std::sqrt(dj2);
+    const double beyond = field.hintBounds[2 * j + 1] - dj;
     const double local = ring < beyond ? ring : beyond;
     far = local > far ? local : far;
   }
   if (far > 0.0) {
     guess.far = far;
-    guess.segmentD2 = dj2; // the window's own distance to segment j at x (when computed)
-    guess.segmentS = sj;
     guess.point[0] = x;
     guess.point[1] = y;
     guess.point[2] = z;
