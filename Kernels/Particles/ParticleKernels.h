@@ -315,12 +315,23 @@ constexpr int kCoreCarryStride = 12;
 /// The core's carry at arc length s (the vertices' `carry`, kCoreCarryStride per vertex of
 /// `field`'s core, interpolated linearly in arc length): the velocity into u, c₂, c₃ and Ω into
 /// c, and the snapshot's core point there (its vertices', interpolated alike) into `center`.
+/// `guess` (ignored unless in [0, nVertices − 2]): a span to look from, e.g. the nearest
+/// segment of the sample whose arc length s is, so that a step or two replace the bisection;
+/// the span found is the bisection's whatever the guess.
 inline void coreCarryAt(const FlowField &field, const double *carry, double s, double u[3],
-                        double c[9], double center[3]) {
+                        double c[9], double center[3], int guess = -1) {
   const int nv = field.nVertices;
   const double *arc = field.arcLength;
-  int lo = 0, hi = nv - 1; // arc[lo] <= s < arc[hi], by bisection
-  while (hi - lo > 1) {
+  int lo = 0, hi = nv - 1; // the largest lo <= nv − 2 with arc[lo] <= s (0 when none)
+  if (guess >= 0 && guess <= nv - 2 && s == s) {
+    lo = guess;
+    while (lo > 0 && arc[lo] > s)
+      --lo;
+    while (lo < nv - 2 && arc[lo + 1] <= s)
+      ++lo;
+    hi = lo + 1;
+  }
+  while (hi - lo > 1) { // by bisection: arc[lo] <= s < arc[hi]
     const int m = (lo + hi) / 2;
     if (arc[m] <= s)
       lo = m;
@@ -490,7 +501,7 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
   double c[9] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, center[3] = {0.0, 0.0, 0.0};
   const bool carried = coreCarry && field.nVertices >= 2 && field.arcLength;
   if (carried)
-    coreCarryAt(field, coreCarry, a.z, w, c, center);
+    coreCarryAt(field, coreCarry, a.z, w, c, center, first.segment);
   const int n = rk2SubstepCount(a, w, interval, maxTurn, fixed, turbulenceSubstepLength(field));
   const double h = interval / double(n);
   const double half = 0.5 * h;
@@ -717,7 +728,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
           for (int k = 0; k < 9; ++k)
             L.c[k] = 0.0;
           if (carried)
-            coreCarryAt(field, coreCarry, L.a.z, L.w, L.c, L.center);
+            coreCarryAt(field, coreCarry, L.a.z, L.w, L.c, L.center, L.first.segment);
           L.n = rk2SubstepCount(L.a, L.w, interval, maxTurn, fixed,
                                 turbulenceSubstepLength(field));
           L.h = interval / double(L.n);

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 using namespace tf;
@@ -243,4 +244,39 @@ TEST(CoreCarry, TurningCoreIsCarriedToSecondOrder) {
         ++checked;
       }
   EXPECT_EQ(checked, 36);
+}
+
+TEST(CoreCarry, AnyGuessFindsTheBisectionsSpan) {
+  // coreCarryAt looks from a guessed span (the sample's nearest segment) instead of bisecting:
+  // whatever the guess, the carry at s must be the bisection's, bit for bit, at every arc
+  // length (inside, at the vertices, before the start, beyond the end, NaN).
+  RigidCase c;
+  rigidCase(c, Vec3(12.0, -4.0, 1.0), Vec3(0.05, -0.08, 0.02), 0.01);
+  for (std::size_t i = 0; i < c.carry.size(); ++i)
+    c.carry[i] += 0.001 * double(i % 97); // every vertex's carry different
+  const FlowField &f = c.f0;
+  const int nv = f.nVertices;
+  ASSERT_GE(nv, 3);
+  std::vector<double> arcs = {-50.0, std::nan(""), f.arcLength[nv - 1] + 30.0};
+  for (int i = 0; i < nv; ++i) {
+    arcs.push_back(f.arcLength[i]);
+    if (i + 1 < nv)
+      arcs.push_back(0.3 * f.arcLength[i] + 0.7 * f.arcLength[i + 1]);
+  }
+  auto same = [](const double *a, const double *b, int n) {
+    for (int k = 0; k < n; ++k)
+      if (std::memcmp(&a[k], &b[k], sizeof(double)) != 0)
+        return false;
+    return true;
+  };
+  for (double s : arcs) {
+    double u0[3], c0[9], p0[3];
+    coreCarryAt(f, c.carry.data(), s, u0, c0, p0);
+    for (int guess : {-3, -1, 0, 1, nv / 2, nv - 3, nv - 2, nv - 1, nv + 5}) {
+      double u1[3], c1[9], p1[3];
+      coreCarryAt(f, c.carry.data(), s, u1, c1, p1, guess);
+      EXPECT_TRUE(same(u0, u1, 3) && same(c0, c1, 9) && same(p0, p1, 3))
+          << "s " << s << " guess " << guess;
+    }
+  }
 }
