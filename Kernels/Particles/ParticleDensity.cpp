@@ -7,6 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <string>
 
 namespace tf {
@@ -90,8 +93,8 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
   const std::int64_t count = std::int64_t(n);
   std::int64_t splatted0 = 0, splatted1 = 0, outside0 = 0, outside1 = 0;
   // Each particle's 27 integer weights, added to the points it covers. Integer additions
-  // commute: the result is the same for any thread count and order (atomic adds when threads
-  // share the grid).
+  // commute: the result is the same for any thread count and order (when threads share the
+  // grid, each adds to its own slab of it, below).
   auto particleWeights = [&](std::int64_t i, std::size_t &base, std::int64_t q[27]) {
     const double p[3] = {x[i], y[i], z[i]};
     std::int64_t c[3];
@@ -118,34 +121,63 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
     q[13] = rest;
     return true;
   };
-  const bool shared = nThreads > 1 && count > 4096;
-#pragma omp parallel for schedule(static) num_threads(nThreads) if (shared)                   \
-    reduction(+ : splatted0, splatted1, outside0, outside1)
-  for (std::int64_t i = 0; i < count; ++i) {
-    if (kind[i] >= std::uint8_t(kDensityKinds))
-      continue; // flame and smoke are not gridded (theory.md §4.7)
-    const int k = kind[i] == std::uint8_t(ParticleKind::Condensation) ? 1 : 0;
-    std::size_t base = 0;
-    std::int64_t q[27];
-    if (!particleWeights(i, base, q)) {
-      (k == 0 ? outside0 : outside1) += 1;
-      continue;
-    }
-    (k == 0 ? splatted0 : splatted1) += 1;
+  // Adds particle i's weights (particleWeights: base, q) to the grid layers [zLo, zHi) of
+  // kind k (the whole grid: [0, N)).
+  auto add = [&](int k, std::size_t base, const std::int64_t q[27], std::int64_t zLo,
+                 std::int64_t zHi) {
+    const std::int64_t z0 = std::int64_t(base / nxy); // the stencil's lowest layer
     std::int64_t *g = units + std::size_t(k) * points + base;
-    for (int kz = 0; kz < 3; ++kz)
+    for (int kz = 0; kz < 3; ++kz) {
+      if (z0 + kz < zLo || z0 + kz >= zHi)
+        continue;
       for (int jy = 0; jy < 3; ++jy) {
         std::int64_t *row = g + nxy * std::size_t(kz) + nx * std::size_t(jy);
         const std::int64_t *qr = q + 3 * jy + 9 * kz;
-        for (int lx = 0; lx < 3; ++lx) {
-          if (shared) {
-#pragma omp atomic
-            row[lx] += qr[lx];
-          } else {
-            row[lx] += qr[lx];
-          }
-        }
+        for (int lx = 0; lx < 3; ++lx)
+          row[lx] += qr[lx];
       }
+    }
+  };
+  const bool shared = nThreads > 1 && count > 4096;
+  // Threads sharing the grid own slabs of its layers (z): each adds, of every particle whose
+  // stencil reaches its slab, the stencil's layers in it, and counts the particles whose
+  // centre layer is in it (a particle out of the grid in z: thread 0). No two threads write
+  // the same point, so no atomics; the sums are the same integers.
+#pragma omp parallel num_threads(nThreads) if (shared)                                        \
+    reduction(+ : splatted0, splatted1, outside0, outside1)
+  {
+#ifdef _OPENMP
+    const std::int64_t T = omp_get_num_threads(), t = omp_get_thread_num();
+#else
+    const std::int64_t T = 1, t = 0;
+#endif
+    const std::int64_t zLo = std::int64_t(N) * t / T, zHi = std::int64_t(N) * (t + 1) / T;
+    for (std::int64_t i = 0; i < count; ++i) {
+      if (kind[i] >= std::uint8_t(kDensityKinds))
+        continue; // flame and smoke are not gridded (theory.md §4.7)
+      const int k = kind[i] == std::uint8_t(ParticleKind::Condensation) ? 1 : 0;
+      // The centre layer as particleWeights finds it.
+      const double tz = (z[i] - o[2]) * inv[2];
+      const bool inZ = tz >= 2.0 - 0.5 && tz < double(N - 3) + 0.5;
+      std::int64_t cz = 0;
+      if (inZ) {
+        cz = std::int64_t(std::floor(tz + 0.5));
+        cz = std::min<std::int64_t>(std::max<std::int64_t>(cz, 2), N - 3);
+      }
+      const bool owner = inZ ? cz >= zLo && cz < zHi : t == 0;
+      if (!owner && !(inZ && cz + 1 >= zLo && cz - 1 < zHi))
+        continue; // neither counted here nor reaching this slab
+      std::size_t base = 0;
+      std::int64_t q[27];
+      if (!particleWeights(i, base, q)) {
+        if (owner)
+          (k == 0 ? outside0 : outside1) += 1;
+        continue;
+      }
+      if (owner)
+        (k == 0 ? splatted0 : splatted1) += 1;
+      add(k, base, q, zLo, zHi);
+    }
   }
   std::int64_t *counts = units + kDensityKinds * points;
   counts[0] = splatted0;

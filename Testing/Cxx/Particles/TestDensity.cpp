@@ -162,12 +162,29 @@ TEST(Density, BitwiseIdenticalForThreadsOrderAndPieces) {
   // The same grid, bit for bit, on 1, 2 and 3 threads, with the particles in reverse order,
   // and split over 3 pieces whose grids are summed (the MPI ranks' global sum).
   const DensityBox box = unitBox(300.0);
-  const Cloud c = cloud(60000, box);
+  Cloud c = cloud(60000, box);
+  // And particles outside the grid: above it, beside it at every height, NaN (counted once).
+  for (int i = 0; i < 300; ++i) {
+    const double h = box.lo[2] + (box.hi[2] - box.lo[2]) * (double(i) + 0.5) / 300.0;
+    const double p[3][3] = {{0.0, 0.0, box.hi[2] + 50.0 + i}, {box.hi[0] + 40.0, 0.0, h},
+                            {std::nan(""), 0.0, h}};
+    for (const auto &q : p) {
+      c.x.push_back(q[0]);
+      c.y.push_back(q[1]);
+      c.z.push_back(q[2]);
+      c.kind.push_back(std::uint8_t(i % 2));
+    }
+  }
   const Grids one = splatCloud(c, box, 48, 1);
+  EXPECT_EQ(one.grid.outside[0] + one.grid.outside[1], 900);
   for (int threads : {2, 3}) {
     const Grids g = splatCloud(c, box, 48, threads);
     EXPECT_TRUE(sameBits(g.kind[0], one.kind[0])) << threads << " threads";
     EXPECT_TRUE(sameBits(g.kind[1], one.kind[1])) << threads << " threads";
+    for (int k = 0; k < kDensityKinds; ++k) {
+      EXPECT_EQ(g.grid.splatted[k], one.grid.splatted[k]) << threads << " threads";
+      EXPECT_EQ(g.grid.outside[k], one.grid.outside[k]) << threads << " threads";
+    }
   }
   Cloud reversed;
   for (std::size_t i = c.size(); i-- > 0;) {
@@ -201,7 +218,7 @@ TEST(Density, BitwiseIdenticalForThreadsOrderAndPieces) {
   });
   EXPECT_TRUE(sameBits(merged.kind[0], one.kind[0]));
   EXPECT_TRUE(sameBits(merged.kind[1], one.kind[1]));
-  EXPECT_EQ(merged.grid.splatted[0] + merged.grid.splatted[1], std::int64_t(c.size()));
+  EXPECT_EQ(merged.grid.splatted[0] + merged.grid.splatted[1], std::int64_t(c.size()) - 900);
 }
 
 TEST(Density, TheDefaultScenesGridHoldsAllItsParticles) {
