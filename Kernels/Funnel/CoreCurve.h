@@ -265,7 +265,7 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
     }
     descend = true;
     // The next subtree that may hold a nearer segment (exactFar: or one nearer than U).
-    const double keep = exact && upper > bd2 ? upper : bd2;
+    const double keep = exact ? upper : bd2; // (U >= bd2: U is a max of two evaluated d²)
     while (top > 0 && stackBound[top - 1] > keep) {
       pruned = stackBound[top - 1] < pruned ? stackBound[top - 1] : pruned;
       --top;
