@@ -501,6 +501,20 @@ void TornadoSimulation::setParticlePartition(const ParticlePartition &partition)
   reset();
 }
 
+void TornadoSimulation::adoptWholeParticles(const ParticleState &whole) {
+  if (!particles_)
+    return;
+  if (!atFrame() || pendingStep_ >= 0)
+    throw Error("particles: a split run becomes the whole run only at a whole frame");
+  const std::int64_t last = particles_->lastStep();
+  if (whole.lastStep != last)
+    throw Error("particles: the merged particles are of step " + std::to_string(whole.lastStep) +
+                ", the run's of step " + std::to_string(last));
+  particles_->setPartition(ParticlePartition());
+  particles_->restoreState(whole);
+  checkpoints_.clear();
+}
+
 FlowField TornadoSimulation::buildFlow(FlowFieldStorage &storage, double fieldTime) {
   FlowField f =
     makeFlowField(storage, core_, dynamics_.params(), scene_.funnel, profile_, fieldTime);

@@ -136,6 +136,14 @@ public:
   /// checkpoints dropped. No effect on a scene without funnel.
   void setParticlePartition(const ParticlePartition &partition);
 
+  /// Makes this run of one piece of a split run the whole run, at its current state: its
+  /// particles become `whole` (mergePieceStates of every piece's particles at this state), its
+  /// partition one piece; its checkpoints (of its piece alone) are dropped. It then goes on as
+  /// a run that was never split, bit for bit when no piece ever needed the others' counts
+  /// (mergePieceStates). tf::Error unless the run is at a whole frame and `whole` is of its
+  /// particles' step. No effect on a scene without funnel.
+  void adoptWholeParticles(const ParticleState &whole);
+
   /// Checkpoints every `everyFrames` frames (>= 1) within `budgetBytes` of memory (0: none).
   /// Defaults: every 10 frames, 256 MiB.
   void setCheckpointPolicy(int everyFrames, std::size_t budgetBytes);

@@ -14,6 +14,7 @@
 #include <limits>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 namespace tf {
 
@@ -171,6 +172,50 @@ void ParticleSystem::setPartition(const ParticlePartition &partition) {
                                                   : pieceReserve(capacity_, partition.pieces);
   if (share != reserved_ || (partition.pieces > 1 && oldestIds_.capacity() < share))
     reserveStorage(share);
+}
+
+ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces) {
+  ParticleState whole;
+  if (pieces.empty())
+    return whole;
+  whole.lastStep = pieces.front()->lastStep;
+  std::size_t n = 0;
+  bool fire = false;
+  for (const ParticleState *p : pieces) {
+    if (p->lastStep != whole.lastStep)
+      throw Error("particles: pieces of different steps (" + std::to_string(p->lastStep) +
+                  " and " + std::to_string(whole.lastStep) + ") cannot be merged");
+    n += p->id.size();
+    fire = fire || !p->theta0.empty();
+  }
+  // (piece, index) of every particle, ordered by id: each piece is in id order already, so
+  // a stable sort of the concatenation is a merge.
+  std::vector<std::pair<std::int64_t, std::pair<std::uint32_t, std::uint32_t>>> order;
+  order.reserve(n);
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+    for (std::size_t i = 0; i < pieces[k]->id.size(); ++i)
+      order.push_back({pieces[k]->id[i], {std::uint32_t(k), std::uint32_t(i)}});
+  std::sort(order.begin(), order.end());
+  for (auto &v : {&whole.x, &whole.y, &whole.z, &whole.age})
+    v->reserve(n);
+  whole.id.reserve(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j > 0 && order[j].first == order[j - 1].first)
+      throw Error("particles: particle " + std::to_string(order[j].first) +
+                  " is in two pieces: the pieces cannot be merged");
+    const ParticleState &p = *pieces[order[j].second.first];
+    const std::size_t i = order[j].second.second;
+    whole.x.push_back(p.x[i]);
+    whole.y.push_back(p.y[i]);
+    whole.z.push_back(p.z[i]);
+    whole.age.push_back(p.age[i]);
+    whole.id.push_back(p.id[i]);
+    if (fire) {
+      whole.theta0.push_back(i < p.theta0.size() ? p.theta0[i] : 0.0f);
+      whole.flame0.push_back(i < p.flame0.size() ? p.flame0[i] : 0.0f);
+    }
+  }
+  return whole;
 }
 
 std::size_t pieceReserve(std::size_t cap, int pieces) {

@@ -183,6 +183,13 @@ struct ParticleState {
   }
 };
 
+/// The state of a whole run from the states of all pieces of a run split over pieces
+/// (ParticlePartition), each taken at the same step: their particles together, in id order,
+/// which is the order the whole run keeps them in. It is the whole run's state only when no
+/// piece ever needed the others (its partition's `sum`): the cap never bound. tf::Error when
+/// the states are of different steps, or an id repeats.
+ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces);
+
 /// Which particles a system owns when the run is split over pieces (MPI ranks).
 struct ParticlePartition {
   int piece = 0;  ///< this system's piece, in [0, pieces)

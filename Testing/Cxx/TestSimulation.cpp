@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
+#include <vector>
 
 using namespace tf;
 
@@ -91,6 +93,63 @@ TEST(Simulation, NoBudgetNoCheckpoints) {
   EXPECT_EQ(s.checkpointCount(), 0u);
   ASSERT_TRUE(s.advanceTo(10));
   EXPECT_EQ(s.lastStartFrame(), 0);
+}
+
+// A run split into pieces, each run alone to frame 12 (no piece may ask the others: the cap
+// does not bind), merged and adopted by the last piece's run: the whole run's state bit for
+// bit, and it goes on as the whole run (to frame 30, where the cap binds from frame 20 on).
+// Where a piece alone would need the others (the cap binds before the frame), it asks.
+TEST(Simulation, PiecesRunAloneMergeIntoTheWholeRun) {
+  Scene scene = smallScene();
+  scene.particles.lifetime = 10.0;
+  scene.particles.max = 4 * 10 * 20; // seeds a core step × core steps a frame × 20 frames
+  TornadoSimulation whole(scene);
+  ASSERT_TRUE(whole.advanceTo(12));
+  for (int pieces : {1, 2, 3}) {
+    std::vector<std::unique_ptr<TornadoSimulation>> runs;
+    std::vector<ParticleState> states;
+    int asked = 0;
+    for (int piece = 0; piece < pieces; ++piece) {
+      runs.push_back(std::make_unique<TornadoSimulation>(scene));
+      ParticlePartition partition;
+      partition.piece = piece;
+      partition.pieces = pieces;
+      partition.sum = [&asked](std::int64_t *, int) { ++asked; };
+      runs.back()->setParticlePartition(partition);
+      ASSERT_TRUE(runs.back()->advanceTo(12));
+      states.push_back(runs.back()->particles()->saveState());
+      for (std::int64_t id : states.back().id)
+        ASSERT_EQ(id % pieces, piece);
+    }
+    EXPECT_EQ(asked, 0) << pieces << " pieces";
+    std::vector<const ParticleState *> all;
+    for (const ParticleState &st : states)
+      all.push_back(&st);
+    TornadoSimulation &adopted = *runs.back();
+    adopted.adoptWholeParticles(mergePieceStates(all));
+    EXPECT_EQ(adopted.particles()->partition().pieces, 1);
+    expectSameState(adopted, whole);
+    ASSERT_TRUE(adopted.advanceTo(30));
+    TornadoSimulation fresh(scene);
+    ASSERT_TRUE(fresh.advanceTo(30));
+    expectSameState(adopted, fresh);
+  }
+  // Alone to frame 30, a piece asks for the others' counts once the cap can bind.
+  TornadoSimulation piece(scene);
+  ParticlePartition partition;
+  partition.pieces = 2;
+  int asked = 0;
+  partition.sum = [&asked](std::int64_t *, int) { ++asked; };
+  piece.setParticlePartition(partition);
+  ASSERT_TRUE(piece.advanceTo(19));
+  EXPECT_EQ(asked, 0);
+  ASSERT_TRUE(piece.advanceTo(30));
+  EXPECT_GT(asked, 0);
+  // Only a state of the run's step.
+  const ParticleState at12 = whole.particles()->saveState();
+  TornadoSimulation early(scene);
+  ASSERT_TRUE(early.advanceTo(3));
+  EXPECT_THROW(early.adoptWholeParticles(mergePieceStates({&at12})), Error);
 }
 
 // core.base (theory.md §2.3, "Ends"): "ground" puts a base sketched 60 m above the plane onto

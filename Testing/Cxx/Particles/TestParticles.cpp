@@ -1103,25 +1103,12 @@ std::vector<PieceRun> runPieces(int pieces, const TestFlow &flow, const Particle
   return runs;
 }
 
-/// The union of the pieces' states after step k, in id order.
+/// The union of the pieces' states after step k, in id order (what a run of one piece holds).
 ParticleState unionAt(const std::vector<PieceRun> &runs, std::size_t k) {
-  std::vector<std::pair<std::int64_t, std::array<double, 4>>> all;
-  for (const PieceRun &r : runs) {
-    const ParticleState &s = r.states[k];
-    for (std::size_t i = 0; i < s.id.size(); ++i)
-      all.push_back({s.id[i], {s.x[i], s.y[i], s.z[i], s.age[i]}});
-  }
-  std::sort(all.begin(), all.end(),
-            [](const auto &a, const auto &b) { return a.first < b.first; });
-  ParticleState u;
-  for (const auto &p : all) {
-    u.id.push_back(p.first);
-    u.x.push_back(p.second[0]);
-    u.y.push_back(p.second[1]);
-    u.z.push_back(p.second[2]);
-    u.age.push_back(p.second[3]);
-  }
-  return u;
+  std::vector<const ParticleState *> states;
+  for (const PieceRun &r : runs)
+    states.push_back(&r.states[k]);
+  return mergePieceStates(states);
 }
 
 bool sameState(const ParticleState &a, const ParticleState &b) {
@@ -1245,6 +1232,24 @@ TEST(ParticlePartition, SettingsValidated) {
   p.piece = 1;
   p.pieces = 0;
   EXPECT_THROW(ps.setPartition(p), Error);
+}
+
+TEST(ParticlePartition, MergeRefusesPiecesThatAreNotOneRun) {
+  ParticleState a, b;
+  a.lastStep = b.lastStep = 7;
+  a.id = {0, 2, 4};
+  b.id = {1, 3};
+  for (ParticleState *st : {&a, &b})
+    for (std::vector<double> *v : {&st->x, &st->y, &st->z, &st->age})
+      v->assign(st->id.size(), 0.5);
+  const ParticleState whole = mergePieceStates({&b, &a});
+  EXPECT_EQ(whole.id, (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(whole.lastStep, 7);
+  b.lastStep = 8;
+  EXPECT_THROW(mergePieceStates({&a, &b}), Error); // two steps
+  b.lastStep = 7;
+  b.id = {1, 4};
+  EXPECT_THROW(mergePieceStates({&a, &b}), Error); // particle 4 twice
 }
 
 TEST(ParticlePartition, EachPieceReservesItsShare) {
