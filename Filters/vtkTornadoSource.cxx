@@ -12,6 +12,7 @@
 #include <vtkAlgorithm.h>
 #include <vtkImageData.h>
 #include <vtkCommunicator.h>
+#include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkDataObject.h>
 #include <vtkInformation.h>
@@ -25,6 +26,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <system_error>
@@ -306,6 +308,147 @@ double vtkTornadoSource::GetSceneNumber(const char *path) const {
 int vtkTornadoSource::GetSceneInteger(const char *path) const {
   const tf::SceneKey *key = path ? tf::findSceneKey(path) : nullptr;
   return key && key->get ? static_cast<int>(key->get(*this->Properties).integer) : 0;
+}
+
+/// The particles in parts (SetParticleParts): part k owns the particles whose id is k mod P,
+/// its run alone from t = 0 to the frame, no part asking the others (the cap must not bind).
+struct vtkTornadoSource::Parts {
+  std::string key; // the run (generation), frame and piece the parts are of
+  int frame = 0;
+  int count = 1;                                           // P
+  std::vector<std::unique_ptr<tf::TornadoSimulation>> runs; // runs[k]: part k, while it runs
+  std::vector<tf::ParticleState> done; // the particles of the parts at the frame, in order
+  std::unique_ptr<tf::TornadoSimulation> shown; // the last part done, with the parts done
+  long framesDone = 0; // over all parts, for ParticleProgress
+  unsigned long version = 0; // changes with what is shown (the Density's state)
+};
+
+namespace {
+/// Thrown by a part's sum: a part alone cannot know the others' counts.
+struct PartNeedsTheOthers {};
+
+/// The particles alive over the frames 1..frame of a run from t = 0, from above: each kind's
+/// seeds a frame, for at most its lifetime, within its cap (the domain's removals ignored).
+double particleFramesUpTo(const tf::Scene &scene, int frame) {
+  const tf::ParticleSettings &p = scene.particles;
+  const double perFrame = scene.time.frameInterval / scene.time.dt; // core steps a frame
+  struct Kind {
+    double perStep, cap, lifetime;
+  };
+  const Kind kinds[] = {{double(p.perStep), double(p.max), p.lifetime},
+                        {double(p.condensationPerStep), double(p.condensationMax),
+                         p.condensationLifetime},
+                        {double(p.flamePerStep), double(tf::flameCap(p)), p.flameLifetime},
+                        {double(p.smokePerStep), double(tf::smokeCap(p)), p.smokeLifetime}};
+  double total = 0.0;
+  for (const Kind &k : kinds)
+    for (int f = 1; f <= frame; ++f)
+      total += std::min(k.cap, k.perStep * perFrame *
+                                   std::min(double(f), k.lifetime / scene.time.frameInterval));
+  return total;
+}
+
+/// Whether the particles seeded up to `frame` stay within every kind's cap: then no part of a
+/// run split into parts needs the others' counts (ParticleSystem's cap rule).
+bool capsHoldUpTo(const tf::Scene &scene, int frame) {
+  const tf::ParticleSettings &p = scene.particles;
+  const double coreSteps = double(frame) * scene.time.frameInterval / scene.time.dt;
+  const std::pair<int, int> kinds[] = {{p.perStep, p.max},
+                                       {p.condensationPerStep, p.condensationMax},
+                                       {p.flamePerStep, tf::flameCap(p)},
+                                       {p.smokePerStep, tf::smokeCap(p)}};
+  for (const auto &kind : kinds)
+    if (double(kind.first) * (coreSteps + 1.0) > double(kind.second))
+      return false;
+  return true;
+}
+} // namespace
+
+int vtkTornadoSource::ChooseParts(const tf::Scene &scene, int frame) const {
+  if (!capsHoldUpTo(scene, frame))
+    return 1; // a part alone could not apply the cap
+  if (this->ParticleParts >= 1)
+    return this->ParticleParts;
+  // Parts of about two budgets each: the core's frames (every part runs them) and its share
+  // of the particles; more than 16 such parts, or a budget too small for the core: none.
+  const double budget = this->ParticleTimeBudget;
+  const double room = 2.0 * budget - double(frame) * this->CoreFrameSeconds;
+  const double work = particleFramesUpTo(scene, frame) * this->ParticleFrameSeconds;
+  if (work <= 2.0 * budget || room < 0.5 * budget)
+    return 1;
+  const double parts = std::ceil(work / room);
+  return parts > 16.0 ? 1 : int(parts);
+}
+
+void vtkTornadoSource::MeasureParticles(std::chrono::steady_clock::time_point started, int frames,
+                                        double particleFrames) {
+  // Enough to measure: the core's share (CoreFrameSeconds a frame) taken off.
+  if (frames <= 0 || particleFrames < 2e4)
+    return;
+  const double spent =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  this->ParticleFrameSeconds =
+    std::max(spent - double(frames) * this->CoreFrameSeconds, 0.1 * spent) / particleFrames;
+}
+
+tf::TornadoSimulation &vtkTornadoSource::ShownRun() {
+  if (this->PartRuns) {
+    if (this->PartRuns->shown)
+      return *this->PartRuns->shown;
+    if (!this->PartRuns->runs.empty() && this->PartRuns->runs.front())
+      return *this->PartRuns->runs.front(); // the first part, on its way
+  }
+  return *this->Simulation;
+}
+
+bool vtkTornadoSource::AdvanceParts(const tf::Scene &scene,
+                                    const std::shared_ptr<const tf::TerrainSurface> &terrain,
+                                    int frame, const std::function<bool(double)> &progress,
+                                    const std::function<bool(int)> &withinBudget) {
+  Parts &parts = *this->PartRuns;
+  try {
+    while (int(parts.done.size()) < parts.count) {
+      const int k = int(parts.done.size());
+      std::unique_ptr<tf::TornadoSimulation> &run = parts.runs[std::size_t(k)];
+      if (!run) {
+        run = std::make_unique<tf::TornadoSimulation>(scene, terrain);
+        run->setCheckpointPolicy(1, 0); // the whole run's checkpoints come after the parts
+        tf::ParticlePartition partition;
+        partition.piece = k;
+        partition.pieces = parts.count;
+        partition.sum = [](std::int64_t *, int) { throw PartNeedsTheOthers(); };
+        run->setParticlePartition(partition);
+      }
+      // The particles' speed measured on the way (ChooseParts' next estimate).
+      const int from = run->currentFrame();
+      const auto started = std::chrono::steady_clock::now();
+      double particleFrames = 0.0;
+      auto counted = [&](int f) {
+        particleFrames += double(run->particles()->count());
+        return withinBudget(f);
+      };
+      const bool finished = run->advanceTo(frame, progress, counted);
+      const int frames = run->currentFrame() - from;
+      parts.framesDone += frames;
+      particleFrames += double(run->particles()->count());
+      this->MeasureParticles(started, frames, particleFrames);
+      if (!finished)
+        return true; // the budget, or an abort: the next update goes on with this part
+      parts.done.push_back(run->particles()->saveState());
+      std::vector<const tf::ParticleState *> done;
+      for (const tf::ParticleState &state : parts.done)
+        done.push_back(&state);
+      run->adoptWholeParticles(tf::mergePieceStates(done));
+      parts.shown = std::move(run);
+      ++parts.version;
+      if (int(parts.done.size()) < parts.count && !withinBudget(frame))
+        return true; // the budget is spent: the next part in the next update
+    }
+  } catch (const PartNeedsTheOthers &) {
+    this->PartRuns.reset(); // the cap can bind before the frame: the run goes on whole
+    return false;
+  }
+  return true;
 }
 
 vtkTornadoSource::~vtkTornadoSource() = default;
@@ -702,6 +845,12 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     coreRun = this->CoreSimulation.get();
   if (!repeat)
     this->ParticlesLagging = false;
+  // The particles in parts (SetParticleParts) are of one run, one frame and one request.
+  const std::string partsKey = std::to_string(this->SimulationGeneration) + " frame " +
+                               std::to_string(frame) + " piece " + std::to_string(piece) + "/" +
+                               std::to_string(pieces);
+  if (this->PartRuns && (!budgeted || this->PartRuns->key != partsKey))
+    this->PartRuns.reset();
   try {
     if (repeat) {
       // nothing to advance
@@ -710,34 +859,78 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
         vtkErrorMacro(<< error);
         return 0;
       }
+      const auto started = std::chrono::steady_clock::now();
       this->CoreSimulation->advanceTo(frame, progressOver(0.0, 0.05));
+      const int frames = this->CoreSimulation->currentFrame() - this->CoreSimulation->lastStartFrame();
+      if (frames >= 10)
+        this->CoreFrameSeconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() /
+          double(frames);
       coreRun = this->CoreSimulation.get();
     }
     if (!aborted && !repeat) {
       const auto started = std::chrono::steady_clock::now();
       const double budget = this->ParticleTimeBudget;
+      auto spentSeconds = [&started] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      };
+      double particleFrames = 0.0; // of the whole run's advance, for ParticleFrameSeconds
       tf::TornadoSimulation::FrameDone withinBudget;
       if (budgeted)
         withinBudget = [&](int) {
-          const std::chrono::duration<double> spent = std::chrono::steady_clock::now() - started;
-          return !anyRank(spent.count() > budget);
+          if (!this->PartRuns) // (the parts count their own)
+            particleFrames += double(simulation.particles() ? simulation.particles()->count() : 0);
+          return !anyRank(spentSeconds() > budget);
         };
-      const bool finished =
-        simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), withinBudget);
-      // Not finished: stopped at a whole frame by the budget, or aborted (then a consistent
-      // substep short of the frame). Either way the next update continues from there.
-      this->ParticlesLagging = !finished;
+      // After an edit (the run at t = 0), particles that need several budgets go in parts.
+      if (budgeted && !this->ParticlesPartitioned && !this->PartRuns && frame > 0 &&
+          simulation.step() == 0 && simulation.checkpointCount() == 0 && simulation.hasFunnel() &&
+          !simulation.solids() && this->SimulationBodies == "0 0") {
+        const int count = this->ChooseParts(scene, frame);
+        if (count >= 2) {
+          this->PartRuns = std::make_unique<Parts>();
+          this->PartRuns->key = partsKey;
+          this->PartRuns->frame = frame;
+          this->PartRuns->count = count;
+          this->PartRuns->runs.resize(std::size_t(count));
+        }
+      }
+      if (this->PartRuns &&
+          this->AdvanceParts(scene, terrain, frame, progressOver(0.05, 1.0), withinBudget)) {
+        Parts &parts = *this->PartRuns;
+        if (int(parts.done.size()) == parts.count) {
+          this->Simulation = std::move(parts.shown); // every part: the whole run at the frame
+          this->PartRuns.reset();
+        } else {
+          this->ParticlesLagging = true;
+        }
+      } else {
+        const int from = simulation.currentFrame();
+        const bool finished =
+          simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), withinBudget);
+        // Not finished: stopped at a whole frame by the budget, or aborted (then a consistent
+        // substep short of the frame). Either way the next update continues from there.
+        this->ParticlesLagging = !finished;
+        if (budgeted && simulation.particles()) {
+          particleFrames += double(simulation.particles()->count());
+          this->MeasureParticles(started,
+                                 simulation.currentFrame() - std::max(from, simulation.lastStartFrame()),
+                                 particleFrames);
+        }
+      }
     }
     if (!budgeted || (!aborted && !this->ParticlesLagging))
-      coreRun = &simulation; // everything at the frame: all outputs from the one run
+      coreRun = this->Simulation.get(); // everything at the frame: all outputs from the one run
   } catch (const tf::Error &e) {
     this->Simulation.reset();
     this->SimulationScene.clear();
     this->CoreSimulation.reset();
     this->CoreSimulationScene.clear();
+    this->PartRuns.reset();
     vtkErrorMacro(<< e.what());
     return 0;
   }
+  tf::TornadoSimulation &shown = this->ShownRun(); // the particles' run (or a part's)
   if (aborted) {
     this->ParticlesLagging = true;
     // The abort is consumed by the update it stopped (the executive does not clear it): the
@@ -747,17 +940,17 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
 
   try {
     tfvtk::CoreToPolyData(*coreRun, output);
-    tfvtk::ParticlesToPolyData(simulation, particles);
+    tfvtk::ParticlesToPolyData(shown, particles);
     tfvtk::FunnelToPolyData(*coreRun, funnel);
     tfvtk::GlyphsToPolyData(*coreRun, glyphs);
     tfvtk::ProfileToTable(*coreRun, profile);
     tfvtk::TerrainToPolyData(*coreRun, terrainOutput);
-    tfvtk::DebrisToPolyData(simulation, debris);
-    tfvtk::SolidsToPolyData(simulation, solids);
-    this->UpdateDensity(simulation, scene.particles.densityResolution);
+    tfvtk::DebrisToPolyData(shown, debris);
+    tfvtk::SolidsToPolyData(shown, solids);
+    this->UpdateDensity(shown, scene.particles.densityResolution);
     density->ShallowCopy(this->DensityImage);
-    if (coreRun != &simulation)
-      tfvtk::SetSceneField(output, simulation.scene()); // the scene, not the core-only run's
+    if (coreRun != &shown)
+      tfvtk::SetSceneField(output, shown.scene()); // the scene, not the core-only run's
   } catch (const tf::Error &e) {
     vtkErrorMacro(<< e.what());
     return 0;
@@ -770,6 +963,25 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     lagging->SetName("Lagging");
     lagging->InsertNextValue(this->ParticlesLagging ? 1 : 0);
     data->GetFieldData()->AddArray(lagging);
+  }
+  // In parts: the fraction of the particles shown, and how far the parts are (the GUI's
+  // progress while it follows them); otherwise 1 and the particles' time over the core's.
+  {
+    double share = 1.0, progress = 1.0;
+    if (this->PartRuns) {
+      const Parts &parts = *this->PartRuns;
+      share = double(std::max<std::size_t>(parts.done.size(), 1)) / double(parts.count);
+      progress = double(parts.framesDone) / (double(parts.count) * double(std::max(parts.frame, 1)));
+    } else if (this->ParticlesLagging && coreRun->time() > 0.0) {
+      progress = shown.time() / coreRun->time();
+    }
+    for (const auto &field : {std::make_pair("ParticleShare", share),
+                              std::make_pair("ParticleProgress", progress)}) {
+      vtkNew<vtkDoubleArray> array;
+      array->SetName(field.first);
+      array->InsertNextValue(field.second);
+      particles->GetFieldData()->AddArray(array);
+    }
   }
   // Pieces (Documentation/parallel.md): a merge of all pieces holds everything once.
   if (pieces > 1) {
@@ -803,7 +1015,9 @@ void vtkTornadoSource::UpdateDensity(tf::TornadoSimulation &simulation, int reso
   // (Documentation/parallel.md, "The Density port").
   const std::string state = std::to_string(this->SimulationGeneration) + " step " +
                             std::to_string(simulation.step()) + " resolution " +
-                            std::to_string(resolution);
+                            std::to_string(resolution) +
+                            (this->PartRuns ? " parts " + std::to_string(this->PartRuns->version)
+                                            : std::string());
   if (this->DensityImage && state == this->DensityState)
     return;
   this->DensityState.clear();

@@ -73,6 +73,7 @@
 #include "vtkPolyDataAlgorithm.h"
 #include "vtkSmartPointer.h" // for vtkSmartPointer
 
+#include <chrono>           // for std::chrono::steady_clock
 #include <functional>       // for std::function
 #include <initializer_list> // for std::initializer_list
 #include <memory> // for std::unique_ptr
@@ -197,6 +198,17 @@ public:
   /// for one while the outputs lag; a partitioned run decides to stop on all ranks together.
   vtkSetClampMacro(ParticleTimeBudget, double, 0.0, 1e9);
   vtkGetMacro(ParticleTimeBudget, double);
+  /// Responsive editing's parts (Documentation/user-guide.md, "Responsive editing"): with a
+  /// budget, when an edit restarts the particles and they would need several updates to reach
+  /// the requested time, they are computed in parts, every P-th particle (by ParticleId) at a
+  /// time, each part alone from t = 0 to the time: the Particles then show the parts done, at
+  /// the requested time and exactly where the whole run puts them, while the others follow
+  /// (field data ParticleShare = the fraction shown). 0 (default): P chosen from the measured
+  /// speed, at most 16 (parts of about two budgets each; none when one or two budgets suffice);
+  /// 1: never in parts; P >= 2: always P parts. Not used when the cap could bind before the
+  /// time (the parts would need each other's counts), on MPI ranks, or with solids or inputs.
+  vtkSetClampMacro(ParticleParts, int, 0, 64);
+  vtkGetMacro(ParticleParts, int);
   /// How many core-only runs the budget has built so far: an edit of the particles, debris or
   /// solids keeps the core's run (the core does not feel them), any other edit builds a new one.
   unsigned long GetCoreRunCount() const { return this->CoreSimulationGeneration; }
@@ -279,6 +291,29 @@ private:
   std::string CoreRunKey(const tf::Scene &scene) const;
   double ParticleTimeBudget = 0.0; // s; 0: none
   bool ParticlesLagging = false;
+  int ParticleParts = 0; // 0: automatic, 1: never, P: P parts
+  /// The particles in parts (ParticleParts): the parts' runs, those done, the run shown.
+  struct Parts;
+  std::unique_ptr<Parts> PartRuns;
+  /// The number of parts for the particles of `simulation` (at t = 0) to reach `frame` within
+  /// about two budgets each (ParticleParts), or 1.
+  int ChooseParts(const tf::Scene &scene, int frame) const;
+  /// Advances the parts within the budget; false when they cannot be used (the cap could
+  /// bind: the run continues whole). `withinBudget` is the update's budget.
+  bool AdvanceParts(const tf::Scene &scene,
+                    const std::shared_ptr<const tf::TerrainSurface> &terrain, int frame,
+                    const std::function<bool(double)> &progress,
+                    const std::function<bool(int)> &withinBudget);
+  /// The run whose particles (debris, solids) the outputs show.
+  tf::TornadoSimulation &ShownRun();
+  /// Sets ParticleFrameSeconds from an advance of `frames` frames begun at `started` over
+  /// `particleFrames` particle-frames (not when too few to tell).
+  void MeasureParticles(std::chrono::steady_clock::time_point started, int frames,
+                        double particleFrames);
+  /// Measured on this machine, for ChooseParts: the wall time of a frame of the core-only run
+  /// and of one particle for one frame (s).
+  double CoreFrameSeconds = 1e-3;
+  double ParticleFrameSeconds = 3e-7;
   /// Whether ParaView asked this algorithm (or its container) to abort; unlike CheckAbort() it
   /// does not make the executive empty the outputs (they are left consistent instead).
   bool AbortRequested();

@@ -8,15 +8,18 @@ xvfb-run: Core, Funnel and Particles shown) — is measured:
   full      Particle Time Budget 0 (pvpython's default): every output at t;
   budgeted  Particle Time Budget B (--budget, default 0.25 s, the GUI's): the first picture
             (core, funnel and profile at t, the particles at the last whole frame reached
-            within B), then Resume Particles until they are at t (the time to the complete
-            picture), as the GUI does by itself.
+            within B, or the first of their parts on its way), then Resume Particles until they
+            are at t (the time to the complete picture), as the GUI does by itself; on the way,
+            the first picture whose particles are at t (particles_at_t_s: in parts, the first
+            part done, share_at_t the fraction of the particles it shows).
 
   pvpython scripts/edit_latency.py [--times 1,2,4] [--budget 0.25] [--render] [--plugin PATH]
   xvfb-run -a pvpython scripts/edit_latency.py --render
 
 One line per time and mode, e.g.
   t=1 full edit_to_picture_s=5.1 particles=24000
-  t=1 budgeted first_picture_s=0.61 particles_time=0.2 complete_s=5.4 updates=9
+  t=1 budgeted first_picture_s=0.61 particles_time=0.2 particles_at_t_s=1.1 share_at_t=0.5
+      complete_s=5.4 updates=9
 Not a test (timings depend on the machine).
 """
 import argparse
@@ -76,14 +79,19 @@ for t in [float(x) for x in args.times.split(",")]:
         else:
             behind = field(tornado, 1, "Time")
             updates = 1
+            # The first picture whose particles are at t (in parts: the first part done).
+            at_t, share = (first, field(tornado, 1, "ParticleShare")) if behind == t else (None, None)
             while field(tornado, 1, "Lagging") == 1:
                 tornado.InvokeCommand("ResumeParticles")
                 picture(tornado, t)
                 updates += 1
+                if at_t is None and field(tornado, 1, "Time") == t:
+                    at_t = time.perf_counter() - start
+                    share = field(tornado, 1, "ParticleShare")
             complete = time.perf_counter() - start
-            print("t=%g budgeted budget_s=%g first_picture_s=%.2f particles_time=%g complete_s=%.2f "
-                  "updates=%d particles=%d" % (t, args.budget, first, behind, complete, updates,
-                                               tornado.GetDataInformation(1).GetNumberOfPoints()),
-                  flush=True)
+            print("t=%g budgeted budget_s=%g first_picture_s=%.2f particles_time=%g "
+                  "particles_at_t_s=%.2f share_at_t=%.2f complete_s=%.2f updates=%d particles=%d"
+                  % (t, args.budget, first, behind, at_t, share, complete, updates,
+                     tornado.GetDataInformation(1).GetNumberOfPoints()), flush=True)
         from paraview.simple import Delete
         Delete(tornado)

@@ -174,7 +174,8 @@ void pqTwisterForgeParticleFollower::onAbort() {
     // Where it was stopped: a later update of another time (a time step) starts it again.
     vtkSMSourceProxy *proxy = follow.source->getSourceProxy();
     follow.stepped = fieldValue(proxy, kCorePort, "Time", follow.coreTime) &&
-                     fieldValue(proxy, kParticlesPort, "Time", follow.particleTime);
+                     fieldValue(proxy, kParticlesPort, "Time", follow.particleTime) &&
+                     fieldValue(proxy, kParticlesPort, "ParticleProgress", follow.progress);
   }
   if (any)
     this->message(tr("TwisterForge: the particles stay where they are (Abort); Resume Particles, "
@@ -212,10 +213,12 @@ void pqTwisterForgeParticleFollower::step(Follow &follow) {
   if (this->Playing || source->modifiedState() != pqProxy::UNMODIFIED)
     return;
   vtkSMSourceProxy *proxy = source->getSourceProxy();
-  double lagging = 0.0, coreTime = 0.0, particleTime = 0.0;
+  double lagging = 0.0, coreTime = 0.0, particleTime = 0.0, progress = 0.0, share = 1.0;
   if (!fieldValue(proxy, kParticlesPort, "Lagging", lagging) || lagging < 0.5 ||
       !fieldValue(proxy, kCorePort, "Time", coreTime) ||
-      !fieldValue(proxy, kParticlesPort, "Time", particleTime)) {
+      !fieldValue(proxy, kParticlesPort, "Time", particleTime) ||
+      !fieldValue(proxy, kParticlesPort, "ParticleProgress", progress) ||
+      !fieldValue(proxy, kParticlesPort, "ParticleShare", share)) {
     if (follow.stepped)
       this->message(tr("TwisterForge: the particles are at the current time."), 4000);
     follow.stepped = false;
@@ -225,7 +228,9 @@ void pqTwisterForgeParticleFollower::step(Follow &follow) {
     this->reset(follow); // another time asked for (the time changed): follow that one
   if (follow.held)
     return;
-  if (follow.stepped && !(particleTime > follow.particleTime)) {
+  // (In parts the particles shown may stay at the time while the next part advances: the
+  // progress says how far they all are.)
+  if (follow.stepped && !(progress > follow.progress)) {
     // Our last request did not bring them further (an error, every output hidden): stop.
     follow.held = true;
     this->message(tr("TwisterForge: the particles did not advance (t = %1 s of %2 s); "
@@ -245,9 +250,16 @@ void pqTwisterForgeParticleFollower::step(Follow &follow) {
   follow.stepped = true;
   follow.coreTime = coreTime;
   follow.particleTime = particleTime;
-  this->message(tr("TwisterForge: particles at t = %1 s of %2 s (Abort stops them)")
-                  .arg(particleTime)
-                  .arg(coreTime));
+  follow.progress = progress;
+  if (share < 1.0 && particleTime == coreTime)
+    this->message(tr("TwisterForge: %1 % of the particles at t = %2 s, the others on their way "
+                     "(Abort stops them)")
+                    .arg(qRound(100.0 * share))
+                    .arg(coreTime));
+  else
+    this->message(tr("TwisterForge: particles at t = %1 s of %2 s (Abort stops them)")
+                    .arg(particleTime)
+                    .arg(coreTime));
   // The source continues from where its particles are (marks its outputs out of date)...
   this->Resuming = true;
   proxy->InvokeCommand("ResumeParticles");

@@ -11,12 +11,14 @@
 //    same time (Resume Particles, then a render of the views showing it), which continues the
 //    particles by at most the budget, until Lagging = 0. Between two such updates the GUI
 //    handles input, so every edit stays responsive. The status bar says where the particles
-//    are; the progress bar's Abort button is enabled while a Tornado is being followed.
+//    are (in parts, Particle Parts: the share shown at the time); the progress bar's Abort
+//    button is enabled while a Tornado is being followed.
 // It stops (the particles stay where they are, Lagging = 1) when the user edits the
 // properties (the source is modified; the next Apply starts again from that picture), on
 // Abort (then Apply, a time change or Resume Particles starts it again), when the source is
 // deleted, while the animation plays, and when an update it asked for did not bring the
-// particles any further (an error, an output hidden in every view): it never loops. A time
+// particles any further (their field data ParticleProgress did not grow: an error, an output
+// hidden in every view): it never loops. A time
 // change renders the new time, which it then follows instead.
 #pragma once
 
@@ -65,6 +67,7 @@ private:
     bool stepped = false;    // coreTime and particleTime hold the state of our last request
     double coreTime = 0.0;   // the requested time (the Core's field data Time)
     double particleTime = 0.0;
+    double progress = 0.0;   // the Particles' field data ParticleProgress (in parts, how far)
   };
   void step(Follow &follow);
   void reset(Follow &follow);

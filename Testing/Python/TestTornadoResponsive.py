@@ -11,6 +11,13 @@
    without budget (the core does not depend on the particles); the Particles show frame 1,
    then 2, ... one frame an update (ResumeParticles), Lagging = 1 until the update that
    reaches the frame, after which they equal the fresh source's bit for bit.
+3. The particles in parts (Particle Parts 3, the same budget, after an edit): part k (every
+   particle whose id is k mod 3) advances one frame an update, alone; while the first part is
+   on its way it is shown at its frame; from the update it reaches the frame on, the Particles
+   are at the requested time and are exactly the fresh source's particles of the parts done
+   (ParticleShare 1/3, 2/3), until, with the last part, Lagging = 0 and they are the fresh
+   source's bit for bit. ParticleProgress grows every update. With a cap that binds before the
+   frame the parts are not used: the run goes on whole, one frame an update.
 """
 import os
 import sys
@@ -110,5 +117,78 @@ for k in range(1, FRAME + 1):
 same_particles(particles, fresh_particles, "budgeted, after %d updates" % FRAME)
 check(not errors.errors, "a budget is no error:\n" + errors.text())
 Delete(budgeted)
+
+
+def ids_of(data):
+    return tftest.array_of(data.GetPointData(), "ParticleId")
+
+
+def subset(data, keep):
+    """The points and ids of `data` whose id satisfies keep(id), in order."""
+    ids = ids_of(data)
+    mask = np.array([keep(int(i)) for i in ids], dtype=bool)
+    return tftest.points_of(data)[mask], ids[mask]
+
+
+# 3. The particles in parts, after an edit (the run restarts at t = 0).
+parted = Tornado(SceneFile=SCENE)
+parted.ParticleTimeBudget = 1e-9
+parted.ParticleParts = 3
+errors = tftest.ErrorCapture(parted)
+parted.UpdatePipeline(times[0])
+parted.CoreCirculation = float(parted.CoreCirculation) * 1.05  # the edit
+edited = Tornado(SceneFile=SCENE)
+edited.CoreCirculation = parted.CoreCirculation
+edited_core, edited_particles = outputs(edited, T)
+last_progress, updates = -1.0, 0
+while True:
+    if updates > 0:
+        parted.InvokeCommand("ResumeParticles")
+    core, particles = outputs(parted, T)
+    updates += 1
+    check(updates <= 3 * FRAME, "parts: still lagging after %d updates" % updates)
+    check(np.array_equal(tftest.points_of(core), tftest.points_of(edited_core)),
+          "parts, update %d: the Core must be the edited fresh source's" % updates)
+    lagging = tftest.field_value(particles, "Lagging")
+    share = tftest.field_value(particles, "ParticleShare")
+    progress = tftest.field_value(particles, "ParticleProgress")
+    t = tftest.field_value(particles, "Time")
+    check(progress > last_progress, "parts, update %d: ParticleProgress %s after %s"
+          % (updates, progress, last_progress))
+    last_progress = progress
+    done = updates // FRAME  # parts at the frame
+    if lagging == 0:
+        break
+    check(abs(share - max(done, 1) / 3.0) < 1e-12, "parts, update %d: ParticleShare %s"
+          % (updates, share))
+    if done == 0:  # the first part on its way, at its frame
+        check(t == times[updates], "parts, update %d: Time %s" % (updates, t))
+        check(all(int(i) % 3 == 0 for i in ids_of(particles)), "the first part: ids mod 3")
+    else:  # the parts done, at the requested time: the whole run's particles of those parts
+        check(t == T, "parts, update %d: the parts done must be at t = %s, got %s" % (updates, T, t))
+        got_points, got_ids = tftest.points_of(particles), ids_of(particles)
+        want_points, want_ids = subset(edited_particles, lambda i: i % 3 < done)
+        check(np.array_equal(got_ids, want_ids), "parts, update %d: the ids of %d parts" % (updates, done))
+        check(np.array_equal(got_points, want_points),
+              "parts, update %d: the parts' particles must be the whole run's" % updates)
+print("parts: %d updates" % updates, flush=True)
+check(updates == 3 * FRAME, "parts: %d updates, expected %d (one frame each)" % (updates, 3 * FRAME))
+check(share == 1.0 and t == T, "parts: complete: share %s, Time %s" % (share, t))
+same_particles(particles, edited_particles, "in parts, complete")
+check(not errors.errors, "parts are no error:\n" + errors.text())
+# A cap that binds before the frame: no parts, one frame an update.
+capped_scene = tftest.derived_scene("responsive_capped.json", {
+    "core.segments": 32, "particles.per_step": 20, "particles.max": 100})
+capped = Tornado(SceneFile=capped_scene)
+capped.ParticleTimeBudget = 1e-9
+capped.ParticleParts = 3
+core, particles = outputs(capped, T)
+check(tftest.field_value(particles, "Time") == times[1] and
+      tftest.field_value(particles, "ParticleShare") == 1.0,
+      "a binding cap: the run whole, frame 1 first (Time %s, share %s)"
+      % (tftest.field_value(particles, "Time"), tftest.field_value(particles, "ParticleShare")))
+Delete(capped)
+Delete(parted)
+Delete(edited)
 Delete(fresh)
 tftest.finish()
