@@ -849,8 +849,14 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   const std::string partsKey = std::to_string(this->SimulationGeneration) + " frame " +
                                std::to_string(frame) + " piece " + std::to_string(piece) + "/" +
                                std::to_string(pieces);
-  if (this->PartRuns && (!budgeted || this->PartRuns->key != partsKey))
+  if (this->PartRuns && (!budgeted || this->PartRuns->key != partsKey)) {
+    // Another time (or piece) asked for while the parts run: the parts' work is of the old
+    // frame, and parts chasing a moving time (the animation playing) would never arrive. This
+    // run goes on whole from here.
+    if (this->PartRuns->key.rfind(std::to_string(this->SimulationGeneration) + " ", 0) == 0)
+      this->NoPartsGeneration = this->SimulationGeneration;
     this->PartRuns.reset();
+  }
   try {
     if (repeat) {
       // nothing to advance
@@ -884,6 +890,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
         };
       // After an edit (the run at t = 0), particles that need several budgets go in parts.
       if (budgeted && !this->ParticlesPartitioned && !this->PartRuns && frame > 0 &&
+          this->NoPartsGeneration != this->SimulationGeneration &&
           simulation.step() == 0 && simulation.checkpointCount() == 0 && simulation.hasFunnel() &&
           !simulation.solids() && this->SimulationBodies == "0 0") {
         const int count = this->ChooseParts(scene, frame);

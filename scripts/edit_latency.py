@@ -11,9 +11,12 @@ xvfb-run: Core, Funnel and Particles shown) — is measured:
             within B, or the first of their parts on its way), then Resume Particles until they
             are at t (the time to the complete picture), as the GUI does by itself; on the way,
             the first picture whose particles are at t (particles_at_t_s: in parts, the first
-            part done, share_at_t the fraction of the particles it shows).
+            part done, share_at_t the fraction of the particles it shows). --parts sets
+            Particle Parts (0, the default: automatic; 1: never, the particles at an earlier
+            time until they catch up).
 
-  pvpython scripts/edit_latency.py [--times 1,2,4] [--budget 0.25] [--render] [--plugin PATH]
+  pvpython scripts/edit_latency.py [--times 1,2,4] [--budget 0.25] [--parts P] [--render]
+                                   [--plugin PATH]
   xvfb-run -a pvpython scripts/edit_latency.py --render
 
 One line per time and mode, e.g.
@@ -35,6 +38,7 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--times", default="1,2,4")
 parser.add_argument("--budget", type=float, default=0.25)  # the GUI's (kGuiBudget)
 parser.add_argument("--render", action="store_true")
+parser.add_argument("--parts", type=int, default=0)  # Particle Parts (0 automatic, 1 never)
 parser.add_argument("--plugin", default=os.environ.get("TWISTERFORGE_PLUGIN", os.path.join(
     HERE, "..", "build", "lib", "paraview-plugins", "TwisterForge", "TwisterForge.so")))
 args = parser.parse_args()
@@ -65,6 +69,7 @@ for t in [float(x) for x in args.times.split(",")]:
             for port in (0, 1, 2):
                 Show(OutputPort(tornado, port), view)
         tornado.ParticleTimeBudget = args.budget if mode == "budgeted" else 0.0
+        tornado.ParticleParts = args.parts
         tornado.UpdatePipeline(t)  # the animation played to t (not timed)
         while mode == "budgeted" and field(tornado, 1, "Lagging") == 1:
             tornado.InvokeCommand("ResumeParticles")
@@ -89,9 +94,9 @@ for t in [float(x) for x in args.times.split(",")]:
                     at_t = time.perf_counter() - start
                     share = field(tornado, 1, "ParticleShare")
             complete = time.perf_counter() - start
-            print("t=%g budgeted budget_s=%g first_picture_s=%.2f particles_time=%g "
+            print("t=%g budgeted budget_s=%g parts=%d first_picture_s=%.2f particles_time=%g "
                   "particles_at_t_s=%.2f share_at_t=%.2f complete_s=%.2f updates=%d particles=%d"
-                  % (t, args.budget, first, behind, at_t, share, complete, updates,
+                  % (t, args.budget, args.parts, first, behind, at_t, share, complete, updates,
                      tornado.GetDataInformation(1).GetNumberOfPoints()), flush=True)
         from paraview.simple import Delete
         Delete(tornado)

@@ -16,8 +16,8 @@
    on its way it is shown at its frame; from the update it reaches the frame on, the Particles
    are at the requested time and are exactly the fresh source's particles of the parts done
    (ParticleShare 1/3, 2/3), until, with the last part, Lagging = 0 and they are the fresh
-   source's bit for bit. ParticleProgress grows every update. With a cap that binds before the
-   frame the parts are not used: the run goes on whole, one frame an update.
+   source's bit for bit. ParticleProgress grows every update. A time change ends the parts (the
+   run goes on whole); with a cap that binds before the frame they are not used.
 """
 import os
 import sys
@@ -176,6 +176,24 @@ check(updates == 3 * FRAME, "parts: %d updates, expected %d (one frame each)" % 
 check(share == 1.0 and t == T, "parts: complete: share %s, Time %s" % (share, t))
 same_particles(particles, edited_particles, "in parts, complete")
 check(not errors.errors, "parts are no error:\n" + errors.text())
+# Another time asked for while the parts run (a time step, the animation playing): the parts
+# end, the run goes on whole from where it is (t = 0 after the edit), one frame an update.
+moved = Tornado(SceneFile=SCENE)
+moved.ParticleTimeBudget = 1e-9
+moved.ParticleParts = 3
+core, particles = outputs(moved, T)
+check(tftest.field_value(particles, "ParticleShare") == 1.0 / 3.0, "moved: in parts first")
+core, particles = outputs(moved, times[FRAME - 1])
+check(tftest.field_value(particles, "ParticleShare") == 1.0 and
+      tftest.field_value(particles, "Time") == times[1] and
+      tftest.field_value(particles, "Lagging") == 1,
+      "a time change ends the parts: the whole run at frame 1 (share %s, Time %s)"
+      % (tftest.field_value(particles, "ParticleShare"), tftest.field_value(particles, "Time")))
+core, particles = outputs(moved, T)
+check(tftest.field_value(particles, "ParticleShare") == 1.0 and
+      tftest.field_value(particles, "Time") == times[2],
+      "after a time change no more parts for that run")
+Delete(moved)
 # A cap that binds before the frame: no parts, one frame an update.
 capped_scene = tftest.derived_scene("responsive_capped.json", {
     "core.segments": 32, "particles.per_step": 20, "particles.max": 100})
