@@ -43,7 +43,7 @@ keys = table["keys"]
 # keyframes table beside the CoreWind vector).
 NOT_KEYS = {"SceneFile", "SceneFileJson", "SaveSceneFile", "SaveScene", "FunnelProfilePreset",
             "FunnelPresetHeight", "FunnelPresetBaseRadius", "Terrain", "Solids", "DebrisSeeds",
-            "TimestepValues", "CoreWindKeyframes", "ParticleTimeBudget", "ResumeParticles"}
+            "TimestepValues", "CoreWindKeyframes", "ParticleTimeBudget", "ParticleParts", "ResumeParticles"}
 INT_MAX = 2 ** 31 - 1
 
 tftest.load_plugin(globals())
