@@ -19,6 +19,9 @@ by RunGuiResponsive.py): responsive editing with the particles catching up by th
    - the source deleted while it follows: nothing more happens, the GUI carries on;
    - an update that fails (a Scene File that does not exist, applied while the particles
      catch up): a bounded number of updates, no loop.
+5. In parts (Particle Parts 3, a third Tornado): the GUI follows them by itself to the end —
+   the updates whose particles stay at T while the next part runs included — showing a third,
+   then two thirds of the particles at T.
 Updates are counted by the Tornado algorithm's EndEvent (builtin session: the object itself).
 Writes each finding and PASS (every check held) to the log; quits with os._exit (0 then).
 """
@@ -193,6 +196,28 @@ try:
          % (updates.count - before, field(tornado, 1, "Lagging")))
     expect(updates.count - before <= 2, "an update that fails is not repeated (%d in 5 s)"
            % (updates.count - before))
+    updates.remove()
+    # 5. In parts (Particle Parts 3 typed in the panel): the GUI follows them to the end,
+    # through the updates whose particles stay at the time while the next part runs.
+    tornado = new_tornado()
+    type_into("ParticleTimeBudget", "1e-09")
+    type_into("ParticleParts", "3")
+    updates = Updates(tornado)
+    activate("Accept")
+    seen = set()
+
+    def parts_done():
+        seen.add((field(tornado, 1, "Time"), field(tornado, 1, "ParticleShare")))
+        return field(tornado, 1, "Lagging") == 0
+
+    reached = wait_until(parts_done, 300, step_ms=20)
+    note("in parts: %d updates, (Time, share) seen: %s" % (updates.count, sorted(seen)))
+    expect(int(tornado.ParticleParts) == 3, "Particle Parts typed in the panel applied")
+    expect(reached, "in parts: the GUI follows the particles to the current time by itself")
+    expect((T, 1.0 / 3.0) in seen and (T, 2.0 / 3.0) in seen,
+           "in parts: a third, then two thirds of the particles shown at t = %s" % T)
+    expect(updates.count >= 3 * frames, "in parts: one frame an update, each part (%d updates)"
+           % updates.count)
     updates.remove()
     if failures:
         note("FAIL: %d check(s)" % len(failures))
