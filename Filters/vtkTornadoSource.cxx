@@ -369,10 +369,11 @@ int vtkTornadoSource::ChooseParts(const tf::Scene &scene, int frame) const {
     return 1; // a part alone could not apply the cap
   if (this->ParticleParts >= 1)
     return this->ParticleParts;
-  // Parts of about two budgets each: the core's frames (every part runs them) and its share
-  // of the particles; more than 16 such parts, or a budget too small for the core: none.
+  // Parts of about two budgets each: the core's frames (every part runs them, unless it
+  // replays the core-only run's tape) and its share of the particles; more than 16 such
+  // parts, or a budget too small for the core: none.
   const double budget = this->ParticleTimeBudget;
-  const double room = 2.0 * budget - double(frame) * this->CoreFrameSeconds;
+  const double room = 2.0 * budget - double(frame) * this->PartCoreFrameSeconds();
   const double work = particleFramesUpTo(scene, frame) * this->ParticleFrameSeconds;
   if (work <= 2.0 * budget || room < 0.5 * budget)
     return 1;
@@ -381,14 +382,21 @@ int vtkTornadoSource::ChooseParts(const tf::Scene &scene, int frame) const {
 }
 
 void vtkTornadoSource::MeasureParticles(std::chrono::steady_clock::time_point started, int frames,
-                                        double particleFrames) {
-  // Enough to measure: the core's share (CoreFrameSeconds a frame) taken off.
+                                        double particleFrames, double coreFrameSeconds) {
+  // Enough to measure: the core's share (coreFrameSeconds a frame) taken off.
   if (frames <= 0 || particleFrames < 2e4)
     return;
   const double spent =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   this->ParticleFrameSeconds =
-    std::max(spent - double(frames) * this->CoreFrameSeconds, 0.1 * spent) / particleFrames;
+    std::max(spent - double(frames) * coreFrameSeconds, 0.1 * spent) / particleFrames;
+}
+
+double vtkTornadoSource::PartCoreFrameSeconds() const {
+  // A part replays the core-only run's tape where it has one (a plane ground): no core steps.
+  const tf::TornadoSimulation *core = this->CoreSimulation.get();
+  return core && core->coreTape() && !core->coreTape()->states.empty() ? 0.0
+                                                                       : this->CoreFrameSeconds;
 }
 
 tf::TornadoSimulation &vtkTornadoSource::ShownRun() {
@@ -418,6 +426,8 @@ bool vtkTornadoSource::AdvanceParts(const tf::Scene &scene,
         partition.pieces = parts.count;
         partition.sum = [](std::int64_t *, int) { throw PartNeedsTheOthers(); };
         run->setParticlePartition(partition);
+        // The core-only run's history instead of the core's own steps (the same core).
+        run->setCoreTape(this->CoreSimulation ? this->CoreSimulation->coreTape() : nullptr);
       }
       // The particles' speed measured on the way (ChooseParts' next estimate).
       const int from = run->currentFrame();
@@ -431,7 +441,7 @@ bool vtkTornadoSource::AdvanceParts(const tf::Scene &scene,
       const int frames = run->currentFrame() - from;
       parts.framesDone += frames;
       particleFrames += double(run->particles()->count());
-      this->MeasureParticles(started, frames, particleFrames);
+      this->MeasureParticles(started, frames, particleFrames, this->PartCoreFrameSeconds());
       if (!finished)
         return true; // the budget, or an abort: the next update goes on with this part
       parts.done.push_back(run->particles()->saveState());
@@ -922,7 +932,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
           particleFrames += double(simulation.particles()->count());
           this->MeasureParticles(started,
                                  simulation.currentFrame() - std::max(from, simulation.lastStartFrame()),
-                                 particleFrames);
+                                 particleFrames, this->CoreFrameSeconds);
         }
       }
     }
@@ -1077,6 +1087,9 @@ bool vtkTornadoSource::PrepareCoreSimulation(
   const tf::Scene coreOnly = tf::coreOnlyScene(scene);
   try {
     this->CoreSimulation = std::make_unique<tf::TornadoSimulation>(coreOnly, terrain);
+    // Its history, for the particles in parts to replay (about 1.6 kB a core step at 64
+    // segments: 10 MB for the default scene's 6 s).
+    this->CoreSimulation->recordCoreTape(std::size_t(64) << 20);
     ++this->CoreSimulationGeneration;
     this->CoreSimulationScene = key;
     return true;

@@ -308,9 +308,12 @@ private:
   /// The run whose particles (debris, solids) the outputs show.
   tf::TornadoSimulation &ShownRun();
   /// Sets ParticleFrameSeconds from an advance of `frames` frames begun at `started` over
-  /// `particleFrames` particle-frames (not when too few to tell).
+  /// `particleFrames` particle-frames, `coreFrameSeconds` a frame being the core's (not when
+  /// too few to tell).
   void MeasureParticles(std::chrono::steady_clock::time_point started, int frames,
-                        double particleFrames);
+                        double particleFrames, double coreFrameSeconds);
+  /// The core's time a frame in a part: 0 when the parts replay the core-only run's tape.
+  double PartCoreFrameSeconds() const;
   /// Measured on this machine, for ChooseParts: the wall time of a frame of the core-only run
   /// and of one particle for one frame (s).
   double CoreFrameSeconds = 1e-3;

@@ -501,6 +501,57 @@ void TornadoSimulation::setParticlePartition(const ParticlePartition &partition)
   reset();
 }
 
+void TornadoSimulation::recordCoreTape(std::size_t maxBytes) {
+  tape_ = std::make_shared<CoreTape>();
+  tape_->maxBytes = maxBytes;
+  recordCoreStep();
+}
+
+void TornadoSimulation::recordCoreStep() {
+  // Contiguous from step 1, on a plane ground only (the ground's state is not on the tape).
+  if (!tape_ || terrain_ || sea_ || moving_ || step_ != long(tape_->states.size()) + 1)
+    return;
+  CoreTape::State state;
+  state.core = core_.points;
+  state.suction.reserve(suction_.size());
+  std::size_t bytes = sizeof(CoreTape::State) + state.core.size() * sizeof(Vec3);
+  for (const Filament &f : suction_) {
+    state.suction.push_back(f.points);
+    bytes += f.points.size() * sizeof(Vec3) + sizeof(std::vector<Vec3>);
+  }
+  state.frame = frame_;
+  if (tape_->bytes + bytes > tape_->maxBytes)
+    return;
+  tape_->bytes += bytes;
+  tape_->states.push_back(std::move(state));
+}
+
+void TornadoSimulation::setCoreTape(std::shared_ptr<const CoreTape> tape) {
+  if (step_ != 0)
+    throw Error("core: a tape of the core is replayed from t = 0 only");
+  replay_ = std::move(tape);
+}
+
+bool TornadoSimulation::replayCoreStep() {
+  // Up to the tape's last whole frame: a frame ends every core step (theory.md §2.4), so the
+  // run's own steps can take over there.
+  if (!replay_ || terrain_ || sea_ || moving_)
+    return false;
+  const long whole = long(replay_->states.size()) / substeps_ * substeps_;
+  if (step_ + 1 > whole)
+    return false;
+  const CoreTape::State &state = replay_->states[std::size_t(step_)];
+  if (state.suction.size() != suction_.size())
+    return false;
+  ++step_;
+  core_.points = state.core;
+  for (std::size_t k = 0; k < suction_.size(); ++k)
+    suction_[k].points = state.suction[k];
+  frame_ = state.frame;
+  coreStepEnd_ = -1; // no own core step in progress
+  return true;
+}
+
 void TornadoSimulation::adoptWholeParticles(const ParticleState &whole) {
   if (!particles_)
     return;
@@ -680,10 +731,13 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
       if (solids_)
         solids_->step(wind);
     }
-    advanceCores();
-    ++step_;
-    followTerrain();
-    frame_.carry(core_);
+    if (!replayCoreStep()) {
+      advanceCores();
+      ++step_;
+      followTerrain();
+      frame_.carry(core_);
+      recordCoreStep();
+    }
     checkGrowth(core_, initialPoints_.size(), time());
     for (std::size_t k = 0; k < suction_.size(); ++k)
       checkGrowth(suction_[k], initialSuction_[k].points.size(), time());

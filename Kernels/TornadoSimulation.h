@@ -144,6 +144,31 @@ public:
   /// particles' step. No effect on a scene without funnel.
   void adoptWholeParticles(const ParticleState &whole);
 
+  /// The core's history step by step: after every time.dt from t = 0, the core's points, the
+  /// suction vortices' points and the carried frame, as the core's own steps leave them.
+  struct CoreTape {
+    struct State {
+      std::vector<Vec3> core;
+      std::vector<std::vector<Vec3>> suction;
+      CoreFrameReference frame;
+    };
+    std::vector<State> states; ///< states[n − 1]: after step n, contiguous from step 1
+    std::size_t bytes = 0;
+    std::size_t maxBytes = 0; ///< recording stops at this size
+  };
+  /// Records the core's history into coreTape() while the run advances from t = 0 (the steps
+  /// in order, each once; back in time and forward again it goes on where it stopped), within
+  /// `maxBytes`. Only on a plane ground (a ground that moves, or a terrain, records nothing).
+  void recordCoreTape(std::size_t maxBytes);
+  /// The tape recorded so far (null when not recording).
+  std::shared_ptr<const CoreTape> coreTape() const { return tape_; }
+  /// Replays `tape` — of a run of the same core: the same scene less what the core does not
+  /// feel (coreOnlyScene), recordCoreTape — instead of taking the core's own steps, up to its
+  /// last whole frame: the same states, bit for bit, without the core's RK4 steps (the
+  /// particles in parts, Documentation/user-guide.md). Beyond it, or on a ground other than a
+  /// plane, the run takes its own steps. Call at t = 0 (tf::Error otherwise); null: none.
+  void setCoreTape(std::shared_ptr<const CoreTape> tape);
+
   /// Checkpoints every `everyFrames` frames (>= 1) within `budgetBytes` of memory (0: none).
   /// Defaults: every 10 frames, 256 MiB.
   void setCheckpointPolicy(int everyFrames, std::size_t budgetBytes);
@@ -368,6 +393,12 @@ private:
   long coreStepStart_ = 0, coreStepEnd_ = -1;
   std::vector<std::vector<Vec3>> coreP0_, coreP1_, coreV0_, coreV1_;
   std::vector<Filament> coreEnd_;
+  std::shared_ptr<CoreTape> tape_;                 // being recorded (recordCoreTape)
+  std::shared_ptr<const CoreTape> replay_;         // replayed (setCoreTape)
+  /// The state after step step_ + 1 from the replayed tape, when it has it; false otherwise.
+  bool replayCoreStep();
+  /// Appends the state after step step_ to the tape being recorded, when it is the next one.
+  void recordCoreStep();
 };
 
 } // namespace tf

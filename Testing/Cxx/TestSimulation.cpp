@@ -152,6 +152,43 @@ TEST(Simulation, PiecesRunAloneMergeIntoTheWholeRun) {
   EXPECT_THROW(early.adoptWholeParticles(mergePieceStates({&at12})), Error);
 }
 
+// The core's tape: a core-only run records its history (to frame 20); a run of the whole
+// scene replays it instead of its own core steps, then (from frame 20 on) steps itself: the
+// same core and particles as a fresh run, bit for bit, at frames 12 and 30; with suction
+// vortices too. A tape of too few bytes records nothing; a replay starts at t = 0 only.
+TEST(Simulation, ACoreTapeReplaysTheCoresOwnSteps) {
+  for (int suction : {0, 2}) {
+    Scene scene = smallScene();
+    scene.core.suctionVortices = suction;
+    TornadoSimulation core(coreOnlyScene(scene));
+    core.recordCoreTape(std::size_t(64) << 20);
+    ASSERT_TRUE(core.advanceTo(20));
+    ASSERT_TRUE(core.coreTape());
+    EXPECT_EQ(core.coreTape()->states.size(), 20u * 10u); // 10 core steps a frame
+    TornadoSimulation replayed(scene);
+    replayed.setCoreTape(core.coreTape());
+    const long before = replayed.coreStepCount();
+    ASSERT_TRUE(replayed.advanceTo(12));
+    EXPECT_EQ(replayed.coreStepCount(), before) << "no own core step while the tape lasts";
+    TornadoSimulation fresh(scene);
+    ASSERT_TRUE(fresh.advanceTo(12));
+    expectSameState(replayed, fresh);
+    EXPECT_EQ(replayed.coreFrameReference().normal, fresh.coreFrameReference().normal);
+    EXPECT_EQ(replayed.coreFrameReference().tangent, fresh.coreFrameReference().tangent);
+    for (std::size_t k = 0; k < fresh.suctionVortices().size(); ++k)
+      ASSERT_EQ(replayed.suctionVortices()[k].points, fresh.suctionVortices()[k].points);
+    ASSERT_TRUE(replayed.advanceTo(30));
+    EXPECT_GT(replayed.coreStepCount(), before); // its own steps after frame 20
+    ASSERT_TRUE(fresh.advanceTo(30));
+    expectSameState(replayed, fresh);
+    EXPECT_THROW(replayed.setCoreTape(core.coreTape()), Error); // not at t = 0
+  }
+  TornadoSimulation small(coreOnlyScene(smallScene()));
+  small.recordCoreTape(100); // fewer bytes than one state
+  ASSERT_TRUE(small.advanceTo(3));
+  EXPECT_TRUE(small.coreTape()->states.empty());
+}
+
 // core.base (theory.md §2.3, "Ends"): "ground" puts a base sketched 60 m above the plane onto
 // it and keeps it there, frame after frame; "aloft" leaves it where the sketch put it, free;
 // a base below the ground is an error either way.
