@@ -898,6 +898,11 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
             particleFrames += double(simulation.particles() ? simulation.particles()->count() : 0);
           return !anyRank(spentSeconds() > budget);
         };
+      // The whole run from t = 0 replays the core-only run's history too (the same core: one
+      // core computed an update, not two).
+      if (budgeted && simulation.step() == 0 && this->CoreSimulation &&
+          simulation.hasFunnel())
+        simulation.setCoreTape(this->CoreSimulation->coreTape());
       // After an edit (the run at t = 0), particles that need several budgets go in parts.
       if (budgeted && !this->ParticlesPartitioned && !this->PartRuns && frame > 0 &&
           this->NoPartsGeneration != this->SimulationGeneration &&
