@@ -3,6 +3,7 @@
 #include "vtkTwisterForgeConvert.h"
 
 #include "Error.h"
+#include "Format.h"
 #include "Funnel/ProfilePresets.h"
 #include "Scene/Scene.h"
 #include "Scene/SceneKeys.h"
@@ -363,6 +364,20 @@ bool capsHoldUpTo(const tf::Scene &scene, int frame) {
   return true;
 }
 } // namespace
+
+bool vtkTornadoSource::CheckResponsiveProperties(std::string &error) const {
+  if (!(this->ParticleTimeBudget >= 0.0 && this->ParticleTimeBudget <= 1e9)) {
+    error = "particle time budget: must be in [0, 1e9] s (0: no budget), got " +
+            tf::formatNumber(this->ParticleTimeBudget) + " (property ParticleTimeBudget)";
+    return false;
+  }
+  if (this->ParticleParts < 0 || this->ParticleParts > 64) {
+    error = "particle parts: must be in [0, 64] (0: automatic, 1: never), got " +
+            std::to_string(this->ParticleParts) + " (property ParticleParts)";
+    return false;
+  }
+  return true;
+}
 
 int vtkTornadoSource::ChooseParts(const tf::Scene &scene, int frame) const {
   if (!capsHoldUpTo(scene, frame))
@@ -794,7 +809,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
 
   tf::Scene scene;
   std::string error;
-  if (!this->CurrentScene(scene, error)) {
+  if (!this->CurrentScene(scene, error) || !this->CheckResponsiveProperties(error)) {
     vtkErrorMacro(<< error);
     return 0;
   }

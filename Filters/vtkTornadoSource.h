@@ -196,7 +196,7 @@ public:
   /// (their field data Time), with the field data Lagging = 1 on every output. The next update
   /// continues from there: ResumeParticles() (pvpython: InvokeCommand("ResumeParticles")) asks
   /// for one while the outputs lag; a partitioned run decides to stop on all ranks together.
-  vtkSetClampMacro(ParticleTimeBudget, double, 0.0, 1e9);
+  vtkSetMacro(ParticleTimeBudget, double);
   vtkGetMacro(ParticleTimeBudget, double);
   /// Responsive editing's parts (Documentation/user-guide.md, "Responsive editing"): with a
   /// budget, when an edit restarts the particles and they would need several updates to reach
@@ -207,7 +207,7 @@ public:
   /// speed, at most 16 (parts of about two budgets each; none when one or two budgets suffice);
   /// 1: never in parts; P >= 2: always P parts. Not used when the cap could bind before the
   /// time (the parts would need each other's counts), on MPI ranks, or with solids or inputs.
-  vtkSetClampMacro(ParticleParts, int, 0, 64);
+  vtkSetMacro(ParticleParts, int);
   vtkGetMacro(ParticleParts, int);
   /// How many core-only runs the budget has built so far: an edit of the particles, debris or
   /// solids keeps the core's run (the core does not feel them), any other edit builds a new one.
@@ -305,6 +305,9 @@ private:
                     const std::shared_ptr<const tf::TerrainSurface> &terrain, int frame,
                     const std::function<bool(double)> &progress,
                     const std::function<bool(int)> &withinBudget);
+  /// Whether ParticleTimeBudget and ParticleParts are in range; `error` names the one that is
+  /// not, and its range.
+  bool CheckResponsiveProperties(std::string &error) const;
   /// The run whose particles (debris, solids) the outputs show.
   tf::TornadoSimulation &ShownRun();
   /// Sets ParticleFrameSeconds from an advance of `frames` frames begun at `started` over

@@ -114,6 +114,13 @@ def property_cases():
          ["terrain.file", "required for a heightfield", "TerrainFile"]),
         ("TerrainCollision = 2", "TerrainCollision", 2, 0, ["terrain.collision", "TerrainCollision"]),
         ("TerrainType = 5", "TerrainType", 5, 0, ["terrain.type", "TerrainType"]),
+        # Responsive editing's properties (not scene keys)
+        ("ParticleTimeBudget = -1", "ParticleTimeBudget", -1.0, 0.0,
+         ["[0, 1e9]", "ParticleTimeBudget"]),
+        ("ParticleTimeBudget = nan", "ParticleTimeBudget", NAN, 0.0,
+         ["[0, 1e9]", "ParticleTimeBudget"]),
+        ("ParticleParts = 65", "ParticleParts", 65, 0, ["[0, 64]", "ParticleParts"]),
+        ("ParticleParts = -1", "ParticleParts", -1, 0, ["[0, 64]", "ParticleParts"]),
     ]
     for label, name, bad, good, needles in cases:
         set_property(t, name, bad)
