@@ -331,35 +331,30 @@ struct PartNeedsTheOthers {};
 /// The particles alive over the frames 1..frame of a run from t = 0, from above: each kind's
 /// seeds a frame, for at most its lifetime, within its cap (the domain's removals ignored).
 double particleFramesUpTo(const tf::Scene &scene, int frame) {
-  const tf::ParticleSettings &p = scene.particles;
+  std::int64_t perStep[tf::kParticleKinds], cap[tf::kParticleKinds];
+  double lifetime[tf::kParticleKinds];
+  tf::particlesPerStepOfKinds(scene.particles, perStep);
+  tf::particleCapsOfKinds(scene.particles, cap);
+  tf::particleLifetimesOfKinds(scene.particles, lifetime);
   const double perFrame = scene.time.frameInterval / scene.time.dt; // core steps a frame
-  struct Kind {
-    double perStep, cap, lifetime;
-  };
-  const Kind kinds[] = {{double(p.perStep), double(p.max), p.lifetime},
-                        {double(p.condensationPerStep), double(p.condensationMax),
-                         p.condensationLifetime},
-                        {double(p.flamePerStep), double(tf::flameCap(p)), p.flameLifetime},
-                        {double(p.smokePerStep), double(tf::smokeCap(p)), p.smokeLifetime}};
   double total = 0.0;
-  for (const Kind &k : kinds)
+  for (int k = 0; k < tf::kParticleKinds; ++k)
     for (int f = 1; f <= frame; ++f)
-      total += std::min(k.cap, k.perStep * perFrame *
-                                   std::min(double(f), k.lifetime / scene.time.frameInterval));
+      total += std::min(double(cap[k]),
+                        double(perStep[k]) * perFrame *
+                          std::min(double(f), lifetime[k] / scene.time.frameInterval));
   return total;
 }
 
 /// Whether the particles seeded up to `frame` stay within every kind's cap: then no part of a
 /// run split into parts needs the others' counts (ParticleSystem's cap rule).
 bool capsHoldUpTo(const tf::Scene &scene, int frame) {
-  const tf::ParticleSettings &p = scene.particles;
+  std::int64_t perStep[tf::kParticleKinds], cap[tf::kParticleKinds];
+  tf::particlesPerStepOfKinds(scene.particles, perStep);
+  tf::particleCapsOfKinds(scene.particles, cap);
   const double coreSteps = double(frame) * scene.time.frameInterval / scene.time.dt;
-  const std::pair<int, int> kinds[] = {{p.perStep, p.max},
-                                       {p.condensationPerStep, p.condensationMax},
-                                       {p.flamePerStep, tf::flameCap(p)},
-                                       {p.smokePerStep, tf::smokeCap(p)}};
-  for (const auto &kind : kinds)
-    if (double(kind.first) * (coreSteps + 1.0) > double(kind.second))
+  for (int k = 0; k < tf::kParticleKinds; ++k)
+    if (double(perStep[k]) * (coreSteps + 1.0) > double(cap[k]))
       return false;
   return true;
 }
@@ -905,14 +900,9 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
       auto spentSeconds = [&started] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       };
-      double particleFrames = 0.0; // of the whole run's advance, for ParticleFrameSeconds
       tf::TornadoSimulation::FrameDone withinBudget;
       if (budgeted)
-        withinBudget = [&](int) {
-          if (!this->PartRuns) // (the parts count their own)
-            particleFrames += double(simulation.particles() ? simulation.particles()->count() : 0);
-          return !anyRank(spentSeconds() > budget);
-        };
+        withinBudget = [&](int) { return !anyRank(spentSeconds() > budget); };
       // The whole run from t = 0 replays the core-only run's history too (the same core: one
       // core computed an update, not two).
       if (budgeted && simulation.step() == 0 && this->CoreSimulation &&
@@ -942,9 +932,17 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
           this->ParticlesLagging = true;
         }
       } else {
+        // The particles' speed measured on the way (ChooseParts' estimate).
         const int from = simulation.currentFrame();
+        double particleFrames = 0.0;
+        tf::TornadoSimulation::FrameDone counted;
+        if (budgeted)
+          counted = [&](int f) {
+            particleFrames += double(simulation.particles() ? simulation.particles()->count() : 0);
+            return withinBudget(f);
+          };
         const bool finished =
-          simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), withinBudget);
+          simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), counted);
         // Not finished: stopped at a whole frame by the budget, or aborted (then a consistent
         // substep short of the frame). Either way the next update continues from there.
         this->ParticlesLagging = !finished;

@@ -5,6 +5,7 @@
 // the JSON key it comes from is named beside it.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 namespace tf {
@@ -83,6 +84,23 @@ inline void particlesPerStepOfKinds(const ParticleSettings &s, std::int64_t out[
 /// reserves nothing for them; theory.md §4.7).
 inline int flameCap(const ParticleSettings &s) { return s.flamePerStep > 0 ? s.flameMax : 0; }
 inline int smokeCap(const ParticleSettings &s) { return s.smokePerStep > 0 ? s.smokeMax : 0; }
+
+/// The caps of the kinds, in the id layout's order (dust, condensation, flame, smoke; a kind
+/// that is not seeded has none).
+inline void particleCapsOfKinds(const ParticleSettings &s, std::int64_t out[kParticleKinds]) {
+  out[0] = std::max(s.max, 0);
+  out[1] = std::max(s.condensationMax, 0);
+  out[2] = std::max(flameCap(s), 0);
+  out[3] = std::max(smokeCap(s), 0);
+}
+
+/// The lifetimes of the kinds (s), in the id layout's order.
+inline void particleLifetimesOfKinds(const ParticleSettings &s, double out[kParticleKinds]) {
+  out[0] = s.lifetime;
+  out[1] = s.condensationLifetime;
+  out[2] = s.flameLifetime;
+  out[3] = s.smokeLifetime;
+}
 
 /// Whether the run has a fire (flame or smoke particles): only then do particles carry the
 /// fire's scalars (theory.md §4.7), 8 bytes more state each.

@@ -137,11 +137,13 @@ ParticleSystem::ParticleSystem(const ParticleSettings &settings, ParticleFlowKer
   if (!kernels.advect || !kernels.evaluate)
     throw Error("particles: no advection kernels given");
   execution_.executor = selectParticleExecutor(settings.device);
-  kindCap_[0] = std::size_t(std::max(settings.max, 0));
-  kindCap_[1] = std::size_t(std::max(settings.condensationMax, 0));
-  kindCap_[2] = std::size_t(std::max(flameCap(settings), 0));
-  kindCap_[3] = std::size_t(std::max(smokeCap(settings), 0));
-  capacity_ = kindCap_[0] + kindCap_[1] + kindCap_[2] + kindCap_[3];
+  std::int64_t caps[kParticleKinds];
+  particleCapsOfKinds(settings, caps);
+  capacity_ = 0;
+  for (int k = 0; k < kParticleKinds; ++k) {
+    kindCap_[k] = std::size_t(caps[k]);
+    capacity_ += kindCap_[k];
+  }
   reserved_ = capacity_;
   fire_ = fireEnabled(settings);
   for (std::vector<double> *v : {&x_, &y_, &z_, &age_})
@@ -210,9 +212,9 @@ ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces)
     whole.z.push_back(p.z[i]);
     whole.age.push_back(p.age[i]);
     whole.id.push_back(p.id[i]);
-    if (fire) {
-      whole.theta0.push_back(i < p.theta0.size() ? p.theta0[i] : 0.0f);
-      whole.flame0.push_back(i < p.flame0.size() ? p.flame0[i] : 0.0f);
+    if (fire) { // (a fire's every state carries the scalars of all its particles)
+      whole.theta0.push_back(p.theta0[i]);
+      whole.flame0.push_back(p.flame0[i]);
     }
   }
   return whole;
@@ -427,10 +429,10 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
   // knows how many of the oldest survivors to drop; pass b compacts.
   const Vec3 g0 = groundPointOfCore(flow, ground);
   const Vec3 normal = ground.normal;
-  const double ageLimit[kParticleKinds] = {settings_.lifetime + kAgeTolerance * dt,
-                                           settings_.condensationLifetime + kAgeTolerance * dt,
-                                           settings_.flameLifetime + kAgeTolerance * dt,
-                                           settings_.smokeLifetime + kAgeTolerance * dt};
+  double ageLimit[kParticleKinds];
+  particleLifetimesOfKinds(settings_, ageLimit);
+  for (double &limit : ageLimit)
+    limit += kAgeTolerance * dt;
   const double radius2 = domain.radius * domain.radius;
   const double below = -domain.groundTolerance;
   const std::size_t n0 = count();
