@@ -319,6 +319,7 @@ struct vtkTornadoSource::Parts {
   int count = 1;                                           // P
   std::vector<std::unique_ptr<tf::TornadoSimulation>> runs; // runs[k]: part k, while it runs
   std::vector<tf::ParticleState> done; // the particles of the parts at the frame, in order
+  std::vector<std::vector<tf::ParticleCheckpoint>> checkpoints; // those of the parts done
   std::unique_ptr<tf::TornadoSimulation> shown; // the last part done, with the parts done
   long framesDone = 0; // over all parts, for ParticleProgress
   unsigned long version = 0; // changes with what is shown (the Density's state)
@@ -429,8 +430,8 @@ bool vtkTornadoSource::AdvanceParts(const tf::Scene &scene,
       const int k = int(parts.done.size());
       std::unique_ptr<tf::TornadoSimulation> &run = parts.runs[std::size_t(k)];
       if (!run) {
+        // (Its checkpoints, of its particles, become the whole run's with the others'.)
         run = std::make_unique<tf::TornadoSimulation>(scene, terrain);
-        run->setCheckpointPolicy(1, 0); // the whole run's checkpoints come after the parts
         tf::ParticlePartition partition;
         partition.piece = k;
         partition.pieces = parts.count;
@@ -455,10 +456,19 @@ bool vtkTornadoSource::AdvanceParts(const tf::Scene &scene,
       if (!finished)
         return true; // the budget, or an abort: the next update goes on with this part
       parts.done.push_back(run->particles()->saveState());
+      parts.checkpoints.push_back(run->checkpointParticles());
       std::vector<const tf::ParticleState *> done;
       for (const tf::ParticleState &state : parts.done)
         done.push_back(&state);
-      run->adoptWholeParticles(tf::mergePieceStates(done));
+      std::vector<tf::ParticleCheckpoint> checkpoints; // the whole run's, with the last part
+      if (int(parts.done.size()) == parts.count) {
+        std::vector<const std::vector<tf::ParticleCheckpoint> *> all;
+        for (const std::vector<tf::ParticleCheckpoint> &c : parts.checkpoints)
+          all.push_back(&c);
+        checkpoints = tf::mergePieceCheckpoints(all);
+        parts.checkpoints.clear();
+      }
+      run->adoptWholeParticles(tf::mergePieceStates(done), std::move(checkpoints));
       parts.shown = std::move(run);
       ++parts.version;
       if (int(parts.done.size()) < parts.count && !withinBudget(frame))
@@ -865,14 +875,22 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     coreRun = this->CoreSimulation.get();
   if (!repeat)
     this->ParticlesLagging = false;
-  // The particles in parts (SetParticleParts) are of one run, one frame and one request.
-  const std::string partsKey = std::to_string(this->SimulationGeneration) + " frame " +
-                               std::to_string(frame) + " piece " + std::to_string(piece) + "/" +
-                               std::to_string(pieces);
-  if (this->PartRuns && (!budgeted || this->PartRuns->key != partsKey)) {
-    // Another time (or piece) asked for while the parts run: the parts' work is of the old
-    // frame, and parts chasing a moving time (the animation playing) would never arrive. This
-    // run goes on whole from here.
+  // The particles in parts (SetParticleParts) are of one run and one piece; they go on to
+  // their own frame (Parts::frame) whatever later time is asked for meanwhile (a time step, the
+  // animation playing: parts chasing a moving time would never arrive), and the whole run they
+  // then make goes on from there. An earlier time: the parts aim at it while no part has passed
+  // it; otherwise their work is of a later frame, and the run goes on whole from t = 0.
+  const std::string partsKey = std::to_string(this->SimulationGeneration) + " piece " +
+                               std::to_string(piece) + "/" + std::to_string(pieces);
+  if (this->PartRuns && budgeted && this->PartRuns->key == partsKey &&
+      frame < this->PartRuns->frame && this->PartRuns->done.empty()) {
+    const tf::TornadoSimulation *first = this->PartRuns->runs.front().get();
+    if (!first || first->currentFrame() < frame ||
+        (first->currentFrame() == frame && first->atFrame()))
+      this->PartRuns->frame = frame;
+  }
+  if (this->PartRuns &&
+      (!budgeted || this->PartRuns->key != partsKey || frame < this->PartRuns->frame)) {
     if (this->PartRuns->key.rfind(std::to_string(this->SimulationGeneration) + " ", 0) == 0)
       this->NoPartsGeneration = this->SimulationGeneration;
     this->PartRuns.reset();
@@ -922,34 +940,42 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
           this->PartRuns->runs.resize(std::size_t(count));
         }
       }
-      if (this->PartRuns &&
-          this->AdvanceParts(scene, terrain, frame, progressOver(0.05, 1.0), withinBudget)) {
+      bool inParts = false; // the parts took this update
+      if (this->PartRuns && this->AdvanceParts(scene, terrain, this->PartRuns->frame,
+                                               progressOver(0.05, 1.0), withinBudget)) {
         Parts &parts = *this->PartRuns;
+        inParts = true;
         if (int(parts.done.size()) == parts.count) {
-          this->Simulation = std::move(parts.shown); // every part: the whole run at the frame
+          // Every part: the whole run at the parts' frame. It goes on to a later time asked
+          // for meanwhile with what is left of the budget, or in the next update.
+          this->Simulation = std::move(parts.shown);
           this->PartRuns.reset();
+          inParts = this->Simulation->currentFrame() >= frame || !withinBudget(frame);
+          this->ParticlesLagging = this->Simulation->currentFrame() < frame;
         } else {
           this->ParticlesLagging = true;
         }
-      } else {
+      }
+      if (!inParts) {
+        tf::TornadoSimulation &whole = *this->Simulation; // (after the parts, the run they made)
         // The particles' speed measured on the way (ChooseParts' estimate).
-        const int from = simulation.currentFrame();
+        const int from = whole.currentFrame();
         double particleFrames = 0.0;
         tf::TornadoSimulation::FrameDone counted;
         if (budgeted)
           counted = [&](int f) {
-            particleFrames += double(simulation.particles() ? simulation.particles()->count() : 0);
+            particleFrames += double(whole.particles() ? whole.particles()->count() : 0);
             return withinBudget(f);
           };
         const bool finished =
-          simulation.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), counted);
+          whole.advanceTo(frame, progressOver(budgeted ? 0.05 : 0.0, 1.0), counted);
         // Not finished: stopped at a whole frame by the budget, or aborted (then a consistent
         // substep short of the frame). Either way the next update continues from there.
         this->ParticlesLagging = !finished;
-        if (budgeted && simulation.particles()) {
-          particleFrames += double(simulation.particles()->count());
+        if (budgeted && whole.particles()) {
+          particleFrames += double(whole.particles()->count());
           this->MeasureParticles(started,
-                                 simulation.currentFrame() - std::max(from, simulation.lastStartFrame()),
+                                 whole.currentFrame() - std::max(from, whole.lastStartFrame()),
                                  particleFrames, this->CoreFrameSeconds);
         }
       }
@@ -1006,7 +1032,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
     if (this->PartRuns) {
       const Parts &parts = *this->PartRuns;
       share = double(std::max<std::size_t>(parts.done.size(), 1)) / double(parts.count);
-      progress = double(parts.framesDone) / (double(parts.count) * double(std::max(parts.frame, 1)));
+      progress = double(parts.framesDone) / (double(parts.count) * double(std::max(frame, 1)));
     } else if (this->ParticlesLagging && coreRun->time() > 0.0) {
       progress = shown.time() / coreRun->time();
     }

@@ -295,7 +295,7 @@ private:
   /// The particles in parts (ParticleParts): the parts' runs, those done, the run shown.
   struct Parts;
   std::unique_ptr<Parts> PartRuns;
-  unsigned long NoPartsGeneration = 0; // the run whose parts a time change ended: no more
+  unsigned long NoPartsGeneration = 0; // the run whose parts an earlier time ended: no more
   /// The number of parts for the particles of `simulation` (at t = 0) to reach `frame` within
   /// about two budgets each (ParticleParts), or 1.
   int ChooseParts(const tf::Scene &scene, int frame) const;

@@ -552,7 +552,8 @@ bool TornadoSimulation::replayCoreStep() {
   return true;
 }
 
-void TornadoSimulation::adoptWholeParticles(const ParticleState &whole) {
+void TornadoSimulation::adoptWholeParticles(const ParticleState &whole,
+                                             std::vector<ParticleCheckpoint> checkpoints) {
   if (!particles_)
     return;
   if (!atFrame() || pendingStep_ >= 0)
@@ -563,7 +564,26 @@ void TornadoSimulation::adoptWholeParticles(const ParticleState &whole) {
                 ", the run's of step " + std::to_string(last));
   particles_->setPartition(ParticlePartition());
   particles_->restoreState(whole);
-  checkpoints_.clear();
+  // The checkpoints: this run's core (every piece's is the same), the whole run's particles.
+  std::vector<Checkpoint> kept;
+  std::size_t next = 0;
+  for (Checkpoint &c : checkpoints_) {
+    while (next < checkpoints.size() && checkpoints[next].step < c.step)
+      ++next;
+    if (next == checkpoints.size() || checkpoints[next].step != c.step)
+      continue;
+    c.particles = std::move(checkpoints[next].particles);
+    kept.push_back(std::move(c));
+  }
+  checkpoints_.swap(kept);
+}
+
+std::vector<ParticleCheckpoint> TornadoSimulation::checkpointParticles() const {
+  std::vector<ParticleCheckpoint> out;
+  out.reserve(checkpoints_.size());
+  for (const Checkpoint &c : checkpoints_)
+    out.push_back({c.step, c.particles});
+  return out;
 }
 
 FlowField TornadoSimulation::buildFlow(FlowFieldStorage &storage, double fieldTime) {

@@ -138,11 +138,16 @@ public:
 
   /// Makes this run of one piece of a split run the whole run, at its current state: its
   /// particles become `whole` (mergePieceStates of every piece's particles at this state), its
-  /// partition one piece; its checkpoints (of its piece alone) are dropped. It then goes on as
-  /// a run that was never split, bit for bit when no piece ever needed the others' counts
+  /// partition one piece; its checkpoints keep their core and take the whole run's particles
+  /// from `checkpoints` (mergePieceCheckpoints of every piece's checkpointParticles()), those
+  /// of a step `checkpoints` lacks are dropped. It then goes on — back in time too — as a run
+  /// that was never split, bit for bit when no piece ever needed the others' counts
   /// (mergePieceStates). tf::Error unless the run is at a whole frame and `whole` is of its
   /// particles' step. No effect on a scene without funnel.
-  void adoptWholeParticles(const ParticleState &whole);
+  void adoptWholeParticles(const ParticleState &whole,
+                           std::vector<ParticleCheckpoint> checkpoints = {});
+  /// The particles of this run's checkpoints, in increasing steps (a piece's: its own).
+  std::vector<ParticleCheckpoint> checkpointParticles() const;
 
   /// The core's history step by step: after every time.dt from t = 0, the core's points, the
   /// suction vortices' points and the carried frame, as the core's own steps leave them.

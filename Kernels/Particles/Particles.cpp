@@ -220,6 +220,28 @@ ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces)
   return whole;
 }
 
+std::vector<ParticleCheckpoint>
+mergePieceCheckpoints(const std::vector<const std::vector<ParticleCheckpoint> *> &pieces) {
+  std::vector<ParticleCheckpoint> whole;
+  if (pieces.empty())
+    return whole;
+  std::vector<std::size_t> at(pieces.size(), 0); // each piece's next checkpoint
+  for (const ParticleCheckpoint &first : *pieces.front()) {
+    std::vector<const ParticleState *> states;
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      const std::vector<ParticleCheckpoint> &piece = *pieces[k];
+      while (at[k] < piece.size() && piece[at[k]].step < first.step)
+        ++at[k];
+      if (at[k] == piece.size() || piece[at[k]].step != first.step)
+        break;
+      states.push_back(&piece[at[k]].particles);
+    }
+    if (states.size() == pieces.size())
+      whole.push_back({first.step, mergePieceStates(states)});
+  }
+  return whole;
+}
+
 std::size_t pieceReserve(std::size_t cap, int pieces) {
   if (pieces <= 1)
     return cap;

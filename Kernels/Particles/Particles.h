@@ -190,6 +190,19 @@ struct ParticleState {
 /// the states are of different steps, or an id repeats.
 ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces);
 
+/// The particles of one of a run's checkpoints (TornadoSimulation::checkpointParticles).
+struct ParticleCheckpoint {
+  long step = 0;
+  ParticleState particles;
+};
+
+/// The whole run's checkpoint particles from those of every piece of a split run (each in
+/// increasing steps): at each step that every piece has a checkpoint of, mergePieceStates of
+/// theirs; a step that some piece lacks (its checkpoints thinned on another interval) is left
+/// out. tf::Error as mergePieceStates.
+std::vector<ParticleCheckpoint>
+mergePieceCheckpoints(const std::vector<const std::vector<ParticleCheckpoint> *> &pieces);
+
 /// Which particles a system owns when the run is split over pieces (MPI ranks).
 struct ParticlePartition {
   int piece = 0;  ///< this system's piece, in [0, pieces)

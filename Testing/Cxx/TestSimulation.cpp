@@ -97,7 +97,8 @@ TEST(Simulation, NoBudgetNoCheckpoints) {
 
 // A run split into pieces, each run alone to frame 12 (no piece may ask the others: the cap
 // does not bind), merged and adopted by the last piece's run: the whole run's state bit for
-// bit, and it goes on as the whole run (to frame 30, where the cap binds from frame 20 on).
+// bit, and it goes on as the whole run (to frame 30, where the cap binds from frame 20 on), and
+// back in time from the pieces' merged checkpoints (mergePieceCheckpoints).
 // Where a piece alone would need the others (the cap binds before the frame), it asks.
 TEST(Simulation, PiecesRunAloneMergeIntoTheWholeRun) {
   Scene scene = smallScene();
@@ -105,9 +106,13 @@ TEST(Simulation, PiecesRunAloneMergeIntoTheWholeRun) {
   scene.particles.max = 4 * 10 * 20; // seeds a core step × core steps a frame × 20 frames
   TornadoSimulation whole(scene);
   ASSERT_TRUE(whole.advanceTo(12));
+  ASSERT_GE(whole.checkpointCount(), 1u) << "frame 10";
+  TornadoSimulation whole15(scene);
+  ASSERT_TRUE(whole15.advanceTo(15));
   for (int pieces : {1, 2, 3}) {
     std::vector<std::unique_ptr<TornadoSimulation>> runs;
     std::vector<ParticleState> states;
+    std::vector<std::vector<ParticleCheckpoint>> checkpoints;
     int asked = 0;
     for (int piece = 0; piece < pieces; ++piece) {
       runs.push_back(std::make_unique<TornadoSimulation>(scene));
@@ -120,19 +125,47 @@ TEST(Simulation, PiecesRunAloneMergeIntoTheWholeRun) {
       states.push_back(runs.back()->particles()->saveState());
       for (std::int64_t id : states.back().id)
         ASSERT_EQ(id % pieces, piece);
+      checkpoints.push_back(runs.back()->checkpointParticles());
+      ASSERT_EQ(checkpoints.back().size(), whole.checkpointCount());
     }
     EXPECT_EQ(asked, 0) << pieces << " pieces";
     std::vector<const ParticleState *> all;
     for (const ParticleState &st : states)
       all.push_back(&st);
+    std::vector<const std::vector<ParticleCheckpoint> *> allCheckpoints;
+    for (const std::vector<ParticleCheckpoint> &c : checkpoints)
+      allCheckpoints.push_back(&c);
     TornadoSimulation &adopted = *runs.back();
-    adopted.adoptWholeParticles(mergePieceStates(all));
+    adopted.adoptWholeParticles(mergePieceStates(all), mergePieceCheckpoints(allCheckpoints));
     EXPECT_EQ(adopted.particles()->partition().pieces, 1);
+    EXPECT_EQ(adopted.checkpointCount(), whole.checkpointCount()) << pieces << " pieces";
     expectSameState(adopted, whole);
     ASSERT_TRUE(adopted.advanceTo(30));
     TornadoSimulation fresh(scene);
     ASSERT_TRUE(fresh.advanceTo(30));
     expectSameState(adopted, fresh);
+    // Back in time: from the merged checkpoint of frame 10, the whole run's frame 15.
+    ASSERT_TRUE(adopted.advanceTo(15));
+    EXPECT_EQ(adopted.lastStartFrame(), 10) << pieces << " pieces: not from its checkpoint";
+    expectSameState(adopted, whole15);
+  }
+  // A checkpoint that some piece lacks is left out of the merge.
+  {
+    std::vector<ParticleCheckpoint> a(2), b(1);
+    a[0].step = 0;
+    a[1].step = 400;
+    b[0].step = 400;
+    for (ParticleCheckpoint *c : {&a[0], &a[1], &b[0]})
+      c->particles.lastStep = c->step - 1;
+    a[1].particles.id = {0, 2};
+    b[0].particles.id = {1};
+    for (ParticleCheckpoint *c : {&a[1], &b[0]})
+      for (auto *v : {&c->particles.x, &c->particles.y, &c->particles.z, &c->particles.age})
+        v->assign(c->particles.id.size(), 0.0);
+    const std::vector<ParticleCheckpoint> merged = mergePieceCheckpoints({&a, &b});
+    ASSERT_EQ(merged.size(), 1u);
+    EXPECT_EQ(merged[0].step, 400);
+    EXPECT_EQ(merged[0].particles.id, (std::vector<std::int64_t>{0, 1, 2}));
   }
   // Alone to frame 30, a piece asks for the others' counts once the cap can bind.
   TornadoSimulation piece(scene);

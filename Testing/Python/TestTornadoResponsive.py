@@ -16,8 +16,12 @@
    on its way it is shown at its frame; from the update it reaches the frame on, the Particles
    are at the requested time and are exactly the fresh source's particles of the parts done
    (ParticleShare 1/3, 2/3), until, with the last part, Lagging = 0 and they are the fresh
-   source's bit for bit. ParticleProgress grows every update. A time change ends the parts (the
-   run goes on whole); with a cap that binds before the frame they are not used.
+   source's bit for bit. ParticleProgress grows every update. Another time asked for meanwhile:
+   a later one, the parts go on to their frame and the whole run they make then goes on to it,
+   the fresh source's bit for bit; an earlier one that no part has passed, the parts aim at it;
+   one that a part has passed ends the parts (the run goes on whole). The parts' checkpoints
+   are the whole run's: back in time after the parts starts from the nearest. With a cap that
+   binds before the frame they are not used.
 """
 import os
 import sys
@@ -176,24 +180,93 @@ check(updates == 3 * FRAME, "parts: %d updates, expected %d (one frame each)" % 
 check(share == 1.0 and t == T, "parts: complete: share %s, Time %s" % (share, t))
 same_particles(particles, edited_particles, "in parts, complete")
 check(not errors.errors, "parts are no error:\n" + errors.text())
-# Another time asked for while the parts run (a time step, the animation playing): the parts
-# end, the run goes on whole from where it is (t = 0 after the edit), one frame an update.
+# Another time asked for while the parts run (a time step, the animation playing).
+# An earlier time that no part has passed: the parts aim at it.
 moved = Tornado(SceneFile=SCENE)
 moved.ParticleTimeBudget = 1e-9
 moved.ParticleParts = 3
 core, particles = outputs(moved, T)
 check(tftest.field_value(particles, "ParticleShare") == 1.0 / 3.0, "moved: in parts first")
-core, particles = outputs(moved, times[FRAME - 1])
+EARLIER = FRAME - 2
+core, particles = outputs(moved, times[EARLIER])
+check(tftest.field_value(particles, "ParticleShare") == 1.0 / 3.0 and
+      tftest.field_value(particles, "Time") == times[2] and
+      tftest.field_value(particles, "Lagging") == 1,
+      "an earlier time no part has passed: the parts go on (share %s, Time %s)"
+      % (tftest.field_value(particles, "ParticleShare"), tftest.field_value(particles, "Time")))
+# A later time: the parts go on to their frame (now EARLIER), the whole run they make then on
+# to T; ParticleProgress grows on the way; the end is the fresh source's, bit for bit.
+last_progress, updates, whole_at_parts_frame = -1.0, 0, False
+while True:
+    if updates > 0:
+        moved.InvokeCommand("ResumeParticles")
+    core, particles = outputs(moved, T)
+    updates += 1
+    check(updates <= 3 * FRAME, "moved: still lagging after %d updates" % updates)
+    check(np.array_equal(tftest.points_of(core), tftest.points_of(fresh_core)),
+          "moved, update %d: the Core must be at T" % updates)
+    progress = tftest.field_value(particles, "ParticleProgress")
+    check(progress > last_progress, "moved, update %d: ParticleProgress %s after %s"
+          % (updates, progress, last_progress))
+    last_progress = progress
+    t = tftest.field_value(particles, "Time")
+    share = tftest.field_value(particles, "ParticleShare")
+    check(t <= times[EARLIER] or share == 1.0,
+          "moved, update %d: the parts past their frame (Time %s, share %s)" % (updates, t, share))
+    if updates == 1:
+        check(share == 1.0 / 3.0 and t == times[3],
+              "a later time: the parts go on (share %s, Time %s)" % (share, t))
+    if share == 1.0 and t == times[EARLIER]:
+        whole_at_parts_frame = True
+    if tftest.field_value(particles, "Lagging") == 0:
+        break
+check(whole_at_parts_frame, "moved: the parts' whole run was never shown at their frame")
+check(t == T, "moved: complete at Time %s, not T" % t)
+same_particles(particles, fresh_particles, "moved: the parts, then the whole run to T")
+Delete(moved)
+# An earlier time that a part has passed: the parts end, the run goes on whole from t = 0, one
+# frame an update, and that run is not split again.
+passed = Tornado(SceneFile=SCENE)
+passed.ParticleTimeBudget = 1e-9
+passed.ParticleParts = 3
+for k in range(FRAME):
+    if k > 0:
+        passed.InvokeCommand("ResumeParticles")
+    core, particles = outputs(passed, T)
+check(tftest.field_value(particles, "ParticleShare") == 1.0 / 3.0 and
+      tftest.field_value(particles, "Time") == T, "passed: the first part at T")
+core, particles = outputs(passed, times[FRAME - 1])
 check(tftest.field_value(particles, "ParticleShare") == 1.0 and
       tftest.field_value(particles, "Time") == times[1] and
       tftest.field_value(particles, "Lagging") == 1,
-      "a time change ends the parts: the whole run at frame 1 (share %s, Time %s)"
+      "an earlier time a part has passed: the whole run at frame 1 (share %s, Time %s)"
       % (tftest.field_value(particles, "ParticleShare"), tftest.field_value(particles, "Time")))
-core, particles = outputs(moved, T)
+core, particles = outputs(passed, T)
 check(tftest.field_value(particles, "ParticleShare") == 1.0 and
       tftest.field_value(particles, "Time") == times[2],
-      "after a time change no more parts for that run")
-Delete(moved)
+      "after the parts ended no more parts for that run")
+Delete(passed)
+# The parts' checkpoints become the whole run's: back to frame 11 after parts to frame 12, the
+# run starts from its checkpoint of frame 10 (one frame: at the time in one update), not t = 0.
+LATE = 12
+late = Tornado(SceneFile=SCENE)
+late.ParticleTimeBudget = 1e-9
+late.ParticleParts = 2
+fresh_core, fresh_back = outputs(fresh, times[LATE - 1])
+for k in range(4 * LATE):
+    if k > 0:
+        late.InvokeCommand("ResumeParticles")
+    core, particles = outputs(late, times[LATE])
+    if tftest.field_value(particles, "Lagging") == 0:
+        break
+check(tftest.field_value(particles, "Lagging") == 0, "late: the parts did not finish")
+core, particles = outputs(late, times[LATE - 1])
+check(tftest.field_value(particles, "Time") == times[LATE - 1] and
+      tftest.field_value(particles, "Lagging") == 0,
+      "back after the parts: not from the checkpoint of frame 10 (Time %s, Lagging %s)"
+      % (tftest.field_value(particles, "Time"), tftest.field_value(particles, "Lagging")))
+same_particles(particles, fresh_back, "back after the parts, from their checkpoint")
+Delete(late)
 # A cap that binds before the frame: no parts, one frame an update.
 capped_scene = tftest.derived_scene("responsive_capped.json", {
     "core.segments": 32, "particles.per_step": 20, "particles.max": 100})
