@@ -16,6 +16,24 @@
 
 namespace tf {
 
+namespace detail {
+/// Tidies the exponent: "1e+08" -> "1e8", "1e-05" -> "1e-5".
+inline std::string tidyExponent(std::string text) {
+  const std::size_t e = text.find('e');
+  if (e != std::string::npos) {
+    std::string mantissa = text.substr(0, e), exponent = text.substr(e + 1);
+    std::string sign;
+    if (exponent[0] == '+' || exponent[0] == '-') {
+      sign = exponent[0] == '-' ? "-" : "";
+      exponent.erase(0, 1);
+    }
+    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+    text = mantissa + "e" + sign + exponent;
+  }
+  return text;
+}
+} // namespace detail
+
 /// The shortest text that reads back to the same double ("0.001", "1e8", "-2.5"); "nan",
 /// "inf" and "-inf" for the non-finite values.
 inline std::string formatNumber(double v) {
@@ -32,20 +50,18 @@ inline std::string formatNumber(double v) {
     if (back == v)
       break;
   }
-  // Tidy the exponent: "1e+08" -> "1e8", "1e-05" -> "1e-5".
-  std::string text(buf, end);
-  const std::size_t e = text.find('e');
-  if (e != std::string::npos) {
-    std::string mantissa = text.substr(0, e), exponent = text.substr(e + 1);
-    std::string sign;
-    if (exponent[0] == '+' || exponent[0] == '-') {
-      sign = exponent[0] == '-' ? "-" : "";
-      exponent.erase(0, 1);
-    }
-    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
-    text = mantissa + "e" + sign + exponent;
-  }
-  return text;
+  return detail::tidyExponent(std::string(buf, end));
+}
+
+/// A computed quantity (a time, a step) to `digits` significant digits ("0.0576", "0.00109",
+/// "1.2e-5", exponents as formatNumber writes them); a value a user typed: formatNumber.
+inline std::string formatRounded(double v, int digits) {
+  if (!std::isfinite(v))
+    return formatNumber(v);
+  char buf[64];
+  char *end =
+    std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::max(1, digits)).ptr;
+  return detail::tidyExponent(std::string(buf, end));
 }
 
 /// A vector as the messages write it: "(x, y, z)", each component by formatNumber().

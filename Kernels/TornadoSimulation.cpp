@@ -78,16 +78,16 @@ constexpr std::size_t kMaxVertexGrowth = 8;     // × the initial vertex count (
 constexpr std::size_t kVertexSlack = 64;
 constexpr std::size_t kMaxCoreVertices = 100000;
 
-void checkGrowth(const Filament &core, std::size_t initial, double t) {
+void checkGrowth(const Filament &core, std::size_t initial, double t,
+                 const std::function<std::string()> &advice) {
   const std::size_t limit = std::min(kMaxCoreVertices, kMaxVertexGrowth * initial + kVertexSlack);
   if (core.points.size() <= limit)
     return;
   std::ostringstream msg;
-  msg << "core: the filament blew up at t = " << formatNumber(t) << " s: remeshing grew it from " << initial
+  msg << "core: the filament blew up at t = " << formatRounded(t, 6) << " s: remeshing grew it from " << initial
       << " to " << core.points.size() << " vertices (more than " << limit
-      << " allowed), a tangle or kink the time step cannot resolve (for example a core lying "
-         "close to the ground); lower time.dt or core.circulation, or start the core farther "
-         "from the ground";
+      << " allowed), a tangle or kink (for example of a core lying close to the ground); "
+      << advice();
   throw Error(msg.str());
 }
 
@@ -752,15 +752,20 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
         solids_->step(wind);
     }
     if (!replayCoreStep()) {
-      advanceCores();
+      try {
+        advanceCores();
+      } catch (const FilamentBlowUp &e) {
+        throw Error(std::string(e.what()) + "; " + coreStepAdvice());
+      }
       ++step_;
       followTerrain();
       frame_.carry(core_);
       recordCoreStep();
     }
-    checkGrowth(core_, initialPoints_.size(), time());
+    const auto advice = [this] { return coreStepAdvice(); };
+    checkGrowth(core_, initialPoints_.size(), time(), advice);
     for (std::size_t k = 0; k < suction_.size(); ++k)
-      checkGrowth(suction_[k], initialSuction_[k].points.size(), time());
+      checkGrowth(suction_[k], initialSuction_[k].points.size(), time(), advice);
     if (pendingStep_ >= 0 && step_ == pendingStep_ + pendingSpans_)
       finishParticleStep();
     if (step_ % (long(checkpointEvery_) * substeps_) == 0)
@@ -936,13 +941,14 @@ void TornadoSimulation::gatherCoupled() {
 }
 
 int TornadoSimulation::chooseCoreSubsteps() {
-  if (coreStepLimit_ == 1 || substeps_ == 1)
-    return 1;
   gatherCoupled();
   const double bound =
     kCoreStepSafety * FilamentDynamics::stableStepCoupled(coupledDynamics_.data(),
                                                           coupledFilaments_.data(),
                                                           coupledDynamics_.size());
+  coreStableStep_ = bound; // (for coreStepAdvice, also where the step is time.dt)
+  if (coreStepLimit_ == 1 || substeps_ == 1)
+    return 1;
   const long inFrame = step_ % substeps_;
   int best = 1;
   for (int m = 2; m <= substeps_; ++m)
@@ -1048,6 +1054,26 @@ void TornadoSimulation::advanceCores() {
         f.points.back() = p.ground.project(f.points.back());
     }
   }
+}
+
+std::string TornadoSimulation::coreStepAdvice() const {
+  const std::string levers = "lower core.circulation or core.segments, or raise "
+                             "core.core_radius_fraction (both lengthen the segments and soften "
+                             "the core), or start the core farther from the ground";
+  if (!(coreStableStep_ > 0.0))
+    return "reduce time.dt, or " + levers;
+  const double step = double(coreSubsteps_) * dt_;
+  if (coreSubsteps_ == 1 && dt_ > coreStableStep_) {
+    // The bound rounded down to three digits: a time.dt of at most that is within it.
+    const double unit = std::pow(10.0, std::floor(std::log10(coreStableStep_)) - 2.0);
+    const std::string most = formatRounded(std::floor(coreStableStep_ / unit) * unit, 3);
+    return "its step, time.dt = " + formatNumber(dt_) + " s, is above the core's stable step, " +
+           most + " s there (Documentation/theory.md, \"The core's own step\"): set time.dt " +
+           "to at most " + most + " s (time.frame_interval a multiple of it), or " + levers;
+  }
+  return "its last step (" + formatRounded(step, 3) + " s) was within the core's stable step (" +
+         formatRounded(coreStableStep_, 3) +
+         " s), which the core's own step keeps to, so a smaller time.dt does not help: " + levers;
 }
 
 void TornadoSimulation::stepCores() {

@@ -313,6 +313,9 @@ private:
   void coupledVelocity(std::size_t k, std::vector<Vec3> &out);
   /// One core step: the core alone, or with the suction vortices (FilamentDynamics::stepCoupled).
   void stepCores();
+  /// What to change when the core blew up: time.dt when the core had to take it above its
+  /// stable step (coreStableStep_), the core's settings otherwise.
+  std::string coreStepAdvice() const;
   /// The cores from step_ to step_ + 1: a core step of one time.dt, or the start of a longer
   /// one (theory.md §2.4) and its interpolation at step_ + 1, or its end.
   void advanceCores();
@@ -394,6 +397,7 @@ private:
   // the step's vertices, and its ends remeshed.
   int coreStepLimit_ = 0;
   int coreSubsteps_ = 1;
+  double coreStableStep_ = -1.0; // kCoreStepSafety × the bound at the last choice (−1: none)
   long coreStepCount_ = 0;
   long coreStepStart_ = 0, coreStepEnd_ = -1;
   std::vector<std::vector<Vec3>> coreP0_, coreP1_, coreV0_, coreV1_;

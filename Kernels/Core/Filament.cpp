@@ -357,9 +357,9 @@ void FilamentDynamics::finishStep(Filament &f, double dt, double t, bool remeshA
   for (std::size_t i = 0; i < n; ++i) {
     if (!isFinite(q[i])) {
       std::ostringstream msg;
-      msg << "core: the filament blew up at t = " << formatNumber(t + dt) << " s (vertex " << i << " of " << n
-          << " is not finite); reduce time.dt, or lower core.segments or raise core.core_radius_fraction (both lengthen the segments and soften the core)";
-      throw Error(msg.str());
+      msg << "core: the filament blew up at t = " << formatRounded(t + dt, 6) << " s (vertex " << i << " of " << n
+          << " is not finite)";
+      throw FilamentBlowUp(msg.str());
     }
   }
   if (remeshAfter)

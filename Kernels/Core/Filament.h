@@ -18,6 +18,7 @@
 #pragma once
 
 #include "Core/GroundPlane.h"
+#include "Error.h"
 #include "Core/CoreSettings.h"
 #include "Vec.h"
 
@@ -75,6 +76,13 @@ public:
   /// The core's velocity at x (without the wind). Deterministic: a function of x and of what
   /// prepare was given.
   virtual Vec3 velocityAt(const Vec3 &x) const = 0;
+};
+
+/// A filament that blew up (a vertex not finite after a step): its message says where; the
+/// caller that chose the step adds what to change (TornadoSimulation: time.dt or the core).
+class FilamentBlowUp : public Error {
+public:
+  using Error::Error;
 };
 
 /// Computes velocities and advances a filament. Holds scratch space so that stepping does

@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -364,6 +365,34 @@ TEST(BadInput, FilamentBlowUpStopsTheRunWithAnError) {
   EXPECT_LT(seconds, 60.0) << "the blow-up took long to be reported";
   for (const Vec3 &q : sim.core().points)
     (void)q; // the state after the error is not used; it must only not crash
+}
+
+// What the blow-up message asks to change (theory.md, "The core's own step"): the core keeps
+// its own step within its stable step, so a smaller time.dt helps only where the core had to
+// take time.dt above it. blowUpScene blows up at t ≈ 0.05 s whatever time.dt: at 1 ms the step
+// is within the bound, and the message says that time.dt does not help; at 2 ms the bound has
+// fallen below time.dt there, and the message names a time.dt within it — following that
+// advice (1 ms) gives a step within the bound.
+TEST(BadInput, ABlownUpCoreSaysWhetherTimeDtHelps) {
+  auto messageAt = [](double dt) {
+    Scene s = blowUpScene();
+    s.time.dt = dt;
+    TornadoSimulation sim(s);
+    return errorOf([&] { sim.advanceTo(sim.frameCount() - 1); });
+  };
+  const std::string within = messageAt(1e-3);
+  expectMessage(within, {"core: the filament blew up at t = ", "was within the core's stable step",
+                         "a smaller time.dt does not help", "core.circulation",
+                         "core.core_radius_fraction"});
+  EXPECT_EQ(within.find("set time.dt"), std::string::npos) << within;
+  const std::string above = messageAt(2e-3);
+  expectMessage(above, {"core: the filament blew up at t = ", "time.dt = 0.002 s, is above the "
+                        "core's stable step", "set time.dt to at most ", "core.circulation"});
+  const std::size_t at = above.find("to at most ");
+  ASSERT_NE(at, std::string::npos);
+  const double most = std::stod(above.substr(at + std::strlen("to at most ")));
+  EXPECT_GT(most, 1e-3) << above;
+  EXPECT_LT(most, 2e-3) << above;
 }
 
 // --- empty and degenerate inputs ---------------------------------------------------------------

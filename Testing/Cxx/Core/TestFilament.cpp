@@ -361,9 +361,10 @@ TEST(Filament, BlowUpIsReportedNotHidden) {
   try {
     dynamics.step(f, 1e-3, 0.5);
     FAIL() << "a non-finite vertex must stop the run";
-  } catch (const Error &e) {
+  } catch (const FilamentBlowUp &e) { // (TornadoSimulation adds what to change)
     EXPECT_NE(std::string(e.what()).find("blew up"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("time.dt"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("is not finite"), std::string::npos)
+      << e.what();
   }
 }
 
