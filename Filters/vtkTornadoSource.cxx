@@ -960,6 +960,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
         tf::TornadoSimulation &whole = *this->Simulation; // (after the parts, the run they made)
         // The particles' speed measured on the way (ChooseParts' estimate).
         const int from = whole.currentFrame();
+        const auto wholeStarted = std::chrono::steady_clock::now(); // (after any parts)
         double particleFrames = 0.0;
         tf::TornadoSimulation::FrameDone counted;
         if (budgeted)
@@ -974,7 +975,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
         this->ParticlesLagging = !finished;
         if (budgeted && whole.particles()) {
           particleFrames += double(whole.particles()->count());
-          this->MeasureParticles(started,
+          this->MeasureParticles(wholeStarted,
                                  whole.currentFrame() - std::max(from, whole.lastStartFrame()),
                                  particleFrames, this->CoreFrameSeconds);
         }
