@@ -144,24 +144,34 @@ parted.CoreCirculation = float(parted.CoreCirculation) * 1.05  # the edit
 edited = Tornado(SceneFile=SCENE)
 edited.CoreCirculation = parted.CoreCirculation
 edited_core, edited_particles = outputs(edited, T)
-last_progress, updates = -1.0, 0
-while True:
-    if updates > 0:
-        parted.InvokeCommand("ResumeParticles")
-    core, particles = outputs(parted, T)
-    updates += 1
-    check(updates <= 3 * FRAME, "parts: still lagging after %d updates" % updates)
-    check(np.array_equal(tftest.points_of(core), tftest.points_of(edited_core)),
-          "parts, update %d: the Core must be the edited fresh source's" % updates)
-    lagging = tftest.field_value(particles, "Lagging")
-    share = tftest.field_value(particles, "ParticleShare")
-    progress = tftest.field_value(particles, "ParticleProgress")
-    t = tftest.field_value(particles, "Time")
-    check(progress > last_progress, "parts, update %d: ParticleProgress %s after %s"
-          % (updates, progress, last_progress))
-    last_progress = progress
+
+
+def followed(source, time, want_core, label):
+    """The updates of `source` at `time` as the GUI follows them (ResumeParticles between
+    them) until Lagging = 0: (update number, particles, share, time) of each, every update
+    checked for its Core (want_core's), a growing ParticleProgress and a bounded count."""
+    last_progress, updates = -1.0, 0
+    while True:
+        if updates > 0:
+            source.InvokeCommand("ResumeParticles")
+        core, particles = outputs(source, time)
+        updates += 1
+        check(updates <= 3 * FRAME, "%s: still lagging after %d updates" % (label, updates))
+        check(np.array_equal(tftest.points_of(core), tftest.points_of(want_core)),
+              "%s, update %d: the Core must be at the time asked for" % (label, updates))
+        progress = tftest.field_value(particles, "ParticleProgress")
+        check(progress > last_progress, "%s, update %d: ParticleProgress %s after %s"
+              % (label, updates, progress, last_progress))
+        last_progress = progress
+        yield (updates, particles, tftest.field_value(particles, "ParticleShare"),
+               tftest.field_value(particles, "Time"))
+        if tftest.field_value(particles, "Lagging") == 0:
+            return
+
+
+for updates, particles, share, t in followed(parted, T, edited_core, "parts"):
     done = updates // FRAME  # parts at the frame
-    if lagging == 0:
+    if tftest.field_value(particles, "Lagging") == 0:
         break
     check(abs(share - max(done, 1) / 3.0) < 1e-12, "parts, update %d: ParticleShare %s"
           % (updates, share))
@@ -196,21 +206,8 @@ check(tftest.field_value(particles, "ParticleShare") == 1.0 / 3.0 and
       % (tftest.field_value(particles, "ParticleShare"), tftest.field_value(particles, "Time")))
 # A later time: the parts go on to their frame (now EARLIER), the whole run they make then on
 # to T; ParticleProgress grows on the way; the end is the fresh source's, bit for bit.
-last_progress, updates, whole_at_parts_frame = -1.0, 0, False
-while True:
-    if updates > 0:
-        moved.InvokeCommand("ResumeParticles")
-    core, particles = outputs(moved, T)
-    updates += 1
-    check(updates <= 3 * FRAME, "moved: still lagging after %d updates" % updates)
-    check(np.array_equal(tftest.points_of(core), tftest.points_of(fresh_core)),
-          "moved, update %d: the Core must be at T" % updates)
-    progress = tftest.field_value(particles, "ParticleProgress")
-    check(progress > last_progress, "moved, update %d: ParticleProgress %s after %s"
-          % (updates, progress, last_progress))
-    last_progress = progress
-    t = tftest.field_value(particles, "Time")
-    share = tftest.field_value(particles, "ParticleShare")
+whole_at_parts_frame = False
+for updates, particles, share, t in followed(moved, T, fresh_core, "moved"):
     check(t <= times[EARLIER] or share == 1.0,
           "moved, update %d: the parts past their frame (Time %s, share %s)" % (updates, t, share))
     if updates == 1:
@@ -218,8 +215,6 @@ while True:
               "a later time: the parts go on (share %s, Time %s)" % (share, t))
     if share == 1.0 and t == times[EARLIER]:
         whole_at_parts_frame = True
-    if tftest.field_value(particles, "Lagging") == 0:
-        break
 check(whole_at_parts_frame, "moved: the parts' whole run was never shown at their frame")
 check(t == T, "moved: complete at Time %s, not T" % t)
 same_particles(particles, fresh_particles, "moved: the parts, then the whole run to T")
