@@ -380,13 +380,14 @@ int vtkTornadoSource::ChooseParts(const tf::Scene &scene, int frame) const {
     return 1; // a part alone could not apply the cap
   if (this->ParticleParts >= 1)
     return this->ParticleParts;
-  // Parts of about two budgets each: the core's frames (every part runs them, unless it
-  // replays the core-only run's tape) and its share of the particles; more than 16 such
-  // parts, or a budget too small for the core: none.
+  // Parts of about one budget each, so that the first part is at the time in the first
+  // update: the core's frames (every part runs them, unless it replays the core-only run's
+  // tape) and its share of the particles; none when one budget suffices, and none when more
+  // than 16 such parts are needed or the budget is too small for the core.
   const double budget = this->ParticleTimeBudget;
-  const double room = 2.0 * budget - double(frame) * this->PartCoreFrameSeconds();
+  const double room = budget - double(frame) * this->PartCoreFrameSeconds();
   const double work = particleFramesUpTo(scene, frame) * this->ParticleFrameSeconds;
-  if (work <= 2.0 * budget || room < 0.5 * budget)
+  if (work <= budget || room < 0.5 * budget)
     return 1;
   const double parts = std::ceil(work / room);
   return parts > 16.0 ? 1 : int(parts);

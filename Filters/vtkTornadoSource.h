@@ -204,7 +204,8 @@ public:
   /// time, each part alone from t = 0 to the time: the Particles then show the parts done, at
   /// the requested time and exactly where the whole run puts them, while the others follow
   /// (field data ParticleShare = the fraction shown). 0 (default): P chosen from the measured
-  /// speed, at most 16 (parts of about two budgets each; none when one or two budgets suffice);
+  /// speed, at most 16 (parts of about one budget each, so that the first is at the time in the
+  /// first update; none when one budget suffices);
   /// 1: never in parts; P >= 2: always P parts. Not used when the cap could bind before the
   /// time (the parts would need each other's counts), on MPI ranks, or with solids or inputs.
   vtkSetMacro(ParticleParts, int);
@@ -297,7 +298,7 @@ private:
   std::unique_ptr<Parts> PartRuns;
   unsigned long NoPartsGeneration = 0; // the run whose parts an earlier time ended: no more
   /// The number of parts for the particles of `simulation` (at t = 0) to reach `frame` within
-  /// about two budgets each (ParticleParts), or 1.
+  /// about one budget each (ParticleParts), or 1.
   int ChooseParts(const tf::Scene &scene, int frame) const;
   /// Advances the parts within the budget; false when they cannot be used (the cap could
   /// bind: the run continues whole). `withinBudget` is the update's budget.
