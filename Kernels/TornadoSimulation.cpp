@@ -78,8 +78,8 @@ constexpr std::size_t kMaxVertexGrowth = 8;     // × the initial vertex count (
 constexpr std::size_t kVertexSlack = 64;
 constexpr std::size_t kMaxCoreVertices = 100000;
 
-void checkGrowth(const Filament &core, std::size_t initial, double t,
-                 const std::function<std::string()> &advice) {
+template <class Advice>
+void checkGrowth(const Filament &core, std::size_t initial, double t, const Advice &advice) {
   const std::size_t limit = std::min(kMaxCoreVertices, kMaxVertexGrowth * initial + kVertexSlack);
   if (core.points.size() <= limit)
     return;
@@ -941,14 +941,15 @@ void TornadoSimulation::gatherCoupled() {
 }
 
 int TornadoSimulation::chooseCoreSubsteps() {
+  coreStableStep_ = -1.0; // (not measured where the step is always time.dt)
+  if (coreStepLimit_ == 1 || substeps_ == 1)
+    return 1;
   gatherCoupled();
   const double bound =
     kCoreStepSafety * FilamentDynamics::stableStepCoupled(coupledDynamics_.data(),
                                                           coupledFilaments_.data(),
                                                           coupledDynamics_.size());
-  coreStableStep_ = bound; // (for coreStepAdvice, also where the step is time.dt)
-  if (coreStepLimit_ == 1 || substeps_ == 1)
-    return 1;
+  coreStableStep_ = bound; // for coreStepAdvice
   const long inFrame = step_ % substeps_;
   int best = 1;
   for (int m = 2; m <= substeps_; ++m)

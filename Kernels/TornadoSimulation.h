@@ -397,7 +397,7 @@ private:
   // the step's vertices, and its ends remeshed.
   int coreStepLimit_ = 0;
   int coreSubsteps_ = 1;
-  double coreStableStep_ = -1.0; // kCoreStepSafety × the bound at the last choice (−1: none)
+  double coreStableStep_ = -1.0; // kCoreStepSafety × the bound at the last choice (−1: not measured)
   long coreStepCount_ = 0;
   long coreStepStart_ = 0, coreStepEnd_ = -1;
   std::vector<std::vector<Vec3>> coreP0_, coreP1_, coreV0_, coreV1_;
