@@ -723,7 +723,7 @@ bool TornadoSimulation::advanceTo(int frame, const Progress &progress,
         pendingStep_ = step_;
         pendingSpans_ = spans;
         coreStartPoints_ = core_.points;
-        coupledVelocity(0, coreVelocity_);
+        coupledRate(0, coreVelocity_);
       } else {
         // One core step: with the wind (the old stepping, bit for bit where the field does
         // not change in time).
@@ -783,17 +783,20 @@ void TornadoSimulation::finishParticleStep() {
   pendingStep_ = -1;
   const double H = dt_ * double(pendingSpans_);
   const FlowField &f = particleFlow_;
-  // The carry (theory.md §4.4): per core vertex the velocity u0 at the start and the cubic
+  // The carry (theory.md §4.4): per core vertex the rate u0 at the start and the cubic
   // d(τ) = u0 τ + c2 τ² + c3 τ³ through the vertex's displacement D over the step with the
-  // velocities u0, u1 at its ends. A remeshed core (its vertices no longer the start's) keeps
-  // the first-order carry (c2 = c3 = 0).
+  // rates u0, u1 at its ends: the rates the core step integrates, the smoothing's included
+  // (without it the cubic's slopes disagree with D where the smoothing works, e.g. the first
+  // vertex above an anchored base stretched by an updraft, and the particles there drift by
+  // that difference whatever the step). A remeshed core (its vertices no longer the start's)
+  // keeps the first-order carry (c2 = c3 = 0).
   const bool carried = f.nVertices == int(coreStartPoints_.size()) &&
                        coreVelocity_.size() == coreStartPoints_.size();
   const std::size_t nv = carried ? coreStartPoints_.size() : 0;
   coreCarry_.assign(std::size_t(kCoreCarryStride) * nv, 0.0);
   bool cubic = carried && core_.points.size() == nv && nv >= 2;
   if (cubic) {
-    coupledVelocity(0, coreVelocityEnd_);
+    coupledRate(0, coreVelocityEnd_);
     // The same vertices: no vertex moved farther from the mean of its rates' path than a
     // tenth of the shortest segment (a merge and a split keep the count, not the vertices).
     double shortest = std::numeric_limits<double>::infinity();
@@ -923,6 +926,13 @@ void TornadoSimulation::coupledVelocity(std::size_t k, std::vector<Vec3> &out) {
     d.addInducedVelocity(f, f.points, source.points, source.closed, sp.circulation, sp.delta2(),
                          out);
   }
+}
+
+void TornadoSimulation::coupledRate(std::size_t k, std::vector<Vec3> &out) {
+  coupledVelocity(k, out);
+  FilamentDynamics &d = k == 0 ? dynamics_ : suctionDynamics_[k - 1];
+  const Filament &f = k == 0 ? core_ : suction_[k - 1];
+  d.addSmoothing(f, f.points, out);
 }
 
 void TornadoSimulation::setCoreStepLimit(int maxSubsteps) {

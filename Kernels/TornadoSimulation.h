@@ -311,6 +311,10 @@ private:
   double relief() const;
   /// The velocity of filament k of the coupled set (0 the core, k >= 1 suction vortex k − 1).
   void coupledVelocity(std::size_t k, std::vector<Vec3> &out);
+  /// The rate the core step integrates for filament k: coupledVelocity plus the smoothing
+  /// (FilamentDynamics::addSmoothing). The particles' carry takes its end slopes from it
+  /// (theory.md §4.4): the velocity alone misses the smoothing's part of the displacement.
+  void coupledRate(std::size_t k, std::vector<Vec3> &out);
   /// One core step: the core alone, or with the suction vortices (FilamentDynamics::stepCoupled).
   void stepCores();
   /// What to change when the core blew up: time.dt when the core had to take it above its

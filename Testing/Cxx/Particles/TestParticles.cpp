@@ -1522,6 +1522,35 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
 }
 
+TEST(ParticleSubsteps, AnUpdraftStretchingTheBaseStaysWithinTheBoundOfTheReference) {
+  // The default scene in a wind with an upward part (10 m/s): the core rises while its base
+  // stays on the ground, so the lowest segment stretches (and is split once within the second:
+  // a step whose core was remeshed, carried to first order), and the smoothing slows the
+  // vertex above the base by ~0.6 m/s against its velocity. The carry's cubic takes its end
+  // slopes from the rate the core step integrates, the smoothing included (theory.md §4.4);
+  // with the velocity alone the particles near the base drift upward by that difference,
+  // whatever the step (measured: p95 0.20 m at H = 40 and 20 ms). The default particle steps
+  // and H = 20 ms: p95 after 1 s within 0.1 m of the reference, as on the default scene.
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  scene.core.wind = Vec3(8.0, 3.0, 10.0);
+  {
+    TornadoSimulation sim(scene);
+    const std::size_t before = sim.core().points.size();
+    sim.advanceTo(25);
+    ASSERT_GT(sim.core().points.size(), before) << "the stretched base was not remeshed";
+  }
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, 1.0);
+  const double adaptive = p95Distance(endPointsAfter(scene, seeds, 1.0), reference, 140);
+  const double h20 =
+      p95Distance(endPointsAfter(withParticleSteps(scene, 0.02, 0), seeds, 1.0), reference, 140);
+  EXPECT_LE(adaptive, 0.1);
+  EXPECT_LE(h20, 0.1);
+  EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
+}
+
 // The p95 end-point errors after `seconds` of 150 tube seeds of `scene` at particle steps of
 // 40 and 20 ms, one RK2 substep each, against the reference (particleReferenceScene).
 struct StepErrors {
