@@ -501,19 +501,6 @@ inline void flowVelocityValues(const FlowField &ff, double t0, double t1, double
   o2 = v2 + ff.wind[2];
 }
 
-/// v += u_turb(x) (Turbulence.h, theory.md §3.7) when the snapshot has turbulence; without it
-/// v is left alone (the same bits as a flow without the turbulence keys).
-inline void flowAddTurbulence(const FlowField &ff, double px, double py, double pz,
-                              double v[3]) {
-  if (ff.turbulenceAmplitude == 0.0)
-    return;
-  double u[3];
-  turbulenceVelocity(ff, px, py, pz, u);
-  v[0] = v[0] + u[0];
-  v[1] = v[1] + u[1];
-  v[2] = v[2] + u[2];
-}
-
 /// The swirl's frame of a sample (FlowSample): the tangent t, the offset d from the closest
 /// point, and v_θ / r (0 at r = 0).
 inline void flowSwirlFrame(double t0, double t1, double t2, double d0, double d1, double d2,

@@ -81,6 +81,20 @@ inline void turbulenceVelocity(const FlowField &ff, double x, double y, double z
   u[2] = scale * cz;
 }
 
+/// v += u_turb(x) (theory.md §3.7) when the snapshot has turbulence; without it v is left
+/// alone (the same bits as a flow without the turbulence keys). The flow (FunnelFlow.h) adds
+/// it at its sample point, the particle steps (ParticleKernels.h) at the particle's own.
+inline void flowAddTurbulence(const FlowField &ff, double px, double py, double pz,
+                              double v[3]) {
+  if (ff.turbulenceAmplitude == 0.0)
+    return;
+  double u[3];
+  turbulenceVelocity(ff, px, py, pz, u);
+  v[0] = v[0] + u[0];
+  v[1] = v[1] + u[1];
+  v[2] = v[2] + u[2];
+}
+
 /// The length that sizes a particle's substeps in the turbulence (ParticleKernels.h
 /// rk2SubstepCount, theory.md §4.4): L when the snapshot has turbulence, else 0 (none).
 inline double turbulenceSubstepLength(const FlowField &ff) {

@@ -244,6 +244,23 @@ inline void storeParticleHint(ParticleHint *hint, const CoreHint &mid, double x,
   hint->far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
 }
 
+/// The turbulence (theory.md §3.7) is fixed in the ground frame, while a particle step samples
+/// the funnel in its snapshot moved on with the wind or carried with the core: the steps
+/// therefore sample the snapshot without it (`calm`: the same snapshot, turbulenceAmplitude 0)
+/// and add it at the sample's own position, unmoved and unturned (flowAddTurbulence). Into
+/// `storage` and returned when `field` has turbulence and `calm` is null; `calm` or `field`
+/// otherwise.
+inline const FlowField &calmSnapshot(const FlowField &field, const FlowField *calm,
+                                     FlowField &storage) {
+  if (field.turbulenceAmplitude == 0.0)
+    return field;
+  if (calm)
+    return *calm;
+  storage = field;
+  storage.turbulenceAmplitude = 0.0;
+  return storage;
+}
+
 /// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · (v(x) − W)), W the
 /// snapshot's wind (the funnel moves on with it by dt/2 at the midpoint; W = 0: the plain
 /// midpoint rule).
@@ -257,21 +274,27 @@ inline void storeParticleHint(ParticleHint *hint, const CoreHint &mid, double x,
 /// or without it.
 template <class Flow>
 inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z,
-                            ParticleHint *hint = nullptr, double coreMotion = -1.0) {
+                            ParticleHint *hint = nullptr, double coreMotion = -1.0,
+                            const FlowField *calm = nullptr) {
   const double half = 0.5 * dt;
+  FlowField storage;
+  const FlowField &sampled = calmSnapshot(field, calm, storage); // (the turbulence: above)
   CoreHint guess; // far = 0: no certificate, the segment seeds the search only
   if (hint)
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0; // it becomes the persistent bound (through the midpoint)
-  const FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
+  FlowSample a = rk2Sample<Flow>(sampled, x, y, z, hint ? &guess : nullptr, &first, 0);
+  flowAddTurbulence(field, x, y, z, a.velocity);
   // The midpoint stage at t + dt/2 sees the snapshot's funnel carried on by the wind W over
   // dt/2 (theory.md §3.3: the wind carries the whole tornado), i.e. the snapshot evaluated at
   // x_m − W dt/2: in the frame moving with W the step is the windless one.
   const double mx = x + half * (a.velocity[0] - field.wind[0]),
                my = y + half * (a.velocity[1] - field.wind[1]),
                mz = z + half * (a.velocity[2] - field.wind[2]);
-  const FlowSample b = rk2Sample<Flow>(field, mx, my, mz, &first, hint ? &mid : nullptr, 0);
+  FlowSample b = rk2Sample<Flow>(sampled, mx, my, mz, &first, hint ? &mid : nullptr, 0);
+  flowAddTurbulence(field, mx + half * field.wind[0], my + half * field.wind[1],
+                    mz + half * field.wind[2], b.velocity);
   x = x + dt * b.velocity[0];
   y = y + dt * b.velocity[1];
   z = z + dt * b.velocity[2];
@@ -486,13 +509,16 @@ template <class Flow>
 inline int rk2SubstepStep(const FlowField &field, double interval, double maxTurn, int fixed,
                           double &x, double &y, double &z, ParticleHint *hint = nullptr,
                           double coreMotion = -1.0, const double *coreCarry = nullptr,
-                          bool swirlFrame = false) {
+                          bool swirlFrame = false, const FlowField *calm = nullptr) {
+  FlowField storage;
+  const FlowField &sampled = calmSnapshot(field, calm, storage); // (the turbulence: above)
   CoreHint guess;
   if (hint)
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0;
-  FlowSample a = rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, &first, 0);
+  FlowSample a = rk2Sample<Flow>(sampled, x, y, z, hint ? &guess : nullptr, &first, 0);
+  flowAddTurbulence(field, x, y, z, a.velocity);
   const CoreHint start = first; // the step's first sample's hint (storeParticleHint)
   // The velocity the snapshot's funnel is carried with over the step: the wind W, or the
   // core's own motion at the particle's closest core point (its arc length a.z), which holds
@@ -515,22 +541,28 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
       double q[3] = {x - sx, y - sy, z - sz};
       if (carried)
         coreCarryPoint(c, center, tau, q);
-      a = rk2Sample<Flow>(field, q[0], q[1], q[2], &in, &first, 0);
+      a = rk2Sample<Flow>(sampled, q[0], q[1], q[2], &in, &first, 0);
       if (carried)
         coreCarryVelocity(c, field.wind, tau, a.velocity);
+      flowAddTurbulence(field, x, y, z, a.velocity);
     }
     // The midpoint: of the swirl-following substep (theory.md §4.4) or the plain one.
     const bool framed = swirlFrame && frameApplies(a, h);
     FrameStep F;
-    double q[3];
+    double q[3], pm[3]; // the midpoint in the snapshot, and where it is (world)
     if (framed) {
       frameBegin(a, w, c, tau, h, x, y, z, F);
+      for (int k = 0; k < 3; ++k)
+        pm[k] = F.pm[k];
       q[0] = F.pm[0] - wx * (tau + half);
       q[1] = F.pm[1] - wy * (tau + half);
       q[2] = F.pm[2] - wz * (tau + half);
     } else {
       const double mx = x + half * (a.velocity[0] - wx), my = y + half * (a.velocity[1] - wy),
                    mz = z + half * (a.velocity[2] - wz);
+      pm[0] = mx + half * wx;
+      pm[1] = my + half * wy;
+      pm[2] = mz + half * wz;
       q[0] = mx - sx;
       q[1] = my - sy;
       q[2] = mz - sz;
@@ -538,10 +570,11 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
     if (carried)
       coreCarryPoint(c, center, tau + half, q);
     mid = CoreHint();
-    FlowSample b = rk2Sample<Flow>(field, q[0], q[1], q[2], &first,
+    FlowSample b = rk2Sample<Flow>(sampled, q[0], q[1], q[2], &first,
                                    hint || n > 1 ? &mid : nullptr, 0);
     if (carried)
       coreCarryVelocity(c, field.wind, tau + half, b.velocity);
+    flowAddTurbulence(field, pm[0], pm[1], pm[2], b.velocity);
     if (framed) {
       frameEnd(F, b.velocity, h, x, y, z);
     } else {
@@ -633,6 +666,10 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
   };
   Lane lane[W];
   double px[W], py[W], pz[W];
+  double gx[W], gy[W], gz[W]; // where the samples are (world): the turbulence's points
+  FlowField storage;
+  const FlowField &sampled = calmSnapshot(field, nullptr, storage); // (rk2MidpointStep)
+  const bool turbulent = field.turbulenceAmplitude != 0.0;
   const CoreHint *hin[W];
   CoreHint *hout[W];
   FlowSample res[W];
@@ -666,6 +703,9 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       if (L.i < 0)
         continue;
       const bool hinted = hints != nullptr;
+      gx[m] = L.x; // (stages 0 and 1; a midpoint's below)
+      gy[m] = L.y;
+      gz[m] = L.z;
       if (L.stage == 0) {
         px[m] = L.x;
         py[m] = L.y;
@@ -689,6 +729,9 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
         double q[3];
         if (L.framed) {
           frameBegin(L.a, L.w, L.c, tau, L.h, L.x, L.y, L.z, L.F);
+          gx[m] = L.F.pm[0];
+          gy[m] = L.F.pm[1];
+          gz[m] = L.F.pm[2];
           q[0] = L.F.pm[0] - L.w[0] * (tau + L.half);
           q[1] = L.F.pm[1] - L.w[1] * (tau + L.half);
           q[2] = L.F.pm[2] - L.w[2] * (tau + L.half);
@@ -696,6 +739,9 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
           const double mx = L.x + L.half * (L.a.velocity[0] - L.w[0]),
                        my = L.y + L.half * (L.a.velocity[1] - L.w[1]),
                        mz = L.z + L.half * (L.a.velocity[2] - L.w[2]);
+          gx[m] = mx + L.half * L.w[0];
+          gy[m] = my + L.half * L.w[1];
+          gz[m] = mz + L.half * L.w[2];
           q[0] = mx - L.sx;
           q[1] = my - L.sy;
           q[2] = mz - L.sz;
@@ -713,13 +759,15 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
     }
     if (m == 0)
       break;
-    rk2SampleBatch<Flow>(field, m, px, py, pz, hin, hout, res, 0);
+    rk2SampleBatch<Flow>(sampled, m, px, py, pz, hin, hout, res, 0);
     for (int e = 0; e < m; ++e) {
       Lane &L = lane[slot[e]];
       if (L.stage != 2) {
         L.a = res[e];
         if (L.stage == 1 && carried)
           coreCarryVelocity(L.c, field.wind, double(L.j) * L.h, L.a.velocity);
+        if (turbulent)
+          flowAddTurbulence(field, gx[e], gy[e], gz[e], L.a.velocity);
         if (L.stage == 0) { // the substep count from the first sample
           L.start = L.first;
           L.w[0] = field.wind[0];
@@ -745,6 +793,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       FlowSample b = res[e];
       if (carried)
         coreCarryVelocity(L.c, field.wind, double(L.j) * L.h + L.half, b.velocity);
+      if (turbulent)
+        flowAddTurbulence(field, gx[e], gy[e], gz[e], b.velocity);
       if (L.framed) {
         frameEnd(L.F, b.velocity, L.h, L.x, L.y, L.z);
       } else {
@@ -829,14 +879,17 @@ void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, doub
 #ifdef TWISTERFORGE_OFFLOAD
   if (exec.executor == ParticleExecutor::Device) {
     const FlowField f = field;
+    FlowField calm = field; // sampled without the turbulence (calmSnapshot)
+    calm.turbulenceAmplitude = 0.0;
     // A null hint array is mapped with length 0 and flagged (as evaluateParticleFlow's
     // outputs), so the device never dereferences it.
     const std::size_t nHints = hints ? n : 0;
     const bool hinted = hints != nullptr;
-#pragma omp target teams distribute parallel for firstprivate(f, dt, coreMotion)              \
+#pragma omp target teams distribute parallel for firstprivate(f, calm, dt, coreMotion)        \
     map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])
     for (std::int64_t i = 0; i < count; ++i)
-      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i], hinted ? hints + i : nullptr, coreMotion);
+      rk2MidpointStep<Flow>(f, dt, x[i], y[i], z[i], hinted ? hints + i : nullptr, coreMotion,
+                            &calm);
     return;
   }
 #endif
@@ -869,18 +922,20 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
 #ifdef TWISTERFORGE_OFFLOAD
   if (exec.executor == ParticleExecutor::Device) {
     const FlowField f = field;
+    FlowField calm = field; // sampled without the turbulence (calmSnapshot)
+    calm.turbulenceAmplitude = 0.0;
     const std::size_t nHints = hints ? n : 0;
     const std::size_t nCarry =
       coreCarry && f.nVertices > 0 ? kCoreCarryStride * std::size_t(f.nVertices) : 0;
     const bool hinted = hints != nullptr, carried = nCarry > 0;
-#pragma omp target teams distribute parallel for firstprivate(f, interval, maxTurn, fixed,     \
-                                                              coreMotion, swirlFrame)          \
+#pragma omp target teams distribute parallel for firstprivate(f, calm, interval, maxTurn,      \
+                                                              fixed, coreMotion, swirlFrame)   \
     map(tofrom : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])                            \
     map(to : coreCarry[0 : nCarry]) reduction(+ : total)
     for (std::int64_t i = 0; i < count; ++i)
       total += rk2SubstepStep<Flow>(f, interval, maxTurn, fixed, x[i], y[i], z[i],
                                     hinted ? hints + i : nullptr, coreMotion,
-                                    carried ? coreCarry : nullptr, swirlFrame);
+                                    carried ? coreCarry : nullptr, swirlFrame, &calm);
     return total;
   }
 #endif

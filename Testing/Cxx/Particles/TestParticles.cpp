@@ -1551,6 +1551,29 @@ TEST(ParticleSubsteps, AnUpdraftStretchingTheBaseStaysWithinTheBoundOfTheReferen
   EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
 }
 
+TEST(ParticleSubsteps, TurbulenceInTheGroundFrameStaysWithinTheBoundOfTheReference) {
+  // The default scene with curl-noise turbulence of 5 m/s RMS (10 m eddies, theory.md §3.7).
+  // Its pattern is fixed in the ground frame; a particle step samples the funnel in the
+  // snapshot carried with the core (here ~10 m/s), so the steps add the turbulence at the
+  // sample's own position, not the carried one (ParticleKernels.h calmSnapshot). Sampled with
+  // the carried snapshot the pattern moved with the core inside every step and jumped back at
+  // the next (measured: p95 0.23 m after 1 s at the default steps, 15 times the fixed 1 ms
+  // stepping's). The default particle steps and H = 20 ms: p95 within 0.1 m of the reference.
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  scene.funnel.turbulenceAmplitude = 5.0;
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, 1.0);
+  const double adaptive = p95Distance(endPointsAfter(scene, seeds, 1.0), reference, 140);
+  const double h20 =
+      p95Distance(endPointsAfter(withParticleSteps(scene, 0.02, 0), seeds, 1.0), reference, 140);
+  std::printf("p95 error with turbulence: H = 40 ms %.3g m, 20 ms %.3g m\n", adaptive, h20);
+  EXPECT_LE(adaptive, 0.1);
+  EXPECT_LE(h20, 0.1);
+  EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
+}
+
 // The p95 end-point errors after `seconds` of 150 tube seeds of `scene` at particle steps of
 // 40 and 20 ms, one RK2 substep each, against the reference (particleReferenceScene).
 struct StepErrors {
