@@ -1522,6 +1522,30 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
 }
 
+// The default scene without emission (only seeds), as the accuracy tests below change it.
+Scene seedsOnlyDefaultScene() {
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  return scene;
+}
+
+// The p95 end-point errors after 1 s of 150 tube seeds of `scene` at its own particle steps
+// and at steps of 20 ms sized by need, against the reference (particleReferenceScene).
+struct OwnAndHalfStepErrors {
+  double own, h20;
+};
+OwnAndHalfStepErrors ownAndHalfStepErrors(const Scene &scene) {
+  const ParticleState seeds = tubeSeeds(scene, 150);
+  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, 1.0);
+  OwnAndHalfStepErrors e;
+  e.own = p95Distance(endPointsAfter(scene, seeds, 1.0), reference, 140);
+  e.h20 =
+      p95Distance(endPointsAfter(withParticleSteps(scene, 0.02, 0), seeds, 1.0), reference, 140);
+  std::printf("p95 error: own steps %.3g m, 20 ms %.3g m\n", e.own, e.h20);
+  return e;
+}
+
 TEST(ParticleSubsteps, AnUpdraftStretchingTheBaseStaysWithinTheBoundOfTheReference) {
   // The default scene in a wind with an upward part (10 m/s): the core rises while its base
   // stays on the ground, so the lowest segment stretches (and is split once within the second:
@@ -1531,9 +1555,7 @@ TEST(ParticleSubsteps, AnUpdraftStretchingTheBaseStaysWithinTheBoundOfTheReferen
   // with the velocity alone the particles near the base drift upward by that difference,
   // whatever the step (measured: p95 0.20 m at H = 40 and 20 ms). The default particle steps
   // and H = 20 ms: p95 after 1 s within 0.1 m of the reference, as on the default scene.
-  Scene scene = defaultScene();
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0;
+  Scene scene = seedsOnlyDefaultScene();
   scene.core.wind = Vec3(8.0, 3.0, 10.0);
   {
     TornadoSimulation sim(scene);
@@ -1541,14 +1563,10 @@ TEST(ParticleSubsteps, AnUpdraftStretchingTheBaseStaysWithinTheBoundOfTheReferen
     sim.advanceTo(25);
     ASSERT_GT(sim.core().points.size(), before) << "the stretched base was not remeshed";
   }
-  const ParticleState seeds = tubeSeeds(scene, 150);
-  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, 1.0);
-  const double adaptive = p95Distance(endPointsAfter(scene, seeds, 1.0), reference, 140);
-  const double h20 =
-      p95Distance(endPointsAfter(withParticleSteps(scene, 0.02, 0), seeds, 1.0), reference, 140);
-  EXPECT_LE(adaptive, 0.1);
-  EXPECT_LE(h20, 0.1);
-  EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
+  const OwnAndHalfStepErrors e = ownAndHalfStepErrors(scene);
+  EXPECT_LE(e.own, 0.1);
+  EXPECT_LE(e.h20, 0.1);
+  EXPECT_GT(e.own, 0.0); // a different run, not the reference itself
 }
 
 TEST(ParticleSubsteps, TurbulenceInTheGroundFrameStaysWithinTheBoundOfTheReference) {
@@ -1557,21 +1575,15 @@ TEST(ParticleSubsteps, TurbulenceInTheGroundFrameStaysWithinTheBoundOfTheReferen
   // snapshot carried with the core (here ~10 m/s), so the steps add the turbulence at the
   // sample's own position, not the carried one (ParticleKernels.h calmSnapshot). Sampled with
   // the carried snapshot the pattern moved with the core inside every step and jumped back at
-  // the next (measured: p95 0.23 m after 1 s at the default steps, 15 times the fixed 1 ms
-  // stepping's). The default particle steps and H = 20 ms: p95 within 0.1 m of the reference.
-  Scene scene = defaultScene();
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0;
+  // the next (measured: p95 0.31 m after 1 s at the default steps, 0.16 m at 20 ms; the fixed
+  // 1 ms stepping 0.015 m). The default particle steps and H = 20 ms: p95 within 0.1 m of the
+  // reference.
+  Scene scene = seedsOnlyDefaultScene();
   scene.funnel.turbulenceAmplitude = 5.0;
-  const ParticleState seeds = tubeSeeds(scene, 150);
-  const ParticleState reference = endPointsAfter(particleReferenceScene(scene), seeds, 1.0);
-  const double adaptive = p95Distance(endPointsAfter(scene, seeds, 1.0), reference, 140);
-  const double h20 =
-      p95Distance(endPointsAfter(withParticleSteps(scene, 0.02, 0), seeds, 1.0), reference, 140);
-  std::printf("p95 error with turbulence: H = 40 ms %.3g m, 20 ms %.3g m\n", adaptive, h20);
-  EXPECT_LE(adaptive, 0.1);
-  EXPECT_LE(h20, 0.1);
-  EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
+  const OwnAndHalfStepErrors e = ownAndHalfStepErrors(scene);
+  EXPECT_LE(e.own, 0.1);
+  EXPECT_LE(e.h20, 0.1);
+  EXPECT_GT(e.own, 0.0); // a different run, not the reference itself
 }
 
 // The p95 end-point errors after `seconds` of 150 tube seeds of `scene` at particle steps of
