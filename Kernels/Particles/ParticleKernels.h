@@ -247,18 +247,13 @@ inline void storeParticleHint(ParticleHint *hint, const CoreHint &mid, double x,
 /// The turbulence (theory.md §3.7) is fixed in the ground frame, while a particle step samples
 /// the funnel in its snapshot moved on with the wind or carried with the core: the steps
 /// therefore sample the snapshot without it (`calm`: the same snapshot, turbulenceAmplitude 0)
-/// and add it at the sample's own position, unmoved and unturned (flowAddTurbulence). Into
-/// `storage` and returned when `field` has turbulence and `calm` is null; `calm` or `field`
-/// otherwise.
-inline const FlowField &calmSnapshot(const FlowField &field, const FlowField *calm,
-                                     FlowField &storage) {
-  if (field.turbulenceAmplitude == 0.0)
-    return field;
-  if (calm)
-    return *calm;
-  storage = field;
-  storage.turbulenceAmplitude = 0.0;
-  return storage;
+/// and add it at the sample's own position, unmoved and unturned (flowAddTurbulence). The
+/// loops make it once (the host's lanes a range, the device a kernel); a step called without
+/// one, on a snapshot with turbulence, makes its own.
+inline FlowField calmSnapshot(const FlowField &field) {
+  FlowField calm = field;
+  calm.turbulenceAmplitude = 0.0;
+  return calm;
 }
 
 /// One RK2 midpoint step of one particle: x ← x + dt · v(x + dt/2 · (v(x) − W)), W the
@@ -272,13 +267,12 @@ inline const FlowField &calmSnapshot(const FlowField &field, const FlowField *ca
 /// the new position (the midpoint's, less the distance from the midpoint to the new
 /// position, rounded down to float). A guess with a proof: the result is the same bits with
 /// or without it.
+/// `sampled`: `field` without its turbulence (calmSnapshot), or `field` itself when it has none.
 template <class Flow>
-inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z,
-                            ParticleHint *hint = nullptr, double coreMotion = -1.0,
-                            const FlowField *calm = nullptr) {
+inline void rk2MidpointStepIn(const FlowField &field, const FlowField &sampled, double dt,
+                              double &x, double &y, double &z, ParticleHint *hint,
+                              double coreMotion) {
   const double half = 0.5 * dt;
-  FlowField storage;
-  const FlowField &sampled = calmSnapshot(field, calm, storage); // (the turbulence: above)
   CoreHint guess; // far = 0: no certificate, the segment seeds the search only
   if (hint)
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
@@ -300,6 +294,19 @@ inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double
   z = z + dt * b.velocity[2];
   if (hint)
     storeParticleHint(hint, mid, x, y, z, &first);
+}
+
+/// rk2MidpointStepIn; `calm` (may be null): `field` without its turbulence (calmSnapshot).
+template <class Flow>
+inline void rk2MidpointStep(const FlowField &field, double dt, double &x, double &y, double &z,
+                            ParticleHint *hint = nullptr, double coreMotion = -1.0,
+                            const FlowField *calm = nullptr) {
+  if (field.turbulenceAmplitude != 0.0 && !calm) {
+    const FlowField own = calmSnapshot(field);
+    rk2MidpointStepIn<Flow>(field, own, dt, x, y, z, hint, coreMotion);
+    return;
+  }
+  rk2MidpointStepIn<Flow>(field, calm ? *calm : field, dt, x, y, z, hint, coreMotion);
 }
 
 /// The most RK2 substeps one particle takes in one particle step (rk2SubstepCount).
@@ -505,13 +512,12 @@ inline void frameEnd(const FrameStep &F, const double vm[3], double h, double &x
 /// back by the core's rotation Ω τ about that point, and turns the velocity found there with it
 /// (coreCarryPoint, coreCarryVelocity; theory.md §4.4): exact for a translating core, and
 /// c₂ = c₃ = Ω = 0 is the first-order carry with the core's velocity u. Returns n.
+/// `sampled`: `field` without its turbulence (calmSnapshot), or `field` itself when it has none.
 template <class Flow>
-inline int rk2SubstepStep(const FlowField &field, double interval, double maxTurn, int fixed,
-                          double &x, double &y, double &z, ParticleHint *hint = nullptr,
-                          double coreMotion = -1.0, const double *coreCarry = nullptr,
-                          bool swirlFrame = false, const FlowField *calm = nullptr) {
-  FlowField storage;
-  const FlowField &sampled = calmSnapshot(field, calm, storage); // (the turbulence: above)
+inline int rk2SubstepStepIn(const FlowField &field, const FlowField &sampled, double interval,
+                            double maxTurn, int fixed, double &x, double &y, double &z,
+                            ParticleHint *hint, double coreMotion, const double *coreCarry,
+                            bool swirlFrame) {
   CoreHint guess;
   if (hint)
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
@@ -586,6 +592,21 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
   if (hint)
     storeParticleHint(hint, mid, x, y, z, &start);
   return n;
+}
+
+/// rk2SubstepStepIn; `calm` (may be null): `field` without its turbulence (calmSnapshot).
+template <class Flow>
+inline int rk2SubstepStep(const FlowField &field, double interval, double maxTurn, int fixed,
+                          double &x, double &y, double &z, ParticleHint *hint = nullptr,
+                          double coreMotion = -1.0, const double *coreCarry = nullptr,
+                          bool swirlFrame = false, const FlowField *calm = nullptr) {
+  if (field.turbulenceAmplitude != 0.0 && !calm) {
+    const FlowField own = calmSnapshot(field);
+    return rk2SubstepStepIn<Flow>(field, own, interval, maxTurn, fixed, x, y, z, hint,
+                                  coreMotion, coreCarry, swirlFrame);
+  }
+  return rk2SubstepStepIn<Flow>(field, calm ? *calm : field, interval, maxTurn, fixed, x, y, z,
+                                hint, coreMotion, coreCarry, swirlFrame);
 }
 
 /// The outputs of particle i at (x, y, z); null arrays are skipped.
@@ -667,9 +688,9 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
   Lane lane[W];
   double px[W], py[W], pz[W];
   double gx[W], gy[W], gz[W]; // where the samples are (world): the turbulence's points
-  FlowField storage;
-  const FlowField &sampled = calmSnapshot(field, nullptr, storage); // (rk2MidpointStep)
   const bool turbulent = field.turbulenceAmplitude != 0.0;
+  const FlowField calm = turbulent ? calmSnapshot(field) : FlowField();
+  const FlowField &sampled = turbulent ? calm : field; // (calmSnapshot)
   const CoreHint *hin[W];
   CoreHint *hout[W];
   FlowSample res[W];
@@ -879,8 +900,7 @@ void advectParticlesRK2Hinted(const FlowField &field, double dt, double *x, doub
 #ifdef TWISTERFORGE_OFFLOAD
   if (exec.executor == ParticleExecutor::Device) {
     const FlowField f = field;
-    FlowField calm = field; // sampled without the turbulence (calmSnapshot)
-    calm.turbulenceAmplitude = 0.0;
+    const FlowField calm = calmSnapshot(field);
     // A null hint array is mapped with length 0 and flagged (as evaluateParticleFlow's
     // outputs), so the device never dereferences it.
     const std::size_t nHints = hints ? n : 0;
@@ -922,8 +942,7 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
 #ifdef TWISTERFORGE_OFFLOAD
   if (exec.executor == ParticleExecutor::Device) {
     const FlowField f = field;
-    FlowField calm = field; // sampled without the turbulence (calmSnapshot)
-    calm.turbulenceAmplitude = 0.0;
+    const FlowField calm = calmSnapshot(field);
     const std::size_t nHints = hints ? n : 0;
     const std::size_t nCarry =
       coreCarry && f.nVertices > 0 ? kCoreCarryStride * std::size_t(f.nVertices) : 0;
