@@ -1499,6 +1499,14 @@ double p95Distance(const ParticleState &a, const ParticleState &reference, std::
   return d.empty() ? 1e300 : d[std::size_t(std::ceil(0.95 * double(d.size()))) - 1];
 }
 
+// The default scene without emission (only seeds), as the accuracy tests below change it.
+Scene seedsOnlyDefaultScene() {
+  Scene scene = defaultScene();
+  scene.particles.perStep = 0;
+  scene.particles.condensationPerStep = 0;
+  return scene;
+}
+
 TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   // The default scene (moving, self-advecting core, "local" swirl) with its default particle
   // steps (particles.step_interval, particles.max_turn): 150 particles seeded in the funnel
@@ -1506,9 +1514,7 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   // the reference (particleReferenceScene: steps of 1/16 ms on a time axis of 1/8 ms): p95
   // within 0.1 m (theory.md §4, the stated accuracy); the old stepping (one RK2 step a core
   // step) is within it too.
-  Scene scene = defaultScene();
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0; // no emission: only the seeds
+  Scene scene = seedsOnlyDefaultScene();
   const ParticleSettings defaults;
   ASSERT_EQ(scene.particles.stepInterval, defaults.stepInterval);
   ASSERT_EQ(scene.particles.maxTurn, defaults.maxTurn);
@@ -1520,14 +1526,6 @@ TEST(ParticleSubsteps, DefaultSceneEndPointsWithinTheBoundOfTheReference) {
   EXPECT_LE(adaptive, 0.1);
   EXPECT_LE(fixed, 0.1);
   EXPECT_GT(adaptive, 0.0); // a different run, not the reference itself
-}
-
-// The default scene without emission (only seeds), as the accuracy tests below change it.
-Scene seedsOnlyDefaultScene() {
-  Scene scene = defaultScene();
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0;
-  return scene;
 }
 
 // The p95 end-point errors after 1 s of 150 tube seeds of `scene` at its own particle steps
@@ -1610,9 +1608,7 @@ TEST(ParticleSubsteps, FieldChangingInTimeIsSecondOrderInTheStep) {
   // in H only when the snapshot holds the field at the step's middle (theory.md §4.4, "The
   // field over the step"), the error then falling ~4x when H halves; a snapshot of the field
   // at the step's start is first order (~2x, and over 100x larger here).
-  Scene scene = defaultScene();
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0;
+  Scene scene = seedsOnlyDefaultScene();
   scene.core.selfAdvection = false;
   scene.core.wind = Vec3(0.0);
   ASSERT_EQ(scene.funnel.keyframes.size(), 1u);
@@ -1635,9 +1631,7 @@ TEST(ParticleSubsteps, SuctionVorticesHeldAtTheStepsMiddleAreSecondOrderInTheSte
   // over the step") make the step second order in H (error ÷ ~3 when H halves, the rest the
   // substep's own); held at the start, unseen as they move ~2 m over a 40 ms step, the error
   // is first order in H (÷ 2) and 2.5x larger at 40 ms.
-  Scene scene = defaultScene();
-  scene.particles.perStep = 0;
-  scene.particles.condensationPerStep = 0;
+  Scene scene = seedsOnlyDefaultScene();
   scene.core.suctionVortices = 4;
   scene.core.suctionCirculationFraction = 0.1;
   scene.core.suctionCoreRadius = 20.0;
