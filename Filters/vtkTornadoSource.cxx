@@ -790,6 +790,7 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
   vtkPolyData *solids = vtkPolyData::GetData(outputVector, 7);
   vtkImageData *density = vtkImageData::GetData(outputVector, 8);
   density->Initialize();
+  std::fill(this->ParticleState, this->ParticleState + 6, 0.0); // until this update succeeds
   terrainOutput->Initialize();
   debris->Initialize();
   solids->Initialize();
@@ -1045,6 +1046,10 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
       array->InsertNextValue(field.second);
       particles->GetFieldData()->AddArray(array);
     }
+    // The same numbers for the information property ParticleState (GetParticleState).
+    const double state[6] = {1.0, this->ParticlesLagging ? 1.0 : 0.0, coreRun->time(),
+                             shown.time(), progress, share};
+    std::copy(state, state + 6, this->ParticleState);
   }
   // Pieces (Documentation/parallel.md): a merge of all pieces holds everything once.
   if (pieces > 1) {

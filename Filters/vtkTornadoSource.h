@@ -215,6 +215,13 @@ public:
   unsigned long GetCoreRunCount() const { return this->CoreSimulationGeneration; }
   /// Whether the last update's Particles (Debris, Solids) lag behind the requested time.
   int GetParticlesLagging() const { return this->ParticlesLagging ? 1 : 0; }
+  /// The last update's particle state, as its outputs' field data give it, in six numbers:
+  /// {valid, Lagging, the Core's Time, the Particles' Time, ParticleProgress, ParticleShare};
+  /// valid is 0 (and the rest 0) before the first update and after one that failed (empty
+  /// outputs). The information property ParticleState: what the GUI polls while it follows
+  /// lagging particles, a few numbers from the server instead of an output's data
+  /// information (whose gathering computes the range of every array: ~0.1 s for 1e5 particles).
+  vtkGetVector6Macro(ParticleState, double);
   /// Marks the source modified while the particles lag, so that the next update continues them.
   void ResumeParticles();
   ///@}
@@ -292,6 +299,7 @@ private:
   std::string CoreRunKey(const tf::Scene &scene) const;
   double ParticleTimeBudget = 0.0; // s; 0: none
   bool ParticlesLagging = false;
+  double ParticleState[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}; // GetParticleState's
   int ParticleParts = 0; // 0: automatic, 1: never, P: P parts
   /// The particles in parts (ParticleParts): the parts' runs, those done, the run shown.
   struct Parts;

@@ -45,12 +45,17 @@ args = parser.parse_args()
 LoadPlugin(args.plugin, remote=False, ns=globals())
 
 
+STATE = {"Lagging": 1, "Time": 3, "ParticleProgress": 4, "ParticleShare": 5}
+
+
 def field(source, port, name):
-    """A field-data value as the GUI reads it (the output's data information, as
-    pqTwisterForgeParticleFollower does): no copy of the data."""
-    info = source.GetDataInformation(port).DataInformation
-    a = info.GetArrayInformation(name, 2)  # vtkDataObject::FIELD
-    return a.GetComponentRange(0)[1] if a is not None else None
+    """A value of the Particles' field data as the GUI reads it: from the source's information
+    property ParticleState (as pqTwisterForgeParticleFollower does: a few numbers from the
+    server, not the output's data information, whose gathering computes every array's range)."""
+    assert port == 1
+    prop = source.SMProxy.GetProperty("ParticleState")
+    source.SMProxy.UpdatePropertyInformation(prop)
+    return prop.GetElement(STATE[name]) if prop.GetElement(0) > 0.5 else None
 
 
 def picture(source, t):

@@ -99,7 +99,7 @@ const std::vector<SceneKey> kKeys = {
    {-1e7, 1e7, false, false, true, false}, {}, A::Always, true, TF_NUMBER(funnel.alpha), {-5000, 5000}},
   {"funnel.swirl", K::Choice, "FunnelSwirl", "", "The swirl speed: the core's Biot–Savart velocity scaled by the core law (bent cores) or the core law itself (cheaper).",
    none(), {"biot_savart", "local"}, A::Always, true, TF_CHOICE(funnel.swirl)},
-  {"funnel.core_model", K::Choice, "FunnelCoreModel", "", "The vortex-core law of the swirl: the paper's filament (unbounded at the axis), or a core of maximum wind at r_c = κ f(z): Rankine, Burgers–Rott, Vatistas (n = 2).",
+  {"funnel.core_model", K::Choice, "FunnelCoreModel", "", "The vortex-core law of the swirl: the paper's filament (unbounded at the axis, for comparison with the paper: stiff there, so the particles near the axis are traced less accurately, p95 0.3 m after 1 s at the default particle steps), or a core of maximum wind at r_c = κ f(z): Rankine, Burgers–Rott, Vatistas (n = 2).",
    none(), {"filament", "rankine", "burgers_rott", "vatistas"}, A::Always, true, TF_CHOICE(funnel.coreModel)},
   {"funnel.max_wind_radius", K::Number, "FunnelMaxWindRadius", "", "κ: the radius of maximum wind r_c(z) = κ f(z), a fraction of the profile radius (plausible 0.5 to 2; unused by the filament law).",
    openClosed(0, 10), {}, A::Always, true, TF_NUMBER(funnel.maxWindRadius), {0.1, 3}},

@@ -16,9 +16,7 @@
 #include "pqView.h"
 
 #include "vtkCommand.h"
-#include "vtkDataObject.h"
-#include "vtkPVArrayInformation.h"
-#include "vtkPVDataInformation.h"
+#include "vtkSMProperty.h"
 #include "vtkSMPropertyHelper.h"
 #include "vtkSMSourceProxy.h"
 
@@ -31,19 +29,29 @@
 
 namespace {
 
-constexpr int kCorePort = 0, kParticlesPort = 1;
-
-// A field-data value of an output as its data information gives it (the largest over the
-// pieces); false when the output has no such array (an update that failed: empty outputs).
-bool fieldValue(vtkSMSourceProxy *proxy, int port, const char *name, double &value) {
-  if (port >= static_cast<int>(proxy->GetNumberOfOutputPorts()))
+// The source's last update as its information property ParticleState gives it (vtkTornadoSource
+// GetParticleState: the numbers of the outputs' field data Lagging, Time, ParticleProgress and
+// ParticleShare), pulled from the server: a few numbers, where an output's data information
+// would compute the range of every array of every particle (~0.1 s for 1e5 particles, at every
+// update the follower asks for). False when the last update failed (empty outputs) or the proxy
+// has no such property.
+struct ParticleState {
+  bool lagging = false;
+  double coreTime = 0.0, particleTime = 0.0, progress = 0.0, share = 1.0;
+};
+bool particleState(vtkSMSourceProxy *proxy, ParticleState &state) {
+  vtkSMProperty *property = proxy->GetProperty("ParticleState");
+  if (!property)
     return false;
-  vtkPVDataInformation *info = proxy->GetDataInformation(port);
-  vtkPVArrayInformation *array = info ? info->GetArrayInformation(name, vtkDataObject::FIELD)
-                                      : nullptr;
-  if (!array || array->GetNumberOfComponents() < 1)
+  proxy->UpdatePropertyInformation(property);
+  vtkSMPropertyHelper helper(property);
+  if (helper.GetNumberOfElements() < 6 || !(helper.GetAsDouble(0) > 0.5))
     return false;
-  value = array->GetComponentRange(0)[1];
+  state.lagging = helper.GetAsDouble(1) > 0.5;
+  state.coreTime = helper.GetAsDouble(2);
+  state.particleTime = helper.GetAsDouble(3);
+  state.progress = helper.GetAsDouble(4);
+  state.share = helper.GetAsDouble(5);
   return true;
 }
 
@@ -172,10 +180,11 @@ void pqTwisterForgeParticleFollower::onAbort() {
     follow.held = true;
     any = true;
     // Where it was stopped: a later update of another time (a time step) starts it again.
-    vtkSMSourceProxy *proxy = follow.source->getSourceProxy();
-    follow.stepped = fieldValue(proxy, kCorePort, "Time", follow.coreTime) &&
-                     fieldValue(proxy, kParticlesPort, "Time", follow.particleTime) &&
-                     fieldValue(proxy, kParticlesPort, "ParticleProgress", follow.progress);
+    ParticleState state;
+    follow.stepped = particleState(follow.source->getSourceProxy(), state);
+    follow.coreTime = state.coreTime;
+    follow.particleTime = state.particleTime;
+    follow.progress = state.progress;
   }
   if (any)
     this->message(tr("TwisterForge: the particles stay where they are (Abort); Resume Particles, "
@@ -213,17 +222,15 @@ void pqTwisterForgeParticleFollower::step(Follow &follow) {
   if (this->Playing || source->modifiedState() != pqProxy::UNMODIFIED)
     return;
   vtkSMSourceProxy *proxy = source->getSourceProxy();
-  double lagging = 0.0, coreTime = 0.0, particleTime = 0.0, progress = 0.0, share = 1.0;
-  if (!fieldValue(proxy, kParticlesPort, "Lagging", lagging) || lagging < 0.5 ||
-      !fieldValue(proxy, kCorePort, "Time", coreTime) ||
-      !fieldValue(proxy, kParticlesPort, "Time", particleTime) ||
-      !fieldValue(proxy, kParticlesPort, "ParticleProgress", progress) ||
-      !fieldValue(proxy, kParticlesPort, "ParticleShare", share)) {
+  ParticleState state;
+  if (!particleState(proxy, state) || !state.lagging) {
     if (follow.stepped)
       this->message(tr("TwisterForge: the particles are at the current time."), 4000);
     follow.stepped = false;
     return; // complete (or an error: empty outputs), nothing to follow
   }
+  const double coreTime = state.coreTime, particleTime = state.particleTime,
+               progress = state.progress, share = state.share;
   if (follow.stepped && coreTime != follow.coreTime)
     this->reset(follow); // another time asked for (the time changed): follow that one
   if (follow.held)

@@ -39,11 +39,13 @@ table = json.loads(subprocess.run([KEYS, "json"], check=True, capture_output=Tru
 keys = table["keys"]
 
 # Properties that are no scene key: where the scene comes from and goes to, the preset that
-# replaces the keyframes, the inputs, the frame times; and the list form of core.wind (its
-# keyframes table beside the CoreWind vector).
+# replaces the keyframes, the inputs, the frame times, the responsive editing's controls and
+# state (ParticleState); and the list form of core.wind (its keyframes table beside the
+# CoreWind vector).
 NOT_KEYS = {"SceneFile", "SceneFileJson", "SaveSceneFile", "SaveScene", "FunnelProfilePreset",
             "FunnelPresetHeight", "FunnelPresetBaseRadius", "Terrain", "Solids", "DebrisSeeds",
-            "TimestepValues", "CoreWindKeyframes", "ParticleTimeBudget", "ParticleParts", "ResumeParticles"}
+            "TimestepValues", "CoreWindKeyframes", "ParticleTimeBudget", "ParticleParts", "ResumeParticles",
+            "ParticleState"}
 INT_MAX = 2 ** 31 - 1
 
 tftest.load_plugin(globals())

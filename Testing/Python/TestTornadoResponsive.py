@@ -22,6 +22,8 @@
    one that a part has passed ends the parts (the run goes on whole). The parts' checkpoints
    are the whole run's: back in time after the parts starts from the nearest. With a cap that
    binds before the frame they are not used.
+At every update the source's information property ParticleState (what the GUI follows) is
+the outputs' field data.
 """
 import os
 import sys
@@ -46,6 +48,24 @@ def outputs(source, time):
     return servermanager.Fetch(source, idx=0), servermanager.Fetch(source, idx=1)
 
 
+def particle_state(source):
+    """The source's information property ParticleState, as the GUI's follower reads it."""
+    prop = source.SMProxy.GetProperty("ParticleState")
+    source.SMProxy.UpdatePropertyInformation(prop)
+    return [prop.GetElement(i) for i in range(prop.GetNumberOfElements())]
+
+
+def state_matches(source, core, particles, label):
+    """ParticleState is the last update's field data: valid, Lagging, the Core's Time, the
+    Particles' Time, ParticleProgress, ParticleShare."""
+    want = [1.0, tftest.field_value(particles, "Lagging"), tftest.field_value(core, "Time"),
+            tftest.field_value(particles, "Time"),
+            tftest.field_value(particles, "ParticleProgress"),
+            tftest.field_value(particles, "ParticleShare")]
+    got = particle_state(source)
+    check(got == want, "%s: ParticleState %s, the field data %s" % (label, got, want))
+
+
 def same_particles(a, b, label):
     check(np.array_equal(tftest.points_of(a), tftest.points_of(b)), label + ": positions differ")
     for name in ("ParticleId", "Age", "Velocity"):
@@ -55,9 +75,11 @@ def same_particles(a, b, label):
 
 
 fresh = Tornado(SceneFile=SCENE)
+check(particle_state(fresh)[0] == 0.0, "ParticleState before the first update: not valid")
 times = fresh.TimestepValues
 T = times[FRAME]
 fresh_core, fresh_particles = outputs(fresh, T)
+state_matches(fresh, fresh_core, fresh_particles, "no budget")
 check(tftest.field_value(fresh_particles, "Lagging") == 0, "no budget: Lagging must be 0")
 
 # 1. Progress and abort.
@@ -118,6 +140,7 @@ for k in range(1, FRAME + 1):
     lagging = tftest.field_value(particles, "Lagging")
     check(lagging == (1 if k < FRAME else 0), "update %d: Lagging %s" % (k, lagging))
     check(tftest.field_value(core, "Lagging") == lagging, "update %d: Core's Lagging" % k)
+    state_matches(budgeted, core, particles, "budgeted, update %d" % k)
 same_particles(particles, fresh_particles, "budgeted, after %d updates" % FRAME)
 check(not errors.errors, "a budget is no error:\n" + errors.text())
 Delete(budgeted)
@@ -159,6 +182,7 @@ def followed(source, time, want_core, label):
         check(updates <= 3 * FRAME, "%s: still lagging after %d updates" % (label, updates))
         check(np.array_equal(tftest.points_of(core), tftest.points_of(want_core)),
               "%s, update %d: the Core must be at the time asked for" % (label, updates))
+        state_matches(source, core, particles, "%s, update %d" % (label, updates))
         progress = tftest.field_value(particles, "ParticleProgress")
         check(progress > last_progress, "%s, update %d: ParticleProgress %s after %s"
               % (label, updates, progress, last_progress))
