@@ -1059,6 +1059,11 @@ int vtkTornadoSource::RequestData(vtkInformation *request, vtkInformationVector 
       if (piece != 0 && pieceSplitOf(p) == PieceSplit::FirstPieceOnly)
         keepFieldDataOnly(outputVector->GetInformationObject(p)->Get(vtkDataObject::DATA_OBJECT()));
   }
+  // The arrays' ranges, cached in them (tfvtk::CacheArrayRanges): the GUI gathers every
+  // output's data information after each update, and VTK would compute them there one value
+  // at a time (the Density's cached image keeps its ranges from the update that splatted it).
+  for (int p = 0; p < this->GetNumberOfOutputPorts(); ++p)
+    tfvtk::CacheArrayRanges(outputVector->GetInformationObject(p)->Get(vtkDataObject::DATA_OBJECT()));
   // The time of the core (the requested frame's, but after an abort): the particles' own time
   // is their field data Time.
   for (int port = 0; port < this->GetNumberOfOutputPorts(); ++port)

@@ -28,6 +28,10 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkIdTypeArray.h>
+#include <vtkInformation.h>
+#include <vtkInformationDoubleVectorKey.h>
+#include <vtkInformationInformationVectorKey.h>
+#include <vtkInformationVector.h>
 #include <vtkIntArray.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
@@ -44,6 +48,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <type_traits>
 
 #include <initializer_list>
 #include <vector>
@@ -165,6 +170,116 @@ void addFlowArrays(const tf::FlowField &flow, const std::vector<tf::Vec3> &pts,
 }
 
 } // namespace
+
+namespace {
+
+// The per-component ranges of n tuples of c components at v, and (norms) the L2 norm's range;
+// false when a value is not finite (then nothing is cached: VTK's own rules apply).
+template <class T>
+bool finiteRanges(const T *v, vtkIdType n, int c, std::vector<double> &range, bool norms,
+                  double norm[2]) {
+  range.assign(2 * std::size_t(c), 0.0);
+  std::vector<T> lo(v, v + c), hi(v, v + c);
+  double lowSq = std::numeric_limits<double>::infinity(), highSq = 0.0;
+  for (vtkIdType i = 0; i < n; ++i) {
+    const T *t = v + i * c;
+    double sq = 0.0;
+    for (int k = 0; k < c; ++k) {
+      const T x = t[k];
+      if constexpr (std::is_floating_point_v<T>) {
+        if (!std::isfinite(x))
+          return false;
+      }
+      lo[std::size_t(k)] = x < lo[std::size_t(k)] ? x : lo[std::size_t(k)];
+      hi[std::size_t(k)] = x > hi[std::size_t(k)] ? x : hi[std::size_t(k)];
+      if (norms)
+        sq += double(x) * double(x);
+    }
+    if (norms) {
+      lowSq = sq < lowSq ? sq : lowSq;
+      highSq = sq > highSq ? sq : highSq;
+    }
+  }
+  for (int k = 0; k < c; ++k) {
+    range[2 * std::size_t(k)] = double(lo[std::size_t(k)]);
+    range[2 * std::size_t(k) + 1] = double(hi[std::size_t(k)]);
+  }
+  norm[0] = std::sqrt(lowSq);
+  norm[1] = std::sqrt(highSq);
+  return true;
+}
+
+void cacheRanges(vtkDataArray *array) {
+  if (!array || array->GetNumberOfTuples() < 1 || !array->HasStandardMemoryLayout())
+    return;
+  vtkInformation *info = array->GetInformation();
+  if (info->Has(vtkDataArray::PER_COMPONENT()) || info->Has(vtkDataArray::PER_FINITE_COMPONENT()))
+    return; // cached already (by VTK or by us; Modified() would have removed it)
+  const vtkIdType n = array->GetNumberOfTuples();
+  const int c = array->GetNumberOfComponents();
+  std::vector<double> range;
+  double norm[2] = {0.0, 0.0};
+  const bool norms = c > 1 && array->GetDataType() == VTK_DOUBLE;
+  bool ok = false;
+  void *data = array->GetVoidPointer(0);
+  switch (array->GetDataType()) {
+  case VTK_DOUBLE:
+    ok = finiteRanges(static_cast<const double *>(data), n, c, range, norms, norm);
+    break;
+  case VTK_FLOAT:
+    ok = finiteRanges(static_cast<const float *>(data), n, c, range, false, norm);
+    break;
+  case VTK_ID_TYPE:
+    ok = finiteRanges(static_cast<const vtkIdType *>(data), n, c, range, false, norm);
+    break;
+  case VTK_INT:
+    ok = finiteRanges(static_cast<const int *>(data), n, c, range, false, norm);
+    break;
+  case VTK_UNSIGNED_CHAR:
+    ok = finiteRanges(static_cast<const unsigned char *>(data), n, c, range, false, norm);
+    break;
+  default:
+    break; // left to VTK
+  }
+  if (!ok)
+    return;
+  // All values finite: the range and the finite range are the same.
+  for (vtkInformationInformationVectorKey *key :
+       {vtkDataArray::PER_COMPONENT(), vtkDataArray::PER_FINITE_COMPONENT()}) {
+    vtkNew<vtkInformationVector> components;
+    for (int k = 0; k < c; ++k) {
+      vtkNew<vtkInformation> component;
+      component->Set(vtkDataArray::COMPONENT_RANGE(), &range[2 * std::size_t(k)], 2);
+      components->Append(component);
+    }
+    info->Set(key, components);
+  }
+  if (norms) {
+    info->Set(vtkDataArray::L2_NORM_RANGE(), norm, 2);
+    info->Set(vtkDataArray::L2_NORM_FINITE_RANGE(), norm, 2);
+  }
+}
+
+void cacheAttributeRanges(vtkFieldData *attributes) {
+  if (!attributes)
+    return;
+  for (int i = 0; i < attributes->GetNumberOfArrays(); ++i)
+    cacheRanges(vtkDataArray::SafeDownCast(attributes->GetAbstractArray(i)));
+}
+
+} // namespace
+
+void CacheArrayRanges(vtkDataObject *data) {
+  if (auto *points = vtkPointSet::SafeDownCast(data))
+    if (points->GetPoints())
+      cacheRanges(points->GetPoints()->GetData());
+  if (auto *set = vtkDataSet::SafeDownCast(data)) {
+    cacheAttributeRanges(set->GetPointData());
+    cacheAttributeRanges(set->GetCellData());
+  } else if (auto *table = vtkTable::SafeDownCast(data)) {
+    cacheAttributeRanges(table->GetRowData());
+  }
+}
 
 void SetSceneField(vtkDataObject *output, const tf::Scene &scene) {
   vtkNew<vtkStringArray> sceneJson;

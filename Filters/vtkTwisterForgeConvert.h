@@ -44,6 +44,15 @@ namespace tfvtk {
 TWISTERFORGEFILTERS_EXPORT void CoreToPolyData(tf::TornadoSimulation &simulation,
                                                vtkPolyData *output);
 
+/// Stores the value ranges of `data`'s arrays (a data set's points, point and cell data; a
+/// table's rows) in each array's range cache (vtkDataArray::PER_COMPONENT and
+/// PER_FINITE_COMPONENT, and for a double array of several components its L2-norm ranges), as
+/// vtkDataArray::GetRange and GetFiniteRange would compute them: ParaView's data information,
+/// which the GUI gathers after every update, then reads them instead of computing them (VTK
+/// does so in one thread at ~20 ns a value: 0.16 s for the Density's 128³ grid, 0.09 s for 1e5
+/// particles). Only arrays of the standard memory layout whose values are all finite and that
+/// have no cached range yet; any other is left to VTK (a later Modified() drops the cache).
+TWISTERFORGEFILTERS_EXPORT void CacheArrayRanges(vtkDataObject *data);
 /// Sets the field data Scene of `output` to `scene` as JSON (a scene-file document).
 TWISTERFORGEFILTERS_EXPORT void SetSceneField(vtkDataObject *output, const tf::Scene &scene);
 

@@ -19,6 +19,10 @@
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
+#include <vtkInformation.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -32,6 +36,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -124,6 +129,90 @@ TEST(TornadoSource, OutputsMatchTheEngine) {
   EXPECT_EQ(profile->GetNumberOfColumns(), 1 + vtkIdType(scene.funnel.keyframes.size()) + 1);
   // The first keyframe's column interpolates its control points (z = 0 is a sample).
   EXPECT_NEAR(profile->GetValue(0, 1).ToDouble(), scene.funnel.keyframes[0].profile[0].y, 1e-9);
+}
+
+// Every range VTK reports for `array` (each component, and the L2 norm of a multi-component
+// one; plain and finite) equals what VTK computes for an uncached deep copy of it.
+void expectVtksOwnRanges(vtkDataArray *array, const std::string &label) {
+  vtkSmartPointer<vtkDataArray> copy = vtkSmartPointer<vtkDataArray>::Take(array->NewInstance());
+  copy->DeepCopy(array);
+  ASSERT_FALSE(copy->GetInformation()->Has(vtkDataArray::PER_COMPONENT())) << label;
+  const int c = array->GetNumberOfComponents();
+  for (int k = c > 1 ? -1 : 0; k < c; ++k) {
+    double got[2], want[2];
+    array->GetRange(got, k);
+    copy->GetRange(want, k);
+    EXPECT_EQ(got[0], want[0]) << label << " component " << k;
+    EXPECT_EQ(got[1], want[1]) << label << " component " << k;
+    array->GetFiniteRange(got, k);
+    copy->GetFiniteRange(want, k);
+    EXPECT_EQ(got[0], want[0]) << label << " finite, component " << k;
+    EXPECT_EQ(got[1], want[1]) << label << " finite, component " << k;
+  }
+}
+
+TEST(TornadoSource, CachesItsArraysRangesAsVTKComputesThem) {
+  // tfvtk::CacheArrayRanges, which the source applies to every output: the ranges ParaView's
+  // data information reads (GetRange, GetFiniteRange; the L2 norm of a vector) are cached in
+  // the arrays and equal to VTK's own computation, for the source's outputs (the Particles,
+  // the Density) and for arrays of every type it caches.
+  vtkNew<vtkTornadoSource> source;
+  source->SetSceneFile(defaultScenePath().c_str());
+  source->UpdateTimeStep(0.4);
+  for (int port : {0, 1, 2, 8}) {
+    vtkDataSet *out = vtkDataSet::SafeDownCast(source->GetOutputDataObject(port));
+    ASSERT_NE(out, nullptr);
+    ASSERT_GT(out->GetNumberOfPoints(), 0) << "port " << port;
+    vtkPointData *pd = out->GetPointData();
+    ASSERT_GT(pd->GetNumberOfArrays(), 0);
+    for (int i = 0; i < pd->GetNumberOfArrays(); ++i) {
+      vtkDataArray *a = pd->GetArray(i);
+      const std::string label = "port " + std::to_string(port) + " " + a->GetName();
+      EXPECT_TRUE(a->GetInformation()->Has(vtkDataArray::PER_COMPONENT())) << label;
+      expectVtksOwnRanges(a, label);
+    }
+  }
+  // Synthetic arrays: double vectors with negative values, float, id, unsigned char; one with
+  // a NaN and one with an infinity are not cached (VTK's rules for them apply).
+  vtkNew<vtkPolyData> data;
+  vtkNew<vtkPoints> points;
+  const vtkIdType n = 1000;
+  vtkNew<vtkDoubleArray> vectors, nan, inf;
+  vtkNew<vtkFloatArray> floats;
+  vtkNew<vtkIdTypeArray> ids;
+  vtkNew<vtkUnsignedCharArray> bytes;
+  vectors->SetNumberOfComponents(3);
+  vectors->SetName("vectors");
+  for (vtkDataArray *a : std::initializer_list<vtkDataArray *>{floats, ids, bytes, nan, inf})
+    a->SetNumberOfComponents(1);
+  floats->SetName("floats");
+  ids->SetName("ids");
+  bytes->SetName("bytes");
+  nan->SetName("nan");
+  inf->SetName("inf");
+  for (vtkIdType i = 0; i < n; ++i) {
+    const double u = std::sin(0.37 * double(i)), w = std::cos(1.3 * double(i));
+    points->InsertNextPoint(100.0 * u, -3.0 * w, double(i));
+    vectors->InsertNextTuple3(u, w - 0.5, u * w * 7.0);
+    floats->InsertNextValue(float(1e-3 * u));
+    ids->InsertNextValue(vtkIdType(i * 7919 % 1009) - 500);
+    bytes->InsertNextValue(static_cast<unsigned char>(i % 5));
+    nan->InsertNextValue(i == 500 ? std::nan("") : u);
+    inf->InsertNextValue(i == 10 ? std::numeric_limits<double>::infinity() : w);
+  }
+  data->SetPoints(points);
+  for (vtkDataArray *a :
+       std::initializer_list<vtkDataArray *>{vectors, floats, ids, bytes, nan, inf})
+    data->GetPointData()->AddArray(a);
+  tfvtk::CacheArrayRanges(data);
+  EXPECT_TRUE(points->GetData()->GetInformation()->Has(vtkDataArray::PER_COMPONENT()));
+  expectVtksOwnRanges(points->GetData(), "points");
+  for (vtkDataArray *a : std::initializer_list<vtkDataArray *>{vectors, floats, ids, bytes}) {
+    EXPECT_TRUE(a->GetInformation()->Has(vtkDataArray::PER_COMPONENT())) << a->GetName();
+    expectVtksOwnRanges(a, a->GetName());
+  }
+  for (vtkDataArray *a : std::initializer_list<vtkDataArray *>{nan, inf})
+    EXPECT_FALSE(a->GetInformation()->Has(vtkDataArray::PER_COMPONENT())) << a->GetName();
 }
 
 TEST(TornadoVelocity, EqualsTheEngineOnAGridThroughBothPaths) {
