@@ -179,6 +179,21 @@ template <class T>
 bool finiteRanges(const T *v, vtkIdType n, int c, std::vector<double> &range, bool norms,
                   double norm[2]) {
   range.assign(2 * std::size_t(c), 0.0);
+  if (c == 1) { // the common case, in local variables (it vectorizes)
+    T lo = v[0], hi = v[0];
+    bool finite = true;
+    for (vtkIdType i = 0; i < n; ++i) {
+      const T x = v[i];
+      lo = x < lo ? x : lo;
+      hi = x > hi ? x : hi;
+      if constexpr (std::is_floating_point_v<T>)
+        finite &= (x - x == T(0)); // false for an infinity or a NaN
+    }
+    range[0] = double(lo);
+    range[1] = double(hi);
+    norm[0] = norm[1] = 0.0;
+    return finite;
+  }
   std::vector<T> lo(v, v + c), hi(v, v + c);
   double lowSq = std::numeric_limits<double>::infinity(), highSq = 0.0;
   for (vtkIdType i = 0; i < n; ++i) {
@@ -208,6 +223,10 @@ bool finiteRanges(const T *v, vtkIdType n, int c, std::vector<double> &range, bo
   norm[1] = std::sqrt(highSq);
   return true;
 }
+
+// Stores `range` (2 per component) as the array's cached range and finite range, and `norm`
+// (may be null) as its L2 norm's: the values must all be finite.
+void cacheFiniteRanges(vtkDataArray *array, const double *range, const double *norm);
 
 void cacheRanges(vtkDataArray *array) {
   if (!array || array->GetNumberOfTuples() < 1 || !array->HasStandardMemoryLayout())
@@ -241,20 +260,25 @@ void cacheRanges(vtkDataArray *array) {
   default:
     break; // left to VTK
   }
-  if (!ok)
-    return;
+  if (ok)
+    cacheFiniteRanges(array, range.data(), norms ? norm : nullptr);
+}
+
+void cacheFiniteRanges(vtkDataArray *array, const double *range, const double *norm) {
+  vtkInformation *info = array->GetInformation();
+  const int c = array->GetNumberOfComponents();
   // All values finite: the range and the finite range are the same.
   for (vtkInformationInformationVectorKey *key :
        {vtkDataArray::PER_COMPONENT(), vtkDataArray::PER_FINITE_COMPONENT()}) {
     vtkNew<vtkInformationVector> components;
     for (int k = 0; k < c; ++k) {
       vtkNew<vtkInformation> component;
-      component->Set(vtkDataArray::COMPONENT_RANGE(), &range[2 * std::size_t(k)], 2);
+      component->Set(vtkDataArray::COMPONENT_RANGE(), range + 2 * k, 2);
       components->Append(component);
     }
     info->Set(key, components);
   }
-  if (norms) {
+  if (norm) {
     info->Set(vtkDataArray::L2_NORM_RANGE(), norm, 2);
     info->Set(vtkDataArray::L2_NORM_FINITE_RANGE(), norm, 2);
   }
@@ -477,6 +501,11 @@ void DensityToImageData(tf::TornadoSimulation &simulation, int resolution,
   output->SetDimensions(grid.dims);
   output->SetOrigin(grid.origin);
   output->SetSpacing(grid.spacing);
+  // Their ranges from the splat (its least and largest count): no pass over the grid again.
+  for (int k = 0; k < tf::kDensityKinds; ++k) {
+    const double range[2] = {double(grid.minimum[k]), double(grid.maximum[k])};
+    cacheFiniteRanges(k == 0 ? static_cast<vtkDataArray *>(dust) : condensation, range, nullptr);
+  }
   output->GetPointData()->AddArray(condensation);
   output->GetPointData()->AddArray(dust);
   output->GetPointData()->SetActiveScalars("CondensationDensity");

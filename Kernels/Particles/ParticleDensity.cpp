@@ -197,11 +197,18 @@ void DensitySplatter::splat(const double *x, const double *y, const double *z,
     float *dst = out ? out[k] : nullptr;
     std::int64_t *src = units + std::size_t(k) * points;
     if (dst) {
-#pragma omp parallel for simd schedule(static) num_threads(nThreads) if (np > 65536)
+      // The least and largest count as well: the values' range (the map is monotonic).
+      std::int64_t lo = np > 0 ? src[0] : 0, hi = lo;
+#pragma omp parallel for simd schedule(static) num_threads(nThreads) if (np > 65536)          \
+    reduction(min : lo) reduction(max : hi)
       for (std::int64_t i = 0; i < np; ++i) {
+        lo = src[i] < lo ? src[i] : lo;
+        hi = src[i] > hi ? src[i] : hi;
         dst[i] = float(double(src[i]) * scale);
         src[i] = 0;
       }
+      grid.minimum[k] = float(double(lo) * scale);
+      grid.maximum[k] = float(double(hi) * scale);
     } else {
       std::fill(src, src + points, std::int64_t(0));
     }

@@ -62,6 +62,8 @@ struct DensityGrid {
   double spacing[3] = {1.0, 1.0, 1.0};
   std::int64_t splatted[kDensityKinds] = {0, 0}; ///< particles splatted, per kind (all pieces)
   std::int64_t outside[kDensityKinds] = {0, 0};  ///< particles left out, per kind (all pieces)
+  float minimum[kDensityKinds] = {0.0f, 0.0f}; ///< the least value written to out[k] (if written)
+  float maximum[kDensityKinds] = {0.0f, 0.0f}; ///< the largest value written to out[k]
   std::size_t points() const { return std::size_t(dims[0]) * dims[1] * dims[2]; }
 };
 
