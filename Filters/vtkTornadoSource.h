@@ -220,7 +220,7 @@ public:
   /// valid is 0 (and the rest 0) before the first update and after one that failed (empty
   /// outputs). The information property ParticleState: what the GUI polls while it follows
   /// lagging particles, a few numbers from the server instead of an output's data
-  /// information (whose gathering computes the range of every array: ~0.1 s for 1e5 particles).
+  /// information.
   vtkGetVector6Macro(ParticleState, double);
   /// Marks the source modified while the particles lag, so that the next update continues them.
   void ResumeParticles();

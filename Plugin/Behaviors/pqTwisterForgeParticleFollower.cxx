@@ -32,9 +32,8 @@ namespace {
 // The source's last update as its information property ParticleState gives it (vtkTornadoSource
 // GetParticleState: the numbers of the outputs' field data Lagging, Time, ParticleProgress and
 // ParticleShare), pulled from the server: a few numbers, where an output's data information
-// would compute the range of every array of every particle (~0.1 s for 1e5 particles, at every
-// update the follower asks for). False when the last update failed (empty outputs) or the proxy
-// has no such property.
+// summarizes every array of every particle. False when the last update failed (empty outputs)
+// or the proxy has no such property.
 struct ParticleState {
   bool lagging = false;
   double coreTime = 0.0, particleTime = 0.0, progress = 0.0, share = 1.0;

@@ -8,8 +8,8 @@
 //    every output at the requested time);
 //  - after a Tornado (or a TwisterForge Scene) updates, a single-shot timer (kInterval ms)
 //    reads its state (the information property ParticleState: the field data's Lagging, Time,
-//    ParticleProgress and ParticleShare, without gathering an output's data information, which
-//    would compute every array's range); while Lagging = 1 it asks for another update of the
+//    ParticleProgress and ParticleShare, without gathering an output's data information);
+//    while Lagging = 1 it asks for another update of the
 //    same time (Resume Particles, then a render of the views showing it), which continues the
 //    particles by at most the budget, until Lagging = 0. Between two such updates the GUI
 //    handles input, so every edit stays responsive. The status bar says where the particles
