@@ -405,7 +405,7 @@ void vtkTornadoSource::MeasureParticles(std::chrono::steady_clock::time_point st
 }
 
 double vtkTornadoSource::PartCoreFrameSeconds() const {
-  // A part replays the core-only run's tape where it has one (a plane ground): no core steps.
+  // A part replays the core-only run's tape where it has one: no core steps.
   const tf::TornadoSimulation *core = this->CoreSimulation.get();
   return core && core->coreTape() && !core->coreTape()->states.empty() ? 0.0
                                                                        : this->CoreFrameSeconds;

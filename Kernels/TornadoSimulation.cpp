@@ -508,8 +508,9 @@ void TornadoSimulation::recordCoreTape(std::size_t maxBytes) {
 }
 
 void TornadoSimulation::recordCoreStep() {
-  // Contiguous from step 1, on a plane ground only (the ground's state is not on the tape).
-  if (!tape_ || terrain_ || sea_ || moving_ || step_ != long(tape_->states.size()) + 1)
+  // Contiguous from step 1. The ground's state is not on the tape: it is a function of the
+  // core's base and the time (followTerrain), which the replay calls as the core step does.
+  if (!tape_ || step_ != long(tape_->states.size()) + 1)
     return;
   CoreTape::State state;
   state.core = core_.points;
@@ -535,7 +536,7 @@ void TornadoSimulation::setCoreTape(std::shared_ptr<const CoreTape> tape) {
 bool TornadoSimulation::replayCoreStep() {
   // Up to the tape's last whole frame: a frame ends every core step (theory.md §2.4), so the
   // run's own steps can take over there.
-  if (!replay_ || terrain_ || sea_ || moving_)
+  if (!replay_)
     return false;
   const long whole = long(replay_->states.size()) / substeps_ * substeps_;
   if (step_ + 1 > whole)
@@ -549,6 +550,10 @@ bool TornadoSimulation::replayCoreStep() {
     suction_[k].points = state.suction[k];
   frame_ = state.frame;
   coreStepEnd_ = -1; // no own core step in progress
+  // The ground at the new time and under the recorded base, as the core's own step leaves it
+  // (the image plane, the sea's and the terrain series' time): the recorded base is already
+  // on it, so this only sets what depends on it, the same bits.
+  followTerrain();
   return true;
 }
 

@@ -163,15 +163,18 @@ public:
   };
   /// Records the core's history into coreTape() while the run advances from t = 0 (the steps
   /// in order, each once; back in time and forward again it goes on where it stopped), within
-  /// `maxBytes`. Only on a plane ground (a ground that moves, or a terrain, records nothing).
+  /// `maxBytes`. On every ground (a plane, a terrain, a terrain series, the sea): the ground's
+  /// state is a function of the time and the core's base, set again on replay.
   void recordCoreTape(std::size_t maxBytes);
   /// The tape recorded so far (null when not recording).
   std::shared_ptr<const CoreTape> coreTape() const { return tape_; }
   /// Replays `tape` — of a run of the same core: the same scene less what the core does not
   /// feel (coreOnlyScene), recordCoreTape — instead of taking the core's own steps, up to its
   /// last whole frame: the same states, bit for bit, without the core's RK4 steps (the
-  /// particles in parts, Documentation/user-guide.md). Beyond it, or on a ground other than a
-  /// plane, the run takes its own steps. Call at t = 0 (tf::Error otherwise); null: none.
+  /// particles in parts, Documentation/user-guide.md); after each replayed step the ground
+  /// follows the time and the recorded base (followTerrain), as after the core's own step.
+  /// Beyond its last whole frame the run takes its own steps. Call at t = 0 (tf::Error
+  /// otherwise); null: none.
   void setCoreTape(std::shared_ptr<const CoreTape> tape);
 
   /// Checkpoints every `everyFrames` frames (>= 1) within `budgetBytes` of memory (0: none).

@@ -39,6 +39,7 @@ parser.add_argument("--times", default="1,2,4")
 parser.add_argument("--budget", type=float, default=0.25)  # the GUI's (kGuiBudget)
 parser.add_argument("--render", action="store_true")
 parser.add_argument("--parts", type=int, default=0)  # Particle Parts (0 automatic, 1 never)
+parser.add_argument("--scene", default="")  # a scene file instead of the default scene
 parser.add_argument("--plugin", default=os.environ.get("TWISTERFORGE_PLUGIN", os.path.join(
     HERE, "..", "build", "lib", "paraview-plugins", "TwisterForge", "TwisterForge.so")))
 args = parser.parse_args()
@@ -69,6 +70,8 @@ def picture(source, t):
 for t in [float(x) for x in args.times.split(",")]:
     for mode in ("full", "budgeted"):
         tornado = Tornado()  # noqa: F821 (from the plug-in)
+        if args.scene:
+            tornado.SceneFile = os.path.abspath(args.scene)
         if args.render:
             view = GetActiveViewOrCreate("RenderView")
             for port in (0, 1, 2):

@@ -7,6 +7,7 @@
 #include "Scene/Scene.h"
 #include "Terrain/Sea.h"
 #include "TornadoSimulation.h"
+#include "CoreTapeReplay.h"
 
 #include <gtest/gtest.h>
 
@@ -207,6 +208,12 @@ TEST(SeaCore, BaseOnTheMovingWaterImagePlaneTangentNoParticleBelow) {
   ASSERT_TRUE(sim.advanceTo(3));
   ASSERT_TRUE(sim.advanceTo(s.time.frames - 1));
   EXPECT_EQ(sim.core().points.front(), last);
+}
+
+// The core-only run's tape on the sea: the replay sets the water's time and the image plane
+// under the recorded base again, so the core, the ground and the spray are a fresh run's.
+TEST(SeaCore, ACoreTapeReplaysTheCoreOnTheWater) {
+  expectCoreTapeReplay(seaScene(), nullptr, 8, 5, 12);
 }
 
 TEST(SeaCore, SuctionVortexBasesRideTheWaterToo) {

@@ -8,6 +8,7 @@
 #include "Terrain/Terrain.h"
 #include "Terrain/TerrainMesh.h"
 #include "TornadoSimulation.h"
+#include "CoreTapeReplay.h"
 
 #include <gtest/gtest.h>
 
@@ -391,6 +392,26 @@ TEST(TerrainCore, RoughTerrainBaseOnSurfaceNoParticleBelow) {
     if (mode == TerrainCollision::Slide) {
       EXPECT_GT(sim.particles()->count(), 0u);
     }
+  }
+}
+
+// The core-only run's tape over a height field (the particles in parts replay it): the replay
+// puts the image plane under the recorded base again, so the core, the ground and the particles
+// are a fresh run's, bit for bit, with suction vortices too.
+TEST(TerrainCore, ACoreTapeReplaysTheCoreOverTheTerrain) {
+  auto terrain = roughTerrain();
+  for (int suction : {0, 2}) {
+    Scene s = heightfieldScene(smallScene());
+    s.terrain.collision = TerrainCollision::Slide;
+    s.core.suctionVortices = suction;
+    s.funnel.swirl = SwirlMode::Local;
+    s.time.frames = 16;
+    double z0;
+    Vec3 n0;
+    ASSERT_TRUE(terrain->heightAt(0.0, 0.0, z0, n0));
+    for (Vec3 &p : s.core.points)
+      p.z += z0;
+    expectCoreTapeReplay(s, terrain, 10, 7, 14);
   }
 }
 

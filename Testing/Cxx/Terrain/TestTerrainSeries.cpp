@@ -7,6 +7,7 @@
 #include "Scene/Scene.h"
 #include "Terrain/TerrainSeries.h"
 #include "TornadoSimulation.h"
+#include "CoreTapeReplay.h"
 
 #include <gtest/gtest.h>
 
@@ -261,6 +262,14 @@ TEST(TerrainSeriesCore, BaseOnTheMovingGroundNoParticleBelow) {
     ASSERT_TRUE(sim.advanceTo(s.time.frames - 1));
     EXPECT_EQ(sim.core().points.front(), last);
   }
+}
+
+// The core-only run's tape on a terrain series: the replay sets the series' time and the image
+// plane under the recorded base again, so the core, the ground and the dust are a fresh run's.
+TEST(TerrainSeriesCore, ACoreTapeReplaysTheCoreOnTheMovingGround) {
+  auto series = std::make_shared<const TerrainSurface>(planeFrames(kPlanes, 600.0, 25.0),
+                                                       TerrainOptions{});
+  expectCoreTapeReplay(seriesScene(), series, 10, 6, 15);
 }
 
 TEST(TerrainSeriesCore, DebrisNeverBelowTheMovingGround) {
