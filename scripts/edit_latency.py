@@ -1,6 +1,6 @@
 """Edit → picture in pvpython (Documentation/user-guide.md, "Responsive editing").
 
-At the default scene (the menu's Tornado), for each time t: the Tornado is first brought to t
+At the default scene (the menu's Tornado), or the scene file of --scene, for each time t: the Tornado is first brought to t
 (as a user who has played the animation to t), then a property is edited (Core Circulation
 × 1.05) and the wall time of UpdatePipeline(t) — and of the render, with --render (under
 xvfb-run: Core, Funnel and Particles shown) — is measured:
@@ -16,7 +16,7 @@ xvfb-run: Core, Funnel and Particles shown) — is measured:
             time until they catch up).
 
   pvpython scripts/edit_latency.py [--times 1,2,4] [--budget 0.25] [--parts P] [--render]
-                                   [--plugin PATH]
+                                   [--scene SCENE.json] [--plugin PATH]
   xvfb-run -a pvpython scripts/edit_latency.py --render
 
 One line per time and mode, e.g.
