@@ -414,6 +414,9 @@ struct FunnelFlowLanes : FunnelFlowSampler {
                                    ParticleHint *hints, double coreMotion,
                                    const double *coreCarry, bool swirlFrame,
                                    std::int64_t begin, std::int64_t end);
+  static void evaluateLanes(const FlowField &field, const double *x, const double *y,
+                            const double *z, std::int64_t begin, std::int64_t end,
+                            const ParticleFlowOutput &out);
 };
 
 // The lanes compiled twice, for the portable x86-64 baseline (SSE2: two doubles a vector) and
@@ -444,6 +447,19 @@ std::int64_t FunnelFlowLanes::substepLanes(const FlowField &field, double interv
                                            std::int64_t begin, std::int64_t end) {
   return funnelSubstepLanes(field, interval, maxTurn, fixed, x, y, z, hints, coreMotion,
                             coreCarry, swirlFrame, begin, end);
+}
+
+// The outputs' evaluation in lanes, compiled the same two ways.
+TWISTERFORGE_LANE_CLONES __attribute__((flatten)) void
+funnelEvaluateLanes(const FlowField &field, const double *x, const double *y, const double *z,
+                    std::int64_t begin, std::int64_t end, const ParticleFlowOutput &out) {
+  evaluateParticleLanes<FunnelFlowLanes>(field, x, y, z, begin, end, out);
+}
+
+void FunnelFlowLanes::evaluateLanes(const FlowField &field, const double *x, const double *y,
+                                    const double *z, std::int64_t begin, std::int64_t end,
+                                    const ParticleFlowOutput &out) {
+  funnelEvaluateLanes(field, x, y, z, begin, end, out);
 }
 
 } // namespace

@@ -8,9 +8,10 @@
 // with v the funnel flow of a FlowField snapshot (FunnelFlow.h: flowVelocity). Each loop body
 // is an inline function inside `omp declare target`; the loop around it is either
 //
-//   ParticleExecutor::Host    `#pragma omp parallel for` over host threads (the advection in
-//                             SIMD lanes of several particles, rk2SubstepLanes below: the
-//                             same bits as the per-particle functions), or
+//   ParticleExecutor::Host    `#pragma omp parallel for` over host threads (both loops in
+//                             SIMD lanes of several particles, rk2SubstepLanes and
+//                             evaluateParticleLanes below: the same bits as the
+//                             per-particle functions), or
 //   ParticleExecutor::Device  `#pragma omp target teams distribute parallel for`, when the
 //                             build has offload (TWISTERFORGE_OFFLOAD defined, see
 //                             scripts/cmake/TwisterForgeOffload.cmake). In a build without
@@ -609,12 +610,9 @@ inline int rk2SubstepStep(const FlowField &field, double interval, double maxTur
                                 hint, coreMotion, coreCarry, swirlFrame);
 }
 
-/// The outputs of particle i at (x, y, z); null arrays are skipped.
-template <class Flow>
-inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, double y,
-                             double z, double *velocity, double *speed, double *psi,
-                             double *rOut, double *zOut) {
-  const FlowSample s = Flow::sample(field, x, y, z);
+/// The outputs of particle i from its sample s; null arrays are skipped.
+inline void storeParticleOutputs(const FlowSample &s, std::int64_t i, double *velocity,
+                                 double *speed, double *psi, double *rOut, double *zOut) {
   if (velocity) {
     velocity[3 * i + 0] = s.velocity[0];
     velocity[3 * i + 1] = s.velocity[1];
@@ -629,6 +627,14 @@ inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, d
     rOut[i] = s.r;
   if (zOut)
     zOut[i] = s.z;
+}
+
+/// The outputs of particle i at (x, y, z); null arrays are skipped.
+template <class Flow>
+inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, double y,
+                             double z, double *velocity, double *speed, double *psi,
+                             double *rOut, double *zOut) {
+  storeParticleOutputs(Flow::sample(field, x, y, z), i, velocity, speed, psi, rOut, zOut);
 }
 
 #pragma omp end declare target
@@ -886,6 +892,42 @@ std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxT
   return total;
 }
 
+/// evaluateParticle of particles [begin, end) with their samples taken kParticleLanes at a
+/// time (rk2SampleBatch without hints: Flow::sampleBatch, e.g. FunnelFlowBatch.h's, or Flow's
+/// samples one by one): the same bits, particle by particle.
+template <class Flow>
+void evaluateParticleLanes(const FlowField &field, const double *x, const double *y,
+                           const double *z, std::int64_t begin, std::int64_t end,
+                           const ParticleFlowOutput &out) {
+  constexpr int W = kParticleLanes;
+  const CoreHint *hin[W] = {};
+  CoreHint *hout[W] = {};
+  FlowSample res[W];
+  for (std::int64_t b = begin; b < end; b += W) {
+    const int m = end - b < W ? int(end - b) : W;
+    rk2SampleBatch<Flow>(field, m, x + b, y + b, z + b, hin, hout, res, 0);
+    for (int l = 0; l < m; ++l)
+      storeParticleOutputs(res[l], b + l, out.velocity, out.speed, out.streamFunction, out.r,
+                           out.z);
+  }
+}
+
+/// Flow::evaluateLanes (a compiled copy of evaluateParticleLanes<Flow>, e.g. one per
+/// instruction set) when the flow has one, else evaluateParticleLanes<Flow>.
+template <class Flow>
+inline auto evaluateParticleRange(const FlowField &field, const double *x, const double *y,
+                                  const double *z, std::int64_t begin, std::int64_t end,
+                                  const ParticleFlowOutput &out, int)
+    -> decltype(Flow::evaluateLanes(field, x, y, z, begin, end, out)) {
+  return Flow::evaluateLanes(field, x, y, z, begin, end, out);
+}
+template <class Flow>
+inline void evaluateParticleRange(const FlowField &field, const double *x, const double *y,
+                                  const double *z, std::int64_t begin, std::int64_t end,
+                                  const ParticleFlowOutput &out, long) {
+  evaluateParticleLanes<Flow>(field, x, y, z, begin, end, out);
+}
+
 /// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
 /// snapshot for `exec`: DeviceFlowField::device() when exec is Device).
 /// `hints` (may be null): the particles' persistent hints (rk2MidpointStep), n of them, and
@@ -972,13 +1014,13 @@ void evaluateParticleFlow(const FlowField &field, const double *x, const double 
   const std::int64_t count = std::int64_t(n);
   if (count == 0)
     return;
-  double *velocity = out.velocity;
-  double *speed = out.speed;
-  double *psi = out.streamFunction;
-  double *rOut = out.r;
-  double *zOut = out.z;
 #ifdef TWISTERFORGE_OFFLOAD
   if (exec.executor == ParticleExecutor::Device) {
+    double *velocity = out.velocity;
+    double *speed = out.speed;
+    double *psi = out.streamFunction;
+    double *rOut = out.r;
+    double *zOut = out.z;
     // A null output is mapped with length 0 and flagged, so the device never dereferences it
     // (an unmapped zero-length section may keep its host address there).
     const std::size_t nVelocity = velocity ? 3 * n : 0, nSpeed = speed ? n : 0,
@@ -997,10 +1039,16 @@ void evaluateParticleFlow(const FlowField &field, const double *x, const double 
     return;
   }
 #endif
+  // On host threads: ranges of kParticleRange (dynamic schedule), each in lanes
+  // (evaluateParticleRange: the same bits as evaluateParticle).
   const int threads = particleThreadCount(exec);
-#pragma omp parallel for schedule(static) num_threads(threads) if (count > 256)
-  for (std::int64_t i = 0; i < count; ++i)
-    evaluateParticle<Flow>(field, i, x[i], y[i], z[i], velocity, speed, psi, rOut, zOut);
+  const std::int64_t ranges = (count + kParticleRange - 1) / kParticleRange;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (ranges > 1)
+  for (std::int64_t r = 0; r < ranges; ++r) {
+    const std::int64_t b = r * kParticleRange;
+    const std::int64_t e = b + kParticleRange < count ? b + kParticleRange : count;
+    evaluateParticleRange<Flow>(field, x, y, z, b, e, out, 0);
+  }
 }
 
 /// The two loops of one velocity function, instantiated in one translation unit (the one

@@ -9,7 +9,7 @@
 //    and without the curl-noise turbulence;
 //  * the host loops (lanes refilled from a range, ranges over threads) against the scalar
 //    rk2SubstepStep / rk2MidpointStep particle by particle: positions, persistent hints and
-//    substep counts.
+//    substep counts; and the outputs' evaluation against evaluateParticle.
 // Timings are not tested (Documentation/performance.md).
 #include "Core/CurveResampling.h"
 #include "Core/Filament.h"
@@ -461,6 +461,77 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
         ASSERT_TRUE(sameBits(px[i], qx[i]) && sameBits(py[i], qy[i]) && sameBits(pz[i], qz[i]))
             << mode << " " << threads << " " << i;
         ASSERT_EQ(ph[i].segment, qh[i].segment) << i;
+      }
+    }
+  }
+}
+
+TEST(ParticleLanes, OutputsAreTheScalarEvaluationBitForBit) {
+  // The outputs' host loop (ranges over threads, samples in lanes) against evaluateParticle
+  // particle by particle (the device's function): Velocity, Speed, StreamFunction, r, z; the
+  // local swirl, with the turbulence, the tree swirl with suction vortices, and the exact swirl
+  // of a snapshot without the SoA arrays; every output, then some of them (null arrays
+  // skipped), on one thread and two; a count that is not a whole number of lanes or ranges.
+  for (int mode = 0; mode < 4; ++mode) {
+    const Filament f = ropeCore(64);
+    FlowFieldStorage storage;
+    FunnelSettings settings = funnel(mode <= 1 ? SwirlMode::Local : SwirlMode::BiotSavart);
+    if (mode == 1) {
+      settings.turbulenceAmplitude = 6.0;
+      settings.turbulenceLength = 4.0;
+      settings.turbulenceTime = 3.0;
+      settings.turbulenceSeed = 5;
+    }
+    FlowField ff = makeFlowField(storage, f, coreParams(f, 64), settings, ropeProfile(), 1.0);
+    ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
+    const std::vector<Filament> suction = suctionAround(f);
+    if (mode == 2)
+      attachSuctionVortices(ff, storage, suction, 5000.0, 9.0);
+    if (mode == 3) {
+      ff.coreSoA = nullptr;
+      ff.segmentTangentSoA = nullptr;
+    }
+    const std::vector<Vec3> pts = pointsAround(f, 1203, 41u + unsigned(mode));
+    const std::size_t n = pts.size();
+    std::vector<double> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = pts[i].x;
+      y[i] = pts[i].y;
+      z[i] = pts[i].z;
+    }
+    std::vector<double> v0(3 * n), s0(n), p0(n), r0(n), z0(n);
+    for (std::size_t i = 0; i < n; ++i)
+      evaluateParticle<ScalarFunnel>(ff, std::int64_t(i), x[i], y[i], z[i], v0.data(), s0.data(),
+                                     p0.data(), r0.data(), z0.data());
+    std::size_t swirling = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      swirling += s0[i] > 1.0 ? 1 : 0;
+    EXPECT_GT(swirling, n / 2) << "a flow worth comparing";
+    for (int run = 0; run < 4; ++run) {
+      ParticleExecution exec;
+      exec.threads = 1 + run % 2;
+      const bool all = run < 2;
+      const double nan = std::nan("");
+      std::vector<double> v(3 * n, nan), sp(n, nan), ps(n, nan), rr(n, nan), zz(n, nan);
+      ParticleFlowOutput out;
+      out.velocity = all ? v.data() : nullptr;
+      out.speed = sp.data();
+      out.streamFunction = all ? ps.data() : nullptr;
+      out.r = rr.data();
+      out.z = all ? zz.data() : nullptr;
+      funnelFlowKernels().evaluate(ff, x.data(), y.data(), z.data(), n, out, exec);
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_TRUE(sameBits(sp[i], s0[i])) << mode << " " << run << " speed " << i;
+        ASSERT_TRUE(sameBits(rr[i], r0[i])) << mode << " " << run << " r " << i;
+        if (all) {
+          for (int k = 0; k < 3; ++k)
+            ASSERT_TRUE(sameBits(v[3 * i + k], v0[3 * i + k])) << mode << " v " << i;
+          ASSERT_TRUE(sameBits(ps[i], p0[i])) << mode << " " << run << " psi " << i;
+          ASSERT_TRUE(sameBits(zz[i], z0[i])) << mode << " " << run << " z " << i;
+        } else {
+          ASSERT_TRUE(std::isnan(v[3 * i]) && std::isnan(ps[i]) && std::isnan(zz[i]))
+              << "a null output is not written, " << i;
+        }
       }
     }
   }
