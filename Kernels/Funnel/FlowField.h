@@ -161,6 +161,16 @@ struct ParticleHint {
   float far = 0.0f;
 };
 
+/// A particle moved by `moved` (m, >= 0) after its hint was recorded (the fire's rise, the lift
+/// onto the sea): its certificate lowered by as much (rounded down), so that it still bounds
+/// the distance from where the particle is now.
+inline void lowerParticleHint(ParticleHint &hint, double moved) {
+  if (!(hint.far > 0.0f))
+    return;
+  const double far = double(hint.far) - moved;
+  hint.far = far > 0.0 ? float(far * (1.0 - 1e-6)) : 0.0f; // NaN: 0
+}
+
 /// What flowVelocity() returns for a point x.
 struct FlowSample {
   double velocity[3]; // m/s

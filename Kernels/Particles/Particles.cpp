@@ -584,8 +584,11 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     collideAndCompact(threads);
   if (sea_) {
     // The spray and everything else under the water at the step's end: back onto it.
-    const std::size_t lifted = liftOntoSea(*sea_, seaTime_ + dt, x_.data(), y_.data(),
-                                           z_.data(), count(), threads);
+    // (Their hints' certificates lowered by the lift: they bound the distance from where the
+    // particles are.)
+    const std::size_t lifted =
+        liftOntoSea(*sea_, seaTime_ + dt, x_.data(), y_.data(), z_.data(), count(), threads,
+                    hints_.size() >= count() ? hints_.data() : nullptr);
     stats_.slid = lifted;
     if (lifted > 0)
       device_.push(0, count());
@@ -826,6 +829,9 @@ bool ParticleSystem::rise(double dt, std::size_t n, int threads) {
   const float *theta0 = theta0_.data();
   const double *age = age_.data();
   double *z = z_.data();
+  // The persistent hints' certificates lowered by the rise: they bound the distance from where
+  // the particles are (lowerParticleHint).
+  ParticleHint *hints = hints_.size() >= n ? hints_.data() : nullptr;
   const std::int64_t count = std::int64_t(n);
   if (!(b > 0.0) || count == 0)
     return false;
@@ -833,8 +839,12 @@ bool ParticleSystem::rise(double dt, std::size_t n, int threads) {
   // result is the same for any thread count.
 #pragma omp parallel for schedule(static) num_threads(threads) if (count > 4096)
   for (std::int64_t i = 0; i < count; ++i)
-    if (theta0[i] > 0.0f)
-      z[i] += fireBuoyantRise(double(theta0[i]), age[i], dt, b, tau);
+    if (theta0[i] > 0.0f) {
+      const double dz = fireBuoyantRise(double(theta0[i]), age[i], dt, b, tau);
+      z[i] += dz;
+      if (hints)
+        lowerParticleHint(hints[i], std::abs(dz));
+    }
   return true;
 }
 

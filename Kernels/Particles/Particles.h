@@ -285,7 +285,7 @@ public:
   /// A sea terrain (null: none; Sea.h) and the time of the next step's start: "base" seeds
   /// (the spray) are put on the water surface at that time, and after the advection every
   /// particle below the surface at the step's end (time + dt) is lifted onto it. The hints
-  /// stay (no positions before the step are kept). The field must outlive the system.
+  /// stay, their certificates lowered by the lift (lowerParticleHint). The field must outlive the system.
   void setSea(const SeaField *sea, double time) {
     sea_ = sea;
     seaTime_ = time;
@@ -312,6 +312,9 @@ public:
   const double *z() const { return z_.data(); }
   const double *age() const { return age_.data(); }
   const std::int64_t *id() const { return id_.data(); }
+  /// The persistent hints of the particles (FlowField.h ParticleHint; null with a terrain,
+  /// which drops them).
+  const ParticleHint *hints() const { return hints_.size() >= count() ? hints_.data() : nullptr; }
   /// The fire's scalars θ₀ (K) and F₀ of each particle (null without a fire).
   const float *theta0() const { return fire_ ? theta0_.data() : nullptr; }
   const float *flame0() const { return fire_ ? flame0_.data() : nullptr; }

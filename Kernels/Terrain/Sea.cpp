@@ -36,7 +36,7 @@ double seaAmplitudeSum(const SeaField &sea) {
 }
 
 std::size_t liftOntoSea(const SeaField &sea, double t, const double *x, const double *y,
-                        double *z, std::size_t n, int threads) {
+                        double *z, std::size_t n, int threads, ParticleHint *hints) {
   const std::int64_t count = std::int64_t(n);
   const double bound = seaAmplitudeSum(sea);
   std::size_t lifted = 0;
@@ -48,6 +48,8 @@ std::size_t liftOntoSea(const SeaField &sea, double t, const double *x, const do
     double hx = 0.0, hy = 0.0;
     const double h = seaHeight(sea, x[i], y[i], t, hx, hy);
     if (z[i] < h) {
+      if (hints)
+        lowerParticleHint(hints[i], h - z[i]);
       z[i] = h;
       ++lifted;
     }

@@ -17,6 +17,7 @@
 // (setTime): the core's anchoring, the debris and the particles' lift query it.
 #pragma once
 
+#include "Funnel/FlowField.h"
 #include "Terrain/GroundSurface.h"
 #include "Terrain/TerrainSettings.h"
 #include "Vec.h"
@@ -83,8 +84,10 @@ inline double seaHeightRate(const SeaField &sea, double x, double y, double t) {
 /// Particles below the water after a step are put back onto it at their (x, y):
 /// z = max(z, h(x, y, t)) over [0, n), t the time at the step's end. Returns how many moved.
 /// Each particle's answer depends on its own position only (any thread count, any piece).
+/// `hints` (may be null): the particles' persistent hints, a lifted particle's certificate
+/// lowered by its lift (lowerParticleHint).
 std::size_t liftOntoSea(const SeaField &sea, double t, const double *x, const double *y,
-                        double *z, std::size_t n, int threads);
+                        double *z, std::size_t n, int threads, ParticleHint *hints = nullptr);
 
 /// The sea surface at one time (setTime), over the whole xy plane.
 class SeaSurface final : public GroundSurface {

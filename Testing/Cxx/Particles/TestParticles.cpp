@@ -1919,6 +1919,56 @@ TEST(ParticleFire, HotParticleRisesAndCoolsAsTheClosedFormsInStillAir) {
   }
 }
 
+// The fire's rise moves a particle after its step, so its persistent hint's certificate (a
+// lower bound on its distance to the core's segments outside the hint's window, FlowField.h
+// ParticleHint) must be lowered by the rise. In still air (no funnel wind) the step leaves
+// every flame where it was and records the exact distance; the rise then brings it closer to
+// the segments above it: after every step, every certificate must still bound the distance
+// from where the particle is now (it did not before the rise lowered it).
+TEST(ParticleFire, RisingFlamesKeepTheirHintsCertificatesTrue) {
+  TestFlow flow = verticalFlow(); // 100 m, 10 segments of 10 m, no wind
+  ParticleSettings s = fireSettings(30, 0);
+  s.buoyancy = 0.02;
+  ParticleSystem ps(s, funnelFlowKernels());
+  const FlowField &f = flow.field;
+  std::size_t checked = 0;
+  double rose = 0.0;
+  for (std::int64_t n = 0; n < 40; ++n) {
+    ps.step(f, n, 0.02, GroundPlane(), hugeDomain());
+    const ParticleHint *hints = ps.hints();
+    ASSERT_NE(hints, nullptr);
+    for (std::size_t i = 0; i < ps.count(); ++i) {
+      const ParticleHint &h = hints[i];
+      if (h.segment < 0 || !(h.far > 0.0f))
+        continue;
+      const double p[3] = {ps.x()[i], ps.y()[i], ps.z()[i]};
+      double least = INFINITY;
+      for (int k = 0; k + 1 < f.nVertices; ++k) {
+        if (k >= h.segment - 1 && k <= h.segment + 1)
+          continue; // the window
+        const double *a = f.core + 3 * k, *b = a + 3;
+        double ab2 = 0.0, t = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          ab2 += (b[c] - a[c]) * (b[c] - a[c]);
+          t += (p[c] - a[c]) * (b[c] - a[c]);
+        }
+        t = std::clamp(t / ab2, 0.0, 1.0);
+        double d2 = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          const double q = a[c] + t * (b[c] - a[c]) - p[c];
+          d2 += q * q;
+        }
+        least = std::min(least, std::sqrt(d2));
+      }
+      ASSERT_LE(double(h.far), least) << "particle " << ps.id()[i] << " at step " << n;
+      ++checked;
+      rose = std::max(rose, p[2]);
+    }
+  }
+  EXPECT_GT(checked, 1000u);
+  EXPECT_GT(rose, 2.0) << "the flames rose";
+}
+
 TEST(ParticleFire, CoolingIsExponentialAndBuoyancyOffLeavesStillParticles) {
   // (T − T_a) halves every τ ln 2, whatever θ0: the ratio of two outputs a time Δ apart is
   // e^{−Δ/τ}. With buoyancy 0 a particle in still air stays where it was seeded.

@@ -123,6 +123,40 @@ TEST(Sea, ACrestTravelsAtTheDeepWaterPhaseSpeed) {
   EXPECT_NEAR(seaField(t).waves[0].omega, 2.0 * kPi / 50.0 * 3.0, 1e-15);
 }
 
+// The lift onto the water moves a particle after its step, so its persistent hint's certificate
+// (a lower bound on its distance to the core's far segments, FlowField.h ParticleHint) must be
+// lowered by the lift: a lifted particle's by its lift (rounded down, never more than 1e-5 m
+// more), one lifted farther than its bound to none, an unlifted one's and a hint without a
+// certificate untouched.
+TEST(Sea, LiftedParticlesHintsStillBoundTheirDistances) {
+  const SeaField field = seaField(twoWaves());
+  const double t = 1.3;
+  const double xs[5] = {3.0, -40.0, 17.5, 60.0, -8.0}, ys[5] = {1.0, 22.0, -5.0, 9.0, -30.0};
+  const double depth[5] = {0.4, -1.0, 2.5, 11.0, 0.7}; // below the water; < 0: above it
+  std::vector<double> x(5), y(5), z(5), h(5);
+  std::vector<ParticleHint> hints(5);
+  for (int i = 0; i < 5; ++i) {
+    double hx, hy;
+    h[i] = seaHeight(field, xs[i], ys[i], t, hx, hy);
+    x[i] = xs[i];
+    y[i] = ys[i];
+    z[i] = h[i] - depth[i];
+    hints[i].segment = 3;
+    hints[i].far = i == 4 ? 0.0f : 10.0f;
+  }
+  EXPECT_EQ(liftOntoSea(field, t, x.data(), y.data(), z.data(), 5, 1, hints.data()), 4u);
+  for (int i = 0; i < 5; ++i) {
+    const double lift = depth[i] > 0.0 ? depth[i] : 0.0;
+    EXPECT_EQ(z[i], depth[i] > 0.0 ? h[i] : h[i] - depth[i]) << i;
+    EXPECT_EQ(hints[i].segment, 3) << i;
+    const double want = std::max(0.0, (i == 4 ? 0.0 : 10.0) - lift);
+    EXPECT_LE(double(hints[i].far), want) << i;
+    EXPECT_GE(double(hints[i].far), want - 1e-5) << i;
+  }
+  EXPECT_EQ(hints[1].far, 10.0f); // not lifted: untouched
+  EXPECT_EQ(hints[3].far, 0.0f);  // lifted 11 m, beyond its 10 m: no certificate left
+}
+
 TEST(Sea, SegmentMeetsTheWaterAtItsFirstCrossing) {
   SeaSurface sea(seaField(twoWaves()));
   sea.setTime(2.5);
