@@ -143,6 +143,47 @@ struct ScalarFunnel {
   }
 };
 
+/// The snapshots of the host-loop tests around `f` (64 segments), by mode: 0 the local swirl,
+/// 1 the tree swirl, 2 the exact swirl of a snapshot without the SoA arrays (made by hand: its
+/// per-segment `omp simd` reduction follows the vector width, so the lanes' AVX2 copy must
+/// call it compiled for the baseline, FunnelFlowBatch.h), 3 the local swirl with the
+/// curl-noise turbulence (Turbulence.h), 4 the tree swirl with the suction vortices `suction`
+/// (theory.md §2.8). The Vatistas law.
+FlowField hostLoopField(int mode, const Filament &f, FlowFieldStorage &storage,
+                        const std::vector<Filament> &suction) {
+  FunnelSettings settings =
+      funnel(mode == 0 || mode == 3 ? SwirlMode::Local : SwirlMode::BiotSavart);
+  if (mode == 3) {
+    settings.turbulenceAmplitude = 6.0;
+    settings.turbulenceLength = 4.0;
+    settings.turbulenceTime = 3.0;
+    settings.turbulenceSeed = 5;
+  }
+  FlowField ff = makeFlowField(storage, f, coreParams(f, 64), settings, ropeProfile(), 1.0);
+  ff.swirlTolerance = mode == 1 || mode == 4 ? 5e-4 : 0.0;
+  if (mode == 4)
+    attachSuctionVortices(ff, storage, suction, 5000.0, 9.0);
+  if (mode == 2) {
+    ff.coreSoA = nullptr;
+    ff.segmentTangentSoA = nullptr;
+  }
+  ff.coreModel = kCoreVatistas;
+  return ff;
+}
+
+/// The coordinates of `pts` as three arrays.
+void splitCoordinates(const std::vector<Vec3> &pts, std::vector<double> &x, std::vector<double> &y,
+                      std::vector<double> &z) {
+  x.resize(pts.size());
+  y.resize(pts.size());
+  z.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    x[i] = pts[i].x;
+    y[i] = pts[i].y;
+    z[i] = pts[i].z;
+  }
+}
+
 } // namespace
 
 TEST(ParticleLanes, BatchIsTheScalarFlowBitForBit) {
@@ -362,32 +403,13 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
   // The lane engine (lanes refilled within ranges of kParticleRange, ranges over threads)
   // against the scalar rk2SubstepStep particle by particle, with persistent hints, a moving
   // core and counts that differ from particle to particle; then the plain RK2 step.
-  // mode 2: a snapshot without the SoA arrays (made by hand), whose exact swirl is the
-  // per-segment `omp simd` reduction: its order follows the vector width, so the lanes' AVX2
-  // copy must call it compiled for the baseline (FunnelFlowBatch.h).
-  // mode 3: the local swirl with the curl-noise turbulence (Turbulence.h), whose length scale
-  // also sizes the substeps (rk2SubstepCount); mode 4: the tree swirl with suction vortices
-  // (theory.md §2.8).
+  // The snapshots of hostLoopField (mode 3's turbulence length also sizes the substeps,
+  // rk2SubstepCount).
   for (int mode = 0; mode < 5; ++mode) {
     const Filament f = ropeCore(64);
     FlowFieldStorage storage;
-    FunnelSettings settings = funnel(mode == 0 || mode == 3 ? SwirlMode::Local : SwirlMode::BiotSavart);
-    if (mode == 3) {
-      settings.turbulenceAmplitude = 6.0;
-      settings.turbulenceLength = 4.0;
-      settings.turbulenceTime = 3.0;
-      settings.turbulenceSeed = 5;
-    }
-    FlowField ff = makeFlowField(storage, f, coreParams(f, 64), settings, ropeProfile(), 1.0);
-    ff.swirlTolerance = mode == 1 || mode == 4 ? 5e-4 : 0.0;
     const std::vector<Filament> suction = suctionAround(f);
-    if (mode == 4)
-      attachSuctionVortices(ff, storage, suction, 5000.0, 9.0);
-    if (mode == 2) {
-      ff.coreSoA = nullptr;
-      ff.segmentTangentSoA = nullptr;
-    }
-    ff.coreModel = kCoreVatistas;
+    const FlowField ff = hostLoopField(mode, f, storage, suction);
     // The core's carry: a velocity, a curved displacement (c₂, c₃) and a rotation Ω varying
     // along the core.
     std::vector<double> coreCarry(kCoreCarryStride * std::size_t(ff.nVertices));
@@ -408,12 +430,8 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
     }
     const std::vector<Vec3> pts = pointsAround(f, 1001, 21u + unsigned(mode));
     const std::size_t n = pts.size();
-    std::vector<double> x(n), y(n), z(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      x[i] = pts[i].x;
-      y[i] = pts[i].y;
-      z[i] = pts[i].z;
-    }
+    std::vector<double> x, y, z;
+    splitCoordinates(pts, x, y, z);
     std::vector<double> plainX;
     for (int run = 0; run < 4; ++run) {
       const int threads = 1 + run % 2;
@@ -468,37 +486,18 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
 
 TEST(ParticleLanes, OutputsAreTheScalarEvaluationBitForBit) {
   // The outputs' host loop (ranges over threads, samples in lanes) against evaluateParticle
-  // particle by particle (the device's function): Velocity, Speed, StreamFunction, r, z; the
-  // local swirl, with the turbulence, the tree swirl with suction vortices, and the exact swirl
-  // of a snapshot without the SoA arrays; every output, then some of them (null arrays
-  // skipped), on one thread and two; a count that is not a whole number of lanes or ranges.
-  for (int mode = 0; mode < 4; ++mode) {
+  // particle by particle (the device's function): Velocity, Speed, StreamFunction, r, z, on
+  // every snapshot of hostLoopField; every output, then some of them (null arrays skipped), on
+  // one thread and two; a count that is not a whole number of lanes or ranges.
+  for (int mode = 0; mode < 5; ++mode) {
     const Filament f = ropeCore(64);
     FlowFieldStorage storage;
-    FunnelSettings settings = funnel(mode <= 1 ? SwirlMode::Local : SwirlMode::BiotSavart);
-    if (mode == 1) {
-      settings.turbulenceAmplitude = 6.0;
-      settings.turbulenceLength = 4.0;
-      settings.turbulenceTime = 3.0;
-      settings.turbulenceSeed = 5;
-    }
-    FlowField ff = makeFlowField(storage, f, coreParams(f, 64), settings, ropeProfile(), 1.0);
-    ff.swirlTolerance = mode == 2 ? 5e-4 : 0.0;
     const std::vector<Filament> suction = suctionAround(f);
-    if (mode == 2)
-      attachSuctionVortices(ff, storage, suction, 5000.0, 9.0);
-    if (mode == 3) {
-      ff.coreSoA = nullptr;
-      ff.segmentTangentSoA = nullptr;
-    }
+    const FlowField ff = hostLoopField(mode, f, storage, suction);
     const std::vector<Vec3> pts = pointsAround(f, 1203, 41u + unsigned(mode));
     const std::size_t n = pts.size();
-    std::vector<double> x(n), y(n), z(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      x[i] = pts[i].x;
-      y[i] = pts[i].y;
-      z[i] = pts[i].z;
-    }
+    std::vector<double> x, y, z;
+    splitCoordinates(pts, x, y, z);
     std::vector<double> v0(3 * n), s0(n), p0(n), r0(n), z0(n);
     for (std::size_t i = 0; i < n; ++i)
       evaluateParticle<ScalarFunnel>(ff, std::int64_t(i), x[i], y[i], z[i], v0.data(), s0.data(),

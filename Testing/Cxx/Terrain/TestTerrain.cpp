@@ -179,6 +179,20 @@ Scene heightfieldScene(Scene s) {
   return s;
 }
 
+/// `s` as a heightfield scene over `terrain` (roughTerrain): 16 frames, the "local" swirl, the
+/// core raised by the surface's height under its base (at the origin).
+Scene roughTerrainScene(Scene s, const TerrainSurface &terrain) {
+  s = heightfieldScene(s);
+  s.funnel.swirl = SwirlMode::Local;
+  s.time.frames = 16;
+  double z0 = 0.0;
+  Vec3 n0;
+  EXPECT_TRUE(terrain.heightAt(0.0, 0.0, z0, n0));
+  for (Vec3 &p : s.core.points)
+    p.z += z0;
+  return s;
+}
+
 std::shared_ptr<const TerrainSurface> planeGrid(const Vec3 &normal, double level, double half,
                                                 double spacing) {
   const int n = int(std::lround(2.0 * half / spacing)) + 1;
@@ -350,17 +364,13 @@ TEST(TerrainCore, TiltedPlaneMirrorsInItsNormal) {
 TEST(TerrainCore, RoughTerrainBaseOnSurfaceNoParticleBelow) {
   auto terrain = roughTerrain();
   for (TerrainCollision mode : {TerrainCollision::Remove, TerrainCollision::Slide}) {
-    Scene s = heightfieldScene(smallScene());
+    Scene s = roughTerrainScene(smallScene(), *terrain);
     s.terrain.collision = mode;
     s.particles.perStep = 40;
     s.particles.emitRadiusFactor = 1.5;
-    s.funnel.swirl = SwirlMode::Local;
-    s.time.frames = 16;
     double z0;
     Vec3 n0;
     ASSERT_TRUE(terrain->heightAt(0.0, 0.0, z0, n0));
-    for (Vec3 &p : s.core.points)
-      p.z += z0;
     TornadoSimulation sim(s, terrain);
     ASSERT_TRUE(sim.core().baseAnchored);
     std::size_t hit = 0, slid = 0;
@@ -401,16 +411,9 @@ TEST(TerrainCore, RoughTerrainBaseOnSurfaceNoParticleBelow) {
 TEST(TerrainCore, ACoreTapeReplaysTheCoreOverTheTerrain) {
   auto terrain = roughTerrain();
   for (int suction : {0, 2}) {
-    Scene s = heightfieldScene(smallScene());
+    Scene s = roughTerrainScene(smallScene(), *terrain);
     s.terrain.collision = TerrainCollision::Slide;
     s.core.suctionVortices = suction;
-    s.funnel.swirl = SwirlMode::Local;
-    s.time.frames = 16;
-    double z0;
-    Vec3 n0;
-    ASSERT_TRUE(terrain->heightAt(0.0, 0.0, z0, n0));
-    for (Vec3 &p : s.core.points)
-      p.z += z0;
     expectCoreTapeReplay(s, terrain, 10, 7, 14);
   }
 }
