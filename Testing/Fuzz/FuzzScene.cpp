@@ -75,7 +75,10 @@ void checkProfile(const std::vector<tf::Vec2> &zr, bool validated) {
       return;
     for (std::size_t j = 0; j < zr.size(); ++j) {
       const double r = spline.radius(zr[j].x);
-      const double mid = j + 1 < zr.size() ? spline.radius(0.5 * (zr[j].x + zr[j + 1].x)) : r;
+      // The middle as z_j + (z_j+1 − z_j)/2: the validation keeps the difference finite, while
+      // z_j + z_j+1 can overflow (two z near −1e308: found by the fuzzer in this check itself).
+      const double mid =
+          j + 1 < zr.size() ? spline.radius(zr[j].x + 0.5 * (zr[j + 1].x - zr[j].x)) : r;
       if (!std::isfinite(r) || !std::isfinite(mid) || !(mid > 0.0))
         failure("ProfileSpline: a validated profile gives r <= 0 or a non-finite r");
     }
