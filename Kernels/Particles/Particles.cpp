@@ -588,7 +588,7 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     // particles are.)
     const std::size_t lifted =
         liftOntoSea(*sea_, seaTime_ + dt, x_.data(), y_.data(), z_.data(), count(), threads,
-                    hints_.size() >= count() ? hints_.data() : nullptr);
+                    keptHints());
     stats_.slid = lifted;
     if (lifted > 0)
       device_.push(0, count());
@@ -831,7 +831,7 @@ bool ParticleSystem::rise(double dt, std::size_t n, int threads) {
   double *z = z_.data();
   // The persistent hints' certificates lowered by the rise: they bound the distance from where
   // the particles are (lowerParticleHint).
-  ParticleHint *hints = hints_.size() >= n ? hints_.data() : nullptr;
+  ParticleHint *hints = keptHints(); // (n = count())
   const std::int64_t count = std::int64_t(n);
   if (!(b > 0.0) || count == 0)
     return false;

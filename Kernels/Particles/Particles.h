@@ -285,7 +285,8 @@ public:
   /// A sea terrain (null: none; Sea.h) and the time of the next step's start: "base" seeds
   /// (the spray) are put on the water surface at that time, and after the advection every
   /// particle below the surface at the step's end (time + dt) is lifted onto it. The hints
-  /// stay, their certificates lowered by the lift (lowerParticleHint). The field must outlive the system.
+  /// stay, their certificates lowered by the lift (lowerParticleHint). The field must outlive
+  /// the system.
   void setSea(const SeaField *sea, double time) {
     sea_ = sea;
     seaTime_ = time;
@@ -314,7 +315,7 @@ public:
   const std::int64_t *id() const { return id_.data(); }
   /// The persistent hints of the particles (FlowField.h ParticleHint; null with a terrain,
   /// which drops them).
-  const ParticleHint *hints() const { return hints_.size() >= count() ? hints_.data() : nullptr; }
+  const ParticleHint *hints() const { return const_cast<ParticleSystem *>(this)->keptHints(); }
   /// The fire's scalars θ₀ (K) and F₀ of each particle (null without a fire).
   const float *theta0() const { return fire_ ? theta0_.data() : nullptr; }
   const float *flame0() const { return fire_ ? flame0_.data() : nullptr; }
@@ -369,6 +370,8 @@ private:
   bool fire_ = false;                   // fireEnabled(settings_): θ₀, F₀ kept
   std::vector<float> theta0_, flame0_;  // the fire's scalars; empty (no storage) without one
   std::vector<ParticleHint> hints_; // persistent hints; empty with a terrain
+  /// The hints of the particles [0, count()) while they are kept, else null.
+  ParticleHint *keptHints() { return hints_.size() >= count() ? hints_.data() : nullptr; }
   CoreMotion motion_;               // the core's motion since the hints were recorded
   ParticlePositionsOnDevice device_;
   const TerrainMeshView *terrain_ = nullptr;

@@ -1,6 +1,8 @@
 // TwisterForge engine: the "sea" terrain. The equations are in Sea.h (theory.md §5.10).
 #include "Terrain/Sea.h"
 
+#include "Funnel/FlowField.h"
+
 #include <algorithm>
 #include <cstdint>
 

@@ -17,7 +17,6 @@
 // (setTime): the core's anchoring, the debris and the particles' lift query it.
 #pragma once
 
-#include "Funnel/FlowField.h"
 #include "Terrain/GroundSurface.h"
 #include "Terrain/TerrainSettings.h"
 #include "Vec.h"
@@ -80,6 +79,8 @@ inline double seaHeightRate(const SeaField &sea, double x, double y, double t) {
 }
 
 #pragma omp end declare target
+
+struct ParticleHint; // Funnel/FlowField.h
 
 /// Particles below the water after a step are put back onto it at their (x, y):
 /// z = max(z, h(x, y, t)) over [0, n), t the time at the step's end. Returns how many moved.
