@@ -159,6 +159,35 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
   return d0 * d0 + d1 * d1 + d2 * d2;
 }
 
+/// The segments of a hint's window lo..hi (at most kHintWindow of them): corePolylineDistance2
+/// of each into d2[k − lo], s[k − lo], the same bits. A whole window (kHintWindow segments from
+/// lo) with the SoA vertices (FlowField::coreSoA) in one `omp simd` loop: each lane is
+/// corePolylineDistance2's arithmetic, the same IEEE operations in the same order.
+constexpr int kHintWindow = 2 * kHintHalfWidth + 1;
+inline void coreWindowDistances2(const FlowField &ff, int lo, int hi, const double x[3],
+                                 double *d2, double *s) {
+  const int nv = ff.nVertices;
+  if (!ff.coreSoA || lo + kHintWindow > nv - 1) {
+    for (int k = lo; k <= hi; ++k)
+      d2[k - lo] = corePolylineDistance2(ff, k, x, s[k - lo]);
+    return;
+  }
+  const double *X = ff.coreSoA + lo, *Y = X + nv, *Z = Y + nv;
+  const double px = x[0], py = x[1], pz = x[2];
+#pragma omp simd
+  for (int j = 0; j < kHintWindow; ++j) {
+    const double e0 = X[j + 1] - X[j], e1 = Y[j + 1] - Y[j], e2 = Z[j + 1] - Z[j];
+    const double r0 = px - X[j], r1 = py - Y[j], r2 = pz - Z[j];
+    const double ee = e0 * e0 + e1 * e1 + e2 * e2;
+    const double q = ee > 0.0 ? ee : 1.0;
+    double t = ee > 0.0 ? (r0 * e0 + r1 * e1 + r2 * e2) / q : 0.0;
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    s[j] = t;
+    const double d0 = r0 - t * e0, d1 = r1 - t * e1, dd2 = r2 - t * e2;
+    d2[j] = d0 * d0 + d1 * d1 + dd2 * dd2;
+  }
+}
+
 /// The nearest polyline segment of x (absolute) by the segment tree of ff (SegmentTree.h): a
 /// depth-first branch and bound that descends to the nearer child at every level (pushing the
 /// farther one with its box distance), evaluates the leaf, then pops the pushed subtrees,
@@ -169,7 +198,8 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// are padded, so a box distance is a strict lower bound, and ties are visited), with its
 /// squared distance and foot parameter.
 /// `far`, when not null, receives a LOWER BOUND on the squared distance from x to every
-/// segment k with |k − best| > 1 (the smallest of those evaluated leaves' distances and of the
+/// segment k with |k − best| > kHintHalfWidth, i.e. outside the hint window centred on best
+/// (the smallest of those evaluated leaves' distances and of the
 /// pruned subtrees' box distances; 1e300 when there is none): the certificate of
 /// coreNearestSegmentHinted.
 /// `guess` (ignored unless in [0, segments)): a segment to start from (a persistent
@@ -180,8 +210,9 @@ inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3
 /// distance is below it, so it is visited, and the tie rule picks the lowest index): it is
 /// the scan's, bit for bit; only `far` (another valid lower bound) and the cost change.
 /// `exactFar` (with `far`): `far` receives instead the EXACT smallest squared distance to the
-/// segments k with |k − best| > 1, coreTreeFarDistance2's value, from the same traversal: it
-/// prunes by U, the least max(d²_a, d²_b) over the evaluated pairs with |a − b| >= 3 (one of
+/// segments k with |k − best| > kHintHalfWidth, coreTreeFarDistance2's value, from the same
+/// traversal: it prunes by U, the least max(d²_a, d²_b) over the evaluated pairs with
+/// |a − b| > 2 kHintHalfWidth, i.e. farther apart than a window is wide (one of
 /// the two lies outside the final window, whatever the final best, so U bounds the final far
 /// distance from above; U >= the best d² so far), so every segment nearer than the far
 /// distance is evaluated and the minimum over the evaluated ones is exact. More than
@@ -252,7 +283,7 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
             for (int e = 0; e < nEval; ++e) {
               const int dk = evalIndex[e] - j;
               const double m = evalD2[e] > d2 ? evalD2[e] : d2;
-              upper = (dk > 2 || dk < -2) && m < upper ? m : upper;
+              upper = (dk > 2 * kHintHalfWidth || dk < -2 * kHintHalfWidth) && m < upper ? m : upper;
             }
           evalIndex[nEval] = j;
           evalD2[nEval] = d2;
@@ -283,7 +314,7 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
     double lb = exact ? 1e300 : pruned;
     for (int e = 0; e < nEval; ++e) {
       const int dk = evalIndex[e] - best;
-      if ((dk > 1 || dk < -1) && evalD2[e] < lb)
+      if ((dk > kHintHalfWidth || dk < -kHintHalfWidth) && evalD2[e] < lb)
         lb = evalD2[e];
     }
     *far = lb;
@@ -291,7 +322,7 @@ inline int coreTreeNearestSegment(const FlowField &ff, const double x[3], double
   return best;
 }
 
-/// The smallest squared distance from x to the segments k with |k − best| > 1 (1e300 when
+/// The smallest squared distance from x to the segments k with |k − best| > kHintHalfWidth (1e300 when
 /// there is none), by a branch and bound over the segment tree (nearer child first, subtrees
 /// whose box is no nearer than the smallest so far skipped): the exact value the scan would
 /// give, for the certificate of a hint (coreNearestSegmentHinted). The search's own `far` is
@@ -316,7 +347,7 @@ inline double coreTreeFarDistance2(const FlowField &ff, const double x[3], int b
       continue;
     if (k >= leaves) {
       const int j = k - leaves;
-      if (j < segments && (j < best - 1 || j > best + 1)) {
+      if (j < segments && (j < best - kHintHalfWidth || j > best + kHintHalfWidth)) {
         double s;
         const double d2 = corePolylineDistance2(ff, j, x, s);
         lb = d2 < lb ? d2 : lb;
@@ -364,7 +395,7 @@ inline int coreScanNearestSegment(const FlowField &ff, const double x[3], double
   if (far) {
     double lb = 1e300;
     for (int j = 0; j < segments; ++j) {
-      if (j >= best - 1 && j <= best + 1)
+      if (j >= best - kHintHalfWidth && j <= best + kHintHalfWidth)
         continue;
       double s;
       const double d2 = corePolylineDistance2(ff, j, x, s);
@@ -376,10 +407,10 @@ inline int coreScanNearestSegment(const FlowField &ff, const double x[3], double
 }
 
 /// The certificate of a hint (FlowField.h CoreHint: window centre j, lower bound D on the
-/// distance from the hint's point p to every segment k with |k − j| > 1) at a point x with
+/// distance from the hint's point p to every segment k with |k − j| > kHintHalfWidth) at a point x with
 /// δ = |x − p|: every segment's distance moves by at most δ (triangle inequality), so the
 /// segments outside the window are at least D − δ from x; when the nearest of the window's
-/// (at most 3) segments, computed exactly at x, is nearer than that, it is the unique global
+/// (at most kHintWindow) segments, computed exactly at x, is nearer than that, it is the unique global
 /// nearest among all but the window, and within the window the exact comparison (lowest
 /// index on ties) is the search's own. The margin taken off D when it is recorded
 /// (coreHintMargin) covers the distances' round-off (< 1e-12 m at these coordinates).
@@ -404,7 +435,7 @@ inline double coreHintMoved(const CoreHint &h, const double x[3], int segments) 
 /// closest point's candidate spans (the same numbers, not computed twice).
 struct CoreWindow {
   int lo = 0, hi = -1; // empty
-  double d2[3], s[3];
+  double d2[kHintWindow], s[kHintWindow];
   /// Segment k's squared distance and foot from the window, if it holds k.
   bool find(int k, double &d2Out, double &sOut) const {
     if (k < lo || k > hi)
@@ -421,24 +452,21 @@ inline bool coreHintNearest(const FlowField &ff, const CoreHint &h, const double
   delta = coreHintMoved(h, x, segments);
   if (!(delta >= 0.0))
     return false;
-  const int lo = h.segment > 0 ? h.segment - 1 : 0;
-  const int hi = h.segment + 1 < segments ? h.segment + 1 : segments - 1;
+  const int lo = h.segment > kHintHalfWidth ? h.segment - kHintHalfWidth : 0;
+  const int hi = h.segment + kHintHalfWidth < segments ? h.segment + kHintHalfWidth : segments - 1;
   CoreWindow local;
   CoreWindow &w = window ? *window : local; // filled in place
   w.lo = lo;
   w.hi = hi;
+  coreWindowDistances2(ff, lo, hi, x, w.d2, w.s);
   best = lo;
-  bestD2 = w.d2[0] = corePolylineDistance2(ff, lo, x, bestS);
-  w.s[0] = bestS;
+  bestD2 = w.d2[0];
+  bestS = w.s[0];
   for (int k = lo + 1; k <= hi; ++k) {
-    double s;
-    const double d2 = corePolylineDistance2(ff, k, x, s);
-    w.d2[k - lo] = d2;
-    w.s[k - lo] = s;
-    if (d2 < bestD2) {
-      bestD2 = d2;
+    if (w.d2[k - lo] < bestD2) {
+      bestD2 = w.d2[k - lo];
       best = k;
-      bestS = s;
+      bestS = w.s[k - lo];
     }
   }
   const double bound = h.far - delta; // every segment outside the window is at least this far
@@ -452,7 +480,7 @@ inline bool coreHintHolds(const FlowField &ff, const CoreHint &h, const double x
 
 /// The nearest polyline segment of x, as the tree (or, without one, the scan) returns it,
 /// with its squared distance and foot parameter: from the hint `in` when its certificate
-/// holds (at most three segment distances instead of a search), else by the search. When
+/// holds (at most kHintWindow segment distances instead of a search), else by the search. When
 /// `out` is not null it receives the hint that x itself gives, for a point near x later
 /// (e.g. the RK2 midpoint).
 inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], double &bestD2,

@@ -109,7 +109,7 @@ struct FlowField {
   // zero-length segment): the vectorized exact Biot–Savart loop of FunnelFlow.h.
   // The persistent hints' local bound (ParticleKernels.h CoreMotion::segmentBounds, theory.md
   // §8.2): 2 per polyline segment j, the largest displacement since the hints' step of the
-  // segments 2 to kHintRing away from j, and the least distance from segment j to the segments
+  // segments kHintHalfWidth + 1 to kHintRing away from j, and the least distance from segment j to the segments
   // farther away (less a round-off margin); null: only the whole core's displacement.
   const double *hintBounds = nullptr;
   const double *coreSoA = nullptr;
@@ -135,9 +135,14 @@ struct FlowField {
 
 /// A warm start for the closest point's nearest-segment search (CoreCurve.h,
 /// coreNearestSegmentHinted; theory.md §8.2): at the point `point` the nearest polyline segment was
-/// `segment`, and every segment k with |k − segment| > 1 was at least `far` metres away (a
-/// lower bound, less a round-off margin). segment < 0: no hint. Plain numbers: device code
-/// passes it by pointer.
+/// `segment`, and every segment k outside its window, |k − segment| > kHintHalfWidth, was at
+/// least `far` metres away (a lower bound, less a round-off margin). segment < 0: no hint.
+/// Plain numbers: device code passes it by pointer.
+/// The window's half-width: 2, five segments. (One, three segments, was measured to leave
+/// the certificates of about half the particles' first samples too weak to hold after a
+/// 40 ms step at 30 to 100 m from the core, where the segments two away are only a metre or
+/// two farther than the nearest: the search ran for them; performance.md.)
+constexpr int kHintHalfWidth = 2;
 struct CoreHint {
   int segment = -1;
   double far = 0.0;
@@ -152,10 +157,10 @@ struct CoreHint {
 
 /// A particle's persistent hint (Particles.h, ParticleKernels.h rk2MidpointStep): the nearest
 /// core segment of its last RK2 midpoint (−1: none) and `far`, a lower bound on the distance
-/// from its position after that step to every segment k with |k − segment| > 1 of that step's
+/// from its position after that step to every segment k with |k − segment| > kHintHalfWidth of that step's
 /// core (0: no certificate). The next step lowers `far` by how far the core's vertices moved
 /// since (CoreMotion) and, when the certificate still holds, takes the nearest segment from
-/// the three of the window: the same segment as the search, found without it.
+/// the window's 2 kHintHalfWidth + 1: the same segment as the search, found without it.
 struct ParticleHint {
   std::int32_t segment = -1;
   float far = 0.0f;

@@ -365,7 +365,7 @@ void CoreMotion::computeSegmentBounds(const FlowField &field, double motion) {
     double ring = 0.0, far = 1e300;
     for (int k = 0; k < ns; ++k) {
       const int d = k > j ? k - j : j - k;
-      if (d < 2)
+      if (d <= kHintHalfWidth)
         continue;
       if (d <= kHintRing) {
         ring = std::max(ring, moved_[std::size_t(k)]);

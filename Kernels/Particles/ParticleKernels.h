@@ -160,7 +160,7 @@ public:
     bounds_.clear();
   }
   /// After update(): the persistent hints' local bound of `field`'s core (FlowField::hintBounds:
-  /// per polyline segment j the largest displacement of the segments k, 2 <= |k − j| <=
+  /// per polyline segment j the largest displacement of the segments k, kHintHalfWidth < |k − j| <=
   /// kHintRing, and the least distance from segment j to the segments |k − j| > kHintRing, less
   /// a round-off margin), or null when the motion is unknown.
   const double *segmentBounds() const { return bounds_.empty() ? nullptr : bounds_.data(); }
@@ -172,7 +172,7 @@ private:
 
 /// The segments on each side of a hint's segment whose own displacement bounds its certificate
 /// (CoreMotion::segmentBounds); those farther are bounded by their distance instead.
-constexpr int kHintRing = 4;
+constexpr int kHintRing = kHintHalfWidth + 3;
 
 /// The least distance between the segments a0–a1 and b0–b1.
 double segmentSegmentDistance(const double a0[3], const double a1[3], const double b0[3],

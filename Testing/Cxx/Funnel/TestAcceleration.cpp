@@ -327,11 +327,12 @@ Coordinates coordinatesOf(const std::vector<Vec3> &points) {
 // ---- Warm start: the hinted nearest segment is the search's ------------------------------------
 
 namespace {
-/// The exact distance from p to the nearest segment outside the window [c − 1, c + 1].
+/// The exact distance from p to the nearest segment outside the window [c − H, c + H],
+/// H = kHintHalfWidth.
 double farDistance(const FlowField &ff, const double p[3], int c) {
   double lb = 1e300;
   for (int j = 0; j < ff.nVertices - 1; ++j) {
-    if (j >= c - 1 && j <= c + 1)
+    if (j >= c - kHintHalfWidth && j <= c + kHintHalfWidth)
       continue;
     double s;
     lb = std::min(lb, std::sqrt(corePolylineDistance2(ff, j, p, s)));
@@ -342,7 +343,7 @@ double farDistance(const FlowField &ff, const double p[3], int c) {
 
 TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
   // Criterion (CoreCurve.h, coreHintNearest): the hint of x is its nearest segment j and a
-  // lower bound D on the distance to every segment outside the window [j − 1, j + 1]; at x'
+  // lower bound D on the distance to every segment outside the window [j − H, j + H] (H = kHintHalfWidth); at x'
   // with δ = |x' − x| the window's nearest segment b (exact distances at x') is taken only
   // when d_b(x') < D − δ, since every distance moves by at most δ. Checked against the
   // exhaustive scan at x' for random points and displacements from 1 µm to 100 m, and for
@@ -420,6 +421,49 @@ TEST(WarmStart, HintedNearestSegmentIsTheExhaustiveSearchs) {
   // The certificate must actually be taken often (else the test shows nothing) and not always.
   EXPECT_GT(used, total / 4);
   EXPECT_LT(used, total);
+}
+
+TEST(WarmStart, WindowDistancesAreThePolylineDistancesBitForBit) {
+  // coreWindowDistances2 (the hint window's segments in one `omp simd` loop over the SoA
+  // vertices) against corePolylineDistance2 one segment at a time: the same bits, for every
+  // window of every core (the last windows take the one-at-a-time fallback), points near and
+  // far, on a vertex, and a zero-length segment (its foot 0).
+  long compared = 0;
+  for (int segments : {1, 3, 7, 64}) {
+    for (int shape = 0; shape < 3; ++shape) {
+      Filament f = shape == 0 ? ropeCore(segments)
+                              : (shape == 1 ? archCore(segments) : straightCore(segments));
+      if (segments >= 7)
+        f.points[3] = f.points[4]; // segment 3 of zero length
+      FlowFieldStorage storage;
+      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
+                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      ASSERT_NE(ff.coreSoA, nullptr);
+      FlowField plain = ff; // without the SoA vertices: the fallback for every window
+      plain.coreSoA = nullptr;
+      std::vector<Vec3> points = pointsAround(f, 200, 7u + unsigned(segments));
+      points.push_back(f.points[f.points.size() / 2]);
+      const int n = ff.nVertices - 1;
+      for (const Vec3 &q : points) {
+        const double x[3] = {q.x, q.y, q.z};
+        for (int lo = 0; lo < n; ++lo) {
+          const int hi = std::min(n - 1, lo + kHintWindow - 1);
+          for (const FlowField *g : {&ff, static_cast<const FlowField *>(&plain)}) {
+            double d2[kHintWindow], sv[kHintWindow];
+            coreWindowDistances2(*g, lo, hi, x, d2, sv);
+            for (int k = lo; k <= hi; ++k) {
+              double s;
+              const double e2 = corePolylineDistance2(ff, k, x, s);
+              ASSERT_TRUE(sameBits(d2[k - lo], e2) && sameBits(sv[k - lo], s))
+                  << segments << " " << shape << " window " << lo << " segment " << k;
+              ++compared;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 100000);
 }
 
 TEST(WarmStart, RK2StepIsTheUnhintedStepBitForBit) {

@@ -1944,7 +1944,7 @@ TEST(ParticleFire, RisingFlamesKeepTheirHintsCertificatesTrue) {
       const double p[3] = {ps.x()[i], ps.y()[i], ps.z()[i]};
       double least = INFINITY;
       for (int k = 0; k + 1 < f.nVertices; ++k) {
-        if (k >= h.segment - 1 && k <= h.segment + 1)
+        if (k >= h.segment - kHintHalfWidth && k <= h.segment + kHintHalfWidth)
           continue; // the window
         const double *a = f.core + 3 * k, *b = a + 3;
         double ab2 = 0.0, t = 0.0;
