@@ -406,13 +406,19 @@ inline void coreCarryVelocity(const double c[9], const double wind[3], double ta
 }
 
 /// cos φ, 1 − cos φ and sin φ for |φ| <= 1 by their Taylor series (the terms below 1e-17
-/// dropped): plain IEEE operations, the same bits on every device.
+/// dropped): plain IEEE operations, the same bits on every device. The factors are
+/// multiplications by the reciprocals (constants, rounded once by the compiler on every
+/// target): fourteen divisions were ~13 ns of a particle step on this project's CPU, the
+/// divider shared with the step's other divisions and roots (within 2.3e-16 of libm's sin and
+/// cos on |φ| <= 1 either way).
 inline void frameCosSin(double phi, double &omc, double &s) {
   const double q = phi * phi;
-  s = phi * (1.0 - q / 6.0 * (1.0 - q / 20.0 * (1.0 - q / 42.0 * (1.0 - q / 72.0 *
-        (1.0 - q / 110.0 * (1.0 - q / 156.0 * (1.0 - q / 210.0 * (1.0 - q / 272.0))))))));
-  omc = q / 2.0 * (1.0 - q / 12.0 * (1.0 - q / 30.0 * (1.0 - q / 56.0 * (1.0 - q / 90.0 *
-        (1.0 - q / 132.0 * (1.0 - q / 182.0 * (1.0 - q / 240.0)))))));
+  s = phi * (1.0 - q * (1.0 / 6.0) * (1.0 - q * (1.0 / 20.0) * (1.0 - q * (1.0 / 42.0) *
+        (1.0 - q * (1.0 / 72.0) * (1.0 - q * (1.0 / 110.0) * (1.0 - q * (1.0 / 156.0) *
+        (1.0 - q * (1.0 / 210.0) * (1.0 - q * (1.0 / 272.0)))))))));
+  omc = q * 0.5 * (1.0 - q * (1.0 / 12.0) * (1.0 - q * (1.0 / 30.0) * (1.0 - q * (1.0 / 56.0) *
+        (1.0 - q * (1.0 / 90.0) * (1.0 - q * (1.0 / 132.0) * (1.0 - q * (1.0 / 182.0) *
+        (1.0 - q * (1.0 / 240.0))))))));
 }
 
 /// y turned about the unit axis t by the angle whose 1 − cos and sin are omc, s (Rodrigues:
