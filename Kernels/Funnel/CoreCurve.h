@@ -145,24 +145,31 @@ inline void coreSpanEval(const FlowField &ff, int j, double u, double c[3], doub
   }
 }
 
-/// Squared distance from x to the polyline segment j, and the foot's parameter s ∈ [0, 1].
-inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3], double &s) {
-  const double *a = ff.core + 3 * j;
-  const double *b = a + 3;
-  const double e0 = b[0] - a[0], e1 = b[1] - a[1], e2 = b[2] - a[2];
-  const double r0 = x[0] - a[0], r1 = x[1] - a[1], r2 = x[2] - a[2];
+/// Squared distance from (px, py, pz) to the segment from a to b, and the foot's parameter
+/// s ∈ [0, 1] (0 for a zero-length segment). Branch-free (the divisor of a zero-length segment
+/// is replaced, its quotient unused), so that a loop of it vectorizes.
+inline double segmentDistance2(double ax, double ay, double az, double bx, double by, double bz,
+                               double px, double py, double pz, double &s) {
+  const double e0 = bx - ax, e1 = by - ay, e2 = bz - az;
+  const double r0 = px - ax, r1 = py - ay, r2 = pz - az;
   const double ee = e0 * e0 + e1 * e1 + e2 * e2;
-  double t = ee > 0.0 ? (r0 * e0 + r1 * e1 + r2 * e2) / ee : 0.0;
+  const double q = ee > 0.0 ? ee : 1.0;
+  double t = ee > 0.0 ? (r0 * e0 + r1 * e1 + r2 * e2) / q : 0.0;
   t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
   s = t;
   const double d0 = r0 - t * e0, d1 = r1 - t * e1, d2 = r2 - t * e2;
   return d0 * d0 + d1 * d1 + d2 * d2;
 }
 
+/// Squared distance from x to the polyline segment j, and the foot's parameter s ∈ [0, 1].
+inline double corePolylineDistance2(const FlowField &ff, int j, const double x[3], double &s) {
+  const double *a = ff.core + 3 * j;
+  return segmentDistance2(a[0], a[1], a[2], a[3], a[4], a[5], x[0], x[1], x[2], s);
+}
+
 /// The segments of a hint's window lo..hi (at most kHintWindow of them): corePolylineDistance2
 /// of each into d2[k − lo], s[k − lo], the same bits. A whole window (kHintWindow segments from
-/// lo) with the SoA vertices (FlowField::coreSoA) in one `omp simd` loop: each lane is
-/// corePolylineDistance2's arithmetic, the same IEEE operations in the same order.
+/// lo) with the SoA vertices (FlowField::coreSoA) in one `omp simd` loop of segmentDistance2.
 constexpr int kHintWindow = 2 * kHintHalfWidth + 1;
 inline void coreWindowDistances2(const FlowField &ff, int lo, int hi, const double x[3],
                                  double *d2, double *s) {
@@ -175,17 +182,8 @@ inline void coreWindowDistances2(const FlowField &ff, int lo, int hi, const doub
   const double *X = ff.coreSoA + lo, *Y = X + nv, *Z = Y + nv;
   const double px = x[0], py = x[1], pz = x[2];
 #pragma omp simd
-  for (int j = 0; j < kHintWindow; ++j) {
-    const double e0 = X[j + 1] - X[j], e1 = Y[j + 1] - Y[j], e2 = Z[j + 1] - Z[j];
-    const double r0 = px - X[j], r1 = py - Y[j], r2 = pz - Z[j];
-    const double ee = e0 * e0 + e1 * e1 + e2 * e2;
-    const double q = ee > 0.0 ? ee : 1.0;
-    double t = ee > 0.0 ? (r0 * e0 + r1 * e1 + r2 * e2) / q : 0.0;
-    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-    s[j] = t;
-    const double d0 = r0 - t * e0, d1 = r1 - t * e1, dd2 = r2 - t * e2;
-    d2[j] = d0 * d0 + d1 * d1 + dd2 * dd2;
-  }
+  for (int j = 0; j < kHintWindow; ++j)
+    d2[j] = segmentDistance2(X[j], Y[j], Z[j], X[j + 1], Y[j + 1], Z[j + 1], px, py, pz, s[j]);
 }
 
 /// The nearest polyline segment of x (absolute) by the segment tree of ff (SegmentTree.h): a

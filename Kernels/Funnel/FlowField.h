@@ -109,8 +109,8 @@ struct FlowField {
   // zero-length segment): the vectorized exact Biot–Savart loop of FunnelFlow.h.
   // The persistent hints' local bound (ParticleKernels.h CoreMotion::segmentBounds, theory.md
   // §8.2): 2 per polyline segment j, the largest displacement since the hints' step of the
-  // segments kHintHalfWidth + 1 to kHintRing away from j, and the least distance from segment j to the segments
-  // farther away (less a round-off margin); null: only the whole core's displacement.
+  // segments kHintHalfWidth + 1 to kHintRing away from j, and the least distance from segment j
+  // to the segments farther away (less a round-off margin); null: only the whole core's displacement.
   const double *hintBounds = nullptr;
   const double *coreSoA = nullptr;
   const double *segmentTangentSoA = nullptr;
@@ -139,7 +139,7 @@ struct FlowField {
 /// least `far` metres away (a lower bound, less a round-off margin). segment < 0: no hint.
 /// Plain numbers: device code passes it by pointer.
 /// The window's half-width: 2, five segments. (One, three segments, was measured to leave
-/// the certificates of about half the particles' first samples too weak to hold after a
+/// the certificates of about a third of the particles' first samples too weak to hold after a
 /// 40 ms step at 30 to 100 m from the core, where the segments two away are only a metre or
 /// two farther than the nearest: the search ran for them; performance.md.)
 constexpr int kHintHalfWidth = 2;

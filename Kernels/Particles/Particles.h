@@ -315,7 +315,7 @@ public:
   const std::int64_t *id() const { return id_.data(); }
   /// The persistent hints of the particles (FlowField.h ParticleHint; null with a terrain,
   /// which drops them).
-  const ParticleHint *hints() const { return const_cast<ParticleSystem *>(this)->keptHints(); }
+  const ParticleHint *hints() const { return hintsKept() ? hints_.data() : nullptr; }
   /// The fire's scalars θ₀ (K) and F₀ of each particle (null without a fire).
   const float *theta0() const { return fire_ ? theta0_.data() : nullptr; }
   const float *flame0() const { return fire_ ? flame0_.data() : nullptr; }
@@ -370,8 +370,9 @@ private:
   bool fire_ = false;                   // fireEnabled(settings_): θ₀, F₀ kept
   std::vector<float> theta0_, flame0_;  // the fire's scalars; empty (no storage) without one
   std::vector<ParticleHint> hints_; // persistent hints; empty with a terrain
-  /// The hints of the particles [0, count()) while they are kept, else null.
-  ParticleHint *keptHints() { return hints_.size() >= count() ? hints_.data() : nullptr; }
+  /// Whether the hints of the particles [0, count()) are kept; those hints, else null.
+  bool hintsKept() const { return hints_.size() >= count(); }
+  ParticleHint *keptHints() { return hintsKept() ? hints_.data() : nullptr; }
   CoreMotion motion_;               // the core's motion since the hints were recorded
   ParticlePositionsOnDevice device_;
   const TerrainMeshView *terrain_ = nullptr;
