@@ -16,9 +16,11 @@ namespace tf {
 
 namespace {
 
-// Vertex counts from which the velocity loop is spread over threads: below it the cost of
-// waking the team exceeds the work (a 64-segment core costs a few microseconds a stage).
-constexpr long kParallelVertexThreshold = 192;
+// Vertex counts from which the velocity loop is spread over threads, in chunks of 8 vertices:
+// a 64-segment core with its ground image costs tens of microseconds a stage, and two
+// threads took the frame bench's core from 0.71–0.78 to 0.49–0.52 ms a frame
+// (performance.md); below 32 vertices waking the team costs more than the work.
+constexpr long kParallelVertexThreshold = 32;
 
 // The Biot–Savart sums (theory.md §2, §8). Every vertex sums all segments of the core and of its
 // image: structure-of-arrays copies of both polylines (a ring stored open, its first vertex
@@ -211,7 +213,7 @@ void FilamentDynamics::velocity(const Filament &f, const std::vector<Vec3> &pts,
   // Dynamic chunks: vertices near the ground (their image is near) cost more than the others;
   // each vertex's sum is computed by one thread in a fixed order, so the result does not
   // depend on the schedule.
-#pragma omp parallel for schedule(dynamic, 32) if (long(n) >= kParallelVertexThreshold)
+#pragma omp parallel for schedule(dynamic, 8) if (long(n) >= kParallelVertexThreshold)
   for (long li = 0; li < long(n); ++li) {
     const std::size_t i = std::size_t(li);
     if (tetheredTop && i == top) {
