@@ -273,7 +273,7 @@ void ParticlePositionsOnDevice::pull(std::size_t begin, std::size_t end) {
 #endif
 }
 
-double CoreMotion::update(const FlowField &field) {
+double CoreMotion::motionTo(const FlowField &field) const {
   const std::size_t n = field.nVertices > 0 ? 3 * std::size_t(field.nVertices) : 0;
   double motion = -1.0;
   if (n > 0 && previous_.size() == n) {
@@ -291,8 +291,21 @@ double CoreMotion::update(const FlowField &field) {
     if (!std::isfinite(motion))
       motion = -1.0;
   }
-  computeSegmentBounds(field, motion);
+  return motion;
+}
+
+double CoreMotion::update(const FlowField &field) {
+  const double motion = motionTo(field);
+  computeSegmentBounds(field, motion, bounds_, moved_);
+  const std::size_t n = field.nVertices > 0 ? 3 * std::size_t(field.nVertices) : 0;
   previous_.assign(field.core, field.core + n);
+  return motion;
+}
+
+double CoreMotion::peek(const FlowField &field, std::vector<double> &bounds,
+                        std::vector<double> &moved) const {
+  const double motion = motionTo(field);
+  computeSegmentBounds(field, motion, bounds, moved);
   return motion;
 }
 
@@ -337,10 +350,12 @@ double segmentSegmentDistance(const double a0[3], const double a1[3], const doub
   return std::sqrt(d);
 }
 
-void CoreMotion::computeSegmentBounds(const FlowField &field, double motion) {
+void CoreMotion::computeSegmentBounds(const FlowField &field, double motion,
+                                      std::vector<double> &bounds,
+                                      std::vector<double> &moved) const {
   const int nv = field.nVertices, ns = nv - 1;
   if (!(motion >= 0.0) || ns < 1) {
-    bounds_.clear();
+    bounds.clear();
     return;
   }
   const double *q = field.core;
@@ -350,17 +365,17 @@ void CoreMotion::computeSegmentBounds(const FlowField &field, double motion) {
   for (int i = 0; i < 3 * nv; ++i)
     extent = std::max(extent, std::abs(q[i]));
   const double margin = 1e-9 * (1.0 + extent);
-  moved_.resize(std::size_t(ns));
+  moved.resize(std::size_t(ns));
   double previousVertex = 0.0;
   for (int i = 0; i < nv; ++i) {
     const double dx = q[3 * i] - previous_[3 * i], dy = q[3 * i + 1] - previous_[3 * i + 1],
                  dz = q[3 * i + 2] - previous_[3 * i + 2];
     const double m = std::sqrt(dx * dx + dy * dy + dz * dz) + margin;
     if (i > 0)
-      moved_[std::size_t(i - 1)] = std::max(previousVertex, m);
+      moved[std::size_t(i - 1)] = std::max(previousVertex, m);
     previousVertex = m;
   }
-  bounds_.assign(2 * std::size_t(ns), 0.0);
+  bounds.assign(2 * std::size_t(ns), 0.0);
   for (int j = 0; j < ns; ++j) {
     double ring = 0.0, far = 1e300;
     for (int k = 0; k < ns; ++k) {
@@ -368,16 +383,16 @@ void CoreMotion::computeSegmentBounds(const FlowField &field, double motion) {
       if (d <= kHintHalfWidth)
         continue;
       if (d <= kHintRing) {
-        ring = std::max(ring, moved_[std::size_t(k)]);
+        ring = std::max(ring, moved[std::size_t(k)]);
       } else {
         const double s = segmentSegmentDistance(q + 3 * j, q + 3 * j + 3, q + 3 * k, q + 3 * k + 3);
         far = std::min(far, s);
       }
     }
-    bounds_[2 * std::size_t(j)] = ring;
-    bounds_[2 * std::size_t(j) + 1] = far < 1e299 ? far - margin : 1e300;
-    if (!std::isfinite(ring) || !(bounds_[2 * std::size_t(j) + 1] == bounds_[2 * std::size_t(j) + 1])) {
-      bounds_.clear(); // a non-finite core: no local bound
+    bounds[2 * std::size_t(j)] = ring;
+    bounds[2 * std::size_t(j) + 1] = far < 1e299 ? far - margin : 1e300;
+    if (!std::isfinite(ring) || !(bounds[2 * std::size_t(j) + 1] == bounds[2 * std::size_t(j) + 1])) {
+      bounds.clear(); // a non-finite core: no local bound
       return;
     }
   }
@@ -415,8 +430,8 @@ struct FunnelFlowLanes : FunnelFlowSampler {
                                    const double *coreCarry, bool swirlFrame,
                                    std::int64_t begin, std::int64_t end);
   static void evaluateLanes(const FlowField &field, const double *x, const double *y,
-                            const double *z, std::int64_t begin, std::int64_t end,
-                            const ParticleFlowOutput &out);
+                            const double *z, const ParticleHint *hints, double coreMotion,
+                            std::int64_t begin, std::int64_t end, const ParticleFlowOutput &out);
 };
 
 // The lanes compiled twice, for the portable x86-64 baseline (SSE2: two doubles a vector) and
@@ -452,14 +467,16 @@ std::int64_t FunnelFlowLanes::substepLanes(const FlowField &field, double interv
 // The outputs' evaluation in lanes, compiled the same two ways.
 TWISTERFORGE_LANE_CLONES __attribute__((flatten)) void
 funnelEvaluateLanes(const FlowField &field, const double *x, const double *y, const double *z,
-                    std::int64_t begin, std::int64_t end, const ParticleFlowOutput &out) {
-  evaluateParticleLanes<FunnelFlowLanes>(field, x, y, z, begin, end, out);
+                    const ParticleHint *hints, double coreMotion, std::int64_t begin,
+                    std::int64_t end, const ParticleFlowOutput &out) {
+  evaluateParticleLanes<FunnelFlowLanes>(field, x, y, z, hints, coreMotion, begin, end, out);
 }
 
 void FunnelFlowLanes::evaluateLanes(const FlowField &field, const double *x, const double *y,
-                                    const double *z, std::int64_t begin, std::int64_t end,
+                                    const double *z, const ParticleHint *hints,
+                                    double coreMotion, std::int64_t begin, std::int64_t end,
                                     const ParticleFlowOutput &out) {
-  funnelEvaluateLanes(field, x, y, z, begin, end, out);
+  funnelEvaluateLanes(field, x, y, z, hints, coreMotion, begin, end, out);
 }
 
 } // namespace

@@ -155,6 +155,11 @@ public:
   /// round-off margin; −1 (unknown) on the first call, after reset() or when the vertex
   /// count changed. Then remembers `field`'s core.
   double update(const FlowField &field);
+  /// update()'s motion to `field` and, into `bounds`, its local bound (segmentBounds(); empty
+  /// when unknown), without remembering `field`: for the outputs' evaluation in the snapshot
+  /// after the last step (ParticleSystem::output). `moved`: scratch.
+  double peek(const FlowField &field, std::vector<double> &bounds,
+              std::vector<double> &moved) const;
   void reset() {
     previous_.clear();
     bounds_.clear();
@@ -166,7 +171,9 @@ public:
   const double *segmentBounds() const { return bounds_.empty() ? nullptr : bounds_.data(); }
 
 private:
-  void computeSegmentBounds(const FlowField &field, double motion);
+  double motionTo(const FlowField &field) const;
+  void computeSegmentBounds(const FlowField &field, double motion, std::vector<double> &bounds,
+                            std::vector<double> &moved) const;
   std::vector<double> previous_, bounds_, moved_;
 };
 
@@ -636,10 +643,21 @@ inline void storeParticleOutputs(const FlowSample &s, std::int64_t i, double *ve
 }
 
 /// The outputs of particle i at (x, y, z); null arrays are skipped.
+/// `hint` (may be null): the particle's persistent hint, `coreMotion` the core's motion since
+/// it was recorded (CoreMotion::peek; < 0: unknown): the nearest segment's search starts from
+/// it as a step's first stage does (persistentGuess), a guess with a proof: the same bits.
 template <class Flow>
 inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, double y,
                              double z, double *velocity, double *speed, double *psi,
-                             double *rOut, double *zOut) {
+                             double *rOut, double *zOut, const ParticleHint *hint = nullptr,
+                             double coreMotion = -1.0) {
+  if (hint) {
+    CoreHint guess;
+    persistentGuess(field, *hint, coreMotion, x, y, z, guess);
+    storeParticleOutputs(rk2Sample<Flow>(field, x, y, z, &guess, nullptr, 0), i, velocity,
+                         speed, psi, rOut, zOut);
+    return;
+  }
   storeParticleOutputs(Flow::sample(field, x, y, z), i, velocity, speed, psi, rOut, zOut);
 }
 
@@ -899,18 +917,27 @@ std::int64_t rk2SubstepHost(const FlowField &field, double interval, double maxT
 }
 
 /// evaluateParticle of particles [begin, end) with their samples taken kParticleLanes at a
-/// time (rk2SampleBatch without hints: Flow::sampleBatch, e.g. FunnelFlowBatch.h's, or Flow's
-/// samples one by one): the same bits, particle by particle.
+/// time (rk2SampleBatch: Flow::sampleBatch, e.g. FunnelFlowBatch.h's, or Flow's samples one by
+/// one), from the persistent hints when given (may be null; coreMotion as evaluateParticle's):
+/// the same bits, particle by particle.
 template <class Flow>
 void evaluateParticleLanes(const FlowField &field, const double *x, const double *y,
-                           const double *z, std::int64_t begin, std::int64_t end,
-                           const ParticleFlowOutput &out) {
+                           const double *z, const ParticleHint *hints, double coreMotion,
+                           std::int64_t begin, std::int64_t end, const ParticleFlowOutput &out) {
   constexpr int W = kParticleLanes;
   const CoreHint *hin[W] = {};
   CoreHint *hout[W] = {};
+  CoreHint guess[W];
   FlowSample res[W];
   for (std::int64_t b = begin; b < end; b += W) {
     const int m = end - b < W ? int(end - b) : W;
+    if (hints)
+      for (int l = 0; l < m; ++l) {
+        guess[l] = CoreHint();
+        persistentGuess(field, hints[b + l], coreMotion, x[b + l], y[b + l], z[b + l],
+                        guess[l]);
+        hin[l] = &guess[l];
+      }
     rk2SampleBatch<Flow>(field, m, x + b, y + b, z + b, hin, hout, res, 0);
     for (int l = 0; l < m; ++l)
       storeParticleOutputs(res[l], b + l, out.velocity, out.speed, out.streamFunction, out.r,
@@ -922,16 +949,18 @@ void evaluateParticleLanes(const FlowField &field, const double *x, const double
 /// instruction set) when the flow has one, else evaluateParticleLanes<Flow>.
 template <class Flow>
 inline auto evaluateParticleRange(const FlowField &field, const double *x, const double *y,
-                                  const double *z, std::int64_t begin, std::int64_t end,
+                                  const double *z, const ParticleHint *hints,
+                                  double coreMotion, std::int64_t begin, std::int64_t end,
                                   const ParticleFlowOutput &out, int)
-    -> decltype(Flow::evaluateLanes(field, x, y, z, begin, end, out)) {
-  return Flow::evaluateLanes(field, x, y, z, begin, end, out);
+    -> decltype(Flow::evaluateLanes(field, x, y, z, hints, coreMotion, begin, end, out)) {
+  return Flow::evaluateLanes(field, x, y, z, hints, coreMotion, begin, end, out);
 }
 template <class Flow>
 inline void evaluateParticleRange(const FlowField &field, const double *x, const double *y,
-                                  const double *z, std::int64_t begin, std::int64_t end,
+                                  const double *z, const ParticleHint *hints,
+                                  double coreMotion, std::int64_t begin, std::int64_t end,
                                   const ParticleFlowOutput &out, long) {
-  evaluateParticleLanes<Flow>(field, x, y, z, begin, end, out);
+  evaluateParticleLanes<Flow>(field, x, y, z, hints, coreMotion, begin, end, out);
 }
 
 /// Advects particles [0, n) of x, y, z by one RK2 midpoint step of dt through `field` (a
@@ -1012,11 +1041,15 @@ std::int64_t advectParticlesSubstepped(const FlowField &field, double interval,
                               coreCarry, swirlFrame, count, particleThreadCount(exec));
 }
 
-/// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`.
+/// Evaluates the flow outputs of particles [0, n) at x, y, z into `out`. `hints` (may be
+/// null): the particles' persistent hints, n of them, and `coreMotion` the core's motion from
+/// the snapshot they were recorded in to `field` (CoreMotion::peek; < 0: unknown; `field`'s
+/// hintBounds from the same call): the searches start from them (the same bits).
 template <class Flow>
 void evaluateParticleFlow(const FlowField &field, const double *x, const double *y,
                           const double *z, std::size_t n, const ParticleFlowOutput &out,
-                          const ParticleExecution &exec) {
+                          const ParticleExecution &exec, const ParticleHint *hints,
+                          double coreMotion) {
   const std::int64_t count = std::int64_t(n);
   if (count == 0)
     return;
@@ -1034,14 +1067,17 @@ void evaluateParticleFlow(const FlowField &field, const double *x, const double 
     const bool wantVelocity = velocity != nullptr, wantSpeed = speed != nullptr,
                wantPsi = psi != nullptr, wantR = rOut != nullptr, wantZ = zOut != nullptr;
     const FlowField f = field;
-#pragma omp target teams distribute parallel for firstprivate(f)                              \
-    map(to : x[0 : n], y[0 : n], z[0 : n])                                                   \
+    const std::size_t nHints = hints ? n : 0;
+    const bool hinted = hints != nullptr;
+#pragma omp target teams distribute parallel for firstprivate(f, coreMotion)                  \
+    map(to : x[0 : n], y[0 : n], z[0 : n], hints[0 : nHints])                                \
     map(from : velocity[0 : nVelocity], speed[0 : nSpeed], psi[0 : nPsi], rOut[0 : nR],     \
         zOut[0 : nZ])
     for (std::int64_t i = 0; i < count; ++i)
       evaluateParticle<Flow>(f, i, x[i], y[i], z[i], wantVelocity ? velocity : nullptr,
                              wantSpeed ? speed : nullptr, wantPsi ? psi : nullptr,
-                             wantR ? rOut : nullptr, wantZ ? zOut : nullptr);
+                             wantR ? rOut : nullptr, wantZ ? zOut : nullptr,
+                             hinted ? hints + i : nullptr, coreMotion);
     return;
   }
 #endif
@@ -1053,7 +1089,7 @@ void evaluateParticleFlow(const FlowField &field, const double *x, const double 
   for (std::int64_t r = 0; r < ranges; ++r) {
     const std::int64_t b = r * kParticleRange;
     const std::int64_t e = b + kParticleRange < count ? b + kParticleRange : count;
-    evaluateParticleRange<Flow>(field, x, y, z, b, e, out, 0);
+    evaluateParticleRange<Flow>(field, x, y, z, hints, coreMotion, b, e, out, 0);
   }
 }
 
@@ -1067,8 +1103,10 @@ struct ParticleFlowKernels {
   void (*advectHinted)(const FlowField &, double dt, double *x, double *y, double *z,
                        ParticleHint *hints, double coreMotion, std::size_t n,
                        const ParticleExecution &) = nullptr;
+  /// The outputs' evaluation, from the persistent hints when given (may be null).
   void (*evaluate)(const FlowField &, const double *x, const double *y, const double *z,
-                   std::size_t n, const ParticleFlowOutput &, const ParticleExecution &) = nullptr;
+                   std::size_t n, const ParticleFlowOutput &, const ParticleExecution &,
+                   const ParticleHint *hints, double coreMotion) = nullptr;
   /// The particle step sized by need (advectParticlesSubstepped; may be null: then advect,
   /// one substep).
   std::int64_t (*advectSubstepped)(const FlowField &, double interval, double maxTurn,

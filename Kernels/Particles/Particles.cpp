@@ -882,8 +882,18 @@ void ParticleSystem::output(const FlowField &flow, const ParticleOutput &out) co
   fo.z = out.z;
   if (n == 0 || !(fo.velocity || fo.speed || fo.streamFunction || fo.r || fo.z))
     return;
-  const DeviceFlowField field(flow, execution_.executor);
-  kernels_.evaluate(field.device(), x_.data(), y_.data(), z_.data(), n, fo, execution_);
+  // The searches start from the persistent hints, as the next step's first stage would (its
+  // snapshot is normally this one): their certificates lowered by the core's motion since the
+  // last step recorded them, without remembering this snapshot (the next step measures its
+  // own motion from the last step's core). The same bits as a cold search.
+  const ParticleHint *hints = this->hints(); // none with a terrain
+  std::vector<double> bounds, moved; // a few kB a frame (64 segments: 1 kB)
+  const double motion = hints ? motion_.peek(flow, bounds, moved) : -1.0;
+  FlowField bounded = flow;
+  bounded.hintBounds = hints && !bounds.empty() ? bounds.data() : nullptr;
+  const DeviceFlowField field(bounded, execution_.executor);
+  kernels_.evaluate(field.device(), x_.data(), y_.data(), z_.data(), n, fo, execution_, hints,
+                    motion);
 }
 
 } // namespace tf

@@ -783,7 +783,8 @@ TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
   // domain, the cap dropping the oldest, a checkpoint restored mid-run) through a core that
   // moves and bends every step, with the persistent per-particle hints (the default) and
   // without them (kernels with no hinted loop): positions, ages and ids the same bits at
-  // every step, on 1 and 2 threads.
+  // every step, on 1 and 2 threads; and the outputs after each step in the next step's
+  // snapshot (evaluated from the hints, ParticleSystem::output) the same bits.
   ParticleFlowKernels cold = funnelFlowKernels();
   cold.advectHinted = nullptr;
   ParticleSettings st;
@@ -804,16 +805,20 @@ TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
     ParticleExecution one;
     one.threads = 1;
     threads1.setExecution(one);
-    FlowFieldStorage storage;
+    FlowFieldStorage storage, outputStorage;
     std::size_t most = 0;
-    for (int n = 0; n < 40; ++n) {
+    auto snapshot = [&](int n, FlowFieldStorage &into, double kink = 0.0) {
       Filament f = f0;
       for (std::size_t i = 0; i < f.points.size(); ++i) { // moves and bends
         const double h = f.points[i].z / 1000.0;
-        f.points[i] += Vec3(6.0 * n * h, 20.0 * std::sin(0.3 * n + 3.0 * h), 0.0);
+        f.points[i] += Vec3(6.0 * n * h + kink * std::sin(12.0 * h),
+                            20.0 * std::sin(0.3 * n + 3.0 * h), 0.0);
       }
-      const FlowField ff = makeFlowField(storage, f, coreParams(f, segments),
-                                         funnel(SwirlMode::Local), ropeProfile(), 0.0);
+      return makeFlowField(into, f, coreParams(f, segments), funnel(SwirlMode::Local),
+                           ropeProfile(), 0.0);
+    };
+    for (int n = 0; n < 40; ++n) {
+      const FlowField ff = snapshot(n, storage);
       if (n == 20) { // a checkpoint: the hints restart from none
         const ParticleState saved = hinted.saveState();
         hinted.reset();
@@ -833,6 +838,27 @@ TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
               << segments << " step " << n << " " << i;
         }
       }
+      // The outputs' snapshot: the next step's, kinked by up to 30 m on even steps (so that
+      // some certificates hold only when lowered by the core's motion).
+      const FlowField next = snapshot(n + 1, outputStorage, n % 2 == 0 ? 30.0 : 0.0);
+      const std::size_t count = plain.count();
+      std::vector<double> outputs[2][5];
+      const ParticleSystem *systems[2] = {&plain, &hinted};
+      for (int k = 0; k < 2; ++k) {
+        for (int a = 0; a < 5; ++a)
+          outputs[k][a].assign(a == 0 ? 3 * count : count, std::nan(""));
+        ParticleOutput out;
+        out.velocity = outputs[k][0].data();
+        out.speed = outputs[k][1].data();
+        out.streamFunction = outputs[k][2].data();
+        out.r = outputs[k][3].data();
+        out.z = outputs[k][4].data();
+        systems[k]->output(next, out);
+      }
+      for (int a = 0; a < 5; ++a)
+        for (std::size_t i = 0; i < outputs[0][a].size(); ++i)
+          ASSERT_TRUE(sameBits(outputs[1][a][i], outputs[0][a][i]))
+              << segments << " step " << n << " output " << a << " " << i;
     }
     EXPECT_EQ(most, std::size_t(st.max)); // the cap was reached (the oldest dropped)
     EXPECT_GT(hinted.stats().expired + hinted.stats().leftDomain + hinted.stats().dropped, 0u);

@@ -518,7 +518,8 @@ TEST(ParticleLanes, OutputsAreTheScalarEvaluationBitForBit) {
       out.streamFunction = all ? ps.data() : nullptr;
       out.r = rr.data();
       out.z = all ? zz.data() : nullptr;
-      funnelFlowKernels().evaluate(ff, x.data(), y.data(), z.data(), n, out, exec);
+      funnelFlowKernels().evaluate(ff, x.data(), y.data(), z.data(), n, out, exec, nullptr,
+                                   -1.0);
       for (std::size_t i = 0; i < n; ++i) {
         ASSERT_TRUE(sameBits(sp[i], s0[i])) << mode << " " << run << " speed " << i;
         ASSERT_TRUE(sameBits(rr[i], r0[i])) << mode << " " << run << " r " << i;
@@ -533,5 +534,100 @@ TEST(ParticleLanes, OutputsAreTheScalarEvaluationBitForBit) {
         }
       }
     }
+  }
+}
+
+TEST(ParticleLanes, OutputsFromThePersistentHintsAreTheColdEvaluationBitForBit) {
+  // The outputs after a step, in the snapshot the core has moved on to (by up to 5 m), from
+  // the hints that step recorded (CoreMotion::peek's motion and local bound): the same bits as
+  // the cold evaluation, in the host loop (1 and 2 threads) and in evaluateParticle (the
+  // device's function), with most certificates holding. A certificate that lies (a wrong
+  // segment, an unbounded distance) changes the outputs: the hints are what the search used.
+  for (int mode : {0, 1, 3, 4}) {
+    const Filament f0 = ropeCore(64);
+    Filament f1 = f0;
+    for (std::size_t i = 0; i < f1.points.size(); ++i) {
+      const double h = f1.points[i].z / 1000.0;
+      f1.points[i] += Vec3(4.0 * h, 3.0 * std::sin(3.0 * h), 0.5 * h);
+    }
+    FlowFieldStorage storage0, storage1;
+    const std::vector<Filament> suction0 = suctionAround(f0), suction1 = suctionAround(f1);
+    const FlowField ff0 = hostLoopField(mode, f0, storage0, suction0);
+    const FlowField ff1 = hostLoopField(mode, f1, storage1, suction1);
+    const std::vector<Vec3> pts = pointsAround(f0, 1203, 7u + unsigned(mode));
+    const std::size_t n = pts.size();
+    std::vector<double> x, y, z;
+    splitCoordinates(pts, x, y, z);
+    ParticleExecution exec;
+    exec.threads = 2;
+    CoreMotion motion;
+    ASSERT_LT(motion.update(ff0), 0.0);
+    std::vector<ParticleHint> hints(n);
+    funnelFlowKernels().advectHinted(ff0, 0.01, x.data(), y.data(), z.data(), hints.data(),
+                                     -1.0, n, exec);
+    std::vector<double> bounds, moved;
+    const double m = motion.peek(ff1, bounds, moved);
+    ASSERT_GT(m, 0.1);
+    ASSERT_FALSE(bounds.empty());
+    FlowField bounded = ff1;
+    bounded.hintBounds = bounds.data();
+
+    std::vector<double> v0(3 * n), s0(n), p0(n), r0(n), z0(n);
+    for (std::size_t i = 0; i < n; ++i)
+      evaluateParticle<ScalarFunnel>(ff1, std::int64_t(i), x[i], y[i], z[i], v0.data(),
+                                     s0.data(), p0.data(), r0.data(), z0.data());
+    auto expectCold = [&](const std::vector<double> &v, const std::vector<double> &sp,
+                          const std::vector<double> &ps, const std::vector<double> &rr,
+                          const std::vector<double> &zz, const char *what) {
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k)
+          ASSERT_TRUE(sameBits(v[3 * i + k], v0[3 * i + k])) << mode << " " << what << " " << i;
+        ASSERT_TRUE(sameBits(sp[i], s0[i]) && sameBits(ps[i], p0[i]) && sameBits(rr[i], r0[i]) &&
+                    sameBits(zz[i], z0[i]))
+            << mode << " " << what << " " << i;
+      }
+    };
+    std::vector<double> v(3 * n), sp(n), ps(n), rr(n), zz(n);
+    ParticleFlowOutput out;
+    out.velocity = v.data();
+    out.speed = sp.data();
+    out.streamFunction = ps.data();
+    out.r = rr.data();
+    out.z = zz.data();
+    for (int threads : {1, 2}) {
+      exec.threads = threads;
+      funnelFlowKernels().evaluate(bounded, x.data(), y.data(), z.data(), n, out, exec,
+                                   hints.data(), m);
+      expectCold(v, sp, ps, rr, zz, "host loop");
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      evaluateParticle<ScalarFunnel>(bounded, std::int64_t(i), x[i], y[i], z[i], v.data(),
+                                     sp.data(), ps.data(), rr.data(), zz.data(), &hints[i], m);
+    expectCold(v, sp, ps, rr, zz, "evaluateParticle");
+    std::size_t certified = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      CoreHint guess;
+      persistentGuess(bounded, hints[i], m, x[i], y[i], z[i], guess);
+      const double p[3] = {x[i], y[i], z[i]};
+      certified += guess.far > 0.0 && coreHintHolds(bounded, guess, p) ? 1 : 0;
+    }
+    EXPECT_GT(certified, 3 * n / 4) << mode << ": " << certified << " of " << n;
+    // peek remembers nothing: update() then measures the same motion and bound.
+    EXPECT_EQ(motion.update(ff1), m);
+    ASSERT_NE(motion.segmentBounds(), nullptr);
+    for (std::size_t k = 0; k < bounds.size(); ++k)
+      ASSERT_EQ(motion.segmentBounds()[k], bounds[k]) << k;
+    // Lying certificates: the segment 20 along, its bound unlimited.
+    std::vector<ParticleHint> lies = hints;
+    for (ParticleHint &h : lies) {
+      h.segment = (h.segment + 20) % 64;
+      h.far = 1e30f;
+    }
+    funnelFlowKernels().evaluate(bounded, x.data(), y.data(), z.data(), n, out, exec,
+                                 lies.data(), m);
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      changed += sameBits(sp[i], s0[i]) ? 0 : 1;
+    EXPECT_GT(changed, n / 2) << mode << ": the lying hints were not used";
   }
 }
