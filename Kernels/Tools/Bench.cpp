@@ -57,6 +57,10 @@
 // Density output's grid (particles.density_resolution points an axis, density_resolution=;
 // theory.md §4.5), not included in frame_ms (the VTK source does it once per frame shown);
 // density_cpu_ms its CPU time (all threads).
+// output_ms: the median time, after each timed frame, of the particles' outputs (positions,
+// Velocity, Speed, StreamFunction, RadialDistance, ArcLength, ids, ages: ParticleSystem::output
+// in the frame's snapshot, as the VTK source fills its Particles output for each frame shown),
+// not included in frame_ms; output_cpu_ms its CPU time.
 // First line, bench_core: the core's share of a frame, the scene's core (and suction vortices)
 // alone without particles, 25 frames (or K) after an untimed one, 3 interleaved runs of each:
 // core_ms / core_cpu_ms (median wall / CPU a frame) with the core's own step core_step_s
@@ -457,7 +461,11 @@ int runFrameBench(const BenchOptions &o) {
     sim.setCoreStepLimit(o.coreStepLimit);
     sim.particles()->restoreState(seeds);
     sim.advanceTo(1); // untimed: the hints and the caches warm up
-    std::vector<double> frameSeconds, cpuSeconds, densitySeconds, densityCpuSeconds;
+    std::vector<double> frameSeconds, cpuSeconds, densitySeconds, densityCpuSeconds,
+        outputSeconds, outputCpuSeconds;
+    // The Particles output's arrays (their capacity kept from frame to frame).
+    std::vector<double> points, velocity, speed, psi, age, radial, arc;
+    std::vector<std::int64_t> ids;
     double substepsMean = 0.0;
     // The Density output's splatting after each frame (theory.md §4.5), timed apart.
     const int resolution = scene.particles.densityResolution;
@@ -488,6 +496,27 @@ int runFrameBench(const BenchOptions &o) {
         densitySeconds.push_back(seconds(d0, Clock::now()));
         densityCpuSeconds.push_back(processCpuSeconds() - e0);
       }
+      const std::size_t n = p.count();
+      for (std::vector<double> *v : {&points, &velocity})
+        v->resize(3 * n);
+      for (std::vector<double> *v : {&speed, &psi, &age, &radial, &arc})
+        v->resize(n);
+      ids.resize(n);
+      tf::ParticleOutput out;
+      out.points = points.data();
+      out.velocity = velocity.data();
+      out.speed = speed.data();
+      out.streamFunction = psi.data();
+      out.id = ids.data();
+      out.age = age.data();
+      out.r = radial.data();
+      out.z = arc.data();
+      const double o0 = processCpuSeconds();
+      const Clock::time_point w0 = Clock::now();
+      if (n > 0)
+        p.output(sim.flow(), out);
+      outputSeconds.push_back(seconds(w0, Clock::now()));
+      outputCpuSeconds.push_back(processCpuSeconds() - o0);
     }
     double p95 = 0.0, most = 0.0;
     std::size_t compared = 0;
@@ -522,7 +551,9 @@ int runFrameBench(const BenchOptions &o) {
          << " reference_step_s=" << referenceSubstep << " reference_dt_s=" << referenceDt
          << " density_resolution=" << resolution << " density_ms="
          << (densitySeconds.empty() ? 0.0 : 1e3 * median(densitySeconds))
-         << " density_cpu_ms=" << (densityCpuSeconds.empty() ? 0.0 : 1e3 * median(densityCpuSeconds));
+         << " density_cpu_ms=" << (densityCpuSeconds.empty() ? 0.0 : 1e3 * median(densityCpuSeconds))
+         << " output_ms=" << 1e3 * median(outputSeconds)
+         << " output_cpu_ms=" << 1e3 * median(outputCpuSeconds);
     std::cout << line.str() << std::endl;
   }
   return 0;

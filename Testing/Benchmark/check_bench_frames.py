@@ -23,7 +23,8 @@ def main(argv):
         if fields.get("swirl") != swirl:
             failures.append("swirl %r, expected %r" % (fields.get("swirl"), swirl))
         for key in ("frame_ms", "frames_per_s", "realtime_factor", "particle_error_p95_m",
-                    "particle_error_max_m", "substeps_mean", "particle_step_s", "density_ms"):
+                    "particle_error_max_m", "substeps_mean", "particle_step_s", "density_ms",
+                    "output_ms"):
             try:
                 value = float(fields[key])
             except (KeyError, ValueError):
