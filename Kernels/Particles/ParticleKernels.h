@@ -651,14 +651,11 @@ inline void evaluateParticle(const FlowField &field, std::int64_t i, double x, d
                              double z, double *velocity, double *speed, double *psi,
                              double *rOut, double *zOut, const ParticleHint *hint = nullptr,
                              double coreMotion = -1.0) {
-  if (hint) {
-    CoreHint guess;
+  CoreHint guess;
+  if (hint)
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
-    storeParticleOutputs(rk2Sample<Flow>(field, x, y, z, &guess, nullptr, 0), i, velocity,
-                         speed, psi, rOut, zOut);
-    return;
-  }
-  storeParticleOutputs(Flow::sample(field, x, y, z), i, velocity, speed, psi, rOut, zOut);
+  storeParticleOutputs(rk2Sample<Flow>(field, x, y, z, hint ? &guess : nullptr, nullptr, 0), i,
+                       velocity, speed, psi, rOut, zOut);
 }
 
 #pragma omp end declare target
