@@ -629,5 +629,12 @@ TEST(ParticleLanes, OutputsFromThePersistentHintsAreTheColdEvaluationBitForBit) 
     for (std::size_t i = 0; i < n; ++i)
       changed += sameBits(sp[i], s0[i]) ? 0 : 1;
     EXPECT_GT(changed, n / 2) << mode << ": the lying hints were not used";
+    for (std::size_t i = 0; i < n; ++i)
+      evaluateParticle<ScalarFunnel>(bounded, std::int64_t(i), x[i], y[i], z[i], v.data(),
+                                     sp.data(), ps.data(), rr.data(), zz.data(), &lies[i], m);
+    changed = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      changed += sameBits(sp[i], s0[i]) ? 0 : 1;
+    EXPECT_GT(changed, n / 2) << mode << ": evaluateParticle did not use the lying hints";
   }
 }
