@@ -487,10 +487,25 @@ inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], doub
   const int segments = ff.nVertices - 1;
   int best = 0;
   double delta = 0.0;
-  if (in && coreHintNearest(ff, *in, x, best, bestD2, bestS, delta, window)) {
-    if (out) { // the same window, its bound less the distance moved (still a lower bound)
-      out->segment = in->segment;
-      out->far = in->far - delta;
+  CoreWindow local;
+  CoreWindow &w = window ? *window : local;
+  if (in && coreHintNearest(ff, *in, x, best, bestD2, bestS, delta, &w)) {
+    if (out) {
+      // The window around the nearest segment, as a search would give it (the segment is a
+      // function of x alone: the particles keep it as state, theory.md §4.4): its bound is the
+      // hint's less the distance moved for the segments outside the hint's window, and the
+      // exact distances of those of the hint's window outside the new one.
+      double far = in->far - delta, near2 = 1e300;
+      for (int k = w.lo; k <= w.hi; ++k)
+        if ((k > best ? k - best : best - k) > kHintHalfWidth && w.d2[k - w.lo] < near2)
+          near2 = w.d2[k - w.lo];
+      if (near2 < 1e300) {
+        const double d = std::sqrt(near2);
+        const double exact = d - coreHintMargin(x, d);
+        far = exact < far ? exact : far;
+      }
+      out->segment = best;
+      out->far = far;
       out->point[0] = x[0];
       out->point[1] = x[1];
       out->point[2] = x[2];
@@ -513,6 +528,31 @@ inline int coreNearestSegmentHinted(const FlowField &ff, const double x[3], doub
     out->point[2] = x[2];
   }
   return best;
+}
+
+/// The predictor's core point of x on span j (theory.md §4.4): one Newton step on
+/// g(u) = (C_j(u) − x)·C_j'(u) from x's foot s on segment j's chord, into u. False when the step
+/// is not usable: g' <= 0, u outside [−¼, 1¼] (the span's cubic is continued a quarter span
+/// past its ends, where it stays within O(ℓ²κ) of its neighbour's), or below the base's or above
+/// the top's vertex (the end lines continue the core there).
+inline bool coreSpanNewtonPoint(const FlowField &ff, int j, const double x[3], double &u) {
+  double s;
+  corePolylineDistance2(ff, j, x, s);
+  double c0[3], c1[3], c2[3], c3[3];
+  coreSpanCoefficients(ff, j, c0, c1, c2, c3);
+  double g = 0.0, gp = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double ck = c0[k] + s * (c1[k] + s * (c2[k] + s * c3[k])) - x[k];
+    const double dk = c1[k] + s * (2.0 * c2[k] + 3.0 * s * c3[k]);
+    const double sk = 2.0 * c2[k] + 6.0 * s * c3[k];
+    g += ck * dk;
+    gp += dk * dk + ck * sk;
+  }
+  if (!(gp > 0.0))
+    return false;
+  u = s - g / gp;
+  const int last = ff.nVertices - 2;
+  return u >= (j == 0 ? 0.0 : -0.25) && u <= (j == last ? 1.0 : 1.25);
 }
 
 /// The local minimum of |C_j(u) − x|² in span j found from the start u0 (step 2 of the top of

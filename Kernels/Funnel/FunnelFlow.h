@@ -528,9 +528,18 @@ inline void flowAssemble(const FlowField &ff, const double t[3], double cpz,
 /// The same with a warm start for the closest point's nearest-segment search (CoreHint,
 /// CoreCurve.h): bit for bit flowVelocity's result; hintOut (may be null) receives the hint of
 /// this point, hintIn (may be null) is the hint of a nearby point (the RK2 step's first stage).
+inline FlowSample flowVelocityAtPoint(const FlowField &ff, const CorePoint &cp, double px,
+                                      double py, double pz);
 inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, double pz,
                                      const CoreHint *hintIn, CoreHint *hintOut) {
-  const CorePoint cp = coreClosestPointHinted(ff, px, py, pz, hintIn, hintOut);
+  return flowVelocityAtPoint(ff, coreClosestPointHinted(ff, px, py, pz, hintIn, hintOut), px, py,
+                             pz);
+}
+
+/// The flow at (px, py, pz) from a point cp of the core near its closest point (theory.md §3.3):
+/// flowVelocityHinted's evaluation once it has its closest point.
+inline FlowSample flowVelocityAtPoint(const FlowField &ff, const CorePoint &cp, double px,
+                                      double py, double pz) {
   FlowTerms ft;
   flowRadialTerms(cp, px, py, pz, ft);
   profileAt(ff, cp.z, ft.f, ft.fp);
@@ -545,6 +554,25 @@ inline FlowSample flowVelocityHinted(const FlowField &ff, double px, double py, 
     addSuctionVelocity(ff, x, out.velocity);
   }
   return out;
+}
+
+/// A particle step's first-stage sample from the span of its last midpoint (theory.md §4.4,
+/// "The first stage from the last midpoint's span"): the core point of span j one Newton step
+/// from x's foot on segment j's chord (coreSpanNewtonPoint), instead of the closest point's
+/// search. False (out untouched) when that point is not for this span: j not a span of the core,
+/// the step leaving [−¼, 1¼], or leaving the core's base or top (its end lines).
+inline bool flowVelocityFromSpan(const FlowField &ff, int j, double px, double py, double pz,
+                                 FlowSample &out) {
+  if (ff.nVertices < 3 || ff.nProfile < 2 || j < 0 || j > ff.nVertices - 2)
+    return false;
+  const double x[3] = {px, py, pz};
+  double u;
+  if (!coreSpanNewtonPoint(ff, j, x, u))
+    return false;
+  CorePoint cp;
+  coreClosestPointAt(ff, j, u, cp);
+  out = flowVelocityAtPoint(ff, cp, px, py, pz);
+  return true;
 }
 
 #pragma omp end declare target

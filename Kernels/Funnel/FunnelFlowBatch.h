@@ -24,6 +24,9 @@
 //      swirl per point (its sum is itself vectorized over the segments, SegmentTree.h);
 //   6. the turbulence (Turbulence.h), when the snapshot has it: per point, scalar.
 //   7. the suction vortices' velocity (theory.md §2.8), per point by the scalar function.
+// A point given a span (a particle step's first sample, theory.md §4.4) takes its core point
+// from that span (coreSpanNewtonPoint) instead of steps 1–4 when flowVelocityFromSpan would,
+// and joins the others from step 5 on: flowVelocityFromSpan's bits.
 //
 // Host only (not in `omp declare target`): the device keeps the scalar kernels.
 #pragma once
@@ -147,10 +150,10 @@ inline void coreSpanClosestBatch(const FlowField &ff, int m, const int *span, co
 
 /// coreClosestPointHinted (CoreCurve.h) of m <= kFlowBatch points: cp[l] and the hint out[l]
 /// (may be null) as coreClosestPointHinted(ff, x_l, in[l], out[l]) gives them, the same bits.
-inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
-                                  const double *py, const double *pz,
-                                  const CoreHint *const *in, CoreHint *const *out,
-                                  CorePoint *cp) {
+inline void coreClosestPointBatchSearched(const FlowField &ff, int m, const double *px,
+                                          const double *py, const double *pz,
+                                          const CoreHint *const *in, CoreHint *const *out,
+                                          CorePoint *cp) {
   const int n = ff.nVertices;
   if (n < 2) {
     for (int l = 0; l < m; ++l)
@@ -226,6 +229,51 @@ inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
   }
 }
 
+/// coreClosestPointBatchSearched, with points whose core point comes from a span instead
+/// (a particle step's first sample, theory.md §4.4; flowVelocityFromSpan): `span` (may be
+/// null) gives point l's span, or −1; when flowVelocityFromSpan would take it (the same
+/// conditions, coreSpanNewtonPoint), cp[l] is that point, out[l] is not written and
+/// fromSpan[l] is true; the other points are searched.
+inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
+                                  const double *py, const double *pz,
+                                  const CoreHint *const *in, CoreHint *const *out,
+                                  CorePoint *cp, const int *span = nullptr,
+                                  bool *fromSpan = nullptr) {
+  if (!span) {
+    coreClosestPointBatchSearched(ff, m, px, py, pz, in, out, cp);
+    return;
+  }
+  constexpr int W = kFlowBatch;
+  double sx[W], sy[W], sz[W];
+  const CoreHint *sin[W];
+  CoreHint *sout[W];
+  CorePoint scp[W];
+  int searched[W];
+  int k = 0;
+  for (int l = 0; l < m; ++l) {
+    const int j = span[l];
+    const double x[3] = {px[l], py[l], pz[l]};
+    double u;
+    fromSpan[l] = ff.nVertices >= 3 && ff.nProfile >= 2 && j >= 0 && j <= ff.nVertices - 2 &&
+                  coreSpanNewtonPoint(ff, j, x, u);
+    if (fromSpan[l]) {
+      coreClosestPointAt(ff, j, u, cp[l]);
+      continue;
+    }
+    sx[k] = px[l];
+    sy[k] = py[l];
+    sz[k] = pz[l];
+    sin[k] = in[l];
+    sout[k] = out[l];
+    searched[k++] = l;
+  }
+  if (k == 0)
+    return;
+  coreClosestPointBatchSearched(ff, k, sx, sy, sz, sin, sout, scp);
+  for (int e = 0; e < k; ++e)
+    cp[searched[e]] = scp[e];
+}
+
 /// flowBiotSavartSwirl out of line, compiled for the baseline instruction set: for a snapshot
 /// without the SoA arrays (made by hand) the swirl is coreBiotSavartPair's `omp simd`
 /// reduction, whose summation order follows the vector width, so it must not be inlined into
@@ -242,17 +290,27 @@ __attribute__((noinline)) inline double flowBiotSavartSwirlBaseline(const FlowFi
 /// flowVelocityHinted (FunnelFlow.h) of m <= kFlowBatch points (x_l = px[l], py[l], pz[l]; the
 /// hints in[l], out[l] may be null): samples[l] is flowVelocityHinted(ff, x_l, in[l], out[l]),
 /// the same bits, whatever the other points (see the top of this file).
+/// `span` (may be null): a span per point, or −1; a point with a span is
+/// flowVelocityFromSpan's sample when that takes it (fromSpan[l] true, out[l] not written),
+/// the same bits, else flowVelocityHinted's.
 inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, const double *py,
                               const double *pz, const CoreHint *const *in,
-                              CoreHint *const *out, FlowSample *samples) {
+                              CoreHint *const *out, FlowSample *samples,
+                              const int *span = nullptr, bool *fromSpan = nullptr) {
   if (ff.nVertices < 2 || ff.nProfile < 2) { // a degenerate core or profile: point by point
-    for (int l = 0; l < m; ++l)
-      samples[l] = flowVelocityHinted(ff, px[l], py[l], pz[l], in[l], out[l]);
+    for (int l = 0; l < m; ++l) {
+      const bool spanned =
+          span && flowVelocityFromSpan(ff, span[l], px[l], py[l], pz[l], samples[l]);
+      if (fromSpan)
+        fromSpan[l] = spanned;
+      if (!spanned)
+        samples[l] = flowVelocityHinted(ff, px[l], py[l], pz[l], in[l], out[l]);
+    }
     return;
   }
   constexpr int W = kFlowBatch;
   CorePoint cp[W];
-  coreClosestPointBatch(ff, m, px, py, pz, in, out, cp);
+  coreClosestPointBatch(ff, m, px, py, pz, in, out, cp, span, fromSpan);
   // Structure of arrays for the lanes; lanes from m on repeat lane 0.
   double tx[W], ty[W], tz[W], qx[W], qy[W], qz[W], cz[W], x[W], y[W], z[W];
   for (int l = 0; l < W; ++l) {

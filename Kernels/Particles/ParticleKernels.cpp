@@ -412,6 +412,10 @@ struct FunnelFlowSampler {
                                  const CoreHint *in, CoreHint *out) {
     return flowVelocityHinted(field, x, y, z, in, out);
   }
+  static bool sampleFromSpan(const FlowField &field, int j, double x, double y, double z,
+                             FlowSample &out) {
+    return flowVelocityFromSpan(field, j, x, y, z, out);
+  }
 };
 #pragma omp end declare target
 
@@ -420,9 +424,9 @@ struct FunnelFlowSampler {
 struct FunnelFlowLanes : FunnelFlowSampler {
   static void sampleBatch(const FlowField &field, int m, const double *x, const double *y,
                           const double *z, const CoreHint *const *in, CoreHint *const *out,
-                          FlowSample *res) {
+                          FlowSample *res, const int *span, bool *fromSpan) {
     static_assert(kParticleLanes <= kFlowBatch, "a round of lanes is one batch");
-    flowVelocityBatch(field, m, x, y, z, in, out, res);
+    flowVelocityBatch(field, m, x, y, z, in, out, res, span, fromSpan);
   }
   static std::int64_t substepLanes(const FlowField &field, double interval, double maxTurn,
                                    int fixed, double *x, double *y, double *z,

@@ -201,6 +201,38 @@ inline FlowSample rk2Sample(const FlowField &f, double x, double y, double z, co
   return Flow::sample(f, x, y, z);
 }
 
+/// A step's first sample from the span of the particle's last midpoint (theory.md §4.4, "The
+/// first stage from the last midpoint's span"): Flow::sampleFromSpan(f, j, x, y, z, out) when
+/// the flow has one (the funnel flow: flowVelocityFromSpan), whose false, like a flow without
+/// one, leaves the first sample to the full evaluation.
+template <class Flow>
+inline auto rk2SampleFromSpan(const FlowField &f, int j, double x, double y, double z,
+                              FlowSample &out, int)
+    -> decltype(Flow::sampleFromSpan(f, j, x, y, z, out)) {
+  return Flow::sampleFromSpan(f, j, x, y, z, out);
+}
+template <class Flow>
+inline bool rk2SampleFromSpan(const FlowField &, int, double, double, double, FlowSample &,
+                              long) {
+  return false;
+}
+
+/// A particle step's first sample a at (x, y, z): from the span of its hint's segment when
+/// rk2SampleFromSpan takes it (theory.md §4.4; `first` is then the persistent guess, where the
+/// midpoint's search starts), else the full evaluation from the guess (its hint into `first`).
+/// Returns whether it came from the span.
+template <class Flow>
+inline bool rk2FirstSample(const FlowField &sampled, double x, double y, double z,
+                           const ParticleHint *hint, const CoreHint &guess, CoreHint &first,
+                           FlowSample &a) {
+  const bool fromSpan = hint && rk2SampleFromSpan<Flow>(sampled, hint->segment, x, y, z, a, 0);
+  if (fromSpan)
+    first = guess;
+  else
+    a = rk2Sample<Flow>(sampled, x, y, z, hint ? &guess : nullptr, &first, 0);
+  return fromSpan;
+}
+
 /// The first stage's guess from a particle's persistent hint at its position x (theory.md
 /// §8.2): the hint's segment j, and, when the core's motion since is known (coreMotion >= 0), a
 /// lower bound on the distance from x to every segment outside j's window in the new snapshot,
@@ -268,13 +300,14 @@ inline FlowField calmSnapshot(const FlowField &field) {
 /// snapshot's wind (the funnel moves on with it by dt/2 at the midpoint; W = 0: the plain
 /// midpoint rule).
 /// `hint` (may be null): the particle's persistent hint (FlowField.h ParticleHint). Its
-/// certificate, lowered by `coreMotion` (the largest vertex displacement of the core since
-/// the step that recorded it; < 0: unknown, the certificate is not used), gives the first
-/// stage's nearest segment from the three of its window when it holds; otherwise its segment
-/// seeds the search. It is replaced by this step's midpoint segment and a lower bound for
-/// the new position (the midpoint's, less the distance from the midpoint to the new
-/// position, rounded down to float). A guess with a proof: the result is the same bits with
-/// or without it.
+/// segment's span gives the first sample (rk2SampleFromSpan, theory.md §4.4; the full
+/// evaluation when it does not apply). Its certificate, lowered by `coreMotion` (the largest
+/// vertex displacement of the core since the step that recorded it; < 0: unknown, the
+/// certificate is not used), gives the midpoint's nearest segment from its window when it
+/// holds; otherwise its segment seeds the search. It is replaced by this step's midpoint
+/// segment and a lower bound for the new position (the midpoint's, less the distance from the
+/// midpoint to the new position, rounded down to float). The bound is a guess with a proof:
+/// the result is the same bits with or without it; the segment is the particle's state.
 /// `sampled`: `field` without its turbulence (calmSnapshot), or `field` itself when it has none.
 template <class Flow>
 inline void rk2MidpointStepIn(const FlowField &field, const FlowField &sampled, double dt,
@@ -286,7 +319,9 @@ inline void rk2MidpointStepIn(const FlowField &field, const FlowField &sampled, 
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0; // it becomes the persistent bound (through the midpoint)
-  FlowSample a = rk2Sample<Flow>(sampled, x, y, z, hint ? &guess : nullptr, &first, 0);
+  FlowSample a;
+  const bool fromSpan = rk2FirstSample<Flow>(sampled, x, y, z, hint, guess, first, a);
+  mid.exactFar = fromSpan ? 1 : 0; // the midpoint's hint becomes the persistent bound
   flowAddTurbulence(field, x, y, z, a.velocity);
   // The midpoint stage at t + dt/2 sees the snapshot's funnel carried on by the wind W over
   // dt/2 (theory.md §3.3: the wind carries the whole tornado), i.e. the snapshot evaluated at
@@ -517,10 +552,10 @@ inline void frameEnd(const FrameStep &F, const double vm[3], double h, double &x
 /// rk2SubstepCount (its first sample is the first substep's first stage). The snapshot is
 /// held over the step, carried on by the wind W: substep j (at τ = j h into the step) samples
 /// it at x − W τ (theory.md §3.3; for n = 1 the step is rk2MidpointStep's, bit for bit).
-/// `hint`/`coreMotion` as rk2MidpointStep: the first stage's search uses the persistent hint,
-/// each later stage the previous stage's, and the last midpoint's becomes the new persistent
-/// hint. `coreCarry` (may be null): the core's motion over the step, kCoreCarryStride doubles
-/// per core vertex (coreCarryAt, at the particle's first sample's arc length); then the
+/// `hint`/`coreMotion` as rk2MidpointStep: the first sample comes from the persistent hint's
+/// span (or its search uses the hint), each later stage's search the previous stage's hint, and
+/// the last midpoint's becomes the new persistent hint. `coreCarry` (may be null): the core's
+/// motion over the step, kCoreCarryStride doubles per core vertex (coreCarryAt, at the particle's first sample's arc length); then the
 /// snapshot is carried with the core's local motion instead of the wind: substep j samples it
 /// at x − d(τ), d(τ) = u τ + c₂ τ² + c₃ τ³ the displacement of the closest core point, turned
 /// back by the core's rotation Ω τ about that point, and turns the velocity found there with it
@@ -537,7 +572,8 @@ inline int rk2SubstepStepIn(const FlowField &field, const FlowField &sampled, do
     persistentGuess(field, *hint, coreMotion, x, y, z, guess);
   CoreHint first, mid;
   first.exactFar = hint ? 1 : 0;
-  FlowSample a = rk2Sample<Flow>(sampled, x, y, z, hint ? &guess : nullptr, &first, 0);
+  FlowSample a;
+  const bool fromSpan = rk2FirstSample<Flow>(sampled, x, y, z, hint, guess, first, a);
   flowAddTurbulence(field, x, y, z, a.velocity);
   const CoreHint start = first; // the step's first sample's hint (storeParticleHint)
   // The velocity the snapshot's funnel is carried with over the step: the wind W, or the
@@ -590,6 +626,7 @@ inline int rk2SubstepStepIn(const FlowField &field, const FlowField &sampled, do
     if (carried)
       coreCarryPoint(c, center, tau + half, q);
     mid = CoreHint();
+    mid.exactFar = fromSpan ? 1 : 0; // it becomes the persistent bound
     FlowSample b = rk2Sample<Flow>(sampled, q[0], q[1], q[2], &first,
                                    hint || n > 1 ? &mid : nullptr, 0);
     if (carried)
@@ -678,20 +715,28 @@ constexpr int kParticleLanes = 8;
 /// The particles of one range of a host loop (a unit of the dynamic schedule).
 constexpr std::int64_t kParticleRange = 256;
 
-/// Flow::sampleBatch when the flow has one, else Flow's scalar samples one by one.
+/// Flow::sampleBatch when the flow has one, else Flow's scalar samples one by one. `span[l]`
+/// >= 0: point l is a step's first sample, from that span when rk2SampleFromSpan takes it
+/// (fromSpan[l] true, out[l] not written), the same bits either way.
 template <class Flow>
 inline auto rk2SampleBatch(const FlowField &f, int m, const double *x, const double *y,
                            const double *z, const CoreHint *const *in, CoreHint *const *out,
-                           FlowSample *res, int)
-    -> decltype(Flow::sampleBatch(f, m, x, y, z, in, out, res)) {
-  return Flow::sampleBatch(f, m, x, y, z, in, out, res);
+                           FlowSample *res, const int *span, bool *fromSpan, int)
+    -> decltype(Flow::sampleBatch(f, m, x, y, z, in, out, res, span, fromSpan)) {
+  return Flow::sampleBatch(f, m, x, y, z, in, out, res, span, fromSpan);
 }
 template <class Flow>
 inline void rk2SampleBatch(const FlowField &f, int m, const double *x, const double *y,
                            const double *z, const CoreHint *const *in, CoreHint *const *out,
-                           FlowSample *res, long) {
-  for (int l = 0; l < m; ++l)
-    res[l] = rk2Sample<Flow>(f, x[l], y[l], z[l], in[l], out[l], 0);
+                           FlowSample *res, const int *span, bool *fromSpan, long) {
+  for (int l = 0; l < m; ++l) {
+    const bool spanned =
+        span && span[l] >= 0 && rk2SampleFromSpan<Flow>(f, span[l], x[l], y[l], z[l], res[l], 0);
+    if (fromSpan)
+      fromSpan[l] = spanned;
+    if (!spanned)
+      res[l] = rk2Sample<Flow>(f, x[l], y[l], z[l], in[l], out[l], 0);
+  }
 }
 
 /// rk2SubstepStep of particles [begin, end) in kParticleLanes lanes (see above): the same
@@ -707,7 +752,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
     int stage;      // 0: the step's first sample, 1: a later substep's first stage, 2: a midpoint
     int n, j;
     double x, y, z, h, half, w[3], sx, sy, sz, c[9], center[3];
-    bool framed; // this substep follows the swirl (frameBegin/frameEnd, F)
+    bool framed;   // this substep follows the swirl (frameBegin/frameEnd, F)
+    bool fromSpan; // the first sample came from the last midpoint's span
     FrameStep F;
     CoreHint guess, first, mid, in, start;
     FlowSample a;
@@ -721,7 +767,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
   const CoreHint *hin[W];
   CoreHint *hout[W];
   FlowSample res[W];
-  int slot[W];
+  int slot[W], span[W]; // span: a first sample's from the last midpoint's span, or −1
+  bool fromSpan[W];
   std::int64_t next = begin, total = 0;
   const bool carried = coreCarry && field.nVertices >= 2 && field.arcLength;
   // A lane starts particle i: the first stage at its position (rk2SubstepStep's guess/first).
@@ -738,6 +785,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
     L.first = CoreHint();
     L.mid = CoreHint();
     L.first.exactFar = hint ? 1 : 0;
+    L.fromSpan = false;
   };
   for (int l = 0; l < W; ++l) {
     lane[l].i = -1;
@@ -754,12 +802,14 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
       gx[m] = L.x; // (stages 0 and 1; a midpoint's below)
       gy[m] = L.y;
       gz[m] = L.z;
+      span[m] = -1;
       if (L.stage == 0) {
         px[m] = L.x;
         py[m] = L.y;
         pz[m] = L.z;
         hin[m] = hinted ? &L.guess : nullptr;
         hout[m] = &L.first;
+        span[m] = hinted ? hints[L.i].segment : -1;
       } else if (L.stage == 1) {
         L.in = L.mid; // the previous midpoint's search seeds this one
         L.first = CoreHint();
@@ -797,6 +847,7 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
         if (carried)
           coreCarryPoint(L.c, L.center, tau + L.half, q);
         L.mid = CoreHint();
+        L.mid.exactFar = L.fromSpan ? 1 : 0;
         px[m] = q[0];
         py[m] = q[1];
         pz[m] = q[2];
@@ -807,11 +858,15 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
     }
     if (m == 0)
       break;
-    rk2SampleBatch<Flow>(sampled, m, px, py, pz, hin, hout, res, 0);
+    rk2SampleBatch<Flow>(sampled, m, px, py, pz, hin, hout, res, span, fromSpan, 0);
     for (int e = 0; e < m; ++e) {
       Lane &L = lane[slot[e]];
       if (L.stage != 2) {
         L.a = res[e];
+        if (L.stage == 0 && fromSpan[e]) { // the midpoint's search starts from the hint
+          L.fromSpan = true;
+          L.first = L.guess;
+        }
         if (L.stage == 1 && carried)
           coreCarryVelocity(L.c, field.wind, double(L.j) * L.h, L.a.velocity);
         if (turbulent)
@@ -935,7 +990,7 @@ void evaluateParticleLanes(const FlowField &field, const double *x, const double
                         guess[l]);
         hin[l] = &guess[l];
       }
-    rk2SampleBatch<Flow>(field, m, x + b, y + b, z + b, hin, hout, res, 0);
+    rk2SampleBatch<Flow>(field, m, x + b, y + b, z + b, hin, hout, res, nullptr, nullptr, 0);
     for (int l = 0; l < m; ++l)
       storeParticleOutputs(res[l], b + l, out.velocity, out.speed, out.streamFunction, out.r,
                            out.z);

@@ -182,13 +182,14 @@ ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces)
     return whole;
   whole.lastStep = pieces.front()->lastStep;
   std::size_t n = 0;
-  bool fire = false;
+  bool fire = false, segments = true; // (the hints' segments: when every piece keeps them)
   for (const ParticleState *p : pieces) {
     if (p->lastStep != whole.lastStep)
       throw Error("particles: pieces of different steps (" + std::to_string(p->lastStep) +
                   " and " + std::to_string(whole.lastStep) + ") cannot be merged");
     n += p->id.size();
     fire = fire || !p->theta0.empty();
+    segments = segments && p->segment.size() == p->id.size();
   }
   // (piece, index) of every particle, ordered by id: each piece is in id order already, so
   // a stable sort of the concatenation is a merge.
@@ -216,6 +217,8 @@ ParticleState mergePieceStates(const std::vector<const ParticleState *> &pieces)
       whole.theta0.push_back(p.theta0[i]);
       whole.flame0.push_back(p.flame0[i]);
     }
+    if (segments)
+      whole.segment.push_back(p.segment[i]);
   }
   return whole;
 }
@@ -362,6 +365,11 @@ ParticleState ParticleSystem::saveState() const {
   s.id = id_;
   s.theta0 = theta0_;
   s.flame0 = flame0_;
+  if (hintsKept()) {
+    s.segment.resize(count());
+    for (std::size_t i = 0; i < s.segment.size(); ++i)
+      s.segment[i] = hints_[i].segment;
+  }
   s.lastStep = lastStep_;
   return s;
 }
@@ -369,7 +377,7 @@ ParticleState ParticleSystem::saveState() const {
 void ParticleSystem::restoreState(const ParticleState &state) {
   const std::size_t n = state.x.size();
   if (n > capacity_ || state.y.size() != n || state.z.size() != n || state.age.size() != n ||
-      state.id.size() != n ||
+      state.id.size() != n || (state.segment.size() != n && !state.segment.empty()) ||
       (fire_ && (state.theta0.size() != n || state.flame0.size() != n)))
     throw Error("particles: a checkpoint of " + std::to_string(n) +
                 " particles does not fit this system (cap " + std::to_string(capacity_) + ")");
@@ -385,8 +393,12 @@ void ParticleSystem::restoreState(const ParticleState &state) {
     theta0_.assign(state.theta0.begin(), state.theta0.end());
     flame0_.assign(state.flame0.begin(), state.flame0.end());
   }
-  if (!terrain_) // the hints are not state: a restored run starts without them
+  if (!terrain_) { // the hints' segments are state (theory.md §4.4), their bounds are not
     hints_.assign(n, ParticleHint());
+    if (state.segment.size() == n)
+      for (std::size_t i = 0; i < n; ++i)
+        hints_[i].segment = state.segment[i];
+  }
   motion_.reset();
   lastStep_ = state.lastStep;
   stats_ = ParticleStepStats();

@@ -176,10 +176,14 @@ struct ParticleState {
   std::vector<double> x, y, z, age;
   std::vector<std::int64_t> id;
   std::vector<float> theta0, flame0; ///< the fire's scalars (empty without a fire)
+  /// The persistent hints' segments (theory.md §4.4: a step's first sample comes from the last
+  /// midpoint's span); empty when the run keeps no hints (a heightfield terrain).
+  std::vector<std::int32_t> segment;
   std::int64_t lastStep = -1;
   std::size_t bytes() const {
     return (x.size() + y.size() + z.size() + age.size()) * sizeof(double) +
-           id.size() * sizeof(std::int64_t) + (theta0.size() + flame0.size()) * sizeof(float);
+           id.size() * sizeof(std::int64_t) + (theta0.size() + flame0.size()) * sizeof(float) +
+           segment.size() * sizeof(std::int32_t);
   }
 };
 

@@ -178,11 +178,13 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
   tf::FlowFieldStorage storage;
   const std::size_t n = p.x.size();
   // The persistent hints (Particles.h), as the particle system keeps them: none at first.
-  std::vector<tf::ParticleHint> hint(hints ? n : 0);
+  // Without the hints' certificates (--no-hints) their segments are still kept (they are the
+  // particles' state: the first sample's span, theory.md §4.4) and their bounds dropped
+  // before every step, so the searches run, seeded by them.
+  std::vector<tf::ParticleHint> hint(n);
   tf::CoreMotion motion;
   tf::ParticlePositionsOnDevice resident;
-  resident.attach(p.x.data(), p.y.data(), p.z.data(), n, exec.executor,
-                  hints ? hint.data() : nullptr);
+  resident.attach(p.x.data(), p.y.data(), p.z.data(), n, exec.executor, hint.data());
   resident.push(0, n);
   ParticleBench out;
   auto record = [&](int step) {
@@ -204,11 +206,16 @@ ParticleBench runParticles(const tf::Filament &core, const tf::FilamentParams &p
     if (baseline)
       stripAcceleration(flow);
     const Clock::time_point t1 = Clock::now();
+    if (!hints) { // (the device's copy with them: the positions are resident, the hints too)
+      resident.pull(0, n);
+      for (tf::ParticleHint &h : hint)
+        h.far = 0.0f;
+      resident.push(0, n);
+    }
     {
       const tf::DeviceFlowField field(flow, exec.executor);
-      kernels.advectHinted(field.device(), dt, p.x.data(), p.y.data(), p.z.data(),
-                           hints ? hint.data() : nullptr, hints ? motion.update(flow) : -1.0, n,
-                           exec);
+      kernels.advectHinted(field.device(), dt, p.x.data(), p.y.data(), p.z.data(), hint.data(),
+                           hints ? motion.update(flow) : -1.0, n, exec);
     }
     double *age = p.age.data();
     const std::int64_t count = std::int64_t(n);
@@ -819,8 +826,9 @@ void addBenchFlags(CLI::App &app, BenchOptions &o, const std::string &program) {
                "the particle step without the snapshot's acceleration arrays (segment tree, "
                "span coefficients, SoA sums): the plain loops, for comparison");
   app.add_flag_callback("--no-hints", [&o]() { o.hints = false; },
-                        "no persistent per-particle hints (each step's first closest-point "
-                        "search starts cold): the same results, for comparison");
+                        "no persistent per-particle hints' certificates (their bounds dropped "
+                        "before every step: each midpoint's closest-point search runs, seeded "
+                        "by the hint's segment): the same results, for comparison");
   app.add_flag("--moving-core", o.movingCore,
                "the core moves by its own dynamics between particle steps (its step untimed), "
                "as in a simulation: the hints' certificates then allow for its motion; "

@@ -533,10 +533,20 @@ TEST(WarmStart, CoreMotionBoundsTheVertexDisplacement) {
 TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
   // The persistent hints' certificates over steps in which the core moves (by up to 5 cm a
   // step, as a tornado's core does at dt = 1 ms): the first stage's nearest segment comes from
-  // the hint's window for most particles, and the positions are the unhinted step's bits.
+  // the hint's window for most particles, and the positions are the bits of the step whose
+  // hints carry their segments only (no bound: the searches run, seeded by them; the first
+  // sample from the last midpoint's span, theory.md §4.4, in both).
   struct Plain {
     static FlowSample sample(const FlowField &f, double x, double y, double z) {
       return flowVelocity(f, x, y, z);
+    }
+    static FlowSample sampleHinted(const FlowField &f, double x, double y, double z,
+                                   const CoreHint *in, CoreHint *out) {
+      return flowVelocityHinted(f, x, y, z, in, out);
+    }
+    static bool sampleFromSpan(const FlowField &f, int j, double x, double y, double z,
+                               FlowSample &out) {
+      return flowVelocityFromSpan(f, j, x, y, z, out);
     }
   };
   for (int segments : {64, 400}) {
@@ -545,7 +555,7 @@ TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
     Coordinates c = coordinatesOf(pts);
     std::vector<double> &x = c.x, &y = c.y, &z = c.z;
     std::vector<double> px = x, py = y, pz = z;
-    std::vector<ParticleHint> hints(pts.size());
+    std::vector<ParticleHint> hints(pts.size()), segmentsOnly(pts.size());
     FlowFieldStorage storage;
     CoreMotion motion;
     ParticleExecution exec;
@@ -573,13 +583,15 @@ TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
           ++tried;
           certified += in.far > 0.0 && coreHintHolds(ff, in, p) ? 1 : 0;
         }
-        rk2MidpointStep<Plain>(ff, 0.02, px[i], py[i], pz[i]);
+        segmentsOnly[i].far = 0.0f;
+        rk2MidpointStep<Plain>(ff, 0.02, px[i], py[i], pz[i], &segmentsOnly[i], -1.0);
       }
       // The particle kernels' own hinted loop (2 threads).
       funnelFlowKernels().advectHinted(ff, 0.02, x.data(), y.data(), z.data(), hints.data(), m,
                                        pts.size(), exec);
       for (std::size_t i = 0; i < pts.size(); ++i)
-        ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]))
+        ASSERT_TRUE(sameBits(x[i], px[i]) && sameBits(y[i], py[i]) && sameBits(z[i], pz[i]) &&
+                    hints[i].segment == segmentsOnly[i].segment)
             << segments << " step " << step << " " << i;
     }
     // With 64 segments (17 m) the window's neighbours are metres farther than the nearest
@@ -778,15 +790,35 @@ TEST(WarmStart, AnyGuessGivesTheScansSegmentBitForBit) {
   }
 }
 
+/// The funnel kernels with the persistent hints' certificates never used: every hint's bound
+/// dropped before each step and the core's motion unknown, so that only the hints' segments
+/// act (the first sample's span, theory.md §4.4, and the seeds of the searches); the outputs
+/// evaluated without the hints.
+static void certificateFreeAdvect(const FlowField &field, double dt, double *x, double *y, double *z,
+                           ParticleHint *hints, double, std::size_t n,
+                           const ParticleExecution &exec) {
+  for (std::size_t i = 0; i < n; ++i)
+    hints[i].far = 0.0f;
+  funnelFlowKernels().advectHinted(field, dt, x, y, z, hints, -1.0, n, exec);
+}
+static void coldEvaluate(const FlowField &field, const double *x, const double *y, const double *z,
+                  std::size_t n, const ParticleFlowOutput &out, const ParticleExecution &exec,
+                  const ParticleHint *, double) {
+  funnelFlowKernels().evaluate(field, x, y, z, n, out, exec, nullptr, -1.0);
+}
+
 TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
   // A whole run of the particle system (seeding in the core tube, removal by lifetime and
   // domain, the cap dropping the oldest, a checkpoint restored mid-run) through a core that
-  // moves and bends every step, with the persistent per-particle hints (the default) and
-  // without them (kernels with no hinted loop): positions, ages and ids the same bits at
-  // every step, on 1 and 2 threads; and the outputs after each step in the next step's
-  // snapshot (evaluated from the hints, ParticleSystem::output) the same bits.
+  // moves and bends every step, with the persistent per-particle hints' certificates (the
+  // default) and without them (kernels that drop every bound before a step, so that the
+  // searches run, seeded by the segments: the segments themselves are state, theory.md §4.4):
+  // positions, ages, ids and the hints' segments the same bits at every step, on 1 and 2
+  // threads; and the outputs after each step in the next step's snapshot (evaluated from the
+  // hints, ParticleSystem::output, against the evaluation without them) the same bits.
   ParticleFlowKernels cold = funnelFlowKernels();
-  cold.advectHinted = nullptr;
+  cold.advectHinted = &certificateFreeAdvect;
+  cold.evaluate = &coldEvaluate;
   ParticleSettings st;
   st.perStep = 400;
   st.max = 6000;
@@ -835,6 +867,8 @@ TEST(WarmStart, PersistentHintsRunIsTheUnhintedRunBitForBit) {
           ASSERT_TRUE(sameBits(ps->x()[i], plain.x()[i]) && sameBits(ps->y()[i], plain.y()[i]) &&
                       sameBits(ps->z()[i], plain.z()[i]) &&
                       sameBits(ps->age()[i], plain.age()[i]))
+              << segments << " step " << n << " " << i;
+          ASSERT_EQ(ps->hints()[i].segment, plain.hints()[i].segment)
               << segments << " step " << n << " " << i;
         }
       }
@@ -1151,4 +1185,81 @@ TEST(SegmentTree, RebuildingASnapshotReusesItsStorage) {
   EXPECT_EQ(a.spanCoefficients, b.spanCoefficients);
   EXPECT_EQ(a.coreSoA, b.coreSoA);
   EXPECT_NE(a.treeOrigin[0], 0.0);
+}
+
+TEST(FirstSampleFromSpan, IsTheClosestPointsFlowOnAStraightCoreAndNearItOnABentOne) {
+  // A particle step's first sample from the span of its last midpoint (theory.md §4.4): the
+  // core point one Newton step from the chord foot, against the closest point's search.
+  // A straight, evenly spaced core: every span is the line itself, linear in u, so the step
+  // lands on the closest point from the nearest span and from either neighbour (the cubic
+  // continued past its end is still the line): the flow of the search, to round-off. A bent
+  // core (the default scene's rope): from the nearest span, one Newton step from the chord's
+  // foot is quadratically close to the curve's closest point (the foot is within a few
+  // hundredths of the span of it, |C''| is about a metre): within a centimetre, and the flow
+  // within 0.1 % of its speed; from a neighbour of the nearest span (a particle that moved on
+  // since its last midpoint), when the step stays within a quarter span of its ends, the
+  // continued cubic stays within O(ℓ²κ) of the curve: the point within a metre (mostly along
+  // the core: the arc length is continued linearly), the flow within 1 %. Refused: no such
+  // span, below the base, above the top.
+  for (const bool bent : {false, true}) {
+    const Filament f = bent ? ropeCore(64) : straightCore(64);
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::Local),
+                                       ropeProfile(), 0.0);
+    const std::vector<Vec3> pts = pointsAround(f, 3000, 41u);
+    int tried[2] = {0, 0}, taken[2] = {0, 0};
+    double worstPoint[2] = {0.0, 0.0}, worstFlow[2] = {0.0, 0.0};
+    for (const Vec3 &p : pts) {
+      const CorePoint cp = coreClosestPoint(ff, p.x, p.y, p.z);
+      if (cp.span < 0 || cp.span >= ff.nVertices - 1)
+        continue;
+      const FlowSample full = flowVelocity(ff, p.x, p.y, p.z);
+      const double speed = std::hypot(full.velocity[0], full.velocity[1], full.velocity[2]);
+      for (int d = -1; d <= 1; ++d) {
+        const int j = cp.span + d, kind = d == 0 ? 0 : 1;
+        if (j < 0 || j > ff.nVertices - 2)
+          continue;
+        ++tried[kind];
+        FlowSample s;
+        const double x[3] = {p.x, p.y, p.z};
+        double u;
+        if (!flowVelocityFromSpan(ff, j, p.x, p.y, p.z, s))
+          continue;
+        ASSERT_TRUE(coreSpanNewtonPoint(ff, j, x, u));
+        ++taken[kind];
+        CorePoint q;
+        coreClosestPointAt(ff, j, u, q);
+        worstPoint[kind] = std::max(worstPoint[kind], glm::length(toVec(q.point) - toVec(cp.point)));
+        worstFlow[kind] = std::max(worstFlow[kind],
+                                   std::hypot(s.velocity[0] - full.velocity[0],
+                                              s.velocity[1] - full.velocity[1],
+                                              s.velocity[2] - full.velocity[2]) /
+                                       (speed + 1e-9));
+      }
+    }
+    EXPECT_GT(tried[0], 2500);
+    EXPECT_EQ(taken[0], tried[0]); // from the nearest span: always
+    EXPECT_GT(taken[1], tried[1] / 10); // from a neighbour: within a quarter span of its end
+    EXPECT_LT(taken[1], tried[1]);
+    if (!bent) {
+      EXPECT_LT(worstPoint[0], 1e-9);
+      EXPECT_LT(worstPoint[1], 1e-9);
+      EXPECT_LT(worstFlow[0], 1e-12);
+      EXPECT_LT(worstFlow[1], 1e-12);
+    } else {
+      EXPECT_LT(worstPoint[0], 0.05);
+      EXPECT_LT(worstFlow[0], 1e-3);
+      EXPECT_LT(worstPoint[1], 1.0);
+      EXPECT_LT(worstFlow[1], 0.01);
+    }
+    // Refused: no such span, below the base (the base line continues the core there), above
+    // the top.
+    FlowSample s;
+    const Vec3 base = f.points.front(), top = f.points.back();
+    EXPECT_FALSE(flowVelocityFromSpan(ff, -1, base.x + 30.0, base.y, base.z + 5.0, s));
+    EXPECT_FALSE(flowVelocityFromSpan(ff, ff.nVertices - 1, base.x + 30.0, base.y, base.z + 5.0, s));
+    EXPECT_FALSE(flowVelocityFromSpan(ff, 0, base.x + 30.0, base.y, base.z - 40.0, s));
+    EXPECT_FALSE(flowVelocityFromSpan(ff, ff.nVertices - 2, top.x + 30.0, top.y, top.z + 40.0, s));
+    EXPECT_TRUE(flowVelocityFromSpan(ff, 0, base.x + 30.0, base.y, base.z + 5.0, s));
+  }
 }

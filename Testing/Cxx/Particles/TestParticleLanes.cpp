@@ -141,6 +141,10 @@ struct ScalarFunnel {
                                  const CoreHint *in, CoreHint *out) {
     return flowVelocityHinted(f, x, y, z, in, out);
   }
+  static bool sampleFromSpan(const FlowField &f, int j, double x, double y, double z,
+                             FlowSample &out) {
+    return flowVelocityFromSpan(f, j, x, y, z, out);
+  }
 };
 
 /// The snapshots of the host-loop tests around `f` (64 segments), by mode: 0 the local swirl,
