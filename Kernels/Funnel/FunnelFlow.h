@@ -561,17 +561,28 @@ inline FlowSample flowVelocityAtPoint(const FlowField &ff, const CorePoint &cp, 
 /// from x's foot on segment j's chord (coreSpanNewtonPoint), instead of the closest point's
 /// search. False (out untouched) when that point is not for this span: j not a span of the core,
 /// the step leaving [−¼, 1¼], or leaving the core's base or top (its end lines).
+inline bool flowSpanPoint(const FlowField &ff, int j, double px, double py, double pz,
+                          CorePoint &cp);
 inline bool flowVelocityFromSpan(const FlowField &ff, int j, double px, double py, double pz,
                                  FlowSample &out) {
+  CorePoint cp;
+  if (!flowSpanPoint(ff, j, px, py, pz, cp))
+    return false;
+  out = flowVelocityAtPoint(ff, cp, px, py, pz);
+  return true;
+}
+
+/// flowVelocityFromSpan's core point (the batched lanes take it too, FunnelFlowBatch.h):
+/// false when it does not take span j.
+inline bool flowSpanPoint(const FlowField &ff, int j, double px, double py, double pz,
+                          CorePoint &cp) {
   if (ff.nVertices < 3 || ff.nProfile < 2 || j < 0 || j > ff.nVertices - 2)
     return false;
   const double x[3] = {px, py, pz};
   double u;
   if (!coreSpanNewtonPoint(ff, j, x, u))
     return false;
-  CorePoint cp;
   coreClosestPointAt(ff, j, u, cp);
-  out = flowVelocityAtPoint(ff, cp, px, py, pz);
   return true;
 }
 

@@ -25,7 +25,7 @@
 //   6. the turbulence (Turbulence.h), when the snapshot has it: per point, scalar.
 //   7. the suction vortices' velocity (theory.md §2.8), per point by the scalar function.
 // A point given a span (a particle step's first sample, theory.md §4.4) takes its core point
-// from that span (coreSpanNewtonPoint) instead of steps 1–4 when flowVelocityFromSpan would,
+// from that span (flowSpanPoint) instead of steps 1–4 when flowVelocityFromSpan would,
 // and joins the others from step 5 on: flowVelocityFromSpan's bits.
 //
 // Host only (not in `omp declare target`): the device keeps the scalar kernels.
@@ -231,8 +231,8 @@ inline void coreClosestPointBatchSearched(const FlowField &ff, int m, const doub
 
 /// coreClosestPointBatchSearched, with points whose core point comes from a span instead
 /// (a particle step's first sample, theory.md §4.4; flowVelocityFromSpan): `span` (may be
-/// null) gives point l's span, or −1; when flowVelocityFromSpan would take it (the same
-/// conditions, coreSpanNewtonPoint), cp[l] is that point, out[l] is not written and
+/// null) gives point l's span, or −1; when flowVelocityFromSpan takes it (flowSpanPoint),
+/// cp[l] is that point, out[l] is not written and
 /// fromSpan[l] is true; the other points are searched.
 inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
                                   const double *py, const double *pz,
@@ -251,15 +251,9 @@ inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
   int searched[W];
   int k = 0;
   for (int l = 0; l < m; ++l) {
-    const int j = span[l];
-    const double x[3] = {px[l], py[l], pz[l]};
-    double u;
-    fromSpan[l] = ff.nVertices >= 3 && ff.nProfile >= 2 && j >= 0 && j <= ff.nVertices - 2 &&
-                  coreSpanNewtonPoint(ff, j, x, u);
-    if (fromSpan[l]) {
-      coreClosestPointAt(ff, j, u, cp[l]);
+    fromSpan[l] = flowSpanPoint(ff, span[l], px[l], py[l], pz[l], cp[l]);
+    if (fromSpan[l])
       continue;
-    }
     sx[k] = px[l];
     sy[k] = py[l];
     sz[k] = pz[l];
