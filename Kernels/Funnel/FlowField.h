@@ -131,7 +131,16 @@ struct FlowField {
   // core, or beyond an end the distance to the end vertex). 0 (makeFlowField's default): the
   // exact sum over all segments. 5e-4 keeps v_θ within 1e-3 (TestAcceleration).
   double swirlTolerance = 0.0;
+  // The radius of the particle steps' span walk (theory.md §4.4, "The midpoint from the
+  // span"; ParticleKernels.h coreSpanWalkRadius): a particle step's midpoint closer than this
+  // to its span's core point takes that point; 0 (the default): every midpoint searches.
+  double spanWalkRadius = 0.0;
 };
+
+/// The batched samples' code for a step's midpoint from span j (FunnelFlowBatch.h
+/// flowVelocityBatch's and ParticleKernels.h rk2SampleBatch's `span`: >= 0 a first sample's
+/// span, −1 none, <= −2 a midpoint's span −2 − code; theory.md §4.4).
+constexpr int midpointSpanCode(int j) { return -2 - j; }
 
 /// A warm start for the closest point's nearest-segment search (CoreCurve.h,
 /// coreNearestSegmentHinted; theory.md §8.2): at the point `point` the nearest polyline segment was

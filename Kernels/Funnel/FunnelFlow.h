@@ -586,6 +586,57 @@ inline bool flowSpanPoint(const FlowField &ff, int j, double px, double py, doub
   return true;
 }
 
+/// A particle step's midpoint from the particle's span j (theory.md §4.4, "The midpoint from
+/// the span"): the core point C_j(u) one Newton step from x's foot on segment j's chord
+/// (coreSpanNewtonPoint) when the step stays in the span (u ∈ [0, 1]) and that point is nearer
+/// to x than the snapshot's span-walk radius (FlowField::spanWalkRadius, less the distances'
+/// round-off margin): no other part of the core then holds a point as near
+/// (ParticleKernels.h coreSpanWalkRadius). False otherwise (cp, out untouched): the closest
+/// point's search. A function of the snapshot, x and j only.
+/// `out` (may be null): x's hint, span j with `in`'s bound less the distance moved when `in`
+/// (may be null) is a hint of span j, else none (the persistent bound of the next search).
+inline bool flowSpanMidpointPoint(const FlowField &ff, int j, double px, double py, double pz,
+                                  const CoreHint *in, CoreHint *out, CorePoint &cp) {
+  if (!(ff.spanWalkRadius > 0.0) || ff.nVertices < 3 || ff.nProfile < 2 || j < 0 ||
+      j > ff.nVertices - 2)
+    return false;
+  const double x[3] = {px, py, pz};
+  double u;
+  if (!coreSpanNewtonPoint(ff, j, x, u) || !(u >= 0.0 && u <= 1.0))
+    return false;
+  CorePoint c;
+  coreClosestPointAt(ff, j, u, c);
+  const double dx = px - c.point[0], dy = py - c.point[1], dz = pz - c.point[2];
+  const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (!(d < ff.spanWalkRadius - coreHintMargin(x, d)))
+    return false;
+  cp = c;
+  if (out) {
+    double far = 0.0;
+    if (in && in->segment == j) {
+      const double delta = coreHintMoved(*in, x, ff.nVertices - 1); // < 0: no usable bound
+      far = delta >= 0.0 ? in->far - delta : 0.0;
+    }
+    out->segment = j;
+    out->far = far > 0.0 ? far : 0.0;
+    out->point[0] = px;
+    out->point[1] = py;
+    out->point[2] = pz;
+  }
+  return true;
+}
+
+/// flowSpanMidpointPoint's sample: the flow at that core point (flowVelocityAtPoint).
+inline bool flowVelocityMidpointFromSpan(const FlowField &ff, int j, double px, double py,
+                                         double pz, const CoreHint *in, CoreHint *out,
+                                         FlowSample &sample) {
+  CorePoint cp;
+  if (!flowSpanMidpointPoint(ff, j, px, py, pz, in, out, cp))
+    return false;
+  sample = flowVelocityAtPoint(ff, cp, px, py, pz);
+  return true;
+}
+
 #pragma omp end declare target
 
 // ---- Host side ------------------------------------------------------------------------------

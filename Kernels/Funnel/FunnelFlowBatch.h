@@ -233,7 +233,9 @@ inline void coreClosestPointBatchSearched(const FlowField &ff, int m, const doub
 /// (a particle step's first sample, theory.md §4.4; flowVelocityFromSpan): `span` (may be
 /// null) gives point l's span, or −1; when flowVelocityFromSpan takes it (flowSpanPoint),
 /// cp[l] is that point, out[l] is not written and
-/// fromSpan[l] is true; the other points are searched.
+/// fromSpan[l] is true; the other points are searched. A code <= −2 (midpointSpanCode) is a
+/// step's midpoint from span −2 − code: flowSpanMidpointPoint's point and hint out[l] when
+/// it takes it (fromSpan[l] true), else the search.
 inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
                                   const double *py, const double *pz,
                                   const CoreHint *const *in, CoreHint *const *out,
@@ -251,7 +253,9 @@ inline void coreClosestPointBatch(const FlowField &ff, int m, const double *px,
   int searched[W];
   int k = 0;
   for (int l = 0; l < m; ++l) {
-    fromSpan[l] = flowSpanPoint(ff, span[l], px[l], py[l], pz[l], cp[l]);
+    fromSpan[l] = span[l] <= -2 ? flowSpanMidpointPoint(ff, -2 - span[l], px[l], py[l], pz[l],
+                                                        in[l], out[l], cp[l])
+                                : flowSpanPoint(ff, span[l], px[l], py[l], pz[l], cp[l]);
     if (fromSpan[l])
       continue;
     sx[k] = px[l];
@@ -294,7 +298,10 @@ inline void flowVelocityBatch(const FlowField &ff, int m, const double *px, cons
   if (ff.nVertices < 2 || ff.nProfile < 2) { // a degenerate core or profile: point by point
     for (int l = 0; l < m; ++l) {
       const bool spanned =
-          span && flowVelocityFromSpan(ff, span[l], px[l], py[l], pz[l], samples[l]);
+          span && (span[l] <= -2 ? flowVelocityMidpointFromSpan(ff, -2 - span[l], px[l], py[l],
+                                                                pz[l], in[l], out[l], samples[l])
+                                 : flowVelocityFromSpan(ff, span[l], px[l], py[l], pz[l],
+                                                        samples[l]));
       if (fromSpan)
         fromSpan[l] = spanned;
       if (!spanned)

@@ -350,6 +350,84 @@ double segmentSegmentDistance(const double a0[3], const double a1[3], const doub
   return std::sqrt(d);
 }
 
+double coreSpanWalkRadius(const FlowField &field) {
+  const int nv = field.nVertices, ns = nv - 1;
+  if (nv < 4 || !field.spanCoefficients || !field.core || !(field.curveDeviation >= 0.0))
+    return 0.0;
+  // The curvature's and the arc lengths' bounds, span by span.
+  double rho = 1e300, arcMax = 0.0;
+  for (int j = 0; j < ns; ++j) {
+    const double *c = field.spanCoefficients + 12 * j; // c0, c1, c2, c3
+    double d0 = 0.0, d1 = 0.0, a0 = 0.0, a1 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double s0 = c[3 + k], s1 = c[3 + k] + 2.0 * c[6 + k] + 3.0 * c[9 + k]; // C'(0), C'(1)
+      const double e0 = 2.0 * c[6 + k], e1 = 2.0 * c[6 + k] + 6.0 * c[9 + k];    // C''(0), C''(1)
+      d0 += s0 * s0;
+      d1 += s1 * s1;
+      a0 += e0 * e0;
+      a1 += e1 * e1;
+    }
+    const double m = std::sqrt(std::max(a0, a1)); // max |C''| (linear in u)
+    const double low = 0.5 * (std::sqrt(d0) + std::sqrt(d1) - m);
+    if (!(low > 0.0))
+      return 0.0;
+    rho = std::min(rho, low * low / m); // κ <= |C''| / |C'|²
+    arcMax = std::max(arcMax, 0.5 * (std::sqrt(d0) + std::sqrt(d1) + m));
+  }
+  if (!(double(kSpanWalkRing + 1) * arcMax < rho))
+    return 0.0;
+  // The least distance between a segment and the core beyond its ring: the segments, and the
+  // end lines (straight, so only as near as their start) as segments of a length no particle
+  // domain reaches.
+  const double *q = field.core;
+  double lineLength = 1e5;
+  for (int i = 0; i < 3 * nv; ++i)
+    lineLength = std::max(lineLength, 10.0 * std::abs(q[i]));
+  double base[2][3], top[2][3];
+  {
+    double m[3], t[3];
+    coreVertexDerivative(field, 0, m);
+    double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    coreVertexDerivative(field, nv - 1, t);
+    double lenTop = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    if (!(len > 0.0) || !(lenTop > 0.0))
+      return 0.0;
+    for (int k = 0; k < 3; ++k) {
+      base[0][k] = q[k];
+      base[1][k] = q[k] - lineLength * m[k] / len;
+      top[0][k] = q[3 * (nv - 1) + k];
+      top[1][k] = q[3 * (nv - 1) + k] + lineLength * t[k] / lenTop;
+    }
+  }
+  double reachD = 1e300;
+  for (int j = 0; j < ns; ++j) {
+    const double *a0 = q + 3 * j, *a1 = q + 3 * (j + 1);
+    for (int k = j + kSpanWalkRing + 1; k < ns; ++k) // (symmetric: each pair once)
+      reachD = std::min(reachD, segmentSegmentDistance(a0, a1, q + 3 * k, q + 3 * (k + 1)));
+    // An end line counts from where the ring of segment j ends on its side: its part within
+    // the ring (straight, a tangent continuation) is covered by the curvature argument.
+    const int toBase = j - kSpanWalkRing; // segments of the ring below j that the core lacks
+    const int toTop = (ns - 1) - (j + kSpanWalkRing);
+    // (Its part within the ring: as long as the segments the ring lacks, at most arcMax each,
+    // so that all of it lies within A of span j.)
+    const double sb = toBase >= 0 ? 0.0 : double(-toBase) * arcMax;
+    const double st = toTop >= 0 ? 0.0 : double(-toTop) * arcMax;
+    double from[3], to[3];
+    for (int k = 0; k < 3; ++k) {
+      from[k] = base[0][k] + sb * (base[1][k] - base[0][k]) / lineLength;
+      to[k] = base[1][k];
+    }
+    reachD = std::min(reachD, segmentSegmentDistance(a0, a1, from, to));
+    for (int k = 0; k < 3; ++k) {
+      from[k] = top[0][k] + st * (top[1][k] - top[0][k]) / lineLength;
+      to[k] = top[1][k];
+    }
+    reachD = std::min(reachD, segmentSegmentDistance(a0, a1, from, to));
+  }
+  const double w = std::min(0.5 * rho, 0.5 * (reachD - 2.0 * field.curveDeviation));
+  return w > 0.0 ? w : 0.0;
+}
+
 void CoreMotion::computeSegmentBounds(const FlowField &field, double motion,
                                       std::vector<double> &bounds,
                                       std::vector<double> &moved) const {
@@ -415,6 +493,11 @@ struct FunnelFlowSampler {
   static bool sampleFromSpan(const FlowField &field, int j, double x, double y, double z,
                              FlowSample &out) {
     return flowVelocityFromSpan(field, j, x, y, z, out);
+  }
+  static bool sampleMidpointFromSpan(const FlowField &field, int j, double x, double y,
+                                     double z, const CoreHint *in, CoreHint *out,
+                                     FlowSample &sample) {
+    return flowVelocityMidpointFromSpan(field, j, x, y, z, in, out, sample);
   }
 };
 #pragma omp end declare target

@@ -185,6 +185,23 @@ constexpr int kHintRing = kHintHalfWidth + 3;
 double segmentSegmentDistance(const double a0[3], const double a1[3], const double b0[3],
                               const double b1[3]);
 
+/// The spans on each side of a particle's span that the span walk's curvature argument covers
+/// (coreSpanWalkRadius); the core beyond them is bounded by its distance.
+constexpr int kSpanWalkRing = 8;
+
+/// The span walk's radius W of `field`'s core (theory.md §4.4, "The midpoint from the span";
+/// FlowField::spanWalkRadius): a point x at distance d < W from a point C_j(u), u ∈ [0, 1], of
+/// span j has no other local nearest point on the core nearer than d — every part of the core
+/// that could hold one is farther. With ρ a lower bound on the curve's radius of curvature
+/// (from each span's coefficients: |C''| <= max(|2c₂|, |2c₂ + 6c₃|), |C'| >= (|C'(0)| + |C'(1)|
+/// − max |C''|) / 2) and A an upper bound on the arc length of kSpanWalkRing + 1 spans:
+/// W = min(ρ / 2, (D − 2 δ) / 2), D the least distance between a segment j and the segments
+/// k, |k − j| > kSpanWalkRing, and the end lines beyond them (as long segments), δ the
+/// spans' largest deviation from their chords (FlowField::curveDeviation); 0 when A >= ρ, for
+/// a core of fewer than four vertices or without span coefficients. O(N²) in the core's N
+/// segments (4096 segment distances at 64), no allocation.
+double coreSpanWalkRadius(const FlowField &field);
+
 #pragma omp declare target
 
 /// A flow's two RK2 stages: Flow::sampleHinted(field, x, y, z, hintIn, hintOut) when the flow
@@ -214,6 +231,22 @@ inline auto rk2SampleFromSpan(const FlowField &f, int j, double x, double y, dou
 template <class Flow>
 inline bool rk2SampleFromSpan(const FlowField &, int, double, double, double, FlowSample &,
                               long) {
+  return false;
+}
+
+/// A step's midpoint from the particle's span j (theory.md §4.4, "The midpoint from the span"):
+/// Flow::sampleMidpointFromSpan(f, j, x, y, z, in, out, s) when the flow has one (the funnel
+/// flow: flowVelocityMidpointFromSpan), whose false, like a flow without one, leaves the
+/// midpoint to the full evaluation.
+template <class Flow>
+inline auto rk2MidpointFromSpan(const FlowField &f, int j, double x, double y, double z,
+                                const CoreHint *in, CoreHint *out, FlowSample &s, int)
+    -> decltype(Flow::sampleMidpointFromSpan(f, j, x, y, z, in, out, s)) {
+  return Flow::sampleMidpointFromSpan(f, j, x, y, z, in, out, s);
+}
+template <class Flow>
+inline bool rk2MidpointFromSpan(const FlowField &, int, double, double, double,
+                                const CoreHint *, CoreHint *, FlowSample &, long) {
   return false;
 }
 
@@ -627,8 +660,14 @@ inline int rk2SubstepStepIn(const FlowField &field, const FlowField &sampled, do
       coreCarryPoint(c, center, tau + half, q);
     mid = CoreHint();
     mid.exactFar = fromSpan ? 1 : 0; // it becomes the persistent bound
-    FlowSample b = rk2Sample<Flow>(sampled, q[0], q[1], q[2], &first,
-                                   hint || n > 1 ? &mid : nullptr, 0);
+    // The first substep's midpoint from the span of the first sample (theory.md §4.4, "The
+    // midpoint from the span"), when it takes it; else the full evaluation.
+    FlowSample b;
+    const bool spanMid = hint && fromSpan && j == 0 &&
+                         rk2MidpointFromSpan<Flow>(sampled, first.segment, q[0], q[1], q[2],
+                                                   &first, &mid, b, 0);
+    if (!spanMid)
+      b = rk2Sample<Flow>(sampled, q[0], q[1], q[2], &first, hint || n > 1 ? &mid : nullptr, 0);
     if (carried)
       coreCarryVelocity(c, field.wind, tau + half, b.velocity);
     flowAddTurbulence(field, pm[0], pm[1], pm[2], b.velocity);
@@ -717,7 +756,9 @@ constexpr std::int64_t kParticleRange = 256;
 
 /// Flow::sampleBatch when the flow has one, else Flow's scalar samples one by one. `span[l]`
 /// >= 0: point l is a step's first sample, from that span when rk2SampleFromSpan takes it
-/// (fromSpan[l] true, out[l] not written), the same bits either way.
+/// (fromSpan[l] true, out[l] not written); <= −2 (midpointSpanCode): a step's midpoint, from
+/// span −2 − span[l] when rk2MidpointFromSpan takes it (fromSpan[l] true); the same bits
+/// either way.
 template <class Flow>
 inline auto rk2SampleBatch(const FlowField &f, int m, const double *x, const double *y,
                            const double *z, const CoreHint *const *in, CoreHint *const *out,
@@ -731,7 +772,10 @@ inline void rk2SampleBatch(const FlowField &f, int m, const double *x, const dou
                            FlowSample *res, const int *span, bool *fromSpan, long) {
   for (int l = 0; l < m; ++l) {
     const bool spanned =
-        span && span[l] >= 0 && rk2SampleFromSpan<Flow>(f, span[l], x[l], y[l], z[l], res[l], 0);
+        span && (span[l] <= -2 ? rk2MidpointFromSpan<Flow>(f, -2 - span[l], x[l], y[l], z[l],
+                                                            in[l], out[l], res[l], 0)
+                               : span[l] >= 0 &&
+                                     rk2SampleFromSpan<Flow>(f, span[l], x[l], y[l], z[l], res[l], 0));
     if (fromSpan)
       fromSpan[l] = spanned;
     if (!spanned)
@@ -848,6 +892,8 @@ std::int64_t rk2SubstepLanes(const FlowField &field, double interval, double max
           coreCarryPoint(L.c, L.center, tau + L.half, q);
         L.mid = CoreHint();
         L.mid.exactFar = L.fromSpan ? 1 : 0;
+        if (hinted && L.fromSpan && L.j == 0) // rk2SubstepStepIn's midpoint from the span
+          span[m] = midpointSpanCode(L.first.segment);
         px[m] = q[0];
         py[m] = q[1];
         pz[m] = q[2];

@@ -576,6 +576,9 @@ void ParticleSystem::stepImpl(const FlowField &flow, std::int64_t step, double d
     const double motion = hinted ? motion_.update(flow) : -1.0;
     FlowField bounded = flow;
     bounded.hintBounds = hinted ? motion_.segmentBounds() : nullptr;
+    // A step of several core steps takes its midpoint from the particle's span where the
+    // span walk's radius allows (theory.md §4.4): a function of this snapshot alone.
+    bounded.spanWalkRadius = hinted && substepped && coreSteps > 1 ? coreSpanWalkRadius(flow) : 0.0;
     const DeviceFlowField field(bounded, execution_.executor);
     lastSubsteps_ = 0;
     if (substepped && kernels_.advectSubstepped) {

@@ -1263,3 +1263,149 @@ TEST(FirstSampleFromSpan, IsTheClosestPointsFlowOnAStraightCoreAndNearItOnABentO
     EXPECT_TRUE(flowVelocityFromSpan(ff, 0, base.x + 30.0, base.y, base.z + 5.0, s));
   }
 }
+
+namespace {
+
+/// A hairpin: two straight legs 100 m apart joined at the top by a half circle of radius 50 m
+/// (its radius of curvature 50 m, the legs' far segments 100 m from each other).
+Filament hairpinCore(int segments) {
+  Filament f;
+  std::vector<Vec3> pts;
+  for (int i = 0; i <= 20; ++i)
+    pts.emplace_back(-50.0, 0.0, 400.0 * i / 20);
+  for (int i = 1; i < 20; ++i) {
+    const double phi = kPi * i / 20;
+    pts.emplace_back(-50.0 * std::cos(phi), 0.0, 400.0 + 50.0 * std::sin(phi));
+  }
+  for (int i = 20; i >= 0; --i)
+    pts.emplace_back(50.0, 0.0, 400.0 * i / 20);
+  f.points = resampleCurve(pts, CurveInterpolation::Spline, false, segments);
+  return f;
+}
+
+} // namespace
+
+TEST(MidpointFromSpan, RadiusIsHalfTheRingOnAStraightCoreAndBelowTheCurvatureAndTheGaps) {
+  // The span walk's radius (ParticleKernels.h coreSpanWalkRadius, theory.md §4.4): on a
+  // straight, evenly spaced core of segment ℓ the curvature bound is infinite and the core
+  // beyond a segment's ring (the segments more than kSpanWalkRing away, the end lines beyond)
+  // starts kSpanWalkRing ℓ from it: W = kSpanWalkRing ℓ / 2. On the hairpin in 512 segments,
+  // whose top half circle has a radius of curvature of 50 m, no more than 25 m (and the ring's
+  // arc, nine segments of 1.9 m, is within the radius); on a core too curved for its ring (a
+  // circle of radius 30 m in 32 segments of 5.6 m: nine of them are 50 m of arc, more than
+  // the radius), 0: every midpoint searches.
+  {
+    const Filament f = straightCore(64);
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::Local),
+                                       ropeProfile(), 0.0);
+    EXPECT_NEAR(coreSpanWalkRadius(ff), 0.5 * kSpanWalkRing * 1000.0 / 64.0, 1e-9);
+  }
+  {
+    const Filament f = hairpinCore(512);
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, 512), funnel(SwirlMode::Local),
+                                       ropeProfile(), 0.0);
+    const double w = coreSpanWalkRadius(ff);
+    EXPECT_GT(w, 0.0);
+    EXPECT_LE(w, 25.0 + 0.5);
+  }
+  {
+    Filament f;
+    for (int i = 0; i <= 32; ++i) {
+      const double phi = 2.0 * kPi * 0.95 * i / 32;
+      f.points.emplace_back(30.0 * std::cos(phi), 30.0 * std::sin(phi), 20.0 * i / 32);
+    }
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, 32), funnel(SwirlMode::Local),
+                                       ropeProfile(), 0.0);
+    EXPECT_EQ(coreSpanWalkRadius(ff), 0.0);
+  }
+}
+
+TEST(MidpointFromSpan, TakesOnlyTheClosestPointWhateverTheSpan) {
+  // What the radius guarantees: a midpoint's core point from ANY span j that the rule takes
+  // (flowSpanMidpointPoint: the Newton step within [0, 1], the point within W) is the
+  // closest point's search's, to the Newton step's accuracy — a span of another part of the
+  // core (the hairpin's other leg, the rope's far end, a span a few away) is refused. Checked
+  // for every span of every point, on the default scene's rope, the arch and the hairpin
+  // (512 segments), whose legs are 100 m apart. And most points near the core are taken from
+  // their nearest span.
+  for (int shape = 0; shape < 3; ++shape) {
+    const int segments = shape == 2 ? 512 : 64;
+    const Filament f = shape == 0 ? ropeCore(64) : shape == 1 ? archCore(64) : hairpinCore(512);
+    FlowFieldStorage storage;
+    FlowField ff = makeFlowField(storage, f, coreParams(f, segments), funnel(SwirlMode::Local),
+                                 ropeProfile(), 0.0);
+    ff.spanWalkRadius = coreSpanWalkRadius(ff);
+    ASSERT_GT(ff.spanWalkRadius, 0.0) << shape;
+    const std::vector<Vec3> pts = pointsAround(f, 1500, 43u + unsigned(shape));
+    int near = 0, nearTaken = 0, wrong = 0, taken = 0;
+    double worst = 0.0;
+    for (const Vec3 &p : pts) {
+      const CorePoint cp = coreClosestPoint(ff, p.x, p.y, p.z);
+      const double d = glm::length(p - toVec(cp.point));
+      for (int j = 0; j <= ff.nVertices - 2; ++j) {
+        CorePoint q;
+        CoreHint out;
+        if (!flowSpanMidpointPoint(ff, j, p.x, p.y, p.z, nullptr, &out, q)) {
+          if (j == cp.span && cp.u > 0.05 && cp.u < 0.95 && d < 0.9 * ff.spanWalkRadius)
+            ++near; // (refused where it should take)
+          continue;
+        }
+        ++taken;
+        EXPECT_EQ(out.segment, j);
+        EXPECT_EQ(out.far, 0.0); // no hint given: no bound
+        const double e = glm::length(toVec(q.point) - toVec(cp.point));
+        worst = std::max(worst, e);
+        if (e > 0.05)
+          ++wrong;
+        if (j == cp.span && cp.u > 0.05 && cp.u < 0.95 && d < 0.9 * ff.spanWalkRadius) {
+          ++near;
+          ++nearTaken;
+        }
+      }
+    }
+    EXPECT_EQ(wrong, 0) << shape << " worst " << worst;
+    EXPECT_GT(taken, 100) << shape;
+    EXPECT_GT(nearTaken, 0.95 * near) << shape;
+  }
+}
+
+TEST(MidpointFromSpan, ParticleStepsStayWithinAMillimetreOfTheSearchedMidpoints) {
+  // The particle steps with their midpoints from the span (a snapshot with the span walk's
+  // radius) against the same steps with every midpoint searched (radius 0): 25 steps of
+  // 40 ms on the default scene's rope, 2000 particles around it, the same hints' segments.
+  // The Newton step's point is quadratically close to the closest point: the end points
+  // agree within a millimetre (the accuracy target is 0.1 m), and differ (the rule is used).
+  const Filament f = ropeCore(64);
+  FlowFieldStorage storage;
+  FlowField searched = makeFlowField(storage, f, coreParams(f, 64), funnel(SwirlMode::Local),
+                                     ropeProfile(), 0.0);
+  FlowField walked = searched;
+  walked.spanWalkRadius = coreSpanWalkRadius(walked);
+  ASSERT_GT(walked.spanWalkRadius, 30.0);
+  const std::vector<Vec3> pts = pointsAround(f, 2000, 47u);
+  const Coordinates c = coordinatesOf(pts);
+  std::vector<double> x[2] = {c.x, c.x}, y[2] = {c.y, c.y}, z[2] = {c.z, c.z};
+  std::vector<ParticleHint> hints[2] = {std::vector<ParticleHint>(pts.size()),
+                                        std::vector<ParticleHint>(pts.size())};
+  ParticleExecution exec;
+  exec.threads = 2;
+  for (int run = 0; run < 2; ++run)
+    for (int step = 0; step < 25; ++step)
+      funnelFlowKernels().advectSubstepped(run ? walked : searched, 0.04, 0.25, 0,
+                                           x[run].data(), y[run].data(), z[run].data(),
+                                           hints[run].data(), -1.0, pts.size(), exec, nullptr,
+                                           true);
+  double worst = 0.0;
+  int differ = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double e = std::hypot(x[1][i] - x[0][i], y[1][i] - y[0][i], z[1][i] - z[0][i]);
+    ASSERT_TRUE(std::isfinite(e));
+    worst = std::max(worst, e);
+    differ += e > 0.0 ? 1 : 0;
+  }
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_GT(differ, int(pts.size()) / 2);
+}
