@@ -371,7 +371,8 @@ double coreSpanWalkRadius(const FlowField &field) {
     const double low = 0.5 * (std::sqrt(d0) + std::sqrt(d1) - m);
     if (!(low > 0.0))
       return 0.0;
-    rho = std::min(rho, low * low / m); // κ <= |C''| / |C'|²
+    if (m > 0.0) // (a straight span: no curvature)
+      rho = std::min(rho, low * low / m); // κ <= |C''| / |C'|²
     arcMax = std::max(arcMax, 0.5 * (std::sqrt(d0) + std::sqrt(d1) + m));
   }
   if (!(double(kSpanWalkRing + 1) * arcMax < rho))
