@@ -352,7 +352,8 @@ double segmentSegmentDistance(const double a0[3], const double a1[3], const doub
 
 double coreSpanWalkRadius(const FlowField &field) {
   const int nv = field.nVertices, ns = nv - 1;
-  if (nv < 4 || !field.spanCoefficients || !field.core || !(field.curveDeviation >= 0.0))
+  if (nv < 4 || ns > kSpanWalkSegments || !field.spanCoefficients || !field.core ||
+      !(field.curveDeviation >= 0.0))
     return 0.0;
   // The curvature's and the arc lengths' bounds, span by span.
   double rho = 1e300, arcMax = 0.0;

@@ -188,6 +188,10 @@ double segmentSegmentDistance(const double a0[3], const double a1[3], const doub
 /// The spans on each side of a particle's span that the span walk's curvature argument covers
 /// (coreSpanWalkRadius); the core beyond them is bounded by its distance.
 constexpr int kSpanWalkRing = 8;
+/// The most core segments for which coreSpanWalkRadius is computed (its pairs of segments grow
+/// as N²: 32 000 segment distances, ~2 ms a particle step, at this many); a core of more
+/// segments gets 0, every midpoint searching.
+constexpr int kSpanWalkSegments = 256;
 
 /// The span walk's radius W of `field`'s core (theory.md §4.4, "The midpoint from the span";
 /// FlowField::spanWalkRadius): a point x at distance d < W from a point C_j(u), u ∈ [0, 1], of
@@ -198,8 +202,8 @@ constexpr int kSpanWalkRing = 8;
 /// W = min(ρ / 2, (D − 2 δ) / 2), D the least distance between a segment j and the segments
 /// k, |k − j| > kSpanWalkRing, and the end lines beyond them (as long segments), δ the
 /// spans' largest deviation from their chords (FlowField::curveDeviation); 0 when A >= ρ, for
-/// a core of fewer than four vertices or without span coefficients. O(N²) in the core's N
-/// segments (4096 segment distances at 64), no allocation.
+/// a core of fewer than four vertices or more than kSpanWalkSegments segments, or without span
+/// coefficients. O(N²) in the core's N segments (2000 segment distances at 64), no allocation.
 double coreSpanWalkRadius(const FlowField &field);
 
 #pragma omp declare target

@@ -1266,20 +1266,22 @@ TEST(FirstSampleFromSpan, IsTheClosestPointsFlowOnAStraightCoreAndNearItOnABentO
 
 namespace {
 
-/// A hairpin: two straight legs 100 m apart joined at the top by a half circle of radius 50 m
-/// (its radius of curvature 50 m, the legs' far segments 100 m from each other).
+/// A hairpin: two straight legs 200 m apart joined at the top by a half circle of radius 100 m
+/// (its radius of curvature 100 m, the legs' far segments 200 m from each other), `segments`
+/// equal arcs of it.
 Filament hairpinCore(int segments) {
+  const double leg = 400.0, radius = 100.0, arc = kPi * radius, total = 2.0 * leg + arc;
   Filament f;
-  std::vector<Vec3> pts;
-  for (int i = 0; i <= 20; ++i)
-    pts.emplace_back(-50.0, 0.0, 400.0 * i / 20);
-  for (int i = 1; i < 20; ++i) {
-    const double phi = kPi * i / 20;
-    pts.emplace_back(-50.0 * std::cos(phi), 0.0, 400.0 + 50.0 * std::sin(phi));
+  for (int i = 0; i <= segments; ++i) {
+    const double s = total * i / segments;
+    if (s <= leg)
+      f.points.emplace_back(-radius, 0.0, s);
+    else if (s <= leg + arc) {
+      const double phi = (s - leg) / radius;
+      f.points.emplace_back(-radius * std::cos(phi), 0.0, leg + radius * std::sin(phi));
+    } else
+      f.points.emplace_back(radius, 0.0, leg - (s - leg - arc));
   }
-  for (int i = 20; i >= 0; --i)
-    pts.emplace_back(50.0, 0.0, 400.0 * i / 20);
-  f.points = resampleCurve(pts, CurveInterpolation::Spline, false, segments);
   return f;
 }
 
@@ -1289,11 +1291,11 @@ TEST(MidpointFromSpan, RadiusIsHalfTheRingOnAStraightCoreAndBelowTheCurvatureAnd
   // The span walk's radius (ParticleKernels.h coreSpanWalkRadius, theory.md §4.4): on a
   // straight, evenly spaced core of segment ℓ the curvature bound is infinite and the core
   // beyond a segment's ring (the segments more than kSpanWalkRing away, the end lines beyond)
-  // starts kSpanWalkRing ℓ from it: W = kSpanWalkRing ℓ / 2. On the hairpin in 512 segments,
-  // whose top half circle has a radius of curvature of 50 m, no more than 25 m (and the ring's
-  // arc, nine segments of 1.9 m, is within the radius); on a core too curved for its ring (a
+  // starts kSpanWalkRing ℓ from it: W = kSpanWalkRing ℓ / 2. On the hairpin in 256 segments,
+  // whose top half circle has a radius of curvature of 100 m, no more than 50 m (and the ring's
+  // arc, nine segments of 4.4 m, is within the radius); on a core too curved for its ring (a
   // circle of radius 30 m in 32 segments of 5.6 m: nine of them are 50 m of arc, more than
-  // the radius), 0: every midpoint searches.
+  // the radius), 0: every midpoint searches; so too on a core of more than kSpanWalkSegments.
   {
     const Filament f = straightCore(64);
     FlowFieldStorage storage;
@@ -1302,13 +1304,21 @@ TEST(MidpointFromSpan, RadiusIsHalfTheRingOnAStraightCoreAndBelowTheCurvatureAnd
     EXPECT_NEAR(coreSpanWalkRadius(ff), 0.5 * kSpanWalkRing * 1000.0 / 64.0, 1e-9);
   }
   {
-    const Filament f = hairpinCore(512);
+    // More than kSpanWalkSegments segments: not computed (its cost grows as N²), 0.
+    const Filament f = straightCore(kSpanWalkSegments + 1);
     FlowFieldStorage storage;
-    const FlowField ff = makeFlowField(storage, f, coreParams(f, 512), funnel(SwirlMode::Local),
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, kSpanWalkSegments + 1),
+                                       funnel(SwirlMode::Local), ropeProfile(), 0.0);
+    EXPECT_EQ(coreSpanWalkRadius(ff), 0.0);
+  }
+  {
+    const Filament f = hairpinCore(256);
+    FlowFieldStorage storage;
+    const FlowField ff = makeFlowField(storage, f, coreParams(f, 256), funnel(SwirlMode::Local),
                                        ropeProfile(), 0.0);
     const double w = coreSpanWalkRadius(ff);
     EXPECT_GT(w, 0.0);
-    EXPECT_LE(w, 25.0 + 0.5);
+    EXPECT_LE(w, 50.0 + 0.5);
   }
   {
     Filament f;
@@ -1329,11 +1339,11 @@ TEST(MidpointFromSpan, TakesOnlyTheClosestPointWhateverTheSpan) {
   // closest point's search's, to the Newton step's accuracy — a span of another part of the
   // core (the hairpin's other leg, the rope's far end, a span a few away) is refused. Checked
   // for every span of every point, on the default scene's rope, the arch and the hairpin
-  // (512 segments), whose legs are 100 m apart. And most points near the core are taken from
+  // (256 segments), whose legs are 200 m apart. And most points near the core are taken from
   // their nearest span.
   for (int shape = 0; shape < 3; ++shape) {
-    const int segments = shape == 2 ? 512 : 64;
-    const Filament f = shape == 0 ? ropeCore(64) : shape == 1 ? archCore(64) : hairpinCore(512);
+    const int segments = shape == 2 ? 256 : 64;
+    const Filament f = shape == 0 ? ropeCore(64) : shape == 1 ? archCore(64) : hairpinCore(256);
     FlowFieldStorage storage;
     FlowField ff = makeFlowField(storage, f, coreParams(f, segments), funnel(SwirlMode::Local),
                                  ropeProfile(), 0.0);
