@@ -637,6 +637,28 @@ inline bool flowVelocityMidpointFromSpan(const FlowField &ff, int j, double px, 
   return true;
 }
 
+/// The funnel flow's scalar samples in the form the particle kernels take a flow
+/// (ParticleKernels.h: rk2Sample, rk2SampleFromSpan, rk2MidpointFromSpan): the device's
+/// kernels, the host lanes' point-by-point functions, and the tests' reference.
+struct FunnelFlowSampler {
+  static FlowSample sample(const FlowField &field, double x, double y, double z) {
+    return flowVelocity(field, x, y, z);
+  }
+  static FlowSample sampleHinted(const FlowField &field, double x, double y, double z,
+                                 const CoreHint *in, CoreHint *out) {
+    return flowVelocityHinted(field, x, y, z, in, out);
+  }
+  static bool sampleFromSpan(const FlowField &field, int j, double x, double y, double z,
+                             FlowSample &out) {
+    return flowVelocityFromSpan(field, j, x, y, z, out);
+  }
+  static bool sampleMidpointFromSpan(const FlowField &field, int j, double x, double y,
+                                     double z, const CoreHint *in, CoreHint *out,
+                                     FlowSample &sample) {
+    return flowVelocityMidpointFromSpan(field, j, x, y, z, in, out, sample);
+  }
+};
+
 #pragma omp end declare target
 
 // ---- Host side ------------------------------------------------------------------------------

@@ -385,7 +385,7 @@ double coreSpanWalkRadius(const FlowField &field) {
   double lineLength = 1e5;
   for (int i = 0; i < 3 * nv; ++i)
     lineLength = std::max(lineLength, 10.0 * std::abs(q[i]));
-  double base[2][3], top[2][3];
+  double base[2][3], top[2][3], db[3], dt[3]; // the lines' ends and their differences
   {
     double m[3], t[3];
     coreVertexDerivative(field, 0, m);
@@ -399,6 +399,8 @@ double coreSpanWalkRadius(const FlowField &field) {
       base[1][k] = q[k] - lineLength * m[k] / len;
       top[0][k] = q[3 * (nv - 1) + k];
       top[1][k] = q[3 * (nv - 1) + k] + lineLength * t[k] / lenTop;
+      db[k] = base[1][k] - base[0][k];
+      dt[k] = top[1][k] - top[0][k];
     }
   }
   double reachD = 1e300;
@@ -416,12 +418,12 @@ double coreSpanWalkRadius(const FlowField &field) {
     const double st = toTop >= 0 ? 0.0 : double(-toTop) * arcMax;
     double from[3], to[3];
     for (int k = 0; k < 3; ++k) {
-      from[k] = base[0][k] + sb * (base[1][k] - base[0][k]) / lineLength;
+      from[k] = base[0][k] + sb * db[k] / lineLength;
       to[k] = base[1][k];
     }
     reachD = std::min(reachD, segmentSegmentDistance(a0, a1, from, to));
     for (int k = 0; k < 3; ++k) {
-      from[k] = top[0][k] + st * (top[1][k] - top[0][k]) / lineLength;
+      from[k] = top[0][k] + st * dt[k] / lineLength;
       to[k] = top[1][k];
     }
     reachD = std::min(reachD, segmentSegmentDistance(a0, a1, from, to));
@@ -483,26 +485,6 @@ void CoreMotion::computeSegmentBounds(const FlowField &field, double motion,
 
 namespace {
 
-#pragma omp declare target
-struct FunnelFlowSampler {
-  static FlowSample sample(const FlowField &field, double x, double y, double z) {
-    return flowVelocity(field, x, y, z);
-  }
-  static FlowSample sampleHinted(const FlowField &field, double x, double y, double z,
-                                 const CoreHint *in, CoreHint *out) {
-    return flowVelocityHinted(field, x, y, z, in, out);
-  }
-  static bool sampleFromSpan(const FlowField &field, int j, double x, double y, double z,
-                             FlowSample &out) {
-    return flowVelocityFromSpan(field, j, x, y, z, out);
-  }
-  static bool sampleMidpointFromSpan(const FlowField &field, int j, double x, double y,
-                                     double z, const CoreHint *in, CoreHint *out,
-                                     FlowSample &sample) {
-    return flowVelocityMidpointFromSpan(field, j, x, y, z, in, out, sample);
-  }
-};
-#pragma omp end declare target
 
 // The host loops' batched evaluation (FunnelFlowBatch.h: host only, the same bits as
 // sampleHinted point by point); the device's kernels use FunnelFlowSampler's.

@@ -536,19 +536,7 @@ TEST(WarmStart, PersistentCertificatesHoldAcrossCoreMotionWithTheSameBits) {
   // the hint's window for most particles, and the positions are the bits of the step whose
   // hints carry their segments only (no bound: the searches run, seeded by them; the first
   // sample from the last midpoint's span, theory.md §4.4, in both).
-  struct Plain {
-    static FlowSample sample(const FlowField &f, double x, double y, double z) {
-      return flowVelocity(f, x, y, z);
-    }
-    static FlowSample sampleHinted(const FlowField &f, double x, double y, double z,
-                                   const CoreHint *in, CoreHint *out) {
-      return flowVelocityHinted(f, x, y, z, in, out);
-    }
-    static bool sampleFromSpan(const FlowField &f, int j, double x, double y, double z,
-                               FlowSample &out) {
-      return flowVelocityFromSpan(f, j, x, y, z, out);
-    }
-  };
+  using Plain = FunnelFlowSampler; // (FunnelFlow.h)
   for (int segments : {64, 400}) {
     const Filament f0 = ropeCore(segments);
     const std::vector<Vec3> pts = pointsAround(f0, 3000, 5u);

@@ -131,21 +131,9 @@ std::vector<Filament> suctionAround(const Filament &core) {
   return out;
 }
 
-/// A flow with the scalar samples only: the host loops then evaluate it point by point, which
-/// is the reference (the same functions as the device kernels).
-struct ScalarFunnel {
-  static FlowSample sample(const FlowField &f, double x, double y, double z) {
-    return flowVelocity(f, x, y, z);
-  }
-  static FlowSample sampleHinted(const FlowField &f, double x, double y, double z,
-                                 const CoreHint *in, CoreHint *out) {
-    return flowVelocityHinted(f, x, y, z, in, out);
-  }
-  static bool sampleFromSpan(const FlowField &f, int j, double x, double y, double z,
-                             FlowSample &out) {
-    return flowVelocityFromSpan(f, j, x, y, z, out);
-  }
-};
+/// A flow with the scalar samples only (FunnelFlow.h): the host loops then evaluate it point
+/// by point, which is the reference (the same functions as the device kernels).
+using ScalarFunnel = FunnelFlowSampler;
 
 /// The snapshots of the host-loop tests around `f` (64 segments), by mode: 0 the local swirl,
 /// 1 the tree swirl, 2 the exact swirl of a snapshot without the SoA arrays (made by hand: its
