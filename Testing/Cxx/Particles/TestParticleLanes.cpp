@@ -394,7 +394,8 @@ TEST(ParticleLanes, NewtonLanesAreTheScalarNewtonBitForBit) {
 TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
   // The lane engine (lanes refilled within ranges of kParticleRange, ranges over threads)
   // against the scalar rk2SubstepStep particle by particle, with persistent hints, a moving
-  // core and counts that differ from particle to particle; then the plain RK2 step.
+  // core and counts that differ from particle to particle (the swirl-following runs with the
+  // midpoints from the span where its radius allows); then the plain RK2 step.
   // The snapshots of hostLoopField (mode 3's turbulence length also sizes the substeps,
   // rk2SubstepCount).
   for (int mode = 0; mode < 5; ++mode) {
@@ -435,13 +436,19 @@ TEST(ParticleLanes, HostLoopsAreTheScalarStepsBitForBit) {
       std::int64_t scalarTotal = 0, laneTotal = 0;
       double motion = -1.0;
       const double turn = frame ? 0.1 : 0.05;
+      // The swirl-following runs with the span walk's radius too (their midpoints from the
+      // span where it allows, theory.md §4.4), as a step of several core steps has it.
+      FlowField stepped = ff;
+      if (frame)
+        stepped.spanWalkRadius = coreSpanWalkRadius(ff);
       for (int step = 0; step < 3; ++step) {
-        laneTotal += funnelFlowKernels().advectSubstepped(ff, 0.02, turn, 0, lx.data(), ly.data(),
-                                                          lz.data(), lh.data(), motion, n, exec,
-                                                          coreCarry.data(), frame);
+        laneTotal += funnelFlowKernels().advectSubstepped(stepped, 0.02, turn, 0, lx.data(),
+                                                          ly.data(), lz.data(), lh.data(), motion,
+                                                          n, exec, coreCarry.data(), frame);
         for (std::size_t i = 0; i < n; ++i)
-          scalarTotal += rk2SubstepStep<ScalarFunnel>(ff, 0.02, turn, 0, sx[i], sy[i], sz[i],
-                                                      &sh[i], motion, coreCarry.data(), frame);
+          scalarTotal += rk2SubstepStep<ScalarFunnel>(stepped, 0.02, turn, 0, sx[i], sy[i],
+                                                      sz[i], &sh[i], motion, coreCarry.data(),
+                                                      frame);
         motion = 0.0; // the same core: its certificates hold from the second step on
       }
       EXPECT_EQ(laneTotal, scalarTotal);
